@@ -24,23 +24,51 @@ import sidestep
 SCENARIOS = ("pf_trap_wall", "pf_trap_symmetric", "u_trap", "forest")
 
 
-def study(horizons: list[int], seeds: int, terminal_weights: list[float],
-          scenarios: tuple[str, ...] = SCENARIOS) -> list[dict]:
-    """One row per (scenario, terminal weight, N): success rate and median time to goal."""
-    rows = []
+def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
+          scenarios: tuple[str, ...] = SCENARIOS) -> list:
+    """One bench task per (scenario, terminal weight, N, seed); the traps are deterministic
+    (seed 0 only), the forest is drawn anew from every seed."""
+    from sidestep.bench.suites import Task, _digest, _validated
+
+    out = []
     for name in scenarios:
-        sc = sidestep.load(name)
-        run_seeds = range(seeds) if name == "forest" else range(1)
+        digest = _digest(Path(sidestep.load(name).source))
         for w_n in terminal_weights:
             for n in horizons:
-                eps = [sc.run(controller="mpc", params={"horizon": n, "terminal_weight": w_n}, seed=s)[0]
-                       for s in run_seeds]
-                times = [e.metrics()["time_to_goal"] for e in eps if e.reached]
+                prm = _validated("mpc", {"horizon": n, "terminal_weight": w_n})
+                for s in range(seeds) if name == "forest" else range(1):
+                    out.append(Task("builtin", name, name, digest, "mpc", prm, s))
+    return out
+
+
+def study(horizons: list[int], seeds: int, terminal_weights: list[float],
+          scenarios: tuple[str, ...] = SCENARIOS, out: Path | None = None,
+          jobs: int | None = 1) -> list[dict]:
+    """One row per (scenario, terminal weight, N): success rate and median time to goal.
+
+    The runs go through the bench runner: each is written to ``out/runs.jsonl`` as it ends,
+    so that an interrupted study resumes where it stopped; ``jobs`` worker processes."""
+    import tempfile
+
+    from sidestep.bench import run
+    from sidestep.bench.suites import Plan
+
+    plan = Plan(tasks(horizons, seeds, terminal_weights, scenarios), [])
+    with tempfile.TemporaryDirectory() as tmp:
+        records = run(plan, out or tmp, jobs)
+    rows = []
+    for name in scenarios:
+        for w_n in terminal_weights:
+            for n in horizons:
+                eps = [r for r in records if r["scenario"] == name and r["params"]["horizon"] == n
+                       and r["params"]["terminal_weight"] == w_n]
+                times = [r["time_to_goal"] for r in eps if r["reached"]]
                 rows.append({
                     "scenario": name, "terminal_weight": w_n, "N": n,
-                    "success": float(np.mean([e.reached for e in eps])),
+                    "success": float(np.mean([r["reached"] for r in eps])),
                     "time_to_goal": float(np.median(times)) if times else float("nan"),
-                    "collided": int(sum(e.status == "collided" for e in eps)),
+                    "collided": int(sum(r["status"] == "collided" for r in eps)),
+                    "errors": int(sum(r["status"] == "error" for r in eps)),
                     "runs": len(eps),
                 })
     return rows
@@ -106,9 +134,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--terminal-weights", type=float, nargs="*", default=[0.0, 5.0])
     ap.add_argument("--scenarios", nargs="*", default=list(SCENARIOS))
     ap.add_argument("--out", type=Path, default=Path("out/mpc_horizon_study"))
+    ap.add_argument("--jobs", "-j", type=int, default=None, help="worker processes (default: every core)")
     a = ap.parse_args(argv)
     horizons, seeds = (list(range(1, 16)), 20) if a.full else (a.horizons, a.seeds)
-    rows = study(horizons, seeds, a.terminal_weights, tuple(a.scenarios))
+    rows = study(horizons, seeds, a.terminal_weights, tuple(a.scenarios), a.out, a.jobs)
     a.out.mkdir(parents=True, exist_ok=True)
     text = table(rows)
     (a.out / "table.md").write_text(text + "\n", encoding="utf-8")
