@@ -36,6 +36,22 @@ def test_arc_distance_is_the_first_contact_along_the_arc():
     assert np.allclose(d, ref, atol=3e-4)
 
 
+def test_a_point_already_inside_the_disc_blocks_only_the_arcs_that_approach_it():
+    v, w = np.full(5, 0.5), np.array([1.0, 0.5, 0.0, -0.5, -1.0])
+    kappa = curvature(v, w)
+    # 1 mm inside the grown radius, abeam on the left: every forward arc takes the robot away
+    # from it at first; its first contact is the one of a disc shrunk to the present distance
+    pts = np.array([[0.0, 0.199], [1.5, -1.5]])
+    d = arc_distance(kappa, pts, 0.2, 3.0)
+    ref = [brute_arc_distance(0.5, wi, pts, 0.199 * (1 - 1e-6), 3.0) for wi in w]
+    assert np.allclose(d, ref, atol=3e-4) and np.all(d > 0.5)
+    # ahead of the robot, inside the disc: every forward arc approaches it at once
+    assert np.all(arc_distance(kappa, np.array([[0.1, 0.17]]), 0.2, 3.0) < 1e-3)
+    # at the robot's centre: every arc that moves is blocked, turning on the spot is not
+    d0 = arc_distance(curvature(np.r_[v, 0.0], np.r_[w, 1.0]), np.zeros((1, 2)), 0.2, 3.0)
+    assert np.all(d0[:5] == 0) and d0[5] == 3.0
+
+
 def test_annulus_pairs_are_exactly_those_of_the_full_test():
     rng = np.random.default_rng(7)
     v, w = np.meshgrid(np.linspace(0.0, 1.0, 20), np.linspace(-2.0, 2.0, 40), indexing="ij")
@@ -86,9 +102,7 @@ def test_scan_circles_cover_every_hit():
 
 @pytest.mark.parametrize("name,scenario", [
     (n, s) for n in ("dwa", "global_dwa", "cvm") for s in ("seed_bug", "crossing")
-    if (n, s) != ("global_dwa", "seed_bug")
-] + [pytest.param("global_dwa", "seed_bug", marks=pytest.mark.xfail(
-    strict=True, reason="a grazing arc past the rectangle leaves no admissible pair one step later"))])
+])
 def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scenario):
     ep, = sidestep.load(scenario).run(controller=name, seed=0, sim={"record_info": True, "t_max": 6})
     for u, info in zip(ep.vw, ep.info):

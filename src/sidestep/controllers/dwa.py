@@ -124,6 +124,8 @@ def arc_distance(
     method's obstacles, grown by the robot's radius). Vectorised over all P × N pairs: the
     pairs passing the annulus test are found by bisection in the sorted curvatures
     (:func:`annulus_pairs`, O(N log P + hits)), the trigonometry runs only on them.
+    A point already inside its disc counts at the robot's present distance from it: an arc
+    that brings the robot closer meets it at once, an arc that takes the robot away is free.
     """
     kappa = np.asarray(kappa, dtype=float).ravel()
     out = np.full(kappa.shape, float(cap))
@@ -137,9 +139,16 @@ def arc_distance(
     x, y, r, rho2 = x[near], y[near], r[near], rho2[near]
     if not len(x):
         return out
+    inside = rho2 < r * r
+    if inside.any():
+        # a point already within the disc (a grazing pass between two beams, a margin eaten
+        # by rounding) shrinks to the robot's present distance: the arcs that move the robot
+        # closer to it meet it at once, those that move away stay free — otherwise no arc
+        # would be admissible and the robot could never back away from it
+        if np.any(rho2[inside] <= 1e-12):  # at the robot's centre: every arc is blocked
+            return np.where(np.isinf(kappa), out, 0.0)
+        r = np.where(inside, np.sqrt(rho2) * (1.0 - 1e-6), r)
     a = 0.5 * (rho2 - r * r)
-    if np.any(a <= 0):  # already touching: no arc moves without contact
-        return np.where(np.isinf(kappa), out, 0.0)
     i, j = annulus_pairs(kappa, a, y, r)
     if not len(i):
         return out
