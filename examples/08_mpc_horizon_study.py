@@ -28,16 +28,15 @@ def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
           scenarios: tuple[str, ...] = SCENARIOS) -> list:
     """One bench task per (scenario, terminal weight, N, seed); the traps are deterministic
     (seed 0 only), the forest is drawn anew from every seed."""
-    from sidestep.bench.suites import Task, _digest, _validated
+    from sidestep.bench import Settings, plan
 
     out = []
     for name in scenarios:
-        digest = _digest(Path(sidestep.load(name).source))
+        source = sidestep.load(name).source
         for w_n in terminal_weights:
             for n in horizons:
-                prm = _validated("mpc", {"horizon": n, "terminal_weight": w_n})
-                for s in range(seeds) if name == "forest" else range(1):
-                    out.append(Task("builtin", name, name, digest, "mpc", prm, s))
+                settings = Settings(params={"mpc": {"horizon": n, "terminal_weight": w_n}})
+                out += plan([source], ["mpc"], settings, seeds if name == "forest" else 1).tasks
     return out
 
 
@@ -50,8 +49,7 @@ def study(horizons: list[int], seeds: int, terminal_weights: list[float],
     so that an interrupted study resumes where it stopped; ``jobs`` worker processes."""
     import tempfile
 
-    from sidestep.bench import run
-    from sidestep.bench.suites import Plan
+    from sidestep.bench import Plan, run
 
     plan = Plan(tasks(horizons, seeds, terminal_weights, scenarios), [])
     with tempfile.TemporaryDirectory() as tmp:

@@ -139,7 +139,7 @@ def arc_distance(
     x, y, r, rho2 = x[near], y[near], r[near], rho2[near]
     if not len(x):
         return out
-    inside = rho2 < r * r
+    inside = rho2 <= r * r
     if inside.any():
         # a point already within the disc (a grazing pass between two beams, a margin eaten
         # by rounding) shrinks to the robot's present distance: the arcs that move the robot
