@@ -9,7 +9,9 @@ The problems are the closed loop of ``forest`` seed 0: the run is recorded once 
 observation is solved again by every variant. Variants: IPOPT with the options used before the
 warm-start tuning (the baseline), IPOPT as configured by default, IPOPT at tol 1e-4, fatrop
 (structure detected), and CasADi's ``sqpmethod`` on its QP solvers qrqp, OSQP and qpOASES
-(exact Hessian, regularised; at most 30 iterations so that the run stays short).
+(exact Hessian, regularised; at most 30 iterations so that the run stays short). A second
+table splits an IPOPT call into its per-call setup (the call held to 0 iterations) and its
+iterations, each beside the time spent in function evaluations.
 """
 
 from __future__ import annotations
@@ -82,6 +84,42 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
     return np.array(times) * 1e3, failures, iters / len(obs_list)
 
 
+def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
+    """Where an IPOPT call's time goes: the same warm-started problems solved with at most 0
+    iterations (IPOPT's per-call setup and the first evaluations) and to convergence, each
+    beside the time its function evaluations took (CasADi's ``t_wall_nlp_*`` statistics)."""
+    c = make("mpc", {"horizon": n, "step": step, "restarts": False})
+    problems = []
+    solve = c._solve
+
+    def record(ocp, w0, par, lbx, ubx, lam0):
+        problems.append((w0, par, lbx, ubx, lam0))
+        return solve(ocp, w0, par, lbx, ubx, lam0)
+
+    c._solve = record
+    c.reset(obs_list[0].goal, robot)
+    for o in obs_list:
+        c.compute(o)
+    row: dict = {"N": n}
+    for label, max_iter in (("0 iterations", 0), ("converged", c.params.max_iter)):
+        ocp = _mpc_ocp.get(dataclasses.replace(c._ocp().shape, max_iter=max_iter))
+        calls, evals, iters = [], [], []
+        for w0, par, lbx, ubx, lam0 in problems[1:]:
+            args = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
+            if lam0 is not None:
+                args.update(lam_x0=lam0[0], lam_g0=lam0[1])
+            t0 = time.perf_counter()
+            ocp.solver(**args)
+            calls.append(time.perf_counter() - t0)
+            st = ocp.solver.stats()
+            evals.append(sum(v for k, v in st.items() if k.startswith("t_wall_nlp")))
+            iters.append(st["iter_count"])
+        row[f"{label}: call ms"] = float(np.median(calls) * 1e3)
+        row[f"{label}: evaluations ms"] = float(np.median(evals) * 1e3)
+        row[f"{label}: iterations"] = float(np.mean(iters))
+    return row
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=80)
@@ -112,6 +150,8 @@ def main() -> None:
     print(f"potential-field MPC, {len(obs_list)} closed-loop problems of forest seed 0 "
           "(per call, incl. setup; one core)")
     print(format_table(rows))
+    print("\nIPOPT (default) per call, the same warm-started problems: setup vs iterations")
+    print(format_table([anatomy(obs_list, robot, n, step) for n, step in ((6, 0.4), (20, 0.12))]))
 
 
 if __name__ == "__main__":

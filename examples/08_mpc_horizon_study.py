@@ -84,12 +84,12 @@ def smallest_n(rows: list[dict], threshold: float = 1.0) -> dict[tuple[str, floa
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| scenario | m | N | success | median time to goal (s) | collided | runs |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| scenario | m | N | success | median time to goal (s) | collided | errors | runs |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         m = "0" if r["terminal_weight"] == 0 else f"{r['terminal_weight']:g}‖x_N − x_t‖²"
         t = "–" if np.isnan(r["time_to_goal"]) else f"{r['time_to_goal']:.2f}"
-        lines.append(f"| {r['scenario']} | {m} | {r['N']} | {r['success']:.2f} | {t} | {r['collided']} | {r['runs']} |")
+        lines.append(f"| {r['scenario']} | {m} | {r['N']} | {r['success']:.2f} | {t} | {r['collided']} | {r['errors']} | {r['runs']} |")
     lines += ["", "| scenario | m | smallest N that always succeeds |", "| --- | --- | --- |"]
     for (name, w_n), n in smallest_n(rows).items():
         m = "0" if w_n == 0 else f"{w_n:g}‖x_N − x_t‖²"
