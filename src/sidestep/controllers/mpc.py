@@ -84,9 +84,10 @@ class MPCParams:
     v_min: float | None = param(None, "lowest speed (m/s); None: the robot's")
     omega_max: float | None = param(None, "turn-rate bound (rad/s); None: the robot's")
     integrator: Literal["exact", "rk4"] = param("exact", "unicycle discretisation: exact arcs or RK4")
-    solver: Literal["ipopt", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
-        "ipopt", "NLP solver: IPOPT, fatrop (structure-exploiting interior point) or CasADi's "
-        "sqpmethod on the named QP solver")
+    solver: Literal["ddp", "ipopt", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
+        "ddp", "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
+        "repulsion as a cost; otherwise IPOPT); 'ipopt', 'fatrop' (structure-exploiting "
+        "interior point) or CasADi's sqpmethod on the named QP solver")
     restarts: bool = param(
         True, "when the warm-started plan stalls (see progress), also solve from left- and "
         "right-turning guesses and keep the cheapest: breaks symmetric local minima")
@@ -243,9 +244,15 @@ class MPC(Controller):
 
         p = self.params
         solver = p.solver if self.formulation == "cost" else "ipopt"
+        if solver == "ddp" and self.model != "unicycle":
+            solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
         shape = _mpc_ocp.OcpShape(p.horizon, p.step, p.max_obstacles, self.model, p.integrator,
                                   self.formulation, solver, p.max_iter, p.tol, p.substeps,
                                   p.max_polygons if p.obstacles == "map" else 0, p.max_edges)
+        if solver == "ddp":
+            from . import _mpc_ddp
+
+            return _mpc_ddp.get(shape)
         return _mpc_ocp.get(shape)
 
     def _weights(self, v_max: float) -> list[float]:
@@ -290,6 +297,12 @@ class MPC(Controller):
     def _solve(self, ocp: Any, w0: np.ndarray, par: np.ndarray, lbx: np.ndarray, ubx: np.ndarray,
                lam0: tuple[np.ndarray, np.ndarray] | None) -> tuple:
         """One NLP solve: (ok, status, iterations, w*, (λ_x, λ_g), V*); never raises."""
+        if not hasattr(ocp, "lbg"):  # the Riccati-Newton solver: inputs only, no multipliers
+            N, p = self.params.horizon, self.params
+            U0 = np.array([w0[ocp.u_index(k)] for k in range(N)])
+            lo, hi = lbx[ocp.u_index(0)], ubx[ocp.u_index(0)]
+            ok, status, iters, w, f = ocp.solve(U0, par, lo, hi, p.max_iter, p.tol)
+            return ok, status, iters, w, None, f
         args: dict[str, Any] = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
         if lam0 is not None:
             args.update(lam_x0=lam0[0], lam_g0=lam0[1])
