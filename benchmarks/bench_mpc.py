@@ -55,7 +55,8 @@ PREVIOUS_IPOPT = (("mu_init", 1e-2), ("acceptable_tol", 1e-4), ("acceptable_iter
                   ("warm_start_slack_bound_push", 1e-3))
 VARIANTS = (  # name, controller parameters, solver option overrides
     ("ipopt, previous options", {"solver": "ipopt"}, PREVIOUS_IPOPT),
-    ("ipopt (default)", {"solver": "ipopt"}, ()),
+    ("ddp", {"solver": "ddp"}, ()),
+    ("ipopt", {"solver": "ipopt"}, ()),
     ("ipopt, tol 1e-4", {"solver": "ipopt", "tol": 1e-4}, ()),
     ("fatrop", {"solver": "fatrop"}, ()),
     ("sqpmethod + qrqp", {"solver": "sqp_qrqp", "max_iter": 30}, ()),
@@ -71,7 +72,9 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
         build = c._ocp
         c._ocp = lambda: _mpc_ocp.get(dataclasses.replace(build().shape, options=options))
     c.reset(obs_list[0].goal, robot)
-    c.compute(obs_list[0])  # builds the solver
+    for o in obs_list:  # builds the solvers (ddp: one per number of disc slots in use)
+        c.compute(o)
+    c.reset(obs_list[0].goal, robot)
     times, failures, iters = [], 0, 0
     for o in obs_list:
         if not warm:
@@ -88,13 +91,14 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
     """Where an IPOPT call's time goes: the same warm-started problems solved with at most 0
     iterations (IPOPT's per-call setup and the first evaluations) and to convergence, each
     beside the time its function evaluations took (CasADi's ``t_wall_nlp_*`` statistics)."""
-    c = make("mpc", {"horizon": n, "step": step, "restarts": False})
+    c = make("mpc", {"horizon": n, "step": step, "restarts": False, "solver": "ipopt"})
     problems = []
     solve = c._solve
 
-    def record(ocp, w0, par, lbx, ubx, lam0):
-        problems.append((w0, par, lbx, ubx, lam0))
-        return solve(ocp, w0, par, lbx, ubx, lam0)
+    def record(ocp, x_hat, u_guess, par, lo, hi, lam0):
+        w0 = c._pack(ocp, c.predict(x_hat, u_guess), u_guess)
+        problems.append((w0, par, *c._box(ocp, lo, hi), lam0))
+        return solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
 
     c._solve = record
     c.reset(obs_list[0].goal, robot)
@@ -123,7 +127,7 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=80)
-    ap.add_argument("--quick", action="store_true", help="IPOPT variants only")
+    ap.add_argument("--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only")
     a = ap.parse_args()
     obs_list, robot = observations(a.steps)
     stdout = os.dup(1)

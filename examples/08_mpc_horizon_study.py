@@ -25,7 +25,7 @@ SCENARIOS = ("pf_trap_wall", "pf_trap_symmetric", "u_trap", "forest")
 
 
 def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
-          scenarios: tuple[str, ...] = SCENARIOS) -> list:
+          scenarios: tuple[str, ...] = SCENARIOS, solver: str | None = None) -> list:
     """One bench task per (scenario, terminal weight, N, seed); the traps are deterministic
     (seed 0 only), the forest is drawn anew from every seed."""
     from sidestep.bench import Settings, plan
@@ -35,14 +35,17 @@ def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
         source = sidestep.load(name).source
         for w_n in terminal_weights:
             for n in horizons:
-                settings = Settings(params={"mpc": {"horizon": n, "terminal_weight": w_n}})
+                params = {"horizon": n, "terminal_weight": w_n}
+                if solver:
+                    params["solver"] = solver
+                settings = Settings(params={"mpc": params})
                 out += plan([source], ["mpc"], settings, seeds if name == "forest" else 1).tasks
     return out
 
 
 def study(horizons: list[int], seeds: int, terminal_weights: list[float],
           scenarios: tuple[str, ...] = SCENARIOS, out: Path | None = None,
-          jobs: int | None = 1) -> list[dict]:
+          jobs: int | None = 1, solver: str | None = None) -> list[dict]:
     """One row per (scenario, terminal weight, N): success rate and median time to goal.
 
     The runs go through the bench runner: each is written to ``out/runs.jsonl`` as it ends,
@@ -51,7 +54,7 @@ def study(horizons: list[int], seeds: int, terminal_weights: list[float],
 
     from sidestep.bench import Plan, run
 
-    plan = Plan(tasks(horizons, seeds, terminal_weights, scenarios), [])
+    plan = Plan(tasks(horizons, seeds, terminal_weights, scenarios, solver), [])
     with tempfile.TemporaryDirectory() as tmp:
         records = run(plan, out or tmp, jobs)
     rows = []
@@ -133,9 +136,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--scenarios", nargs="*", default=list(SCENARIOS))
     ap.add_argument("--out", type=Path, default=Path("out/mpc_horizon_study"))
     ap.add_argument("--jobs", "-j", type=int, default=None, help="worker processes (default: every core)")
+    ap.add_argument("--solver", default=None, help="the mpc's solver (default: its default)")
     a = ap.parse_args(argv)
     horizons, seeds = (list(range(1, 16)), 20) if a.full else (a.horizons, a.seeds)
-    rows = study(horizons, seeds, a.terminal_weights, tuple(a.scenarios), a.out, a.jobs)
+    rows = study(horizons, seeds, a.terminal_weights, tuple(a.scenarios), a.out, a.jobs, a.solver)
     a.out.mkdir(parents=True, exist_ok=True)
     text = table(rows)
     (a.out / "table.md").write_text(text + "\n", encoding="utf-8")

@@ -17,7 +17,8 @@ problem solves the LQ problem with these data, by the backward recursion (P_N, s
     P ← Q_zz + KᵀQ_uuK + KᵀQ_uz + Q_uzᵀK,   s ← q_z + KᵀQ_uu k + Kᵀq_u + Q_uzᵀ k.
 
 The repulsive field makes H indefinite: where Q_uu is not positive definite it is shifted by
-(μ − λ_min(Q_uu)) I, which is the LQ problem with H_uu shifted at that stage only, so every step
+(|λ_min| − λ_min + μ) I (its least eigenvalue mirrored), which is the LQ problem with H_uu
+shifted at that stage only, so every step
 is a descent direction (the Levenberg–Marquardt μ ≥ 0 grows when a line search fails).
 
 Control limits as in control-limited DDP (Tassa, Mansard & Todorov, ICRA 2014): k_k minimises
@@ -45,6 +46,7 @@ from ._mpc_ocp import WEIGHTS, OcpShape, _rk4, _unicycle_exact, repulsive_potent
 _CACHE: dict[OcpShape, "Ddp"] = {}
 _RHO_MIN = 0.02  # the continuation point of repulsive_potential_ca
 _ALPHAS = tuple(0.5**i for i in range(11))  # 1 … ~1e-3
+_SADDLE_STEPS = tuple(0.5**i for i in range(15))  # of half the input range: 1 … ~6e-5
 _ACCEPTABLE = 1e-3  # a stalled line search still counts as a solution below this gradient
 
 
@@ -63,6 +65,13 @@ def _rep_derivatives(ca: Any, rho: Any, k_rep: Any, rho_0: Any) -> tuple[Any, An
     d1 = ca.if_else(inside, slope, -k_rep * t / rc**2)
     d2 = ca.if_else(inside, 0, (t > 0) * k_rep / rc**4 + 2 * k_rep * t / rc**3)
     return d1, d2
+
+
+def _flip(ca: Any, lam: Any, eps: Any) -> Any:
+    """The shift that takes an eigenvalue λ < ε of Q_uu to |λ| + ε (none for λ ≥ ε): the
+    negative curvature mirrored, not flattened to ε, so that the feedback gain K = −Q_uu⁻¹Q_uz
+    and with it the cost-to-go P stay of the problem's own scale."""
+    return ca.if_else(lam < eps, ca.fabs(lam) + eps - lam, 0)
 
 
 class Ddp:
@@ -94,9 +103,13 @@ class Ddp:
         return w.ravel()[: self.n_w]
 
     def terms(self, w: np.ndarray, par: np.ndarray) -> list[float]:
+        """The cost terms (goal, repulsion, input, rate, terminal, slack) of the plan in w."""
+        ws = self._workspace()
         N = self.shape.horizon
-        U = np.concatenate([w, np.zeros(2)]).reshape(N + 1, 5)[:N, 3:].T
-        return [float(t) for t in self._terms(U, par)]
+        ws.U[:] = np.concatenate([w, np.zeros(2)]).reshape(N + 1, 5)[:N, 3:].ravel()
+        ws.par[:] = par
+        ws.backward()
+        return ws.terms.tolist()
 
     # ------------------------------------------------------------------------- generation
     def _build(self, ca: Any) -> None:
@@ -142,23 +155,27 @@ class Ddp:
             poly_g, poly_H = ca.gradient(poly_c, ps), ca.hessian(poly_c, ps)[0]
             Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H])
 
-        def point_cost(p: Any, grad: bool) -> tuple:
-            """Stage cost at one chord point (weight 1/S): value, and gradient and Hessian in p."""
+        def point_cost_expr(p: Any, grad: bool) -> tuple:
+            """Stage cost at one chord point (weight 1/S): its goal and repulsion terms, and
+            with grad the gradient and Hessian of their sum in p."""
             d = q_obs - ca.repmat(p, 1, M)  # (2, M)
             dist = ca.sqrt(ca.sum1(d**2) + 1e-9)  # (1, M)
             rho = dist.T - r_obs
             rep = repulsive_potential_ca(ca, rho, k_rep, rho_0)
-            c = w_g * ca.sumsqr(p - goal) + beta * ca.sum1(rep)
+            c_rep = beta * ca.sum1(rep)
             if P:
                 pc = Fpoly(p, par)
-                c += beta * pc[0]
+                c_rep += beta * pc[0]
+            c = ca.vertcat(w_g * ca.sumsqr(p - goal), c_rep)  # goal and repulsion terms
             if not grad:
                 return c / S, None, None
             d1, d2 = _rep_derivatives(ca, rho, k_rep, rho_0)
             n = d / ca.repmat(dist, 2, 1)  # unit vectors p → q_j; ∇ρ = −n, ∇²ρ = (I − nnᵀ)/dist
             g = 2 * w_g * (p - goal) - beta * ca.mtimes(n, d1)
-            a_ = (d2.T - d1.T / dist)  # U'' − U'/dist
-            b_ = d1.T / dist
+            # U'(ρ)∇²ρ is singular at a disc's centre: inside a disc (dist < r_j, ρ < 0) its
+            # curvature is taken at dist = r_j, which keeps Newton's step finite there
+            b_ = d1.T / ca.fmax(dist, r_obs.T)
+            a_ = d2.T - b_  # U'' − U'/dist
             hxx = ca.sum2(a_ * n[0, :] ** 2 + b_)
             hxy = ca.sum2(a_ * n[0, :] * n[1, :])
             hyy = ca.sum2(a_ * n[1, :] ** 2 + b_)
@@ -168,19 +185,31 @@ class Ddp:
                 H += beta * pc[2]
             return c / S, g / S, H / S
 
+        # the chord points' terms as functions, called rather than inlined on long horizons:
+        # the generated code then stays small enough to remain in cache
+        call = {"never_inline": N * S > 30}
+        c_, g_, H_ = point_cost_expr(ps, True)
+        Fpt = ca.Function("point_cost", [ps, par], [c_, g_, H_], call)
+        Fpv = ca.Function("point_value", [ps, par], [point_cost_expr(ps, False)[0]], call)
+
+        def point_cost(p: Any, grad: bool) -> tuple:
+            if grad:
+                return Fpt(p, par)
+            return Fpv(p, par), None, None
+
         def stage(x: Any, up: Any, u: Any, grad: bool) -> tuple:
-            """ℓ_k(z, u) and, with grad, x_{k+1}, f's Jacobian, ℓ_z (5), ℓ_u (2), the Hessian of ℓ
+            """ℓ_k(z, u) as its terms (goal, repulsion, input, rate) and, with grad, x_{k+1}, f's Jacobian, ℓ_z (5), ℓ_u (2), the Hessian of ℓ
             over (x, up, u) without f's curvature, and γ: the weight of f[:2]'s curvature."""
             if grad:
                 x1, Jf = Fd(x, u)
             else:
                 x1 = F(x, u)
             du = u - up
-            l_val = ca.dot(R, u**2) + ca.dot(Sw, du**2)
+            l_val = ca.vertcat(0, 0, ca.dot(R, u**2), ca.dot(Sw, du**2))
             if not grad:
                 for j in range(1, S + 1):
-                    l_val += point_cost(x[:2] + (j / S) * (x1[:2] - x[:2]), False)[0]
-                return l_val, x1
+                    l_val[:2] += point_cost(x[:2] + (j / S) * (x1[:2] - x[:2]), False)[0]
+                return ca.sum1(l_val), x1
             l_xu = ca.SX.zeros(5)  # over (x, u)
             H_xu = ca.SX.zeros(5, 5)
             gamma = ca.SX.zeros(2)
@@ -188,7 +217,7 @@ class Ddp:
             for j in range(1, S + 1):
                 tj = j / S
                 c, g, Hp = point_cost(x[:2] + tj * (x1[:2] - x[:2]), True)
-                l_val += c
+                l_val[:2] += c
                 Jp = (1 - tj) * sel + tj * Jf[:2, :]
                 l_xu += ca.mtimes(Jp.T, g)
                 H_xu += ca.mtimes([Jp.T, Hp, Jp])
@@ -213,22 +242,23 @@ class Ddp:
         # ---- backward pass: rollout, derivatives, costates, Riccati with the box QP
         X = [x_hat]
         data = []
-        J0 = 0
+        T0 = ca.SX.zeros(4)
         up = u_prev
         for k in range(N):
             lv, x1, Jf, l_xu, l_up, H_xu, gamma = stage(X[k], up, U[:, k], True)
-            J0 += lv
+            T0 += lv
             data.append((Jf, l_xu, l_up, H_xu, gamma))
             up = U[:, k]
             X.append(x1)
         eN = X[N][:2] - goal
-        J0 += W["terminal_weight"] * ca.sumsqr(eN)
+        terms = ca.vertcat(T0, W["terminal_weight"] * ca.sumsqr(eN), 0)
+        J0 = ca.sum1(terms)
         lam = ca.vertcat(2 * W["terminal_weight"] * eN, 0)  # λ_N = m_x
         m_xx = ca.diagcat(2 * W["terminal_weight"] * ca.SX.eye(2), ca.SX.zeros(1, 1))
         Pm = ca.diagcat(m_xx, ca.SX.zeros(2, 2))  # over z = (x, up)
         sv = ca.vertcat(lam, ca.SX.zeros(2))
         lam_up_next = ca.SX.zeros(2)  # ∂ℓ_{k+1}/∂u_k through the rate term
-        kff, Kfb, grads = [None] * N, [None] * N, [None] * N
+        kff, Kfb, grads, curv, dirs = [None] * N, [None] * N, [None] * N, [None] * N, [None] * N
         dJ1 = dJ2 = 0
         for k in reversed(range(N)):
             Jf, l_xu, l_up, H_xu, gamma = data[k]
@@ -255,7 +285,7 @@ class Ddp:
             a0, b, c0 = Q_uu[0, 0], 0.5 * (Q_uu[0, 1] + Q_uu[1, 0]), Q_uu[1, 1]
             eps = 1e-8 * (1 + ca.fabs(a0) + ca.fabs(c0))
             lmin = 0.5 * (a0 + c0) - ca.sqrt(0.25 * (a0 - c0) ** 2 + b**2)
-            shift = ca.fmax(0, eps - lmin) + mu
+            shift = _flip(ca, lmin, eps) + mu
             a, c = a0 + shift, c0 + shift
             # 1. which inputs the step clamps: the box QP of the (convexified) model, with the
             #    bounds of δu around ū_k, solved exactly (interior point, else the best edge)
@@ -285,8 +315,8 @@ class Ddp:
             f2 = 1 - ca.logic_or(d2 <= l2 + tiny, d2 >= u2 - tiny) * (1 - free)
             # 2. the Newton step in the free inputs, the clamped ones held at their bound; the
             #    model convexified only where its free block is not positive definite
-            s1 = ca.fmax(0, eps - a0) + mu  # one input free
-            s2 = ca.fmax(0, eps - c0) + mu
+            s1 = _flip(ca, a0, eps) + mu  # one input free
+            s2 = _flip(ca, c0, eps) + mu
             ab, cb = a0 + shift, c0 + shift  # both free
             detb = ab * cb - b**2
             k_both = ca.vertcat(-cb * q1 + b * q2, b * q1 - ab * q2) / detb
@@ -303,6 +333,13 @@ class Ddp:
             sh2 = w_b * shift + w_2 * s2
             Qr = ca.vertcat(ca.horzcat(a0 + sh1, b), ca.horzcat(b, c0 + sh2))
             kff[k], Kfb[k] = kk, K
+            # the least curvature of the model in the free inputs, and its direction: negative
+            # at a saddle point of V, which a Newton step does not leave
+            ev1, ev2 = ca.vertcat(b, lmin - a0), ca.vertcat(lmin - c0, b)
+            ev = ca.if_else(ca.sumsqr(ev1) >= ca.sumsqr(ev2), ev1, ev2)
+            ev = ev / ca.sqrt(ca.sumsqr(ev) + 1e-300)
+            curv[k] = w_b * lmin + w_1 * a0 + w_2 * c0 + w_0 * 1e30
+            dirs[k] = w_b * ev + w_1 * ca.vertcat(1, 0) + w_2 * ca.vertcat(0, 1)
             dJ1 += ca.dot(kk, q_u)
             dJ2 += 0.5 * ca.dot(kk, ca.mtimes(Qr, kk))
             KQ = ca.mtimes(K.T, Qr)
@@ -318,7 +355,8 @@ class Ddp:
         kmat, Kmat = ca.horzcat(*kff), ca.horzcat(*Kfb)
         opts = {"cse": True}
         self._direction = ca.Function("ddp_backward", [U, par, lo, hi, mu],
-                                      [J0, pg, kmat, Kmat, Xb, dJ1, dJ2], opts)
+                                      [J0, pg, kmat, Kmat, Xb, dJ1, dJ2, terms,
+                                       ca.vertcat(*curv), ca.horzcat(*dirs)], opts)
 
         # ---- forward trial at step length α
         alpha = ca.SX.sym("alpha")
@@ -338,25 +376,6 @@ class Ddp:
         self._trial = ca.Function("ddp_forward", [U, kin, Kin, Xin, par, lo, hi, alpha],
                                   [Unew, Jn, Xn], opts)
 
-        # ---- the cost terms of a plan (as _mpc_ocp's terms)
-        Jg = Jr = Ji = Jrate = 0
-        x, up = x_hat, u_prev
-        for k in range(N):
-            x1 = F(x, U[:, k])
-            for j in range(1, S + 1):
-                p = x[:2] + (j / S) * (x1[:2] - x[:2])
-                Jg += w_g / S * ca.sumsqr(p - goal)
-                d = q_obs - ca.repmat(p, 1, M)
-                rho = ca.sqrt(ca.sum1(d**2) + 1e-9).T - r_obs
-                if P:
-                    rho = ca.vertcat(rho, poly_rho(p))
-                Jr += beta / S * ca.sum1(repulsive_potential_ca(ca, rho, k_rep, rho_0))
-            Ji += ca.dot(R, U[:, k] ** 2)
-            Jrate += ca.dot(Sw, (U[:, k] - up) ** 2)
-            x, up = x1, U[:, k]
-        Jt = W["terminal_weight"] * ca.sumsqr(x[:2] - goal)
-        self._terms = ca.Function("ddp_terms", [U, par], [Jg, Jr, Ji, Jrate, Jt, 0])
-
     # ------------------------------------------------------------------------------ solve
     def _workspace(self) -> "_Workspace":
         ws = getattr(self._local, "ws", None)
@@ -365,24 +384,27 @@ class Ddp:
         return ws
 
     def solve(self, U0: np.ndarray, par: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-              max_iter: int, tol: float) -> tuple[bool, str, int, np.ndarray | None, float]:
+              max_iter: int, tol: float) -> tuple:
         """Projected Newton iterations from the inputs U0 (N, 2): (ok, status, iterations,
-        the decision vector (x_0, u_0, …, x_N), cost); never raises."""
+        the decision vector (x_0, u_0, …, x_N), cost, its terms); never raises."""
         ws = self._workspace()
         ws.U[:] = np.clip(np.asarray(U0, dtype=float), lo, hi).ravel()
         ws.par[:] = par
         ws.lo[:], ws.hi[:] = lo, hi
         ws.mu[0] = 0.0
-        it, status = 0, "max_iter"
+        it, status, slow = 0, "max_iter", 0
         while True:
             ws.backward()
             J, pg, d1, d2 = ws.J0[0], ws.pg[0], ws.dJ1[0], ws.dJ2[0]
             if not (np.isfinite(J) and np.isfinite(pg)):
-                return False, "non-finite cost or gradient", it, None, np.inf
-            if pg <= tol:
-                status = "success"
-                break
+                return False, "non-finite cost or gradient", it, None, np.inf, None
             if it >= max_iter:
+                break
+            if pg <= tol:
+                if self._leave_saddle(ws, J):
+                    it += 1
+                    continue
+                status = "success" if ws.curv.min() >= self._neg_curv(ws) else "saddle point"
                 break
             it += 1
             for a in _ALPHAS:
@@ -392,16 +414,60 @@ class Ddp:
                 if Jn < J and J - Jn >= -1e-4 * min(a * d1 + a * a * d2, 0.0):
                     ws.U[:] = ws.Un
                     ws.mu[0] = ws.mu[0] / 10 if ws.mu[0] > 1e-6 else 0.0
+                    slow = slow + 1 if J - Jn < 1e-10 * (1 + abs(J)) else 0
                     break
             else:  # no step length decreases the cost: convexify more (Levenberg–Marquardt)
                 ws.mu[0] = max(10 * ws.mu[0], 1e-4 * (1 + abs(J)))
                 if ws.mu[0] > 1e6 * (1 + abs(J)):
                     status = "acceptable" if pg <= _ACCEPTABLE else "line search failed"
                     break
+            if slow >= 3:  # three steps in a row too short to matter
+                ws.backward()  # the terms and plan of the point reached
+                status = "acceptable" if ws.pg[0] <= _ACCEPTABLE else "no progress"
+                J = ws.J0[0]
+                break
         U, X = ws.U.reshape(-1, 2), ws.X.reshape(-1, 3)
+        if it >= max_iter and pg <= tol:
+            status = "success" if ws.curv.min() >= self._neg_curv(ws) else "saddle point"
         if not (np.all(np.isfinite(U)) and np.all(np.isfinite(X))):
-            return False, "non-finite plan", it, None, np.inf
-        return status in ("success", "acceptable"), status, it, self.pack(X.T, U.T), float(J)
+            return False, "non-finite plan", it, None, np.inf, None
+        # the terms are those of the plan returned: the last backward pass was at U
+        return (status in ("success", "acceptable", "saddle point"), status, it, self.pack(X.T, U.T), float(J),
+                ws.terms.tolist())
+
+
+    @staticmethod
+    def _neg_curv(ws: "_Workspace") -> float:
+        return -1e-6 * (1 + abs(ws.J0[0]))
+
+    def _leave_saddle(self, ws: "_Workspace", J: float) -> bool:
+        """At a stationary point with negative curvature (a symmetric plan into an obstacle,
+        say), step along the direction of least curvature of the last stage whose Q_uu has a
+        negative eigenvalue, the stages after it following the Riccati feedback — unmodified
+        after that stage, so that V's curvature along the step is that eigenvalue — with either
+        sign, the step halved until the cost falls."""
+        neg = np.flatnonzero(ws.curv < self._neg_curv(ws))
+        if neg.size == 0:
+            return False
+        j = int(neg[-1])
+        k_saved = ws.k.copy()
+        d = ws.dirs[2 * j:2 * j + 2] * 0.5 * (ws.hi - ws.lo)
+        ws.alpha[0] = 1.0
+        best, best_u = J, None
+        for tau in _SADDLE_STEPS:
+            for sign in (1.0, -1.0):
+                ws.k[:] = 0.0
+                ws.k[2 * j:2 * j + 2] = sign * tau * d
+                ws.forward()
+                if ws.Jn[0] < best:
+                    best, best_u = ws.Jn[0], ws.Un.copy()
+            if best_u is not None:
+                break
+        ws.k[:] = k_saved
+        if best_u is None:
+            return False
+        ws.U[:] = best_u
+        return True
 
 
 class _Workspace:
@@ -415,12 +481,13 @@ class _Workspace:
         z = np.zeros
         self.U, self.par, self.lo, self.hi, self.mu = z(2 * N), z(n_par), z(2), z(2), z(1)
         self.J0, self.pg, self.k, self.K, self.X = z(1), z(1), z(2 * N), z(10 * N), z(3 * (N + 1))
-        self.dJ1, self.dJ2 = z(1), z(1)
+        self.dJ1, self.dJ2, self.terms, self.curv, self.dirs = z(1), z(1), z(6), z(N), z(2 * N)
         self.alpha, self.Un, self.Jn, self.Xn = z(1), z(2 * N), z(1), z(3 * (N + 1))
         self._fb, self.backward = ddp._direction.buffer()
         for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu)):
             self._fb.set_arg(i, memoryview(a))
-        for i, a in enumerate((self.J0, self.pg, self.k, self.K, self.X, self.dJ1, self.dJ2)):
+        for i, a in enumerate((self.J0, self.pg, self.k, self.K, self.X, self.dJ1, self.dJ2,
+                                 self.terms, self.curv, self.dirs)):
             self._fb.set_res(i, memoryview(a))
         self._tb, self.forward = ddp._trial.buffer()
         for i, a in enumerate((self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)):

@@ -84,8 +84,8 @@ class MPCParams:
     v_min: float | None = param(None, "lowest speed (m/s); None: the robot's")
     omega_max: float | None = param(None, "turn-rate bound (rad/s); None: the robot's")
     integrator: Literal["exact", "rk4"] = param("exact", "unicycle discretisation: exact arcs or RK4")
-    solver: Literal["ddp", "ipopt", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
-        "ddp", "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
+    solver: Literal["ipopt", "ddp", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
+        "ipopt", "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
         "repulsion as a cost; otherwise IPOPT); 'ipopt', 'fatrop' (structure-exploiting "
         "interior point) or CasADi's sqpmethod on the named QP solver")
     restarts: bool = param(
@@ -239,14 +239,17 @@ class MPC(Controller):
         return np.array(polys)[order], np.array(margins)[order]
 
     # ------------------------------------------------------------------------------ solve
-    def _ocp(self) -> Any:
+    def _ocp(self, n_slots: int | None = None) -> Any:
+        """The (cached) solver of this problem shape, with ``n_slots`` disc slots (default
+        ``max_obstacles``)."""
         from . import _mpc_ocp
 
         p = self.params
         solver = p.solver if self.formulation == "cost" else "ipopt"
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
-        shape = _mpc_ocp.OcpShape(p.horizon, p.step, p.max_obstacles, self.model, p.integrator,
+        M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
+        shape = _mpc_ocp.OcpShape(p.horizon, p.step, M, self.model, p.integrator,
                                   self.formulation, solver, p.max_iter, p.tol, p.substeps,
                                   p.max_polygons if p.obstacles == "map" else 0, p.max_edges)
         if solver == "ddp":
@@ -294,22 +297,23 @@ class MPC(Controller):
         w = np.clip(err / (N * self.params.step), lo[1], hi[1])
         return np.tile([np.clip(0.5 * hi[0], lo[0], hi[0]), w], (N, 1))
 
-    def _solve(self, ocp: Any, w0: np.ndarray, par: np.ndarray, lbx: np.ndarray, ubx: np.ndarray,
-               lam0: tuple[np.ndarray, np.ndarray] | None) -> tuple:
-        """One NLP solve: (ok, status, iterations, w*, (λ_x, λ_g), V*); never raises."""
-        if not hasattr(ocp, "lbg"):  # the Riccati-Newton solver: inputs only, no multipliers
-            N, p = self.params.horizon, self.params
-            U0 = np.array([w0[ocp.u_index(k)] for k in range(N)])
-            lo, hi = lbx[ocp.u_index(0)], ubx[ocp.u_index(0)]
-            ok, status, iters, w, f = ocp.solve(U0, par, lo, hi, p.max_iter, p.tol)
-            return ok, status, iters, w, None, f
+    def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
+               lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None) -> tuple:
+        """One solve from the inputs u_guess (N, 2): (ok, status, iterations, w*, (λ_x, λ_g),
+        V*, cost terms or None); never raises."""
+        p = self.params
+        if not hasattr(ocp, "lbg"):  # the Riccati-Newton solver: the inputs only, no multipliers
+            ok, status, iters, w, f, terms = ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
+            return ok, status, iters, w, None, f, terms
+        w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
+        lbx, ubx = self._box(ocp, lo, hi)
         args: dict[str, Any] = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
         if lam0 is not None:
             args.update(lam_x0=lam0[0], lam_g0=lam0[1])
         try:
             sol = ocp.solver(**args)
         except RuntimeError as e:  # CasADi raises on a NaN in a function evaluation
-            return False, f"exception: {e}".splitlines()[0][:120], 0, None, None, np.inf
+            return False, f"exception: {e}".splitlines()[0][:120], 0, None, None, np.inf, None
         st = ocp.solver.stats()
         status = str(st.get("return_status", "unknown"))
         w = np.asarray(sol["x"]).ravel()
@@ -317,7 +321,7 @@ class MPC(Controller):
         ok = (bool(st.get("success", False)) or status in _GOOD) and bool(np.all(np.isfinite(w)))
         ok = ok and np.isfinite(f)
         lam = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        return ok, status, int(st.get("iter_count", 0)), w, lam, f
+        return ok, status, int(st.get("iter_count", 0)), w, lam, f, None
 
     def _stalled(self, ocp: Any, w: np.ndarray, x_hat: np.ndarray) -> bool:
         """The plan ends no closer to the goal than ``progress`` times its reach."""
@@ -327,8 +331,27 @@ class MPC(Controller):
         gain = np.linalg.norm(x_hat[:2] - self.goal) - np.linalg.norm(x_end - self.goal)
         return bool(gain < p.progress * reach)
 
+    def _collides(self, ocp: Any, w: np.ndarray, q: np.ndarray, r: np.ndarray,
+                  segs: np.ndarray, r_poly: np.ndarray) -> bool:
+        """A point of the plan at which the cost is charged (the states and the chord points
+        between them) lies inside an obstacle: its clearance is below zero."""
+        xs = np.array([w[ocp.x_index(k)][:2] for k in range(self.params.horizon + 1)])
+        t = np.arange(1, self.params.substeps + 1)[:, None, None] / self.params.substeps
+        xy = (xs[:-1] + t * (xs[1:] - xs[:-1])).reshape(-1, 2)
+        d = np.linalg.norm(xy[:, None, :] - q[None, :, :], axis=2) - r[None, :]
+        if d.size and np.nanmin(d) < 0:
+            return True
+        E = self.params.max_edges
+        for i in range(len(r_poly)):
+            e = segs[i * E:(i + 1) * E]
+            if any(_segment_distance(x, e).min() < r_poly[i] for x in xy):
+                return True
+        return False
+
     def _detour_guesses(self, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
-        """Arcs turning left and right (holonomic: sideways moves), at half the bounds."""
+        """Arcs turning left and right (holonomic: sideways moves), at half the bounds, and
+        (unicycle, ``ddp``) turns on the spot, for when every moving guess leads back into the
+        same basin."""
         N = self.params.horizon
         if self.model == "single_integrator":
             to_goal = self.goal - self._pose[:2]
@@ -336,20 +359,36 @@ class MPC(Controller):
             side = np.array([-n[1], n[0]]) * 0.5 * hi[0]
             return [np.tile(side, (N, 1)), np.tile(-side, (N, 1))]
         v = np.clip(0.5 * hi[0], lo[0], hi[0])
-        return [np.tile([v, 0.5 * hi[1]], (N, 1)), np.tile([v, 0.5 * lo[1]], (N, 1))]
+        guesses = [np.tile([v, 0.5 * hi[1]], (N, 1)), np.tile([v, 0.5 * lo[1]], (N, 1))]
+        if self.params.solver == "ddp":
+            v0 = np.clip(0.0, lo[0], hi[0])
+            guesses += [np.tile([v0, 0.5 * hi[1]], (N, 1)), np.tile([v0, 0.5 * lo[1]], (N, 1))]
+        return guesses
+
+    def _slots_needed(self, q: np.ndarray, r_disc: np.ndarray, pose: np.ndarray,
+                      lo: np.ndarray, hi: np.ndarray) -> int:
+        """Disc slots that can matter over the horizon, in steps of 8 (at most ``max_obstacles``).
+        Every predicted point lies within the reach N·h·max|v| of the pose, so a disc whose
+        clearance from the pose exceeds ρ_0 + reach adds nothing to the cost nor to its
+        derivatives anywhere the plan can go; the discs come closest first."""
+        p = self.params
+        reach = p.horizon * p.step * max(abs(lo[0]), abs(hi[0]))
+        rho = np.linalg.norm(q - pose[:2], axis=1) - r_disc - self.robot.radius
+        n = int(np.count_nonzero(~(rho >= p.rho_0 + reach)))  # NaN counts as relevant
+        return int(min(p.max_obstacles, 8 * max(1, -(-n // 8))))
 
     def compute(self, obs: Observation) -> np.ndarray:
         p = self.params
-        ocp = self._ocp()
         lo, hi = self.bounds()
         q, r_disc = self.obstacle_points(obs)
+        ocp = self._ocp(self._slots_needed(q, r_disc, obs.pose, lo, hi))
         segs, margins = self.obstacle_polygons(obs)
-        M, N, R = p.max_obstacles, p.horizon, self.robot.radius
+        M, N, R = ocp.shape.n_obstacles, p.horizon, self.robot.radius
         far = obs.pose[:2] + 1e4
         q_slots = np.tile(far, (M, 1))
         r_slots = np.full(M, R)
-        q_slots[: len(q)] = q
-        r_slots[: len(q)] += r_disc
+        q_slots[: len(q)] = q[:M]
+        r_slots[: len(q)] += r_disc[:M]
         P = ocp.shape.n_polygons
         seg_slots = np.tile(np.concatenate([far, far + 1.0]), (P * p.max_edges, 1))
         seg_slots[: segs.size // 4] = segs.reshape(-1, 4)
@@ -366,21 +405,29 @@ class MPC(Controller):
         shifted = self._shifted(obs.dt)
         u_guess = shifted if shifted is not None else self._initial_guess(obs, lo, hi)
         u_guess = np.clip(u_guess, lo, hi)
-        w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
-        lbx, ubx = self._box(ocp, lo, hi)
 
         t0 = time.perf_counter()
         lam0 = self._lam if shifted is not None else None
-        ok, status, iters, w_opt, lam, f_opt = self._solve(ocp, w0, par, lbx, ubx, lam0)
+        ok, status, iters, w_opt, lam, f_opt, terms = self._solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
         restarts = 0
-        if p.restarts and (not ok or self._stalled(ocp, w_opt, x_hat)):
-            # a symmetric or stalled plan is a local minimum: try turning guesses as well
+        slots = (q_slots, r_slots, seg_slots, rp_slots)
+        # ddp, a Newton method, stops at the stationary point nearest its start: there a plan
+        # that enters an obstacle or is a saddle point also calls for the restarts
+        newton = not hasattr(ocp, "lbg")
+        hits = ok and newton and self._collides(ocp, w_opt, *slots)
+        if p.restarts and (not ok or status == "saddle point" or hits
+                           or self._stalled(ocp, w_opt, x_hat)):
+            # a symmetric, stalled or colliding plan is a local minimum: try turning guesses
+            # as well; a plan that stays out of the obstacles beats one that does not, then
+            # the cheaper one wins
             for guess in self._detour_guesses(lo, hi):
-                w_try = self._pack(ocp, self.predict(x_hat, guess), guess)
-                r = self._solve(ocp, w_try, par, lbx, ubx, None)
+                r = self._solve(ocp, x_hat, guess, par, lo, hi, None)
                 restarts += 1
-                if r[0] and (not ok or r[5] < f_opt - 1e-9):
-                    ok, status, w_opt, lam, f_opt = r[0], r[1], r[3], r[4], r[5]
+                if r[0]:
+                    r_hits = newton and self._collides(ocp, r[3], *slots)
+                    if not ok or (r_hits, r[5]) < (hits, f_opt - 1e-9):
+                        ok, status, w_opt, lam, f_opt, terms = r[0], r[1], r[3], r[4], r[5], r[6]
+                        hits = r_hits
                 iters += r[2]
         solve_s = time.perf_counter() - t0
         self._counts["solves"] += 1
@@ -392,7 +439,8 @@ class MPC(Controller):
         if ok:
             xs, us = self._unpack(ocp, w_opt)
             self._plan_u, self._plan_age = us.copy(), 0.0
-            terms = [float(t) for t in ocp.terms(w_opt, par)]
+            if terms is None:
+                terms = [float(t) for t in ocp.terms(w_opt, par)]
             self._lam = lam
         else:
             self._counts["failures"] += 1

@@ -1,0 +1,211 @@
+"""The Riccati–Newton solver of the potential-field MPC (``solver: ddp``): its step is the exact
+projected Newton step of the single-shooting problem, it reaches the optimum IPOPT reaches, it
+leaves saddle points, and the disc slots it drops cannot change the solution."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+ca = pytest.importorskip("casadi")
+
+import sidestep  # noqa: E402
+from sidestep.controllers import make  # noqa: E402
+from sidestep.controllers.base import Observation  # noqa: E402
+from sidestep.dynamics import RobotModel, Unicycle  # noqa: E402
+from sidestep.sensors import Proximity  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def forest_problems():
+    """Observations of the closed loop of forest seed 0 (every 4th of the first 120 steps)."""
+    sc = sidestep.load("forest")
+    sim = sc.simulator(controller="mpc", params={"horizon": 6}, seed=0)
+    out = []
+    for i in range(120):
+        if sim.done:
+            break
+        tr = sim.tracks[0]
+        if i % 4 == 0:
+            prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
+            out.append(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
+                                   goal=sim.agents[0].goal.copy(), dt=sim.config.dt, proximity=prox))
+        sim.step()
+    return out, sim.agents[0].model
+
+
+def _recorded_solves(c, obs_list):
+    """Run the controller over obs_list and keep every solve's inputs: (ocp, u_guess, par, lo, hi)."""
+    calls = []
+    solve = c._solve
+
+    def record(ocp, x_hat, u_guess, par, lo, hi, lam0):
+        calls.append((ocp, u_guess.copy(), par.copy(), lo.copy(), hi.copy()))
+        return solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
+
+    c._solve = record
+    for o in obs_list:
+        c.compute(o)
+    c._solve = solve
+    return calls
+
+
+def _exact_reduced(ddp, par, lo, hi):
+    """V(U) of the single-shooting problem, its gradient and Hessian by CasADi's AD."""
+    N = ddp.shape.horizon
+    U = ca.SX.sym("U", 2, N)
+    J = ddp._trial(U, ca.DM.zeros(2, N), ca.DM.zeros(2, 5 * N), ca.DM.zeros(3, N + 1), par,
+                   [-1e9, -1e9], [1e9, 1e9], 0)[1]
+    u = ca.vec(U)
+    return ca.Function("V", [U], [J, ca.gradient(J, u), ca.hessian(J, u)[0]])
+
+
+@pytest.mark.parametrize("horizon, step", [(6, 0.4), (12, 0.2)])
+def test_the_step_is_the_projected_newton_step(forest_problems, horizon: int, step: float) -> None:
+    """δU of the backward pass (the forward pass at a vanishing step length) equals the Newton
+    step of the exact reduced Hessian in the inputs off their bounds; the gradient is V's."""
+    obs_list, robot = forest_problems
+    c = make("mpc", horizon=horizon, step=step, restarts=False, solver="ddp")
+    c.reset(obs_list[0].goal, robot)
+    checked = 0
+    points = []
+    for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
+        points.append((ddp, U0, par, lo, hi))  # the warm start and the first two iterates
+        for i in (1, 2):
+            w = ddp.solve(U0, par, lo, hi, i, 1e-12)[3]
+            points.append((ddp, np.array([w[ddp.u_index(k)] for k in range(horizon)]), par, lo, hi))
+    for ddp, U0, par, lo, hi in points:
+        V = _exact_reduced(ddp, par, lo, hi)
+        ws = ddp._workspace()
+        ws.U[:], ws.par[:], ws.lo[:], ws.hi[:], ws.mu[0] = U0.ravel(), par, lo, hi, 0.0
+        ws.backward()
+        J, g, H = (np.array(a) for a in V(U0.T))
+        g, H = g.ravel(), np.array(H)
+        u, lov, hiv = U0.ravel(), np.tile(lo, horizon), np.tile(hi, horizon)
+        assert J.item() == pytest.approx(ws.J0[0], rel=1e-12)
+        pg = np.abs(np.clip(u - g, lov, hiv) - u).max()
+        assert ws.pg[0] == pytest.approx(pg, rel=1e-8, abs=1e-12)
+        at_bound = (u <= lov + 1e-9) | (u >= hiv - 1e-9)
+        if np.any(at_bound[1::2]):
+            continue  # a turn rate at its bound: the stage-wise box QP may free it, Newton not
+        active = ((u <= lov + 1e-9) & (g > 0)) | ((u >= hiv - 1e-9) & (g < 0))
+        free = ~active
+        Hf = H[np.ix_(free, free)]
+        if np.linalg.eigvalsh(Hf).min() <= 1e-6 or ws.curv.min() <= 0:
+            continue  # Newton's step is only defined where the free block is positive definite
+        newton = np.zeros_like(u)
+        newton[free] = -np.linalg.solve(Hf, g[free])
+        if np.any((u + newton < lov - 1e-9) | (u + newton > hiv + 1e-9)):
+            continue  # the full step would hit a bound
+        if np.any(((u + ws.k <= lov + 1e-9) | (u + ws.k >= hiv - 1e-9)) & free):
+            continue  # the box QP clamps a feed-forward step at a bound (control-limited DDP)
+        ws.alpha[0] = 1e-7
+        ws.forward()
+        step_dir = (ws.Un - u) / 1e-7
+        held = (np.abs(step_dir) < 1e-9) & ((u <= lov + 1e-9) | (u >= hiv - 1e-9))
+        if np.any(held != active):
+            continue  # the stage-wise box QP holds another set of inputs at their bounds
+        assert np.allclose(step_dir, newton, atol=1e-4 * (1 + np.abs(newton).max())), (step_dir, newton)
+        checked += 1
+    assert checked >= 5
+
+
+def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
+    """From the same warm starts, ddp converges (projected gradient below tol, inputs in the
+    box) to IPOPT's cost or lower on all but a few problems: the problem is not convex, and
+    the two methods may settle in different local minima."""
+    obs_list, robot = forest_problems
+    c = make("mpc", horizon=6, restarts=False, solver="ddp")
+    c.reset(obs_list[0].goal, robot)
+    ip = make("mpc", horizon=6, restarts=False, solver="ipopt")
+    ip.reset(obs_list[0].goal, robot)
+    costs = []
+    for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
+        ok, status, _, w, f, terms = ddp.solve(U0, par, lo, hi, 100, 1e-6)
+        assert ok and status == "success"
+        assert f == pytest.approx(sum(terms), rel=1e-12)
+        U = np.array([w[ddp.u_index(k)] for k in range(6)])
+        assert np.all(U >= lo - 1e-12) and np.all(U <= hi + 1e-12)
+        ocp_ip = ip._ocp()
+        par_ip = _widen(par, ddp.shape.n_obstacles, ocp_ip.shape.n_obstacles)
+        r = ip._solve(ocp_ip, par[:3], U0, par_ip, lo, hi, None)
+        assert r[0]
+        costs.append((f, r[5]))
+    f_ddp, f_ip = np.array(costs).T
+    as_good = f_ddp <= f_ip + 1e-6 * (1 + np.abs(f_ip))
+    assert as_good.mean() >= 0.9, np.column_stack([f_ddp, f_ip])[~as_good]
+
+
+def _widen(par: np.ndarray, m_from: int, m_to: int) -> np.ndarray:
+    """The parameter vector of m_from disc slots as one of m_to slots (the extra ones far away)."""
+    head, q, r, rest = par[:7], par[7:7 + 2 * m_from], par[7 + 2 * m_from:7 + 3 * m_from], par[7 + 3 * m_from:]
+    far = par[:2] + 1e4
+    q2 = np.concatenate([q, np.tile(far, m_to - m_from)])
+    r2 = np.concatenate([r, np.full(m_to - m_from, r[-1] if len(r) else 0.15)])
+    return np.concatenate([head, q2, r2, rest])
+
+
+def test_dropped_disc_slots_change_nothing(forest_problems) -> None:
+    """The discs beyond ρ_0 + reach that the slot count leaves out do not change the plan."""
+    obs_list, robot = forest_problems
+    c = make("mpc", horizon=6, restarts=False, solver="ddp")
+    c.reset(obs_list[0].goal, robot)
+    full = c._ocp(24)
+    seen = set()
+    for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
+        seen.add(ddp.shape.n_obstacles)
+        if ddp.shape.n_obstacles == 24:
+            continue
+        a = ddp.solve(U0, par, lo, hi, 100, 1e-9)
+        b = full.solve(U0, _widen(par, ddp.shape.n_obstacles, 24), lo, hi, 100, 1e-9)
+        assert a[0] and b[0]
+        assert np.allclose(a[3], b[3], atol=1e-8) and a[4] == pytest.approx(b[4], rel=1e-12)
+    assert min(seen) < 24  # some problems did drop slots
+
+
+def test_a_saddle_point_is_left() -> None:
+    """A disc dead ahead on the straight line to the goal: the straight plan is stationary by
+    symmetry with negative curvature in ω; the solver turns off it to a cheaper plan."""
+    c = make("mpc", horizon=6, restarts=False, solver="ddp")
+    goal = np.array([4.0, 0.0])
+    c.reset(goal, RobotModel(Unicycle(), radius=0.15))
+    prox = Proximity(np.array([[1.2, 0.0]]), np.array([1.2]), np.array([0]))
+    obs = Observation(t=0.0, pose=np.zeros(3), velocity=np.array([0.5, 0.0]), goal=goal, dt=0.05,
+                      proximity=prox)
+    c.compute(obs)
+    assert c.info["success"] and c.info["status"] == "success"
+    w = c.info["inputs"][:, 1]
+    assert np.abs(w).max() > 0.1  # it turned
+    assert np.abs(c.info["predicted"][:, 1]).max() > 0.2  # and passes beside the disc
+    # the straight plan at full speed, the stationary point it left, costs more
+    straight = make("mpc", horizon=6, restarts=False, solver="ddp", omega_max=1e-9)
+    straight.reset(goal, RobotModel(Unicycle(), radius=0.15))
+    straight.compute(obs)
+    assert sum(c.info["cost"].values()) < sum(straight.info["cost"].values()) - 1e-3
+
+
+@pytest.mark.parametrize("solver", ["ddp", "ipopt"])
+def test_failures_fall_back_with_either_solver(solver: str) -> None:
+    sc = sidestep.load("corridor")
+    world, goal = sc.world(0), sc.agents[0].goal
+    from sidestep.sensors import ProximitySensor
+
+    c = make("mpc", horizon=6, step=0.4, solver=solver)
+    c.reset(goal, RobotModel(Unicycle(), radius=0.15))
+    pose = np.array([-4.0, 0.0, 0.0])
+    obs = Observation(t=0.0, pose=pose, velocity=np.zeros(2), goal=goal, dt=0.05,
+                      proximity=ProximitySensor().measure(world, pose), map=world)
+    c.compute(obs)
+    assert c.info["success"]
+    plan = c.info["inputs"].copy()
+    c.params = dataclasses.replace(c.params, max_iter=1, tol=1e-14)
+    u = c.compute(obs)
+    assert not c.info["success"] and c.info["fallback"] == "shifted"
+    assert np.allclose(u, plan[0])
+    nan = Proximity(np.array([[np.nan, 0.0]]), np.array([1.0]), np.array([0]))
+    c2 = make("mpc", horizon=4, restarts=False, solver=solver)
+    c2.reset(goal, RobotModel(Unicycle(), radius=0.15))
+    u = c2.compute(dataclasses.replace(obs, proximity=nan))
+    assert np.all(np.isfinite(u)) and np.allclose(u, 0.0) and c2.info["fallback"] == "stop"
