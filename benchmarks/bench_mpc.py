@@ -7,9 +7,12 @@ duals) of the same problems, N = 6 (h = 0.4 s) and N = 20 (h = 0.12 s). Targets 
 
 The problems are the closed loop of ``forest`` seed 0: the run is recorded once and every step's
 observation is solved again by every variant. Variants: IPOPT with the options used before the
-warm-start tuning (the baseline), IPOPT as configured by default, IPOPT at tol 1e-4, fatrop
-(structure detected), and CasADi's ``sqpmethod`` on its QP solvers qrqp, OSQP and qpOASES
-(exact Hessian, regularised; at most 30 iterations so that the run stays short). A second
+warm-start tuning (the baseline), ``ddp`` (Newton by a Riccati recursion, the generated
+functions interpreted by CasADi's virtual machine, and compiled: ``jit``; each variant runs the
+problems once before the timed pass, so that compiling and building are not timed), IPOPT as
+configured by default, IPOPT at tol 1e-4, fatrop (structure detected), and CasADi's
+``sqpmethod`` on its QP solvers qrqp, OSQP and qpOASES (exact Hessian, regularised; at most 30
+iterations so that the run stays short). A second
 table splits an IPOPT call into its per-call setup (the call held to 0 iterations) and its
 iterations, each beside the time spent in function evaluations.
 """
@@ -56,6 +59,7 @@ PREVIOUS_IPOPT = (("mu_init", 1e-2), ("acceptable_tol", 1e-4), ("acceptable_iter
 VARIANTS = (  # name, controller parameters, solver option overrides
     ("ipopt, previous options", {"solver": "ipopt"}, PREVIOUS_IPOPT),
     ("ddp", {"solver": "ddp"}, ()),
+    ("ddp, jit", {"solver": "ddp", "jit": True}, ()),
     ("ipopt", {"solver": "ipopt"}, ()),
     ("ipopt, tol 1e-4", {"solver": "ipopt", "tol": 1e-4}, ()),
     ("fatrop", {"solver": "fatrop"}, ()),
@@ -128,12 +132,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=80)
     ap.add_argument("--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only")
+    ap.add_argument("--only", nargs="*", default=None, help="these variants only (by name)")
     a = ap.parse_args()
     obs_list, robot = observations(a.steps)
     stdout = os.dup(1)
     os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # fatrop and qpOASES print from C, whatever their options
     rows = []
-    variants = VARIANTS[:3] if a.quick else VARIANTS
+    variants = VARIANTS[:4] if a.quick else VARIANTS
+    if a.only:
+        variants = tuple(v for v in VARIANTS if v[0] in a.only)
     for n, step in ((6, 0.4), (20, 0.12)):
         base = None
         for name, params, options in variants:

@@ -123,9 +123,17 @@ def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
     ip.reset(obs_list[0].goal, robot)
     costs = []
     for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
-        ok, status, _, w, f, terms = ddp.solve(U0, par, lo, hi, 100, 1e-6)
+        ok, status, _, w, f, terms, rho = ddp.solve(U0, par, lo, hi, 100, 1e-6)
         assert ok and status == "success"
         assert f == pytest.approx(sum(terms), rel=1e-12)
+        # the least clearance is that of the chord points at which the cost is charged
+        M, S = ddp.shape.n_obstacles, ddp.shape.substeps
+        xs = np.array([w[ddp.x_index(k)][:2] for k in range(7)])
+        t = np.arange(1, S + 1)[:, None, None] / S
+        pts = (xs[:-1] + t * (xs[1:] - xs[:-1])).reshape(-1, 2)
+        q, r = par[7:7 + 2 * M].reshape(M, 2), par[7 + 2 * M:7 + 3 * M]
+        gap = np.sqrt(((pts[:, None, :] - q[None]) ** 2).sum(axis=2) + 1e-9) - r
+        assert rho == pytest.approx(gap.min(), abs=1e-12)
         U = np.array([w[ddp.u_index(k)] for k in range(6)])
         assert np.all(U >= lo - 1e-12) and np.all(U <= hi + 1e-12)
         ocp_ip = ip._ocp()
@@ -209,3 +217,30 @@ def test_failures_fall_back_with_either_solver(solver: str) -> None:
     c2.reset(goal, RobotModel(Unicycle(), radius=0.15))
     u = c2.compute(dataclasses.replace(obs, proximity=nan))
     assert np.all(np.isfinite(u)) and np.allclose(u, 0.0) and c2.info["fallback"] == "stop"
+
+
+def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
+    """jit: the compiled functions give the interpreted ones' plan; without a compiler the
+    solver warns and stays interpreted."""
+    import shutil
+
+    from sidestep.controllers import _mpc_ddp, _mpc_ocp
+
+    monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
+    shape = _mpc_ocp.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)
+    rng = np.random.default_rng(3)
+    par = np.concatenate([[0, 0, 0.2], [3, 0.4], [0.5, 0], rng.uniform(0.5, 2.5, 16), np.full(8, 0.2),
+                          [0.5, 1, 0.5, 1, 0.01, 0.01, 0.05, 0.02, 0, 0, 0, 1]])
+    lo, hi, U0 = np.array([0.0, -2.0]), np.array([1.0, 2.0]), np.tile([0.5, 0.0], (3, 1))
+    vm = _mpc_ddp.Ddp(shape).solve(U0, par, lo, hi, 100, 1e-9)
+    if shutil.which("cc") or shutil.which("gcc"):
+        jit_shape = dataclasses.replace(shape, jit=True)
+        compiled = _mpc_ddp.Ddp(jit_shape)
+        assert "external" in compiled._direction.class_name().lower() or list(tmp_path.glob("ddp_*.so"))
+        r = compiled.solve(U0, par, lo, hi, 100, 1e-9)
+        assert r[1] == vm[1] and np.allclose(r[3], vm[3], atol=1e-12)
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path / "empty"))
+    with pytest.warns(RuntimeWarning, match="jit"):
+        fallback = _mpc_ddp.Ddp(dataclasses.replace(shape, jit=True))
+    assert np.allclose(fallback.solve(U0, par, lo, hi, 100, 1e-9)[3], vm[3], atol=1e-12)

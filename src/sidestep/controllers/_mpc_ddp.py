@@ -36,7 +36,14 @@ chord points and the model is exact.
 
 from __future__ import annotations
 
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
 import threading
+import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -67,6 +74,44 @@ def _rep_derivatives(ca: Any, rho: Any, k_rep: Any, rho_0: Any) -> tuple[Any, An
     return d1, d2
 
 
+def _cache_dir() -> Path:
+    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(os.environ.get("SIDESTEP_CACHE", Path(root) / "sidestep"))
+
+
+def _compiled(ca: Any, funcs: list) -> list:
+    """The functions as C (CasADi's code generator), compiled with -O1 into a shared library
+    cached by the hash of its source, and loaded back; the functions unchanged, with a warning,
+    where no compiler is found or the compile fails."""
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    flags = ["-O1", "-fPIC", "-shared"]
+    with tempfile.TemporaryDirectory() as tmp:
+        gen = ca.CodeGenerator("ddp.c", {"with_header": False})
+        for f in funcs:
+            gen.add(f)
+        gen.generate(tmp + os.sep)
+        src = Path(tmp, "ddp.c").read_bytes()
+    key = hashlib.sha256(src + " ".join([str(cc), *flags, ca.__version__]).encode()).hexdigest()[:24]
+    lib = _cache_dir() / f"ddp_{key}.so"
+    if not lib.exists():
+        try:
+            if cc is None:
+                raise OSError("no C compiler ($CC, cc or gcc) found")
+            lib.parent.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+                c_file, so = Path(tmp, "ddp.c"), Path(tmp, "ddp.so")
+                c_file.write_bytes(src)
+                subprocess.run([cc, *flags, str(c_file), "-o", str(so), "-lm"], check=True,
+                               capture_output=True, text=True)
+                os.replace(so, lib)  # atomic: a concurrent process loads a whole library
+        except (OSError, subprocess.CalledProcessError) as e:
+            detail = getattr(e, "stderr", "") or str(e)
+            warnings.warn(f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs "
+                          "interpreted", RuntimeWarning, stacklevel=3)
+            return funcs
+    return [ca.external(f.name(), str(lib)) for f in funcs]
+
+
 def _flip(ca: Any, lam: Any, eps: Any) -> Any:
     """The shift that takes an eigenvalue λ < ε of Q_uu to |λ| + ε (none for λ ≥ ε): the
     negative curvature mirrored, not flattened to ε, so that the feedback gain K = −Q_uu⁻¹Q_uz
@@ -87,6 +132,8 @@ class Ddp:
         self.n_w = (shape.horizon + 1) * 3 + shape.horizon * 2
         self._local = threading.local()
         self._build(ca)
+        if shape.jit:
+            self._direction, self._trial = _compiled(ca, [self._direction, self._trial])
 
     # the decision-vector layout of _mpc_ocp, so that the controller treats both alike
     def x_index(self, k: int) -> slice:
@@ -153,11 +200,11 @@ class Ddp:
         if P:
             poly_c = ca.sum1(repulsive_potential_ca(ca, poly_rho(ps), k_rep, rho_0))
             poly_g, poly_H = ca.gradient(poly_c, ps), ca.hessian(poly_c, ps)[0]
-            Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H])
+            Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho(ps))])
 
         def point_cost_expr(p: Any, grad: bool) -> tuple:
             """Stage cost at one chord point (weight 1/S): its goal and repulsion terms, and
-            with grad the gradient and Hessian of their sum in p."""
+            with grad the gradient and Hessian of their sum in p and the least clearance ρ."""
             d = q_obs - ca.repmat(p, 1, M)  # (2, M)
             dist = ca.sqrt(ca.sum1(d**2) + 1e-9)  # (1, M)
             rho = dist.T - r_obs
@@ -180,16 +227,17 @@ class Ddp:
             hxy = ca.sum2(a_ * n[0, :] * n[1, :])
             hyy = ca.sum2(a_ * n[1, :] ** 2 + b_)
             H = 2 * w_g * ca.SX.eye(2) + beta * ca.vertcat(ca.horzcat(hxx, hxy), ca.horzcat(hxy, hyy))
+            rho_min = ca.mmin(rho)
             if P:
                 g += beta * pc[1]
                 H += beta * pc[2]
-            return c / S, g / S, H / S
+                rho_min = ca.fmin(rho_min, pc[3])
+            return c / S, g / S, H / S, rho_min
 
         # the chord points' terms as functions, called rather than inlined on long horizons:
         # the generated code then stays small enough to remain in cache
-        call = {"never_inline": N * S > 30}
-        c_, g_, H_ = point_cost_expr(ps, True)
-        Fpt = ca.Function("point_cost", [ps, par], [c_, g_, H_], call)
+        call = {"never_inline": s.jit or N * S > 30}
+        Fpt = ca.Function("point_cost", [ps, par], list(point_cost_expr(ps, True)), call)
         Fpv = ca.Function("point_value", [ps, par], [point_cost_expr(ps, False)[0]], call)
 
         def point_cost(p: Any, grad: bool) -> tuple:
@@ -216,7 +264,8 @@ class Ddp:
             sel = ca.horzcat(ca.SX.eye(2), ca.SX.zeros(2, 3))  # ∂x[:2]/∂(x, u)
             for j in range(1, S + 1):
                 tj = j / S
-                c, g, Hp = point_cost(x[:2] + tj * (x1[:2] - x[:2]), True)
+                c, g, Hp, rm = point_cost(x[:2] + tj * (x1[:2] - x[:2]), True)
+                rho_min = rm if j == 1 else ca.fmin(rho_min, rm)
                 l_val[:2] += c
                 Jp = (1 - tj) * sel + tj * Jf[:2, :]
                 l_xu += ca.mtimes(Jp.T, g)
@@ -224,7 +273,7 @@ class Ddp:
                 gamma += tj * g
             l_xu[3:] += 2 * R * u + 2 * Sw * du
             l_up = -2 * Sw * du
-            return l_val, x1, Jf, l_xu, l_up, H_xu, gamma
+            return l_val, x1, Jf, l_xu, l_up, H_xu, gamma, rho_min
 
         U = ca.SX.sym("U", 2, N)
         mu = ca.SX.sym("mu")
@@ -245,7 +294,8 @@ class Ddp:
         T0 = ca.SX.zeros(4)
         up = u_prev
         for k in range(N):
-            lv, x1, Jf, l_xu, l_up, H_xu, gamma = stage(X[k], up, U[:, k], True)
+            lv, x1, Jf, l_xu, l_up, H_xu, gamma, rm = stage(X[k], up, U[:, k], True)
+            clearance = rm if k == 0 else ca.fmin(clearance, rm)
             T0 += lv
             data.append((Jf, l_xu, l_up, H_xu, gamma))
             up = U[:, k]
@@ -356,7 +406,7 @@ class Ddp:
         opts = {"cse": True}
         self._direction = ca.Function("ddp_backward", [U, par, lo, hi, mu],
                                       [J0, pg, kmat, Kmat, Xb, dJ1, dJ2, terms,
-                                       ca.vertcat(*curv), ca.horzcat(*dirs)], opts)
+                                       ca.vertcat(*curv), ca.horzcat(*dirs), clearance], opts)
 
         # ---- forward trial at step length α
         alpha = ca.SX.sym("alpha")
@@ -386,7 +436,8 @@ class Ddp:
     def solve(self, U0: np.ndarray, par: np.ndarray, lo: np.ndarray, hi: np.ndarray,
               max_iter: int, tol: float) -> tuple:
         """Projected Newton iterations from the inputs U0 (N, 2): (ok, status, iterations,
-        the decision vector (x_0, u_0, …, x_N), cost, its terms); never raises."""
+        the decision vector (x_0, u_0, …, x_N), cost, its terms, the least clearance ρ of
+        its chord points); never raises."""
         ws = self._workspace()
         ws.U[:] = np.clip(np.asarray(U0, dtype=float), lo, hi).ravel()
         ws.par[:] = par
@@ -397,7 +448,7 @@ class Ddp:
             ws.backward()
             J, pg, d1, d2 = ws.J0[0], ws.pg[0], ws.dJ1[0], ws.dJ2[0]
             if not (np.isfinite(J) and np.isfinite(pg)):
-                return False, "non-finite cost or gradient", it, None, np.inf, None
+                return False, "non-finite cost or gradient", it, None, np.inf, None, np.nan
             if it >= max_iter:
                 break
             if pg <= tol:
@@ -430,10 +481,10 @@ class Ddp:
         if it >= max_iter and pg <= tol:
             status = "success" if ws.curv.min() >= self._neg_curv(ws) else "saddle point"
         if not (np.all(np.isfinite(U)) and np.all(np.isfinite(X))):
-            return False, "non-finite plan", it, None, np.inf, None
+            return False, "non-finite plan", it, None, np.inf, None, np.nan
         # the terms are those of the plan returned: the last backward pass was at U
         return (status in ("success", "acceptable", "saddle point"), status, it, self.pack(X.T, U.T), float(J),
-                ws.terms.tolist())
+                ws.terms.tolist(), float(ws.clearance[0]))
 
 
     @staticmethod
@@ -482,12 +533,13 @@ class _Workspace:
         self.U, self.par, self.lo, self.hi, self.mu = z(2 * N), z(n_par), z(2), z(2), z(1)
         self.J0, self.pg, self.k, self.K, self.X = z(1), z(1), z(2 * N), z(10 * N), z(3 * (N + 1))
         self.dJ1, self.dJ2, self.terms, self.curv, self.dirs = z(1), z(1), z(6), z(N), z(2 * N)
+        self.clearance = z(1)
         self.alpha, self.Un, self.Jn, self.Xn = z(1), z(2 * N), z(1), z(3 * (N + 1))
         self._fb, self.backward = ddp._direction.buffer()
         for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu)):
             self._fb.set_arg(i, memoryview(a))
         for i, a in enumerate((self.J0, self.pg, self.k, self.K, self.X, self.dJ1, self.dJ2,
-                                 self.terms, self.curv, self.dirs)):
+                                 self.terms, self.curv, self.dirs, self.clearance)):
             self._fb.set_res(i, memoryview(a))
         self._tb, self.forward = ddp._trial.buffer()
         for i, a in enumerate((self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)):

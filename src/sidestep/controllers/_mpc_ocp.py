@@ -41,6 +41,7 @@ class OcpShape:
     n_polygons: int = 0  # polygon slots (known-map obstacles), each of ``n_edges`` segments
     n_edges: int = 8
     options: tuple = ()  # (name, value) pairs overriding the solver's options (benchmarks)
+    jit: bool = False  # ddp: its functions compiled to machine code
 
 
 @dataclass

@@ -95,6 +95,9 @@ class MPCParams:
                             "N·h·v_max toward the goal", check=non_negative)
     max_iter: int = param(100, "solver iteration limit", check=positive)
     tol: float = param(1e-6, "solver tolerance", check=positive)
+    jit: bool = param(False, "ddp: compile its generated functions with the C compiler ($CC, cc or "
+                      "gcc, -O1), once per problem shape, cached in ~/.cache/sidestep; several "
+                      "seconds the first time, about 4x faster solves after")
 
 
 @dataclass(frozen=True)
@@ -251,7 +254,8 @@ class MPC(Controller):
         M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
         shape = _mpc_ocp.OcpShape(p.horizon, p.step, M, self.model, p.integrator,
                                   self.formulation, solver, p.max_iter, p.tol, p.substeps,
-                                  p.max_polygons if p.obstacles == "map" else 0, p.max_edges)
+                                  p.max_polygons if p.obstacles == "map" else 0, p.max_edges,
+                                  jit=p.jit and solver == "ddp")
         if solver == "ddp":
             from . import _mpc_ddp
 
@@ -300,11 +304,12 @@ class MPC(Controller):
     def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
                lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None) -> tuple:
         """One solve from the inputs u_guess (N, 2): (ok, status, iterations, w*, (λ_x, λ_g),
-        V*, cost terms or None); never raises."""
+        V*, cost terms or None, least clearance of the plan's cost points or None); never
+        raises."""
         p = self.params
         if not hasattr(ocp, "lbg"):  # the Riccati-Newton solver: the inputs only, no multipliers
-            ok, status, iters, w, f, terms = ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
-            return ok, status, iters, w, None, f, terms
+            ok, status, iters, w, f, terms, rho = ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
+            return ok, status, iters, w, None, f, terms, rho
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
         lbx, ubx = self._box(ocp, lo, hi)
         args: dict[str, Any] = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
@@ -313,7 +318,7 @@ class MPC(Controller):
         try:
             sol = ocp.solver(**args)
         except RuntimeError as e:  # CasADi raises on a NaN in a function evaluation
-            return False, f"exception: {e}".splitlines()[0][:120], 0, None, None, np.inf, None
+            return False, f"exception: {e}".splitlines()[0][:120], 0, None, None, np.inf, None, None
         st = ocp.solver.stats()
         status = str(st.get("return_status", "unknown"))
         w = np.asarray(sol["x"]).ravel()
@@ -321,7 +326,7 @@ class MPC(Controller):
         ok = (bool(st.get("success", False)) or status in _GOOD) and bool(np.all(np.isfinite(w)))
         ok = ok and np.isfinite(f)
         lam = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        return ok, status, int(st.get("iter_count", 0)), w, lam, f, None
+        return ok, status, int(st.get("iter_count", 0)), w, lam, f, None, None
 
     def _stalled(self, ocp: Any, w: np.ndarray, x_hat: np.ndarray) -> bool:
         """The plan ends no closer to the goal than ``progress`` times its reach."""
@@ -330,23 +335,6 @@ class MPC(Controller):
         reach = self.bounds()[1][0] * p.horizon * p.step
         gain = np.linalg.norm(x_hat[:2] - self.goal) - np.linalg.norm(x_end - self.goal)
         return bool(gain < p.progress * reach)
-
-    def _collides(self, ocp: Any, w: np.ndarray, q: np.ndarray, r: np.ndarray,
-                  segs: np.ndarray, r_poly: np.ndarray) -> bool:
-        """A point of the plan at which the cost is charged (the states and the chord points
-        between them) lies inside an obstacle: its clearance is below zero."""
-        xs = np.array([w[ocp.x_index(k)][:2] for k in range(self.params.horizon + 1)])
-        t = np.arange(1, self.params.substeps + 1)[:, None, None] / self.params.substeps
-        xy = (xs[:-1] + t * (xs[1:] - xs[:-1])).reshape(-1, 2)
-        d = np.linalg.norm(xy[:, None, :] - q[None, :, :], axis=2) - r[None, :]
-        if d.size and np.nanmin(d) < 0:
-            return True
-        E = self.params.max_edges
-        for i in range(len(r_poly)):
-            e = segs[i * E:(i + 1) * E]
-            if any(_segment_distance(x, e).min() < r_poly[i] for x in xy):
-                return True
-        return False
 
     def _detour_guesses(self, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
         """Arcs turning left and right (holonomic: sideways moves), at half the bounds, and
@@ -408,13 +396,12 @@ class MPC(Controller):
 
         t0 = time.perf_counter()
         lam0 = self._lam if shifted is not None else None
-        ok, status, iters, w_opt, lam, f_opt, terms = self._solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
+        ok, status, iters, w_opt, lam, f_opt, terms, rho = self._solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
         restarts = 0
-        slots = (q_slots, r_slots, seg_slots, rp_slots)
         # ddp, a Newton method, stops at the stationary point nearest its start: there a plan
-        # that enters an obstacle or is a saddle point also calls for the restarts
-        newton = not hasattr(ocp, "lbg")
-        hits = ok and newton and self._collides(ocp, w_opt, *slots)
+        # that enters an obstacle (a cost point at clearance ρ < 0) or is a saddle point also
+        # calls for the restarts
+        hits = bool(ok and rho is not None and rho < 0)
         if p.restarts and (not ok or status == "saddle point" or hits
                            or self._stalled(ocp, w_opt, x_hat)):
             # a symmetric, stalled or colliding plan is a local minimum: try turning guesses
@@ -424,7 +411,7 @@ class MPC(Controller):
                 r = self._solve(ocp, x_hat, guess, par, lo, hi, None)
                 restarts += 1
                 if r[0]:
-                    r_hits = newton and self._collides(ocp, r[3], *slots)
+                    r_hits = bool(r[7] is not None and r[7] < 0)
                     if not ok or (r_hits, r[5]) < (hits, f_opt - 1e-9):
                         ok, status, w_opt, lam, f_opt, terms = r[0], r[1], r[3], r[4], r[5], r[6]
                         hits = r_hits
