@@ -74,7 +74,7 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
     c = make("mpc", {**params, "restarts": False})
     if options:  # the same problem, the solver's options overridden
         build = c._ocp
-        c._ocp = lambda: _mpc_ocp.get(dataclasses.replace(build().shape, options=options))
+        c._ocp = lambda n_slots=None: _mpc_ocp.get(dataclasses.replace(build(n_slots).shape, options=options))
     c.reset(obs_list[0].goal, robot)
     for o in obs_list:  # builds the solvers (ddp: one per number of disc slots in use)
         c.compute(o)

@@ -244,3 +244,16 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     with pytest.warns(RuntimeWarning, match="jit"):
         fallback = _mpc_ddp.Ddp(dataclasses.replace(shape, jit=True))
     assert np.allclose(fallback.solve(U0, par, lo, hi, 100, 1e-9)[3], vm[3], atol=1e-12)
+
+
+@pytest.mark.parametrize("scenario, obstacles", [("corridor", "map"), ("corridor", "scan"),
+                                                 ("crossing", "proximity"), ("pf_trap_wall", "proximity")])
+def test_ddp_drives_the_robot_with_every_obstacle_source(scenario: str, obstacles: str) -> None:
+    """Known polygons and circles, discs at range returns, closest points: reached, no contact,
+    no solver failure."""
+    known = "world" if obstacles == "map" else None
+    ep = sidestep.load(scenario).run(controller="mpc", params={"solver": "ddp", "obstacles": obstacles},
+                                     prior_map=known)[0]
+    m = ep.metrics()
+    assert ep.status == "reached", ep.reason
+    assert m["min_clearance"] > 0 and m["mpc_failures"] == 0

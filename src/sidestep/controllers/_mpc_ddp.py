@@ -18,8 +18,10 @@ problem solves the LQ problem with these data, by the backward recursion (P_N, s
 
 The repulsive field makes H indefinite: where Q_uu is not positive definite it is shifted by
 (|λ_min| − λ_min + μ) I (its least eigenvalue mirrored), which is the LQ problem with H_uu
-shifted at that stage only, so every step
-is a descent direction (the Levenberg–Marquardt μ ≥ 0 grows when a line search fails).
+shifted at that stage only, so every step is a descent direction (the Levenberg–Marquardt
+μ ≥ 0 grows when a line search fails). At a stationary point where a pivot Q_uu is still
+indefinite (a saddle point: a symmetric plan into an obstacle) the iteration steps along that
+pivot's eigenvector of negative curvature.
 
 Control limits as in control-limited DDP (Tassa, Mansard & Todorov, ICRA 2014): k_k minimises
 ½δuᵀQ_uuδu + q_uᵀδu over the box u_lo − ū_k ≤ δu ≤ u_hi − ū_k (solved exactly: the interior
@@ -29,9 +31,11 @@ backtracks on α until the cost falls (Armijo on the predicted decrease α Σ k�
 It stops when the projected gradient ‖clip(u − ∇_u V) − u‖_∞ is below the tolerance.
 
 Each iteration is two CasADi SX functions generated once per problem shape: the backward pass
-(rollout, derivatives, Riccati) and one forward trial. The derivatives of the repulsion at a
-point are written out (∇U = U'(ρ) ∇ρ, ∇²U = U''(ρ) ∇ρ∇ρᵀ + U'(ρ) ∇²ρ); the chain through the
-chord points and the model is exact.
+(rollout, derivatives, Riccati; it also returns the cost terms and the least clearance of the
+chord points) and one forward trial, called through CasADi's buffer interface on arrays bound
+once, and optionally compiled to C (``jit``). The derivatives of the repulsion at a point are
+written out (∇U = U'(ρ) ∇ρ, ∇²U = U''(ρ) ∇ρ∇ρᵀ + U'(ρ) ∇²ρ); the chain through the chord points
+and the model is exact.
 """
 
 from __future__ import annotations
@@ -261,11 +265,12 @@ class Ddp:
             l_xu = ca.SX.zeros(5)  # over (x, u)
             H_xu = ca.SX.zeros(5, 5)
             gamma = ca.SX.zeros(2)
+            rho_pts: list[Any] = []  # least clearance at each chord point
             sel = ca.horzcat(ca.SX.eye(2), ca.SX.zeros(2, 3))  # ∂x[:2]/∂(x, u)
             for j in range(1, S + 1):
                 tj = j / S
                 c, g, Hp, rm = point_cost(x[:2] + tj * (x1[:2] - x[:2]), True)
-                rho_min = rm if j == 1 else ca.fmin(rho_min, rm)
+                rho_pts.append(rm)
                 l_val[:2] += c
                 Jp = (1 - tj) * sel + tj * Jf[:2, :]
                 l_xu += ca.mtimes(Jp.T, g)
@@ -273,7 +278,7 @@ class Ddp:
                 gamma += tj * g
             l_xu[3:] += 2 * R * u + 2 * Sw * du
             l_up = -2 * Sw * du
-            return l_val, x1, Jf, l_xu, l_up, H_xu, gamma, rho_min
+            return l_val, x1, Jf, l_xu, l_up, H_xu, gamma, ca.mmin(ca.vertcat(*rho_pts))
 
         U = ca.SX.sym("U", 2, N)
         mu = ca.SX.sym("mu")
@@ -292,10 +297,11 @@ class Ddp:
         X = [x_hat]
         data = []
         T0 = ca.SX.zeros(4)
+        rho_stages: list[Any] = []
         up = u_prev
         for k in range(N):
             lv, x1, Jf, l_xu, l_up, H_xu, gamma, rm = stage(X[k], up, U[:, k], True)
-            clearance = rm if k == 0 else ca.fmin(clearance, rm)
+            rho_stages.append(rm)
             T0 += lv
             data.append((Jf, l_xu, l_up, H_xu, gamma))
             up = U[:, k]
@@ -318,10 +324,9 @@ class Ddp:
             Hf = Fh(X[k], U[:, k], lam + ca.vertcat(gamma, 0))
             Hxu = H_xu + Hf
             # stage Hessian over (z, u) = (x, up, u); the rate term couples up and u
-            sv_w = Sw
-            H_zz = ca.diagcat(Hxu[:3, :3], ca.diag(2 * sv_w))
-            H_uz = ca.horzcat(Hxu[3:, :3], -ca.diag(2 * sv_w))
-            H_uu = Hxu[3:, 3:] + ca.diag(2 * R + 2 * sv_w)
+            H_zz = ca.diagcat(Hxu[:3, :3], ca.diag(2 * Sw))
+            H_uz = ca.horzcat(Hxu[3:, :3], -ca.diag(2 * Sw))
+            H_uu = Hxu[3:, 3:] + ca.diag(2 * R + 2 * Sw)
             l_z = ca.vertcat(l_xu[:3], l_up)
             l_u = l_xu[3:]
             A = ca.diagcat(f_x, ca.SX.zeros(2, 2))
@@ -406,7 +411,8 @@ class Ddp:
         opts = {"cse": True}
         self._direction = ca.Function("ddp_backward", [U, par, lo, hi, mu],
                                       [J0, pg, kmat, Kmat, Xb, dJ1, dJ2, terms,
-                                       ca.vertcat(*curv), ca.horzcat(*dirs), clearance], opts)
+                                       ca.vertcat(*curv), ca.horzcat(*dirs),
+                                       ca.mmin(ca.vertcat(*rho_stages))], opts)
 
         # ---- forward trial at step length α
         alpha = ca.SX.sym("alpha")

@@ -38,7 +38,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..config import non_negative, param, positive
-from ..dynamics import SingleIntegrator, Unicycle
+from ..dynamics import SingleIntegrator
 from ..geometry import Circle
 from .base import Controller, Observation, register
 
