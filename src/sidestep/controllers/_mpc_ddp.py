@@ -153,15 +153,6 @@ class Ddp:
         w[:N, 3:] = U.T
         return w.ravel()[: self.n_w]
 
-    def terms(self, w: np.ndarray, par: np.ndarray) -> list[float]:
-        """The cost terms (goal, repulsion, input, rate, terminal, slack) of the plan in w."""
-        ws = self._workspace()
-        N = self.shape.horizon
-        ws.U[:] = np.concatenate([w, np.zeros(2)]).reshape(N + 1, 5)[:N, 3:].ravel()
-        ws.par[:] = par
-        ws.backward()
-        return ws.terms.tolist()
-
     # ------------------------------------------------------------------------- generation
     def _build(self, ca: Any) -> None:
         s = self.shape

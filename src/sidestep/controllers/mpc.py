@@ -89,8 +89,9 @@ class MPCParams:
         "repulsion as a cost; otherwise IPOPT); 'ipopt', 'fatrop' (structure-exploiting "
         "interior point) or CasADi's sqpmethod on the named QP solver")
     restarts: bool = param(
-        True, "when the warm-started plan stalls (see progress), also solve from left- and "
-        "right-turning guesses and keep the cheapest: breaks symmetric local minima")
+        True, "when the warm-started plan stalls (see progress) — with ddp also when it enters an "
+        "obstacle or is a saddle point — also solve from left- and right-turning guesses (ddp: "
+        "and turns on the spot) and keep the best: breaks symmetric local minima")
     progress: float = param(0.1, "a plan stalls when it gains less than this fraction of its reach "
                             "N·h·v_max toward the goal", check=non_negative)
     max_iter: int = param(100, "solver iteration limit", check=positive)
@@ -306,8 +307,10 @@ class MPC(Controller):
         """One solve from the inputs u_guess (N, 2): (ok, status, iterations, w*, (λ_x, λ_g),
         V*, cost terms or None, least clearance of the plan's cost points or None); never
         raises."""
+        from ._mpc_ddp import Ddp
+
         p = self.params
-        if not hasattr(ocp, "lbg"):  # the Riccati-Newton solver: the inputs only, no multipliers
+        if isinstance(ocp, Ddp):  # the Riccati-Newton solver: the inputs only, no multipliers
             ok, status, iters, w, f, terms, rho = ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
             return ok, status, iters, w, None, f, terms, rho
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
