@@ -8,6 +8,7 @@ paper's terminal cost m = 0 and with a terminal cost w_N‖x_N − x_t‖², wri
 
     PYTHONPATH=src python examples/08_mpc_horizon_study.py                 # quick
     PYTHONPATH=src python examples/08_mpc_horizon_study.py --full          # N = 1…15, 20 seeds
+    PYTHONPATH=src python examples/08_mpc_horizon_study.py --full --solver ddp   # the fast solver
 """
 
 from __future__ import annotations
