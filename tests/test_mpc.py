@@ -91,11 +91,12 @@ def test_info_and_plot() -> None:
     plot_cost_terms(ep)
 
 
-def test_solver_failure_falls_back_to_the_shifted_plan_then_stops() -> None:
+@pytest.mark.parametrize("solver", ["ipopt", "ddp"])
+def test_solver_failure_falls_back_to_the_shifted_plan_then_stops(solver: str) -> None:
     sc = sidestep.load("corridor")
     world, goal = sc.world(0), sc.agents[0].goal
     robot = RobotModel(Unicycle(), radius=0.15)
-    c = make("mpc", horizon=6, step=0.4)
+    c = make("mpc", horizon=6, step=0.4, solver=solver)
     c.reset(goal, robot)
     obs = _obs(world, [-4.0, 0.0, 0.0], goal)
     c.compute(obs)
@@ -114,8 +115,9 @@ def test_solver_failure_falls_back_to_the_shifted_plan_then_stops() -> None:
     assert s["mpc_failures"] == 61 and s["mpc_fallback_shifted"] >= 40 and s["mpc_fallback_stop"] >= 1
 
 
-def test_nan_obstacles_never_crash() -> None:
-    c = make("mpc", horizon=4, restarts=False)
+@pytest.mark.parametrize("solver", ["ipopt", "ddp"])
+def test_nan_obstacles_never_crash(solver: str) -> None:
+    c = make("mpc", horizon=4, restarts=False, solver=solver)
     c.reset(np.array([3.0, 0.0]), RobotModel(Unicycle(), radius=0.15))
     prox = Proximity(np.array([[np.nan, 0.0]]), np.array([1.0]), np.array([0]))
     obs = Observation(t=0.0, pose=np.zeros(3), velocity=np.zeros(2), goal=np.array([3.0, 0.0]),

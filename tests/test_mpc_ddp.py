@@ -194,31 +194,6 @@ def test_a_saddle_point_is_left() -> None:
     assert sum(c.info["cost"].values()) < sum(straight.info["cost"].values()) - 1e-3
 
 
-@pytest.mark.parametrize("solver", ["ddp", "ipopt"])
-def test_failures_fall_back_with_either_solver(solver: str) -> None:
-    sc = sidestep.load("corridor")
-    world, goal = sc.world(0), sc.agents[0].goal
-    from sidestep.sensors import ProximitySensor
-
-    c = make("mpc", horizon=6, step=0.4, solver=solver)
-    c.reset(goal, RobotModel(Unicycle(), radius=0.15))
-    pose = np.array([-4.0, 0.0, 0.0])
-    obs = Observation(t=0.0, pose=pose, velocity=np.zeros(2), goal=goal, dt=0.05,
-                      proximity=ProximitySensor().measure(world, pose), map=world)
-    c.compute(obs)
-    assert c.info["success"]
-    plan = c.info["inputs"].copy()
-    c.params = dataclasses.replace(c.params, max_iter=1, tol=1e-14)
-    u = c.compute(obs)
-    assert not c.info["success"] and c.info["fallback"] == "shifted"
-    assert np.allclose(u, plan[0])
-    nan = Proximity(np.array([[np.nan, 0.0]]), np.array([1.0]), np.array([0]))
-    c2 = make("mpc", horizon=4, restarts=False, solver=solver)
-    c2.reset(goal, RobotModel(Unicycle(), radius=0.15))
-    u = c2.compute(dataclasses.replace(obs, proximity=nan))
-    assert np.all(np.isfinite(u)) and np.allclose(u, 0.0) and c2.info["fallback"] == "stop"
-
-
 def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     """jit: the compiled functions give the interpreted ones' plan; without a compiler the
     solver warns and stays interpreted."""
