@@ -480,9 +480,9 @@ class Ddp:
         if not (np.all(np.isfinite(U)) and np.all(np.isfinite(X))):
             return False, "non-finite plan", it, None, np.inf, None, np.nan
         # the terms are those of the plan returned: the last backward pass was at U
-        return (status in ("success", "acceptable", "saddle point"), status, it, self.pack(X.T, U.T), float(J),
-                ws.terms.tolist(), float(ws.clearance[0]))
-
+        ok = status in ("success", "acceptable", "saddle point")
+        return (ok, status, it, self.pack(X.T, U.T), float(J), ws.terms.tolist(),
+                float(ws.clearance[0]))
 
     @staticmethod
     def _neg_curv(ws: "_Workspace") -> float:
