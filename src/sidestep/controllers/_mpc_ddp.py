@@ -52,7 +52,8 @@ from typing import Any
 
 import numpy as np
 
-from ._mpc_ocp import WEIGHTS, OcpShape, _rk4, _unicycle_exact, repulsive_potential_ca
+from ._mpc_ocp import (WEIGHTS, OcpShape, _rk4, _unicycle_exact, polygon_clearance_ca,
+                       repulsive_potential_ca)
 
 _CACHE: dict[OcpShape, "Ddp"] = {}
 _RHO_MIN = 0.02  # the continuation point of repulsive_potential_ca
@@ -182,20 +183,12 @@ class Ddp:
         R = ca.vertcat(W["input_weight_v"], W["input_weight_w"])
         Sw = ca.vertcat(W["rate_weight_v"], W["rate_weight_w"])
 
-        def poly_rho(p: Any) -> Any:
-            a, b = seg[:2, :], seg[2:, :]
-            ab = b - a
-            ax = ca.repmat(p, 1, P * E) - a
-            t = ca.fmin(1, ca.fmax(0, ca.sum1(ax * ab) / (ca.sum1(ab**2) + 1e-12)))
-            c = ax - ca.repmat(t, 2, 1) * ab
-            d_edge = ca.sqrt(ca.sum1(c**2) + 1e-9)
-            return ca.vertcat(*[ca.mmin(d_edge[0, i * E:(i + 1) * E]) for i in range(P)]) - r_poly
-
         ps = ca.SX.sym("p", 2)
         if P:
-            poly_c = ca.sum1(repulsive_potential_ca(ca, poly_rho(ps), k_rep, rho_0))
+            poly_rho = polygon_clearance_ca(ca, ps, seg, r_poly, E)
+            poly_c = ca.sum1(repulsive_potential_ca(ca, poly_rho, k_rep, rho_0))
             poly_g, poly_H = ca.gradient(poly_c, ps), ca.hessian(poly_c, ps)[0]
-            Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho(ps))])
+            Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho)])
 
         def point_cost_expr(p: Any, grad: bool) -> tuple:
             """Stage cost at one chord point (weight 1/S): its goal and repulsion terms, and
@@ -363,10 +356,8 @@ class Ddp:
             #    model convexified only where its free block is not positive definite
             s1 = _flip(ca, a0, eps) + mu  # one input free
             s2 = _flip(ca, c0, eps) + mu
-            ab, cb = a0 + shift, c0 + shift  # both free
-            detb = ab * cb - b**2
-            k_both = ca.vertcat(-cb * q1 + b * q2, b * q1 - ab * q2) / detb
-            K_both = -ca.mtimes(ca.vertcat(ca.horzcat(cb, -b), ca.horzcat(-b, ab)) / detb, Q_uz)
+            k_both = ca.vertcat(e1, e2)  # both free: the interior point of step 1
+            K_both = -ca.mtimes(ca.vertcat(ca.horzcat(c, -b), ca.horzcat(-b, a)) / det, Q_uz)
             k_1 = ca.vertcat(-(q1 + b * d2) / (a0 + s1), d2)
             K_1 = ca.vertcat(-Q_uz[0, :] / (a0 + s1), ca.SX.zeros(1, 5))
             k_2 = ca.vertcat(d1, -(q2 + b * d1) / (c0 + s2))

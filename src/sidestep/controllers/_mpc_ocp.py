@@ -102,6 +102,20 @@ def repulsive_potential_ca(ca: Any, rho: Any, k_rep: Any, rho_0: Any, rho_min: f
     return u + slope * ca.fmin(rho - rho_min, 0)
 
 
+def polygon_clearance_ca(ca: Any, p: Any, seg: Any, r_poly: Any, n_edges: int) -> Any:
+    """Distance from the robot's boundary at point p to every polygon (P,): the least distance
+    to its edges seg (4, P·E; a_x, a_y, b_x, b_y), less its margin r_poly."""
+    a, b = seg[:2, :], seg[2:, :]
+    ab = b - a
+    ax = ca.repmat(p, 1, seg.shape[1]) - a
+    t = ca.fmin(1, ca.fmax(0, ca.sum1(ax * ab) / (ca.sum1(ab**2) + 1e-12)))
+    c = ax - ca.repmat(t, 2, 1) * ab
+    d_edge = ca.sqrt(ca.sum1(c**2) + 1e-9)  # (1, P·E)
+    E = n_edges
+    d_poly = [ca.mmin(d_edge[0, i * E:(i + 1) * E]) for i in range(seg.shape[1] // E)]
+    return ca.vertcat(*d_poly) - r_poly
+
+
 def _build(s: OcpShape) -> Ocp:
     import casadi as ca
 
@@ -148,14 +162,7 @@ def _build(s: OcpShape) -> Ocp:
         rho = ca.sqrt(ca.sum1(d**2) + 1e-9).T - r_obs
         if P == 0:
             return rho
-        a, b = seg[:2, :], seg[2:, :]
-        ab = b - a
-        ax = ca.repmat(xk[:2], 1, P * E) - a
-        t = ca.fmin(1, ca.fmax(0, ca.sum1(ax * ab) / (ca.sum1(ab**2) + 1e-12)))
-        c = ax - ca.repmat(t, 2, 1) * ab
-        d_edge = ca.sqrt(ca.sum1(c**2) + 1e-9)  # (1, P·E)
-        d_poly = [ca.mmin(d_edge[0, i * E:(i + 1) * E]) for i in range(P)]
-        return ca.vertcat(rho, ca.vertcat(*d_poly) - r_poly)
+        return ca.vertcat(rho, polygon_clearance_ca(ca, xk[:2], seg, r_poly, E))
 
     for k in range(N):
         w += [X[k], U[k]]
