@@ -404,19 +404,30 @@ def load(name_or_path: str | Path) -> Scenario:
         path = builtin
     else:
         path = Path(s)
+        if path.is_dir():
+            raise ScenarioError(s, "", "is a directory, not a scenario file")
         if not path.is_file():
             known = ", ".join(builtin_names())
             raise ScenarioError(s, "", f"no such scenario file or built-in scenario (built-in: {known})")
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as e:
         raise ScenarioError(str(path), "", f"cannot read: {e.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = "\0"
+    if "\0" in text:
+        raise ScenarioError(str(path), "", "not a text file (a scenario is YAML in UTF-8)")
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else ""
-        raise ScenarioError(str(path), where, f"not valid YAML ({getattr(e, 'problem', e)})") from None
+        problem = getattr(e, "problem", None) or getattr(e, "reason", None) or "unreadable"
+        raise ScenarioError(str(path), where, f"not valid YAML ({problem})") from None
+    except RecursionError:
+        raise ScenarioError(str(path), "", "not valid YAML (nested too deeply)") from None
     if data is None:
         raise ScenarioError(str(path), "", "empty file")
     return parse(data, str(path), str(path.parent))
