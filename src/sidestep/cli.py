@@ -93,6 +93,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .metrics import format_table
     from .scenarios import load
 
+    if args.seed < 0:
+        raise ParameterError(f"--seed must be a non-negative integer, got {args.seed}")
     scenario = load(args.scenario)
     params, sim = parse_sets(args.set or [])
     sim.setdefault("path_ratio", True)
@@ -175,14 +177,34 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+MAX_MESSAGE = 500
+"""Error messages longer than this many characters are cut."""
+
+
+def _error(message: str) -> int:
+    """Print ``message`` as one line on stderr (a message naming odd input may hold line breaks,
+    or a long repr) and return the exit status 2."""
+    line = " ".join(message.splitlines())
+    if len(line) > MAX_MESSAGE:
+        line = line[: MAX_MESSAGE - 1] + "…"
+    print(f"sidestep: error: {line}", file=sys.stderr)
+    return 2
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    import yaml
+
     try:
         return int(args.func(args))
     except SidestepError as e:
-        print(f"sidestep: error: {e}", file=sys.stderr)
-        return 2
+        return _error(str(e))
+    except OSError as e:  # an output file or folder that cannot be written
+        where = f"{e.filename}: " if e.filename else ""
+        return _error(f"{where}{e.strerror or e}")
+    except yaml.YAMLError as e:
+        return _error(f"not valid YAML ({getattr(e, 'problem', None) or e})")
     except KeyboardInterrupt:
         print("sidestep: interrupted", file=sys.stderr)
         return 130
