@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 from typing import Any
@@ -65,6 +66,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ParameterError("--jobs must be at least 1")
     if args.seeds is not None and args.seeds < 1:
         raise ParameterError("--seeds must be at least 1")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
     controllers = parse_controllers(args.controllers)
     settings = parse_settings(args.set, controllers)
     if settings.robot and "barn" not in args.suites:
