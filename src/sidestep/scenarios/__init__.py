@@ -40,6 +40,7 @@ Schema (every key but ``agents`` optional)::
 from __future__ import annotations
 
 import dataclasses
+import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -403,9 +404,27 @@ def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
     return data.world(spec.index)
 
 
+def _check_starts(data: Any) -> None:
+    """A start is [x, y] or [x, y, heading]: name the item that is wrong, not both readings."""
+    agents = data.get("agents") if isinstance(data, Mapping) else None
+    for i, a in enumerate(agents if isinstance(agents, (list, tuple)) else ()):
+        start = a.get("start") if isinstance(a, Mapping) else None
+        if not isinstance(start, (list, tuple)):
+            continue
+        for k, v in enumerate(start[:3]):
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise Invalid(f"agents[{i}].start[{k}]", f"must be a number, got {v!r}")
+            if not abs(v) <= sys.float_info.max:  # NaN, inf, or an integer beyond any float
+                raise Invalid(f"agents[{i}].start[{k}]", f"must be a finite number, got {v!r}")
+        if len(start) not in (2, 3):
+            raise Invalid(f"agents[{i}].start",
+                          f"must be [x, y] or [x, y, heading], got {len(start)} items")
+
+
 def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
     """Validate a scenario mapping; errors name ``source`` and the key path."""
     try:
+        _check_starts(data)
         spec = from_mapping(ScenarioFile, data)
         w = spec.world
         obstacles = tuple(
