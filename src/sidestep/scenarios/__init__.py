@@ -222,6 +222,8 @@ class Scenario:
                 cfg = from_mapping(SimConfig, {**dataclasses.asdict(cfg), **dict(sim)}, "sim")
             except Invalid as e:
                 raise ParameterError(f"{e}") from None
+            if _steps_problem(cfg):
+                raise ParameterError(f"sim.dt: {_steps_problem(cfg)}")
         world = self.world(seed)
         agents = []
         for a in self.agents:
@@ -254,6 +256,18 @@ class Scenario:
 
 MAX_DISCS = 2000
 """The most discs one ``random_discs`` entry may ask for."""
+MAX_BEAMS = 10_000
+"""The most beams of a range finder."""
+MAX_STEPS = 100_000
+"""The most time steps of a run: ``sim.t_max / sim.dt``."""
+
+
+def _steps_problem(cfg: SimConfig) -> str | None:
+    steps = cfg.t_max / cfg.dt
+    if steps > MAX_STEPS:
+        return (f"t_max / dt is {steps:.3g} steps, more than {MAX_STEPS}: "
+                "a larger dt or a smaller t_max")
+    return None
 
 
 def _discs_problem(rd: RandomDiscsSpec) -> tuple[str, str] | None:
@@ -330,11 +344,17 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
     if spec.rectangle is not None:
         r = spec.rectangle
         shape: Circle | Polygon = rectangle(r.center, r.size, r.angle)
+        problem = polygon_problem(shape.vertices)
+        if problem:
+            raise Invalid(f"{path}.rectangle.size", problem.replace("polygon", "rectangle"))
     elif spec.polygon is not None:
         problem = polygon_problem(np.array(spec.polygon.vertices))
         if problem:
             raise Invalid(f"{path}.polygon.vertices", problem)
         shape = Polygon(np.array(spec.polygon.vertices))
+        v = shape.vertices
+        if not (np.hypot(*(np.roll(v, -1, axis=0) - v).T) > 1e-9).all():
+            raise Invalid(f"{path}.polygon.vertices", "two consecutive vertices are the same point")
     else:
         shape = Circle(spec.circle.center, spec.circle.radius)
     motion = None
@@ -342,6 +362,8 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
         m = spec.motion
         if (m.velocity is None) == (m.waypoints is None):
             raise Invalid(f"{path}.motion", "give either velocity or waypoints (with speed)")
+        if m.waypoints is not None and not m.waypoints:
+            raise Invalid(f"{path}.motion.waypoints", "at least one waypoint is needed")
         motion = Motion(
             velocity=m.velocity,
             waypoints=None if m.waypoints is None else np.array(m.waypoints, dtype=float),
@@ -365,6 +387,8 @@ def _sensors(d: Mapping[str, Mapping[str, Any]], path: str) -> dict:
         if kind is None:
             raise Invalid(f"{path}.{key}", "unknown sensor (names start with 'scan' or 'proximity')")
         cfg = from_mapping(_SensorFields[kind], spec or {}, f"{path}.{key}")
+        if getattr(cfg, "n_beams", 0) > MAX_BEAMS:
+            raise Invalid(f"{path}.{key}.n_beams", f"at most {MAX_BEAMS} beams, got {cfg.n_beams}")
         try:
             out[key] = kind(**dataclasses.asdict(cfg))
         except ValueError as e:
@@ -404,6 +428,31 @@ def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
     return data.world(spec.index)
 
 
+MAX_NUMBER = 1e9
+"""No number of a scenario file is larger in magnitude (seeds and controller parameters aside):
+coordinates, lengths, times and speeds beyond it are typos, and their squares would overflow."""
+
+
+def _check_numbers(data: Any, path: str = "", seen: set[int] | None = None) -> None:
+    """Every finite number within ±MAX_NUMBER (YAML aliases are walked once)."""
+    seen = set() if seen is None else seen
+    if id(data) in seen:
+        return
+    seen.add(id(data))
+    if isinstance(data, Mapping):
+        for k, v in data.items():
+            if k not in ("seed", "params"):
+                _check_numbers(v, f"{path}.{k}" if path else str(k), seen)
+    elif isinstance(data, (list, tuple)):
+        for k, v in enumerate(data):
+            _check_numbers(v, f"{path}[{k}]", seen)
+    elif isinstance(data, (int, float)) and not isinstance(data, bool) and abs(data) > MAX_NUMBER:
+        if abs(data) <= sys.float_info.max:
+            raise Invalid(path, f"must lie within ±{MAX_NUMBER:g}, got {float(data):.3g}")
+        if isinstance(data, int):
+            raise Invalid(path, f"must lie within ±{MAX_NUMBER:g}, got an integer beyond any float")
+
+
 def _check_starts(data: Any) -> None:
     """A start is [x, y] or [x, y, heading]: name the item that is wrong, not both readings."""
     agents = data.get("agents") if isinstance(data, Mapping) else None
@@ -424,6 +473,7 @@ def _check_starts(data: Any) -> None:
 def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
     """Validate a scenario mapping; errors name ``source`` and the key path."""
     try:
+        _check_numbers(data)
         _check_starts(data)
         spec = from_mapping(ScenarioFile, data)
         w = spec.world
@@ -443,6 +493,8 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             if problem:
                 raise Invalid(f"world.random_discs[{i}].{problem[0]}", problem[1])
         sim = from_mapping(SimConfig, spec.sim, "sim")
+        if _steps_problem(sim):
+            raise Invalid("sim.dt", _steps_problem(sim))
         if not spec.agents:
             raise Invalid("agents", "at least one agent is needed")
         true_geom = world.geometry(0.0, inflated=False)
@@ -512,6 +564,8 @@ def load(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(str(path), where, f"not valid YAML ({problem})") from None
     except RecursionError:
         raise ScenarioError(str(path), "", "not valid YAML (nested too deeply)") from None
+    except ValueError as e:  # a value YAML reads but Python cannot hold: 2020-13-01, 5000 digits
+        raise ScenarioError(str(path), "", f"not valid YAML ({e})") from None
     if data is None:
         raise ScenarioError(str(path), "", "empty file")
     return parse(data, str(path), str(path.parent))
