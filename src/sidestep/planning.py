@@ -352,6 +352,10 @@ def segment_clearance(p: np.ndarray, q: np.ndarray, geom: Geometry) -> np.ndarra
     return np.maximum(best, 0.0) if np.all(np.isfinite(best)) else best
 
 
+SHORTEST_PATH_CELLS = 500_000
+"""The most cells of the grid of :func:`shortest_path` (a 35 m square at 5 cm)."""
+
+
 def shortest_path(
     world: World,
     start: Sequence[float],
@@ -363,12 +367,14 @@ def shortest_path(
     """The shortest collision-free path of a disc of ``radius`` m from start to goal in the
     inflated world: a geodesic on a fine 8-connected grid, then pulled taut (each waypoint
     joined to the farthest later one it sees with clearance ≥ radius, checked exactly).
-    Returns (waypoints, length in m); (None, inf) when the goal is unreachable."""
+    Returns (waypoints, length in m); (None, inf) when the goal is unreachable. The grid has at
+    most ``SHORTEST_PATH_CELLS`` cells: in a larger area its cells are coarser than ``resolution``."""
     start, goal = np.asarray(start, dtype=float)[:2], np.asarray(goal, dtype=float)[:2]
     b = bounds or world.extent(pad=1.5)
     x0, y0, x1, y1 = b
     b = (min(x0, start[0], goal[0]) - 1, min(y0, start[1], goal[1]) - 1,
          max(x1, start[0], goal[0]) + 1, max(y1, start[1], goal[1]) + 1)
+    resolution = max(resolution, float(np.sqrt((b[2] - b[0]) * (b[3] - b[1]) / SHORTEST_PATH_CELLS)))
     grid = OccupancyGrid.from_world(world, resolution, b, inflate=radius)
     dist = geodesic_distance(grid, goal)
     raw = descend(dist, grid, start)
