@@ -4,6 +4,10 @@ A scenario names a world, one or more agents (start, goal, dynamics, sensors, co
 the simulation settings. Any unknown key, wrong type, non-finite number, self-intersecting
 polygon, or start or goal inside an obstacle is a :class:`~sidestep.errors.ScenarioError` that
 names the file and the key path. Files are read with ``yaml.safe_load`` (no code is evaluated).
+So is input that would hang or overflow: a number beyond ±``MAX_NUMBER`` (1e9; seeds and
+controller parameters aside), more than ``MAX_STEPS`` (100000) steps of ``dt`` in ``t_max``, a
+range finder of more than ``MAX_BEAMS`` (10000) beams, and more random discs than ``MAX_DISCS``
+(2000) or than fit in their region.
 
 Schema (every key but ``agents`` optional)::
 
