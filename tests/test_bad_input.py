@@ -323,6 +323,18 @@ def test_odd_text_in_a_message_stays_on_one_bounded_line(tmp_path, capsys):
     assert str(path) in refused(capsys, "run", str(path))
 
 
+def test_yaml_alias_bombs_and_cycles_are_refused_at_once(tmp_path, capsys):
+    items = ["&a0 [x, x, x, x, x, x, x, x, x, x]"]
+    items += [f"&a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]" for i in range(1, 9)]
+    agents = "agents: [{start: [0, 0], goal: [1, 0]}]\n"
+    path = tmp_path / "bomb.yaml"
+    for text in ["description: [" + ", ".join(items) + "]\n", "description: &a [*a]\n"]:
+        path.write_text(agents + text)
+        t = time.perf_counter()
+        assert str(path) in refused(capsys, "run", str(path))  # not a repr of 10**9 items
+        assert time.perf_counter() - t < 10
+
+
 def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
     import sidestep.scenarios
 

@@ -572,7 +572,25 @@ def load(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(str(path), "", f"not valid YAML ({e})") from None
     if data is None:
         raise ScenarioError(str(path), "", "empty file")
+    if _expanded_size(data, {}) > MAX_VALUES:
+        raise ScenarioError(str(path), "", f"more than {MAX_VALUES} values once its YAML aliases "
+                            "are expanded, or an alias inside itself")
     return parse(data, str(path), str(path.parent))
+
+
+MAX_VALUES = 1_000_000
+"""The most values (keys, items and scalars) of a scenario file, its YAML aliases expanded."""
+
+
+def _expanded_size(data: Any, sizes: dict[int, int]) -> int:
+    """The number of values of ``data`` with every alias expanded (each shared node counted
+    once per use, measured once; a node that holds itself counts as too many)."""
+    if id(data) not in sizes:
+        sizes[id(data)] = MAX_VALUES + 1  # until measured: a cycle back to it is endless
+        items = list(data.keys()) + list(data.values()) if isinstance(data, Mapping) else \
+            data if isinstance(data, list) else ()
+        sizes[id(data)] = 1 + sum(_expanded_size(v, sizes) for v in items)
+    return sizes[id(data)]
 
 
 def _builtin_dir() -> Path:
