@@ -297,7 +297,7 @@ def test_broken_scenario_file_is_named_and_the_rest_runs(tmp_path: Path, suite: 
     (["-c", "goal", "--set", "potential_field.k_rep=1"], "'potential_field' is not one of"),
     (["-c", "goal", "--set", "goal.k_v=fast"], "k_v"),
     (["-c", "goal", "--set", "sim.dtt=0.1"], "dtt"),
-    (["-c", "goal", "--set", "k_v=1"], "expected CONTROLLER.key=value"),
+    (["-c", "goal,potential_field", "--set", "k_v=1"], "expected CONTROLLER.key=value"),
 ])
 def test_bad_command_lines_fail_up_front(tmp_path: Path, suite: list[str], capsys, argv, expected) -> None:
     out = tmp_path / "out"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from sidestep.cli import main, parse_sets
+from sidestep.cli import main, run_overrides
 from sidestep.errors import ParameterError
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
@@ -26,7 +26,13 @@ def test_lists(capsys):
     assert "seed_bug" in out and "pf_trap_wall" in out
     assert main(["controllers"]) == 0
     out = capsys.readouterr().out
-    assert "potential_field" in out and "k_rep = 0.5" in out and "(m)" in out
+    from sidestep.controllers import names
+    assert len(out.strip().splitlines()) <= len(names()) + 2  # a short table: one line each
+    assert all(n in out for n in names()) and "k_rep" not in out
+    assert main(["controllers", "potential_field"]) == 0
+    out = capsys.readouterr().out
+    assert "k_rep = 0.5" in out and "(m)" in out and "[> 0]" in out
+    assert "reads (default parameters): proximity" in out
 
 
 def test_run_prints_a_metrics_table_and_writes_a_plot(tmp_path, capsys):
@@ -45,11 +51,15 @@ def test_run_json_and_set(capsys):
     assert {"time_to_goal", "path_length", "min_clearance", "compute_ms_p95"} <= set(d)
 
 
-def test_parse_sets():
-    p, s = parse_sets(["k_rep=0.3", "sensing=scan", "sim.dt=0.02", "controller.k_att=2"])
-    assert p == {"k_rep": 0.3, "sensing": "scan", "k_att": 2} and s == {"dt": 0.02}
+def test_run_overrides_grammar():
+    ov = run_overrides(["k_rep=0.3", "sensing=scan", "sim.dt=2e-2", "controller.k_att=2",
+                        "potential_field.rho_0=1E0"], None)
+    assert ov.controller("potential_field") == {"k_rep": 0.3, "sensing": "scan", "k_att": 2,
+                                                "rho_0": 1.0}
+    assert ov.get("sim") == {"dt": 0.02}
+    assert ov.controller("goal") == {"k_rep": 0.3, "sensing": "scan", "k_att": 2}
     with pytest.raises(ParameterError):
-        parse_sets(["k_rep"])
+        run_overrides(["k_rep"], None)
 
 
 @pytest.mark.parametrize(

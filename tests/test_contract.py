@@ -51,16 +51,22 @@ def test_controller_contract(name):
 def test_parameters_are_documented_and_validated(name):
     cls = controller_class(name)
     assert cls.name == name and (cls.summary or cls.__doc__)
-    for pname, default, doc in describe(name):
-        assert doc, f"{name}.{pname} has no doc"
+    for f in describe(name):
+        assert f.doc, f"{name}.{f.name} has no doc"
     assert dataclasses.is_dataclass(cls.Params)
     with pytest.raises(ParameterError, match="no_such_parameter"):
         sidestep.make(name, no_such_parameter=1)
-    fields = dataclasses.fields(cls.Params)
-    numeric = [f for f in fields if f.type in ("float", float)]
+    numeric = [f for f in describe(name) if f.type == "float"]
     if numeric:
         with pytest.raises(ParameterError, match=numeric[0].name):
             sidestep.make(name, **{numeric[0].name: "not a number"})
+        with pytest.raises(ParameterError, match=numeric[0].name):
+            sidestep.make(name, **{numeric[0].name: True})
+    # a bounded field refuses a value outside its bound, on construction in Python too
+    bounded = [f for f in describe(name) if f.bounds.startswith(">")]
+    if bounded:
+        with pytest.raises(ValueError):
+            cls.Params(**{bounded[0].name: -1e9})
 
 
 def test_unknown_controller_is_named():

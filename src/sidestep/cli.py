@@ -1,9 +1,10 @@
 """The ``sidestep`` command line.
 
     sidestep scenarios
-    sidestep controllers [NAME]
-    sidestep run SCENARIO_OR_FILE [--controller NAME] [--set key=value ...] [--seed N]
-                 [--plot FILE] [--animate FILE] [--map world] [--json]
+    sidestep controllers [NAME] [--json]
+    sidestep schema scenario | sim | CONTROLLER
+    sidestep run SCENARIO_OR_FILE [--controller NAME] [--set [target.]key=value ...]
+                 [--params FILE] [--seed N] [--plot FILE] [--animate FILE] [--map world] [--json]
 
 Bad input (an unknown scenario, controller or parameter, an invalid scenario file) prints one
 line naming what is wrong and exits with status 2, without a traceback.
@@ -20,31 +21,12 @@ from typing import Any, Sequence
 from .errors import ParameterError, SidestepError
 
 
-def _value(text: str) -> Any:
-    import yaml
+def run_overrides(sets: Sequence[str] | None, params_file: str | None) -> Any:
+    """The overrides of ``run``: ``--params FILE`` then ``--set`` items, ``[target.]key=value``
+    with target ``sim``, ``controller`` or the controller's name (bare keys: the controller)."""
+    from .params import overrides_from
 
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
-
-
-def parse_sets(items: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Split ``key=value`` overrides into controller parameters and ``sim.*`` settings."""
-    params: dict[str, Any] = {}
-    sim: dict[str, Any] = {}
-    for item in items:
-        if "=" not in item:
-            raise ParameterError(f"--set {item!r}: expected key=value")
-        key, text = item.split("=", 1)
-        key = key.strip()
-        if not key:
-            raise ParameterError(f"--set {item!r}: empty key")
-        if key.startswith("sim."):
-            sim[key[4:]] = _value(text)
-        else:
-            params[key.removeprefix("controller.")] = _value(text)
-    return params, sim
+    return overrides_from(sets, params_file)
 
 
 def _jsonable(v: Any) -> Any:
@@ -71,16 +53,47 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 
 def cmd_controllers(args: argparse.Namespace) -> int:
     from .controllers import controller_class, describe, names
+    from .params import dumps_schema
 
-    chosen = [args.name] if args.name else names()
-    for n in chosen:
-        cls = controller_class(n)
-        needs = ", ".join(sorted(cls.requires)) or "pose only"
-        print(f"{n}: {cls.summary or (cls.__doc__ or '').strip().splitlines()[0]}  [reads: {needs}]")
-        for pname, default, doc in describe(n):
-            print(f"    {pname} = {default!r}  {doc}")
-        if len(chosen) > 1:
-            print()
+    if args.json:
+        if not args.name:
+            raise ParameterError("controllers --json: name one controller (sidestep controllers NAME --json)")
+        print(dumps_schema(controller_class(args.name).Params))
+        return 0
+    if not args.name:
+        width = max(len(n) for n in names())
+        for n in names():
+            cls = controller_class(n)
+            print(f"{n.ljust(width)}  {cls.summary or (cls.__doc__ or '').strip().splitlines()[0]}")
+        print("\nsidestep controllers NAME: its parameters, defaults, bounds and units")
+        return 0
+    cls = controller_class(args.name)
+    needs = ", ".join(sorted(cls().needs)) or "pose only"
+    print(f"{args.name}: {cls.summary or (cls.__doc__ or '').strip().splitlines()[0]}")
+    print(f"reads (default parameters): {needs}")
+    rows = describe(args.name)
+    width = max((len(f"{r.name} = {r.default!r}") for r in rows), default=0)
+    for r in rows:
+        bounds = f"  [{r.bounds}]" if r.bounds else ""
+        print(f"  {f'{r.name} = {r.default!r}'.ljust(width)}  {r.doc}{bounds}")
+    return 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    from .params import dumps_schema
+
+    if args.what == "scenario":
+        from .scenarios import ScenarioFile
+
+        print(dumps_schema(ScenarioFile))
+    elif args.what == "sim":
+        from .sim import SimConfig
+
+        print(dumps_schema(SimConfig))
+    else:
+        from .controllers import controller_class
+
+        print(dumps_schema(controller_class(args.what).Params))
     return 0
 
 
@@ -94,10 +107,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .scenarios import load
 
     scenario = load(args.scenario)
-    params, sim = parse_sets(args.set or [])
-    sim.setdefault("path_ratio", True)
-    if args.plot or args.animate:
-        sim.setdefault("record_scans", True)
+    ov = run_overrides(args.set, args.params)
+    names = {args.controller or a.controller for a in scenario.agents}
+    ov.check([None, "sim", "controller", *names])
+    sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
+           **ov.get("sim")}
+    params = {}
+    for n in names:
+        params |= ov.controller(n)
     simulator = scenario.simulator(args.controller, params, args.seed, sim, prior_map=args.map)
     episodes = simulator.run()
     if args.json:
@@ -147,15 +164,24 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
 
-    c = sub.add_parser("controllers", help="list controllers and their parameters")
-    c.add_argument("name", nargs="?", help="one controller")
+    c = sub.add_parser("controllers", help="list controllers; with NAME its parameters")
+    c.add_argument("name", nargs="?", help="one controller: its parameters, defaults, bounds, units")
+    c.add_argument("--json", action="store_true", help="the JSON Schema of NAME's parameters")
     c.set_defaults(func=cmd_controllers)
+
+    sc = sub.add_parser("schema", help="print a JSON Schema (for editors and tools)")
+    sc.add_argument("what", metavar="scenario|sim|CONTROLLER",
+                    help="'scenario' (a scenario file), 'sim' (simulation settings) or a controller")
+    sc.set_defaults(func=cmd_schema)
 
     r = sub.add_parser("run", help="run a scenario and print its metrics")
     r.add_argument("scenario", help="a built-in scenario name or a YAML file")
     r.add_argument("--controller", "-c", help="controller for every agent (default: the scenario's)")
-    r.add_argument("--set", "-s", action="append", metavar="KEY=VALUE",
-                   help="a controller parameter, or sim.KEY for a simulation setting (repeatable)")
+    r.add_argument("--set", "-s", action="append", metavar="[TARGET.]KEY=VALUE",
+                   help="a controller parameter (KEY, controller.KEY or NAME.KEY), or sim.KEY for a "
+                        "simulation setting (repeatable; over --params)")
+    r.add_argument("--params", "-p", metavar="FILE",
+                   help="a YAML file of overrides: KEY: VALUE for the controller, sim: {KEY: VALUE}")
     r.add_argument("--seed", type=int, default=0, help="random seed of the run (default 0)")
     r.add_argument("--plot", metavar="FILE", help="write the trajectory and inputs to FILE (png, pdf, svg)")
     r.add_argument("--no-rays", dest="rays", action="store_false", help="do not draw sensor rays")

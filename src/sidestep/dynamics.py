@@ -9,11 +9,24 @@ reason in, so one controller drives any model.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
+from pydantic import model_validator
 
 from .geometry import wrap_angle
+from .params import Spec, param, params_model
+
+
+@params_model
+class _SpeedRange(Spec):
+    """A forward speed range: ``min_speed`` ≤ ``max_speed`` (a negative ``min_speed`` reverses)."""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> _SpeedRange:
+        lo, hi = getattr(self, "min_speed", 0.0), getattr(self, "max_speed")
+        if lo > hi:
+            raise ValueError(f"min_speed ({lo:g} m/s) must not exceed max_speed ({hi:g} m/s)")
+        return self
 
 
 def unicycle_step(x: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float) -> np.ndarray:
@@ -56,19 +69,21 @@ def _unicycle_step_scalar(x: np.ndarray, v: float, w: float, dt: float) -> np.nd
     return np.array([x[0] + d * (c * s1 - s * s2), x[1] + d * (s * s1 + c * s2), th2])
 
 
-@dataclass(frozen=True)
-class Unicycle:
+@params_model
+class Unicycle(_SpeedRange):
     """ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω; u = [v, ω] (m/s, rad/s); integrated exactly.
 
     ``max_accel`` (m/s²) and ``max_angular_accel`` (rad/s²) are the robot's limits that
     velocity-space controllers respect; the kinematic model itself only saturates u.
     """
 
-    max_speed: float = 1.0
-    min_speed: float = 0.0
-    max_omega: float = 2.0
-    max_accel: float = 2.0
-    max_angular_accel: float = 4.0
+    max_speed: float = param(1.0, "top speed v_max (m/s)", gt=0)
+    min_speed: float = param(0.0, "lowest speed v_min (m/s); negative: it may reverse")
+    max_omega: float = param(2.0, "top turn rate ω_max (rad/s)", gt=0)
+    max_accel: float = param(2.0, "acceleration limit (m/s²) for velocity-space controllers",
+                             gt=0, allow_inf=True)
+    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
+                                     allow_inf=True)
 
     n_u = 2
 
@@ -107,13 +122,13 @@ class Unicycle:
         return self.clip(np.array([v, w], dtype=float))
 
 
-@dataclass(frozen=True)
-class SingleIntegrator:
+@params_model
+class SingleIntegrator(Spec):
     """ẋ = u_x, ẏ = u_y, ‖u‖ ≤ max_speed (m/s). The heading θ follows the direction of motion,
     so a sensor mounted on the robot faces where it goes (it is kept when the robot stops)."""
 
-    max_speed: float = 1.0
-    max_accel: float = np.inf
+    max_speed: float = param(1.0, "top speed ‖u‖ (m/s)", gt=0)
+    max_accel: float = param(np.inf, "acceleration limit (m/s²); inf: none", gt=0, allow_inf=True)
 
     n_u = 2
 
@@ -156,17 +171,18 @@ class SingleIntegrator:
         return self.clip(np.array([v * np.cos(th), v * np.sin(th)]))
 
 
-@dataclass(frozen=True)
-class DifferentialDrive:
+@params_model
+class DifferentialDrive(Spec):
     """Two driven wheels of radius ``wheel_radius`` (m), ``wheel_base`` (m) apart; u = [ω_L, ω_R]
     wheel speeds (rad/s), |ω_wheel| ≤ max_wheel_speed. v = r(ω_R + ω_L)/2, ω = r(ω_R − ω_L)/b;
     integrated exactly as the equivalent unicycle."""
 
-    wheel_radius: float = 0.05
-    wheel_base: float = 0.3
-    max_wheel_speed: float = 20.0
-    max_accel: float = 2.0
-    max_angular_accel: float = 4.0
+    wheel_radius: float = param(0.05, "wheel radius r (m)", gt=0)
+    wheel_base: float = param(0.3, "distance b between the wheels (m)", gt=0)
+    max_wheel_speed: float = param(20.0, "top wheel speed (rad/s)", gt=0)
+    max_accel: float = param(2.0, "acceleration limit (m/s²)", gt=0, allow_inf=True)
+    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
+                                     allow_inf=True)
 
     n_u = 2
 
@@ -218,18 +234,19 @@ class DifferentialDrive:
         return u * min(1.0, self.max_wheel_speed / peak) if peak > 0 else u
 
 
-@dataclass(frozen=True)
-class Bicycle:
+@params_model
+class Bicycle(_SpeedRange):
     """Kinematic bicycle about the rear axle: θ̇ = v tan δ / L; u = [v, δ] (m/s, rad) with
     |δ| ≤ max_steer — the Ackermann constraint, so the robot cannot turn tighter than
     R_min = L / tan δ_max. Integrated exactly (a constant δ is an arc)."""
 
-    wheelbase: float = 0.5
-    max_speed: float = 1.0
-    min_speed: float = 0.0
-    max_steer: float = 0.5
-    max_accel: float = 2.0
-    max_angular_accel: float = 4.0
+    wheelbase: float = param(0.5, "wheelbase L (m)", gt=0)
+    max_speed: float = param(1.0, "top speed (m/s)", gt=0)
+    min_speed: float = param(0.0, "lowest speed (m/s); negative: it may reverse")
+    max_steer: float = param(0.5, "steering limit δ_max (rad)", gt=0, lt=math.pi / 2)
+    max_accel: float = param(2.0, "acceleration limit (m/s²)", gt=0, allow_inf=True)
+    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
+                                     allow_inf=True)
 
     n_u = 2
 
@@ -283,11 +300,12 @@ MODELS: dict[str, type] = {
 }
 
 
-@dataclass(frozen=True)
-class RobotModel:
+@params_model
+class RobotModel(Spec):
     """What a controller may know about the robot it drives: its dynamics and its body
     (a disc of ``radius`` m, or a polygonal ``footprint`` in the robot frame)."""
 
     dynamics: Dynamics
-    radius: float = 0.2
-    footprint: tuple[tuple[float, float], ...] | None = None
+    radius: float = param(0.2, "body radius (m)", gt=0)
+    footprint: tuple[tuple[float, float], ...] | None = param(
+        None, "polygonal footprint (robot-frame vertices, m); none: the disc", min_length=3)

@@ -13,6 +13,7 @@ from functools import cached_property
 import numpy as np
 
 from .geometry import Geometry, cast_scan, closest_points
+from .params import Spec, param, params_model
 from .world import World
 
 
@@ -51,29 +52,20 @@ def _geometry(world: World | Geometry, t: float) -> Geometry:
     return world.geometry(t) if isinstance(world, World) else world
 
 
-@dataclass(frozen=True)
-class RangeFinder:
+@params_model
+class RangeFinder(Spec):
     """A ring of ``n_beams`` range beams over ``fov`` rad centred on the heading.
 
     ``max_range`` (m); Gaussian range noise of ``noise_std`` (m); each beam drops out with
     probability ``dropout`` (it then reads ``max_range`` with no hit). Ranges are cast exactly.
     """
 
-    n_beams: int = 72
-    fov: float = 2 * np.pi
-    max_range: float = 1.5
-    noise_std: float = 0.0
-    dropout: float = 0.0
-
-    def __post_init__(self) -> None:
-        if self.n_beams < 1:
-            raise ValueError("n_beams must be at least 1")
-        if not (0 < self.fov <= 2 * np.pi + 1e-12):
-            raise ValueError("fov must lie in (0, 2π]")
-        if not (self.max_range > 0 and np.isfinite(self.max_range)):
-            raise ValueError("max_range must be positive and finite")
-        if self.noise_std < 0 or not (0 <= self.dropout <= 1):
-            raise ValueError("noise_std must be ≥ 0 and dropout in [0, 1]")
+    n_beams: int = param(72, "number of beams", ge=1, le=100_000)
+    fov: float = param(2 * np.pi, "field of view centred on the heading (rad), at most 2π", gt=0,
+                       le=2 * np.pi + 1e-12)
+    max_range: float = param(1.5, "range (m): a beam that hits nothing reads this", gt=0)
+    noise_std: float = param(0.0, "standard deviation of Gaussian range noise (m)", ge=0)
+    dropout: float = param(0.0, "probability that a beam returns nothing", ge=0, le=1)
 
     @cached_property
     def angles(self) -> np.ndarray:
@@ -118,12 +110,12 @@ class RangeFinder:
         return [Scan(self.angles, r[i], self.max_range, hit[i]) for i in range(len(poses))]
 
 
-@dataclass(frozen=True)
-class ProximitySensor:
+@params_model
+class ProximitySensor(Spec):
     """The closest point of every obstacle within ``max_range`` (m) of the robot (the seed's
     ``minSense``/``distPoly``). Not a physical sensor: an oracle of known obstacles."""
 
-    max_range: float = np.inf
+    max_range: float = param(np.inf, "range (m); inf: every obstacle", gt=0, allow_inf=True)
 
     def measure(
         self,

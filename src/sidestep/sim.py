@@ -17,7 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from .config import non_negative, param, positive
+from pydantic import model_validator
+
+from .params import Spec, param, params_model
 from .controllers.base import Controller, ControllerFailure, Observation
 from .dynamics import Dynamics, RobotModel, Unicycle
 from .geometry import Geometry, clearance
@@ -26,27 +28,36 @@ from .world import World
 
 TERMINAL = ("reached", "collided", "stuck", "timeout", "unreachable", "error")
 RUNNING = "running"
+MAX_STEPS = 1_000_000  # steps of one run: more is a typo in dt or t_max, and would not end
 
 
-@dataclass(frozen=True)
-class SimConfig:
-    """Simulation settings."""
+@params_model
+class SimConfig(Spec):
+    """Simulation settings (validated on construction: ``dt`` must not exceed ``t_max``)."""
 
-    dt: float = param(0.1, "time step (s)", check=positive)
-    t_max: float = param(60.0, "time limit (s): the run ends 'timeout'", check=positive)
+    dt: float = param(0.1, "time step (s)", gt=0)
+    t_max: float = param(60.0, "time limit (s): the run ends 'timeout'", gt=0)
     stuck_window: float = param(
         10.0, "window (s): no progress toward the goal for this long ends the run 'stuck'",
-        check=positive,
+        gt=0,
     )
     stuck_progress: float = param(
         0.05, "progress (m) the closest distance to the goal must gain within the window",
-        check=non_negative,
+        ge=0,
     )
     record_scans: bool = param(True, "keep every scan in the episode (for plots)")
     record_info: bool = param(False, "keep a copy of controller.info at every step")
     path_ratio: bool = param(
         False, "add path_length_ratio (path over the shortest disc path, computed once per world)"
     )
+
+    @model_validator(mode="after")
+    def _dt_within_t_max(self) -> SimConfig:
+        if self.dt > self.t_max:
+            raise ValueError(f"dt ({self.dt:g} s) must not exceed t_max ({self.t_max:g} s)")
+        if self.t_max / self.dt > MAX_STEPS:
+            raise ValueError(f"t_max / dt = {self.t_max / self.dt:.3g} steps; at most {MAX_STEPS:,}")
+        return self
 
 
 @dataclass(eq=False)

@@ -27,6 +27,8 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--set", "-s", action="append", default=[], metavar="CTRL.KEY=VALUE",
                    help="a controller parameter (potential_field.k_rep=0.8), a simulation setting "
                         "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
+    b.add_argument("--params", "-p", metavar="FILE",
+                   help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
     b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
     b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
     b.add_argument("--data", metavar="FILE",
@@ -66,7 +68,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.seeds is not None and args.seeds < 1:
         raise ParameterError("--seeds must be at least 1")
     controllers = parse_controllers(args.controllers)
-    settings = parse_settings(args.set, controllers)
+    settings = parse_settings(args.set, controllers, args.params)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
     p = plan(args.suites, controllers, settings, args.seeds, args.data,

@@ -13,42 +13,25 @@ from typing import Any
 
 import numpy as np
 
-from ..config import from_mapping
-from ..sim import SimConfig
-from .suites import MAX_PATH_POINTS, BarnRobot, Task, _barn, _scenario, forest_scenario
+from ..params import as_dict
+from .suites import MAX_PATH_POINTS, Task, _barn, _scenario, barn_scenario, forest_scenario
 
 
 def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
     """The :class:`~sidestep.sim.Simulator` of ``task`` and what its records add (BARN: the
     world id and its optimal time OT)."""
-    from ..controllers import make
-    from ..dynamics import Unicycle
-    from ..sensors import RangeFinder
-    from ..sim import Agent, Simulator
-
-    if task.suite != "barn":
-        if task.suite == "forest":
-            sc = forest_scenario(float(task.source))
-        else:
-            sc = _scenario(task.source)
-        sim = {"record_scans": False, **task.sim}
-        return _blank_maps(sc.simulator(task.controller, dict(task.params), task.seed, sim)), {}
-    bd = _barn(task.source)
-    k = task.index
-    robot = from_mapping(BarnRobot, dict(task.robot), "robot")
-    agent = Agent(
-        controller=make(task.controller, dict(task.params)),
-        start=bd.start_pose,
-        goal=bd.goal_xy,
-        dynamics=Unicycle(max_speed=robot.max_speed, max_omega=robot.max_omega),
-        radius=robot.radius,
-        sensors={"scan": RangeFinder(n_beams=robot.n_beams, fov=robot.fov, max_range=robot.max_range)},
-        goal_tolerance=bd.goal_tolerance,
-    )
-    cfg = {"dt": 0.1, "t_max": bd.time_limit_s, "record_scans": False, **task.sim, "record_info": False}
-    config = from_mapping(SimConfig, cfg, "sim")
-    sim = Simulator(bd.world(k), [agent], config, task.seed, scenario=task.scenario)
-    return _blank_maps(sim), {"world_id": int(bd.world_id[k]), "optimal_time": float(bd.optimal_time_s[k])}
+    extra: dict[str, Any] = {}
+    if task.suite == "barn":
+        sc = barn_scenario(task.source, task.index, tuple(sorted(dict(task.robot).items())))
+        bd = _barn(task.source)
+        extra = {"world_id": int(bd.world_id[task.index]),
+                 "optimal_time": float(bd.optimal_time_s[task.index])}
+    elif task.suite == "forest":
+        sc = forest_scenario(float(task.source))
+    else:
+        sc = _scenario(task.source)
+    sim = {"record_scans": False, **task.sim, "record_info": False}
+    return _blank_maps(sc.simulator(task.controller, task.params, task.seed, sim)), extra
 
 
 def _blank_maps(sim: Any) -> Any:
@@ -115,7 +98,7 @@ def execute(task: Task) -> list[dict[str, Any]]:
         where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
         return [{
             **_base(task), "agent": "", "agent_index": 0, "n_agents": 1,
-            "params": dict(task.params), "status": "error",
+            "params": as_dict(task.params), "status": "error",
             "reason": f"{type(e).__name__}: {e}{where}", "reached": False,
         }]
     out = []
@@ -135,7 +118,7 @@ def execute(task: Task) -> list[dict[str, Any]]:
 def error_record(task: Task, reason: str) -> dict[str, Any]:
     """The record of a run whose worker died."""
     return {**_base(task), "agent": "", "agent_index": 0, "n_agents": 1,
-            "params": dict(task.params), "status": "error", "reason": reason, "reached": False}
+            "params": as_dict(task.params), "status": "error", "reason": reason, "reached": False}
 
 
 __all__ = ["execute", "error_record", "simulator", "world_of"]

@@ -25,9 +25,9 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 
-from ..config import Invalid, from_mapping, param, positive
-from ..controllers.base import controller_class, validate_params
+from ..controllers.base import controller_class, override_params, validate_params
 from ..errors import ParameterError, SidestepError
+from ..params import Invalid, Spec, as_dict, override, overrides_from, param, params_model, validate
 from ..sim import SimConfig
 
 SUITES = ("builtin", "forest", "barn")
@@ -37,26 +37,26 @@ TIMING_KEYS = ("compute_ms_median", "compute_ms_p95")
 MAX_PATH_POINTS = 200
 
 
-@dataclass(frozen=True)
-class BarnRobot:
+@params_model
+class BarnRobot(Spec):
     """The BARN Challenge robot (a Clearpath Jackal as a disc) and its lidar."""
 
-    radius: float = param(0.27, "body radius (m): a circle around the Jackal's footprint", check=positive)
-    max_speed: float = param(2.0, "top speed (m/s)", check=positive)
-    max_omega: float = param(2.0, "top turn rate (rad/s)", check=positive)
-    n_beams: int = param(720, "lidar beams", check=positive)
-    fov: float = param(1.5 * math.pi, "lidar field of view (rad): 270°", check=positive)
-    max_range: float = param(30.0, "lidar range (m)", check=positive)
+    radius: float = param(0.27, "body radius (m): a circle around the Jackal's footprint", gt=0)
+    max_speed: float = param(2.0, "top speed (m/s)", gt=0)
+    max_omega: float = param(2.0, "top turn rate (rad/s)", gt=0)
+    n_beams: int = param(720, "lidar beams", gt=0)
+    fov: float = param(1.5 * math.pi, "lidar field of view (rad): 270°", gt=0)
+    max_range: float = param(30.0, "lidar range (m)", gt=0)
 
 
-@dataclass(frozen=True)
-class ForestSpec:
+@params_model
+class ForestSpec(Spec):
     """A random disc forest between a start and a goal ``length`` m apart."""
 
-    density: float = param(0.15, "discs per m² of the forest region", check=positive)
-    length: float = param(8.0, "length of the forest region along start → goal (m)", check=positive)
-    width: float = param(6.0, "width of the forest region (m)", check=positive)
-    radius: tuple[float, float] = (0.15, 0.3)
+    density: float = param(0.15, "discs per m² of the forest region", gt=0)
+    length: float = param(8.0, "length of the forest region along start → goal (m)", gt=0)
+    width: float = param(6.0, "width of the forest region (m)", gt=0)
+    radius: tuple[float, float] = param((0.15, 0.3), "disc radius range [low, high] (m)")
 
 
 @dataclass(frozen=True)
@@ -71,15 +71,15 @@ class Settings:
 @dataclass(frozen=True)
 class Task:
     """One run: ``scenario`` of ``suite`` (``source`` locates it, ``digest`` pins its content,
-    ``index`` is the BARN world's position in its file) driven by ``controller`` with ``params``
-    (the user's overrides, validated) from ``seed``; ``sim``/``robot`` override settings."""
+    ``index`` is the BARN world's position in its file) driven by ``controller`` with its
+    validated ``params`` from ``seed``; ``sim``/``robot`` override settings."""
 
     suite: str
     scenario: str
     source: str
     digest: str
     controller: str
-    params: Mapping[str, Any]
+    params: Any  # the controller's validated Params
     seed: int
     index: int = -1
     sim: Mapping[str, Any] = field(default_factory=dict)
@@ -89,7 +89,7 @@ class Task:
     def id(self) -> str:
         key = {
             "suite": self.suite, "scenario": self.scenario, "digest": self.digest,
-            "index": self.index, "controller": self.controller, "params": dict(self.params),
+            "index": self.index, "controller": self.controller, "params": as_dict(self.params),
             "seed": self.seed, "sim": dict(self.sim), "robot": dict(self.robot),
         }
         text = json.dumps(key, sort_keys=True, default=str)
@@ -122,41 +122,32 @@ def parse_controllers(text: str) -> list[str]:
     return chosen
 
 
-def parse_settings(items: Sequence[str], controllers: Sequence[str]) -> Settings:
-    """``CONTROLLER.key=value`` (one of ``controllers``), ``sim.key=value`` or ``robot.key=value``
-    (the BARN robot), each validated now so that a typo fails before any run starts."""
-    from ..cli import _value
-
-    params: dict[str, dict[str, Any]] = {c: {} for c in controllers}
-    sim: dict[str, Any] = {}
-    robot: dict[str, Any] = {}
-    for item in items:
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ParameterError(
-                f"--set {item!r}: expected CONTROLLER.key=value, sim.key=value or robot.key=value"
-            )
-        key, text = item.split("=", 1)
-        head, name = key.strip().split(".", 1)
-        value = _value(text)
-        if head == "sim":
-            sim[name] = value
-        elif head == "robot":
-            robot[name] = value
-        elif head in params:
-            params[head][name] = value
-        else:
-            raise ParameterError(
-                f"--set {item!r}: {head!r} is not one of the benchmarked controllers "
-                f"({', '.join(controllers)}) nor 'sim' or 'robot'"
-            )
+def parse_settings(items: Sequence[str], controllers: Sequence[str],
+                   params_file: str | None = None) -> Settings:
+    """``--params FILE`` and ``--set`` items in the one override grammar
+    (:func:`sidestep.params.parse_overrides`): ``CONTROLLER.key=value`` (one of
+    ``controllers``; a bare ``key=value`` when only one is benchmarked), ``sim.key=value`` or
+    ``robot.key=value`` (the BARN robot), each validated now so that a typo fails before any
+    run starts."""
+    ov = overrides_from(items, params_file)
+    one = len(controllers) == 1
+    allowed = ["sim", "robot", *controllers] + ([None, "controller"] if one else [])
+    for t in ov.targets():
+        if t not in allowed:
+            what = ("a bare key needs a target: expected CONTROLLER.key=value, sim.key=value or "
+                    "robot.key=value") if t is None else (
+                f"{t!r} is not one of the benchmarked controllers ({', '.join(controllers)}) "
+                "nor 'sim' or 'robot'")
+            raise ParameterError(f"--set: {what}")
+    params = {c: ov.controller(c) if one else ov.get(c) for c in controllers}
     for c, p in params.items():
         validate_params(controller_class(c), p, where="--set")
-    for cls, values, where in ((SimConfig, sim, "sim"), (BarnRobot, robot, "robot")):
-        try:
-            from_mapping(cls, values, where)
-        except Invalid as e:
-            raise ParameterError(f"--set {e}") from None
-    return Settings(params, sim, robot)
+    try:
+        override(SimConfig(), ov.get("sim"), "sim")
+        validate(BarnRobot, ov.get("robot"), "robot")
+    except Invalid as e:
+        raise ParameterError(f"--set {e}") from None
+    return Settings(params, ov.get("sim"), ov.get("robot"))
 
 
 def parse_worlds(text: str | None) -> set[int] | None:
@@ -201,8 +192,7 @@ def barn_params(controller: str, params: Mapping[str, Any]) -> dict[str, Any]:
     proximity sensor that sees every cylinder, through walls)."""
     p = dict(params)
     cls = controller_class(controller)
-    fields = {f.name: f for f in dataclasses.fields(cls.Params)}
-    if "sensing" in fields and "sensing" not in p:
+    if "sensing" in cls.Params.__pydantic_fields__ and "sensing" not in p:
         try:
             validate_params(cls, {**p, "sensing": "scan"})
         except ParameterError:
@@ -211,8 +201,8 @@ def barn_params(controller: str, params: Mapping[str, Any]) -> dict[str, Any]:
     return p
 
 
-def _validated(controller: str, params: Mapping[str, Any]) -> dict[str, Any]:
-    return dataclasses.asdict(validate_params(controller_class(controller), params))
+def _validated(controller: str, params: Mapping[str, Any]) -> Any:
+    return validate_params(controller_class(controller), params)
 
 
 # -------------------------------------------------------------------------------- planning
@@ -251,7 +241,10 @@ def plan(
                 add("builtin", name, name, _digest(path), seeds or 1)
         elif entry == "forest":
             for d in densities:
-                spec = from_mapping(ForestSpec, {"density": d}, "forest")
+                try:
+                    spec = ForestSpec(density=d)
+                except Exception as e:  # pydantic's ValidationError
+                    raise ParameterError(f"--density {d!r}: must be a positive number") from e
                 add("forest", f"forest_d{d:g}", repr(spec.density), "", seeds or 10)
         elif entry == "barn":
             path = resolve_barn(data)
@@ -309,6 +302,29 @@ def _scenario(source: str) -> Any:
     return load(source)
 
 
+@lru_cache(maxsize=64)
+def barn_scenario(path: str, index: int, robot: tuple[tuple[str, Any], ...] = ()) -> Any:
+    """BARN world ``index`` of ``path`` as a scenario: the challenge's robot (``robot``
+    overrides :class:`BarnRobot`) from the file's start to its goal, the file's time limit."""
+    from ..scenarios import parse
+
+    bd = _barn(path)
+    r = validate(BarnRobot, dict(robot), "robot")
+    data = {
+        "name": f"barn_{int(bd.world_id[index]):03d}",
+        "description": f"BARN world {int(bd.world_id[index])} of {Path(path).name}",
+        "world": {"barn": {"file": str(path), "index": index}},
+        "agents": [{
+            "start": [float(v) for v in bd.start_pose], "goal": [float(v) for v in bd.goal_xy],
+            "radius": r.radius, "goal_tolerance": float(bd.goal_tolerance),
+            "dynamics": {"model": "unicycle", "max_speed": r.max_speed, "max_omega": r.max_omega},
+            "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
+        }],
+        "sim": {"dt": 0.1, "t_max": float(bd.time_limit_s), "record_scans": False},
+    }
+    return parse(data, data["name"])
+
+
 @lru_cache(maxsize=16)
 def forest_scenario(density: float) -> Any:
     """The forest of ``density`` discs/m²: a ``length`` × ``width`` m region of discs (drawn
@@ -339,4 +355,4 @@ def forest_scenario(density: float) -> Any:
 
 __all__ = ["Task", "Plan", "Settings", "BarnRobot", "ForestSpec", "SUITES", "TIMING_KEYS", "plan",
            "parse_controllers", "parse_settings", "parse_worlds", "resolve_barn", "barn_params",
-           "forest_scenario"]
+           "barn_scenario", "forest_scenario"]

@@ -9,12 +9,12 @@ validated parameters: an unknown parameter is an error that names it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from ..config import Invalid, field_docs, from_mapping
+from ..params import FieldDoc, Invalid, Spec, as_dict, fields_of, override, params_model, validate
 from ..dynamics import RobotModel, SingleIntegrator, Unicycle
 from ..errors import ParameterError
 from ..geometry import wrap_angle
@@ -53,9 +53,9 @@ class GoalUnreachable(ControllerFailure):
     status = "unreachable"
 
 
-@dataclass(frozen=True)
-class NoParams:
-    pass
+@params_model
+class NoParams(Spec):
+    """A controller without parameters."""
 
 
 class Controller:
@@ -71,10 +71,10 @@ class Controller:
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:
             params = self.Params()
-        elif isinstance(params, Mapping):
+        elif not isinstance(params, self.Params):
             params = validate_params(type(self), params)
         if overrides:
-            params = validate_params(type(self), {**_asdict(params), **overrides})
+            params = override_params(type(self), params, overrides)
         self.params = params
         self.info: dict[str, Any] = {}
         self.goal = np.zeros(2)
@@ -121,10 +121,6 @@ class Controller:
         return f"{type(self).__name__}({self.params})"
 
 
-def _asdict(p: Any) -> dict[str, Any]:
-    return {f.name: getattr(p, f.name) for f in fields(p)}
-
-
 # ------------------------------------------------------------------------------ the registry
 REGISTRY: dict[str, type[Controller]] = {}
 
@@ -147,24 +143,37 @@ def controller_class(name: str) -> type[Controller]:
     return REGISTRY[name]
 
 
-def validate_params(cls: type[Controller], values: Mapping[str, Any], where: str = "") -> Any:
-    """Validate ``values`` into ``cls.Params``; an unknown or ill-typed parameter names itself."""
+def validate_params(cls: type[Controller], values: Any, where: str = "") -> Any:
+    """Validate ``values`` (a mapping or a ``cls.Params``) into ``cls.Params``; an unknown or
+    ill-typed parameter names itself."""
     try:
-        return from_mapping(cls.Params, dict(values))
+        return validate(cls.Params, values)
     except Invalid as e:
         prefix = f"{where}: " if where else ""
         raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
 
 
-def make(name: str, params: Mapping[str, Any] | None = None, **overrides: Any) -> Controller:
-    """Build the registered controller ``name`` with validated parameters."""
+def override_params(cls: type[Controller], params: Any, changes: Mapping[str, Any],
+                    where: str = "") -> Any:
+    """``params`` with ``changes`` applied and validated again."""
+    try:
+        return override(validate(cls.Params, params), changes)
+    except Invalid as e:
+        prefix = f"{where}: " if where else ""
+        raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
+
+
+def make(name: str, params: Any = None, **overrides: Any) -> Controller:
+    """Build the registered controller ``name``: ``params`` is its validated ``Params`` or a
+    mapping of them; ``overrides`` are applied on top and validated again."""
     cls = controller_class(name)
-    return cls(validate_params(cls, {**(params or {}), **overrides}))
+    p = validate_params(cls, params if params is not None else {})
+    return cls(override_params(cls, p, overrides) if overrides else p)
 
 
-def describe(name: str) -> list[tuple[str, Any, str]]:
-    """(parameter, default, doc) for controller ``name``."""
-    return field_docs(controller_class(name).Params)
+def describe(name: str) -> list[FieldDoc]:
+    """Every parameter of controller ``name``: name, type, default, doc (unit included), bounds."""
+    return fields_of(controller_class(name).Params)
 
 
 __all__ = [
@@ -178,5 +187,7 @@ __all__ = [
     "describe",
     "controller_class",
     "validate_params",
+    "override_params",
+    "as_dict",
     "replace",
 ]

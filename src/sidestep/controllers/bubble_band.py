@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
 from ..planning import OccupancyGrid, astar
 from ..world import World
@@ -57,33 +57,27 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
 
 
-def _footprint_ok(fp: Any) -> str | None:
-    if fp is None:
-        return None
-    return None if len(fp) >= 3 else "a footprint needs at least 3 vertices"
-
-
-@dataclass(frozen=True)
-class BubbleBandParams:
-    resolution: float = param(0.05, "cell size of the distance field and the planning grid (m)", check=positive)
-    rho_min: float = param(0.02, "smallest bubble radius ρ_min: below it the band is broken (m)", check=positive)
-    rho_max: float = param(0.75, "largest bubble radius (m): keeps the band's bubbles local", check=positive)
-    rho_0: float = param(0.3, "distance of influence ρ_0 of the repulsion f_r (m of bubble radius)", check=positive)
-    k_c: float = param(1.0, "contraction gain k_c (dimensionless force)", check=non_negative)
-    k_r: float = param(4.0, "repulsion gain k_r (1/m)", check=non_negative)
-    alpha: float = param(0.4, "relaxation step α: a bubble moves α ρ_i f_i per iteration", check=positive)
-    iterations: int = param(3, "relaxation iterations per control step", check=positive)
-    insert_overlap: float = param(0.8, "λ_ins: insert a bubble when ‖b_i − b_i+1‖ > λ_ins (ρ_i + ρ_i+1)", check=positive)
-    delete_overlap: float = param(0.5, "λ_del: delete b_i when ‖b_i−1 − b_i+1‖ < λ_del (ρ_i−1 + ρ_i+1)", check=positive)
-    max_deformation: float = param(0.8, "largest sideways push of a colliding bubble before re-planning (m)", check=positive)
-    shadow_depth: float = param(0.5, "depth of the unknown region assumed occupied behind an unmapped return (m)", check=non_negative)
-    lookahead: float = param(0.4, "look-ahead arc length L along the band (m)", check=positive)
-    max_speed: float = param(1.0, "v_max (m/s)", check=positive)
-    k_omega: float = param(3.0, "heading gain k_ω (1/s)", check=positive)
-    slow_radius: float = param(0.5, "v is scaled down linearly within this distance of the goal (m)", check=positive)
+@params_model
+class BubbleBandParams(Spec):
+    resolution: float = param(0.05, "cell size of the distance field and the planning grid (m)", gt=0)
+    rho_min: float = param(0.02, "smallest bubble radius ρ_min: below it the band is broken (m)", gt=0)
+    rho_max: float = param(0.75, "largest bubble radius (m): keeps the band's bubbles local", gt=0)
+    rho_0: float = param(0.3, "distance of influence ρ_0 of the repulsion f_r (m of bubble radius)", gt=0)
+    k_c: float = param(1.0, "contraction gain k_c (dimensionless force)", ge=0)
+    k_r: float = param(4.0, "repulsion gain k_r (1/m)", ge=0)
+    alpha: float = param(0.4, "relaxation step α: a bubble moves α ρ_i f_i per iteration", gt=0)
+    iterations: int = param(3, "relaxation iterations per control step", gt=0)
+    insert_overlap: float = param(0.8, "λ_ins: insert a bubble when ‖b_i − b_i+1‖ > λ_ins (ρ_i + ρ_i+1)", gt=0)
+    delete_overlap: float = param(0.5, "λ_del: delete b_i when ‖b_i−1 − b_i+1‖ < λ_del (ρ_i−1 + ρ_i+1)", gt=0)
+    max_deformation: float = param(0.8, "largest sideways push of a colliding bubble before re-planning (m)", gt=0)
+    shadow_depth: float = param(0.5, "depth of the unknown region assumed occupied behind an unmapped return (m)", ge=0)
+    lookahead: float = param(0.4, "look-ahead arc length L along the band (m)", gt=0)
+    max_speed: float = param(1.0, "v_max (m/s)", gt=0)
+    k_omega: float = param(3.0, "heading gain k_ω (1/s)", gt=0)
+    slow_radius: float = param(0.5, "v is scaled down linearly within this distance of the goal (m)", gt=0)
     footprint: tuple[tuple[float, float], ...] | None = param(
         None, "polygonal footprint (robot frame vertices, m); default the robot's own, else its disc",
-        check=_footprint_ok,
+        min_length=3,
     )
 
 

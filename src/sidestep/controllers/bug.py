@@ -45,7 +45,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from ..dynamics import SingleIntegrator
 from ..geometry import wrap_angle
 from .base import Controller, GoalUnreachable, Observation, register
@@ -151,33 +151,33 @@ class LoopWatch:
 
 
 # ------------------------------------------------------------------------ parameters
-@dataclass(frozen=True)
-class FollowParams:
-    speed: float = param(1.0, "speed toward the goal (m/s), saturated by the robot", check=positive)
-    follow_speed: float = param(0.6, "speed while following a boundary (m/s)", check=positive)
+@params_model
+class FollowParams(Spec):
+    speed: float = param(1.0, "speed toward the goal (m/s), saturated by the robot", gt=0)
+    follow_speed: float = param(0.6, "speed while following a boundary (m/s)", gt=0)
     follow_distance: float = param(
         0.25, "clearance d_f kept from the sensed (inflated) boundary to the robot's body (m)",
-        check=positive,
+        gt=0,
     )
     lookahead: float = param(
-        0.5, "length ℓ (m) of the band that must be free along the following heading", check=positive
+        0.5, "length ℓ (m) of the band that must be free along the following heading", gt=0
     )
     stop_distance: float = param(
-        0.03, "clearance straight ahead (m) at which the speed is cut to zero", check=positive
+        0.03, "clearance straight ahead (m) at which the speed is cut to zero", gt=0
     )
     slow_distance: float = param(
-        0.5, "clearance straight ahead (m) below which the speed is reduced linearly", check=positive
+        0.5, "clearance straight ahead (m) below which the speed is reduced linearly", gt=0
     )
-    k_omega: float = param(4.0, "heading gain k_ω (1/s) of a unicycle: ω = k_ω·(ψ − θ)", check=positive)
+    k_omega: float = param(4.0, "heading gain k_ω (1/s) of a unicycle: ω = k_ω·(ψ − θ)", gt=0)
     loop_tolerance: float = param(
-        0.3, "distance (m) to a boundary's first point that closes a full loop", check=positive
+        0.3, "distance (m) to a boundary's first point that closes a full loop", gt=0
     )
 
 
-@dataclass(frozen=True)
+@params_model
 class BugParams(FollowParams):
     hit_distance: float = param(
-        0.35, "clearance (m) at which an obstacle across the goal direction is hit", check=positive
+        0.35, "clearance (m) at which an obstacle across the goal direction is hit", gt=0
     )
     turn: Literal["left", "right", "auto"] = param(
         "auto", "which way to turn at a hit point ('left' keeps the obstacle on the right; 'auto' "
@@ -185,17 +185,17 @@ class BugParams(FollowParams):
     )
 
 
-@dataclass(frozen=True)
+@params_model
 class Bug2Params(BugParams):
-    mline_tolerance: float = param(0.05, "distance (m) from the m-line that counts as on it", check=positive)
+    mline_tolerance: float = param(0.05, "distance (m) from the m-line that counts as on it", gt=0)
     leave_margin: float = param(
-        0.2, "how much closer to the goal than the hit point (m) the leave point must be", check=positive
+        0.2, "how much closer to the goal than the hit point (m) the leave point must be", gt=0
     )
 
 
-@dataclass(frozen=True)
+@params_model
 class Bug1Params(BugParams):
-    leave_tolerance: float = param(0.1, "distance (m) to L_i at which Bug1 leaves", check=positive)
+    leave_tolerance: float = param(0.1, "distance (m) to L_i at which Bug1 leaves", gt=0)
 
 
 # ------------------------------------------------------------------------ the common machine

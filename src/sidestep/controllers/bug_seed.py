@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
 from .base import Observation, register
 from .bug import BugBase, FollowParams, corridor_distance
@@ -40,18 +40,18 @@ GOAL_TRACKING = "goal_tracking"
 OBSTACLE_FOLLOWING = "obstacle_following"
 
 
-@dataclass(frozen=True)
+@params_model
 class BugSeedParams(FollowParams):
-    k_omega: float = param(10.0, "the seed's P gain k_ω (1/s): ω = k_ω·(ψ − θ)", check=positive)
+    k_omega: float = param(10.0, "the seed's P gain k_ω (1/s): ω = k_ω·(ψ − θ)", gt=0)
     detect_distance: float = param(
-        0.5, "clearance (m) at which an obstacle in front starts the following", check=positive
+        0.5, "clearance (m) at which an obstacle in front starts the following", gt=0
     )
     edge_angle: float = param(
         0.5, "how far (rad) behind the beam the closest return must fall to pass the edge",
-        check=positive,
+        gt=0,
     )
-    k_away: float = param(4.0, "gain k_away (rad/m) of the turn away when closer than d_f", check=positive)
-    gamma_max: float = param(0.4, "largest turn away γ_max (rad)", check=positive)
+    k_away: float = param(4.0, "gain k_away (rad/m) of the turn away when closer than d_f", gt=0)
+    gamma_max: float = param(0.4, "largest turn away γ_max (rad)", gt=0)
     leave_closer: bool = param(
         True, "leave at a passed edge only if closer to the goal than at the hit point (Bug2's "
         "condition; false: the seed's literal rule, which loops in a U-shaped trap)",

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
 from .base import Observation, register
 from .dwa import Critic, DynamicWindow, WindowContext, WindowParams, limits_of
@@ -125,19 +125,19 @@ class HeadCritic:
         return 1.0 - np.abs(wrap_angle(bearing - ctx.w * self.t_c)) / np.pi
 
 
-@dataclass(frozen=True)
+@params_model
 class CurvatureVelocityParams(WindowParams):
-    alpha_speed: float = param(0.3, "weight α₁ of speed(v)", check=non_negative)
-    alpha_dist: float = param(1.0, "weight α₂ of dist(v, ω)", check=non_negative)
-    alpha_head: float = param(0.3, "weight α₃ of head(ω)", check=non_negative)
-    t_c: float = param(0.5, "time constant T_c (s) of the heading term", check=positive)
+    alpha_speed: float = param(0.3, "weight α₁ of speed(v)", ge=0)
+    alpha_dist: float = param(1.0, "weight α₂ of dist(v, ω)", ge=0)
+    alpha_head: float = param(0.3, "weight α₃ of head(ω)", ge=0)
+    t_c: float = param(0.5, "time constant T_c (s) of the heading term", gt=0)
     max_circle_radius: float = param(
         0.3, "scan runs are cut every 2× this path length (m), so no circle's radius exceeds 2× it",
-        check=positive)
+        gt=0)
     split_gap: float = param(0.25, "scan hits farther apart start a new obstacle (m)",
-                             check=positive)
+                             gt=0)
     sigma: float = param(0.0, "smoothing of the objective (window samples; 0: none)",
-                         check=non_negative)
+                         ge=0)
 
 
 @register

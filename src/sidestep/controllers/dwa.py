@@ -53,11 +53,11 @@ the normalisation; and the NF1 is redone at most every ``nf1_period`` s.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Protocol, Sequence, runtime_checkable
+from typing import Any, Literal, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..dynamics import unicycle_step
 from ..geometry import wrap_angle
 from ..planning import OccupancyGrid, nf1
@@ -417,39 +417,39 @@ def configuration_space(grid: OccupancyGrid, points: np.ndarray, reach: float) -
 
 
 # --------------------------------------------------------------------------- the params
-@dataclass(frozen=True)
-class WindowParams:
+@params_model
+class WindowParams(Spec):
     """The sampled velocity space and the admissibility test, shared by the window methods."""
 
-    n_v: int = param(20, "samples of v across the window", check=positive)
-    n_omega: int = param(40, "samples of ω across the window", check=positive)
-    horizon: float = param(1.5, "prediction horizon T (s) along each arc", check=positive)
+    n_v: int = param(20, "samples of v across the window", gt=0)
+    n_omega: int = param(40, "samples of ω across the window", gt=0)
+    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0)
     sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)",
-                         check=non_negative)
+                         ge=0)
     headway: float = param(0.5, "time (s) of travel kept free beyond the braking distance",
-                           check=non_negative)
+                           ge=0)
     safety_margin: float = param(0.02, "added to the robot's radius for collision (m); the "
                                  "scan already sees obstacles grown by the world's margin",
-                                 check=non_negative)
+                                 ge=0)
     dist_cap: float | None = param(
         1.0, "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
         "it must exceed the stopping distance at v_max); none: the scan's max range",
-        check=lambda d: None if d is None or d > 0 else "must be positive",
+        gt=0,
     )
     track_moving: bool = param(True, "track moving obstacles in the scans and check arcs "
                                "against their predicted positions (Seder & Petrović 2007)")
     moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted",
-                                  check=positive)
-    moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", check=positive)
+                                  gt=0)
+    moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
     moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving",
-                                check=positive)
+                                gt=0)
 
 
-@dataclass(frozen=True)
+@params_model
 class DynamicWindowParams(WindowParams):
-    alpha: float = param(0.5, "weight α of the heading (or nf1) term", check=non_negative)
-    beta: float = param(1.0, "weight β of the dist term", check=non_negative)
-    gamma: float = param(0.5, "weight γ of the velocity term", check=non_negative)
+    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0)
+    beta: float = param(1.0, "weight β of the dist term", ge=0)
+    gamma: float = param(0.5, "weight γ of the velocity term", ge=0)
 
 
 @register
@@ -654,20 +654,19 @@ class DynamicWindow(Controller):
 
 
 # ----------------------------------------------------------------- the global window
-@dataclass(frozen=True)
+@params_model
 class GlobalDynamicWindowParams(DynamicWindowParams):
-    resolution: float = param(0.05, "NF1 grid cell size (m)", check=positive)
+    resolution: float = param(0.05, "NF1 grid cell size (m)", gt=0)
     grid_margin: float = param(3.0, "the grid spans the start–goal box grown by this (m)",
-                               check=positive)
+                               gt=0)
     inflate: float = param(0.0, "cells whose centre lies within the robot's radius + this (m) "
                            "of a scan hit are occupied (the hits already lie on obstacles "
-                           "grown by the world's margin)", check=non_negative)
-    connectivity: int = param(8, "NF1 wavefront neighbourhood (4 or 8; 8 never cuts a corner "
-                              "between two occupied cells)",
-                              check=lambda c: None if c in (4, 8) else "must be 4 or 8")
+                           "grown by the world's margin)", ge=0)
+    connectivity: Literal[4, 8] = param(8, "NF1 wavefront neighbourhood (4 or 8; 8 never cuts a corner "
+                              "between two occupied cells)")
     nf1_period: float = param(0.25, "the NF1 wavefront is redone at most this often (s) when "
                               "new cells were marked (the scan still decides admissibility)",
-                              check=non_negative)
+                              ge=0)
 
 
 @register

@@ -13,14 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from .base import Controller, Observation, register
 
 
-@dataclass(frozen=True)
-class GoalParams:
-    k_v: float = param(1.0, "speed gain k_v (1/s): v = k_v·distance to goal", check=positive)
-    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·θ_err", check=positive)
+@params_model
+class GoalParams(Spec):
+    k_v: float = param(1.0, "speed gain k_v (1/s): v = k_v·distance to goal", gt=0)
+    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·θ_err", gt=0)
 
 
 @register

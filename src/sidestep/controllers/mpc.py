@@ -37,7 +37,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..dynamics import SingleIntegrator
 from ..geometry import Circle
 from .base import Controller, Observation, register
@@ -54,32 +54,28 @@ def _segment_distance(q: np.ndarray, e: np.ndarray) -> np.ndarray:
     return np.linalg.norm(q - a - t[:, None] * ab, axis=1)
 
 
-def _horizon_check(n: int) -> str | None:
-    return None if 1 <= n <= 100 else f"must lie in [1, 100], got {n}"
-
-
-@dataclass(frozen=True)
-class MPCParams:
-    horizon: int = param(6, "horizon length N (steps)", check=_horizon_check)
-    step: float = param(0.4, "prediction step h (s), independent of the simulator's dt", check=positive)
-    goal_weight: float = param(0.5, "w_g of the stage cost w_g‖x_i − x_t‖² (1/m²·cost); k_att/2 of the potential field", check=non_negative)
-    beta: float = param(1.0, "weight β of the repulsive soft constraint (eq. 19)", check=non_negative)
-    k_rep: float = param(0.5, "repulsive gain k_rep of U_rep (m²·cost)", check=positive)
-    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", check=positive)
+@params_model
+class MPCParams(Spec):
+    horizon: int = param(6, "horizon length N (steps)", ge=1, le=100)
+    step: float = param(0.4, "prediction step h (s), independent of the simulator's dt", gt=0)
+    goal_weight: float = param(0.5, "w_g of the stage cost w_g‖x_i − x_t‖² (1/m²·cost); k_att/2 of the potential field", ge=0)
+    beta: float = param(1.0, "weight β of the repulsive soft constraint (eq. 19)", ge=0)
+    k_rep: float = param(0.5, "repulsive gain k_rep of U_rep (m²·cost)", gt=0)
+    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0)
     input_weight: tuple[float, float] = param((0.01, 0.01), "R: weights of v² and ω² (s²/m², s²/rad²)")
     rate_weight: tuple[float, float] = param((0.05, 0.02), "S: weights of Δv² and Δω² between steps")
     substeps: int = param(3, "points along each step at which the stage cost is averaged "
                           "(1: at x_i only, as eq. 21; more: a long step cannot jump an obstacle)",
-                          check=positive)
-    terminal_weight: float = param(0.0, "w_N of m(x_N) = w_N‖x_N − x_t‖² (0: the paper's m = 0)", check=non_negative)
+                          gt=0)
+    terminal_weight: float = param(0.0, "w_N of m(x_N) = w_N‖x_N − x_t‖² (0: the paper's m = 0)", ge=0)
     obstacles: Literal["map", "proximity", "scan"] = param(
         "proximity", "'map': the known obstacles (circles and polygons, as in the paper's simulations); "
         "'proximity': a disc at the closest point of every obstacle; 'scan': a disc at every range return"
     )
-    disc_radius: float = param(0.0, "radius (m) of the disc placed at every obstacle point", check=non_negative)
-    max_obstacles: int = param(24, "disc slots of the problem; the closest discs are kept", check=positive)
-    max_polygons: int = param(4, "polygon slots ('map'); the closest polygons are kept", check=positive)
-    max_edges: int = param(8, "edges per polygon slot; the closest edges are kept", check=positive)
+    disc_radius: float = param(0.0, "radius (m) of the disc placed at every obstacle point", ge=0)
+    max_obstacles: int = param(24, "disc slots of the problem; the closest discs are kept", gt=0)
+    max_polygons: int = param(4, "polygon slots ('map'); the closest polygons are kept", gt=0)
+    max_edges: int = param(8, "edges per polygon slot; the closest edges are kept", gt=0)
     v_max: float | None = param(None, "speed bound (m/s); None: the robot's", allow_inf=False)
     v_min: float | None = param(None, "lowest speed (m/s); None: the robot's")
     omega_max: float | None = param(None, "turn-rate bound (rad/s); None: the robot's")
@@ -93,18 +89,18 @@ class MPCParams:
         "obstacle or is a saddle point — also solve from left- and right-turning guesses (ddp: "
         "and turns on the spot) and keep the best: breaks symmetric local minima")
     progress: float = param(0.1, "a plan stalls when it gains less than this fraction of its reach "
-                            "N·h·v_max toward the goal", check=non_negative)
-    max_iter: int = param(100, "solver iteration limit", check=positive)
-    tol: float = param(1e-6, "solver tolerance", check=positive)
+                            "N·h·v_max toward the goal", ge=0)
+    max_iter: int = param(100, "solver iteration limit", gt=0)
+    tol: float = param(1e-6, "solver tolerance", gt=0)
     jit: bool = param(False, "ddp: compile its generated functions with the C compiler ($CC, cc or "
                       "gcc, -O1), once per problem shape, cached in ~/.cache/sidestep; several "
                       "seconds the first time, about 4x faster solves after")
 
 
-@dataclass(frozen=True)
+@params_model
 class MPCConstrainedParams(MPCParams):
-    safety_distance: float = param(0.25, "clearance d_safe (m) the predicted states must keep", check=non_negative)
-    slack_weight: float = param(100.0, "exact-penalty weight w_s of the clearance slack", check=positive)
+    safety_distance: float = param(0.25, "clearance d_safe (m) the predicted states must keep", ge=0)
+    slack_weight: float = param(100.0, "exact-penalty weight w_s of the clearance slack", gt=0)
 
 
 @register

@@ -38,7 +38,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from .base import Controller, Observation, register
 
 
@@ -54,30 +54,30 @@ def _collision(rho: np.ndarray) -> np.ndarray:
     return np.where(rho < 0, 1.0 - rho / 0.05, 0.0)
 
 
-@dataclass(frozen=True)
-class MPPIParams:
-    samples: int = param(2000, "K: sampled input sequences per step", check=positive)
-    time_steps: int = param(56, "T: steps of each rollout", check=positive)
-    model_dt: float = param(0.05, "rollout step (s)", check=positive)
-    temperature: float = param(0.3, "λ of the softmin weights", check=positive)
-    gamma: float = param(0.015, "γ: weight of the path-integral control cost ūᵀΣ⁻¹ε", check=non_negative)
+@params_model
+class MPPIParams(Spec):
+    samples: int = param(2000, "K: sampled input sequences per step", gt=0)
+    time_steps: int = param(56, "T: steps of each rollout", gt=0)
+    model_dt: float = param(0.05, "rollout step (s)", gt=0)
+    temperature: float = param(0.3, "λ of the softmin weights", gt=0)
+    gamma: float = param(0.015, "γ: weight of the path-integral control cost ūᵀΣ⁻¹ε", ge=0)
     std: tuple[float, float] = param((0.2, 0.4), "σ_v (m/s), σ_ω (rad/s) of the sampling noise")
-    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", check=non_negative)
-    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", check=non_negative)
+    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0)
+    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0)
     goal_cost: Literal["navigation", "euclidean"] = param(
         "navigation", "'navigation': cost-to-go (m) on the remembered occupancy grid; 'euclidean': ‖x − x_t‖"
     )
-    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", check=non_negative)
-    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", check=positive)
-    rho_0: float = param(0.4, "distance of influence ρ_0 (m)", check=positive)
-    collision_cost: float = param(1000.0, "w_c: cost of every rollout step inside an obstacle", check=non_negative)
-    effort_weight: float = param(0.01, "w_e of ‖u‖²", check=non_negative)
-    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", check=non_negative)
-    resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", check=positive)
-    plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", check=positive)
+    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", ge=0)
+    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0)
+    rho_0: float = param(0.4, "distance of influence ρ_0 (m)", gt=0)
+    collision_cost: float = param(1000.0, "w_c: cost of every rollout step inside an obstacle", ge=0)
+    effort_weight: float = param(0.01, "w_e of ‖u‖²", ge=0)
+    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", ge=0)
+    resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", gt=0)
+    plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", gt=0)
     replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
-                                 "this often (s); obstacle distances at every new return", check=non_negative)
-    extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", check=positive)
+                                 "this often (s); obstacle distances at every new return", ge=0)
+    extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
     seed: int = param(0, "seed of the sampling noise")
 
 

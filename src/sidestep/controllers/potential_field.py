@@ -31,7 +31,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from .base import Controller, Observation, register
 
 
@@ -62,13 +62,13 @@ def repulsive_potential(rho_i: np.ndarray, k_rep: float, rho_0: float) -> float:
     return float(np.sum(np.where(rho <= rho_0, 0.5 * k_rep * (1 / rho - 1 / rho_0) ** 2, 0.0)))
 
 
-@dataclass(frozen=True)
-class PotentialFieldParams:
-    k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", check=positive)
-    k_rep: float = param(0.5, "repulsive gain k_rep (m³/s²)", check=positive)
-    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", check=positive)
-    k_v: float = param(1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", check=positive)
-    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", check=positive)
+@params_model
+class PotentialFieldParams(Spec):
+    k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", gt=0)
+    k_rep: float = param(0.5, "repulsive gain k_rep (m³/s²)", gt=0)
+    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0)
+    k_v: float = param(1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", gt=0)
+    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", gt=0)
     heading_gate: bool = param(
         True,
         "scale v by max(0, cos θ_err) so a unicycle never drives away from −∇U while it turns "

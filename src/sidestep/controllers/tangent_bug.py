@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from .base import GoalUnreachable, Observation, register
 from .bug import BOUNDARY_FOLLOWING, BugBase, FollowParams, corridor_distance
 
@@ -73,15 +73,15 @@ def band_free(q: np.ndarray, pts: np.ndarray, psi: np.ndarray, length: np.ndarra
     return ~((along > 0) & (along < length) & (np.abs(across) < half_width)).any(axis=0)
 
 
-@dataclass(frozen=True)
+@params_model
 class TangentBugParams(FollowParams):
-    jump: float = param(0.25, "range jump (m) between neighbouring beams that makes an endpoint", check=positive)
-    rel_jump: float = param(0.3, "extra jump per metre of range (the grazing-angle allowance)", check=positive)
+    jump: float = param(0.25, "range jump (m) between neighbouring beams that makes an endpoint", gt=0)
+    rel_jump: float = param(0.3, "extra jump per metre of range (the grazing-angle allowance)", gt=0)
     h_tolerance: float = param(
-        0.1, "rise (m) of the heuristic distance over its best that marks a local minimum", check=positive
+        0.1, "rise (m) of the heuristic distance over its best that marks a local minimum", gt=0
     )
     leave_tolerance: float = param(
-        0.05, "margin (m) by which d_reach must beat d_followed to leave the boundary", check=positive
+        0.05, "margin (m) by which d_reach must beat d_followed to leave the boundary", gt=0
     )
 
 

@@ -43,16 +43,12 @@ from typing import Any
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
 from ..sensors import Scan
 from .base import Controller, Observation, register
 
 TWO_PI = 2.0 * np.pi
-
-
-def _positive_int(v: int) -> str | None:
-    return None if v >= 1 else f"must be at least 1, got {v}"
 
 
 # ------------------------------------------------------------------------- histogram grid
@@ -313,29 +309,29 @@ def density_speed(v_max: float, v_min: float, h_c: float, h_m: float, omega: flo
 
 
 # ----------------------------------------------------------------------------- parameters
-@dataclass(frozen=True)
-class GridParams:
-    cell_size: float = param(0.1, "histogram-grid cell size (m)", check=positive)
+@params_model
+class GridParams(Spec):
+    cell_size: float = param(0.1, "histogram-grid cell size (m)", gt=0)
     grid_size: int = param(101, "histogram grid side (cells); fixed, it scrolls with the robot",
-                           check=_positive_int)
-    increment: float = param(3.0, "certainty added to the cell of a return", check=positive)
-    decrement: float = param(1.0, "certainty removed from the cells a beam crosses", check=non_negative)
-    c_max: float = param(15.0, "maximum certainty value of a cell", check=positive)
-    window_radius: float = param(1.5, "radius d_max of the active window (m)", check=positive)
-    sectors: int = param(72, "number n of polar-histogram sectors (α = 360°/n)", check=_positive_int)
-    s_max: int = param(18, "sectors above which a valley is wide", check=_positive_int)
-    max_speed: float = param(1.0, "V_max (m/s), also capped by the robot's limit", check=positive)
+                           ge=1)
+    increment: float = param(3.0, "certainty added to the cell of a return", gt=0)
+    decrement: float = param(1.0, "certainty removed from the cells a beam crosses", ge=0)
+    c_max: float = param(15.0, "maximum certainty value of a cell", gt=0)
+    window_radius: float = param(1.5, "radius d_max of the active window (m)", gt=0)
+    sectors: int = param(72, "number n of polar-histogram sectors (α = 360°/n)", ge=1)
+    s_max: int = param(18, "sectors above which a valley is wide", ge=1)
+    max_speed: float = param(1.0, "V_max (m/s), also capped by the robot's limit", gt=0)
     min_speed: float = param(0.05, "V_min (m/s) added after the density and turn reductions",
-                             check=non_negative)
-    k_omega: float = param(3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", check=positive)
+                             ge=0)
+    k_omega: float = param(3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", gt=0)
 
 
-@dataclass(frozen=True)
+@params_model
 class VFHParams(GridParams):
-    a: float = param(1.0, "magnitude constant a of m = c²(a − b·d); b = a/d_max", check=positive)
-    smoothing: int = param(3, "smoothing half-width l (sectors)", check=non_negative)
-    threshold: float = param(150.0, "valley threshold τ on the smoothed density", check=positive)
-    h_m: float = param(600.0, "density h_m at which the speed drops to V_min", check=positive)
+    a: float = param(1.0, "magnitude constant a of m = c²(a − b·d); b = a/d_max", gt=0)
+    smoothing: int = param(3, "smoothing half-width l (sectors)", ge=0)
+    threshold: float = param(150.0, "valley threshold τ on the smoothed density", gt=0)
+    h_m: float = param(600.0, "density h_m at which the speed drops to V_min", gt=0)
 
 
 # ------------------------------------------------------------------------------ the grid base
@@ -418,17 +414,17 @@ class VFH(_GridController):
 
 
 # ---------------------------------------------------------------------------------- VFH+
-@dataclass(frozen=True)
+@params_model
 class VFHPlusParams(GridParams):
-    safety: float = param(0.1, "safety distance d_s added to the robot radius (m)", check=non_negative)
+    safety: float = param(0.1, "safety distance d_s added to the robot radius (m)", ge=0)
     b: float = param(1.0, "magnitude constant b of m = c²(a − b·d²) (1/m²); a = 1 + b·d_max²",
-                     check=non_negative)
-    tau_low: float = param(200.0, "lower threshold τ_low of the binary histogram", check=positive)
-    tau_high: float = param(400.0, "upper threshold τ_high of the binary histogram", check=positive)
-    mu1: float = param(5.0, "weight μ1 of the deviation from the goal direction", check=non_negative)
-    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", check=non_negative)
-    mu3: float = param(2.0, "weight μ3 of the deviation from the previous choice", check=non_negative)
-    h_m: float = param(1500.0, "primary density h_m at which the speed drops to V_min", check=positive)
+                     ge=0)
+    tau_low: float = param(200.0, "lower threshold τ_low of the binary histogram", gt=0)
+    tau_high: float = param(400.0, "upper threshold τ_high of the binary histogram", gt=0)
+    mu1: float = param(5.0, "weight μ1 of the deviation from the goal direction", ge=0)
+    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", ge=0)
+    mu3: float = param(2.0, "weight μ3 of the deviation from the previous choice", ge=0)
+    h_m: float = param(1500.0, "primary density h_m at which the speed drops to V_min", gt=0)
 
     def __post_init__(self) -> None:
         if self.tau_low > self.tau_high:

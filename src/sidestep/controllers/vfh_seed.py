@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import non_negative, param, positive
+from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
 from .base import Controller, Observation, register
 
@@ -44,16 +44,16 @@ def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range:
     return np.minimum(contact.min(axis=1), max_range)
 
 
-@dataclass(frozen=True)
-class SeedVFHParams:
+@params_model
+class SeedVFHParams(Spec):
     safety: float = param(0.1, "safety contour added to the robot radius around every return (m)",
-                          check=non_negative)
-    a: float = param(5.0, "weight a of the deviation from the goal direction (eq. 1.1)", check=non_negative)
-    b: float = param(2.0, "weight b of the deviation from the heading (eq. 1.1)", check=non_negative)
+                          ge=0)
+    a: float = param(5.0, "weight a of the deviation from the goal direction (eq. 1.1)", ge=0)
+    b: float = param(2.0, "weight b of the deviation from the heading (eq. 1.1)", ge=0)
     c: float = param(2.0, "weight c of the deviation from the previous direction (eq. 1.1)",
-                     check=non_negative)
-    k_v: float = param(1.0, "speed gain k_v (1/s): v = k_v·distance to goal", check=positive)
-    k_omega: float = param(3.0, "heading gain k_ω (1/s): ω = k_ω·(α* − θ)", check=positive)
+                     ge=0)
+    k_v: float = param(1.0, "speed gain k_v (1/s): v = k_v·distance to goal", gt=0)
+    k_omega: float = param(3.0, "heading gain k_ω (1/s): ω = k_ω·(α* − θ)", gt=0)
     heading_gate: bool = param(True, "scale v by max(0, cos(α* − θ)) while turning")
 
 

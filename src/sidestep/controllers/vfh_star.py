@@ -33,20 +33,20 @@ from typing import Any
 
 import numpy as np
 
-from ..config import param, positive
+from ..params import Spec, param, params_model
 from .base import Observation, register
-from .vfh import TWO_PI, VFHPlusParams, _positive_int, _VFHPlusBase, sector_distance, sector_of
+from .vfh import TWO_PI, VFHPlusParams, _VFHPlusBase, sector_distance, sector_of
 
 
-@dataclass(frozen=True)
+@params_model
 class VFHStarParams(VFHPlusParams):
-    n_g: int = param(3, "look-ahead depth n_g (projected steps)", check=_positive_int)
-    step: float = param(0.5, "projected step d_s (m); look-ahead d_t = n_g·d_s", check=positive)
-    discount: float = param(0.8, "discount factor λ of deeper costs", check=positive)
+    n_g: int = param(3, "look-ahead depth n_g (projected steps)", ge=1)
+    step: float = param(0.5, "projected step d_s (m); look-ahead d_t = n_g·d_s", gt=0)
+    discount: float = param(0.8, "discount factor λ of deeper costs", gt=0)
     projected_speed: float = param(
         -1.0, "speed (m/s) of the projected robot, which sets its turning radius in the "
         "projected masks; negative: the robot's present speed")
-    max_expansions: int = param(200, "A* expansions per step before falling back", check=_positive_int)
+    max_expansions: int = param(200, "A* expansions per step before falling back", ge=1)
 
 
 @register

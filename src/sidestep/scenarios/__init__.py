@@ -39,117 +39,123 @@ Schema (every key but ``agents`` optional)::
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Annotated, Any, Literal, Mapping
 
 import numpy as np
+import pydantic
 import yaml
 
-from ..config import Invalid, from_mapping, non_negative, param, positive
-from ..controllers.base import controller_class, make, validate_params
+from ..controllers.base import controller_class, make, override_params, validate_params
 from ..dynamics import MODELS, Dynamics
 from ..errors import ParameterError, ScenarioError, SidestepError
 from ..geometry import Circle, Polygon, clearance, polygon_problem, rectangle
+from ..params import Invalid, Spec, load_yaml, override, param, params_model, validate
 from ..sensors import ProximitySensor, RangeFinder
 from ..sim import Agent, SimConfig, Simulator
 from ..world import Motion, Obstacle, World
 
 Vec2 = tuple[float, float]
 Box = tuple[float, float, float, float]
+Positive = Annotated[float, pydantic.Field(gt=0)]
+MAX_DISCS = 10_000  # random discs per entry: more is a typo, and placing them would hang
 
 
 # --------------------------------------------------------------------------------- schema
-@dataclass(frozen=True)
-class RectangleSpec:
-    center: Vec2
-    size: Vec2 = param((1.0, 1.0), "width and height (m)", check=lambda s: None if min(s) > 0 else "sizes must be positive")
-    angle: float = 0.0
+@params_model
+class RectangleSpec(Spec):
+    center: Vec2 = param(..., "centre (m)")
+    size: tuple[Positive, Positive] = param((1.0, 1.0), "width and height (m)")
+    angle: float = param(0.0, "rotation about the centre (rad)")
 
 
-@dataclass(frozen=True)
-class PolygonSpec:
-    vertices: tuple[Vec2, ...]
+@params_model
+class PolygonSpec(Spec):
+    vertices: tuple[Vec2, ...] = param(..., "vertices [[x, y], ...] (m), convex or not", min_length=3)
 
 
-@dataclass(frozen=True)
-class CircleSpec:
-    center: Vec2
-    radius: float = param(0.5, "radius (m)", check=positive)
+@params_model
+class CircleSpec(Spec):
+    center: Vec2 = param(..., "centre (m)")
+    radius: float = param(0.5, "radius (m)", gt=0)
 
 
-@dataclass(frozen=True)
-class MotionSpec:
-    velocity: Vec2 | None = None
-    waypoints: tuple[Vec2, ...] | None = None
-    speed: float = param(0.0, "speed along the waypoint loop (m/s)", check=non_negative)
+@params_model
+class MotionSpec(Spec):
+    velocity: Vec2 | None = param(None, "constant velocity (m/s)")
+    waypoints: tuple[Vec2, ...] | None = param(None, "a loop of offsets from the start (m)",
+                                               min_length=1)
+    speed: float = param(0.0, "speed along the waypoint loop (m/s)", ge=0)
 
 
-@dataclass(frozen=True)
-class ObstacleSpec:
-    rectangle: RectangleSpec | None = None
-    polygon: PolygonSpec | None = None
-    circle: CircleSpec | None = None
-    margin: float | None = param(None, "safety margin (m)", check=lambda m: None if m is None or m >= 0 else "must be non-negative")
-    motion: MotionSpec | None = None
+@params_model
+class ObstacleSpec(Spec):
+    rectangle: RectangleSpec | None = param(None, "a rectangle")
+    polygon: PolygonSpec | None = param(None, "a polygon")
+    circle: CircleSpec | None = param(None, "a circle")
+    margin: float | None = param(None, "safety margin (m); none: the world's", ge=0)
+    motion: MotionSpec | None = param(None, "how it moves; none: static")
 
 
-@dataclass(frozen=True)
-class RandomDiscsSpec:
-    count: int = param(20, "number of discs", check=lambda n: None if n >= 0 else "must be ≥ 0")
-    radius: Vec2 = (0.15, 0.35)
-    region: Box = (-3.0, -3.0, 3.0, 3.0)
-    seed: int | None = None
-    clearance: float = param(0.5, "free radius kept around every start and goal (m)", check=non_negative)
-    min_gap: float = param(0.05, "smallest free gap between two discs (m)", check=non_negative)
+@params_model
+class RandomDiscsSpec(Spec):
+    count: int = param(20, "number of discs", ge=0, le=MAX_DISCS)
+    radius: tuple[Positive, Positive] = param((0.15, 0.35), "radius range [low, high] (m)")
+    region: Box = param((-3.0, -3.0, 3.0, 3.0), "region [xmin, ymin, xmax, ymax] (m)")
+    seed: int | None = param(None, "seed of the draw; none: from the run's seed", ge=0)
+    clearance: float = param(0.5, "free radius kept around every start and goal (m)", ge=0)
+    min_gap: float = param(0.05, "smallest free gap between two discs (m)", ge=0)
 
 
-@dataclass(frozen=True)
-class BarnSpec:
-    file: str
-    index: int = 0
+@params_model
+class BarnSpec(Spec):
+    file: str = param(..., "a BARN .npz file, relative to the scenario file")
+    index: int = param(0, "the world's position in the file", ge=0)
 
 
-@dataclass(frozen=True)
-class WorldSpec:
-    margin: float = param(0.0, "default safety margin (m)", check=non_negative)
-    bounds: Box | None = None
-    obstacles: tuple[ObstacleSpec, ...] = ()
-    random_discs: tuple[RandomDiscsSpec, ...] = ()
-    barn: BarnSpec | None = None
+@params_model
+class WorldSpec(Spec):
+    margin: float = param(0.0, "default safety margin (m)", ge=0)
+    bounds: Box | None = param(None, "[xmin, ymin, xmax, ymax] (m)")
+    obstacles: tuple[ObstacleSpec, ...] = param((), "static and moving obstacles")
+    random_discs: tuple[RandomDiscsSpec, ...] = param((), "random disc forests")
+    barn: BarnSpec | None = param(None, "obstacles of a BARN world")
 
 
-@dataclass(frozen=True)
-class ControllerSpec:
-    name: str = "potential_field"
-    params: dict[str, Any] = field(default_factory=dict)
+@params_model
+class ControllerSpec(Spec):
+    name: str = param("potential_field", "a registered controller (sidestep controllers)")
+    params: dict[str, Any] = param({}, "its parameters (sidestep controllers NAME)")
 
 
-@dataclass(frozen=True)
-class AgentFileSpec:
-    start: tuple[float, float, float] | Vec2 | None = None
-    goal: Vec2 | None = None
-    name: str = ""
-    radius: float = param(0.2, "body radius (m)", check=positive)
-    goal_tolerance: float = param(0.1, "goal reached within this distance (m)", check=positive)
-    dynamics: dict[str, Any] = field(default_factory=dict)
-    sensors: dict[str, dict[str, Any]] = field(default_factory=dict)
-    controller: ControllerSpec | None = None
+@params_model
+class AgentFileSpec(Spec):
+    start: tuple[float, ...] = param(..., "[x, y] or [x, y, θ] (m, rad)", min_length=2,
+                                     max_length=3)
+    goal: Vec2 = param(..., "[x, y] (m)")
+    name: str = param("", "agent name; default robot, robot0, robot1, ...")
+    radius: float = param(0.2, "body radius (m)", gt=0)
+    goal_tolerance: float = param(0.1, "goal reached within this distance (m)", gt=0)
+    dynamics: dict[str, Any] = param({}, "model: unicycle | single_integrator | "
+                                     "differential_drive | bicycle, and its limits")
+    sensors: dict[str, dict[str, Any] | None] = param(
+        {}, "scan*: a RangeFinder, proximity*: a ProximitySensor")
+    controller: ControllerSpec | None = param(None, "this agent's controller; none: the file's")
     map: Literal["world"] | None = param(
         None, "'world': the static obstacles are known in advance and given as Observation.map"
     )
 
 
-@dataclass(frozen=True)
-class ScenarioFile:
-    agents: tuple[AgentFileSpec, ...]
-    name: str = ""
-    description: str = ""
-    world: WorldSpec = field(default_factory=WorldSpec)
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
-    sim: dict[str, Any] = field(default_factory=dict)
+@params_model
+class ScenarioFile(Spec):
+    agents: tuple[AgentFileSpec, ...] = param(..., "the robots", min_length=1)
+    name: str = param("", "scenario name; default the file's stem")
+    description: str = param("", "one line")
+    world: WorldSpec = param(WorldSpec(), "the obstacles")
+    controller: ControllerSpec = param(ControllerSpec(), "default controller of every agent")
+    sim: SimConfig = param(SimConfig(), "simulation settings")
 
 
 # ------------------------------------------------------------------------ the loaded scenario
@@ -165,7 +171,7 @@ class AgentSpec:
     dynamics: Dynamics
     sensors: dict[str, RangeFinder | ProximitySensor]
     controller: str
-    params: dict[str, Any]
+    params: Any  # the controller's validated Params
     map: str | None = None
 
 
@@ -201,15 +207,20 @@ class Scenario:
         sim: Mapping[str, Any] | None = None,
         prior_map: Literal["world"] | None = None,
     ) -> Simulator:
-        """A simulator for this scenario. ``controller``/``params`` override every agent's;
-        ``sim`` overrides simulation settings (validated); ``prior_map="world"`` gives every
-        agent the static world as its prior map (as the agent key ``map: world`` does)."""
+        """A simulator for this scenario. ``controller`` replaces every agent's; ``params``
+        (a mapping of overrides, or a validated ``Params``) is applied to each agent's
+        parameters — the scenario's own when the controller is the scenario's; ``sim`` (a
+        mapping of overrides or a :class:`SimConfig`) to the simulation settings, validated
+        again; ``prior_map="world"`` gives every agent the static world as its prior map (as
+        the agent key ``map: world`` does)."""
         if prior_map not in (None, "world"):
             raise ParameterError(f"prior_map must be None or 'world', got {prior_map!r}")
         cfg = self.sim
-        if sim:
+        if isinstance(sim, SimConfig):
+            cfg = sim
+        elif sim:
             try:
-                cfg = from_mapping(SimConfig, {**dataclasses.asdict(cfg), **dict(sim)}, "sim")
+                cfg = override(cfg, sim, "sim")
             except Invalid as e:
                 raise ParameterError(f"{e}") from None
         world = self.world(seed)
@@ -219,7 +230,12 @@ class Scenario:
             if (prior_map or a.map) == "world":
                 known = World(world.static, world.bounds)
             name = controller or a.controller
-            p = dict(params or {}) if controller and controller != a.controller else {**a.params, **(params or {})}
+            cls = controller_class(name)
+            base = a.params if name == a.controller else cls.Params()
+            if isinstance(params, cls.Params):
+                p = params
+            else:
+                p = override_params(cls, base, params) if params else base
             agents.append(
                 Agent(
                     controller=make(name, p),
@@ -293,38 +309,17 @@ def _dynamics(d: Mapping[str, Any], path: str) -> Dynamics:
     model = d.pop("model", "unicycle")
     if model not in MODELS:
         raise Invalid(f"{path}.model", f"unknown model {model!r} (known: {', '.join(MODELS)})")
-    return from_mapping(MODELS[model], d, path)
+    return validate(MODELS[model], d, path)
 
 
-def _sensors(d: Mapping[str, Mapping[str, Any]], path: str) -> dict:
+def _sensors(d: Mapping[str, Mapping[str, Any] | None], path: str) -> dict:
     out = {}
     for key, spec in d.items():
         kind = RangeFinder if key.startswith("scan") else ProximitySensor if key.startswith("proximity") else None
         if kind is None:
             raise Invalid(f"{path}.{key}", "unknown sensor (names start with 'scan' or 'proximity')")
-        cfg = from_mapping(_SensorFields[kind], spec or {}, f"{path}.{key}")
-        try:
-            out[key] = kind(**dataclasses.asdict(cfg))
-        except ValueError as e:
-            raise Invalid(f"{path}.{key}", str(e)) from None
+        out[key] = validate(kind, spec or {}, f"{path}.{key}")
     return out
-
-
-@dataclass(frozen=True)
-class _RangeFinderFields:
-    n_beams: int = param(72, "beams", check=positive)
-    fov: float = param(2 * np.pi, "field of view (rad)", check=positive)
-    max_range: float = param(1.5, "range (m)", check=positive)
-    noise_std: float = param(0.0, "range noise (m)", check=non_negative)
-    dropout: float = param(0.0, "dropout probability", check=lambda p: None if 0 <= p <= 1 else "must lie in [0, 1]")
-
-
-@dataclass(frozen=True)
-class _ProximityFields:
-    max_range: float = param(np.inf, "range (m)", check=positive, allow_inf=True)
-
-
-_SensorFields = {RangeFinder: _RangeFinderFields, ProximitySensor: _ProximityFields}
 
 
 def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
@@ -345,7 +340,7 @@ def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
 def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
     """Validate a scenario mapping; errors name ``source`` and the key path."""
     try:
-        spec = from_mapping(ScenarioFile, data)
+        spec = validate(ScenarioFile, data)
         w = spec.world
         obstacles = tuple(
             _obstacle(o, w.margin, f"world.obstacles[{i}]") for i, o in enumerate(w.obstacles)
@@ -358,17 +353,11 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             )
             bounds = bounds or bw.bounds
         world = World(obstacles, bounds)
-        sim = from_mapping(SimConfig, spec.sim, "sim")
-        if not spec.agents:
-            raise Invalid("agents", "at least one agent is needed")
+        sim = spec.sim
         true_geom = world.geometry(0.0, inflated=False)
         agents = []
         for i, a in enumerate(spec.agents):
             p = f"agents[{i}]"
-            if a.start is None:
-                raise Invalid(f"{p}.start", "required key is missing")
-            if a.goal is None:
-                raise Invalid(f"{p}.goal", "required key is missing")
             start = np.array(a.start + ((0.0,) if len(a.start) == 2 else ()), dtype=float)
             goal = np.array(a.goal, dtype=float)
             for key, pt in (("start", start[:2]), ("goal", goal)):
@@ -384,12 +373,12 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             except ParameterError as e:
                 raise Invalid(f"{where}.name", str(e)) from None
             try:
-                validate_params(cls, cs.params)
+                params = validate_params(cls, cs.params)
             except ParameterError as e:
                 raise Invalid(f"{where}.params", str(e)) from None
             name = a.name or ("robot" if len(spec.agents) == 1 else f"robot{i}")
             agents.append(AgentSpec(name, start, goal, a.radius, a.goal_tolerance, dyn, sensors,
-                                    cs.name, dict(cs.params), a.map))
+                                    cs.name, params, a.map))
     except Invalid as e:
         raise ScenarioError(source, e.path, e.message) from None
     return Scenario(spec.name or Path(source).stem, spec.description, source, tuple(agents), sim,
@@ -412,7 +401,7 @@ def load(name_or_path: str | Path) -> Scenario:
     except OSError as e:
         raise ScenarioError(str(path), "", f"cannot read: {e.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else ""
@@ -434,7 +423,7 @@ def builtin() -> dict[str, str]:
     """Name → one-line description of every built-in scenario."""
     out = {}
     for n in builtin_names():
-        data = yaml.safe_load((_builtin_dir() / f"{n}.yaml").read_text(encoding="utf-8"))
+        data = load_yaml((_builtin_dir() / f"{n}.yaml").read_text(encoding="utf-8"))
         out[n] = str(data.get("description", "")).strip()
     return out
 
