@@ -75,7 +75,7 @@ def _dropped(walls: list, drop: Circle):
     known = World(tuple(Obstacle(w, 0.1) for w in walls), (-5, -4, 5, 4))
     true = World(known.obstacles + (Obstacle(drop, 0.1),), known.bounds)
     ctrl = make("bubble_band")
-    agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(1.0, 2.0), radius=0.15,
+    agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(max_speed=1.0, max_omega=2.0), radius=0.15,
                   sensors={"scan": RangeFinder(72, max_range=1.5)}, prior_map=known)
     ep, = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
     return ep, true
