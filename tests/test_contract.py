@@ -8,43 +8,121 @@ import numpy as np
 import pytest
 
 import sidestep
-from sidestep.controllers import controller_class, describe, names
+from sidestep import ContractViolation
+from sidestep.controllers import Controller, controller_class, describe, names, register
 from sidestep.errors import ParameterError
+from sidestep.params import Spec, param, params_model
 from sidestep.sim import SimConfig
-
-
-def _run(name: str, seed: int, steps: int = 30):
-    sc = sidestep.load("seed_bug")
-    known = "world" if "map" in controller_class(name).requires else None
-    sim = sc.simulator(name, seed=seed, sim={"t_max": steps * sc.sim.dt}, prior_map=known)
-    raw = []
-    for a in sim.agents:
-        ctrl = a.controller
-        compute = ctrl.compute
-
-        def spy(obs, compute=compute, ctrl=ctrl):
-            u = compute(obs)
-            raw.append((np.array(u, dtype=float), dict(ctrl.info)))
-            return u
-
-        ctrl.compute = spy
-    ep, = sim.run()
-    return ep, raw, sim.agents[0]
 
 
 @pytest.mark.parametrize("name", names())
 def test_controller_contract(name):
-    ep, raw, agent = _run(name, seed=1)
-    assert ep.status != "error", ep.reason
-    assert raw, "compute was never called"
-    dyn = agent.dynamics
-    for u, info in raw:
-        assert u.shape == (dyn.n_u,)
-        assert np.all(np.isfinite(u))
-        assert np.allclose(dyn.clip(u), u, atol=1e-9), f"{name} returned {u} outside the input bounds"
-        assert isinstance(info, dict) and info, f"{name} left controller.info empty"
-    ep2, _, _ = _run(name, seed=1)
-    assert np.array_equal(ep.x, ep2.x) and np.array_equal(ep.u, ep2.u)
+    result = sidestep.check_controller(name)
+    assert set(result) == {"unicycle", "single_integrator", "differential_drive", "bicycle"}
+    cls = controller_class(name)
+    assert all(result[m] == ("ok" if m in cls.supports else "refused") for m in result)
+
+
+# ------------------------------------------------------- the checker catches what it claims to
+@params_model
+class _GainParams(Spec):
+    gain: float = param(1.0, "speed gain (1/s)", gt=0)
+
+
+class _Toward(Controller):
+    """Drives at the goal; the variants below each break one rule."""
+
+    name = "_toward"
+    Params = _GainParams
+
+    def compute(self, obs):
+        d = self.goal - obs.pose[:2]
+        self.info = {"distance": float(np.hypot(*d))}
+        return self.steer(obs, min(0.5, self.params.gain * float(np.hypot(*d))),
+                          float(np.arctan2(d[1], d[0])), 2.0)
+
+
+class _Leaky(_Toward):
+    """Creates its step counter in __init__, not in reset: a second run inherits it."""
+
+    def __init__(self, params=None):
+        super().__init__(params)
+        self.steps_ever = 0
+
+    def compute(self, obs):
+        self.steps_ever += 1
+        u = super().compute(obs)
+        return u * (1.0 if self.steps_ever < 60 else 0.5)
+
+
+class _Peeker(_Toward):
+    """Reads the scan without declaring it."""
+
+    def compute(self, obs):
+        u = super().compute(obs)
+        return u * float(obs.scan.ranges.min() > 0)
+
+
+class _Wild(_Toward):
+    def compute(self, obs):
+        super().compute(obs)
+        return np.array([5.0, 0.0]) if self.dynamics.n_u == 2 else np.zeros(self.dynamics.n_u)
+
+
+class _UnicycleOnly(_Toward):
+    supports = frozenset({"unicycle"})
+
+
+class _ClaimsTooLittle(_Toward):
+    supports = frozenset({"unicycle"})
+
+    def reset(self, goal, robot=None):  # forgets to refuse
+        self.goal = np.asarray(goal, dtype=float)[:2]
+        if robot is not None:
+            self.robot = robot
+
+
+def test_a_well_behaved_controller_passes():
+    assert set(sidestep.check_controller(_Toward).values()) == {"ok"}
+    assert sidestep.check_controller(_UnicycleOnly) == {
+        "unicycle": "ok", "single_integrator": "refused", "differential_drive": "refused",
+        "bicycle": "refused"}
+
+
+@pytest.mark.parametrize("cls, words", [
+    (_Leaky, "after reset"),
+    (_Peeker, "ended 'error'"),
+    (_Wild, "outside the input bounds"),
+    (_ClaimsTooLittle, "did not refuse"),
+])
+def test_the_checker_catches_each_broken_rule(cls, words):
+    with pytest.raises(ContractViolation, match=words):
+        sidestep.check_controller(cls)
+
+
+def test_a_name_is_registered_once():
+    class Again(Controller):
+        name = "potential_field"
+
+    with pytest.raises(TypeError, match="already registered"):
+        register(Again)
+    assert controller_class("potential_field").__name__ == "PotentialField"
+
+
+def test_a_run_that_lacks_a_reading_is_refused_before_it_starts(capsys):
+    from sidestep.cli import main
+    from sidestep.sim import Agent, Simulator
+    from sidestep.world import World
+
+    assert main(["run", "seed_bug", "-c", "bubble_band"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "reads map" in err[0] and "--map world" in err[0]
+    with pytest.raises(ParameterError, match="reads scan"):
+        Simulator(World(()), [Agent(sidestep.make("vfh"), start=[0, 0, 0], goal=[1, 0])])
+    # with the reading given, it runs
+    ep, = sidestep.load("seed_bug").run("bubble_band", prior_map="world",
+                                        sim={"t_max": 1.0})
+    assert ep.status == "timeout"
 
 
 @pytest.mark.parametrize("name", names())

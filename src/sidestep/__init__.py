@@ -10,6 +10,7 @@ benchmark on real worlds.
 from __future__ import annotations
 
 from .controllers import Observation, make, names
+from .controllers.check import ContractViolation, check_controller
 from .dynamics import Bicycle, DifferentialDrive, RobotModel, SingleIntegrator, Unicycle
 from .errors import ParameterError, ScenarioError, SidestepError
 from .geometry import Circle, Polygon, rectangle
@@ -21,7 +22,8 @@ from .world import Motion, Obstacle, World
 __version__ = "0.1.0"
 
 __all__ = [
-    "Agent", "Bicycle", "Circle", "DifferentialDrive", "Episode", "Motion", "Obstacle",
+    "Agent", "Bicycle", "Circle", "ContractViolation", "DifferentialDrive", "Episode", "Motion",
+    "Obstacle", "check_controller",
     "Observation", "ParameterError", "Polygon", "ProximitySensor", "RangeFinder", "RobotModel",
     "Scan", "Scenario", "ScenarioError", "SidestepError", "SimConfig", "Simulator",
     "SingleIntegrator", "Unicycle", "World", "load", "make", "names", "rectangle",

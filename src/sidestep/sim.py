@@ -22,6 +22,7 @@ from pydantic import model_validator
 from .params import Spec, param, params_model
 from .controllers.base import Controller, ControllerFailure, Observation
 from .dynamics import Dynamics, RobotModel, Unicycle
+from .errors import ParameterError
 from .geometry import Geometry, clearance
 from .sensors import Proximity, ProximitySensor, RangeFinder, Scan
 from .world import World
@@ -83,12 +84,24 @@ class Agent:
     def __post_init__(self) -> None:
         self.start = np.asarray(self.start, dtype=float).reshape(3)
         self.goal = np.asarray(self.goal, dtype=float).reshape(-1)[:2]
-        # a controller that needs a reading the agent lacks gets the default sensor for it
-        needs = getattr(self.controller, "needs", frozenset())
-        if "scan" in needs and "scan" not in self.sensors:
-            self.sensors["scan"] = RangeFinder()
-        if "proximity" in needs and "proximity" not in self.sensors:
-            self.sensors["proximity"] = ProximitySensor()
+
+    def readings(self) -> frozenset[str]:
+        """What this agent can give its controller: ``scan`` (a RangeFinder), ``proximity``
+        (a ProximitySensor), ``map`` (a prior map)."""
+        kinds = {"scan" if isinstance(s, RangeFinder) else "proximity" for s in self.sensors.values()}
+        return frozenset(kinds | ({"map"} if self.prior_map is not None else set()))
+
+    def check_readings(self) -> None:
+        """Refuse a controller that needs a reading this agent lacks (before any run)."""
+        missing = sorted(self.controller.needs - self.readings())
+        if missing:
+            how = {"scan": "a RangeFinder in sensors (scenario: sensors: {scan: {}})",
+                   "proximity": "a ProximitySensor in sensors (scenario: sensors: {proximity: {}})",
+                   "map": "a prior map (prior_map=, scenario agent key map: world, or --map world)"}
+            raise ParameterError(
+                f"agent {self.name!r}: controller {self.controller.name!r} with these parameters "
+                f"reads {', '.join(missing)}, which the agent lacks; give it "
+                + "; ".join(how[m] for m in missing))
 
     @property
     def model(self) -> RobotModel:
@@ -217,6 +230,8 @@ class Simulator:
     ) -> None:
         self.world = world
         self.agents = list(agents)
+        for a in self.agents:
+            a.check_readings()
         self.config = config or SimConfig()
         self.seed = seed
         self.scenario = scenario
@@ -299,9 +314,12 @@ class Simulator:
             prox = next((v for v in r.values() if isinstance(v, Proximity)), None)
             if scan is None:
                 scan = next((v for v in r.values() if isinstance(v, Scan)), None)
+            needs = a.controller.needs  # a controller sees only what it declares
             obs = Observation(
                 t=self.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=a.goal.copy(),
-                dt=cfg.dt, scan=scan, proximity=prox, map=a.prior_map,
+                dt=cfg.dt, scan=scan if "scan" in needs else None,
+                proximity=prox if "proximity" in needs else None,
+                map=a.prior_map if "map" in needs else None,
             )
             t0 = time.perf_counter()
             try:

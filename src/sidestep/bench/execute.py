@@ -31,18 +31,9 @@ def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
     else:
         sc = _scenario(task.source)
     sim = {"record_scans": False, **task.sim, "record_info": False}
-    return _blank_maps(sc.simulator(task.controller, task.params, task.seed, sim)), extra
-
-
-def _blank_maps(sim: Any) -> Any:
-    """Controllers that plan on a prior map get an empty one unless the scenario gives a map:
-    in a benchmark no controller knows the obstacles in advance; it maps them with its scan."""
-    from ..world import World
-
-    for a in sim.agents:
-        if "map" in a.controller.needs and a.prior_map is None:
-            a.prior_map = World((), sim.world.extent())
-    return sim
+    # in a benchmark no controller knows the obstacles in advance (unless the scenario gives a
+    # map): one that plans on a map starts from an empty one and maps them with its scan
+    return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty"), extra
 
 
 def world_of(task: Task) -> Any:

@@ -34,7 +34,7 @@ def _load_all() -> None:
     if _loaded:
         return
     for m in pkgutil.iter_modules(__path__):
-        if not m.name.startswith("_") and m.name != "base":
+        if not m.name.startswith("_") and m.name not in ("base", "check"):
             importlib.import_module(f"{__name__}.{m.name}")
     _loaded = True
 

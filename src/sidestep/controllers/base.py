@@ -15,7 +15,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from ..params import FieldDoc, Invalid, Spec, as_dict, fields_of, override, params_model, validate
-from ..dynamics import RobotModel, SingleIntegrator, Unicycle
+from ..dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..errors import ParameterError
 from ..geometry import wrap_angle
 from ..sensors import Proximity, Scan
@@ -58,15 +58,31 @@ class NoParams(Spec):
     """A controller without parameters."""
 
 
+class UnsupportedRobot(ParameterError):
+    """The controller cannot drive this robot's dynamics model."""
+
+
+def model_name(dynamics: Any) -> str:
+    """The scenario name of a dynamics model (``unicycle``, ``bicycle``, ...)."""
+    for name, cls in MODELS.items():
+        if type(dynamics) is cls:
+            return name
+    return type(dynamics).__name__
+
+
 class Controller:
-    """Base class. Subclasses set ``name``, ``Params`` (a frozen dataclass with documented
-    fields), ``requires`` (subset of {"scan", "proximity", "map"}), and implement
-    :meth:`compute`; :meth:`reset` is called with the goal and the robot before each run."""
+    """Base class. Subclasses set ``name``, ``Params`` (a parameter model, see
+    :mod:`sidestep.params`), ``supports`` (the dynamics models it drives, by scenario name),
+    implement :meth:`compute` and, where what they read depends on their parameters,
+    :attr:`needs`. :meth:`reset` is called with the goal and the robot before each run and
+    creates all of the controller's run state. :func:`sidestep.check_controller` tests the
+    whole contract."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
     requires: ClassVar[frozenset[str]] = frozenset()
+    supports: ClassVar[frozenset[str]] = frozenset(MODELS)
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:
@@ -82,7 +98,13 @@ class Controller:
 
     # ---------------------------------------------------------------------------- interface
     def reset(self, goal: np.ndarray, robot: RobotModel | None = None) -> None:
-        """Start a new run toward ``goal`` [x, y] with ``robot``; clears the controller's memory."""
+        """Start a new run toward ``goal`` [x, y] with ``robot``; clears the controller's memory.
+
+        Raises :class:`UnsupportedRobot` for a dynamics model outside :attr:`supports`."""
+        if robot is not None and model_name(robot.dynamics) not in self.supports:
+            raise UnsupportedRobot(
+                f"controller {self.name!r} cannot drive a {model_name(robot.dynamics)} robot "
+                f"(it drives: {', '.join(sorted(self.supports))})")
         self.goal = np.asarray(goal, dtype=float)[:2].copy()
         if robot is not None:
             self.robot = robot
@@ -94,6 +116,18 @@ class Controller:
         return self.requires
 
     def compute(self, obs: Observation) -> np.ndarray:
+        """The robot's input for observation ``obs``: a 1-D float array of
+        ``robot.dynamics.n_u`` values within its bounds (``[v, ω]`` for a unicycle).
+
+        ``obs`` holds exactly what :attr:`needs` declares (a scan, proximity readings, a map)
+        beside the pose, velocity and goal; it may come from the simulator, a ROS node or a log.
+        After the call :attr:`info` describes the controller's internals (for plots). Raise
+        :class:`ControllerFailure` (or :class:`GoalUnreachable`) to end a run with a reason::
+
+            ctrl = sidestep.make("potential_field", sensing="scan")
+            ctrl.reset(goal=[3.0, 1.0], robot=RobotModel(Unicycle(), radius=0.2))
+            u = ctrl.compute(Observation(t=0.0, pose=pose, velocity=vw, goal=goal, scan=scan))
+        """
         raise NotImplementedError
 
     def stats(self) -> dict[str, float]:
@@ -126,9 +160,14 @@ REGISTRY: dict[str, type[Controller]] = {}
 
 
 def register(cls: type[Controller]) -> type[Controller]:
-    """Class decorator: make ``cls`` available by ``cls.name``."""
+    """Class decorator: make ``cls`` available by ``cls.name``; a name is registered once."""
     if not cls.name:
         raise TypeError(f"{cls.__name__} has no name")
+    old = REGISTRY.get(cls.name)
+    # the same class defined again (its module reloaded) replaces itself; another class may not
+    if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
+        raise TypeError(f"controller name {cls.name!r} is already registered by "
+                        f"{old.__module__}.{old.__qualname__}")
     REGISTRY[cls.name] = cls
     return cls
 
@@ -181,6 +220,8 @@ __all__ = [
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
+    "UnsupportedRobot",
+    "model_name",
     "REGISTRY",
     "register",
     "make",

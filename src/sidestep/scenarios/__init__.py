@@ -205,16 +205,19 @@ class Scenario:
         params: Mapping[str, Any] | None = None,
         seed: int | None = 0,
         sim: Mapping[str, Any] | None = None,
-        prior_map: Literal["world"] | None = None,
+        prior_map: Literal["world", "empty"] | None = None,
     ) -> Simulator:
         """A simulator for this scenario. ``controller`` replaces every agent's; ``params``
         (a mapping of overrides, or a validated ``Params``) is applied to each agent's
         parameters — the scenario's own when the controller is the scenario's; ``sim`` (a
         mapping of overrides or a :class:`SimConfig`) to the simulation settings, validated
-        again; ``prior_map="world"`` gives every agent the static world as its prior map (as
-        the agent key ``map: world`` does)."""
-        if prior_map not in (None, "world"):
-            raise ParameterError(f"prior_map must be None or 'world', got {prior_map!r}")
+        again; ``prior_map="world"`` gives every agent without a map of its own the static world
+        as its prior map (as the agent key ``map: world`` does), ``"empty"`` gives an agent
+        whose controller reads a map an empty one of the world's extent (a benchmark: the
+        controller maps the obstacles with its scan). A controller that reads what its agent
+        lacks is refused (:class:`~sidestep.errors.ParameterError`)."""
+        if prior_map not in (None, "world", "empty"):
+            raise ParameterError(f"prior_map must be None, 'world' or 'empty', got {prior_map!r}")
         cfg = self.sim
         if isinstance(sim, SimConfig):
             cfg = sim
@@ -226,9 +229,6 @@ class Scenario:
         world = self.world(seed)
         agents = []
         for a in self.agents:
-            known = None
-            if (prior_map or a.map) == "world":
-                known = World(world.static, world.bounds)
             name = controller or a.controller
             cls = controller_class(name)
             base = a.params if name == a.controller else cls.Params()
@@ -236,9 +236,16 @@ class Scenario:
                 p = params
             else:
                 p = override_params(cls, base, params) if params else base
+            ctrl = make(name, p)
+            choice = a.map or prior_map
+            known = None
+            if choice == "world":
+                known = World(world.static, world.bounds)
+            elif choice == "empty" and "map" in ctrl.needs:
+                known = World((), world.extent())
             agents.append(
                 Agent(
-                    controller=make(name, p),
+                    controller=ctrl,
                     start=a.start.copy(),
                     goal=a.goal.copy(),
                     dynamics=a.dynamics,
@@ -253,7 +260,7 @@ class Scenario:
 
     def run(self, controller: str | None = None, params: Mapping[str, Any] | None = None,
             seed: int | None = 0, sim: Mapping[str, Any] | None = None,
-            prior_map: Literal["world"] | None = None) -> list:
+            prior_map: Literal["world", "empty"] | None = None) -> list:
         """Run to the end; the list of episodes, one per agent."""
         return self.simulator(controller, params, seed, sim, prior_map).run()
 
