@@ -133,8 +133,8 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
 def test_needs_a_map_and_says_so() -> None:
     ctrl = make("bubble_band")
     assert {"map", "scan"} <= ctrl.needs
-    ep, = sidestep.load("seed_bug").run(controller="bubble_band")
-    assert ep.status == "error" and "map" in ep.reason
+    with pytest.raises(ParameterError, match="reads map"):  # refused before the run starts
+        sidestep.load("seed_bug").run(controller="bubble_band")
 
 
 def test_unknown_parameter_is_named() -> None:

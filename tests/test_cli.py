@@ -96,9 +96,8 @@ def test_animation(tmp_path):
 
 
 def test_prior_map_option(capsys):
-    assert main(["run", "seed_multi", "--controller", "bubble_band", "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
-    assert d["status"] == "error" and "prior map" in d["reason"]
+    assert main(["run", "seed_multi", "--controller", "bubble_band", "--json"]) == 2
+    assert "--map world" in capsys.readouterr().err
     assert main(["run", "seed_multi", "--controller", "bubble_band", "--map", "world", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "reached"
