@@ -123,7 +123,9 @@ def test_bad_files(tmp_path):
 
 def test_a_scenario_file_round_trip(tmp_path):
     p = tmp_path / "mine.yaml"
-    p.write_text(yaml.safe_dump(BASE | {"controller": {"name": "potential_field", "params": {"k_rep": 0.4}}}))
+    data = BASE | {"controller": {"name": "potential_field", "params": {"k_rep": 0.4}}}
+    data["agents"] = [{**data["agents"][0], "sensors": {"proximity": {}}}]
+    p.write_text(yaml.safe_dump(data))
     ep, = load(p).run()
     assert ep.controller == "potential_field" and ep.params["k_rep"] == 0.4
     assert ep.status in ("reached", "stuck")

@@ -137,7 +137,8 @@ _SKIP_LOC = re.compile(r"^(function-|json-or-python|lax-or-strict|union|chain|nu
 def _message(err: Mapping[str, Any]) -> str:
     msg = str(err["msg"])
     msg = msg.removeprefix("Value error, ").removeprefix("Assertion failed, ")
-    msg = msg.replace("Input should be", "must be", 1)
+    for pydantic_words in ("Input should be", "Tuple should have", "List should have"):
+        msg = msg.replace(pydantic_words, "must " + pydantic_words.split()[-1], 1)
     if err["type"] == "unexpected_keyword_argument" or err["type"] == "extra_forbidden":
         return "unknown key"
     if err["type"] == "missing" or err["type"] == "missing_keyword_argument":
