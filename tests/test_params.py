@@ -155,3 +155,17 @@ def test_the_scenario_schema_accepts_every_builtin_file_and_refuses_a_typo(capsy
         jsonschema.validate({"agents": [{"start": [0, 0], "goal": [1, 0], "radus": 1}]}, schema)
     assert json_schema(ScenarioFile)["properties"]["sim"]
 
+
+
+def test_bench_reads_the_same_grammar_and_files(tmp_path):
+    from sidestep.bench import parse_settings
+
+    f = tmp_path / "b.yaml"
+    f.write_text("potential_field: {k_rep: 8e-1}\nsim: {t_max: 3}\nrobot: {max_omega: 3}\n")
+    s = parse_settings(["potential_field.rho_0=2"], ["potential_field", "goal"], str(f))
+    assert s.params["potential_field"] == {"k_rep": 0.8, "rho_0": 2}
+    assert s.params["goal"] == {} and s.sim == {"t_max": 3} and s.robot == {"max_omega": 3}
+    one = parse_settings(["k_rep=0.3"], ["potential_field"])  # one controller: bare keys are its
+    assert one.params["potential_field"] == {"k_rep": 0.3}
+    with pytest.raises(ParameterError, match="robot.max_omega"):
+        parse_settings(["robot.max_omega=-3"], ["goal"])
