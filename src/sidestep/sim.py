@@ -355,6 +355,14 @@ class Simulator:
         return self.episodes()
 
     def episodes(self) -> list[Episode]:
+        """One :class:`Episode` per agent, in the scenario's order, of the steps taken so far.
+
+        Called after :meth:`run` (which returns it) or at any point of a run stepped by hand:
+        the time, state, input, compute-time and clearance arrays are copies, which stepping on
+        leaves as they are; an agent still running is reported as ``timeout`` with the reason
+        "simulation stopped". The controller's ``stats()`` go into ``extra``, with
+        ``path_length_ratio`` when ``SimConfig.path_ratio`` is set.
+        """
         out = []
         for tr in self.tracks:
             a = tr.agent
