@@ -92,3 +92,34 @@ def test_prior_map_option(capsys):
     assert main(["run", "seed_multi", "--controller", "bubble_band", "--map", "world", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "reached"
+
+
+@pytest.mark.parametrize(
+    "option, name, words",
+    [
+        ("--plot", "x.jpeg2", "unknown figure format 'jpeg2'"),
+        ("--plot", "x", "no file extension"),
+        ("--animate", "x.xyz", "unknown animation format '.xyz'"),
+        ("--animate", "x.png", "unknown animation format '.png'"),
+    ],
+)
+def test_a_bad_output_file_fails_before_the_run(tmp_path, capsys, option, name, words):
+    path = tmp_path / name
+    assert main(["run", "seed_bug", option, str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0] and name in lines[0] and words in lines[0]
+    assert out == ""  # no table: the scenario did not run
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
+    import matplotlib
+
+    # the ffmpeg that matplotlib looks for is a program that does not exist
+    monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", str(tmp_path / "no-ffmpeg"))
+    assert main(["run", "seed_bug", "--animate", str(tmp_path / "a.mp4")]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1
+    assert "--animate" in err and "a.mp4" in err and "ffmpeg" in err
+    assert not (tmp_path / "a.mp4").exists() and not (tmp_path / "a.gif").exists()

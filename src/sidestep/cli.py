@@ -93,6 +93,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .metrics import format_table
     from .scenarios import load
 
+    if args.plot or args.animate:  # a bad file name fails now, not after the whole run
+        from .plot import check_animation_path, check_figure_path
+
+        if args.plot:
+            check_figure_path(args.plot, "--plot")
+        if args.animate:
+            check_animation_path(args.animate, "--animate")
     scenario = load(args.scenario)
     params, sim = parse_sets(args.set or [])
     sim.setdefault("path_ratio", True)

@@ -178,6 +178,42 @@ def figure(episodes: "Episode | Sequence[Episode]", world: "World", rays_at: Seq
     return fig
 
 
+def check_figure_path(path: str | Path, option: str = "figure") -> Path:
+    """``path`` if matplotlib can write a figure in the format its extension names, else a
+    :class:`~sidestep.errors.SidestepError` naming ``option`` and the file. Cheap: call it
+    before a long run whose figure would otherwise fail at the end."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    from ..errors import SidestepError
+
+    p = Path(path)
+    known = FigureCanvasBase.get_supported_filetypes()
+    fmt = p.suffix.lower().removeprefix(".")
+    if fmt not in known:
+        what = f"unknown figure format {fmt!r}" if fmt else "no file extension"
+        raise SidestepError(f"{option} {str(path)!r}: {what} (one of {', '.join(sorted(known))})")
+    return p
+
+
+def check_animation_path(path: str | Path, option: str = "animation") -> Path:
+    """``path`` if :func:`animate` can write it: ``.gif`` (Pillow), or ``.mp4`` where ffmpeg is
+    found; else a :class:`~sidestep.errors.SidestepError` naming ``option`` and the file."""
+    from ..errors import SidestepError
+
+    p = Path(path)
+    fmt = p.suffix.lower()
+    if fmt not in (".gif", ".mp4"):
+        what = f"unknown animation format {fmt!r}" if fmt else "no file extension"
+        raise SidestepError(f"{option} {str(path)!r}: {what} (.gif, or .mp4 with ffmpeg)")
+    if fmt == ".mp4":
+        from matplotlib import animation
+
+        if not animation.writers.is_available("ffmpeg"):
+            raise SidestepError(f"{option} {str(path)!r}: writing .mp4 needs ffmpeg, which was not "
+                                "found (install it, or write a .gif)")
+    return p
+
+
 def save(fig: Any, path: str | Path) -> Path:
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
@@ -193,8 +229,9 @@ def animate(
     fps: int = 20,
     max_frames: int = 200,
 ) -> Path:
-    """Write an animation of the run: GIF (pillow), or MP4 when the path ends in .mp4 and ffmpeg
-    is present (otherwise a GIF is written beside it)."""
+    """Write an animation of the run: GIF (Pillow) when the path ends in .gif, MP4 when it ends
+    in .mp4 and ffmpeg is found; any other path is refused (:func:`check_animation_path`)."""
+    p = check_animation_path(path)
     from matplotlib import animation
     from matplotlib.patches import Circle as CirclePatch
 
@@ -223,17 +260,15 @@ def animate(
         ax.set_title(f"t = {k * dt:.2f} s")
         return []
 
-    p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     anim = animation.FuncAnimation(fig, draw, frames=frames, blit=False)
-    if p.suffix.lower() == ".mp4" and animation.writers.is_available("ffmpeg"):
+    if p.suffix.lower() == ".mp4":
         anim.save(p, writer=animation.FFMpegWriter(fps=fps))
     else:
-        if p.suffix.lower() != ".gif":
-            p = p.with_suffix(".gif")
         anim.save(p, writer=animation.PillowWriter(fps=fps))
     plt.close(fig)
     return p
 
 
-__all__ = ["plot_world", "plot_episode", "plot_controls", "plot_rays", "figure", "save", "animate"]
+__all__ = ["plot_world", "plot_episode", "plot_controls", "plot_rays", "figure", "save", "animate",
+           "check_figure_path", "check_animation_path"]
