@@ -52,14 +52,16 @@ def _recorded_solves(c, obs_list):
     return calls
 
 
-def _exact_reduced(ddp, par, lo, hi):
-    """V(U) of the single-shooting problem, its gradient and Hessian by CasADi's AD."""
+def _exact_reduced(ddp, n_par):
+    """V(U, par) of the single-shooting problem, its gradient and Hessian by CasADi's AD (one
+    function per solver, differentiated once)."""
     N = ddp.shape.horizon
     U = ca.SX.sym("U", 2, N)
-    J = ddp._trial(U, ca.DM.zeros(2, N), ca.DM.zeros(2, 5 * N), ca.DM.zeros(3, N + 1), par,
+    P = ca.SX.sym("par", n_par)
+    J = ddp._trial(U, ca.DM.zeros(2, N), ca.DM.zeros(2, 5 * N), ca.DM.zeros(3, N + 1), P,
                    [-1e9, -1e9], [1e9, 1e9], 0)[1]
     u = ca.vec(U)
-    return ca.Function("V", [U], [J, ca.gradient(J, u), ca.hessian(J, u)[0]])
+    return ca.Function("V", [U, P], [J, ca.gradient(J, u), ca.hessian(J, u)[0]])
 
 
 @pytest.mark.parametrize("horizon, step", [(6, 0.4), (12, 0.2)])
@@ -76,12 +78,13 @@ def test_the_step_is_the_projected_newton_step(forest_problems, horizon: int, st
         for i in (1, 2):
             w = ddp.solve(U0, par, lo, hi, i, 1e-12)[3]
             points.append((ddp, np.array([w[ddp.u_index(k)] for k in range(horizon)]), par, lo, hi))
+    exact = {}
     for ddp, U0, par, lo, hi in points:
-        V = _exact_reduced(ddp, par, lo, hi)
+        V = exact.get(id(ddp)) or exact.setdefault(id(ddp), _exact_reduced(ddp, len(par)))
         ws = ddp._workspace()
         ws.U[:], ws.par[:], ws.lo[:], ws.hi[:], ws.mu[0] = U0.ravel(), par, lo, hi, 0.0
         ws.backward()
-        J, g, H = (np.array(a) for a in V(U0.T))
+        J, g, H = (np.array(a) for a in V(U0.T, par))
         g, H = g.ravel(), np.array(H)
         u, lov, hiv = U0.ravel(), np.tile(lo, horizon), np.tile(hi, horizon)
         assert J.item() == pytest.approx(ws.J0[0], rel=1e-12)
