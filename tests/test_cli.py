@@ -123,3 +123,33 @@ def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
     assert out == "" and len(err.strip().splitlines()) == 1
     assert "--animate" in err and "a.mp4" in err and "ffmpeg" in err
     assert not (tmp_path / "a.mp4").exists() and not (tmp_path / "a.gif").exists()
+
+
+# the interpreter of the CLI with CasADi hidden: a None entry in sys.modules makes
+# `import casadi` raise ImportError, as it does where CasADi is not installed
+WITHOUT_CASADI = ("import sys; sys.modules['casadi'] = None; from sidestep.cli import main; "
+                  "raise SystemExit(main(sys.argv[1:]))")
+
+
+@pytest.mark.parametrize("name", ["mpc", "mpc_constrained"])
+def test_mpc_without_casadi_says_what_to_install(name):
+    env = dict(os.environ, PYTHONPATH=SRC, MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-c", WITHOUT_CASADI, "run", "pf_trap_wall", "-c", name],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr
+    assert f"controller {name!r} needs casadi" in lines[0] and 'pip install "sidestep[mpc]"' in lines[0]
+    assert r.stdout == ""  # built before the run: no episode, no table
+
+
+def test_building_mpc_without_casadi_is_a_dependency_error(monkeypatch):
+    from sidestep.controllers import make
+    from sidestep.errors import DependencyError, SidestepError
+
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    with pytest.raises(DependencyError, match=r'pip install "sidestep\[mpc\]"') as e:
+        make("mpc", horizon=3)
+    assert isinstance(e.value, SidestepError) and isinstance(e.value, ImportError)
+    with pytest.raises(ParameterError, match="horizn"):  # parameters are still checked first
+        make("mpc", horizn=3)

@@ -18,3 +18,19 @@ class ScenarioError(SidestepError):
 
 class ParameterError(SidestepError):
     """An unknown controller, an unknown parameter, or a parameter of the wrong type."""
+
+
+class DependencyError(SidestepError, ImportError):
+    """An optional dependency that is not installed; says which extra installs it."""
+
+
+def require(module: str, extra: str, what: str) -> None:
+    """Import ``module`` or raise :class:`DependencyError`: ``what`` needs it, and
+    ``pip install "sidestep[extra]"`` installs it."""
+    import importlib
+
+    try:
+        importlib.import_module(module)
+    except ImportError as e:
+        raise DependencyError(f"{what} needs {module}, which cannot be imported ({e}): "
+                              f'pip install "sidestep[{extra}]"') from None

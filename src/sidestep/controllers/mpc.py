@@ -39,6 +39,7 @@ import numpy as np
 
 from ..config import non_negative, param, positive
 from ..dynamics import SingleIntegrator
+from ..errors import require
 from ..geometry import Circle
 from .base import Controller, Observation, register
 
@@ -119,6 +120,7 @@ class MPC(Controller):
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         super().__init__(params, **overrides)
+        require("casadi", "mpc", f"controller {self.name!r}")  # now, not at the first solve
         self._reset_memory()
 
     @property
