@@ -30,8 +30,10 @@ def laser(pose: np.ndarray) -> np.ndarray:
     return np.where((disc > 0) & (s > 0), np.minimum(s, MAX_RANGE), MAX_RANGE)
 
 
-controller = sidestep.make("dwa")  # any registered name: "vfh_plus", "cvm", "potential_field" ...
-robot = sidestep.RobotModel(sidestep.Unicycle(max_speed=0.6, max_omega=1.5, max_accel=1.0), radius=0.2)
+# or any other that reads a scan: make("vfh_plus"), make("potential_field", sensing="scan")
+controller = sidestep.make("dwa")
+robot = sidestep.RobotModel(sidestep.Unicycle(max_speed=0.6, max_omega=1.5, max_accel=1.0),
+                            radius=0.2)
 goal = np.array([3.0, 0.0])
 controller.reset(goal, robot)
 
@@ -60,5 +62,6 @@ else:
     raise SystemExit("did not reach the goal in 30 s")
 
 Path("out").mkdir(exist_ok=True)
-np.savetxt("out/10_commands.csv", log, delimiter=",", header="t,x,y,theta,v,omega", comments="")
+np.savetxt("out/10_commands.csv", log, fmt="%.4f", delimiter=",", header="t,x,y,theta,v,omega",
+           comments="")
 print("wrote out/10_commands.csv")

@@ -139,7 +139,8 @@ def test_mpc_without_casadi_says_what_to_install(name):
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in r.stderr
-    assert f"controller {name!r} needs casadi" in lines[0] and 'pip install "sidestep[mpc]"' in lines[0]
+    assert f"controller {name!r} needs casadi" in lines[0]
+    assert 'pip install "sidestep[mpc]"' in lines[0]
     assert r.stdout == ""  # built before the run: no episode, no table
 
 
