@@ -289,7 +289,8 @@ def test_nf1_is_the_breadth_first_wave_count(connectivity, corner_cutting, densi
 
 
 
-@pytest.mark.parametrize("name", ["dwa", pytest.param("global_dwa", marks=pytest.mark.slow), "cvm"])
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["dwa", "global_dwa", "cvm"])
 def test_every_forest_is_crossed_without_collision(name):
     """All 20 forests (every gap between two discs at least 0.5 m): the goal is reached and the
     robot never touches a disc."""
@@ -300,6 +301,15 @@ def test_every_forest_is_crossed_without_collision(name):
         if ep.status != "reached":
             failed.append((s, ep.status))
     assert not failed, failed
+
+
+@pytest.mark.parametrize("name", ["dwa", "cvm"])
+def test_the_first_forests_are_crossed_without_collision(name):
+    """The quick suite's share of the sweep above: the first five forests."""
+    for s in range(5):
+        ep, = sidestep.load("forest").run(controller=name, seed=s)
+        assert ep.clearance.min() >= 0, (s, ep.reason)
+        assert ep.status == "reached", (s, ep.status, ep.reason)
 
 
 def test_configuration_space_keeps_a_gap_the_robot_fits_through_and_closes_a_narrower_one():
