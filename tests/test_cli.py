@@ -101,3 +101,65 @@ def test_prior_map_option(capsys):
     assert main(["run", "seed_multi", "--controller", "bubble_band", "--map", "world", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "reached"
+
+
+@pytest.mark.parametrize(
+    "option, name, words",
+    [
+        ("--plot", "x.jpeg2", "unknown figure format 'jpeg2'"),
+        ("--plot", "x", "no file extension"),
+        ("--animate", "x.xyz", "unknown animation format '.xyz'"),
+        ("--animate", "x.png", "unknown animation format '.png'"),
+    ],
+)
+def test_a_bad_output_file_fails_before_the_run(tmp_path, capsys, option, name, words):
+    path = tmp_path / name
+    assert main(["run", "seed_bug", option, str(path)]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0] and name in lines[0] and words in lines[0]
+    assert out == ""  # no table: the scenario did not run
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
+    import matplotlib
+
+    # the ffmpeg that matplotlib looks for is a program that does not exist
+    monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", str(tmp_path / "no-ffmpeg"))
+    assert main(["run", "seed_bug", "--animate", str(tmp_path / "a.mp4")]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1
+    assert "--animate" in err and "a.mp4" in err and "ffmpeg" in err
+    assert not (tmp_path / "a.mp4").exists() and not (tmp_path / "a.gif").exists()
+
+
+# the interpreter of the CLI with CasADi hidden: a None entry in sys.modules makes
+# `import casadi` raise ImportError, as it does where CasADi is not installed
+WITHOUT_CASADI = ("import sys; sys.modules['casadi'] = None; from sidestep.cli import main; "
+                  "raise SystemExit(main(sys.argv[1:]))")
+
+
+@pytest.mark.parametrize("name", ["mpc", "mpc_constrained"])
+def test_mpc_without_casadi_says_what_to_install(name):
+    env = dict(os.environ, PYTHONPATH=SRC, MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-c", WITHOUT_CASADI, "run", "pf_trap_wall", "-c", name],
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr
+    assert f"controller {name!r} needs casadi" in lines[0]
+    assert 'pip install "sidestep[mpc]"' in lines[0]
+    assert r.stdout == ""  # built before the run: no episode, no table
+
+
+def test_building_mpc_without_casadi_is_a_dependency_error(monkeypatch):
+    from sidestep.controllers import make
+    from sidestep.errors import DependencyError, SidestepError
+
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    with pytest.raises(DependencyError, match=r'pip install "sidestep\[mpc\]"') as e:
+        make("mpc", horizon=3)
+    assert isinstance(e.value, SidestepError) and isinstance(e.value, ImportError)
+    with pytest.raises(ParameterError, match="horizn"):  # parameters are still checked first
+        make("mpc", horizn=3)
