@@ -129,7 +129,8 @@ def assert_runs_or_one_line(rc: int, err: str, path: Path) -> None:
         assert err == "", err  # a run that goes through says nothing on stderr, not even a warning
         return
     line = one_line(rc, err)
-    assert str(path) in line or "sim." in line, line  # the file, or the --set option
+    # the file, or the sim settings that --set sim.t_max=1 changed (a dt the file's t_max allows)
+    assert str(path) in line or line.startswith("sidestep: error: sim"), line
 
 
 SETTINGS = dict(deadline=5000, suppress_health_check=[
@@ -279,7 +280,7 @@ def test_a_bad_start_item_is_named(tmp_path, capsys, bad):
 
 
 @pytest.mark.parametrize("at, value, key", [
-    (("sim", "dt"), 1e-9, "sim.dt"),
+    (("sim", "dt"), 1e-9, "sim"),
     (("agents", 0, "sensors", "scan", "n_beams"), 10**12, "agents[0].sensors.scan.n_beams"),
     (("world", "obstacles", 0, "rectangle", "center", 0), 1e308,
      "world.obstacles[0].rectangle.center[0]"),
@@ -293,7 +294,7 @@ def test_legal_looking_but_absurd_numbers_are_bounded(tmp_path, capsys, at, valu
 
 
 def test_a_tiny_dt_given_on_the_command_line_is_bounded(capsys):
-    assert "sim.dt" in refused(capsys, "run", "seed_bug", "--set", "sim.dt=0.000000001")
+    assert "sim" in refused(capsys, "run", "seed_bug", "--set", "sim.dt=0.000000001")
 
 
 def test_a_polygon_with_a_repeated_vertex_and_empty_waypoints(tmp_path, capsys):

@@ -75,7 +75,7 @@ def _dropped(walls: list, drop: Circle):
     known = World(tuple(Obstacle(w, 0.1) for w in walls), (-5, -4, 5, 4))
     true = World(known.obstacles + (Obstacle(drop, 0.1),), known.bounds)
     ctrl = make("bubble_band")
-    agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(1.0, 2.0), radius=0.15,
+    agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(max_speed=1.0, max_omega=2.0), radius=0.15,
                   sensors={"scan": RangeFinder(72, max_range=1.5)}, prior_map=known)
     ep, = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
     return ep, true
@@ -133,8 +133,8 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
 def test_needs_a_map_and_says_so() -> None:
     ctrl = make("bubble_band")
     assert {"map", "scan"} <= ctrl.needs
-    ep, = sidestep.load("seed_bug").run(controller="bubble_band")
-    assert ep.status == "error" and "map" in ep.reason
+    with pytest.raises(ParameterError, match="reads map"):  # refused before the run starts
+        sidestep.load("seed_bug").run(controller="bubble_band")
 
 
 def test_unknown_parameter_is_named() -> None:

@@ -86,14 +86,14 @@ def bad(mutate):
         (lambda d: d["agents"][0].update(goal=[float("nan"), 0]), "agents[0].goal[0]", "finite"),
         (lambda d: d["world"]["obstacles"].append({"polygon": {"vertices": [[0, 0], [1, 1], [1, 0], [0, 1]]}}),
          "world.obstacles[1].polygon.vertices", "self-intersecting"),
-        (lambda d: d["agents"][0].update(sensors={"scan": {"max_range": -1}}), "agents[0].sensors.scan.max_range", "positive"),
+        (lambda d: d["agents"][0].update(sensors={"scan": {"max_range": -1}}), "agents[0].sensors.scan.max_range", "greater than 0"),
         (lambda d: d["agents"][0].update(start=[0, 0, 0]), "agents[0].start", "inside an obstacle"),
         (lambda d: d["agents"][0].update(goal=[0.3, 0.2]), "agents[0].goal", "inside an obstacle"),
         (lambda d: d.update(controller={"name": "nope"}), "controller.name", "unknown controller"),
         (lambda d: d.update(controller={"name": "potential_field", "params": {"k_rp": 1}}), "controller.params", "k_rp"),
         (lambda d: d["agents"][0].update(dynamics={"model": "tank"}), "agents[0].dynamics.model", "unknown model"),
         (lambda d: d["agents"][0].update(dynamics={"model": "unicycle", "max_sped": 1}), "agents[0].dynamics.max_sped", "unknown key"),
-        (lambda d: d.update(sim={"dt": 0}), "sim.dt", "positive"),
+        (lambda d: d.update(sim={"dt": 0}), "sim.dt", "greater than 0"),
         (lambda d: d["world"]["obstacles"].append({"circle": {"center": [5, 5], "radius": 1}, "rectangle": {"center": [0, 0]}}),
          "world.obstacles[1]", "exactly one"),
         (lambda d: d.pop("agents"), "agents", "missing"),
@@ -123,7 +123,9 @@ def test_bad_files(tmp_path):
 
 def test_a_scenario_file_round_trip(tmp_path):
     p = tmp_path / "mine.yaml"
-    p.write_text(yaml.safe_dump(BASE | {"controller": {"name": "potential_field", "params": {"k_rep": 0.4}}}))
+    data = BASE | {"controller": {"name": "potential_field", "params": {"k_rep": 0.4}}}
+    data["agents"] = [{**data["agents"][0], "sensors": {"proximity": {}}}]
+    p.write_text(yaml.safe_dump(data))
     ep, = load(p).run()
     assert ep.controller == "potential_field" and ep.params["k_rep"] == 0.4
     assert ep.status in ("reached", "stuck")

@@ -17,36 +17,48 @@ from typing import Any
 
 import numpy as np
 
-from .config import non_negative, param, positive
+from pydantic import model_validator
+
+from .params import Spec, param, params_model
 from .controllers.base import Controller, ControllerFailure, Observation
 from .dynamics import Dynamics, RobotModel, Unicycle
+from .errors import ParameterError
 from .geometry import Geometry, clearance
 from .sensors import Proximity, ProximitySensor, RangeFinder, Scan
 from .world import World
 
 TERMINAL = ("reached", "collided", "stuck", "timeout", "unreachable", "error")
 RUNNING = "running"
+MAX_STEPS = 1_000_000  # steps of one run: more is a typo in dt or t_max, and would not end
 
 
-@dataclass(frozen=True)
-class SimConfig:
-    """Simulation settings."""
+@params_model
+class SimConfig(Spec):
+    """Simulation settings (validated on construction: ``dt`` must not exceed ``t_max``)."""
 
-    dt: float = param(0.1, "time step (s)", check=positive)
-    t_max: float = param(60.0, "time limit (s): the run ends 'timeout'", check=positive)
+    dt: float = param(0.1, "time step (s)", gt=0)
+    t_max: float = param(60.0, "time limit (s): the run ends 'timeout'", gt=0)
     stuck_window: float = param(
         10.0, "window (s): no progress toward the goal for this long ends the run 'stuck'",
-        check=positive,
+        gt=0,
     )
     stuck_progress: float = param(
         0.05, "progress (m) the closest distance to the goal must gain within the window",
-        check=non_negative,
+        ge=0,
     )
     record_scans: bool = param(True, "keep every scan in the episode (for plots)")
     record_info: bool = param(False, "keep a copy of controller.info at every step")
     path_ratio: bool = param(
         False, "add path_length_ratio (path over the shortest disc path, computed once per world)"
     )
+
+    @model_validator(mode="after")
+    def _dt_within_t_max(self) -> SimConfig:
+        if self.dt > self.t_max:
+            raise ValueError(f"dt ({self.dt:g} s) must not exceed t_max ({self.t_max:g} s)")
+        if self.t_max / self.dt > MAX_STEPS:
+            raise ValueError(f"t_max / dt = {self.t_max / self.dt:.3g} steps; at most {MAX_STEPS:,}")
+        return self
 
 
 @dataclass(eq=False)
@@ -72,12 +84,24 @@ class Agent:
     def __post_init__(self) -> None:
         self.start = np.asarray(self.start, dtype=float).reshape(3)
         self.goal = np.asarray(self.goal, dtype=float).reshape(-1)[:2]
-        # a controller that needs a reading the agent lacks gets the default sensor for it
-        needs = getattr(self.controller, "needs", frozenset())
-        if "scan" in needs and "scan" not in self.sensors:
-            self.sensors["scan"] = RangeFinder()
-        if "proximity" in needs and "proximity" not in self.sensors:
-            self.sensors["proximity"] = ProximitySensor()
+
+    def readings(self) -> frozenset[str]:
+        """What this agent can give its controller: ``scan`` (a RangeFinder), ``proximity``
+        (a ProximitySensor), ``map`` (a prior map)."""
+        kinds = {"scan" if isinstance(s, RangeFinder) else "proximity" for s in self.sensors.values()}
+        return frozenset(kinds | ({"map"} if self.prior_map is not None else set()))
+
+    def check_readings(self) -> None:
+        """Refuse a controller that needs a reading this agent lacks (before any run)."""
+        missing = sorted(self.controller.needs - self.readings())
+        if missing:
+            how = {"scan": "a RangeFinder in sensors (scenario: sensors: {scan: {}})",
+                   "proximity": "a ProximitySensor in sensors (scenario: sensors: {proximity: {}})",
+                   "map": "a prior map (prior_map=, scenario agent key map: world, or --map world)"}
+            raise ParameterError(
+                f"agent {self.name!r}: controller {self.controller.name!r} with these parameters "
+                f"reads {', '.join(missing)}, which the agent lacks; give it "
+                + "; ".join(how[m] for m in missing))
 
     @property
     def model(self) -> RobotModel:
@@ -206,6 +230,8 @@ class Simulator:
     ) -> None:
         self.world = world
         self.agents = list(agents)
+        for a in self.agents:
+            a.check_readings()
         self.config = config or SimConfig()
         self.seed = seed
         self.scenario = scenario
@@ -288,9 +314,12 @@ class Simulator:
             prox = next((v for v in r.values() if isinstance(v, Proximity)), None)
             if scan is None:
                 scan = next((v for v in r.values() if isinstance(v, Scan)), None)
+            needs = a.controller.needs  # a controller sees only what it declares
             obs = Observation(
                 t=self.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=a.goal.copy(),
-                dt=cfg.dt, scan=scan, proximity=prox, map=a.prior_map,
+                dt=cfg.dt, scan=scan if "scan" in needs else None,
+                proximity=prox if "proximity" in needs else None,
+                map=a.prior_map if "map" in needs else None,
             )
             t0 = time.perf_counter()
             try:
@@ -355,6 +384,14 @@ class Simulator:
         return self.episodes()
 
     def episodes(self) -> list[Episode]:
+        """One :class:`Episode` per agent, in the scenario's order, of the steps taken so far.
+
+        Called after :meth:`run` (which returns it) or at any point of a run stepped by hand:
+        the time, state, input, compute-time and clearance arrays are copies, which stepping on
+        leaves as they are; an agent still running is reported as ``timeout`` with the reason
+        "simulation stopped". The controller's ``stats()`` go into ``extra``, with
+        ``path_length_ratio`` when ``SimConfig.path_ratio`` is set.
+        """
         out = []
         for tr in self.tracks:
             a = tr.agent

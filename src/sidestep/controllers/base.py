@@ -9,13 +9,13 @@ validated parameters: an unknown parameter is an error that names it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from ..config import Invalid, field_docs, from_mapping
-from ..dynamics import RobotModel, SingleIntegrator, Unicycle
+from ..params import FieldDoc, Invalid, Spec, as_dict, fields_of, override, params_model, validate
+from ..dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..errors import ParameterError
 from ..geometry import wrap_angle
 from ..sensors import Proximity, Scan
@@ -53,28 +53,44 @@ class GoalUnreachable(ControllerFailure):
     status = "unreachable"
 
 
-@dataclass(frozen=True)
-class NoParams:
-    pass
+@params_model
+class NoParams(Spec):
+    """A controller without parameters."""
+
+
+class UnsupportedRobot(ParameterError):
+    """The controller cannot drive this robot's dynamics model."""
+
+
+def model_name(dynamics: Any) -> str:
+    """The scenario name of a dynamics model (``unicycle``, ``bicycle``, ...)."""
+    for name, cls in MODELS.items():
+        if type(dynamics) is cls:
+            return name
+    return type(dynamics).__name__
 
 
 class Controller:
-    """Base class. Subclasses set ``name``, ``Params`` (a frozen dataclass with documented
-    fields), ``requires`` (subset of {"scan", "proximity", "map"}), and implement
-    :meth:`compute`; :meth:`reset` is called with the goal and the robot before each run."""
+    """Base class. Subclasses set ``name``, ``Params`` (a parameter model, see
+    :mod:`sidestep.params`), ``supports`` (the dynamics models it drives, by scenario name),
+    implement :meth:`compute` and, where what they read depends on their parameters,
+    :attr:`needs`. :meth:`reset` is called with the goal and the robot before each run and
+    creates all of the controller's run state. :func:`sidestep.check_controller` tests the
+    whole contract."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
     requires: ClassVar[frozenset[str]] = frozenset()
+    supports: ClassVar[frozenset[str]] = frozenset(MODELS)
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:
             params = self.Params()
-        elif isinstance(params, Mapping):
+        elif not isinstance(params, self.Params):
             params = validate_params(type(self), params)
         if overrides:
-            params = validate_params(type(self), {**_asdict(params), **overrides})
+            params = override_params(type(self), params, overrides)
         self.params = params
         self.info: dict[str, Any] = {}
         self.goal = np.zeros(2)
@@ -82,7 +98,13 @@ class Controller:
 
     # ---------------------------------------------------------------------------- interface
     def reset(self, goal: np.ndarray, robot: RobotModel | None = None) -> None:
-        """Start a new run toward ``goal`` [x, y] with ``robot``; clears the controller's memory."""
+        """Start a new run toward ``goal`` [x, y] with ``robot``; clears the controller's memory.
+
+        Raises :class:`UnsupportedRobot` for a dynamics model outside :attr:`supports`."""
+        if robot is not None and model_name(robot.dynamics) not in self.supports:
+            raise UnsupportedRobot(
+                f"controller {self.name!r} cannot drive a {model_name(robot.dynamics)} robot "
+                f"(it drives: {', '.join(sorted(self.supports))})")
         self.goal = np.asarray(goal, dtype=float)[:2].copy()
         if robot is not None:
             self.robot = robot
@@ -94,6 +116,18 @@ class Controller:
         return self.requires
 
     def compute(self, obs: Observation) -> np.ndarray:
+        """The robot's input for observation ``obs``: a 1-D float array of
+        ``robot.dynamics.n_u`` values within its bounds (``[v, ω]`` for a unicycle).
+
+        ``obs`` holds exactly what :attr:`needs` declares (a scan, proximity readings, a map)
+        beside the pose, velocity and goal; it may come from the simulator, a ROS node or a log.
+        After the call :attr:`info` describes the controller's internals (for plots). Raise
+        :class:`ControllerFailure` (or :class:`GoalUnreachable`) to end a run with a reason::
+
+            ctrl = sidestep.make("potential_field", sensing="scan")
+            ctrl.reset(goal=[3.0, 1.0], robot=RobotModel(Unicycle(), radius=0.2))
+            u = ctrl.compute(Observation(t=0.0, pose=pose, velocity=vw, goal=goal, scan=scan))
+        """
         raise NotImplementedError
 
     def stats(self) -> dict[str, float]:
@@ -121,18 +155,19 @@ class Controller:
         return f"{type(self).__name__}({self.params})"
 
 
-def _asdict(p: Any) -> dict[str, Any]:
-    return {f.name: getattr(p, f.name) for f in fields(p)}
-
-
 # ------------------------------------------------------------------------------ the registry
 REGISTRY: dict[str, type[Controller]] = {}
 
 
 def register(cls: type[Controller]) -> type[Controller]:
-    """Class decorator: make ``cls`` available by ``cls.name``."""
+    """Class decorator: make ``cls`` available by ``cls.name``; a name is registered once."""
     if not cls.name:
         raise TypeError(f"{cls.__name__} has no name")
+    old = REGISTRY.get(cls.name)
+    # the same class defined again (its module reloaded) replaces itself; another class may not
+    if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
+        raise TypeError(f"controller name {cls.name!r} is already registered by "
+                        f"{old.__module__}.{old.__qualname__}")
     REGISTRY[cls.name] = cls
     return cls
 
@@ -147,24 +182,37 @@ def controller_class(name: str) -> type[Controller]:
     return REGISTRY[name]
 
 
-def validate_params(cls: type[Controller], values: Mapping[str, Any], where: str = "") -> Any:
-    """Validate ``values`` into ``cls.Params``; an unknown or ill-typed parameter names itself."""
+def validate_params(cls: type[Controller], values: Any, where: str = "") -> Any:
+    """Validate ``values`` (a mapping or a ``cls.Params``) into ``cls.Params``; an unknown or
+    ill-typed parameter names itself."""
     try:
-        return from_mapping(cls.Params, dict(values))
+        return validate(cls.Params, values)
     except Invalid as e:
         prefix = f"{where}: " if where else ""
         raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
 
 
-def make(name: str, params: Mapping[str, Any] | None = None, **overrides: Any) -> Controller:
-    """Build the registered controller ``name`` with validated parameters."""
+def override_params(cls: type[Controller], params: Any, changes: Mapping[str, Any],
+                    where: str = "") -> Any:
+    """``params`` with ``changes`` applied and validated again."""
+    try:
+        return override(validate(cls.Params, params), changes)
+    except Invalid as e:
+        prefix = f"{where}: " if where else ""
+        raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
+
+
+def make(name: str, params: Any = None, **overrides: Any) -> Controller:
+    """Build the registered controller ``name``: ``params`` is its validated ``Params`` or a
+    mapping of them; ``overrides`` are applied on top and validated again."""
     cls = controller_class(name)
-    return cls(validate_params(cls, {**(params or {}), **overrides}))
+    p = validate_params(cls, params if params is not None else {})
+    return cls(override_params(cls, p, overrides) if overrides else p)
 
 
-def describe(name: str) -> list[tuple[str, Any, str]]:
-    """(parameter, default, doc) for controller ``name``."""
-    return field_docs(controller_class(name).Params)
+def describe(name: str) -> list[FieldDoc]:
+    """Every parameter of controller ``name``: name, type, default, doc (unit included), bounds."""
+    return fields_of(controller_class(name).Params)
 
 
 __all__ = [
@@ -172,11 +220,15 @@ __all__ = [
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
+    "UnsupportedRobot",
+    "model_name",
     "REGISTRY",
     "register",
     "make",
     "describe",
     "controller_class",
     "validate_params",
+    "override_params",
+    "as_dict",
     "replace",
 ]

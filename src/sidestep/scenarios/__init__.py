@@ -5,9 +5,9 @@ the simulation settings. Any unknown key, wrong type, non-finite number, self-in
 polygon, or start or goal inside an obstacle is a :class:`~sidestep.errors.ScenarioError` that
 names the file and the key path. Files are read with ``yaml.safe_load`` (no code is evaluated).
 So is input that would hang or overflow: a number beyond ±``MAX_NUMBER`` (1e9; seeds and
-controller parameters aside), more than ``MAX_STEPS`` (100000) steps of ``dt`` in ``t_max``, a
-range finder of more than ``MAX_BEAMS`` (10000) beams, and more random discs than ``MAX_DISCS``
-(2000) or than fit in their region.
+controller parameters aside), more than ``MAX_VALUES`` values with the YAML aliases expanded,
+more random discs than ``MAX_DISCS`` or than fit in their region (and, in the parameter models,
+more than ``sim.MAX_STEPS`` steps or 100000 beams).
 
 Schema (every key but ``agents`` optional)::
 
@@ -43,118 +43,124 @@ Schema (every key but ``agents`` optional)::
 
 from __future__ import annotations
 
-import dataclasses
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Annotated, Any, Literal, Mapping
 
 import numpy as np
+import pydantic
 import yaml
 
-from ..config import Invalid, from_mapping, non_negative, param, positive
-from ..controllers.base import controller_class, make, validate_params
+from ..controllers.base import controller_class, make, override_params, validate_params
 from ..dynamics import MODELS, Dynamics
 from ..errors import ParameterError, ScenarioError, SidestepError
 from ..geometry import Circle, Polygon, clearance, polygon_problem, rectangle
+from ..params import Invalid, Spec, load_yaml, override, param, params_model, validate
 from ..sensors import ProximitySensor, RangeFinder
 from ..sim import Agent, SimConfig, Simulator
 from ..world import Motion, Obstacle, World
 
 Vec2 = tuple[float, float]
 Box = tuple[float, float, float, float]
+Positive = Annotated[float, pydantic.Field(gt=0)]
+MAX_DISCS = 10_000  # random discs per entry: more is a typo, and placing them would hang
 
 
 # --------------------------------------------------------------------------------- schema
-@dataclass(frozen=True)
-class RectangleSpec:
-    center: Vec2
-    size: Vec2 = param((1.0, 1.0), "width and height (m)", check=lambda s: None if min(s) > 0 else "sizes must be positive")
-    angle: float = 0.0
+@params_model
+class RectangleSpec(Spec):
+    center: Vec2 = param(..., "centre (m)")
+    size: tuple[Positive, Positive] = param((1.0, 1.0), "width and height (m)")
+    angle: float = param(0.0, "rotation about the centre (rad)")
 
 
-@dataclass(frozen=True)
-class PolygonSpec:
-    vertices: tuple[Vec2, ...]
+@params_model
+class PolygonSpec(Spec):
+    vertices: tuple[Vec2, ...] = param(..., "vertices [[x, y], ...] (m), convex or not", min_length=3)
 
 
-@dataclass(frozen=True)
-class CircleSpec:
-    center: Vec2
-    radius: float = param(0.5, "radius (m)", check=positive)
+@params_model
+class CircleSpec(Spec):
+    center: Vec2 = param(..., "centre (m)")
+    radius: float = param(0.5, "radius (m)", gt=0)
 
 
-@dataclass(frozen=True)
-class MotionSpec:
-    velocity: Vec2 | None = None
-    waypoints: tuple[Vec2, ...] | None = None
-    speed: float = param(0.0, "speed along the waypoint loop (m/s)", check=non_negative)
+@params_model
+class MotionSpec(Spec):
+    velocity: Vec2 | None = param(None, "constant velocity (m/s)")
+    waypoints: tuple[Vec2, ...] | None = param(None, "a loop of offsets from the start (m)",
+                                               min_length=1)
+    speed: float = param(0.0, "speed along the waypoint loop (m/s)", ge=0)
 
 
-@dataclass(frozen=True)
-class ObstacleSpec:
-    rectangle: RectangleSpec | None = None
-    polygon: PolygonSpec | None = None
-    circle: CircleSpec | None = None
-    margin: float | None = param(None, "safety margin (m)", check=lambda m: None if m is None or m >= 0 else "must be non-negative")
-    motion: MotionSpec | None = None
+@params_model
+class ObstacleSpec(Spec):
+    rectangle: RectangleSpec | None = param(None, "a rectangle")
+    polygon: PolygonSpec | None = param(None, "a polygon")
+    circle: CircleSpec | None = param(None, "a circle")
+    margin: float | None = param(None, "safety margin (m); none: the world's", ge=0)
+    motion: MotionSpec | None = param(None, "how it moves; none: static")
 
 
-@dataclass(frozen=True)
-class RandomDiscsSpec:
-    count: int = param(20, "number of discs", check=lambda n: None if n >= 0 else "must be ≥ 0")
-    radius: Vec2 = (0.15, 0.35)
-    region: Box = (-3.0, -3.0, 3.0, 3.0)
-    seed: int | None = None
-    clearance: float = param(0.5, "free radius kept around every start and goal (m)", check=non_negative)
-    min_gap: float = param(0.05, "smallest free gap between two discs (m)", check=non_negative)
+@params_model
+class RandomDiscsSpec(Spec):
+    count: int = param(20, "number of discs", ge=0, le=MAX_DISCS)
+    radius: tuple[Positive, Positive] = param((0.15, 0.35), "radius range [low, high] (m)")
+    region: Box = param((-3.0, -3.0, 3.0, 3.0), "region [xmin, ymin, xmax, ymax] (m)")
+    seed: int | None = param(None, "seed of the draw; none: from the run's seed", ge=0)
+    clearance: float = param(0.5, "free radius kept around every start and goal (m)", ge=0)
+    min_gap: float = param(0.05, "smallest free gap between two discs (m)", ge=0)
 
 
-@dataclass(frozen=True)
-class BarnSpec:
-    file: str
-    index: int = 0
+@params_model
+class BarnSpec(Spec):
+    file: str = param(..., "a BARN .npz file, relative to the scenario file")
+    index: int = param(0, "the world's position in the file", ge=0)
 
 
-@dataclass(frozen=True)
-class WorldSpec:
-    margin: float = param(0.0, "default safety margin (m)", check=non_negative)
-    bounds: Box | None = None
-    obstacles: tuple[ObstacleSpec, ...] = ()
-    random_discs: tuple[RandomDiscsSpec, ...] = ()
-    barn: BarnSpec | None = None
+@params_model
+class WorldSpec(Spec):
+    margin: float = param(0.0, "default safety margin (m)", ge=0)
+    bounds: Box | None = param(None, "[xmin, ymin, xmax, ymax] (m)")
+    obstacles: tuple[ObstacleSpec, ...] = param((), "static and moving obstacles")
+    random_discs: tuple[RandomDiscsSpec, ...] = param((), "random disc forests")
+    barn: BarnSpec | None = param(None, "obstacles of a BARN world")
 
 
-@dataclass(frozen=True)
-class ControllerSpec:
-    name: str = "potential_field"
-    params: dict[str, Any] = field(default_factory=dict)
+@params_model
+class ControllerSpec(Spec):
+    name: str = param("potential_field", "a registered controller (sidestep controllers)")
+    params: dict[str, Any] = param({}, "its parameters (sidestep controllers NAME)")
 
 
-@dataclass(frozen=True)
-class AgentFileSpec:
-    start: tuple[float, float, float] | Vec2 | None = None
-    goal: Vec2 | None = None
-    name: str = ""
-    radius: float = param(0.2, "body radius (m)", check=positive)
-    goal_tolerance: float = param(0.1, "goal reached within this distance (m)", check=positive)
-    dynamics: dict[str, Any] = field(default_factory=dict)
-    sensors: dict[str, dict[str, Any]] = field(default_factory=dict)
-    controller: ControllerSpec | None = None
+@params_model
+class AgentFileSpec(Spec):
+    start: tuple[float, ...] = param(..., "[x, y] or [x, y, θ] (m, rad)", min_length=2,
+                                     max_length=3)
+    goal: Vec2 = param(..., "[x, y] (m)")
+    name: str = param("", "agent name; default robot, robot0, robot1, ...")
+    radius: float = param(0.2, "body radius (m)", gt=0)
+    goal_tolerance: float = param(0.1, "goal reached within this distance (m)", gt=0)
+    dynamics: dict[str, Any] = param({}, "model: unicycle | single_integrator | "
+                                     "differential_drive | bicycle, and its limits")
+    sensors: dict[str, dict[str, Any] | None] = param(
+        {}, "scan*: a RangeFinder, proximity*: a ProximitySensor")
+    controller: ControllerSpec | None = param(None, "this agent's controller; none: the file's")
     map: Literal["world"] | None = param(
         None, "'world': the static obstacles are known in advance and given as Observation.map"
     )
 
 
-@dataclass(frozen=True)
-class ScenarioFile:
-    agents: tuple[AgentFileSpec, ...]
-    name: str = ""
-    description: str = ""
-    world: WorldSpec = field(default_factory=WorldSpec)
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
-    sim: dict[str, Any] = field(default_factory=dict)
+@params_model
+class ScenarioFile(Spec):
+    agents: tuple[AgentFileSpec, ...] = param(..., "the robots", min_length=1)
+    name: str = param("", "scenario name; default the file's stem")
+    description: str = param("", "one line")
+    world: WorldSpec = param(WorldSpec(), "the obstacles")
+    controller: ControllerSpec = param(ControllerSpec(), "default controller of every agent")
+    sim: SimConfig = param(SimConfig(), "simulation settings")
 
 
 # ------------------------------------------------------------------------ the loaded scenario
@@ -170,7 +176,7 @@ class AgentSpec:
     dynamics: Dynamics
     sensors: dict[str, RangeFinder | ProximitySensor]
     controller: str
-    params: dict[str, Any]
+    params: Any  # the controller's validated Params
     map: str | None = None
 
 
@@ -213,32 +219,47 @@ class Scenario:
         params: Mapping[str, Any] | None = None,
         seed: int | None = 0,
         sim: Mapping[str, Any] | None = None,
-        prior_map: Literal["world"] | None = None,
+        prior_map: Literal["world", "empty"] | None = None,
     ) -> Simulator:
-        """A simulator for this scenario. ``controller``/``params`` override every agent's;
-        ``sim`` overrides simulation settings (validated); ``prior_map="world"`` gives every
-        agent the static world as its prior map (as the agent key ``map: world`` does)."""
-        if prior_map not in (None, "world"):
-            raise ParameterError(f"prior_map must be None or 'world', got {prior_map!r}")
+        """A simulator for this scenario. ``controller`` replaces every agent's; ``params``
+        (a mapping of overrides, or a validated ``Params``) is applied to each agent's
+        parameters — the scenario's own when the controller is the scenario's; ``sim`` (a
+        mapping of overrides or a :class:`SimConfig`) to the simulation settings, validated
+        again; ``prior_map="world"`` gives every agent without a map of its own the static world
+        as its prior map (as the agent key ``map: world`` does), ``"empty"`` gives an agent
+        whose controller reads a map an empty one of the world's extent (a benchmark: the
+        controller maps the obstacles with its scan). A controller that reads what its agent
+        lacks is refused (:class:`~sidestep.errors.ParameterError`)."""
+        if prior_map not in (None, "world", "empty"):
+            raise ParameterError(f"prior_map must be None, 'world' or 'empty', got {prior_map!r}")
         cfg = self.sim
-        if sim:
+        if isinstance(sim, SimConfig):
+            cfg = sim
+        elif sim:
             try:
-                cfg = from_mapping(SimConfig, {**dataclasses.asdict(cfg), **dict(sim)}, "sim")
+                cfg = override(cfg, sim, "sim")
             except Invalid as e:
                 raise ParameterError(f"{e}") from None
-            if _steps_problem(cfg):
-                raise ParameterError(f"sim.dt: {_steps_problem(cfg)}")
         world = self.world(seed)
         agents = []
         for a in self.agents:
-            known = None
-            if (prior_map or a.map) == "world":
-                known = World(world.static, world.bounds)
             name = controller or a.controller
-            p = dict(params or {}) if controller and controller != a.controller else {**a.params, **(params or {})}
+            cls = controller_class(name)
+            base = a.params if name == a.controller else cls.Params()
+            if isinstance(params, cls.Params):
+                p = params
+            else:
+                p = override_params(cls, base, params) if params else base
+            ctrl = make(name, p)
+            choice = a.map or prior_map
+            known = None
+            if choice == "world":
+                known = World(world.static, world.bounds)
+            elif choice == "empty" and "map" in ctrl.needs:
+                known = World((), world.extent())
             agents.append(
                 Agent(
-                    controller=make(name, p),
+                    controller=ctrl,
                     start=a.start.copy(),
                     goal=a.goal.copy(),
                     dynamics=a.dynamics,
@@ -249,43 +270,25 @@ class Scenario:
                     prior_map=known,
                 )
             )
-        return Simulator(world, agents, cfg, seed, scenario=self.name)
+        try:
+            return Simulator(world, agents, cfg, seed, scenario=self.name)
+        except ParameterError as e:  # a controller that reads what its agent lacks: which file
+            raise ParameterError(f"{self.source}: {e}") from None
 
     def run(self, controller: str | None = None, params: Mapping[str, Any] | None = None,
             seed: int | None = 0, sim: Mapping[str, Any] | None = None,
-            prior_map: Literal["world"] | None = None) -> list:
+            prior_map: Literal["world", "empty"] | None = None) -> list:
         """Run to the end; the list of episodes, one per agent."""
         return self.simulator(controller, params, seed, sim, prior_map).run()
 
 
-MAX_DISCS = 2000
-"""The most discs one ``random_discs`` entry may ask for."""
-MAX_BEAMS = 10_000
-"""The most beams of a range finder."""
-MAX_STEPS = 100_000
-"""The most time steps of a run: ``sim.t_max / sim.dt``."""
-
-
-def _steps_problem(cfg: SimConfig) -> str | None:
-    steps = cfg.t_max / cfg.dt
-    if steps > MAX_STEPS:
-        return (f"t_max / dt is {steps:.3g} steps, more than {MAX_STEPS}: "
-                "a larger dt or a smaller t_max")
-    return None
-
-
 def _discs_problem(rd: RandomDiscsSpec) -> tuple[str, str] | None:
-    """(key, message) of a ``random_discs`` entry that cannot be placed, or None."""
+    """(key, message) of a ``random_discs`` entry that cannot be placed, or None (the count,
+    radii and seed are bounded by the schema)."""
     x0, y0, x1, y1 = rd.region
-    if rd.count > MAX_DISCS:
-        return "count", f"at most {MAX_DISCS} discs, got {rd.count}"
-    if not min(rd.radius) > 0:
-        return "radius", f"radii must be positive, got {list(rd.radius)}"
     if not (x0 < x1 and y0 < y1) or not np.isfinite([x1 - x0, y1 - y0]).all():
         return "region", ("must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax, "
                           f"got {list(rd.region)}")
-    if rd.seed is not None and rd.seed < 0:
-        return "seed", f"must be non-negative, got {rd.seed}"
     return None
 
 
@@ -366,8 +369,6 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
         m = spec.motion
         if (m.velocity is None) == (m.waypoints is None):
             raise Invalid(f"{path}.motion", "give either velocity or waypoints (with speed)")
-        if m.waypoints is not None and not m.waypoints:
-            raise Invalid(f"{path}.motion.waypoints", "at least one waypoint is needed")
         motion = Motion(
             velocity=m.velocity,
             waypoints=None if m.waypoints is None else np.array(m.waypoints, dtype=float),
@@ -381,40 +382,17 @@ def _dynamics(d: Mapping[str, Any], path: str) -> Dynamics:
     model = d.pop("model", "unicycle")
     if model not in MODELS:
         raise Invalid(f"{path}.model", f"unknown model {model!r} (known: {', '.join(MODELS)})")
-    return from_mapping(MODELS[model], d, path)
+    return validate(MODELS[model], d, path)
 
 
-def _sensors(d: Mapping[str, Mapping[str, Any]], path: str) -> dict:
+def _sensors(d: Mapping[str, Mapping[str, Any] | None], path: str) -> dict:
     out = {}
     for key, spec in d.items():
         kind = RangeFinder if key.startswith("scan") else ProximitySensor if key.startswith("proximity") else None
         if kind is None:
             raise Invalid(f"{path}.{key}", "unknown sensor (names start with 'scan' or 'proximity')")
-        cfg = from_mapping(_SensorFields[kind], spec or {}, f"{path}.{key}")
-        if getattr(cfg, "n_beams", 0) > MAX_BEAMS:
-            raise Invalid(f"{path}.{key}.n_beams", f"at most {MAX_BEAMS} beams, got {cfg.n_beams}")
-        try:
-            out[key] = kind(**dataclasses.asdict(cfg))
-        except ValueError as e:
-            raise Invalid(f"{path}.{key}", str(e)) from None
+        out[key] = validate(kind, spec or {}, f"{path}.{key}")
     return out
-
-
-@dataclass(frozen=True)
-class _RangeFinderFields:
-    n_beams: int = param(72, "beams", check=positive)
-    fov: float = param(2 * np.pi, "field of view (rad)", check=positive)
-    max_range: float = param(1.5, "range (m)", check=positive)
-    noise_std: float = param(0.0, "range noise (m)", check=non_negative)
-    dropout: float = param(0.0, "dropout probability", check=lambda p: None if 0 <= p <= 1 else "must lie in [0, 1]")
-
-
-@dataclass(frozen=True)
-class _ProximityFields:
-    max_range: float = param(np.inf, "range (m)", check=positive, allow_inf=True)
-
-
-_SensorFields = {RangeFinder: _RangeFinderFields, ProximitySensor: _ProximityFields}
 
 
 def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
@@ -457,29 +435,11 @@ def _check_numbers(data: Any, path: str = "", seen: set[int] | None = None) -> N
             raise Invalid(path, f"must lie within ±{MAX_NUMBER:g}, got an integer beyond any float")
 
 
-def _check_starts(data: Any) -> None:
-    """A start is [x, y] or [x, y, heading]: name the item that is wrong, not both readings."""
-    agents = data.get("agents") if isinstance(data, Mapping) else None
-    for i, a in enumerate(agents if isinstance(agents, (list, tuple)) else ()):
-        start = a.get("start") if isinstance(a, Mapping) else None
-        if not isinstance(start, (list, tuple)):
-            continue
-        for k, v in enumerate(start[:3]):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise Invalid(f"agents[{i}].start[{k}]", f"must be a number, got {v!r}")
-            if not abs(v) <= sys.float_info.max:  # NaN, inf, or an integer beyond any float
-                raise Invalid(f"agents[{i}].start[{k}]", f"must be a finite number, got {v!r}")
-        if len(start) not in (2, 3):
-            raise Invalid(f"agents[{i}].start",
-                          f"must be [x, y] or [x, y, heading], got {len(start)} items")
-
-
 def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
     """Validate a scenario mapping; errors name ``source`` and the key path."""
     try:
         _check_numbers(data)
-        _check_starts(data)
-        spec = from_mapping(ScenarioFile, data)
+        spec = validate(ScenarioFile, data)
         w = spec.world
         obstacles = tuple(
             _obstacle(o, w.margin, f"world.obstacles[{i}]") for i, o in enumerate(w.obstacles)
@@ -496,19 +456,11 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             problem = _discs_problem(rd)
             if problem:
                 raise Invalid(f"world.random_discs[{i}].{problem[0]}", problem[1])
-        sim = from_mapping(SimConfig, spec.sim, "sim")
-        if _steps_problem(sim):
-            raise Invalid("sim.dt", _steps_problem(sim))
-        if not spec.agents:
-            raise Invalid("agents", "at least one agent is needed")
+        sim = spec.sim
         true_geom = world.geometry(0.0, inflated=False)
         agents = []
         for i, a in enumerate(spec.agents):
             p = f"agents[{i}]"
-            if a.start is None:
-                raise Invalid(f"{p}.start", "required key is missing")
-            if a.goal is None:
-                raise Invalid(f"{p}.goal", "required key is missing")
             start = np.array(a.start + ((0.0,) if len(a.start) == 2 else ()), dtype=float)
             goal = np.array(a.goal, dtype=float)
             for key, pt in (("start", start[:2]), ("goal", goal)):
@@ -524,12 +476,12 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             except ParameterError as e:
                 raise Invalid(f"{where}.name", str(e)) from None
             try:
-                validate_params(cls, cs.params)
+                params = validate_params(cls, cs.params)
             except ParameterError as e:
                 raise Invalid(f"{where}.params", str(e)) from None
             name = a.name or ("robot" if len(spec.agents) == 1 else f"robot{i}")
             agents.append(AgentSpec(name, start, goal, a.radius, a.goal_tolerance, dyn, sensors,
-                                    cs.name, dict(cs.params), a.map))
+                                    cs.name, params, a.map))
     except Invalid as e:
         raise ScenarioError(source, e.path, e.message) from None
     return Scenario(spec.name or Path(source).stem, spec.description, source, tuple(agents), sim,
@@ -560,7 +512,7 @@ def load(name_or_path: str | Path) -> Scenario:
     if "\0" in text:
         raise ScenarioError(str(path), "", "not a text file (a scenario is YAML in UTF-8)")
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark else ""
@@ -605,7 +557,7 @@ def builtin() -> dict[str, str]:
     """Name → one-line description of every built-in scenario."""
     out = {}
     for n in builtin_names():
-        data = yaml.safe_load((_builtin_dir() / f"{n}.yaml").read_text(encoding="utf-8"))
+        data = load_yaml((_builtin_dir() / f"{n}.yaml").read_text(encoding="utf-8"))
         out[n] = str(data.get("description", "")).strip()
     return out
 
