@@ -336,6 +336,16 @@ def test_yaml_alias_bombs_and_cycles_are_refused_at_once(tmp_path, capsys):
         assert time.perf_counter() - t < 10
 
 
+@pytest.mark.parametrize("text", ["k_rep: 2020-13-01\n", "k_rep: " + "9" * 5000 + "\n",
+                                  "[" * 5000 + "]" * 5000 + "\n"])
+def test_yaml_that_python_cannot_hold_is_one_line(tmp_path, capsys, text):
+    path = tmp_path / "odd.yaml"  # a date that is none, 5000 digits, nesting past the recursion limit
+    path.write_text(text)
+    assert str(path) in refused(capsys, "run", str(path))
+    assert f"--params {path}" in refused(capsys, "run", "seed_bug", *SHORT, "--params", str(path))
+    assert "k_rep" in refused(capsys, "run", "seed_bug", *SHORT, "--set", "k_rep=2020-13-01")
+
+
 def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
     import sidestep.scenarios
 

@@ -308,8 +308,15 @@ _Loader.add_implicit_resolver(
 
 
 def load_yaml(text: str) -> Any:
-    """Parse YAML safely (no code is ever evaluated) with numbers as users write them."""
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+    """Parse YAML safely (no code is ever evaluated) with numbers as users write them. A value
+    that Python cannot hold (the date 2020-13-01, an integer of 5000 digits) or nesting deeper
+    than the recursion limit is a ``yaml.YAMLError`` like any other malformed YAML."""
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+    except ValueError as e:
+        raise yaml.constructor.ConstructorError(None, None, str(e)) from None
+    except RecursionError:
+        raise yaml.constructor.ConstructorError(None, None, "nested too deeply") from None
 
 
 def parse_value(text: str) -> Any:

@@ -518,10 +518,6 @@ def load(name_or_path: str | Path) -> Scenario:
         where = f"line {mark.line + 1}" if mark else ""
         problem = getattr(e, "problem", None) or getattr(e, "reason", None) or "unreadable"
         raise ScenarioError(str(path), where, f"not valid YAML ({problem})") from None
-    except RecursionError:
-        raise ScenarioError(str(path), "", "not valid YAML (nested too deeply)") from None
-    except ValueError as e:  # a value YAML reads but Python cannot hold: 2020-13-01, 5000 digits
-        raise ScenarioError(str(path), "", f"not valid YAML ({e})") from None
     if data is None:
         raise ScenarioError(str(path), "", "empty file")
     if _expanded_size(data, {}) > MAX_VALUES:
