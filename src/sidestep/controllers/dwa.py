@@ -60,7 +60,7 @@ import numpy as np
 from ..params import Spec, param, params_model
 from ..dynamics import unicycle_step
 from ..geometry import wrap_angle
-from ..planning import OccupancyGrid, nf1
+from ..planning import NavigationFunction, OccupancyGrid, configuration_space, nf1
 from .base import Controller, Observation, register
 from .moving import MovingObstacles, ObstacleTracker, contact_time
 
@@ -363,57 +363,6 @@ def smooth(g: np.ndarray, sigma: float) -> np.ndarray:
     from scipy.ndimage import gaussian_filter
 
     return gaussian_filter(g, sigma, mode="nearest")
-
-
-# ------------------------------------------------------------------------------ the NF1
-@dataclass(frozen=True, eq=False)
-class NavigationFunction:
-    """NF1 values (m) on a grid; :meth:`value` samples it bilinearly at world points, with
-    occupied or unreached cells read as ``worst`` (the largest finite value plus one cell)."""
-
-    grid: OccupancyGrid
-    values: np.ndarray
-
-    def value(self, xy: np.ndarray) -> np.ndarray:
-        xy = np.asarray(xy, dtype=float)
-        g = self.grid
-        finite = np.isfinite(self.values)
-        worst = (float(self.values[finite].max()) if finite.any() else 0.0) + g.resolution
-        vals = np.where(finite, self.values, worst)
-        h, w = g.shape
-        fx = (xy[..., 0] - g.origin[0]) / g.resolution - 0.5
-        fy = (xy[..., 1] - g.origin[1]) / g.resolution - 0.5
-        c0 = np.clip(np.floor(fx).astype(int), 0, w - 2)
-        r0 = np.clip(np.floor(fy).astype(int), 0, h - 2)
-        tx = np.clip(fx - c0, 0.0, 1.0)
-        ty = np.clip(fy - r0, 0.0, 1.0)
-        v00, v01 = vals[r0, c0], vals[r0, c0 + 1]
-        v10, v11 = vals[r0 + 1, c0], vals[r0 + 1, c0 + 1]
-        out = (1 - ty) * ((1 - tx) * v00 + tx * v01) + ty * ((1 - tx) * v10 + tx * v11)
-        outside = (fx < -0.5) | (fx > w - 0.5) | (fy < -0.5) | (fy > h - 0.5)
-        return np.where(outside, worst, out)
-
-
-def configuration_space(grid: OccupancyGrid, points: np.ndarray, reach: float) -> OccupancyGrid:
-    """A copy of ``grid`` with every cell whose centre lies within ``reach`` (m) of one of
-    ``points`` (N, 2, world frame) marked occupied: the configuration space of a disc of
-    radius ``reach`` among the points, rasterised exactly (a cell is free iff the disc centred
-    on it touches no point), so a gap the disc fits through keeps its free cells."""
-    occ = grid.occupied.copy()
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    if len(pts):
-        res = grid.resolution
-        k = int(np.ceil(reach / res)) + 1
-        offs = np.arange(-k, k + 1)
-        dr, dc = (a.ravel() for a in np.meshgrid(offs, offs, indexing="ij"))
-        rc = grid.cell(pts)
-        rr, cc = rc[:, 0:1] + dr[None], rc[:, 1:2] + dc[None]
-        cx = grid.origin[0] + (cc + 0.5) * res
-        cy = grid.origin[1] + (rr + 0.5) * res
-        near = (cx - pts[:, 0:1]) ** 2 + (cy - pts[:, 1:2]) ** 2 <= reach * reach
-        near &= grid.inside(np.stack([rr, cc], axis=-1))
-        occ[rr[near], cc[near]] = True
-    return OccupancyGrid(occ, grid.resolution, grid.origin)
 
 
 # --------------------------------------------------------------------------- the params

@@ -1,0 +1,56 @@
+"""A* (Hart, Nilsson & Raphael 1968) on the 8-connected occupancy grid."""
+
+from __future__ import annotations
+
+import heapq
+from typing import Sequence
+
+import numpy as np
+
+from .grids import SQRT2, OccupancyGrid, _nearest_free
+
+
+def astar(grid: OccupancyGrid, start_xy: Sequence[float], goal_xy: Sequence[float]) -> np.ndarray | None:
+    """A* (Hart, Nilsson & Raphael 1968) on the 8-connected grid, f = g + h with the octile
+    distance as the admissible heuristic h. Returns cell-centre waypoints (K, 2) from start to
+    goal, or None when no path exists."""
+    s = _nearest_free(grid, grid.cell(np.asarray(start_xy, dtype=float)))
+    g = _nearest_free(grid, grid.cell(np.asarray(goal_xy, dtype=float)))
+    if s is None or g is None:
+        return None
+    occ = grid.occupied
+    h, w = grid.shape
+    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
+             (-1, -1, SQRT2), (-1, 1, SQRT2), (1, -1, SQRT2), (1, 1, SQRT2)]
+
+    def octile(r: int, c: int) -> float:
+        dr, dc = abs(r - g[0]), abs(c - g[1])
+        return (dr + dc) + (SQRT2 - 2.0) * min(dr, dc)
+
+    best = {s: 0.0}
+    parent: dict[tuple[int, int], tuple[int, int]] = {}
+    heap = [(octile(*s), 0.0, s)]
+    closed: set[tuple[int, int]] = set()
+    while heap:
+        _, gc, cur = heapq.heappop(heap)
+        if cur in closed:
+            continue
+        if cur == g:
+            path = [cur]
+            while path[-1] in parent:
+                path.append(parent[path[-1]])
+            return grid.center(np.array(path[::-1]))
+        closed.add(cur)
+        r, c = cur
+        for dr, dc, cost in moves:
+            nr, nc = r + dr, c + dc
+            if not (0 <= nr < h and 0 <= nc < w) or occ[nr, nc]:
+                continue
+            if dr and dc and (occ[r + dr, c] or occ[r, c + dc]):
+                continue
+            ng = gc + cost
+            if ng < best.get((nr, nc), np.inf):
+                best[(nr, nc)] = ng
+                parent[(nr, nc)] = cur
+                heapq.heappush(heap, (ng + octile(nr, nc), ng, (nr, nc)))
+    return None
