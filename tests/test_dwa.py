@@ -9,11 +9,12 @@ import pytest
 
 import sidestep
 from sidestep.controllers import make
-from sidestep.controllers.cvm import scan_circles, tangent_curvatures
+from sidestep.controllers.cvm import tangent_curvatures
 from sidestep.controllers.dwa import (WindowContext, annulus_pairs, arc_distance, curvature,
                                       ray_distance)
 from sidestep.dynamics import unicycle_step
 from sidestep.errors import ParameterError
+from sidestep.perception import scan_circles
 
 
 def brute_arc_distance(v: float, w: float, pts: np.ndarray, r: float, cap: float) -> float:
@@ -131,7 +132,7 @@ def test_plain_window_is_stuck_in_the_u_trap():
 
 
 def test_the_tracker_sees_the_crossing_discs_move_and_the_static_world_stand_still():
-    from sidestep.controllers.moving import ObstacleTracker
+    from sidestep.perception import ObstacleTracker
 
     for scenario, expect in (("crossing", True), ("seed_bug", False), ("forest", False)):
         sc = sidestep.load(scenario)
@@ -149,7 +150,7 @@ def test_the_tracker_sees_the_crossing_discs_move_and_the_static_world_stand_sti
 
 
 def test_the_moving_discs_velocity_is_estimated():
-    from sidestep.controllers.moving import ObstacleTracker
+    from sidestep.perception import ObstacleTracker
     from sidestep.sensors import RangeFinder
     from sidestep.world import Motion, Obstacle, World
 

@@ -37,41 +37,9 @@ import numpy as np
 
 from ..params import Spec, param, params_model
 from ..geometry import wrap_angle
+from ..perception import scan_circles
 from .base import Observation, register
 from .dwa import Critic, DynamicWindow, WindowContext, WindowParams, limits_of
-
-
-def scan_circles(
-    points: np.ndarray, beams: np.ndarray, split_gap: float, max_radius: float,
-    reach: float = 0.0,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Circles (centres (M, 2), radii (M,)) covering robot-frame scan hits ``points`` (N, 2)
-    taken on beam indices ``beams`` (N,), in beam order. Runs break where beams are not
-    neighbours or consecutive hits lie more than ``split_gap`` apart; runs are cut into
-    pieces of at most 2·ρ_max of path length, ρ_max = min(``max_radius``, (d − ``reach``)/2)
-    with d the run's nearest hit, so that a circle grown by ``reach`` (the robot's radius and
-    margin) stays clear of the robot."""
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    if not len(pts):
-        return np.zeros((0, 2)), np.zeros(0)
-    step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    brk = (np.diff(beams) != 1) | (step > split_gap)
-    run = np.concatenate([[0], np.cumsum(brk)])
-    along = np.concatenate([[0.0], np.cumsum(np.where(brk, 0.0, step))])
-    start = along[np.r_[True, brk]]  # where each run begins, in path length
-    near = np.full(run.max() + 1, np.inf)
-    np.minimum.at(near, run, np.hypot(pts[:, 0], pts[:, 1]))
-    limit = np.clip(0.5 * (near - reach), 1e-3, max_radius)
-    piece = np.floor((along - start[run]) / (2.0 * limit[run])).astype(int)
-    _, group = np.unique(np.stack([run, piece], axis=1), axis=0, return_inverse=True)
-    group = group.ravel()
-    m = group.max() + 1
-    count = np.bincount(group, minlength=m)
-    centre = np.stack([np.bincount(group, pts[:, 0], m), np.bincount(group, pts[:, 1], m)], 1)
-    centre /= count[:, None]
-    radius = np.zeros(m)
-    np.maximum.at(radius, group, np.linalg.norm(pts - centre[group], axis=1))
-    return centre, radius
 
 
 def tangent_curvatures(centres: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -196,5 +164,5 @@ class CurvatureVelocity(DynamicWindow):
         return u
 
 
-__all__ = ["CurvatureVelocity", "CurvatureVelocityParams", "scan_circles",
-           "tangent_curvatures", "SpeedCritic", "LimitedDistCritic", "HeadCritic"]
+__all__ = ["CurvatureVelocity", "CurvatureVelocityParams", "tangent_curvatures", "SpeedCritic",
+           "LimitedDistCritic", "HeadCritic"]

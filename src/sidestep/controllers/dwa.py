@@ -62,7 +62,7 @@ from ..dynamics import unicycle_step
 from ..geometry import wrap_angle
 from ..planning import NavigationFunction, OccupancyGrid, configuration_space, nf1
 from .base import Controller, Observation, register
-from .moving import MovingObstacles, ObstacleTracker, contact_time
+from ..perception import MovingObstacles, ObstacleTracker, contact_time
 
 TWO_PI = 2.0 * np.pi
 STRAIGHT = 1e-4  # |κ| (1/m) below which an arc is treated as a straight line

@@ -1,5 +1,5 @@
-"""Moving obstacles for the velocity-space methods: track them in the scans, check arcs against
-their predicted positions (the dynamic window for moving obstacles, Seder & Petrović, ICRA 2007).
+"""Moving obstacles tracked in the robot's scans, and their predicted positions (the dynamic
+window for moving obstacles, Seder & Petrović, ICRA 2007).
 
 The arcs of the dynamic window assume a static world; a disc crossing the path then hits the
 robot from the side. Following Seder & Petrović, every candidate trajectory is checked against
@@ -7,13 +7,11 @@ where each moving obstacle will be over the horizon, with the obstacles' velocit
 from the robot's own scans (the controller never sees the world):
 
 1. **Segment.** The hits of one scan are cut into clusters: runs of neighbouring beams whose
-   consecutive hits lie at most ``split_gap`` apart.
+   consecutive hits lie at most ``split_gap`` apart (:func:`.segments.scan_clusters`).
 2. **Fit.** Each cluster of at least four hits gets the algebraic (Kåsa) least-squares circle
-   x² + y² + D x + E y + F = 0, centre c = −(D, E)/2, radius ρ = √(|c|² − F), solved for all
-   clusters at once from their summed normal equations; clusters that fit no circle within
-   ``tol`` RMS, or only one wider than ``max_radius`` (walls, corners), are not tracked and
-   stay static. A disc's fitted centre
-   does not move when the robot does, unlike the centroid of its visible side.
+   (:func:`.circles.fit_circles`); clusters that fit no circle within ``tol`` RMS, or only one
+   wider than ``max_radius`` (walls, corners), are not tracked and stay static. A disc's fitted
+   centre does not move when the robot does, unlike the centroid of its visible side.
 3. **Associate.** Circles are matched to the tracks' predicted centres c + u Δt by mutual
    nearest neighbours within ``gate``; unmatched circles start tracks, tracks unseen for
    ``forget`` s are dropped.
@@ -32,55 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..sensors import Scan
-
-
-def scan_clusters(points: np.ndarray, beams: np.ndarray, split_gap: float) -> np.ndarray:
-    """Cluster label (N,) of each hit ``points`` (N, 2) taken on beam indices ``beams`` (N,):
-    a new cluster starts where beams are not neighbours or hits lie over ``split_gap`` apart."""
-    if not len(points):
-        return np.zeros(0, dtype=int)
-    step = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    brk = (np.diff(beams) != 1) | (step > split_gap)
-    return np.concatenate([[0], np.cumsum(brk)]).astype(int)
-
-
-def fit_circles(points: np.ndarray, label: np.ndarray, min_points: int = 4, tol: float = 0.01
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Kåsa circles of every cluster: centres (M, 2), radii (M,) and a ``valid`` mask (M,):
-    false where a cluster has fewer than ``min_points`` hits, its points are collinear, or
-    they lie farther than ``tol`` (m, RMS) from the circle (a corner, a wall's bend)."""
-    m = int(label.max()) + 1 if len(label) else 0
-    if not m:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=bool)
-    x, y = points[:, 0], points[:, 1]
-    n = np.bincount(label, minlength=m).astype(float)
-    # centre the coordinates per cluster for a well-conditioned 3 × 3 system
-    mx, my = np.bincount(label, x, m) / n, np.bincount(label, y, m) / n
-    u, w = x - mx[label], y - my[label]
-    z = u * u + w * w
-
-    def s(a: np.ndarray) -> np.ndarray:
-        return np.bincount(label, a, m)
-
-    a = np.stack([np.stack([s(u * u), s(u * w), s(u)], -1),
-                  np.stack([s(u * w), s(w * w), s(w)], -1),
-                  np.stack([s(u), s(w), n], -1)], -2)
-    b = -np.stack([s(u * z), s(w * z), s(z)], -1)
-    det = np.linalg.det(a)
-    ok = (n >= min_points) & (np.abs(det) > 1e-12 * np.maximum(n, 1.0) ** 3)
-    sol = np.full((m, 3), np.nan)
-    if ok.any():
-        sol[ok] = np.linalg.solve(a[ok], b[ok][..., None])[..., 0]
-    cu, cw = -0.5 * sol[:, 0], -0.5 * sol[:, 1]
-    r2 = cu * cu + cw * cw - sol[:, 2]
-    with np.errstate(invalid="ignore"):
-        radius = np.sqrt(np.where(r2 > 0, r2, np.nan))
-    centre = np.stack([cu + mx, cw + my], -1)
-    ok &= np.isfinite(radius)
-    with np.errstate(invalid="ignore"):
-        off = np.hypot(u - cu[label], w - cw[label]) - radius[label]
-        rms = np.sqrt(np.bincount(label, off * off, m) / n)
-    return centre, radius, ok & (rms <= tol)
+from .circles import fit_circles
+from .segments import scan_clusters
 
 
 @dataclass
@@ -214,5 +165,4 @@ def contact_time(
     return np.where(touch.any(axis=-1), times[first], float(never))
 
 
-__all__ = ["ObstacleTracker", "MovingObstacles", "Tracks", "scan_clusters", "fit_circles",
-           "slope", "contact_time"]
+__all__ = ["ObstacleTracker", "MovingObstacles", "Tracks", "slope", "contact_time"]

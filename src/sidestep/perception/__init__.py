@@ -1,0 +1,14 @@
+"""Perception on the robot's own range scans, shared by the controllers that need more than raw
+hits: scan segmentation and covering circles (:mod:`.segments`), circle fits (:mod:`.circles`),
+and moving-obstacle tracks with their predicted positions (:mod:`.tracks`). Everything here
+reads a :class:`~sidestep.sensors.Scan` and a pose, never the world.
+"""
+
+from __future__ import annotations
+
+from .circles import fit_circles
+from .segments import scan_circles, scan_clusters
+from .tracks import MovingObstacles, ObstacleTracker, Tracks, contact_time, slope
+
+__all__ = ["MovingObstacles", "ObstacleTracker", "Tracks", "contact_time", "fit_circles",
+           "scan_circles", "scan_clusters", "slope"]
