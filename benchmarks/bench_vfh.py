@@ -15,7 +15,8 @@ import numpy as np
 
 import sidestep
 from sidestep.controllers import Observation, make
-from sidestep.controllers.vfh import HistogramGrid, enlarged_histogram
+from sidestep.controllers.vfh.grid import HistogramGrid
+from sidestep.controllers.vfh.histogram import enlarged_histogram
 from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.sensors import RangeFinder, Scan
 

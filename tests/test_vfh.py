@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 import sidestep
 from sidestep.controllers import Observation, make
-from sidestep.controllers.vfh import (
-    HistogramGrid,
+from sidestep.controllers.vfh.grid import HistogramGrid
+from sidestep.controllers.vfh.histogram import (
     enlarged_histogram,
     masked_histogram,
     sector_of,
@@ -18,7 +18,7 @@ from sidestep.controllers.vfh import (
     vfh_plus_candidates,
     vfh_steering,
 )
-from sidestep.controllers.vfh_seed import free_distance
+from sidestep.controllers.vfh.vfh_seed import free_distance
 from sidestep.dynamics import Bicycle, RobotModel, Unicycle
 from sidestep.errors import ParameterError
 from sidestep.geometry import rectangle, wrap_angle

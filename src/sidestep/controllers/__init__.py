@@ -1,4 +1,4 @@
-"""Controllers, one module per family, registered by name.
+"""Controllers, one subpackage per family, registered by name.
 
 >>> from sidestep.controllers import make
 >>> pf = make("potential_field", k_rep=0.5)
@@ -25,7 +25,8 @@ _loaded = False
 
 
 def _load_all() -> None:
-    """Import every controller module of this package (each registers its classes).
+    """Import every public module of this package and its family subpackages (each registers
+    its classes); modules whose name starts with ``_`` are private helpers and are skipped.
 
     Done on first use of the registry so that ``import sidestep`` stays light; heavy
     back-ends (CasADi) are imported inside the controllers that use them.
@@ -33,9 +34,9 @@ def _load_all() -> None:
     global _loaded
     if _loaded:
         return
-    for m in pkgutil.iter_modules(__path__):
-        if not m.name.startswith("_") and m.name != "base":
-            importlib.import_module(f"{__name__}.{m.name}")
+    for m in pkgutil.walk_packages(__path__, f"{__name__}."):
+        if not m.name.rsplit(".", 1)[-1].startswith("_") and m.name != f"{__name__}.base":
+            importlib.import_module(m.name)
     _loaded = True
 
 

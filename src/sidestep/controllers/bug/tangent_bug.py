@@ -12,7 +12,7 @@ motion-to-goal:
     else:  i* = argmin_i h_i,  h_i = ‖O'_i − q‖ + ‖q_goal − O'_i‖,  ψ = ∠(O'_i* − q)
     when h rises above its best value h_best by ``h_tolerance`` (a local minimum of h), or no
     subgoal is left: switch to boundary following, round the obstacle on the side of O'_i*.
-boundary-following (the band-search follower of :mod:`.bug`):
+boundary-following (the band-search follower of :mod:`.follow`):
     d_followed = min over the following of the distance to the goal of the returns of the
                  followed boundary (the continuous stretch of the scan holding its closest return)
     d_reach = ‖q_goal − q‖ − t, t how far the robot can move straight toward the goal
@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from .base import GoalUnreachable, Observation, register
-from .bug import BOUNDARY_FOLLOWING, BugBase, FollowParams, corridor_distance
+from ...params import Spec, param, params_model
+from ..base import GoalUnreachable, Observation, register
+from .follow import BOUNDARY_FOLLOWING, BugBase, FollowParams, corridor_distance
 
 
 def endpoints(

@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from ..geometry import wrap_angle
-from .base import Observation, register
-from .bug import BugBase, FollowParams, corridor_distance
+from ...params import Spec, param, params_model
+from ...geometry import wrap_angle
+from ..base import Observation, register
+from .follow import BugBase, FollowParams, corridor_distance
 
 GOAL_TRACKING = "goal_tracking"
 OBSTACLE_FOLLOWING = "obstacle_following"

@@ -33,9 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from .base import Observation, register
-from .vfh import TWO_PI, VFHPlusParams, _VFHPlusBase, sector_distance, sector_of
+from ...params import Spec, param, params_model
+from ..base import Observation, register
+from .histogram import TWO_PI, sector_distance, sector_of
+from .vfh import VFHPlusParams, _VFHPlusBase
 
 
 @params_model

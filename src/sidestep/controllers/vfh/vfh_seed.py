@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from ..geometry import wrap_angle
-from .base import Controller, Observation, register
+from ...params import Spec, param, params_model
+from ...geometry import wrap_angle
+from ..base import Controller, Observation, register
 
 
 def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float) -> np.ndarray:

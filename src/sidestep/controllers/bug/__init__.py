@@ -1,0 +1,12 @@
+"""The Bug family (seed §1.2.1): Bug1 and Bug2 (:mod:`.bug`), TangentBug (:mod:`.tangent_bug`)
+and the seed's own Bug (:mod:`.bug_seed`), on the scan follower of :mod:`.follow`."""
+
+from __future__ import annotations
+
+from .bug import Bug1, Bug1Params, Bug2, Bug2Params, BugParams
+from .bug_seed import BugSeed, BugSeedParams
+from .follow import BugBase, FollowParams, mline_offset
+from .tangent_bug import TangentBug, TangentBugParams
+
+__all__ = ["Bug1", "Bug1Params", "Bug2", "Bug2Params", "BugBase", "BugParams", "BugSeed",
+           "BugSeedParams", "FollowParams", "TangentBug", "TangentBugParams", "mline_offset"]

@@ -1,0 +1,167 @@
+"""Bug1 and Bug2 (Lumelsky & Stepanov 1987), driven by a range sensor (seed §1.2.1).
+
+Both alternate two behaviours, motion-to-goal (straight toward q_goal) and boundary-following
+(the obstacle kept on one side at a clearance d_f), and differ in when they leave a boundary:
+
+- **Bug1**: from the hit point H_i, circumnavigate the obstacle completely, remembering
+  L_i = argmin_{q on the boundary} ‖q − q_goal‖; go on round to L_i and leave toward the
+  goal (always the same way round: a second obstacle near the boundary cannot then capture
+  the return, at the price of a longer path than the shorter way back). If at L_i the goal
+  direction runs straight into the boundary, the goal is unreachable; a second obstacle a
+  little farther on is simply hit next.
+- **Bug2**: follow the boundary until the m-line (the segment q_start–q_goal) is met at a
+  point q with ‖q − q_goal‖ < ‖H_i − q_goal‖ from which the way to the goal is free; leave
+  along it. If the goal direction is blocked right there (by a second obstacle), the robot
+  leaves and hits at once: q becomes the new hit point. Coming back to H_i without leaving
+  means the goal is unreachable. The leave margin (q must be ``leave_margin`` closer than H_i)
+  exceeds ``hit_distance − follow_distance``, so a loop round an obstacle that encloses the goal
+  does not count its own hit point as a leave point.
+
+Both run on the boundary follower and hit test of :mod:`.follow`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+
+from ...params import param, params_model
+from ..base import GoalUnreachable, Observation, register
+from .follow import BOUNDARY_FOLLOWING, MOTION_TO_GOAL, RETURNING, BugBase, FollowParams, mline_offset
+
+
+@params_model
+class BugParams(FollowParams):
+    hit_distance: float = param(
+        0.35, "clearance (m) at which an obstacle across the goal direction is hit", gt=0
+    )
+    turn: Literal["left", "right", "auto"] = param(
+        "auto", "which way to turn at a hit point ('left' keeps the obstacle on the right; 'auto' "
+        "turns toward the half of the scan with fewer returns, the seed's rule)",
+    )
+
+
+@params_model
+class Bug2Params(BugParams):
+    mline_tolerance: float = param(0.05, "distance (m) from the m-line that counts as on it", gt=0)
+    leave_margin: float = param(
+        0.2, "how much closer to the goal than the hit point (m) the leave point must be", gt=0
+    )
+
+
+@params_model
+class Bug1Params(BugParams):
+    leave_tolerance: float = param(0.1, "distance (m) to L_i at which Bug1 leaves", gt=0)
+
+
+@register
+class Bug2(BugBase):
+    """Bug2: leave the boundary on the m-line, closer to the goal than the hit point."""
+
+    name = "bug2"
+    summary = "Bug2 (Lumelsky & Stepanov 1987): follow a boundary until the m-line is met closer"
+    Params = Bug2Params
+
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        super().reset(goal, robot)
+        self.d_hit = float("inf")
+        self.prev_offset: float | None = None
+
+    def step(self, obs: Observation, q: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        p = self.params
+        assert self.start is not None
+        d = float(np.hypot(*(self.goal - q)))
+        if self.mode == MOTION_TO_GOAL:
+            if not self.goal_blocked(q, pts, p.hit_distance):
+                return self.to_goal(obs, pts)
+            self.hit(q, obs)
+            self.d_hit = d
+            self.prev_offset = None
+        off, along = mline_offset(q, self.start, self.goal)
+        crossed = self.prev_offset is not None and np.sign(off) != np.sign(self.prev_offset)
+        self.prev_offset = off
+        on_mline = (abs(off) < p.mline_tolerance or crossed) and 0.0 <= along <= 1.0
+        closed = self.watch.update(q)
+        if on_mline and d < self.d_hit - p.leave_margin:
+            self.leave(q)
+            if not self.goal_blocked(q, pts, p.hit_distance):
+                return self.to_goal(obs, pts)
+            # the way on is blocked right here (by another obstacle): leave and hit at once
+            self.hit(q, obs)
+            self.d_hit = d
+            return self.follow(obs, pts)
+        if closed:
+            raise GoalUnreachable(
+                f"Bug2 followed the boundary from the hit point {self.hit_points[-1]} all the way "
+                f"round ({self.watch.arc:.1f} m) without meeting the m-line closer to the goal"
+            )
+        return self.follow(obs, pts)
+
+    def extra(self) -> dict[str, Any]:
+        return {"m_line": (tuple(self.start) if self.start is not None else None, tuple(self.goal)),
+                "d_hit": self.d_hit}
+
+
+@register
+class Bug1(BugBase):
+    """Bug1: go once round the obstacle, then leave from its point closest to the goal."""
+
+    name = "bug1"
+    summary = "Bug1 (Lumelsky & Stepanov 1987): circumnavigate, leave from the closest point"
+    Params = Bug1Params
+
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        super().reset(goal, robot)
+        self.L = np.zeros(2)
+        self.d_L = float("inf")
+        self.s_L = 0.0
+        self.loop_length = 0.0
+        self.remaining = 0.0
+        self.returned = 0.0
+        self.prev_to_L = float("inf")
+        self.perimeters: list[float] = []
+
+    def step(self, obs: Observation, q: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        p = self.params
+        d = float(np.hypot(*(self.goal - q)))
+        if self.mode == MOTION_TO_GOAL:
+            if not self.goal_blocked(q, pts, p.hit_distance):
+                return self.to_goal(obs, pts)
+            self.hit(q, obs)
+            self.L, self.d_L, self.s_L = q.copy(), d, 0.0
+        if self.mode == BOUNDARY_FOLLOWING:
+            closed = self.watch.update(q)
+            if d < self.d_L:
+                self.L, self.d_L, self.s_L = q.copy(), d, self.watch.arc
+            if closed:
+                self.loop_length = self.watch.arc
+                self.perimeters.append(self.loop_length)
+                self.mode = RETURNING
+                self.remaining = self.s_L
+                self.returned = 0.0
+                self.prev_to_L = float("inf")
+                self.last = q.copy()
+            return self.follow(obs, pts)
+        # RETURNING to L along the boundary
+        self.returned += float(np.hypot(*(q - self.last)))
+        self.last = q.copy()
+        to_L = float(np.hypot(*(q - self.L)))
+        near = to_L < p.leave_tolerance or (to_L > self.prev_to_L and self.prev_to_L < 3 * p.leave_tolerance)
+        self.prev_to_L = to_L
+        if self.returned >= 0.5 * self.remaining and near:
+            if self.facing_boundary(q, pts):
+                raise GoalUnreachable(
+                    f"Bug1 went once round the obstacle hit at {self.hit_points[-1]} "
+                    f"({self.loop_length:.1f} m); from its point closest to the goal, "
+                    f"{self.d_L:.2f} m away, the way to the goal is blocked"
+                )
+            self.leave(q)
+            return self.to_goal(obs, pts)
+        return self.follow(obs, pts)
+
+    def extra(self) -> dict[str, Any]:
+        return {"L": tuple(self.L), "d_L": self.d_L, "perimeters": tuple(self.perimeters)}
+
+
+__all__ = ["Bug1", "Bug2", "BugParams", "Bug1Params", "Bug2Params"]
