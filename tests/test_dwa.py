@@ -9,9 +9,9 @@ import pytest
 
 import sidestep
 from sidestep.controllers import make
-from sidestep.controllers.cvm import tangent_curvatures
-from sidestep.controllers.dwa import (WindowContext, annulus_pairs, arc_distance, curvature,
-                                      ray_distance)
+from sidestep.controllers.window.arcs import annulus_pairs, arc_distance, curvature, ray_distance
+from sidestep.controllers.window.critics import WindowContext
+from sidestep.controllers.window.cvm import tangent_curvatures
 from sidestep.dynamics import unicycle_step
 from sidestep.errors import ParameterError
 from sidestep.perception import scan_circles
@@ -210,7 +210,7 @@ def test_a_user_critic_changes_the_choice():
 
 
 def test_critics_can_be_given_at_construction_and_params_are_validated():
-    from sidestep.controllers.dwa import DynamicWindow, VelocityCritic
+    from sidestep.controllers.window import DynamicWindow, VelocityCritic
 
     c = DynamicWindow(critics=[VelocityCritic(1.0)])
     assert [k.name for k in c.critics] == ["velocity"]
@@ -304,8 +304,7 @@ def test_every_forest_is_crossed_without_collision(name):
 
 
 def test_configuration_space_keeps_a_gap_the_robot_fits_through_and_closes_a_narrower_one():
-    from sidestep.controllers.dwa import configuration_space
-    from sidestep.planning import OccupancyGrid, nf1
+    from sidestep.planning import OccupancyGrid, configuration_space, nf1
 
     reach = 0.15
     for gap, passable in ((0.36, True), (0.28, False)):

@@ -63,7 +63,7 @@ def plot_arcs(info: Mapping[str, Any], ax: "Axes | None" = None, world: "World |
     sensed points (and the world, when given)."""
     from matplotlib import cm
 
-    from ..controllers.dwa import arc_points
+    from ..controllers.window.arcs import arc_points
     from . import plot_world
 
     ax = _axes(ax, (6, 5))

@@ -11,7 +11,7 @@ curvatures between the two arcs tangent to it:
     c_min, c_max = 2 (y_o ∓ ρ) / (x_o² + y_o² − ρ²)
 
 and along each curvature c the distance to collision d_c(c) is computed in velocity space (the
-arc length to the first circle, exact; ``dwa.arc_distance``), limited to L (``dist_cap``):
+arc length to the first circle, exact; :func:`.arcs.arc_distance`), limited to L (``dist_cap``):
 D_lim(v, ω) = min(L, min_obs d_c(ω/v, obs)).
 
 The search is over the velocities that satisfy the physical constraints
@@ -35,11 +35,13 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from ..geometry import wrap_angle
-from ..perception import scan_circles
-from .base import Observation, register
-from .dwa import Critic, DynamicWindow, WindowContext, WindowParams, limits_of
+from ...geometry import wrap_angle
+from ...params import param, params_model
+from ...perception import scan_circles
+from ..base import Observation, register
+from .critics import Critic, WindowContext
+from .dwa import DynamicWindow, WindowParams
+from .velocity_window import limits_of
 
 
 def tangent_curvatures(centres: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

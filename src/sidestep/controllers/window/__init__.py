@@ -1,0 +1,20 @@
+"""The velocity-space (window) family: the dynamic window (:mod:`.dwa`), the global dynamic
+window (:mod:`.global_dwa`) and the curvature-velocity method (:mod:`.cvm`), on the velocity
+window (:mod:`.velocity_window`), the arc geometry (:mod:`.arcs`), the critics
+(:mod:`.critics`) and the moving-obstacle check (:mod:`.moving`)."""
+
+from __future__ import annotations
+
+from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
+from .critics import Critic, DistCritic, HeadingCritic, NF1Critic, VelocityCritic, WindowContext
+from .cvm import CurvatureVelocity, CurvatureVelocityParams
+from .dwa import DynamicWindow, DynamicWindowParams, WindowParams
+from .global_dwa import GlobalDynamicWindow, GlobalDynamicWindowParams
+from .velocity_window import Window, dynamic_window, limits_of
+
+__all__ = [
+    "Critic", "CurvatureVelocity", "CurvatureVelocityParams", "DistCritic", "DynamicWindow",
+    "DynamicWindowParams", "GlobalDynamicWindow", "GlobalDynamicWindowParams", "HeadingCritic",
+    "NF1Critic", "VelocityCritic", "Window", "WindowContext", "WindowParams", "arc_distance",
+    "arc_points", "arc_pose", "curvature", "dynamic_window", "limits_of", "ray_distance",
+]

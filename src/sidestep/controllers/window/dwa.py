@@ -1,0 +1,272 @@
+"""The dynamic window approach (Fox, Burgard & Thrun 1997): search the velocity space (v, ω)
+of circular arcs (seed §1.2.5).
+
+The robot moves on arcs of curvature κ = ω/v. Three sets of velocities are intersected:
+
+    V_s = {(v, ω) | 0 ≤ v ≤ v_max, |ω| ≤ ω_max}                                   (limits)
+    V_d = {(v, ω) | v ∈ [v_a − v̇ Δt, v_a + v̇ Δt], ω ∈ [ω_a − ω̇ Δt, ω_a + ω̇ Δt]}   (window)
+    V_a = {(v, ω) | v Δt + v² / (2 v̇) ≤ dist(v, ω)}                             (admissible)
+
+with (v_a, ω_a) the current velocity, Δt the control period and dist(v, ω) the arc length to
+the first obstacle point on the curvature (capped at ``dist_cap``). V_a is Fox's "can still stop
+before the obstacle", with the one period of latency before braking starts. Among the pairs of
+V_r = V_s ∩ V_d ∩ V_a the robot takes the maximum of the objective (seed eq. 1.2)
+
+    G(v, ω) = σ(α · heading(v, ω) + β · dist(v, ω) + γ · velocity(v, ω))
+
+each term normalised to [0, 1] over the admissible window and σ a Gaussian smoothing over the
+sampled window. heading = π − |∠(θ_end, goal − p_end)| at the pose p_end reached after the
+horizon T on the arc (or where the arc meets an obstacle), velocity = v.
+
+The pieces: the window V_s ∩ V_d (:mod:`.velocity_window`), the exact distance along the arcs
+(:mod:`.arcs`), the sum as a list of small weighted critics (:mod:`.critics`), and the check
+against moving obstacles tracked in the scans (:mod:`.moving`). The global dynamic window
+(:mod:`.global_dwa`) and the curvature-velocity method (:mod:`.cvm`) are this controller with
+other critics and obstacles.
+
+A choice beyond the paper (measured on the 20 ``forest`` scenarios, whose gaps leave the robot
+a few centimetres): dist is capped at ``dist_cap`` = 1 m (Fox's "large constant" for a free
+arc, Simmons' L), so a long free arc does not outweigh the goal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any, Sequence
+
+import numpy as np
+
+from ...params import Spec, param, params_model
+from ...perception import MovingObstacles, ObstacleTracker
+from ...planning import NavigationFunction
+from ..base import Controller, Observation, register
+from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
+from .critics import (Critic, DistCritic, HeadingCritic, VelocityCritic, WindowContext, normalised,
+                      smooth)
+from .moving import moving_obstacle_check
+from .velocity_window import Window, dynamic_window, limits_of
+
+
+# --------------------------------------------------------------------------- the params
+@params_model
+class WindowParams(Spec):
+    """The sampled velocity space and the admissibility test, shared by the window methods."""
+
+    n_v: int = param(20, "samples of v across the window", gt=0)
+    n_omega: int = param(40, "samples of ω across the window", gt=0)
+    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0)
+    sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)",
+                         ge=0)
+    headway: float = param(0.5, "time (s) of travel kept free beyond the braking distance",
+                           ge=0)
+    safety_margin: float = param(0.02, "added to the robot's radius for collision (m); the "
+                                 "scan already sees obstacles grown by the world's margin",
+                                 ge=0)
+    dist_cap: float | None = param(
+        1.0, "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
+        "it must exceed the stopping distance at v_max); none: the scan's max range",
+        gt=0,
+    )
+    track_moving: bool = param(True, "track moving obstacles in the scans and check arcs "
+                               "against their predicted positions (Seder & Petrović 2007)")
+    moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted",
+                                  gt=0)
+    moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
+    moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving",
+                                gt=0)
+
+
+@params_model
+class DynamicWindowParams(WindowParams):
+    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0)
+    beta: float = param(1.0, "weight β of the dist term", ge=0)
+    gamma: float = param(0.5, "weight γ of the velocity term", ge=0)
+
+
+@register
+class DynamicWindow(Controller):
+    """Fox, Burgard & Thrun's dynamic window on a range scan (seed §1.2.5, eq. 1.2)."""
+
+    name = "dwa"
+    summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"
+    Params = DynamicWindowParams
+    requires = frozenset({"scan"})
+
+    def __init__(self, params: Any = None, *, critics: Sequence[Critic] | None = None,
+                 **overrides: Any) -> None:
+        super().__init__(params, **overrides)
+        self.critics: list[Critic] = []
+        for c in critics if critics is not None else self.default_critics():
+            self.add_critic(c)
+
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        super().reset(goal, robot)
+        self.tracker: ObstacleTracker | None = None
+
+    # ------------------------------------------------------------------------- critics
+    def default_critics(self) -> list[Critic]:
+        p = self.params
+        return [HeadingCritic(p.alpha), DistCritic(p.beta), VelocityCritic(p.gamma)]
+
+    def add_critic(self, critic: Critic) -> None:
+        """Add a term to the objective; its ``name`` must be new."""
+        if not isinstance(critic, Critic):
+            raise TypeError(f"{critic!r} is not a critic (needs name, weight and score(ctx))")
+        if any(c.name == critic.name for c in self.critics):
+            raise ValueError(f"a critic named {critic.name!r} is already there")
+        self.critics.append(critic)
+
+    def remove_critic(self, name: str) -> Critic:
+        c = self.critic(name)
+        self.critics.remove(c)
+        return c
+
+    def critic(self, name: str) -> Critic:
+        for c in self.critics:
+            if c.name == name:
+                return c
+        known = ", ".join(c.name for c in self.critics)
+        raise KeyError(f"no critic named {name!r} (known: {known})")
+
+    def reweigh(self, name: str, weight: float) -> None:
+        """Set a critic's weight (frozen dataclass critics are replaced by a copy)."""
+        i = self.critics.index(self.critic(name))
+        c = self.critics[i]
+        try:
+            self.critics[i] = replace(c, weight=float(weight))  # type: ignore[type-var]
+        except TypeError:
+            c.weight = float(weight)
+
+    # ---------------------------------------------------------------------------- steps
+    def navigation(self, obs: Observation) -> NavigationFunction | None:
+        """The navigation function for the critics (none for the plain window)."""
+        return None
+
+    def obstacles(self, obs: Observation, static: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray | float]:
+        """Obstacle points in the robot frame (N, 2) and the radius (m) at which the robot's
+        centre touches them: the scan hits (those marked ``static``, a mask over the hits),
+        grown by the robot's radius and the margin."""
+        if obs.scan is None:
+            raise ValueError(f"{self.name} needs a RangeFinder scan")
+        pts = obs.scan.points()
+        return (pts if static is None else pts[static]), self.collision_radius
+
+    def safety_obstacles(self, obs: Observation, static: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, np.ndarray | float] | None:
+        """The obstacles of the admissibility test when they differ from :meth:`obstacles`'
+        (none: the same)."""
+        return None
+
+    @property
+    def collision_radius(self) -> float:
+        return self.robot.radius + self.params.safety_margin
+
+    def moving(self, obs: Observation) -> MovingObstacles | None:
+        """The moving obstacles tracked in the scans so far (none when tracking is off)."""
+        if not self.params.track_moving or obs.scan is None:
+            return None
+        if getattr(self, "tracker", None) is None:
+            self.tracker = ObstacleTracker(min_speed=self.params.moving_speed)
+        return self.tracker.update(obs.scan, obs.pose, obs.t)
+
+    def cap(self, obs: Observation) -> float:
+        if self.params.dist_cap is not None:
+            return self.params.dist_cap
+        return float(obs.scan.max_range) if obs.scan is not None else 5.0
+
+    def context(self, obs: Observation) -> WindowContext:
+        """The window, dist(v, ω), V_a and the predicted poses for one observation."""
+        p = self.params
+        win = dynamic_window(obs.velocity, self.dynamics, obs.dt, p.n_v, p.n_omega)
+        moving = self.moving(obs)
+        points, radius = self.obstacles(obs, None if moving is None else ~moving.moving_hits)
+        kappa = curvature(win.v, win.w)
+        cap = self.cap(obs)
+        dist = arc_distance(kappa, points, radius, cap).reshape(win.v.shape)
+        spin = win.v <= 0
+        if spin.any():  # a turn on the spot sweeps nothing: score the way it opens instead
+            dist[spin] = ray_distance(win.w[spin] * p.horizon, points, radius, cap)
+        acc = limits_of(self.dynamics)[4]
+        brake = win.v**2 / (2.0 * acc) if np.isfinite(acc) else np.zeros_like(win.v)
+        # the headway is kept beyond the braking distance except on the hardest braking row
+        headway = np.where(win.v <= win.bounds[0], 0.0, p.headway)
+        stop = win.v * (obs.dt + headway) + brake
+        safety = self.safety_obstacles(obs, None if moving is None else ~moving.moving_hits)
+        if safety is None:
+            admissible = (stop <= dist) | spin
+        else:
+            admissible = (stop <= arc_distance(kappa, *safety, cap).reshape(win.v.shape)) | spin
+        if moving is not None and len(moving):
+            dist, safe = self.moving_check(obs, win, moving, dist, acc)
+            admissible &= safe
+        self._moving = moving
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_end = np.where(win.v > 0, np.minimum(p.horizon, dist / win.v), p.horizon)
+        end = arc_pose(obs.pose, win.v, win.w, t_end)
+        return WindowContext(obs, self.goal, win, kappa, dist, admissible, end, t_end, p.horizon,
+                             radius, cap, points, self.navigation(obs))
+
+    def moving_check(self, obs: Observation, win: Window, moving: MovingObstacles,
+                     dist: np.ndarray, acc: float) -> tuple[np.ndarray, np.ndarray]:
+        """Seder & Petrović's test of each arc against the moving obstacles' predicted discs
+        (:func:`.moving.moving_obstacle_check`): dist(v, ω) becomes v·τ_c when the robot,
+        staying on the arc, meets one at τ_c; a pair is safe when the robot, keeping it for
+        Δt + headway and then braking at v̇ along the arc, meets none within ``moving_horizon``."""
+        p = self.params
+        return moving_obstacle_check(obs.pose, win, moving, dist, self.collision_radius,
+                                     t0=obs.dt + p.headway, acc=acc, horizon=p.moving_horizon,
+                                     step=p.moving_step)
+
+    def evaluate(self, ctx: WindowContext) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """Every critic's normalised score and the smoothed objective G over the window."""
+        scores: dict[str, np.ndarray] = {}
+        total = np.zeros(ctx.v.shape)
+        for c in self.critics:
+            s = np.broadcast_to(np.asarray(c.score(ctx), dtype=float), ctx.v.shape)
+            if getattr(c, "normalise", True):
+                span = c.span(ctx) if hasattr(c, "span") else 0.0
+                s = normalised(s, ctx.admissible, span)
+            scores[c.name] = s
+            total = total + c.weight * s
+        g = smooth(np.where(ctx.admissible, total, 0.0), self.params.sigma)
+        return scores, g
+
+    def compute(self, obs: Observation) -> np.ndarray:
+        ctx = self.context(obs)
+        scores, g = self.evaluate(ctx)
+        found = bool(ctx.admissible.any())
+        if found:
+            k = np.unravel_index(int(np.argmax(np.where(ctx.admissible, g, -np.inf))), g.shape)
+        else:  # nothing is safe: brake hardest on the longest free arc
+            lowest = ctx.v == ctx.v.min()
+            k = np.unravel_index(int(np.argmax(np.where(lowest, ctx.dist, -np.inf))), g.shape)
+        v, w = float(ctx.v[k]), float(ctx.w[k])
+        self.info = {
+            "window": ctx.window.bounds,
+            "dynamic_window": ctx.window.dynamic,
+            "limits": ctx.window.limits,
+            "v": ctx.v,
+            "w": ctx.w,
+            "dist": ctx.dist,
+            "admissible": ctx.admissible,
+            "scores": scores,
+            "weights": {c.name: c.weight for c in self.critics},
+            "objective": g,
+            "choice": (v, w),
+            "choice_index": (int(k[0]), int(k[1])),
+            "admissible_found": found,
+            "pose": obs.pose.copy(),
+            "horizon": ctx.horizon,
+            "arc_end": ctx.end,
+            "arc": arc_points(obs.pose, v, w, float(min(ctx.horizon, ctx.dist[k] / v)) if v > 0
+                              else ctx.horizon),
+            "points": ctx.points,
+            "moving": self._moving,
+        }
+        if ctx.navigation is not None:
+            self.info["nf1"] = ctx.navigation
+        return self.drive(obs, v, w)
+
+
+__all__ = ["DynamicWindow", "DynamicWindowParams", "WindowParams"]
