@@ -57,7 +57,7 @@ def loop_baseline(ctrl, obs, band, scan) -> float:
     pose = obs.pose
     hits = [(pose[0] + r * math.cos(pose[2] + a), pose[1] + r * math.sin(pose[2] + a))
             for a, r, h in zip(scan.angles, scan.ranges, scan.hit) if h]
-    d_map = ctrl._lookup_map
+    d_map = ctrl.field.map_distance
     t0 = time.perf_counter()
 
     def rho(x: float, y: float) -> float:

@@ -199,7 +199,7 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     solver warns and stays interpreted."""
     import shutil
 
-    from sidestep.controllers import _mpc_ddp, _mpc_ocp
+    from sidestep.controllers.mpc import ddp as _mpc_ddp, problem as _mpc_ocp
 
     monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
     shape = _mpc_ocp.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)

@@ -11,7 +11,7 @@ import sidestep
 from sidestep.cli import main
 from sidestep.controllers import controller_class, names
 from sidestep.controllers.mpc import MPCParams
-from sidestep.controllers.potential_field import PotentialFieldParams
+from sidestep.controllers.field import PotentialFieldParams
 from sidestep.dynamics import Bicycle, Unicycle
 from sidestep.errors import ParameterError, ScenarioError
 from sidestep.params import (Invalid, json_schema, load_yaml, override, parse_overrides,

@@ -4,7 +4,7 @@ Every controller's ``Params``, :class:`~sidestep.sim.SimConfig`, the dynamics an
 and the scenario schema are pydantic v2 dataclasses declared with :func:`params_model`. They
 validate on construction — from Python, a YAML file or ``--set`` alike — and stay frozen:
 
->>> from sidestep.controllers.potential_field import PotentialFieldParams
+>>> from sidestep.controllers.field import PotentialFieldParams
 >>> PotentialFieldParams(rho_0=-1)                                     # doctest: +ELLIPSIS
 Traceback (most recent call last):
 pydantic_core._pydantic_core.ValidationError: 1 validation error for PotentialFieldParams

@@ -9,10 +9,10 @@ the goal; bubble i is the free disc of radius
     ρ(b) = min_k D(b + R(θ_b) f_k) − s/2   (a polygonal footprint, boundary samples f_k, spacing s,
                                           placed along the band's heading θ_b)
 
-where D is a conservative distance field: the signed Euclidean distance transform of the
-prior map, updated every step with the live scan (returns the map does not explain, and the
-shadow of ``shadow_depth`` m behind each, since what is behind a surface is unknown; each
-return stands for its beam's angular sector). Any
+where D is a conservative distance field (:mod:`.field`): the signed Euclidean distance
+transform of the prior map, updated every step with the live scan (returns the map does not
+explain, and the shadow of ``shadow_depth`` m behind each, since what is behind a surface is
+unknown; each return stands for its beam's angular sector). Any
 translation of the robot by less than ρ(b) from b stays collision-free, so a band whose
 consecutive bubbles overlap, ‖b_i − b_{i+1}‖ < ρ_i + ρ_{i+1}, is a collision-free path.
 
@@ -43,13 +43,11 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from ..geometry import wrap_angle
-from ..planning import OccupancyGrid, astar
-from ..world import World
-from .base import Controller, Observation, register
-
-SQRT2 = float(np.sqrt(2.0))
+from ...geometry import wrap_angle
+from ...params import Spec, param, params_model
+from ...planning import OccupancyGrid, astar
+from ..base import Controller, Observation, register
+from .field import BandField
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -98,11 +96,10 @@ class BubbleBand(Controller):
         self.replans = 0
         self.deformations = 0
         self._map_of: Any = None
-        self._scan_occ: np.ndarray | None = None
+        self.field: BandField | None = None
         self._robot_heading: float | None = None
         self._head_fixed = False
         self._deformed = False
-        self.hits = np.zeros((0, 2))
         self.f_c = self.f_r = np.zeros((0, 2))
         fp = self.params.footprint or getattr(self.robot, "footprint", None)
         if fp is not None:
@@ -124,109 +121,20 @@ class BubbleBand(Controller):
 
     # ------------------------------------------------------------------------ the distance field
     def _build_map(self, prior: Any, pose: np.ndarray) -> None:
-        """Rasterise the prior map (once): a cell is occupied when its centre lies within
-        res·√2/2 of an obstacle, so D(p) ≥ true distance − res·(√2 + ¼) for every p."""
-        res = self.params.resolution
+        """Rasterise the prior map (once) over the robot and the goal, with room for a bubble."""
         pad = self.params.rho_max + self.body_radius + 3.0
-        if isinstance(prior, OccupancyGrid):
-            occ, origin = prior.occupied, prior.origin
-            if not np.isclose(prior.resolution, res):
-                raise ValueError(f"bubble_band: the map's resolution {prior.resolution} m differs "
-                                 f"from the parameter resolution {res} m")
-            h, w = occ.shape
-            x0, y0, x1, y1 = origin[0], origin[1], origin[0] + w * res, origin[1] + h * res
-            pts = np.array([pose[:2], self.goal])
-            k0 = np.ceil(np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res).astype(int)
-            k1 = np.ceil(np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res).astype(int)
-            occ = np.pad(occ, ((k0[1], k1[1]), (k0[0], k1[0])))
-            grid = OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
-        elif isinstance(prior, World):
-            x0, y0, x1, y1 = prior.extent()
-            pts = np.array([pose[:2], self.goal])
-            bounds = (min(x0, pts[:, 0].min()) - pad, min(y0, pts[:, 1].min()) - pad,
-                      max(x1, pts[:, 0].max()) + pad, max(y1, pts[:, 1].max()) + pad)
-            grid = OccupancyGrid.from_world(prior, res, bounds, inflate=res * SQRT2 / 2)
-        else:
-            raise TypeError(f"bubble_band: Observation.map must be a World or an OccupancyGrid, got {type(prior).__name__}")
-        self.grid = grid
-        self.slack = res * (SQRT2 + 0.25)
-        self.d_map = grid.signed_distance_field() - self.slack
-        self.d_map[~np.isfinite(self.d_map)] = 1e3
+        self.field = BandField.of_map(prior, pose, self.goal, self.params.resolution, pad)
         self._map_of = prior
 
     def _update_scan(self, obs: Observation) -> None:
-        """Rasterise the scan returns that the map does not explain — each spread over its beam's
-        sector, with the shadow behind it — into a window around the robot, and take its signed
-        distance transform: the live part of D."""
+        """Fold the live scan into D (:meth:`.field.BandField.update_scan`)."""
         p = self.params
-        res, grid = p.resolution, self.grid
-        scan = obs.scan
-        self.hits = np.zeros((0, 2))
-        self._scan_occ = None
-        if scan is None or not scan.hit.any():
-            return
-        pose = obs.pose
-        a = pose[2] + scan.angles
-        u = np.stack([np.cos(a), np.sin(a)], axis=1)
-        pts = pose[:2] + scan.ranges[:, None] * u
-        unmapped = scan.hit & (self._lookup_map(pts) > res)
-        if not unmapped.any():
-            return
-        self.hits = pts[unmapped]
-        step = 0.5 * res
-        # a return stands for its beam's sector (half the beam spacing either side), and the
-        # unknown shadow behind it for shadow_depth m
-        spacing = float(np.min(np.diff(np.sort(scan.angles)))) if len(scan.angles) > 1 else 0.0
-        n_lat = int(np.ceil(scan.max_range * spacing / step)) + 1
-        lat = np.linspace(-0.5, 0.5, n_lat) * spacing
-        depth = np.arange(0.0, p.shadow_depth + 1e-9, step)
-        a_s = a[unmapped][:, None, None] + lat[None, :, None]
-        r_s = scan.ranges[unmapped][:, None, None] + depth[None, None, :]
-        parts = [np.stack([pose[0] + r_s * np.cos(a_s), pose[1] + r_s * np.sin(a_s)], axis=-1).reshape(-1, 2)]
-        cells = grid.cell(np.concatenate(parts))
-        half = int(np.ceil((scan.max_range + p.shadow_depth + p.rho_max + self.body_radius + 2 * res) / res))
-        rc = grid.cell(pose[:2])
-        h, w = grid.shape
-        r0, c0 = max(0, rc[0] - half), max(0, rc[1] - half)
-        r1, c1 = min(h, rc[0] + half + 1), min(w, rc[1] + half + 1)
-        occ = np.zeros((r1 - r0, c1 - c0), dtype=bool)
-        cells = cells - [r0, c0]
-        ok = (cells[:, 0] >= 0) & (cells[:, 0] < r1 - r0) & (cells[:, 1] >= 0) & (cells[:, 1] < c1 - c0)
-        occ[cells[ok, 0], cells[ok, 1]] = True
-        window = OccupancyGrid(occ, res)
-        self._scan_occ = occ
-        self._window = (r0, c0, r1, c1)
-        self.d_scan = window.signed_distance_field() - self.slack
-
-    def _lookup_map(self, pts: np.ndarray, rc: np.ndarray | None = None) -> np.ndarray:
-        g = self.grid
-        res, (x0, y0) = g.resolution, g.origin
-        if rc is None:
-            rc = g.cell(pts)
-        h, w = g.shape
-        r = np.minimum(np.maximum(rc[..., 0], 0), h - 1)
-        c = np.minimum(np.maximum(rc[..., 1], 0), w - 1)
-        d = self.d_map[r, c]
-        out = (r != rc[..., 0]) | (c != rc[..., 1])
-        if out.any():  # outside the grid: a lower bound from the nearest border cell
-            dx = pts[..., 0] - (x0 + (c + 0.5) * res)
-            dy = pts[..., 1] - (y0 + (r + 0.5) * res)
-            d = d - np.hypot(dx, dy) * out
-        return d
+        self.field.update_scan(obs.scan, obs.pose, p.shadow_depth, p.rho_max, self.body_radius)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         """D(p): the conservative signed distance (m) from points (…, 2) to the nearest obstacle
         of the map or the scan."""
-        rc = self.grid.cell(pts)
-        d = self._lookup_map(pts, rc)
-        if self._scan_occ is not None:
-            r0, c0, r1, c1 = self._window
-            rr, cc = rc[..., 0] - r0, rc[..., 1] - c0
-            inw = (rr >= 0) & (rr < r1 - r0) & (cc >= 0) & (cc < c1 - c0)
-            if inw.any():
-                d = d.copy()
-                d[inw] = np.minimum(d[inw], self.d_scan[rr[inw], cc[inw]])
-        return d
+        return self.field.distance(pts)
 
     def bubble_radius(self, b: np.ndarray, heading: np.ndarray | None = None) -> np.ndarray:
         """ρ(b) for centres (N, 2): the free radius of the robot's body placed at each, capped
@@ -266,12 +174,8 @@ class BubbleBand(Controller):
     def plan(self, start: np.ndarray) -> bool:
         """The global path: A* on the grid of cells where the body's circumscribed disc has a
         bubble of at least 2 ρ_min (map and scan); the band is its cell centres."""
-        g = self.grid
-        d = self.d_map.copy()
-        if self._scan_occ is not None:
-            r0, c0, r1, c1 = self._window
-            d[r0:r1, c0:c1] = np.minimum(d[r0:r1, c0:c1], self.d_scan)
-        free = d - self.body_radius > 2 * self.params.rho_min
+        g = self.field.grid
+        free = self.field.cells() - self.body_radius > 2 * self.params.rho_min
         path = astar(OccupancyGrid(~free, g.resolution, g.origin), start, self.goal)
         self.replans += 1
         if path is None:
@@ -468,7 +372,7 @@ class BubbleBand(Controller):
             "f_contraction": np.array(self.f_c),
             "f_repulsion": np.array(self.f_r),
             "path": None if self.path is None else self.path,
-            "unmapped_hits": self.hits,
+            "unmapped_hits": self.field.hits,
             "target": target,
             "broken": broken,
             "replanned": replanned,

@@ -38,8 +38,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from .base import Controller, Observation, register
+from ...params import Spec, param, params_model
+from ..base import Controller, Observation, register
 
 
 def _u_rep(rho: np.ndarray, k_rep: float, rho_0: float) -> np.ndarray:

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from .base import Controller, Observation, register
+from ...params import Spec, param, params_model
+from ..base import Controller, Observation, register
 
 
 @params_model

@@ -31,8 +31,8 @@ from typing import Literal
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from .base import Controller, Observation, register
+from ...params import Spec, param, params_model
+from ..base import Controller, Observation, register
 
 
 def attractive_force(q: np.ndarray, q_t: np.ndarray, k_att: float) -> np.ndarray:

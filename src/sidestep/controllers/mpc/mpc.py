@@ -37,10 +37,10 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..params import Spec, param, params_model
-from ..dynamics import SingleIntegrator
-from ..geometry import Circle
-from .base import Controller, Observation, register
+from ...params import Spec, param, params_model
+from ...dynamics import SingleIntegrator
+from ...geometry import Circle
+from ..base import Controller, Observation, register
 
 _STOP = np.zeros(2)
 _GOOD = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "success", "Success"}
@@ -242,25 +242,25 @@ class MPC(Controller):
     def _ocp(self, n_slots: int | None = None) -> Any:
         """The (cached) solver of this problem shape, with ``n_slots`` disc slots (default
         ``max_obstacles``)."""
-        from . import _mpc_ocp
+        from . import problem
 
         p = self.params
         solver = p.solver if self.formulation == "cost" else "ipopt"
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
         M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
-        shape = _mpc_ocp.OcpShape(p.horizon, p.step, M, self.model, p.integrator,
+        shape = problem.OcpShape(p.horizon, p.step, M, self.model, p.integrator,
                                   self.formulation, solver, p.max_iter, p.tol, p.substeps,
                                   p.max_polygons if p.obstacles == "map" else 0, p.max_edges,
                                   jit=p.jit and solver == "ddp")
         if solver == "ddp":
-            from . import _mpc_ddp
+            from . import ddp
 
-            return _mpc_ddp.get(shape)
-        return _mpc_ocp.get(shape)
+            return ddp.get(shape)
+        return problem.get(shape)
 
     def _weights(self, v_max: float) -> list[float]:
-        from ._mpc_ocp import WEIGHTS
+        from .problem import WEIGHTS
 
         p = self.params
         vals = {
@@ -303,7 +303,7 @@ class MPC(Controller):
         """One solve from the inputs u_guess (N, 2): (ok, status, iterations, w*, (λ_x, λ_g),
         V*, cost terms or None, least clearance of the plan's cost points or None); never
         raises."""
-        from ._mpc_ddp import Ddp
+        from .ddp import Ddp
 
         p = self.params
         if isinstance(ocp, Ddp):  # the Riccati-Newton solver: the inputs only, no multipliers

@@ -1,6 +1,6 @@
 """Newton's method for the potential-field MPC by a Riccati recursion, with control limits.
 
-The problem of :mod:`._mpc_ocp` (formulation "cost", the unicycle) in single shooting: the states
+The problem of :mod:`.problem` (formulation "cost", the unicycle) in single shooting: the states
 are the rollout x_{k+1} = f(x_k, u_k) of the inputs u_0 … u_{N−1}, which are the only unknowns,
 boxed by u_lo ≤ u_k ≤ u_hi. With the previous input carried in the state, z_k = (x_k, u_{k−1}),
 the cost is a sum of stage terms ℓ_k(z_k, u_k) (the chord points between x_k and x_{k+1}, the
@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from ._mpc_ocp import (WEIGHTS, OcpShape, _rk4, _unicycle_exact, polygon_clearance_ca,
+from .problem import (WEIGHTS, OcpShape, _rk4, _unicycle_exact, polygon_clearance_ca,
                        repulsive_potential_ca)
 
 _CACHE: dict[OcpShape, "Ddp"] = {}
@@ -140,7 +140,7 @@ class Ddp:
         if shape.jit:
             self._direction, self._trial = _compiled(ca, [self._direction, self._trial])
 
-    # the decision-vector layout of _mpc_ocp, so that the controller treats both alike
+    # the decision-vector layout of .problem, so that the controller treats both alike
     def x_index(self, k: int) -> slice:
         return slice(5 * k, 5 * k + 3)
 
@@ -171,7 +171,7 @@ class Ddp:
         Fd = ca.Function("Fd", [xs, us], [f_expr, ca.jacobian(f_expr, xu)])
         Fh = ca.Function("Fh", [xs, us, lam_s], [ca.hessian(ca.dot(lam_s, f_expr), xu)[0]])
 
-        # parameters, in the order of _mpc_ocp
+        # parameters, in the order of .problem
         x_hat, goal, u_prev = ca.SX.sym("x_hat", 3), ca.SX.sym("goal", 2), ca.SX.sym("u_prev", 2)
         q_obs, r_obs = ca.SX.sym("q_obs", 2, M), ca.SX.sym("r_obs", M)
         seg, r_poly = ca.SX.sym("seg", 4, P * E), ca.SX.sym("r_poly", P)

@@ -1,0 +1,10 @@
+"""The bubble band (Quinlan & Khatib 1993; seed §1.2.3): the elastic band of free-space bubbles
+(:mod:`.bubble_band`) over the conservative distance field of the prior map and the scan
+(:mod:`.field`)."""
+
+from __future__ import annotations
+
+from .bubble_band import BubbleBand, BubbleBandParams
+from .field import BandField
+
+__all__ = ["BandField", "BubbleBand", "BubbleBandParams"]

@@ -1,0 +1,9 @@
+"""The potential-field family: goal seeking without obstacles (:mod:`.goal`, the attractive
+part of every method) and Khatib's potential field (:mod:`.potential_field`)."""
+
+from __future__ import annotations
+
+from .goal import GoalParams, GoalSeeker
+from .potential_field import PotentialField, PotentialFieldParams
+
+__all__ = ["GoalParams", "GoalSeeker", "PotentialField", "PotentialFieldParams"]

@@ -1,0 +1,10 @@
+"""The model-predictive family: the potential-field MPC (:mod:`.mpc`) on its optimal control
+problem (:mod:`.problem`, CasADi) solved by IPOPT and its kin or by a Riccati–Newton method
+(:mod:`.ddp`), and MPPI (:mod:`.mppi`), sampled rollouts on the same kind of cost."""
+
+from __future__ import annotations
+
+from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCParams
+from .mppi import MPPI, MPPIParams
+
+__all__ = ["MPC", "MPCConstrained", "MPCConstrainedParams", "MPCParams", "MPPI", "MPPIParams"]
