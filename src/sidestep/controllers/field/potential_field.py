@@ -10,7 +10,9 @@ distance of influence. The analytic gradient gives the force F_t = −∇U_t (se
     F_att = −k_att (q − q_t)
     F_rep,i = k_rep (1/ρ_i − 1/ρ_0) (1/ρ_i²) (q − q_i)/ρ_i   if ρ_i ≤ ρ_0
 
-where q_i is the closest point of O_i. On a unicycle (paper eq. 25):
+where q_i is the closest point of O_i. U_rep and F_rep are those of :mod:`.potential`, which
+continues U_rep along its tangent below a clearance of 5 mm, so the force stays bounded at an
+obstacle's edge. On a unicycle (paper eq. 25):
 
     v = k ‖F_att + F_rep‖,    ω = k_ω ∠(θ, −∇U_t).
 
@@ -33,33 +35,12 @@ import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
+from .potential import repulsive_force, repulsive_potential
 
 
 def attractive_force(q: np.ndarray, q_t: np.ndarray, k_att: float) -> np.ndarray:
     """F_att = −∇U_att = −k_att (q − q_t)."""
     return -k_att * (q - q_t)
-
-
-def repulsive_force(
-    q: np.ndarray, q_i: np.ndarray, rho_i: np.ndarray, k_rep: float, rho_0: float
-) -> np.ndarray:
-    """Σ_i F_rep,i for closest points ``q_i`` (K, 2) at distances ``rho_i`` (K,)."""
-    q_i = np.atleast_2d(q_i)
-    rho_i = np.atleast_1d(np.asarray(rho_i, dtype=float))
-    if len(rho_i) == 0:
-        return np.zeros(2)
-    rho = np.maximum(rho_i, 1e-6)
-    diff = q[None, :] - q_i
-    n = np.linalg.norm(diff, axis=1, keepdims=True)
-    unit = np.divide(diff, n, out=np.zeros_like(diff), where=n > 0)
-    mag = np.where(rho <= rho_0, k_rep * (1.0 / rho - 1.0 / rho_0) / rho**2, 0.0)
-    return (mag[:, None] * unit).sum(axis=0)
-
-
-def repulsive_potential(rho_i: np.ndarray, k_rep: float, rho_0: float) -> float:
-    """Σ_i U_rep,i = ½ k_rep (1/ρ_i − 1/ρ_0)² inside ρ_0."""
-    rho = np.maximum(np.asarray(rho_i, dtype=float), 1e-6)
-    return float(np.sum(np.where(rho <= rho_0, 0.5 * k_rep * (1 / rho - 1 / rho_0) ** 2, 0.0)))
 
 
 @params_model
@@ -123,7 +104,7 @@ class PotentialField(Controller):
             "force": force,
             "heading": heading,
             "u_att": 0.5 * p.k_att * float(np.sum((q - self.goal) ** 2)),
-            "u_rep": repulsive_potential(rho_i, p.k_rep, p.rho_0),
+            "u_rep": float(np.sum(repulsive_potential(rho_i, p.k_rep, p.rho_0))),
             "obstacle_points": q_i,
         }
         speed = p.k_v * float(np.linalg.norm(force))

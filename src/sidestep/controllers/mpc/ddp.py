@@ -52,11 +52,10 @@ from typing import Any
 
 import numpy as np
 
-from .problem import (WEIGHTS, OcpShape, _rk4, _unicycle_exact, polygon_clearance_ca,
-                       repulsive_potential_ca)
+from ..field.potential import repulsive_curvature, repulsive_potential, repulsive_slope
+from .problem import WEIGHTS, OcpShape, _rk4, _unicycle_exact, polygon_clearance_ca
 
 _CACHE: dict[OcpShape, "Ddp"] = {}
-_RHO_MIN = 0.02  # the continuation point of repulsive_potential_ca
 _ALPHAS = tuple(0.5**i for i in range(11))  # 1 … ~1e-3
 _SADDLE_STEPS = tuple(0.5**i for i in range(15))  # of half the input range: 1 … ~6e-5
 _ACCEPTABLE = 1e-3  # a stalled line search still counts as a solution below this gradient
@@ -66,17 +65,6 @@ def get(shape: OcpShape) -> "Ddp":
     if shape not in _CACHE:
         _CACHE[shape] = Ddp(shape)
     return _CACHE[shape]
-
-
-def _rep_derivatives(ca: Any, rho: Any, k_rep: Any, rho_0: Any) -> tuple[Any, Any]:
-    """U'(ρ) and U''(ρ) of repulsive_potential_ca (its linear continuation below ρ_min)."""
-    rc = ca.fmax(rho, _RHO_MIN)
-    t = ca.fmax(0, 1 / rc - 1 / rho_0)
-    inside = rho < _RHO_MIN
-    slope = -k_rep * ca.fmax(0, 1 / _RHO_MIN - 1 / rho_0) / _RHO_MIN**2
-    d1 = ca.if_else(inside, slope, -k_rep * t / rc**2)
-    d2 = ca.if_else(inside, 0, (t > 0) * k_rep / rc**4 + 2 * k_rep * t / rc**3)
-    return d1, d2
 
 
 def _cache_dir() -> Path:
@@ -186,7 +174,7 @@ class Ddp:
         ps = ca.SX.sym("p", 2)
         if P:
             poly_rho = polygon_clearance_ca(ca, ps, seg, r_poly, E)
-            poly_c = ca.sum1(repulsive_potential_ca(ca, poly_rho, k_rep, rho_0))
+            poly_c = ca.sum1(repulsive_potential(poly_rho, k_rep, rho_0))
             poly_g, poly_H = ca.gradient(poly_c, ps), ca.hessian(poly_c, ps)[0]
             Fpoly = ca.Function("Fpoly", [ps, par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho)])
 
@@ -196,7 +184,7 @@ class Ddp:
             d = q_obs - ca.repmat(p, 1, M)  # (2, M)
             dist = ca.sqrt(ca.sum1(d**2) + 1e-9)  # (1, M)
             rho = dist.T - r_obs
-            rep = repulsive_potential_ca(ca, rho, k_rep, rho_0)
+            rep = repulsive_potential(rho, k_rep, rho_0)
             c_rep = beta * ca.sum1(rep)
             if P:
                 pc = Fpoly(p, par)
@@ -204,7 +192,7 @@ class Ddp:
             c = ca.vertcat(w_g * ca.sumsqr(p - goal), c_rep)  # goal and repulsion terms
             if not grad:
                 return c / S, None, None
-            d1, d2 = _rep_derivatives(ca, rho, k_rep, rho_0)
+            d1, d2 = repulsive_slope(rho, k_rep, rho_0), repulsive_curvature(rho, k_rep, rho_0)
             n = d / ca.repmat(dist, 2, 1)  # unit vectors p → q_j; ∇ρ = −n, ∇²ρ = (I − nnᵀ)/dist
             g = 2 * w_g * (p - goal) - beta * ca.mtimes(n, d1)
             # U'(ρ)∇²ρ is singular at a disc's centre: inside a disc (dist < r_j, ρ < 0) its

@@ -8,7 +8,9 @@ exactly (an arc of constant v, ω) or with RK4 at the controller's own ``step`` 
     s.t.   x_0 = x̂,  x_{i+1} = f(x_i, u_i),  u_i ∈ U                              (eq. 12)
 
 with U_rep = Σ_j ½ k_rep (1/ρ_j − 1/ρ_0)² for ρ_j ≤ ρ_0 (eq. 5), ρ_j the distance from the
-robot's boundary to obstacle j — the repulsive field as the soft constraint β I(x) of eq. 19.
+robot's boundary to obstacle j — the repulsive field as the soft constraint β I(x) of eq. 19 —
+continued along its tangent below ρ_j = 5 mm, so that the solvers see a smooth, bounded cost
+inside an obstacle too (the potential field's own U_rep, :mod:`..field.potential`).
 The stage cost is charged on the predicted states x_1 … x_N: on x_0 it is a constant (the paper
 writes i = 0 … N−1 for the same N terms). The paper's terminal cost is m = 0; ``terminal_weight``
 adds m = w_N ‖x_N − x_t‖². With N = 1, R = S = 0, w_g = k_att/2, β = 1 and a small step on a

@@ -13,8 +13,9 @@ rolled out on the unicycle over T steps of ``model_dt``, and scored
 
 with D the goal cost (the Euclidean distance, or the cost-to-go on the controller's own
 occupancy memory, which plays the part of Navigation2's path critics), U_rep the potential
-field of eq. 5 on ρ, the distance from the robot's boundary to the nearest remembered range
-return, and the collision indicator. The state terms depend on x only, so they are tabulated
+field of eq. 5 (the potential field's own, :mod:`sidestep.controllers.field.potential`) on ρ,
+the distance from the robot's boundary to the nearest remembered range return, and the
+collision indicator. The state terms depend on x only, so they are tabulated
 on the memory's grid at every step that adds returns,
 
     c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < 0}(1 − ρ/5 cm),   c_T(x) = w_T D(x),
@@ -40,12 +41,7 @@ import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
-
-
-def _u_rep(rho: np.ndarray, k_rep: float, rho_0: float) -> np.ndarray:
-    """U_rep(ρ) = ½ k_rep (1/ρ − 1/ρ_0)² for ρ ≤ ρ_0 (ρ floored at 1 mm), else 0."""
-    rc = np.maximum(rho, 1e-3)
-    return np.where(rho <= rho_0, 0.5 * k_rep * (1 / rc - 1 / rho_0) ** 2, 0.0)
+from ..field.potential import repulsive_potential
 
 
 def _collision(rho: np.ndarray) -> np.ndarray:
@@ -175,7 +171,7 @@ class MPPI(Controller):
         D = self._D = self._goal_field()
         rho = self._dist - self.robot.radius
         stage = p.goal_weight * D / p.time_steps
-        stage += p.obstacle_weight * _u_rep(rho, p.k_rep, p.rho_0)
+        stage += p.obstacle_weight * repulsive_potential(rho, p.k_rep, p.rho_0)
         stage += p.collision_cost * _collision(rho)
         self._stage_field = stage.astype(np.float32).ravel()
         self._terminal_field = (p.terminal_weight * D).astype(np.float32).ravel()
@@ -294,7 +290,7 @@ class MPPI(Controller):
         du = np.diff(u, axis=0, prepend=self.u_prev[None])
         return {
             "goal": float(p.goal_weight * D.mean() + p.terminal_weight * D[0, -1]),
-            "obstacle": float(p.obstacle_weight * _u_rep(rho, p.k_rep, p.rho_0).sum()),
+            "obstacle": float(p.obstacle_weight * repulsive_potential(rho, p.k_rep, p.rho_0).sum()),
             "collision": float(p.collision_cost * _collision(rho).sum()),
             "effort": float(p.effort_weight * np.sum(u * u)),
             "smooth": float(p.smooth_weight * np.sum(du * du)),

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from ..field.potential import repulsive_potential
+
 _CACHE: dict[tuple, "Ocp"] = {}
 
 # the weights vector, in this order, is part of the parameter vector
@@ -91,15 +93,6 @@ def _rk4(f: Any, x: Any, u: Any, h: float) -> Any:
     k3 = f(x + h / 2 * k2, u)
     k4 = f(x + h * k3, u)
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def repulsive_potential_ca(ca: Any, rho: Any, k_rep: Any, rho_0: Any, rho_min: float = 0.02) -> Any:
-    """½ k_rep max(0, 1/ρ − 1/ρ_0)² (eq. 5) for ρ ≥ ρ_min, continued linearly in ρ below ρ_min
-    so that the cost keeps growing (and stays finite) inside an obstacle: C¹ everywhere."""
-    rc = ca.fmax(rho, rho_min)
-    u = 0.5 * k_rep * ca.fmax(0, 1 / rc - 1 / rho_0) ** 2
-    slope = -k_rep * ca.fmax(0, 1 / rho_min - 1 / rho_0) / rho_min**2  # dU/dρ at ρ_min
-    return u + slope * ca.fmin(rho - rho_min, 0)
 
 
 def polygon_clearance_ca(ca: Any, p: Any, seg: Any, r_poly: Any, n_edges: int) -> Any:
@@ -191,7 +184,7 @@ def _build(s: OcpShape) -> Ocp:
             xk = X[k - 1][:2] + (j / S) * (X[k][:2] - X[k - 1][:2])
             J_goal += W["goal_weight"] / S * ca.sumsqr(xk - goal)
             if s.formulation == "cost":
-                rep = repulsive_potential_ca(ca, clearance(xk), W["k_rep"], W["rho_0"])
+                rep = repulsive_potential(clearance(xk), W["k_rep"], W["rho_0"])
                 J_rep += W["beta"] / S * ca.sum1(rep)
     if s.formulation == "constraint":
         # ρ_j(x) + s_k ≥ d_safe at the S chord points of step k, s_k ≥ 0 (bounds); not
