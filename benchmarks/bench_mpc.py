@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
-from sidestep.controllers.mpc import problem  # noqa: E402
+from sidestep.controllers.mpc import ipopt  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
 from sidestep.metrics import format_table  # noqa: E402
 
@@ -75,7 +75,7 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
     c = make("mpc", {**params, "restarts": False})
     if options:  # the same problem, the solver's options overridden
         build = c._ocp
-        c._ocp = lambda n_slots=None: problem.get(dataclasses.replace(build(n_slots).shape, options=options))
+        c._ocp = lambda n_slots=None: ipopt.get(dataclasses.replace(build(n_slots).shape, options=options))
     c.reset(obs_list[0].goal, robot)
     for o in obs_list:  # builds the solvers (ddp: one per number of disc slots in use)
         c.compute(o)
@@ -111,7 +111,7 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
         c.compute(o)
     row: dict = {"N": n}
     for label, max_iter in (("0 iterations", 0), ("converged", c.params.max_iter)):
-        ocp = problem.get(dataclasses.replace(c._ocp().shape, max_iter=max_iter))
+        ocp = ipopt.get(dataclasses.replace(c._ocp().shape, max_iter=max_iter))
         calls, evals, iters = [], [], []
         for w0, par, lbx, ubx, lam0 in problems[1:]:
             args = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)

@@ -74,7 +74,7 @@ def test_the_step_is_the_projected_newton_step(forest_problems, horizon: int, st
     for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
         points.append((ddp, U0, par, lo, hi))  # the warm start and the first two iterates
         for i in (1, 2):
-            w = ddp.solve(U0, par, lo, hi, i, 1e-12)[3]
+            w = ddp.solve(U0, par, lo, hi, i, 1e-12).w
             points.append((ddp, np.array([w[ddp.u_index(k)] for k in range(horizon)]), par, lo, hi))
     for ddp, U0, par, lo, hi in points:
         V = _exact_reduced(ddp, par, lo, hi)
@@ -123,7 +123,8 @@ def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
     ip.reset(obs_list[0].goal, robot)
     costs = []
     for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
-        ok, status, _, w, f, terms, rho = ddp.solve(U0, par, lo, hi, 100, 1e-6)
+        res = ddp.solve(U0, par, lo, hi, 100, 1e-6)
+        ok, status, w, f, terms, rho = res.ok, res.status, res.w, res.cost, res.terms, res.clearance
         assert ok and status == "success"
         assert f == pytest.approx(sum(terms), rel=1e-12)
         # the least clearance is that of the chord points at which the cost is charged
@@ -139,8 +140,8 @@ def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
         ocp_ip = ip._ocp()
         par_ip = _widen(par, ddp.shape.n_obstacles, ocp_ip.shape.n_obstacles)
         r = ip._solve(ocp_ip, par[:3], U0, par_ip, lo, hi, None)
-        assert r[0]
-        costs.append((f, r[5]))
+        assert r.ok
+        costs.append((f, r.cost))
     f_ddp, f_ip = np.array(costs).T
     as_good = f_ddp <= f_ip + 1e-6 * (1 + np.abs(f_ip))
     assert as_good.mean() >= 0.9, np.column_stack([f_ddp, f_ip])[~as_good]
@@ -168,8 +169,8 @@ def test_dropped_disc_slots_change_nothing(forest_problems) -> None:
             continue
         a = ddp.solve(U0, par, lo, hi, 100, 1e-9)
         b = full.solve(U0, _widen(par, ddp.shape.n_obstacles, 24), lo, hi, 100, 1e-9)
-        assert a[0] and b[0]
-        assert np.allclose(a[3], b[3], atol=1e-8) and a[4] == pytest.approx(b[4], rel=1e-12)
+        assert a.ok and b.ok
+        assert np.allclose(a.w, b.w, atol=1e-8) and a.cost == pytest.approx(b.cost, rel=1e-12)
     assert min(seen) < 24  # some problems did drop slots
 
 
@@ -213,12 +214,12 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
         compiled = _mpc_ddp.Ddp(jit_shape)
         assert "external" in compiled._direction.class_name().lower() or list(tmp_path.glob("ddp_*.so"))
         r = compiled.solve(U0, par, lo, hi, 100, 1e-9)
-        assert r[1] == vm[1] and np.allclose(r[3], vm[3], atol=1e-12)
+        assert r.status == vm.status and np.allclose(r.w, vm.w, atol=1e-12)
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
     monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path / "empty"))
     with pytest.warns(RuntimeWarning, match="jit"):
         fallback = _mpc_ddp.Ddp(dataclasses.replace(shape, jit=True))
-    assert np.allclose(fallback.solve(U0, par, lo, hi, 100, 1e-9)[3], vm[3], atol=1e-12)
+    assert np.allclose(fallback.solve(U0, par, lo, hi, 100, 1e-9).w, vm.w, atol=1e-12)
 
 
 @pytest.mark.parametrize("scenario, obstacles", [("corridor", "map"), ("corridor", "scan"),

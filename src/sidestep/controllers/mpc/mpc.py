@@ -29,31 +29,28 @@ Maciejowski, the paper's ref. [7]).
 Each call is warm-started from the previous plan shifted by the elapsed time. A failed solve
 (infeasible, iteration limit, non-finite) never raises: the controller follows the shifted
 previous plan while it lasts, then stops; failures and fallbacks are counted in :meth:`stats`.
+
+The problem is :mod:`.problem`, transcribed for IPOPT and its kin by :mod:`.ipopt` and for the
+Riccati–Newton method by :mod:`.ddp`; the obstacles are gathered by :mod:`.obstacles`, the warm
+starts are :mod:`.plans`.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
-from ...params import Spec, param, params_model
 from ...dynamics import SingleIntegrator
-from ...geometry import Circle
+from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
+from . import ddp, ipopt, plans
+from .obstacles import disc_obstacles, polygon_obstacles, slots
+from .problem import OcpParameters, OcpShape, OcpWeights, SolveResult
 
 _STOP = np.zeros(2)
 _GOOD = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "success", "Success"}
-
-
-def _segment_distance(q: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """Distance from point q to every segment e (K, 4)."""
-    a, b = e[:, :2], e[:, 2:]
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
-    return np.linalg.norm(q - a - t[:, None] * ab, axis=1)
 
 
 @params_model
@@ -167,150 +164,53 @@ class MPC(Controller):
     def predict(self, x0: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Roll the prediction model out over the input sequence u (N, 2): states (N+1, 3), the
         unicycle by exact arcs of constant (v, ω), the heading unwrapped as in the NLP."""
-        h = self.params.step
-        x0 = np.asarray(x0, dtype=float)[:3]
-        u = np.asarray(u, dtype=float).reshape(-1, 2)
-        xs = np.tile(x0, (len(u) + 1, 1))
-        if self.model == "single_integrator":
-            xs[1:, :2] += np.cumsum(h * u, axis=0)
-            return xs
-        dth = u[:, 1] * h
-        th = x0[2] + np.concatenate([[0.0], np.cumsum(dth)])
-        small = np.abs(dth) < 1e-6
-        safe = np.where(small, 1.0, dth)
-        s1 = np.where(small, 1 - dth**2 / 6, np.sin(safe) / safe)
-        s2 = np.where(small, dth / 2, (1 - np.cos(safe)) / safe)
-        d = u[:, 0] * h
-        c, sn = np.cos(th[:-1]), np.sin(th[:-1])
-        xs[1:, 0] += np.cumsum(d * (c * s1 - sn * s2))
-        xs[1:, 1] += np.cumsum(d * (sn * s1 + c * s2))
-        xs[:, 2] = th
-        return xs
+        return plans.rollout(x0, u, self.params.step, self.model == "single_integrator")
 
     # -------------------------------------------------------------------------- obstacles
     def obstacle_points(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Disc obstacles: centres q_j (J, 2, world frame) and radii (m), closest first, at most
         ``max_obstacles`` (the robot's radius not included)."""
         p = self.params
-        if p.obstacles == "map":
-            if obs.map is None:
-                raise ValueError("obstacles='map' needs the known world (Observation.map)")
-            q, r = [], []
-            for o in obs.map.obstacles:
-                shp = o.at(obs.t)
-                if isinstance(shp, Circle):
-                    q.append(shp.center)
-                    r.append(shp.radius + o.margin)
-            q_arr, r_arr = np.array(q, dtype=float).reshape(-1, 2), np.array(r, dtype=float)
-        elif p.obstacles == "proximity":
-            if obs.proximity is None:
-                raise ValueError("obstacles='proximity' needs a ProximitySensor reading")
-            q_arr = np.asarray(obs.proximity.points, dtype=float).reshape(-1, 2)
-            r_arr = np.full(len(q_arr), p.disc_radius)
-        else:
-            if obs.scan is None:
-                raise ValueError("obstacles='scan' needs a RangeFinder scan")
-            q_arr = obs.scan.points(obs.pose)
-            r_arr = np.full(len(q_arr), p.disc_radius)
-        rho = np.linalg.norm(q_arr - obs.pose[:2], axis=1) - r_arr
-        order = np.argsort(rho)[: p.max_obstacles]
-        return q_arr[order], r_arr[order]
+        return disc_obstacles(obs, p.obstacles, p.disc_radius, p.max_obstacles)
 
     def obstacle_polygons(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Polygon obstacles of the known map: edges (P, E, 4) as (a_x, a_y, b_x, b_y) and
         margins (P,), the closest ``max_polygons`` polygons and of each its closest edges."""
         p = self.params
-        polys, margins, dists = [], [], []
-        E = p.max_edges
-        for o in obs.map.obstacles if (p.obstacles == "map" and obs.map is not None) else ():
-            shp = o.at(obs.t)
-            if isinstance(shp, Circle):
-                continue
-            v = np.asarray(shp.vertices, dtype=float)
-            e = np.hstack([v, np.roll(v, -1, axis=0)])
-            d = _segment_distance(obs.pose[:2], e)
-            keep = np.argsort(d)[:E]
-            e = e[np.sort(keep)]
-            e = np.vstack([e, np.repeat(e[:1], E - len(e), axis=0)])  # pad: repeats do not change the min
-            polys.append(e)
-            margins.append(o.margin)
-            dists.append(float(d.min()))
-        order = np.argsort(dists)[: p.max_polygons]
-        if not polys:
-            return np.zeros((0, E, 4)), np.zeros(0)
-        return np.array(polys)[order], np.array(margins)[order]
+        return polygon_obstacles(obs, p.obstacles, p.max_polygons, p.max_edges)
 
     # ------------------------------------------------------------------------------ solve
     def _ocp(self, n_slots: int | None = None) -> Any:
         """The (cached) solver of this problem shape, with ``n_slots`` disc slots (default
         ``max_obstacles``)."""
-        from . import problem
-
         p = self.params
         solver = p.solver if self.formulation == "cost" else "ipopt"
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
         M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
-        shape = problem.OcpShape(p.horizon, p.step, M, self.model, p.integrator,
-                                  self.formulation, solver, p.max_iter, p.tol, p.substeps,
-                                  p.max_polygons if p.obstacles == "map" else 0, p.max_edges,
-                                  jit=p.jit and solver == "ddp")
-        if solver == "ddp":
-            from . import ddp
+        shape = OcpShape(p.horizon, p.step, M, self.model, p.integrator, self.formulation, solver,
+                         p.max_iter, p.tol, p.substeps, p.max_polygons if p.obstacles == "map" else 0,
+                         p.max_edges, jit=p.jit and solver == "ddp")
+        return ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
 
-            return ddp.get(shape)
-        return problem.get(shape)
-
-    def _weights(self, v_max: float) -> list[float]:
-        from .problem import WEIGHTS
-
+    def _weights(self, v_max: float) -> OcpWeights:
         p = self.params
-        vals = {
-            "goal_weight": p.goal_weight, "beta": p.beta, "k_rep": p.k_rep, "rho_0": p.rho_0,
-            "input_weight_v": p.input_weight[0], "input_weight_w": p.input_weight[1],
-            "rate_weight_v": p.rate_weight[0], "rate_weight_w": p.rate_weight[1],
-            "terminal_weight": p.terminal_weight,
-            "safety_distance": getattr(p, "safety_distance", 0.0),
-            "slack_weight": getattr(p, "slack_weight", 0.0), "v_max": v_max,
-        }
-        return [float(vals[k]) for k in WEIGHTS]
-
-    def _shifted(self, elapsed: float) -> np.ndarray | None:
-        """The previous plan advanced by ``elapsed`` s (piecewise-constant inputs), the last
-        input held; None once the whole plan has been used up."""
-        if self._plan_u is None:
-            return None
-        age = self._plan_age + elapsed
-        N, h = self.params.horizon, self.params.step
-        if age >= N * h - 1e-9:
-            return None
-        idx = np.minimum(((age + np.arange(N) * h) / h + 1e-9).astype(int), N - 1)
-        return self._plan_u[idx]
-
-    def _initial_guess(self, obs: Observation, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """A cold start: head for the goal at half speed."""
-        N = self.params.horizon
-        to_goal = self.goal - obs.pose[:2]
-        if self.model == "single_integrator":
-            n = np.linalg.norm(to_goal)
-            u = 0.5 * hi[0] * to_goal / n if n > 1e-9 else np.zeros(2)
-            return np.tile(u, (N, 1))
-        err = np.arctan2(to_goal[1], to_goal[0]) - obs.pose[2]
-        err = (err + np.pi) % (2 * np.pi) - np.pi
-        w = np.clip(err / (N * self.params.step), lo[1], hi[1])
-        return np.tile([np.clip(0.5 * hi[0], lo[0], hi[0]), w], (N, 1))
+        return OcpWeights(
+            goal_weight=p.goal_weight, beta=p.beta, k_rep=p.k_rep, rho_0=p.rho_0,
+            input_weight_v=p.input_weight[0], input_weight_w=p.input_weight[1],
+            rate_weight_v=p.rate_weight[0], rate_weight_w=p.rate_weight[1],
+            terminal_weight=p.terminal_weight, safety_distance=getattr(p, "safety_distance", 0.0),
+            slack_weight=getattr(p, "slack_weight", 0.0), v_max=v_max,
+        )
 
     def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
-               lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None) -> tuple:
-        """One solve from the inputs u_guess (N, 2): (ok, status, iterations, w*, (λ_x, λ_g),
-        V*, cost terms or None, least clearance of the plan's cost points or None); never
-        raises."""
-        from .ddp import Ddp
-
+               lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None
+               ) -> SolveResult:
+        """One solve from the inputs u_guess (N, 2) with the parameter vector ``par`` (and, for
+        the interior point, the multipliers ``lam0``); never raises."""
         p = self.params
-        if isinstance(ocp, Ddp):  # the Riccati-Newton solver: the inputs only, no multipliers
-            ok, status, iters, w, f, terms, rho = ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
-            return ok, status, iters, w, None, f, terms, rho
+        if isinstance(ocp, ddp.Ddp):  # the Riccati-Newton solver: the inputs only, no multipliers
+            return ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
         lbx, ubx = self._box(ocp, lo, hi)
         args: dict[str, Any] = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
@@ -319,7 +219,7 @@ class MPC(Controller):
         try:
             sol = ocp.solver(**args)
         except RuntimeError as e:  # CasADi raises on a NaN in a function evaluation
-            return False, f"exception: {e}".splitlines()[0][:120], 0, None, None, np.inf, None, None
+            return SolveResult(False, f"exception: {e}".splitlines()[0][:120], 0, None, np.inf)
         st = ocp.solver.stats()
         status = str(st.get("return_status", "unknown"))
         w = np.asarray(sol["x"]).ravel()
@@ -327,7 +227,7 @@ class MPC(Controller):
         ok = (bool(st.get("success", False)) or status in _GOOD) and bool(np.all(np.isfinite(w)))
         ok = ok and np.isfinite(f)
         lam = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        return ok, status, int(st.get("iter_count", 0)), w, lam, f, None, None
+        return SolveResult(ok, status, int(st.get("iter_count", 0)), w, f, lam=lam)
 
     def _stalled(self, ocp: Any, w: np.ndarray, x_hat: np.ndarray) -> bool:
         """The plan ends no closer to the goal than ``progress`` times its reach."""
@@ -336,23 +236,6 @@ class MPC(Controller):
         reach = self.bounds()[1][0] * p.horizon * p.step
         gain = np.linalg.norm(x_hat[:2] - self.goal) - np.linalg.norm(x_end - self.goal)
         return bool(gain < p.progress * reach)
-
-    def _detour_guesses(self, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
-        """Arcs turning left and right (holonomic: sideways moves), at half the bounds, and
-        (unicycle, ``ddp``) turns on the spot, for when every moving guess leads back into the
-        same basin."""
-        N = self.params.horizon
-        if self.model == "single_integrator":
-            to_goal = self.goal - self._pose[:2]
-            n = to_goal / max(np.linalg.norm(to_goal), 1e-9)
-            side = np.array([-n[1], n[0]]) * 0.5 * hi[0]
-            return [np.tile(side, (N, 1)), np.tile(-side, (N, 1))]
-        v = np.clip(0.5 * hi[0], lo[0], hi[0])
-        guesses = [np.tile([v, 0.5 * hi[1]], (N, 1)), np.tile([v, 0.5 * lo[1]], (N, 1))]
-        if self.params.solver == "ddp":
-            v0 = np.clip(0.0, lo[0], hi[0])
-            guesses += [np.tile([v0, 0.5 * hi[1]], (N, 1)), np.tile([v0, 0.5 * lo[1]], (N, 1))]
-        return guesses
 
     def _slots_needed(self, q: np.ndarray, r_disc: np.ndarray, pose: np.ndarray,
                       lo: np.ndarray, hi: np.ndarray) -> int:
@@ -366,92 +249,108 @@ class MPC(Controller):
         n = int(np.count_nonzero(~(rho >= p.rho_0 + reach)))  # NaN counts as relevant
         return int(min(p.max_obstacles, 8 * max(1, -(-n // 8))))
 
-    def compute(self, obs: Observation) -> np.ndarray:
-        p = self.params
-        lo, hi = self.bounds()
-        q, r_disc = self.obstacle_points(obs)
-        ocp = self._ocp(self._slots_needed(q, r_disc, obs.pose, lo, hi))
-        segs, margins = self.obstacle_polygons(obs)
-        M, N, R = ocp.shape.n_obstacles, p.horizon, self.robot.radius
-        far = obs.pose[:2] + 1e4
-        q_slots = np.tile(far, (M, 1))
-        r_slots = np.full(M, R)
-        q_slots[: len(q)] = q[:M]
-        r_slots[: len(q)] += r_disc[:M]
-        P = ocp.shape.n_polygons
-        seg_slots = np.tile(np.concatenate([far, far + 1.0]), (P * p.max_edges, 1))
-        seg_slots[: segs.size // 4] = segs.reshape(-1, 4)
-        rp_slots = np.full(P, R)
-        rp_slots[: len(margins)] += margins
+    def _parameters(self, obs: Observation, ocp: Any, q: np.ndarray, r_disc: np.ndarray,
+                    segs: np.ndarray, margins: np.ndarray, v_max: float) -> OcpParameters:
+        """The problem's parameters for this call: the pose, the goal, the previous input, the
+        obstacles in the problem's slots and the weights."""
+        s = ocp.shape
+        q_s, r_s, seg_s, rp_s = slots(obs.pose, self.robot.radius, q, r_disc, segs, margins,
+                                      s.n_obstacles, s.n_polygons, self.params.max_edges)
         u_prev = np.asarray(obs.velocity, dtype=float)[:2]
         if self.model == "single_integrator":
             u_prev = np.zeros(2) if self._plan_u is None else self._plan_u[0]
         x_hat = np.asarray(obs.pose, dtype=float)[:3]
-        self._pose = x_hat
-        par = np.concatenate([x_hat, self.goal, u_prev, q_slots.ravel(), r_slots,
-                              seg_slots.ravel(), rp_slots, self._weights(hi[0])])
+        return OcpParameters(x_hat, self.goal, u_prev, q_s, r_s, seg_s, rp_s, self._weights(v_max))
 
-        shifted = self._shifted(obs.dt)
-        u_guess = shifted if shifted is not None else self._initial_guess(obs, lo, hi)
-        u_guess = np.clip(u_guess, lo, hi)
+    @staticmethod
+    def _enters(r: SolveResult) -> bool:
+        """The plan enters an obstacle: a cost point at clearance ρ < 0 (where the solver says)."""
+        return bool(r.ok and r.clearance is not None and r.clearance < 0)
 
-        t0 = time.perf_counter()
-        lam0 = self._lam if shifted is not None else None
-        ok, status, iters, w_opt, lam, f_opt, terms, rho = self._solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
-        restarts = 0
+    def _solve_with_restarts(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray,
+                             par: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                             lam0: tuple[np.ndarray, np.ndarray] | None
+                             ) -> tuple[SolveResult, int, int]:
+        """The warm-started solve and, where it stalls, fails, enters an obstacle or is a saddle
+        point, the detour guesses too; the best result, the iterations of all and the number of
+        restarts."""
+        best = self._solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
+        iters, restarts = best.iterations, 0
         # ddp, a Newton method, stops at the stationary point nearest its start: there a plan
-        # that enters an obstacle (a cost point at clearance ρ < 0) or is a saddle point also
-        # calls for the restarts
-        hits = bool(ok and rho is not None and rho < 0)
-        if p.restarts and (not ok or status == "saddle point" or hits
-                           or self._stalled(ocp, w_opt, x_hat)):
+        # that enters an obstacle or is a saddle point also calls for the restarts
+        hits = self._enters(best)
+        if self.params.restarts and (not best.ok or best.status == "saddle point" or hits
+                                     or self._stalled(ocp, best.w, x_hat)):
             # a symmetric, stalled or colliding plan is a local minimum: try turning guesses
             # as well; a plan that stays out of the obstacles beats one that does not, then
             # the cheaper one wins
-            for guess in self._detour_guesses(lo, hi):
+            p = self.params
+            for guess in plans.detours(x_hat, self.goal, p.horizon, lo, hi,
+                                       self.model == "single_integrator", p.solver == "ddp"):
                 r = self._solve(ocp, x_hat, guess, par, lo, hi, None)
                 restarts += 1
-                if r[0]:
-                    r_hits = bool(r[7] is not None and r[7] < 0)
-                    if not ok or (r_hits, r[5]) < (hits, f_opt - 1e-9):
-                        ok, status, w_opt, lam, f_opt, terms = r[0], r[1], r[3], r[4], r[5], r[6]
-                        hits = r_hits
-                iters += r[2]
+                if r.ok:
+                    r_hits = self._enters(r)
+                    if not best.ok or (r_hits, r.cost) < (hits, best.cost - 1e-9):
+                        best, hits = r, r_hits
+                iters += r.iterations
+        return best, iters, restarts
+
+    def _plan(self, obs: Observation, ocp: Any, r: SolveResult, par: np.ndarray,
+              shifted: np.ndarray | None, x_hat: np.ndarray) -> tuple:
+        """The plan to follow: the solution, or on a failure the shifted previous plan while it
+        lasts, then a stop. States (N+1, 3), inputs (N, 2), the cost terms and the fallback."""
+        if r.ok:
+            xs, us = self._unpack(ocp, r.w)
+            self._plan_u, self._plan_age = us.copy(), 0.0
+            terms = r.terms if r.terms is not None else [float(t) for t in ocp.terms(r.w, par)]
+            self._lam = r.lam
+            return xs, us, terms, None
+        self._counts["failures"] += 1
+        self._lam = None
+        if shifted is not None:
+            fallback = "shifted"
+            self._counts["fallback_shifted"] += 1
+            us = shifted
+            self._plan_age += obs.dt
+        else:
+            fallback = "stop"
+            self._counts["fallback_stop"] += 1
+            us = np.zeros((self.params.horizon, 2))
+            self._plan_u = None
+        return self.predict(x_hat, us), us, [float("nan")] * 6, fallback
+
+    def compute(self, obs: Observation) -> np.ndarray:
+        lo, hi = self.bounds()
+        q, r_disc = self.obstacle_points(obs)
+        ocp = self._ocp(self._slots_needed(q, r_disc, obs.pose, lo, hi))
+        segs, margins = self.obstacle_polygons(obs)
+        params = self._parameters(obs, ocp, q, r_disc, segs, margins, hi[0])
+        x_hat, par = params.x_hat, params.pack()
+
+        p = self.params
+        shifted = plans.shifted(self._plan_u, self._plan_age + obs.dt, p.horizon, p.step)
+        guess = shifted if shifted is not None else plans.cold_start(
+            obs.pose, self.goal, p.horizon, p.step, lo, hi, self.model == "single_integrator")
+        u_guess = np.clip(guess, lo, hi)
+
+        t0 = time.perf_counter()
+        lam0 = self._lam if shifted is not None else None
+        r, iters, restarts = self._solve_with_restarts(ocp, x_hat, u_guess, par, lo, hi, lam0)
         solve_s = time.perf_counter() - t0
         self._counts["solves"] += 1
         self._counts["restarts"] += restarts
         self._iters += iters
         self._solve_s.append(solve_s)
 
-        fallback = None
-        if ok:
-            xs, us = self._unpack(ocp, w_opt)
-            self._plan_u, self._plan_age = us.copy(), 0.0
-            if terms is None:
-                terms = [float(t) for t in ocp.terms(w_opt, par)]
-            self._lam = lam
-        else:
-            self._counts["failures"] += 1
-            self._lam = None
-            if shifted is not None:
-                fallback = "shifted"
-                self._counts["fallback_shifted"] += 1
-                us = shifted
-                self._plan_age += obs.dt
-            else:
-                fallback = "stop"
-                self._counts["fallback_stop"] += 1
-                us = np.zeros((N, 2))
-                self._plan_u = None
-            xs = self.predict(x_hat, us)
-            terms = [float("nan")] * 6
+        xs, us, terms, fallback = self._plan(obs, ocp, r, par, shifted, x_hat)
         names = ("goal", "repulsion", "input", "rate", "terminal", "slack")
         self.info = {
             "predicted": xs,  # (N+1, 3) predicted states, x_0 the current pose
             "inputs": us,  # (N, 2) planned inputs
             "cost": dict(zip(names, terms)),
-            "status": status,
-            "success": ok,
+            "status": r.status,
+            "success": r.ok,
             "fallback": fallback,
             "iterations": iters,
             "restarts": restarts,

@@ -1,0 +1,95 @@
+"""The obstacles of the potential-field MPC: discs at obstacle points (the known circles, the
+closest points of a proximity sensor, or every range return) and the known polygons, closest
+first, laid into the problem's fixed number of slots (unused slots far away)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...geometry import Circle
+from ..base import Observation
+
+
+def _segment_distance(q: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """Distance from point q to every segment e (K, 4)."""
+    a, b = e[:, :2], e[:, 2:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
+    return np.linalg.norm(q - a - t[:, None] * ab, axis=1)
+
+
+def disc_obstacles(obs: Observation, source: str, disc_radius: float, max_obstacles: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Disc obstacles from ``source`` ("map", "proximity" or "scan"): centres q_j (J, 2, world
+    frame) and radii (m), closest first, at most ``max_obstacles`` (the robot's radius not
+    included)."""
+    if source == "map":
+        if obs.map is None:
+            raise ValueError("obstacles='map' needs the known world (Observation.map)")
+        q, r = [], []
+        for o in obs.map.obstacles:
+            shp = o.at(obs.t)
+            if isinstance(shp, Circle):
+                q.append(shp.center)
+                r.append(shp.radius + o.margin)
+        q_arr, r_arr = np.array(q, dtype=float).reshape(-1, 2), np.array(r, dtype=float)
+    elif source == "proximity":
+        if obs.proximity is None:
+            raise ValueError("obstacles='proximity' needs a ProximitySensor reading")
+        q_arr = np.asarray(obs.proximity.points, dtype=float).reshape(-1, 2)
+        r_arr = np.full(len(q_arr), disc_radius)
+    else:
+        if obs.scan is None:
+            raise ValueError("obstacles='scan' needs a RangeFinder scan")
+        q_arr = obs.scan.points(obs.pose)
+        r_arr = np.full(len(q_arr), disc_radius)
+    rho = np.linalg.norm(q_arr - obs.pose[:2], axis=1) - r_arr
+    order = np.argsort(rho)[:max_obstacles]
+    return q_arr[order], r_arr[order]
+
+
+def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edges: int
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Polygon obstacles of the known map (``source`` "map"; none otherwise): edges (P, E, 4) as
+    (a_x, a_y, b_x, b_y) and margins (P,), the closest ``max_polygons`` polygons and of each its
+    closest ``max_edges`` edges."""
+    polys, margins, dists = [], [], []
+    E = max_edges
+    for o in obs.map.obstacles if (source == "map" and obs.map is not None) else ():
+        shp = o.at(obs.t)
+        if isinstance(shp, Circle):
+            continue
+        v = np.asarray(shp.vertices, dtype=float)
+        e = np.hstack([v, np.roll(v, -1, axis=0)])
+        d = _segment_distance(obs.pose[:2], e)
+        keep = np.argsort(d)[:E]
+        e = e[np.sort(keep)]
+        e = np.vstack([e, np.repeat(e[:1], E - len(e), axis=0)])  # pad: repeats do not change the min
+        polys.append(e)
+        margins.append(o.margin)
+        dists.append(float(d.min()))
+    order = np.argsort(dists)[:max_polygons]
+    if not polys:
+        return np.zeros((0, E, 4)), np.zeros(0)
+    return np.array(polys)[order], np.array(margins)[order]
+
+
+def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, segs: np.ndarray,
+          margins: np.ndarray, M: int, P: int, E: int
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The obstacles in the problem's slots: M disc centres (M, 2) and radii (the robot's
+    ``radius`` + the disc's), P·E polygon edges (P·E, 4) and P offsets (the robot's radius + the
+    margin); the unused slots lie far from ``pose``, where they add nothing."""
+    far = pose[:2] + 1e4
+    q_slots = np.tile(far, (M, 1))
+    r_slots = np.full(M, radius)
+    q_slots[: len(q)] = q[:M]
+    r_slots[: len(q)] += r_disc[:M]
+    seg_slots = np.tile(np.concatenate([far, far + 1.0]), (P * E, 1))
+    seg_slots[: segs.size // 4] = segs.reshape(-1, 4)
+    rp_slots = np.full(P, radius)
+    rp_slots[: len(margins)] += margins
+    return q_slots, r_slots, seg_slots, rp_slots
+
+
+__all__ = ["disc_obstacles", "polygon_obstacles", "slots"]

@@ -1,0 +1,75 @@
+"""The MPC's plans outside the solver: the prediction model rolled out over an input sequence,
+and the input sequences a solve starts from — the previous plan shifted by the elapsed time, a
+cold start toward the goal, and the detour guesses of the restarts."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def rollout(x0: np.ndarray, u: np.ndarray, h: float, holonomic: bool) -> np.ndarray:
+    """The prediction model over the inputs u (N, 2) at step h: states (N+1, 3), the unicycle by
+    exact arcs of constant (v, ω) with the heading unwrapped as in the NLP, the single
+    integrator (``holonomic``) by x_{k+1} = x_k + h u_k."""
+    x0 = np.asarray(x0, dtype=float)[:3]
+    u = np.asarray(u, dtype=float).reshape(-1, 2)
+    xs = np.tile(x0, (len(u) + 1, 1))
+    if holonomic:
+        xs[1:, :2] += np.cumsum(h * u, axis=0)
+        return xs
+    dth = u[:, 1] * h
+    th = x0[2] + np.concatenate([[0.0], np.cumsum(dth)])
+    small = np.abs(dth) < 1e-6
+    safe = np.where(small, 1.0, dth)
+    s1 = np.where(small, 1 - dth**2 / 6, np.sin(safe) / safe)
+    s2 = np.where(small, dth / 2, (1 - np.cos(safe)) / safe)
+    d = u[:, 0] * h
+    c, sn = np.cos(th[:-1]), np.sin(th[:-1])
+    xs[1:, 0] += np.cumsum(d * (c * s1 - sn * s2))
+    xs[1:, 1] += np.cumsum(d * (sn * s1 + c * s2))
+    xs[:, 2] = th
+    return xs
+
+
+def shifted(plan_u: np.ndarray | None, age: float, N: int, h: float) -> np.ndarray | None:
+    """The plan ``plan_u`` (N, 2) of piecewise-constant inputs, computed ``age`` s ago, from
+    now on, its last input held; None once the whole plan has been used up (or without one)."""
+    if plan_u is None or age >= N * h - 1e-9:
+        return None
+    idx = np.minimum(((age + np.arange(N) * h) / h + 1e-9).astype(int), N - 1)
+    return plan_u[idx]
+
+
+def cold_start(pose: np.ndarray, goal: np.ndarray, N: int, h: float, lo: np.ndarray,
+               hi: np.ndarray, holonomic: bool) -> np.ndarray:
+    """A cold start: head for the goal at half speed (the unicycle turning toward it)."""
+    to_goal = goal - pose[:2]
+    if holonomic:
+        n = np.linalg.norm(to_goal)
+        u = 0.5 * hi[0] * to_goal / n if n > 1e-9 else np.zeros(2)
+        return np.tile(u, (N, 1))
+    err = np.arctan2(to_goal[1], to_goal[0]) - pose[2]
+    err = (err + np.pi) % (2 * np.pi) - np.pi
+    w = np.clip(err / (N * h), lo[1], hi[1])
+    return np.tile([np.clip(0.5 * hi[0], lo[0], hi[0]), w], (N, 1))
+
+
+def detours(pose: np.ndarray, goal: np.ndarray, N: int, lo: np.ndarray, hi: np.ndarray,
+            holonomic: bool, on_the_spot: bool) -> list[np.ndarray]:
+    """Arcs turning left and right (holonomic: sideways moves), at half the bounds, and with
+    ``on_the_spot`` turns on the spot, for when every moving guess leads back into the same
+    basin."""
+    if holonomic:
+        to_goal = goal - pose[:2]
+        n = to_goal / max(np.linalg.norm(to_goal), 1e-9)
+        side = np.array([-n[1], n[0]]) * 0.5 * hi[0]
+        return [np.tile(side, (N, 1)), np.tile(-side, (N, 1))]
+    v = np.clip(0.5 * hi[0], lo[0], hi[0])
+    guesses = [np.tile([v, 0.5 * hi[1]], (N, 1)), np.tile([v, 0.5 * lo[1]], (N, 1))]
+    if on_the_spot:
+        v0 = np.clip(0.0, lo[0], hi[0])
+        guesses += [np.tile([v0, 0.5 * hi[1]], (N, 1)), np.tile([v0, 0.5 * lo[1]], (N, 1))]
+    return guesses
+
+
+__all__ = ["rollout", "shifted", "cold_start", "detours"]
