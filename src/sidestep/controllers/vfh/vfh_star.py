@@ -83,91 +83,111 @@ class VFHStar(_VFHPlusBase):
         """A* over the look-ahead tree; returns the nodes and the first direction of the best
         branch (``first``, None without candidates)."""
         p = self.params
-        n = p.sectors
-        mu_h = min(p.mu1, p.mu2 + p.mu3)
-        always = np.ones(n, bool)
         v_proj = v if p.projected_speed < 0 else p.projected_speed
-        # node arrays, grown as the tree is: position, heading sector, depth, parent, g, h
-        pos: list[np.ndarray] = [xy]
-        sector = [-1]
-        depth = [0]
-        parent = [-1]
-        g = [0.0]
-        h = [0.0]
-        expanded = [True]
-        heap: list[tuple[float, int]] = []
-
-        def add(par: int, c: np.ndarray, step_cost: np.ndarray) -> None:
-            d = depth[par] + 1
-            u = np.stack([np.cos(c * TWO_PI / n), np.sin(c * TWO_PI / n)], axis=1)
-            new = pos[par] + p.step * u
-            to_goal = self.goal - new
-            k_goal = sector_of(np.arctan2(to_goal[:, 1], to_goal[:, 0]), n)
-            near = np.hypot(to_goal[:, 0], to_goal[:, 1]) <= p.step
-            hh = np.where((d >= p.n_g) | near, 0.0, p.discount**d * mu_h * sector_distance(k_goal, c, n))
-            for j in range(len(c)):
-                i = len(pos)
-                pos.append(new[j])
-                sector.append(int(c[j]))
-                depth.append(p.n_g if near[j] else d)
-                parent.append(par)
-                g.append(g[par] + float(step_cost[j]))
-                h.append(float(hh[j]))
-                expanded.append(False)
-                heapq.heappush(heap, (g[i] + h[i], i))
-
-        add(0, cand, cost)
+        tree = _Tree(xy)
+        self._add(tree, 0, cand, cost)
         goal_node = -1
         expansions = 0
-        while heap and expansions < p.max_expansions:
-            _, i = heapq.heappop(heap)
-            near = float(np.hypot(*(self.goal - pos[i]))) <= p.step
-            if depth[i] >= p.n_g and (near or expanded[i]):
+        while tree.heap and expansions < p.max_expansions:
+            _, i = heapq.heappop(tree.heap)
+            near = float(np.hypot(*(self.goal - tree.pos[i]))) <= p.step
+            if tree.depth[i] >= p.n_g and (near or tree.expanded[i]):
                 goal_node = i
                 break
             expansions += 1
-            expanded[i] = True
-            offsets, cv = self.grid.active_cells(pos[i], p.window_radius)
-            th = sector[i] * TWO_PI / n
-            hm = self.histograms(offsets, cv, th, v_proj, always)
-            to_goal = self.goal - pos[i]
-            k_t = int(sector_of(np.arctan2(to_goal[1], to_goal[0]), n))
-            c, _ = self.choose(hm.masked, k_t, sector[i], None)
-            if len(c) == 0:
-                continue  # a dead end: this branch is dropped
-            if depth[i] >= p.n_g:
-                heapq.heappush(heap, (g[i] + h[i], i))  # a verified leaf: it ends the search
-                continue
-            dev = sector_distance(c, sector[i], n)
-            step_cost = p.discount ** depth[i] * (
-                p.mu1 * sector_distance(c, k_t, n) + (p.mu2 + p.mu3) * dev
-            )
-            add(i, c, step_cost)
+            tree.expanded[i] = True
+            self._expand(tree, i, v_proj)
+        return self._branch(tree, goal_node)
 
-        depth_a = np.array(depth)
-        f = np.array(g) + np.array(h)
-        if goal_node < 0 and len(pos) > 1:
-            # no branch reached n_g: take the deepest, cheapest node found
+    def _add(self, tree: "_Tree", par: int, c: np.ndarray, step_cost: np.ndarray) -> None:
+        """The children of node ``par`` in the directions ``c`` (sectors), a step d_s away, at
+        the cost g of their parent plus ``step_cost``, and with their heuristic h."""
+        p = self.params
+        n = p.sectors
+        mu_h = min(p.mu1, p.mu2 + p.mu3)
+        d = tree.depth[par] + 1
+        u = np.stack([np.cos(c * TWO_PI / n), np.sin(c * TWO_PI / n)], axis=1)
+        new = tree.pos[par] + p.step * u
+        to_goal = self.goal - new
+        k_goal = sector_of(np.arctan2(to_goal[:, 1], to_goal[:, 0]), n)
+        near = np.hypot(to_goal[:, 0], to_goal[:, 1]) <= p.step
+        hh = np.where((d >= p.n_g) | near, 0.0, p.discount**d * mu_h * sector_distance(k_goal, c, n))
+        for j in range(len(c)):
+            i = len(tree.pos)
+            tree.pos.append(new[j])
+            tree.sector.append(int(c[j]))
+            tree.depth.append(p.n_g if near[j] else d)
+            tree.parent.append(par)
+            tree.g.append(tree.g[par] + float(step_cost[j]))
+            tree.h.append(float(hh[j]))
+            tree.expanded.append(False)
+            heapq.heappush(tree.heap, (tree.g[i] + tree.h[i], i))
+
+    def _expand(self, tree: "_Tree", i: int, v_proj: float) -> None:
+        """Node i's projected candidates from the masked histogram at its position (the robot's
+        grid, no past: the conservative side of the hysteresis), added as its children; a
+        verified leaf goes back on the heap, where popping it ends the search."""
+        p = self.params
+        n = p.sectors
+        offsets, cv = self.grid.active_cells(tree.pos[i], p.window_radius)
+        th = tree.sector[i] * TWO_PI / n
+        hm = self.histograms(offsets, cv, th, v_proj, np.ones(n, bool))
+        to_goal = self.goal - tree.pos[i]
+        k_t = int(sector_of(np.arctan2(to_goal[1], to_goal[0]), n))
+        c, _ = self.choose(hm.masked, k_t, tree.sector[i], None)
+        if len(c) == 0:
+            return  # a dead end: this branch is dropped
+        if tree.depth[i] >= p.n_g:
+            heapq.heappush(tree.heap, (tree.g[i] + tree.h[i], i))  # a verified leaf
+            return
+        dev = sector_distance(c, tree.sector[i], n)
+        step_cost = p.discount ** tree.depth[i] * (
+            p.mu1 * sector_distance(c, k_t, n) + (p.mu2 + p.mu3) * dev
+        )
+        self._add(tree, i, c, step_cost)
+
+    def _branch(self, tree: "_Tree", goal_node: int) -> dict[str, Any]:
+        """The tree's arrays and the branch to ``goal_node`` (when no branch reached n_g: the
+        deepest, cheapest node found)."""
+        p = self.params
+        depth_a = np.array(tree.depth)
+        f = np.array(tree.g) + np.array(tree.h)
+        if goal_node < 0 and len(tree.pos) > 1:
             deepest = depth_a[1:] == depth_a[1:].max()
             goal_node = 1 + int(np.flatnonzero(deepest)[np.argmin(f[1:][deepest])])
         path = []
         i = goal_node
         while i > 0:
             path.append(i)
-            i = parent[i]
+            i = tree.parent[i]
         path.reverse()
         return {
-            "xy": np.array(pos),
-            "sector": np.array(sector),
+            "xy": np.array(tree.pos),
+            "sector": np.array(tree.sector),
             "depth": depth_a,
-            "parent": np.array(parent),
-            "g": np.array(g),
+            "parent": np.array(tree.parent),
+            "g": np.array(tree.g),
             "f": f,
-            "expanded": np.array(expanded),
+            "expanded": np.array(tree.expanded),
             "path": np.array(path, int),
-            "reached_depth": goal_node > 0 and depth[goal_node] >= p.n_g,
-            "first": sector[path[0]] if path else None,
+            "reached_depth": goal_node > 0 and tree.depth[goal_node] >= p.n_g,
+            "first": tree.sector[path[0]] if path else None,
         }
+
+
+class _Tree:
+    """The look-ahead tree as growing lists, one entry per node (the root first): position,
+    heading sector, depth, parent, cost g, heuristic h, whether expanded; and the A* heap."""
+
+    def __init__(self, xy: np.ndarray) -> None:
+        self.pos: list[np.ndarray] = [xy]
+        self.sector = [-1]
+        self.depth = [0]
+        self.parent = [-1]
+        self.g = [0.0]
+        self.h = [0.0]
+        self.expanded = [True]
+        self.heap: list[tuple[float, int]] = []
 
 
 __all__ = ["VFHStar", "VFHStarParams"]
