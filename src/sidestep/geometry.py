@@ -387,6 +387,87 @@ def _near_pairs(
     return ai, pi
 
 
+def _circle_spans(
+    o: np.ndarray, hd: np.ndarray, max_range: float, geom: Geometry,
+    agent_ids: np.ndarray | None, inside_rows: np.ndarray, pad: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The robot-frame bearing span [lo, lo + width] each circle within reach covers from each
+    sensor: (lo, width, sensor, circle). A sensor inside a circle (not its own body) is marked
+    in ``inside_rows``: all its beams read 0."""
+    c = geom.ray_circles
+    ai, ci = _near_pairs(o, c[:, :2], c[:, 2], max_range, geom.circle_index)
+    vx, vy = c[ci, 0] - o[ai, 0], c[ci, 1] - o[ai, 1]
+    dist = np.hypot(vx, vy)
+    r = c[ci, 2]
+    keep = dist - r <= max_range
+    if agent_ids is not None:
+        owner = geom.ray_circle_agent[ci]
+        keep &= (owner < 0) | (owner != np.asarray(agent_ids)[ai])
+    inside = keep & (dist <= r)
+    if inside.any():
+        inside_rows[ai[inside]] = True
+        keep &= ~inside
+    ai, ci, vx, vy, dist, r = ai[keep], ci[keep], vx[keep], vy[keep], dist[keep], r[keep]
+    phi = np.arctan2(vy, vx) - hd[ai]
+    alpha = np.arcsin(np.clip(r / dist, 0.0, 1.0))
+    return phi - alpha - pad, 2 * alpha + 2 * pad, ai, ci
+
+
+def _segment_spans(
+    o: np.ndarray, hd: np.ndarray, max_range: float, geom: Geometry, pad: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The robot-frame bearing span [lo, lo + width] each segment within reach covers from
+    each sensor: (lo, width, sensor, segment)."""
+    s = geom.ray_segments
+    mid, half = geom.segment_spans
+    ai, si = _near_pairs(o, mid, half, max_range, geom.segment_index)
+    near = _point_segment_sqdist(o[ai, 0], o[ai, 1], s[si]) <= max_range**2
+    ai, si = ai[near], si[near]
+    pa = np.arctan2(s[si, 1] - o[ai, 1], s[si, 0] - o[ai, 0]) - hd[ai]
+    pb = np.arctan2(s[si, 3] - o[ai, 1], s[si, 2] - o[ai, 0]) - hd[ai]
+    delta = wrap_angle(pb - pa)
+    return np.where(delta >= 0, pa, pb) - pad, np.abs(delta) + 2 * pad, ai, si
+
+
+def _cast_spans(
+    out: np.ndarray, o: np.ndarray, hd: np.ndarray, beams: np.ndarray, geom: Geometry,
+    lo: np.ndarray, width: np.ndarray, agent: np.ndarray, kind: np.ndarray, prim: np.ndarray,
+) -> None:
+    """Cast exactly the beams that fall in each span (bisection in the sorted beams, unrolled
+    once round the circle) against its primitive (``kind`` 1: a circle, 0: a segment), keeping
+    the nearest hit per beam in ``out`` (A·B,)."""
+    B = len(beams)
+    a0 = beams[0]
+    ext = np.concatenate([beams, beams + TWO_PI])
+    lo = a0 + np.mod(lo - a0, TWO_PI)
+    i0 = np.searchsorted(ext, lo, side="left")
+    i1 = np.searchsorted(ext, lo + width, side="right")
+    counts = np.maximum(i1 - i0, 0)
+    total = int(counts.sum())
+    if not total:
+        return
+    starts = np.cumsum(counts) - counts
+    rep = np.repeat(np.arange(len(counts)), counts)
+    beam = (i0[rep] + np.arange(total) - starts[rep]) % B
+    ag = agent[rep]
+    ang = hd[ag] + beams[beam]
+    dx, dy = np.cos(ang), np.sin(ang)
+    ox, oy = o[ag, 0], o[ag, 1]
+    kd, pr = kind[rep], prim[rep]
+    t = np.full(total, np.inf)
+    is_c = kd == 1
+    if is_c.any():
+        t[is_c] = ray_circle_distance(
+            ox[is_c], oy[is_c], dx[is_c], dy[is_c], geom.ray_circles[pr[is_c]]
+        )
+    is_s = ~is_c
+    if is_s.any():
+        t[is_s] = ray_segment_distance(
+            ox[is_s], oy[is_s], dx[is_s], dy[is_s], geom.ray_segments[pr[is_s]]
+        )
+    np.minimum.at(out, ag * B + beam, t)
+
+
 def cast_scan(
     origins: np.ndarray,
     headings: np.ndarray,
@@ -411,84 +492,18 @@ def cast_scan(
     n_prim = len(geom.ray_segments) + len(geom.ray_circles)
     if A * B * n_prim <= _DENSE_LIMIT:
         return _cast_dense(o, hd, beams, max_range, geom, agent_ids)
-    a0 = beams[0]
-    ext = np.concatenate([beams, beams + TWO_PI])
     pad = 1e-9
-
-    lo_parts, width_parts, agent_parts, kind_parts, prim_parts = [], [], [], [], []
+    spans = []  # (lo, width, sensor, primitive, kind) of every primitive a sensor may see
     inside_rows = np.zeros(A, dtype=bool)
-
     if len(geom.ray_circles):
-        c = geom.ray_circles
-        ai, ci = _near_pairs(o, c[:, :2], c[:, 2], max_range, geom.circle_index)
-        vx, vy = c[ci, 0] - o[ai, 0], c[ci, 1] - o[ai, 1]
-        dist = np.hypot(vx, vy)
-        r = c[ci, 2]
-        keep = dist - r <= max_range
-        if agent_ids is not None:
-            owner = geom.ray_circle_agent[ci]
-            keep &= (owner < 0) | (owner != np.asarray(agent_ids)[ai])
-        inside = keep & (dist <= r)
-        if inside.any():
-            inside_rows[ai[inside]] = True
-            keep &= ~inside
-        ai, ci, vx, vy, dist, r = ai[keep], ci[keep], vx[keep], vy[keep], dist[keep], r[keep]
-        phi = np.arctan2(vy, vx) - hd[ai]
-        alpha = np.arcsin(np.clip(r / dist, 0.0, 1.0))
-        lo_parts.append(phi - alpha - pad)
-        width_parts.append(2 * alpha + 2 * pad)
-        agent_parts.append(ai)
-        kind_parts.append(np.ones(len(ai), dtype=np.int8))
-        prim_parts.append(ci)
-
+        lo, width, ai, ci = _circle_spans(o, hd, max_range, geom, agent_ids, inside_rows, pad)
+        spans.append((lo, width, ai, ci, np.ones(len(ai), dtype=np.int8)))
     if len(geom.ray_segments):
-        s = geom.ray_segments
-        mid, half = geom.segment_spans
-        ai, si = _near_pairs(o, mid, half, max_range, geom.segment_index)
-        near = _point_segment_sqdist(o[ai, 0], o[ai, 1], s[si]) <= max_range**2
-        ai, si = ai[near], si[near]
-        pa = np.arctan2(s[si, 1] - o[ai, 1], s[si, 0] - o[ai, 0]) - hd[ai]
-        pb = np.arctan2(s[si, 3] - o[ai, 1], s[si, 2] - o[ai, 0]) - hd[ai]
-        delta = wrap_angle(pb - pa)
-        lo_parts.append(np.where(delta >= 0, pa, pb) - pad)
-        width_parts.append(np.abs(delta) + 2 * pad)
-        agent_parts.append(ai)
-        kind_parts.append(np.zeros(len(ai), dtype=np.int8))
-        prim_parts.append(si)
-
-    if lo_parts:
-        lo = np.concatenate(lo_parts)
-        width = np.concatenate(width_parts)
-        agent = np.concatenate(agent_parts)
-        kind = np.concatenate(kind_parts)
-        prim = np.concatenate(prim_parts)
-        lo = a0 + np.mod(lo - a0, TWO_PI)
-        i0 = np.searchsorted(ext, lo, side="left")
-        i1 = np.searchsorted(ext, lo + width, side="right")
-        counts = np.maximum(i1 - i0, 0)
-        total = int(counts.sum())
-        if total:
-            starts = np.cumsum(counts) - counts
-            rep = np.repeat(np.arange(len(counts)), counts)
-            beam = (i0[rep] + np.arange(total) - starts[rep]) % B
-            ag = agent[rep]
-            ang = hd[ag] + beams[beam]
-            dx, dy = np.cos(ang), np.sin(ang)
-            ox, oy = o[ag, 0], o[ag, 1]
-            kd, pr = kind[rep], prim[rep]
-            t = np.full(total, np.inf)
-            is_c = kd == 1
-            if is_c.any():
-                t[is_c] = ray_circle_distance(
-                    ox[is_c], oy[is_c], dx[is_c], dy[is_c], geom.ray_circles[pr[is_c]]
-                )
-            is_s = ~is_c
-            if is_s.any():
-                t[is_s] = ray_segment_distance(
-                    ox[is_s], oy[is_s], dx[is_s], dy[is_s], geom.ray_segments[pr[is_s]]
-                )
-            np.minimum.at(out, ag * B + beam, t)
-
+        lo, width, ai, si = _segment_spans(o, hd, max_range, geom, pad)
+        spans.append((lo, width, ai, si, np.zeros(len(ai), dtype=np.int8)))
+    if spans:
+        lo, width, agent, prim, kind = (np.concatenate(x) for x in zip(*spans))
+        _cast_spans(out, o, hd, beams, geom, lo, width, agent, kind, prim)
     out = out.reshape(A, B)
     if inside_rows.any():
         out[inside_rows] = 0.0
