@@ -206,6 +206,64 @@ def _validated(controller: str, params: Mapping[str, Any]) -> Any:
 
 
 # -------------------------------------------------------------------------------- planning
+class _Tasks:
+    """The tasks of a plan as its suites add them: every controller, every seed."""
+
+    def __init__(self, controllers: Sequence[str], settings: Settings) -> None:
+        self.controllers, self.settings = controllers, settings
+        self.tasks: list[Task] = []
+
+    def add(self, suite: str, scenario: str, source: str, digest: str, n_seeds: int,
+            index: int = -1, robot: Mapping[str, Any] | None = None) -> None:
+        for c in self.controllers:
+            user = dict(self.settings.params.get(c, {}))
+            p = _validated(c, barn_params(c, user) if suite == "barn" else user)
+            for s in range(n_seeds):
+                self.tasks.append(Task(suite, scenario, source, digest, c, p, s, index,
+                                       dict(self.settings.sim), dict(robot or {})))
+
+
+def _plan_forests(tasks: _Tasks, densities: Sequence[float], seeds: int | None) -> None:
+    for d in densities:
+        try:
+            spec = ForestSpec(density=d)
+        except Exception as e:  # pydantic's ValidationError
+            raise ParameterError(f"--density {d!r}: must be a positive number") from e
+        tasks.add("forest", f"forest_d{d:g}", repr(spec.density), "", seeds or 10)
+
+
+def _plan_barn(tasks: _Tasks, data: str | None, worlds: set[int] | None, seeds: int | None) -> str:
+    """The BARN worlds (those of ``worlds`` only, when given); the data file's path."""
+    path = resolve_barn(data)
+    bd = _barn(str(path))
+    digest = _digest(path)
+    ids = [int(i) for i in bd.world_id]
+    if worlds is not None:
+        missing = sorted(worlds - set(ids))
+        if missing:
+            raise SidestepError(f"{path}: no BARN world with id {missing[0]}")
+    for k, wid in enumerate(ids):
+        if worlds is None or wid in worlds:
+            tasks.add("barn", f"barn_{wid:03d}", str(path), digest, seeds or 1, k,
+                      robot=tasks.settings.robot)
+    return str(path)
+
+
+def _scenario_files(entry: str, problems: list[tuple[str, str]]) -> list[Path]:
+    """The scenario files an entry names: a file, or every .yaml of a folder."""
+    p = Path(entry)
+    if p.is_dir():
+        found = sorted([*p.glob("*.yaml"), *p.glob("*.yml")])
+        if not found:
+            problems.append((entry, "folder holds no .yaml scenario file"))
+        return found
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return [p]
+    raise SidestepError(
+        f"{entry!r}: not a suite ({', '.join(SUITES)}) nor a scenario file or folder"
+    )
+
+
 def plan(
     suites: Sequence[str],
     controllers: Sequence[str],
@@ -219,72 +277,34 @@ def plan(
     ``problems`` and left out, the rest still planned."""
     from ..scenarios import builtin_names, load
 
-    settings = settings or Settings()
-    tasks: list[Task] = []
+    tasks = _Tasks(controllers, settings or Settings())
     problems: list[tuple[str, str]] = []
     barn_path: str | None = None
-
-    def add(suite: str, scenario: str, source: str, digest: str, n_seeds: int, index: int = -1,
-            robot: Mapping[str, Any] | None = None) -> None:
-        for c in controllers:
-            user = dict(settings.params.get(c, {}))
-            p = _validated(c, barn_params(c, user) if suite == "barn" else user)
-            for s in range(n_seeds):
-                tasks.append(Task(suite, scenario, source, digest, c, p, s, index,
-                                  dict(settings.sim), dict(robot or {})))
-
     files: list[Path] = []
     for entry in suites:
         if entry == "builtin":
             for name in builtin_names():
                 path = Path(load(name).source)
-                add("builtin", name, name, _digest(path), seeds or 1)
+                tasks.add("builtin", name, name, _digest(path), seeds or 1)
         elif entry == "forest":
-            for d in densities:
-                try:
-                    spec = ForestSpec(density=d)
-                except Exception as e:  # pydantic's ValidationError
-                    raise ParameterError(f"--density {d!r}: must be a positive number") from e
-                add("forest", f"forest_d{d:g}", repr(spec.density), "", seeds or 10)
+            _plan_forests(tasks, densities, seeds)
         elif entry == "barn":
-            path = resolve_barn(data)
-            barn_path = str(path)
-            bd = _barn(str(path))
-            digest = _digest(path)
-            ids = [int(i) for i in bd.world_id]
-            if worlds is not None:
-                missing = sorted(worlds - set(ids))
-                if missing:
-                    raise SidestepError(f"{path}: no BARN world with id {missing[0]}")
-            for k, wid in enumerate(ids):
-                if worlds is None or wid in worlds:
-                    add("barn", f"barn_{wid:03d}", str(path), digest, seeds or 1, k,
-                        robot=settings.robot)
+            barn_path = _plan_barn(tasks, data, worlds, seeds)
         else:
-            p = Path(entry)
-            if p.is_dir():
-                found = sorted([*p.glob("*.yaml"), *p.glob("*.yml")])
-                if not found:
-                    problems.append((entry, "folder holds no .yaml scenario file"))
-                files.extend(found)
-            elif p.suffix in (".yaml", ".yml") or p.exists():
-                files.append(p)
-            else:
-                raise SidestepError(
-                    f"{entry!r}: not a suite ({', '.join(SUITES)}) nor a scenario file or folder"
-                )
+            files.extend(_scenario_files(entry, problems))
     for f in files:
         try:
             sc = load(str(f))
         except SidestepError as e:
             problems.append((str(f), str(e)))
             continue
-        add("files", sc.name, str(f.resolve()), _digest(f), seeds or 1)
-    ids = [t.id for t in tasks]
+        tasks.add("files", sc.name, str(f.resolve()), _digest(f), seeds or 1)
+    out = tasks.tasks
+    ids = [t.id for t in out]
     if len(set(ids)) != len(ids):
         seen: set[str] = set()
-        tasks = [t for t in tasks if not (t.id in seen or seen.add(t.id))]
-    return Plan(tasks, problems, barn_path)
+        out = [t for t in out if not (t.id in seen or seen.add(t.id))]
+    return Plan(out, problems, barn_path)
 
 
 # ------------------------------------------------------------------------------- execution
