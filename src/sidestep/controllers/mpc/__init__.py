@@ -1,6 +1,7 @@
 """The model-predictive family: the potential-field MPC (:mod:`.mpc`) on its optimal control
-problem (:mod:`.problem`, CasADi) solved by IPOPT and its kin or by a Riccati–Newton method
-(:mod:`.ddp`), and MPPI (:mod:`.mppi`), sampled rollouts on the same kind of cost."""
+problem (:mod:`.problem`, CasADi), transcribed for IPOPT and its kin (:mod:`.ipopt`) or solved
+by a Riccati–Newton method (:mod:`.ddp`), and MPPI (:mod:`.mppi`), sampled rollouts on the same
+repulsive field."""
 
 from __future__ import annotations
 
