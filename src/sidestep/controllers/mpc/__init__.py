@@ -1,0 +1,11 @@
+"""The model-predictive family: the potential-field MPC (:mod:`.mpc`) on its optimal control
+problem (:mod:`.problem`, CasADi), transcribed for IPOPT and its kin (:mod:`.ipopt`) or solved
+by a Riccati–Newton method (:mod:`.ddp`), and MPPI (:mod:`.mppi`), sampled rollouts on the same
+repulsive field."""
+
+from __future__ import annotations
+
+from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCParams
+from .mppi import MPPI, MPPIParams
+
+__all__ = ["MPC", "MPCConstrained", "MPCConstrainedParams", "MPCParams", "MPPI", "MPPIParams"]
