@@ -10,6 +10,8 @@ from typing import Sequence
 
 import numpy as np
 
+MAX_CELLS = 25_000_000  # 5000 x 5000: 25 MB of booleans, far more than any local map needs
+
 from ..geometry import Geometry, clearance
 from ..world import World
 
@@ -60,6 +62,10 @@ class OccupancyGrid:
         x0, y0, x1, y1 = bounds
         w = max(1, int(np.ceil((x1 - x0) / resolution)))
         h = max(1, int(np.ceil((y1 - y0) / resolution)))
+        if w * h > MAX_CELLS:
+            raise ValueError(f"a {w} x {h} grid of {resolution:g} m cells over {x1 - x0:.4g} x "
+                             f"{y1 - y0:.4g} m exceeds {MAX_CELLS:,} cells: a coarser resolution "
+                             "or a smaller world")
         return OccupancyGrid(np.zeros((h, w), dtype=bool), float(resolution), (float(x0), float(y0)))
 
     @staticmethod

@@ -239,7 +239,7 @@ class Scenario:
             try:
                 cfg = override(cfg, sim, "sim")
             except Invalid as e:
-                raise ParameterError(f"{e}") from None
+                raise ParameterError(f"{self.name}: override {e}") from None
         world = self.world(seed)
         agents = []
         for a in self.agents:
