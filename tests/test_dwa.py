@@ -228,6 +228,21 @@ def test_global_window_builds_its_grid_from_what_it_senses():
     assert len(occupied) and d.min(axis=1).max() <= 0.15 + 0.05 + nav.grid.resolution
 
 
+def test_global_window_reads_the_prior_map_only_with_use_map():
+    assert make("global_dwa").needs == {"scan"}
+    assert make("global_dwa", use_map=True).needs == {"scan", "map"}
+    sc = sidestep.load("u_trap")
+    first = {}
+    for use_map in (False, True):
+        sim = sc.simulator("global_dwa", {"use_map": use_map}, prior_map="world",
+                           sim={"record_info": True, "t_max": 0.1})
+        ep, = sim.run()
+        first[use_map] = int(ep.info[0]["nf1"].grid.occupied.sum())
+    assert first[True] > first[False]  # the U is in the grid before the scan reaches it
+    ep, = sc.run("global_dwa", {"use_map": True}, prior_map="world")
+    assert ep.status == "reached", ep.reason
+
+
 def test_velocity_space_plots():
     from sidestep.plot import velocity_space
 

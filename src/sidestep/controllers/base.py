@@ -73,15 +73,14 @@ def model_name(dynamics: Any) -> str:
 class Controller:
     """Base class. Subclasses set ``name``, ``Params`` (a parameter model, see
     :mod:`sidestep.params`), ``supports`` (the dynamics models it drives, by scenario name),
-    implement :meth:`compute` and, where what they read depends on their parameters,
-    :attr:`needs`. :meth:`reset` is called with the goal and the robot before each run and
-    creates all of the controller's run state. :func:`sidestep.check_controller` tests the
+    implement :meth:`compute` and, when they read more than the pose, velocity and goal, the
+    :attr:`needs` property. :meth:`reset` is called with the goal and the robot before each run
+    and creates all of the controller's run state. :func:`sidestep.check_controller` tests the
     whole contract."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
-    requires: ClassVar[frozenset[str]] = frozenset()
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
@@ -112,8 +111,10 @@ class Controller:
 
     @property
     def needs(self) -> frozenset[str]:
-        """The readings this controller uses with its current parameters (default: ``requires``)."""
-        return self.requires
+        """The readings — ``scan``, ``proximity``, ``map`` — this controller reads with its
+        parameters (``self.params``); a producer of observations (the simulator, a ROS node)
+        hands it only these. The base reads none: the pose, velocity and goal only."""
+        return frozenset()
 
     def compute(self, obs: Observation) -> np.ndarray:
         """The robot's input for observation ``obs``: a 1-D float array of

@@ -86,7 +86,9 @@ class BubbleBand(Controller):
     name = "bubble_band"
     summary = "elastic band of free-space bubbles over an A* path (seed §1.2.3, Quinlan & Khatib 1993)"
     Params = BubbleBandParams
-    requires = frozenset({"scan", "map"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan", "map"})
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

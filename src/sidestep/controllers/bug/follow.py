@@ -163,8 +163,11 @@ class FollowParams(Spec):
 class BugBase(Controller):
     """What every Bug shares: the hit test, the speed law and the boundary follower."""
 
-    requires = frozenset({"scan"})
     params: Any
+
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

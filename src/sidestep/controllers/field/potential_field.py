@@ -67,11 +67,9 @@ class PotentialField(Controller):
     name = "potential_field"
     summary = "Khatib potential field; stops in local minima (seed §2.3, paper eqs. 3-5, 25)"
     Params = PotentialFieldParams
-    requires = frozenset({"proximity", "scan"})
-
     @property
     def needs(self) -> frozenset[str]:
-        return frozenset({self.params.sensing})
+        return frozenset({self.params.sensing})  # "proximity" or "scan"
 
     def obstacle_points(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Closest obstacle points and their distances from the robot's boundary."""

@@ -110,7 +110,6 @@ class MPC(Controller):
     name = "mpc"
     summary = "potential-field MPC (CasADi): horizon N > 1 escapes the potential field's traps"
     Params = MPCParams
-    requires = frozenset({"map", "proximity", "scan"})
     formulation = "cost"
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:

@@ -84,7 +84,9 @@ class MPPI(Controller):
     name = "mppi"
     summary = "MPPI (Williams et al. 2017; Navigation2's MPPI controller), sampled rollouts"
     Params = MPPIParams
-    requires = frozenset({"scan"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         super().__init__(params, **overrides)

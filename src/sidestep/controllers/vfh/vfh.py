@@ -83,7 +83,9 @@ class VFHParams(GridParams):
 class _GridController(Controller):
     """Keeps the histogram grid; subclasses turn its active window into a direction."""
 
-    requires = frozenset({"scan"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

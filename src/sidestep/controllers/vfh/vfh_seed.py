@@ -64,7 +64,9 @@ class SeedVFH(Controller):
     name = "vfh_seed"
     summary = "The seed's VFH: free sensed angles with a safety contour, cost eq. 1.1, P law (§2.2)"
     Params = SeedVFHParams
-    requires = frozenset({"scan"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
     def reset(self, goal: np.ndarray, robot: object = None) -> None:
         super().reset(goal, robot)  # type: ignore[arg-type]

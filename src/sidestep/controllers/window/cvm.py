@@ -117,7 +117,6 @@ class CurvatureVelocity(DynamicWindow):
     name = "cvm"
     summary = "curvature-velocity method: circle obstacles, arcs scored by speed, dist, head (Simmons 1996)"
     Params = CurvatureVelocityParams
-    requires = frozenset({"scan"})
 
     def default_critics(self) -> list[Critic]:
         p = self.params

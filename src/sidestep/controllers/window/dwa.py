@@ -90,7 +90,9 @@ class DynamicWindow(Controller):
     name = "dwa"
     summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"
     Params = DynamicWindowParams
-    requires = frozenset({"scan"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
     def __init__(self, params: Any = None, *, critics: Sequence[Critic] | None = None,
                  **overrides: Any) -> None:

@@ -6,7 +6,8 @@ over an occupancy grid of what the robot has sensed so far (and an optional prio
     nf1(v, ω) = NF1(p) − min_k NF1(p_k)        (p_k: poses along the arc)
 
 so the window follows the free-space distance to the goal and leaves concave traps (a U-shaped
-obstacle) the plain window cannot see out of. The grid is the robot's configuration space: a
+obstacle) the plain window cannot see out of. With ``use_map`` the grid starts from the prior
+map (``Observation.map``) as well, so the wave goes round obstacles before they are sensed. The grid is the robot's configuration space: a
 cell is occupied iff its centre lies within the robot's radius of a sensed hit (exact, on
 ``resolution`` = 0.05 m cells, so every gap the robot fits through keeps free cells), and the
 8-connected wave never steps diagonally between two occupied cells
@@ -27,6 +28,7 @@ import numpy as np
 
 from ...params import param, params_model
 from ...planning import NavigationFunction, OccupancyGrid, configuration_space, nf1
+from ...world import World
 from ..base import Observation, register
 from .critics import Critic, DistCritic, NF1Critic, VelocityCritic
 from .dwa import DynamicWindow, DynamicWindowParams
@@ -45,6 +47,8 @@ class GlobalDynamicWindowParams(DynamicWindowParams):
     nf1_period: float = param(0.25, "the NF1 wavefront is redone at most this often (s) when "
                               "new cells were marked (the scan still decides admissibility)",
                               ge=0)
+    use_map: bool = param(False, "also read Observation.map (a World or an OccupancyGrid) and "
+                          "mark its obstacles in the grid before they are sensed")
 
 
 @register
@@ -54,11 +58,9 @@ class GlobalDynamicWindow(DynamicWindow):
     name = "global_dwa"
     summary = "global dynamic window: NF1 progress over a grid of sensed hits (Brock 1999)"
     Params = GlobalDynamicWindowParams
-    requires = frozenset({"scan", "map"})
-
     @property
     def needs(self) -> frozenset[str]:
-        return frozenset({"scan"})
+        return frozenset({"scan", "map"} if self.params.use_map else {"scan"})
 
     def default_critics(self) -> list[Critic]:
         p = self.params
@@ -85,7 +87,8 @@ class GlobalDynamicWindow(DynamicWindow):
         """A grid over the start–goal box grown by ``grid_margin`` and over the robot's
         surroundings grown by ``edge`` (by a further metre when the robot neared the old grid's
         edge, so it is not regrown every step), keeping every cell sensed so far and the prior
-        map's."""
+        map's: an OccupancyGrid's occupied cells, or a World's obstacles as configuration space
+        (the cells within the robot's radius + ``inflate`` of an obstacle grown by its margin)."""
         p = self.params
         lo = np.minimum(np.minimum(pose[:2], self.goal) - p.grid_margin,
                         pose[:2] - edge - (1.0 if self.grid is not None else 0.0))
@@ -95,6 +98,9 @@ class GlobalDynamicWindow(DynamicWindow):
             b = self._bounds()
             lo, hi = np.minimum(lo, b[:2]), np.maximum(hi, b[2:])
         grid = OccupancyGrid.empty((lo[0], lo[1], hi[0], hi[1]), p.resolution)
+        if isinstance(prior, World):
+            prior = OccupancyGrid.from_world(prior, p.resolution, (lo[0], lo[1], hi[0], hi[1]),
+                                             inflate=self.robot.radius + p.inflate)
         for known in (self.grid, prior if isinstance(prior, OccupancyGrid) else None):
             if known is not None and known.occupied.any():
                 rc = grid.cell(known.cell_centres()[known.occupied])
