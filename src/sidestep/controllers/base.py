@@ -132,7 +132,8 @@ class Controller:
         raise NotImplementedError
 
     def stats(self) -> dict[str, float]:
-        """Counters over the run so far (e.g. solver failures), added to the episode metrics."""
+        """Counters over the run so far (e.g. solver failures), added to the episode metrics;
+        asked after :meth:`reset`."""
         return {}
 
     # ------------------------------------------------------------------------------ helpers

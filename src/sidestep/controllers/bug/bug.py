@@ -120,6 +120,7 @@ class Bug1(BugBase):
         self.remaining = 0.0
         self.returned = 0.0
         self.prev_to_L = float("inf")
+        self.last = np.zeros(2)  # the previous position while returning to L
         self.perimeters: list[float] = []
 
     def step(self, obs: Observation, q: np.ndarray, pts: np.ndarray) -> np.ndarray:

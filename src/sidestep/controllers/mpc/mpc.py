@@ -115,13 +115,16 @@ class MPC(Controller):
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         super().__init__(params, **overrides)
         require("casadi", "mpc", f"controller {self.name!r}")  # now, not at the first solve
-        self._reset_memory()
+        # the solvers depend on the parameters only: they are built (and cached, per problem
+        # shape) at the first solve; the run state is created by reset
 
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({self.params.obstacles})  # "map", "proximity" or "scan"
 
-    def _reset_memory(self) -> None:
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        """Start a run: no previous plan, no multipliers, the counters at zero."""
+        super().reset(goal, robot)
         self._plan_u: np.ndarray | None = None  # (N, n_u) last accepted input sequence
         self._plan_age = 0.0  # s since that plan was computed
         self._lam: tuple[np.ndarray, np.ndarray] | None = None
@@ -129,10 +132,6 @@ class MPC(Controller):
                         "restarts": 0}
         self._iters = 0
         self._solve_s: list[float] = []
-
-    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
-        super().reset(goal, robot)
-        self._reset_memory()
 
     def stats(self) -> dict[str, float]:
         c = self._counts

@@ -88,26 +88,23 @@ class MPPI(Controller):
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
 
-    def __init__(self, params: Any = None, **overrides: Any) -> None:
-        super().__init__(params, **overrides)
-        self._clear()
-
-    def _clear(self) -> None:
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        """Start a run: the noise generator seeded again, a zero nominal sequence, no memory."""
+        super().reset(goal, robot)
         p = self.params
         self.rng = np.random.default_rng(p.seed)
         self.u_nom = np.zeros((p.time_steps, 2))
+        self.u_prev = np.zeros(2)  # the last applied (v, ω), for the smoothness term
+        self._t = 0.0
         self._grid: np.ndarray | None = None  # remembered hits, obstacle-distance resolution
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
+        self._D = self._stage_field = self._terminal_field = np.zeros(0)  # the cost fields
         self._dirty = True
         self._replans = 0
         self._fallbacks = 0
         self._refreshed_at = -np.inf
-
-    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
-        super().reset(goal, robot)
-        self._clear()
 
     def stats(self) -> dict[str, float]:
         return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks}

@@ -125,7 +125,9 @@ class CurvatureVelocity(DynamicWindow):
                 HeadCritic(p.t_c, p.alpha_head)]
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        """Start a run; the speed critic is made again for this robot's v_max."""
         super().reset(goal, robot)
+        self._circles = (np.zeros((0, 2)), np.zeros(0))  # the last scan's circles (robot frame)
         v_max = limits_of(self.dynamics)[1]
         self.critics = [SpeedCritic(v_max, c.weight) if isinstance(c, SpeedCritic) else c
                         for c in self.critics]

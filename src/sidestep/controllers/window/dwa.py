@@ -97,13 +97,18 @@ class DynamicWindow(Controller):
     def __init__(self, params: Any = None, *, critics: Sequence[Critic] | None = None,
                  **overrides: Any) -> None:
         super().__init__(params, **overrides)
+        # the critics are configuration (made from the parameters, or given), not run state:
+        # reset keeps them
         self.critics: list[Critic] = []
         for c in critics if critics is not None else self.default_critics():
             self.add_critic(c)
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        """Start a run: a new moving-obstacle tracker (when tracking), nothing tracked yet."""
         super().reset(goal, robot)
-        self.tracker: ObstacleTracker | None = None
+        p = self.params
+        self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
+        self._moving: MovingObstacles | None = None
 
     # ------------------------------------------------------------------------- critics
     def default_critics(self) -> list[Critic]:
@@ -166,10 +171,8 @@ class DynamicWindow(Controller):
 
     def moving(self, obs: Observation) -> MovingObstacles | None:
         """The moving obstacles tracked in the scans so far (none when tracking is off)."""
-        if not self.params.track_moving or obs.scan is None:
+        if self.tracker is None or obs.scan is None:
             return None
-        if getattr(self, "tracker", None) is None:
-            self.tracker = ObstacleTracker(min_speed=self.params.moving_speed)
         return self.tracker.update(obs.scan, obs.pose, obs.t)
 
     def cap(self, obs: Observation) -> float:

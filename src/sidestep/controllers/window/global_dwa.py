@@ -75,7 +75,7 @@ class GlobalDynamicWindow(DynamicWindow):
         self._nf1_t = -np.inf
 
     def stats(self) -> dict[str, float]:
-        return {"nf1_updates": float(getattr(self, "updates", 0))}
+        return {"nf1_updates": float(self.updates)}
 
     def _bounds(self) -> np.ndarray:
         g = self.grid
@@ -122,7 +122,7 @@ class GlobalDynamicWindow(DynamicWindow):
         g = self.grid
         if obs.scan is not None and obs.scan.hit.any():
             hits = obs.scan.points(pose)
-            moving = getattr(self, "_moving", None)
+            moving = self._moving
             if moving is not None and len(moving):  # moving discs would smear over the grid
                 hits = hits[~moving.moving_hits]
             new = configuration_space(g, hits, self.robot.radius + p.inflate)
