@@ -47,7 +47,7 @@ class SimConfig(Spec):
         ge=0,
     )
     record_scans: bool = param(True, "keep every scan in the episode (for plots)")
-    record_info: bool = param(False, "keep a copy of controller.info at every step")
+    record_info: bool = param(False, "keep controller.info (a new object each step) at every step")
     path_ratio: bool = param(
         False, "add path_length_ratio (path over the shortest disc path, computed once per world)"
     )
@@ -114,7 +114,9 @@ class Episode:
 
     Arrays: ``t`` (K+1,), ``x`` (K+1, 3), ``u`` (K, n_u) applied inputs, ``vw`` (K, 2) the same in
     unicycle terms (v, ω), ``compute_time`` (K,) seconds per controller call, ``clearance``
-    (K+1,) signed distance (m) from the robot's body to the nearest obstacle or agent.
+    (K+1,) signed distance (m) from the robot's body to the nearest obstacle or agent. With
+    ``SimConfig.record_info``, ``info`` (K,) holds ``controller.info`` of every step: a dataclass
+    of the controller's family (``dataclasses.asdict`` makes it a dict).
     """
 
     agent: str
@@ -134,7 +136,7 @@ class Episode:
     status: str
     reason: str
     scans: list[Scan] | None = None
-    info: list[dict[str, Any]] | None = None
+    info: list[Any] | None = None  # controller.info of every step (its family's dataclass)
     scenario: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -201,7 +203,7 @@ class _Track:
         self.ct: list[float] = []
         self.clear: list[float] = []
         self.scans: list[Scan] = []
-        self.infos: list[dict[str, Any]] = []
+        self.infos: list[Any] = []
         self.status = RUNNING
         self.reason = ""
         d = float(np.hypot(*(agent.goal - self.x[:2])))
@@ -342,7 +344,7 @@ class Simulator:
             if cfg.record_scans and scan is not None:
                 tr.scans.append(scan)
             if cfg.record_info:
-                tr.infos.append(dict(a.controller.info))
+                tr.infos.append(a.controller.info)  # made afresh by each compute: no copy
             tr.x = a.dynamics.step(tr.x, u, cfg.dt)
             tr.xs.append(tr.x.copy())
         self.t = round((self.k + 1) * cfg.dt, 12)

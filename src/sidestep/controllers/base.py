@@ -3,7 +3,8 @@
 A controller never reads the simulator: it sees an :class:`Observation` — exactly what a real
 robot has (a pose estimate, its velocity, a goal, a range scan, optionally proximity readings or
 a map) — and returns the input vector of its robot's dynamics. Its internals after each call
-are in ``controller.info`` for plots. Controllers are built by name from the registry with
+are in ``controller.info`` for plots: a dataclass of its family (``VFHInfo``, ``WindowInfo``,
+``MPCInfo``, ...), made afresh by every call. Controllers are built by name from the registry with
 validated parameters: an unknown parameter is an error that names it.
 """
 
@@ -75,8 +76,10 @@ class Controller:
     :mod:`sidestep.params`), ``supports`` (the dynamics models it drives, by scenario name),
     implement :meth:`compute` and, when they read more than the pose, velocity and goal, the
     :attr:`needs` property. :meth:`reset` is called with the goal and the robot before each run
-    and creates all of the controller's run state. :func:`sidestep.check_controller` tests the
-    whole contract."""
+    and creates all of the controller's run state; ``__init__`` builds only what depends on the
+    parameters alone. Each :meth:`compute` sets :attr:`info` to a new dataclass instance of its
+    family (None before the first call). :func:`sidestep.check_controller` tests the whole
+    contract."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
@@ -91,7 +94,7 @@ class Controller:
         if overrides:
             params = override_params(type(self), params, overrides)
         self.params = params
-        self.info: dict[str, Any] = {}
+        self.info: Any = None  # a dataclass instance, made afresh by each compute
         self.goal = np.zeros(2)
         self.robot = RobotModel(Unicycle())
 
@@ -107,7 +110,7 @@ class Controller:
         self.goal = np.asarray(goal, dtype=float)[:2].copy()
         if robot is not None:
             self.robot = robot
-        self.info = {}
+        self.info = None
 
     @property
     def needs(self) -> frozenset[str]:
@@ -122,7 +125,9 @@ class Controller:
 
         ``obs`` holds exactly what :attr:`needs` declares (a scan, proximity readings, a map)
         beside the pose, velocity and goal; it may come from the simulator, a ROS node or a log.
-        After the call :attr:`info` describes the controller's internals (for plots). Raise
+        After the call :attr:`info` is a new dataclass instance that describes the controller's
+        internals at this step (for plots; never changed afterwards, so a recorder keeps it
+        as it is). Raise
         :class:`ControllerFailure` (or :class:`GoalUnreachable`) to end a run with a reason::
 
             ctrl = sidestep.make("potential_field", sensing="scan")
