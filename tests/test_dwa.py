@@ -107,12 +107,12 @@ def test_scan_circles_cover_every_hit():
 def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scenario):
     ep, = sidestep.load(scenario).run(controller=name, seed=0, sim={"record_info": True, "t_max": 6})
     for u, info in zip(ep.vw, ep.info):
-        v0, v1, w0, w1 = info["window"]
-        l0, l1, m0, m1 = info["limits"]
+        v0, v1, w0, w1 = info.window
+        l0, l1, m0, m1 = info.limits
         assert v0 - 1e-12 <= u[0] <= v1 + 1e-12 and w0 - 1e-12 <= u[1] <= w1 + 1e-12
         assert l0 <= u[0] <= l1 and m0 <= u[1] <= m1
-        assert info["admissible_found"] and info["admissible"][info["choice_index"]]
-        d0, d1, e0, e1 = info["dynamic_window"]
+        assert info.admissible_found and info.admissible[info.choice_index]
+        d0, d1, e0, e1 = info.dynamic_window
         assert d0 - 1e-12 <= u[0] <= d1 + 1e-12 and e0 - 1e-12 <= u[1] <= e1 + 1e-12
 
 
@@ -196,13 +196,13 @@ def test_a_user_critic_changes_the_choice():
     custom.reset(a.goal, sidestep.RobotModel(a.dynamics, a.radius))
     custom.add_critic(TurnRight())
     custom.compute(obs)
-    w_lo = custom.info["window"][2]
-    assert plain.info["choice"][1] > w_lo + 0.05
-    assert custom.info["choice"][1] == pytest.approx(w_lo)
-    assert "turn_right" in custom.info["scores"]
+    w_lo = custom.info.window[2]
+    assert plain.info.choice[1] > w_lo + 0.05
+    assert custom.info.choice[1] == pytest.approx(w_lo)
+    assert "turn_right" in custom.info.scores
     custom.reweigh("turn_right", 0.0)
     custom.compute(obs)
-    assert custom.info["choice"] == pytest.approx(plain.info["choice"])
+    assert custom.info.choice == pytest.approx(plain.info.choice)
     with pytest.raises(ValueError):
         custom.add_critic(TurnRight())
     with pytest.raises(TypeError):
@@ -221,7 +221,7 @@ def test_critics_can_be_given_at_construction_and_params_are_validated():
 def test_global_window_builds_its_grid_from_what_it_senses():
     ep, = sidestep.load("u_trap").run(controller="global_dwa", seed=0,
                                       sim={"record_info": True, "t_max": 3})
-    nav = ep.info[-1]["nf1"]
+    nav = ep.info[-1].nf1
     occupied = nav.grid.cell_centres()[nav.grid.occupied]
     seen = np.vstack([s.points(x) for s, x in zip(ep.scans, ep.x)])
     d = np.hypot(occupied[:, None, 0] - seen[None, :, 0], occupied[:, None, 1] - seen[None, :, 1])
@@ -237,7 +237,7 @@ def test_global_window_reads_the_prior_map_only_with_use_map():
         sim = sc.simulator("global_dwa", {"use_map": use_map}, prior_map="world",
                            sim={"record_info": True, "t_max": 0.1})
         ep, = sim.run()
-        first[use_map] = int(ep.info[0]["nf1"].grid.occupied.sum())
+        first[use_map] = int(ep.info[0].nf1.grid.occupied.sum())
     assert first[True] > first[False]  # the U is in the grid before the scan reaches it
     ep, = sc.run("global_dwa", {"use_map": True}, prior_map="world")
     assert ep.status == "reached", ep.reason
@@ -250,7 +250,7 @@ def test_velocity_space_plots():
     fig = velocity_space.figure(ep, 40, sidestep.load("seed_bug").world())
     ax = fig.axes[0]
     star = [ln for ln in ax.lines if ln.get_marker() == "*"]
-    assert star and star[0].get_xdata()[0] == pytest.approx(ep.info[40]["choice"][1])
+    assert star and star[0].get_xdata()[0] == pytest.approx(ep.info[40].choice[1])
     assert len(fig.axes[1].lines) > 10  # the arcs (axes[2] is the colour bar)
 
 

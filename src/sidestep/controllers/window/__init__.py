@@ -7,14 +7,15 @@ from __future__ import annotations
 
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import Critic, DistCritic, HeadingCritic, NF1Critic, VelocityCritic, WindowContext
-from .cvm import CurvatureVelocity, CurvatureVelocityParams
-from .dwa import DynamicWindow, DynamicWindowParams, WindowParams
-from .global_dwa import GlobalDynamicWindow, GlobalDynamicWindowParams
+from .cvm import CurvatureVelocity, CurvatureVelocityInfo, CurvatureVelocityParams
+from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo, WindowParams
+from .global_dwa import GlobalDynamicWindow, GlobalDynamicWindowParams, GlobalWindowInfo
 from .velocity_window import Window, dynamic_window, limits_of
 
 __all__ = [
-    "Critic", "CurvatureVelocity", "CurvatureVelocityParams", "DistCritic", "DynamicWindow",
-    "DynamicWindowParams", "GlobalDynamicWindow", "GlobalDynamicWindowParams", "HeadingCritic",
-    "NF1Critic", "VelocityCritic", "Window", "WindowContext", "WindowParams", "arc_distance",
+    "Critic", "CurvatureVelocity", "CurvatureVelocityInfo", "CurvatureVelocityParams",
+    "DistCritic", "DynamicWindow", "DynamicWindowParams", "GlobalDynamicWindow",
+    "GlobalDynamicWindowParams", "GlobalWindowInfo", "HeadingCritic", "NF1Critic",
+    "VelocityCritic", "Window", "WindowContext", "WindowInfo", "WindowParams", "arc_distance",
     "arc_points", "arc_pose", "curvature", "dynamic_window", "limits_of", "ray_distance",
 ]

@@ -40,7 +40,7 @@ from ...params import param, params_model
 from ...perception import scan_circles
 from ..base import Observation, register
 from .critics import Critic, WindowContext
-from .dwa import DynamicWindow, WindowParams
+from .dwa import DynamicWindow, WindowInfo, WindowParams
 from .velocity_window import limits_of
 
 
@@ -93,6 +93,19 @@ class HeadCritic:
         pose = ctx.obs.pose
         bearing = np.arctan2(ctx.goal[1] - pose[1], ctx.goal[0] - pose[0]) - pose[2]
         return 1.0 - np.abs(wrap_angle(bearing - ctx.w * self.t_c)) / np.pi
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class CurvatureVelocityInfo(WindowInfo):
+    """:class:`~.dwa.WindowInfo` and the circle obstacles (robot frame, m) with their tangent
+    curvatures (seed fig. 1.5)."""
+
+    circles: np.ndarray  # (C, 2) centres of the circles fitted to the scan's runs
+    circle_radii: np.ndarray  # (C,) their radii (m)
+    grown_radii: np.ndarray  # (C,) grown by the robot's radius and the margin (m)
+    c_min: np.ndarray  # (C,) curvature (1/m) of the arc tangent on one side (NaN: holds the robot)
+    c_max: np.ndarray  # (C,) and on the other
+    curvature: np.ndarray  # (n_v, n_ω) ω/v of each pair (1/m; NaN where v = 0)
 
 
 @params_model
@@ -156,16 +169,14 @@ class CurvatureVelocity(DynamicWindow):
         jump by up to their radius between scans and leave no pair that stops in time."""
         return DynamicWindow.obstacles(self, obs, static)  # type: ignore[return-value]
 
-    def compute(self, obs: Observation) -> np.ndarray:
-        u = super().compute(obs)
+    def step_info(self, ctx: WindowContext, **fields: Any) -> CurvatureVelocityInfo:
         centres, radii = self._circles
         grown = radii + self.robot.radius + self.params.safety_margin
         c_min, c_max = tangent_curvatures(centres, grown)
-        self.info.update(circles=centres, circle_radii=radii, grown_radii=grown,
-                         c_min=c_min, c_max=c_max, curvature=self.info["w"] / np.where(
-                             self.info["v"] > 0, self.info["v"], np.nan))
-        return u
+        return CurvatureVelocityInfo(
+            **fields, circles=centres, circle_radii=radii, grown_radii=grown, c_min=c_min,
+            c_max=c_max, curvature=ctx.w / np.where(ctx.v > 0, ctx.v, np.nan))
 
 
-__all__ = ["CurvatureVelocity", "CurvatureVelocityParams", "tangent_curvatures", "SpeedCritic",
-           "LimitedDistCritic", "HeadCritic"]
+__all__ = ["CurvatureVelocity", "CurvatureVelocityInfo", "CurvatureVelocityParams",
+           "tangent_curvatures", "SpeedCritic", "LimitedDistCritic", "HeadCritic"]

@@ -31,7 +31,7 @@ arc, Simmons' L), so a long free arc does not outweigh the goal.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -81,6 +81,33 @@ class DynamicWindowParams(WindowParams):
     alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0)
     beta: float = param(1.0, "weight β of the dist term", ge=0)
     gamma: float = param(0.5, "weight γ of the velocity term", ge=0)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class WindowInfo:
+    """``controller.info`` of a window method at one step: the sampled velocity space, each
+    grid (n_v, n_ω) over its pairs (v, ω) in m/s and rad/s, and the pair chosen.
+    :class:`~.global_dwa.GlobalWindowInfo` and :class:`~.cvm.CurvatureVelocityInfo` add theirs."""
+
+    window: tuple[float, float, float, float]  # the sampled window (v_lo, v_hi, ω_lo, ω_hi)
+    dynamic_window: tuple[float, float, float, float]  # V_d, reachable within one period
+    limits: tuple[float, float, float, float]  # V_s, the robot's limits
+    v: np.ndarray  # (n_v, n_ω) speeds (m/s)
+    w: np.ndarray  # (n_v, n_ω) turn rates (rad/s)
+    dist: np.ndarray  # (n_v, n_ω) dist(v, ω): arc length (m) to the first obstacle, capped
+    admissible: np.ndarray  # (n_v, n_ω) bool: V_a, the robot can stop in time
+    scores: dict[str, np.ndarray]  # each critic's normalised score over the grid
+    weights: dict[str, float]  # each critic's weight
+    objective: np.ndarray  # (n_v, n_ω) G, the smoothed weighted sum
+    choice: tuple[float, float]  # the chosen (v, ω)
+    choice_index: tuple[int, int]  # its index in the grids
+    admissible_found: bool  # some pair was admissible (else: the hardest braking)
+    pose: np.ndarray  # (3,) the pose the arcs start from
+    horizon: float  # T (s)
+    arc_end: np.ndarray  # (n_v, n_ω, 3) poses reached after T or at the obstacle
+    arc: np.ndarray  # (M, 3) poses along the chosen arc
+    points: np.ndarray  # (N, 2) obstacle points (robot frame, m) of the dist test
+    moving: MovingObstacles | None  # the moving obstacles tracked (None when tracking is off)
 
 
 @register
@@ -247,31 +274,35 @@ class DynamicWindow(Controller):
             lowest = ctx.v == ctx.v.min()
             k = np.unravel_index(int(np.argmax(np.where(lowest, ctx.dist, -np.inf))), g.shape)
         v, w = float(ctx.v[k]), float(ctx.w[k])
-        self.info = {
-            "window": ctx.window.bounds,
-            "dynamic_window": ctx.window.dynamic,
-            "limits": ctx.window.limits,
-            "v": ctx.v,
-            "w": ctx.w,
-            "dist": ctx.dist,
-            "admissible": ctx.admissible,
-            "scores": scores,
-            "weights": {c.name: c.weight for c in self.critics},
-            "objective": g,
-            "choice": (v, w),
-            "choice_index": (int(k[0]), int(k[1])),
-            "admissible_found": found,
-            "pose": obs.pose.copy(),
-            "horizon": ctx.horizon,
-            "arc_end": ctx.end,
-            "arc": arc_points(obs.pose, v, w, float(min(ctx.horizon, ctx.dist[k] / v)) if v > 0
-                              else ctx.horizon),
-            "points": ctx.points,
-            "moving": self._moving,
-        }
-        if ctx.navigation is not None:
-            self.info["nf1"] = ctx.navigation
+        self.info = self.step_info(
+            ctx,
+            window=ctx.window.bounds,
+            dynamic_window=ctx.window.dynamic,
+            limits=ctx.window.limits,
+            v=ctx.v,
+            w=ctx.w,
+            dist=ctx.dist,
+            admissible=ctx.admissible,
+            scores=scores,
+            weights={c.name: c.weight for c in self.critics},
+            objective=g,
+            choice=(v, w),
+            choice_index=(int(k[0]), int(k[1])),
+            admissible_found=found,
+            pose=obs.pose.copy(),
+            horizon=ctx.horizon,
+            arc_end=ctx.end,
+            arc=arc_points(obs.pose, v, w, float(min(ctx.horizon, ctx.dist[k] / v)) if v > 0
+                           else ctx.horizon),
+            points=ctx.points,
+            moving=self._moving,
+        )
         return self.drive(obs, v, w)
 
+    def step_info(self, ctx: WindowContext, **fields: Any) -> WindowInfo:
+        """This step's info from the fields every window method has (a member that reports
+        more returns its own subclass)."""
+        return WindowInfo(**fields)
 
-__all__ = ["DynamicWindow", "DynamicWindowParams", "WindowParams"]
+
+__all__ = ["DynamicWindow", "DynamicWindowParams", "WindowInfo", "WindowParams"]

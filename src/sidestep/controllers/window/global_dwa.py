@@ -22,6 +22,7 @@ redone at most every ``nf1_period`` s.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -30,8 +31,15 @@ from ...params import param, params_model
 from ...planning import NavigationFunction, OccupancyGrid, configuration_space, nf1
 from ...world import World
 from ..base import Observation, register
-from .critics import Critic, DistCritic, NF1Critic, VelocityCritic
-from .dwa import DynamicWindow, DynamicWindowParams
+from .critics import Critic, DistCritic, NF1Critic, VelocityCritic, WindowContext
+from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class GlobalWindowInfo(WindowInfo):
+    """:class:`~.dwa.WindowInfo` and the navigation function the ``nf1`` critic scored."""
+
+    nf1: NavigationFunction  # NF1 (m) over the robot's occupancy grid (``nf1.grid``)
 
 
 @params_model
@@ -76,6 +84,10 @@ class GlobalDynamicWindow(DynamicWindow):
 
     def stats(self) -> dict[str, float]:
         return {"nf1_updates": float(self.updates)}
+
+    def step_info(self, ctx: WindowContext, **fields: Any) -> GlobalWindowInfo:
+        assert ctx.navigation is not None
+        return GlobalWindowInfo(**fields, nf1=ctx.navigation)
 
     def _bounds(self) -> np.ndarray:
         g = self.grid
@@ -138,4 +150,4 @@ class GlobalDynamicWindow(DynamicWindow):
         return self.nav
 
 
-__all__ = ["GlobalDynamicWindow", "GlobalDynamicWindowParams"]
+__all__ = ["GlobalDynamicWindow", "GlobalDynamicWindowParams", "GlobalWindowInfo"]
