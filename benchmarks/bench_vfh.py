@@ -114,7 +114,7 @@ def main() -> None:
     obs_star = observation("vfh_dead_end", [-1.2, 0.0, 0.0], 2.5)
     star = warmed("vfh_star", obs_star, n_g=3)
     t_star = median_ms(lambda: star.compute(obs_star), 100)
-    nodes = len(star.info["tree"]["xy"]) - 1
+    nodes = len(star.info.tree.xy) - 1
     rows.append((f"vfh_star step, n_g = 3 ({nodes} nodes)", t_star, None, 5.0))
 
     p = plus.params

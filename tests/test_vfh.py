@@ -109,13 +109,13 @@ def test_chosen_direction_lies_in_a_free_sector(boxes: list, theta: float, goal_
         for _ in range(4):  # let the certainty values build up
             c.compute(obs)
             info = c.info
-            k = info["chosen_sector"]
+            k = info.chosen_sector
             if k is None:
-                assert len(info["candidates"]) == 0
-                assert name == "vfh_seed" or info["blocked"].all()
+                assert len(info.candidates) == 0
+                assert name == "vfh_seed" or info.blocked.all()
             else:
-                assert not info["blocked"][k], name
-                assert info["chosen"] == pytest.approx(float(info["sector_angles"][k]))
+                assert not info.blocked[k], name
+                assert info.chosen == pytest.approx(float(info.sector_angles[k]))
 
 
 # ------------------------------------------------------------------------------ closed loop
@@ -132,10 +132,10 @@ def test_vfh_plus_never_steers_into_a_masked_sector() -> None:
     ep = sim.run()[0]
     assert ep.reached
     for x, info in zip(ep.x, ep.info):
-        k = info["chosen_sector"]
-        assert k is not None and not info["masked"][k]
-        rel = wrap_angle(info["chosen"] - x[2])
-        assert info["phi_right"] - 1e-9 <= rel <= info["phi_left"] + 1e-9
+        k = info.chosen_sector
+        assert k is not None and not info.masked[k]
+        rel = wrap_angle(info.chosen - x[2])
+        assert info.phi_right - 1e-9 <= rel <= info.phi_left + 1e-9
 
 
 def test_bicycle_turning_radius_masks_what_vfh_takes() -> None:
@@ -150,17 +150,17 @@ def test_bicycle_turning_radius_masks_what_vfh_takes() -> None:
         c.reset(goal, robot)
         for _ in range(6):
             c.compute(obs)
-        chosen[name] = dict(c.info)
-    k_vfh = chosen["vfh"]["chosen_sector"]
+        chosen[name] = c.info
+    k_vfh = chosen["vfh"].chosen_sector
     assert k_vfh == sector_of(np.pi / 2, 72)  # plain VFH heads for the goal, 90° to the left
     plus = chosen["vfh_plus"]
-    assert plus["turning_radius"] == pytest.approx(Bicycle(wheelbase=0.5, max_steer=0.5).min_turning_radius)
-    assert not plus["binary"][k_vfh]  # no obstacle there...
-    assert plus["masked"][k_vfh]  # ...but the Ackermann steering cannot turn into it
-    assert not plus["masked"][plus["chosen_sector"]]
-    assert plus["chosen_sector"] != k_vfh
+    assert plus.turning_radius == pytest.approx(Bicycle(wheelbase=0.5, max_steer=0.5).min_turning_radius)
+    assert not plus.binary[k_vfh]  # no obstacle there...
+    assert plus.masked[k_vfh]  # ...but the Ackermann steering cannot turn into it
+    assert not plus.masked[plus.chosen_sector]
+    assert plus.chosen_sector != k_vfh
     # a unicycle at the same speed turns tightly enough: the direction is open to it
-    assert not chosen["vfh_plus_unicycle"]["masked"][k_vfh]
+    assert not chosen["vfh_plus_unicycle"].masked[k_vfh]
 
 
 def test_masked_histogram_blocks_beyond_the_limits() -> None:
@@ -182,13 +182,13 @@ def test_vfh_star_tree_starts_with_the_chosen_direction() -> None:
     sim = sidestep.load("vfh_dead_end").simulator(controller="vfh_star", sim={"record_info": True, "t_max": 3.0})
     ep = sim.run()[0]
     for info in ep.info:
-        tree = info["tree"]
-        assert tree["depth"].max() <= 3
-        path = tree["path"]
-        assert tree["parent"][path[0]] == 0
-        assert tree["sector"][path[0]] == info["chosen_sector"]
-        assert info["chosen_sector"] in info["candidates"]
-        assert np.all(np.diff(tree["depth"][path]) >= 1)
+        tree = info.tree
+        assert tree.depth.max() <= 3
+        path = tree.path
+        assert tree.parent[path[0]] == 0
+        assert tree.sector[path[0]] == info.chosen_sector
+        assert info.chosen_sector in info.candidates
+        assert np.all(np.diff(tree.depth[path]) >= 1)
 
 
 # ---------------------------------------------------------------------------------- memory
@@ -216,9 +216,9 @@ def test_memory_stays_bounded_over_a_long_run(name: str) -> None:
     sim = Simulator(World(posts), [agent], SimConfig(dt=0.05, t_max=60.0, record_info=True))
     ep = sim.run()[0]
     assert ep.reached
-    shapes = {info["grid_shape"] for info in ep.info}
+    shapes = {info.grid_shape for info in ep.info}
     assert shapes == {(101, 101)}
-    origins = np.array([info["grid_origin"] for info in ep.info])
+    origins = np.array([info.grid_origin for info in ep.info])
     assert origins[:, 0].max() - origins[:, 0].min() > 101 * 0.1  # it scrolled past its size
 
 
@@ -232,7 +232,7 @@ def test_figures_draw_histogram_and_rotational_command(tmp_path) -> None:
         ep = sim.run()[0]
         fig = figure_histogram(ep, sim.world, at=2.0)
         polar = fig.axes[1]
-        assert len(polar.patches) == len(ep.info[40]["sector_angles"])  # one bar per sector
+        assert len(polar.patches) == len(ep.info[40].sector_angles)  # one bar per sector
         ax = plot_omega(ep)
         assert np.allclose(ax.lines[0].get_ydata(), ep.vw[:, 1])
         ax.figure.clf()

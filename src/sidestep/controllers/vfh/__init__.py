@@ -5,9 +5,11 @@
 from __future__ import annotations
 
 from .grid import HistogramGrid
-from .vfh import VFH, VFHParams, VFHPlus, VFHPlusParams
-from .vfh_seed import SeedVFH, SeedVFHParams
-from .vfh_star import VFHStar, VFHStarParams
+from .vfh import (VFH, GridHistogramInfo, HistogramInfo, VFHInfo, VFHParams, VFHPlus, VFHPlusInfo,
+                  VFHPlusParams)
+from .vfh_seed import SeedVFH, SeedVFHInfo, SeedVFHParams
+from .vfh_star import LookAheadTree, VFHStar, VFHStarInfo, VFHStarParams
 
-__all__ = ["HistogramGrid", "SeedVFH", "SeedVFHParams", "VFH", "VFHParams", "VFHPlus",
-           "VFHPlusParams", "VFHStar", "VFHStarParams"]
+__all__ = ["GridHistogramInfo", "HistogramGrid", "HistogramInfo", "LookAheadTree", "SeedVFH",
+           "SeedVFHInfo", "SeedVFHParams", "VFH", "VFHInfo", "VFHParams", "VFHPlus", "VFHPlusInfo",
+           "VFHPlusParams", "VFHStar", "VFHStarInfo", "VFHStarParams"]

@@ -79,6 +79,53 @@ class VFHParams(GridParams):
     h_m: float = param(600.0, "density h_m at which the speed drops to V_min", gt=0)
 
 
+# ------------------------------------------------------------------------------------ info
+@dataclass(frozen=True, eq=False, kw_only=True)
+class HistogramInfo:
+    """``controller.info`` of every member of the VFH family at one step: the polar histogram
+    of n sectors (world directions) and the choice made on it."""
+
+    sector_angles: np.ndarray  # (n,) world direction (rad) of each sector
+    histogram: np.ndarray  # (n,) H: VFH's density, VFH+'s primary H^p, the seed's ranges (m)
+    threshold: float  # the level at which a sector is blocked (τ, τ_high, or the free range, m)
+    blocked: np.ndarray  # (n,) bool: the sectors not open to the robot
+    target_sector: int  # k_t, the sector toward the goal
+    candidates: np.ndarray  # (m,) int: the candidate sectors
+    chosen_sector: int | None  # the sector steered to; None when none is free
+    chosen: float | None  # its world direction (rad)
+    speed: float  # the commanded speed (m/s)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class GridHistogramInfo(HistogramInfo):
+    """:class:`HistogramInfo` of a member built on the histogram grid (vfh, vfh_plus, vfh_star)."""
+
+    grid_shape: tuple[int, int]  # the histogram grid (cells); fixed, it scrolls
+    grid_origin: np.ndarray  # (2,) world position (m) of its corner
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class VFHInfo(GridHistogramInfo):
+    """``controller.info`` of :class:`VFH`: ``histogram`` is H, thresholded once smoothed."""
+
+    smoothed: np.ndarray  # (n,) H', the smoothed histogram compared with τ = ``threshold``
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class VFHPlusInfo(GridHistogramInfo):
+    """``controller.info`` of :class:`VFHPlus`: ``histogram`` is the primary H^p, ``blocked``
+    the masked histogram, ``threshold`` τ_high."""
+
+    binary: np.ndarray  # (n,) bool H^b, the hysteresis of τ_low, τ_high
+    masked: np.ndarray  # (n,) bool H^m: H^b and what the robot cannot turn into
+    tau_low: float
+    tau_high: float
+    phi_right: float  # the right and left turning limits φ_r, φ_l (rad, robot frame)
+    phi_left: float
+    turning_radius: float  # r (m) of the trajectory circles of the mask
+    costs: np.ndarray  # (m,) g(c) of each candidate (eq. 1.1)
+
+
 # ------------------------------------------------------------------------------ the grid base
 class _GridController(Controller):
     """Keeps the histogram grid; subclasses turn its active window into a direction."""
@@ -104,8 +151,10 @@ class _GridController(Controller):
         d = self.goal - obs.pose[:2]
         return int(sector_of(np.arctan2(d[1], d[0]), self.params.sectors))
 
-    def command(self, obs: Observation, k: int | None, h_ahead: float, h_m: float) -> np.ndarray:
-        """Steer toward sector k at the density-reduced speed; turn in place without one."""
+    def command(self, obs: Observation, k: int | None, h_ahead: float, h_m: float
+                ) -> tuple[np.ndarray, float]:
+        """Steer toward sector k at the density-reduced speed; turn in place without one. The
+        input and the speed (m/s)."""
         p = self.params
         dyn = self.dynamics
         v_max = min(p.max_speed, float(getattr(dyn, "max_speed", p.max_speed)))
@@ -113,15 +162,13 @@ class _GridController(Controller):
         if k is None:  # no free valley: stop and turn toward the goal side
             d = self.goal - obs.pose[:2]
             err = wrap_angle(np.arctan2(d[1], d[0]) - obs.pose[2])
-            self.info["speed"] = 0.0
-            return self.drive(obs, 0.0, float(np.sign(err) or 1.0) * w_max)
+            return self.drive(obs, 0.0, float(np.sign(err) or 1.0) * w_max), 0.0
         heading = k * TWO_PI / p.sectors
         omega = float(np.clip(p.k_omega * wrap_angle(heading - obs.pose[2]), -w_max, w_max))
         v = min(density_speed(v_max, p.min_speed, h_ahead, h_m, omega, w_max), v_max)
         dist = float(np.hypot(*(self.goal - obs.pose[:2])))
         v = min(v, max(dist, p.min_speed))  # arrive rather than overshoot
-        self.info["speed"] = v
-        return self.steer(obs, v, heading, p.k_omega)
+        return self.steer(obs, v, heading, p.k_omega), v
 
 
 @register
@@ -142,22 +189,16 @@ class VFH(_GridController):
         k_t = self.goal_sector(obs)
         k = vfh_steering(blocked, k_t, p.s_max)
         sectors = np.arange(p.sectors) * TWO_PI / p.sectors
-        self.info = {
-            "sector_angles": sectors,
-            "histogram": h,
-            "smoothed": h_s,
-            "threshold": p.threshold,
-            "blocked": blocked,
-            "target_sector": k_t,
-            "candidates": np.array([] if k is None else [k], int),
-            "chosen_sector": k,
-            "chosen": None if k is None else float(sectors[k]),
-            "grid_shape": self.grid.cv.shape,
-            "grid_origin": self.grid.origin.copy(),
-        }
         self.k_prev = k
         k_c = int(sector_of(obs.pose[2], p.sectors))
-        return self.command(obs, k, float(h_s[k_c]), p.h_m)
+        u, v = self.command(obs, k, float(h_s[k_c]), p.h_m)
+        self.info = VFHInfo(
+            sector_angles=sectors, histogram=h, smoothed=h_s, threshold=p.threshold,
+            blocked=blocked, target_sector=k_t, candidates=np.array([] if k is None else [k], int),
+            chosen_sector=k, chosen=None if k is None else float(sectors[k]), speed=v,
+            grid_shape=self.grid.cv.shape, grid_origin=self.grid.origin.copy(),
+        )
+        return u
 
 
 # ---------------------------------------------------------------------------------- VFH+
@@ -220,6 +261,7 @@ class _VFHPlusBase(_GridController):
         return cand, cost
 
     def stage_info(self, hm: MaskedHistogram) -> dict[str, Any]:
+        """The fields of :class:`VFHPlusInfo` that come from the histogram stages."""
         p = self.params
         return {
             "sector_angles": np.arange(p.sectors) * TWO_PI / p.sectors,
@@ -256,13 +298,14 @@ class VFHPlus(_VFHPlusBase):
         k_theta = int(sector_of(theta, p.sectors))
         cand, cost = self.choose(hm.masked, k_t, k_theta, self.k_prev)
         k = int(cand[np.argmin(cost)]) if len(cand) else None
-        self.info = self.stage_info(hm)
-        self.info.update(
-            target_sector=k_t, candidates=cand, costs=cost, chosen_sector=k,
-            chosen=None if k is None else float(k * TWO_PI / p.sectors),
-        )
         self.k_prev = k
-        return self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
+        u, v = self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
+        self.info = VFHPlusInfo(
+            **self.stage_info(hm), target_sector=k_t, candidates=cand, costs=cost,
+            chosen_sector=k, chosen=None if k is None else float(k * TWO_PI / p.sectors), speed=v,
+        )
+        return u
 
 
-__all__ = ["VFH", "VFHPlus", "VFHParams", "VFHPlusParams", "GridParams", "MaskedHistogram"]
+__all__ = ["VFH", "VFHPlus", "VFHParams", "VFHPlusParams", "GridParams", "MaskedHistogram",
+           "HistogramInfo", "GridHistogramInfo", "VFHInfo", "VFHPlusInfo"]

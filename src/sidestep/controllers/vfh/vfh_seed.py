@@ -28,6 +28,7 @@ import numpy as np
 from ...params import Spec, param, params_model
 from ...geometry import wrap_angle
 from ..base import Controller, Observation, register
+from .vfh import HistogramInfo
 
 
 def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float) -> np.ndarray:
@@ -42,6 +43,15 @@ def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range:
     ahead = (e < r_s) & (s + r_s > 0)
     contact = np.where(ahead, np.maximum(contact, 0.0), np.inf)
     return np.minimum(contact.min(axis=1), max_range)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SeedVFHInfo(HistogramInfo):
+    """``controller.info`` of :class:`SeedVFH`: one sector per beam, ``histogram`` the scan's
+    ranges (m), ``threshold`` the free distance a direction needs (m)."""
+
+    free_distance: np.ndarray  # (n,) D(α_i) (m) with the safety contour
+    costs: np.ndarray  # (m,) G_i of each candidate (eq. 1.1)
 
 
 @params_model
@@ -89,28 +99,24 @@ class SeedVFH(Controller):
         cost = p.a * np.abs(wrap_angle(world[cand] - alpha_goal)) + p.b * np.abs(scan.angles[cand])
         if self.previous is not None:
             cost = cost + p.c * np.abs(wrap_angle(world[cand] - self.previous))
-        self.info = {
-            "sector_angles": world,
-            "histogram": scan.ranges.copy(),
-            "free_distance": dist,
-            "threshold": min(scan.max_range, rho),
-            "blocked": ~free,
-            "target_sector": int(np.argmin(np.abs(wrap_angle(world - alpha_goal)))),
-            "candidates": cand,
-            "costs": cost,
-        }
+        fields = dict(
+            sector_angles=world, histogram=scan.ranges.copy(), free_distance=dist,
+            threshold=min(scan.max_range, rho), blocked=~free,
+            target_sector=int(np.argmin(np.abs(wrap_angle(world - alpha_goal)))),
+            candidates=cand, costs=cost,
+        )
         if len(cand) == 0:  # nothing free: stop and turn toward the longest free distance
             i = int(np.argmax(dist))
-            self.info.update(chosen_sector=None, chosen=None)
+            self.info = SeedVFHInfo(**fields, chosen_sector=None, chosen=None, speed=0.0)
             w = float(np.sign(scan.angles[i]) or 1.0) * float(getattr(self.dynamics, "max_omega", 2.0))
             return self.drive(obs, 0.0, w)
         i = int(cand[np.argmin(cost)])
         chosen = float(world[i])
         self.previous = chosen
-        self.info.update(chosen_sector=i, chosen=chosen)
         err = float(wrap_angle(chosen - theta))
         v = p.k_v * rho * (max(0.0, np.cos(err)) if p.heading_gate else 1.0)
+        self.info = SeedVFHInfo(**fields, chosen_sector=i, chosen=chosen, speed=v)
         return self.steer(obs, v, chosen, p.k_omega)
 
 
-__all__ = ["SeedVFH", "SeedVFHParams", "free_distance"]
+__all__ = ["SeedVFH", "SeedVFHInfo", "SeedVFHParams", "free_distance"]

@@ -29,14 +29,36 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import Observation, register
 from .histogram import TWO_PI, sector_distance, sector_of
-from .vfh import VFHPlusParams, _VFHPlusBase
+from .vfh import VFHPlusInfo, VFHPlusParams, _VFHPlusBase
+
+
+@dataclass(frozen=True, eq=False)
+class LookAheadTree:
+    """The searched look-ahead tree of one step, one entry per node, the root (the robot) first."""
+
+    xy: np.ndarray  # (K, 2) projected positions (m)
+    sector: np.ndarray  # (K,) int: the sector that reached each node (−1 at the root)
+    depth: np.ndarray  # (K,) int: projected steps from the robot
+    parent: np.ndarray  # (K,) int: index of the parent (−1 at the root)
+    g: np.ndarray  # (K,) cost so far
+    f: np.ndarray  # (K,) g + h
+    expanded: np.ndarray  # (K,) bool
+    path: np.ndarray  # the nodes of the chosen branch, root excluded
+    reached_depth: bool  # the chosen branch reaches n_g (or the goal)
+    first: int | None  # the branch's first sector: the direction steered; None without one
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class VFHStarInfo(VFHPlusInfo):
+    """``controller.info`` of :class:`VFHStar`: VFH+'s of the robot's pose, and the tree."""
+
+    tree: LookAheadTree
 
 
 @params_model
@@ -70,16 +92,16 @@ class VFHStar(_VFHPlusBase):
         k_theta = int(sector_of(theta, n))
         cand, cost = self.choose(hm.masked, k_t, k_theta, self.k_prev)
         tree = self.search(obs.pose[:2].astype(float), cand, cost, v)
-        k = tree["first"]
-        self.info = self.stage_info(hm)
-        self.info.update(
-            target_sector=k_t, candidates=cand, costs=cost, chosen_sector=k,
-            chosen=None if k is None else float(k * TWO_PI / n), tree=tree,
-        )
+        k = tree.first
         self.k_prev = k
-        return self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
+        u, speed = self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
+        self.info = VFHStarInfo(
+            **self.stage_info(hm), target_sector=k_t, candidates=cand, costs=cost, chosen_sector=k,
+            chosen=None if k is None else float(k * TWO_PI / n), speed=speed, tree=tree,
+        )
+        return u
 
-    def search(self, xy: np.ndarray, cand: np.ndarray, cost: np.ndarray, v: float) -> dict[str, Any]:
+    def search(self, xy: np.ndarray, cand: np.ndarray, cost: np.ndarray, v: float) -> LookAheadTree:
         """A* over the look-ahead tree; returns the nodes and the first direction of the best
         branch (``first``, None without candidates)."""
         p = self.params
@@ -146,7 +168,7 @@ class VFHStar(_VFHPlusBase):
         )
         self._add(tree, i, c, step_cost)
 
-    def _branch(self, tree: "_Tree", goal_node: int) -> dict[str, Any]:
+    def _branch(self, tree: "_Tree", goal_node: int) -> LookAheadTree:
         """The tree's arrays and the branch to ``goal_node`` (when no branch reached n_g: the
         deepest, cheapest node found)."""
         p = self.params
@@ -161,18 +183,18 @@ class VFHStar(_VFHPlusBase):
             path.append(i)
             i = tree.parent[i]
         path.reverse()
-        return {
-            "xy": np.array(tree.pos),
-            "sector": np.array(tree.sector),
-            "depth": depth_a,
-            "parent": np.array(tree.parent),
-            "g": np.array(tree.g),
-            "f": f,
-            "expanded": np.array(tree.expanded),
-            "path": np.array(path, int),
-            "reached_depth": goal_node > 0 and tree.depth[goal_node] >= p.n_g,
-            "first": tree.sector[path[0]] if path else None,
-        }
+        return LookAheadTree(
+            xy=np.array(tree.pos),
+            sector=np.array(tree.sector),
+            depth=depth_a,
+            parent=np.array(tree.parent),
+            g=np.array(tree.g),
+            f=f,
+            expanded=np.array(tree.expanded),
+            path=np.array(path, int),
+            reached_depth=bool(goal_node > 0 and tree.depth[goal_node] >= p.n_g),
+            first=tree.sector[path[0]] if path else None,
+        )
 
 
 class _Tree:
@@ -190,4 +212,4 @@ class _Tree:
         self.heap: list[tuple[float, int]] = []
 
 
-__all__ = ["VFHStar", "VFHStarParams"]
+__all__ = ["VFHStar", "VFHStarInfo", "VFHStarParams", "LookAheadTree"]
