@@ -100,10 +100,10 @@ def test_boundary_following_keeps_its_clearance(controller: str, scenario: str) 
 def test_bug2_leaves_only_on_the_m_line(scenario: str, dynamics: str) -> None:
     (ep,), _ = run(scenario, "bug2", dynamics)
     info = ep.info[-1]
-    start, goal = np.array(info["m_line"][0]), np.array(info["m_line"][1])
+    start, goal = np.array(info.m_line[0]), np.array(info.m_line[1])
     tol = make("bug2").params.mline_tolerance + 1.0 * ep.dt  # one step at 1 m/s
-    assert info["leave_points"], "Bug2 never left a boundary"
-    for lp in info["leave_points"]:
+    assert info.leave_points, "Bug2 never left a boundary"
+    for lp in info.leave_points:
         off, along = mline_offset(np.array(lp), start, goal)
         assert abs(off) <= tol and 0.0 <= along <= 1.0
         assert np.hypot(*(np.array(lp) - goal)) < np.hypot(*(start - goal))
@@ -115,12 +115,12 @@ def test_bug1_path_is_at_least_one_perimeter_of_each_obstacle_it_meets(scenario:
     (ep,), world = run(scenario, "bug1", dynamics)
     assert ep.reached
     info = ep.info[-1]
-    met = {_obstacle_met(world, h) for h in info["hit_points"]}
+    met = {_obstacle_met(world, h) for h in info.hit_points}
     perimeter = sum(shapely.Polygon(world.obstacles[i].shape.vertices).length for i in met)
     assert met and ep.metrics()["path_length"] >= perimeter
     # and each circumnavigation (one per hit point) is longer than that obstacle's sensed boundary
-    assert len(info["perimeters"]) == len(info["hit_points"])
-    for loop, h in zip(info["perimeters"], info["hit_points"]):
+    assert len(info.perimeters) == len(info.hit_points)
+    for loop, h in zip(info.perimeters, info.hit_points):
         o = world.obstacles[_obstacle_met(world, h)]
         assert loop >= shapely.Polygon(o.shape.vertices).buffer(o.margin).length
 
@@ -140,9 +140,9 @@ def test_the_seeds_literal_rule_loops_in_the_u_trap() -> None:
 
 def test_the_seeds_bug_follows_the_side_with_fewer_obstructed_beams() -> None:
     (ep,), _ = run("seed_bug", "bug_seed")
-    first = next(i for i in ep.info if i["mode"] == "obstacle_following")
+    first = next(i for i in ep.info if i.mode == "obstacle_following")
     # the rectangle is centred below the start-goal line: more of it on the right
-    assert first["side"] == "right"
+    assert first.side == "right"
 
 
 # ---------------------------------------------------------------------------- sensing
@@ -159,11 +159,11 @@ def test_noise_and_dropouts_do_not_make_any_bug_collide_on_seed_bug(controller: 
 @pytest.mark.parametrize("controller", BUGS)
 def test_info_holds_mode_hit_and_leave_points(controller: str) -> None:
     (ep,), _ = run("seed_bug", controller)
-    modes = {i["mode"] for i in ep.info}
+    modes = {i.mode for i in ep.info}
     assert len(modes) >= 2
     last = ep.info[-1]
-    assert len(last["hit_points"]) >= 1 and len(last["leave_points"]) >= 1
-    assert all(np.all(np.isfinite(p)) for p in last["hit_points"])
+    assert len(last.hit_points) >= 1 and len(last.leave_points) >= 1
+    assert all(np.all(np.isfinite(p)) for p in last.hit_points)
 
 
 def test_plot_colours_the_path_by_mode() -> None:

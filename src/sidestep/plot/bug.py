@@ -1,7 +1,8 @@
 """Bug figures: the path coloured by the state machine's mode (the seed's fig. 2.1 made
 visible), with the hit points H_i, the leave points L_i and, for Bug2, the m-line.
 
-Needs an episode run with ``sim={"record_info": True}`` so that the mode of every step is kept.
+Needs an episode run with ``sim={"record_info": True}`` so that the mode of every step is kept
+(each step's :class:`~sidestep.controllers.bug.BugInfo`).
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def mode_masks(episode: "Episode") -> list[tuple[np.ndarray, str, str]]:
     position belongs to a mode when the step leaving it or the step reaching it was in it."""
     if not episode.info:
         raise ValueError("the episode has no recorded info: run it with sim={'record_info': True}")
-    modes = np.array([str(i.get("mode", "")) for i in episode.info])
+    modes = np.array([str(i.mode) for i in episode.info])
     n = len(episode.x)
     out = []
     for i, m in enumerate(dict.fromkeys(modes)):
@@ -54,14 +55,14 @@ def plot_bug(
     """The trajectory coloured by mode, hit points (×) and leave points (◆) marked."""
     ax = _axes(ax)
     plot_episode(episode, world, ax, rays_at=rays_at, title=title, segments=mode_masks(episode))
-    last: dict[str, Any] = episode.info[-1] if episode.info else {}
-    hits = np.array(last.get("hit_points", ()), dtype=float).reshape(-1, 2)
-    leaves = np.array(last.get("leave_points", ()), dtype=float).reshape(-1, 2)
+    last = episode.info[-1] if episode.info else None
+    hits = np.array(getattr(last, "hit_points", ()), dtype=float).reshape(-1, 2)
+    leaves = np.array(getattr(last, "leave_points", ()), dtype=float).reshape(-1, 2)
     if len(hits):
         ax.plot(*hits.T, "x", color="tab:red", ms=9, mew=2.2, label="hit points")
     if len(leaves):
         ax.plot(*leaves.T, "D", color="tab:green", ms=7, mec="k", label="leave points")
-    mline = last.get("m_line")
+    mline = getattr(last, "m_line", None)  # Bug2's
     if mline is not None and mline[0] is not None:
         (x0, y0), (x1, y1) = mline
         ax.plot([x0, x1], [y0, y1], ":", color="0.4", lw=1, label="m-line")

@@ -3,10 +3,11 @@ and the seed's own Bug (:mod:`.bug_seed`), on the scan follower of :mod:`.follow
 
 from __future__ import annotations
 
-from .bug import Bug1, Bug1Params, Bug2, Bug2Params, BugParams
-from .bug_seed import BugSeed, BugSeedParams
-from .follow import BugBase, FollowParams, mline_offset
-from .tangent_bug import TangentBug, TangentBugParams
+from .bug import Bug1, Bug1Info, Bug1Params, Bug2, Bug2Info, Bug2Params, BugParams
+from .bug_seed import BugSeed, BugSeedInfo, BugSeedParams
+from .follow import BugBase, BugInfo, FollowParams, mline_offset
+from .tangent_bug import TangentBug, TangentBugInfo, TangentBugParams
 
-__all__ = ["Bug1", "Bug1Params", "Bug2", "Bug2Params", "BugBase", "BugParams", "BugSeed",
-           "BugSeedParams", "FollowParams", "TangentBug", "TangentBugParams", "mline_offset"]
+__all__ = ["Bug1", "Bug1Info", "Bug1Params", "Bug2", "Bug2Info", "Bug2Params", "BugBase",
+           "BugInfo", "BugParams", "BugSeed", "BugSeedInfo", "BugSeedParams", "FollowParams",
+           "TangentBug", "TangentBugInfo", "TangentBugParams", "mline_offset"]

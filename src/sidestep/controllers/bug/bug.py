@@ -22,13 +22,32 @@ Both run on the boundary follower and hit test of :mod:`.follow`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from ...params import param, params_model
 from ..base import GoalUnreachable, Observation, register
-from .follow import BOUNDARY_FOLLOWING, MOTION_TO_GOAL, RETURNING, BugBase, FollowParams, mline_offset
+from .follow import (BOUNDARY_FOLLOWING, MOTION_TO_GOAL, RETURNING, BugBase, BugInfo, FollowParams,
+                     mline_offset)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Bug2Info(BugInfo):
+    """:class:`~.follow.BugInfo` and the m-line."""
+
+    m_line: tuple  # ((x, y) of the start, or None before the first step; (x, y) of the goal)
+    d_hit: float  # ‖H_i − q_goal‖ (m) of the last hit point (inf before the first)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Bug1Info(BugInfo):
+    """:class:`~.follow.BugInfo` and the point L_i closest to the goal."""
+
+    L: tuple[float, float]  # L_i, the boundary point closest to the goal so far
+    d_L: float  # ‖L_i − q_goal‖ (m)
+    perimeters: tuple[float, ...]  # length (m) of every full loop round an obstacle
 
 
 @params_model
@@ -62,6 +81,7 @@ class Bug2(BugBase):
     name = "bug2"
     summary = "Bug2 (Lumelsky & Stepanov 1987): follow a boundary until the m-line is met closer"
     Params = Bug2Params
+    Info = Bug2Info
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
@@ -110,6 +130,7 @@ class Bug1(BugBase):
     name = "bug1"
     summary = "Bug1 (Lumelsky & Stepanov 1987): circumnavigate, leave from the closest point"
     Params = Bug1Params
+    Info = Bug1Info
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
@@ -165,4 +186,4 @@ class Bug1(BugBase):
         return {"L": tuple(self.L), "d_L": self.d_L, "perimeters": tuple(self.perimeters)}
 
 
-__all__ = ["Bug1", "Bug2", "BugParams", "Bug1Params", "Bug2Params"]
+__all__ = ["Bug1", "Bug2", "BugParams", "Bug1Params", "Bug2Params", "Bug1Info", "Bug2Info"]

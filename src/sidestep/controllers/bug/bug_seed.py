@@ -34,7 +34,7 @@ import numpy as np
 from ...params import Spec, param, params_model
 from ...geometry import wrap_angle
 from ..base import Observation, register
-from .follow import BugBase, FollowParams, corridor_distance
+from .follow import BugBase, BugInfo, FollowParams, corridor_distance
 
 GOAL_TRACKING = "goal_tracking"
 OBSTACLE_FOLLOWING = "obstacle_following"
@@ -58,6 +58,13 @@ class BugSeedParams(FollowParams):
     )
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class BugSeedInfo(BugInfo):
+    """:class:`~.follow.BugInfo` and, while following, the closest return's bearing."""
+
+    bearing: float | None = None  # φ (rad) of the closest return from the reference heading
+
+
 @register
 class BugSeed(BugBase):
     """The seed's Bug: goal tracking and obstacle following, closest return kept at ±90°."""
@@ -65,6 +72,7 @@ class BugSeed(BugBase):
     name = "bug_seed"
     summary = "the seed's Bug (§2.1.1-2.1.2): track the goal, keep the obstacle at ±90°, leave at edges"
     Params = BugSeedParams
+    Info = BugSeedInfo
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
@@ -120,7 +128,7 @@ class BugSeed(BugBase):
         else:
             err = s * min(0.0, s * phi - (np.pi / 2 + gamma))
         self.heading_ref = float(wrap_angle(self.heading_ref + err))
-        self.info.update(closest=pts[k], bearing=phi, boundary_clearance=rho)
+        self.now.update(closest=pts[k], bearing=phi, boundary_clearance=rho)
         return self.go(obs, pts, self.heading_ref, p.follow_speed)
 
     def _track(self, q: np.ndarray, obs: Observation, pts: np.ndarray, to_goal: float, d: float) -> np.ndarray:
@@ -129,4 +137,4 @@ class BugSeed(BugBase):
         return self.go(obs, pts, to_goal, min(self.params.speed, d))
 
 
-__all__ = ["BugSeed", "BugSeedParams", "GOAL_TRACKING", "OBSTACLE_FOLLOWING"]
+__all__ = ["BugSeed", "BugSeedInfo", "BugSeedParams", "GOAL_TRACKING", "OBSTACLE_FOLLOWING"]

@@ -26,7 +26,7 @@ within a corridor of half-width r + d_f/2 closer than ``hit_distance`` (clearanc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -135,6 +135,23 @@ class LoopWatch:
         return self.away and d < self.tolerance
 
 
+# ------------------------------------------------------------------------ info
+@dataclass(frozen=True, eq=False, kw_only=True)
+class BugInfo:
+    """``controller.info`` of a Bug at one step (world frame, m and rad). The members add their
+    own fields (:class:`~.bug.Bug1Info`, :class:`~.bug.Bug2Info`, :class:`~.bug_seed.BugSeedInfo`,
+    :class:`~.tangent_bug.TangentBugInfo`)."""
+
+    mode: str  # the state of the machine after this step (motion_to_goal, boundary_following, ...)
+    side: str  # "left" or "right": the side the followed obstacle is kept on
+    hit_points: tuple[tuple[float, float], ...]  # H_i so far
+    leave_points: tuple[tuple[float, float], ...]  # L_i so far
+    heading: float | None = None  # ψ (rad) steered to
+    clearance_ahead: float | None = None  # clearance (m) straight ahead of the motion
+    closest: np.ndarray | None = None  # (2,) the followed boundary's closest return, if following
+    boundary_clearance: float | None = None  # its clearance from the robot's body (m)
+
+
 # ------------------------------------------------------------------------ parameters
 @params_model
 class FollowParams(Spec):
@@ -161,8 +178,11 @@ class FollowParams(Spec):
 
 # ------------------------------------------------------------------------ the common machine
 class BugBase(Controller):
-    """What every Bug shares: the hit test, the speed law and the boundary follower."""
+    """What every Bug shares: the hit test, the speed law and the boundary follower. A step
+    gathers its figures in ``self.now`` (go, follow and the members' ``step`` write there) and
+    ends as a new ``Info`` with the members' :meth:`extra`."""
 
+    Info: ClassVar[type[BugInfo]] = BugInfo
     params: Any
 
     @property
@@ -178,6 +198,7 @@ class BugBase(Controller):
         self.leave_points: list[tuple[float, float]] = []
         self.last_heading: float | None = None
         self.watch = LoopWatch(self.params.loop_tolerance, np.zeros(2))  # replaced at each hit
+        self.now: dict[str, Any] = {}  # this step's figures for info
 
     @property
     def holonomic(self) -> bool:
@@ -210,8 +231,7 @@ class BugBase(Controller):
         if not self.holonomic:
             speed *= max(0.0, float(np.cos(heading - obs.pose[2])))
         self.last_heading = heading
-        self.info["heading"] = heading
-        self.info["clearance_ahead"] = ahead
+        self.now.update(heading=heading, clearance_ahead=ahead)
         return self.steer(obs, speed, heading, p.k_omega)
 
     def to_goal(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
@@ -234,8 +254,7 @@ class BugBase(Controller):
             heading = free_heading(q, pts, n, self.sigma, r + clear, p.lookahead)
             if heading is not None:
                 break
-        self.info["closest"] = closest
-        self.info["boundary_clearance"] = dist - r
+        self.now.update(closest=closest, boundary_clearance=dist - r)
         if abs(dist - r - p.follow_distance) < 0.05:
             self.watch.arm(q)
         if heading is None:  # boxed in: turn on the spot, away from the boundary
@@ -266,16 +285,17 @@ class BugBase(Controller):
         self.mode = MOTION_TO_GOAL
 
     def publish(self, **extra: Any) -> None:
-        self.info.update(
+        self.info = self.Info(
             mode=self.mode,
             side="left" if self.sigma > 0 else "right",
             hit_points=tuple(self.hit_points),
             leave_points=tuple(self.leave_points),
+            **self.now,
             **extra,
         )
 
     def compute(self, obs: Observation) -> np.ndarray:
-        self.info = {}
+        self.now = {}
         q = obs.pose[:2].copy()
         if self.start is None:
             self.start = q.copy()
@@ -292,6 +312,7 @@ class BugBase(Controller):
 
 
 __all__ = [
-    "BugBase", "FollowParams", "LoopWatch", "corridor_distance", "closest_return", "free_heading",
+    "BugBase", "BugInfo", "FollowParams", "LoopWatch", "corridor_distance", "closest_return",
+    "free_heading",
     "mline_offset", "scan_points", "MOTION_TO_GOAL", "BOUNDARY_FOLLOWING", "RETURNING",
 ]

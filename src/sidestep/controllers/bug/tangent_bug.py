@@ -30,7 +30,7 @@ import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import GoalUnreachable, Observation, register
-from .follow import BOUNDARY_FOLLOWING, BugBase, FollowParams, corridor_distance
+from .follow import BOUNDARY_FOLLOWING, BugBase, BugInfo, FollowParams, corridor_distance
 
 
 def endpoints(
@@ -85,6 +85,18 @@ class TangentBugParams(FollowParams):
     )
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class TangentBugInfo(BugInfo):
+    """:class:`~.follow.BugInfo` and the figures of the mode the step ended in: d_reach and
+    d_followed while following a boundary, the subgoals and h in motion-to-goal."""
+
+    d_reach: float | None = None  # ‖q_goal − q‖ − t (m)
+    d_followed: float | None = None  # least distance (m) to the goal of the followed boundary
+    endpoints: np.ndarray | None = None  # (K, 2) the subgoals O'_i (none when the goal is in view)
+    h: float | None = None  # heuristic distance (m) of the way taken
+    h_best: float | None = None  # its best value so far (m)
+
+
 @register
 class TangentBug(BugBase):
     """TangentBug: the local tangent graph of the scan, boundary following at local minima."""
@@ -92,6 +104,7 @@ class TangentBug(BugBase):
     name = "tangent_bug"
     summary = "TangentBug (Kamon, Rivlin & Rimon 1998): tangent graph of the scan, d_reach < d_followed"
     Params = TangentBugParams
+    Info = TangentBugInfo
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
@@ -129,11 +142,11 @@ class TangentBug(BugBase):
             t = min(d, max(0.0, ahead - r - p.follow_distance)) if not free_to_goal else reach
             d_reach = d - t
             u = self.follow(obs, pts)
-            if "closest" in self.info and obs.scan is not None:
+            if "closest" in self.now and obs.scan is not None:
                 # the followed boundary: the continuous stretch of returns holding the closest one
                 scan = obs.scan
                 lab = segment_labels(scan.ranges, scan.hit, p.jump, p.rel_jump)[scan.hit]
-                k = int(np.argmin(np.hypot(*(pts - self.info["closest"]).T)))
+                k = int(np.argmin(np.hypot(*(pts - self.now["closest"]).T)))
                 followed = pts[lab == lab[k]]
                 self.d_followed = min(self.d_followed, float(np.min(np.hypot(*(followed - self.goal).T))))
             self.tangent = {"d_reach": d_reach, "d_followed": self.d_followed}
@@ -147,7 +160,7 @@ class TangentBug(BugBase):
             self.leave(q)
             self.d_leave = d_reach
             self.h_best = float("inf")
-            self.info = {}
+            self.now = {}  # what the follower found is not this step's any more
         # motion-to-goal through the local tangent graph
         if free_to_goal:
             heading, h, side = to_goal, d, 0
@@ -175,4 +188,5 @@ class TangentBug(BugBase):
         return dict(self.tangent)
 
 
-__all__ = ["TangentBug", "TangentBugParams", "endpoints", "segment_labels", "band_free"]
+__all__ = ["TangentBug", "TangentBugInfo", "TangentBugParams", "endpoints", "segment_labels",
+           "band_free"]
