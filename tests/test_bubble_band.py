@@ -33,7 +33,7 @@ def assert_band_free_and_connected(ep, world: World, max_range: float) -> None:
     are known only within sensor range, so only bubbles there are checked against them."""
     static = World(world.static).geometry(0.0, inflated=True)
     for k, info in enumerate(ep.info):
-        b, rho = info["band"], info["radii"]
+        b, rho = info.band, info.radii
         assert b is not None and len(b) == len(rho) >= 1
         assert np.all(rho > 0)
         assert np.all(clearance(b, static) - ep.radius >= rho - 1e-9), f"step {k}"
@@ -57,9 +57,9 @@ def test_band_bends_around_moving_obstacles_on_crossing() -> None:
     _, sim, ep = run_builtin("crossing")
     assert ep.reached
     # the initial band is straight (nothing moving is in the map); later bands leave the line
-    assert np.abs(ep.info[0]["band"][:, 1]).max() < 0.1
-    assert max(np.abs(info["band"][:, 1]).max() for info in ep.info) > 0.5
-    assert any(len(info["unmapped_hits"]) for info in ep.info)
+    assert np.abs(ep.info[0].band[:, 1]).max() < 0.1
+    assert max(np.abs(info.band[:, 1]).max() for info in ep.info) > 0.5
+    assert any(len(info.unmapped_hits) for info in ep.info)
 
 
 def test_path_length_on_seed_multi_within_15_percent_of_shortest() -> None:
@@ -84,7 +84,7 @@ def _dropped(walls: list, drop: Circle):
 def test_dropped_obstacle_with_room_deforms_the_band_without_replanning() -> None:
     ep, world = _dropped([], Circle((0.0, 0.1), 0.3))
     # the first band runs straight through the unmapped disc
-    first = ep.info[0]["band"]
+    first = ep.info[0].band
     assert clearance(first, world.geometry(0.0)).min() < 0 or abs(first[:, 1]).max() < 0.05
     assert ep.reached and ep.clearance.min() > 0
     assert ep.extra["replans"] == 1  # the initial plan only
@@ -115,11 +115,11 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
         ep, = sim.run()
         assert ep.reached
         geom = sim.world.geometry(0.0, inflated=True)
-        means[key] = np.mean([info["radii"].mean() for info in ep.info])
+        means[key] = np.mean([info.radii.mean() for info in ep.info])
         if key == "footprint":
             v = np.asarray(fp)
             for info in ep.info:
-                b, rho, th = info["band"], info["radii"], info["headings"]
+                b, rho, th = info.band, info.radii, info.headings
                 c, s = np.cos(th)[:, None], np.sin(th)[:, None]
                 corners = b[:, None] + np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], -1)
                 edges_cl = segment_clearance(corners.reshape(-1, 2),
@@ -148,7 +148,7 @@ def test_info_and_plot() -> None:
     _, sim, ep = run_builtin("seed_bug")
     info = ep.info[10]
     for key in ("band", "radii", "f_contraction", "f_repulsion", "path", "target"):
-        assert key in info
-    assert info["f_contraction"].shape == info["band"].shape
+        assert hasattr(info, key)
+    assert info.f_contraction.shape == info.band.shape
     ax = plot_band_episode(ep, sim.world, at=(0.0, 3.0), forces=True)
     assert len(ax.collections) >= 2

@@ -1,10 +1,11 @@
 """Bubble-band figures: the band (bubble discs and their centres) at chosen instants over the
-trajectory, as in the seed's figure 1.4. Reads ``controller.info`` recorded in the episode
-(run with ``sim={"record_info": True}``)."""
+trajectory, as in the seed's figure 1.4. Reads ``controller.info`` (a
+:class:`~sidestep.controllers.band.BandInfo`) recorded in the episode (run with
+``sim={"record_info": True}``)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
@@ -13,11 +14,12 @@ from . import _axes, plot_episode
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
+    from ..controllers.band import BandInfo
     from ..sim import Episode
     from ..world import World
 
 
-def plot_band(info: Mapping[str, Any], ax: "Axes | None" = None, colour: str = "tab:blue",
+def plot_band(info: "BandInfo", ax: "Axes | None" = None, colour: str = "tab:blue",
               forces: bool = False, label: str | None = None) -> "Axes":
     """One band: every bubble as a disc of its free radius, the centres joined; with
     ``forces`` the contraction (green) and repulsion (red) force arrows."""
@@ -25,15 +27,14 @@ def plot_band(info: Mapping[str, Any], ax: "Axes | None" = None, colour: str = "
     from matplotlib.patches import Circle
 
     ax = _axes(ax)
-    band, radii = info.get("band"), info.get("radii")
+    band, radii = info.band, info.radii
     if band is None or len(band) == 0:
         return ax
     discs = [Circle(tuple(c), r) for c, r in zip(band, np.maximum(radii, 0.0))]
     ax.add_collection(PatchCollection(discs, facecolor=colour, edgecolor=colour, alpha=0.12, lw=0.6))
     ax.plot(band[:, 0], band[:, 1], ".-", color=colour, lw=1.0, ms=3, label=label)
     if forces:
-        for key, c in (("f_contraction", "tab:green"), ("f_repulsion", "tab:red")):
-            f = np.asarray(info.get(key, np.zeros((0, 2))))
+        for f, c in ((info.f_contraction, "tab:green"), (info.f_repulsion, "tab:red")):
             if len(f) == len(band):
                 ax.quiver(band[:, 0], band[:, 1], f[:, 0], f[:, 1], color=c, angles="xy",
                           scale_units="xy", scale=8.0, width=0.003)

@@ -4,7 +4,7 @@
 
 from __future__ import annotations
 
-from .bubble_band import BubbleBand, BubbleBandParams
+from .bubble_band import BandInfo, BubbleBand, BubbleBandParams
 from .field import BandField
 
-__all__ = ["BandField", "BubbleBand", "BubbleBandParams"]
+__all__ = ["BandField", "BandInfo", "BubbleBand", "BubbleBandParams"]

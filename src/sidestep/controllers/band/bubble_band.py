@@ -55,6 +55,24 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class BandInfo:
+    """``controller.info`` of :class:`BubbleBand` at one step (world frame, m)."""
+
+    band: np.ndarray | None  # (N, 2) bubble centres, the robot's first; None without a path
+    radii: np.ndarray  # (N,) their free radii ρ_i
+    headings: np.ndarray | None  # (N,) body heading (rad) at each bubble (a polygonal footprint)
+    f_contraction: np.ndarray  # (N, 2) the contraction force f_c of the last relaxation
+    f_repulsion: np.ndarray  # (N, 2) the repulsion f_r of the last relaxation
+    path: np.ndarray | None  # (M, 2) the A* path the band was last planned on
+    unmapped_hits: np.ndarray  # (K, 2) scan returns the map does not explain
+    target: np.ndarray | None  # (2,) the look-ahead point steered to
+    broken: bool  # the band broke this step (and was planned again)
+    replanned: bool  # a path was planned this step
+    deformed: bool  # colliding bubbles were pushed aside this step
+    replans: int  # paths planned in this run
+
+
 @params_model
 class BubbleBandParams(Spec):
     resolution: float = param(0.05, "cell size of the distance field and the planning grid (m)", gt=0)
@@ -367,20 +385,20 @@ class BubbleBand(Controller):
                     self.plan(p)
                     self.f_c = self.f_r = np.zeros_like(self.band)
         target, heading = self._lookahead(p)
-        self.info = {
-            "band": None if self.band is None else self.band.copy(),
-            "radii": self.radii.copy(),
-            "headings": None if self.band is None else self._headings(self.band),
-            "f_contraction": np.array(self.f_c),
-            "f_repulsion": np.array(self.f_r),
-            "path": None if self.path is None else self.path,
-            "unmapped_hits": self.field.hits,
-            "target": target,
-            "broken": broken,
-            "replanned": replanned,
-            "deformed": self._deformed if not replanned else False,
-            "replans": self.replans,
-        }
+        self.info = BandInfo(
+            band=None if self.band is None else self.band.copy(),
+            radii=self.radii.copy(),
+            headings=None if self.band is None else self._headings(self.band),
+            f_contraction=np.array(self.f_c),
+            f_repulsion=np.array(self.f_r),
+            path=self.path,
+            unmapped_hits=self.field.hits,
+            target=target,
+            broken=broken,
+            replanned=replanned,
+            deformed=self._deformed if not replanned else False,
+            replans=self.replans,
+        )
         if target is None:
             return self.drive(obs, 0.0, 0.0)
         alpha = float(wrap_angle(heading - obs.pose[2]))
