@@ -87,8 +87,8 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
         t0 = time.perf_counter()
         c.compute(o)
         times.append(time.perf_counter() - t0)
-        failures += not c.info["success"]
-        iters += c.info["iterations"]
+        failures += not c.info.success
+        iters += c.info.iterations
     return np.array(times) * 1e3, failures, iters / len(obs_list)
 
 

@@ -56,9 +56,9 @@ def test_horizon_one_is_the_potential_field(scenario: str, obstacles: str) -> No
             c.reset(goal, robot)
         pf.compute(obs)
         mpc.compute(obs)
-        move = mpc.info["predicted"][1, :2] - pose[:2]
-        force = pf.info["force"]
-        assert mpc.info["success"], mpc.info["status"]
+        move = mpc.info.predicted[1, :2] - pose[:2]
+        force = pf.info.force
+        assert mpc.info.success, mpc.info.status
         cosines.append(float(move @ force / (np.linalg.norm(move) * np.linalg.norm(force))))
     assert min(cosines) >= 0.99
 
@@ -81,11 +81,11 @@ def test_info_and_plot() -> None:
     sc = sidestep.load("corridor")
     ep = sc.run(controller="mpc", params={"horizon": 6}, sim={"record_info": True, "t_max": 3.0})[0]
     info = ep.info[10]
-    assert info["predicted"].shape == (7, 3) and info["inputs"].shape == (6, 2)
-    assert set(info["cost"]) == {"goal", "repulsion", "input", "rate", "terminal", "slack"}
-    assert info["success"] and info["fallback"] is None
+    assert info.predicted.shape == (7, 3) and info.inputs.shape == (6, 2)
+    assert set(info.cost) == {"goal", "repulsion", "input", "rate", "terminal", "slack"}
+    assert info.success and info.fallback is None
     # the plan starts at the pose the controller saw
-    assert np.allclose(info["predicted"][0], ep.x[10])
+    assert np.allclose(info.predicted[0], ep.x[10])
     ax = plot_horizons(ep, sc.world(0), at=[0.0, 1.0, 2.0])
     assert len(ax.lines) >= 4
     plot_cost_terms(ep)
@@ -100,17 +100,17 @@ def test_solver_failure_falls_back_to_the_shifted_plan_then_stops(solver: str) -
     c.reset(goal, robot)
     obs = _obs(world, [-4.0, 0.0, 0.0], goal)
     c.compute(obs)
-    assert c.info["success"]
-    plan = c.info["inputs"].copy()
+    assert c.info.success
+    plan = c.info.inputs.copy()
     # one iteration to an unreachable tolerance: every solve now hits the iteration limit (a
     # warm start from the optimum alone can converge in one iteration to the default tolerance)
     c.params = dataclasses.replace(c.params, max_iter=1, tol=1e-14)
     u = c.compute(obs)
-    assert not c.info["success"] and c.info["fallback"] == "shifted"
+    assert not c.info.success and c.info.fallback == "shifted"
     assert np.allclose(u, plan[0])  # 0.05 s into a 0.4 s step: still the first input
     for _ in range(60):  # the whole 2.4 s plan is used up after 48 calls of 0.05 s
         u = c.compute(obs)
-    assert c.info["fallback"] == "stop" and np.allclose(u, 0.0)
+    assert c.info.fallback == "stop" and np.allclose(u, 0.0)
     s = c.stats()
     assert s["mpc_failures"] == 61 and s["mpc_fallback_shifted"] >= 40 and s["mpc_fallback_stop"] >= 1
 
@@ -124,7 +124,7 @@ def test_nan_obstacles_never_crash(solver: str) -> None:
                       dt=0.05, proximity=prox)
     u = c.compute(obs)
     assert np.all(np.isfinite(u)) and np.allclose(u, 0.0)
-    assert c.info["fallback"] == "stop" and c.stats()["mpc_failures"] == 1
+    assert c.info.fallback == "stop" and c.stats()["mpc_failures"] == 1
 
 
 def test_other_obstacle_sources_and_constrained_formulation() -> None:

@@ -187,15 +187,15 @@ def test_a_saddle_point_is_left() -> None:
     obs = Observation(t=0.0, pose=np.zeros(3), velocity=np.array([0.5, 0.0]), goal=goal, dt=0.05,
                       proximity=prox)
     c.compute(obs)
-    assert c.info["success"] and c.info["status"] == "success"
-    w = c.info["inputs"][:, 1]
+    assert c.info.success and c.info.status == "success"
+    w = c.info.inputs[:, 1]
     assert np.abs(w).max() > 0.1  # it turned
-    assert np.abs(c.info["predicted"][:, 1]).max() > 0.2  # and passes beside the disc
+    assert np.abs(c.info.predicted[:, 1]).max() > 0.2  # and passes beside the disc
     # the straight plan at full speed, the stationary point it left, costs more
     straight = make("mpc", horizon=6, restarts=False, solver="ddp", omega_max=1e-9)
     straight.reset(goal, RobotModel(Unicycle(), radius=0.15))
     straight.compute(obs)
-    assert sum(c.info["cost"].values()) < sum(straight.info["cost"].values()) - 1e-3
+    assert sum(c.info.cost.values()) < sum(straight.info.cost.values()) - 1e-3
 
 
 def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:

@@ -66,7 +66,7 @@ def test_update_is_the_softmin_of_the_noise() -> None:
     obs = _obs(world, [-4.0, 0.0, 0.0], goal)
     state = c.rng.bit_generator.state
     c.compute(obs)
-    best = c.info["best"]
+    best = c.info.best
     c2 = make("mppi", samples=200, time_steps=20, temperature=1e-6, gamma=0.0)
     c2.reset(goal, RobotModel(Unicycle(), radius=0.15))
     c2.rng.bit_generator.state = state
@@ -74,7 +74,7 @@ def test_update_is_the_softmin_of_the_noise() -> None:
     # the nominal sequence (shifted by one step) rolls out onto the best sample from its x_1
     nominal = c2.rollout(best[1], c2.u_nom[:-1][None])[0]
     assert np.allclose(nominal, best[1:], atol=1e-9)
-    assert 0.99 <= c.info["weights_ess"] <= 1.01
+    assert 0.99 <= c.info.weights_ess <= 1.01
 
 
 def test_parameters_are_validated() -> None:

@@ -49,8 +49,8 @@ def test_potential_field_is_stuck_in_the_papers_traps(name):
     # the seed's mechanism: the resultant force vanishes (eqs. 6, 7), with the attraction and
     # the repulsion parallel and opposite
     last = ep.info[-1]
-    f_att, f_rep = last["f_att"], last["f_rep"]
-    assert np.linalg.norm(last["force"]) < 0.05 * np.linalg.norm(f_att)
+    f_att, f_rep = last.f_att, last.f_rep
+    assert np.linalg.norm(last.force) < 0.05 * np.linalg.norm(f_att)
     cos = f_att @ f_rep / (np.linalg.norm(f_att) * np.linalg.norm(f_rep))
     assert cos < -0.99
     # it stopped in front of the obstacles, on the start-goal line

@@ -3,7 +3,8 @@ part of every method) and Khatib's potential field (:mod:`.potential_field`)."""
 
 from __future__ import annotations
 
-from .goal import GoalParams, GoalSeeker
-from .potential_field import PotentialField, PotentialFieldParams
+from .goal import GoalInfo, GoalParams, GoalSeeker
+from .potential_field import PotentialField, PotentialFieldInfo, PotentialFieldParams
 
-__all__ = ["GoalParams", "GoalSeeker", "PotentialField", "PotentialFieldParams"]
+__all__ = ["GoalInfo", "GoalParams", "GoalSeeker", "PotentialField", "PotentialFieldInfo",
+           "PotentialFieldParams"]

@@ -23,6 +23,14 @@ class GoalParams(Spec):
     k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·θ_err", gt=0)
 
 
+@dataclass(frozen=True)
+class GoalInfo:
+    """``controller.info`` of :class:`GoalSeeker` at one step."""
+
+    distance: float  # ‖x_t − x‖ (m) to the goal
+    heading: float  # world direction (rad) to the goal
+
+
 @register
 class GoalSeeker(Controller):
     """P controller toward the goal (paper eq. 2)."""
@@ -36,5 +44,5 @@ class GoalSeeker(Controller):
         delta = self.goal - obs.pose[:2]
         rho = float(np.hypot(*delta))
         heading = float(np.arctan2(delta[1], delta[0]))
-        self.info = {"distance": rho, "heading": heading}
+        self.info = GoalInfo(distance=rho, heading=heading)
         return self.steer(obs, p.k_v * rho, heading, p.k_omega)

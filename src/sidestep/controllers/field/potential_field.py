@@ -43,6 +43,20 @@ def attractive_force(q: np.ndarray, q_t: np.ndarray, k_att: float) -> np.ndarray
     return -k_att * (q - q_t)
 
 
+@dataclass(frozen=True, eq=False)
+class PotentialFieldInfo:
+    """``controller.info`` of :class:`PotentialField` at one step (world frame; forces per unit
+    mass, m/s²)."""
+
+    f_att: np.ndarray  # (2,) F_att = −k_att (q − q_t)
+    f_rep: np.ndarray  # (2,) Σ_i F_rep,i
+    force: np.ndarray  # (2,) F_t = F_att + F_rep = −∇U_t
+    heading: float  # ∠F_t (rad), the direction the robot steers to
+    u_att: float  # U_att(q) = ½ k_att ρ_t²
+    u_rep: float  # Σ_i U_rep,i(q)
+    obstacle_points: np.ndarray  # (M, 2) the closest obstacle points q_i used (m)
+
+
 @params_model
 class PotentialFieldParams(Spec):
     k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", gt=0)
@@ -96,15 +110,12 @@ class PotentialField(Controller):
         f_rep = repulsive_force(q, q_i, rho_i, p.k_rep, p.rho_0)
         force = f_att + f_rep
         heading = float(np.arctan2(force[1], force[0]))
-        self.info = {
-            "f_att": f_att,
-            "f_rep": f_rep,
-            "force": force,
-            "heading": heading,
-            "u_att": 0.5 * p.k_att * float(np.sum((q - self.goal) ** 2)),
-            "u_rep": float(np.sum(repulsive_potential(rho_i, p.k_rep, p.rho_0))),
-            "obstacle_points": q_i,
-        }
+        self.info = PotentialFieldInfo(
+            f_att=f_att, f_rep=f_rep, force=force, heading=heading,
+            u_att=0.5 * p.k_att * float(np.sum((q - self.goal) ** 2)),
+            u_rep=float(np.sum(repulsive_potential(rho_i, p.k_rep, p.rho_0))),
+            obstacle_points=q_i,
+        )
         speed = p.k_v * float(np.linalg.norm(force))
         if p.heading_gate:
             speed *= max(0.0, float(np.cos(heading - obs.pose[2])))

@@ -5,7 +5,8 @@ repulsive field."""
 
 from __future__ import annotations
 
-from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCParams
-from .mppi import MPPI, MPPIParams
+from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCInfo, MPCParams
+from .mppi import MPPI, MPPIInfo, MPPIParams
 
-__all__ = ["MPC", "MPCConstrained", "MPCConstrainedParams", "MPCParams", "MPPI", "MPPIParams"]
+__all__ = ["MPC", "MPCConstrained", "MPCConstrainedParams", "MPCInfo", "MPCParams", "MPPI",
+           "MPPIInfo", "MPPIParams"]

@@ -38,6 +38,7 @@ starts are :mod:`.plans`.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -52,6 +53,25 @@ from .problem import OcpParameters, OcpShape, OcpWeights, SolveResult
 
 _STOP = np.zeros(2)
 _GOOD = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "success", "Success"}
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MPCInfo:
+    """``controller.info`` of :class:`MPC` and :class:`MPCConstrained` at one step: the plan
+    followed (the solution, or a fallback) and how the solve went."""
+
+    predicted: np.ndarray  # (N+1, 3) predicted states (m, m, rad), x_0 the current pose
+    inputs: np.ndarray  # (N, 2) planned inputs (v, ω), or (v_x, v_y) on a single integrator
+    cost: dict[str, float]  # goal, repulsion, input, rate, terminal, slack (NaN on a fallback)
+    status: str  # the solver's return status
+    success: bool  # the solve succeeded (its plan is followed)
+    fallback: str | None  # "shifted" (the previous plan, shifted), "stop", or None
+    iterations: int  # solver iterations, restarts included
+    restarts: int  # solves from the detour guesses
+    solve_time: float  # wall time (s) of all the solves
+    obstacle_points: np.ndarray  # (J, 2) disc obstacle centres (world frame, m), closest first
+    obstacle_radii: np.ndarray  # (J,) their radii (m)
+    obstacle_edges: np.ndarray  # (P, E, 4) polygon edges (a_x, a_y, b_x, b_y) of the map
 
 
 @params_model
@@ -345,20 +365,11 @@ class MPC(Controller):
 
         xs, us, terms, fallback = self._plan(obs, ocp, r, par, shifted, x_hat)
         names = ("goal", "repulsion", "input", "rate", "terminal", "slack")
-        self.info = {
-            "predicted": xs,  # (N+1, 3) predicted states, x_0 the current pose
-            "inputs": us,  # (N, 2) planned inputs
-            "cost": dict(zip(names, terms)),
-            "status": r.status,
-            "success": r.ok,
-            "fallback": fallback,
-            "iterations": iters,
-            "restarts": restarts,
-            "solve_time": solve_s,
-            "obstacle_points": q,
-            "obstacle_radii": r_disc,
-            "obstacle_edges": segs,
-        }
+        self.info = MPCInfo(
+            predicted=xs, inputs=us, cost=dict(zip(names, terms)), status=r.status, success=r.ok,
+            fallback=fallback, iterations=iters, restarts=restarts, solve_time=solve_s,
+            obstacle_points=q, obstacle_radii=r_disc, obstacle_edges=segs,
+        )
         u0 = us[0]
         if self.model == "single_integrator":
             return self.dynamics.clip(u0)

@@ -50,6 +50,18 @@ def _collision(rho: np.ndarray) -> np.ndarray:
     return np.where(rho < 0, 1.0 - rho / 0.05, 0.0)
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MPPIInfo:
+    """``controller.info`` of :class:`MPPI` at one step (states (m, m, rad))."""
+
+    predicted: np.ndarray  # (T+1, 3) the nominal rollout, the robot's pose first
+    best_sample_used: bool  # the averaged sequence would collide: the best sample replaced it
+    best: np.ndarray  # (T+1, 3) the rollout of the lowest-cost sample
+    samples: np.ndarray  # (k, T+1, 3) a few of the sampled rollouts (for plots)
+    weights_ess: float  # effective sample size 1/Σ(w^k)² of the softmin weights
+    cost: dict[str, float]  # the nominal sequence's cost: goal, obstacle, collision, effort, smooth
+
+
 @params_model
 class MPPIParams(Spec):
     samples: int = param(2000, "K: sampled input sequences per step", gt=0)
@@ -332,13 +344,13 @@ class MPPI(Controller):
             self._fallbacks += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
-        self.info = {
-            "predicted": nominal[0],  # (T+1, 3) the nominal rollout
-            "best_sample_used": fell_back,
-            "best": best_traj,
-            "samples": self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),  # a few rollouts for plots
-            "weights_ess": float(1.0 / np.sum(w**2)),  # effective sample size
-            "cost": self.cost_terms(nominal[0], self.u_nom),  # of the nominal sequence
-        }
+        self.info = MPPIInfo(
+            predicted=nominal[0],
+            best_sample_used=fell_back,
+            best=best_traj,
+            samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
+            weights_ess=float(1.0 / np.sum(w**2)),
+            cost=self.cost_terms(nominal[0], self.u_nom),
+        )
         self.u_nom = np.vstack([self.u_nom[1:], self.u_nom[-1:]])
         return self.drive(obs, float(u0[0]), float(u0[1]))
