@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 import sidestep
+import sidestep.sim
 from sidestep import ContractViolation
-from sidestep.controllers import Controller, controller_class, describe, names, register
+from sidestep.controllers import (Controller, Observation, controller_class, describe, names,
+                                  register)
+from sidestep.controllers.check import GOAL, _episode
 from sidestep.errors import ParameterError
 from sidestep.params import Spec, param, params_model
 from sidestep.sim import SimConfig
@@ -23,10 +26,54 @@ def test_controller_contract(name):
     assert all(result[m] == ("ok" if m in cls.supports else "refused") for m in result)
 
 
+_READ: set[str] = set()
+
+
+class _Watched(Observation):
+    """An observation that notes which of its readings the controller looked at."""
+
+    def __getattribute__(self, key):
+        value = object.__getattribute__(self, key)
+        if key in ("scan", "proximity", "map") and value is not None:
+            _READ.add(key)
+        return value
+
+
+@pytest.mark.parametrize("name, params", [(n, {}) for n in names()] + [
+    ("potential_field", {"sensing": "scan"}),
+    ("global_dwa", {"use_map": True}),
+    ("mpc", {"obstacles": "scan"}),
+    ("mpc", {"obstacles": "map"}),
+])
+def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(name, params,
+                                                                              monkeypatch):
+    """check_controller hands a controller only what ``needs`` declares (a reading missing from
+    it fails the run); here every declared reading must also be read, and every step's info is
+    a new instance of a dataclass defined in the controller's family package."""
+    ctrl = sidestep.make(name, **params)
+    _READ.clear()
+    monkeypatch.setattr(sidestep.sim, "Observation", _Watched)
+    ep, calls = _episode(ctrl, "unicycle", 1, GOAL, 20)
+    assert ep.status != "error", ep.reason
+    assert _READ == ctrl.needs
+    family = type(ctrl).__module__.rsplit(".", 1)[0]
+    infos = [info for _, info in calls]
+    assert len({id(i) for i in infos}) == len(infos)
+    for info in infos:
+        assert dataclasses.is_dataclass(info) and not isinstance(info, type)
+        assert type(info).__module__.startswith(family), type(info)
+        assert isinstance(dataclasses.asdict(info), dict)
+
+
 # ------------------------------------------------------- the checker catches what it claims to
 @params_model
 class _GainParams(Spec):
     gain: float = param(1.0, "speed gain (1/s)", gt=0)
+
+
+@dataclasses.dataclass(frozen=True)
+class _TowardInfo:
+    distance: float
 
 
 class _Toward(Controller):
@@ -37,7 +84,7 @@ class _Toward(Controller):
 
     def compute(self, obs):
         d = self.goal - obs.pose[:2]
-        self.info = {"distance": float(np.hypot(*d))}
+        self.info = _TowardInfo(distance=float(np.hypot(*d)))
         return self.steer(obs, min(0.5, self.params.gain * float(np.hypot(*d))),
                           float(np.arctan2(d[1], d[0])), 2.0)
 
@@ -69,6 +116,24 @@ class _Wild(_Toward):
         return np.array([5.0, 0.0]) if self.dynamics.n_u == 2 else np.zeros(self.dynamics.n_u)
 
 
+class _DictInfo(_Toward):
+    def compute(self, obs):
+        u = super().compute(obs)
+        self.info = dataclasses.asdict(self.info)
+        return u
+
+
+class _SameInfo(_Toward):
+    """Keeps one info object for the whole run."""
+
+    def compute(self, obs):
+        u = super().compute(obs)
+        if getattr(self, "kept", None) is None:
+            self.kept = self.info
+        self.info = self.kept
+        return u
+
+
 class _UnicycleOnly(_Toward):
     supports = frozenset({"unicycle"})
 
@@ -94,6 +159,8 @@ def test_a_well_behaved_controller_passes():
     (_Peeker, "ended 'error'"),
     (_Wild, "outside the input bounds"),
     (_ClaimsTooLittle, "did not refuse"),
+    (_DictInfo, "not a dataclass instance"),
+    (_SameInfo, "object of the previous step"),
 ])
 def test_the_checker_catches_each_broken_rule(cls, words):
     with pytest.raises(ContractViolation, match=words):

@@ -6,7 +6,8 @@ one, the world as a prior map) on every dynamics model, and raises :class:`Contr
 naming the first broken rule:
 
 1. on every model in ``supports``: each command is a finite array of ``n_u`` values within the
-   robot's input bounds, ``info`` is set after each call, and the run does not end ``error``;
+   robot's input bounds, ``info`` is a dataclass instance made afresh by each call, and the
+   run does not end ``error``;
 2. it reads only what :attr:`~sidestep.controllers.base.Controller.needs` declares — the
    simulator hands it nothing else, so a controller that reads more fails rule 1;
 3. the same seed gives the same run, bit for bit;
@@ -22,6 +23,7 @@ naming the first broken rule:
 
 from __future__ import annotations
 
+from dataclasses import is_dataclass
 from typing import Any
 
 import numpy as np
@@ -85,8 +87,12 @@ def _check_commands(name: str, model: str, ep: Any, calls: list, n_u: int, dyn: 
         if not np.allclose(dyn.clip(u), u, atol=1e-9):
             raise ContractViolation(f"{where}: command {u} lies outside the input bounds "
                                     f"[{dyn.u_low}, {dyn.u_high}]")
-        if info is None or (isinstance(info, dict) and not info):
-            raise ContractViolation(f"{where}: controller.info is empty after compute")
+        if info is None or not is_dataclass(info) or isinstance(info, type):
+            raise ContractViolation(f"{where}: controller.info is {type(info).__name__}, not a "
+                                    "dataclass instance, after compute")
+        if k and info is calls[k - 1][1]:
+            raise ContractViolation(f"{where}: controller.info is the object of the previous "
+                                    "step: compute must make a new one")
 
 
 def _same(a: Any, b: Any) -> bool:
