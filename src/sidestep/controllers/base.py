@@ -3,9 +3,9 @@
 A controller never reads the simulator: it sees an :class:`Observation` — exactly what a real
 robot has (a pose estimate, its velocity, a goal, a range scan, optionally proximity readings or
 a map) — and returns the input vector of its robot's dynamics. Its internals after each call
-are in ``controller.info`` for plots: a dataclass of its family (``VFHInfo``, ``WindowInfo``,
-``MPCInfo``, ...), made afresh by every call. Controllers are built by name from the registry with
-validated parameters: an unknown parameter is an error that names it.
+are in ``controller.info`` for plots: a dataclass of its family (``BugInfo``, ``HistogramInfo``,
+``WindowInfo``, ``MPCInfo``, ...), made afresh by every call. Controllers are built by name from
+the registry with validated parameters: an unknown parameter is an error that names it.
 """
 
 from __future__ import annotations
