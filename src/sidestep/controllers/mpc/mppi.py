@@ -50,6 +50,18 @@ def _collision(rho: np.ndarray) -> np.ndarray:
     return np.where(rho < 0, 1.0 - rho / 0.05, 0.0)
 
 
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MPPIInfo:
+    """``controller.info`` of :class:`MPPI` at one step (states (m, m, rad))."""
+
+    predicted: np.ndarray  # (T+1, 3) the nominal rollout, the robot's pose first
+    best_sample_used: bool  # the averaged sequence would collide: the best sample replaced it
+    best: np.ndarray  # (T+1, 3) the rollout of the lowest-cost sample
+    samples: np.ndarray  # (k, T+1, 3) a few of the sampled rollouts (for plots)
+    weights_ess: float  # effective sample size 1/Σ(w^k)² of the softmin weights
+    cost: dict[str, float]  # the nominal sequence's cost: goal, obstacle, collision, effort, smooth
+
+
 @params_model
 class MPPIParams(Spec):
     samples: int = param(2000, "K: sampled input sequences per step", gt=0)
@@ -84,28 +96,27 @@ class MPPI(Controller):
     name = "mppi"
     summary = "MPPI (Williams et al. 2017; Navigation2's MPPI controller), sampled rollouts"
     Params = MPPIParams
-    requires = frozenset({"scan"})
+    @property
+    def needs(self) -> frozenset[str]:
+        return frozenset({"scan"})
 
-    def __init__(self, params: Any = None, **overrides: Any) -> None:
-        super().__init__(params, **overrides)
-        self._clear()
-
-    def _clear(self) -> None:
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        """Start a run: the noise generator seeded again, a zero nominal sequence, no memory."""
+        super().reset(goal, robot)
         p = self.params
         self.rng = np.random.default_rng(p.seed)
         self.u_nom = np.zeros((p.time_steps, 2))
+        self.u_prev = np.zeros(2)  # the last applied (v, ω), for the smoothness term
+        self._t = 0.0
         self._grid: np.ndarray | None = None  # remembered hits, obstacle-distance resolution
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
+        self._D = self._stage_field = self._terminal_field = np.zeros(0)  # the cost fields
         self._dirty = True
         self._replans = 0
         self._fallbacks = 0
         self._refreshed_at = -np.inf
-
-    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
-        super().reset(goal, robot)
-        self._clear()
 
     def stats(self) -> dict[str, float]:
         return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks}
@@ -333,13 +344,13 @@ class MPPI(Controller):
             self._fallbacks += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
-        self.info = {
-            "predicted": nominal[0],  # (T+1, 3) the nominal rollout
-            "best_sample_used": fell_back,
-            "best": best_traj,
-            "samples": self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),  # a few rollouts for plots
-            "weights_ess": float(1.0 / np.sum(w**2)),  # effective sample size
-            "cost": self.cost_terms(nominal[0], self.u_nom),  # of the nominal sequence
-        }
+        self.info = MPPIInfo(
+            predicted=nominal[0],
+            best_sample_used=fell_back,
+            best=best_traj,
+            samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
+            weights_ess=float(1.0 / np.sum(w**2)),
+            cost=self.cost_terms(nominal[0], self.u_nom),
+        )
         self.u_nom = np.vstack([self.u_nom[1:], self.u_nom[-1:]])
         return self.drive(obs, float(u0[0]), float(u0[1]))
