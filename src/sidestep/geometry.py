@@ -598,3 +598,34 @@ def clearance(points: np.ndarray, geom: Geometry) -> np.ndarray:
         d = np.hypot(px - c[:, 0], py - c[:, 1]) - c[:, 2] - geom.circle_margin
         best = np.minimum(best, d.min(axis=1))
     return best
+
+
+# ------------------------------------------------------------------------- segment distances
+def point_segment_distance(p: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Distance from points ``p`` (..., 2) to segments ``seg`` (..., 4) = (ax, ay, bx, by),
+    broadcast elementwise; a segment with a = b is the point a."""
+    p = np.asarray(p, dtype=float)
+    return np.sqrt(_point_segment_sqdist(p[..., 0], p[..., 1], np.asarray(seg, dtype=float)))
+
+
+def segment_segment_distance(p: np.ndarray, q: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Exact distance between the segments [p, q] (``p``, ``q``: (..., 2)) and ``seg`` (..., 4),
+    broadcast elementwise; degenerate segments (a point) are allowed on either side.
+
+    Two segments that cross properly are at distance 0 (strict orientation test). Otherwise the
+    closest pair of points has an endpoint of one of them, so the distance is the least of the
+    four endpoint-to-segment distances (which also covers touching and collinear overlaps).
+    """
+    p, q, seg = np.asarray(p, dtype=float), np.asarray(q, dtype=float), np.asarray(seg, dtype=float)
+    a, b = seg[..., :2], seg[..., 2:]
+    pq = np.concatenate(np.broadcast_arrays(p, q), axis=-1)
+    d = np.minimum(
+        np.minimum(point_segment_distance(p, seg), point_segment_distance(q, seg)),
+        np.minimum(point_segment_distance(a, pq), point_segment_distance(b, pq)),
+    )
+
+    def cross(o: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return (u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0])
+
+    crosses = (cross(p, q, a) * cross(p, q, b) < 0) & (cross(a, b, p) * cross(a, b, q) < 0)
+    return np.where(crosses, 0.0, d)
