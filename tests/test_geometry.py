@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from sidestep.geometry import (
@@ -95,8 +95,9 @@ def star_polygon(draw):
 @given(poly=star_polygon(), ox=st.floats(-8, 8), oy=st.floats(-8, 8), heading=st.floats(-4, 4))
 def test_scan_matches_shapely_on_random_polygons(poly, ox, oy, heading):
     shp = shapely.Polygon(poly)
-    if not shp.is_valid or shp.contains(shapely.Point(ox, oy)) or shp.distance(shapely.Point(ox, oy)) < 1e-6:
-        return
+    # a valid polygon and a sensor outside it (not on its boundary)
+    assume(shp.is_valid)
+    assume(not shp.contains(shapely.Point(ox, oy)) and shp.distance(shapely.Point(ox, oy)) >= 1e-6)
     g = Geometry.build([Polygon(poly)])
     beams = np.linspace(-np.pi, np.pi, 36, endpoint=False)
     r = cast_scan([[ox, oy]], [heading], beams, 20.0, g)[0]
@@ -118,8 +119,7 @@ def test_scan_matches_shapely_on_random_polygons(poly, ox, oy, heading):
 @given(poly=star_polygon(), margin=st.floats(0.0, 0.5), px=st.floats(-6, 6), py=st.floats(-6, 6))
 def test_clearance_matches_shapely_buffer(poly, margin, px, py):
     shp = shapely.Polygon(poly)
-    if not shp.is_valid:
-        return
+    assume(shp.is_valid)
     g = Geometry.build([Polygon(poly)], margins=[margin])
     c = clearance([[px, py]], g)[0]
     p = shapely.Point(px, py)
