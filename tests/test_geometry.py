@@ -14,8 +14,10 @@ from sidestep.geometry import (
     cast_scan,
     clearance,
     closest_points,
+    point_segment_distance,
     polygon_problem,
     rectangle,
+    segment_segment_distance,
     wrap_angle,
 )
 
@@ -162,3 +164,29 @@ def test_inflated_ray_distance_matches_shapely_buffer():
         inter = ray.intersection(buf.boundary)
         exp = 10.0 if inter.is_empty else shapely.Point(o).distance(inter)
         assert rb == pytest.approx(exp, abs=2e-5)
+
+
+coord = st.floats(-3, 3, allow_nan=False)
+
+
+def _shapely_segment(a, b):
+    return shapely.Point(a) if np.allclose(a, b, rtol=0, atol=0) else shapely.LineString([a, b])
+
+
+@settings(max_examples=200, deadline=None)
+@given(pts=st.lists(coord, min_size=8, max_size=8), degenerate=st.sampled_from(["none", "first", "second"]))
+def test_segment_segment_distance_matches_shapely(pts, degenerate):
+    p, q, a, b = np.array(pts).reshape(4, 2)
+    if degenerate == "first":
+        q = p.copy()
+    elif degenerate == "second":
+        b = a.copy()
+    expected = _shapely_segment(p, q).distance(_shapely_segment(a, b))
+    got = segment_segment_distance(p, q, np.r_[a, b])
+    assert got == pytest.approx(expected, abs=1e-9)
+    # symmetric, and broadcast over a batch as it is over one pair
+    assert segment_segment_distance(a, b, np.r_[p, q]) == pytest.approx(expected, abs=1e-9)
+    batch = segment_segment_distance(np.stack([p, a]), np.stack([q, b]), np.stack([np.r_[a, b], np.r_[p, q]]))
+    assert batch == pytest.approx([expected, expected], abs=1e-9)
+    assert point_segment_distance(p, np.r_[a, b]) == pytest.approx(
+        shapely.Point(p).distance(_shapely_segment(a, b)), abs=1e-9)
