@@ -27,19 +27,26 @@ def run_builtin(name: str, params: dict | None = None):
     return sc, sim, ep
 
 
-def assert_band_free_and_connected(ep, world: World, max_range: float) -> None:
+def assert_band_free_and_connected(ep, world: World, max_range: float,
+                                   known: World | None = None) -> None:
     """After every update: each bubble lies in free space (its disc, grown by the robot's
-    radius, clears every obstacle) and consecutive bubbles overlap. Unmapped moving obstacles
-    are known only within sensor range, so only bubbles there are checked against them."""
-    static = World(world.static).geometry(0.0, inflated=True)
+    radius, clears every obstacle of ``world``, the world the robot runs in) and consecutive
+    bubbles overlap. The obstacles of the prior map ``known`` (by default the static ones) are
+    checked everywhere; the others (moving, or missing from the map) are known only within
+    sensor range, so only bubbles whose disc grown by the radius lies within it are checked
+    against them."""
+    known = World(world.static) if known is None else known
+    mapped = known.geometry(0.0, inflated=True)
+    unmapped = World(tuple(o for o in world.obstacles if not any(o is m for m in known.obstacles)))
+    assert len(known.obstacles) + len(unmapped.obstacles) == len(world.obstacles)
     for k, info in enumerate(ep.info):
         b, rho = info["band"], info["radii"]
         assert b is not None and len(b) == len(rho) >= 1
         assert np.all(rho > 0)
-        assert np.all(clearance(b, static) - ep.radius >= rho - 1e-9), f"step {k}"
-        if world.moving:
-            near = np.linalg.norm(b - ep.x[k, :2], axis=1) + rho < max_range
-            c = clearance(b[near], world.geometry(ep.t[k], inflated=True)) - ep.radius
+        assert np.all(clearance(b, mapped) - ep.radius >= rho - 1e-9), f"step {k}"
+        if unmapped.obstacles:
+            near = np.linalg.norm(b - ep.x[k, :2], axis=1) + rho + ep.radius < max_range
+            c = clearance(b[near], unmapped.geometry(ep.t[k], inflated=True)) - ep.radius
             assert np.all(c >= rho[near] - 1e-9), f"step {k}"
         gaps = np.linalg.norm(np.diff(b, axis=0), axis=1)
         assert np.all(gaps < rho[:-1] + rho[1:]), f"step {k}: consecutive bubbles do not overlap"
@@ -78,28 +85,30 @@ def _dropped(walls: list, drop: Circle):
     agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(1.0, 2.0), radius=0.15,
                   sensors={"scan": RangeFinder(72, max_range=1.5)}, prior_map=known)
     ep, = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
-    return ep, true
+    return ep, true, known
 
 
 def test_dropped_obstacle_with_room_deforms_the_band_without_replanning() -> None:
-    ep, world = _dropped([], Circle((0.0, 0.1), 0.3))
+    ep, world, known = _dropped([], Circle((0.0, 0.1), 0.3))
     # the first band runs straight through the unmapped disc
     first = ep.info[0]["band"]
     assert clearance(first, world.geometry(0.0)).min() < 0 or abs(first[:, 1]).max() < 0.05
     assert ep.reached and ep.clearance.min() > 0
     assert ep.extra["replans"] == 1  # the initial plan only
     assert ep.extra["deformations"] >= 1
-    assert_band_free_and_connected(ep, World(world.obstacles[:0]), 1.5)
+    # against the world it runs in: the disc counts once the scan can see it
+    assert_band_free_and_connected(ep, world, 1.5, known)
 
 
 def test_dropped_obstacle_without_room_replans_through_the_other_gap() -> None:
     walls = [rectangle((0, 1.2), (0.2, 1.2)), rectangle((0, -2.3), (0.2, 3.4)),
              rectangle((0, 3.4), (0.2, 1.2))]
-    ep, world = _dropped(walls, Circle((0.0, 0.0), 0.45))  # plugs the middle gap
+    ep, world, known = _dropped(walls, Circle((0.0, 0.0), 0.45))  # plugs the middle gap
     assert ep.reached and ep.clearance.min() > 0
     assert ep.extra["replans"] >= 2
     crossing = ep.x[np.argmin(np.abs(ep.x[:, 0])), 1]
     assert 1.8 < crossing < 2.8  # went through the upper gap
+    assert_band_free_and_connected(ep, world, 1.5, known)
 
 
 def test_polygonal_footprint_is_checked_along_the_band() -> None:
