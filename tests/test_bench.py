@@ -404,3 +404,21 @@ def test_dask_cluster_gives_the_local_records(tmp_path: Path, suite: list[str]) 
             os.environ["PYTHONPATH"] = old
     assert strip(remote) == strip(local)
     assert len(read_records(tmp_path / "dask")) == len(p.tasks)
+
+
+def test_seed_start_runs_the_seeds_from_there(tmp_path: Path) -> None:
+    """``--seed-start 1000 --seeds 2`` runs seeds 1000 and 1001: the same worlds and episodes
+    as running the scenario with those seeds directly."""
+    import sidestep
+
+    forest = sidestep.load("forest")
+    out = tmp_path / "out"
+    rc = main(["bench", forest.source, "-c", "goal", "--seeds", "2", "--seed-start", "1000",
+               "--out", str(out), "-j", "1", "--no-plots", "-q"])
+    assert rc == 0
+    recs = sorted(read_records(out), key=lambda r: r["seed"])
+    assert [r["seed"] for r in recs] == [1000, 1001]
+    for r in recs:
+        ep, = forest.run(controller="goal", seed=r["seed"])
+        assert r["status"] == ep.status and r["steps"] == len(ep.u)
+    assert main(["bench", forest.source, "-c", "goal", "--seed-start", "-1", "--out", str(out)]) == 2

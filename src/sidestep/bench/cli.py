@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shlex
 import sys
 from typing import Any
@@ -28,6 +29,8 @@ def add_parser(sub: Any) -> None:
                    help="a controller parameter (potential_field.k_rep=0.8), a simulation setting "
                         "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
     b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
+    b.add_argument("--seed-start", type=int, default=0, metavar="S",
+                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
     b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
     b.add_argument("--data", metavar="FILE",
                    help="BARN .npz file (default ../shared/data/barn/barn_train.npz, then $SIDESTEP_BARN)")
@@ -65,12 +68,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ParameterError("--jobs must be at least 1")
     if args.seeds is not None and args.seeds < 1:
         raise ParameterError("--seeds must be at least 1")
+    if args.seed_start < 0:
+        raise ParameterError("--seed-start must be at least 0")
     controllers = parse_controllers(args.controllers)
     settings = parse_settings(args.set, controllers)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
     p = plan(args.suites, controllers, settings, args.seeds, args.data,
              parse_worlds(args.worlds), _densities(args.density))
+    if args.seed_start:
+        p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
     for name, msg in p.problems:
         print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
     if not p.tasks:
