@@ -63,7 +63,9 @@ def main() -> None:
     path = load("forest").source
     t_in, p = tasks_for(path, controllers, ins)
     t_out, _ = tasks_for(path, controllers, held)
-    p.tasks = t_in + t_out
+    # seed by seed, every controller on each, so that an interrupted sweep has a full table
+    # for the seeds it finished (rerun with a shorter --heldout, or resume)
+    p.tasks = sorted(t_in, key=lambda t: t.seed) + sorted(t_out, key=lambda t: t.seed)
     records = run(p, a.out, a.jobs, progress=False)
     rec_in = [r for r in records if r["seed"] in ins]
     rec_out = [r for r in records if r["seed"] in held]
