@@ -65,51 +65,72 @@ def _exact_reduced(ddp, par, lo, hi):
 @pytest.mark.parametrize("horizon, step", [(6, 0.4), (12, 0.2)])
 def test_the_step_is_the_projected_newton_step(forest_problems, horizon: int, step: float) -> None:
     """δU of the backward pass (the forward pass at a vanishing step length) equals the Newton
-    step of the exact reduced Hessian in the inputs off their bounds; the gradient is V's."""
+    step of the exact reduced Hessian in the inputs off their bounds; the gradient is V's.
+
+    Points: for each of the 30 closed-loop problems, the warm start and the first two iterates,
+    and two points near the solver's solution (its turn rates moved by N(0, 0.2²) rad/s), with
+    the turn-rate bounds widened to ±50 rad/s so that the speeds meet their bounds and the turn
+    rates (nearly) never do (a point with a turn rate at its bound is left out). Newton's
+    step is defined where the free block of the reduced Hessian is positive definite; the
+    forest's repulsion makes it indefinite at about half of the points (there the
+    backward pass mirrors the negative curvature: a different step, left to the saddle test).
+    At least a third of all the points must be such points, and at least 80 % of those must be
+    compared, the rest being where the full Newton step, or the stage-wise box QP's, meets a
+    speed bound (projected differently by the two)."""
     obs_list, robot = forest_problems
+    rng = np.random.default_rng(0)
     c = make("mpc", horizon=horizon, step=step, restarts=False, solver="ddp")
     c.reset(obs_list[0].goal, robot)
-    checked = 0
     points = []
     for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
-        points.append((ddp, U0, par, lo, hi))  # the warm start and the first two iterates
+        lo, hi = np.array([lo[0], -50.0]), np.array([hi[0], 50.0])
+        near = [U0]
         for i in (1, 2):
             w = ddp.solve(U0, par, lo, hi, i, 1e-12)[3]
-            points.append((ddp, np.array([w[ddp.u_index(k)] for k in range(horizon)]), par, lo, hi))
-    for ddp, U0, par, lo, hi in points:
+            near.append(np.array([w[ddp.u_index(k)] for k in range(horizon)]))
+        w = ddp.solve(U0, par, lo, hi, 100, 1e-9)[3]
+        best = np.array([w[ddp.u_index(k)] for k in range(horizon)])
+        near += [best + rng.normal(size=best.shape) * [0.0, 0.2] for _ in range(2)]
+        points.append((ddp, par, lo, hi, near))
+    n_points = sum(len(p[-1]) for p in points)
+    defined = compared = 0
+    for ddp, par, lo, hi, near in points:
         V = _exact_reduced(ddp, par, lo, hi)
-        ws = ddp._workspace()
-        ws.U[:], ws.par[:], ws.lo[:], ws.hi[:], ws.mu[0] = U0.ravel(), par, lo, hi, 0.0
-        ws.backward()
-        J, g, H = (np.array(a) for a in V(U0.T))
-        g, H = g.ravel(), np.array(H)
-        u, lov, hiv = U0.ravel(), np.tile(lo, horizon), np.tile(hi, horizon)
-        assert J.item() == pytest.approx(ws.J0[0], rel=1e-12)
-        pg = np.abs(np.clip(u - g, lov, hiv) - u).max()
-        assert ws.pg[0] == pytest.approx(pg, rel=1e-8, abs=1e-12)
-        at_bound = (u <= lov + 1e-9) | (u >= hiv - 1e-9)
-        if np.any(at_bound[1::2]):
-            continue  # a turn rate at its bound: the stage-wise box QP may free it, Newton not
-        active = ((u <= lov + 1e-9) & (g > 0)) | ((u >= hiv - 1e-9) & (g < 0))
-        free = ~active
-        Hf = H[np.ix_(free, free)]
-        if np.linalg.eigvalsh(Hf).min() <= 1e-6 or ws.curv.min() <= 0:
-            continue  # Newton's step is only defined where the free block is positive definite
-        newton = np.zeros_like(u)
-        newton[free] = -np.linalg.solve(Hf, g[free])
-        if np.any((u + newton < lov - 1e-9) | (u + newton > hiv + 1e-9)):
-            continue  # the full step would hit a bound
-        if np.any(((u + ws.k <= lov + 1e-9) | (u + ws.k >= hiv - 1e-9)) & free):
-            continue  # the box QP clamps a feed-forward step at a bound (control-limited DDP)
-        ws.alpha[0] = 1e-7
-        ws.forward()
-        step_dir = (ws.Un - u) / 1e-7
-        held = (np.abs(step_dir) < 1e-9) & ((u <= lov + 1e-9) | (u >= hiv - 1e-9))
-        if np.any(held != active):
-            continue  # the stage-wise box QP holds another set of inputs at their bounds
-        assert np.allclose(step_dir, newton, atol=1e-4 * (1 + np.abs(newton).max())), (step_dir, newton)
-        checked += 1
-    assert checked >= 5
+        for U0 in near:
+            ws = ddp._workspace()
+            ws.U[:], ws.par[:], ws.lo[:], ws.hi[:], ws.mu[0] = U0.ravel(), par, lo, hi, 0.0
+            ws.backward()
+            J, g, H = (np.array(a) for a in V(U0.T))
+            g, H = g.ravel(), np.array(H)
+            u, lov, hiv = U0.ravel(), np.tile(lo, horizon), np.tile(hi, horizon)
+            assert J.item() == pytest.approx(ws.J0[0], rel=1e-12)
+            pg = np.abs(np.clip(u - g, lov, hiv) - u).max()
+            assert ws.pg[0] == pytest.approx(pg, rel=1e-8, abs=1e-12)
+            if np.any((u[1::2] <= lov[1::2] + 1e-9) | (u[1::2] >= hiv[1::2] - 1e-9)):
+                continue  # a turn rate at its bound: the stage-wise box QP may free it, Newton not
+            active = ((u <= lov + 1e-9) & (g > 0)) | ((u >= hiv - 1e-9) & (g < 0))
+            free = ~active
+            Hf = H[np.ix_(free, free)]
+            if np.linalg.eigvalsh(Hf).min() <= 1e-6 or ws.curv.min() <= 0:
+                continue  # Newton's step is only defined where the free block is positive definite
+            defined += 1
+            newton = np.zeros_like(u)
+            newton[free] = -np.linalg.solve(Hf, g[free])
+            if np.any((u + newton < lov - 1e-9) | (u + newton > hiv + 1e-9)):
+                continue  # the full step would hit a speed bound
+            if np.any(((u + ws.k <= lov + 1e-9) | (u + ws.k >= hiv - 1e-9)) & free):
+                continue  # the box QP clamps a feed-forward step at a bound (control-limited DDP)
+            ws.alpha[0] = 1e-7
+            ws.forward()
+            step_dir = (ws.Un - u) / 1e-7
+            held = (np.abs(step_dir) < 1e-9) & ((u <= lov + 1e-9) | (u >= hiv - 1e-9))
+            if np.any(held != active):
+                continue  # the stage-wise box QP holds another set of inputs at their bounds
+            assert np.allclose(step_dir, newton, atol=1e-4 * (1 + np.abs(newton).max())), (step_dir, newton)
+            compared += 1
+    assert n_points == 5 * len(obs_list)
+    assert defined >= n_points / 3, (defined, n_points)
+    assert compared >= 0.8 * defined, (compared, defined)
 
 
 def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
@@ -156,21 +177,23 @@ def _widen(par: np.ndarray, m_from: int, m_to: int) -> np.ndarray:
 
 
 def test_dropped_disc_slots_change_nothing(forest_problems) -> None:
-    """The discs beyond ρ_0 + reach that the slot count leaves out do not change the plan."""
+    """The discs beyond ρ_0 + reach that the slot count leaves out do not change the plan: each
+    problem solved with fewer slots gives the plan of the same problem with all 24."""
     obs_list, robot = forest_problems
     c = make("mpc", horizon=6, restarts=False, solver="ddp")
     c.reset(obs_list[0].goal, robot)
     full = c._ocp(24)
-    seen = set()
+    seen = []
     for ddp, U0, par, lo, hi in _recorded_solves(c, obs_list):
-        seen.add(ddp.shape.n_obstacles)
+        seen.append(ddp.shape.n_obstacles)
         if ddp.shape.n_obstacles == 24:
             continue
         a = ddp.solve(U0, par, lo, hi, 100, 1e-9)
         b = full.solve(U0, _widen(par, ddp.shape.n_obstacles, 24), lo, hi, 100, 1e-9)
         assert a[0] and b[0]
         assert np.allclose(a[3], b[3], atol=1e-8) and a[4] == pytest.approx(b[4], rel=1e-12)
-    assert min(seen) < 24  # some problems did drop slots
+    # a comparison is made on every problem that dropped slots: at least a third of them
+    assert sum(m < 24 for m in seen) >= len(seen) / 3, seen
 
 
 def test_a_saddle_point_is_left() -> None:
