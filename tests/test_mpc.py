@@ -65,14 +65,18 @@ def test_horizon_one_is_the_potential_field(scenario: str, obstacles: str) -> No
 
 @pytest.mark.parametrize("scenario", ["pf_trap_wall", "pf_trap_symmetric"])
 def test_paper_table(scenario: str) -> None:
-    """potential_field and mpc N = 1 stall in both configurations; mpc N = 6 reaches the goal."""
+    """potential_field and mpc N = 1 stall in both configurations; mpc N = 6 reaches the goal,
+    and without its restarts (the warm-started local solve alone) stalls too."""
     sc = sidestep.load(scenario)
     assert sc.run(controller="potential_field")[0].status == "stuck"
     assert sc.run(controller="mpc", params={"horizon": 1})[0].status == "stuck"
     ep = sc.run(controller="mpc", params={"horizon": 6})[0]
     assert ep.status == "reached", ep.reason
     m = ep.metrics()
-    assert m["min_clearance"] > 0 and m["mpc_failures"] == 0
+    assert m["min_clearance"] > 0 and m["mpc_failures"] == 0 and m["mpc_restarts"] > 0
+    local = sc.run(controller="mpc", params={"horizon": 6, "restarts": False})[0]
+    assert local.status == "stuck", local.reason
+    assert local.metrics()["mpc_restarts"] == 0
 
 
 def test_info_and_plot() -> None:
