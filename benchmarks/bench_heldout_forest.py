@@ -27,7 +27,7 @@ from sidestep.scenarios import load
 
 # controllers whose defaults (or design choices) were chosen on forest seeds 0–19
 TUNED_ON_INSAMPLE = ("dwa", "global_dwa", "cvm", "mppi")
-STATUSES = ("reached", "collided", "stuck", "timeout", "error")
+STATUSES = ("reached", "collided", "stuck", "unreachable", "timeout", "error")
 
 
 def seed_range(text: str) -> range:
@@ -74,16 +74,17 @@ def main() -> None:
           f"in-sample seeds {ins.start}–{ins.stop - 1}, held-out seeds {held.start}–{held.stop - 1}")
     print(f"* defaults chosen on the in-sample seeds: {', '.join(TUNED_ON_INSAMPLE)}")
     print()
-    head = ["controller", f"in-sample success (n={len(ins)})", "collision", "stuck", "other",
-            f"held-out success (n={len(held)})", "collision", "stuck", "other"]
+    head = ["controller", f"in-sample success (n={len(ins)})", "collision", "stuck", "unreachable",
+            f"held-out success (n={len(held)})", "collision", "stuck", "unreachable"]
     print("| " + " | ".join(head) + " |")
     print("| --- |" + " ---: |" * (len(head) - 1))
     for c in controllers:
         i, o = rates(rec_in, c), rates(rec_out, c)
         name = f"`{c}`" + (" *" if c in TUNED_ON_INSAMPLE else "")
-        cells = [i["reached"], i["collided"], i["stuck"], i["timeout"] + i["error"],
-                 o["reached"], o["collided"], o["stuck"], o["timeout"] + o["error"]]
+        cells = [i["reached"], i["collided"], i["stuck"], i["unreachable"],
+                 o["reached"], o["collided"], o["stuck"], o["unreachable"]]
         print(f"| {name} | " + " | ".join(f"{x:.2f}" for x in cells) + " |")
+    # the rest (timeout, error) is listed run by run
     odd = [r for r in records if r["status"] in ("timeout", "error")]
     for r in odd:
         print(f"note: {r['controller']} seed {r['seed']}: {r['status']}: {r['reason']}")
