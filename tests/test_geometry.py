@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from sidestep.geometry import (
@@ -14,8 +14,10 @@ from sidestep.geometry import (
     cast_scan,
     clearance,
     closest_points,
+    point_segment_distance,
     polygon_problem,
     rectangle,
+    segment_segment_distance,
     wrap_angle,
 )
 
@@ -95,8 +97,9 @@ def star_polygon(draw):
 @given(poly=star_polygon(), ox=st.floats(-8, 8), oy=st.floats(-8, 8), heading=st.floats(-4, 4))
 def test_scan_matches_shapely_on_random_polygons(poly, ox, oy, heading):
     shp = shapely.Polygon(poly)
-    if not shp.is_valid or shp.contains(shapely.Point(ox, oy)) or shp.distance(shapely.Point(ox, oy)) < 1e-6:
-        return
+    # a valid polygon and a sensor outside it (not on its boundary)
+    assume(shp.is_valid)
+    assume(not shp.contains(shapely.Point(ox, oy)) and shp.distance(shapely.Point(ox, oy)) >= 1e-6)
     g = Geometry.build([Polygon(poly)])
     beams = np.linspace(-np.pi, np.pi, 36, endpoint=False)
     r = cast_scan([[ox, oy]], [heading], beams, 20.0, g)[0]
@@ -118,8 +121,7 @@ def test_scan_matches_shapely_on_random_polygons(poly, ox, oy, heading):
 @given(poly=star_polygon(), margin=st.floats(0.0, 0.5), px=st.floats(-6, 6), py=st.floats(-6, 6))
 def test_clearance_matches_shapely_buffer(poly, margin, px, py):
     shp = shapely.Polygon(poly)
-    if not shp.is_valid:
-        return
+    assume(shp.is_valid)
     g = Geometry.build([Polygon(poly)], margins=[margin])
     c = clearance([[px, py]], g)[0]
     p = shapely.Point(px, py)
@@ -162,3 +164,29 @@ def test_inflated_ray_distance_matches_shapely_buffer():
         inter = ray.intersection(buf.boundary)
         exp = 10.0 if inter.is_empty else shapely.Point(o).distance(inter)
         assert rb == pytest.approx(exp, abs=2e-5)
+
+
+coord = st.floats(-3, 3, allow_nan=False)
+
+
+def _shapely_segment(a, b):
+    return shapely.Point(a) if np.allclose(a, b, rtol=0, atol=0) else shapely.LineString([a, b])
+
+
+@settings(max_examples=200, deadline=None)
+@given(pts=st.lists(coord, min_size=8, max_size=8), degenerate=st.sampled_from(["none", "first", "second"]))
+def test_segment_segment_distance_matches_shapely(pts, degenerate):
+    p, q, a, b = np.array(pts).reshape(4, 2)
+    if degenerate == "first":
+        q = p.copy()
+    elif degenerate == "second":
+        b = a.copy()
+    expected = _shapely_segment(p, q).distance(_shapely_segment(a, b))
+    got = segment_segment_distance(p, q, np.r_[a, b])
+    assert got == pytest.approx(expected, abs=1e-9)
+    # symmetric, and broadcast over a batch as it is over one pair
+    assert segment_segment_distance(a, b, np.r_[p, q]) == pytest.approx(expected, abs=1e-9)
+    batch = segment_segment_distance(np.stack([p, a]), np.stack([q, b]), np.stack([np.r_[a, b], np.r_[p, q]]))
+    assert batch == pytest.approx([expected, expected], abs=1e-9)
+    assert point_segment_distance(p, np.r_[a, b]) == pytest.approx(
+        shapely.Point(p).distance(_shapely_segment(a, b)), abs=1e-9)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import shlex
 import sys
@@ -31,6 +32,8 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--params", "-p", metavar="FILE",
                    help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
     b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
+    b.add_argument("--seed-start", type=int, default=0, metavar="S",
+                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
     b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
     b.add_argument("--data", metavar="FILE",
                    help="BARN .npz file (default ../shared/data/barn/barn_train.npz, then $SIDESTEP_BARN)")
@@ -70,12 +73,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ParameterError("--seeds must be at least 1")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
+    if args.seed_start < 0:
+        raise ParameterError("--seed-start must be at least 0")
     controllers = parse_controllers(args.controllers)
     settings = parse_settings(args.set, controllers, args.params)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
     p = plan(args.suites, controllers, settings, args.seeds, args.data,
              parse_worlds(args.worlds), _densities(args.density))
+    if args.seed_start:
+        p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
     for name, msg in p.problems:
         print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
     if not p.tasks:
