@@ -14,7 +14,6 @@ returns its records. Suites:
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import math
@@ -25,7 +24,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 
-from ..controllers.base import controller_class, override_params, validate_params
+from ..controllers.base import controller_class, validate_params
 from ..errors import ParameterError, SidestepError
 from ..params import Invalid, Spec, as_dict, override, overrides_from, param, params_model, validate
 from ..sim import SimConfig

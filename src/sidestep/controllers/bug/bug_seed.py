@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ...params import Spec, param, params_model
+from ...params import param, params_model
 from ...geometry import wrap_angle
 from ..base import Observation, register
 from .follow import BugBase, BugInfo, FollowParams, corridor_distance

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ...params import Spec, param, params_model
+from ...params import param, params_model
 from ..base import GoalUnreachable, Observation, register
 from .follow import BOUNDARY_FOLLOWING, BugBase, BugInfo, FollowParams, corridor_distance
 

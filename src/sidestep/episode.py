@@ -1,0 +1,94 @@
+"""The record of one agent's run: every step's arrays, its ending, its metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .sensors import Scan
+
+
+@dataclass(eq=False)
+class Episode:
+    """Everything that happened to one agent in one run, step by step.
+
+    Arrays: ``t`` (K+1,), ``x`` (K+1, 3), ``u`` (K, n_u) applied inputs, ``vw`` (K, 2) the same in
+    unicycle terms (v, ω), ``compute_time`` (K,) seconds per controller call, ``clearance``
+    (K+1,) signed distance (m) from the robot's body to the nearest obstacle or agent. With
+    ``SimConfig.record_info``, ``info`` (K,) holds ``controller.info`` of every step: a dataclass
+    of the controller's family (``dataclasses.asdict`` makes it a dict).
+    """
+
+    agent: str
+    controller: str
+    params: dict[str, Any]
+    goal: np.ndarray
+    radius: float
+    goal_tolerance: float
+    dt: float
+    seed: int | None
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    vw: np.ndarray
+    compute_time: np.ndarray
+    clearance: np.ndarray
+    status: str
+    reason: str
+    scans: list[Scan] | None = None
+    info: list[Any] | None = None  # controller.info of every step (its family's dataclass)
+    scenario: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def reached(self) -> bool:
+        return self.status == "reached"
+
+    def metrics(self) -> dict[str, Any]:
+        from .metrics import episode_metrics
+
+        return episode_metrics(self)
+
+    def to_dict(self, arrays: bool = True) -> dict[str, Any]:
+        """JSON-ready summary (and, with ``arrays``, the step arrays as lists)."""
+        d: dict[str, Any] = {
+            "scenario": self.scenario,
+            "agent": self.agent,
+            "controller": self.controller,
+            "params": self.params,
+            "seed": self.seed,
+            "status": self.status,
+            "reason": self.reason,
+            "metrics": self.metrics(),
+        }
+        if arrays:
+            d.update(
+                t=self.t.tolist(),
+                x=self.x.tolist(),
+                u=self.u.tolist(),
+                compute_time=self.compute_time.tolist(),
+                clearance=self.clearance.tolist(),
+            )
+        return d
+
+    def rows(self) -> list[dict[str, float]]:
+        """A tidy table, one row per step (``pandas.DataFrame(ep.rows())``)."""
+        k = len(self.u)
+        return [
+            {
+                "t": float(self.t[i]),
+                "x": float(self.x[i, 0]),
+                "y": float(self.x[i, 1]),
+                "theta": float(self.x[i, 2]),
+                "v": float(self.vw[i, 0]) if i < k else np.nan,
+                "omega": float(self.vw[i, 1]) if i < k else np.nan,
+                "compute_time": float(self.compute_time[i]) if i < k else np.nan,
+                "clearance": float(self.clearance[i]),
+            }
+            for i in range(len(self.t))
+        ]
+
+
+__all__ = ["Episode"]
