@@ -103,7 +103,6 @@ METRIC_COLUMNS = ["agent", "controller", "status", "time_to_goal", "path_length"
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from .metrics import format_table
     from .scenarios import load
 
     if args.seed < 0:
@@ -126,6 +125,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         params |= ov.controller(n)
     simulator = scenario.simulator(args.controller, params, args.seed, sim, prior_map=args.map)
     episodes = simulator.run()
+    _report(args, scenario, episodes)
+    _figures(args, scenario, simulator, episodes)
+    return 0
+
+
+def _report(args: argparse.Namespace, scenario: Any, episodes: list) -> None:
+    """The metrics of ``run``: a table and each ending, or JSON."""
+    from .metrics import format_table
+
     if args.json:
         out = {
             "scenario": scenario.name,
@@ -147,6 +155,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(format_table(rows, METRIC_COLUMNS))
         for e in episodes:
             print(f"  {e.agent}: {e.status} — {e.reason}")
+
+
+def _figures(args: argparse.Namespace, scenario: Any, simulator: Any, episodes: list) -> None:
+    """The ``--plot`` figure and the ``--animate`` animation of ``run``."""
     if args.plot:
         from . import plot
 
@@ -163,7 +175,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         path = plot.animate(episodes, simulator.world, args.animate)
         if not args.json:
             print(f"animation written to {path}")
-    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -133,38 +133,52 @@ class SweptCheck:
         ia = np.array([tr.index for tr in near], dtype=np.int64)
         p0 = x0[:, :2]
 
-        seg, rho, owner = self._primitives(g0)
-        cands = []
-        if len(seg):
-            b = p1[ia, None, :]
-            if self.world.moving:  # each primitive's displacement over the step
-                b = b - (self._flatten(g1)[0][:, :2] - seg[:, :2])[None, :, :]
-            dev = acc[ia, None] * dt**2 / 8 + self.speed[owner][None, :] * dt / 2
-            contact = radius[ia, None] + rho[None, :]
-            ai, pj = self._screen(p0[ia, None, :], b, seg[None, :, :], contact + dev)
-            if len(ai):
-                o = owner[pj]
-                cands.append(dict(
-                    agent=ia[ai], seg=seg[pj], contact=contact[ai, pj], kind=self.kind[o],
-                    other=o, acc=acc[ia[ai]], speed=self.speed[o],
-                ))
+        cands = self._obstacle_candidates(ia, p0, p1, acc, radius, g0, g1, dt)
         if n > 1:
-            b = p1[ia, None, :] - (p1 - p0)[None, :, :]
-            pts = np.hstack([p0, p0])
-            contact = radius[ia, None] + radius[None, :]
-            reach = contact + (acc[ia, None] + acc[None, :]) * dt**2 / 8
-            reach[np.arange(len(ia)), ia] = -np.inf  # not against itself
-            ai, k = self._screen(p0[ia, None, :], b, pts[None, :, :], reach)
-            if len(ai):
-                cands.append(dict(
-                    agent=ia[ai], seg=pts[k], contact=contact[ai, k], kind=np.full(len(k), 3),
-                    other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)),
-                ))
+            cands += self._agent_candidates(ia, p0, p1, acc, radius, dt)
         if not cands:
             return {}
         c = {key: np.concatenate([d[key] for d in cands]) for key in cands[0]}
         self.t0 = t0
         tau, which = self._bisect(c, n)
+        return self._reasons(c, tau, which, tracks, t0, dt)
+
+    def _obstacle_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+                             acc: np.ndarray, radius: np.ndarray, g0: Geometry, g1: Geometry,
+                             dt: float) -> list[dict[str, np.ndarray]]:
+        """The (agent, obstacle primitive) pairs the whole-step screen cannot clear."""
+        seg, rho, owner = self._primitives(g0)
+        if not len(seg):
+            return []
+        b = p1[ia, None, :]
+        if self.world.moving:  # each primitive's displacement over the step
+            b = b - (self._flatten(g1)[0][:, :2] - seg[:, :2])[None, :, :]
+        dev = acc[ia, None] * dt**2 / 8 + self.speed[owner][None, :] * dt / 2
+        contact = radius[ia, None] + rho[None, :]
+        ai, pj = self._screen(p0[ia, None, :], b, seg[None, :, :], contact + dev)
+        if not len(ai):
+            return []
+        o = owner[pj]
+        return [dict(agent=ia[ai], seg=seg[pj], contact=contact[ai, pj], kind=self.kind[o],
+                     other=o, acc=acc[ia[ai]], speed=self.speed[o])]
+
+    def _agent_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray, acc: np.ndarray,
+                          radius: np.ndarray, dt: float) -> list[dict[str, np.ndarray]]:
+        """The (agent, other agent) pairs the whole-step screen cannot clear (relative motion)."""
+        b = p1[ia, None, :] - (p1 - p0)[None, :, :]
+        pts = np.hstack([p0, p0])
+        contact = radius[ia, None] + radius[None, :]
+        reach = contact + (acc[ia, None] + acc[None, :]) * dt**2 / 8
+        reach[np.arange(len(ia)), ia] = -np.inf  # not against itself
+        ai, k = self._screen(p0[ia, None, :], b, pts[None, :, :], reach)
+        if not len(ai):
+            return []
+        return [dict(agent=ia[ai], seg=pts[k], contact=contact[ai, k], kind=np.full(len(k), 3),
+                     other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)))]
+
+    def _reasons(self, c: dict[str, np.ndarray], tau: np.ndarray, which: np.ndarray,
+                 tracks: list[_Track], t0: float, dt: float) -> dict[int, str]:
+        """The collision reason of every agent with a first contact time ``tau``."""
         out: dict[int, str] = {}
         for i in np.flatnonzero(np.isfinite(tau)):
             j = which[i]

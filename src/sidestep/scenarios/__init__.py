@@ -157,35 +157,7 @@ class Scenario:
             except Invalid as e:
                 raise ParameterError(f"{self.name}: override {e}") from None
         world = self.world(seed)
-        agents = []
-        for a in self.agents:
-            name = controller or a.controller
-            cls = controller_class(name)
-            base = a.params if name == a.controller else cls.Params()
-            if isinstance(params, cls.Params):
-                p = params
-            else:
-                p = override_params(cls, base, params) if params else base
-            ctrl = make(name, p)
-            choice = a.map or prior_map
-            known = None
-            if choice == "world":
-                known = World(world.static, world.bounds)
-            elif choice == "empty" and "map" in ctrl.needs:
-                known = World((), world.extent())
-            agents.append(
-                Agent(
-                    controller=ctrl,
-                    start=a.start.copy(),
-                    goal=a.goal.copy(),
-                    dynamics=a.dynamics,
-                    radius=a.radius,
-                    sensors=dict(a.sensors),
-                    goal_tolerance=a.goal_tolerance,
-                    name=a.name,
-                    prior_map=known,
-                )
-            )
+        agents = [_agent(a, world, controller, params, prior_map) for a in self.agents]
         try:
             return Simulator(world, agents, cfg, seed, scenario=self.name)
         except ParameterError as e:  # a controller that reads what its agent lacks: which file
@@ -196,6 +168,28 @@ class Scenario:
             prior_map: Literal["world", "empty"] | None = None) -> list:
         """Run to the end; the list of episodes, one per agent."""
         return self.simulator(controller, params, seed, sim, prior_map).run()
+
+
+def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
+           prior_map: str | None) -> Agent:
+    """A fresh agent of ``a`` (see :meth:`Scenario.simulator` for the arguments)."""
+    name = controller or a.controller
+    cls = controller_class(name)
+    base = a.params if name == a.controller else cls.Params()
+    if isinstance(params, cls.Params):
+        p = params
+    else:
+        p = override_params(cls, base, params) if params else base
+    ctrl = make(name, p)
+    choice = a.map or prior_map
+    known = None
+    if choice == "world":
+        known = World(world.static, world.bounds)
+    elif choice == "empty" and "map" in ctrl.needs:
+        known = World((), world.extent())
+    return Agent(controller=ctrl, start=a.start.copy(), goal=a.goal.copy(), dynamics=a.dynamics,
+                 radius=a.radius, sensors=dict(a.sensors), goal_tolerance=a.goal_tolerance,
+                 name=a.name, prior_map=known)
 
 
 def _discs_problem(rd: RandomDiscsSpec) -> tuple[str, str] | None:
