@@ -170,7 +170,8 @@ coord = st.floats(-3, 3, allow_nan=False)
 
 
 def _shapely_segment(a, b):
-    return shapely.Point(a) if np.allclose(a, b, rtol=0, atol=0) else shapely.LineString([a, b])
+    # shapely has no distance for a segment of (near-)zero length: take its point
+    return shapely.Point(a) if np.hypot(*(b - a)) < 1e-12 else shapely.LineString([a, b])
 
 
 @settings(max_examples=200, deadline=None)

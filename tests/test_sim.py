@@ -1,7 +1,5 @@
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
 
@@ -245,8 +243,9 @@ def test_the_swept_check_agrees_with_dense_sampling(seed):
             else:
                 mot = None
                 if vel.any():  # a constant velocity, or there and back (a turn within the step)
+                    out_and_back = vel[None] * dt * rng.uniform(0.2, 0.8)
                     mot = (Motion(velocity=tuple(vel)) if rng.random() < 0.5 else
-                           Motion(waypoints=vel[None] * dt * rng.uniform(0.2, 0.8), speed=float(np.hypot(*vel))))
+                           Motion(waypoints=out_and_back, speed=float(np.hypot(*vel))))
                 obstacles.append(Obstacle(Circle(tuple(c), size), 0.0, mot))
         w = World(tuple(obstacles))
         sim = Simulator(w, [agent], SimConfig(dt=dt))

@@ -625,7 +625,8 @@ def segment_segment_distance(p: np.ndarray, q: np.ndarray, seg: np.ndarray) -> n
     )
 
     def cross(o: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
-        return (u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0])
+        return ((u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1])
+                - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0]))
 
     crosses = (cross(p, q, a) * cross(p, q, b) < 0) & (cross(a, b, p) * cross(a, b, q) < 0)
     return np.where(crosses, 0.0, d)

@@ -21,7 +21,12 @@ import numpy as np
 from .config import non_negative, param, positive
 from .controllers.base import Controller, ControllerFailure, Observation
 from .dynamics import Dynamics, RobotModel, Unicycle, unicycle_step
-from .geometry import Geometry, clearance, point_segment_distance, segment_segment_distance
+from .geometry import (
+    Geometry,
+    clearance,
+    point_segment_distance,
+    segment_segment_distance,
+)
 from .sensors import Proximity, ProximitySensor, RangeFinder, Scan
 from .world import World
 
@@ -233,11 +238,12 @@ class _SweptCheck:
     the first at which the disc touches (or comes within δ(dt/4096) of touching) to dt/4096.
 
     Exactness. Where the relative motion is linear (ω = 0 against a static or constant-velocity
-    body), δ = 0 and the screen alone is exact. Otherwise the test is exact up to the bisection's floor: a sub-interval still
-    undecided at 2⁻³⁴·dt is decided by its chord, an error of at most δ(2⁻³⁴·dt), under 1e-9 m
-    for relative speeds under 20 m/s at dt ≤ 1 s. Only where more than 64 sub-intervals per pair
-    stay undecided (a body sliding along another at exactly the contact distance) are they
-    decided by their lower bounds (conservative), with an error of at most δ at that depth.
+    body), δ = 0 and the screen alone is exact. Otherwise the test is exact up to the
+    bisection's floor: a sub-interval still undecided at 2⁻³⁴·dt is decided by its chord, an
+    error of at most δ(2⁻³⁴·dt), under 1e-9 m for relative speeds under 20 m/s at dt ≤ 1 s.
+    Only where more than 64 sub-intervals per pair stay undecided (a body sliding along another
+    at exactly the contact distance) are they decided by their lower bounds (conservative),
+    with an error of at most δ at that depth.
     """
 
     def __init__(self, world: World) -> None:
@@ -259,7 +265,8 @@ class _SweptCheck:
             else:
                 self.kind[j], self.speed[j] = 2, o.motion.speed
         # bounds on how far an obstacle moves in a unit of time (any kind; waypoint loops only)
-        self.max_shift = float(max(np.hypot(*self.vel.T).max(initial=0.0), self.speed.max(initial=0.0)))
+        self.max_shift = float(max(np.hypot(*self.vel.T).max(initial=0.0),
+                                   self.speed.max(initial=0.0)))
         self.max_loop_speed = float(self.speed.max(initial=0.0))
         self._prims: tuple[Geometry, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last: tuple[float, Geometry] | None = None  # the world at the end of the last step
@@ -319,10 +326,10 @@ class _SweptCheck:
             ai, pj = self._screen(p0[ia, None, :], b, seg[None, :, :], contact + dev)
             if len(ai):
                 o = owner[pj]
-                cands.append(dict(
-                    agent=ia[ai], seg=seg[pj], contact=contact[ai, pj], kind=self.kind[o],
-                    other=o, acc=acc[ia[ai]], speed=self.speed[o],
-                ))
+                cands.append({
+                    "agent": ia[ai], "seg": seg[pj], "contact": contact[ai, pj],
+                    "kind": self.kind[o], "other": o, "acc": acc[ia[ai]], "speed": self.speed[o],
+                })
         if n > 1:
             b = p1[ia, None, :] - (p1 - p0)[None, :, :]
             pts = np.hstack([p0, p0])
@@ -331,10 +338,11 @@ class _SweptCheck:
             reach[np.arange(len(ia)), ia] = -np.inf  # not against itself
             ai, k = self._screen(p0[ia, None, :], b, pts[None, :, :], reach)
             if len(ai):
-                cands.append(dict(
-                    agent=ia[ai], seg=pts[k], contact=contact[ai, k], kind=np.full(len(k), 3),
-                    other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)),
-                ))
+                cands.append({
+                    "agent": ia[ai], "seg": pts[k], "contact": contact[ai, k],
+                    "kind": np.full(len(k), 3), "other": k, "acc": acc[ia[ai]] + acc[k],
+                    "speed": np.zeros(len(k)),
+                })
         if not cands:
             return {}
         c = {key: np.concatenate([d[key] for d in cands]) for key in cands[0]}
