@@ -58,11 +58,12 @@ class SweptCheck:
     the first at which the disc touches (or comes within δ(dt/4096) of touching) to dt/4096.
 
     Exactness. Where the relative motion is linear (ω = 0 against a static or constant-velocity
-    body), δ = 0 and the screen alone is exact. Otherwise the test is exact up to the bisection's floor: a sub-interval still
-    undecided at 2⁻³⁴·dt is decided by its chord, an error of at most δ(2⁻³⁴·dt), under 1e-9 m
-    for relative speeds under 20 m/s at dt ≤ 1 s. Only where more than 64 sub-intervals per pair
-    stay undecided (a body sliding along another at exactly the contact distance) are they
-    decided by their lower bounds (conservative), with an error of at most δ at that depth.
+    body), δ = 0 and the screen alone is exact. Otherwise the test is exact up to the
+    bisection's floor: a sub-interval still undecided at 2⁻³⁴·dt is decided by its chord, an
+    error of at most δ(2⁻³⁴·dt), under 1e-9 m for relative speeds under 20 m/s at dt ≤ 1 s.
+    Only where more than 64 sub-intervals per pair stay undecided (a body sliding along another
+    at exactly the contact distance) are they decided by their lower bounds (conservative),
+    with an error of at most δ at that depth.
     """
 
     def __init__(self, world: World) -> None:
