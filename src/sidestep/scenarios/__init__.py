@@ -155,7 +155,7 @@ class Scenario:
             try:
                 cfg = override(cfg, sim, "sim")
             except Invalid as e:
-                raise ParameterError(f"{self.name}: override {e}") from None
+                raise ParameterError(f"{self.source}: override {e}") from None
         world = self.world(seed)
         agents = [_agent(a, world, controller, params, prior_map) for a in self.agents]
         try:
