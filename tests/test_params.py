@@ -58,6 +58,15 @@ def test_overrides_are_validated_again_and_leave_the_original():
     assert ctrl.params.k_rep == 0.8 and ctrl.params.k_att == 2.0
 
 
+def test_a_shape_written_as_a_bare_list_names_its_keys():
+    data = {"world": {"obstacles": [{"polygon": [[0, 0], [1, 0], [0, 1]]}]},
+            "agents": [{"start": [-3, 0], "goal": [3, 0]}]}
+    with pytest.raises(ScenarioError) as e:
+        parse(data, "mine.yaml")
+    assert e.value.key == "world.obstacles[0].polygon"
+    assert "must be a mapping with keys vertices" in e.value.message
+
+
 def test_dynamics_limits_are_checked():
     with pytest.raises(ValueError, match="max_speed"):
         Unicycle(max_speed=-1)

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import yaml
 
-import sidestep
 from sidestep.errors import ScenarioError
 from sidestep.scenarios import builtin, load, parse
 

@@ -28,6 +28,8 @@ import functools
 import json
 import math
 import re
+import types
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -75,17 +77,14 @@ class Spec:
     @classmethod
     def _numbers_are_numbers(cls, value: Any, info: Any) -> Any:
         f = cls.__pydantic_fields__.get(info.field_name)
-        if f is not None and isinstance(value, (bool, str)) and _numeric(f.annotation):
-            kind = "an integer" if _numeric(f.annotation) == "int" else "a number"
-            raise ValueError(f"must be {kind}, got {value!r}")
+        kind = _numeric(f.annotation) if f is not None and isinstance(value, (bool, str)) else None
+        if kind:
+            raise ValueError(f"must be {'an integer' if kind == 'int' else 'a number'}, got {value!r}")
         return value
 
 
 def _numeric(tp: Any) -> str | None:
     """'float' or 'int' when every non-None alternative of ``tp`` is that number type."""
-    import types
-    import typing
-
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
@@ -120,18 +119,11 @@ def param(default: Any, doc: str, *, gt: float | None = None, ge: float | None =
 
 # ------------------------------------------------------------------------------- validation
 def _path(loc: Sequence[Any], base: str = "") -> str:
+    """``('agents', 0, 'radius')`` as ``agents[0].radius`` below ``base``."""
     out = base
     for k in loc:
-        if isinstance(k, int):
-            out = f"{out}[{k}]"
-        elif k in ("function-after", "function-before", "function-wrap", "tagged-union"):
-            continue
-        else:
-            out = f"{out}.{k}" if out else str(k)
+        out = f"{out}[{k}]" if isinstance(k, int) else (f"{out}.{k}" if out else str(k))
     return out
-
-
-_SKIP_LOC = re.compile(r"^(function-|json-or-python|lax-or-strict|union|chain|nullable)")
 
 
 def _message(err: Mapping[str, Any]) -> str:
@@ -144,50 +136,30 @@ def _message(err: Mapping[str, Any]) -> str:
     if err["type"] == "missing" or err["type"] == "missing_keyword_argument":
         return "required key is missing"
     inp = err.get("input")
-    if err["type"] not in ("value_error",) and not isinstance(inp, (Mapping, list, tuple)):
+    if err["type"] == "dataclass_type" and isinstance(inp, list):
+        model = _spec_named(err.get("ctx", {}).get("class_name", ""))
+        keys = f" with keys {', '.join(fields_names(model))}" if model else ""
+        return f"must be a mapping{keys}, got a list {inp!r}"
+    if err["type"] != "value_error" and not isinstance(inp, (Mapping, list, tuple)):
         msg = f"{msg}, got {inp!r}"
     return msg
 
 
-def invalid_from(e: ValidationError, base: str = "", cls: type | None = None) -> Invalid:
+def _spec_named(name: str) -> type | None:
+    """The model class called ``name`` (a subclass of :class:`Spec`), if any."""
+    todo = list(Spec.__subclasses__())
+    while todo:
+        c = todo.pop()
+        if c.__name__ == name:
+            return c
+        todo += c.__subclasses__()
+    return None
+
+
+def invalid_from(e: ValidationError, base: str = "") -> Invalid:
     """The first error of ``e`` as :class:`Invalid`, its key path joined to ``base``."""
-    errs = e.errors(include_url=False)
-    # prefer the error of a concrete alternative over 'is not an instance' noise of unions
-    err = errs[0]
-    loc = [k for k in err["loc"] if not (isinstance(k, str) and _SKIP_LOC.match(k))]
-    # pydantic names the model class in union branches ('RectangleSpec'): drop those
-    loc = [k for k in loc if not (isinstance(k, str) and k[:1].isupper() and k.endswith("Spec"))]
-    message = _message(err)
-    if err["type"] == "dataclass_type" and isinstance(err.get("input"), list):
-        fields = cls and _field_names_at(cls, loc)
-        message = "must be a mapping" + (f" with keys {', '.join(fields)}" if fields else "") + \
-            f", got a list {err['input']!r}"
-    return Invalid(_path(loc, base), message)
-
-
-def _field_names_at(cls: type, loc: Sequence[Any]) -> list[str]:
-    """Field names of the model found at ``loc`` below ``cls`` (for 'must be a mapping')."""
-    import typing
-
-    tp: Any = cls
-    for k in loc:
-        if isinstance(k, int):
-            args = [a for a in typing.get_args(tp) if a is not Ellipsis]
-            tp = args[0] if args else tp
-            continue
-        fields = getattr(tp, "__pydantic_fields__", None)
-        if not fields or k not in fields:
-            return []
-        tp = fields[k].annotation
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if args and not dataclasses.is_dataclass(tp) and typing.get_origin(tp) is not tuple:
-            tp = args[0]
-    while typing.get_origin(tp) is tuple or (typing.get_args(tp) and not dataclasses.is_dataclass(tp)):
-        args = [a for a in typing.get_args(tp) if a not in (Ellipsis, type(None))]
-        if not args:
-            break
-        tp = args[0]
-    return list(getattr(tp, "__pydantic_fields__", {}))
+    err = e.errors(include_url=False)[0]
+    return Invalid(_path(err["loc"], base), _message(err))
 
 
 @functools.lru_cache(maxsize=None)
@@ -206,7 +178,7 @@ def validate(cls: type, data: Any, path: str = "") -> Any:
     try:
         return _adapter(cls).validate_python(dict(data))
     except ValidationError as e:
-        raise invalid_from(e, path, cls) from None
+        raise invalid_from(e, path) from None
 
 
 def override(obj: Any, changes: Mapping[str, Any], path: str = "") -> Any:
@@ -220,7 +192,7 @@ def override(obj: Any, changes: Mapping[str, Any], path: str = "") -> Any:
     try:
         return dataclasses.replace(obj, **dict(changes))
     except ValidationError as e:
-        raise invalid_from(e, path, type(obj)) from None
+        raise invalid_from(e, path) from None
 
 
 def as_dict(obj: Any) -> dict[str, Any]:
