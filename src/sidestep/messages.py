@@ -1,0 +1,133 @@
+"""ROS message fields to and from sidestep's arrays, with no ROS runtime.
+
+Every producer of observations other than the simulator — the ROS 2 node, a bag replay, a
+recorder — converts the same few messages. The functions here read and write them by their
+field names only (duck typing), so they take an rclpy message, a ``rosbags`` deserialised
+message or any object with the same attributes alike.
+
+LaserScan (sensor_msgs/msg/LaserScan, REP 117) is read as it is meant: beam i lies at
+``angle_min + i·angle_increment`` in the scan's frame; ``+inf`` and NaN are *no return* (a beam
+that reads ``max_range`` with no hit, never a zero range); ``-inf`` is an object nearer than
+``range_min`` (a hit at ``range_min``); finite values outside ``[range_min, range_max]`` are no
+return. A scan frame offset from the base by (x, y, yaw) is moved into the base frame, so the
+controller sees bearings and ranges from the robot's centre as the simulator gives them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from .sensors import Scan
+
+
+class MessageError(ValueError):
+    """A message that cannot be turned into an observation; says which field and why."""
+
+
+def yaw_from_quaternion(q: Any) -> float:
+    """Heading (rad, in (−π, π]) of a quaternion with fields x, y, z, w (rotation about z)."""
+    x, y, z, w = float(q.x), float(q.y), float(q.z), float(q.w)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation by ``yaw`` (rad) about z."""
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def stamp_seconds(stamp: Any) -> float:
+    """builtin_interfaces/msg/Time as seconds."""
+    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def seconds_stamp(t: float) -> tuple[int, int]:
+    """Seconds as (sec, nanosec), rounded to the nanosecond."""
+    ns = int(round(t * 1e9))
+    return ns // 1_000_000_000, ns % 1_000_000_000
+
+
+def pose_from_odometry(msg: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``pose`` [x, y, θ] and ``velocity`` [v, ω] of a nav_msgs/msg/Odometry.
+
+    The twist is in the child (base) frame, as REP 105 has it: ``linear.x`` is v and
+    ``angular.z`` is ω. Raises :class:`MessageError` on a non-finite field."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    tw = msg.twist.twist
+    pose = np.array([float(p.x), float(p.y), yaw_from_quaternion(q)])
+    velocity = np.array([float(tw.linear.x), float(tw.angular.z)])
+    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(velocity))):
+        raise MessageError("odometry: a non-finite pose or twist")
+    return pose, velocity
+
+
+def goal_from_pose(msg: Any) -> np.ndarray:
+    """[x, y] of a geometry_msgs/msg/PoseStamped (or Pose); raises on a non-finite position."""
+    pose = msg.pose if hasattr(msg, "pose") else msg
+    g = np.array([float(pose.position.x), float(pose.position.y)])
+    if not np.all(np.isfinite(g)):
+        raise MessageError("goal: a non-finite position")
+    return g
+
+
+def scan_from_laserscan(
+    msg: Any,
+    max_range: float | None = None,
+    offset: Sequence[float] = (0.0, 0.0, 0.0),
+) -> Scan:
+    """A :class:`~sidestep.sensors.Scan` in the base frame from a LaserScan.
+
+    ``max_range`` (m) caps the scan below its own ``range_max`` (a controller tuned for a
+    shorter sensor); ``offset`` is the scan frame's (x, y, yaw) in the base frame (m, rad).
+    Raises :class:`MessageError` for an empty scan or inconsistent header fields."""
+    ranges = np.asarray(msg.ranges, dtype=float).ravel()
+    n = ranges.size
+    if n == 0:
+        raise MessageError("scan: no ranges")
+    a0, da = float(msg.angle_min), float(msg.angle_increment)
+    r_min, r_max = float(msg.range_min), float(msg.range_max)
+    if not (math.isfinite(a0) and math.isfinite(da)) or (n > 1 and da == 0.0):
+        raise MessageError(f"scan: angle_min {a0} and angle_increment {da} do not place beams")
+    if not (math.isfinite(r_max) and r_max > 0 and math.isfinite(r_min) and 0 <= r_min < r_max):
+        raise MessageError(f"scan: range_min {r_min} and range_max {r_max} are not a range")
+    cap = r_max if max_range is None else min(r_max, float(max_range))
+    angles = a0 + da * np.arange(n)
+    too_close = np.isneginf(ranges)
+    valid = np.isfinite(ranges) & (ranges >= r_min) & (ranges <= r_max)
+    r = np.where(too_close, r_min, np.where(valid, ranges, cap))
+    hit = (valid | too_close) & (r < cap)
+    r = np.minimum(r, cap)
+    ox, oy, oyaw = (float(v) for v in offset)
+    if ox or oy:
+        # the returns as points in the base frame, then bearing and range from its origin;
+        # beams with no return keep their direction at the capped range
+        px = ox + r * np.cos(angles + oyaw)
+        py = oy + r * np.sin(angles + oyaw)
+        angles = np.arctan2(py, px)
+        r = np.hypot(px, py)
+        r = np.where(hit, np.minimum(r, cap), cap)
+    elif oyaw:
+        angles = angles + oyaw
+    angles = np.arctan2(np.sin(angles), np.cos(angles))
+    return Scan(angles=angles, ranges=r, max_range=cap, hit=hit)
+
+
+def laserscan_fields(scan: Scan, range_min: float = 0.0) -> dict[str, Any]:
+    """The LaserScan fields of a sidestep scan with evenly spaced beams: beams with no return
+    read ``+inf`` (REP 117). Raises :class:`MessageError` for unevenly spaced beams."""
+    a = np.asarray(scan.angles, dtype=float)
+    n = a.size
+    da = float(np.unwrap(a)[1] - np.unwrap(a)[0]) if n > 1 else 0.0
+    if n > 2 and not np.allclose(np.diff(np.unwrap(a)), da, atol=1e-9):
+        raise MessageError("scan: beams are not evenly spaced; a LaserScan cannot hold them")
+    ranges = np.where(scan.hit, scan.ranges, np.inf).astype(np.float32)
+    return {
+        "angle_min": float(a[0]),
+        "angle_max": float(a[0] + da * (n - 1)),
+        "angle_increment": da,
+        "range_min": float(range_min),
+        "range_max": float(scan.max_range),
+        "ranges": ranges,
+    }
