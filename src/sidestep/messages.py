@@ -39,8 +39,14 @@ def quaternion_from_yaw(yaw: float) -> tuple[float, float, float, float]:
 
 
 def stamp_seconds(stamp: Any) -> float:
-    """builtin_interfaces/msg/Time as seconds."""
-    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+    """builtin_interfaces/msg/Time as seconds: the integer nanoseconds divided once, so a time
+    written with :func:`seconds_stamp` reads back as the same float (0.3 s as 0.3)."""
+    return (int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)) / 1e9
+
+
+def stamp_nanoseconds(stamp: Any) -> int:
+    """builtin_interfaces/msg/Time as integer nanoseconds (exact; for ordering stamps)."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def seconds_stamp(t: float) -> tuple[int, int]:
@@ -114,20 +120,47 @@ def scan_from_laserscan(
     return Scan(angles=angles, ranges=r, max_range=cap, hit=hit)
 
 
-def laserscan_fields(scan: Scan, range_min: float = 0.0) -> dict[str, Any]:
+def _float32(v: float, toward_zero: bool = False) -> float:
+    """``v`` as a float32 field holds it; with ``toward_zero`` the float32 nearest ``v`` that is
+    not larger in magnitude (−π stays inside [−π, π])."""
+    f = np.float32(v)
+    if toward_zero and abs(float(f)) > abs(v):
+        f = np.nextafter(f, np.float32(0.0))
+    return float(f)
+
+
+def laserscan_fields(scan: Scan, range_min: float = 0.0, float32: bool = False) -> dict[str, Any]:
     """The LaserScan fields of a sidestep scan with evenly spaced beams: beams with no return
-    read ``+inf`` (REP 117). Raises :class:`MessageError` for unevenly spaced beams."""
+    read ``+inf`` (REP 117). Raises :class:`MessageError` for unevenly spaced beams.
+
+    With ``float32`` the angle and range fields are the float32 values a serialised message
+    holds (``angle_min`` rounded toward zero, so a full ring's −π does not wrap to +π), and
+    :func:`scan_from_laserscan` of them reads the same scan however often it is written again:
+    what :func:`scan_as_sent` gives."""
     a = np.asarray(scan.angles, dtype=float)
     n = a.size
     da = float(np.unwrap(a)[1] - np.unwrap(a)[0]) if n > 1 else 0.0
     if n > 2 and not np.allclose(np.diff(np.unwrap(a)), da, atol=1e-9):
         raise MessageError("scan: beams are not evenly spaced; a LaserScan cannot hold them")
     ranges = np.where(scan.hit, scan.ranges, np.inf).astype(np.float32)
+    a0, r_min, r_max = float(a[0]), float(range_min), float(scan.max_range)
+    if float32:
+        a0, da = _float32(a0, toward_zero=True), _float32(da)
+        r_min, r_max = _float32(r_min), _float32(r_max)
     return {
-        "angle_min": float(a[0]),
-        "angle_max": float(a[0] + da * (n - 1)),
+        "angle_min": a0,
+        "angle_max": a0 + da * (n - 1),
         "angle_increment": da,
-        "range_min": float(range_min),
-        "range_max": float(scan.max_range),
+        "range_min": r_min,
+        "range_max": r_max,
         "ranges": ranges,
     }
+
+
+def scan_as_sent(scan: Scan) -> Scan:
+    """The scan a LaserScan message of ``scan`` carries, as :func:`scan_from_laserscan` reads
+    it: float32 ranges and angle fields. A controller driven on it sees exactly what a replay of
+    the recorded message gives it."""
+    from types import SimpleNamespace
+
+    return scan_from_laserscan(SimpleNamespace(**laserscan_fields(scan, float32=True)))

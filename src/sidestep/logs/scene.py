@@ -1,0 +1,149 @@
+"""``controller.info`` as Foxglove scene primitives and JSON scalars.
+
+Read by field name, so every family that has the fields is drawn: ``arc_end``/``v``/``w``
+(window methods: the candidate arcs, x(s) = unicycle arc of (v, ω) for s ∈ [0, τ] with
+τ = min(T, dist/|v|), and the chosen ``arc``), ``sector_angles``/``histogram`` (VFH family:
+sector k drawn from the robot along its direction with length ∝ H_k), ``predicted`` (MPC,
+MPPI plans; MPPI's ``best`` and ``samples``), ``band``/``radii`` (bubble band), ``f_att``/
+``f_rep``/``force`` (potential field), ``hit_points``/``leave_points`` (Bug family).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields, is_dataclass
+from typing import Any
+
+import numpy as np
+
+from ..dynamics import unicycle_step
+
+GREY, RED, GREEN, ORANGE, BLUE = ((0.6, 0.6, 0.6, 0.5), (0.9, 0.2, 0.2, 0.6), (0.1, 0.8, 0.2, 1.0),
+                                  (1.0, 0.6, 0.0, 0.9), (0.2, 0.5, 1.0, 0.6))
+
+
+def _arr(info: Any, name: str) -> np.ndarray | None:
+    v = getattr(info, name, None)
+    return None if v is None else np.asarray(v, dtype=float)
+
+
+def _arcs(w: Any, info: Any, out: dict[str, list]) -> None:
+    from .foxglove_mcap import ARC_POINTS, MAX_ARCS
+
+    v, om, dist = _arr(info, "v"), _arr(info, "w"), _arr(info, "dist")
+    pose, horizon = _arr(info, "pose"), float(getattr(info, "horizon", 1.0))
+    if v is None or om is None or pose is None:
+        return
+    v, om = v.ravel(), om.ravel()
+    adm = np.asarray(getattr(info, "admissible", np.ones(v.shape, bool)), bool).ravel()
+    d = dist.ravel() if dist is not None else np.full(v.shape, np.inf)
+    idx = np.unique(np.linspace(0, v.size - 1, min(MAX_ARCS, v.size)).astype(int))
+    tau = np.minimum(horizon, np.where(np.abs(v[idx]) > 1e-9, d[idx] / np.maximum(np.abs(v[idx]), 1e-9),
+                                       horizon))
+    s = np.linspace(0.0, 1.0, ARC_POINTS)[None, :] * tau[:, None]
+    pts = unicycle_step(np.broadcast_to(pose, s.shape + (3,)), v[idx, None], om[idx, None], s)
+    for ok in (True, False):
+        sel = adm[idx] == ok
+        if sel.any():
+            seg = np.concatenate([pts[sel, :-1, :2], pts[sel, 1:, :2]], axis=2).reshape(-1, 2)
+            out["lines"].append(w._line(seg, GREY if ok else RED, 0.01, "LineList"))
+    arc = _arr(info, "arc")
+    if arc is not None and len(arc) > 1:
+        out["lines"].append(w._line(arc, GREEN, 0.04))
+
+
+def _histogram(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
+    a, h = _arr(info, "sector_angles"), _arr(info, "histogram")
+    if a is None or h is None or not len(h):
+        return
+    top = float(np.nanmax(h)) if np.isfinite(h).any() else 1.0
+    length = 0.15 + 0.85 * np.nan_to_num(h, posinf=top) / (top if top > 0 else 1.0)
+    blocked = np.asarray(getattr(info, "blocked", np.zeros(len(h), bool)), bool)
+    x, y = float(pose[0]), float(pose[1])
+    ends = np.stack([x + length * np.cos(a), y + length * np.sin(a)], axis=1)
+    for b, col in ((False, GREEN[:3] + (0.5,)), (True, RED)):
+        sel = blocked == b
+        if sel.any():
+            seg = np.stack([np.broadcast_to([x, y], ends[sel].shape), ends[sel]], axis=1).reshape(-1, 2)
+            out["lines"].append(w._line(seg, col, 0.015, "LineList"))
+    chosen = getattr(info, "chosen", None)
+    if chosen is not None and math.isfinite(chosen):
+        out["arrows"].append(w.m.ArrowPrimitive(pose=w._pose(x, y, float(chosen), z=0.05), shaft_length=0.6,
+                                                shaft_diameter=0.03, head_length=0.15, head_diameter=0.08,
+                                                color=w._color(GREEN)))
+
+
+def _forces(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
+    for name, col in (("f_att", GREEN), ("f_rep", RED), ("force", BLUE)):
+        f = _arr(info, name)
+        if f is None or f.shape != (2,) or not np.isfinite(f).all():
+            continue
+        n = float(np.hypot(*f))
+        if n > 1e-9:
+            out["arrows"].append(w.m.ArrowPrimitive(
+                pose=w._pose(pose[0], pose[1], math.atan2(f[1], f[0]), z=0.05), shaft_length=min(n, 2.0) * 0.5,
+                shaft_diameter=0.02, head_length=0.08, head_diameter=0.06, color=w._color(col)))
+
+
+def info_primitives(w: Any, info: Any, pose: np.ndarray) -> dict[str, list]:
+    """Scene primitives (lines, cylinders, arrows, spheres) of ``info`` at robot ``pose``."""
+    out: dict[str, list] = {"lines": [], "cylinders": [], "arrows": [], "spheres": []}
+    if hasattr(info, "arc_end"):
+        _arcs(w, info, out)
+    if hasattr(info, "sector_angles"):
+        _histogram(w, info, pose, out)
+    for name, col, width in (("samples", GREY, 0.005), ("best", ORANGE, 0.02), ("predicted", BLUE, 0.04),
+                             ("path", GREY, 0.01), ("band", GREEN, 0.03)):
+        p = getattr(info, name, None)
+        if p is None:
+            continue
+        p = np.asarray(p, dtype=float)
+        for q in (p if p.ndim == 3 else [p]):
+            if len(q) > 1 and q.shape[-1] >= 2:
+                out["lines"].append(w._line(q, col, width))
+    band, radii = _arr(info, "band"), _arr(info, "radii")
+    if band is not None and radii is not None and len(band) == len(radii):
+        out["cylinders"] += [w._disc(x, y, r, BLUE[:3] + (0.15,), 0.01) for (x, y), r in
+                             zip(band[:, :2].tolist(), radii.tolist()) if r > 0]
+    if hasattr(info, "f_att"):
+        _forces(w, info, pose, out)
+    for name, col in (("hit_points", RED), ("leave_points", GREEN)):
+        for x, y in getattr(info, name, ()) or ():
+            out["spheres"].append(w.m.SpherePrimitive(pose=w._pose(x, y, z=0.05),
+                                                      size=w.m.Vector3(x=0.1, y=0.1, z=0.1), color=w._color(col)))
+    return {k: v for k, v in out.items() if v}
+
+
+def _scalar(v: Any) -> Any:
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    if isinstance(v, str):
+        return v
+    return ...
+
+
+def info_scalars(info: Any) -> dict[str, Any]:
+    """The scalar fields of ``info`` (numbers, strings, short tuples, dicts of numbers) for a
+    JSON message; arrays are left to the scene."""
+    out: dict[str, Any] = {"type": type(info).__name__}
+    if not is_dataclass(info):
+        return out
+    for f in fields(info):
+        v = getattr(info, f.name)
+        if v is None or isinstance(v, np.ndarray):
+            continue
+        s = _scalar(v)
+        if s is not ...:
+            out[f.name] = s
+        elif isinstance(v, tuple) and len(v) <= 4 and all(_scalar(x) is not ... for x in v):
+            out[f.name] = [_scalar(x) for x in v]
+        elif isinstance(v, dict) and all(_scalar(x) is not ... for x in v.values()):
+            out[f.name] = {str(k): _scalar(x) for k, x in v.items()}
+    return out
+
+
+__all__ = ["info_primitives", "info_scalars"]
