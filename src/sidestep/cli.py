@@ -5,6 +5,8 @@
     sidestep schema scenario | sim | CONTROLLER
     sidestep run SCENARIO_OR_FILE [--controller NAME] [--set [target.]key=value ...]
                  [--params FILE] [--seed N] [--plot FILE] [--animate FILE] [--map world] [--json]
+                 [--record FILE [--record-format foxglove|ros2]]
+    sidestep replay BAG --controller NAME [--set [robot.]KEY=VALUE ...] [--goal X,Y] [--out DIR]
 
 Bad input (an unknown scenario, controller or parameter, an invalid scenario file) prints one
 line naming what is wrong and exits with status 2, without a traceback.
@@ -114,12 +116,16 @@ def cmd_run(args: argparse.Namespace) -> int:
             check_figure_path(args.plot, "--plot")
         if args.animate:
             check_animation_path(args.animate, "--animate")
+    if args.record:
+        from .logs.cli import check_record_path
+
+        check_record_path(args.record, args.record_format)
     scenario = load(args.scenario)
     ov = run_overrides(args.set, args.params)
     names = {args.controller or a.controller for a in scenario.agents}
     ov.check([None, "sim", "controller", *names])
     sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
-           **ov.get("sim")}
+           **({"record_scans": True, "record_info": True} if args.record else {}), **ov.get("sim")}
     params = {}
     for n in names:
         params |= ov.controller(n)
@@ -127,6 +133,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     episodes = simulator.run()
     _report(args, scenario, episodes)
     _figures(args, scenario, simulator, episodes)
+    if args.record:
+        from .logs.cli import record_run
+
+        path = record_run(args.record, args.record_format, simulator, episodes)
+        if not args.json:
+            print(f"recording written to {path}")
     return 0
 
 
@@ -210,6 +222,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="give every agent the static world as its prior map (bubble_band, map-based mpc)")
     r.add_argument("--json", action="store_true", help="print JSON instead of a table")
     r.set_defaults(func=cmd_run)
+    from .logs.cli import add_parser as add_replay, add_record_options
+
+    add_record_options(r)
+    add_replay(sub)
 
     try:
         from .bench import add_cli

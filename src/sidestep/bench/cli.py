@@ -49,6 +49,9 @@ def add_parser(sub: Any) -> None:
                         "outcomes differ most)")
     b.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no table")
+    from ..logs.cli import add_record_options
+
+    add_record_options(b, "DIR")
     b.set_defaults(func=cmd_bench)
 
 
@@ -83,6 +86,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
              parse_worlds(args.worlds), _densities(args.density))
     if args.seed_start:
         p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
+    if args.record:
+        os.makedirs(args.record, exist_ok=True)
+        p.tasks = [dataclasses.replace(t, record=os.path.abspath(args.record),
+                                       record_format=args.record_format) for t in p.tasks]
     for name, msg in p.problems:
         print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
     if not p.tasks:

@@ -31,6 +31,8 @@ def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
     else:
         sc = _scenario(task.source)
     sim = {"record_scans": False, **task.sim, "record_info": False}
+    if task.record:  # a recording needs every scan and controller.info
+        sim |= {"record_scans": True, "record_info": True}
     # in a benchmark no controller knows the obstacles in advance (unless the scenario gives a
     # map): one that plans on a map starts from an empty one and maps them with its scan
     return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty"), extra
@@ -103,6 +105,12 @@ def execute(task: Task) -> list[dict[str, Any]]:
                        score_k4=score(ep.reached, m["time_to_goal"], ot, 4))
         rec["path"] = _path(ep.x)
         out.append(_finite(rec))
+    if task.record:
+        from ..logs.record import record_task
+
+        where = record_task(task, sim, episodes)
+        for r in out:
+            r["recording"] = where
     return out
 
 

@@ -83,6 +83,8 @@ class Task:
     index: int = -1
     sim: Mapping[str, Any] = field(default_factory=dict)
     robot: Mapping[str, Any] = field(default_factory=dict)
+    record: str = field(default="", compare=False)  # a folder to record the run in (not in id)
+    record_format: str = field(default="foxglove", compare=False)
 
     @property
     def id(self) -> str:

@@ -172,4 +172,22 @@ def record_episodes(path: str | Path, episodes: Sequence[Any], world: Any, robot
     return Path(path)
 
 
-__all__ = ["FORMATS", "Recorder", "record_episodes", "robot_meta"]
+
+
+def record_task(task: Any, simulator: Any, episodes: Sequence[Any]) -> str:
+    """Record one benchmark run in the folder ``task.record`` (``sidestep bench --record DIR``):
+    ``<scenario>-<controller>-seed<N>-<id>`` (``.mcap`` for Foxglove, a rosbag2 folder for
+    ``ros2``); the path, or why it could not be written (the run's record keeps either)."""
+    import re
+
+    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{task.scenario}-{task.controller}-seed{task.seed}-{task.id[:8]}")
+    path = Path(task.record) / (name + (".mcap" if task.record_format == "foxglove" else ""))
+    try:
+        record_episodes(path, episodes, simulator.world, [a.model for a in simulator.agents],
+                        task.record_format)
+    except Exception as e:  # noqa: BLE001 - a failed recording leaves the run's record intact
+        return f"not written: {type(e).__name__}: {e}"
+    return str(path)
+
+
+__all__ = ["FORMATS", "Recorder", "ScanFields", "record_episodes", "record_task", "robot_meta"]

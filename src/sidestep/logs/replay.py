@@ -27,7 +27,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..controllers.base import ControllerFailure, Observation, make
-from ..dynamics import MODELS, RobotModel, Unicycle
+from ..dynamics import MODELS, RobotModel
 from ..errors import ParameterError
 from ..params import Invalid, validate
 from .bag import BagData, BagError, read_bag
@@ -84,9 +84,8 @@ def robot_from(meta: Mapping[str, Any], settings: Mapping[str, Any]) -> RobotMod
     """The robot model of a recording's ``meta`` (see :func:`.record.robot_meta`) with
     ``settings`` (``model``, ``radius``, ``footprint`` or a dynamics parameter) over it."""
     base = dict(meta.get("robot") or {})
-    for k in ("agents",):
-        if k in meta and meta[k]:
-            base = dict(meta[k][0].get("robot") or {})
+    if meta.get("agents"):  # a recording of several robots: the first one's
+        base = dict(meta["agents"][0].get("robot") or {})
     model = settings.get("model", base.get("model", "unicycle"))
     if model not in MODELS:
         raise ParameterError(f"robot.model {model!r}: expected one of {', '.join(MODELS)}")

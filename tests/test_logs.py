@@ -1,0 +1,292 @@
+"""Bag replay and run recording (sidestep.logs): the round trip through a rosbag2, the Foxglove
+MCAP read back with the mcap reader, damaged and malformed bags, ROS 1 and sqlite3 bags."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags")
+pytest.importorskip("foxglove")
+pytest.importorskip("mcap")
+
+import sidestep
+from sidestep.cli import main
+from sidestep.logs import (LaserScanRangeFinder, interpolate_odometry, read_bag,
+                           record_episodes, replay)
+from sidestep.params import as_dict
+from sidestep.sensors import RangeFinder
+
+
+def _run(controller: str, params: dict, laserscan: bool = True):
+    """seed_bug driven by ``controller``, its scans (with ``laserscan``) what a LaserScan holds."""
+    sim = sidestep.load("seed_bug").simulator(controller, params, 0,
+                                              {"record_scans": True, "record_info": True})
+    if laserscan:
+        agent = sim.agents[0]
+        agent.sensors = {k: LaserScanRangeFinder(**as_dict(s)) if type(s) is RangeFinder else s
+                         for k, s in agent.sensors.items()}
+        sim.reset()
+    ep, = sim.run()
+    return sim, ep
+
+
+@pytest.fixture(scope="module")
+def dwa_run():
+    return _run("dwa", {})
+
+
+@pytest.fixture(scope="module")
+def dwa_bag(dwa_run, tmp_path_factory):
+    sim, ep = dwa_run
+    path = tmp_path_factory.mktemp("bags") / "dwa_bag"
+    record_episodes(path, [ep], sim.world, [sim.agents[0].model], "ros2")
+    return path
+
+
+# ------------------------------------------------------------------------------ round trip
+# The controller saw float32 scans (LaserScanRangeFinder: the numbers its LaserScan message
+# holds), float64 twists and goal, and its pose; the pose alone passes through a quaternion,
+# whose yaw reads back within an ulp or two, so the commands agree to 1e-12 rather than
+# bit for bit (in practice dwa's agree exactly).
+ROUND_TRIP_ATOL = 1e-12
+
+
+@pytest.mark.parametrize("controller, params", [("dwa", {}), ("potential_field", {"sensing": "scan"})])
+def test_a_recorded_rosbag2_replays_to_the_same_commands(controller, params, tmp_path, dwa_run, dwa_bag):
+    if controller == "dwa":
+        (sim, ep), bag = dwa_run, dwa_bag
+    else:
+        sim, ep = _run(controller, params)
+        bag = tmp_path / "bag"
+        record_episodes(bag, [ep], sim.world, [sim.agents[0].model], "ros2")
+    assert (bag / "metadata.yaml").exists() and list(bag.glob("*.mcap"))
+    r = replay(bag, controller, params)
+    assert len(r.t) == len(ep.u) and r.skipped == 0 and not r.ended
+    np.testing.assert_array_equal(r.recorded, ep.vw)  # the recorded Twist is float64: exact
+    np.testing.assert_allclose(r.pose, ep.x[: len(ep.u)], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
+    s = r.summary()
+    assert s["v_rms_diff"] <= ROUND_TRIP_ATOL and s["omega_rms_diff"] <= ROUND_TRIP_ATOL
+
+
+def test_the_replay_reads_the_robot_from_the_bag_and_a_different_controller_differs(dwa_bag):
+    data = read_bag(dwa_bag)
+    assert data.meta["robot"]["radius"] == 0.15 and data.meta["controller"] == "dwa"
+    np.testing.assert_array_equal(data.goal, [3.0, 1.0])
+    other = replay(data, "vfh_plus")
+    assert np.abs(other.computed - other.recorded).max() > 0.1
+
+
+def test_a_ros1_bag_and_a_sqlite3_rosbag2_replay_alike(dwa_run, dwa_bag, tmp_path):
+    from rosbags.convert import convert
+    from rosbags.typesys import Stores, get_typestore
+
+    ros1, sql = tmp_path / "run.bag", tmp_path / "sqlite_bag"
+    convert([dwa_bag], ros1, "sqlite3", 2, None, "none", None, get_typestore(Stores.ROS1_NOETIC),
+            [], [], [], [])
+    convert([dwa_bag], sql, "sqlite3", 9, None, "none", None, None, [], [], [], [])
+    assert list(sql.glob("*.db3"))
+    _, ep = dwa_run
+    for bag in (ros1, sql):  # conversion keeps the messages, not the metadata: robot by hand
+        r = replay(bag, "dwa", robot={"radius": 0.15})
+        np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
+
+
+def test_replay_cli_writes_csv_figure_and_summary(dwa_bag, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["replay", str(dwa_bag), "-c", "dwa", "--out", str(out), "--scans-at", "1,4"]) == 0
+    text = capsys.readouterr().out
+    assert "RMS difference 0" in text and "compute time: median" in text
+    rows = (out / "replay.csv").read_text().splitlines()
+    assert rows[0] == "t,v_recorded,omega_recorded,v,omega,closest,compute_time"
+    assert len(rows) == 1 + len(read_bag(dwa_bag).scans)
+    assert (out / "replay.png").stat().st_size > 10_000
+    assert sorted(p.name for p in out.iterdir()) == ["replay.csv", "replay.png"]
+
+
+# ------------------------------------------------------------------------------ foxglove
+def test_a_foxglove_recording_reads_back_with_the_mcap_reader(dwa_run, tmp_path):
+    from mcap.reader import make_reader
+
+    sim, ep = dwa_run
+    path = record_episodes(tmp_path / "run.mcap", [ep], sim.world, [sim.agents[0].model])
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        counts = summary.statistics.channel_message_counts
+        seen = {c.topic: (summary.schemas[c.schema_id].name, counts[c.id]) for c in summary.channels.values()}
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    K = len(ep.u)
+    assert seen == {
+        "/tf": ("foxglove.FrameTransforms", K + 1), "/pose": ("foxglove.PoseInFrame", K + 1),
+        "/scan": ("foxglove.LaserScan", K), "/cmd": ("sidestep.Command", K),
+        "/controller": ("foxglove.SceneUpdate", K), "/controller/info": ("sidestep.ControllerInfo", K),
+        "/goal": ("foxglove.PoseInFrame", 1), "/robot": ("foxglove.SceneUpdate", 1),
+        "/obstacles": ("foxglove.SceneUpdate", 1),
+        "/path": ("foxglove.PosesInFrame", seen["/path"][1]),
+    }
+    assert seen["/path"][1] == int(np.floor(ep.t[-1] / 1.0 + 1e-9)) + 1 + 1  # every 1 s and the end
+    assert meta["sidestep"]["controller"] == '"dwa"'
+    assert not list(tmp_path.glob(".*"))  # no temporary file left
+
+
+def test_run_and_bench_record(tmp_path, capsys):
+    mcap_path, bag = tmp_path / "r.mcap", tmp_path / "r_bag"
+    assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(mcap_path)]) == 0
+    assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(bag), "--record-format", "ros2"]) == 0
+    assert mcap_path.stat().st_size > 0 and (bag / "metadata.yaml").exists()
+    assert len(replay(bag, "vfh_plus").t) > 10
+    scenario = Path(sidestep.__file__).parent / "scenarios" / "seed_bug.yaml"
+    rec = tmp_path / "rec"
+    assert main(["bench", str(scenario), "-c", "dwa,goal", "--seeds", "2", "--jobs", "1", "-q", "--no-plots",
+                 "--out", str(tmp_path / "b"), "--record", str(rec)]) == 0
+    names = sorted(p.name for p in rec.iterdir())
+    assert len(names) == 4 and all(n.startswith("seed_bug-") and n.endswith(".mcap") for n in names)
+
+
+def test_recording_options_are_checked_before_the_run(tmp_path, capsys):
+    assert main(["run", "seed_bug", "--record", str(tmp_path / "no" / "x.mcap")]) == 2
+    assert main(["run", "seed_bug", "--record", str(tmp_path / "x.txt")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "does not exist" in err[0] and ".mcap" in err[1]
+
+
+def test_a_failed_recording_leaves_nothing(dwa_run, tmp_path):
+    from sidestep.logs import Recorder
+
+    for fmt, name in (("foxglove", "x.mcap"), ("ros2", "x_bag")):
+        with pytest.raises(RuntimeError), Recorder(tmp_path / name, fmt) as rec:
+            rec.step(0.0, [0, 0, 0], [0, 0], [0.1, 0.0], scan=dwa_run[1].scans[0])
+            raise RuntimeError("the run failed")
+    assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------------------------------ bad bags
+def _one_line_exit_2(capsys, argv, *words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    for w in words:
+        assert w in err[0], err[0]
+
+
+def test_a_truncated_and_a_corrupt_bag_are_one_line_and_exit_2(dwa_bag, tmp_path, capsys):
+    import shutil
+
+    for kind in ("truncated", "corrupt"):
+        bag = tmp_path / kind
+        shutil.copytree(dwa_bag, bag)
+        f = bag / "dwa_bag.mcap"
+        data = bytearray(f.read_bytes())
+        if kind == "truncated":
+            data = data[: len(data) // 2]
+        else:
+            rng = np.random.default_rng(1)
+            idx = np.arange(200, len(data) - 200, 97)
+            data_np = np.frombuffer(bytes(data), np.uint8).copy()
+            data_np[idx] = rng.integers(0, 256, idx.size)
+            data = bytearray(data_np.tobytes())
+        f.write_bytes(bytes(data))
+        out = tmp_path / f"out_{kind}"
+        _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa", "--out", str(out)],
+                         str(bag), "truncated or corrupt")
+        assert not out.exists()
+    garbage = tmp_path / "garbage.bag"
+    garbage.write_bytes(b"#ROSBAG V2.0\n" + bytes(100))
+    _one_line_exit_2(capsys, ["replay", str(garbage), "-c", "dwa"], "garbage.bag")
+
+
+def _bag(path: Path, scans: list[tuple[int, int]], odoms: list[int], storage: str = "sqlite3") -> Path:
+    """A rosbag2 with scans (stamp ns, beams) and odometry (stamp ns), logged in list order."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    M = ts.types
+
+    def header(ns: int):
+        return M["std_msgs/msg/Header"](stamp=M["builtin_interfaces/msg/Time"](
+            sec=ns // 10**9, nanosec=ns % 10**9), frame_id="base_link")
+
+    plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
+    with Writer(path, version=9, storage_plugin=plugin) as w:
+        cs = w.add_connection("/scan", "sensor_msgs/msg/LaserScan", typestore=ts)
+        co = w.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=ts)
+        for i, ns in enumerate(odoms):
+            pose = M["geometry_msgs/msg/Pose"](position=M["geometry_msgs/msg/Point"](x=0.1 * i, y=0.0, z=0.0),
+                                               orientation=M["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+            v3 = M["geometry_msgs/msg/Vector3"]
+            msg = M["nav_msgs/msg/Odometry"](
+                header=header(ns), child_frame_id="base_link",
+                pose=M["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
+                twist=M["geometry_msgs/msg/TwistWithCovariance"](
+                    twist=M["geometry_msgs/msg/Twist"](linear=v3(x=1.0, y=0.0, z=0.0), angular=v3(x=0.0, y=0.0, z=0.0)),
+                    covariance=np.zeros(36)))
+            w.write(co, 10**6 * (i + 1), ts.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+        for i, (ns, n) in enumerate(scans):
+            msg = M["sensor_msgs/msg/LaserScan"](
+                header=header(ns), angle_min=-1.0, angle_max=1.0, angle_increment=2.0 / max(n - 1, 1),
+                time_increment=0.0, scan_time=0.0, range_min=0.1, range_max=5.0,
+                ranges=np.full(n, 2.0, np.float32), intensities=np.zeros(0, np.float32))
+            w.write(cs, 10**6 * (i + 1) + 1, ts.serialize_cdr(msg, "sensor_msgs/msg/LaserScan"))
+    return path
+
+
+@pytest.mark.parametrize("scans, odoms, words", [
+    ([(0, 5), (10**8, 5), (10**8, 5)], [0, 10**8, 2 * 10**8], ["/scan", "message 2", "repeats"]),
+    ([(0, 5), (2 * 10**8, 5), (10**8, 5)], [0, 10**8, 2 * 10**8], ["/scan", "message 2", "before"]),
+    ([(0, 5), (10**8, 5)], [0, 2 * 10**8, 10**8], ["/odom", "message 2", "before"]),
+    ([(0, 5), (10**8, 6)], [0, 10**8], ["/scan", "scan 1 has 6 beams", "first has 5"]),
+])
+def test_malformed_stamps_and_scans_are_named(tmp_path, capsys, scans, odoms, words):
+    bag = _bag(tmp_path / "bag", scans, odoms)
+    out = tmp_path / "out"
+    _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa", "--goal", "3,0", "--out", str(out)],
+                     *words)
+    assert not out.exists()
+
+
+def test_missing_topics_and_goal_are_named(tmp_path, capsys):
+    bag = _bag(tmp_path / "bag", [(0, 5), (10**8, 5)], [0, 10**8], storage="mcap")
+    _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa", "--scan", "/front"], "no topic '/front'",
+                     "--scan", "/odom, /scan")
+    _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa"], "no goal_pose", "--goal")
+    _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa", "--odom", "/scan"],
+                     "'/scan' holds sensor_msgs/msg/LaserScan")
+    assert main(["replay", str(bag), "-c", "dwa", "--goal", "3,0", "--out", str(tmp_path / "o"),
+                 "--no-plot"]) == 0
+    assert "no recorded command" in capsys.readouterr().out
+
+
+def test_scans_between_odometry_samples_get_interpolated_poses(tmp_path):
+    bag = _bag(tmp_path / "bag", [(5 * 10**7, 5), (15 * 10**7, 5), (3 * 10**8, 5)], [0, 10**8, 2 * 10**8])
+    r = replay(bag, "dwa", goal=[3.0, 0.0])
+    assert r.skipped == 1  # the last scan is after the last odometry
+    np.testing.assert_allclose(r.pose[:, 0], [0.05, 0.15])
+
+
+def test_interpolated_heading_turns_the_short_way_and_samples_are_exact():
+    stamps = np.array([0.0, 1.0])
+    poses = np.array([[0.0, 0.0, 3.0], [1.0, 2.0, -2.9]])
+    twists = np.array([[0.0, 0.0], [1.0, 1.0]])
+    p, v, inside = interpolate_odometry(np.array([0.0, 0.5, 1.0, 1.5]), stamps, poses, twists)
+    assert inside.tolist() == [True, True, True, False]
+    np.testing.assert_array_equal(p[0], poses[0])
+    np.testing.assert_array_equal(p[2], poses[1])
+    half = 3.0 + 0.5 * (2 * np.pi - 5.9) - 2 * np.pi  # through ±π, not through 0
+    np.testing.assert_allclose(p[1], [0.5, 1.0, half], atol=1e-12)
+    np.testing.assert_allclose(v[1], [0.5, 0.5])
+
+
+def test_importing_sidestep_imports_no_log_library():
+    code = ("import sys, sidestep, sidestep.logs, sidestep.cli; sidestep.cli.build_parser(); "
+            "print([m for m in ('rosbags', 'foxglove', 'mcap') if m in sys.modules])")
+    env = {**os.environ, "PYTHONPATH": str(Path(sidestep.__file__).parents[1])}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == "[]"
