@@ -40,8 +40,8 @@ from ..sensors import Scan
 from .record import ScanFields
 
 PATH_PERIOD = 1.0  # s between /path messages
-MAX_ARCS = 24  # candidate arcs drawn per step (the velocity grid subsampled)
-ARC_POINTS = 6
+MAX_ARCS = 16  # candidate arcs drawn per step (the velocity grid subsampled)
+ARC_POINTS = 4
 COMMAND_SCHEMA = {"type": "object", "title": "sidestep.Command", "properties": {
     "v": {"type": "number"}, "omega": {"type": "number"}, "compute_time": {"type": "number"}}}
 
@@ -95,12 +95,13 @@ class FoxgloveWriter:
         return m.Pose(position=m.Vector3(x=float(x), y=float(y), z=z),
                       orientation=m.Quaternion(x=qx, y=qy, z=qz, w=qw))
 
-    def _line(self, xy: np.ndarray, rgba: tuple, width: float = 0.02, kind: str = "LineStrip") -> Any:
-        m = self.m
+    def _line(self, xy: np.ndarray, rgba: tuple, width: float = 0.02, kind: str = "LineStrip",
+              indices: list[int] | None = None) -> Any:
+        m, P = self.m, self.m.Point3
         return m.LinePrimitive(
             type=getattr(m.LinePrimitiveLineType, kind), pose=self._pose(0, 0), thickness=width,
-            points=[m.Point3(x=x, y=y, z=0.01) for x, y in np.asarray(xy, dtype=float)[:, :2].tolist()],
-            color=self._color(rgba))
+            points=[P(x=x, y=y, z=0.01) for x, y in np.asarray(xy, dtype=float)[:, :2].tolist()],
+            color=self._color(rgba), indices=indices)
 
     def _color(self, rgba: tuple) -> Any:
         return self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])

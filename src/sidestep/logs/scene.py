@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import fields, is_dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -30,26 +31,38 @@ def _arr(info: Any, name: str) -> np.ndarray | None:
 def _arcs(w: Any, info: Any, out: dict[str, list]) -> None:
     from .foxglove_mcap import ARC_POINTS, MAX_ARCS
 
-    v, om, dist = _arr(info, "v"), _arr(info, "w"), _arr(info, "dist")
-    pose, horizon = _arr(info, "pose"), float(getattr(info, "horizon", 1.0))
+    v, om, pose = getattr(info, "v", None), getattr(info, "w", None), getattr(info, "pose", None)
     if v is None or om is None or pose is None:
         return
-    v, om = v.ravel(), om.ravel()
-    adm = np.asarray(getattr(info, "admissible", np.ones(v.shape, bool)), bool).ravel()
-    d = dist.ravel() if dist is not None else np.full(v.shape, np.inf)
-    idx = np.unique(np.linspace(0, v.size - 1, min(MAX_ARCS, v.size)).astype(int))
-    tau = np.minimum(horizon, np.where(np.abs(v[idx]) > 1e-9, d[idx] / np.maximum(np.abs(v[idx]), 1e-9),
-                                       horizon))
-    s = np.linspace(0.0, 1.0, ARC_POINTS)[None, :] * tau[:, None]
-    pts = unicycle_step(np.broadcast_to(pose, s.shape + (3,)), v[idx, None], om[idx, None], s)
-    for ok in (True, False):
-        sel = adm[idx] == ok
-        if sel.any():
-            seg = np.concatenate([pts[sel, :-1, :2], pts[sel, 1:, :2]], axis=2).reshape(-1, 2)
-            out["lines"].append(w._line(seg, GREY if ok else RED, 0.01, "LineList"))
-    arc = _arr(info, "arc")
+    v, om = np.ravel(v), np.ravel(om)
+    stride = max(1, -(-v.size // MAX_ARCS))
+    v, om = v[::stride], om[::stride]
+    adm = np.ravel(getattr(info, "admissible", np.ones(v.size * stride, bool)))[::stride]
+    dist = getattr(info, "dist", None)
+    d = np.ravel(dist)[::stride] if dist is not None else np.full(v.shape, np.inf)
+    horizon = float(getattr(info, "horizon", 1.0))
+    speed = np.abs(v)
+    tau = np.where(speed > 1e-9, np.minimum(horizon, d / np.maximum(speed, 1e-9)), horizon)
+    s = _FRACTIONS[ARC_POINTS] * tau[:, None]
+    pts = unicycle_step(np.asarray(pose, dtype=float), v[:, None], om[:, None], s)[..., :2]
+    for ok, col in ((True, GREY), (False, RED)):
+        sel = adm == ok
+        if sel.any():  # each arc's points once; the segments as index pairs (a line list)
+            n = int(sel.sum())
+            out["lines"].append(w._line(pts[sel].reshape(-1, 2), col, 0.01, "LineList",
+                                        _segments(ARC_POINTS, n)))
+    arc = getattr(info, "arc", None)
     if arc is not None and len(arc) > 1:
         out["lines"].append(w._line(arc, GREEN, 0.04))
+
+
+_FRACTIONS = {n: np.linspace(0.0, 1.0, n)[None, :] for n in range(2, 17)}
+
+
+@lru_cache(maxsize=64)
+def _segments(points: int, arcs: int) -> list[int]:
+    """Point indices of the segments (i, i+1) of ``arcs`` arcs of ``points`` points each."""
+    return [a * points + j + d for a in range(arcs) for j in range(points - 1) for d in (0, 1)]
 
 
 def _histogram(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
@@ -126,23 +139,29 @@ def _scalar(v: Any) -> Any:
     return ...
 
 
+_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
 def info_scalars(info: Any) -> dict[str, Any]:
     """The scalar fields of ``info`` (numbers, strings, short tuples, dicts of numbers) for a
     JSON message; arrays are left to the scene."""
     out: dict[str, Any] = {"type": type(info).__name__}
     if not is_dataclass(info):
         return out
-    for f in fields(info):
-        v = getattr(info, f.name)
+    names = _FIELDS.get(type(info))
+    if names is None:
+        names = _FIELDS[type(info)] = tuple(f.name for f in fields(info))
+    for name in names:
+        v = getattr(info, name)
         if v is None or isinstance(v, np.ndarray):
             continue
         s = _scalar(v)
         if s is not ...:
-            out[f.name] = s
+            out[name] = s
         elif isinstance(v, tuple) and len(v) <= 4 and all(_scalar(x) is not ... for x in v):
-            out[f.name] = [_scalar(x) for x in v]
+            out[name] = [_scalar(x) for x in v]
         elif isinstance(v, dict) and all(_scalar(x) is not ... for x in v.values()):
-            out[f.name] = {str(k): _scalar(x) for k, x in v.items()}
+            out[name] = {str(k): _scalar(x) for k, x in v.items()}
     return out
 
 
