@@ -290,3 +290,16 @@ def test_importing_sidestep_imports_no_log_library():
     env = {**os.environ, "PYTHONPATH": str(Path(sidestep.__file__).parents[1])}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_readme_block_runs(tmp_path, monkeypatch, capsys):
+    import re
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    start = text.index("\n## Logs: replay")
+    code = re.compile(r"^```python\n(.*?)^```", re.M | re.S).search(text, start).group(1)
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert (tmp_path / "seed_bug_dwa.mcap").is_file() and (tmp_path / "seed_bug_bag" / "metadata.yaml").is_file()
+    assert namespace["result"].summary()["omega_rms_diff"] < 1e-9
