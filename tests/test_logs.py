@@ -202,22 +202,32 @@ def test_a_truncated_and_a_corrupt_bag_are_one_line_and_exit_2(dwa_bag, tmp_path
     _one_line_exit_2(capsys, ["replay", str(garbage), "-c", "dwa"], "garbage.bag")
 
 
-def _bag(path: Path, scans: list[tuple[int, int]], odoms: list[int], storage: str = "sqlite3") -> Path:
-    """A rosbag2 with scans (stamp ns, beams) and odometry (stamp ns), logged in list order."""
+def _bag(path: Path, scans: list[tuple[int, int]], odoms: list[int], storage: str = "sqlite3",
+         scan_frame: str = "base_link", laser_x: float | None = None) -> Path:
+    """A rosbag2 with scans (stamp ns, beams) and odometry (stamp ns), logged in list order;
+    with ``laser_x``, a /tf_static placing ``scan_frame`` at x = laser_x in base_link."""
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
     M = ts.types
 
-    def header(ns: int):
+    def header(ns: int, frame: str = "base_link"):
         return M["std_msgs/msg/Header"](stamp=M["builtin_interfaces/msg/Time"](
-            sec=ns // 10**9, nanosec=ns % 10**9), frame_id="base_link")
+            sec=ns // 10**9, nanosec=ns % 10**9), frame_id=frame)
 
     plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
     with Writer(path, version=9, storage_plugin=plugin) as w:
         cs = w.add_connection("/scan", "sensor_msgs/msg/LaserScan", typestore=ts)
         co = w.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=ts)
+        if laser_x is not None:
+            ct = w.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=ts)
+            tf = M["geometry_msgs/msg/TransformStamped"](
+                header=header(0), child_frame_id=scan_frame, transform=M["geometry_msgs/msg/Transform"](
+                    translation=M["geometry_msgs/msg/Vector3"](x=laser_x, y=0.0, z=0.0),
+                    rotation=M["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+            w.write(ct, 1, ts.serialize_cdr(M["tf2_msgs/msg/TFMessage"](transforms=[tf]),
+                                            "tf2_msgs/msg/TFMessage"))
         for i, ns in enumerate(odoms):
             pose = M["geometry_msgs/msg/Pose"](position=M["geometry_msgs/msg/Point"](x=0.1 * i, y=0.0, z=0.0),
                                                orientation=M["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
@@ -231,7 +241,7 @@ def _bag(path: Path, scans: list[tuple[int, int]], odoms: list[int], storage: st
             w.write(co, 10**6 * (i + 1), ts.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
         for i, (ns, n) in enumerate(scans):
             msg = M["sensor_msgs/msg/LaserScan"](
-                header=header(ns), angle_min=-1.0, angle_max=1.0, angle_increment=2.0 / max(n - 1, 1),
+                header=header(ns, scan_frame), angle_min=-1.0, angle_max=1.0, angle_increment=2.0 / max(n - 1, 1),
                 time_increment=0.0, scan_time=0.0, range_min=0.1, range_max=5.0,
                 ranges=np.full(n, 2.0, np.float32), intensities=np.zeros(0, np.float32))
             w.write(cs, 10**6 * (i + 1) + 1, ts.serialize_cdr(msg, "sensor_msgs/msg/LaserScan"))
@@ -269,6 +279,17 @@ def test_scans_between_odometry_samples_get_interpolated_poses(tmp_path):
     r = replay(bag, "dwa", goal=[3.0, 0.0])
     assert r.skipped == 1  # the last scan is after the last odometry
     np.testing.assert_allclose(r.pose[:, 0], [0.05, 0.15])
+
+
+def test_a_scan_frame_is_placed_by_tf_static_or_by_hand(tmp_path):
+    scans, odoms = [(0, 3), (10**8, 3)], [0, 10**8]  # beams at -1, 0, 1 rad reading 2 m
+    placed = read_bag(_bag(tmp_path / "a", scans, odoms, scan_frame="laser", laser_x=0.2))
+    assert placed.scan_offset == (0.2, 0.0, 0.0) and "tf_static" in placed.note
+    assert placed.scans[0].ranges[1] == pytest.approx(2.2)
+    unplaced = read_bag(_bag(tmp_path / "b", scans, odoms, scan_frame="laser"))
+    assert unplaced.scans[0].ranges[1] == pytest.approx(2.0) and "--scan-offset" in unplaced.note
+    by_hand = read_bag(tmp_path / "b", scan_offset=(-0.5, 0.0, 0.0))
+    assert by_hand.scans[0].ranges[1] == pytest.approx(1.5) and not by_hand.note
 
 
 def test_interpolated_heading_turns_the_short_way_and_samples_are_exact():

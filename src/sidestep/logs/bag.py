@@ -20,13 +20,14 @@ import numpy as np
 
 from ..errors import SidestepError, require
 from ..messages import (MessageError, goal_from_pose, pose_from_odometry, scan_from_laserscan,
-                        stamp_nanoseconds)
+                        stamp_nanoseconds, yaw_from_quaternion)
 from ..sensors import Scan
 
 SCAN_TYPES = ("sensor_msgs/msg/LaserScan",)
 ODOM_TYPES = ("nav_msgs/msg/Odometry",)
 CMD_TYPES = ("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped")
 GOAL_TYPES = ("geometry_msgs/msg/PoseStamped",)
+TF_TYPES = ("tf2_msgs/msg/TFMessage",)
 META_KEY = "sidestep"  # rosbag2 custom_data key of a recording's robot and run (JSON)
 
 
@@ -49,6 +50,8 @@ class BagData:
     cmd: np.ndarray  # (c, 2) [v, ω]
     goal: np.ndarray | None
     meta: dict[str, Any] = field(default_factory=dict)  # what a sidestep recording adds
+    scan_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # scan frame in the base frame
+    note: str = ""  # how the scan frame was placed, when it is not the base frame
 
     @property
     def scan_t(self) -> np.ndarray:
@@ -110,14 +113,19 @@ def _meta(reader: Any) -> dict[str, Any]:
 
 
 def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: str = "/cmd_vel",
-             goal: str = "/goal_pose") -> BagData:
+             goal: str = "/goal_pose", scan_offset: tuple[float, float, float] | None = None) -> BagData:
     """The scans, odometry, commands and goal of the bag at ``path`` (a rosbag2 folder, or a
-    ROS 1 ``.bag`` file). ``cmd`` and ``goal`` may be absent from the bag, or '' to skip."""
+    ROS 1 ``.bag`` file). ``cmd`` and ``goal`` may be absent from the bag, or '' to skip.
+
+    Scans are moved into the base frame (the odometry's ``child_frame_id``): by
+    ``scan_offset`` (x, y, yaw) when given, else by the bag's ``/tf_static`` transform from the
+    base to the scan's ``frame_id`` when it has one (else they are taken as in the base frame,
+    and :attr:`BagData.note` says so)."""
     path = Path(path)
     if not path.exists():
         raise BagError(f"{path}: no such bag")
     try:
-        return _read(path, scan, odom, cmd, goal)
+        return _read(path, scan, odom, cmd, goal, scan_offset)
     except (BagError, SidestepError):
         raise
     except Exception as e:  # noqa: BLE001 - a reader's failure on a damaged file, named
@@ -125,30 +133,59 @@ def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: st
         raise BagError(f"{path}: not a readable bag, truncated or corrupt ({text})") from None
 
 
-def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_topic: str) -> BagData:
+def _static_transforms(msgs: list[Any]) -> dict[tuple[str, str], tuple[float, float, float]]:
+    out = {}
+    for m in msgs:
+        for tf in m.transforms:
+            tr, q = tf.transform.translation, tf.transform.rotation
+            key = (tf.header.frame_id.lstrip("/"), tf.child_frame_id.lstrip("/"))
+            out[key] = (float(tr.x), float(tr.y), yaw_from_quaternion(q))
+    return out
+
+
+def _scan_offset(path: Path, scan_msgs: list[Any], base: str, tf_static: list[Any],
+                 given: tuple[float, float, float] | None) -> tuple[tuple[float, float, float], str]:
+    if given is not None:
+        return tuple(float(v) for v in given), ""  # type: ignore[return-value]
+    frame = str(scan_msgs[0].header.frame_id).lstrip("/")
+    if not frame or not base or frame == base:
+        return (0.0, 0.0, 0.0), ""
+    found = _static_transforms(tf_static).get((base, frame))
+    if found is not None:
+        return found, f"scan frame {frame!r} placed in {base!r} by /tf_static"
+    return (0.0, 0.0, 0.0), (f"scan frame {frame!r} is not the base frame {base!r} and /tf_static "
+                             "has no transform between them: taken as the base frame (--scan-offset)")
+
+
+def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_topic: str,
+          scan_offset: tuple[float, float, float] | None = None) -> BagData:
     reader = _open(path)
     with reader:
         c_scan = _connection(reader, path, scan_topic, SCAN_TYPES, "--scan")
         c_odom = _connection(reader, path, odom_topic, ODOM_TYPES, "--odom")
         c_cmd = _connection(reader, path, cmd_topic, CMD_TYPES, "--cmd", False) if cmd_topic else None
         c_goal = _connection(reader, path, goal_topic, GOAL_TYPES, "", False) if goal_topic else None
-        conns = [c for c in (c_scan, c_odom, c_cmd, c_goal) if c is not None]
+        c_tf = _connection(reader, path, "/tf_static", TF_TYPES, "", False)
+        conns = [c for c in (c_scan, c_odom, c_cmd, c_goal, c_tf) if c is not None]
         scan_ns: list[int] = []
-        scans: list[Scan] = []
+        scan_msgs: list[Any] = []
+        tf_static: list[Any] = []
         odom_ns: list[int] = []
         poses, twists, cmd_ns, cmds = [], [], [], []
-        goal = None
+        goal, base = None, ""
         for topic, t, msg in _messages(reader, conns):
             where = f"{path}: {topic}"
             try:
                 if topic == scan_topic:
-                    s = scan_from_laserscan(msg)
-                    if scans and s.ranges.size != scans[0].ranges.size:
-                        raise BagError(f"{where}: scan {len(scans)} has {s.ranges.size} beams, "
-                                       f"the first has {scans[0].ranges.size}")
+                    n, n0 = len(msg.ranges), len(scan_msgs[0].ranges) if scan_msgs else len(msg.ranges)
+                    if n != n0:
+                        raise BagError(f"{where}: scan {len(scan_msgs)} has {n} beams, the first has {n0}")
                     scan_ns.append(stamp_nanoseconds(msg.header.stamp))
-                    scans.append(s)
+                    scan_msgs.append(msg)
+                elif topic == "/tf_static":
+                    tf_static.append(msg)
                 elif topic == odom_topic:
+                    base = base or str(msg.child_frame_id).lstrip("/")
                     p, v = pose_from_odometry(msg)
                     odom_ns.append(stamp_nanoseconds(msg.header.stamp))
                     poses.append(p)
@@ -160,10 +197,17 @@ def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_top
                 elif topic == goal_topic:
                     goal = goal_from_pose(msg)  # the latest goal of the bag
             except MessageError as e:
-                raise BagError(f"{where}: message {_count(topic, scan_topic, odom_topic, scans, odom_ns)}: {e}") from None
+                raise BagError(f"{where}: message {len(odom_ns) if topic == odom_topic else 0}: {e}") from None
         meta = _meta(reader)
-    if not scans:
+    if not scan_msgs:
         raise BagError(f"{path}: topic {scan_topic!r} holds no message")
+    offset, note = _scan_offset(path, scan_msgs, base, tf_static, scan_offset)
+    scans: list[Scan] = []
+    for k, msg in enumerate(scan_msgs):
+        try:
+            scans.append(scan_from_laserscan(msg, offset=offset))
+        except MessageError as e:
+            raise BagError(f"{path}: {scan_topic}: message {k}: {e}") from None
     if not odom_ns:
         raise BagError(f"{path}: topic {odom_topic!r} holds no message")
     return BagData(
@@ -179,11 +223,9 @@ def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_top
         cmd=np.array(cmds, dtype=float).reshape(-1, 2),
         goal=goal,
         meta=meta,
+        scan_offset=offset,
+        note=note,
     )
-
-
-def _count(topic: str, scan_topic: str, odom_topic: str, scans: list, odom: list) -> int:
-    return len(scans) if topic == scan_topic else len(odom) if topic == odom_topic else 0
 
 
 __all__ = ["BagData", "BagError", "read_bag"]

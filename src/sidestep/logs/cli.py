@@ -2,7 +2,7 @@
 
     sidestep replay BAG --controller NAME [--set [robot.]KEY=VALUE ...] [--params FILE]
                     [--scan TOPIC] [--odom TOPIC] [--cmd TOPIC] [--goal X,Y] [--out DIR]
-                    [--scans-at T,T,...] [--no-plot] [--json]
+                    [--scan-offset X,Y,YAW] [--scans-at T,T,...] [--no-plot] [--json]
     sidestep run SCENARIO ... --record FILE [--record-format foxglove|ros2]
     sidestep bench SUITE ... --record DIR [--record-format foxglove|ros2]
 """
@@ -46,6 +46,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--cmd", default="/cmd_vel",
                    help="recorded geometry_msgs/Twist or TwistStamped topic (default /cmd_vel; '' for none)")
     p.add_argument("--goal", metavar="X,Y", help="the goal (default: the bag's /goal_pose)")
+    p.add_argument("--scan-offset", metavar="X,Y,YAW",
+                   help="the scan frame in the base frame (m, m, rad; default: from /tf_static, else none)")
     p.add_argument("--out", "-o", default="replay-results", help="output folder (default replay-results)")
     p.add_argument("--scans-at", metavar="T,T,...", help="times (s, bag time) of the scans drawn")
     p.add_argument("--no-plot", dest="plot", action="store_false", help="write no figure")
@@ -61,11 +63,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
     ov.check([None, "controller", args.controller, "robot"])
     goal = _floats(args.goal, "--goal", 2) if args.goal else None
     scans_at = _floats(args.scans_at, "--scans-at") if args.scans_at else None
+    offset = _floats(args.scan_offset, "--scan-offset", 3) if args.scan_offset else None
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
     result = replay(args.bag, args.controller, ov.controller(args.controller), goal=goal,
-                    robot=ov.get("robot"), scan=args.scan, odom=args.odom, cmd=args.cmd)
+                    robot=ov.get("robot"), scan=args.scan, odom=args.odom, cmd=args.cmd,
+                    scan_offset=offset)
     paths = write_outputs(result, out, figure=args.plot, scans_at=scans_at)
     s = result.summary()
     if args.json:
@@ -84,6 +88,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     print(f"  compute time: median {s['compute_ms_median']:.3f} ms, p95 {s['compute_ms_p95']:.3f} ms")
     if result.ended:
         print(f"  stopped early: {result.ended}")
+    if result.bag.note:
+        print(f"  {result.bag.note}")
     print("written: " + ", ".join(str(p) for p in paths))
     return 0
 

@@ -67,6 +67,7 @@ class FoxgloveWriter:
         self.last_path: dict[str, float] = {}
         self.paths: dict[str, list[Any]] = {}
         self.world_moving: tuple = ()
+        self._moving_t = -math.inf
 
     # ------------------------------------------------------------------------- helpers
     def _ch(self, topic: str, kind: str) -> Any:
@@ -178,7 +179,8 @@ class FoxgloveWriter:
                 {"v": float(command[0]), "omega": float(command[1]),
                  "compute_time": float(compute_time) if compute_time is not None else None},
                 log_time=stamp)
-        if self.world_moving and not ns:
+        if self.world_moving and t != self._moving_t:  # once per instant, however many robots
+            self._moving_t = t
             self._obstacles(self.world_moving, "moving", t)
         if info is not None:
             from .scene import info_primitives, info_scalars

@@ -77,6 +77,8 @@ class ReplayResult:
         out["real_time_factor"] = out["duration_s"] / self.wall_time if self.wall_time > 0 else float("nan")
         if self.ended:
             out["ended"] = self.ended
+        if self.bag.note:
+            out["note"] = self.bag.note
         return out
 
 
@@ -118,11 +120,12 @@ def _recorded(bag: BagData, scan_ns: np.ndarray) -> np.ndarray:
 def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any] | None = None,
            goal: Sequence[float] | None = None, robot: Mapping[str, Any] | None = None,
            scan: str = "/scan", odom: str = "/odom", cmd: str = "/cmd_vel",
-           keep_info: bool = False) -> ReplayResult:
+           scan_offset: Sequence[float] | None = None, keep_info: bool = False) -> ReplayResult:
     """Replay ``bag`` (a path or what :func:`~.bag.read_bag` read) through ``controller``
     (a registered name) with ``params``; see the module docstring."""
     t_start = time.perf_counter()
-    data = bag if isinstance(bag, BagData) else read_bag(bag, scan, odom, cmd)
+    data = bag if isinstance(bag, BagData) else read_bag(
+        bag, scan, odom, cmd, scan_offset=None if scan_offset is None else tuple(scan_offset))
     ctrl = make(controller, dict(params or {}))
     g = np.asarray(goal, dtype=float)[:2] if goal is not None else data.goal
     if g is None:

@@ -98,6 +98,17 @@ def _forces(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
                 shaft_diameter=0.02, head_length=0.08, head_diameter=0.06, color=w._color(col)))
 
 
+MAX_ROLLOUTS = 8  # of MPPI's sampled rollouts drawn
+MAX_LINE_POINTS = 24  # a longer plan or path is drawn through every k-th point (and its end)
+
+
+def _thin(q: np.ndarray) -> np.ndarray:
+    if len(q) <= MAX_LINE_POINTS:
+        return q
+    idx = np.unique(np.append(np.arange(0, len(q), -(-len(q) // MAX_LINE_POINTS)), len(q) - 1))
+    return q[idx]
+
+
 def info_primitives(w: Any, info: Any, pose: np.ndarray) -> dict[str, list]:
     """Scene primitives (lines, cylinders, arrows, spheres) of ``info`` at robot ``pose``."""
     out: dict[str, list] = {"lines": [], "cylinders": [], "arrows": [], "spheres": []}
@@ -111,9 +122,9 @@ def info_primitives(w: Any, info: Any, pose: np.ndarray) -> dict[str, list]:
         if p is None:
             continue
         p = np.asarray(p, dtype=float)
-        for q in (p if p.ndim == 3 else [p]):
+        for q in (p[:MAX_ROLLOUTS] if p.ndim == 3 else [p]):
             if len(q) > 1 and q.shape[-1] >= 2:
-                out["lines"].append(w._line(q, col, width))
+                out["lines"].append(w._line(_thin(q), col, width))
     band, radii = _arr(info, "band"), _arr(info, "radii")
     if band is not None and radii is not None and len(band) == len(radii):
         out["cylinders"] += [w._disc(x, y, r, BLUE[:3] + (0.15,), 0.01) for (x, y), r in
