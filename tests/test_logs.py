@@ -75,6 +75,30 @@ def test_a_recorded_rosbag2_replays_to_the_same_commands(controller, params, tmp
     assert s["v_rms_diff"] <= ROUND_TRIP_ATOL and s["omega_rms_diff"] <= ROUND_TRIP_ATOL
 
 
+def test_the_rosbag2_holds_standard_ros2_messages_another_decoder_reads(dwa_run, dwa_bag):
+    pytest.importorskip("mcap_ros2")
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    _, ep = dwa_run
+    (mcap_file,) = dwa_bag.glob("*.mcap")
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+        types = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        scans = [d for _, _, _, d in reader.iter_decoded_messages(topics=["/scan"])]
+    assert types == {"/scan": "sensor_msgs/msg/LaserScan", "/odom": "nav_msgs/msg/Odometry",
+                     "/cmd_vel": "geometry_msgs/msg/Twist", "/goal_pose": "geometry_msgs/msg/PoseStamped",
+                     "/tf": "tf2_msgs/msg/TFMessage"}
+    assert len(scans) == len(ep.u)
+    k = 10
+    r = np.asarray(scans[k].ranges, dtype=np.float32)
+    hit = ep.scans[k].hit
+    np.testing.assert_array_equal(r[hit], ep.scans[k].ranges[hit].astype(np.float32))
+    assert np.isinf(r[~hit]).all() and scans[k].header.frame_id == "base_link"
+
+
 def test_the_replay_reads_the_robot_from_the_bag_and_a_different_controller_differs(dwa_bag):
     data = read_bag(dwa_bag)
     assert data.meta["robot"]["radius"] == 0.15 and data.meta["controller"] == "dwa"
@@ -324,3 +348,15 @@ def test_the_readme_block_runs(tmp_path, monkeypatch, capsys):
     exec(compile(code, "README.md", "exec"), namespace)
     assert (tmp_path / "seed_bug_dwa.mcap").is_file() and (tmp_path / "seed_bug_bag" / "metadata.yaml").is_file()
     assert namespace["result"].summary()["omega_rms_diff"] < 1e-9
+
+
+def test_one_robot_of_a_recording_of_several_replays(tmp_path):
+    sim = sidestep.load("swap").simulator("dwa", {}, 0, {"record_scans": True, "t_max": 3.0})
+    eps = sim.run()
+    bag = record_episodes(tmp_path / "swap", eps, sim.world, [a.model for a in sim.agents], "ros2")
+    k = 1
+    ep = eps[k]
+    r = replay(bag, "dwa", scan=f"/{ep.agent}/scan", odom=f"/{ep.agent}/odom", cmd=f"/{ep.agent}/cmd_vel")
+    np.testing.assert_array_equal(r.goal, ep.goal)
+    np.testing.assert_array_equal(r.recorded, ep.vw)
+    assert len(r.t) == len(ep.u)

@@ -9,7 +9,8 @@ and its command (in unicycle terms, v and ω) is set beside the one the robot re
 first command stamped at or after t_k and before t_{k+1} (the answer to that scan), NaN when
 none. The robot does not move by the computed commands (open loop): the replay asks what the
 controller would have said, step by step, to what the robot saw. ``dt`` is the median scan
-period; the goal is the bag's last ``goal_pose`` unless one is given; the robot model is the
+period; the goal is the bag's last ``goal_pose`` (beside the scan topic: ``/east/goal_pose``
+for ``/east/scan``) unless one is given; the robot model is the
 one a sidestep recording keeps in the bag's metadata, else a unicycle of radius 0.2 m, either
 overridden by ``robot`` settings. Scans outside the odometry's time span are skipped (no
 extrapolation) and counted.
@@ -82,12 +83,14 @@ class ReplayResult:
         return out
 
 
-def robot_from(meta: Mapping[str, Any], settings: Mapping[str, Any]) -> RobotModel:
+def robot_from(meta: Mapping[str, Any], settings: Mapping[str, Any], agent: str = "") -> RobotModel:
     """The robot model of a recording's ``meta`` (see :func:`.record.robot_meta`) with
-    ``settings`` (``model``, ``radius``, ``footprint`` or a dynamics parameter) over it."""
+    ``settings`` (``model``, ``radius``, ``footprint`` or a dynamics parameter) over it;
+    ``agent`` picks one robot of a recording of several (by default the first)."""
     base = dict(meta.get("robot") or {})
-    if meta.get("agents"):  # a recording of several robots: the first one's
-        base = dict(meta["agents"][0].get("robot") or {})
+    if meta.get("agents"):
+        mine = [a for a in meta["agents"] if a.get("agent") == agent] or meta["agents"][:1]
+        base = dict(mine[0].get("robot") or {})
     model = settings.get("model", base.get("model", "unicycle"))
     if model not in MODELS:
         raise ParameterError(f"robot.model {model!r}: expected one of {', '.join(MODELS)}")
@@ -124,8 +127,10 @@ def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any]
     """Replay ``bag`` (a path or what :func:`~.bag.read_bag` read) through ``controller``
     (a registered name) with ``params``; see the module docstring."""
     t_start = time.perf_counter()
+    ns = scan.rsplit("/", 1)[0] if scan.count("/") > 1 else ""  # /east/scan: robot 'east'
     data = bag if isinstance(bag, BagData) else read_bag(
-        bag, scan, odom, cmd, scan_offset=None if scan_offset is None else tuple(scan_offset))
+        bag, scan, odom, cmd, goal=f"{ns}/goal_pose",
+        scan_offset=None if scan_offset is None else tuple(scan_offset))
     ctrl = make(controller, dict(params or {}))
     g = np.asarray(goal, dtype=float)[:2] if goal is not None else data.goal
     if g is None:
@@ -134,7 +139,7 @@ def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any]
     if needs:
         raise ParameterError(f"controller {controller!r} with these parameters reads "
                              f"{', '.join(sorted(needs))}, which a bag does not hold")
-    model = robot_from(data.meta, robot or {})
+    model = robot_from(data.meta, robot or {}, ns.strip("/"))
     ctrl.reset(g, model)
     pose, twist, inside = interpolate_odometry(data.scan_ns / 1e9, data.odom_ns / 1e9,
                                                 data.odom_pose, data.odom_twist)
