@@ -54,7 +54,7 @@ class ReplayResult:
     pose: np.ndarray
     index: np.ndarray  # the bag's scan index of each row
     skipped: int = 0  # scans outside the odometry's time span
-    ended: str = ""  # why the replay stopped early (a ControllerFailure), or ''
+    ended: str = ""  # why the replay stopped early (the controller failed or raised), or ''
     wall_time: float = 0.0  # s, reading the bag and replaying it
     infos: list[Any] = field(default_factory=list)
 
@@ -162,6 +162,9 @@ def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any]
             u = np.asarray(ctrl.compute(obs), dtype=float)
         except ControllerFailure as e:
             ended = f"{type(e).__name__} at t={obs.t:.3f} s: {e}"
+            break
+        except Exception as e:  # noqa: BLE001 - as in the simulator: the replay ends, with why
+            ended = f"controller raised {type(e).__name__} at t={obs.t:.3f} s: {e}"
             break
         ct[row] = time.perf_counter() - t0
         computed[row] = model.dynamics.to_unicycle(obs.pose, model.dynamics.clip(u))
