@@ -33,6 +33,7 @@ w_progress times the distance gained, whatever the path.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Mapping
@@ -51,6 +52,7 @@ from ..world import World
 
 TERMINATED = ("reached", "collided", "unreachable", "error")
 TRUNCATED = ("stuck", "timeout")
+_SERIAL = itertools.count()
 
 
 @params_model
@@ -207,6 +209,7 @@ class Lane:
     def __init__(self, scenario: Scenario, robot: Robot, seed: int, sim: Mapping[str, Any] | None = None,
                  prior_map: str | None = None) -> None:
         self.scenario, self.robot, self.seed = scenario, robot, seed
+        self.serial = next(_SERIAL)  # tells one episode from the next
         try:
             cfg = override(scenario.sim, {**dict(sim or {}), "record_scans": False}, "sim")
         except Invalid as e:
@@ -224,6 +227,9 @@ class Lane:
                                 sensors={"scan": robot.sensor, **sensors},
                                 goal_tolerance=a.goal_tolerance, name=a.name, prior_map=known))
         self.sim = Simulator(world, agents, cfg, seed, scenario=scenario.name)
+        self.moving = bool(world.moving)
+        self.span: tuple[float, float] | None = None  # x extent of world, start, goal (m)
+        self.shifted: tuple[float, Geometry, Geometry] | None = None  # the vector env's layout
         self.n = len(agents)
         self.goals = np.array([a.goal for a in agents])
         self.distance = self.goal_distance()

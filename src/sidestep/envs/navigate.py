@@ -97,7 +97,7 @@ class NavigateEnv(gym.Env):
         self.render_mode = render_mode
         self.observation_space, self.action_space = spaces_of(self.robot)
         self.lane: Lane | None = None
-        self._first = first
+        self._fixed = None if barn == "random" else first  # the scenario of every reset
         self._figure: Any = None
 
     # ------------------------------------------------------------------------------ worlds
@@ -113,20 +113,24 @@ class NavigateEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        info = self._start(seed, options)
+        self.lane.sense()  # type: ignore[union-attr]
+        self._render_human()
+        return self._obs(), info
+
+    def _start(self, seed: int | None, options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """A new episode (the generator already seeded); its first info. No scan yet."""
         switch = options_scenario(options)
         if switch is not None:
-            self.source = {"scenario": None, "barn": None, "forest": None, "barn_file": None,
-                           **{k: v for k, v in self.source.items() if k == "barn_file"}, **switch}
-            self._first = None
+            self.source = {"scenario": None, "barn": None, "forest": None,
+                           "barn_file": self.source["barn_file"], **switch}
+            self._fixed = None
+            if switch.get("barn") != "random":
+                self._fixed = self._scenario(np.random.default_rng(0))
         episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31))
-        world_rng = np.random.default_rng(episode_seed)
-        sc = self._first if self._first is not None else self._scenario(world_rng)
-        self._first = None
+        sc = self._fixed if self._fixed is not None else self._scenario(np.random.default_rng(episode_seed))
         self.lane = Lane(sc, self.robot, episode_seed, self.sim_overrides, self.prior_map)
-        self.lane.sense()
-        self._render_human()
-        return self._obs(), {"status": "running", "reason": "", "scenario": sc.name,
-                             "seed": episode_seed}
+        return {"status": "running", "reason": "", "scenario": sc.name, "seed": episode_seed}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self.lane is None:

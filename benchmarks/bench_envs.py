@@ -1,0 +1,73 @@
+"""Steps per second of ``sidestep/Navigate-v0`` at N = 32 worlds: :class:`NavigateVectorEnv`
+(one batched step, one ray cast for every robot) beside :class:`gymnasium.vector.SyncVectorEnv`
+over 32 single environments made by ``gymnasium.make`` (the baseline, same run, same seeds, the
+same uniformly random actions, autoreset included). Target: a ratio ≥ 5.
+
+The two are measured in alternating rounds (medians over the rounds), so that a busy machine
+slows both alike; each round runs ``STEPS`` vector steps from a reset. Both run the same
+episodes: the first observations of every round are checked equal.
+
+    python benchmarks/bench_envs.py [--envs 32] [--steps 200] [--rounds 5] [--forest 0.15]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _timing import table  # noqa: E402
+
+import gymnasium  # noqa: E402
+
+import sidestep.envs  # noqa: E402, F401 - registers sidestep/Navigate-v0
+
+
+def rate(env: gymnasium.vector.VectorEnv, actions: np.ndarray, seed: int) -> tuple[float, np.ndarray]:
+    """Robot-steps per second of ``env`` over ``actions`` (steps, N, 2) from ``reset(seed)``."""
+    obs, _ = env.reset(seed=seed)
+    first = obs.copy()
+    t0 = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    return actions.shape[0] * actions.shape[1] / (time.perf_counter() - t0), first
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", type=int, default=32)
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--forest", type=float, default=0.15, help="forest density (discs per m²)")
+    a = ap.parse_args(argv)
+    n = a.envs
+    vector = sidestep.envs.NavigateVectorEnv(n, forest=a.forest)
+    sync = gymnasium.vector.SyncVectorEnv(
+        [lambda: gymnasium.make("sidestep/Navigate-v0", forest=a.forest) for _ in range(n)])
+    rng = np.random.default_rng(0)
+    rv, rs = [], []
+    for k in range(a.rounds):
+        actions = rng.uniform(-1, 1, (a.steps, n, 2)).astype(np.float32)
+        v, fv = rate(vector, actions, seed=1000 * k)
+        s, fs = rate(sync, actions, seed=1000 * k)
+        if not np.array_equal(fv, fs):
+            raise SystemExit("the two environments started different episodes")
+        rv.append(v)
+        rs.append(s)
+    v, s = float(np.median(rv)), float(np.median(rs))
+    print(f"sidestep/Navigate-v0, forest {a.forest:g} discs/m², {n} worlds, {a.steps} steps x "
+          f"{a.rounds} rounds, random actions, autoreset (medians)")
+    print(table([("SyncVectorEnv (baseline)", s, 1.0), ("NavigateVectorEnv", v, v / s)],
+                ("environment", "robot-steps/s", "ratio")))
+    print(f"ratio {v / s:.2f} (target >= 5)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""One simulator step of many single-robot lanes at once (the vector environment's step).
+
+Each lane keeps its own :class:`~sidestep.sim.Simulator` — world, clock, generator, continuous
+collision check, the per-step records its episode and metrics are built from — and this module
+advances all of them by one ``dt`` the way :meth:`Simulator.step` does, in the same order, with
+what costs most batched over the lanes:
+
+    u      = dynamics.clip(command)                         per lane, as the simulator does
+    x⁺     = dynamics.step(x, u, dt)                        per lane (the same scalar path)
+    c      = clearance(x⁺, true world) − r                  one call, the lanes side by side
+    swept  = SweptCheck.contacts(...)                       only for lanes its screen may flag
+    status : swept or c < 0 → collided; d ≤ tol → reached; no progress for the stuck window →
+             stuck; t ≥ t_max → timeout                     (Simulator._check's order)
+
+The lanes' true worlds are laid side by side along x as their sensed worlds are for the one
+ray cast (:mod:`sidestep.envs.vector`): a robot's nearest obstacle is then one of its own
+world's, so the batched clearance is the lane's own. A lane whose robot left its band is
+checked alone. ``tests/test_envs.py`` pins this step to :meth:`Simulator.step` (the same
+observations, rewards and ends for the same actions), so a change to the simulator's checks
+shows there.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..geometry import Geometry, clearance
+from ..sim import RUNNING, Simulator
+from .core import Lane
+
+
+def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
+               true_world: Geometry, offsets: np.ndarray, bands: np.ndarray) -> None:
+    """Advance every lane with ``running`` true by one step of its ``dt`` under ``commands``
+    (N, n_u); ``true_world`` holds the lanes' true worlds moved by ``offsets`` (N,) along x,
+    lane i within x ∈ ``bands[i]``. A clearance from it is lane i's own where it does not
+    exceed the robot's distance to its band's edge; the others are measured alone."""
+    idx = np.flatnonzero(running)
+    if not len(idx):
+        return
+    sims = [lanes[i].sim for i in idx]
+    tracks = [sim.tracks[0] for sim in sims]
+    dyn = tracks[0].agent.dynamics
+    dts = np.array([sim.config.dt for sim in sims])
+    x = np.array([tr.x for tr in tracks])
+    # the lanes share the robot: its dynamics (they broadcast over lanes) clip and step them all
+    u = dyn.clip(np.asarray(commands, dtype=float)[idx])
+    if all(tr.agent.dynamics is dyn for tr in tracks) and np.all(dts == dts[0]):
+        x1 = dyn.step(x, u, float(dts[0]))
+    else:
+        x1 = np.array([tr.agent.dynamics.step(tr.x, uk, sim.config.dt)
+                       for tr, uk, sim in zip(tracks, u, sims)])
+    vw = np.empty((len(idx), 2))
+    for k, (sim, tr) in enumerate(zip(sims, tracks)):
+        tr.us.append(u[k])
+        tr.vw = vw[k] = tr.agent.dynamics.to_unicycle(tr.x, u[k])
+        tr.vws.append(tr.vw)
+        tr.ct.append(0.0)
+        tr.x_before = tr.x
+        tr.x = x1[k]
+        tr.xs.append(tr.x)
+        sim.t = round((sim.k + 1) * sim.config.dt, 12)
+        sim.k += 1
+    radius = np.array([tr.agent.radius for tr in tracks])
+    p = x1[:, :2].copy()
+    p[:, 0] += offsets[idx]
+    d = clearance(p, true_world)
+    edge = np.minimum(p[:, 0] - bands[idx, 0], bands[idx, 1] - p[:, 0])
+    for k in np.flatnonzero(~(d <= edge)):  # the nearest may lie beyond the band: alone
+        sim = sims[k]
+        d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
+    c = d - radius
+    goal = np.array([tr.agent.goal for tr in tracks])
+    dist = np.hypot(goal[:, 0] - x1[:, 0], goal[:, 1] - x1[:, 1])
+    # SweptCheck.contacts' own first screen (chord, obstacle motion, arc deviation), loosened
+    # by 1e-6 m so that rounding never skips a call it would make
+    chord = np.hypot(x1[:, 0] - x[:, 0], x1[:, 1] - x[:, 1])
+    shift = np.array([sim._sweep.max_shift for sim in sims])
+    loop = np.array([sim._sweep.max_loop_speed for sim in sims])
+    slack = shift * dts + loop * dts / 2 + 2 * np.abs(vw[:, 0] * vw[:, 1]) * dts**2 / 8
+    near = c - chord - slack <= 1e-6
+    for k, sim in enumerate(sims):
+        _check(sim, tracks[k], float(c[k]), float(dist[k]), bool(near[k]))
+
+
+def _check(sim: Simulator, tr: Any, c: float, d: float, near: bool) -> None:
+    """The end-of-step checks of :meth:`Simulator._check` for a lane's one robot: end
+    clearance ``c``, distance to the goal ``d``; ``near``: the swept check may flag it."""
+    cfg = sim.config
+    a = tr.agent
+    tr.clear.append(c)
+    swept: dict[int, str] = {}
+    if near:
+        g1 = sim.world.geometry(sim.t, inflated=False)
+        t0 = round((sim.k - 1) * cfg.dt, 12)
+        swept = sim._sweep.contacts(sim.tracks, [tr], t0, cfg.dt, g1, np.array([c]))
+    if 0 in swept:
+        tr.end("collided", swept[0])
+    elif c < 0:
+        tr.end("collided", f"collision at t={sim.t:.2f} s, x=({tr.x[0]:.2f}, {tr.x[1]:.2f})")
+    elif d <= a.goal_tolerance:
+        tr.end("reached", f"goal reached at t={sim.t:.2f} s")
+    elif d < tr.best - cfg.stuck_progress:
+        tr.best, tr.best_t = d, sim.t
+    if tr.status != RUNNING:
+        return
+    if sim.t - tr.best_t >= cfg.stuck_window:
+        tr.end("stuck", f"no progress toward the goal for {cfg.stuck_window:g} s "
+                        f"(closest {tr.best:.2f} m, now {d:.2f} m): a local minimum")
+    elif sim.t >= cfg.t_max - 1e-9:
+        tr.end("timeout", f"time limit {cfg.t_max:g} s reached {d:.2f} m from the goal")
+
+
+__all__ = ["step_lanes"]
