@@ -126,9 +126,7 @@ class NavigateVectorEnv(VectorEnv):
         progress = np.zeros(n)
         restart = self._ended.copy() if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP \
             else np.zeros(n, dtype=bool)
-        infos: dict[str, Any] = {}
-        for i in np.flatnonzero(restart):
-            self._reset_lane(i)
+        started = {int(i): self._reset_lane(i) for i in np.flatnonzero(restart)}
         commands = self.robot.command(a)
         if not np.all(np.isfinite(commands)):
             raise ValueError("actions must be finite")
@@ -141,34 +139,38 @@ class NavigateVectorEnv(VectorEnv):
             d = math.hypot(tr.agent.goal[0] - tr.x[0], tr.agent.goal[1] - tr.x[1])
             lanes[i].distance = np.array([d])
             progress[i] = before[i] - d
-        status = np.array([lane.statuses()[0] for lane in self.lanes], dtype=object)
+        status = np.array([lane.statuses()[0] for lane in lanes], dtype=object)
+        reasons = np.array([lane.reasons()[0] for lane in lanes], dtype=object)
         terminated = np.isin(status, TERMINATED) & ~restart
         truncated = np.isin(status, TRUNCATED) & ~restart
         ran = ~restart
-        dt = np.array([lane.sim.config.dt for lane in self.lanes])
+        dt = np.array([lane.sim.config.dt for lane in lanes])
         w = self.envs[0].weights
         rewards = reward(w, progress, list(status), ran, 0.0) - np.where(ran, w.time * dt, 0.0)
         ended = terminated | truncated
-        infos["status"], infos["_status"] = status, np.ones(n, dtype=bool)
-        infos["reason"] = np.array([lane.reasons()[0] for lane in self.lanes], dtype=object)
-        infos["_reason"] = np.ones(n, dtype=bool)
-        for i in np.flatnonzero(ended):
-            infos = self._add_info(infos, {"metrics": self.lanes[i].metrics()[0]}, i)
+        # the infos SyncVectorEnv gathers: each lane's step info, or its reset info where the
+        # lane was reset (the step info then moves to final_info in SAME_STEP mode)
+        infos: dict[str, Any] = {"status": status, "_status": np.ones(n, dtype=bool),
+                                 "reason": reasons, "_reason": np.ones(n, dtype=bool)}
+        metrics = {int(i): lanes[i].metrics()[0] for i in np.flatnonzero(ended)}
         if self.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP and ended.any():
             final_obs = self._observe()
             infos["final_obs"] = np.array([final_obs[i] if e else None for i, e in enumerate(ended)],
                                           dtype=object)
             infos["_final_obs"] = ended.copy()
             final_info: dict[str, Any] = {}
-            for i in np.flatnonzero(ended):
-                final_info = self._add_info(final_info, {"status": status[i],
-                                                         "reason": infos["reason"][i],
-                                                         "metrics": infos["metrics"][i]}, i)
-                self._reset_lane(i)
+            for i, m in metrics.items():
+                final_info = self._add_info(final_info, {"status": status[i], "reason": reasons[i],
+                                                         "metrics": m}, i)
+                started[i] = self._reset_lane(i)
             infos["final_info"], infos["_final_info"] = final_info, ended.copy()
             self._ended[:] = False
         else:
+            for i, m in metrics.items():
+                infos = self._add_info(infos, {"metrics": m}, i)
             self._ended = ended
+        for i, info in started.items():
+            infos = self._add_info(infos, info, i)
         return self._observe(), rewards, terminated, truncated, infos
 
     # ---------------------------------------------------------------------------- sensing
