@@ -287,3 +287,14 @@ def test_controller_policy_gives_the_true_observation_and_a_map_when_asked():
     env = NavigateEnv(scenario="seed_bug", prior_map="world")
     env.reset(seed=0)
     assert env.observation(frozenset({"map"})).map is not None
+
+
+def test_the_readme_block_runs(capsys):
+    import re
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = text.index("\n## Learning environments")
+    code = re.compile(r"^```python\n(.*?)^```", re.M | re.S).search(text, start).group(1)
+    exec(compile(code, "README.md", "exec"), {})
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 and lines[1].startswith("reached")
