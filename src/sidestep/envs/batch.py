@@ -22,6 +22,7 @@ shows there.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -31,12 +32,25 @@ from ..sim import RUNNING, Simulator
 from .core import Lane
 
 
+@dataclass(frozen=True, eq=False)
+class Layout:
+    """The lanes' worlds side by side along x: lane i moved by ``offsets[i]`` (m) within
+    x ∈ ``bands[i]``; ``sensed`` and ``true`` geometries, and the lane of each true circle."""
+
+    sensed: Geometry
+    true: Geometry
+    offsets: np.ndarray
+    bands: np.ndarray
+    circle_lane: np.ndarray
+
+
 def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
-               true_world: Geometry, offsets: np.ndarray, bands: np.ndarray) -> None:
+               layout: Layout) -> None:
     """Advance every lane with ``running`` true by one step of its ``dt`` under ``commands``
-    (N, n_u); ``true_world`` holds the lanes' true worlds moved by ``offsets`` (N,) along x,
-    lane i within x ∈ ``bands[i]``. A clearance from it is lane i's own where it does not
-    exceed the robot's distance to its band's edge; the others are measured alone."""
+    (N, n_u). The end clearances come from ``layout.true``: in a world of discs each robot
+    against its own lane's; otherwise against all, which is lane i's own where it does not
+    exceed the robot's distance to its band's edge (the others are measured alone)."""
+    true_world, offsets, bands = layout.true, layout.offsets, layout.bands
     idx = np.flatnonzero(running)
     if not len(idx):
         return
@@ -66,11 +80,21 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
     radius = np.array([tr.agent.radius for tr in tracks])
     p = x1[:, :2].copy()
     p[:, 0] += offsets[idx]
-    d = clearance(p, true_world)
-    edge = np.minimum(p[:, 0] - bands[idx, 0], bands[idx, 1] - p[:, 0])
-    for k in np.flatnonzero(~(d <= edge)):  # the nearest may lie beyond the band: alone
-        sim = sims[k]
-        d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
+    if not len(true_world.segments):  # discs only: each robot against its own lane's
+        d = np.full(len(lanes), np.inf)
+        c = true_world.circles
+        lane = layout.circle_lane
+        q = np.zeros((len(lanes), 2))
+        q[idx] = p
+        np.minimum.at(d, lane, np.hypot(q[lane, 0] - c[:, 0], q[lane, 1] - c[:, 1]) - c[:, 2]
+                      - true_world.circle_margin)
+        d = d[idx]
+    else:
+        d = clearance(p, true_world)
+        edge = np.minimum(p[:, 0] - bands[idx, 0], bands[idx, 1] - p[:, 0])
+        for k in np.flatnonzero(~(d <= edge)):  # the nearest may lie beyond the band: alone
+            sim = sims[k]
+            d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
     c = d - radius
     goal = np.array([tr.agent.goal for tr in tracks])
     dist = np.hypot(goal[:, 0] - x1[:, 0], goal[:, 1] - x1[:, 1])

@@ -35,7 +35,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..errors import ParameterError
 from ..geometry import Geometry
-from .batch import step_lanes
+from .batch import Layout, step_lanes
 from .core import TERMINATED, TRUNCATED, Lane, observe, options_scenario, reward
 from .navigate import NavigateEnv
 
@@ -122,8 +122,6 @@ class NavigateVectorEnv(VectorEnv):
                                                  dict[str, Any]]:
         a = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)
         n = self.num_envs
-        rewards = np.zeros(n)
-        progress = np.zeros(n)
         restart = self._ended.copy() if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP \
             else np.zeros(n, dtype=bool)
         started = {int(i): self._reset_lane(i) for i in np.flatnonzero(restart)}
@@ -131,19 +129,20 @@ class NavigateVectorEnv(VectorEnv):
         if not np.all(np.isfinite(commands)):
             raise ValueError("actions must be finite")
         lanes = self.lanes
-        before = np.array([lane.distance[0] for lane in lanes])
-        _, true_world, offsets, bands = self._layout(end_of_step=True)
-        step_lanes(lanes, commands, ~restart, true_world, offsets, bands)
-        for i in np.flatnonzero(~restart):
-            tr = lanes[i].sim.tracks[0]
-            d = math.hypot(tr.agent.goal[0] - tr.x[0], tr.agent.goal[1] - tr.x[1])
-            lanes[i].distance = np.array([d])
-            progress[i] = before[i] - d
-        status = np.array([lane.statuses()[0] for lane in lanes], dtype=object)
-        reasons = np.array([lane.reasons()[0] for lane in lanes], dtype=object)
-        terminated = np.isin(status, TERMINATED) & ~restart
-        truncated = np.isin(status, TRUNCATED) & ~restart
         ran = ~restart
+        before = np.array([lane.distance[0] for lane in lanes])
+        step_lanes(lanes, commands, ran, self._layout(end_of_step=True))
+        tracks = [lane.sim.tracks[0] for lane in lanes]
+        x = np.array([tr.x for tr in tracks])
+        goal = np.array([tr.agent.goal for tr in tracks])
+        d = np.hypot(goal[:, 0] - x[:, 0], goal[:, 1] - x[:, 1])
+        for lane, dk in zip(lanes, d):
+            lane.distance = dk[None]
+        progress = np.where(ran, before - d, 0.0)
+        status = np.array([tr.status for tr in tracks], dtype=object)
+        reasons = np.array([tr.reason for tr in tracks], dtype=object)
+        terminated = np.array([s in TERMINATED for s in status]) & ran
+        truncated = np.array([s in TRUNCATED for s in status]) & ran
         dt = np.array([lane.sim.config.dt for lane in lanes])
         w = self.envs[0].weights
         rewards = reward(w, progress, list(status), ran, 0.0) - np.where(ran, w.time * dt, 0.0)
@@ -193,7 +192,8 @@ class NavigateVectorEnv(VectorEnv):
             for lane in lanes:
                 lane.sense()
             return
-        geometry, _, offsets, bands = self._layout()
+        layout = self._layout()
+        geometry, offsets, bands = layout.sensed, layout.offsets, layout.bands
         poses = np.array([lane.sim.tracks[0].x for lane in lanes])
         x = poses[:, 0] + offsets
         R = sensor.max_range
@@ -206,15 +206,14 @@ class NavigateVectorEnv(VectorEnv):
             if not ok:
                 lane.sense()
 
-    def _layout(self, end_of_step: bool = False) -> tuple[Geometry, Geometry, np.ndarray, np.ndarray]:
-        """The lanes' worlds side by side: (sensed geometry, true geometry, x offsets (N,),
-        bands (N, 2)), at each lane's time (``end_of_step``: one ``dt`` on, for the checks
-        that follow a step)."""
+    def _layout(self, end_of_step: bool = False) -> Layout:
+        """The lanes' worlds side by side at each lane's time (``end_of_step``: one ``dt`` on,
+        for the checks that follow a step)."""
         lanes = self.lanes
         key = (tuple(lane.serial for lane in lanes), end_of_step)
         moving = any(lane.moving for lane in lanes)
         if self._merged is not None and self._merged[0][0] == key[0] and not moving:
-            return self._merged[1:]  # type: ignore[return-value]
+            return self._merged[1]
         pad = self.robot.sensor.max_range + SLACK
         n = len(lanes)
         sensed, true, offsets, bands = [], [], np.zeros(n), np.zeros((n, 2))
@@ -236,8 +235,10 @@ class NavigateVectorEnv(VectorEnv):
                                          shifted(lane.world.geometry(t, inflated=False), offsets[i]))
             sensed.append(cached[1])
             true.append(cached[2])
-        out = (Geometry.concat(sensed), Geometry.concat(true), offsets, bands)
-        self._merged = (key, *out)
+        # which lane each true circle belongs to: clearances in disc worlds lane by lane
+        circle_lane = np.repeat(np.arange(n), [len(g.circles) for g in true])
+        out = Layout(Geometry.concat(sensed), Geometry.concat(true), offsets, bands, circle_lane)
+        self._merged = (key, out)
         return out
 
     def close_extras(self, **kwargs: Any) -> None:
