@@ -22,9 +22,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _timing import table  # noqa: E402
-
 import gymnasium  # noqa: E402
+from _timing import table  # noqa: E402
 
 import sidestep.envs  # noqa: E402, F401 - registers sidestep/Navigate-v0
 

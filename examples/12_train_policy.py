@@ -13,7 +13,7 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 
-import sidestep.envs  # registers sidestep/Navigate-v0
+import sidestep.envs  # noqa: F401 - registers sidestep/Navigate-v0
 from sidestep.envs import ControllerPolicy
 
 quick = bool(os.environ.get("SIDESTEP_QUICK"))

@@ -34,7 +34,7 @@ w_progress times the distance gained, whatever the path.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -47,7 +47,7 @@ from ..geometry import Geometry
 from ..params import Invalid, Spec, override, param, params_model, validate
 from ..scenarios import Scenario, load
 from ..sensors import RangeFinder
-from ..sim import RUNNING, Agent, SimConfig, Simulator
+from ..sim import RUNNING, Agent, Simulator
 from ..world import World
 
 TERMINATED = ("reached", "collided", "unreachable", "error")
@@ -233,7 +233,8 @@ class Lane:
         self.n = len(agents)
         self.goals = np.array([a.goal for a in agents])
         self.distance = self.goal_distance()
-        self.last_scan: np.ndarray | None = None
+        self.last_scan: np.ndarray | None = None  # (n, B) ranges of the latest scans
+        self.last_scans: list = []  # the latest Scan of each agent
 
     @property
     def world(self) -> World:
@@ -331,12 +332,6 @@ def options_scenario(options: Mapping[str, Any] | None) -> dict[str, Any] | None
     if bad:
         raise ParameterError(f"reset options: unknown key {bad[0]!r} (known: {', '.join(sorted(known))})")
     return {k: options[k] for k in known if k in options}
-
-
-def with_robot(scenario: Scenario, robot: Robot) -> Scenario:
-    """``scenario`` with every agent given ``robot``'s dynamics and radius (for plots)."""
-    return replace(scenario, agents=tuple(replace(a, dynamics=robot.dynamics, radius=robot.radius)
-                                          for a in scenario.agents))
 
 
 __all__ = ["RewardWeights", "ObservationScale", "ActionController", "Robot", "Lane", "observe",

@@ -30,8 +30,17 @@ from ..dynamics import Dynamics
 from ..errors import ParameterError
 from ..scenarios import Scenario
 from ..sensors import RangeFinder
-from .core import (TERMINATED, TRUNCATED, Lane, ObservationScale, RewardWeights, observe, reward,
-                   robot_of, scenario_of)
+from .core import (
+    TERMINATED,
+    TRUNCATED,
+    Lane,
+    ObservationScale,
+    RewardWeights,
+    observe,
+    reward,
+    robot_of,
+    scenario_of,
+)
 from .navigate import spaces_of, validated
 
 

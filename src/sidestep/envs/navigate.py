@@ -33,8 +33,18 @@ from ..errors import ParameterError
 from ..params import Invalid, validate
 from ..scenarios import Scenario
 from ..sensors import ProximitySensor, RangeFinder
-from .core import (TERMINATED, TRUNCATED, Lane, ObservationScale, RewardWeights, observe,
-                   options_scenario, reward, robot_of, scenario_of)
+from .core import (
+    TERMINATED,
+    TRUNCATED,
+    Lane,
+    ObservationScale,
+    RewardWeights,
+    observe,
+    options_scenario,
+    reward,
+    robot_of,
+    scenario_of,
+)
 
 
 def spaces_of(robot: Any) -> tuple[gym.spaces.Box, gym.spaces.Box]:

@@ -24,8 +24,7 @@ first, and ``infos["final_obs"]`` and ``infos["final_info"]`` hold the last ones
 
 from __future__ import annotations
 
-import math
-from typing import Any, Mapping
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
