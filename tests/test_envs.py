@@ -115,6 +115,7 @@ def test_reset_options_switch_the_world():
         env.reset(options={"scenery": "seed_bug"})
     with pytest.raises(ParameterError, match="swap.*4 agents"):
         env.reset(options={"scenario": "swap"})
+    assert env.reset(seed=2)[1]["scenario"] == "forest_d0.2"  # a refused switch changes nothing
 
 
 @pytest.mark.skipif(not BARN.is_file(), reason="BARN data absent")

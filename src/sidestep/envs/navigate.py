@@ -111,8 +111,8 @@ class NavigateEnv(gym.Env):
         self._figure: Any = None
 
     # ------------------------------------------------------------------------------ worlds
-    def _scenario(self, rng: np.random.Generator) -> Scenario:
-        s = self.source
+    def _scenario(self, rng: np.random.Generator, source: Mapping[str, Any] | None = None) -> Scenario:
+        s = self.source if source is None else source
         sc = scenario_of(s["scenario"], s["barn"], s["forest"], s["barn_file"], rng)
         if len(sc.agents) != 1:
             raise ParameterError(f"scenario {sc.name!r} has {len(sc.agents)} agents; NavigateEnv "
@@ -131,12 +131,11 @@ class NavigateEnv(gym.Env):
     def _start(self, seed: int | None, options: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """A new episode (the generator already seeded); its first info. No scan yet."""
         switch = options_scenario(options)
-        if switch is not None:
-            self.source = {"scenario": None, "barn": None, "forest": None,
-                           "barn_file": self.source["barn_file"], **switch}
-            self._fixed = None
-            if switch.get("barn") != "random":
-                self._fixed = self._scenario(np.random.default_rng(0))
+        if switch is not None:  # checked before it replaces the world
+            source = {"scenario": None, "barn": None, "forest": None,
+                      "barn_file": self.source["barn_file"], **switch}
+            fixed = self._scenario(np.random.default_rng(0), source)
+            self.source, self._fixed = source, None if switch.get("barn") == "random" else fixed
         episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31))
         sc = self._fixed if self._fixed is not None else self._scenario(np.random.default_rng(episode_seed))
         self.lane = Lane(sc, self.robot, episode_seed, self.sim_overrides, self.prior_map)
