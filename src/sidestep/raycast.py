@@ -4,14 +4,19 @@ circles (the boundaries of the obstacles, inflated or not): nothing is sampled a
 :func:`cast_scan` follows the angular-interval idea of fast lidar simulators: each primitive
 subtends an interval of bearings seen from the sensor; only the beams inside it are intersected
 exactly, vectorised over sensors x primitives, then over the candidate (sensor, primitive, beam)
-triples, with no Python loop over beams or segments.
+triples, with no Python loop over beams or segments. The same method compiled
+(:mod:`sidestep.raycast_jit`, numba) runs where numba is installed, with the same answers.
 """
 
 from __future__ import annotations
 
+import os
+from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 
+from .errors import ParameterError
 from .geometry import _EPS, TWO_PI, Geometry, _point_segment_sqdist, wrap_angle
 
 # below this many (sensor, beam, primitive) triples a dense broadcast beats the interval search
@@ -167,10 +172,17 @@ def _segment_spans(
     ai, si = _near_pairs(o, mid, half, max_range, geom.segment_index)
     near = _point_segment_sqdist(o[ai, 0], o[ai, 1], s[si]) <= max_range**2
     ai, si = ai[near], si[near]
-    pa = np.arctan2(s[si, 1] - o[ai, 1], s[si, 0] - o[ai, 0]) - hd[ai]
-    pb = np.arctan2(s[si, 3] - o[ai, 1], s[si, 2] - o[ai, 0]) - hd[ai]
+    ax, ay = s[si, 0] - o[ai, 0], s[si, 1] - o[ai, 1]
+    bx, by = s[si, 2] - o[ai, 0], s[si, 3] - o[ai, 1]
+    pa, pb = np.arctan2(ay, ax) - hd[ai], np.arctan2(by, bx) - hd[ai]
     delta = wrap_angle(pb - pa)
-    return np.where(delta >= 0, pa, pb) - pad, np.abs(delta) + 2 * pad, ai, si
+    width = np.abs(delta) + 2 * pad
+    # a segment through the sensor (or all but: the side it passes is lost in rounding, or an
+    # end on it) may be hit at 0 by beams on either side: every beam is cast against it
+    through = (ax * bx + ay * by <= 0) & (
+        np.abs(ax * by - ay * bx) <= 1e-12 * np.sqrt((ax * ax + ay * ay) * (bx * bx + by * by)))
+    width[through] = TWO_PI
+    return np.where(delta >= 0, pa, pb) - pad, width, ai, si
 
 
 def _cast_spans(
@@ -219,20 +231,122 @@ def cast_scan(
     max_range: float,
     geom: Geometry,
     agent_ids: np.ndarray | None = None,
+    backend: str | None = None,
 ) -> np.ndarray:
     """Exact ranges of a scan taken from each of A poses: (A, B) array clipped to ``max_range``.
 
-    ``beam_angles`` (B,) are robot-frame bearings, sorted ascending and spanning less than 2π.
-    ``agent_ids`` (A,) tells which agent each sensor belongs to, so circles with the same
-    ``ray_circle_agent`` (its own body) are skipped.
+    ``beam_angles`` (B,) are robot-frame bearings of any spacing and order (the ranges come
+    back in the order given). ``agent_ids`` (A,) tells which agent each sensor belongs to, so
+    circles with the same ``ray_circle_agent`` (its own body) are skipped. ``backend``:
+    ``"numba"`` (the compiled kernel of :mod:`sidestep.raycast_jit`, the ``fast`` extra),
+    ``"numpy"``, or ``"auto"`` (numba where it imports, numpy otherwise); None reads the
+    ``SIDESTEP_RAYCAST`` environment variable (default ``auto``). Both give the same ranges.
     """
     o = np.atleast_2d(np.asarray(origins, dtype=float))
     hd = np.atleast_1d(np.asarray(headings, dtype=float))
-    beams = np.asarray(beam_angles, dtype=float)
+    plan = _beam_plan(beam_angles)
+    A, B = len(o), len(plan.beams)
+    if B == 0 or A == 0:
+        return np.full((A, B), float(max_range))
+    compiled = _compiled(backend)
+    if compiled is not None:
+        if plan.table is None:
+            plan.table = compiled.beam_table(plan.beams)
+        out = compiled.cast_scan_compiled(o, hd, plan.table, max_range, geom.ray_segments,
+                                          geom.ray_circles, geom.ray_circle_agent, agent_ids)
+    else:
+        out = _cast_numpy(o, hd, plan.beams, max_range, geom, agent_ids)
+    return out if plan.inverse is None else out[:, plan.inverse]
+
+
+class _BeamPlan:
+    """A beam set as the casters take it: ascending and spanning less than 2π (each bearing
+    reduced into [b₀, b₀ + 2π) and sorted when they are not so), the permutation that restores
+    the order given (None: already so), and the compiled caster's table of it (made once)."""
+
+    __slots__ = ("beams", "inverse", "table")
+
+    def __init__(self, beams: np.ndarray) -> None:
+        self.inverse: np.ndarray | None = None
+        self.table: tuple[np.ndarray, ...] | None = None
+        if len(beams) > 1 and not (np.all(np.diff(beams) >= 0) and beams[-1] - beams[0] < TWO_PI):
+            if beams.max() - beams.min() >= TWO_PI:
+                beams = beams[0] + np.mod(beams - beams[0], TWO_PI)
+            order = np.argsort(beams, kind="stable")
+            beams, self.inverse = beams[order], np.argsort(order)
+        self.beams = np.array(beams, dtype=float)
+
+
+# the plans of the beam arrays seen lately, by identity, each checked against a copy of the
+# values it was made from (an array changed in place gets a new plan)
+_PLANS: dict[int, tuple[np.ndarray, bytes, _BeamPlan]] = {}
+_PLANS_KEPT = 32
+
+
+def _beam_plan(beam_angles: np.ndarray) -> _BeamPlan:
+    if not (isinstance(beam_angles, np.ndarray) and beam_angles.dtype == np.float64
+            and beam_angles.ndim == 1):
+        return _BeamPlan(np.asarray(beam_angles, dtype=float).reshape(-1))
+    raw = beam_angles.tobytes()
+    hit = _PLANS.get(id(beam_angles))
+    if hit is not None and hit[0] is beam_angles and hit[1] == raw:
+        return hit[2]
+    plan = _BeamPlan(beam_angles)
+    if len(_PLANS) >= _PLANS_KEPT:
+        del _PLANS[next(iter(_PLANS))]
+    _PLANS[id(beam_angles)] = (beam_angles, raw, plan)  # holding the array keeps its id unique
+    return plan
+
+
+BACKENDS = ("auto", "numba", "numpy")
+BACKEND_ENV = "SIDESTEP_RAYCAST"
+_kernel: dict[str, ModuleType | None] = {}
+
+
+@lru_cache(maxsize=1)
+def _env_backend() -> str:
+    """The backend ``SIDESTEP_RAYCAST`` names, read at the first cast of the process."""
+    return os.environ.get(BACKEND_ENV, "auto")
+
+
+def _compiled(backend: str | None) -> ModuleType | None:
+    """The compiled caster's module for ``backend``, or None for the numpy path (imported on
+    first use, so that ``import sidestep`` does not import numba)."""
+    name = _env_backend() if backend is None else backend
+    if name == "numpy":
+        return None
+    if "numba" not in _kernel:
+        if name not in BACKENDS:
+            where = f"environment variable {BACKEND_ENV}" if backend is None else "backend"
+            raise ParameterError(
+                f"{where}: unknown ray-casting backend {name!r}; one of {', '.join(BACKENDS)}")
+        try:
+            from . import raycast_jit
+        except ImportError:
+            raycast_jit = None  # type: ignore[assignment]
+        _kernel["numba"] = raycast_jit
+    kernel = _kernel["numba"]
+    if name == "auto" or (name == "numba" and kernel is not None):
+        return kernel
+    if name == "numba":
+        raise ParameterError("ray-casting backend 'numba' needs numba: pip install 'sidestep[fast]'")
+    where = f"environment variable {BACKEND_ENV}" if backend is None else "backend"
+    raise ParameterError(
+        f"{where}: unknown ray-casting backend {name!r}; one of {', '.join(BACKENDS)}")
+
+
+def numba_available() -> bool:
+    """Whether the compiled caster imports (numba installed and working)."""
+    return _compiled("auto") is not None
+
+
+def _cast_numpy(
+    o: np.ndarray, hd: np.ndarray, beams: np.ndarray, max_range: float, geom: Geometry,
+    agent_ids: np.ndarray | None,
+) -> np.ndarray:
+    """The numpy caster: a dense broadcast for small scans, the interval search otherwise."""
     A, B = len(o), len(beams)
     out = np.full(A * B, float(max_range))
-    if B == 0 or A == 0:
-        return out.reshape(A, B)
     n_prim = len(geom.ray_segments) + len(geom.ray_circles)
     if A * B * n_prim <= _DENSE_LIMIT:
         return _cast_dense(o, hd, beams, max_range, geom, agent_ids)
@@ -257,4 +371,4 @@ def cast_scan(
 # ------------------------------------------------------------------------------ closest points
 
 
-__all__ = ["cast_rays", "cast_scan", "ray_circle_distance", "ray_segment_distance"]
+__all__ = ["BACKENDS", "cast_rays", "cast_scan", "numba_available", "ray_circle_distance", "ray_segment_distance"]
