@@ -11,6 +11,7 @@ and beams (distances to every return computed one by one), measured in the same 
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -20,6 +21,8 @@ from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.geometry import Circle, rectangle
 from sidestep.sensors import RangeFinder
 from sidestep.world import Obstacle, World
+
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 N_BUBBLES, N_BEAMS, REPEAT = 100, 360, 200
 
@@ -89,6 +92,7 @@ def loop_baseline(ctrl, obs, band, scan) -> float:
 
 
 def main() -> None:
+    load0 = os.getloadavg()
     ctrl, obs, band, scan = setup()
     t_fast = [fast(ctrl, obs, band) for _ in range(REPEAT)]
     t_loop = [loop_baseline(ctrl, obs, band, scan) for _ in range(max(3, REPEAT // 40))]
@@ -98,6 +102,9 @@ def main() -> None:
     print(f"{'vectorised (distance field + numpy)':<44}{mf:>12.3f}{1.0:>8.1f}")
     print(f"{'plain Python loops (relaxation only)':<44}{ml:>12.3f}{ml / mf:>8.1f}")
     print(f"target <= 2 ms: {'met' if mf <= 2.0 else 'NOT met'}")
+    record("bubble_band", [row(f"bubble band update, {N_BUBBLES} bubbles, {N_BEAMS} beams", f"{mf:.2f} ms",
+                               f"{ml / mf:.0f}x plain loops", "<= 2 ms", ms=mf, loop_ms=ml)],
+           "python benchmarks/bench_bubble_band.py", load0)
 
 
 if __name__ == "__main__":

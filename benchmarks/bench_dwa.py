@@ -12,6 +12,7 @@ Also timed: ``global_dwa``'s NF1 wavefront on a 200 × 200 grid.
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -21,6 +22,8 @@ from sidestep.controllers import Observation, make
 from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.geometry import wrap_angle
 from sidestep.planning import OccupancyGrid, nf1
+
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 N_V, N_W, HORIZON, BEAMS = 20, 40, 2.0, 360
 
@@ -83,6 +86,7 @@ def median_time(f, repeat: int) -> float:
 
 
 def main() -> None:
+    load0 = os.getloadavg()
     world = room()
     pose = np.array([-0.2, 0.1, 0.3])
     goal = np.array([3.0, 2.0])
@@ -116,6 +120,14 @@ def main() -> None:
     print(f"\nglobal_dwa NF1 wavefront, 200 x 200 grid ({int(big.occupied.sum())} occupied cells): "
           f"{t_nf1 * 1e3:.2f} ms median; without corner cutting (global_dwa's): "
           f"{t_nf1_nc * 1e3:.2f} ms")
+    record("dwa", [
+        row(f"`dwa` step, {N_V} x {N_W} pairs, {HORIZON:g} s, {BEAMS} beams",
+            f"{fast * 1e3:.2f} ms ({fast_static * 1e3:.2f} ms without moving-obstacle tracking)",
+            f"{slow / fast:.0f}x a loop per trajectory", "<= 1 ms, >= 20x",
+            ms=fast * 1e3, static_ms=fast_static * 1e3, ratio=slow / fast),
+        row("NF1 on a 200 x 200 grid", f"{t_nf1 * 1e3:.1f} ms ({t_nf1_nc * 1e3:.1f} ms without corner cutting)",
+            ms=t_nf1 * 1e3, no_corner_cutting_ms=t_nf1_nc * 1e3),
+    ], "python benchmarks/bench_dwa.py", load0)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 import sidestep  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
 from sidestep.metrics import format_table  # noqa: E402
+from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
 
 
 def looped_scores(c, pose: np.ndarray, u: np.ndarray, eps: np.ndarray) -> np.ndarray:
@@ -36,6 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=40)
     a = ap.parse_args()
+    load0 = os.getloadavg()
     sc = sidestep.load("forest")
     sim = sc.simulator(controller="mppi", params={"samples": 2000, "time_steps": 56}, seed=0)
     c = sim.agents[0].controller
@@ -77,6 +79,11 @@ def main() -> None:
          "target ms": float("nan"), "meets": f"ratio {loop_ms / vec_ms:.0f}x"},
     ]
     print(format_table(rows))
+    med, p95 = float(np.median(step_ms)), float(np.percentile(step_ms, 95))
+    record("mppi", [row("`mppi` step, K = 2000, T = 56", f"{med:.1f} ms (p95 {p95:.1f})",
+                        f"rollout + scoring {loop_ms / vec_ms:.0f}x a loop over samples", "<= 15 ms",
+                        ms=med, p95_ms=p95, ratio=loop_ms / vec_ms)],
+           "python benchmarks/bench_mppi.py", load0)
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from _timing import median_time, table  # noqa: E402
 
 from sidestep.barn import load_barn  # noqa: E402
 from sidestep.geometry import Circle, Geometry, cast_rays, cast_scan, rectangle  # noqa: E402
-from sidestep.raycast import numba_available  # noqa: E402
+from sidestep.kernels import numba_available  # noqa: E402
 
 BACKEND = "numba" if numba_available() else "numpy"
 BARN = Path(os.environ.get("SIDESTEP_BARN", Path(__file__).resolve().parents[2] / "shared/data/barn/barn_train.npz"))

@@ -39,24 +39,27 @@ from _timing import table  # noqa: E402
 
 import sidestep  # noqa: E402
 from sidestep import geometry, sensors  # noqa: E402
+from sidestep import sim as sim_module  # noqa: E402
 from sidestep.geometry import Circle, rectangle  # noqa: E402
-from sidestep.raycast import numba_available  # noqa: E402
+from sidestep.kernels import numba_available  # noqa: E402
 from sidestep.sim import Agent, SimConfig, Simulator  # noqa: E402
 from sidestep.world import World  # noqa: E402
 
 BACKEND = "numba" if numba_available() else "numpy"
 
 
-def seed_bug_rate(repeats: int = 7) -> float:
+def seed_bug_rate(repeats: int = 7) -> tuple[float, float]:
+    """Agent-steps per second of wall-clock time and of this process's CPU time (medians)."""
     sc = sidestep.load("seed_bug")
-    rates = []
+    rates, cpu_rates = [], []
     for _ in range(repeats):
         sim = sc.simulator("potential_field", {"sensing": "scan"}, sim={"record_scans": False})
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ep, = sim.run()
         rates.append(len(ep.u) / (time.perf_counter() - t0))
+        cpu_rates.append(len(ep.u) / max(time.process_time() - c0, 1e-9))
     assert ep.status == "reached"
-    return float(np.median(rates))
+    return float(np.median(rates)), float(np.median(cpu_rates))
 
 
 def crowd(n: int = 50, steps: int = 40) -> Simulator:
@@ -76,60 +79,71 @@ def crowd(n: int = 50, steps: int = 40) -> Simulator:
     return Simulator(world, agents, SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False))
 
 
-def crowd_step_ms(loop: bool = False, steps: int = 40, backend: str | None = None) -> tuple[float, float]:
-    """Milliseconds per simulator step of the crowd, and of it in the 50 controllers'
-    ``compute`` (what each episode records as compute time). ``loop``: one scan cast per
-    agent (baseline); ``backend``: the ray caster's."""
+def crowd_step_ms(loop: bool = False, steps: int = 40, backend: str | None = None) -> dict[str, float]:
+    """Milliseconds per simulator step of the crowd, of wall-clock time (``wall``) and of CPU
+    time (``cpu``; what other processes' load does not change), and the CPU time of it in the
+    50 controllers' ``compute`` (``controllers``). ``loop``: one scan cast per agent
+    (baseline); ``backend``: the ray caster's and the clearance's."""
     sim = crowd(steps=steps)
     original = sensors.RangeFinder.measure_batch
-    cast = sensors.cast_scan
+    cast, clear = sensors.cast_scan, sim_module.clearance
     if backend is not None:
         sensors.cast_scan = partial(cast, backend=backend)
+        sim_module.clearance = partial(clear, backend=backend)
     if loop:
         def one_by_one(self, geom, poses, rng=None, agent_ids=None):  # baseline: one cast per agent
             return [original(self, geom, p[None], rng, [i])[0] for p, i in zip(poses, agent_ids)]
         sensors.RangeFinder.measure_batch = one_by_one
+    in_compute = [0.0]
+    for a in sim.agents:  # the controllers' CPU time, measured round each call
+        def timed(obs, f=a.controller.compute):
+            c0 = time.process_time()
+            try:
+                return f(obs)
+            finally:
+                in_compute[0] += time.process_time() - c0
+        a.controller.compute = timed
     try:
-        sim.step()  # warm-up (the compiled caster loads on its first cast)
-        t0 = time.perf_counter()
+        sim.step()  # warm-up (the compiled kernels load on their first call)
+        in_compute[0] = 0.0
+        t0, c0 = time.perf_counter(), time.process_time()
         k = 0
         while not sim.done and k < steps:
             sim.step()
             k += 1
-        wall = (time.perf_counter() - t0) / k
-        ctrl = sum(sum(tr.ct[1:k + 1]) for tr in sim.tracks) / k
-        return wall * 1e3, ctrl * 1e3
+        return {"wall": (time.perf_counter() - t0) / k * 1e3, "cpu": (time.process_time() - c0) / k * 1e3,
+                "controllers": in_compute[0] / k * 1e3}
     finally:
         sensors.RangeFinder.measure_batch = original
-        sensors.cast_scan = cast
+        sensors.cast_scan, sim_module.clearance = cast, clear
 
 
 def crowd_spec(sim: Simulator) -> dict:
     """The crowd's world and agents as plain numbers, for IR-SIM."""
     polys = [o.shape.vertices.tolist() for o in sim.world.obstacles if not isinstance(o.shape, Circle)]
     circles = [[*o.shape.center, o.shape.radius] for o in sim.world.obstacles if isinstance(o.shape, Circle)]
-    agents = [dict(start=a.start.tolist(), goal=a.goal.tolist(), radius=a.radius,
-                   max_speed=a.dynamics.max_speed, max_omega=a.dynamics.max_omega) for a in sim.agents]
+    agents = [{"start": a.start.tolist(), "goal": a.goal.tolist(), "radius": a.radius,
+               "max_speed": a.dynamics.max_speed, "max_omega": a.dynamics.max_omega} for a in sim.agents]
     s = sim.agents[0].sensors["scan"]
-    return dict(polygons=polys, circles=circles, agents=agents, dt=sim.config.dt, half_size=16.0,
-                lidar=dict(n_beams=s.n_beams, fov=s.fov, max_range=s.max_range))
+    return {"polygons": polys, "circles": circles, "agents": agents, "dt": sim.config.dt, "half_size": 16.0,
+            "lidar": {"n_beams": s.n_beams, "fov": s.fov, "max_range": s.max_range}}
 
 
-def irsim_step_ms(python: str, steps: int = 5) -> tuple[float, str] | None:
-    """IR-SIM's milliseconds per step on the crowd's world, run by ``python`` (an environment
-    with ir-sim installed); None where it cannot run."""
+def irsim_step_ms(python: str, steps: int = 5) -> dict | None:
+    """IR-SIM's milliseconds per step on the crowd's world (``ms_per_step`` of wall-clock time,
+    ``cpu_ms_per_step`` of CPU time, ``version``), run by ``python`` (an environment with ir-sim
+    installed); None where it cannot run."""
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "crowd.json"
         spec.write_text(json.dumps(crowd_spec(crowd())))
         try:
             out = subprocess.run([python, str(Path(__file__).with_name("irsim_crowd.py")), str(spec), str(steps)],
                                  capture_output=True, text=True, timeout=600, check=True,
-                                 env={**os.environ, "MPLBACKEND": "Agg"})
+                                 env={**os.environ, "MPLBACKEND": "Agg", "OMP_NUM_THREADS": "1"})
         except (OSError, subprocess.SubprocessError) as e:
             print(f"IR-SIM did not run ({type(e).__name__}): {getattr(e, 'stderr', '') or e}")
             return None
-    r = json.loads(out.stdout.strip().splitlines()[-1])
-    return float(r["ms_per_step"]), str(r["version"])
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def seed_bug_loop_rate(repeats: int = 3) -> float:
@@ -150,14 +164,16 @@ def seed_bug_loop_rate(repeats: int = 3) -> float:
         sensors.cast_scan = original
 
 
-def seed_bug_numpy_rate(repeats: int = 7) -> float:
-    """The same run with the numpy path of the caster (the compiled one's baseline)."""
-    cast = sensors.cast_scan
+def seed_bug_numpy_rate(repeats: int = 7) -> tuple[float, float]:
+    """The same run with the numpy paths of the caster and the clearance (the compiled
+    kernels' baseline)."""
+    cast, clear = sensors.cast_scan, sim_module.clearance
     sensors.cast_scan = partial(cast, backend="numpy")
+    sim_module.clearance = partial(clear, backend="numpy")
     try:
         return seed_bug_rate(repeats)
     finally:
-        sensors.cast_scan = cast
+        sensors.cast_scan, sim_module.clearance = cast, clear
 
 
 def main() -> None:
@@ -166,43 +182,54 @@ def main() -> None:
                     help="the Python of an environment with ir-sim installed (IR-SIM baseline)")
     args = ap.parse_args()
     load0 = os.getloadavg()
-    fast = seed_bug_rate()
-    numpy_rate = seed_bug_numpy_rate()
-    slow = seed_bug_loop_rate()
-    c_ms, c_ctrl = crowd_step_ms()
-    c_np_ms, _ = crowd_step_ms(backend="numpy")
-    c_loop_ms, _ = crowd_step_ms(loop=True, steps=10)
-    irsim = irsim_step_ms(args.irsim) if args.irsim else None
+    fast, fast_cpu = seed_bug_rate()
+    _, np_cpu = seed_bug_numpy_rate()
+    slow, slow_cpu = seed_bug_loop_rate()
+    c = crowd_step_ms()
+    cn = crowd_step_ms(backend="numpy")
+    cl = crowd_step_ms(loop=True)
+    ir = irsim_step_ms(args.irsim) if args.irsim else None
+    sim_part = c["cpu"] - c["controllers"]
+    nan = float("nan")
     rows = [
-        ("potential_field, seed_bug, 72-beam sonar", "agent-steps/s", fast, slow, fast / slow, ">= 5,000"),
-        ("  same, numpy ray caster", "agent-steps/s", numpy_rate, slow, numpy_rate / slow, ""),
-        ("50 agents x 360-beam lidar, one world", "ms/step", c_ms, c_loop_ms, c_loop_ms / c_ms, "<= IR-SIM / 100"),
-        ("  of it in the 50 controllers' compute", "ms/step", c_ctrl, float("nan"), float("nan"), ""),
-        ("  the simulator's own part (step - compute)", "ms/step", c_ms - c_ctrl, float("nan"), float("nan"), ""),
-        ("  same crowd, numpy ray caster", "ms/step", c_np_ms, c_loop_ms, c_loop_ms / c_np_ms, ""),
+        ("potential_field, seed_bug, 72-beam sonar", "agent-steps/s (CPU)", fast_cpu, slow_cpu, fast_cpu / slow_cpu, ">= 5,000"),
+        ("  same, wall-clock", "agent-steps/s", fast, slow, fast / slow, ""),
+        ("  same, numpy kernels (CPU)", "agent-steps/s", np_cpu, slow_cpu, np_cpu / slow_cpu, ""),
+        ("50 agents x 360-beam lidar, one world (CPU)", "ms/step", c["cpu"], cl["cpu"], cl["cpu"] / c["cpu"], ""),
+        ("  same, wall-clock", "ms/step", c["wall"], cl["wall"], cl["wall"] / c["wall"], ""),
+        ("  of it in the 50 controllers' compute (CPU)", "ms/step", c["controllers"], nan, nan, ""),
+        ("  the simulator's own part (CPU)", "ms/step", sim_part, nan, nan, ""),
+        ("  same crowd, numpy kernels (CPU)", "ms/step", cn["cpu"], cl["cpu"], cl["cpu"] / cn["cpu"], ""),
     ]
-    if irsim is not None:
-        ir_ms, version = irsim
-        rows += [(f"IR-SIM {version}, same world, 50 robots (dash) x 360-beam lidar", "ms/step", ir_ms,
-                  float("nan"), float("nan"), ""),
-                 ("  sidestep's step vs IR-SIM's", "ratio", ir_ms / c_ms, float("nan"), float("nan"), ">= 100"),
-                 ("  sidestep's simulator part vs IR-SIM's step", "ratio", ir_ms / (c_ms - c_ctrl), float("nan"),
-                  float("nan"), "")]
+    if ir is not None:
+        rows += [(f"IR-SIM {ir['version']}, same world, 50 robots (dash) x 360-beam lidar (CPU)", "ms/step",
+                  ir["cpu_ms_per_step"], nan, nan, ""),
+                 ("  same, wall-clock", "ms/step", ir["ms_per_step"], nan, nan, ""),
+                 ("  IR-SIM's step / sidestep's (CPU)", "ratio", ir["cpu_ms_per_step"] / c["cpu"], nan, nan, ">= 100"),
+                 ("  IR-SIM's step / sidestep's (wall-clock)", "ratio", ir["ms_per_step"] / c["wall"], nan, nan, ""),
+                 ("  IR-SIM's step / sidestep's simulator part (CPU)", "ratio", ir["cpu_ms_per_step"] / sim_part,
+                  nan, nan, "")]
     print(table(rows, ("case", "unit", "sidestep", "baseline", "ratio", "target")))
-    print("baselines: per-beam Python loop caster (seed_bug rows); one scan cast per agent (crowd rows)"
-          + ("" if irsim else "; IR-SIM not run (pass --irsim PYTHON or set SIDESTEP_IRSIM_PYTHON)"))
-    readme = [row("potential field on `seed_bug`, 72-beam sonar", f"{fast:,.0f} agent-steps/s ({BACKEND})",
-                  f"numpy caster {numpy_rate:,.0f} ({fast / numpy_rate:.1f}x); a per-beam caster "
-                  f"{slow:,.0f} ({fast / slow:.0f}x)", ">= 5,000",
-                  rate=fast, numpy_rate=numpy_rate, loop_rate=slow)]
-    crowd_base = f"one cast per agent {c_loop_ms:.0f} ms ({c_loop_ms / c_ms:.1f}x)"
-    if irsim is not None:
-        crowd_base = (f"IR-SIM {irsim[1]}'s step on the same world {irsim[0]:,.0f} ms: {irsim[0] / c_ms:.0f}x "
-                      f"(the simulator's part alone {irsim[0] / (c_ms - c_ctrl):.0f}x); " + crowd_base)
+    print("baselines: per-beam Python loop caster (seed_bug rows); one scan cast per agent (crowd rows); "
+          "CPU: this process's CPU time (other processes' load does not count)"
+          + ("" if ir else "; IR-SIM not run (pass --irsim PYTHON or set SIDESTEP_IRSIM_PYTHON)"))
+    readme = [row("potential field on `seed_bug`, 72-beam sonar",
+                  f"{fast_cpu:,.0f} agent-steps/s of CPU time, {fast:,.0f} of wall-clock time ({BACKEND})",
+                  f"numpy kernels {np_cpu:,.0f} ({fast_cpu / np_cpu:.1f}x); a per-beam caster "
+                  f"{slow_cpu:,.0f} ({fast_cpu / slow_cpu:.0f}x)", ">= 5,000",
+                  cpu_rate=fast_cpu, wall_rate=fast, numpy_cpu_rate=np_cpu, loop_cpu_rate=slow_cpu)]
+    crowd_base = (f"numpy kernels {cn['cpu']:.1f} ms ({cn['cpu'] / c['cpu']:.1f}x); "
+                  f"one cast per agent {cl['cpu']:.1f} ms ({cl['cpu'] / c['cpu']:.1f}x)")
+    if ir is not None:
+        crowd_base = (f"IR-SIM {ir['version']}'s step on the same world {ir['cpu_ms_per_step']:,.0f} ms: "
+                      f"{ir['cpu_ms_per_step'] / c['cpu']:.0f}x (wall-clock {ir['ms_per_step'] / c['wall']:.0f}x; "
+                      f"the simulator's part alone {ir['cpu_ms_per_step'] / sim_part:.0f}x); " + crowd_base)
     readme.append(row("50 agents (`potential_field`) with 360-beam lidars in one world",
-                      f"{c_ms:.1f} ms a step, {c_ctrl:.1f} ms of it in the controllers ({BACKEND})",
-                      crowd_base, ">= 100x IR-SIM's step", ms=c_ms, controllers_ms=c_ctrl,
-                      loop_ms=c_loop_ms, irsim_ms=irsim[0] if irsim else float("nan")))
+                      f"{c['cpu']:.1f} ms of CPU time a step, {c['controllers']:.1f} ms of it in the "
+                      f"controllers; {c['wall']:.1f} ms wall-clock ({BACKEND})",
+                      crowd_base, ">= 100x IR-SIM's step", cpu_ms=c["cpu"], wall_ms=c["wall"],
+                      controllers_cpu_ms=c["controllers"], numpy_cpu_ms=cn["cpu"], loop_cpu_ms=cl["cpu"],
+                      irsim_cpu_ms=ir["cpu_ms_per_step"] if ir else nan, irsim_wall_ms=ir["ms_per_step"] if ir else nan))
     record("sim", readme, "python benchmarks/bench_sim.py --irsim PYTHON_WITH_IRSIM", load0)
 
 

@@ -8,6 +8,7 @@ measured in the same run. Targets: VFH+ ≤ 0.5 ms, VFH* (n_g = 3) ≤ 5 ms, one
 from __future__ import annotations
 
 import math
+import os
 import time
 from typing import Callable
 
@@ -19,6 +20,8 @@ from sidestep.controllers.vfh.grid import HistogramGrid
 from sidestep.controllers.vfh.histogram import enlarged_histogram
 from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.sensors import RangeFinder, Scan
+
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 N_BEAMS = 360
 
@@ -106,6 +109,7 @@ def loop_histogram(grid: HistogramGrid, xy: np.ndarray, radius: float, n: int, r
 
 
 def main() -> None:
+    load0 = os.getloadavg()
     rows = []
     obs = observation("seed_multi", [-2.4, 0.2, 0.1], 1.5)
     plus = warmed("vfh_plus", obs)
@@ -144,6 +148,12 @@ def main() -> None:
         tg = f"≤{target:.1f} ms" if target is not None else ""
         ok = "" if target is None else ("  ok" if t <= target else "  MISSED")
         print(f"{name:44s} {t:12.3f} {b} {r} {tg:>8s}{ok}")
+    (_, t_plus, _, _), (_, t_star, _, _), (_, t_hist, t_loop, _) = rows
+    record("vfh", [row("`vfh_plus` / `vfh_star` (n_g = 3) step, 360 beams",
+                       f"{t_plus:.2f} ms / {t_star:.2f} ms",
+                       f"histogram update {t_loop / t_hist:.0f}x a Python loop", "<= 0.5 / <= 5 ms",
+                       vfh_plus_ms=t_plus, vfh_star_ms=t_star, histogram_ratio=t_loop / t_hist)],
+           "python benchmarks/bench_vfh.py", load0)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@ environment that has ``ir-sim`` installed (``SIDESTEP_IRSIM_PYTHON``); it does n
 sidestep. Robots: IR-SIM's differential drive with its ``dash`` behaviour (straight for the
 goal) and a 2-D lidar each; obstacles: the same polygons and circles.
 
-    python irsim_crowd.py world.json STEPS   → prints {"ms_per_step": ..., "version": ...}
+    python irsim_crowd.py world.json STEPS
+    → prints {"ms_per_step": wall, "cpu_ms_per_step": CPU time, "version": ..., "robots": ...}
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ def world_yaml(w: dict) -> dict:
     robots = [{
         "kinematics": {"name": "diff"},
         "shape": {"name": "circle", "radius": a["radius"]},
-        "state": [*a["start"], 0.0][:3] if len(a["start"]) == 2 else a["start"],
+        "state": a["start"],
         "goal": [*a["goal"], 0.0],
         "behavior": {"name": "dash"},
         "vel_max": [a["max_speed"], a["max_omega"]],
@@ -37,22 +38,25 @@ def world_yaml(w: dict) -> dict:
 
 def main() -> None:
     os.environ.setdefault("MPLBACKEND", "Agg")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
     import irsim
     import yaml
 
-    w = json.loads(open(sys.argv[1]).read())
+    with open(sys.argv[1]) as f:
+        w = json.load(f)
     steps = int(sys.argv[2])
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
         yaml.safe_dump(world_yaml(w), f)
     env = irsim.make(f.name, display=False, log_level="ERROR")
     env.step()  # warm-up
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(steps):
         env.step()
     ms = (time.perf_counter() - t0) / steps * 1e3
+    cpu_ms = (time.process_time() - c0) / steps * 1e3
     os.unlink(f.name)
-    print(json.dumps({"ms_per_step": ms, "version": getattr(irsim, "__version__", "?"),
-                      "robots": len(env.robot_list)}))
+    print(json.dumps({"ms_per_step": ms, "cpu_ms_per_step": cpu_ms,
+                      "version": getattr(irsim, "__version__", "?"), "robots": len(env.robot_list)}))
 
 
 if __name__ == "__main__":

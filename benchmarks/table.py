@@ -33,7 +33,7 @@ def when(res: dict) -> str:
     if res.get("carried"):
         return f"{day}, carried from the README (not re-run)"
     loads = [x[0] for x in (res.get("load_start"), res.get("load_end")) if x]
-    load = "–".join(f"{x:.1f}" for x in sorted(set(round(v, 1) for v in loads)))
+    load = "–".join(f"{x:.1f}" for x in sorted({round(v, 1) for v in loads}))
     cores = res.get("machine", {}).get("cores")
     return f"{day}, load {load} on {cores} cores" if load else day
 

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from sidestep.errors import ParameterError
 from sidestep.geometry import Circle, Geometry, Polygon, cast_rays, cast_scan, rectangle
-from sidestep.raycast import numba_available
+from sidestep.kernels import numba_available
 
 BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(
     not numba_available(), reason="numba is not installed (the fast extra)"))]
@@ -147,7 +147,7 @@ CAST = ("import sys, numpy as np\nfrom sidestep.geometry import Circle, Geometry
 
 def test_import_sidestep_and_the_numpy_path_do_not_import_numba():
     assert _python("import sys, sidestep; print('numba' in sys.modules)") == "False"
-    out = _python(CAST + "print('numba' in sys.modules, round(float(r[0, 4]), 9))", SIDESTEP_RAYCAST="numpy")
+    out = _python(CAST + "print('numba' in sys.modules, round(float(r[0, 4]), 9))", SIDESTEP_KERNELS="numpy")
     assert out == "False 0.8"
 
 
@@ -158,5 +158,5 @@ def test_auto_uses_the_compiled_kernel():
 
 def test_bad_environment_variable_is_named():
     out = _python(CAST.replace("r = cast_scan", "try:\n    cast_scan") +
-                  "except Exception as e:\n    print(e)\n", SIDESTEP_RAYCAST="fortran")
-    assert out.startswith("environment variable SIDESTEP_RAYCAST: unknown ray-casting backend 'fortran'")
+                  "except Exception as e:\n    print(e)\n", SIDESTEP_KERNELS="fortran")
+    assert out.startswith("environment variable SIDESTEP_KERNELS: unknown kernel backend 'fortran'")

@@ -21,6 +21,8 @@ from typing import Sequence
 
 import numpy as np
 
+from . import kernels
+
 TWO_PI = 2.0 * np.pi
 _EPS = 1e-12
 # above this many primitives of a kind, a k-d tree selects those within sensor range
@@ -353,11 +355,18 @@ def closest_points(points: np.ndarray, geom: Geometry) -> tuple[np.ndarray, np.n
     return dist, closest
 
 
-def clearance(points: np.ndarray, geom: Geometry) -> np.ndarray:
-    """Signed distance from each point to the nearest obstacle (inf in an empty world)."""
+def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) -> np.ndarray:
+    """Signed distance from each point to the nearest obstacle (inf in an empty world).
+
+    ``backend``: the compiled kernel (``"numba"``, :mod:`sidestep.clearance_jit`) or
+    ``"numpy"``; None: as :mod:`sidestep.kernels` chooses (numba where it imports)."""
     p = np.atleast_2d(np.asarray(points, dtype=float))
     if geom.n_owners == 0:
         return np.full(len(p), np.inf)
+    jit = kernels.compiled("clearance_jit", backend)
+    if jit is not None:
+        return jit.clearance_compiled(p, geom.segments, geom.seg_margin, geom.seg_groups[0],
+                                      geom.circles, geom.circle_margin)
     best = np.full(len(p), np.inf)
     px, py = p[:, 0:1], p[:, 1:2]
     if len(geom.segments):

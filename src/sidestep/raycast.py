@@ -10,13 +10,9 @@ triples, with no Python loop over beams or segments. The same method compiled
 
 from __future__ import annotations
 
-import os
-from functools import lru_cache
-from types import ModuleType
-
 import numpy as np
 
-from .errors import ParameterError
+from . import kernels
 from .geometry import _EPS, TWO_PI, Geometry, _point_segment_sqdist, wrap_angle
 
 # below this many (sensor, beam, primitive) triples a dense broadcast beats the interval search
@@ -240,7 +236,8 @@ def cast_scan(
     circles with the same ``ray_circle_agent`` (its own body) are skipped. ``backend``:
     ``"numba"`` (the compiled kernel of :mod:`sidestep.raycast_jit`, the ``fast`` extra),
     ``"numpy"``, or ``"auto"`` (numba where it imports, numpy otherwise); None reads the
-    ``SIDESTEP_RAYCAST`` environment variable (default ``auto``). Both give the same ranges.
+    ``SIDESTEP_KERNELS`` environment variable (:mod:`sidestep.kernels`; default ``auto``).
+    Both give the same ranges.
     """
     o = np.atleast_2d(np.asarray(origins, dtype=float))
     hd = np.atleast_1d(np.asarray(headings, dtype=float))
@@ -248,7 +245,7 @@ def cast_scan(
     A, B = len(o), len(plan.beams)
     if B == 0 or A == 0:
         return np.full((A, B), float(max_range))
-    compiled = _compiled(backend)
+    compiled = kernels.compiled("raycast_jit", backend)
     if compiled is not None:
         if plan.table is None:
             plan.table = compiled.beam_table(plan.beams)
@@ -298,48 +295,6 @@ def _beam_plan(beam_angles: np.ndarray) -> _BeamPlan:
     return plan
 
 
-BACKENDS = ("auto", "numba", "numpy")
-BACKEND_ENV = "SIDESTEP_RAYCAST"
-_kernel: dict[str, ModuleType | None] = {}
-
-
-@lru_cache(maxsize=1)
-def _env_backend() -> str:
-    """The backend ``SIDESTEP_RAYCAST`` names, read at the first cast of the process."""
-    return os.environ.get(BACKEND_ENV, "auto")
-
-
-def _compiled(backend: str | None) -> ModuleType | None:
-    """The compiled caster's module for ``backend``, or None for the numpy path (imported on
-    first use, so that ``import sidestep`` does not import numba)."""
-    name = _env_backend() if backend is None else backend
-    if name == "numpy":
-        return None
-    if "numba" not in _kernel:
-        if name not in BACKENDS:
-            where = f"environment variable {BACKEND_ENV}" if backend is None else "backend"
-            raise ParameterError(
-                f"{where}: unknown ray-casting backend {name!r}; one of {', '.join(BACKENDS)}")
-        try:
-            from . import raycast_jit
-        except ImportError:
-            raycast_jit = None  # type: ignore[assignment]
-        _kernel["numba"] = raycast_jit
-    kernel = _kernel["numba"]
-    if name == "auto" or (name == "numba" and kernel is not None):
-        return kernel
-    if name == "numba":
-        raise ParameterError("ray-casting backend 'numba' needs numba: pip install 'sidestep[fast]'")
-    where = f"environment variable {BACKEND_ENV}" if backend is None else "backend"
-    raise ParameterError(
-        f"{where}: unknown ray-casting backend {name!r}; one of {', '.join(BACKENDS)}")
-
-
-def numba_available() -> bool:
-    """Whether the compiled caster imports (numba installed and working)."""
-    return _compiled("auto") is not None
-
-
 def _cast_numpy(
     o: np.ndarray, hd: np.ndarray, beams: np.ndarray, max_range: float, geom: Geometry,
     agent_ids: np.ndarray | None,
@@ -371,4 +326,4 @@ def _cast_numpy(
 # ------------------------------------------------------------------------------ closest points
 
 
-__all__ = ["BACKENDS", "cast_rays", "cast_scan", "numba_available", "ray_circle_distance", "ray_segment_distance"]
+__all__ = ["cast_rays", "cast_scan", "ray_circle_distance", "ray_segment_distance"]

@@ -1,0 +1,53 @@
+"""The README's performance table is what ``benchmarks/table.py`` renders from the results the
+benchmarks wrote (``benchmarks/results/*.json``): a figure typed into the README fails here."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _table():
+    spec = importlib.util.spec_from_file_location("perf_table", ROOT / "benchmarks" / "table.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+table = _table()
+
+
+def test_readme_table_is_rendered_from_the_results():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert table.readme_section(readme) == table.render(table.load()), (
+        "README.md's performance table differs from benchmarks/results/*.json: "
+        "run the benchmark, then python benchmarks/table.py --write")
+
+
+def test_every_results_file_says_where_and_when_it_comes_from():
+    results = table.load()
+    assert {r["benchmark"] for r in results} >= {"raycast", "sim"}
+    for r in results:
+        assert r["command"].startswith("python benchmarks/") and r["date"][:4].isdigit()
+        assert r["rows"] and all(row["what"] and row["figure"] for row in r["rows"])
+        if r["carried"]:  # kept from earlier text, not measured by a run: it must say so
+            assert r["note"]
+        else:
+            assert r["load_end"] and r["machine"]["cores"]
+
+
+def test_a_hand_typed_figure_is_caught(tmp_path):
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = table.readme_section(readme)
+    fig = table.load()[0]["rows"][0]["figure"]
+    assert fig in section
+    edited = readme.replace(fig, "99.9 M rays/s", 1)
+    with pytest.raises(AssertionError):
+        assert table.readme_section(edited) == table.render(table.load())
+    (tmp_path / "README.md").write_text(edited, encoding="utf-8")
+    table.write(tmp_path / "README.md")  # --write puts the results back
+    assert table.readme_section((tmp_path / "README.md").read_text(encoding="utf-8")) == section
