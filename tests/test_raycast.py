@@ -127,6 +127,15 @@ def test_both_backends_agree_on_a_barn_like_forest():
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_one_heading_and_one_agent_id_per_sensor(backend):
+    g = Geometry.build([Circle((1.0, 0.0), 0.2)])
+    with pytest.raises(ValueError, match="2 origins, 1 headings: one each per sensor"):
+        cast_scan([[0, 0], [1, 1]], [0.0], np.zeros(3), 5.0, g, backend=backend)
+    with pytest.raises(ValueError, match="2 origins, 2 headings, 1 agent ids"):
+        cast_scan([[0, 0], [1, 1]], [0.0, 1.0], np.zeros(3), 5.0, g, agent_ids=[0], backend=backend)
+
+
 def test_unknown_backend_is_an_error_naming_it():
     g = Geometry.build([Circle((1.0, 0.0), 0.2)])
     with pytest.raises(ParameterError, match="backend 'cuda'.*auto, numba, numpy"):

@@ -243,6 +243,9 @@ def cast_scan(
     hd = np.atleast_1d(np.asarray(headings, dtype=float))
     plan = _beam_plan(beam_angles)
     A, B = len(o), len(plan.beams)
+    if len(hd) != A or (agent_ids is not None and len(agent_ids) != A):
+        n_ids = "" if agent_ids is None else f", {len(agent_ids)} agent ids"
+        raise ValueError(f"cast_scan: {A} origins, {len(hd)} headings{n_ids}: one each per sensor")
     if B == 0 or A == 0:
         return np.full((A, B), float(max_range))
     compiled = kernels.compiled("raycast_jit", backend)
