@@ -218,7 +218,7 @@ def beam_table(beams: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     beams spanning less than 2π: what :func:`cast_scan_compiled` searches and rotates."""
     cb, sb = np.cos(beams), np.sin(beams)
     psi = _psi_all(cb, sb)
-    # the turns from the first beam, read off the angles (ψ is within 0.3 of 2θ/π + const)
+    # the turns from the first beam, read off the angles (ψ is within 0.05 of 2θ/π + ψ₀)
     turns = np.round(((beams - beams[0]) * (2.0 / math.pi) + psi[0] - psi) / 4.0)
     psi = np.maximum.accumulate(psi + 4.0 * turns)
     return np.concatenate([psi, psi + 4.0]), cb, sb
