@@ -18,8 +18,9 @@ from sidestep.plot import save
 from sidestep.plot.bug import plot_bug_family
 
 BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
-# Bug1 goes once round every obstacle it meets: no progress toward the goal for a while
-SIM = {"stuck_window": 60.0, "t_max": 120.0, "record_info": True}
+# Bug1 goes once round every obstacle it meets: it vouches for that arc as progress
+# (Controller.progress), so the scenarios' own stuck windows apply
+SIM = {"record_info": True}
 
 
 def main(out: Path, scenarios: tuple[str, ...] = ("seed_bug", "seed_multi", "u_trap", "goal_enclosed")) -> list[dict]:

@@ -1,7 +1,6 @@
-"""The Bug family (Bug1, Bug2, TangentBug, the seed's Bug) on the built-in scenarios.
-
-Runs where Bug1 legitimately circles (a full loop round an obstacle makes no progress toward the
-goal for a while) use ``stuck_window`` 60 s and ``t_max`` 120 s.
+"""The Bug family (Bug1, Bug2, TangentBug, the seed's Bug) on the built-in scenarios, with the
+scenarios' own simulation settings: a Bug vouches for the arc it follows round an obstacle
+(``Controller.progress``), so Bug1's circumnavigation is not ``stuck``.
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ from sidestep.metrics import path_length_ratio, shortest_path_length
 from sidestep.sensors import RangeFinder
 
 BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
-SIM = {"stuck_window": 60.0, "t_max": 120.0, "record_info": True, "record_scans": False}
+SIM = {"record_info": True, "record_scans": False}
 SOLVABLE = ("seed_bug", "seed_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap", "corridor", "forest")
 
 
@@ -38,9 +37,10 @@ def _scenario(name: str, dynamics: str = "unicycle", scan: RangeFinder | None = 
 
 
 @lru_cache(maxsize=None)
-def run(name: str, controller: str, dynamics: str = "unicycle", seed: int = 0):
-    """(episodes, world) of one run, shared between tests."""
-    sim = _scenario(name, dynamics).simulator(controller, seed=seed, sim=SIM)
+def run(name: str, controller: str, dynamics: str = "unicycle", seed: int = 0, t_max: float = 0.0):
+    """(episodes, world) of one run, shared between tests; ``t_max`` > 0 replaces the file's."""
+    sim = _scenario(name, dynamics).simulator(
+        controller, seed=seed, sim=SIM | ({"t_max": t_max} if t_max else {}))
     return sim.run(), sim.world
 
 
@@ -54,7 +54,9 @@ def _obstacle_met(world: sidestep.World, point: tuple[float, float]) -> int:
 @pytest.mark.parametrize("scenario", SOLVABLE)
 @pytest.mark.parametrize("controller", ["bug1", "bug2"])
 def test_bug1_bug2_reach_every_solvable_scenario_on_a_single_integrator(controller: str, scenario: str) -> None:
-    (ep,), _ = run(scenario, controller, "single_integrator")
+    # Bug1 goes once round the whole cluster of the forest's discs: longer than its 60 s
+    t_max = 120.0 if (controller, scenario) == ("bug1", "forest") else 0.0
+    (ep,), _ = run(scenario, controller, "single_integrator", t_max=t_max)
     assert ep.status == "reached", ep.reason
 
 
@@ -92,6 +94,37 @@ def test_no_bug_collides_on_the_built_in_scenarios(controller: str, scenario: st
 def test_boundary_following_keeps_its_clearance(controller: str, scenario: str) -> None:
     (ep,), _ = run(scenario, controller)
     assert ep.metrics()["min_clearance"] > 0.1
+
+
+@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap"])
+def test_bug1_circumnavigation_is_progress_with_the_default_stuck_window(scenario: str) -> None:
+    """Bug1 moves away from the goal for longer than the 10-15 s stuck window while it goes
+    round; the arc it vouches for keeps the run alive, and it reaches."""
+    (ep,), _ = run(scenario, "bug1")
+    assert ep.status == "reached", ep.reason
+    d = np.hypot(*(ep.x[:, :2] - ep.goal).T)
+    best = np.minimum.accumulate(d)
+    k = np.flatnonzero(d > best + 0.05)  # steps spent farther than the best so far
+    assert len(k) * ep.dt > sidestep.load(scenario).sim.stuck_window
+
+
+def test_a_repeated_loop_is_not_progress() -> None:
+    """The odometer counts each place on its first two passes: a third time round is not."""
+    from sidestep.controllers.bug import BoundaryOdometer
+
+    odo = BoundaryOdometer(tolerance=0.3)
+    a = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    circle = np.c_[np.cos(a), np.sin(a)] * 2.0  # perimeter 4π m
+    for lap in range(3):
+        before = odo.total
+        for q in circle:
+            odo.update(q)
+        gained = odo.total - before
+        if lap < 2:
+            assert gained > 0.9 * 4 * np.pi
+        else:
+            assert gained < 0.1 * 4 * np.pi
+    assert odo.arc > 3 * 0.99 * 4 * np.pi
 
 
 # ---------------------------------------------------------------------------- defining properties

@@ -24,6 +24,7 @@ from .dynamics import Dynamics, RobotModel, Unicycle
 from .episode import Episode  # noqa: F401 - the closed loop's result, importable from here
 from .errors import ParameterError
 from .geometry import Geometry, clearance
+from .outcomes import stuck_reason
 from .params import Spec, param, params_model
 from .sensors import Proximity, ProximitySensor, RangeFinder, Scan
 from .world import World
@@ -40,12 +41,12 @@ class SimConfig(Spec):
     dt: float = param(0.1, "time step (s)", gt=0)
     t_max: float = param(60.0, "time limit (s): the run ends 'timeout'", gt=0)
     stuck_window: float = param(
-        10.0, "window (s): no progress toward the goal for this long ends the run 'stuck'",
-        gt=0,
+        10.0, "window (s): no progress toward the goal, nor any the controller vouches for "
+        "(Controller.progress), for this long ends the run 'stuck'", gt=0,
     )
     stuck_progress: float = param(
-        0.05, "progress (m) the closest distance to the goal must gain within the window",
-        ge=0,
+        0.05, "progress (m) the closest distance to the goal, or the controller's vouched "
+        "progress, must gain within the window", ge=0,
     )
     record_scans: bool = param(True, "keep every scan in the episode (for plots)")
     record_info: bool = param(False, "keep controller.info (a new object each step) at every step")
@@ -129,6 +130,7 @@ class _Track:
         d = float(np.hypot(*(agent.goal - self.x[:2])))
         self.best = d
         self.best_t = 0.0
+        self.vouched = 0.0  # the controller's progress() when the stuck clock last restarted
         self.x_before = self.x.copy()  # the pose at the start of the latest step
 
     def end(self, status: str, reason: str) -> None:
@@ -298,11 +300,15 @@ class Simulator:
                 tr.best, tr.best_t = d, self.t
             if tr.status != RUNNING:
                 continue
+            vouched = a.controller.progress()
+            if vouched is not None and vouched >= tr.vouched + cfg.stuck_progress:
+                tr.vouched, tr.best_t = vouched, self.t
             if self.t - tr.best_t >= cfg.stuck_window:
+                window = np.array(tr.xs[-(int(round(cfg.stuck_window / cfg.dt)) + 1):])
                 tr.end(
                     "stuck",
                     f"no progress toward the goal for {cfg.stuck_window:g} s "
-                    f"(closest {tr.best:.2f} m, now {d:.2f} m): a local minimum",
+                    f"(closest {tr.best:.2f} m, now {d:.2f} m): {stuck_reason(window, a.goal)}",
                 )
             elif self.t >= cfg.t_max - 1e-9:
                 tr.end("timeout", f"time limit {cfg.t_max:g} s reached {d:.2f} m from the goal")

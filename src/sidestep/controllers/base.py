@@ -136,6 +136,19 @@ class Controller:
         """
         raise NotImplementedError
 
+    def progress(self) -> float | None:
+        """The progress (m) the method vouches it has made since :meth:`reset` by its own
+        measure, beside the distance to the goal; None (the base) when it vouches for none.
+
+        Non-decreasing over a run. A producer of observations that ends runs without progress
+        (the simulator's stuck check) counts a gain here as progress: a boundary follower going
+        round an obstacle (Bug1's circumnavigation) moves away from the goal for a while and is
+        not stuck. A Bug reports the arc it followed along boundaries, each place counted on its
+        first two passes only, so a loop that repeats is no progress
+        (:class:`~sidestep.controllers.bug.BoundaryOdometer`). Asked after each :meth:`compute`.
+        """
+        return None
+
     def stats(self) -> dict[str, float]:
         """Counters over the run so far (e.g. solver failures), added to the episode metrics;
         asked after :meth:`reset`."""

@@ -14,4 +14,4 @@ agents:
     sensors:
       scan: {n_beams: 72, max_range: 1.5}
       proximity: {}
-sim: {dt: 0.05, t_max: 90, stuck_window: 60}
+sim: {dt: 0.05, t_max: 90}

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from .bug import Bug1, Bug1Info, Bug1Params, Bug2, Bug2Info, Bug2Params, BugParams
 from .bug_seed import BugSeed, BugSeedInfo, BugSeedParams
-from .follow import BugBase, BugInfo, FollowParams, mline_offset
+from .follow import BoundaryOdometer, BugBase, BugInfo, FollowParams, mline_offset
 from .tangent_bug import TangentBug, TangentBugInfo, TangentBugParams
 
-__all__ = ["Bug1", "Bug1Info", "Bug1Params", "Bug2", "Bug2Info", "Bug2Params", "BugBase",
+__all__ = ["BoundaryOdometer", "Bug1", "Bug1Info", "Bug1Params", "Bug2", "Bug2Info", "Bug2Params", "BugBase",
            "BugInfo", "BugParams", "BugSeed", "BugSeedInfo", "BugSeedParams", "FollowParams",
            "TangentBug", "TangentBugInfo", "TangentBugParams", "mline_offset"]

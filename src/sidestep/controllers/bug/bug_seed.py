@@ -73,6 +73,7 @@ class BugSeed(BugBase):
     summary = "the seed's Bug (§2.1.1-2.1.2): track the goal, keep the obstacle at ±90°, leave at edges"
     Params = BugSeedParams
     Info = BugSeedInfo
+    free_modes = frozenset({GOAL_TRACKING})
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

@@ -25,7 +25,7 @@ within a corridor of half-width r + d_f/2 closer than ``hit_distance`` (clearanc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -135,6 +135,55 @@ class LoopWatch:
         return self.away and d < self.tolerance
 
 
+@dataclass
+class BoundaryOdometer:
+    """The progress a boundary follower vouches for (:meth:`Controller.progress`): the arc
+    travelled along boundaries, counted only on the first ``passes`` passes over each place.
+
+    Breadcrumbs are dropped every ``spacing`` m of arc. At a position q, the earlier passes are
+    the crumbs within ``tolerance`` of q that lie more than 4·tolerance of arc behind, grouped
+    into runs whose arcs are more than 4·tolerance apart; a step counts when fewer than
+    ``passes`` runs lie there. Bug1 passes each boundary point twice (the circumnavigation, then
+    the return to L_i), so two passes are progress; a third, a loop that repeats with no leave
+    in between to end it, is not. Crumbs are kept over the whole run: a follower that leaves
+    and hits the same boundary again and again (the seed's literal rule in a U) also repeats.
+    """
+
+    tolerance: float
+    passes: int = 2
+    spacing: float = 0.05
+    total: float = 0.0
+    arc: float = 0.0
+    last: np.ndarray | None = None
+    crumbs: list[tuple[float, float, float]] = field(default_factory=list)  # (x, y, arc)
+
+    def lift(self) -> None:
+        """The follower left the boundary: the next :meth:`update` starts a new stretch."""
+        self.last = None
+
+    def repeats(self, q: np.ndarray) -> bool:
+        """Has the follower already passed q ``passes`` times?"""
+        if not self.crumbs:
+            return False
+        c = np.asarray(self.crumbs)
+        gap = 4 * self.tolerance
+        near = (np.hypot(c[:, 0] - q[0], c[:, 1] - q[1]) < self.tolerance) & (c[:, 2] < self.arc - gap)
+        if not near.any():
+            return False
+        arcs = c[near, 2]  # increasing: the crumbs are in the order they were dropped
+        runs = 1 + int(np.count_nonzero(np.diff(arcs) > gap))
+        return runs >= self.passes
+
+    def update(self, q: np.ndarray) -> None:
+        step = 0.0 if self.last is None else float(np.hypot(*(q - self.last)))
+        self.last = q.copy()
+        self.arc += step
+        if not self.repeats(q):
+            self.total += step
+        if not self.crumbs or self.arc - self.crumbs[-1][2] >= self.spacing:
+            self.crumbs.append((float(q[0]), float(q[1]), self.arc))
+
+
 # ------------------------------------------------------------------------ info
 @dataclass(frozen=True, eq=False, kw_only=True)
 class BugInfo:
@@ -183,6 +232,7 @@ class BugBase(Controller):
     ends as a new ``Info`` with the members' :meth:`extra`."""
 
     Info: ClassVar[type[BugInfo]] = BugInfo
+    free_modes: ClassVar[frozenset[str]] = frozenset({MOTION_TO_GOAL})  # modes off a boundary
     params: Any
 
     @property
@@ -199,6 +249,13 @@ class BugBase(Controller):
         self.last_heading: float | None = None
         self.watch = LoopWatch(self.params.loop_tolerance, np.zeros(2))  # replaced at each hit
         self.now: dict[str, Any] = {}  # this step's figures for info
+        self.odometer = BoundaryOdometer(self.params.loop_tolerance)
+
+    def progress(self) -> float:
+        """The arc (m) followed along boundaries so far, each place counted on its first two
+        passes only (:class:`BoundaryOdometer`): going round an obstacle is progress to a Bug,
+        a loop that repeats is not."""
+        return self.odometer.total
 
     @property
     def holonomic(self) -> bool:
@@ -300,6 +357,11 @@ class BugBase(Controller):
         if self.start is None:
             self.start = q.copy()
         pts = scan_points(obs)
+        # the motion since the last call was made in the mode that call ended in
+        if self.mode in self.free_modes:
+            self.odometer.lift()
+        else:
+            self.odometer.update(q)
         u = self.step(obs, q, pts)
         self.publish(**self.extra())
         return u
@@ -312,7 +374,7 @@ class BugBase(Controller):
 
 
 __all__ = [
-    "BugBase", "BugInfo", "FollowParams", "LoopWatch", "corridor_distance", "closest_return",
+    "BugBase", "BugInfo", "BoundaryOdometer", "FollowParams", "LoopWatch", "corridor_distance", "closest_return",
     "free_heading",
     "mline_offset", "scan_points", "MOTION_TO_GOAL", "BOUNDARY_FOLLOWING", "RETURNING",
 ]
