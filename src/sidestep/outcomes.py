@@ -27,9 +27,14 @@ REST_RADIUS = 0.25  # m: a robot that stays this close to one point is held ther
 
 def winding(p: np.ndarray, centre: np.ndarray) -> float:
     """Total signed angle (rad) that the bearing of the points ``p`` (K, 2) round ``centre``
-    turns through."""
+    turns through. A step of a quarter turn or more passes through (or next to) the centre
+    and says nothing of the sense of turning: it is left out, so going to and fro through the
+    centre winds by nothing."""
+    if len(p) < 2:
+        return 0.0
     a = np.arctan2(p[:, 1] - centre[1], p[:, 0] - centre[0])
-    return float(np.sum(wrap_angle(np.diff(a)))) if len(a) > 1 else 0.0
+    da = wrap_angle(np.diff(a))
+    return float(np.sum(da[np.abs(da) < np.pi / 2]))
 
 
 def stuck_reason(p: np.ndarray, goal: np.ndarray, rest_radius: float = REST_RADIUS) -> str:

@@ -245,7 +245,7 @@ class Simulator:
                 t=self.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=a.goal.copy(),
                 dt=cfg.dt, scan=scan if "scan" in needs else None,
                 proximity=prox if "proximity" in needs else None,
-                map=a.prior_map if "map" in needs else None,
+                map=a.prior_map if "map" in needs else None, goal_tolerance=a.goal_tolerance,
             )
             t0 = time.perf_counter()
             try:

@@ -10,8 +10,9 @@ the registry with validated parameters: an unknown parameter is an error that na
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
-from typing import Any, ClassVar, Mapping
+from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from ..dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..errors import ParameterError
 from ..geometry import wrap_angle
 from ..sensors import Proximity, Scan
+from .arrival import arrive
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,8 +29,10 @@ class Observation:
     """What the robot knows at time ``t`` (s).
 
     ``pose`` [x, y, θ] (m, rad); ``velocity`` [v, ω] (m/s, rad/s), the last applied command in
-    unicycle terms; ``goal`` [x, y]; ``scan`` from a RangeFinder, ``proximity`` from a
-    ProximitySensor and ``map`` (a prior world or grid) when the controller declared them.
+    unicycle terms; ``goal`` [x, y]; ``goal_tolerance`` (m), the distance within which the goal
+    counts as reached (the goal checker's, which Navigation2 also hands its controllers);
+    ``scan`` from a RangeFinder, ``proximity`` from a ProximitySensor and ``map`` (a prior
+    world or grid) when the controller declared them.
     """
 
     t: float
@@ -39,6 +43,7 @@ class Observation:
     scan: Scan | None = None
     proximity: Proximity | None = None
     map: Any = None
+    goal_tolerance: float = 0.1
 
 
 class ControllerFailure(Exception):
@@ -79,12 +84,22 @@ class Controller:
     and creates all of the controller's run state; ``__init__`` builds only what depends on the
     parameters alone. Each :meth:`compute` sets :attr:`info` to a new dataclass instance of its
     family (None before the first call). :func:`sidestep.check_controller` tests the whole
-    contract."""
+    contract.
+
+    Arriving is part of every method: the :meth:`compute` a subclass defines is wrapped so that
+    its command goes through the arrival law of :mod:`.arrival` (slow to the goal, stop inside
+    ``Observation.goal_tolerance``; no circling it)."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        own = cls.__dict__.get("compute")
+        if own is not None and not getattr(own, "arrives", False):
+            cls.compute = _arriving(own)  # type: ignore[method-assign]
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:
@@ -173,6 +188,22 @@ class Controller:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params})"
+
+
+def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
+              ) -> Callable[[Controller, Observation], np.ndarray]:
+    """``compute`` followed by the arrival law (:func:`.arrival.arrive`)."""
+
+    @functools.wraps(compute)
+    def arriving(self: Controller, obs: Observation) -> np.ndarray:
+        u = np.asarray(compute(self, obs), dtype=float)
+        if u.shape != (self.dynamics.n_u,) or not np.all(np.isfinite(u)):
+            return u  # the producer reports an ill-formed command as it is
+        return arrive(self.dynamics, np.asarray(obs.pose, dtype=float), obs.goal,
+                      obs.goal_tolerance, u)
+
+    arriving.arrives = True  # type: ignore[attr-defined]
+    return arriving
 
 
 # ------------------------------------------------------------------------------ the registry
