@@ -119,9 +119,10 @@ def test_episode_serialisation():
 
 # ------------------------------------------------------------------ continuous collision check
 class Constant(Controller):
-    """Drives a constant command."""
+    """Drives a constant command, up to the goal and past it (no arrival law)."""
 
     name = "constant_test"
+    arrival = False
 
     def __init__(self, u) -> None:
         super().__init__()

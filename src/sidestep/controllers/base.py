@@ -88,12 +88,14 @@ class Controller:
 
     Arriving is part of every method: the :meth:`compute` a subclass defines is wrapped so that
     its command goes through the arrival law of :mod:`.arrival` (slow to the goal, stop inside
-    ``Observation.goal_tolerance``; no circling it)."""
+    ``Observation.goal_tolerance``; no circling it). A class that sets :attr:`arrival` False
+    (a test fixture driving a fixed command) returns its commands as they are."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
+    arrival: ClassVar[bool] = True  # the command goes through the arrival law
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -197,8 +199,9 @@ def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
     @functools.wraps(compute)
     def arriving(self: Controller, obs: Observation) -> np.ndarray:
         u = np.asarray(compute(self, obs), dtype=float)
-        if u.shape != (self.dynamics.n_u,) or not np.all(np.isfinite(u)):
-            return u  # the producer reports an ill-formed command as it is
+        if not self.arrival or u.shape != (self.dynamics.n_u,) or not np.all(np.isfinite(u)) \
+                or not np.allclose(self.dynamics.clip(u), u, rtol=0.0, atol=1e-9):
+            return u  # an ill-formed or out-of-bounds command reaches the producer as it is
         return arrive(self.dynamics, np.asarray(obs.pose, dtype=float), obs.goal,
                       obs.goal_tolerance, u)
 
