@@ -19,11 +19,12 @@ v_pref; a common turn to the right does it deterministically, as a roundabout do
 
 What a robot has here, and what it assumes:
 
-- **Neighbours** are the moving discs tracked in its own scans (:mod:`sidestep.perception`:
-  circle fits, association, least-squares velocities), so a neighbour must look like a disc of
-  radius ≤ ``max_neighbour_radius`` to at least four beams, and move at ≥ 0.1 m/s over five
-  scans to be tracked; it is assumed to run ORCA too (the reciprocal ½). The ``max_neighbours``
-  nearest within ``neighbour_distance`` are used.
+- **Neighbours** are the discs tracked in its own scans (:mod:`sidestep.perception`: circle
+  fits, association, least-squares velocities), so a neighbour must look like a disc of radius
+  ≤ ``max_neighbour_radius`` to at least four beams; its velocity is the track's estimate once
+  it has been seen three times (zero before). One that moves (≥ 0.1 m/s) is assumed to run ORCA
+  too and takes its half (``responsibility``); one standing still is avoided alone. The
+  ``max_neighbours`` nearest within ``neighbour_distance`` are used.
 - **Everything else the scan hits** is static: each return within reach (r_A +
   ``time_horizon_obst``·v_max) is a point obstacle of velocity 0 that A avoids alone (the whole
   u, horizon ``time_horizon_obst``). Those half-planes come first and are kept hard when the
@@ -42,7 +43,7 @@ import numpy as np
 from ...dynamics import SingleIntegrator
 from ...geometry import wrap_angle
 from ...params import Spec, param, params_model
-from ...perception import MovingObstacles, ObstacleTracker
+from ...perception import ObstacleTracker
 from ..base import Controller, Observation, register
 from .lp import orca_program
 
@@ -93,7 +94,9 @@ class ORCAParams(Spec):
     responsibility: float = param(
         0.5, "share of the avoidance A takes against a neighbour (½: reciprocal, 1: alone)",
         gt=0, le=1)
-    safety_margin: float = param(0.05, "added to the robot's radius in every obstacle (m)", ge=0)
+    safety_margin: float = param(
+        0.1, "added to the robot's radius in every obstacle (m): room for a unicycle's lag in "
+        "tracking v* (as NH-ORCA grows the radius by its tracking error)", ge=0)
     max_neighbour_radius: float = param(
         0.6, "largest fitted circle (m) tracked as a neighbour; wider is a wall", gt=0)
     k_omega: float = param(3.0, "heading gain k_ω (1/s) of a unicycle tracking v*", gt=0)
@@ -137,12 +140,19 @@ class ORCA(Controller):
     def stats(self) -> dict[str, float]:
         return {"orca_infeasible": float(getattr(self, "infeasible", 0))}
 
-    def neighbours(self, moving: MovingObstacles, q: np.ndarray) -> np.ndarray:
-        """Indices of the tracked neighbours used: the nearest within range."""
-        p = self.params
-        d = np.hypot(*(moving.centre - q).T) - moving.radius if len(moving) else np.zeros(0)
-        near = np.flatnonzero(d <= p.neighbour_distance)
-        return near[np.argsort(d[near], kind="stable")][: p.max_neighbours]
+    def neighbours(self, q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The discs tracked in this scan nearest the robot within ``neighbour_distance``:
+        centres (K, 2), radii (K,), velocities (K, 2) (zero until three sightings) and whether
+        each moves (≥ the tracker's ``min_speed``)."""
+        p, tr = self.params, self.tracker.tracks
+        now = np.flatnonzero(tr.seen >= t - 1e-9) if len(tr) else np.zeros(0, dtype=int)
+        c, rad = tr.centre[now], tr.radius[now]
+        vel = np.where((tr.samples()[now] >= 3)[:, None], tr.velocity[now], 0.0)
+        gap = np.hypot(*(c - q).T) - rad
+        near = np.flatnonzero(gap <= p.neighbour_distance)
+        k = near[np.argsort(gap[near], kind="stable")][: p.max_neighbours]
+        moves = np.hypot(*vel[k].T) >= self.tracker.min_speed
+        return c[k], rad[k], vel[k], moves
 
     def compute(self, obs: Observation) -> np.ndarray:
         p = self.params
@@ -152,16 +162,20 @@ class ORCA(Controller):
         v_max = min(p.max_speed, float(self.dynamics.max_speed))
         r = self.robot.radius + p.safety_margin
         v_now = float(obs.velocity[0]) * np.array([np.cos(th), np.sin(th)])
-        moving = self.tracker.update(obs.scan, obs.pose, obs.t)
-        k = self.neighbours(moving, q)
-        pts = obs.scan.points(obs.pose)
-        static = pts[~moving.moving_hits] if len(moving.moving_hits) else pts
+        self.tracker.update(obs.scan, obs.pose, obs.t)
+        centre, rad, vel, moves = self.neighbours(q, obs.t)
+        pts = obs.scan.points(obs.pose).reshape(-1, 2)
+        if len(centre):  # the returns of a neighbour's disc are that neighbour, not walls
+            gap = np.hypot(pts[:, None, 0] - centre[None, :, 0], pts[:, None, 1] - centre[None, :, 1])
+            pts = pts[(gap > rad[None] + 0.05).all(axis=1)]
         reach = r + p.time_horizon_obst * v_max
-        static = static[np.hypot(*(static - q).T) <= reach] if len(static) else static.reshape(0, 2)
+        static = pts[np.hypot(*(pts - q).T) <= reach]
         Ps, Ds = orca_lines(q, v_now, r, static, np.zeros_like(static), np.zeros(len(static)),
                             p.time_horizon_obst, obs.dt, 1.0)
-        Pn, Dn = orca_lines(q, v_now, r, moving.centre[k], moving.velocity[k], moving.radius[k],
-                            p.time_horizon, obs.dt, p.responsibility)
+        # a neighbour that moves shares the avoidance; one standing still is avoided alone
+        share = np.where(moves, p.responsibility, 1.0)[:, None]
+        Pm, Dn = orca_lines(q, v_now, r, centre, vel, rad, p.time_horizon, obs.dt, 1.0)
+        Pn = v_now + share * (Pm - v_now)
         P, D = np.concatenate([Ps, Pn]), np.concatenate([Ds, Dn])
         delta = self.goal - q
         dist = float(np.hypot(*delta))
@@ -169,8 +183,7 @@ class ORCA(Controller):
         v_pref = v_max * np.array([np.cos(a), np.sin(a)]) if dist > 1e-9 else np.zeros(2)
         v_new, ok = orca_program(P, D, len(Ps), v_max, v_pref)
         self.infeasible += not ok
-        self.info = ORCAInfo(v_pref, v_new, ok, P, D, len(Ps), moving.centre[k].copy(),
-                             moving.velocity[k].copy())
+        self.info = ORCAInfo(v_pref, v_new, ok, P, D, len(Ps), centre, vel)
         if isinstance(self.dynamics, SingleIntegrator):
             return self.dynamics.clip(v_new)
         speed = float(np.hypot(*v_new))
