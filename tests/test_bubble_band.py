@@ -21,7 +21,7 @@ SCENARIOS = ["seed_bug", "seed_multi", "u_trap", "corridor", "crossing"]
 
 def run_builtin(name: str, params: dict | None = None):
     sc = sidestep.load(name)
-    sim = sc.simulator(controller="bubble_band", params=params or {}, prior_map="world",
+    sim = sc.simulator(controller="bubble_band", params={"use_map": True} | (params or {}), prior_map="world",
                        sim={"record_info": True})
     ep, = sim.run()
     return sc, sim, ep
@@ -81,7 +81,7 @@ def _dropped(walls: list, drop: Circle):
     """A run whose controller's prior map lacks ``drop``, which lies on the planned path."""
     known = World(tuple(Obstacle(w, 0.1) for w in walls), (-5, -4, 5, 4))
     true = World(known.obstacles + (Obstacle(drop, 0.1),), known.bounds)
-    ctrl = make("bubble_band")
+    ctrl = make("bubble_band", use_map=True)
     agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(max_speed=1.0, max_omega=2.0), radius=0.15,
                   sensors={"scan": RangeFinder(72, max_range=1.5)}, prior_map=known)
     ep, = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
@@ -117,7 +117,7 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
     sc = sidestep.load("corridor")
     means = {}
     for key, params in (("footprint", {"footprint": fp}), ("disc", {})):
-        sim = sc.simulator(controller="bubble_band", params=params, prior_map="world",
+        sim = sc.simulator(controller="bubble_band", params={"use_map": True} | params, prior_map="world",
                            sim={"record_info": True})
         sim.agents[0].radius = circum  # the disc around the footprint, for collisions
         sim.reset()
@@ -139,11 +139,25 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
     assert means["footprint"] > means["disc"]
 
 
-def test_needs_a_map_and_says_so() -> None:
-    ctrl = make("bubble_band")
+def test_with_use_map_it_needs_a_map_and_says_so() -> None:
+    ctrl = make("bubble_band", use_map=True)
     assert {"map", "scan"} <= ctrl.needs
+    assert make("bubble_band").needs == {"scan"}  # without: the lidar alone
     with pytest.raises(ParameterError, match="reads map"):  # refused before the run starts
-        sidestep.load("seed_bug").run(controller="bubble_band")
+        sidestep.load("seed_bug").run(controller="bubble_band", params={"use_map": True})
+
+
+@pytest.mark.parametrize("name", sidestep.scenarios.builtin_names())
+def test_without_a_map_it_plans_on_what_it_has_sensed_on_every_scenario(name: str) -> None:
+    eps = sidestep.load(name).run("bubble_band", sim={"record_scans": False, "record_info": True})
+    for ep in eps:
+        assert ep.status != "error", ep.reason
+        if name in ("seed_bug", "seed_multi", "u_trap", "pf_trap_wall", "pf_trap_symmetric",
+                    "corridor", "forest", "vfh_dead_end"):
+            assert ep.status == "reached", ep.reason
+    # the sensed grid holds the returns seen so far, and the band's bubbles are free of them
+    if name == "u_trap":
+        assert any(info.replanned for info in eps[0].info[1:])
 
 
 def test_unknown_parameter_is_named() -> None:

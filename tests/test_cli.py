@@ -96,11 +96,15 @@ def test_animation(tmp_path):
 
 
 def test_prior_map_option(capsys):
-    assert main(["run", "seed_multi", "--controller", "bubble_band", "--json"]) == 2
+    on_map = ["--controller", "bubble_band", "--set", "use_map=true", "--json"]
+    assert main(["run", "seed_multi", *on_map]) == 2
     assert "--map world" in capsys.readouterr().err
-    assert main(["run", "seed_multi", "--controller", "bubble_band", "--map", "world", "--json"]) == 0
+    assert main(["run", "seed_multi", *on_map, "--map", "world"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "reached"
+    # without use_map it plans on what its scan has sensed: no map needed
+    assert main(["run", "seed_multi", "--controller", "bubble_band", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "reached"
 
 
 @pytest.mark.parametrize(

@@ -1,8 +1,10 @@
 """Bubble band: an elastic band of free-space bubbles over a global path (seed §1.2.3;
 Quinlan & Khatib, "Elastic bands: connecting path planning and control", ICRA 1993).
 
-A global path is planned first with A* on an occupancy grid of the prior map
-(:func:`sidestep.planning.astar`). The band is a chain of bubbles b_0 … b_n from the robot to
+A global path is planned first with A* on an occupancy grid (:func:`sidestep.planning.astar`):
+of the prior map with ``use_map``, else of what the robot's scan has hit so far (unknown space
+counts as free, as in ``global_dwa``'s grid: the band breaks and is planned again as walls come
+into view). The band is a chain of bubbles b_0 … b_n from the robot to
 the goal; bubble i is the free disc of radius
 
     ρ(b) = D(b) − r                      (a disc robot of radius r)
@@ -10,7 +12,7 @@ the goal; bubble i is the free disc of radius
                                           placed along the band's heading θ_b)
 
 where D is a conservative distance field (:mod:`.field`): the signed Euclidean distance
-transform of the prior map, updated every step with the live scan (returns the map does not
+transform of the map (prior or sensed), updated every step with the live scan (returns the map does not
 explain, and the shadow of ``shadow_depth`` m behind each, since what is behind a surface is
 unknown; each return stands for its beam's angular sector). Any
 translation of the robot by less than ρ(b) from b stays collision-free, so a band whose
@@ -91,6 +93,9 @@ class BubbleBandParams(Spec):
     max_speed: float = param(1.0, "v_max (m/s)", gt=0)
     k_omega: float = param(3.0, "heading gain k_ω (1/s)", gt=0)
     slow_radius: float = param(0.5, "v is scaled down linearly within this distance of the goal (m)", gt=0)
+    use_map: bool = param(
+        False, "read the prior map (Observation.map, a World or an OccupancyGrid) and plan on it "
+        "and the live scan; off: plan on the grid of what the scan has sensed so far")
     footprint: tuple[tuple[float, float], ...] | None = param(
         None, "polygonal footprint (robot frame vertices, m); default the robot's own, else its disc",
         min_length=3,
@@ -106,7 +111,7 @@ class BubbleBand(Controller):
     Params = BubbleBandParams
     @property
     def needs(self) -> frozenset[str]:
-        return frozenset({"scan", "map"})
+        return frozenset({"scan", "map"}) if self.params.use_map else frozenset({"scan"})
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
@@ -145,6 +150,29 @@ class BubbleBand(Controller):
         pad = self.params.rho_max + self.body_radius + 3.0
         self.field = BandField.of_map(prior, pose, self.goal, self.params.resolution, pad)
         self._map_of = prior
+
+    def _sensed_map(self, pose: np.ndarray) -> OccupancyGrid:
+        """The grid of the cells the scan has hit so far (none at the start): the robot's map
+        when it has no prior one, as ``global_dwa``'s grid is."""
+        if self.field is not None:
+            return self.field.grid
+        pad = self.params.rho_max + self.body_radius + 3.0
+        lo = np.minimum(pose[:2], self.goal) - pad
+        hi = np.maximum(pose[:2], self.goal) + pad
+        return OccupancyGrid.empty((lo[0], lo[1], hi[0], hi[1]), self.params.resolution)
+
+    def _remember(self, obs: Observation) -> None:
+        """Mark the cells of the scan's returns in the sensed grid; the field is rebuilt over it
+        (grown to keep the robot and the goal ``pad`` m inside) when a cell is new."""
+        grid = self.field.grid
+        rc = grid.cell(obs.scan.points(obs.pose))
+        h, w = grid.shape
+        rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < h) & (rc[:, 1] >= 0) & (rc[:, 1] < w)]
+        if not len(rc) or grid.occupied[rc[:, 0], rc[:, 1]].all():
+            return
+        occ = grid.occupied.copy()
+        occ[rc[:, 0], rc[:, 1]] = True
+        self._build_map(OccupancyGrid(occ, grid.resolution, grid.origin), obs.pose)
 
     def _update_scan(self, obs: Observation) -> None:
         """Fold the live scan into D (:meth:`.field.BandField.update_scan`)."""
@@ -364,13 +392,18 @@ class BubbleBand(Controller):
 
     # ---------------------------------------------------------------------------- the control
     def compute(self, obs: Observation) -> np.ndarray:
-        if obs.map is None:
-            raise ValueError("bubble_band needs a prior map: Observation.map is None (give the agent "
-                             "a prior_map, the scenario agent key 'map: world', or 'sidestep run --map world')")
         prm = self.params
-        if obs.map is not self._map_of:
+        if prm.use_map and obs.map is None:
+            raise ValueError("bubble_band with use_map needs a prior map: Observation.map is None "
+                             "(give the agent a prior_map, the scenario agent key 'map: world', or "
+                             "'sidestep run --map world')")
+        if obs.scan is None:
+            raise ValueError("bubble_band needs a RangeFinder scan")
+        if prm.use_map and obs.map is not self._map_of:
             self._build_map(obs.map, obs.pose)
             self.band = None
+        elif not prm.use_map and self.field is None:
+            self._build_map(self._sensed_map(obs.pose), obs.pose)
         p = obs.pose[:2].astype(float)
         self._robot_heading = float(obs.pose[2]) if self._samples is not None else None
         self._update_scan(obs)
@@ -399,6 +432,8 @@ class BubbleBand(Controller):
             deformed=self._deformed if not replanned else False,
             replans=self.replans,
         )
+        if not prm.use_map:
+            self._remember(obs)  # for the next step: this one's returns are in the live field
         if target is None:
             return self.drive(obs, 0.0, 0.0)
         alpha = float(wrap_angle(heading - obs.pose[2]))

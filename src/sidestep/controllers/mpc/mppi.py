@@ -41,7 +41,9 @@ import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
+from ...perception import MovingObstacles, ObstacleTracker
 from ..field.potential import repulsive_potential
+from .mppi_moving import free_cells, moving_cost
 
 
 def _collision(rho: np.ndarray) -> np.ndarray:
@@ -86,6 +88,11 @@ class MPPIParams(Spec):
     replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
                                  "this often (s); obstacle distances at every new return", ge=0)
     extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
+    track_moving: bool = param(
+        True, "predict the discs tracked moving in the scans instead of remembering them, and "
+        "clear remembered cells the scan sees through (mppi_moving)")
+    moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
+                                ge=0)
     seed: int = param(0, "seed of the sampling noise")
 
 
@@ -117,6 +124,8 @@ class MPPI(Controller):
         self._replans = 0
         self._fallbacks = 0
         self._refreshed_at = -np.inf
+        self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
+        self.moving = MovingObstacles(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool))
 
     def stats(self) -> dict[str, float]:
         return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks}
@@ -133,8 +142,19 @@ class MPPI(Controller):
         self._grid = np.zeros(tuple(shape), dtype=bool)
 
     def remember(self, obs: Observation) -> None:
-        """Add the scan's returns to the occupancy memory."""
+        """Add the scan's returns to the occupancy memory; when tracking moving obstacles, clear
+        the cells the scan sees through first and leave the moving discs' returns out
+        (:mod:`.mppi_moving`)."""
         pts = obs.scan.points(obs.pose)
+        if self.tracker is not None:
+            self.moving = self.tracker.update(obs.scan, obs.pose, obs.t)
+            i, j = free_cells(obs.scan, obs.pose, self._origin, self.params.resolution,
+                              self._grid.shape, protect=2 * self.params.resolution)
+            if self._grid[i, j].any():
+                self._grid[i, j] = False
+                self._dirty = True
+            if len(self.moving.moving_hits):
+                pts = pts[~self.moving.moving_hits]
         if not len(pts):
             return
         idx = np.floor((pts - self._origin) / self.params.resolution).astype(int)
@@ -279,6 +299,8 @@ class MPPI(Controller):
             "effort": p.effort_weight * np.einsum("ckt,ckt->k", u, u),
             "smooth": p.smooth_weight * (np.einsum("ckt,ckt->k", du, du) + np.einsum("ck,ck->k", du0, du0)),
             "control": np.einsum("ckt,ct->k", eps, p.gamma * self.u_nom.T * sig_inv[:, None]),
+            "moving": moving_cost(x, y, p.model_dt, self.moving, self.robot.radius, p.k_rep,
+                                  p.rho_0, p.obstacle_weight, p.collision_cost),
         }
         return sum(terms.values()), terms
 
