@@ -57,7 +57,7 @@ def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(na
     assert ep.status != "error", ep.reason
     assert _READ == ctrl.needs
     family = type(ctrl).__module__.rsplit(".", 1)[0]
-    infos = [info for _, info in calls]
+    infos = [c[1] for c in calls]
     assert len({id(i) for i in infos}) == len(infos)
     for info in infos:
         assert dataclasses.is_dataclass(info) and not isinstance(info, type)

@@ -7,7 +7,7 @@ naming the first broken rule:
 
 1. on every model in ``supports``: each command is a finite array of ``n_u`` values within the
    robot's input bounds, ``info`` is a dataclass instance made afresh by each call, and the
-   run does not end ``error``;
+   run does not end ``error``; ``progress()`` is None or finite and never decreases;
 2. it reads only what :attr:`~sidestep.controllers.base.Controller.needs` declares — the
    simulator hands it nothing else, so a controller that reads more fails rule 1;
 3. the same seed gives the same run, bit for bit;
@@ -57,12 +57,12 @@ def _episode(ctrl: Controller, model: str, seed: int, goal: tuple[float, float],
                   sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
                            "proximity": ProximitySensor(max_range=3.0)},
                   prior_map=known)
-    calls: list[tuple[np.ndarray, Any]] = []
+    calls: list[tuple[np.ndarray, Any, float | None]] = []
     compute = type(ctrl).compute
 
     def recording(obs: Any) -> np.ndarray:
         u = compute(ctrl, obs)
-        calls.append((np.array(u, dtype=float, copy=True), ctrl.info))
+        calls.append((np.array(u, dtype=float, copy=True), ctrl.info, ctrl.progress()))
         return u
 
     ctrl.compute = recording  # type: ignore[method-assign]  # this instance only, undone below
@@ -80,7 +80,7 @@ def _check_commands(name: str, model: str, ep: Any, calls: list, n_u: int, dyn: 
         raise ContractViolation(f"{name} on a {model}: the run ended 'error': {ep.reason}")
     if not calls:
         raise ContractViolation(f"{name} on a {model}: compute was never called")
-    for k, (u, info) in enumerate(calls):
+    for k, (u, info, prog) in enumerate(calls):
         where = f"{name} on a {model}, step {k}"
         if u.shape != (n_u,) or not np.all(np.isfinite(u)):
             raise ContractViolation(f"{where}: command {u!r} is not {n_u} finite values")
@@ -93,6 +93,10 @@ def _check_commands(name: str, model: str, ep: Any, calls: list, n_u: int, dyn: 
         if k and info is calls[k - 1][1]:
             raise ContractViolation(f"{where}: controller.info is the object of the previous "
                                     "step: compute must make a new one")
+        before = calls[k - 1][2] if k else None
+        if prog is not None and (not np.isfinite(prog) or (before is not None and prog < before)):
+            raise ContractViolation(f"{where}: progress() is {prog!r} after {before!r}: it must "
+                                    "be finite and never decrease")
 
 
 def _same(a: Any, b: Any) -> bool:
