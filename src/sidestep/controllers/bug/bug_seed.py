@@ -74,6 +74,7 @@ class BugSeed(BugBase):
     Params = BugSeedParams
     Info = BugSeedInfo
     free_modes = frozenset({GOAL_TRACKING})
+    boundary_passes = 1  # it never goes round an obstacle by design: a second pass is a loop
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

@@ -233,6 +233,7 @@ class BugBase(Controller):
 
     Info: ClassVar[type[BugInfo]] = BugInfo
     free_modes: ClassVar[frozenset[str]] = frozenset({MOTION_TO_GOAL})  # modes off a boundary
+    boundary_passes: ClassVar[int] = 2  # passes over one place that count as progress
     params: Any
 
     @property
@@ -249,12 +250,12 @@ class BugBase(Controller):
         self.last_heading: float | None = None
         self.watch = LoopWatch(self.params.loop_tolerance, np.zeros(2))  # replaced at each hit
         self.now: dict[str, Any] = {}  # this step's figures for info
-        self.odometer = BoundaryOdometer(self.params.loop_tolerance)
+        self.odometer = BoundaryOdometer(self.params.loop_tolerance, self.boundary_passes)
 
     def progress(self) -> float:
-        """The arc (m) followed along boundaries so far, each place counted on its first two
-        passes only (:class:`BoundaryOdometer`): going round an obstacle is progress to a Bug,
-        a loop that repeats is not."""
+        """The arc (m) followed along boundaries so far, each place counted on its first
+        ``boundary_passes`` passes only (:class:`BoundaryOdometer`): going round an obstacle is
+        progress to a Bug, a loop that repeats is not."""
         return self.odometer.total
 
     @property
