@@ -218,6 +218,9 @@ def build_parser() -> argparse.ArgumentParser:
             raise
     else:
         add_cli(sub)
+    from .ros2 import add_cli as add_ros2  # rclpy is imported only when a ros2 command runs
+
+    add_ros2(sub)
     return p
 
 

@@ -11,6 +11,10 @@ that reads ``max_range`` with no hit, never a zero range); ``-inf`` is an object
 ``range_min`` (a hit at ``range_min``); finite values outside ``[range_min, range_max]`` are no
 return. A scan frame offset from the base by (x, y, yaw) is moved into the base frame, so the
 controller sees bearings and ranges from the robot's centre as the simulator gives them.
+
+OccupancyGrid (nav_msgs/msg/OccupancyGrid) is row-major from the cell at ``info.origin``, rows
+along +y and columns along +x, as :class:`~sidestep.planning.OccupancyGrid` is; a cell reads −1
+(unknown) or an occupancy probability 0…100, occupied from a threshold (map_server's 0.65).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .planning import OccupancyGrid
 from .sensors import Scan
 
 
@@ -90,6 +95,13 @@ def scan_from_laserscan(
     r_min, r_max = float(msg.range_min), float(msg.range_max)
     if not (math.isfinite(a0) and math.isfinite(da)) or (n > 1 and da == 0.0):
         raise MessageError(f"scan: angle_min {a0} and angle_increment {da} do not place beams")
+    a1 = getattr(msg, "angle_max", None)
+    if a1 is not None and n > 1:
+        # angle_max is the last beam's angle: (angle_max − angle_min)/angle_increment + 1 beams
+        expected = (float(a1) - a0) / da + 1.0
+        if not (math.isfinite(expected) and abs(expected - n) <= 1.0):
+            raise MessageError(f"scan: {n} ranges, but angle_min {a0:.6g}, angle_max {float(a1):.6g} "
+                               f"and angle_increment {da:.6g} place {expected:.1f} beams")
     if not (math.isfinite(r_max) and r_max > 0 and math.isfinite(r_min) and 0 <= r_min < r_max):
         raise MessageError(f"scan: range_min {r_min} and range_max {r_max} are not a range")
     cap = r_max if max_range is None else min(r_max, float(max_range))
@@ -131,3 +143,52 @@ def laserscan_fields(scan: Scan, range_min: float = 0.0) -> dict[str, Any]:
         "range_max": float(scan.max_range),
         "ranges": ranges,
     }
+
+
+def grid_from_occupancy(msg: Any, threshold: int = 65, unknown_occupied: bool = False) -> OccupancyGrid:
+    """An :class:`~sidestep.planning.OccupancyGrid` of a nav_msgs/msg/OccupancyGrid: cells of
+    occupancy ≥ ``threshold`` (0…100) are occupied; unknown cells (−1) are occupied when
+    ``unknown_occupied``. The map's origin must not be rotated (a yaw other than 0 is refused)."""
+    info = msg.info
+    w, h, res = int(info.width), int(info.height), float(info.resolution)
+    data = np.asarray(msg.data, dtype=np.int16).ravel()
+    if w <= 0 or h <= 0 or data.size != w * h:
+        raise MessageError(f"map: {data.size} cells for a {w} x {h} grid")
+    if not (math.isfinite(res) and res > 0):
+        raise MessageError(f"map: resolution {res} is not a cell size")
+    o = info.origin
+    x0, y0 = float(o.position.x), float(o.position.y)
+    if not (math.isfinite(x0) and math.isfinite(y0)):
+        raise MessageError("map: a non-finite origin")
+    if abs(yaw_from_quaternion(o.orientation)) > 1e-6:
+        raise MessageError("map: a rotated origin (yaw ≠ 0) is not supported")
+    cells = data.reshape(h, w)
+    occupied = (cells >= threshold) | ((cells < 0) & unknown_occupied)
+    return OccupancyGrid(occupied, res, (x0, y0))
+
+
+def occupancy_fields(grid: OccupancyGrid) -> dict[str, Any]:
+    """The OccupancyGrid fields of a sidestep grid: width, height, resolution, the origin
+    (x, y) of cell (0, 0)'s corner, and the row-major ``data`` (100 occupied, 0 free)."""
+    h, w = grid.shape
+    return {
+        "width": int(w),
+        "height": int(h),
+        "resolution": float(grid.resolution),
+        "origin": (float(grid.origin[0]), float(grid.origin[1])),
+        "data": np.where(grid.occupied, 100, 0).astype(np.int8).ravel(),
+    }
+
+
+def plan_of(info: Any) -> np.ndarray | None:
+    """The plan a controller's ``info`` holds, as world-frame points (M, 2) or poses (M, 3):
+    the predicted horizon of an MPC or MPPI, the chosen arc of a dynamic window, the bubble
+    band's centres; None when it has none."""
+    for name in ("predicted", "arc", "band"):
+        v = getattr(info, name, None)
+        if v is None:
+            continue
+        a = np.asarray(v, dtype=float)
+        if a.ndim == 2 and a.shape[0] > 0 and a.shape[1] in (2, 3) and np.all(np.isfinite(a)):
+            return a
+    return None

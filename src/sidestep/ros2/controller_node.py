@@ -1,0 +1,343 @@
+"""Any sidestep controller as a ROS 2 node: scan, odometry, a goal (and a map) in, cmd_vel out.
+
+The node is a thin adapter around the same controller object the simulator drives: its
+callbacks only keep the latest message, and one timer at ``control_rate`` (on the node's clock,
+so sim time when ``use_sim_time`` is set) builds the :class:`~sidestep.controllers.Observation`
+(:mod:`sidestep.messages` converts the messages), calls ``controller.compute`` and publishes
+the command. Topics (relative, so that a namespace or ``-r old:=new`` remaps them):
+
+    in   scan (sensor_msgs/LaserScan, sensor-data QoS)   odom (nav_msgs/Odometry, sensor-data QoS)
+         goal_pose (geometry_msgs/PoseStamped, transient local)
+         map (nav_msgs/OccupancyGrid, transient local; read by controllers that need a map)
+    out  cmd_vel (geometry_msgs/Twist, or TwistStamped with ``stamped``)
+         plan (nav_msgs/Path: the arc, horizon or band the controller chose, where it has one)
+         status (std_msgs/String, transient local: JSON {state, reason, t, goal, distance})
+
+Safety: the command is zero while there is no goal, when the scan or the odometry is older than
+``timeout`` (checked on the node's clock and, by a second timer, on the steady clock, so a
+stopped simulator's frozen sim time stops the robot too), when a message cannot be read (an
+empty scan, ranges that do not match the angles, a non-finite pose, a goal or map in another
+frame, an odometry jump), when the controller raises or returns a non-finite command, on goal
+reached, and at shutdown. Each change of state is logged once, with its reason.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+
+from .. import messages as m
+from ..controllers.base import ControllerFailure, Observation, controller_class, override_params
+from ..errors import ParameterError
+from ..params import Invalid, override, validate
+from .parameters import descriptor, model_value, ros_fields, ros_value
+from .settings import NodeSettings
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ControllerNode(Node):
+    """``controller`` (a registered name) with validated ``params`` and node ``settings``."""
+
+    def __init__(self, controller: str, params: Any, settings: NodeSettings,
+                 node_name: str = "sidestep_controller", **node_kw: Any) -> None:
+        super().__init__(node_name, **node_kw)
+        self.cls = controller_class(controller)
+        self.prefix = f"{controller}."
+        self._fields = {self.prefix + f.doc.name: ("controller", f) for f in ros_fields(self.cls.Params)}
+        self._fields |= {f.doc.name: ("node", f) for f in ros_fields(NodeSettings)}
+        params, settings = self._declare(params, settings)
+        self.settings = settings
+        self.controller = _warmed(self.cls, params, settings)
+        self.goal: np.ndarray | None = None
+        self.scan_msg: Any = None
+        self.scan_at = (-math.inf, -math.inf)  # receipt: node clock (s), steady clock (s)
+        self.odom: tuple[np.ndarray, np.ndarray] | None = None
+        self.odom_at = (-math.inf, -math.inf)
+        self.problem = ""  # a message that could not be read; cleared by the next good one
+        self.map_msg: Any = None
+        self._map: tuple[Any, Any] = (None, None)  # (message, converted grid)
+        self.state, self.reason = "", ""
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        sensor = qos_profile_sensor_data
+        self.create_subscription(LaserScan, "scan", self._on_scan, sensor)
+        self.create_subscription(Odometry, "odom", self._on_odom, sensor)
+        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, LATCHED)
+        self.create_subscription(OccupancyGrid, "map", self._on_map, LATCHED)
+        self.cmd_pub = self.create_publisher(TwistStamped if settings.stamped else Twist,
+                                             "cmd_vel", 10)
+        self.plan_pub = self.create_publisher(Path, "plan", 10)
+        self.status_pub = self.create_publisher(String, "status", LATCHED)
+        self._start_timers()
+        self.add_on_set_parameters_callback(self._on_set)
+        self._set_state("waiting", "no goal yet (goal_pose)")
+
+    # ------------------------------------------------------------------------- parameters
+    def _declare(self, params: Any, settings: NodeSettings) -> tuple[Any, NodeSettings]:
+        """Declare every parameter with its descriptor; values given with ``--ros-args -p``
+        or a parameters file override the defaults and are validated by the models."""
+        changes: dict[str, dict[str, Any]] = {"controller": {}, "node": {}}
+        for name, (target, f) in self._fields.items():
+            obj = params if target == "controller" else settings
+            default = ros_value(f, getattr(obj, f.doc.name))
+            desc = descriptor(f, name)
+            if f.doc.name == "stamped":
+                desc.read_only = True
+            value = self.declare_parameter(name, default, desc).value
+            if value != default:
+                changes[target][f.doc.name] = model_value(f, value)
+        return (override_params(self.cls, params, changes["controller"]),
+                _override_settings(settings, changes["node"]))
+
+    def _on_set(self, parameters: list[Any]) -> SetParametersResult:
+        """Validate a change with the models before it is applied; refuse it with the reason."""
+        changes: dict[str, dict[str, Any]] = {"controller": {}, "node": {}}
+        try:
+            for p in parameters:
+                if p.name in self._fields:
+                    target, f = self._fields[p.name]
+                    changes[target][f.doc.name] = model_value(f, p.value)
+            params = override_params(self.cls, self.controller.params, changes["controller"])
+            settings = _override_settings(self.settings, changes["node"])
+            controller = self.cls(params) if changes["controller"] else self.controller
+        except (ParameterError, ValueError, TypeError) as e:
+            self.get_logger().warning(f"parameter change refused: {e}")
+            return SetParametersResult(successful=False, reason=str(e))
+        rate_changed = settings.control_rate != self.settings.control_rate
+        self.settings, self.controller = settings, controller
+        if self.goal is not None and (changes["controller"] or changes["node"]):
+            self.controller.reset(self.goal, self.settings.robot)
+        if rate_changed:
+            self._start_timers()
+        return SetParametersResult(successful=True)
+
+    def _start_timers(self) -> None:
+        for t in getattr(self, "_timer_list", []):
+            self.destroy_timer(t)
+        period = 1.0 / self.settings.control_rate
+        self._timer_list = [self.create_timer(period, self._tick),
+                            self.create_timer(period, self._watchdog, clock=self.steady)]
+
+    # -------------------------------------------------------------------------- callbacks
+    def _times(self) -> tuple[float, float]:
+        return (self.get_clock().now().nanoseconds * 1e-9,
+                self.steady.now().nanoseconds * 1e-9)
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        self.scan_msg, self.scan_at = msg, self._times()
+
+    def _on_odom(self, msg: Odometry) -> None:
+        at = self._times()
+        try:
+            pose, vel = m.pose_from_odometry(msg)
+        except m.MessageError as e:
+            self.odom, self.problem = None, str(e)
+            return
+        if msg.header.frame_id not in ("", self.settings.odom_frame):
+            self.odom = None
+            self.problem = (f"odometry in frame {msg.header.frame_id!r}, not the odom frame "
+                            f"{self.settings.odom_frame!r}")
+            return
+        if self.odom is not None:
+            s = self.settings
+            dt = max(0.0, at[0] - self.odom_at[0])
+            moved = float(np.hypot(*(pose[:2] - self.odom[0][:2])))
+            if moved > s.max_odom_jump + s.max_speed * dt:
+                self.problem = (f"odometry jumped {moved:.2f} m in {dt:.2f} s; the controller "
+                                "starts afresh")
+                if self.goal is not None:
+                    self.controller.reset(self.goal, s.robot)
+                self.odom, self.odom_at = (pose, vel), at
+                return
+        if self.problem.startswith("odometry"):
+            self.problem = ""
+        self.odom, self.odom_at = (pose, vel), at
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        try:
+            goal = m.goal_from_pose(msg)
+            if msg.header.frame_id not in ("", self.settings.odom_frame):
+                raise m.MessageError(f"goal in frame {msg.header.frame_id!r}, not the odom frame "
+                                     f"{self.settings.odom_frame!r} (no transform is looked up)")
+        except m.MessageError as e:
+            self.goal = None
+            self._stop("refused", str(e))
+            return
+        self.goal = goal
+        self.controller.reset(goal, self.settings.robot)
+        self._set_state("running", f"goal ({goal[0]:.2f}, {goal[1]:.2f})")
+
+    def _on_map(self, msg: OccupancyGrid) -> None:
+        self.map_msg = msg
+
+    # ------------------------------------------------------------------------------ control
+    def _grid(self) -> Any:
+        """The map as the controller reads it (converted once per message)."""
+        msg = self.map_msg
+        if msg is None:
+            return None
+        if self._map[0] is not msg:
+            s = self.settings
+            if msg.header.frame_id not in ("", s.odom_frame):
+                raise m.MessageError(f"map in frame {msg.header.frame_id!r}, not {s.odom_frame!r}")
+            self._map = (msg, m.grid_from_occupancy(msg, s.map_threshold, s.unknown_occupied))
+        return self._map[1]
+
+    def _stale(self, index: int) -> str:
+        now = self._times()[index]
+        for what, at in (("scan", self.scan_at), ("odometry", self.odom_at)):
+            if what == "scan" and "scan" not in self.controller.needs:
+                continue
+            if now - at[index] > self.settings.timeout:
+                age = "never received" if not math.isfinite(at[index]) else f"{now - at[index]:.2f} s old"
+                return f"{what} {age} (timeout {self.settings.timeout:g} s)"
+        return ""
+
+    def _watchdog(self) -> None:
+        stale = self._stale(1)
+        if stale and self.state == "running":
+            self._stop("stale", stale)
+
+    def _tick(self) -> None:
+        if self.goal is None:
+            self._command(0.0, 0.0)
+            return
+        if self.state not in ("running", "stale", "unsafe"):
+            self._command(0.0, 0.0)  # reached, failed: still until a new goal
+            return
+        stale = self._stale(0) or self._stale(1)
+        if stale or self.problem or self.odom is None:
+            self._stop("stale" if stale else "unsafe", stale or self.problem or "no odometry")
+            return
+        pose, vel = self.odom
+        distance = float(np.hypot(*(self.goal - pose[:2])))
+        if distance <= self.settings.goal_tolerance:
+            self._stop("reached", f"goal reached, {distance:.2f} m from it")
+            self.get_logger().info(f"goal reached ({distance:.2f} m)")
+            return
+        s = self.settings
+        try:
+            needs = self.controller.needs
+            scan = (m.scan_from_laserscan(self.scan_msg, s.max_range, s.scan_offset)
+                    if "scan" in needs else None)
+            obs = Observation(t=self._times()[0], pose=pose, velocity=vel, goal=self.goal,
+                              dt=1.0 / s.control_rate, scan=scan,
+                              map=self._grid() if "map" in needs else None)
+        except m.MessageError as e:
+            self._stop("unsafe", str(e))
+            return
+        try:
+            u = np.asarray(self.controller.compute(obs), dtype=float)
+        except ControllerFailure as e:
+            self._stop("failed", f"{type(e).__name__}: {e}")
+            return
+        except Exception as e:  # noqa: BLE001 - any failure of the controller stops the robot
+            self._stop("unsafe", f"controller raised {type(e).__name__}: {e}")
+            return
+        robot = self.controller.robot
+        if u.shape != (robot.dynamics.n_u,) or not np.all(np.isfinite(u)):
+            self._stop("unsafe", f"controller returned a non-finite or ill-shaped command {u!r}")
+            return
+        v, w = robot.dynamics.to_unicycle(pose, robot.dynamics.clip(u))
+        self._command(v, w)
+        self._plan()
+        self._set_state("running", f"{distance:.2f} m to the goal")
+
+    # ------------------------------------------------------------------------------ outputs
+    def _command(self, v: float, w: float) -> None:
+        t = Twist()
+        t.linear.x, t.angular.z = float(v), float(w)
+        if self.settings.stamped:
+            msg = TwistStamped()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = self.settings.base_frame
+            msg.twist = t
+            self.cmd_pub.publish(msg)
+        else:
+            self.cmd_pub.publish(t)
+
+    def _plan(self) -> None:
+        points = m.plan_of(self.controller.info)
+        if points is None:
+            return
+        path = Path()
+        path.header.stamp = self.get_clock().now().to_msg()
+        path.header.frame_id = self.settings.odom_frame
+        for row in points:
+            ps = PoseStamped()
+            ps.header = path.header
+            ps.pose.position.x, ps.pose.position.y = float(row[0]), float(row[1])
+            q = m.quaternion_from_yaw(float(row[2]) if len(row) > 2 else 0.0)
+            o = ps.pose.orientation
+            o.x, o.y, o.z, o.w = q
+            path.poses.append(ps)
+        self.plan_pub.publish(path)
+
+    def _stop(self, state: str, reason: str) -> None:
+        self._command(0.0, 0.0)
+        self._set_state(state, reason)
+
+    def stop(self) -> None:
+        """Command zero (at shutdown)."""
+        self._stop("stopped", "node shut down")
+
+    def _set_state(self, state: str, reason: str) -> None:
+        changed = state != self.state or (state != "running" and reason != self.reason)
+        if state == "running" and self.state == "running":
+            self.reason = reason
+            return
+        self.state, self.reason = state, reason
+        if not changed:
+            return
+        if state in ("stale", "unsafe", "refused", "failed"):
+            self.get_logger().warning(f"{state}: {reason} — commanding zero")
+        else:
+            self.get_logger().info(f"{state}: {reason}")
+        pose = self.odom[0] if self.odom is not None else None
+        status = {
+            "state": state, "reason": reason, "controller": self.cls.name,
+            "t": round(self._times()[0], 6),
+            "goal": None if self.goal is None else [float(v) for v in self.goal],
+            "distance": (None if pose is None or self.goal is None
+                         else round(float(np.hypot(*(self.goal - pose[:2]))), 4)),
+        }
+        self.status_pub.publish(String(data=json.dumps(status)))
+
+
+def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
+    """A fresh controller, after one step of another on an empty scan: the first compute of a
+    controller imports and compiles what it uses (half a second), better before the robot
+    waits on it."""
+    try:
+        c = cls(params)
+        c.reset(np.array([1.0, 0.0]), settings.robot)
+        angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
+        scan = m.Scan(angles, np.full(360, 5.0), 5.0, np.zeros(360, dtype=bool))
+        c.compute(Observation(t=0.0, pose=np.zeros(3), velocity=np.zeros(2),
+                              goal=np.array([1.0, 0.0]), dt=1.0 / settings.control_rate,
+                              scan=scan, map=None))
+    except Exception:  # noqa: BLE001 - only a warm-up; the real steps report their failures
+        pass
+    return cls(params)
+
+
+def _override_settings(settings: NodeSettings, changes: dict[str, Any]) -> NodeSettings:
+    try:
+        return override(validate(NodeSettings, settings), changes)
+    except Invalid as e:
+        raise ParameterError(f"node setting {e}") from None
+
+
+__all__ = ["ControllerNode", "NodeSettings"]
