@@ -232,9 +232,10 @@ class SimNode(Node):
         return [tr.index for tr in self.sim.tracks if tr.status == "running"
                 and self.count_publishers(self.ns[tr.index] + "cmd_vel") > 0]
 
-    def run(self, executor: Any, stopping: Any, settle: float = 0.5) -> None:
+    def run(self, executor: Any, stopping: Any, settle: float = 0.5, linger: float = 0.5) -> None:
         """Publish the first readings until every agent's cmd_vel has had a publisher for
-        ``settle`` s (discovery completes both ways), then step to the end."""
+        ``settle`` s (discovery completes both ways), step to the end, publish the last
+        readings and keep the node up ``linger`` s for them to go out."""
         spin = executor.spin_once
         n = len(self.sim.agents)
         announced, ready = -np.inf, np.inf
@@ -261,7 +262,11 @@ class SimNode(Node):
                     spin(timeout_sec=max(0.0, min(0.01, due - time.monotonic())))
             spin(timeout_sec=0.0)
             self.sim.step()
+        self.publish()  # where the run ended, so that each controller sees it (goal reached)
         self.report(final=True)
+        end = time.monotonic() + linger
+        while time.monotonic() < end and not stopping():
+            spin(timeout_sec=0.02)
 
 
 __all__ = ["External", "SimNode", "SimOptions"]

@@ -1,0 +1,413 @@
+"""The ROS 2 nodes over real DDS on this machine: the simulator and a controller in two
+processes close the loop; the watchdog, bad messages and the parameter services are exercised
+from a probe node in the test process. Each test bounds its time and ends what it started;
+the ROS tests skip when rclpy (``pip install "sidestep[ros]"``) is not installed."""
+
+from __future__ import annotations
+
+import array
+import json
+import math
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace as NS
+
+import numpy as np
+import pytest
+import yaml
+
+from sidestep import messages as m
+from sidestep.cli import main
+from sidestep.planning import OccupancyGrid
+from sidestep.ros2.env import rclpy_location
+
+ROOT = Path(__file__).resolve().parents[1]
+BARN = Path("/work/shared/data/barn/barn_train.npz")
+needs_ros = pytest.mark.skipif(rclpy_location() is None, reason='rclpy absent: pip install "sidestep[ros]"')
+
+
+# ------------------------------------------------------------------------ without ROS at all
+def test_occupancy_grid_both_ways():
+    occ = np.zeros((3, 4), dtype=bool)
+    occ[0, 1] = occ[2, 3] = True
+    g = OccupancyGrid(occ, 0.5, (-1.0, 2.0))
+    f = m.occupancy_fields(g)
+    info = NS(width=f["width"], height=f["height"], resolution=f["resolution"],
+              origin=NS(position=NS(x=f["origin"][0], y=f["origin"][1]),
+                        orientation=NS(x=0.0, y=0.0, z=0.0, w=1.0)))
+    back = m.grid_from_occupancy(NS(info=info, data=f["data"]))
+    assert np.array_equal(back.occupied, occ) and back.resolution == 0.5 and back.origin == (-1.0, 2.0)
+    # the cell of world point (−0.25, 2.2) is row 0, column 1: the occupied one
+    assert back.occupied[tuple(back.cell(np.array([-0.25, 2.2])))]
+    unknown = NS(info=info, data=[-1] * 12)
+    assert not m.grid_from_occupancy(unknown).occupied.any()
+    assert m.grid_from_occupancy(unknown, unknown_occupied=True).occupied.all()
+    with pytest.raises(m.MessageError, match="11 cells for a 4 x 3 grid"):
+        m.grid_from_occupancy(NS(info=info, data=[0] * 11))
+
+
+def test_scan_whose_ranges_do_not_match_its_angles_is_refused():
+    msg = NS(ranges=[1.0] * 10, angle_min=-1.0, angle_max=1.0, angle_increment=2.0 / 9,
+             range_min=0.1, range_max=5.0)
+    assert m.scan_from_laserscan(msg).ranges.size == 10
+    msg.ranges = [1.0] * 7
+    with pytest.raises(m.MessageError, match="7 ranges"):
+        m.scan_from_laserscan(msg)
+
+
+def test_plan_of_a_controller_info():
+    assert m.plan_of(NS(arc=np.zeros((5, 3)))).shape == (5, 3)
+    assert m.plan_of(NS(band=np.ones((4, 2)), predicted=None)).shape == (4, 2)
+    assert m.plan_of(NS(histogram=np.zeros(3))) is None
+
+
+def test_without_rclpy_one_line_and_exit_2(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "rclpy", None)
+    assert main(["ros2", "controller", "--controller", "dwa"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and 'pip install "sidestep[ros]"' in err
+
+
+# --------------------------------------------------------------------------- ROS processes
+def _env(domain: int) -> dict[str, str]:
+    from sidestep.ros2.env import environment
+
+    env = environment()
+    env.update(PYTHONPATH=str(ROOT / "src"), ROS_DOMAIN_ID=str(domain), PYTHONUNBUFFERED="1")
+    return env
+
+
+class Procs:
+    """Processes started by a test, each ended (SIGINT, then SIGKILL) when it is done."""
+
+    def __init__(self, tmp: Path, domain: int) -> None:
+        self.tmp, self.domain, self.procs = tmp, domain, []
+
+    def start(self, name: str, *args: str) -> subprocess.Popen:
+        out = open(self.tmp / f"{name}.out", "w")
+        err = open(self.tmp / f"{name}.err", "w")
+        p = subprocess.Popen([sys.executable, "-m", "sidestep", "ros2", *args], stdout=out,
+                             stderr=err, env=_env(self.domain), cwd=self.tmp)
+        p.name = name  # type: ignore[attr-defined]
+        self.procs.append(p)
+        return p
+
+    def text(self, name: str, stream: str = "out") -> str:
+        return (self.tmp / f"{name}.{stream}").read_text()
+
+    def end(self, p: subprocess.Popen, timeout: float = 5.0) -> int:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(timeout)
+        return p.returncode
+
+    def close(self) -> None:
+        for p in self.procs:
+            self.end(p)
+
+
+class Probe:
+    """A node in the test process: publishers, subscribers and service calls on demand."""
+
+    def __init__(self, domain: int, ns: str) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node("probe", namespace=ns, context=self.ctx)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        self.got: dict[str, list] = {}
+
+    def listen(self, kind: type, topic: str, qos=10) -> list:
+        self.got[topic] = []
+        self.node.create_subscription(kind, topic, lambda msg: self.got[topic].append(msg), qos)
+        return self.got[topic]
+
+    def spin(self, seconds: float, until=lambda: False, each=None, period: float = 0.05) -> bool:
+        end, last = time.monotonic() + seconds, -math.inf
+        while time.monotonic() < end:
+            if each is not None and time.monotonic() - last >= period:
+                each()
+                last = time.monotonic()
+            self.executor.spin_once(timeout_sec=0.01)
+            if until():
+                return True
+        return until()
+
+    def call(self, srv_type: type, name: str, request, timeout: float = 10.0):
+        client = self.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f"no service {name}"
+        future = client.call_async(request)
+        self.spin(timeout, until=future.done)
+        assert future.done(), f"{name} did not answer"
+        return future.result()
+
+    def close(self) -> None:
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def ros(tmp_path, monkeypatch):
+    """(processes, probe, namespace) on a DDS domain of this test's own."""
+    try:
+        from sidestep.ros2.env import DEFAULTS, import_rclpy
+
+        import_rclpy()
+    except ImportError as e:
+        pytest.skip(f"rclpy cannot be loaded: {e}")
+    for k, v in DEFAULTS.items():
+        monkeypatch.setenv(k, os.environ.get(k, v))
+    domain = random.Random(f"{os.getpid()}{time.time_ns()}").randint(1, 200)
+    ns = f"/t{os.getpid()}"
+    procs = Procs(tmp_path, domain)
+    probe = Probe(domain, ns)
+    yield procs, probe, ns
+    procs.close()
+    probe.close()
+
+
+def _outcome(procs: Procs, name: str) -> dict:
+    return json.loads(procs.text(name))
+
+
+def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> tuple[dict, list]:
+    """Run ``sidestep ros2 sim`` (lockstep, as fast as it goes) and a controller node on sim
+    time in the probe's namespace; the sim's outcome and the controller's status messages."""
+    from std_msgs.msg import String
+    from sidestep.ros2.controller_node import LATCHED
+
+    procs, probe, ns = ros
+    status = probe.listen(String, "status", LATCHED)
+    plans = probe.listen(__import__("nav_msgs.msg", fromlist=["Path"]).Path, "plan")
+    common = ["--ros-args", "-r", f"__ns:={ns}"]
+    sim = procs.start("sim", "sim", scenario, "--speed", "0", "--lockstep", "--stamped", "--json",
+                      "--reply-timeout", "2", *common)
+    ctl = procs.start("ctl", "controller", *controller, *[f"--set={s}" for s in sets],
+                      "--set=node.stamped=true", *common, "-p", "use_sim_time:=true")
+    yield_time = time.monotonic() + 90
+    while sim.poll() is None and time.monotonic() < yield_time:
+        probe.spin(0.2)
+    assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
+    probe.spin(3.0, until=lambda: any('"reached"' in s.data for s in status))
+    assert procs.end(ctl) == 0, procs.text("ctl", "err")[-2000:]
+    assert plans and len(plans[-1].poses) > 1  # the chosen arc, for RViz
+    return _outcome(procs, "sim"), [json.loads(s.data) for s in status]
+
+
+@needs_ros
+def test_closed_loop_seed_bug_with_dwa_matches_the_in_process_run(ros):
+    import sidestep
+
+    ep, = sidestep.load("seed_bug").run("dwa")
+    out, status = _closed_loop(ros, "seed_bug", ["--controller", "dwa"],
+                               ["node.radius=0.15", "node.goal_tolerance=0.1"])
+    assert ep.status == "reached" and out["status"] == "reached", out["reason"]
+    # the controller's first tick is one period after the clock starts: a step later at most
+    assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 0.3
+    assert status[-1]["state"] == "reached" and status[-1]["controller"] == "dwa"
+
+
+def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
+    from sidestep.bench.suites import BarnRobot, barn_scenario
+
+    sc = barn_scenario(str(BARN.resolve()), index)
+    a, r = sc.agents[0], BarnRobot()
+    data = {
+        "name": sc.name, "world": {"barn": {"file": str(BARN.resolve()), "index": index}},
+        "agents": [{
+            "start": [float(v) for v in a.start], "goal": [float(v) for v in a.goal],
+            "radius": r.radius, "goal_tolerance": float(a.goal_tolerance),
+            "dynamics": {"model": "unicycle", "max_speed": r.max_speed, "max_omega": r.max_omega},
+            "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
+        }],
+        "sim": {"dt": sc.sim.dt, "t_max": sc.sim.t_max},
+    }
+    path = tmp / f"{sc.name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path, sc
+
+
+@needs_ros
+@pytest.mark.skipif(not BARN.is_file(), reason=f"BARN data absent ({BARN})")
+def test_closed_loop_barn_world_with_global_dwa(ros, tmp_path):
+    from sidestep.bench.suites import BarnRobot
+
+    path, sc = _barn_file(tmp_path, 1)
+    params = {"resolution": 0.1, "nf1_period": 1.0}  # a coarser grid: the test stays short
+    ep, = sc.run("global_dwa", params)
+    r, a = BarnRobot(), sc.agents[0]
+    sets = [f"{k}={v}" for k, v in params.items()] + [
+        f"node.radius={r.radius}", f"node.max_speed={r.max_speed}", f"node.max_omega={r.max_omega}",
+        f"node.goal_tolerance={a.goal_tolerance}", f"node.control_rate={1 / sc.sim.dt:g}"]
+    out, status = _closed_loop(ros, str(path), ["--controller", "global_dwa"], sets)
+    assert ep.status == "reached" and out["status"] == "reached", out["reason"]
+    assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.0
+    assert status[-1]["state"] == "reached"
+
+
+@needs_ros
+def test_watchdog_stops_the_robot_when_the_simulator_stops(ros):
+    from geometry_msgs.msg import Twist
+
+    procs, probe, ns = ros
+    cmds = probe.listen(Twist, "cmd_vel")
+    common = ["--ros-args", "-r", f"__ns:={ns}"]
+    sim = procs.start("sim", "sim", "seed_bug", "--speed", "1", *common)
+    procs.start("ctl", "controller", "--controller", "dwa", "--set=node.timeout=0.5", *common,
+                "-p", "use_sim_time:=true")
+    assert probe.spin(40, until=lambda: any(c.linear.x > 0.2 for c in cmds)), "the robot never moved"
+    procs.end(sim)
+    stopped = time.monotonic()
+    n = len(cmds)
+    assert probe.spin(3.0, until=lambda: any(c.linear.x == 0.0 and c.angular.z == 0.0
+                                              for c in cmds[n:]))
+    # within the timeout and a control period or two (the sim's frozen clock stops the node's
+    # timer: the steady-clock watchdog is what stops the robot)
+    assert time.monotonic() - stopped < 0.5 + 1.0
+    assert cmds[-1].linear.x == 0.0
+
+
+def _scan(n: int = 72, rng: float = math.inf, **kw):
+    from sensor_msgs.msg import LaserScan
+
+    s = LaserScan()
+    s.header.frame_id = "base_link"
+    s.angle_min, s.angle_increment = -math.pi, 2 * math.pi / max(n, 1)
+    s.angle_max = s.angle_min + s.angle_increment * (n - 1)
+    s.range_min, s.range_max = 0.05, 5.0
+    s.ranges = array.array("f", [rng] * n)
+    for k, v in kw.items():
+        setattr(s, k, v)
+    return s
+
+
+def _odom(x: float = 0.0):
+    from nav_msgs.msg import Odometry
+
+    o = Odometry()
+    o.header.frame_id, o.child_frame_id = "odom", "base_link"
+    o.pose.pose.position.x, o.pose.pose.orientation.w = x, 1.0
+    return o
+
+
+def _goal(frame: str = "odom"):
+    from geometry_msgs.msg import PoseStamped
+
+    g = PoseStamped()
+    g.header.frame_id = frame
+    g.pose.position.x, g.pose.orientation.w = 3.0, 1.0
+    return g
+
+
+@needs_ros
+def test_bad_messages_give_a_zero_command_and_a_warning_never_a_crash(ros):
+    from geometry_msgs.msg import PoseStamped, Twist
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import String
+    from sidestep.ros2.controller_node import LATCHED
+
+    procs, probe, ns = ros
+    node = probe.node
+    scan_pub = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    odom_pub = node.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+    goal_pub = node.create_publisher(PoseStamped, "goal_pose", LATCHED)
+    cmds = probe.listen(Twist, "cmd_vel")
+    status = probe.listen(String, "status", LATCHED)
+    ctl = procs.start("ctl", "controller", "--controller", "dwa", "--ros-args", "-r", f"__ns:={ns}")
+    feed = {"scan": _scan(), "odom": _odom()}
+
+    def each():
+        scan_pub.publish(feed["scan"])
+        odom_pub.publish(feed["odom"])
+
+    def moving():
+        return bool(cmds) and cmds[-1].linear.x > 0.05
+
+    def stopped_for(word):
+        return (bool(cmds) and cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0
+                and bool(status) and word in status[-1].data)
+
+    goal_pub.publish(_goal())
+    assert probe.spin(30, until=moving, each=each), procs.text("ctl", "err")[-2000:]
+    bad = [("scan", _scan(0), "no ranges"),  # an empty scan
+           ("scan", _scan(72, angle_max=0.5), "72 ranges"),  # ranges that do not match the angles
+           ("odom", _odom(x=float("nan")), "non-finite"),
+           ("odom", _odom(x=25.0), "jumped")]
+    for key, msg, word in bad:
+        good = feed[key]
+        feed[key] = msg
+        assert probe.spin(3, until=lambda: stopped_for(word), each=each), (word, status[-1].data)
+        feed[key] = good if word != "jumped" else msg  # after a jump the new pose is the pose
+        assert probe.spin(3, until=moving, each=each), (word, status[-1].data)
+    # NaN and ±inf are no return (REP 117), not a fault: the robot keeps going, finitely
+    feed["scan"] = _scan(72, ranges=array.array("f", [math.nan, math.inf, 4.0] * 24))
+    assert probe.spin(1.0, each=each) is False and ctl.poll() is None and moving()
+    # −inf is an object nearer than range_min (a hit there): all round, the robot brakes
+    feed["scan"] = _scan(72, ranges=array.array("f", [-math.inf, 4.0] * 36))
+    n = len(cmds)
+    assert probe.spin(3.0, until=lambda: cmds[-1].linear.x < 0.05, each=each)
+    assert all(math.isfinite(c.linear.x) and math.isfinite(c.angular.z) for c in cmds)
+    assert all(cmds[k].linear.x <= cmds[k - 1].linear.x + 1e-9 for k in range(n + 1, len(cmds)))
+    feed["scan"] = _scan()
+    goal_pub.publish(_goal("map"))  # a frame the node cannot transform from
+    assert probe.spin(3, until=lambda: stopped_for("goal in frame 'map'"), each=each)
+    goal_pub.publish(_goal())
+    assert probe.spin(3, until=moving, each=each)
+    assert procs.end(ctl) == 0  # at shutdown the last command is zero
+    probe.spin(0.3)
+    assert cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0
+    warnings = procs.text("ctl", "err")
+    for word in ("no ranges", "72 ranges", "non-finite", "jumped", "'map'"):
+        assert word in warnings
+    assert "Traceback" not in warnings
+
+
+@needs_ros
+def test_parameters_through_the_ros_services_validated_by_the_model(ros):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
+
+    procs, probe, ns = ros
+    procs.start("ctl", "controller", "--controller", "dwa", "--set", "horizon=2.0",
+                "--ros-args", "-r", f"__ns:={ns}", "-p", "dwa.alpha:=0.7")
+    node = f"{ns}/sidestep_controller"
+
+    def get(*names):
+        r = probe.call(GetParameters, f"{node}/get_parameters", GetParameters.Request(names=list(names)))
+        return [v.double_value for v in r.values]
+
+    def set_double(name, value):
+        p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                      double_value=value))
+        return probe.call(SetParameters, f"{node}/set_parameters",
+                          SetParameters.Request(parameters=[p])).results[0]
+
+    assert get("dwa.horizon", "dwa.alpha", "control_rate") == [2.0, 0.7, 20.0]
+    d, = probe.call(DescribeParameters, f"{node}/describe_parameters",
+                    DescribeParameters.Request(names=["dwa.horizon"])).descriptors
+    assert "prediction horizon" in d.description and d.floating_point_range[0].from_value == 0.0
+    assert set_double("dwa.horizon", 1.0).successful and get("dwa.horizon") == [1.0]
+    # inside ROS's closed range [0, inf], refused by the model's strict bound (> 0)
+    r = set_double("dwa.horizon", 0.0)
+    assert not r.successful and "horizon" in r.reason and "greater than 0" in r.reason
+    r = set_double("control_rate", 0.0)
+    assert not r.successful and "control_rate" in r.reason
+    assert not set_double("dwa.alpha", -1.0).successful  # outside the declared range
+    assert get("dwa.horizon", "dwa.alpha", "control_rate") == [1.0, 0.7, 20.0]  # unchanged
