@@ -244,17 +244,22 @@ def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
 
 @needs_ros
 @pytest.mark.skipif(not BARN.is_file(), reason=f"BARN data absent ({BARN})")
-def test_closed_loop_barn_world_with_global_dwa(ros, tmp_path):
-    from sidestep.bench.suites import BarnRobot
+@pytest.mark.parametrize("controller, params", [
+    ("dwa", {}),
+    # a coarser NF1 grid than the default keeps it to half a minute (python -m pytest -m slow)
+    pytest.param("global_dwa", {"resolution": 0.1, "nf1_period": 1.0}, marks=pytest.mark.slow),
+])
+def test_closed_loop_barn_world(ros, tmp_path, controller, params):
+    from sidestep.bench.suites import BarnRobot, barn_params
 
     path, sc = _barn_file(tmp_path, 1)
-    params = {"resolution": 0.1, "nf1_period": 1.0}  # a coarser grid: the test stays short
-    ep, = sc.run("global_dwa", params)
+    params = barn_params(controller, params)
+    ep, = sc.run(controller, params)
     r, a = BarnRobot(), sc.agents[0]
     sets = [f"{k}={v}" for k, v in params.items()] + [
         f"node.radius={r.radius}", f"node.max_speed={r.max_speed}", f"node.max_omega={r.max_omega}",
         f"node.goal_tolerance={a.goal_tolerance}", f"node.control_rate={1 / sc.sim.dt:g}"]
-    out, status = _closed_loop(ros, str(path), ["--controller", "global_dwa"], sets)
+    out, status = _closed_loop(ros, str(path), ["--controller", controller], sets)
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.0
     assert status[-1]["state"] == "reached"
