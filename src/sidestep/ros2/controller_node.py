@@ -49,12 +49,14 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 
 
 class ControllerNode(Node):
-    """``controller`` (a registered name) with validated ``params`` and node ``settings``."""
+    """``controller`` (a registered name) with validated ``params`` (None: its defaults) and
+    node ``settings``; ``node_kw`` go to ``rclpy.node.Node`` (``context=``, ``namespace=``)."""
 
     def __init__(self, controller: str, params: Any, settings: NodeSettings,
                  node_name: str = "sidestep_controller", **node_kw: Any) -> None:
         super().__init__(node_name, **node_kw)
         self.cls = controller_class(controller)
+        params = self.cls.Params() if params is None else params
         self.prefix = f"{controller}."
         self._fields = {self.prefix + f.doc.name: ("controller", f) for f in ros_fields(self.cls.Params)}
         self._fields |= {f.doc.name: ("node", f) for f in ros_fields(NodeSettings)}
@@ -275,13 +277,14 @@ class ControllerNode(Node):
         path = Path()
         path.header.stamp = self.get_clock().now().to_msg()
         path.header.frame_id = self.settings.odom_frame
-        for row in points:
+        yaw = points[:, 2] if points.shape[1] > 2 else np.zeros(len(points))
+        rows = zip(points[:, 0].tolist(), points[:, 1].tolist(), np.sin(yaw / 2).tolist(),
+                   np.cos(yaw / 2).tolist())
+        for x, y, qz, qw in rows:
             ps = PoseStamped()
             ps.header = path.header
-            ps.pose.position.x, ps.pose.position.y = float(row[0]), float(row[1])
-            q = m.quaternion_from_yaw(float(row[2]) if len(row) > 2 else 0.0)
-            o = ps.pose.orientation
-            o.x, o.y, o.z, o.w = q
+            p, o = ps.pose.position, ps.pose.orientation
+            p.x, p.y, o.z, o.w = x, y, qz, qw
             path.poses.append(ps)
         self.plan_pub.publish(path)
 

@@ -1,0 +1,123 @@
+"""What the ROS 2 node adds to a controller's step at 720 beams, beside the bare step.
+
+A real :class:`~sidestep.ros2.controller_node.ControllerNode` (rclpy, not spun) is handed a
+720-beam LaserScan of a room, an Odometry and a goal through its callbacks; one control tick
+(``_tick``: LaserScan → Scan, Odometry → pose, the controller's step, the command into a
+Twist, the plan into a nav_msgs/Path, both published) is timed beside ``controller.compute``
+on the same observation, and the conversions alone. Target: the node adds at most 1 ms.
+
+    PYTHONPATH=src python benchmarks/bench_ros2.py
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from _timing import median_time, table
+from sidestep import Circle, Obstacle, RangeFinder, World, rectangle
+from sidestep.controllers import Observation
+from sidestep.ros2 import env
+
+BEAMS = 720
+
+
+def room() -> World:
+    walls = [rectangle((0, 3.1), (8.4, 0.2)), rectangle((0, -3.1), (8.4, 0.2)),
+             rectangle((4.1, 0), (0.2, 6.4)), rectangle((-4.1, 0), (0.2, 6.4))]
+    rng = np.random.default_rng(3)
+    discs = [Circle((float(x), float(y)), 0.25) for x, y in rng.uniform([-3, -2.5], [3, 2.5], (15, 2))
+             if np.hypot(x, y) > 0.8]
+    return World(tuple(Obstacle(s, 0.05) for s in walls + discs))
+
+
+def paired(a, b, rounds: int = 15, min_time: float = 0.03) -> tuple[float, float]:
+    """Medians (s per call) of ``a`` and ``b`` sampled in alternation, so that a change in
+    the machine's load falls on both alike."""
+    a(), b()
+    sa, sb = [], []
+    for _ in range(rounds):
+        for fn, out in ((a, sa), (b, sb)):
+            n, t0 = 0, time.perf_counter()
+            while (el := time.perf_counter() - t0) < min_time or n == 0:
+                fn()
+                n += 1
+            out.append(el / n)
+    return float(np.median(sa)), float(np.median(sb))
+
+
+def main() -> None:
+    env.prepare()
+    import rclpy
+    from geometry_msgs.msg import PoseStamped, Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+
+    from sidestep import messages as m
+    from sidestep.params import validate
+    from sidestep.ros2.controller_node import ControllerNode
+    from sidestep.ros2.settings import NodeSettings
+
+    rclpy.init()
+    pose, goal = np.array([-2.5, 0.3, 0.2]), np.array([3.0, 0.0])
+    rf = RangeFinder(n_beams=BEAMS, fov=1.5 * np.pi, max_range=10.0)
+    scan = rf.measure(room(), pose)
+    scan_msg = LaserScan()
+    for k, v in m.laserscan_fields(scan).items():
+        setattr(scan_msg, k, v)
+    odom = Odometry()
+    odom.header.frame_id = "odom"
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(pose[0]), float(pose[1])
+    q = odom.pose.pose.orientation
+    q.x, q.y, q.z, q.w = m.quaternion_from_yaw(float(pose[2]))
+    odom.twist.twist.linear.x = 0.4
+    goal_msg = PoseStamped()
+    goal_msg.header.frame_id = "odom"
+    goal_msg.pose.position.x, goal_msg.pose.position.y = float(goal[0]), float(goal[1])
+
+    rows = []
+    settings = validate(NodeSettings, {"timeout": 1e6})  # the messages stay fresh while timed
+    for name in ("dwa", "vfh_plus", "potential_field"):
+        params = {"sensing": "scan"} if name == "potential_field" else {}
+        from sidestep.controllers.base import controller_class, validate_params
+
+        node = ControllerNode(name, validate_params(controller_class(name), params), settings,
+                              node_name=f"bench_{name}")
+        node._on_goal(goal_msg)
+        node._on_odom(odom)
+        node._on_scan(scan_msg)
+        ctrl = node.controller
+        obs = Observation(t=0.0, pose=pose, velocity=np.array([0.4, 0.0]), goal=goal, dt=0.05,
+                          scan=m.scan_from_laserscan(scan_msg))
+        # time moves on as it does for the node (a controller that tracks obstacles uses it)
+        bare, tick = paired(lambda: ctrl.compute(replace(obs, t=time.monotonic())), node._tick)
+        assert node.state == "running", node.reason
+        rows.append((name, bare * 1e3, tick * 1e3, (tick - bare) * 1e3))
+        node.destroy_node()
+
+    def convert() -> None:  # both ways, as a tick does them
+        m.scan_from_laserscan(scan_msg)
+        m.pose_from_odometry(odom)
+        t = Twist()
+        t.linear.x, t.angular.z = 0.5, 0.1
+
+    conv = median_time(convert)
+    node = ControllerNode("dwa", None, settings, node_name="bench_out")
+    node._on_goal(goal_msg)
+    node._on_odom(odom)
+    node._on_scan(scan_msg)
+    node._tick()  # an arc to publish
+    out = median_time(lambda: (node._command(0.5, 0.1), node._plan()))
+    node.destroy_node()
+    rclpy.shutdown()
+    print(f"one control tick at {BEAMS} beams (ms, medians; the node: conversions both ways, "
+          "the step, cmd_vel, plan and status published)")
+    print(table(rows, ("controller", "bare step", "node tick", "added by the node")))
+    print(f"\nthe node's own work alone: LaserScan → Scan, Odometry → pose, command → Twist "
+          f"{conv * 1e3:.3f} ms; cmd_vel and dwa's 20-pose plan published {out * 1e3:.3f} ms")
+
+
+if __name__ == "__main__":
+    main()
