@@ -15,8 +15,8 @@ import time
 from dataclasses import replace
 
 import numpy as np
-
 from _timing import median_time, table
+
 from sidestep import Circle, Obstacle, RangeFinder, World, rectangle
 from sidestep.controllers import Observation
 from sidestep.ros2 import env
@@ -92,7 +92,7 @@ def main() -> None:
         obs = Observation(t=0.0, pose=pose, velocity=np.array([0.4, 0.0]), goal=goal, dt=0.05,
                           scan=m.scan_from_laserscan(scan_msg))
         # time moves on as it does for the node (a controller that tracks obstacles uses it)
-        bare, tick = paired(lambda: ctrl.compute(replace(obs, t=time.monotonic())), node._tick)
+        bare, tick = paired(lambda c=ctrl, o=obs: c.compute(replace(o, t=time.monotonic())), node._tick)
         assert node.state == "running", node.reason
         rows.append((name, bare * 1e3, tick * 1e3, (tick - bare) * 1e3))
         node.destroy_node()

@@ -86,11 +86,12 @@ class Procs:
     """Processes started by a test, each ended (SIGINT, then SIGKILL) when it is done."""
 
     def __init__(self, tmp: Path, domain: int) -> None:
-        self.tmp, self.domain, self.procs = tmp, domain, []
+        self.tmp, self.domain, self.procs, self.files = tmp, domain, [], []
 
     def start(self, name: str, *args: str) -> subprocess.Popen:
-        out = open(self.tmp / f"{name}.out", "w")
-        err = open(self.tmp / f"{name}.err", "w")
+        out = open(self.tmp / f"{name}.out", "w")  # noqa: SIM115 - closed in close()
+        err = open(self.tmp / f"{name}.err", "w")  # noqa: SIM115
+        self.files += [out, err]
         p = subprocess.Popen([sys.executable, "-m", "sidestep", "ros2", *args], stdout=out,
                              stderr=err, env=_env(self.domain), cwd=self.tmp)
         p.name = name  # type: ignore[attr-defined]
@@ -113,6 +114,8 @@ class Procs:
     def close(self) -> None:
         for p in self.procs:
             self.end(p)
+        for f in self.files:
+            f.close()
 
 
 class Probe:
@@ -189,6 +192,7 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
     """Run ``sidestep ros2 sim`` (lockstep, as fast as it goes) and a controller node on sim
     time in the probe's namespace; the sim's outcome and the controller's status messages."""
     from std_msgs.msg import String
+
     from sidestep.ros2.controller_node import LATCHED
 
     procs, probe, ns = ros
@@ -326,6 +330,7 @@ def test_bad_messages_give_a_zero_command_and_a_warning_never_a_crash(ros):
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import LaserScan
     from std_msgs.msg import String
+
     from sidestep.ros2.controller_node import LATCHED
 
     procs, probe, ns = ros
@@ -358,7 +363,7 @@ def test_bad_messages_give_a_zero_command_and_a_warning_never_a_crash(ros):
     for key, msg, word in bad:
         good = feed[key]
         feed[key] = msg
-        assert probe.spin(3, until=lambda: stopped_for(word), each=each), (word, status[-1].data)
+        assert probe.spin(3, until=lambda w=word: stopped_for(w), each=each), (word, status[-1].data)
         feed[key] = good if word != "jumped" else msg  # after a jump the new pose is the pose
         assert probe.spin(3, until=moving, each=each), (word, status[-1].data)
     # NaN and ±inf are no return (REP 117), not a fault: the robot keeps going, finitely
@@ -416,3 +421,38 @@ def test_parameters_through_the_ros_services_validated_by_the_model(ros):
     assert not r.successful and "control_rate" in r.reason
     assert not set_double("dwa.alpha", -1.0).successful  # outside the declared range
     assert get("dwa.horizon", "dwa.alpha", "control_rate") == [1.0, 0.7, 20.0]  # unchanged
+
+
+@needs_ros
+def test_multi_agent_sim_has_one_namespace_per_agent(ros):
+    from geometry_msgs.msg import PoseStamped, Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+
+    import sidestep
+    from sidestep.ros2.controller_node import LATCHED
+
+    procs, probe, ns = ros
+    agents = sidestep.load("swap").agents
+    names = [a.name for a in agents]
+    goals = {n: probe.listen(PoseStamped, f"{n}/goal_pose", LATCHED) for n in names}
+    odoms = {n: probe.listen(Odometry, f"{n}/odom") for n in names}
+    scans = probe.listen(LaserScan, "east/scan")
+    pubs = [probe.node.create_publisher(Twist, f"{n}/cmd_vel", 10) for n in names]
+    forward = Twist()
+    forward.linear.x = 0.5
+    sim = procs.start("sim", "sim", "swap", "--speed", "5", "--json", "--ros-args", "-r", f"__ns:={ns}")
+
+    def moved(a, name):
+        o = odoms[name]
+        return bool(o) and np.hypot(o[-1].pose.pose.position.x - a.start[0],
+                                    o[-1].pose.pose.position.y - a.start[1]) > 0.2
+
+    assert probe.spin(30, until=lambda: all(moved(a, a.name) for a in agents),
+                      each=lambda: [p.publish(forward) for p in pubs]), procs.text("sim", "err")[-2000:]
+    for a in agents:
+        g = goals[a.name][-1]
+        assert (g.header.frame_id, g.pose.position.x, g.pose.position.y) == ("odom", *a.goal)
+        assert odoms[a.name][-1].child_frame_id == f"{a.name}/base_link"
+    assert scans[-1].header.frame_id == "east/base_link" and len(scans[-1].ranges) == 72
+    procs.end(sim)

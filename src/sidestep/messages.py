@@ -20,7 +20,8 @@ along +y and columns along +x, as :class:`~sidestep.planning.OccupancyGrid` is; 
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 

@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 import signal
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from ..errors import ParameterError
 

@@ -33,12 +33,22 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import (
+    DurabilityPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 from .. import messages as m
-from ..controllers.base import ControllerFailure, Observation, controller_class, override_params
+from ..controllers.base import (
+    ControllerFailure,
+    Observation,
+    controller_class,
+    override_params,
+)
 from ..errors import ParameterError
 from ..params import Invalid, override, validate
 from .parameters import descriptor, model_value, ros_fields, ros_value
@@ -331,7 +341,7 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
         c.compute(Observation(t=0.0, pose=np.zeros(3), velocity=np.zeros(2),
                               goal=np.array([1.0, 0.0]), dt=1.0 / settings.control_rate,
                               scan=scan, map=None))
-    except Exception:  # noqa: BLE001 - only a warm-up; the real steps report their failures
+    except Exception:  # noqa: BLE001, S110 - only a warm-up; the real steps report their failures
         pass
     return cls(params)
 

@@ -89,4 +89,4 @@ def import_rclpy() -> None:
         raise DependencyError(f"sidestep ros2: rclpy cannot be loaded ({e}); {INSTALL}") from None
 
 
-__all__ = ["INSTALL", "environment", "prepare", "import_rclpy", "rclpy_location"]
+__all__ = ["INSTALL", "environment", "import_rclpy", "prepare", "rclpy_location"]
