@@ -109,14 +109,20 @@ def main() -> None:
     node._on_odom(odom)
     node._on_scan(scan_msg)
     node._tick()  # an arc to publish
-    out = median_time(lambda: (node._command(0.5, 0.1), node._plan()))
+    cmd = median_time(lambda: node._command(0.5, 0.1))
+    plan = median_time(node._plan)
     node.destroy_node()
     rclpy.shutdown()
     print(f"one control tick at {BEAMS} beams (ms, medians; the node: conversions both ways, "
           "the step, cmd_vel, plan and status published)")
     print(table(rows, ("controller", "bare step", "node tick", "added by the node")))
-    print(f"\nthe node's own work alone: LaserScan → Scan, Odometry → pose, command → Twist "
-          f"{conv * 1e3:.3f} ms; cmd_vel and dwa's 20-pose plan published {out * 1e3:.3f} ms")
+    print("\nthe node's own work alone (ms, medians):")
+    print(table([("before cmd_vel leaves", "LaserScan → Scan, Odometry → pose, (v, ω) → Twist",
+                  conv * 1e3),
+                 ("", "cmd_vel published", cmd * 1e3),
+                 ("after it", "dwa's plan (20 poses) → nav_msgs/Path, published", plan * 1e3)],
+                ("when", "what", "ms")))
+    print(f"added to the command's latency: {(conv + cmd) * 1e3:.3f} ms (target ≤ 1 ms)")
 
 
 if __name__ == "__main__":

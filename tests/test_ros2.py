@@ -9,7 +9,6 @@ import array
 import json
 import math
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -175,7 +174,10 @@ def ros(tmp_path, monkeypatch):
         pytest.skip(f"rclpy cannot be loaded: {e}")
     for k, v in DEFAULTS.items():
         monkeypatch.setenv(k, os.environ.get(k, v))
-    domain = random.Random(f"{os.getpid()}{time.time_ns()}").randint(1, 200)
+    # one DDS domain per pytest-xdist worker (within 1…101, the safe range), so that two
+    # simulators' /clock never meet; the namespace keeps the rest apart as well
+    worker = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw") or 0)
+    domain = 1 + (os.getppid() % 5) * 20 + worker % 20
     ns = f"/t{os.getpid()}"
     procs = Procs(tmp_path, domain)
     probe = Probe(domain, ns)
