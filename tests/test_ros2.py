@@ -211,7 +211,7 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
     assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
     probe.spin(3.0, until=lambda: any('"reached"' in s.data for s in status))
     assert procs.end(ctl) == 0, procs.text("ctl", "err")[-2000:]
-    assert plans and len(plans[-1].poses) > 1  # the chosen arc, for RViz
+    assert plans and max(len(p.poses) for p in plans) > 1  # the chosen arc or band, for RViz
     return _outcome(procs, "sim"), [json.loads(s.data) for s in status]
 
 
@@ -226,6 +226,20 @@ def test_closed_loop_seed_bug_with_dwa_matches_the_in_process_run(ros):
     # the controller's first tick is one period after the clock starts: a step later at most
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 0.3
     assert status[-1]["state"] == "reached" and status[-1]["controller"] == "dwa"
+
+
+@needs_ros
+@pytest.mark.slow
+def test_closed_loop_bubble_band_reads_the_map_topic(ros):
+    """bubble_band plans on the sim's OccupancyGrid (in process it reads the World itself)."""
+    import sidestep
+
+    ep, = sidestep.load("seed_bug").run("bubble_band", prior_map="world")
+    out, status = _closed_loop(ros, "seed_bug", ["--controller", "bubble_band"],
+                               ["node.radius=0.15"])
+    assert ep.status == "reached" and out["status"] == "reached", out["reason"]
+    assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.5
+    assert status[-1]["state"] == "reached"
 
 
 def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
