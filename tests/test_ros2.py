@@ -472,3 +472,46 @@ def test_multi_agent_sim_has_one_namespace_per_agent(ros):
         assert odoms[a.name][-1].child_frame_id == f"{a.name}/base_link"
     assert scans[-1].header.frame_id == "east/base_link" and len(scans[-1].ranges) == 72
     procs.end(sim)
+
+
+@needs_ros
+def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
+    """bubble_band without a map raises; the node commands zero and says why, and goes on once
+    a map arrives on ``map`` (an OccupancyGrid, transient local)."""
+    from geometry_msgs.msg import PoseStamped, Twist
+    from nav_msgs.msg import OccupancyGrid as GridMsg
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import String
+
+    from sidestep.ros2.controller_node import LATCHED
+
+    procs, probe, ns = ros
+    node = probe.node
+    scan_pub = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    odom_pub = node.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+    goal_pub = node.create_publisher(PoseStamped, "goal_pose", LATCHED)
+    map_pub = node.create_publisher(GridMsg, "map", LATCHED)
+    cmds = probe.listen(Twist, "cmd_vel")
+    status = probe.listen(String, "status", LATCHED)
+    procs.start("ctl", "controller", "--controller", "bubble_band", "--ros-args", "-r", f"__ns:={ns}")
+
+    def each():
+        scan_pub.publish(_scan())
+        odom_pub.publish(_odom())
+
+    goal_pub.publish(_goal())
+    assert probe.spin(30, each=each, until=lambda: bool(status) and "raised" in status[-1].data)
+    assert "needs a prior map" in status[-1].data and json.loads(status[-1].data)["state"] == "unsafe"
+    assert cmds and cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0
+    f = m.occupancy_fields(OccupancyGrid(np.zeros((80, 160), dtype=bool), 0.05, (-2.0, -2.0)))
+    grid = GridMsg()
+    grid.header.frame_id = "odom"
+    grid.info.width, grid.info.height, grid.info.resolution = f["width"], f["height"], f["resolution"]
+    grid.info.origin.position.x, grid.info.origin.position.y = f["origin"]
+    grid.info.origin.orientation.w = 1.0
+    grid.data = f["data"].tolist()
+    map_pub.publish(grid)
+    assert probe.spin(10, each=each, until=lambda: bool(cmds) and cmds[-1].linear.x > 0.05)
+    assert "controller raised ValueError" in procs.text("ctl", "err")
