@@ -4,7 +4,10 @@ A real :class:`~sidestep.ros2.controller_node.ControllerNode` (rclpy, not spun) 
 720-beam LaserScan of a room, an Odometry and a goal through its callbacks; one control tick
 (``_tick``: LaserScan → Scan, Odometry → pose, the controller's step, the command into a
 Twist, the plan into a nav_msgs/Path, both published) is timed beside ``controller.compute``
-on the same observation, and the conversions alone. Target: the node adds at most 1 ms.
+on the same observation (sampled in alternation), and the node's own work alone — what it
+does before the command leaves (the target: at most 1 ms) and after (the plan for RViz). On a
+loaded machine the paired difference of a slow step (dwa's 10 ms) is mostly that step's own
+spread; the node's own work is the figure to read.
 
     PYTHONPATH=src python benchmarks/bench_ros2.py
 """
@@ -91,8 +94,8 @@ def main() -> None:
         ctrl = node.controller
         obs = Observation(t=0.0, pose=pose, velocity=np.array([0.4, 0.0]), goal=goal, dt=0.05,
                           scan=m.scan_from_laserscan(scan_msg))
-        # time moves on as it does for the node (a controller that tracks obstacles uses it)
-        bare, tick = paired(lambda c=ctrl, o=obs: c.compute(replace(o, t=time.monotonic())), node._tick)
+        # on the node's clock (one controller alternates between both; dwa tracks obstacles in time)
+        bare, tick = paired(lambda c=ctrl, o=obs, n=node: c.compute(replace(o, t=n._times()[0])), node._tick)
         assert node.state == "running", node.reason
         rows.append((name, bare * 1e3, tick * 1e3, (tick - bare) * 1e3))
         node.destroy_node()
