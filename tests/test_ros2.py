@@ -234,9 +234,9 @@ def test_closed_loop_bubble_band_reads_the_map_topic(ros):
     """bubble_band plans on the sim's OccupancyGrid (in process it reads the World itself)."""
     import sidestep
 
-    ep, = sidestep.load("seed_bug").run("bubble_band", prior_map="world")
+    ep, = sidestep.load("seed_bug").run("bubble_band", {"use_map": True}, prior_map="world")
     out, status = _closed_loop(ros, "seed_bug", ["--controller", "bubble_band"],
-                               ["node.radius=0.15"])
+                               ["node.radius=0.15", "use_map=true"])
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.5
     assert status[-1]["state"] == "reached"
@@ -476,8 +476,8 @@ def test_multi_agent_sim_has_one_namespace_per_agent(ros):
 
 @needs_ros
 def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
-    """bubble_band without a map raises; the node commands zero and says why, and goes on once
-    a map arrives on ``map`` (an OccupancyGrid, transient local)."""
+    """bubble_band told to use a map (``use_map``) raises while it has none; the node commands
+    zero and says why, and goes on once a map arrives on ``map`` (an OccupancyGrid, transient local)."""
     from geometry_msgs.msg import PoseStamped, Twist
     from nav_msgs.msg import OccupancyGrid as GridMsg
     from nav_msgs.msg import Odometry
@@ -495,7 +495,8 @@ def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
     map_pub = node.create_publisher(GridMsg, "map", LATCHED)
     cmds = probe.listen(Twist, "cmd_vel")
     status = probe.listen(String, "status", LATCHED)
-    procs.start("ctl", "controller", "--controller", "bubble_band", "--ros-args", "-r", f"__ns:={ns}")
+    procs.start("ctl", "controller", "--controller", "bubble_band", "--set", "use_map=true",
+                "--ros-args", "-r", f"__ns:={ns}")
 
     def each():
         scan_pub.publish(_scan())
