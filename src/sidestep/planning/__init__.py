@@ -1,16 +1,17 @@
 """Grid planning: occupancy grids and the configuration space of a disc robot (:mod:`.grids`),
-the NF1 grassfire navigation function (:mod:`.nf1`), A* (:mod:`.astar`), and geodesic distances
+the NF1 grassfire navigation function and its incremental form (:mod:`.nf1`), A* (:mod:`.astar`), and geodesic distances
 and the shortest collision-free path of a disc robot (:mod:`.paths`).
 """
 
 from __future__ import annotations
 
 from .astar import astar
-from .grids import SQRT2, OccupancyGrid, configuration_space
-from .nf1 import NavigationFunction, nf1
+from .grids import SQRT2, OccupancyGrid, cells_within, configuration_space
+from .nf1 import IncrementalNF1, NavigationFunction, nf1
 from .paths import descend, geodesic_distance, segment_clearance, shortest_path
 
 __all__ = [
-    "NavigationFunction", "OccupancyGrid", "SQRT2", "astar", "configuration_space", "descend",
+    "IncrementalNF1", "NavigationFunction", "OccupancyGrid", "SQRT2", "astar", "cells_within",
+    "configuration_space", "descend",
     "geodesic_distance", "nf1", "segment_clearance", "shortest_path",
 ]

@@ -149,17 +149,29 @@ def configuration_space(grid: OccupancyGrid, points: np.ndarray, reach: float) -
     radius ``reach`` among the points, rasterised exactly (a cell is free iff the disc centred
     on it touches no point), so a gap the disc fits through keeps its free cells."""
     occ = grid.occupied.copy()
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    if len(pts):
-        res = grid.resolution
-        k = int(np.ceil(reach / res)) + 1
-        offs = np.arange(-k, k + 1)
-        dr, dc = (a.ravel() for a in np.meshgrid(offs, offs, indexing="ij"))
-        rc = grid.cell(pts)
-        rr, cc = rc[:, 0:1] + dr[None], rc[:, 1:2] + dc[None]
-        cx = grid.origin[0] + (cc + 0.5) * res
-        cy = grid.origin[1] + (rr + 0.5) * res
-        near = (cx - pts[:, 0:1]) ** 2 + (cy - pts[:, 1:2]) ** 2 <= reach * reach
-        near &= grid.inside(np.stack([rr, cc], axis=-1))
-        occ[rr[near], cc[near]] = True
+    rr, cc = cells_within(grid, points, reach)
+    occ[rr, cc] = True
     return OccupancyGrid(occ, grid.resolution, grid.origin)
+
+
+def cells_within(grid: OccupancyGrid, points: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """The (rows, cols) of the grid's cells whose centre lies within ``reach`` (m) of one of
+    ``points`` (N, 2, world frame), a cell once per point it is near: the cells
+    :func:`configuration_space` marks."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not len(pts):
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    res = grid.resolution
+    k = int(np.ceil(reach / res)) + 1
+    offs = np.arange(-k, k + 1)
+    rc = grid.cell(pts)
+    rows, cols = rc[:, 0:1] + offs, rc[:, 1:2] + offs  # (N, 2k + 1) each
+    # the squared offsets along each axis once per row and column, summed over the square
+    ey = (grid.origin[1] + (rows + 0.5) * res - pts[:, 1:2]) ** 2
+    ex = (grid.origin[0] + (cols + 0.5) * res - pts[:, 0:1]) ** 2
+    h, w = grid.shape
+    near = ex[:, None, :] + ey[:, :, None] <= reach * reach
+    near &= ((rows >= 0) & (rows < h))[:, :, None] & ((cols >= 0) & (cols < w))[:, None, :]
+    shape = near.shape
+    return (np.broadcast_to(rows[:, :, None], shape)[near],
+            np.broadcast_to(cols[:, None, :], shape)[near])

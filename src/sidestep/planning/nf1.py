@@ -1,24 +1,52 @@
 """NF1, the grassfire navigation function (Latombe 1991; used by Brock & Khatib's global dynamic
 window): a wavefront spreads from the goal cell over free cells, each cell receiving its
-distance in steps from the goal.
+distance in steps from the goal; and :class:`IncrementalNF1`, the same function kept up to
+date on a grid that gains occupied cells, repairing only the cells whose count changed.
+
+Two backends give the same counts: ``numpy`` (whole waves as array operations) and ``numba``
+(a breadth-first search in machine code, :mod:`.nf1_jit`, the optional ``fast`` extra);
+``auto`` takes numba where it is installed.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Literal, Sequence
 
 import numpy as np
 
 from .grids import OccupancyGrid, _nearest_free
 
+Backend = Literal["auto", "numpy", "numba"]
+
+
+def _kernels(backend: Backend) -> Any:
+    """The compiled kernels (:mod:`.nf1_jit`), or None for the numpy path."""
+    if backend == "numpy":
+        return None
+    try:
+        from . import nf1_jit
+    except ImportError:
+        if backend == "numba":
+            raise ImportError("nf1 backend 'numba' needs numba: pip install 'sidestep[fast]'")
+        return None
+    return nf1_jit
+
+
+def _moves(connectivity: int) -> int:
+    if connectivity not in (4, 8):
+        raise ValueError(f"connectivity must be 4 or 8, not {connectivity!r}")
+    return connectivity
+
 
 def nf1(grid: OccupancyGrid, goal_xy: Sequence[float], connectivity: int = 8,
-        corner_cutting: bool = True) -> np.ndarray:
+        corner_cutting: bool = True, backend: Backend = "auto") -> np.ndarray:
     """NF1 grassfire navigation function: the wavefront distance (m) from the goal to every free
     cell (inf where occupied or unreachable).
 
-    The front is a boolean image dilated once per wave with numpy shifts, so each wave costs a
+    With the ``numba`` backend a first-in first-out queue visits each cell once. On the numpy
+    path the front is a boolean image dilated once per wave with numpy shifts, so each wave costs a
     few array operations instead of one Python step per cell. Each wave works only on the front's
     bounding box grown by one cell (no cell outside it can be reached by that wave), the 3 × 3
     dilation of the 8-neighbourhood is split into a row and a column pass, and the wave index is
@@ -27,10 +55,18 @@ def nf1(grid: OccupancyGrid, goal_xy: Sequence[float], connectivity: int = 8,
     diagonal move only when both cells beside it are free, so the wave never slips between two
     occupied cells that touch at a corner (a gap no disc fits through).
     """
+    n_moves = _moves(connectivity)
     dist = np.full(grid.shape, np.inf)
     g = _nearest_free(grid, grid.cell(np.asarray(goal_xy, dtype=float)))
     if g is None:
         return dist
+    h, w = grid.shape
+    jit = _kernels(backend)
+    if jit is not None:
+        free = jit.padded(grid.occupied)
+        _, flat = jit.wavefront(free.ravel(), (g[0] + 1) * (w + 2) + g[1] + 1, n_moves,
+                                corner_cutting, w + 2, grid.resolution)
+        return flat.reshape(h + 2, w + 2)[1:-1, 1:-1].copy()
     h, w = grid.shape
     # padded by one cell so the shifted views never leave the array
     unseen = np.zeros((h + 2, w + 2), dtype=bool)  # free cells the front has not reached
@@ -97,13 +133,22 @@ class NavigationFunction:
 
     grid: OccupancyGrid
     values: np.ndarray
+    peak: float | None = field(default=None, repr=False)  # the largest finite value, if known
+
+    @cached_property
+    def worst(self) -> float:
+        """The value read on occupied or unreached cells: the largest finite value + one cell."""
+        if self.peak is None:
+            finite = self.values[np.isfinite(self.values)]
+            peak = float(finite.max()) if len(finite) else 0.0
+        else:
+            peak = self.peak
+        return peak + self.grid.resolution
 
     def value(self, xy: np.ndarray) -> np.ndarray:
         xy = np.asarray(xy, dtype=float)
         g = self.grid
-        finite = np.isfinite(self.values)
-        worst = (float(self.values[finite].max()) if finite.any() else 0.0) + g.resolution
-        vals = np.where(finite, self.values, worst)
+        worst = self.worst
         h, w = g.shape
         fx = (xy[..., 0] - g.origin[0]) / g.resolution - 0.5
         fy = (xy[..., 1] - g.origin[1]) / g.resolution - 0.5
@@ -111,8 +156,86 @@ class NavigationFunction:
         r0 = np.clip(np.floor(fy).astype(int), 0, h - 2)
         tx = np.clip(fx - c0, 0.0, 1.0)
         ty = np.clip(fy - r0, 0.0, 1.0)
-        v00, v01 = vals[r0, c0], vals[r0, c0 + 1]
-        v10, v11 = vals[r0 + 1, c0], vals[r0 + 1, c0 + 1]
+
+        def at(r: np.ndarray, c: np.ndarray) -> np.ndarray:
+            v = self.values[r, c]
+            return np.where(np.isfinite(v), v, worst)
+
+        v00, v01 = at(r0, c0), at(r0, c0 + 1)
+        v10, v11 = at(r0 + 1, c0), at(r0 + 1, c0 + 1)
         out = (1 - ty) * ((1 - tx) * v00 + tx * v01) + ty * ((1 - tx) * v10 + tx * v11)
         outside = (fx < -0.5) | (fx > w - 0.5) | (fy < -0.5) | (fy > h - 0.5)
         return np.where(outside, worst, out)
+
+
+class IncrementalNF1:
+    """NF1 (:func:`nf1`) kept up to date on a grid that only gains occupied cells, as a robot's
+    grid of sensed hits does: :meth:`update` repairs the previous wave counts where the new
+    obstacles changed them (:func:`.nf1_jit.repair`) instead of spreading the whole wave again,
+    and gives the same values as :func:`nf1` on the new grid. A grid of another shape or
+    origin, a goal cell that became occupied, or the numpy backend start a whole wave."""
+
+    def __init__(self, goal_xy: Sequence[float], connectivity: int = 8,
+                 corner_cutting: bool = True, backend: Backend = "auto") -> None:
+        self.goal_xy = np.asarray(goal_xy, dtype=float)
+        self.n_moves = _moves(connectivity)
+        self.corner_cutting = corner_cutting
+        self.backend: Backend = backend
+        self.jit = _kernels(backend)
+        self.grid: OccupancyGrid | None = None
+        self.nav: NavigationFunction | None = None
+        self.full = 0  # whole waves spread
+        self.repaired = 0  # cells whose count a repair re-derived
+
+    def _whole(self, grid: OccupancyGrid) -> NavigationFunction:
+        self.full += 1
+        self.grid = grid
+        g = _nearest_free(grid, grid.cell(self.goal_xy))
+        self._goal = g
+        if self.jit is None or g is None:
+            self.nav = NavigationFunction(grid, nf1(grid, self.goal_xy, self.n_moves,
+                                                    self.corner_cutting, "numpy"))
+            return self.nav
+        w = grid.shape[1]
+        self._free = self.jit.padded(grid.occupied).ravel()
+        self._waves, dist = self.jit.wavefront(self._free, self._flat(*g), self.n_moves,
+                                               self.corner_cutting, w + 2, grid.resolution)
+        return self._publish(dist)
+
+    def _flat(self, r: Any, c: Any) -> Any:
+        """Flat indices of (row, col) cells in the padded grid."""
+        return (np.asarray(r) + 1) * (self.grid.shape[1] + 2) + np.asarray(c) + 1  # type: ignore[union-attr]
+
+    def _publish(self, dist: np.ndarray) -> NavigationFunction:
+        g = self.grid
+        assert g is not None
+        h, w = g.shape
+        peak = float(max(int(self._waves.max()), 0)) * g.resolution
+        self._dist = dist
+        self.nav = NavigationFunction(g, dist.reshape(h + 2, w + 2)[1:-1, 1:-1], peak)
+        return self.nav
+
+    def update(self, grid: OccupancyGrid, blocked: np.ndarray | None = None) -> NavigationFunction:
+        """The navigation function of ``grid``. ``blocked`` (K, 2): the (row, col) cells newly
+        occupied since the last update, when the caller knows them (else found by comparing the
+        grids); every other cell must be as it was."""
+        old = self.grid
+        if (old is None or self.jit is None or old.shape != grid.shape
+                or old.origin != grid.origin or old.resolution != grid.resolution
+                or self._goal is None or grid.occupied[self._goal]):
+            return self._whole(grid)
+        if blocked is None:
+            blocked = np.argwhere(grid.occupied & ~old.occupied)
+        blocked = np.asarray(blocked, dtype=np.int64).reshape(-1, 2)
+        self.grid = grid
+        if not len(blocked):
+            return self.nav  # type: ignore[return-value]
+        flat = np.ascontiguousarray(self._flat(blocked[:, 0], blocked[:, 1]), dtype=np.int32)
+        self._free[flat] = False
+        dist = self._dist.copy()  # the last function is kept as it was
+        self.repaired += self.jit.repair(self._free, self._waves, dist, flat, self.n_moves,
+                                         self.corner_cutting, grid.shape[1] + 2, grid.resolution)
+        return self._publish(dist)
+
+
+__all__ = ["Backend", "IncrementalNF1", "NavigationFunction", "nf1"]

@@ -18,6 +18,12 @@ a few centimetres): the velocity term spans the whole speed range
 (``VelocityCritic(absolute=True)``) and the progress term half the horizon's reach, so a few
 centimetres between arcs are not blown up to full weight by the normalisation; and the NF1 is
 redone at most every ``nf1_period`` s.
+
+The NF1 is kept up to date incrementally (:class:`sidestep.planning.IncrementalNF1`): the
+grid only gains occupied cells between regrowths, so each update repairs the wave counts
+behind the newly marked cells alone, with the same values as a whole wavefront (compiled with
+the ``fast`` extra; without numba, and with ``nf1_update: full``, the whole numpy wavefront is
+spread each time, as the navigation function was first computed).
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ...params import param, params_model
-from ...planning import NavigationFunction, OccupancyGrid, configuration_space, nf1
+from ...planning import IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within
 from ...world import World
 from ..base import Observation, register
 from .critics import Critic, DistCritic, NF1Critic, VelocityCritic, WindowContext
@@ -55,6 +61,9 @@ class GlobalDynamicWindowParams(DynamicWindowParams):
     nf1_period: float = param(0.25, "the NF1 wavefront is redone at most this often (s) when "
                               "new cells were marked (the scan still decides admissibility)",
                               ge=0)
+    nf1_update: Literal["incremental", "full"] = param(
+        "incremental", "incremental: repair the NF1 behind newly marked cells (same values, "
+        "compiled where numba is installed); full: spread the whole numpy wavefront each time")
     use_map: bool = param(False, "also read Observation.map (a World or an OccupancyGrid) and "
                           "mark its obstacles in the grid before they are sensed")
 
@@ -78,6 +87,10 @@ class GlobalDynamicWindow(DynamicWindow):
         super().reset(goal, robot)
         self.grid: OccupancyGrid | None = None
         self.nav: NavigationFunction | None = None
+        p = self.params
+        self.planner = IncrementalNF1(self.goal, p.connectivity, corner_cutting=False,
+                                      backend="auto" if p.nf1_update == "incremental" else "numpy")
+        self._blocked: list[np.ndarray] = []  # cells marked since the last NF1 update
         self.updates = 0
         self._stale = False
         self._nf1_t = -np.inf
@@ -115,7 +128,7 @@ class GlobalDynamicWindow(DynamicWindow):
                                              inflate=self.robot.radius + p.inflate)
         for known in (self.grid, prior if isinstance(prior, OccupancyGrid) else None):
             if known is not None and known.occupied.any():
-                rc = grid.cell(known.cell_centres()[known.occupied])
+                rc = grid.cell(known.center(np.argwhere(known.occupied)))
                 ok = grid.inside(rc)
                 grid.occupied[rc[ok, 0], rc[ok, 1]] = True
         return grid
@@ -137,14 +150,19 @@ class GlobalDynamicWindow(DynamicWindow):
             moving = self._moving
             if moving is not None and len(moving):  # moving discs would smear over the grid
                 hits = hits[~moving.moving_hits]
-            new = configuration_space(g, hits, self.robot.radius + p.inflate)
-            if np.any(new.occupied != g.occupied):
-                self.grid = g = new
+            rr, cc = cells_within(g, hits, self.robot.radius + p.inflate)
+            fresh = ~g.occupied[rr, cc]
+            if fresh.any():
+                occ = g.occupied.copy()  # the grid the last function was made on stays as it was
+                occ[rr[fresh], cc[fresh]] = True
+                self.grid = g = OccupancyGrid(occ, g.resolution, g.origin)
+                self._blocked.append(np.stack([rr[fresh], cc[fresh]], axis=-1))
                 self._stale = True
         due = obs.t - self._nf1_t >= p.nf1_period - 1e-9
         if changed or self.nav is None or (self._stale and due):
-            self.nav = NavigationFunction(g, nf1(g, self.goal, p.connectivity,
-                                                 corner_cutting=False))
+            blocked = None if changed else np.concatenate(self._blocked or [np.zeros((0, 2), int)])
+            self.nav = self.planner.update(g, blocked)
+            self._blocked = []
             self.updates += 1
             self._stale, self._nf1_t = False, obs.t
         return self.nav
