@@ -1,0 +1,120 @@
+"""NF1's compiled wavefront and its incremental repair give the numpy wavefront's values; the
+global dynamic window drives the same path with either."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import sidestep
+from sidestep.planning import (IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within,
+                               configuration_space, nf1)
+
+pytest.importorskip("numba")
+
+MOVES = st.sampled_from([(4, True), (8, True), (8, False)])
+
+
+@st.composite
+def grids(draw: st.DrawFn) -> tuple[OccupancyGrid, np.ndarray]:
+    """A random occupancy grid and a goal point over it."""
+    h, w = draw(st.integers(1, 24)), draw(st.integers(1, 24))
+    density = draw(st.floats(0.0, 0.6))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    occ = rng.random((h, w)) < density
+    grid = OccupancyGrid(occ, 0.1, (draw(st.floats(-5, 5)), draw(st.floats(-5, 5))))
+    goal = np.array(grid.origin) + rng.uniform(-0.2, 1.2, 2) * [w * 0.1, h * 0.1]
+    return grid, goal
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids(), MOVES)
+def test_the_compiled_wavefront_gives_the_numpy_values(case, moves):
+    grid, goal = case
+    connectivity, corner_cutting = moves
+    assert np.array_equal(nf1(grid, goal, connectivity, corner_cutting, "numba"),
+                          nf1(grid, goal, connectivity, corner_cutting, "numpy"))
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids(), MOVES, st.integers(0, 2**32 - 1), st.lists(st.floats(0.0, 0.3), min_size=1,
+                                                           max_size=4))
+def test_a_repaired_function_equals_a_whole_wavefront_on_the_new_grid(case, moves, seed, adds):
+    """Cells are marked occupied in a few rounds (the goal cell among them at times, which
+    starts a whole wave): after each, the repaired values equal the numpy wavefront's."""
+    grid, goal = case
+    connectivity, corner_cutting = moves
+    rng = np.random.default_rng(seed)
+    inc = IncrementalNF1(goal, connectivity, corner_cutting)
+    inc.update(grid)
+    occ = grid.occupied
+    for p in adds:
+        occ = occ | (rng.random(occ.shape) < p)
+        new = OccupancyGrid(occ, grid.resolution, grid.origin)
+        blocked = None if rng.random() < 0.5 else np.argwhere(new.occupied & ~grid.occupied)
+        nav = inc.update(new, blocked)
+        assert np.array_equal(nav.values, nf1(new, goal, connectivity, corner_cutting, "numpy"))
+        assert nav.worst == NavigationFunction(new, nav.values.copy()).worst
+        grid = new
+
+
+def test_a_wall_across_the_wave_repairs_only_the_cells_behind_it():
+    """A wall dropped into an open 200 × 200 grid: only the cells whose count it changes are
+    re-derived, far fewer than the grid."""
+    grid = OccupancyGrid.empty((0.0, 0.0, 10.0, 10.0), 0.05)
+    inc = IncrementalNF1((5.0, 9.0), 8, corner_cutting=False)
+    inc.update(grid)
+    occ = grid.occupied.copy()
+    occ[100, 90:110] = True
+    new = OccupancyGrid(occ, grid.resolution, grid.origin)
+    nav = inc.update(new)
+    assert np.array_equal(nav.values, nf1(new, (5.0, 9.0), 8, False, "numpy"))
+    assert inc.full == 1 and 0 < inc.repaired < 0.05 * occ.size
+
+
+def test_the_last_function_is_kept_as_it_was_after_a_repair():
+    grid = OccupancyGrid.empty((0.0, 0.0, 2.0, 2.0), 0.1)
+    inc = IncrementalNF1((1.0, 1.9), 8)
+    first = inc.update(grid)
+    before = first.values.copy()
+    occ = grid.occupied.copy()
+    occ[10, 3:17] = True
+    inc.update(OccupancyGrid(occ, grid.resolution, grid.origin))
+    assert np.array_equal(first.values, before)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_cells_within_are_the_cells_configuration_space_marks(seed):
+    rng = np.random.default_rng(seed)
+    h, w = rng.integers(1, 40, 2)
+    grid = OccupancyGrid(np.zeros((h, w), bool), float(rng.uniform(0.02, 0.2)),
+                         tuple(rng.uniform(-2, 2, 2)))
+    pts = rng.uniform(-3, 6, (int(rng.integers(0, 30)), 2))
+    reach = float(rng.uniform(0, 0.5))
+    rr, cc = cells_within(grid, pts, reach)
+    marked = np.zeros(grid.shape, bool)
+    marked[rr, cc] = True
+    centres = grid.cell_centres()
+    d2 = ((centres[..., None, :] - pts) ** 2).sum(-1) if len(pts) else np.full(grid.shape + (1,), np.inf)
+    assert np.array_equal(marked, (d2 <= reach * reach).any(-1))
+    assert np.array_equal(configuration_space(grid, pts, reach).occupied, marked)
+
+
+def test_global_dwa_drives_the_same_path_with_the_incremental_and_the_whole_wavefront():
+    sc = sidestep.load("u_trap")
+    runs = {}
+    for mode in ("incremental", "full"):
+        sim = sc.simulator("global_dwa", {"nf1_update": mode}, seed=0)
+        for _ in range(60):
+            if sim.done:
+                break
+            sim.step()
+        runs[mode] = (np.array(sim.tracks[0].xs), sim.agents[0].controller)
+    assert np.array_equal(runs["incremental"][0], runs["full"][0])
+    inc, full = runs["incremental"][1], runs["full"][1]
+    assert inc.updates == full.updates
+    assert inc.planner.repaired > 0 and full.planner.repaired == 0
+    assert np.array_equal(inc.nav.values, full.nav.values)
