@@ -7,6 +7,7 @@ controller that cannot be built, the simulator) becomes an ``error`` record with
 from __future__ import annotations
 
 import math
+import time
 import traceback
 from pathlib import Path
 from typing import Any
@@ -82,8 +83,10 @@ def execute(task: Task) -> list[dict[str, Any]]:
     from ..barn import score
 
     try:
+        t0 = time.perf_counter()
         sim, extra = simulator(task)
         episodes = sim.run()
+        wall = time.perf_counter() - t0
     except Exception as e:  # noqa: BLE001 - any failure of one run is recorded, not raised
         tb = traceback.extract_tb(e.__traceback__)
         where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
@@ -96,7 +99,8 @@ def execute(task: Task) -> list[dict[str, Any]]:
     for i, ep in enumerate(episodes):
         m = ep.metrics()
         rec = {**_base(task), "agent": ep.agent, "agent_index": i, "n_agents": len(episodes),
-               "params": ep.params, **m, "goal": ep.goal, "goal_tolerance": ep.goal_tolerance}
+               "params": ep.params, **m, "goal": ep.goal, "goal_tolerance": ep.goal_tolerance,
+               "wall_s": wall}
         if task.suite == "barn":
             ot = extra["optimal_time"]
             rec.update(extra, score_k2=score(ep.reached, m["time_to_goal"], ot, 2),
