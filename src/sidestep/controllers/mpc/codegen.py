@@ -1,6 +1,13 @@
 """Code generation for the MPC's solvers: CasADi functions written out as C, compiled once per
 source into a shared library cached under ``$SIDESTEP_CACHE`` (default
-``$XDG_CACHE_HOME/sidestep`` or ``~/.cache/sidestep``), and loaded back."""
+``$XDG_CACHE_HOME/sidestep`` or ``~/.cache/sidestep``), and loaded back.
+
+The library's name is the hash of the generated source, the compiler, its flags and CasADi's
+version: a second solver of the same problem shape, in this process or any later one, loads
+the library already built (:data:`compiles` counts the compilations of this process). The
+``ddp`` solver compiles by default wherever :func:`compiler` finds a C compiler, and is
+interpreted by CasADi's virtual machine otherwise (``SIDESTEP_JIT=0`` turns the default off).
+"""
 
 from __future__ import annotations
 
@@ -14,6 +21,26 @@ from pathlib import Path
 from typing import Any
 
 
+compiles = 0  # shared libraries this process compiled (the others were loaded from the cache)
+
+
+def compiler() -> str | None:
+    """The C compiler: ``$CC`` (when it names an executable), else ``cc`` or ``gcc`` on the
+    PATH; None when there is none."""
+    cc = os.environ.get("CC")
+    if cc:
+        return shutil.which(cc)
+    return shutil.which("cc") or shutil.which("gcc")
+
+
+def default_on() -> bool:
+    """Whether ``ddp`` compiles when ``jit`` is left unset: a compiler is found and
+    ``$SIDESTEP_JIT`` is not 0, false, no or off."""
+    if os.environ.get("SIDESTEP_JIT", "").strip().lower() in ("0", "false", "no", "off"):
+        return False
+    return compiler() is not None
+
+
 def cache_dir() -> Path:
     root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(os.environ.get("SIDESTEP_CACHE", Path(root) / "sidestep"))
@@ -23,7 +50,8 @@ def compiled(ca: Any, funcs: list) -> list:
     """The functions as C (CasADi's code generator), compiled with -O1 into a shared library
     cached by the hash of its source, and loaded back; the functions unchanged, with a warning,
     where no compiler is found or the compile fails."""
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    global compiles
+    cc = compiler()
     flags = ["-O1", "-fPIC", "-shared"]
     with tempfile.TemporaryDirectory() as tmp:
         gen = ca.CodeGenerator("ddp.c", {"with_header": False})
@@ -44,6 +72,7 @@ def compiled(ca: Any, funcs: list) -> list:
                 subprocess.run([cc, *flags, str(c_file), "-o", str(so), "-lm"], check=True,
                                capture_output=True, text=True)
                 os.replace(so, lib)  # atomic: a concurrent process loads a whole library
+            compiles += 1
         except (OSError, subprocess.CalledProcessError) as e:
             detail = getattr(e, "stderr", "") or str(e)
             warnings.warn(f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs "
@@ -52,4 +81,4 @@ def compiled(ca: Any, funcs: list) -> list:
     return [ca.external(f.name(), str(lib)) for f in funcs]
 
 
-__all__ = ["cache_dir", "compiled"]
+__all__ = ["cache_dir", "compiled", "compiler", "compiles", "default_on"]

@@ -155,8 +155,9 @@ def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
         opts: dict[str, Any] = {
             **common, "structure_detection": "auto", "debug": False,
             "equality": [bool(lo == hi) for lo, hi in zip(lbg, ubg)],
-            "fatrop": {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol,
-                       "mu_init": 1e-2, "warm_start_init_point": True},
+            # the options fatrop's C interface knows (CasADi 3.8 rejects any other, e.g.
+            # IPOPT's warm_start_init_point): it starts from the given primal guess as it is
+            "fatrop": {"print_level": 0, "max_iter": s.max_iter, "tol": s.tol, "mu_init": 1e-2},
         }
     elif s.solver.startswith("sqp_"):
         plugin, opts = "sqpmethod", {**common, **_sqp_options(s)}

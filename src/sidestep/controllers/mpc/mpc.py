@@ -47,7 +47,7 @@ from ...dynamics import SingleIntegrator
 from ...errors import require
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
-from . import ddp, ipopt, plans
+from . import codegen, ddp, ipopt, plans
 from .obstacles import disc_obstacles, polygon_obstacles, slots
 from .problem import OcpParameters, OcpShape, OcpWeights, SolveResult
 
@@ -112,9 +112,11 @@ class MPCParams(Spec):
                             "N·h·v_max toward the goal", ge=0)
     max_iter: int = param(100, "solver iteration limit", gt=0)
     tol: float = param(1e-6, "solver tolerance", gt=0)
-    jit: bool = param(False, "ddp: compile its generated functions with the C compiler ($CC, cc or "
-                      "gcc, -O1), once per problem shape, cached in ~/.cache/sidestep; several "
-                      "seconds the first time, about 4x faster solves after")
+    jit: bool | None = param(
+        None, "ddp: compile its generated functions with the C compiler ($CC, cc or gcc, -O1), "
+        "once per problem shape, cached in ~/.cache/sidestep (10-30 s the first time, several "
+        "times faster solves after); None: wherever a compiler is found (SIDESTEP_JIT=0: never), "
+        "interpreted otherwise; true: compile, warn where it cannot; false: interpreted")
 
 
 @params_model
@@ -210,8 +212,17 @@ class MPC(Controller):
         M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
         shape = OcpShape(p.horizon, p.step, M, self.model, p.integrator, self.formulation, solver,
                          p.max_iter, p.tol, p.substeps, p.max_polygons if p.obstacles == "map" else 0,
-                         p.max_edges, jit=p.jit and solver == "ddp")
+                         p.max_edges, jit=solver == "ddp" and self._jit())
         return ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
+
+    def _jit(self) -> bool:
+        """Whether ddp compiles: ``jit``, or where it is None whether a compiler is found
+        (looked up once per controller)."""
+        if self.params.jit is not None:
+            return self.params.jit
+        if getattr(self, "_jit_default", None) is None:
+            self._jit_default = codegen.default_on()
+        return self._jit_default
 
     def _weights(self, v_max: float) -> OcpWeights:
         p = self.params
