@@ -3,12 +3,18 @@ shifted previous plan and multipliers) beside a cold start (a fresh straight-lin
 duals) of the same problems, N = 6 (h = 0.4 s) and N = 20 (h = 0.12 s). Targets on one core:
 ≤ 2 ms at N = 6, ≤ 4 ms at N = 20 (warm median).
 
-    PYTHONPATH=src python benchmarks/bench_mpc.py [--steps 80] [--quick]
+    PYTHONPATH=src python benchmarks/bench_mpc.py [--steps 80] [--quick] [--json FILE]
+
+Besides the wall-clock medians, each call's CPU time (the thread's) is taken: on a loaded
+machine a call that is preempted counts its wait in the wall clock only, so the ratio of the
+CPU medians, ``vs ipopt (cpu)``, is the steadier figure. Target of ``ddp`` with the defaults:
+at least 20x IPOPT (default options) at N = 20.
 
 The problems are the closed loop of ``forest`` seed 0: the run is recorded once and every step's
 observation is solved again by every variant. Variants: IPOPT with the options used before the
-warm-start tuning (the baseline), ``ddp`` (Newton by a Riccati recursion, the generated
-functions interpreted by CasADi's virtual machine, and compiled: ``jit``; each variant runs the
+warm-start tuning (the baseline), ``ddp`` (Newton by a Riccati recursion) with its generated
+functions interpreted by CasADi's virtual machine (``jit: false``) and with the defaults a user
+gets (compiled where a C compiler is found, the library cached on disk; each variant runs the
 problems once before the timed pass, so that compiling and building are not timed), IPOPT as
 configured by default, IPOPT at tol 1e-4, fatrop (structure detected), and CasADi's
 ``sqpmethod`` on its QP solvers qrqp, OSQP and qpOASES (exact Hessian, regularised; at most 30
@@ -59,8 +65,8 @@ PREVIOUS_IPOPT = (("mu_init", 1e-2), ("acceptable_tol", 1e-4), ("acceptable_iter
                   ("warm_start_slack_bound_push", 1e-3))
 VARIANTS = (  # name, controller parameters, solver option overrides
     ("ipopt, previous options", {"solver": "ipopt"}, PREVIOUS_IPOPT),
-    ("ddp", {"solver": "ddp"}, ()),
-    ("ddp, jit", {"solver": "ddp", "jit": True}, ()),
+    ("ddp, interpreted", {"solver": "ddp", "jit": False}, ()),
+    ("ddp", {"solver": "ddp"}, ()),  # the defaults: compiled where a C compiler is found
     ("ipopt", {"solver": "ipopt"}, ()),
     ("ipopt, tol 1e-4", {"solver": "ipopt", "tol": 1e-4}, ()),
     ("fatrop", {"solver": "fatrop"}, ()),
@@ -80,15 +86,17 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
     for o in obs_list:  # builds the solvers (ddp: one per number of disc slots in use)
         c.compute(o)
     c.reset(obs_list[0].goal, robot)
-    times, failures, iters = [], 0, 0
+    times, cpu, failures, iters = [], [], 0, 0
     for o in obs_list:
         if not warm:
             c._plan_u, c._lam = None, None  # a cold start: no previous plan, no duals
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         c.compute(o)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
         failures += not c.info.success
         iters += c.info.iterations
+    measure.cpu = np.array(cpu) * 1e3  # type: ignore[attr-defined]
     return np.array(times) * 1e3, failures, iters / len(obs_list)
 
 
@@ -129,11 +137,33 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
     return row
 
 
+def write_json(path: str, ddp20: dict, ipopt20: dict, wall: float, cpu: float, steps: int) -> None:
+    import json
+    import platform
+    from datetime import datetime, timezone
+    from pathlib import Path
+
+    out = {
+        "name": "mpc warm solve, N = 20: ddp (defaults) vs IPOPT", "unit": "ms",
+        "figure": ddp20["warm median ms"], "baseline": ipopt20["warm median ms"], "ratio": wall,
+        "figure_cpu": ddp20["warm cpu median ms"], "baseline_cpu": ipopt20["warm cpu median ms"],
+        "ratio_cpu": cpu, "target": "ratio >= 20", "met": min(wall, cpu) >= 20,
+        "compiled": bool(make("mpc", solver="ddp")._jit()),
+        "command": f"PYTHONPATH=src python benchmarks/bench_mpc.py --steps {steps} --only ipopt ddp "
+                   "--json benchmarks/results/mpc.json",
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(), "machine": platform.machine(),
+    }
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(out, indent=2) + "\n")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=80)
     ap.add_argument("--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only")
     ap.add_argument("--only", nargs="*", default=None, help="these variants only (by name)")
+    ap.add_argument("--json", default=None, help="write ddp's N = 20 ratio to IPOPT to this file")
     a = ap.parse_args()
     obs_list, robot = observations(a.steps)
     stdout = os.dup(1)
@@ -147,21 +177,41 @@ def main() -> None:
         for name, params, options in variants:
             prm = {"horizon": n, "step": step, **params}
             warm, fw, it = measure(obs_list, robot, prm, options, True)
+            cpu = measure.cpu  # type: ignore[attr-defined]
             cold, fc, _ = measure(obs_list, robot, prm, options, False)
             base = np.median(warm) if base is None else base
             target = 2.0 if n == 6 else 4.0
             rows.append({
                 "N": n, "solver": name,
                 "warm median ms": float(np.median(warm)), "warm p95 ms": float(np.percentile(warm, 95)),
+                "warm cpu median ms": float(np.median(cpu)),
                 "cold median ms": float(np.median(cold)), "failures warm/cold": f"{fw}/{fc}",
                 "iterations warm": it, "vs previous": f"{base / np.median(warm):.2f}x",
                 "target ms": target, "meets": bool(np.median(warm) <= target and fw == 0),
             })
+        ref = next((r for r in rows if r["N"] == n and r["solver"] == "ipopt"), None)
+        for r in rows:
+            if r["N"] == n and ref is not None:
+                r["vs ipopt"] = f"{ref['warm median ms'] / r['warm median ms']:.1f}x"
+                r["vs ipopt (cpu)"] = f"{ref['warm cpu median ms'] / r['warm cpu median ms']:.1f}x"
     sys.stdout.flush()
     os.dup2(stdout, 1)
     print(f"potential-field MPC, {len(obs_list)} closed-loop problems of forest seed 0 "
           "(per call, incl. setup; one core)")
     print(format_table(rows))
+    ddp20 = next((r for r in rows if r["N"] == 20 and r["solver"] == "ddp"), None)
+    ipopt20 = next((r for r in rows if r["N"] == 20 and r["solver"] == "ipopt"), None)
+    if ddp20 and ipopt20:
+        wall = ipopt20["warm median ms"] / ddp20["warm median ms"]
+        cpu = ipopt20["warm cpu median ms"] / ddp20["warm cpu median ms"]
+        print(f"\nN = 20, ddp with the defaults (compiled: {make('mpc', solver='ddp')._jit()}): "
+              f"{ddp20['warm median ms']:.2f} ms vs IPOPT {ipopt20['warm median ms']:.2f} ms, "
+              f"{wall:.1f}x (CPU time {cpu:.1f}x); target >= 20x: {'met' if min(wall, cpu) >= 20 else 'NOT met'}; "
+              f"load average {os.getloadavg()[0]:.2f}")
+        if a.json:
+            write_json(a.json, ddp20, ipopt20, wall, cpu, len(obs_list))
+    if a.quick or a.only:
+        return
     print("\nIPOPT (default) per call, the same warm-started problems: setup vs iterations")
     print(format_table([anatomy(obs_list, robot, n, step) for n, step in ((6, 0.4), (20, 0.12))]))
 

@@ -186,17 +186,20 @@ def _digest(path: Path) -> str:
 
 
 def barn_params(controller: str, params: Mapping[str, Any]) -> dict[str, Any]:
-    """On BARN the robot has only its lidar: a controller with a ``sensing`` choice that
-    offers ``scan`` uses it unless told otherwise (``potential_field`` would otherwise read a
-    proximity sensor that sees every cylinder, through walls)."""
+    """On BARN the robot has only its lidar: a controller with a ``sensing`` (or, as the MPCs,
+    ``obstacles``) choice that offers ``scan`` uses it unless told otherwise
+    (``potential_field`` would otherwise read a proximity sensor that sees every cylinder,
+    through walls; the MPCs would find no proximity sensor at all)."""
     p = dict(params)
     cls = controller_class(controller)
-    if "sensing" in cls.Params.__pydantic_fields__ and "sensing" not in p:
-        try:
-            validate_params(cls, {**p, "sensing": "scan"})
-        except ParameterError:
-            return p
-        p["sensing"] = "scan"
+    for key in ("sensing", "obstacles"):
+        if key in cls.Params.__pydantic_fields__ and key not in p:
+            try:
+                validate_params(cls, {**p, key: "scan"})
+            except ParameterError:
+                continue
+            p[key] = "scan"
+            break
     return p
 
 
