@@ -12,8 +12,8 @@ Records (``OUT/runs.jsonl``, one JSON line per episode): ``id`` (a hash of every
 defines the run), ``suite``, ``scenario``, ``controller``, ``params`` (every parameter, defaults
 included), ``seed``, ``status``, ``reason``, the episode metrics of
 :func:`sidestep.metrics.episode_metrics`, on BARN ``world_id``, ``optimal_time``, ``score_k2``
-and ``score_k4``, the ``path`` (at most 200 points, mm precision) for the trajectory figures, and ``wall_s``, the
-run's wall-clock time (s).
+and ``score_k4``, the ``path`` (at most 200 points, mm precision) for the trajectory figures, and ``wall_s`` and
+``cpu_s``, the run's wall-clock time and its process's CPU time (s).
 The same command gives the same records, controller timings aside
 (:data:`~sidestep.bench.suites.TIMING_KEYS`).
 """

@@ -83,10 +83,10 @@ def execute(task: Task) -> list[dict[str, Any]]:
     from ..barn import score
 
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim, extra = simulator(task)
         episodes = sim.run()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     except Exception as e:  # noqa: BLE001 - any failure of one run is recorded, not raised
         tb = traceback.extract_tb(e.__traceback__)
         where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
@@ -100,7 +100,7 @@ def execute(task: Task) -> list[dict[str, Any]]:
         m = ep.metrics()
         rec = {**_base(task), "agent": ep.agent, "agent_index": i, "n_agents": len(episodes),
                "params": ep.params, **m, "goal": ep.goal, "goal_tolerance": ep.goal_tolerance,
-               "wall_s": wall}
+               "wall_s": wall, "cpu_s": cpu}
         if task.suite == "barn":
             ot = extra["optimal_time"]
             rec.update(extra, score_k2=score(ep.reached, m["time_to_goal"], ot, 2),

@@ -32,7 +32,8 @@ from ..sim import SimConfig
 SUITES = ("builtin", "forest", "barn")
 DEFAULT_BARN = Path("..") / "shared" / "data" / "barn" / "barn_train.npz"
 BARN_ENV = "SIDESTEP_BARN"
-TIMING_KEYS = ("compute_ms_median", "compute_ms_p95", "wall_s")  # wall_s: the whole run (s)
+# wall_s, cpu_s: the whole run, wall-clock and CPU time of its process (s)
+TIMING_KEYS = ("compute_ms_median", "compute_ms_p95", "wall_s", "cpu_s")
 MAX_PATH_POINTS = 200
 
 
