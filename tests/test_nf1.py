@@ -118,3 +118,18 @@ def test_global_dwa_drives_the_same_path_with_the_incremental_and_the_whole_wave
     assert inc.updates == full.updates
     assert inc.planner.repaired > 0 and full.planner.repaired == 0
     assert np.array_equal(inc.nav.values, full.nav.values)
+
+
+@settings(max_examples=100, deadline=None)
+@given(grids(), st.integers(0, 2**32 - 1))
+def test_the_compiled_astar_finds_the_python_path(case, seed):
+    from sidestep.planning import astar
+
+    grid, goal = case
+    rng = np.random.default_rng(seed)
+    h, w = grid.shape
+    start = np.array(grid.origin) + rng.uniform(0, 1, 2) * [w * 0.1, h * 0.1]
+    a, b = astar(grid, start, goal, "numba"), astar(grid, start, goal, "python")
+    assert (a is None) == (b is None)
+    if a is not None:
+        assert np.array_equal(a, b)

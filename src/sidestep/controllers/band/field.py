@@ -58,9 +58,9 @@ class BandField:
     def update_scan(self, scan: Scan | None, pose: np.ndarray, shadow_depth: float, rho_max: float,
                     body_radius: float) -> None:
         """Rasterise the scan returns that the map does not explain — each spread over its beam's
-        sector, with the shadow behind it — into a window around the robot, wide enough for a
-        bubble of ``rho_max`` around a body of ``body_radius`` beyond the scan's range, and take
-        its signed distance transform: the live part of D."""
+        sector, with the shadow behind it — into a window around them, wide enough for a bubble
+        of ``rho_max`` around a body of ``body_radius`` beyond them, and take its signed distance
+        transform: the live part of D, exact wherever it is below rho_max + body_radius."""
         grid = self.grid
         res = grid.resolution
         self.hits = np.zeros((0, 2))
@@ -90,10 +90,20 @@ class BandField:
         h, w = grid.shape
         r0, c0 = max(0, rc[0] - half), max(0, rc[1] - half)
         r1, c1 = min(h, rc[0] + half + 1), min(w, rc[1] + half + 1)
+        ok = (cells[:, 0] >= r0) & (cells[:, 0] < r1) & (cells[:, 1] >= c0) & (cells[:, 1] < c1)
+        if not ok.any():
+            return
+        cells = cells[ok]
+        # the transform is taken over the marked cells' bounding box grown by m cells: every
+        # value inside is the one over the whole window (the nearest marked cell lies in the box)
+        # and every value left out is at least (m + 1)·res − slack ≥ rho_max + body_radius,
+        # beyond what a bubble (capped at rho_max) reads
+        m = int(np.ceil((rho_max + body_radius + self.slack) / res)) + 2
+        lo, hi = cells.min(axis=0), cells.max(axis=0)
+        r0, c0 = max(r0, lo[0] - m), max(c0, lo[1] - m)
+        r1, c1 = min(r1, hi[0] + m + 1), min(c1, hi[1] + m + 1)
         occ = np.zeros((r1 - r0, c1 - c0), dtype=bool)
-        cells = cells - [r0, c0]
-        ok = (cells[:, 0] >= 0) & (cells[:, 0] < r1 - r0) & (cells[:, 1] >= 0) & (cells[:, 1] < c1 - c0)
-        occ[cells[ok, 0], cells[ok, 1]] = True
+        occ[cells[:, 0] - r0, cells[:, 1] - c0] = True
         window = OccupancyGrid(occ, res)
         self._scan_occ = occ
         self._window = (r0, c0, r1, c1)
