@@ -1,0 +1,87 @@
+"""The whole BARN training suite with every controller (``sidestep bench barn -c all``),
+extrapolated from a sample of its worlds: each controller's mean CPU time per world (the run's
+process time, ``cpu_s`` of the records, which a shared machine's waits do not inflate) times
+the suite's worlds, over the worker processes (one per core). Target: at most 30 minutes.
+
+    PYTHONPATH=src python benchmarks/bench_barn_suite.py [--worlds 1,31,...] [--from DIR]
+        [--json benchmarks/results/barn_suite.json]
+
+Without ``--from`` the sample is run first, one run at a time (``--jobs 1``), into ``--out``;
+with it, the records already in DIR/runs.jsonl are read. The figure leaves out what a pool
+adds (process start, imports, loading compiled kernels once per worker) and assumes the cores
+are otherwise idle: it is an extrapolation, said as one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+from collections import defaultdict
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+SAMPLE = "1,31,61,91,121,151,181,211,241,271"  # every 25th world of barn_train.npz
+TARGET_MIN = 30.0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--worlds", default=SAMPLE, help="BARN world ids of the sample")
+    ap.add_argument("--from", dest="src", default=None, help="read DIR/runs.jsonl instead of running")
+    ap.add_argument("--out", default="bench-barn-sample", help="where the sample is run")
+    ap.add_argument("--data", default=None, help="BARN .npz file")
+    ap.add_argument("--suite-worlds", type=int, default=250, help="worlds in the whole suite")
+    ap.add_argument("--cores", type=int, default=os.cpu_count() or 1, help="worker processes")
+    ap.add_argument("--json", default=None, help="write the figures to this JSON file")
+    a = ap.parse_args()
+    src = Path(a.src or a.out)
+    if a.src is None:
+        cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", "all", "--worlds", a.worlds,
+               "--jobs", "1", "--no-plots", "-q", "-o", str(src)] + (["--data", a.data] if a.data else [])
+        subprocess.run(cmd, check=True)
+    recs = [json.loads(line) for line in (src / "runs.jsonl").read_text().splitlines() if line.strip()]
+    by: dict[str, list[dict]] = defaultdict(list)
+    for r in recs:
+        by[r["controller"]].append(r)
+    rows, total = [], 0.0
+    for c, rs in sorted(by.items(), key=lambda kv: -np.mean([r.get("cpu_s", 0.0) for r in kv[1]])):
+        cpu = np.array([r.get("cpu_s", np.nan) for r in rs], dtype=float)
+        wall = np.array([r.get("wall_s", np.nan) for r in rs], dtype=float)
+        per_world = float(np.nanmean(cpu))
+        total += per_world
+        rows.append((c, len(rs), per_world, float(np.nanmax(cpu)), float(np.nanmean(wall)),
+                     per_world * a.suite_worlds / 60, sum(r["status"] == "error" for r in rs)))
+    print(f"BARN sample: {len(recs)} runs from {src}/runs.jsonl; load average "
+          f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(f"{'controller':16s} {'runs':>4s} {'cpu s/world':>11s} {'max':>6s} {'wall s':>7s} "
+          f"{'suite cpu min':>13s} {'errors':>6s}")
+    for c, n, m, mx, w, suite, err in rows:
+        print(f"{c:16s} {n:4d} {m:11.2f} {mx:6.1f} {w:7.1f} {suite:13.1f} {err:6d}")
+    minutes = total * a.suite_worlds / a.cores / 60
+    print(f"\nall controllers: {total:.1f} CPU s per world; {a.suite_worlds} worlds on {a.cores} "
+          f"workers: {minutes:.1f} min (extrapolated), target <= {TARGET_MIN:.0f} min: "
+          f"{'met' if minutes <= TARGET_MIN else 'NOT met'} ({TARGET_MIN / minutes:.2f}x margin)")
+    if a.json:
+        out = {
+            "name": "BARN training suite, every controller (extrapolated)", "unit": "min",
+            "figure": minutes, "baseline": TARGET_MIN, "ratio": TARGET_MIN / minutes,
+            "baseline_what": "the target (30 min)", "cpu_s_per_world": total,
+            "per_controller_cpu_s": {r[0]: r[2] for r in rows}, "sample_worlds": a.worlds,
+            "cores": a.cores, "met": minutes <= TARGET_MIN,
+            "command": "PYTHONPATH=src python benchmarks/bench_barn_suite.py --json "
+                       "benchmarks/results/barn_suite.json",
+            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(), "machine": platform.machine(),
+        }
+        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.json).write_text(json.dumps(out, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
