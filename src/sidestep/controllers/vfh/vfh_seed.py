@@ -33,7 +33,54 @@ from .vfh import HistogramInfo
 
 def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float) -> np.ndarray:
     """D(α_i): distance along each direction ``angles`` (robot frame) to the first return of
-    ``points`` (M, 2, robot frame) inflated to discs of radius ``r_s``, capped at ``max_range``."""
+    ``points`` (M, 2, robot frame) inflated to discs of radius ``r_s``, capped at ``max_range``.
+
+    Only the (direction, return) pairs that can touch are evaluated: a return at distance
+    d ≥ 1.5 r_s (> √2 r_s) meets a direction only ahead of it (s > 0) and within
+    asin(r_s / d) of its bearing, so each such return is tested against the directions of that
+    interval alone (padded by 1e-9 rad); a closer one against every direction."""
+    n = len(angles)
+    if len(points) == 0 or n == 0:
+        return np.full(n, max_range)
+    u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    d = np.hypot(points[:, 0], points[:, 1])
+    near = d < 1.5 * r_s
+    order = np.argsort(angles, kind="stable")
+    srt = angles[order]
+    far = np.flatnonzero(~near)
+    phi = np.arctan2(points[far, 1], points[far, 0])
+    half = np.arcsin(np.minimum(r_s / d[far], 1.0)) + 1e-9
+    beams, pts = [], []
+    for k in (-1.0, 0.0, 1.0):  # the interval and its copies a turn either way (the ±π seam)
+        i0 = np.searchsorted(srt, phi + 2 * np.pi * k - half, "left")
+        i1 = np.searchsorted(srt, phi + 2 * np.pi * k + half, "right")
+        cnt = np.maximum(i1 - i0, 0)
+        if cnt.sum():
+            j = np.repeat(far, cnt)
+            start = np.repeat(i0 - np.concatenate([[0], np.cumsum(cnt)[:-1]]), cnt)
+            beams.append(order[start + np.arange(int(cnt.sum()))])
+            pts.append(j)
+    close = np.flatnonzero(near)
+    if len(close):
+        beams.append(np.tile(np.arange(n), len(close)))
+        pts.append(np.repeat(close, n))
+    out = np.full(n, max_range)
+    if not beams:
+        return out
+    bi, pj = np.concatenate(beams), np.concatenate(pts)
+    ub, q = u[bi], points[pj]
+    s = ub[:, 0] * q[:, 0] + ub[:, 1] * q[:, 1]
+    e = np.abs(ub[:, 0] * q[:, 1] - ub[:, 1] * q[:, 0])
+    contact = s - np.sqrt(np.maximum(r_s * r_s - e * e, 0.0))
+    ahead = (e < r_s) & (s + r_s > 0)
+    contact = np.where(ahead, np.maximum(contact, 0.0), np.inf)
+    np.minimum.at(out, bi, contact)
+    return out
+
+
+def free_distance_dense(angles: np.ndarray, points: np.ndarray, r_s: float,
+                        max_range: float) -> np.ndarray:
+    """:func:`free_distance` over every (direction, return) pair (the reference)."""
     u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     if len(points) == 0:
         return np.full(len(angles), max_range)
