@@ -21,7 +21,7 @@ import platform
 import subprocess
 import sys
 from collections import defaultdict
-from datetime import datetime, timezone
+from datetime import datetime, timezone, UTC
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +76,7 @@ def main() -> None:
             "cores": a.cores, "met": minutes <= TARGET_MIN,
             "command": "PYTHONPATH=src python benchmarks/bench_barn_suite.py --json "
                        "benchmarks/results/barn_suite.json",
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "date": datetime.now(UTC).isoformat(timespec="seconds"),
             "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(), "machine": platform.machine(),
         }
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)

@@ -19,7 +19,7 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone
+from datetime import datetime, timezone, UTC
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,7 @@ def episode(path: str, index: int, mode: str, steps: int) -> tuple[np.ndarray, n
     update = planner.update
     updates: list[float] = []
 
-    def timed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+    def timed(*args: object, **kwargs: object) -> object:
         t0 = time.perf_counter()
         out = update(*args, **kwargs)
         updates.append(time.perf_counter() - t0)
@@ -108,7 +108,7 @@ def main() -> None:
             "same_paths": all(r["same path"] == "yes" for r in rows), "worlds": worlds,
             "command": f"PYTHONPATH=src python benchmarks/bench_nf1.py --worlds {a.worlds} "
                        f"--steps {a.steps}",
-            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "date": datetime.now(UTC).isoformat(timespec="seconds"),
             "loadavg": list(load), "cpus": os.cpu_count(), "machine": platform.machine(),
         }
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)

@@ -9,8 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sidestep
-from sidestep.planning import (IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within,
-                               configuration_space, nf1)
+from sidestep.planning import (
+    IncrementalNF1,
+    NavigationFunction,
+    OccupancyGrid,
+    cells_within,
+    configuration_space,
+    nf1,
+)
 
 pytest.importorskip("numba")
 
