@@ -21,7 +21,7 @@ import platform
 import subprocess
 import sys
 from collections import defaultdict
-from datetime import datetime, timezone, UTC
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np

@@ -19,7 +19,7 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone, UTC
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
