@@ -34,7 +34,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--worlds", default=SAMPLE, help="BARN world ids of the sample")
     ap.add_argument("--from", dest="src", default=None, help="read DIR/runs.jsonl instead of running")
-    ap.add_argument("--out", default="bench-barn-sample", help="where the sample is run")
+    ap.add_argument("--out", default="bench-results/barn-sample", help="where the sample is run")
     ap.add_argument("--data", default=None, help="BARN .npz file")
     ap.add_argument("--suite-worlds", type=int, default=250, help="worlds in the whole suite")
     ap.add_argument("--cores", type=int, default=os.cpu_count() or 1, help="worker processes")
