@@ -218,6 +218,9 @@ def build_parser() -> argparse.ArgumentParser:
             raise
     else:
         add_cli(sub)
+    from .tune import add_cli as add_tune
+
+    add_tune(sub)
     return p
 
 

@@ -83,6 +83,10 @@ class Spec:
         return value
 
 
+TUNE_KEY = "x-tune"
+"""The JSON Schema key of a tunable parameter's search range (``{low, high, log}``)."""
+
+
 def _numeric(tp: Any) -> str | None:
     """'float' or 'int' when every non-None alternative of ``tp`` is that number type."""
     origin = typing.get_origin(tp)
@@ -98,10 +102,20 @@ def _numeric(tp: Any) -> str | None:
 
 def param(default: Any, doc: str, *, gt: float | None = None, ge: float | None = None,
           lt: float | None = None, le: float | None = None, min_length: int | None = None,
-          max_length: int | None = None, allow_inf: bool = False, **extra: Any) -> Any:
+          max_length: int | None = None, allow_inf: bool = False,
+          tune: tuple[float, float] | None = None, log: bool = False, **extra: Any) -> Any:
     """A field with a one-line ``doc`` (unit included, e.g. "distance of influence ρ_0 (m)"),
-    its bounds, and whether ±inf is allowed."""
+    its bounds, and whether ±inf is allowed.
+
+    ``tune=(low, high)`` marks the parameter tunable: the default search range of
+    ``sidestep tune`` (inside the bounds), sampled on a log scale with ``log=True``; it is kept
+    in the JSON Schema as ``x-tune`` and read back by :func:`fields_of`."""
     kw: dict[str, Any] = {"description": doc}
+    if tune is not None:
+        low, high = tune
+        if not low < high or (log and low <= 0):
+            raise ValueError(f"param {doc!r}: tune range {tune} must be low < high (> 0 with log)")
+        extra = {**extra, TUNE_KEY: {"low": low, "high": high, "log": bool(log)}}
     if isinstance(default, (list, dict, set)):
         kw["default_factory"] = lambda d=default: type(d)(d)
     else:
@@ -213,6 +227,15 @@ class FieldDoc:
     default: Any
     doc: str
     bounds: str
+    tune: tuple[float, float] | None = None  # the default search range of ``sidestep tune``
+    log: bool = False  # that range is sampled on a log scale
+
+
+def tune_range(f: Any) -> tuple[tuple[float, float] | None, bool]:
+    """The ``(low, high)`` search range and log flag of pydantic field ``f`` (None: not tunable)."""
+    extra = f.json_schema_extra if isinstance(f.json_schema_extra, dict) else {}
+    t = extra.get(TUNE_KEY)
+    return ((t["low"], t["high"]), bool(t["log"])) if t else (None, False)
 
 
 def _type_text(tp: Any) -> str:
@@ -237,7 +260,7 @@ def fields_of(cls: type) -> list[FieldDoc]:
                 if v is not None:
                     bounds.append(f"{sym} {v:g}" if isinstance(v, (int, float)) else f"{sym} {v}")
         out.append(FieldDoc(name, _type_text(f.annotation), default, f.description or "",
-                            ", ".join(bounds)))
+                            ", ".join(bounds), *tune_range(f)))
     return out
 
 
@@ -388,7 +411,7 @@ def overrides_from(sets: Sequence[str] | None, params_file: str | None) -> Overr
 
 
 __all__ = [
-    "CONFIG", "FieldDoc", "Invalid", "Overrides", "Spec", "as_dict", "dumps_schema", "fields_of",
+    "CONFIG", "FieldDoc", "TUNE_KEY", "Invalid", "Overrides", "Spec", "as_dict", "dumps_schema", "fields_of",
     "json_schema", "load_yaml", "override", "param", "params_model", "parse_overrides",
-    "parse_value", "read_overrides", "overrides_from", "validate",
+    "parse_value", "read_overrides", "overrides_from", "tune_range", "validate",
 ]

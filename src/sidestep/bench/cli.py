@@ -31,15 +31,8 @@ def add_parser(sub: Any) -> None:
                         "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
     b.add_argument("--params", "-p", metavar="FILE",
                    help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
-    b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
-    b.add_argument("--seed-start", type=int, default=0, metavar="S",
-                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
+    add_world_options(b)
     b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
-    b.add_argument("--data", metavar="FILE",
-                   help="BARN .npz file (default ../shared/data/barn/barn_train.npz, then $SIDESTEP_BARN)")
-    b.add_argument("--worlds", metavar="IDS", help="BARN world ids to run, e.g. 1,5,10-20 (default all)")
-    b.add_argument("--density", default="0.15",
-                   help="forest densities in discs per m², comma-separated (default 0.15)")
     b.add_argument("--jobs", "-j", type=int, help="worker processes (default: every core; 1: in this process)")
     b.add_argument("--cluster", metavar="ADDRESS",
                    help="run on the Dask distributed scheduler at ADDRESS (e.g. tcp://10.0.0.5:8786)")
@@ -50,6 +43,37 @@ def add_parser(sub: Any) -> None:
     b.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no table")
     b.set_defaults(func=cmd_bench)
+
+
+def add_world_options(b: argparse.ArgumentParser) -> None:
+    """The options that choose worlds and seeds (``sidestep bench`` and ``sidestep tune``)."""
+    b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
+    b.add_argument("--seed-start", type=int, default=0, metavar="S",
+                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
+    b.add_argument("--data", metavar="FILE",
+                   help="BARN .npz file (default ../shared/data/barn/barn_train.npz, then $SIDESTEP_BARN)")
+    b.add_argument("--worlds", metavar="IDS", help="BARN world ids to run, e.g. 1,5,10-20 (default all)")
+    b.add_argument("--density", default="0.15",
+                   help="forest densities in discs per m², comma-separated (default 0.15)")
+
+
+def plan_worlds(args: argparse.Namespace, controllers: list[str], settings: Any) -> Any:
+    """The plan of the world options of ``args`` (:func:`add_world_options`), checked."""
+    from . import parse_worlds, plan
+
+    if args.seeds is not None and args.seeds < 1:
+        raise ParameterError("--seeds must be at least 1")
+    if args.seed_start < 0:
+        raise ParameterError("--seed-start must be at least 0")
+    p = plan(args.suites, controllers, settings, args.seeds, args.data,
+             parse_worlds(args.worlds), _densities(args.density))
+    if args.seed_start:
+        p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
+    for name, msg in p.problems:
+        print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
+    if not p.tasks:
+        raise SidestepError("nothing to run: no scenario of the suites could be loaded")
+    return p
 
 
 def _densities(text: str) -> list[float]:
@@ -64,29 +88,18 @@ def _densities(text: str) -> list[float]:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from ..metrics import format_table
-    from . import parse_controllers, parse_settings, parse_worlds, plan, report, run
+    from . import parse_controllers, parse_settings, report, run
     from .summary import SHORT
 
     if args.jobs is not None and args.jobs < 1:
         raise ParameterError("--jobs must be at least 1")
-    if args.seeds is not None and args.seeds < 1:
-        raise ParameterError("--seeds must be at least 1")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
-    if args.seed_start < 0:
-        raise ParameterError("--seed-start must be at least 0")
     controllers = parse_controllers(args.controllers)
     settings = parse_settings(args.set, controllers, args.params)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
-    p = plan(args.suites, controllers, settings, args.seeds, args.data,
-             parse_worlds(args.worlds), _densities(args.density))
-    if args.seed_start:
-        p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
-    for name, msg in p.problems:
-        print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
-    if not p.tasks:
-        raise SidestepError("nothing to run: no scenario of the suites could be loaded")
+    p = plan_worlds(args, controllers, settings)
     worlds = [w.strip() for w in args.plot_worlds.split(",")] if args.plot_worlds else None
     unknown = sorted(set(worlds or ()) - {t.scenario for t in p.tasks})
     if unknown:

@@ -59,11 +59,14 @@ class PotentialFieldInfo:
 
 @params_model
 class PotentialFieldParams(Spec):
-    k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", gt=0)
-    k_rep: float = param(0.5, "repulsive gain k_rep (m³/s²)", gt=0)
-    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0)
-    k_v: float = param(1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", gt=0)
-    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", gt=0)
+    k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", gt=0,
+                         tune=(0.1, 5.0), log=True)
+    k_rep: float = param(0.5, "repulsive gain k_rep (m³/s²)", gt=0, tune=(0.02, 5.0), log=True)
+    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0, tune=(0.3, 3.0))
+    k_v: float = param(1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", gt=0, tune=(0.2, 5.0),
+                       log=True)
+    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", gt=0,
+                           tune=(0.5, 8.0), log=True)
     heading_gate: bool = param(
         True,
         "scale v by max(0, cos θ_err) so a unicycle never drives away from −∇U while it turns "

@@ -67,20 +67,26 @@ class MPPIParams(Spec):
     samples: int = param(2000, "K: sampled input sequences per step", gt=0)
     time_steps: int = param(56, "T: steps of each rollout", gt=0)
     model_dt: float = param(0.05, "rollout step (s)", gt=0)
-    temperature: float = param(0.3, "λ of the softmin weights", gt=0)
+    temperature: float = param(0.3, "λ of the softmin weights", gt=0, tune=(0.05, 2.0),
+                               log=True)
     gamma: float = param(0.015, "γ: weight of the path-integral control cost ūᵀΣ⁻¹ε", ge=0)
     std: tuple[float, float] = param((0.2, 0.4), "σ_v (m/s), σ_ω (rad/s) of the sampling noise")
-    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0)
-    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0)
+    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0,
+                               tune=(5.0, 150.0), log=True)
+    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0,
+                                   tune=(5.0, 150.0), log=True)
     goal_cost: Literal["navigation", "euclidean"] = param(
         "navigation", "'navigation': cost-to-go (m) on the remembered occupancy grid; 'euclidean': ‖x − x_t‖"
     )
-    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", ge=0)
-    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0)
-    rho_0: float = param(0.4, "distance of influence ρ_0 (m)", gt=0)
+    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", ge=0,
+                                   tune=(0.1, 10.0), log=True)
+    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0,
+                         tune=(0.01, 0.5), log=True)
+    rho_0: float = param(0.4, "distance of influence ρ_0 (m)", gt=0, tune=(0.2, 1.0))
     collision_cost: float = param(1000.0, "w_c: cost of every rollout step inside an obstacle", ge=0)
     effort_weight: float = param(0.01, "w_e of ‖u‖²", ge=0)
-    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", ge=0)
+    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", ge=0,
+                                 tune=(0.001, 0.2), log=True)
     resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", gt=0)
     plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", gt=0)
     replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "

@@ -62,13 +62,16 @@ class GridParams(Spec):
     increment: float = param(3.0, "certainty added to the cell of a return", gt=0)
     decrement: float = param(1.0, "certainty removed from the cells a beam crosses", ge=0)
     c_max: float = param(15.0, "maximum certainty value of a cell", gt=0)
-    window_radius: float = param(1.5, "radius d_max of the active window (m)", gt=0)
+    window_radius: float = param(1.5, "radius d_max of the active window (m)", gt=0,
+                                 tune=(0.8, 3.0))
     sectors: int = param(72, "number n of polar-histogram sectors (α = 360°/n)", ge=1)
     s_max: int = param(18, "sectors above which a valley is wide", ge=1)
-    max_speed: float = param(1.0, "V_max (m/s), also capped by the robot's limit", gt=0)
+    max_speed: float = param(1.0, "V_max (m/s), also capped by the robot's limit", gt=0,
+                             tune=(0.3, 2.0))
     min_speed: float = param(0.05, "V_min (m/s) added after the density and turn reductions",
                              ge=0)
-    k_omega: float = param(3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", gt=0)
+    k_omega: float = param(3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", gt=0,
+                           tune=(1.0, 8.0), log=True)
 
 
 @params_model
@@ -204,14 +207,20 @@ class VFH(_GridController):
 # ---------------------------------------------------------------------------------- VFH+
 @params_model
 class VFHPlusParams(GridParams):
-    safety: float = param(0.1, "safety distance d_s added to the robot radius (m)", ge=0)
+    safety: float = param(0.1, "safety distance d_s added to the robot radius (m)", ge=0,
+                          tune=(0.0, 0.3))
     b: float = param(1.0, "magnitude constant b of m = c²(a − b·d²) (1/m²); a = 1 + b·d_max²",
                      ge=0)
-    tau_low: float = param(200.0, "lower threshold τ_low of the binary histogram", gt=0)
-    tau_high: float = param(400.0, "upper threshold τ_high of the binary histogram", gt=0)
-    mu1: float = param(5.0, "weight μ1 of the deviation from the goal direction", ge=0)
-    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", ge=0)
-    mu3: float = param(2.0, "weight μ3 of the deviation from the previous choice", ge=0)
+    tau_low: float = param(200.0, "lower threshold τ_low of the binary histogram", gt=0,
+                           tune=(50.0, 400.0), log=True)
+    tau_high: float = param(400.0, "upper threshold τ_high of the binary histogram", gt=0,
+                            tune=(400.0, 2000.0), log=True)
+    mu1: float = param(5.0, "weight μ1 of the deviation from the goal direction", ge=0,
+                       tune=(1.0, 10.0))
+    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", ge=0,
+                       tune=(0.0, 5.0))
+    mu3: float = param(2.0, "weight μ3 of the deviation from the previous choice", ge=0,
+                       tune=(0.0, 5.0))
     h_m: float = param(1500.0, "primary density h_m at which the speed drops to V_min", gt=0)
 
     def __post_init__(self) -> None:

@@ -54,18 +54,19 @@ class WindowParams(Spec):
 
     n_v: int = param(20, "samples of v across the window", gt=0)
     n_omega: int = param(40, "samples of ω across the window", gt=0)
-    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0)
+    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0,
+                           tune=(0.5, 4.0))
     sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)",
                          ge=0)
     headway: float = param(0.5, "time (s) of travel kept free beyond the braking distance",
-                           ge=0)
+                           ge=0, tune=(0.0, 1.5))
     safety_margin: float = param(0.02, "added to the robot's radius for collision (m); the "
                                  "scan already sees obstacles grown by the world's margin",
-                                 ge=0)
+                                 ge=0, tune=(0.0, 0.15))
     dist_cap: float | None = param(
         1.0, "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
         "it must exceed the stopping distance at v_max); none: the scan's max range",
-        gt=0,
+        gt=0, tune=(0.5, 4.0),
     )
     track_moving: bool = param(True, "track moving obstacles in the scans and check arcs "
                                "against their predicted positions (Seder & Petrović 2007)")
@@ -78,9 +79,11 @@ class WindowParams(Spec):
 
 @params_model
 class DynamicWindowParams(WindowParams):
-    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0)
-    beta: float = param(1.0, "weight β of the dist term", ge=0)
-    gamma: float = param(0.5, "weight γ of the velocity term", ge=0)
+    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0,
+                         tune=(0.05, 5.0), log=True)
+    beta: float = param(1.0, "weight β of the dist term", ge=0, tune=(0.05, 5.0), log=True)
+    gamma: float = param(0.5, "weight γ of the velocity term", ge=0, tune=(0.05, 5.0),
+                         log=True)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

@@ -49,7 +49,7 @@ class GlobalDynamicWindowParams(DynamicWindowParams):
                                gt=0)
     inflate: float = param(0.0, "cells whose centre lies within the robot's radius + this (m) "
                            "of a scan hit are occupied (the hits already lie on obstacles "
-                           "grown by the world's margin)", ge=0)
+                           "grown by the world's margin)", ge=0, tune=(0.0, 0.2))
     connectivity: Literal[4, 8] = param(8, "NF1 wavefront neighbourhood (4 or 8; 8 never cuts a corner "
                               "between two occupied cells)")
     nf1_period: float = param(0.25, "the NF1 wavefront is redone at most this often (s) when "
