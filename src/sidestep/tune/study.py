@@ -13,7 +13,9 @@ runs it. When a tune starts, a trial still marked running whose process on this 
 (a tune killed by SIGKILL) is marked failed and its parameters are asked again first; a tune
 stopped by SIGINT or SIGTERM does the same before it exits. Finished trials — complete, pruned,
 or failed because their parameters break a rule of the model — are never run again, and
-``--trials N`` counts them: a resumed tune runs only what is missing.
+``--trials N`` counts them: a resumed tune runs only what is missing. Its sampler is seeded
+with ``--seed`` moved on by the number of trials already made, so that it does not draw the
+first process's parameters again.
 
 **Pruning** (single objective): after each chunk of training worlds a trial reports the
 objective over the worlds so far; Optuna's ``MedianPruner`` (default; stops a trial below the
@@ -140,19 +142,23 @@ def open_study(setup: Setup) -> Any:
     optuna = _optuna()
     storage = storage_of(setup)
     name = f"sidestep-tune-{setup.controller}-{setup.fingerprint()}"
+    summaries = optuna.get_all_study_summaries(storage, False)
     if setup.storage is None:
-        others = [s.study_name for s in optuna.get_all_study_summaries(storage, False)
-                  if s.study_name != name]
+        others = [s.study_name for s in summaries if s.study_name != name]
         if others:
             raise ParameterError(
                 f"--out {setup.out}: holds the tune {others[0]!r} of another controller, space, "
                 "objective or set of worlds; give another --out to start a new one")
+    # a resumed tune must not draw again the numbers its first process drew: the sampler's
+    # seed moves on with the trials already made (a fresh tune uses --seed as it is)
+    made = sum(s.n_trials for s in summaries if s.study_name == name)
+    seed = setup.seed + 7919 * made
     if setup.pareto:
-        sampler = optuna.samplers.NSGAIISampler(seed=setup.seed)
+        sampler = optuna.samplers.NSGAIISampler(seed=seed)
         kw: dict[str, Any] = {"directions": ["maximize", "minimize"]}
         pruner = optuna.pruners.NopPruner()
     else:
-        sampler = optuna.samplers.TPESampler(seed=setup.seed, n_startup_trials=5)
+        sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=5)
         kw = {"direction": "maximize"}
         pruner = {"median": optuna.pruners.MedianPruner(n_startup_trials=4),
                   "halving": optuna.pruners.SuccessiveHalvingPruner(),
