@@ -121,5 +121,6 @@ def cmd_tune(args: argparse.Namespace) -> int:
               f"{n_valid} validation worlds held out, in {setup.out}")
         print(format_table(rows, report.COLUMNS))
         print(f"written: {setup.out}/best.yaml, summary.md"
-              + (", history.png, importance.png" if args.plots else ""))
+              + (", history.png, importance.png" if args.plots else "")
+              + (", pareto.png" if args.plots and args.pareto else ""))
     return 0

@@ -151,6 +151,11 @@ def markdown(setup: Setup, study: Any, best: Any, rows: list[dict[str, Any]],
         "## Worlds", "", "Training: " + ", ".join(k.split(":", 1)[1] for k in train), "",
         "Validation: " + (", ".join(k.split(":", 1)[1] for k in valid) or "none"),
     ]
+    if setup.pareto:
+        front = sorted(study.best_trials, key=lambda t: -t.values[0])
+        parts += ["", "## Pareto front (training worlds)", "",
+                  f"| trial | {setup.objective} | compute ms per step |", "| ---: | ---: | ---: |"]
+        parts += [f"| {t.number} | {t.values[0]:.4f} | {t.values[1]:.4g} |" for t in front]
     if figs or notes:
         parts += ["", "## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figs]
         parts += [f"- {n}" for n in notes]
