@@ -15,14 +15,14 @@ import pytest
 
 optuna = pytest.importorskip("optuna")
 
-from sidestep.bench import plan  # noqa: E402
-from sidestep.cli import main  # noqa: E402
-from sidestep.controllers import controller_class, describe, names  # noqa: E402
-from sidestep.errors import ParameterError  # noqa: E402
-from sidestep.params import read_overrides  # noqa: E402
-from sidestep.tune import default_space, split, world_key  # noqa: E402
-from sidestep.tune.space import _check_value  # noqa: E402
-from sidestep.tune.study import JOURNAL, with_params  # noqa: E402
+from sidestep.bench import plan
+from sidestep.cli import main
+from sidestep.controllers import controller_class, describe, names
+from sidestep.errors import ParameterError
+from sidestep.params import read_overrides
+from sidestep.tune import default_space, split, world_key
+from sidestep.tune.space import _check_value
+from sidestep.tune.study import JOURNAL, with_params
 
 ROOT = Path(__file__).resolve().parents[1]
 BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",

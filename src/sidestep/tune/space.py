@@ -134,7 +134,7 @@ def parse_dim(controller: str, name: str, spec: Any, where: str) -> Dim:
         return Dim(name, "choice", choices=tuple(choices))
     unknown = set(spec) - {"low", "high", "log", "step"}
     if unknown or "low" not in spec or "high" not in spec:
-        bad = f"unknown key {sorted(unknown)[0]!r}" if unknown else "needs low and high"
+        bad = f"unknown key {min(unknown)!r}" if unknown else "needs low and high"
         raise ParameterError(f"{here}: {bad} (a range is {{low, high, log, step}})")
     integer = _is_int_field(fields[name])
     low = _number(spec["low"], f"{here}.low", integer)
@@ -180,12 +180,13 @@ def inside(dims: Sequence[Dim], values: Mapping[str, Any]) -> dict[str, Any]:
     for d in dims:
         v = values.get(d.name)
         if d.kind == "choice":
-            if v in d.choices:
-                out[d.name] = v
-        elif isinstance(v, (int, float)) and not isinstance(v, bool) and d.low <= v <= d.high:
-            if d.kind == "float" or isinstance(v, int):
-                if not d.step or (v - d.low) % d.step == 0:
-                    out[d.name] = v
+            ok = v in d.choices
+        else:
+            ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and d.low <= v <= d.high
+                  and (d.kind == "float" or isinstance(v, int))
+                  and (not d.step or (v - d.low) % d.step == 0))
+        if ok:
+            out[d.name] = v
     return out
 
 

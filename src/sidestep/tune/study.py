@@ -97,7 +97,7 @@ def run_tasks(tasks: Sequence[Task], store: Store, jobs: int | None, cluster: st
     """The records of ``tasks``: the bench runner runs those not in ``store`` yet."""
     from ..bench.runner import run_dask, run_pool, run_serial
 
-    todo = [t for t in dict((t.id, t) for t in tasks).values() if t.id not in store]
+    todo = [t for t in {t.id: t for t in tasks}.values() if t.id not in store]
 
     def on_result(task: Task, records: list[dict[str, Any]]) -> None:
         store.add(records)
@@ -173,8 +173,7 @@ def open_study(setup: Setup) -> Any:
 
 
 def distributions(dims: Sequence[Dim]) -> dict[str, Any]:
-    from optuna.distributions import (CategoricalDistribution, FloatDistribution,
-                                      IntDistribution)
+    from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 
     out: dict[str, Any] = {}
     for d in dims:
