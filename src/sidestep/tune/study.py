@@ -272,7 +272,7 @@ def best_trial(study: Any) -> Any | None:
     (then the earlier trial); with two objectives, chosen so on the Pareto front."""
     from optuna.trial import TrialState
 
-    pool = (study.best_trials if study._is_multi_objective() else
+    pool = (study.best_trials if len(study.directions) > 1 else
             study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
     if not pool:
         return None
