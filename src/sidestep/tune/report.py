@@ -60,7 +60,7 @@ def write_best(setup: Setup, trial: Any, path: Path) -> Path:
     """``best.yaml``, checked by reading it back with the ``--params`` reader."""
     values = {**setup.start, **trial.params}
     head = [
-        f"# sidestep tune: trial {trial.number}, the best of {setup.trials} trials; "
+        f"# sidestep tune: trial {trial.number}, the best of {setup.trials} finished trials; "
         f"{setup.objective} {trial.values[0]:.4f} on the training worlds",
         f"# {setup.command}",
         f"# use: sidestep bench SUITE -c {setup.controller} --params {path.name}"
