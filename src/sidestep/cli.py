@@ -237,6 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .ros2 import add_cli as add_ros2  # rclpy is imported only when a ros2 command runs
 
     add_ros2(sub)
+    from .tune import add_cli as add_tune
+
+    add_tune(sub)
     return p
 
 
