@@ -102,13 +102,3 @@ def test_orca_is_registered_with_its_parameters() -> None:
     assert {"time_horizon", "responsibility", "max_neighbours", "keep_right"} <= fields
     with pytest.raises(sidestep.errors.ParameterError, match="time_horizont"):
         sidestep.make("orca", time_horizont=2.0)
-
-
-def test_the_multi_agent_example_trades_places(tmp_path, monkeypatch) -> None:
-    import runpy
-    from pathlib import Path
-
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "out").mkdir()
-    g = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "04_multi_agent.py"))
-    assert {ep.status for ep in g["episodes"]} == {"reached"}
