@@ -4,10 +4,15 @@ process time, ``cpu_s`` of the records, which a shared machine's waits do not in
 the suite's worlds, over the worker processes (one per core). Target: at most 30 minutes.
 
     PYTHONPATH=src python benchmarks/bench_barn_suite.py [--worlds 1,31,...] [--from DIR]
-        [--json benchmarks/results/barn_suite.json]
 
-Without ``--from`` the sample is run first, one run at a time (``--jobs 1``), into ``--out``;
-with it, the records already in DIR/runs.jsonl are read. The figure leaves out what a pool
+The figures go to ``benchmarks/results/barn_suite.json`` (``_results.record``), the README's
+performance table's row.
+
+Without ``--from`` the sample is run first, one run at a time (``--jobs 1``), into ``--out``,
+after an untimed pass of every controller over the sample's first world (so that numba's
+on-disk cache holds the compiled kernels, as it does after a suite's first run; a fresh
+checkout compiles them once, which the records would otherwise count); with ``--from``, the
+records already in DIR/runs.jsonl are read. The figure leaves out what a pool
 adds (process start, imports, loading compiled kernels once per worker) and assumes the cores
 are otherwise idle: it is an extrapolation, said as one.
 """
@@ -17,14 +22,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 from collections import defaultdict
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 SAMPLE = "1,31,61,91,121,151,181,211,241,271"  # every 25th world of barn_train.npz
 TARGET_MIN = 30.0
@@ -38,13 +42,18 @@ def main() -> None:
     ap.add_argument("--data", default=None, help="BARN .npz file")
     ap.add_argument("--suite-worlds", type=int, default=250, help="worlds in the whole suite")
     ap.add_argument("--cores", type=int, default=os.cpu_count() or 1, help="worker processes")
-    ap.add_argument("--json", default=None, help="write the figures to this JSON file")
     a = ap.parse_args()
+    load0 = os.getloadavg()
     src = Path(a.src or a.out)
     if a.src is None:
-        cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", "all", "--worlds", a.worlds,
-               "--jobs", "1", "--no-plots", "-q", "-o", str(src)] + (["--data", a.data] if a.data else [])
-        subprocess.run(cmd, check=True)
+        def bench(worlds: str, out: Path) -> None:
+            cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", "all", "--worlds", worlds,
+                   "--jobs", "1", "--no-plots", "-q", "-o", str(out)]
+            subprocess.run(cmd + (["--data", a.data] if a.data else []), check=True)
+
+        # `sidestep bench` resumes: a rerun into the same folders runs only what is missing
+        bench(a.worlds.split(",")[0], src.with_name(src.name + "-warmup"))
+        bench(a.worlds, src)
     recs = [json.loads(line) for line in (src / "runs.jsonl").read_text().splitlines() if line.strip()]
     by: dict[str, list[dict]] = defaultdict(list)
     for r in recs:
@@ -67,20 +76,25 @@ def main() -> None:
     print(f"\nall controllers: {total:.1f} CPU s per world; {a.suite_worlds} worlds on {a.cores} "
           f"workers: {minutes:.1f} min (extrapolated), target <= {TARGET_MIN:.0f} min: "
           f"{'met' if minutes <= TARGET_MIN else 'NOT met'} ({TARGET_MIN / minutes:.2f}x margin)")
-    if a.json:
-        out = {
-            "name": "BARN training suite, every controller (extrapolated)", "unit": "min",
-            "figure": minutes, "baseline": TARGET_MIN, "ratio": TARGET_MIN / minutes,
-            "baseline_what": "the target (30 min)", "cpu_s_per_world": total,
-            "per_controller_cpu_s": {r[0]: r[2] for r in rows}, "sample_worlds": a.worlds,
-            "cores": a.cores, "met": minutes <= TARGET_MIN,
-            "command": "PYTHONPATH=src python benchmarks/bench_barn_suite.py --json "
-                       "benchmarks/results/barn_suite.json",
-            "date": datetime.now(UTC).isoformat(timespec="seconds"),
-            "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(), "machine": platform.machine(),
-        }
-        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.json).write_text(json.dumps(out, indent=2) + "\n")
+    wall_total = sum(r[4] for r in rows)
+    slowest = rows[0]
+    met = "met" if minutes <= TARGET_MIN else "NOT met"
+    n_worlds = max(len(rs) for rs in by.values())  # runs of a controller: one per world
+    command = "python benchmarks/bench_barn_suite.py" + (
+        f" --worlds {a.worlds}" if a.worlds != SAMPLE else "")
+    record("barn_suite", [row(
+        f"BARN training suite ({a.suite_worlds} worlds) x every controller ({len(rows)}), "
+        f"extrapolated from {n_worlds} sampled worlds",
+        f"{minutes:.1f} min on {a.cores} workers, from CPU time ({total:.1f} CPU s per world; "
+        f"the sample's wall clock under load: {wall_total:.1f} s per world)",
+        f"none but the target: {TARGET_MIN / minutes:.2f}x margin; slowest controller "
+        f"`{slowest[0]}` {slowest[2]:.2f} CPU s per world",
+        f"<= {TARGET_MIN:.0f} min: {met} (CPU time; an extrapolation: pool start, imports "
+        "and a busy machine are not in it)",
+        minutes=minutes, cpu_s_per_world=total, wall_s_per_world=wall_total,
+        ratio=TARGET_MIN / minutes, **{f"cpu_s_{r[0]}": r[2] for r in rows})],
+        command, load0 if a.src is None else None,
+        "" if a.src is None else f"read from the records in {src}/runs.jsonl (not run now)")
 
 
 if __name__ == "__main__":

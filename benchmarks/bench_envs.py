@@ -8,11 +8,16 @@ slows both alike; each round runs ``STEPS`` vector steps from a reset. Both run 
 episodes: the first observations of every round are checked equal.
 
     python benchmarks/bench_envs.py [--envs 32] [--steps 200] [--rounds 5] [--forest 0.15]
+
+Rates on the wall clock and on the process's CPU time (a shared machine's waits are in the
+first only). The figures go to ``benchmarks/results/envs.json`` (``_results.record``), the
+README's performance table's row.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -23,19 +28,23 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import gymnasium  # noqa: E402
+from _results import record, row  # noqa: E402
 from _timing import table  # noqa: E402
 
 import sidestep.envs  # noqa: E402, F401 - registers sidestep/Navigate-v0
 
 
-def rate(env: gymnasium.vector.VectorEnv, actions: np.ndarray, seed: int) -> tuple[float, np.ndarray]:
-    """Robot-steps per second of ``env`` over ``actions`` (steps, N, 2) from ``reset(seed)``."""
+def rate(env: gymnasium.vector.VectorEnv, actions: np.ndarray, seed: int
+         ) -> tuple[float, float, np.ndarray]:
+    """Robot-steps per second of ``env`` over ``actions`` (steps, N, 2) from ``reset(seed)``, of
+    wall-clock and of CPU time, and the first observations."""
     obs, _ = env.reset(seed=seed)
     first = obs.copy()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for a in actions:
         env.step(a)
-    return actions.shape[0] * actions.shape[1] / (time.perf_counter() - t0), first
+    n = actions.shape[0] * actions.shape[1]
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0), first
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -45,26 +54,41 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--forest", type=float, default=0.15, help="forest density (discs per m²)")
     a = ap.parse_args(argv)
+    load0 = os.getloadavg()
     n = a.envs
     vector = sidestep.envs.NavigateVectorEnv(n, forest=a.forest)
     sync = gymnasium.vector.SyncVectorEnv(
         [lambda: gymnasium.make("sidestep/Navigate-v0", forest=a.forest) for _ in range(n)])
     rng = np.random.default_rng(0)
-    rv, rs = [], []
+    rv, rs, cv, cs = [], [], [], []
     for k in range(a.rounds):
         actions = rng.uniform(-1, 1, (a.steps, n, 2)).astype(np.float32)
-        v, fv = rate(vector, actions, seed=1000 * k)
-        s, fs = rate(sync, actions, seed=1000 * k)
+        v, vc, fv = rate(vector, actions, seed=1000 * k)
+        s, sc, fs = rate(sync, actions, seed=1000 * k)
         if not np.array_equal(fv, fs):
             raise SystemExit("the two environments started different episodes")
         rv.append(v)
         rs.append(s)
+        cv.append(vc)
+        cs.append(sc)
     v, s = float(np.median(rv)), float(np.median(rs))
+    vc, sc = float(np.median(cv)), float(np.median(cs))
     print(f"sidestep/Navigate-v0, forest {a.forest:g} discs/m², {n} worlds, {a.steps} steps x "
           f"{a.rounds} rounds, random actions, autoreset (medians)")
     print(table([("SyncVectorEnv (baseline)", s, 1.0), ("NavigateVectorEnv", v, v / s)],
                 ("environment", "robot-steps/s", "ratio")))
-    print(f"ratio {v / s:.2f} (target >= 5)")
+    print(f"ratio {v / s:.2f} (target >= 5); of CPU time {vc:,.0f} vs {sc:,.0f}: {vc / sc:.2f}")
+    met = {k: "met" if r >= 5 else "NOT met" for k, r in (("wall", v / s), ("cpu", vc / sc))}
+    args = "".join(f" --{k} {getattr(a, k):g}" for k, d in
+                   (("envs", 32), ("steps", 200), ("rounds", 5), ("forest", 0.15)) if getattr(a, k) != d)
+    record("envs", [row(
+        f"`NavigateVectorEnv`, {n} worlds (forest {a.forest:g}), random actions, autoreset",
+        f"{v:,.0f} robot-steps/s wall clock, {vc:,.0f} of CPU time",
+        f"`SyncVectorEnv` over {n} `gymnasium.make` environments {s:,.0f} wall, {sc:,.0f} CPU: "
+        f"{v / s:.1f}x / {vc / sc:.1f}x",
+        f">= 5x: {met['wall']} on wall clock, {met['cpu']} on CPU time",
+        steps_per_s=v, cpu_steps_per_s=vc, sync_steps_per_s=s, sync_cpu_steps_per_s=sc,
+        ratio=v / s, ratio_cpu=vc / sc)], "python benchmarks/bench_envs.py" + args, load0)
     return 0
 
 

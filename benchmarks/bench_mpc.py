@@ -3,7 +3,10 @@ shifted previous plan and multipliers) beside a cold start (a fresh straight-lin
 duals) of the same problems, N = 6 (h = 0.4 s) and N = 20 (h = 0.12 s). Targets on one core:
 ≤ 2 ms at N = 6, ≤ 4 ms at N = 20 (warm median).
 
-    PYTHONPATH=src python benchmarks/bench_mpc.py [--steps 80] [--quick] [--json FILE]
+    PYTHONPATH=src python benchmarks/bench_mpc.py [--steps 80] [--quick] [--only ipopt ddp]
+
+Where the run has both ``ipopt`` and ``ddp``, their figures go to
+``benchmarks/results/mpc.json`` (``_results.record``), the README's performance table's rows.
 
 Besides the wall-clock medians, each call's CPU time (the thread's) is taken: on a loaded
 machine a call that is preempted counts its wait in the wall clock only, so the ratio of the
@@ -42,6 +45,7 @@ from sidestep.controllers import make  # noqa: E402
 from sidestep.controllers.mpc import ipopt  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
 from sidestep.metrics import format_table  # noqa: E402
+from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
 
 
 def observations(steps: int) -> tuple[list[Observation], object]:
@@ -137,25 +141,37 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
     return row
 
 
-def write_json(path: str, ddp20: dict, ipopt20: dict, wall: float, cpu: float, steps: int) -> None:
-    import json
-    import platform
-    from datetime import datetime, timezone
-    from pathlib import Path
+def met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
 
-    out = {
-        "name": "mpc warm solve, N = 20: ddp (defaults) vs IPOPT", "unit": "ms",
-        "figure": ddp20["warm median ms"], "baseline": ipopt20["warm median ms"], "ratio": wall,
-        "figure_cpu": ddp20["warm cpu median ms"], "baseline_cpu": ipopt20["warm cpu median ms"],
-        "ratio_cpu": cpu, "target": "ratio >= 20", "met": min(wall, cpu) >= 20,
-        "compiled": bool(make("mpc", solver="ddp")._jit()),
-        "command": f"PYTHONPATH=src python benchmarks/bench_mpc.py --steps {steps} --only ipopt ddp "
-                   "--json benchmarks/results/mpc.json",
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "loadavg": list(os.getloadavg()), "cpus": os.cpu_count(), "machine": platform.machine(),
-    }
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(out, indent=2) + "\n")
+
+def write_results(rows: list[dict], argv: str, load0: tuple[float, ...]) -> None:
+    """The rows of ``ddp`` (the defaults) beside IPOPT (its defaults) at N = 6 and N = 20."""
+    out = []
+    compiled = bool(make("mpc", solver="ddp")._jit())
+    for n, target in ((6, 2.0), (20, 4.0)):
+        get = {r["solver"]: r for r in rows if r["N"] == n}
+        d, ip = get["ddp"], get["ipopt"]
+        wall = ip["warm median ms"] / d["warm median ms"]
+        cpu = ip["warm cpu median ms"] / d["warm cpu median ms"]
+        interp = get.get("ddp, interpreted")
+        goal = (f"<= {target:g} ms: {met(d['warm median ms'] <= target)} on wall clock, "
+                f"{met(d['warm cpu median ms'] <= target)} on CPU time")
+        if n == 20:
+            goal += f"; >= 20x IPOPT: {met(wall >= 20)} on wall clock, {met(cpu >= 20)} on CPU time"
+        out.append(row(
+            f"`mpc` warm solve, N = {n}, `solver: ddp` ({'compiled' if compiled else 'interpreted'}: "
+            "the defaults), forest seed 0, one core",
+            f"{d['warm median ms']:.2f} ms wall clock, {d['warm cpu median ms']:.2f} ms CPU time "
+            f"(p95 {d['warm p95 ms']:.1f} ms wall; failures warm/cold {d['failures warm/cold']})",
+            f"IPOPT (defaults) {ip['warm median ms']:.1f} ms wall, {ip['warm cpu median ms']:.1f} ms "
+            f"CPU: {wall:.1f}x wall clock, {cpu:.1f}x CPU time"
+            + (f"; ddp interpreted {interp['warm median ms']:.2f} ms wall, "
+               f"{interp['warm cpu median ms']:.2f} ms CPU" if interp else ""),
+            goal, ms=d["warm median ms"], cpu_ms=d["warm cpu median ms"],
+            ipopt_ms=ip["warm median ms"], ipopt_cpu_ms=ip["warm cpu median ms"],
+            ratio=wall, ratio_cpu=cpu, compiled=float(compiled)))
+    record("mpc", out, "python benchmarks/bench_mpc.py" + argv, load0)
 
 
 def main() -> None:
@@ -163,8 +179,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=80)
     ap.add_argument("--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only")
     ap.add_argument("--only", nargs="*", default=None, help="these variants only (by name)")
-    ap.add_argument("--json", default=None, help="write ddp's N = 20 ratio to IPOPT to this file")
     a = ap.parse_args()
+    load0 = os.getloadavg()
     obs_list, robot = observations(a.steps)
     stdout = os.dup(1)
     os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # fatrop and qpOASES print from C, whatever their options
@@ -208,8 +224,9 @@ def main() -> None:
               f"{ddp20['warm median ms']:.2f} ms vs IPOPT {ipopt20['warm median ms']:.2f} ms, "
               f"{wall:.1f}x (CPU time {cpu:.1f}x); target >= 20x: {'met' if min(wall, cpu) >= 20 else 'NOT met'}; "
               f"load average {os.getloadavg()[0]:.2f}")
-        if a.json:
-            write_json(a.json, ddp20, ipopt20, wall, cpu, len(obs_list))
+        argv = (f" --steps {a.steps}" if a.steps != 80 else "") + (" --quick" if a.quick else "") + (
+            " --only " + " ".join(f"'{v}'" if " " in v else v for v in a.only) if a.only else "")
+        write_results(rows, argv, load0)
     if a.quick or a.only:
         return
     print("\nIPOPT (default) per call, the same warm-started problems: setup vs iterations")

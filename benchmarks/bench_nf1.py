@@ -5,7 +5,9 @@ behind the newly sensed cells) beside the whole numpy wavefront redone at each u
 the same worlds, with the paths checked equal. Target: a median step of at most 20 ms.
 
     PYTHONPATH=src python benchmarks/bench_nf1.py [--worlds 0,100,200] [--steps 400]
-        [--json benchmarks/results/nf1.json]
+
+The figures go to ``benchmarks/results/nf1.json`` (``_results.record``), the README's
+performance table's row.
 
 Per step: the controller's ``compute`` time as the simulator records it (``Episode.compute_time``:
 sensing and collision checks are not in it), and its CPU time (the thread's: on a shared machine
@@ -16,14 +18,12 @@ wave or a repair). Medians over every step of every world.
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import time
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 from sidestep.bench.suites import barn_scenario, resolve_barn
 from sidestep.metrics import format_table
@@ -71,8 +71,8 @@ def main() -> None:
     ap.add_argument("--worlds", default="0,100,200", help="BARN world positions in the file")
     ap.add_argument("--steps", type=int, default=400, help="at most this many steps a run")
     ap.add_argument("--data", default=None, help="BARN .npz (default: sidestep's lookup)")
-    ap.add_argument("--json", default=None, help="write the figures to this JSON file")
     a = ap.parse_args()
+    load0 = os.getloadavg()
     path = str(resolve_barn(a.data))
     worlds = [int(w) for w in a.worlds.split(",")]
     grid = OccupancyGrid.empty((0, 0, 1, 1), 0.1)
@@ -115,27 +115,26 @@ def main() -> None:
     print(f"target: median step <= 20 ms: wall clock {'met' if fig <= 20 else 'NOT met'}, "
           f"CPU time {'met' if fig_cpu <= 20 else 'NOT met'}; "
           f"paths equal on every world: {all(r['same path'] == 'yes' for r in rows)}")
-    if a.json:
-        out = {
-            "name": "global_dwa step on BARN (incremental NF1)", "unit": "ms",
-            "figure": fig, "baseline": base, "ratio": base / fig,
-            "baseline_what": "nf1_update: full (the whole numpy wavefront at each update)",
-            "p95": float(np.percentile(s["incremental"], 95)),
-            "p95_baseline": float(np.percentile(s["full"], 95)),
-            "mean": float(s["incremental"].mean()), "mean_baseline": float(s["full"].mean()),
-            "nf1_update_ms": float(np.median(u["incremental"])),
-            "nf1_update_ms_baseline": float(np.median(u["full"])),
-            "figure_cpu": fig_cpu, "baseline_cpu": base_cpu, "ratio_cpu": base_cpu / fig_cpu,
-            "mean_cpu": float(c["incremental"].mean()), "mean_cpu_baseline": float(c["full"].mean()),
-            "target": "median step <= 20 ms", "met": fig <= 20, "met_cpu": fig_cpu <= 20,
-            "same_paths": all(r["same path"] == "yes" for r in rows), "worlds": worlds,
-            "command": f"PYTHONPATH=src python benchmarks/bench_nf1.py --worlds {a.worlds} "
-                       f"--steps {a.steps}",
-            "date": datetime.now(UTC).isoformat(timespec="seconds"),
-            "loadavg": list(load), "cpus": os.cpu_count(), "machine": platform.machine(),
-        }
-        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.json).write_text(json.dumps(out, indent=2) + "\n")
+    met = {k: "met" if v <= 20 else "NOT met" for k, v in (("wall", fig), ("cpu", fig_cpu))}
+    same = all(r["same path"] == "yes" for r in rows)
+    mean_i, mean_f = float(s["incremental"].mean()), float(s["full"].mean())
+    upd_i, upd_f = float(np.median(u["incremental"])), float(np.median(u["full"]))
+    args = (f" --worlds {a.worlds}" if a.worlds != "0,100,200" else "") + (
+        f" --steps {a.steps}" if a.steps != 400 else "")
+    record("nf1", [row(
+        f"`global_dwa` step on BARN worlds {', '.join(map(str, worlds))}, incremental NF1 "
+        "(the default), median",
+        f"{fig:.1f} ms wall clock, {fig_cpu:.1f} ms CPU time (mean {mean_i:.1f} ms wall)",
+        f"`nf1_update: full` (the numpy wave at each update) {base:.1f} ms wall, "
+        f"{base_cpu:.1f} ms CPU: {base / fig:.2f}x / {base_cpu / fig_cpu:.2f}x on the median "
+        f"step, {mean_f / mean_i:.0f}x on the mean; one NF1 update {upd_i:.2f} vs {upd_f:.0f} ms "
+        f"({upd_f / upd_i:.0f}x); same paths: {'yes' if same else 'NO'}",
+        f"median step <= 20 ms: {met['wall']} on wall clock, {met['cpu']} on CPU time",
+        ms=fig, cpu_ms=fig_cpu, baseline_ms=base, baseline_cpu_ms=base_cpu, mean_ms=mean_i,
+        mean_baseline_ms=mean_f, update_ms=upd_i, update_baseline_ms=upd_f,
+        p95_ms=float(np.percentile(s["incremental"], 95)),
+        p95_baseline_ms=float(np.percentile(s["full"], 95)), same_paths=float(same))],
+        "python benchmarks/bench_nf1.py" + args, load0)
 
 
 if __name__ == "__main__":

@@ -13,17 +13,22 @@ Wall time and CPU time (``time.process_time``: what it costs on a core of its ow
 machine is shared) are both printed, medians of the repeats.
 
     PYTHONPATH=src python benchmarks/bench_replay.py [--repeats 5]
+
+The figures go to ``benchmarks/results/replay.json`` (``_results.record``), the README's
+performance table's rows.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 SCENARIO = """\
 name: forest_720
@@ -57,6 +62,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
+    load0 = os.getloadavg()
 
     import sidestep
     from sidestep.logs import record_episodes, replay
@@ -123,14 +129,44 @@ def main() -> None:
             for fmt in ("foxglove", "ros2"):
                 samples[fmt].append(recorded(fmt))
         t_run, c_run = np.median(samples["run"], axis=0)
+        over = {}
         print(f"   baseline, run (scans kept, as sidestep run): wall {t_run:6.3f} s, CPU {c_run:6.3f} s")
         for fmt in ("foxglove", "ros2"):
             total, write, c_total, c_write = np.median(samples[fmt], axis=0)
+            over[fmt] = (100 * (total / t_run - 1), 100 * (c_total / c_run - 1),
+                         100 * write / t_run, 100 * c_write / c_run)
             print(f"   run + --record-format {fmt:<9}            wall {total:6.3f} s = "
                   f"{100 * (total / t_run - 1):+5.1f} % (target ≤ 20 %), CPU {c_total:6.3f} s = "
                   f"{100 * (c_total / c_run - 1):+5.1f} %; the writing alone: wall "
                   f"{100 * write / t_run:4.1f} %, CPU {100 * c_write / c_run:4.1f} % of the run")
         print(f"   one-time import of the recording libraries (first run of a process): {t_import:.3f} s")
+
+        def met(ok: bool) -> str:
+            return "met" if ok else "NOT met"
+
+        xw, xc = duration / t_replay, duration / c_replay
+        fx, rb = over["foxglove"], over["ros2"]
+        record("replay", [
+            row(f"bag replay through `dwa` (reading the bag included), {ep.scans[0].ranges.size} beams "
+                f"at {1 / ep.dt:.0f} Hz, a {duration:.1f} s bag",
+                f"{xc:.1f}x real time on CPU time ({c_replay:.2f} s), {xw:.1f}x on wall clock "
+                f"({t_replay:.2f} s)",
+                f"the bag's duration {duration:.1f} s (real time); `dwa.compute` alone {t_ctrl:.2f} s "
+                f"wall, {duration / t_ctrl:.1f}x",
+                f">= 20x real time: {met(xc >= 20)} on CPU time, {met(xw >= 20)} on wall clock",
+                cpu_s=c_replay, wall_s=t_replay, bag_s=duration, ratio_cpu=xc, ratio=xw,
+                compute_s=t_ctrl),
+            row("recording a run: Foxglove MCAP / rosbag2 (MCAP storage), 720 beams",
+                f"+{fx[0]:.1f} % / +{rb[0]:.1f} % wall clock, +{fx[1]:.1f} % / +{rb[1]:.1f} % CPU "
+                f"time; the writing alone {fx[3]:.1f} % / {rb[3]:.1f} % of the run's CPU time",
+                f"the same run unrecorded: {t_run:.2f} s wall, {c_run:.2f} s CPU (the libraries' "
+                f"one-time import, {t_import:.2f} s, not in it)",
+                f"<= 20 %: {met(max(fx[0], rb[0]) <= 20)} on wall clock, "
+                f"{met(max(fx[1], rb[1]) <= 20)} on CPU time",
+                foxglove_wall_pct=fx[0], foxglove_cpu_pct=fx[1], ros2_wall_pct=rb[0],
+                ros2_cpu_pct=rb[1], run_wall_s=t_run, run_cpu_s=c_run, import_s=t_import)],
+            "python benchmarks/bench_replay.py" + (
+                f" --repeats {args.repeats}" if args.repeats != 5 else ""), load0)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

@@ -10,14 +10,19 @@ loaded machine the paired difference of a slow step (dwa's 10 ms) is mostly that
 spread; the node's own work is the figure to read.
 
     PYTHONPATH=src python benchmarks/bench_ros2.py
+
+The figures go to ``benchmarks/results/ros2.json`` (``_results.record``), the README's
+performance table's row. Wall clock only (medians of short loops).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 
 import numpy as np
+from _results import record, row
 from _timing import median_time, table
 
 from sidestep import Circle, Obstacle, RangeFinder, World, rectangle
@@ -52,6 +57,7 @@ def paired(a, b, rounds: int = 15, min_time: float = 0.03) -> tuple[float, float
 
 
 def main() -> None:
+    load0 = os.getloadavg()
     env.prepare()
     import rclpy
     from geometry_msgs.msg import PoseStamped, Twist
@@ -125,7 +131,18 @@ def main() -> None:
                  ("", "cmd_vel published", cmd * 1e3),
                  ("after it", "dwa's plan (20 poses) → nav_msgs/Path, published", plan * 1e3)],
                 ("when", "what", "ms")))
-    print(f"added to the command's latency: {(conv + cmd) * 1e3:.3f} ms (target ≤ 1 ms)")
+    added = (conv + cmd) * 1e3
+    print(f"added to the command's latency: {added:.3f} ms (target ≤ 1 ms)")
+    steps = "; ".join(f"`{n}` step {b:.2f} ms bare, {t:.2f} ms as a node tick" for n, b, t, _ in rows)
+    record("ros2", [row(
+        f"ROS 2 controller node, {BEAMS}-beam LaserScan: the node's own work before `cmd_vel` "
+        "leaves (LaserScan → Scan, Odometry → pose, (v, ω) → Twist, published)",
+        f"{added:.3f} ms wall clock (the plan as a nav_msgs/Path after it: {plan * 1e3:.3f} ms)",
+        f"{steps} (paired, wall clock)",
+        f"<= 1 ms: {'met' if added <= 1 else 'NOT met'}",
+        ms=added, plan_ms=plan * 1e3, **{f"{n}_bare_ms": b for n, b, _, _ in rows},
+        **{f"{n}_tick_ms": t for n, _, t, _ in rows})],
+        "python benchmarks/bench_ros2.py", load0)
 
 
 if __name__ == "__main__":
