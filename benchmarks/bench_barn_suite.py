@@ -15,6 +15,11 @@ checkout compiles them once, which the records would otherwise count); with ``--
 records already in DIR/runs.jsonl are read. The figure leaves out what a pool
 adds (process start, imports, loading compiled kernels once per worker) and assumes the cores
 are otherwise idle: it is an extrapolation, said as one.
+
+``--exclude NAMES`` leaves controllers out of the sample (one whose runs would not end in the
+time a benchmark has); each one left out is timed instead on the sample's first world for
+``--probe-steps`` steps (CPU time per step, after one untimed step), and the row says that the
+figure is for the others and what a step of each left-out one costs.
 """
 
 from __future__ import annotations
@@ -34,6 +39,26 @@ SAMPLE = "1,31,61,91,121,151,181,211,241,271"  # every 25th world of barn_train.
 TARGET_MIN = 30.0
 
 
+def probe(name: str, world: int, steps: int, data: str | None) -> float:
+    """Median CPU seconds of a step of ``name`` on BARN world ``world`` (after one step)."""
+    import time
+
+    from sidestep.bench.suites import _barn, barn_scenario, resolve_barn
+
+    path = str(resolve_barn(data))
+    index = [int(i) for i in _barn(path).world_id].index(world)
+    sim = barn_scenario(path, index).simulator(name, {}, seed=0)
+    sim.step()
+    times = []
+    for _ in range(steps):
+        if sim.done:
+            break
+        c0 = time.process_time()
+        sim.step()
+        times.append(time.process_time() - c0)
+    return float(np.median(times)) if times else float("nan")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--worlds", default=SAMPLE, help="BARN world ids of the sample")
@@ -42,12 +67,21 @@ def main() -> None:
     ap.add_argument("--data", default=None, help="BARN .npz file")
     ap.add_argument("--suite-worlds", type=int, default=250, help="worlds in the whole suite")
     ap.add_argument("--cores", type=int, default=os.cpu_count() or 1, help="worker processes")
+    ap.add_argument("--exclude", default="", help="controllers left out of the sample (a,b)")
+    ap.add_argument("--probe-steps", type=int, default=3, help="steps timed of each left out")
     a = ap.parse_args()
     load0 = os.getloadavg()
     src = Path(a.src or a.out)
+    from sidestep.controllers import names
+
+    excluded = [c for c in a.exclude.split(",") if c]
+    unknown = sorted(set(excluded) - set(names()))
+    if unknown:
+        raise SystemExit(f"--exclude: no controller named {unknown[0]!r}")
+    chosen = ",".join(c for c in names() if c not in excluded) if excluded else "all"
     if a.src is None:
         def bench(worlds: str, out: Path) -> None:
-            cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", "all", "--worlds", worlds,
+            cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", chosen, "--worlds", worlds,
                    "--jobs", "1", "--no-plots", "-q", "-o", str(out)]
             subprocess.run(cmd + (["--data", a.data] if a.data else []), check=True)
 
@@ -73,26 +107,39 @@ def main() -> None:
     for c, n, m, mx, w, suite, err in rows:
         print(f"{c:16s} {n:4d} {m:11.2f} {mx:6.1f} {w:7.1f} {suite:13.1f} {err:6d}")
     minutes = total * a.suite_worlds / a.cores / 60
-    print(f"\nall controllers: {total:.1f} CPU s per world; {a.suite_worlds} worlds on {a.cores} "
+    label = f"all but {a.exclude}" if excluded else "all controllers"
+    print(f"\n{label}: {total:.1f} CPU s per world; {a.suite_worlds} worlds on {a.cores} "
           f"workers: {minutes:.1f} min (extrapolated), target <= {TARGET_MIN:.0f} min: "
           f"{'met' if minutes <= TARGET_MIN else 'NOT met'} ({TARGET_MIN / minutes:.2f}x margin)")
+    first = int(a.worlds.split(",")[0])
+    probes = {c: probe(c, first, a.probe_steps, a.data) for c in excluded}
+    for c, t in probes.items():
+        print(f"left out: {c}, {t:.2f} CPU s a step on BARN world {first} (median of "
+              f"{a.probe_steps})")
     wall_total = sum(r[4] for r in rows)
     slowest = rows[0]
     met = "met" if minutes <= TARGET_MIN else "NOT met"
     n_worlds = max(len(rs) for rs in by.values())  # runs of a controller: one per world
     command = "python benchmarks/bench_barn_suite.py" + (
-        f" --worlds {a.worlds}" if a.worlds != SAMPLE else "")
+        f" --worlds {a.worlds}" if a.worlds != SAMPLE else "") + (
+        f" --exclude {a.exclude}" if excluded else "")
+    left_out = "; ".join(f"`{c}` left out: {t:.2f} CPU s a step on world {first} (median of "
+                         f"{a.probe_steps} steps), so the suite with it is not met"
+                         for c, t in probes.items())
+    which = f"every controller but {', '.join(excluded)}" if excluded else "every controller"
     record("barn_suite", [row(
-        f"BARN training suite ({a.suite_worlds} worlds) x every controller ({len(rows)}), "
+        f"BARN training suite ({a.suite_worlds} worlds) x {which} ({len(rows)}), "
         f"extrapolated from {n_worlds} sampled worlds",
         f"{minutes:.1f} min on {a.cores} workers, from CPU time ({total:.1f} CPU s per world; "
         f"the sample's wall clock under load: {wall_total:.1f} s per world)",
         f"none but the target: {TARGET_MIN / minutes:.2f}x margin; slowest controller "
         f"`{slowest[0]}` {slowest[2]:.2f} CPU s per world",
-        f"<= {TARGET_MIN:.0f} min: {met} (CPU time; an extrapolation: pool start, imports "
-        "and a busy machine are not in it)",
+        f"<= {TARGET_MIN:.0f} min: {met}" + (f" for these {len(rows)}" if excluded else "")
+        + " (CPU time; an extrapolation: pool start, imports and a busy machine are not in it)"
+        + (f"; {left_out}" if excluded else ""),
         minutes=minutes, cpu_s_per_world=total, wall_s_per_world=wall_total,
-        ratio=TARGET_MIN / minutes, **{f"cpu_s_{r[0]}": r[2] for r in rows})],
+        ratio=TARGET_MIN / minutes, **{f"cpu_s_{r[0]}": r[2] for r in rows},
+        **{f"step_cpu_s_{c}": t for c, t in probes.items()})],
         command, load0 if a.src is None else None,
         "" if a.src is None else f"read from the records in {src}/runs.jsonl (not run now)")
 

@@ -22,9 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _results import record, row  # noqa: E402 - benchmarks/_results.py
 TARGET_S, TARGET_MB = 60.0, 1024.0
 
 
