@@ -18,6 +18,7 @@ ever. Two things keep the memory to what is there now:
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ...perception import MovingObstacles
 from ...sensors import Scan
@@ -39,13 +40,15 @@ def free_cells(scan: Scan, pose: np.ndarray, origin: np.ndarray, res: float,
     px = pose[0] + np.cos(a)[:, None] * s[None, :]
     py = pose[1] + np.sin(a)[:, None] * s[None, :]
     pts = np.c_[px[keep], py[keep]]
-    hits = scan.points(pose)
-    if len(hits) and len(pts):
-        d2 = ((pts[:, None, :] - hits[None, :, :]) ** 2).sum(axis=-1).min(axis=1)
-        pts = pts[d2 > protect * protect]
     idx = np.floor((pts - origin) / res).astype(int)
     ok = np.all((idx >= 0) & (idx < np.asarray(shape)), axis=1)
-    return idx[ok, 0], idx[ok, 1]
+    pts, idx = pts[ok], idx[ok]  # beyond the grid nothing is remembered: test only what is in it
+    hits = scan.points(pose)
+    if len(hits) and len(pts):
+        # the nearest return of each point within ``protect`` (a k-d tree: no points x returns array)
+        d, _ = cKDTree(hits).query(pts, k=1, distance_upper_bound=protect)
+        idx = idx[~(d <= protect)]
+    return idx[:, 0], idx[:, 1]
 
 
 def moving_cost(x: np.ndarray, y: np.ndarray, dt: float, moving: MovingObstacles, radius: float,
