@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from .controllers import Observation, make, names
 from .controllers.check import ContractViolation, check_controller
+from .controllers.safety import CollisionMonitor, SafetyParams
 from .dynamics import Bicycle, DifferentialDrive, RobotModel, SingleIntegrator, Unicycle
 from .errors import ParameterError, ScenarioError, SidestepError
 from .geometry import Circle, Polygon, rectangle
@@ -22,9 +23,9 @@ from .world import Motion, Obstacle, World
 __version__ = "0.1.0"
 
 __all__ = [
-    "Agent", "Bicycle", "Circle", "ContractViolation", "DifferentialDrive", "Episode", "Motion",
+    "Agent", "Bicycle", "Circle", "CollisionMonitor", "ContractViolation", "DifferentialDrive", "Episode", "Motion",
     "Obstacle", "check_controller",
     "Observation", "ParameterError", "Polygon", "ProximitySensor", "RangeFinder", "RobotModel",
     "Scan", "Scenario", "ScenarioError", "SidestepError", "SimConfig", "Simulator",
-    "SingleIntegrator", "Unicycle", "World", "load", "make", "names", "rectangle",
+    "SafetyParams", "SingleIntegrator", "Unicycle", "World", "load", "make", "names", "rectangle",
 ]

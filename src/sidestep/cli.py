@@ -4,7 +4,8 @@
     sidestep controllers [NAME] [--json]
     sidestep schema scenario | sim | CONTROLLER
     sidestep run SCENARIO_OR_FILE [--controller NAME] [--set [target.]key=value ...]
-                 [--params FILE] [--seed N] [--plot FILE] [--animate FILE] [--map world] [--json]
+                 [--params FILE] [--seed N] [--plot FILE] [--animate FILE] [--map world]
+                 [--safety] [--json]
 
 Bad input (an unknown scenario, controller or parameter, an invalid scenario file) prints one
 line naming what is wrong and exits with status 2, without a traceback.
@@ -117,13 +118,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = load(args.scenario)
     ov = run_overrides(args.set, args.params)
     names = {args.controller or a.controller for a in scenario.agents}
-    ov.check([None, "sim", "controller", *names])
+    ov.check([None, "sim", "controller", "safety", *names])
     sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
            **ov.get("sim")}
     params = {}
     for n in names:
         params |= ov.controller(n)
-    simulator = scenario.simulator(args.controller, params, args.seed, sim, prior_map=args.map)
+    safety = ov.get("safety") if args.safety or "safety" in ov.targets() else None
+    simulator = scenario.simulator(args.controller, params, args.seed, sim, prior_map=args.map,
+                                   safety=safety)
     episodes = simulator.run()
     _report(args, scenario, episodes)
     _figures(args, scenario, simulator, episodes)
@@ -208,6 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
     r.add_argument("--map", choices=["world"], default=None,
                    help="give every agent the static world as its prior map (bubble_band, map-based mpc)")
+    r.add_argument("--safety", action="store_true",
+                   help="a collision monitor over the controller (keys: --set safety.KEY=VALUE)")
     r.add_argument("--json", action="store_true", help="print JSON instead of a table")
     r.set_defaults(func=cmd_run)
 

@@ -18,7 +18,9 @@ class Episode:
     unicycle terms (v, ω), ``compute_time`` (K,) seconds per controller call, ``clearance``
     (K+1,) signed distance (m) from the robot's body to the nearest obstacle or agent. With
     ``SimConfig.record_info``, ``info`` (K,) holds ``controller.info`` of every step: a dataclass
-    of the controller's family (``dataclasses.asdict`` makes it a dict).
+    of the controller's family (``dataclasses.asdict`` makes it a dict). Under a collision
+    monitor (:class:`~sidestep.controllers.safety.CollisionMonitor`) ``interventions`` (K,)
+    names its zone at every step: ``none``, ``approach``, ``slow`` or ``stop``.
     """
 
     agent: str
@@ -41,6 +43,7 @@ class Episode:
     info: list[Any] | None = None  # controller.info of every step (its family's dataclass)
     scenario: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    interventions: np.ndarray | None = None  # a collision monitor's zone at every step
 
     @property
     def reached(self) -> bool:

@@ -124,6 +124,7 @@ class _Track:
         self.clear: list[float] = []
         self.scans: list[Scan] = []
         self.infos: list[Any] = []
+        self.interventions: list[str] = []  # a collision monitor's zone at every step
         self.status = RUNNING
         self.reason = ""
         d = float(np.hypot(*(agent.goal - self.x[:2])))
@@ -267,6 +268,9 @@ class Simulator:
                 tr.scans.append(scan)
             if cfg.record_info:
                 tr.infos.append(a.controller.info)  # made afresh by each compute: no copy
+            act = getattr(a.controller, "intervention", None)  # a CollisionMonitor's zone
+            if act is not None:
+                tr.interventions.append(act)
             tr.x_before = tr.x.copy()
             tr.x = a.dynamics.step(tr.x, u, cfg.dt)
             tr.xs.append(tr.x.copy())
@@ -350,6 +354,7 @@ class Simulator:
                     info=tr.infos if self.config.record_info else None,
                     scenario=self.scenario,
                     extra=dict(a.controller.stats()),
+                    interventions=np.array(tr.interventions) if tr.interventions else None,
                 )
             )
             if self.config.path_ratio:

@@ -31,6 +31,8 @@ def add_parser(sub: Any) -> None:
                         "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
     b.add_argument("--params", "-p", metavar="FILE",
                    help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
+    b.add_argument("--safety", action="store_true",
+                   help="a collision monitor over every controller (its keys: --set safety.KEY=VALUE)")
     b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
     b.add_argument("--seed-start", type=int, default=0, metavar="S",
                    help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
@@ -76,7 +78,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.seed_start < 0:
         raise ParameterError("--seed-start must be at least 0")
     controllers = parse_controllers(args.controllers)
-    settings = parse_settings(args.set, controllers, args.params)
+    settings = parse_settings(args.set, controllers, args.params, args.safety)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
     p = plan(args.suites, controllers, settings, args.seeds, args.data,

@@ -33,7 +33,8 @@ def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
     sim = {"record_scans": False, **task.sim, "record_info": False}
     # in a benchmark no controller knows the obstacles in advance (unless the scenario gives a
     # map): one that plans on a map starts from an empty one and maps them with its scan
-    return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty"), extra
+    return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty",
+                        safety=task.safety), extra
 
 
 def world_of(task: Task) -> Any:

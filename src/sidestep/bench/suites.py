@@ -65,6 +65,7 @@ class Settings:
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     sim: Mapping[str, Any] = field(default_factory=dict)
     robot: Mapping[str, Any] = field(default_factory=dict)
+    safety: Mapping[str, Any] | None = None  # a collision monitor's parameters; None: off
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,7 @@ class Task:
     index: int = -1
     sim: Mapping[str, Any] = field(default_factory=dict)
     robot: Mapping[str, Any] = field(default_factory=dict)
+    safety: Mapping[str, Any] | None = None  # the collision monitor's parameters; None: off
 
     @property
     def id(self) -> str:
@@ -91,6 +93,8 @@ class Task:
             "index": self.index, "controller": self.controller, "params": as_dict(self.params),
             "seed": self.seed, "sim": dict(self.sim), "robot": dict(self.robot),
         }
+        if self.safety is not None:  # runs without a monitor keep the ids they had
+            key["safety"] = dict(self.safety)
         text = json.dumps(key, sort_keys=True, default=str)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
@@ -122,15 +126,16 @@ def parse_controllers(text: str) -> list[str]:
 
 
 def parse_settings(items: Sequence[str], controllers: Sequence[str],
-                   params_file: str | None = None) -> Settings:
+                   params_file: str | None = None, monitor: bool = False) -> Settings:
     """``--params FILE`` and ``--set`` items in the one override grammar
     (:func:`sidestep.params.parse_overrides`): ``CONTROLLER.key=value`` (one of
     ``controllers``; a bare ``key=value`` when only one is benchmarked), ``sim.key=value`` or
     ``robot.key=value`` (the BARN robot), each validated now so that a typo fails before any
-    run starts."""
+    run starts. ``monitor`` (``--safety``) or any ``safety.key=value`` puts a collision monitor
+    over every controller."""
     ov = overrides_from(items, params_file)
     one = len(controllers) == 1
-    allowed = ["sim", "robot", *controllers] + ([None, "controller"] if one else [])
+    allowed = ["sim", "robot", "safety", *controllers] + ([None, "controller"] if one else [])
     for t in ov.targets():
         if t not in allowed:
             what = ("a bare key needs a target: expected CONTROLLER.key=value, sim.key=value or "
@@ -146,7 +151,12 @@ def parse_settings(items: Sequence[str], controllers: Sequence[str],
         validate(BarnRobot, ov.get("robot"), "robot")
     except Invalid as e:
         raise ParameterError(f"--set {e}") from None
-    return Settings(params, ov.get("sim"), ov.get("robot"))
+    safety = None
+    if "safety" in ov.targets() or monitor:
+        from ..controllers.safety import safety_params
+
+        safety = as_dict(safety_params(ov.get("safety"), "--set safety"))
+    return Settings(params, ov.get("sim"), ov.get("robot"), safety)
 
 
 def parse_worlds(text: str | None) -> set[int] | None:
@@ -219,7 +229,8 @@ class _Tasks:
             p = _validated(c, barn_params(c, user) if suite == "barn" else user)
             for s in range(n_seeds):
                 self.tasks.append(Task(suite, scenario, source, digest, c, p, s, index,
-                                       dict(self.settings.sim), dict(robot or {})))
+                                       dict(self.settings.sim), dict(robot or {}),
+                                       self.settings.safety))
 
 
 def _plan_forests(tasks: _Tasks, densities: Sequence[float], seeds: int | None) -> None:

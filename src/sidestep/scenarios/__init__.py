@@ -39,6 +39,7 @@ Schema (every key but ``agents`` optional)::
         controller: {name: bug2}
         map: world                     # the static world is known in advance (Observation.map)
     sim: {dt: 0.1, t_max: 60, stuck_window: 10}
+    safety: {time_to_collision: 1.0}   # a collision monitor over every controller ({}: defaults)
 """
 
 from __future__ import annotations
@@ -108,6 +109,7 @@ class Scenario:
     world_spec: WorldSpec
     base_dir: str
     _fixed_world: World
+    safety: Any = None  # SafetyParams of a collision monitor over every agent, or None
 
     def world(self, seed: int | None = 0) -> World:
         """The world, with random discs drawn from ``seed`` when their own seed is unset."""
@@ -136,6 +138,7 @@ class Scenario:
         seed: int | None = 0,
         sim: Mapping[str, Any] | None = None,
         prior_map: Literal["world", "empty"] | None = None,
+        safety: Any = None,
     ) -> Simulator:
         """A simulator for this scenario. ``controller`` replaces every agent's; ``params``
         (a mapping of overrides, or a validated ``Params``) is applied to each agent's
@@ -145,7 +148,10 @@ class Scenario:
         as its prior map (as the agent key ``map: world`` does), ``"empty"`` gives an agent
         whose controller reads a map an empty one of the world's extent (a benchmark: the
         controller maps the obstacles with its scan). A controller that reads what its agent
-        lacks is refused (:class:`~sidestep.errors.ParameterError`)."""
+        lacks is refused (:class:`~sidestep.errors.ParameterError`). ``safety`` wraps every
+        controller in a collision monitor (True, a mapping of its parameters, or
+        :class:`~sidestep.controllers.safety.SafetyParams`); None keeps the scenario's own
+        ``safety`` key, False turns it off."""
         if prior_map not in (None, "world", "empty"):
             raise ParameterError(f"prior_map must be None, 'world' or 'empty', got {prior_map!r}")
         cfg = self.sim
@@ -157,7 +163,8 @@ class Scenario:
             except Invalid as e:
                 raise ParameterError(f"{self.source}: override {e}") from None
         world = self.world(seed)
-        agents = [_agent(a, world, controller, params, prior_map) for a in self.agents]
+        guard = self.safety if safety is None else safety
+        agents = [_agent(a, world, controller, params, prior_map, guard) for a in self.agents]
         try:
             return Simulator(world, agents, cfg, seed, scenario=self.name)
         except ParameterError as e:  # a controller that reads what its agent lacks: which file
@@ -165,13 +172,13 @@ class Scenario:
 
     def run(self, controller: str | None = None, params: Mapping[str, Any] | None = None,
             seed: int | None = 0, sim: Mapping[str, Any] | None = None,
-            prior_map: Literal["world", "empty"] | None = None) -> list:
+            prior_map: Literal["world", "empty"] | None = None, safety: Any = None) -> list:
         """Run to the end; the list of episodes, one per agent."""
-        return self.simulator(controller, params, seed, sim, prior_map).run()
+        return self.simulator(controller, params, seed, sim, prior_map, safety).run()
 
 
 def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
-           prior_map: str | None) -> Agent:
+           prior_map: str | None, safety: Any = None) -> Agent:
     """A fresh agent of ``a`` (see :meth:`Scenario.simulator` for the arguments)."""
     name = controller or a.controller
     cls = controller_class(name)
@@ -180,7 +187,7 @@ def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
         p = params
     else:
         p = override_params(cls, base, params) if params else base
-    ctrl = make(name, p)
+    ctrl = make(name, p, safety=safety)
     choice = a.map or prior_map
     known = None
     if choice == "world":
@@ -395,7 +402,7 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
     except Invalid as e:
         raise ScenarioError(source, e.path, e.message) from None
     return Scenario(spec.name or Path(source).stem, spec.description, source, tuple(agents), sim,
-                    spec.world, base_dir, world)
+                    spec.world, base_dir, world, spec.safety)
 
 
 def load(name_or_path: str | Path) -> Scenario:

@@ -8,6 +8,7 @@ from typing import Annotated, Any, Literal
 import pydantic
 
 from ..params import Spec, param, params_model
+from ..controllers.safety import SafetyParams
 from ..sim import SimConfig
 
 Vec2 = tuple[float, float]
@@ -109,3 +110,6 @@ class ScenarioFile(Spec):
     world: WorldSpec = param(WorldSpec(), "the obstacles")
     controller: ControllerSpec = param(ControllerSpec(), "default controller of every agent")
     sim: SimConfig = param(SimConfig(), "simulation settings")
+    safety: SafetyParams | None = param(
+        None, "a collision monitor over every agent's controller ({} for its defaults; "
+        "sidestep schema scenario lists its keys); none: off")
