@@ -20,7 +20,12 @@ With N > 1 the predicted path can leave the basin where −∇U_t = 0 (eqs. 22, 
 The obstacles of the repulsion are points q_j, each a small disc: the closest point of every
 obstacle from a ``ProximitySensor`` (``obstacles: proximity``, the field the potential field uses),
 or, as the paper proposes for future work, a tiny round obstacle at every ``RangeFinder`` return
-(``obstacles: scan``). They are held fixed over the horizon and renewed at every call.
+(``obstacles: scan``). They are held fixed over the horizon and renewed at every call. A
+proximity sensor sees one point per obstacle, so of a concave obstacle (a U the robot has
+entered) the problem would hold one wall and the plan would run through the others: the points
+seen over the last ``memory`` s are remembered (one per 5 cm cell) and the slots are filled by
+direction — the closest point in each of ``max_obstacles`` equal sectors around the robot, then
+the closest of the rest (``memory: 0`` gives the latest reading, closest first).
 
 ``mpc_constrained`` replaces the repulsion by hard clearance constraints softened by a slack,
 ρ_j(x_i) ≥ d_safe − s_i, s_i ≥ 0, with the exact penalty w_s (s_i + 10 s_i²) (Kerrigan &
@@ -29,6 +34,10 @@ Maciejowski, the paper's ref. [7]).
 Each call is warm-started from the previous plan shifted by the elapsed time. A failed solve
 (infeasible, iteration limit, non-finite) never raises: the controller follows the shifted
 previous plan while it lasts, then stops; failures and fallbacks are counted in :meth:`stats`.
+The repulsion is a soft constraint, so a solved plan (or the shifted one) may still enter an
+obstacle: when it does within the braking distance d_b = v·dt + v²/(2a) + ``brake_margin`` of its
+first speed v (a: the robot's ``max_accel``), checked against every obstacle disc, the robot
+brakes (v = 0, the planned turn kept: a disc turns on the spot without sweeping anything).
 
 The problem is :mod:`.problem`, transcribed for IPOPT and its kin by :mod:`.ipopt` and for the
 Riccati–Newton method by :mod:`.ddp`; the obstacles are gathered by :mod:`.obstacles`, the warm
@@ -48,7 +57,7 @@ from ...errors import require
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
 from . import ddp, ipopt, plans
-from .obstacles import disc_obstacles, polygon_obstacles, slots
+from .obstacles import PointMemory, disc_obstacles, polygon_obstacles, sectors, slots
 from .problem import OcpParameters, OcpShape, OcpWeights, SolveResult
 
 _STOP = np.zeros(2)
@@ -65,7 +74,7 @@ class MPCInfo:
     cost: dict[str, float]  # goal, repulsion, input, rate, terminal, slack (NaN on a fallback)
     status: str  # the solver's return status
     success: bool  # the solve succeeded (its plan is followed)
-    fallback: str | None  # "shifted" (the previous plan, shifted), "stop", or None
+    fallback: str | None  # "shifted" (the previous plan, shifted), "stop", "brake", or None
     iterations: int  # solver iterations, restarts included
     restarts: int  # solves from the detour guesses
     solve_time: float  # wall time (s) of all the solves
@@ -112,6 +121,11 @@ class MPCParams(Spec):
                             "N·h·v_max toward the goal", ge=0)
     max_iter: int = param(100, "solver iteration limit", gt=0)
     tol: float = param(1e-6, "solver tolerance", gt=0)
+    memory: float = param(5.0, "obstacle points ('proximity', 'scan') are remembered this long "
+                          "(s) and the slots filled by direction; 0: the latest reading alone, "
+                          "closest first", ge=0)
+    brake_margin: float = param(0.1, "the robot stops when its plan enters an obstacle disc "
+                                "within its braking distance plus this (m)", ge=0)
     jit: bool = param(False, "ddp: compile its generated functions with the C compiler ($CC, cc or "
                       "gcc, -O1), once per problem shape, cached in ~/.cache/sidestep; several "
                       "seconds the first time, about 4x faster solves after")
@@ -149,9 +163,11 @@ class MPC(Controller):
         self._plan_age = 0.0  # s since that plan was computed
         self._lam: tuple[np.ndarray, np.ndarray] | None = None
         self._counts = {"solves": 0, "failures": 0, "fallback_shifted": 0, "fallback_stop": 0,
-                        "restarts": 0}
+                        "restarts": 0, "brakes": 0}
         self._iters = 0
         self._solve_s: list[float] = []
+        self._memory = PointMemory(self.params.memory)
+        self._points = (np.zeros((0, 2)), np.zeros(0))  # every obstacle disc of this call
 
     def stats(self) -> dict[str, float]:
         c = self._counts
@@ -162,6 +178,7 @@ class MPC(Controller):
             "mpc_fallback_shifted": c["fallback_shifted"],
             "mpc_fallback_stop": c["fallback_stop"],
             "mpc_restarts": c["restarts"],
+            "mpc_brakes": c["brakes"],
             "mpc_mean_iterations": self._iters / n,
             "mpc_solve_ms_median": float(np.median(self._solve_s) * 1e3) if self._solve_s else float("nan"),
         }
@@ -191,7 +208,27 @@ class MPC(Controller):
         """Disc obstacles: centres q_j (J, 2, world frame) and radii (m), closest first, at most
         ``max_obstacles`` (the robot's radius not included)."""
         p = self.params
-        return disc_obstacles(obs, p.obstacles, p.disc_radius, p.max_obstacles)
+        if p.obstacles == "map" or p.memory <= 0:
+            q, r = disc_obstacles(obs, p.obstacles, p.disc_radius, p.max_obstacles)
+            self._points = (q, r)
+            return q, r
+        q, r = disc_obstacles(obs, p.obstacles, p.disc_radius, 1 << 30)
+        q, r = self._memory.update(q, r, obs.t)
+        self._points = (q, r)
+        pick = sectors(obs.pose, q, r, self.robot.radius, p.max_obstacles)
+        return q[pick], r[pick]
+
+    def _enters_soon(self, obs: Observation, us: np.ndarray) -> bool:
+        """The plan's disc enters an obstacle disc before it has covered the braking distance
+        d_b = v·dt + v²/(2a) + ``brake_margin`` of its first speed v (a: the robot's
+        ``max_accel``): a plan that cannot stay clear brakes (:func:`.plans.enters_within`)."""
+        holonomic = self.model == "single_integrator"
+        v = float(np.hypot(*us[0])) if holonomic else abs(float(us[0, 0]))
+        a = float(getattr(self.dynamics, "max_accel", np.inf))
+        d_b = v * obs.dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
+        q, r = self._points
+        return plans.enters_within(obs.pose, us, self.params.step, holonomic, q, r,
+                                   self.robot.radius, d_b)
 
     def obstacle_polygons(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Polygon obstacles of the known map: edges (P, E, 4) as (a_x, a_y, b_x, b_y) and
@@ -364,6 +401,13 @@ class MPC(Controller):
         self._solve_s.append(solve_s)
 
         xs, us, terms, fallback = self._plan(obs, ocp, r, par, shifted, x_hat)
+        if fallback != "stop" and self._enters_soon(obs, us):
+            us = us.copy()
+            us[:, 0] = 0.0  # stop; a unicycle keeps its planned turn (a disc turns on the spot)
+            if self.model == "single_integrator":
+                us[:] = 0.0
+            xs, fallback = self.predict(x_hat, us), "brake"
+            self._counts["brakes"] += 1
         names = ("goal", "repulsion", "input", "rate", "terminal", "slack")
         self.info = MPCInfo(
             predicted=xs, inputs=us, cost=dict(zip(names, terms)), status=r.status, success=r.ok,

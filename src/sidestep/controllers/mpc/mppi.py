@@ -28,6 +28,11 @@ the softmin (path-integral) average
 
 with temperature λ; ū_0 is applied and ū is shifted by one step. When the averaged sequence
 would collide while the best sample does not, the best sample becomes the nominal sequence.
+When the sequence followed still enters an obstacle within the braking distance of its first
+speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's ``max_accel``), the plan cannot
+stay clear and the robot brakes: v = 0 over the whole sequence, its turn rates kept (a disc
+turning on the spot sweeps nothing), and the next samples start from standstill — where every
+sample enters the obstacle, their average does too, and it would otherwise be followed.
 Everything is vectorised over samples and steps (float32 rollouts, channel-first (2, K, T)
 inputs); the noise is the Box–Muller transform of uniforms from a generator seeded by ``seed``.
 """
@@ -56,6 +61,7 @@ class MPPIInfo:
 
     predicted: np.ndarray  # (T+1, 3) the nominal rollout, the robot's pose first
     best_sample_used: bool  # the averaged sequence would collide: the best sample replaced it
+    braked: bool = False  # the plan entered an obstacle within the braking distance: v = 0
     best: np.ndarray  # (T+1, 3) the rollout of the lowest-cost sample
     samples: np.ndarray  # (k, T+1, 3) a few of the sampled rollouts (for plots)
     weights_ess: float  # effective sample size 1/Σ(w^k)² of the softmin weights
@@ -86,6 +92,8 @@ class MPPIParams(Spec):
     replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
                                  "this often (s); obstacle distances at every new return", ge=0)
     extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
+    brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
+                                "its braking distance plus this (m)", ge=0)
     seed: int = param(0, "seed of the sampling noise")
 
 
@@ -116,10 +124,12 @@ class MPPI(Controller):
         self._dirty = True
         self._replans = 0
         self._fallbacks = 0
+        self._brakes = 0
         self._refreshed_at = -np.inf
 
     def stats(self) -> dict[str, float]:
-        return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks}
+        return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks,
+                "mppi_brakes": self._brakes}
 
     # ---------------------------------------------------------------------------- memory
     def _ensure_grid(self, pose: np.ndarray) -> None:
@@ -307,6 +317,16 @@ class MPPI(Controller):
             "smooth": float(p.smooth_weight * np.sum(du * du)),
         }
 
+    def _must_brake(self, rho: np.ndarray, v: float, dt: float) -> bool:
+        """The rollout (clearances ρ of its steps, (T,)) enters an obstacle within the braking
+        distance d_b = v·dt + v²/(2a) + ``brake_margin`` of its speed v (a: the robot's
+        ``max_accel``): a plan that cannot stay clear brakes. Later contacts are left to the
+        next replanning, which starts from a state where braking is still possible."""
+        a = float(getattr(self.dynamics, "max_accel", np.inf))
+        d_b = v * dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
+        steps = int(np.ceil(d_b / max(v * self.params.model_dt, 1e-9))) if v > 0 else 1
+        return bool(np.any(rho[: max(steps, 1)] < 0))
+
     def compute(self, obs: Observation) -> np.ndarray:
         if obs.scan is None:
             raise ValueError("mppi needs a RangeFinder scan")
@@ -337,16 +357,24 @@ class MPPI(Controller):
         best_traj = self.rollout(obs.pose, u_best[None])[0]
         nominal = self.rollout(obs.pose, self.u_nom[None])
         rho_nom = self._clearance(nominal[0, 1:, :2])
-        fell_back = bool(np.any(rho_nom < 0) and np.all(self._clearance(best_traj[1:, :2]) >= 0))
+        rho_best = self._clearance(best_traj[1:, :2])
+        fell_back = bool(np.any(rho_nom < 0) and np.all(rho_best >= 0))
         if fell_back:  # the average of safe samples can be unsafe: take the best sample instead
             self.u_nom = u_best
             nominal = best_traj[None]
+            rho_nom = rho_best
             self._fallbacks += 1
+        braked = self._must_brake(rho_nom, abs(float(self.u_nom[0, 0])), obs.dt)
+        if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
+            self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
+            nominal = self.rollout(obs.pose, self.u_nom[None])
+            self._brakes += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
         self.info = MPPIInfo(
             predicted=nominal[0],
             best_sample_used=fell_back,
+            braked=braked,
             best=best_traj,
             samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
             weights_ess=float(1.0 / np.sum(w**2)),

@@ -92,4 +92,60 @@ def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, se
     return q_slots, r_slots, seg_slots, rp_slots
 
 
-__all__ = ["disc_obstacles", "polygon_obstacles", "slots"]
+
+
+class PointMemory:
+    """Obstacle points seen over the last ``memory`` s, one per ``resolution`` m cell (the
+    latest sighting kept), in the world frame.
+
+    A proximity sensor gives one point per obstacle, its closest: of a concave obstacle the
+    robot inside it sees one wall at a time, and a plan held against that one point runs
+    through the walls it saw a moment before. Remembered, the points seen along the way stand
+    for the whole boundary; forgetting after ``memory`` s keeps moving obstacles from leaving
+    long trails."""
+
+    def __init__(self, memory: float, resolution: float = 0.05) -> None:
+        self.memory, self.resolution = memory, resolution
+        self.points = np.zeros((0, 2))
+        self.radii = np.zeros(0)
+        self.times = np.zeros(0)
+
+    def update(self, q: np.ndarray, r: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Add the points ``q`` (J, 2) with radii ``r`` seen at ``t``; every remembered point
+        and radius (a non-finite point of this reading is handed on, not remembered)."""
+        ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
+        bad_q, bad_r = q[~ok], r[~ok]  # handed on as they are: the solve fails and the robot stops
+        q, r = q[ok], r[ok]
+        if self.memory <= 0:
+            return np.vstack([q, bad_q]), np.concatenate([r, bad_r])
+        keep = self.times >= t - self.memory
+        P = np.vstack([self.points[keep], q])
+        R = np.concatenate([self.radii[keep], r])
+        T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
+        cell = np.floor(P / self.resolution).astype(np.int64)
+        _, last = np.unique(cell[::-1], axis=0, return_index=True)  # the latest per cell
+        idx = np.sort(len(P) - 1 - last)
+        self.points, self.radii, self.times = P[idx], R[idx], T[idx]
+        return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
+
+
+def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
+            ) -> np.ndarray:
+    """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
+    equal sectors of direction around the robot, then the closest of the rest — every side of
+    the robot is represented before a near wall takes every slot."""
+    if len(q) <= M or not np.all(np.isfinite(q)):
+        rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
+        return np.argsort(rho)[:M]
+    d = q - pose[:2]
+    rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
+    sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(int) % M
+    order = np.lexsort((rho, sector))
+    first = order[np.r_[True, sector[order][1:] != sector[order][:-1]]]
+    rest = np.setdiff1d(np.argsort(rho), first, assume_unique=True)
+    rest = rest[np.argsort(rho[rest], kind="stable")]
+    chosen = np.concatenate([first, rest])[:M]
+    return chosen[np.argsort(rho[chosen], kind="stable")]
+
+
+__all__ = ["PointMemory", "disc_obstacles", "polygon_obstacles", "sectors", "slots"]

@@ -72,4 +72,23 @@ def detours(pose: np.ndarray, goal: np.ndarray, N: int, lo: np.ndarray, hi: np.n
     return guesses
 
 
-__all__ = ["rollout", "shifted", "cold_start", "detours"]
+def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q: np.ndarray,
+                  r: np.ndarray, radius: float, distance: float) -> bool:
+    """The disc of ``radius`` following the inputs ``us`` (N, 2) from ``pose`` overlaps one of
+    the discs (q (J, 2), r (J,)) before it has travelled ``distance`` m (its path sampled every
+    2 cm; non-finite discs are left out)."""
+    ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
+    q, r = q[ok], r[ok]
+    v = float(np.hypot(*us[0])) if holonomic else abs(float(us[0, 0]))
+    if not len(q) or v < 1e-9:
+        return False
+    n = max(int(np.ceil(h * v / 0.02)), 1)  # substeps per prediction step
+    k = min(int(np.ceil(distance / (v * h))) + 1, len(us))
+    fine = rollout(pose, np.repeat(us[:k], n, axis=0), h / n, holonomic)
+    upto = int(np.searchsorted(np.cumsum(np.hypot(*np.diff(fine[:, :2], axis=0).T)), distance)) + 2
+    pts = fine[:upto, :2]
+    gap = np.hypot(pts[:, None, 0] - q[None, :, 0], pts[:, None, 1] - q[None, :, 1]) - r
+    return bool(gap.min() < radius)
+
+
+__all__ = ["rollout", "shifted", "cold_start", "detours", "enters_within"]
