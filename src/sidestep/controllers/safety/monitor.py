@@ -4,9 +4,7 @@ layer between a controller and the robot: it passes the command on, slows it or 
 Every step the wrapped controller's command (v, ω) is held constant and rolled out as an arc
 of curvature κ = ω / v; s* is the arc length the robot's disc — radius r (the circumscribed
 circle of a polygonal footprint) plus ``padding`` — can travel along it before it meets a point
-of the scan's outline (:func:`.arcs.scan_outline`) or, with ``predict_moving``, the predicted
-path of a moving obstacle tracked in the scans (:class:`~sidestep.perception.ObstacleTracker`,
-each taken as the swept disc c + u τ, 0 ≤ τ ≤ ``prediction_time``). With the braking distance
+of the scan's outline (:func:`.arcs.scan_outline`). With the braking distance
 
     d_b(v) = |v| dt + v² / (2 a)        (one control period at v, then braking at a)
 
@@ -20,6 +18,12 @@ three zones act in turn, each on the command the one before left, the slowest wi
 3. **stop**: if s* < d_b(v) + ``stop_margin``, the robot cannot go on at v and still stop
    before contact: v = 0 (ω is kept with ``rotate_in_place`` where the body is a disc, which
    sweeps nothing when it turns on the spot).
+
+With ``predict_moving``, obstacles that move are tracked in the scans
+(:class:`~sidestep.perception.ObstacleTracker`) and predicted at constant velocity, c + u τ for
+τ ≤ ``prediction_time``; of the scales f ∈ {f_zones, f_zones/2, 0} the one whose rollout meets
+them last is taken (:meth:`CollisionMonitor._evade`): stopping in an obstacle's path does not
+keep it from arriving.
 
 The stop zone is sized by the braking distance so that the robot, decelerating at a from the
 speed it is allowed, stops ``stop_margin`` short of the first contact; the simulator applies
@@ -36,13 +40,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...dynamics import SingleIntegrator
+from ...dynamics import SingleIntegrator, unicycle_step
 from ...errors import ParameterError
 from ...params import Invalid, Spec, override, param, params_model, validate
 from ..base import Controller, Observation
 from .arcs import free_arc_length, scan_outline
 
-ACTIONS = ("none", "approach", "slow", "stop")
+ACTIONS = ("none", "approach", "slow", "stop", "evade")
 
 
 @params_model
@@ -63,10 +67,10 @@ class SafetyParams(Spec):
                                        "robot's max_accel", gt=0)
     rotate_in_place: bool = param(True, "on a stop keep ω (a disc turning on the spot sweeps "
                                   "nothing)")
-    predict_moving: bool = param(True, "track moving obstacles in the scans and keep off "
-                                 "their predicted paths")
-    prediction_time: float = param(2.0, "how far ahead (s) a moving obstacle's path is kept "
-                                   "clear", ge=0)
+    predict_moving: bool = param(True, "track moving obstacles in the scans and choose the "
+                                 "speed that meets their predicted positions last")
+    prediction_time: float = param(2.0, "how far ahead (s) moving obstacles are predicted",
+                                   ge=0)
     join_gap: float | None = param(None, "neighbouring returns closer than this are joined "
                                    "into a wall (m); None: the robot's diameter", gt=0)
 
@@ -152,7 +156,9 @@ class CollisionMonitor(Controller):
         self.decision = None
         self._reset_counts()
         self._tracker = None
-        self._last: tuple[np.ndarray, np.ndarray] | None = None
+        self._last: np.ndarray | None = None  # the outline in the motion's frame
+        self._moving: Any = None  # the moving obstacles of this step
+        self._outline: np.ndarray | None = None  # this step's scan outline, robot frame
         if self.safety.predict_moving:
             from ...perception import ObstacleTracker
 
@@ -177,29 +183,66 @@ class CollisionMonitor(Controller):
         r = self.robot.radius
         return max(r, float(np.max(np.hypot(*np.asarray(fp, dtype=float).T)))) if fp else r
 
-    def _obstacles(self, obs: Observation, heading: float) -> tuple[np.ndarray, np.ndarray]:
-        """Obstacle points (N, 2) in the frame of the motion (x along ``heading``, world angle)
-        and their own radii (N,): the scan's outline, and the predicted moving obstacles."""
+    def _obstacles(self, obs: Observation, heading: float) -> np.ndarray:
+        """The scan's outline (N, 2) in the frame of the motion (x along ``heading``, a world
+        angle)."""
         p = self.safety
         R = self.body_radius + p.padding
-        scan = obs.scan
-        pts = scan_outline(scan, p.join_gap or 2 * R, 0.25 * R)  # robot frame
-        th = float(obs.pose[2])
-        c, s = math.cos(th), math.sin(th)
-        world = obs.pose[:2] + pts @ np.array([[c, s], [-s, c]])
-        radii = np.zeros(len(world))
-        if self._tracker is not None:
-            moving = self._tracker.update(scan, obs.pose, obs.t)
-            if len(moving) and p.prediction_time > 0:
-                speed = np.hypot(*moving.velocity.T)
-                n = int(np.clip(np.ceil(speed.max() * p.prediction_time / (0.25 * R)), 1, 80))
-                tau = np.linspace(0.0, p.prediction_time, n + 1)
-                path = moving.centre[:, None] + tau[None, :, None] * moving.velocity[:, None]
-                world = np.vstack([world, path.reshape(-1, 2)])
-                radii = np.concatenate([radii, np.repeat(moving.radius, n + 1)])
+        self._outline = scan_outline(obs.scan, p.join_gap or 2 * R, 0.25 * R)  # robot frame
+        return self._outline_in(heading, float(obs.pose[2]))
+
+    def _outline_in(self, heading: float, theta: float) -> np.ndarray:
+        """This step's outline turned into the frame of a motion along ``heading``."""
+        rot = heading - theta
+        c, s = math.cos(rot), math.sin(rot)
+        return self._outline @ np.array([[c, -s], [s, c]])
+
+    def _contact(self, obs: Observation, heading: float, v: float, w: float) -> float:
+        """First time (s) the robot, moving at (v, ω) from its pose with x along ``heading``,
+        meets a predicted moving obstacle c + u τ (τ ≤ ``prediction_time``); inf: never."""
+        from ...perception import MovingObstacles, contact_time
+
+        m, p = self._moving, self.safety
         c, s = math.cos(heading), math.sin(heading)
-        rel = (world - obs.pose[:2]) @ np.array([[c, -s], [s, c]])
-        return rel, radii
+        rot = np.array([[c, -s], [s, c]])
+        rel = MovingObstacles((m.centre - obs.pose[:2]) @ rot, m.radius, m.velocity @ rot,
+                              m.moving_hits)
+        tau = np.arange(0, int(np.ceil(p.prediction_time / 0.05)) + 1) * 0.05
+        xy = unicycle_step(np.zeros((len(tau), 3)), v, w, tau)[:, :2]
+        return float(contact_time(xy[None], tau, rel, self.body_radius + p.padding, math.inf)[0])
+
+    def _evade(self, obs: Observation, v: float, w: float, heading: float, scale: float
+               ) -> tuple[str, float, float, float]:
+        """Against the predicted moving obstacles: (action, v, ω, heading) of the command
+        that meets them last, of the zones' command (v, ω scaled by ``scale``), the same arc
+        at half that speed, a stop, and — when all of those are met within
+        ``prediction_time`` — escape arcs at the top speed turning either way or straight,
+        each one kept only if the static zones let it through unchanged. Stopping in an
+        obstacle's path does not keep it from arriving."""
+        holo = isinstance(self.dynamics, SingleIntegrator)
+        cands = [(scale * v, 0.0 if holo else scale * w, heading, "keep"),
+                 (0.5 * scale * v, 0.0 if holo else 0.5 * scale * w, heading, "slow"),
+                 (0.0, w, heading, "stop")]
+        best, t_best = cands[0], -1.0
+        for cand in cands:
+            t_c = self._contact(obs, cand[2], cand[0], cand[1])
+            if t_c > t_best + 1e-9:
+                best, t_best = cand, t_c
+        if math.isinf(t_best) or self._outline is None:
+            return (best[3], *best[:3])
+        top = float(getattr(self.dynamics, "max_speed", 1.0))
+        w_top = 0.0 if holo else float(getattr(self.dynamics, "max_omega", 1.0))
+        th = float(obs.pose[2])
+        turns = [(0.0, th + a) for a in np.linspace(-np.pi, np.pi, 12, endpoint=False)] if holo \
+            else [(k * w_top, th) for k in (-1.0, -0.5, 0.0, 0.5, 1.0)]
+        for ww, hd in turns:
+            pts = self._outline_in(hd, th)
+            if self._check(obs, pts, top, ww)[0] != "none":
+                continue
+            t_c = self._contact(obs, hd, top, ww)
+            if t_c > t_best + 1e-9:
+                best, t_best = (top, ww, hd, "evade"), t_c
+        return (best[3], *best[:3])
 
     def braking_distance(self, v: float, dt: float) -> float:
         """d_b(v) = |v| dt + v² / (2a) (m)."""
@@ -219,9 +262,29 @@ class CollisionMonitor(Controller):
         else:
             v, w = self.dynamics.to_unicycle(obs.pose, u)
             heading = float(obs.pose[2])
+        self._moving, self._outline = None, None
+        if self._tracker is not None:
+            moving = self._tracker.update(obs.scan, obs.pose, obs.t)
+            self._moving = moving if len(moving) and self.safety.prediction_time > 0 else None
         action, scale, s_free = self._zones(obs, v, w, heading)
+        evade = None
+        if self._moving is not None:
+            if self._outline is None:
+                self._outline = scan_outline(obs.scan, self.safety.join_gap or 2 * (
+                    self.body_radius + self.safety.padding), 0.25 * (self.body_radius + self.safety.padding))
+            kind, ve, we, he = self._evade(obs, v, w, heading, scale)
+            if kind == "slow":
+                action, scale = "slow", 0.5 * scale
+            elif kind == "stop" and abs(v) > 1e-9:
+                action, scale = "stop", 0.0
+            elif kind == "evade":
+                action, evade = "evade", (ve, we, he)
         if action == "none" or not np.all(np.isfinite(u)):
             out = u
+        elif evade is not None:
+            ve, we, he = evade
+            out = self.dynamics.clip(ve * np.array([math.cos(he), math.sin(he)])) if holonomic \
+                else self.dynamics.from_unicycle(obs.pose, ve, we)
         elif holonomic:
             out = self.dynamics.clip(scale * u)
         elif action == "stop":
@@ -245,8 +308,7 @@ class CollisionMonitor(Controller):
         if not np.isfinite(w) or w == 0.0 or self._last is None \
                 or float(getattr(self.dynamics, "min_turning_radius", 0.0)) > 0:  # arcs clipped
             return scale * w
-        pts, radii = self._last
-        action, f, _ = self._check(obs, pts, radii, v, w)
+        action, f, _ = self._check(obs, self._last, v, w)
         return w if f >= 1.0 else scale * w
 
     def _zones(self, obs: Observation, v: float, w: float, heading: float
@@ -254,14 +316,12 @@ class CollisionMonitor(Controller):
         """(action, scale of (v, ω), s*) for the command (v, ω) moving along ``heading``."""
         self._last = None
         if abs(v) < 1e-9:
-            if self._tracker is not None:  # keep the tracks up to date while turning or still
-                self._tracker.update(obs.scan, obs.pose, obs.t)
             return "none", 1.0, math.inf
-        pts, radii = self._obstacles(obs, heading)
-        self._last = (pts, radii)
-        return self._check(obs, pts, radii, v, w)
+        pts = self._obstacles(obs, heading)
+        self._last = pts
+        return self._check(obs, pts, v, w)
 
-    def _check(self, obs: Observation, pts: np.ndarray, radii: np.ndarray, v: float, w: float
+    def _check(self, obs: Observation, pts: np.ndarray, v: float, w: float
                ) -> tuple[str, float, float]:
         """The zones for the command (v, ω) against obstacle points in the motion's frame."""
         p = self.safety
@@ -271,7 +331,7 @@ class CollisionMonitor(Controller):
         speed = abs(v)
         reach = speed * max(p.time_to_collision, obs.dt) + self.braking_distance(speed, obs.dt) \
             + p.stop_margin + p.slow_margin + R
-        s = free_arc_length(pts, R + radii, w / v, reach)
+        s = free_arc_length(pts, R, w / v, reach)
         action, f = "none", 1.0
         if p.time_to_collision > 0 and s < speed * p.time_to_collision:
             action, f = "approach", s / (speed * p.time_to_collision)
