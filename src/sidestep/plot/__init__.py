@@ -130,6 +130,10 @@ def plot_episode(
         for mask, colour, lab in segments:
             xm = np.where(mask[: len(e.x), None], e.x[:, :2], np.nan)
             ax.plot(xm[:, 0], xm[:, 1], "-", color=colour, lw=2.5, label=lab)
+        if e.interventions is not None:  # a collision monitor's zones along the path
+            from .safety import mark_interventions
+
+            mark_interventions(e, ax)
         ax.plot(*e.x[0, :2], "o", color=c, ms=6, mec="k")
         ax.plot(*e.goal, "*", color="gold", ms=14, mec="k")
         ax.add_patch(CirclePatch(e.goal, e.goal_tolerance, fill=False, ec="goldenrod", ls=":"))
@@ -156,6 +160,10 @@ def plot_controls(episode: "Episode", axes: Sequence["Axes"] | None = None) -> S
     axes[1].plot(t, episode.vw[:, 1], color="tab:red")
     axes[1].set_ylabel("ω (rad/s)")
     axes[1].set_xlabel("t (s)")
+    if episode.interventions is not None:
+        from .safety import shade_interventions
+
+        shade_interventions(episode, list(axes))
     for a in axes:
         a.grid(alpha=0.3)
     return axes
