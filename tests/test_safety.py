@@ -58,14 +58,14 @@ def test_free_arc_length_straight_and_on_an_arc() -> None:
 
 
 def test_scan_outline_joins_returns_closer_than_the_gap() -> None:
+    """Neighbouring returns 0.1 m apart are joined by points every 0.02 m (4 between each
+    pair); the one 0.4 rad away (0.39 m) is left alone; every added point lies on a chord."""
     angles = np.array([-0.1, 0.0, 0.1, 0.5])
-    ranges = np.array([1.0, 1.0, 1.0, 1.0])
-    scan = Scan(angles, ranges, 3.0, np.array([True, True, True, True]))
+    scan = Scan(angles, np.ones(4), 3.0, np.ones(4, dtype=bool))
     pts = scan_outline(scan, max_gap=0.2, spacing=0.02)
-    assert len(pts) > 4  # the three close returns joined, the far one alone
-    gap = 2 * math.sin(0.2)
-    assert len(scan_outline(scan, max_gap=0.2, spacing=0.02)) == 4 + 2 * (math.ceil(0.0998 / 0.02) - 1)
-    assert np.max(np.hypot(*pts.T)) <= 1.0 + 1e-12 and gap > 0.2
+    assert len(pts) == 4 + 2 * (math.ceil(2 * math.sin(0.05) / 0.02) - 1)
+    assert np.all(np.hypot(*pts.T) <= 1.0 + 1e-12) and np.all(np.hypot(*pts.T) > 0.99)
+    assert len(scan_outline(scan, max_gap=0.05, spacing=0.02)) == 4  # nothing joined
 
 
 # ------------------------------------------------------------------------------ the wrapper

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -186,10 +186,15 @@ class CollisionMonitor(Controller):
     def _obstacles(self, obs: Observation, heading: float) -> np.ndarray:
         """The scan's outline (N, 2) in the frame of the motion (x along ``heading``, a world
         angle)."""
-        p = self.safety
-        R = self.body_radius + p.padding
-        self._outline = scan_outline(obs.scan, p.join_gap or 2 * R, 0.25 * R)  # robot frame
+        self._outline_of(obs)
         return self._outline_in(heading, float(obs.pose[2]))
+
+    def _outline_of(self, obs: Observation) -> None:
+        """This step's scan outline in the robot frame, once per step."""
+        if self._outline is None:
+            p = self.safety
+            R = self.body_radius + p.padding
+            self._outline = scan_outline(obs.scan, p.join_gap or 2 * R, 0.25 * R)
 
     def _outline_in(self, heading: float, theta: float) -> np.ndarray:
         """This step's outline turned into the frame of a motion along ``heading``."""
@@ -269,9 +274,7 @@ class CollisionMonitor(Controller):
         action, scale, s_free = self._zones(obs, v, w, heading)
         evade = None
         if self._moving is not None:
-            if self._outline is None:
-                self._outline = scan_outline(obs.scan, self.safety.join_gap or 2 * (
-                    self.body_radius + self.safety.padding), 0.25 * (self.body_radius + self.safety.padding))
+            self._outline_of(obs)
             kind, ve, we, he = self._evade(obs, v, w, heading, scale)
             if kind == "slow":
                 action, scale = "slow", 0.5 * scale
@@ -351,11 +354,5 @@ def monitored(controller: Controller, safety: Any) -> Controller:
     return controller if p is None else CollisionMonitor(controller, p)
 
 
-def as_mapping(p: SafetyParams | None) -> Mapping[str, Any] | None:
-    from ...params import as_dict
-
-    return None if p is None else as_dict(p)
-
-
 __all__ = ["ACTIONS", "CollisionMonitor", "SafetyDecision", "SafetyParams", "monitored",
-           "safety_params", "as_mapping"]
+           "safety_params"]
