@@ -28,8 +28,9 @@ the softmin (path-integral) average
 
 with temperature λ; ū_0 is applied and ū is shifted by one step. When the averaged sequence
 would collide while the best sample does not, the best sample becomes the nominal sequence.
-When the sequence followed still enters an obstacle within the braking distance of its first
-speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's ``max_accel``), the plan cannot
+When the sequence followed still brings the robot onto a return of the current scan within the
+braking distance of its first speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's
+``max_accel``), the plan cannot
 stay clear and the robot brakes: v = 0 over the whole sequence, its turn rates kept (a disc
 turning on the spot sweeps nothing), and the next samples start from standstill — where every
 sample enters the obstacle, their average does too, and it would otherwise be followed.
@@ -46,6 +47,7 @@ import numpy as np
 
 from ...params import Spec, param, params_model
 from ..base import Controller, Observation, register
+from ...perception import ObstacleTracker
 from ..field.potential import repulsive_potential
 
 
@@ -125,6 +127,7 @@ class MPPI(Controller):
         self._replans = 0
         self._fallbacks = 0
         self._brakes = 0
+        self._tracker = ObstacleTracker()  # to tell the returns of moving obstacles
         self._refreshed_at = -np.inf
 
     def stats(self) -> dict[str, float]:
@@ -317,15 +320,22 @@ class MPPI(Controller):
             "smooth": float(p.smooth_weight * np.sum(du * du)),
         }
 
-    def _must_brake(self, rho: np.ndarray, v: float, dt: float) -> bool:
-        """The rollout (clearances ρ of its steps, (T,)) enters an obstacle within the braking
-        distance d_b = v·dt + v²/(2a) + ``brake_margin`` of its speed v (a: the robot's
-        ``max_accel``): a plan that cannot stay clear brakes. Later contacts are left to the
-        next replanning, which starts from a state where braking is still possible."""
+    def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
+        """The rollout (states (T+1, ≥2)) brings the robot's disc onto a return of the current
+        scan (``hits`` (N, 2), world frame) within the braking distance d_b = v·dt + v²/(2a) +
+        ``brake_margin`` of its speed v (a: the robot's ``max_accel``): a plan that cannot stay
+        clear brakes. The current scan, not the memory, which keeps the trail of a moving
+        obstacle, and its static returns only (those of tracked moving obstacles left out:
+        stopping in their path does not keep them away); later contacts are left to the next replanning, which starts from a state
+        where braking is still possible."""
+        if not len(hits) or v <= 0:
+            return False
         a = float(getattr(self.dynamics, "max_accel", np.inf))
         d_b = v * dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
-        steps = int(np.ceil(d_b / max(v * self.params.model_dt, 1e-9))) if v > 0 else 1
-        return bool(np.any(rho[: max(steps, 1)] < 0))
+        steps = int(np.ceil(d_b / max(v * self.params.model_dt, 1e-9))) + 1
+        xy = traj[: steps + 1, :2]
+        d = np.hypot(xy[:, None, 0] - hits[None, :, 0], xy[:, None, 1] - hits[None, :, 1])
+        return bool(d.min() < self.robot.radius)
 
     def compute(self, obs: Observation) -> np.ndarray:
         if obs.scan is None:
@@ -364,7 +374,10 @@ class MPPI(Controller):
             nominal = best_traj[None]
             rho_nom = rho_best
             self._fallbacks += 1
-        braked = self._must_brake(rho_nom, abs(float(self.u_nom[0, 0])), obs.dt)
+        hits = obs.scan.points(obs.pose)
+        moving = self._tracker.update(obs.scan, obs.pose, obs.t).moving_hits
+        braked = self._must_brake(nominal[0], hits[~moving] if len(moving) == len(hits) else hits,
+                                  abs(float(self.u_nom[0, 0])), obs.dt)
         if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
             self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
             nominal = self.rollout(obs.pose, self.u_nom[None])
