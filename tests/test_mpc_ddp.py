@@ -184,7 +184,9 @@ def test_dropped_disc_slots_change_nothing(forest_problems) -> None:
     """The discs beyond ρ_0 + reach that the slot count leaves out do not change the plan: each
     problem solved with fewer slots gives the plan of the same problem with all 24."""
     obs_list, robot = forest_problems
-    c = make("mpc", horizon=6, restarts=False, solver="ddp")
+    # memory 0: the readings are 4 steps apart, and the remembered points of past readings
+    # would fill most slots in the forest; the slot count is what is tested here
+    c = make("mpc", horizon=6, restarts=False, solver="ddp", memory=0.0)
     c.reset(obs_list[0].goal, robot)
     full = c._ocp(24)
     seen = []
