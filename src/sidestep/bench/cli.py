@@ -31,6 +31,8 @@ def add_parser(sub: Any) -> None:
                         "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
     b.add_argument("--params", "-p", metavar="FILE",
                    help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
+    b.add_argument("--safety", action="store_true",
+                   help="a collision monitor over every controller (its keys: --set safety.KEY=VALUE)")
     add_world_options(b)
     b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
     b.add_argument("--jobs", "-j", type=int, help="worker processes (default: every core; 1: in this process)")
@@ -99,7 +101,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
     controllers = parse_controllers(args.controllers)
-    settings = parse_settings(args.set, controllers, args.params)
+    settings = parse_settings(args.set, controllers, args.params, args.safety)
     if settings.robot and "barn" not in args.suites:
         raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
     p = plan_worlds(args, controllers, settings)

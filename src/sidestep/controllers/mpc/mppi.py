@@ -28,6 +28,12 @@ the softmin (path-integral) average
 
 with temperature λ; ū_0 is applied and ū is shifted by one step. When the averaged sequence
 would collide while the best sample does not, the best sample becomes the nominal sequence.
+When the sequence followed still brings the robot onto a return of the current scan within the
+braking distance of its first speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's
+``max_accel``), the plan cannot
+stay clear and the robot brakes: v = 0 over the whole sequence, its turn rates kept (a disc
+turning on the spot sweeps nothing), and the next samples start from standstill — where every
+sample enters the obstacle, their average does too, and it would otherwise be followed.
 Everything is vectorised over samples and steps (float32 rollouts, channel-first (2, K, T)
 inputs); the noise is the Box–Muller transform of uniforms from a generator seeded by ``seed``.
 """
@@ -58,6 +64,7 @@ class MPPIInfo:
 
     predicted: np.ndarray  # (T+1, 3) the nominal rollout, the robot's pose first
     best_sample_used: bool  # the averaged sequence would collide: the best sample replaced it
+    braked: bool = False  # the plan entered an obstacle within the braking distance: v = 0
     best: np.ndarray  # (T+1, 3) the rollout of the lowest-cost sample
     samples: np.ndarray  # (k, T+1, 3) a few of the sampled rollouts (for plots)
     weights_ess: float  # effective sample size 1/Σ(w^k)² of the softmin weights
@@ -99,6 +106,8 @@ class MPPIParams(Spec):
         "clear remembered cells the scan sees through (mppi_moving)")
     moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
                                 ge=0)
+    brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
+                                "its braking distance plus this (m)", ge=0)
     seed: int = param(0, "seed of the sampling noise")
 
 
@@ -129,12 +138,15 @@ class MPPI(Controller):
         self._dirty = True
         self._replans = 0
         self._fallbacks = 0
+        self._brakes = 0
+        self._tracker = ObstacleTracker()  # the brake's, to tell moving returns (track_moving off)
         self._refreshed_at = -np.inf
         self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
         self.moving = MovingObstacles(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool))
 
     def stats(self) -> dict[str, float]:
-        return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks}
+        return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks,
+                "mppi_brakes": self._brakes}
 
     # ---------------------------------------------------------------------------- memory
     def _ensure_grid(self, pose: np.ndarray) -> None:
@@ -335,6 +347,23 @@ class MPPI(Controller):
             "smooth": float(p.smooth_weight * np.sum(du * du)),
         }
 
+    def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
+        """The rollout (states (T+1, ≥2)) brings the robot's disc onto a return of the current
+        scan (``hits`` (N, 2), world frame) within the braking distance d_b = v·dt + v²/(2a) +
+        ``brake_margin`` of its speed v (a: the robot's ``max_accel``): a plan that cannot stay
+        clear brakes. The current scan, not the memory, which keeps the trail of a moving
+        obstacle, and its static returns only (those of tracked moving obstacles left out:
+        stopping in their path does not keep them away); later contacts are left to the next replanning, which starts from a state
+        where braking is still possible."""
+        if not len(hits) or v <= 0:
+            return False
+        a = float(getattr(self.dynamics, "max_accel", np.inf))
+        d_b = v * dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
+        steps = int(np.ceil(d_b / max(v * self.params.model_dt, 1e-9))) + 1
+        xy = traj[: steps + 1, :2]
+        d = np.hypot(xy[:, None, 0] - hits[None, :, 0], xy[:, None, 1] - hits[None, :, 1])
+        return bool(d.min() < self.robot.radius)
+
     def compute(self, obs: Observation) -> np.ndarray:
         if obs.scan is None:
             raise ValueError("mppi needs a RangeFinder scan")
@@ -365,16 +394,30 @@ class MPPI(Controller):
         best_traj = self.rollout(obs.pose, u_best[None])[0]
         nominal = self.rollout(obs.pose, self.u_nom[None])
         rho_nom = self._clearance(nominal[0, 1:, :2])
-        fell_back = bool(np.any(rho_nom < 0) and np.all(self._clearance(best_traj[1:, :2]) >= 0))
+        rho_best = self._clearance(best_traj[1:, :2])
+        fell_back = bool(np.any(rho_nom < 0) and np.all(rho_best >= 0))
         if fell_back:  # the average of safe samples can be unsafe: take the best sample instead
             self.u_nom = u_best
             nominal = best_traj[None]
+            rho_nom = rho_best
             self._fallbacks += 1
+        hits = obs.scan.points(obs.pose)
+        # the returns of tracked moving obstacles: from this step's tracks where the memory
+        # already tracks them (remember), else from the brake's own tracker
+        moving = (self.moving if self.tracker is not None
+                  else self._tracker.update(obs.scan, obs.pose, obs.t)).moving_hits
+        braked = self._must_brake(nominal[0], hits[~moving] if len(moving) == len(hits) else hits,
+                                  abs(float(self.u_nom[0, 0])), obs.dt)
+        if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
+            self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
+            nominal = self.rollout(obs.pose, self.u_nom[None])
+            self._brakes += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
         self.info = MPPIInfo(
             predicted=nominal[0],
             best_sample_used=fell_back,
+            braked=braked,
             best=best_traj,
             samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
             weights_ess=float(1.0 / np.sum(w**2)),
