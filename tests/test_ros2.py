@@ -201,10 +201,14 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
     status = probe.listen(String, "status", LATCHED)
     plans = probe.listen(__import__("nav_msgs.msg", fromlist=["Path"]).Path, "plan")
     common = ["--ros-args", "-r", f"__ns:={ns}"]
-    sim = procs.start("sim", "sim", scenario, "--speed", "0", "--lockstep", "--stamped", "--json",
-                      "--reply-timeout", "2", *common)
     ctl = procs.start("ctl", "controller", *controller, *[f"--set={s}" for s in sets],
                       "--set=node.stamped=true", *common, "-p", "use_sim_time:=true")
+    # the probe hears the controller's plan only once DDS has matched the two; on a busy
+    # machine that can take longer than a lockstep run lasts, so the sim starts after it
+    plan_topic = f"{ns}/plan"
+    assert probe.spin(30, until=lambda: probe.node.count_publishers(plan_topic) > 0)
+    sim = procs.start("sim", "sim", scenario, "--speed", "0", "--lockstep", "--stamped", "--json",
+                      "--reply-timeout", "2", *common)
     yield_time = time.monotonic() + 90
     while sim.poll() is None and time.monotonic() < yield_time:
         probe.spin(0.2)

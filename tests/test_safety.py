@@ -73,7 +73,7 @@ def test_off_by_default_and_the_scan_declared() -> None:
     assert not isinstance(sidestep.make("vfh"), CollisionMonitor)
     ep = sidestep.load("seed_bug").run(controller="potential_field")[0]
     assert ep.interventions is None and not any(k.startswith("safety") for k in ep.metrics())
-    m = sidestep.make("goal", safety=True)
+    m = sidestep.make("goal", monitor=True)
     assert isinstance(m, CollisionMonitor) and m.needs == {"scan"} and m.inner.needs == set()
     assert m.name == "goal" and m.params == m.inner.params
     # an agent without a scan is refused before the run
@@ -84,7 +84,7 @@ def test_off_by_default_and_the_scan_declared() -> None:
 
 def test_parameters_are_validated() -> None:
     with pytest.raises(ParameterError, match="time_to_colision"):
-        sidestep.make("goal", safety={"time_to_colision": 1.0})
+        sidestep.make("goal", monitor={"time_to_colision": 1.0})
     with pytest.raises(ParameterError, match="slow_ratio"):
         CollisionMonitor(sidestep.make("goal"), slow_ratio=0.0)
     assert CollisionMonitor(sidestep.make("goal"), {"padding": 0.05}).safety == SafetyParams(padding=0.05)

@@ -236,7 +236,7 @@ class _Tasks:
             for s in range(n_seeds):
                 self.tasks.append(Task(suite, scenario, source, digest, c, p, s, index,
                                        dict(self.settings.sim), dict(robot or {}),
-                                       self.settings.safety))
+                                       safety=self.settings.safety))
 
 
 def _plan_forests(tasks: _Tasks, densities: Sequence[float], seeds: int | None) -> None:

@@ -256,19 +256,20 @@ def override_params(cls: type[Controller], params: Any, changes: Mapping[str, An
         raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
 
 
-def make(name: str, params: Any = None, *, safety: Any = None, **overrides: Any) -> Controller:
+def make(name: str, params: Any = None, *, monitor: Any = None, **overrides: Any) -> Controller:
     """Build the registered controller ``name``: ``params`` is its validated ``Params`` or a
-    mapping of them; ``overrides`` are applied on top and validated again. ``safety`` (True,
+    mapping of them; ``overrides`` are applied on top and validated again. ``monitor`` (True,
     a mapping of :class:`~sidestep.controllers.safety.SafetyParams` or those) wraps it in a
-    :class:`~sidestep.controllers.safety.CollisionMonitor`; None (the default) leaves it bare."""
+    :class:`~sidestep.controllers.safety.CollisionMonitor`; None (the default) leaves it bare.
+    (Not ``safety``: VFH's and others' ``safety`` is a parameter of their own.)"""
     cls = controller_class(name)
     p = validate_params(cls, params if params is not None else {})
     ctrl = cls(override_params(cls, p, overrides) if overrides else p)
-    if safety is None or safety is False:
+    if monitor is None or monitor is False:
         return ctrl
     from .safety import monitored
 
-    return monitored(ctrl, safety)
+    return monitored(ctrl, monitor)
 
 
 def describe(name: str) -> list[FieldDoc]:

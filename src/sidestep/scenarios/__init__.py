@@ -187,7 +187,7 @@ def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
         p = params
     else:
         p = override_params(cls, base, params) if params else base
-    ctrl = make(name, p, safety=safety)
+    ctrl = make(name, p, monitor=safety)
     choice = a.map or prior_map
     known = None
     if choice == "world":
