@@ -290,32 +290,39 @@ class Simulator:
         t0 = round((self.k - 1) * cfg.dt, 12)  # the start of this step, as self.t was
         swept = self._sweep.contacts(self.tracks, active, t0, cfg.dt, g1, cs)
         for tr, c in zip(active, cs):
-            a = tr.agent
-            c = float(c)
-            tr.clear.append(c)
-            d = float(np.hypot(*(a.goal - tr.x[:2])))
-            if tr.index in swept:
-                tr.end("collided", swept[tr.index])
-            elif c < 0:
-                tr.end("collided", f"collision at t={self.t:.2f} s, x=({tr.x[0]:.2f}, {tr.x[1]:.2f})")
-            elif d <= a.goal_tolerance:
-                tr.end("reached", f"goal reached at t={self.t:.2f} s")
-            elif d < tr.best - cfg.stuck_progress:
-                tr.best, tr.best_t = d, self.t
-            if tr.status != RUNNING:
-                continue
-            vouched = a.controller.progress()
-            if vouched is not None and vouched >= tr.vouched + cfg.stuck_progress:
-                tr.vouched, tr.best_t = vouched, self.t
-            if self.t - tr.best_t >= cfg.stuck_window:
-                window = np.array(tr.xs[-(int(round(cfg.stuck_window / cfg.dt)) + 1):])
-                tr.end(
-                    "stuck",
-                    f"no progress toward the goal for {cfg.stuck_window:g} s "
-                    f"(closest {tr.best:.2f} m, now {d:.2f} m): {stuck_reason(window, a.goal)}",
-                )
-            elif self.t >= cfg.t_max - 1e-9:
-                tr.end("timeout", f"time limit {cfg.t_max:g} s reached {d:.2f} m from the goal")
+            self._judge(tr, float(c), swept.get(tr.index))
+
+    def _judge(self, tr: _Track, c: float, contact: str | None) -> None:
+        """The end-of-step outcome of one running track: its clearance ``c`` (m) at the end of
+        the step and the swept check's ``contact`` (its reason, or None): collided, reached,
+        stuck (no progress toward the goal, nor any the controller vouches for, for
+        ``stuck_window`` s; the reason says what the robot did) or timeout."""
+        cfg = self.config
+        a = tr.agent
+        tr.clear.append(c)
+        d = float(np.hypot(*(a.goal - tr.x[:2])))
+        if contact is not None:
+            tr.end("collided", contact)
+        elif c < 0:
+            tr.end("collided", f"collision at t={self.t:.2f} s, x=({tr.x[0]:.2f}, {tr.x[1]:.2f})")
+        elif d <= a.goal_tolerance:
+            tr.end("reached", f"goal reached at t={self.t:.2f} s")
+        elif d < tr.best - cfg.stuck_progress:
+            tr.best, tr.best_t = d, self.t
+        if tr.status != RUNNING:
+            return
+        vouched = a.controller.progress()
+        if vouched is not None and vouched >= tr.vouched + cfg.stuck_progress:
+            tr.vouched, tr.best_t = vouched, self.t
+        if self.t - tr.best_t >= cfg.stuck_window:
+            window = np.array(tr.xs[-(int(round(cfg.stuck_window / cfg.dt)) + 1):])
+            tr.end(
+                "stuck",
+                f"no progress toward the goal for {cfg.stuck_window:g} s "
+                f"(closest {tr.best:.2f} m, now {d:.2f} m): {stuck_reason(window, a.goal)}",
+            )
+        elif self.t >= cfg.t_max - 1e-9:
+            tr.end("timeout", f"time limit {cfg.t_max:g} s reached {d:.2f} m from the goal")
 
     def run(self) -> list[Episode]:
         """Step until every agent has ended; one :class:`Episode` per agent."""

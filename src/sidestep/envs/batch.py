@@ -9,15 +9,14 @@ what costs most batched over the lanes:
     x⁺     = dynamics.step(x, u, dt)                        per lane (the same scalar path)
     c      = clearance(x⁺, true world) − r                  one call, the lanes side by side
     swept  = SweptCheck.contacts(...)                       only for lanes its screen may flag
-    status : swept or c < 0 → collided; d ≤ tol → reached; no progress for the stuck window →
-             stuck; t ≥ t_max → timeout                     (Simulator._check's order)
+    status = Simulator._judge(track, c, contact)            the simulator's own outcome rules
 
 The lanes' true worlds are laid side by side along x as their sensed worlds are for the one
 ray cast (:mod:`sidestep.envs.vector`): a robot's nearest obstacle is then one of its own
 world's, so the batched clearance is the lane's own. A lane whose robot left its band is
-checked alone. ``tests/test_envs.py`` pins this step to :meth:`Simulator.step` (the same
-observations, rewards and ends for the same actions), so a change to the simulator's checks
-shows there.
+checked alone. The outcome of each step is the simulator's own (``Simulator._judge``: the same
+stuck rule and stuck reasons); ``tests/test_envs.py`` pins this step to :meth:`Simulator.step`
+(the same observations, rewards and ends for the same actions).
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..geometry import Geometry, clearance
-from ..sim import RUNNING, Simulator
+from ..sim import Simulator
 from .core import Lane
 
 
@@ -96,8 +95,6 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
             sim = sims[k]
             d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
     c = d - radius
-    goal = np.array([tr.agent.goal for tr in tracks])
-    dist = np.hypot(goal[:, 0] - x1[:, 0], goal[:, 1] - x1[:, 1])
     # SweptCheck.contacts' own first screen (chord, obstacle motion, arc deviation), loosened
     # by 1e-6 m so that rounding never skips a call it would make
     chord = np.hypot(x1[:, 0] - x[:, 0], x1[:, 1] - x[:, 1])
@@ -106,35 +103,18 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
     slack = shift * dts + loop * dts / 2 + 2 * np.abs(vw[:, 0] * vw[:, 1]) * dts**2 / 8
     near = c - chord - slack <= 1e-6
     for k, sim in enumerate(sims):
-        _check(sim, tracks[k], float(c[k]), float(dist[k]), bool(near[k]))
+        _check(sim, tracks[k], float(c[k]), bool(near[k]))
 
 
-def _check(sim: Simulator, tr: Any, c: float, d: float, near: bool) -> None:
+def _check(sim: Simulator, tr: Any, c: float, near: bool) -> None:
     """The end-of-step checks of :meth:`Simulator._check` for a lane's one robot: end
-    clearance ``c``, distance to the goal ``d``; ``near``: the swept check may flag it."""
-    cfg = sim.config
-    a = tr.agent
-    tr.clear.append(c)
-    swept: dict[int, str] = {}
+    clearance ``c``; ``near``: the swept check may flag it (else it is not called)."""
+    contact = None
     if near:
+        cfg = sim.config
         g1 = sim.world.geometry(sim.t, inflated=False)
         t0 = round((sim.k - 1) * cfg.dt, 12)
-        swept = sim._sweep.contacts(sim.tracks, [tr], t0, cfg.dt, g1, np.array([c]))
-    if 0 in swept:
-        tr.end("collided", swept[0])
-    elif c < 0:
-        tr.end("collided", f"collision at t={sim.t:.2f} s, x=({tr.x[0]:.2f}, {tr.x[1]:.2f})")
-    elif d <= a.goal_tolerance:
-        tr.end("reached", f"goal reached at t={sim.t:.2f} s")
-    elif d < tr.best - cfg.stuck_progress:
-        tr.best, tr.best_t = d, sim.t
-    if tr.status != RUNNING:
-        return
-    if sim.t - tr.best_t >= cfg.stuck_window:
-        tr.end("stuck", f"no progress toward the goal for {cfg.stuck_window:g} s "
-                        f"(closest {tr.best:.2f} m, now {d:.2f} m): a local minimum")
-    elif sim.t >= cfg.t_max - 1e-9:
-        tr.end("timeout", f"time limit {cfg.t_max:g} s reached {d:.2f} m from the goal")
-
+        contact = sim._sweep.contacts(sim.tracks, [tr], t0, cfg.dt, g1, np.array([c])).get(0)
+    sim._judge(tr, c, contact)
 
 __all__ = ["step_lanes"]
