@@ -98,6 +98,8 @@ class MPPIParams(Spec):
                                  tune=(0.001, 0.2), log=True)
     resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", gt=0)
     plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", gt=0)
+    lethal_cost: float = param(50.0, "cost per metre of the cost-to-go through a cell where the "
+                               "disc would touch a remembered return (free cells: 1)", ge=1)
     replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
                                  "this often (s); obstacle distances at every new return", ge=0)
     extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
@@ -106,6 +108,9 @@ class MPPIParams(Spec):
         "clear remembered cells the scan sees through (mppi_moving)")
     moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
                                 ge=0)
+    ancillary: bool = param(True, "add the sequences of ancillary controllers to the samples "
+                            "(Biased-MPPI): following the cost-to-go at three speeds, and 15 "
+                            "constant arcs")
     brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
                                 "its braking distance plus this (m)", ge=0)
     seed: int = param(0, "seed of the sampling noise")
@@ -167,8 +172,8 @@ class MPPI(Controller):
         if self.tracker is not None:
             self.moving = self.tracker.update(obs.scan, obs.pose, obs.t)
             i, j = free_cells(obs.scan, obs.pose, self._origin, self.params.resolution,
-                              self._grid.shape, protect=2 * self.params.resolution)
-            if self._grid[i, j].any():
+                              self._grid, protect=2 * self.params.resolution)
+            if len(i):
                 self._grid[i, j] = False
                 self._dirty = True
             if len(self.moving.moving_hits):
@@ -226,35 +231,95 @@ class MPPI(Controller):
         self._terminal_field = (p.terminal_weight * D).astype(np.float32).ravel()
 
     def _cost_to_go(self) -> np.ndarray:
-        """Geodesic distance (m) to the goal over the cells the robot's disc fits in (unknown
-        space counts as free): Dijkstra on the 8-connected planning grid."""
+        """Cost-to-go D (m) to the goal on the planning grid (``plan_resolution``; unknown space
+        counts as free): Dijkstra on the 8-connected grid, a step between neighbours a and b
+        costing its length times ½(c(a) + c(b)), with
+
+            c = 1 where the robot's disc clears every remembered return,
+            c = ``lethal_cost`` where it would touch one (ρ ≤ 0 at some fine cell of the cell).
+
+        The lethal cells are dear but not cut out: a robot that finds itself among them (a gap
+        that the coarse grid closes but the disc fits through, or returns remembered round it) is
+        led out along the cheapest way to the goal instead of sliding down a straight-line
+        fallback, and D stays finite and sloped everywhere."""
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import dijkstra
 
         p = self.params
         f = max(int(round(p.plan_resolution / p.resolution)), 1)
-        d = self._dist[::f, ::f]
+        nx, ny = -(-self._dist.shape[0] // f), -(-self._dist.shape[1] // f)
+        block = np.full((nx * f, ny * f), np.inf)
+        block[: self._dist.shape[0], : self._dist.shape[1]] = self._dist
+        d = block.reshape(nx, f, ny, f).min(axis=(1, 3))  # the least clearance in each cell
         res = p.resolution * f
-        free = d > self.robot.radius + 0.5 * res
-        nx, ny = free.shape
+        cost = np.where(d > self.robot.radius, 1.0, p.lethal_cost).ravel()
         ids = np.arange(nx * ny).reshape(nx, ny)
         rows, cols, wts = [], [], []
         for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
-            a = ids[max(0, -dx):nx - max(0, dx), max(0, -dy):ny - max(0, dy)]
-            b = ids[max(0, dx):nx + min(0, dx) or None, max(0, dy):ny + min(0, dy) or None]
-            fa = free.ravel()[a.ravel()] & free.ravel()[b.ravel()]
-            rows.append(a.ravel()[fa])
-            cols.append(b.ravel()[fa])
-            wts.append(np.full(int(fa.sum()), res * np.hypot(dx, dy)))
+            a = ids[max(0, -dx):nx - max(0, dx), max(0, -dy):ny - max(0, dy)].ravel()
+            b = ids[max(0, dx):nx + min(0, dx) or None, max(0, dy):ny + min(0, dy) or None].ravel()
+            rows.append(a)
+            cols.append(b)
+            wts.append(res * np.hypot(dx, dy) * 0.5 * (cost[a] + cost[b]))
         r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(wts)
         g = coo_matrix((w, (r, c)), shape=(nx * ny, nx * ny)).tocsr()
         gi = np.clip(np.floor((self.goal - self._origin) / res).astype(int), 0, [nx - 1, ny - 1])
-        ctg = dijkstra(g, directed=False, indices=int(ids[gi[0], gi[1]]))
-        ctg = ctg.reshape(nx, ny)
-        # cells cut off from the goal (or blocked) keep a large, still sloped cost
-        cx, cy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-        euclid = np.hypot(cx * res + self._origin[0] - self.goal[0], cy * res + self._origin[1] - self.goal[1])
-        return np.where(np.isfinite(ctg), ctg, 3.0 * euclid + 50.0)
+        return dijkstra(g, directed=False, indices=int(ids[gi[0], gi[1]])).reshape(nx, ny)
+
+    def _descent(self) -> np.ndarray:
+        """The direction (rad) of steepest descent of the cost-to-go at every planning cell: the
+        bearing of its 8-neighbour with the least D (the goal's cell: toward the goal)."""
+        D = self._ctg
+        nx, ny = D.shape
+        pad = np.pad(D, 1, constant_values=np.inf)
+        moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
+        nb = np.stack([pad[1 + dx:nx + 1 + dx, 1 + dy:ny + 1 + dy] for dx, dy in moves])
+        nb = (nb - D[None]) / np.hypot(*np.array(moves).T)[:, None, None]  # slope of each move
+        k = np.argmin(nb, axis=0)
+        ang = np.arctan2(np.array(moves)[:, 1], np.array(moves)[:, 0])
+        return ang[k]
+
+    def ancillary(self, pose: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The input sequences (2, A, T) of Biased-MPPI's ancillary controllers (Trevisan &
+        Alonso-Mora 2024, "Biased-MPPI: informing sampling-based model predictive control by
+        fusing ancillary controllers"), added to the K Gaussian samples and weighted with them
+        by the same softmin: the importance sampler stays unbiased in the limit, and a good
+        sequence the Gaussian cloud round ū cannot reach — turning round on the spot, slowing
+        into a gap, following the cost-to-go round a trap — is there to be weighted.
+
+        - **Follow the cost-to-go** at three speed caps (v_max, v_max/2, v_max/4): at every
+          rollout step the heading error e to the steepest descent of D (:meth:`_descent`),
+          ω = clip(k e, ±ω_max) with k = 2/s, v = v_cap · max(0, cos e)²  (turn on the spot
+          when the descent lies behind).
+        - **Arcs**: constant (v, ω) on the grid v ∈ {0, ½, 1}·v_max × ω ∈ {−1, −½, 0, ½, 1}·ω_max,
+          the dynamic window's candidates held over the horizon."""
+        p = self.params
+        T, h = p.time_steps, p.model_dt
+        seqs = []
+        vg, wg = np.meshgrid([lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
+                             [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]], indexing="ij")
+        arcs = np.stack([np.repeat(vg.ravel()[:, None], T, axis=1),
+                         np.repeat(wg.ravel()[:, None], T, axis=1)])  # (2, 15, T)
+        if p.goal_cost == "navigation" and self._ctg is not None:
+            if getattr(self, "_descent_of", None) is not self._ctg:
+                self._descent_field, self._descent_of = self._descent(), self._ctg
+            res = p.resolution * max(int(round(p.plan_resolution / p.resolution)), 1)
+            caps = hi[0] * np.array([1.0, 0.5, 0.25])
+            n = len(caps)
+            x, y, th = np.full(n, pose[0]), np.full(n, pose[1]), np.full(n, pose[2])
+            v = np.zeros((n, T))
+            w = np.zeros((n, T))
+            for t in range(T):
+                want = self._lookup(self._descent_field, res, np.stack([x, y], -1))
+                e = (want - th + np.pi) % (2 * np.pi) - np.pi
+                w[:, t] = np.clip(2.0 * e, lo[1], hi[1])
+                v[:, t] = np.clip(caps * np.maximum(np.cos(e), 0.0) ** 2, lo[0], hi[0])
+                x = x + v[:, t] * h * np.cos(th)
+                y = y + v[:, t] * h * np.sin(th)
+                th = th + w[:, t] * h
+            seqs.append(np.stack([v, w]))
+        seqs.append(arcs)
+        return np.concatenate(seqs, axis=1)
 
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
         idx = np.floor((xy - self._origin) / res).astype(np.intp)
@@ -381,6 +446,8 @@ class MPPI(Controller):
         K, T = p.samples, p.time_steps
         u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
         u = u_nom + self.noise(K, T)  # (2, K, T), channel first
+        if p.ancillary:
+            u = np.concatenate([u, self.ancillary(obs.pose, lo, hi).astype(u.dtype)], axis=1)
         for c in range(2):
             np.clip(u[c], lo[c], hi[c], out=u[c])
         eps = u - u_nom  # the noise actually applied, after saturation

@@ -1,0 +1,79 @@
+"""MPPI's occupancy memory forgets what the scan sees through (``mppi_moving.free_cells``):
+the cell-by-cell angular-interval test against a brute force over every (cell, beam) pair, and
+in a world: a remembered wall that is gone is cleared, the cells at a current return are kept."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sidestep.controllers.mpc.mppi_moving import free_cells
+from sidestep.sensors import Scan
+
+
+def _brute(scan: Scan, pose, origin, res, occupied, protect):
+    """Every (cell, beam) pair: the beam's ray meets the cell's square (slab test) and its range
+    exceeds the distance to the cell's centre + res/√2 + 2·res; the centre is farther than
+    ``protect`` from every return."""
+    out = set()
+    hits = scan.points(pose)
+    r = np.where(scan.hit, scan.ranges, scan.max_range)
+    for i, j in zip(*np.nonzero(occupied)):
+        lo = origin + np.array([i, j]) * res
+        hi = lo + res
+        c = lo + 0.5 * res
+        dist = np.hypot(*(c - pose[:2]))
+        if dist <= res * np.sqrt(2):
+            continue
+        if len(hits) and np.min(np.hypot(*(hits - c).T)) <= protect:
+            continue
+        for a, rb in zip(scan.angles + pose[2], r):
+            if rb <= dist + res * (0.5 * np.sqrt(2) + 2):
+                continue
+            d = np.array([np.cos(a), np.sin(a)])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t1, t2 = (lo - pose[:2]) / d, (hi - pose[:2]) / d
+            tmin = np.nanmax(np.minimum(t1, t2))
+            tmax = np.nanmin(np.maximum(t1, t2))
+            if tmax >= max(tmin, 0.0):
+                out.add((int(i), int(j)))
+                break
+    return out
+
+
+@pytest.mark.parametrize("fov, n_beams, seed", [(1.5 * np.pi, 90, 0), (2 * np.pi, 120, 1), (0.5, 7, 2)])
+def test_free_cells_is_the_interval_test(fov: float, n_beams: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    res = 0.1
+    origin = np.array([-3.0, -3.0])
+    occupied = rng.random((60, 60)) < 0.05
+    pose = np.array([0.13, -0.27, rng.uniform(-np.pi, np.pi)])
+    angles = np.linspace(-fov / 2, fov / 2, n_beams, endpoint=fov < 2 * np.pi)
+    ranges = rng.uniform(0.2, 4.0, n_beams)
+    hit = rng.random(n_beams) < 0.8
+    scan = Scan(angles, np.where(hit, ranges, 5.0), 5.0, hit)
+    i, j = free_cells(scan, pose, origin, res, occupied, protect=0.2)
+    got = set(zip(i.tolist(), j.tolist()))
+    want = _brute(scan, pose, origin, res, occupied, 0.2)
+    # the angular interval of the corners equals the slab test but for rays that touch a
+    # corner exactly; none do with random poses
+    assert got == want
+    assert want  # the case clears something
+
+
+def test_a_wall_that_is_gone_is_cleared_and_a_present_one_kept() -> None:
+    res = 0.05
+    origin = np.array([-2.0, -2.0])
+    occupied = np.zeros((80, 80), bool)
+    gone = (np.full(21, 60), np.arange(30, 51))     # x = 1.0 m .. 1.05 m, |y| < 0.5: no return now
+    occupied[gone] = True
+    angles = np.linspace(-0.6, 0.6, 200)
+    # the scan sees a wall at x = 1.6 m now (and nothing at x = 1 m)
+    ranges = 1.6 / np.cos(angles)
+    scan = Scan(angles, ranges, 5.0, np.ones(200, bool))
+    wall_now = np.floor((scan.points(np.zeros(3)) - origin) / res).astype(int)
+    occupied[wall_now[:, 0], wall_now[:, 1]] = True
+    i, j = free_cells(scan, np.zeros(3), origin, res, occupied, protect=0.1)
+    cleared = set(zip(i.tolist(), j.tolist()))
+    assert set(zip(*gone)) <= cleared
+    assert not cleared & set(map(tuple, wall_now.tolist()))
