@@ -108,9 +108,13 @@ class MPPIParams(Spec):
         "clear remembered cells the scan sees through (mppi_moving)")
     moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
                                 ge=0)
+    inflation_radius: float = param(0.3, "ρ_inf: the cost-to-go's cells within this clearance "
+                                    "(m) of a remembered return cost more", gt=0)
+    inflation_weight: float = param(2.0, "w_inf: extra cost per metre of the cost-to-go at zero "
+                                    "clearance, falling linearly to 0 at ρ_inf", ge=0)
     ancillary: bool = param(True, "add the sequences of ancillary controllers to the samples "
-                            "(Biased-MPPI): following the cost-to-go at three speeds, and 15 "
-                            "constant arcs")
+                            "(Biased-MPPI): following the cost-to-go at three speeds")
+    ancillary_arcs: bool = param(False, "with ``ancillary``, also the 15 constant arcs")
     brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
                                 "its braking distance plus this (m)", ge=0)
     seed: int = param(0, "seed of the sampling noise")
@@ -235,8 +239,14 @@ class MPPI(Controller):
         counts as free): Dijkstra on the 8-connected grid, a step between neighbours a and b
         costing its length times ½(c(a) + c(b)), with
 
-            c = 1 where the robot's disc clears every remembered return,
-            c = ``lethal_cost`` where it would touch one (ρ ≤ 0 at some fine cell of the cell).
+            c = 1 + w_inf · max(0, 1 − ρ/ρ_inf)   where the disc clears every remembered
+                                                return by ρ > 0 (ρ_inf: ``inflation_radius``,
+                                                w_inf: ``inflation_weight``),
+            c = ``lethal_cost``                  where it would touch one (ρ ≤ 0 at some fine
+                                                cell of the cell),
+
+        as a costmap's inflation layer has it: the cheapest way keeps to the middle of a gap
+        rather than grazing its sides, which the rollouts would then pay for in U_rep.
 
         The lethal cells are dear but not cut out: a robot that finds itself among them (a gap
         that the coarse grid closes but the disc fits through, or returns remembered round it) is
@@ -252,7 +262,9 @@ class MPPI(Controller):
         block[: self._dist.shape[0], : self._dist.shape[1]] = self._dist
         d = block.reshape(nx, f, ny, f).min(axis=(1, 3))  # the least clearance in each cell
         res = p.resolution * f
-        cost = np.where(d > self.robot.radius, 1.0, p.lethal_cost).ravel()
+        rho = d - self.robot.radius  # the disc's least clearance in the cell
+        cost = 1.0 + p.inflation_weight * np.clip(1.0 - rho / p.inflation_radius, 0.0, 1.0)
+        cost = np.where(rho > 0, cost, p.lethal_cost).ravel()
         ids = np.arange(nx * ny).reshape(nx, ny)
         rows, cols, wts = [], [], []
         for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
@@ -318,8 +330,9 @@ class MPPI(Controller):
                 y = y + v[:, t] * h * np.sin(th)
                 th = th + w[:, t] * h
             seqs.append(np.stack([v, w]))
-        seqs.append(arcs)
-        return np.concatenate(seqs, axis=1)
+        if p.ancillary_arcs:
+            seqs.append(arcs)
+        return np.concatenate(seqs, axis=1) if seqs else np.zeros((2, 0, T))
 
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
         idx = np.floor((xy - self._origin) / res).astype(np.intp)
