@@ -62,7 +62,7 @@ def seed_bug_rate(repeats: int = 7) -> tuple[float, float]:
     return float(np.median(rates)), float(np.median(cpu_rates))
 
 
-def crowd(n: int = 50, steps: int = 40) -> Simulator:
+def crowd(n: int = 50, steps: int = 40, batch: bool = True) -> Simulator:
     rng = np.random.default_rng(0)
     shapes = [rectangle(rng.uniform(-12, 12, 2), rng.uniform(0.3, 1.5, 2), float(rng.uniform(0, 3))) for _ in range(30)]
     shapes += [Circle(tuple(rng.uniform(-12, 12, 2)), float(rng.uniform(0.2, 0.6))) for _ in range(20)]
@@ -76,33 +76,33 @@ def crowd(n: int = 50, steps: int = 40) -> Simulator:
         agents.append(Agent(sidestep.make("potential_field", sensing="scan"), start=[*s, rng.uniform(-3, 3)],
                             goal=-s, radius=0.2, name=f"a{len(agents)}",
                             sensors={"scan": sensors.RangeFinder(n_beams=360, max_range=5.0)}))
-    return Simulator(world, agents, SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False))
+    return Simulator(world, agents, SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False, batch=batch))
 
 
-def crowd_step_ms(loop: bool = False, steps: int = 40, backend: str | None = None) -> dict[str, float]:
-    """Milliseconds per simulator step of the crowd, of wall-clock time (``wall``) and of CPU
-    time (``cpu``; what other processes' load does not change), and the CPU time of it in the
-    50 controllers' ``compute`` (``controllers``). ``loop``: one scan cast per agent
-    (baseline); ``backend``: the ray caster's and the clearance's."""
-    sim = crowd(steps=steps)
-    original = sensors.RangeFinder.measure_batch
-    cast, clear = sensors.cast_scan, sim_module.clearance
-    if backend is not None:
-        sensors.cast_scan = partial(cast, backend=backend)
-        sim_module.clearance = partial(clear, backend=backend)
-    if loop:
-        def one_by_one(self, geom, poses, rng=None, agent_ids=None):  # baseline: one cast per agent
-            return [original(self, geom, p[None], rng, [i])[0] for p, i in zip(poses, agent_ids)]
-        sensors.RangeFinder.measure_batch = one_by_one
-    in_compute = [0.0]
-    for a in sim.agents:  # the controllers' CPU time, measured round each call
-        def timed(obs, f=a.controller.compute):
+def _crowd_once(steps: int, batch: bool) -> dict[str, float]:
+    """One timed run of the crowd (after a warm-up step); the controllers' CPU time is measured
+    round each call of their class's ``compute`` and ``compute_batch`` (the outermost only)."""
+    sim = crowd(steps=steps, batch=batch)
+    cls = type(sim.agents[0].controller)
+    own = {k: cls.__dict__[k] for k in ("compute", "compute_batch") if k in cls.__dict__}
+    batch_of = cls.compute_batch.__func__
+    compute = cls.compute
+    in_compute, depth = [0.0], [0]
+
+    def timed(f):
+        def call(*args, **kwargs):
+            depth[0] += 1
             c0 = time.process_time()
             try:
-                return f(obs)
+                return f(*args, **kwargs)
             finally:
-                in_compute[0] += time.process_time() - c0
-        a.controller.compute = timed
+                depth[0] -= 1
+                if not depth[0]:
+                    in_compute[0] += time.process_time() - c0
+        return call
+
+    cls.compute = timed(compute)
+    cls.compute_batch = classmethod(timed(batch_of))
     try:
         sim.step()  # warm-up (the compiled kernels load on their first call)
         in_compute[0] = 0.0
@@ -114,8 +114,38 @@ def crowd_step_ms(loop: bool = False, steps: int = 40, backend: str | None = Non
         return {"wall": (time.perf_counter() - t0) / k * 1e3, "cpu": (time.process_time() - c0) / k * 1e3,
                 "controllers": in_compute[0] / k * 1e3}
     finally:
-        sensors.RangeFinder.measure_batch = original
-        sensors.cast_scan, sim_module.clearance = cast, clear
+        for key in ("compute", "compute_batch"):
+            if key in own:
+                setattr(cls, key, own[key])
+            else:
+                delattr(cls, key)
+
+
+def crowd_step_ms(loop: bool = False, steps: int = 40, backend: str | None = None, batch: bool = True,
+                  repeats: int = 5) -> dict[str, float]:
+    """Milliseconds per simulator step of the crowd, of wall-clock time (``wall``) and of CPU
+    time (``cpu``; what other processes' load does not change), and the CPU time of it in the
+    50 controllers (``controllers``), medians over ``repeats`` runs. ``loop``: one scan cast per
+    agent (baseline); ``backend``: the ray caster's and the clearance's; ``batch``: False
+    computes and steps the agents one by one (``SimConfig.batch``, baseline)."""
+    original = sensors.RangeFinder.cast_batch
+    cast, clear, discs = sensors.cast_scan, sim_module.clearance, sim_module.disc_clearance
+    if backend is not None:
+        sensors.cast_scan = partial(cast, backend=backend)
+        sim_module.clearance = partial(clear, backend=backend)
+        sim_module.disc_clearance = partial(discs, backend=backend)
+    if loop:
+        def one_by_one(self, geom, poses, rng=None, agent_ids=None):  # baseline: one cast per agent
+            parts = [original(self, geom, p[None], rng, [i]) for p, i in zip(poses, agent_ids)]
+            return sensors.ScanBatch(self.angles, np.vstack([b.ranges for b in parts]), self.max_range,
+                                     np.vstack([b.hit for b in parts]))
+        sensors.RangeFinder.cast_batch = one_by_one
+    try:
+        runs = [_crowd_once(steps, batch) for _ in range(repeats)]
+    finally:
+        sensors.RangeFinder.cast_batch = original
+        sensors.cast_scan, sim_module.clearance, sim_module.disc_clearance = cast, clear, discs
+    return {k: float(np.median([r[k] for r in runs])) for k in runs[0]}
 
 
 def crowd_spec(sim: Simulator) -> dict:

@@ -75,4 +75,28 @@ def clearance_compiled(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray,
     return out
 
 
-__all__ = ["clearance_compiled"]
+@njit(cache=True)
+def _disc_clearance(p: np.ndarray, radius: np.ndarray, own: np.ndarray, c: np.ndarray,
+                    c_radius: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+    for k in range(p.shape[0]):
+        best = math.inf
+        for j in range(c.shape[0]):
+            if j != own[k]:
+                best = min(best, math.hypot(p[k, 0] - c[j, 0], p[k, 1] - c[j, 1]) - c_radius[j]
+                           - radius[k])
+        out[k] = best
+
+
+def disc_clearance_compiled(p: np.ndarray, radius: np.ndarray, own: np.ndarray, c: np.ndarray,
+                            c_radius: np.ndarray) -> np.ndarray:
+    """Clearance (K,) between discs at ``p`` (K, 2) of ``radius`` (K,) and the discs ``c``
+    (C, 2) of ``c_radius`` (C,), disc ``own[k]`` of ``c`` left out for disc k:
+    min_j ‖p_k − c_j‖ − r_j − r_k."""
+    out = np.empty(len(p))
+    _disc_clearance(np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(radius, dtype=float),
+                    np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
+                    np.ascontiguousarray(c_radius, dtype=float), out)
+    return out
+
+
+__all__ = ["clearance_compiled", "disc_clearance_compiled"]

@@ -106,18 +106,28 @@ class SweptCheck:
         return self._prims[1:]
 
     def contacts(self, tracks: list[_Track], active: list[_Track], t0: float, dt: float,
-                 g1: Geometry, clear: np.ndarray) -> dict[int, str]:
+                 g1: Geometry, clear: np.ndarray, chord: np.ndarray | None = None
+                 ) -> dict[int, str]:
         """The reason of every agent of ``active`` whose disc overlapped an obstacle or another
         agent during the step from ``t0`` to ``t0 + dt`` (``g1``: the true world at its end,
-        ``clear``: the end-of-step clearance of each agent of ``active``)."""
+        ``clear``: the end-of-step clearance of each agent of ``active``, ``chord``: the
+        distance each moved in the step, computed here where None)."""
         g0 = self._last[1] if self._last is not None and self._last[0] == t0 else \
             self.world.geometry(t0, inflated=False)
         self._last = (t0 + dt, g1)
         # an agent whose end clearance exceeds how far anything could have come closer during
         # the step (chord lengths plus deviations, summed over both bodies) touched nothing
-        step = [math.hypot(*(tr.x[:2] - tr.x_before[:2])) for tr in active]
+        if chord is None and len(active) < 8:
+            step = [math.hypot(*(tr.x[:2] - tr.x_before[:2])) for tr in active]
+            acc_max = max(abs(tr.vw[0] * tr.vw[1]) for tr in active)
+        else:  # the same, over arrays
+            if chord is None:
+                diff = np.array([tr.x[:2] - tr.x_before[:2] for tr in active])
+                chord = np.hypot(diff[:, 0], diff[:, 1])
+            vw_a = np.concatenate([tr.vw for tr in active]).reshape(-1, 2)
+            step = chord.tolist()
+            acc_max = float(np.abs(vw_a[:, 0] * vw_a[:, 1]).max())
         others = max(step) + self.max_shift * dt if len(tracks) > 1 else self.max_shift * dt
-        acc_max = max(abs(tr.vw[0] * tr.vw[1]) for tr in active)
         slack = others + self.max_loop_speed * dt / 2 + 2 * acc_max * dt**2 / 8
         near = [tr for tr, c, l in zip(active, clear, step) if c - l - slack <= 0]
         if not near:

@@ -385,6 +385,27 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
     return best
 
 
+def disc_clearance(points: np.ndarray, radii: np.ndarray, own: np.ndarray, centres: np.ndarray,
+                   centre_radii: np.ndarray, backend: str | None = None) -> np.ndarray:
+    """The clearance between discs: for each disc k at ``points[k]`` of radius ``radii[k]``,
+    min over the discs j ≠ ``own[k]`` of ``centres`` (radii ``centre_radii``) of
+    ‖p_k − c_j‖ − r_j − r_k (inf where there is none); own[k] = −1 leaves none out.
+    ``backend``: as :func:`clearance`'s."""
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    c = np.atleast_2d(np.asarray(centres, dtype=float))
+    own = np.asarray(own, dtype=np.int64)
+    jit = kernels.compiled("clearance_jit", backend)
+    if jit is not None:
+        return jit.disc_clearance_compiled(p, radii, own, c, centre_radii)
+    if not len(c):
+        return np.full(len(p), np.inf)
+    d = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+    d = d - np.asarray(centre_radii, dtype=float)[None, :] - np.asarray(radii, dtype=float)[:, None]
+    k = np.flatnonzero(own >= 0)
+    d[k, own[k]] = np.inf
+    return d.min(axis=1)
+
+
 # ------------------------------------------------------------------------- segment distances
 def point_segment_distance(p: np.ndarray, seg: np.ndarray) -> np.ndarray:
     """Distance from points ``p`` (..., 2) to segments ``seg`` (..., 4) = (ax, ay, bx, by),

@@ -39,6 +39,32 @@ class Scan:
 
 
 @dataclass(frozen=True, eq=False)
+class ScanBatch:
+    """The scans of N robots with the same range finder, side by side: robot-frame beam
+    ``angles`` (B,), ``ranges`` (N, B) and ``hit`` (N, B), ``max_range`` (m). Row i is the
+    :class:`Scan` ``scan(i)``; the arrays are never changed after the cast."""
+
+    angles: np.ndarray
+    ranges: np.ndarray
+    max_range: float
+    hit: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.ranges)
+
+    def scan(self, i: int) -> Scan:
+        """Robot ``i``'s scan (its rows, not copies)."""
+        return Scan(self.angles, self.ranges[i], self.max_range, self.hit[i])
+
+    def scans(self) -> list[Scan]:
+        return [Scan(self.angles, r, self.max_range, h) for r, h in zip(self.ranges, self.hit)]
+
+    def take(self, rows: np.ndarray) -> ScanBatch:
+        """The scans of ``rows`` (in that order)."""
+        return ScanBatch(self.angles, self.ranges[rows], self.max_range, self.hit[rows])
+
+
+@dataclass(frozen=True, eq=False)
 class Proximity:
     """Closest ``points`` (K, 2, world frame) and ``distances`` (K,) of the obstacles in range;
     ``ids`` are obstacle indices (agents come after the world's obstacles)."""
@@ -96,6 +122,18 @@ class RangeFinder(Spec):
         agent_ids: list[int] | np.ndarray | None = None,
     ) -> list[Scan]:
         """Scans from several poses at once (vectorised over sensors and beams)."""
+        return self.cast_batch(geom, poses, rng, agent_ids).scans()
+
+    def cast_batch(
+        self,
+        geom: Geometry,
+        poses: np.ndarray,
+        rng: np.random.Generator | None = None,
+        agent_ids: list[int] | np.ndarray | None = None,
+    ) -> ScanBatch:
+        """The scans of :meth:`measure_batch` as one :class:`ScanBatch` (no per-robot objects):
+        one cast of every beam from every pose, then the noise and the dropouts, drawn from
+        ``rng`` in the same order."""
         poses = np.atleast_2d(np.asarray(poses, dtype=float))
         ids = None if agent_ids is None else np.asarray(agent_ids)
         r = cast_scan(poses[:, :2], poses[:, 2], self.angles, self.max_range, geom, ids)
@@ -107,7 +145,7 @@ class RangeFinder(Spec):
             drop = rng.random(r.shape) < self.dropout
             r = np.where(drop, self.max_range, r)
             hit = hit & ~drop
-        return [Scan(self.angles, r[i], self.max_range, hit[i]) for i in range(len(poses))]
+        return ScanBatch(self.angles, r, self.max_range, hit)
 
 
 @params_model
@@ -138,4 +176,4 @@ class ProximitySensor(Spec):
 
 Sensor = RangeFinder | ProximitySensor
 
-__all__ = ["RangeFinder", "ProximitySensor", "Scan", "Proximity", "Sensor"]
+__all__ = ["RangeFinder", "ProximitySensor", "Scan", "ScanBatch", "Proximity", "Sensor"]

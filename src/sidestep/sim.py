@@ -5,6 +5,13 @@
                      x⁺      = dynamics.step(x, u, dt)            x(k+1) = f(x(k), u(k))
     then collision / goal / stuck / timeout checks.
 
+Range finders with the same settings are cast together, in one call over agents and beams.
+Agents whose controllers share a class with a vectorised law, its parameters and a unicycle
+(:meth:`Controller.batch_key <sidestep.controllers.base.Controller.batch_key>`) are computed
+together as well (``SimConfig.batch``): one :meth:`~sidestep.controllers.base.Controller.compute_batch`
+call, one saturation and one exact integration of their arcs over the group, the same commands
+and states as one by one to rounding.
+
 Fixed step ``dt``; one ``numpy.random.Generator`` per run from its seed, so a run is
 reproducible bit for bit. Other agents are discs to every agent's sensors.
 """
@@ -12,21 +19,21 @@ reproducible bit for bit. Other agents are discs to every agent's sensors.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field, is_dataclass
+from dataclasses import asdict, dataclass, field, is_dataclass, replace
 from typing import Any
 
 import numpy as np
 from pydantic import model_validator
 
 from .collision import SweptCheck
-from .controllers.base import Controller, ControllerFailure, Observation
+from .controllers.base import Controller, ControllerFailure, Observation, ObservationBatch
 from .dynamics import Dynamics, RobotModel, Unicycle
 from .episode import Episode  # noqa: F401 - the closed loop's result, importable from here
 from .errors import ParameterError
-from .geometry import Geometry, clearance
+from .geometry import Geometry, clearance, disc_clearance
 from .outcomes import stuck_reason
 from .params import Spec, param, params_model
-from .sensors import Proximity, ProximitySensor, RangeFinder, Scan
+from .sensors import Proximity, ProximitySensor, RangeFinder, Scan, ScanBatch
 from .world import World
 
 TERMINAL = ("reached", "collided", "stuck", "timeout", "unreachable", "error")
@@ -49,6 +56,11 @@ class SimConfig(Spec):
         "progress, must gain within the window", ge=0,
     )
     record_scans: bool = param(True, "keep every scan in the episode (for plots)")
+    batch: bool = param(
+        True, "compute agents whose controllers share a class with a vectorised law, its "
+        "parameters and a unicycle in one call (Controller.compute_batch), and step them "
+        "together; the same commands as one by one, to rounding; each agent's compute_time is "
+        "its share of the call")
     record_info: bool = param(False, "keep controller.info (a new object each step) at every step")
     path_ratio: bool = param(
         False, "add path_length_ratio (path over the shortest disc path, computed once per world)"
@@ -139,6 +151,48 @@ class _Track:
             self.status, self.reason = status, reason
 
 
+class _Batch:
+    """Running tracks whose controllers :meth:`Controller.compute_batch` computes together:
+    one class, its parameters and dynamics, and the scan of one range finder (``scan_key``)."""
+
+    def __init__(self, tracks: list[_Track], scan_key: str | None) -> None:
+        self.tracks = tracks
+        self.controllers = [tr.agent.controller for tr in tracks]
+        self.cls = type(self.controllers[0])
+        self.dynamics = tracks[0].agent.dynamics
+        self.scan_key = scan_key
+        self.sensor = None if scan_key is None else tracks[0].agent.sensors[scan_key]
+        self.rows: np.ndarray | None = None  # the batch's rows of the cast (None: all, in order)
+        self.index = np.array([tr.index for tr in tracks], dtype=np.int64)
+
+
+@dataclass
+class _Plan:
+    """What a step of the running agents ``key`` senses and computes (see Simulator._plan)."""
+
+    key: tuple[int, ...]
+    batches: list[_Batch]
+    singles: list[_Track]
+    proximity: list[tuple[_Track, str, ProximitySensor]]
+    casts: list[tuple[str, RangeFinder, list[_Track], np.ndarray, list[bool]]]
+    rows: dict[tuple[str, RangeFinder], dict[int, int]]
+
+
+def _stack(rows: list[np.ndarray], width: int) -> np.ndarray:
+    """Equal-length 1-D arrays as the rows of one (N, width) array."""
+    return np.concatenate(rows).reshape(-1, width) if rows else np.zeros((0, width))
+
+
+def _scan_key(agent: Agent) -> str | None:
+    """The sensor whose scan the agent's controller reads, as :meth:`Simulator.step` picks it
+    (``scan``, else the one range finder); None where that is not one range finder."""
+    s = agent.sensors.get("scan")
+    if s is not None:
+        return "scan" if isinstance(s, RangeFinder) else None
+    keys = [k for k, s in agent.sensors.items() if isinstance(s, RangeFinder)]
+    return keys[0] if len(keys) == 1 else None
+
+
 class Simulator:
     """Runs agents in a world with a fixed step until every agent has ended.
 
@@ -168,6 +222,9 @@ class Simulator:
         self.t = 0.0
         self.k = 0
         self.tracks = [_Track(a, i) for i, a in enumerate(self.agents)]
+        self._planned: _Plan | None = None
+        self._sensed_last: tuple[Geometry, Geometry] | None = None
+        self._radii = np.array([a.radius for a in self.agents], dtype=float)
         for a in self.agents:
             a.controller.reset(a.goal, a.model)
         self._sweep = SweptCheck(self.world)
@@ -180,52 +237,136 @@ class Simulator:
         return all(tr.status != RUNNING for tr in self.tracks)
 
     # ---------------------------------------------------------------------------- geometry
-    def _agent_geometry(self) -> Geometry | None:
+    def _agent_geometry(self, pos: np.ndarray | None = None) -> Geometry | None:
         if len(self.tracks) < 2:
             return None
-        pos = np.array([tr.x[:2] for tr in self.tracks])
-        radii = np.array([tr.agent.radius for tr in self.tracks])
-        return Geometry.discs(pos, radii, np.arange(len(self.tracks)))
+        if pos is None:
+            pos = np.array([tr.x[:2] for tr in self.tracks])
+        return Geometry.discs(pos, self._radii, np.arange(len(self.tracks)))
 
-    def _clearances(self, tracks: list[_Track], true_geom: Geometry) -> np.ndarray:
-        """Signed distance from each agent's body to the nearest obstacle or other agent."""
-        pos = np.array([tr.x[:2] for tr in tracks])
-        rad = np.array([tr.agent.radius for tr in tracks])
+    def _sensed_geometry(self, pos: np.ndarray) -> Geometry:
+        """The sensed world at ``self.t`` with the agents' discs at ``pos`` (N, 2): the world's
+        arrays and the discs' owners and ids are the same from step to step, so only the
+        circles are joined anew (Geometry.concat's arrays, with fewer copies)."""
+        world = self.world.geometry(self.t, inflated=True)
+        if len(self.tracks) < 2:
+            return world
+        last = self._sensed_last
+        if last is None or last[0] is not world:
+            geom = Geometry.concat([world, self._agent_geometry(pos)])
+            self._sensed_last = (world, geom)
+            return geom
+        circ = np.column_stack([pos, self._radii])
+        return replace(last[1], circles=np.concatenate([world.circles, circ]),
+                       ray_circles=np.concatenate([world.ray_circles, circ]))
+
+    def _clearances(self, tracks: list[_Track], true_geom: Geometry,
+                    pos: np.ndarray | None = None, every: np.ndarray | None = None) -> np.ndarray:
+        """Signed distance from each agent's body to the nearest obstacle or other agent
+        (``pos``: the tracks' positions, ``every``: all agents', gathered here where None)."""
+        if pos is None:
+            pos = np.array([tr.x[:2] for tr in tracks])
+        every_r = self._radii
+        rad = every_r[[tr.index for tr in tracks]]
         c = clearance(pos, true_geom) - rad
         if len(self.tracks) > 1:
-            every = np.array([o.x[:2] for o in self.tracks])
-            every_r = np.array([o.agent.radius for o in self.tracks])
-            d = np.hypot(pos[:, None, 0] - every[None, :, 0], pos[:, None, 1] - every[None, :, 1])
-            d = d - every_r[None, :] - rad[:, None]
-            d[np.arange(len(tracks)), [tr.index for tr in tracks]] = np.inf
-            c = np.minimum(c, d.min(axis=1))
+            if every is None:
+                every = np.array([o.x[:2] for o in self.tracks])
+            own = np.array([tr.index for tr in tracks], dtype=np.int64)
+            c = np.minimum(c, disc_clearance(pos, rad, own, every, every_r))
         return c
 
     # -------------------------------------------------------------------------------- step
-    def _sense(self, active: list[_Track]) -> dict[int, dict[str, Any]]:
-        sensed_world = self.world.geometry(self.t, inflated=True)
-        agents_geom = self._agent_geometry()
-        geom = sensed_world if agents_geom is None else Geometry.concat([sensed_world, agents_geom])
+    def _sense(self, active: list[_Track], x: np.ndarray | None = None
+               ) -> tuple[dict[int, dict[str, Any]], dict[tuple[str, RangeFinder], tuple[ScanBatch, dict[int, int]]]]:
+        """Every running agent's readings, and every range finder's scans as one
+        :class:`ScanBatch` with the row of each agent (the scan objects of an agent computed in
+        a batch are not made unless scans are recorded: the batch reads its rows). ``x``: every
+        track's state (N, 3), gathered here where None."""
+        plan = self._plan(active)
+        if x is None:
+            x = _stack([tr.x for tr in self.tracks], 3)
+        geom = self._sensed_geometry(x[:, :2])
         readings: dict[int, dict[str, Any]] = {tr.index: {} for tr in active}
+        for tr, key, s in plan.proximity:
+            readings[tr.index][key] = s.measure(geom, tr.x, self.t, self.rng, tr.index)
+        casts = {}
+        for key, s, trs, ids, lazy in plan.casts:
+            sb = s.cast_batch(geom, x[ids], self.rng, ids)
+            casts[key, s] = (sb, plan.rows[key, s])
+            for k, tr in enumerate(trs):
+                if not lazy[k]:
+                    readings[tr.index][key] = sb.scan(k)
+        return readings, casts
+
+    def _plan(self, active: list[_Track]) -> _Plan:
+        """What a step of ``active`` senses and computes (kept while the same agents run): the
+        proximity sensors, the range finders cast together (with the agents whose scan
+        objects are not made), the batches and the tracks computed alone."""
+        key = tuple(tr.index for tr in active)
+        if self._planned is not None and self._planned.key == key:
+            return self._planned
+        cfg = self.config
+        groups: dict[tuple, list[_Track]] = {}
+        singles = []
+        for tr in active:
+            k = self._batch_key(tr) if cfg.batch else None
+            if k is None:
+                singles.append(tr)
+            else:
+                groups.setdefault(k, []).append(tr)
+        batches = []
+        for k, trs in groups.items():
+            if len(trs) < 2:
+                singles.extend(trs)
+            else:
+                batches.append(_Batch(trs, k[-2]))
+        singles.sort(key=lambda tr: tr.index)
+        lazy = set() if cfg.record_scans else \
+            {(tr.index, b.scan_key) for b in batches if b.scan_key is not None for tr in b.tracks}
         # range finders with the same settings are cast together, vectorised over agents
-        groups: dict[tuple[str, RangeFinder], list[_Track]] = {}
+        rf: dict[tuple[str, RangeFinder], list[_Track]] = {}
+        proximity = []
         for tr in active:
             needs = tr.agent.controller.needs
-            for key, s in tr.agent.sensors.items():
+            for skey, s in tr.agent.sensors.items():
                 # a sensor nobody reads is not simulated (scans are kept for plots if asked)
                 kind = "scan" if isinstance(s, RangeFinder) else "proximity"
-                if kind not in needs and not (kind == "scan" and self.config.record_scans):
+                if kind not in needs and not (kind == "scan" and cfg.record_scans):
                     continue
                 if isinstance(s, RangeFinder):
-                    groups.setdefault((key, s), []).append(tr)
+                    rf.setdefault((skey, s), []).append(tr)
                 else:
-                    readings[tr.index][key] = s.measure(geom, tr.x, self.t, self.rng, tr.index)
-        for (key, s), trs in groups.items():
-            poses = np.array([tr.x for tr in trs])
-            scans = s.measure_batch(geom, poses, self.rng, [tr.index for tr in trs])
-            for tr, sc in zip(trs, scans):
-                readings[tr.index][key] = sc
-        return readings
+                    proximity.append((tr, skey, s))
+        casts = [(skey, s, trs, np.array([tr.index for tr in trs], dtype=np.int64),
+                  [(tr.index, skey) in lazy for tr in trs])
+                 for (skey, s), trs in rf.items()]
+        rows = {(skey, s): {tr.index: k for k, tr in enumerate(trs)} for (skey, s), trs in rf.items()}
+        for b in batches:
+            if b.scan_key is not None:
+                row = rows[b.scan_key, b.sensor]
+                r = [row[tr.index] for tr in b.tracks]
+                b.rows = None if r == list(range(len(row))) else np.array(r)
+        self._planned = _Plan(key, batches, singles, proximity, casts, rows)
+        return self._planned
+
+    @staticmethod
+    def _batch_key(tr: _Track) -> tuple | None:
+        """What agents computed together share (Controller.batch_key, the scan's sensor);
+        None: computed alone (no vectorised law, a reading beside the scan, several range
+        finders without one named ``scan``, a controller whose robot is not the agent's)."""
+        a = tr.agent
+        c = a.controller
+        if c.robot.dynamics is not a.dynamics or c.robot.radius != a.radius:
+            return None
+        k = type(c).batch_key(c)
+        needs = c.needs
+        if k is None or not needs <= {"scan"}:
+            return None
+        key = _scan_key(a) if "scan" in needs else None
+        if "scan" in needs and key is None:
+            return None
+        return (*k, key, None if key is None else a.sensors[key])
 
     def step(self) -> None:
         """Advance every running agent by one step of ``dt``."""
@@ -233,74 +374,156 @@ class Simulator:
         active = [tr for tr in self.tracks if tr.status == RUNNING]
         if not active:
             return
-        readings = self._sense(active)
-        for tr in active:
-            a = tr.agent
-            r = readings[tr.index]
-            scan = r.get("scan")
-            prox = next((v for v in r.values() if isinstance(v, Proximity)), None)
-            if scan is None:
-                scan = next((v for v in r.values() if isinstance(v, Scan)), None)
-            needs = a.controller.needs  # a controller sees only what it declares
-            obs = Observation(
-                t=self.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=a.goal.copy(),
-                dt=cfg.dt, scan=scan if "scan" in needs else None,
-                proximity=prox if "proximity" in needs else None,
-                map=a.prior_map if "map" in needs else None, goal_tolerance=a.goal_tolerance,
-            )
-            t0 = time.perf_counter()
-            try:
-                u = np.asarray(a.controller.compute(obs), dtype=float)
-            except ControllerFailure as e:
-                tr.end(e.status, f"{type(e).__name__}: {e}")
-                continue
-            except Exception as e:  # noqa: BLE001 - a failing controller ends its episode only
-                tr.end("error", f"controller raised {type(e).__name__}: {e}")
-                continue
-            elapsed = time.perf_counter() - t0
-            if u.shape != (a.dynamics.n_u,) or not np.all(np.isfinite(u)):
-                tr.end("error", f"controller returned a non-finite or ill-shaped command {u!r}")
-                continue
-            u = a.dynamics.clip(u)
-            tr.us.append(u)
-            tr.vw = np.array(a.dynamics.to_unicycle(tr.x, u))
-            tr.vws.append(tr.vw)
-            tr.ct.append(elapsed)
-            if cfg.record_scans and scan is not None:
-                tr.scans.append(scan)
-            if cfg.record_info:
-                tr.infos.append(a.controller.info)  # made afresh by each compute: no copy
-            act = getattr(a.controller, "intervention", None)  # a CollisionMonitor's zone
-            if act is not None:
-                tr.interventions.append(act)
-            tr.x_before = tr.x.copy()
-            tr.x = a.dynamics.step(tr.x, u, cfg.dt)
-            tr.xs.append(tr.x.copy())
+        x = _stack([tr.x for tr in self.tracks], 3)  # every state and goal, gathered once
+        goal = _stack([tr.agent.goal for tr in self.tracks], 2)
+        readings, casts = self._sense(active, x)
+        plan = self._plan(active)
+        for b in plan.batches:
+            self._step_batch(b, readings, casts, x[b.index], goal[b.index])
+        for tr in plan.singles:
+            self._step_one(tr, readings[tr.index])
         self.t = round((self.k + 1) * cfg.dt, 12)
         self.k += 1
-        self._check(active)
+        self._check(active, x, goal)
 
-    def _check(self, active: list[_Track]) -> None:
+    def _step_batch(self, b: _Batch, readings: dict[int, dict[str, Any]],
+                    casts: dict[tuple[str, RangeFinder], tuple[ScanBatch, dict[int, int]]],
+                    x: np.ndarray, goal: np.ndarray) -> None:
+        """One step of a batch: its commands by one compute_batch call, saturated and
+        integrated over the batch; where the call raises or returns no (N, n_u) array, each
+        track is computed alone (its controller's own error ends its own run). ``x``, ``goal``:
+        the batch's states (N, 3) and goals (N, 2)."""
+        cfg = self.config
+        trs, dyn = b.tracks, b.dynamics
+        scan = None
+        if b.scan_key is not None:
+            sb = casts[b.scan_key, b.sensor][0]
+            scan = sb if b.rows is None else sb.take(b.rows)
+        obs = ObservationBatch(
+            t=self.t, pose=x, velocity=_stack([tr.vw for tr in trs], 2),
+            goal=goal, dt=cfg.dt, scan=scan,
+            goal_tolerance=np.array([tr.agent.goal_tolerance for tr in trs], dtype=float))
+        t0 = time.perf_counter()
+        try:
+            u = np.asarray(b.cls.compute_batch(b.controllers, obs, grouped=True), dtype=float)
+        except Exception:  # noqa: BLE001 - computed again one by one, where errors are judged
+            u = None
+        elapsed = time.perf_counter() - t0
+        if u is None or u.shape != (len(trs), dyn.n_u):
+            for tr in trs:
+                r = readings[tr.index]
+                if b.scan_key is not None and b.scan_key not in r:
+                    sb, row = casts[b.scan_key, b.sensor]
+                    r[b.scan_key] = sb.scan(row[tr.index])
+                self._step_one(tr, r)
+            return
+        bad = ~np.isfinite(u).all(axis=1)
+        uc = dyn.clip(u)
+        vw = uc.copy()  # a unicycle's input is its (v, ω)
+        x1 = dyn.step(x, uc, cfg.dt)
+        share = elapsed / len(trs)
+        scans = cfg.record_scans and scan is not None
+        for k, (tr, c, uk, vk, xk) in enumerate(zip(trs, b.controllers, uc, vw, x1)):
+            if bad[k]:
+                tr.end("error", f"controller returned a non-finite or ill-shaped command {u[k]!r}")
+                continue
+            tr.us.append(uk)
+            tr.vw = vk
+            tr.vws.append(vk)
+            tr.ct.append(share)
+            if scans:
+                tr.scans.append(readings[tr.index][b.scan_key])
+            if cfg.record_info:
+                tr.infos.append(c.info)
+            act = getattr(c, "intervention", None)
+            if act is not None:
+                tr.interventions.append(act)
+            tr.x_before = tr.x
+            tr.x = xk
+            tr.xs.append(xk)
+
+    def _step_one(self, tr: _Track, r: dict[str, Any]) -> None:
+        """One step of a track computed alone: its observation, its controller's command,
+        saturated, recorded and integrated."""
+        cfg = self.config
+        a = tr.agent
+        scan = r.get("scan")
+        prox = next((v for v in r.values() if isinstance(v, Proximity)), None)
+        if scan is None:
+            scan = next((v for v in r.values() if isinstance(v, Scan)), None)
+        needs = a.controller.needs  # a controller sees only what it declares
+        obs = Observation(
+            t=self.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=a.goal.copy(),
+            dt=cfg.dt, scan=scan if "scan" in needs else None,
+            proximity=prox if "proximity" in needs else None,
+            map=a.prior_map if "map" in needs else None, goal_tolerance=a.goal_tolerance,
+        )
+        t0 = time.perf_counter()
+        try:
+            u = np.asarray(a.controller.compute(obs), dtype=float)
+        except ControllerFailure as e:
+            tr.end(e.status, f"{type(e).__name__}: {e}")
+            return
+        except Exception as e:  # noqa: BLE001 - a failing controller ends its episode only
+            tr.end("error", f"controller raised {type(e).__name__}: {e}")
+            return
+        elapsed = time.perf_counter() - t0
+        if u.shape != (a.dynamics.n_u,) or not np.all(np.isfinite(u)):
+            tr.end("error", f"controller returned a non-finite or ill-shaped command {u!r}")
+            return
+        u = a.dynamics.clip(u)
+        tr.us.append(u)
+        tr.vw = np.array(a.dynamics.to_unicycle(tr.x, u))
+        tr.vws.append(tr.vw)
+        tr.ct.append(elapsed)
+        if cfg.record_scans and scan is not None:
+            tr.scans.append(scan)
+        if cfg.record_info:
+            tr.infos.append(a.controller.info)  # made afresh by each compute: no copy
+        act = getattr(a.controller, "intervention", None)  # a CollisionMonitor's zone
+        if act is not None:
+            tr.interventions.append(act)
+        tr.x_before = tr.x.copy()
+        tr.x = a.dynamics.step(tr.x, u, cfg.dt)
+        tr.xs.append(tr.x.copy())
+
+    def _check(self, active: list[_Track], x0: np.ndarray | None = None,
+               goal: np.ndarray | None = None) -> None:
+        """The end-of-step checks of the tracks of ``active`` still running (``x0``, ``goal``:
+        every track's state at the start of the step and its goal, gathered here where None)."""
         cfg = self.config
         active = [tr for tr in active if tr.status == RUNNING]
         if not active:
             return
         g1 = self.world.geometry(self.t, inflated=False)
-        cs = self._clearances(active, g1)
+        every = _stack([tr.x for tr in self.tracks], 3)[:, :2]
+        idx = None if len(active) == len(self.tracks) else [tr.index for tr in active]
+        pos = every if idx is None else every[idx]
+        cs = self._clearances(active, g1, pos, every)
         t0 = round((self.k - 1) * cfg.dt, 12)  # the start of this step, as self.t was
-        swept = self._sweep.contacts(self.tracks, active, t0, cfg.dt, g1, cs)
-        for tr, c in zip(active, cs):
-            self._judge(tr, float(c), swept.get(tr.index))
+        chord = None
+        if x0 is not None:
+            p0 = x0[:, :2] if idx is None else x0[idx, :2]
+            chord = np.hypot(pos[:, 0] - p0[:, 0], pos[:, 1] - p0[:, 1])
+        swept = self._sweep.contacts(self.tracks, active, t0, cfg.dt, g1, cs, chord=chord)
+        if goal is None:
+            goal = _stack([tr.agent.goal for tr in self.tracks], 2)
+        goal = goal if idx is None else goal[idx]
+        d = np.hypot(goal[:, 0] - pos[:, 0], goal[:, 1] - pos[:, 1])  # each to its goal
+        for tr, c, dk in zip(active, cs.tolist(), d.tolist()):
+            self._judge(tr, c, swept.get(tr.index), dk)
 
-    def _judge(self, tr: _Track, c: float, contact: str | None) -> None:
+    def _judge(self, tr: _Track, c: float, contact: str | None, d: float | None = None) -> None:
         """The end-of-step outcome of one running track: its clearance ``c`` (m) at the end of
         the step and the swept check's ``contact`` (its reason, or None): collided, reached,
         stuck (no progress toward the goal, nor any the controller vouches for, for
-        ``stuck_window`` s; the reason says what the robot did) or timeout."""
+        ``stuck_window`` s; the reason says what the robot did) or timeout. ``d``: its distance
+        to the goal (m), computed here where None."""
         cfg = self.config
         a = tr.agent
         tr.clear.append(c)
-        d = float(np.hypot(*(a.goal - tr.x[:2])))
+        if d is None:
+            d = float(np.hypot(*(a.goal - tr.x[:2])))
         if contact is not None:
             tr.end("collided", contact)
         elif c < 0:

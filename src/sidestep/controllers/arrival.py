@@ -19,6 +19,7 @@ last metre. Where the controller's speed exceeds v_arrive the law takes over:
 - a single integrator moves straight at the goal at v_arrive.
 
 Below v_arrive the command is the controller's own. Applying the law twice changes nothing.
+:func:`arrive_batch` applies it to N unicycles at once (the same law, elementwise).
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics import SingleIntegrator
+from .. import kernels
+from ..dynamics import SingleIntegrator, Unicycle
 from ..geometry import wrap_angle
 
 ARRIVAL_DECEL = 1.0  # m/s²: the braking deceleration assumed at most
@@ -66,4 +68,61 @@ def arrive(dynamics: Any, pose: np.ndarray, goal: np.ndarray, tolerance: float,
     return dynamics.clip(np.asarray(dynamics.from_unicycle(pose, v, w), dtype=float))
 
 
-__all__ = ["arrive", "arrival_speed", "ARRIVAL_DECEL", "ARRIVAL_GAIN"]
+def arrival_speeds(d: np.ndarray, tolerance: np.ndarray, max_accel: float) -> np.ndarray:
+    """v_arrive(d) of :func:`arrival_speed` for arrays of distances and tolerances."""
+    x = d - 0.5 * tolerance
+    a = min(float(max_accel), ARRIVAL_DECEL) if np.isfinite(max_accel) else ARRIVAL_DECEL
+    xp = np.maximum(x, 0.0)
+    return np.where(x <= 0, 0.0, np.minimum(np.sqrt(2 * a * xp), ARRIVAL_GAIN * xp))
+
+
+def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
+                 tolerance: np.ndarray, u: np.ndarray, *, checked: bool = False,
+                 backend: str | None = None) -> np.ndarray:
+    """:func:`arrive` for N unicycles sharing ``dynamics``: poses (N, 3), goals (N, 2),
+    tolerances (N,) and commands u = [v, ω] (N, 2); a new (N, 2) array. Row by row the law of
+    :func:`arrive`: where |v| ≤ v_arrive(d) the command stands; else v = 0 = ω at d ≤ d₀, the
+    turn on the spot (v = 0, ω = sign(α)·ω_max) for |α| > π/2, else the arc through the goal
+    v = v_arrive, ω = 2·v·sin α / d; then saturated. ``checked``: a row that is not finite
+    or lies outside the bounds (by more than 1e-9) passes as it is, as :meth:`Controller.compute`
+    passes such a command. ``backend``: the compiled kernel (:mod:`sidestep.arrival_jit`) or
+    ``"numpy"``; None: as :mod:`sidestep.kernels` chooses."""
+    if type(dynamics) is not Unicycle:
+        raise TypeError(f"arrive_batch drives unicycles, not {type(dynamics).__name__}")
+    jit = kernels.compiled("arrival_jit", backend)
+    if jit is not None:
+        a = min(float(dynamics.max_accel), ARRIVAL_DECEL) if np.isfinite(dynamics.max_accel) \
+            else ARRIVAL_DECEL
+        return jit.arrive_compiled(pose, goal, tolerance, u, a, ARRIVAL_GAIN, dynamics, checked)
+    if checked:
+        u = np.asarray(u, dtype=float)
+        ok = np.isfinite(u).all(axis=1) & (np.abs(dynamics.clip(u) - u) <= 1e-9).all(axis=1)
+        if not ok.all():
+            out = u.copy()
+            if ok.any():
+                i = np.flatnonzero(ok)
+                out[i] = arrive_batch(dynamics, pose[i], goal[i], tolerance[i], u[i],
+                                      backend="numpy")
+            return out
+    delta = np.asarray(goal, dtype=float)[:, :2] - pose[:, :2]
+    d = np.hypot(delta[:, 0], delta[:, 1])
+    cap = arrival_speeds(d, np.asarray(tolerance, dtype=float), dynamics.max_accel)
+    u = np.array(u, dtype=float)
+    over = ~(np.abs(u[:, 0]) <= cap)
+    if not over.any():
+        return u
+    i = np.flatnonzero(over)
+    c, di = cap[i], d[i]
+    alpha = wrap_angle(np.arctan2(delta[i, 1], delta[i, 0]) - pose[i, 2])
+    behind = np.abs(alpha) > np.pi / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        arc_w = 2.0 * c * np.sin(alpha) / di
+    v = np.where(behind, 0.0, c)
+    w = np.where(behind, np.sign(alpha) * float(dynamics.max_omega), arc_w)
+    stop = c == 0.0
+    v, w = np.where(stop, 0.0, v), np.where(stop, 0.0, w)
+    u[i] = dynamics.clip(np.column_stack([v, w]))
+    return u
+
+
+__all__ = ["arrive", "arrive_batch", "arrival_speed", "arrival_speeds", "ARRIVAL_DECEL", "ARRIVAL_GAIN"]

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, replace
-from typing import Any, Callable, ClassVar, Mapping
+from typing import Any, Callable, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -20,8 +20,8 @@ from ..params import FieldDoc, Invalid, Spec, as_dict, fields_of, override, para
 from ..dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..errors import ParameterError
 from ..geometry import wrap_angle
-from ..sensors import Proximity, Scan
-from .arrival import arrive
+from ..sensors import Proximity, Scan, ScanBatch
+from .arrival import arrive, arrive_batch
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +44,33 @@ class Observation:
     proximity: Proximity | None = None
     map: Any = None
     goal_tolerance: float = 0.1
+
+
+@dataclass(frozen=True, eq=False)
+class ObservationBatch:
+    """The observations of N robots at one time ``t`` (s), side by side, for
+    :meth:`Controller.compute_batch`: ``pose`` (N, 3), ``velocity`` (N, 2), ``goal`` (N, 2),
+    ``goal_tolerance`` (N,), and ``scan`` (a :class:`~sidestep.sensors.ScanBatch` of the same
+    range finder, or None). Row i is the :class:`Observation` ``observation(i)``."""
+
+    t: float
+    pose: np.ndarray
+    velocity: np.ndarray
+    goal: np.ndarray
+    dt: float = 0.1
+    scan: ScanBatch | None = None
+    goal_tolerance: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.pose)
+
+    def observation(self, i: int) -> Observation:
+        """Robot ``i``'s observation (copies of its rows)."""
+        tol = 0.1 if self.goal_tolerance is None else float(self.goal_tolerance[i])
+        return Observation(t=self.t, pose=self.pose[i].copy(), velocity=self.velocity[i].copy(),
+                           goal=self.goal[i].copy(), dt=self.dt,
+                           scan=None if self.scan is None else self.scan.scan(i),
+                           goal_tolerance=tol)
 
 
 class ControllerFailure(Exception):
@@ -153,6 +180,60 @@ class Controller:
         """
         raise NotImplementedError
 
+    @classmethod
+    def vectorised_compute(cls, controllers: Sequence[Controller],
+                           obs: ObservationBatch) -> np.ndarray | None:
+        """The commands (N, n_u) of :meth:`compute` for N controllers of this class at once,
+        before the arrival law, or None where this class's law is not vectorised (the base).
+
+        A subclass whose law vectorises over robots overrides it: ``controllers`` share the
+        class, the parameters and the dynamics (:meth:`batch_key`; read them from
+        ``controllers[0]``), each has its own goal, robot radius and state; row i of ``obs`` is
+        controller i's observation. The rows must be :meth:`compute`'s commands to rounding,
+        and each controller's :attr:`info` is then that of its row (it may be built when first
+        read). Called by :meth:`compute_batch`, never directly."""
+        return None
+
+    @classmethod
+    def batch_key(cls, ctrl: Controller) -> tuple | None:
+        """What controllers must share to be computed together by :meth:`compute_batch`: the
+        class, the parameters and the dynamics model; None where ``ctrl`` is computed alone
+        (the class has no :meth:`vectorised_compute` of the law its :meth:`compute` follows,
+        this instance's ``compute`` was replaced, or the dynamics is not a unicycle)."""
+        own = _definer(cls, "vectorised_compute")
+        if own is Controller or not issubclass(own, _definer(cls, "compute")) \
+                or "compute" in vars(ctrl) or type(ctrl.robot.dynamics) is not Unicycle:
+            return None
+        try:
+            return (cls, hash(ctrl.params), ctrl.params, ctrl.robot.dynamics)
+        except TypeError:  # unhashable parameters: alone
+            return None
+
+    @classmethod
+    def compute_batch(cls, controllers: Sequence[Controller], obs: ObservationBatch, *,
+                      grouped: bool = False) -> np.ndarray:
+        """The commands (N, n_u) of N controllers for the N observations ``obs``: row i is
+        ``controllers[i].compute(obs.observation(i))``, to rounding, arrival law included.
+
+        Where the controllers share a :meth:`batch_key` (``grouped``: the caller grouped them
+        so) and the class vectorises its law, one call of :meth:`vectorised_compute` and of the
+        batched arrival law (:func:`.arrival.arrive_batch`) computes every row; otherwise
+        each controller's :meth:`compute` is called in turn. A command that is not ``n_u``
+        finite values within the bounds leaves the arrival law as it is (as from
+        :meth:`compute`)."""
+        ctrls = list(controllers)
+        u = None
+        if ctrls and (grouped or _one_key(ctrls)):
+            u = cls.vectorised_compute(ctrls, obs)
+        if u is None:
+            return np.array([np.asarray(c.compute(obs.observation(i)), dtype=float)
+                             for i, c in enumerate(ctrls)])
+        u = np.asarray(u, dtype=float)
+        dyn = ctrls[0].dynamics
+        if not cls.arrival or u.shape != (len(ctrls), dyn.n_u):
+            return u
+        return arrive_batch(dyn, obs.pose, obs.goal, _tolerances(obs), u, checked=True)
+
     def progress(self) -> float | None:
         """The progress (m) the method vouches it has made since :meth:`reset` by its own
         measure, beside the distance to the goal; None (the base) when it vouches for none.
@@ -207,6 +288,21 @@ def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
 
     arriving.arrives = True  # type: ignore[attr-defined]
     return arriving
+
+
+def _definer(cls: type, name: str) -> type:
+    """The class of ``cls``'s MRO that defines attribute ``name``."""
+    return next(k for k in cls.__mro__ if name in vars(k))
+
+
+def _one_key(ctrls: Sequence[Controller]) -> bool:
+    keys = [type(c).batch_key(c) for c in ctrls]
+    return keys[0] is not None and all(k == keys[0] for k in keys[1:]) \
+        and all(type(c) is type(ctrls[0]) for c in ctrls)
+
+
+def _tolerances(obs: ObservationBatch) -> np.ndarray:
+    return np.full(len(obs), 0.1) if obs.goal_tolerance is None else obs.goal_tolerance
 
 
 # ------------------------------------------------------------------------------ the registry
@@ -279,6 +375,7 @@ def describe(name: str) -> list[FieldDoc]:
 
 __all__ = [
     "Observation",
+    "ObservationBatch",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",

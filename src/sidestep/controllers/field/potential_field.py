@@ -24,18 +24,25 @@ Two sensing modes, as in the seed: ``proximity`` sums the repulsion of every obs
 return. Distances are taken from the robot's boundary (its radius is subtracted), i.e. in the
 configuration space of a disc robot. The method stops where F_t = 0: a local minimum, where
 the attraction and the repulsion are parallel and equal (paper eqs. 6, 7).
+
+With scan sensing the law vectorises over robots (:meth:`PotentialField.vectorised_compute`):
+the closest return of every scan, F_att, F_rep and eq. 25 of N unicycles in one pass of array
+operations, which the simulator uses for a crowd that shares the parameters.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal, Sequence
 
 import numpy as np
 
+from ... import kernels
+from ...dynamics import Unicycle
+from ...geometry import wrap_angle
 from ...params import Spec, param, params_model
-from ..base import Controller, Observation, register
-from .potential import repulsive_force, repulsive_potential
+from ..base import Controller, Observation, ObservationBatch, register
+from .potential import repulsive_force, repulsive_potential, repulsive_slope
 
 
 def attractive_force(q: np.ndarray, q_t: np.ndarray, k_att: float) -> np.ndarray:
@@ -84,6 +91,27 @@ class PotentialField(Controller):
     name = "potential_field"
     summary = "Khatib potential field; stops in local minima (seed §2.3, paper eqs. 3-5, 25)"
     Params = PotentialFieldParams
+
+    # info is a property: after a batched compute it is built from the batch's row on first read
+    _info: Any = None
+    _info_row: tuple[dict[str, np.ndarray], int] | None = None
+
+    @property
+    def info(self) -> Any:
+        if self._info_row is not None:
+            b, i = self._info_row
+            n = b["n"][i]
+            self._info = PotentialFieldInfo(
+                f_att=b["f_att"][i], f_rep=b["f_rep"][i], force=b["force"][i],
+                heading=float(b["heading"][i]), u_att=float(b["u_att"][i]),
+                u_rep=float(b["u_rep"][i]), obstacle_points=b["q_i"][i:i + 1, :][:n])
+            self._info_row = None
+        return self._info
+
+    @info.setter
+    def info(self, value: Any) -> None:
+        self._info, self._info_row = value, None
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({self.params.sensing})  # "proximity" or "scan"
@@ -123,3 +151,64 @@ class PotentialField(Controller):
         if p.heading_gate:
             speed *= max(0.0, float(np.cos(heading - obs.pose[2])))
         return self.steer(obs, speed, heading, p.k_omega)
+
+    @classmethod
+    def vectorised_compute(cls, controllers: Sequence[Controller], obs: ObservationBatch,
+                           backend: str | None = None) -> np.ndarray | None:
+        """:meth:`compute` of N unicycles with scan sensing at once (None otherwise): per row
+        the closest return i* = argmin over hits of r_i, q_i = q + r_i* (cos, sin)(θ + φ_i*),
+        ρ = r_i* − radius, F_att = −k_att (q − q_t), F_rep = −U'_rep(ρ) (q − q_i)/‖q − q_i‖
+        (0 without a hit), F = F_att + F_rep, v = k‖F‖·max(0, cos(∠F − θ)) (with the heading
+        gate), ω = k_ω·wrap(∠F − θ), saturated. ``backend``: the compiled kernel
+        (:mod:`sidestep.field_jit`) or ``"numpy"``; None: as :mod:`sidestep.kernels` chooses."""
+        c0 = controllers[0]
+        p, dyn = c0.params, c0.dynamics
+        if p.sensing != "scan" or obs.scan is None or type(dyn) is not Unicycle:
+            return None
+        n = len(controllers)
+        pose = np.asarray(obs.pose, dtype=float)
+        goal = np.concatenate([c.goal for c in controllers]).reshape(n, 2)
+        radius = np.fromiter((c.robot.radius for c in controllers), dtype=float, count=n)
+        sc = obs.scan
+        jit = kernels.compiled("field_jit", backend)
+        if jit is not None:
+            u, batch = jit.field_scan_compiled(pose, goal, radius, sc.ranges, sc.hit, sc.angles,
+                                               p, dyn)
+        else:
+            u, batch = cls._field_numpy(pose, goal, radius, sc, p, dyn)
+        for k, c in enumerate(controllers):
+            c._info_row = (batch, k)
+        return u
+
+    @staticmethod
+    def _field_numpy(pose: np.ndarray, goal: np.ndarray, radius: np.ndarray, sc: Any, p: Any,
+                     dyn: Unicycle) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The numpy path of :meth:`vectorised_compute`: the commands and each row's internals."""
+        n = len(pose)
+        q, th = pose[:, :2], pose[:, 2]
+        masked = np.where(sc.hit, sc.ranges, np.inf)
+        i = np.argmin(masked, axis=1)
+        rows = np.arange(n)
+        any_hit = np.isfinite(masked[rows, i])
+        r_i = sc.ranges[rows, i]
+        a = th + sc.angles[i]
+        q_i = q + r_i[:, None] * np.column_stack([np.cos(a), np.sin(a)])
+        rho = r_i - radius
+        f_att = -p.k_att * (q - goal)
+        diff = q - q_i
+        norm = np.hypot(diff[:, 0], diff[:, 1])
+        unit = np.divide(diff, norm[:, None], out=np.zeros_like(diff), where=norm[:, None] > 0)
+        mag = np.where(any_hit, -repulsive_slope(rho, p.k_rep, p.rho_0), 0.0)
+        f_rep = mag[:, None] * unit
+        force = f_att + f_rep
+        heading = np.arctan2(force[:, 1], force[:, 0])
+        u_att = 0.5 * p.k_att * ((q - goal) ** 2).sum(axis=1)
+        u_rep = np.where(any_hit, repulsive_potential(rho, p.k_rep, p.rho_0), 0.0)
+        speed = p.k_v * np.hypot(force[:, 0], force[:, 1])
+        if p.heading_gate:
+            speed = speed * np.maximum(0.0, np.cos(heading - th))
+        err = wrap_angle(heading - th)
+        u = dyn.clip(np.column_stack([speed, p.k_omega * err]))
+        batch = {"f_att": f_att, "f_rep": f_rep, "force": force, "heading": heading,
+                 "u_att": u_att, "u_rep": u_rep, "q_i": q_i, "n": any_hit.astype(np.int64)}
+        return u, batch
