@@ -297,3 +297,22 @@ def test_disc_clearance_leaves_its_own_disc_out(backend):
         assert out[k] == pytest.approx(ref, abs=1e-12)
     assert out[2] < 0  # no disc left out: disc 5, 0.01 m away, overlaps
     assert disc_clearance(p, r, own, np.zeros((0, 2)), np.zeros(0), backend=backend)[0] == np.inf
+
+
+def test_clearance_skipping_far_polygons_changes_nothing():
+    pytest.importorskip("numba")
+    from sidestep import clearance_jit
+    from sidestep.geometry import clearance
+
+    rng = np.random.default_rng(8)
+    shapes = [rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 1.5, 2), float(rng.uniform(0, 3)))
+              for _ in range(15)] + [Circle((1.0, 1.0), 0.5)]
+    for margin in (0.0, 0.1):
+        g = World.from_shapes(shapes, margin=margin).geometry(inflated=True)
+        p = rng.uniform(-6, 6, (3000, 2))
+        with_boxes = clearance(p, g, backend="numba")
+        without = clearance_jit.clearance_compiled(p, g.segments, g.seg_margin, g.seg_groups[0],
+                                                   g.circles, g.circle_margin)
+        np.testing.assert_array_equal(with_boxes, without)
+        np.testing.assert_allclose(with_boxes, clearance(p, g, backend="numpy"), rtol=0, atol=1e-12)
+        assert (with_boxes < 0).sum() > 100  # points inside polygons were tested

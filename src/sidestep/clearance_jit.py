@@ -9,7 +9,10 @@ of the time).
     inside polygons P (crossing number, odd):  clearance = −min_{j ∈ edges of P} (d_j + m_j)
     then min with every circle:  ‖p − c‖ − r − m
 
-with m the inflation margin of each primitive. Imported only by the compiled backend
+with m the inflation margin of each primitive. A polygon whose bounding box lies more than
+1e-9 m from the point (so the point is outside it) and whose edges, less their largest margin,
+are at least 1e-9 m farther than the best so far cannot change the minimum and is skipped (the
+same answer, bit for bit). Imported only by the compiled backend
 (:mod:`sidestep.kernels`); cached on disk (``cache=True``).
 """
 
@@ -23,16 +26,24 @@ from numba import njit
 
 @njit(cache=True)
 def _clearance(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray, starts: np.ndarray,
-               circles: np.ndarray, circle_margin: np.ndarray, out: np.ndarray
-               ) -> None:  # pragma: no cover - compiled
-    """``starts`` (G + 1,): the first edge of each polygon (its edges are contiguous), then M."""
+               circles: np.ndarray, circle_margin: np.ndarray, boxes: np.ndarray,
+               out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``starts`` (G + 1,): the first edge of each polygon (its edges are contiguous), then M;
+    ``boxes`` (G, 5): each polygon's bounding box and largest margin (none skipped if empty)."""
     ng = starts.shape[0] - 1
+    use_boxes = boxes.shape[0] == ng
     for k in range(p.shape[0]):
         px, py = p[k, 0], p[k, 1]
         best = math.inf
         depth = math.inf
         inside = False
         for g in range(ng):
+            if use_boxes:
+                bx = max(boxes[g, 0] - px, 0.0, px - boxes[g, 2])
+                by = max(boxes[g, 1] - py, 0.0, py - boxes[g, 3])
+                dbox = math.sqrt(bx * bx + by * by)
+                if dbox > 1e-9 and dbox - boxes[g, 4] >= best + 1e-9:
+                    continue
             crossings = 0
             group_depth = math.inf
             for j in range(starts[g], starts[g + 1]):
@@ -60,18 +71,20 @@ def _clearance(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray, starts: 
 
 
 def clearance_compiled(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray,
-                       starts: np.ndarray, circles: np.ndarray, circle_margin: np.ndarray
-                       ) -> np.ndarray:
+                       starts: np.ndarray, circles: np.ndarray, circle_margin: np.ndarray,
+                       boxes: np.ndarray | None = None) -> np.ndarray:
     """Clearance (K,) of the points ``p`` (K, 2): polygon edges ``segs`` (M, 4) with margins
     (M,), grouped by polygon from ``starts`` (G,) (first edge of each), circles (C, 3) with
-    margins (C,)."""
+    margins (C,); ``boxes`` (G, 5): the polygons' bounding boxes and largest margins
+    (:attr:`Geometry.seg_boxes`), which let far polygons be skipped (None: none is)."""
     out = np.empty(len(p))
     bounds = np.empty(len(starts) + 1, dtype=np.int64)
     bounds[:-1], bounds[-1] = starts, len(segs)
     _clearance(np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(segs, dtype=float),
                np.ascontiguousarray(seg_margin, dtype=float), bounds,
                np.ascontiguousarray(circles, dtype=float),
-               np.ascontiguousarray(circle_margin, dtype=float), out)
+               np.ascontiguousarray(circle_margin, dtype=float),
+               np.zeros((0, 5)) if boxes is None else np.ascontiguousarray(boxes, dtype=float), out)
     return out
 
 

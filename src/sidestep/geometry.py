@@ -148,6 +148,19 @@ class Geometry:
         return starts, o[starts]
 
     @cached_property
+    def seg_boxes(self) -> np.ndarray:
+        """(G, 5): each polygon's bounding box of its edges (x_min, y_min, x_max, y_max) and the
+        largest margin of its edges, in the order of :attr:`seg_groups`."""
+        starts = self.seg_groups[0]
+        if not len(starts):
+            return np.zeros((0, 5))
+        s, m = self.segments, self.seg_margin
+        lo = np.minimum(s[:, :2], s[:, 2:])
+        hi = np.maximum(s[:, :2], s[:, 2:])
+        return np.column_stack([np.minimum.reduceat(lo, starts), np.maximum.reduceat(hi, starts),
+                                np.maximum.reduceat(m, starts)])
+
+    @cached_property
     def segment_spans(self) -> tuple[np.ndarray, np.ndarray]:
         """Midpoints and half-lengths of the ray segments (their bounding discs)."""
         s = self.ray_segments
@@ -366,7 +379,7 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
     jit = kernels.compiled("clearance_jit", backend)
     if jit is not None:
         return jit.clearance_compiled(p, geom.segments, geom.seg_margin, geom.seg_groups[0],
-                                      geom.circles, geom.circle_margin)
+                                      geom.circles, geom.circle_margin, geom.seg_boxes)
     best = np.full(len(p), np.inf)
     px, py = p[:, 0:1], p[:, 1:2]
     if len(geom.segments):
