@@ -316,3 +316,20 @@ def test_clearance_skipping_far_polygons_changes_nothing():
         np.testing.assert_array_equal(with_boxes, without)
         np.testing.assert_allclose(with_boxes, clearance(p, g, backend="numpy"), rtol=0, atol=1e-12)
         assert (with_boxes < 0).sum() > 100  # points inside polygons were tested
+
+
+@pytest.mark.parametrize("backend", ["numpy", "auto"])
+def test_unicycle_steps_are_unicycle_step_row_by_row(backend):
+    from sidestep.dynamics import unicycle_steps
+
+    rng = np.random.default_rng(9)
+    n = 300
+    x = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+    x[0, 2] = np.pi  # on the seam
+    u = np.column_stack([rng.uniform(-1, 1, n), rng.choice([0.0, 1e-12, 1.0], n) * rng.uniform(-3, 3, n)])
+    out = unicycle_steps(x, u, 0.1, backend=backend)
+    ref = np.array([Unicycle().step(x[i], u[i], 0.1) for i in range(n)])
+    np.testing.assert_allclose(out[:, :2], ref[:, :2], rtol=0, atol=1e-12)
+    dth = np.abs((out[:, 2] - ref[:, 2] + np.pi) % (2 * np.pi) - np.pi)
+    assert dth.max() < 1e-12
+    assert np.all(out[:, 2] <= np.pi) and np.all(out[:, 2] > -np.pi)

@@ -54,6 +54,21 @@ def unicycle_step(x: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float) -> np.
     return out
 
 
+def unicycle_steps(x: np.ndarray, u: np.ndarray, dt: float, backend: str | None = None
+                   ) -> np.ndarray:
+    """N unicycles' states (N, 3) after one step under u = [v, ω] (N, 2): row by row the
+    one-robot formulas of :func:`unicycle_step` (:mod:`sidestep.dynamics_jit`, compiled), or
+    its array path (``backend="numpy"``, equal to rounding). None: as :mod:`sidestep.kernels`
+    chooses."""
+    from . import kernels
+
+    jit = kernels.compiled("dynamics_jit", backend)
+    if jit is not None:
+        return jit.unicycle_steps_compiled(x, u, dt)
+    u = np.asarray(u, dtype=float)
+    return unicycle_step(np.asarray(x, dtype=float), u[:, 0], u[:, 1], dt)
+
+
 def _unicycle_step_scalar(x: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
     th, dth = float(x[2]), w * dt
     if abs(dth) < 1e-9:

@@ -27,7 +27,7 @@ from pydantic import model_validator
 
 from .collision import SweptCheck
 from .controllers.base import Controller, ControllerFailure, Observation, ObservationBatch
-from .dynamics import Dynamics, RobotModel, Unicycle
+from .dynamics import Dynamics, RobotModel, Unicycle, unicycle_steps
 from .episode import Episode  # noqa: F401 - the closed loop's result, importable from here
 from .errors import ParameterError
 from .geometry import Geometry, clearance, disc_clearance
@@ -420,7 +420,7 @@ class Simulator:
         bad = ~np.isfinite(u).all(axis=1)
         uc = dyn.clip(u)
         vw = uc.copy()  # a unicycle's input is its (v, ω)
-        x1 = dyn.step(x, uc, cfg.dt)
+        x1 = unicycle_steps(x, uc, cfg.dt)  # each row as Unicycle.step moves one robot
         share = elapsed / len(trs)
         scans = cfg.record_scans and scan is not None
         for k, (tr, c, uk, vk, xk) in enumerate(zip(trs, b.controllers, uc, vw, x1)):
