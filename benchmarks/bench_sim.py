@@ -8,8 +8,11 @@
    a 360-beam lidar that sees the world and the 49 other agents, and how much of it the
    controllers' ``compute`` takes; beside IR-SIM's step on the same world (50 robots with its
    ``dash`` behaviour and a 360-beam lidar each, run by ``irsim_crowd.py`` in an environment
-   with ir-sim, given by ``--irsim``) and the same crowd with one scan cast per agent in a
-   Python loop. Target: ≥ 100x IR-SIM's step.
+   with ir-sim, given by ``--irsim``), the same crowd with one scan cast per agent in a
+   Python loop, and with the agents computed and stepped one by one (``SimConfig.batch``
+   off; the controllers' time is measured round their class's ``compute`` and
+   ``compute_batch``). CPU times are medians over 5 runs of 40 steps. Target: ≥ 100x IR-SIM's
+   step.
 
     python -m venv /tmp/irsim && /tmp/irsim/bin/pip install ir-sim
     python benchmarks/bench_sim.py --irsim /tmp/irsim/bin/python
@@ -218,6 +221,7 @@ def main() -> None:
     c = crowd_step_ms()
     cn = crowd_step_ms(backend="numpy")
     cl = crowd_step_ms(loop=True)
+    cb = crowd_step_ms(batch=False)
     ir = irsim_step_ms(args.irsim) if args.irsim else None
     sim_part = c["cpu"] - c["controllers"]
     nan = float("nan")
@@ -230,6 +234,9 @@ def main() -> None:
         ("  of it in the 50 controllers' compute (CPU)", "ms/step", c["controllers"], nan, nan, ""),
         ("  the simulator's own part (CPU)", "ms/step", sim_part, nan, nan, ""),
         ("  same crowd, numpy kernels (CPU)", "ms/step", cn["cpu"], cl["cpu"], cl["cpu"] / cn["cpu"], ""),
+        ("  same crowd, agents one by one (sim.batch off, CPU)", "ms/step", c["cpu"], cb["cpu"],
+         cb["cpu"] / c["cpu"], ""),
+        ("    of it in the 50 controllers' compute (CPU)", "ms/step", cb["controllers"], nan, nan, ""),
     ]
     if ir is not None:
         rows += [(f"IR-SIM {ir['version']}, same world, 50 robots (dash) x 360-beam lidar (CPU)", "ms/step",
@@ -240,7 +247,8 @@ def main() -> None:
                  ("  IR-SIM's step / sidestep's simulator part (CPU)", "ratio", ir["cpu_ms_per_step"] / sim_part,
                   nan, nan, "")]
     print(table(rows, ("case", "unit", "sidestep", "baseline", "ratio", "target")))
-    print("baselines: per-beam Python loop caster (seed_bug rows); one scan cast per agent (crowd rows); "
+    print("baselines: per-beam Python loop caster (seed_bug rows); one scan cast per agent (crowd rows; "
+          "the one-by-one row: each controller's compute and dynamics step alone); "
           "CPU: this process's CPU time (other processes' load does not count)"
           + ("" if ir else "; IR-SIM not run (pass --irsim PYTHON or set SIDESTEP_IRSIM_PYTHON)"))
     readme = [row("potential field on `seed_bug`, 72-beam sonar",
@@ -248,7 +256,8 @@ def main() -> None:
                   f"numpy kernels {np_cpu:,.0f} ({fast_cpu / np_cpu:.1f}x); a per-beam caster "
                   f"{slow_cpu:,.0f} ({fast_cpu / slow_cpu:.0f}x)", ">= 5,000",
                   cpu_rate=fast_cpu, wall_rate=fast, numpy_cpu_rate=np_cpu, loop_cpu_rate=slow_cpu)]
-    crowd_base = (f"numpy kernels {cn['cpu']:.1f} ms ({cn['cpu'] / c['cpu']:.1f}x); "
+    crowd_base = (f"agents one by one (`sim.batch` off) {cb['cpu']:.1f} ms ({cb['cpu'] / c['cpu']:.1f}x); "
+                  f"numpy kernels {cn['cpu']:.1f} ms ({cn['cpu'] / c['cpu']:.1f}x); "
                   f"one cast per agent {cl['cpu']:.1f} ms ({cl['cpu'] / c['cpu']:.1f}x)")
     if ir is not None:
         crowd_base = (f"IR-SIM {ir['version']}'s step on the same world {ir['cpu_ms_per_step']:,.0f} ms: "
@@ -259,6 +268,7 @@ def main() -> None:
                       f"controllers; {c['wall']:.1f} ms wall-clock ({BACKEND})",
                       crowd_base, ">= 100x IR-SIM's step", cpu_ms=c["cpu"], wall_ms=c["wall"],
                       controllers_cpu_ms=c["controllers"], numpy_cpu_ms=cn["cpu"], loop_cpu_ms=cl["cpu"],
+                      one_by_one_cpu_ms=cb["cpu"], one_by_one_controllers_cpu_ms=cb["controllers"],
                       irsim_cpu_ms=ir["cpu_ms_per_step"] if ir else nan, irsim_wall_ms=ir["ms_per_step"] if ir else nan))
     record("sim", readme, "python benchmarks/bench_sim.py --irsim PYTHON_WITH_IRSIM", load0)
 

@@ -333,3 +333,46 @@ def test_unicycle_steps_are_unicycle_step_row_by_row(backend):
     dth = np.abs((out[:, 2] - ref[:, 2] + np.pi) % (2 * np.pi) - np.pi)
     assert dth.max() < 1e-12
     assert np.all(out[:, 2] <= np.pi) and np.all(out[:, 2] > -np.pi)
+
+
+class _Halved(PotentialField):
+    """A vectorised law that is not the class's compute: ω halved."""
+
+    @classmethod
+    def vectorised_compute(cls, controllers, obs, backend=None):
+        u = super().vectorised_compute(controllers, obs, backend)
+        if u is not None:
+            u[:, 1] *= 0.5
+        return u
+
+
+def test_the_contract_check_compares_the_batch_with_compute():
+    assert sidestep.check_controller("potential_field", {"sensing": "scan"})["unicycle"] == "ok"
+    with pytest.raises(sidestep.ContractViolation, match="compute_batch"):
+        sidestep.check_controller(_Halved, {"sensing": "scan"})
+
+
+class _Rounding(RangeFinder):
+    """A range finder that shapes its scans (ranges to the centimetre)."""
+
+    def measure_batch(self, geom, poses, rng=None, agent_ids=None):
+        from sidestep.sensors import Scan
+
+        return [Scan(s.angles, np.round(s.ranges, 2), s.max_range, s.hit)
+                for s in super().measure_batch(geom, poses, rng, agent_ids)]
+
+
+def test_a_range_finder_with_its_own_measure_batch_is_asked_for_its_scans():
+    sims = []
+    for batch in (True, False):
+        sim = _crowd(batch, record_scans=True, steps=30)
+        for a in sim.agents[:3]:
+            a.sensors = {"scan": _Rounding(n_beams=90, max_range=3.0, noise_std=0.01)}
+        sim.reset()
+        sims.append(sim)
+    plan = sims[0]._plan(sims[0].tracks)
+    assert [tr.index for tr in plan.singles] == [0, 1, 2]
+    a, b = sims[0].run(), sims[1].run()
+    _same_episodes(a, b)
+    r = a[0].scans[5].ranges
+    np.testing.assert_array_equal(r, np.round(r, 2))

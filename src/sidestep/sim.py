@@ -183,6 +183,13 @@ def _stack(rows: list[np.ndarray], width: int) -> np.ndarray:
     return np.concatenate(rows).reshape(-1, width) if rows else np.zeros((0, width))
 
 
+def _plain(s: RangeFinder) -> bool:
+    """Whether a range finder's scans are its cast (:meth:`RangeFinder.cast_batch`): a subclass
+    that overrides ``measure_batch`` (one that rounds them as a LaserScan sends them) is asked
+    for its scans instead, and its agents are computed alone."""
+    return type(s).measure_batch is RangeFinder.measure_batch
+
+
 def _scan_key(agent: Agent) -> str | None:
     """The sensor whose scan the agent's controller reads, as :meth:`Simulator.step` picks it
     (``scan``, else the one range finder); None where that is not one range finder."""
@@ -292,6 +299,10 @@ class Simulator:
             readings[tr.index][key] = s.measure(geom, tr.x, self.t, self.rng, tr.index)
         casts = {}
         for key, s, trs, ids, lazy in plan.casts:
+            if not _plain(s):  # a range finder that shapes its scans: its own measure_batch
+                for tr, sc in zip(trs, s.measure_batch(geom, x[ids], self.rng, ids)):
+                    readings[tr.index][key] = sc
+                continue
             sb = s.cast_batch(geom, x[ids], self.rng, ids)
             casts[key, s] = (sb, plan.rows[key, s])
             for k, tr in enumerate(trs):
@@ -354,7 +365,8 @@ class Simulator:
     def _batch_key(tr: _Track) -> tuple | None:
         """What agents computed together share (Controller.batch_key, the scan's sensor);
         None: computed alone (no vectorised law, a reading beside the scan, several range
-        finders without one named ``scan``, a controller whose robot is not the agent's)."""
+        finders without one named ``scan``, a range finder with its own ``measure_batch``, a
+        controller whose robot is not the agent's)."""
         a = tr.agent
         c = a.controller
         if c.robot.dynamics is not a.dynamics or c.robot.radius != a.radius:
@@ -364,7 +376,7 @@ class Simulator:
         if k is None or not needs <= {"scan"}:
             return None
         key = _scan_key(a) if "scan" in needs else None
-        if "scan" in needs and key is None:
+        if "scan" in needs and (key is None or not _plain(a.sensors[key])):
             return None
         return (*k, key, None if key is None else a.sensors[key])
 

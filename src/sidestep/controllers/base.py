@@ -191,7 +191,7 @@ class Controller:
         ``controllers[0]``), each has its own goal, robot radius and state; row i of ``obs`` is
         controller i's observation. The rows must be :meth:`compute`'s commands to rounding,
         and each controller's :attr:`info` is then that of its row (it may be built when first
-        read). Called by :meth:`compute_batch`, never directly."""
+        read). :meth:`compute_batch` calls it and applies the arrival law to its rows."""
         return None
 
     @classmethod
@@ -223,7 +223,7 @@ class Controller:
         :meth:`compute`)."""
         ctrls = list(controllers)
         u = None
-        if ctrls and (grouped or _one_key(ctrls)):
+        if ctrls and type(ctrls[0]) is cls and (grouped or _one_key(ctrls)):
             u = cls.vectorised_compute(ctrls, obs)
         if u is None:
             return np.array([np.asarray(c.compute(obs.observation(i)), dtype=float)

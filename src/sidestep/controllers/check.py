@@ -14,7 +14,10 @@ naming the first broken rule:
 4. ``reset`` leaves nothing of a previous run: the same object, run again after a different
    run, repeats its first run exactly;
 5. on every other model, ``reset`` refuses the robot with
-   :class:`~sidestep.controllers.base.UnsupportedRobot`.
+   :class:`~sidestep.controllers.base.UnsupportedRobot`;
+6. a class with a vectorised law (:meth:`~sidestep.controllers.base.Controller.vectorised_compute`)
+   drives three unicycles computed together (:meth:`~sidestep.controllers.base.Controller.compute_batch`)
+   along the paths each follows computed alone, to 1e-9 m, with ``info`` of the same class.
 
 >>> from sidestep import check_controller
 >>> check_controller("potential_field")["unicycle"]
@@ -104,6 +107,37 @@ def _same(a: Any, b: Any) -> bool:
             and a.status == b.status)
 
 
+def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
+    """Three unicycles with ``cls(p)`` in the check's world, computed together or alone."""
+    from ..sensors import ProximitySensor, RangeFinder
+    from ..sim import Agent, SimConfig, Simulator
+
+    world = _world()
+    agents = []
+    for k, (start, goal) in enumerate([(START, GOAL), ((-3.0, 1.5, 0.0), OTHER_GOAL),
+                                       ((3.0, -1.0, 3.0), (-3.0, 0.5))]):
+        ctrl = cls(p)
+        agents.append(Agent(ctrl, start=start, goal=goal, radius=0.2, name=f"r{k}",
+                            sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
+                                     "proximity": ProximitySensor(max_range=3.0)},
+                            prior_map=world if "map" in ctrl.needs else None))
+    sim = Simulator(world, agents, SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False,
+                                             record_info=True, batch=batch), seed=3)
+    return sim.run()
+
+
+def _check_batch(name: str, cls: type[Controller], p: Any, steps: int) -> None:
+    together, alone = _crowd(cls, p, True, steps), _crowd(cls, p, False, steps)
+    for a, b in zip(together, alone):
+        if a.x.shape != b.x.shape or not np.allclose(a.x, b.x, rtol=0.0, atol=1e-9) \
+                or a.status != b.status:
+            raise ContractViolation(f"{name}: robot {a.agent} computed with others by "
+                                    "compute_batch does not follow its path computed alone")
+        if a.info and type(a.info[-1]) is not type(b.info[-1]):
+            raise ContractViolation(f"{name}: controller.info after compute_batch is "
+                                    f"{type(a.info[-1]).__name__}, not {type(b.info[-1]).__name__}")
+
+
 def check_controller(name_or_class: str | type[Controller], params: Any = None,
                      steps: int = 40) -> dict[str, str]:
     """Check the contract of a controller (a registered name or a class) built with
@@ -137,6 +171,10 @@ def check_controller(name_or_class: str | type[Controller], params: Any = None,
             raise ContractViolation(f"{name} on a {model}: after reset the same object does not "
                                     "repeat its first run (state is left from a previous run)")
         out[model] = "ok"
+    probe = cls(p)
+    probe.reset(np.asarray(GOAL), None)
+    if "unicycle" in cls.supports and cls.batch_key(probe) is not None:
+        _check_batch(name, cls, p, steps)
     return out
 
 
