@@ -162,6 +162,7 @@ class _Batch:
         self.dynamics = tracks[0].agent.dynamics
         self.scan_key = scan_key
         self.sensor = None if scan_key is None else tracks[0].agent.sensors[scan_key]
+        self.cast = -1  # its cast among the plan's
         self.rows: np.ndarray | None = None  # the batch's rows of the cast (None: all, in order)
         self.index = np.array([tr.index for tr in tracks], dtype=np.int64)
 
@@ -175,7 +176,7 @@ class _Plan:
     singles: list[_Track]
     proximity: list[tuple[_Track, str, ProximitySensor]]
     casts: list[tuple[str, RangeFinder, list[_Track], np.ndarray, list[bool]]]
-    rows: dict[tuple[str, RangeFinder], dict[int, int]]
+    rows: list[dict[int, int]]  # each cast's row of each track (by its index)
 
 
 def _stack(rows: list[np.ndarray], width: int) -> np.ndarray:
@@ -284,27 +285,28 @@ class Simulator:
         return c
 
     # -------------------------------------------------------------------------------- step
-    def _sense(self, active: list[_Track], x: np.ndarray | None = None
-               ) -> tuple[dict[int, dict[str, Any]], dict[tuple[str, RangeFinder], tuple[ScanBatch, dict[int, int]]]]:
-        """Every running agent's readings, and every range finder's scans as one
-        :class:`ScanBatch` with the row of each agent (the scan objects of an agent computed in
+    def _sense(self, active: list[_Track], x: np.ndarray | None = None, plan: _Plan | None = None
+               ) -> tuple[dict[int, dict[str, Any]], list[ScanBatch | None]]:
+        """Every running agent's readings, and the scans of each range finder of the plan's
+        casts as one :class:`ScanBatch` (None for one with its own ``measure_batch``; the scan objects of an agent computed in
         a batch are not made unless scans are recorded: the batch reads its rows). ``x``: every
-        track's state (N, 3), gathered here where None."""
-        plan = self._plan(active)
+        track's state (N, 3), gathered here where None; ``plan``: :meth:`_plan`'s."""
+        plan = plan or self._plan(active)
         if x is None:
             x = _stack([tr.x for tr in self.tracks], 3)
         geom = self._sensed_geometry(x[:, :2])
         readings: dict[int, dict[str, Any]] = {tr.index: {} for tr in active}
         for tr, key, s in plan.proximity:
             readings[tr.index][key] = s.measure(geom, tr.x, self.t, self.rng, tr.index)
-        casts = {}
+        casts: list[ScanBatch | None] = []
         for key, s, trs, ids, lazy in plan.casts:
             if not _plain(s):  # a range finder that shapes its scans: its own measure_batch
                 for tr, sc in zip(trs, s.measure_batch(geom, x[ids], self.rng, ids)):
                     readings[tr.index][key] = sc
+                casts.append(None)
                 continue
             sb = s.cast_batch(geom, x[ids], self.rng, ids)
-            casts[key, s] = (sb, plan.rows[key, s])
+            casts.append(sb)
             for k, tr in enumerate(trs):
                 if not lazy[k]:
                     readings[tr.index][key] = sb.scan(k)
@@ -352,10 +354,12 @@ class Simulator:
         casts = [(skey, s, trs, np.array([tr.index for tr in trs], dtype=np.int64),
                   [(tr.index, skey) in lazy for tr in trs])
                  for (skey, s), trs in rf.items()]
-        rows = {(skey, s): {tr.index: k for k, tr in enumerate(trs)} for (skey, s), trs in rf.items()}
+        rows = [{tr.index: k for k, tr in enumerate(trs)} for trs in rf.values()]
+        where = {sk: i for i, sk in enumerate(rf)}
         for b in batches:
             if b.scan_key is not None:
-                row = rows[b.scan_key, b.sensor]
+                b.cast = where[b.scan_key, b.sensor]
+                row = rows[b.cast]
                 r = [row[tr.index] for tr in b.tracks]
                 b.rows = None if r == list(range(len(row))) else np.array(r)
         self._planned = _Plan(key, batches, singles, proximity, casts, rows)
@@ -386,21 +390,21 @@ class Simulator:
         active = [tr for tr in self.tracks if tr.status == RUNNING]
         if not active:
             return
-        x = _stack([tr.x for tr in self.tracks], 3)  # every state and goal, gathered once
-        goal = _stack([tr.agent.goal for tr in self.tracks], 2)
-        readings, casts = self._sense(active, x)
         plan = self._plan(active)
+        x = _stack([tr.x for tr in self.tracks], 3)  # every state (and goal), gathered once
+        many = plan.batches or len(active) >= 8
+        goal = _stack([tr.agent.goal for tr in self.tracks], 2) if many else None
+        readings, casts = self._sense(active, x, plan)
         for b in plan.batches:
             self._step_batch(b, readings, casts, x[b.index], goal[b.index])
         for tr in plan.singles:
             self._step_one(tr, readings[tr.index])
         self.t = round((self.k + 1) * cfg.dt, 12)
         self.k += 1
-        self._check(active, x, goal)
+        self._check(active, x if many else None, goal)
 
     def _step_batch(self, b: _Batch, readings: dict[int, dict[str, Any]],
-                    casts: dict[tuple[str, RangeFinder], tuple[ScanBatch, dict[int, int]]],
-                    x: np.ndarray, goal: np.ndarray) -> None:
+                    casts: list[ScanBatch | None], x: np.ndarray, goal: np.ndarray) -> None:
         """One step of a batch: its commands by one compute_batch call, saturated and
         integrated over the batch; where the call raises or returns no (N, n_u) array, each
         track is computed alone (its controller's own error ends its own run). ``x``, ``goal``:
@@ -409,7 +413,7 @@ class Simulator:
         trs, dyn = b.tracks, b.dynamics
         scan = None
         if b.scan_key is not None:
-            sb = casts[b.scan_key, b.sensor][0]
+            sb = casts[b.cast]
             scan = sb if b.rows is None else sb.take(b.rows)
         obs = ObservationBatch(
             t=self.t, pose=x, velocity=_stack([tr.vw for tr in trs], 2),
@@ -425,8 +429,7 @@ class Simulator:
             for tr in trs:
                 r = readings[tr.index]
                 if b.scan_key is not None and b.scan_key not in r:
-                    sb, row = casts[b.scan_key, b.sensor]
-                    r[b.scan_key] = sb.scan(row[tr.index])
+                    r[b.scan_key] = casts[b.cast].scan(self._planned.rows[b.cast][tr.index])
                 self._step_one(tr, r)
             return
         bad = ~np.isfinite(u).all(axis=1)
@@ -502,7 +505,8 @@ class Simulator:
     def _check(self, active: list[_Track], x0: np.ndarray | None = None,
                goal: np.ndarray | None = None) -> None:
         """The end-of-step checks of the tracks of ``active`` still running (``x0``, ``goal``:
-        every track's state at the start of the step and its goal, gathered here where None)."""
+        every track's state at the start of the step and its goal; None: the swept check and
+        the outcome rule read them from the tracks)."""
         cfg = self.config
         active = [tr for tr in active if tr.status == RUNNING]
         if not active:
@@ -518,8 +522,10 @@ class Simulator:
             p0 = x0[:, :2] if idx is None else x0[idx, :2]
             chord = np.hypot(pos[:, 0] - p0[:, 0], pos[:, 1] - p0[:, 1])
         swept = self._sweep.contacts(self.tracks, active, t0, cfg.dt, g1, cs, chord=chord)
-        if goal is None:
-            goal = _stack([tr.agent.goal for tr in self.tracks], 2)
+        if goal is None:  # a few tracks: each distance to the goal in _judge
+            for tr, c in zip(active, cs.tolist()):
+                self._judge(tr, c, swept.get(tr.index))
+            return
         goal = goal if idx is None else goal[idx]
         d = np.hypot(goal[:, 0] - pos[:, 0], goal[:, 1] - pos[:, 1])  # each to its goal
         for tr, c, dk in zip(active, cs.tolist(), d.tolist()):
