@@ -285,12 +285,13 @@ class Simulator:
         return c
 
     # -------------------------------------------------------------------------------- step
-    def _sense(self, active: list[_Track], x: np.ndarray | None = None, plan: _Plan | None = None
-               ) -> tuple[dict[int, dict[str, Any]], list[ScanBatch | None]]:
+    def _sense(self, active: list[_Track], x: np.ndarray | None = None,
+               plan: _Plan | None = None) -> tuple[dict[int, dict[str, Any]], list[ScanBatch | None]]:
         """Every running agent's readings, and the scans of each range finder of the plan's
-        casts as one :class:`ScanBatch` (None for one with its own ``measure_batch``; the scan objects of an agent computed in
-        a batch are not made unless scans are recorded: the batch reads its rows). ``x``: every
-        track's state (N, 3), gathered here where None; ``plan``: :meth:`_plan`'s."""
+        casts as one :class:`ScanBatch` (None for one with its own ``measure_batch``). The scan
+        objects of an agent computed in a batch are not made unless scans are recorded (the
+        batch reads its rows). ``x``: every track's state (N, 3), gathered here where None;
+        ``plan``: :meth:`_plan`'s."""
         plan = plan or self._plan(active)
         if x is None:
             x = _stack([tr.x for tr in self.tracks], 3)
