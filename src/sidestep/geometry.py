@@ -148,6 +148,19 @@ class Geometry:
         return starts, o[starts]
 
     @cached_property
+    def seg_boxes(self) -> np.ndarray:
+        """(G, 5): each polygon's bounding box of its edges (x_min, y_min, x_max, y_max) and the
+        largest margin of its edges, in the order of :attr:`seg_groups`."""
+        starts = self.seg_groups[0]
+        if not len(starts):
+            return np.zeros((0, 5))
+        s, m = self.segments, self.seg_margin
+        lo = np.minimum(s[:, :2], s[:, 2:])
+        hi = np.maximum(s[:, :2], s[:, 2:])
+        return np.column_stack([np.minimum.reduceat(lo, starts), np.maximum.reduceat(hi, starts),
+                                np.maximum.reduceat(m, starts)])
+
+    @cached_property
     def segment_spans(self) -> tuple[np.ndarray, np.ndarray]:
         """Midpoints and half-lengths of the ray segments (their bounding discs)."""
         s = self.ray_segments
@@ -366,7 +379,7 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
     jit = kernels.compiled("clearance_jit", backend)
     if jit is not None:
         return jit.clearance_compiled(p, geom.segments, geom.seg_margin, geom.seg_groups[0],
-                                      geom.circles, geom.circle_margin)
+                                      geom.circles, geom.circle_margin, geom.seg_boxes)
     best = np.full(len(p), np.inf)
     px, py = p[:, 0:1], p[:, 1:2]
     if len(geom.segments):
@@ -383,6 +396,27 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
         d = np.hypot(px - c[:, 0], py - c[:, 1]) - c[:, 2] - geom.circle_margin
         best = np.minimum(best, d.min(axis=1))
     return best
+
+
+def disc_clearance(points: np.ndarray, radii: np.ndarray, own: np.ndarray, centres: np.ndarray,
+                   centre_radii: np.ndarray, backend: str | None = None) -> np.ndarray:
+    """The clearance between discs: for each disc k at ``points[k]`` of radius ``radii[k]``,
+    min over the discs j ≠ ``own[k]`` of ``centres`` (radii ``centre_radii``) of
+    ‖p_k − c_j‖ − r_j − r_k (inf where there is none); own[k] = −1 leaves none out.
+    ``backend``: as :func:`clearance`'s."""
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    c = np.atleast_2d(np.asarray(centres, dtype=float))
+    own = np.asarray(own, dtype=np.int64)
+    jit = kernels.compiled("clearance_jit", backend)
+    if jit is not None:
+        return jit.disc_clearance_compiled(p, radii, own, c, centre_radii)
+    if not len(c):
+        return np.full(len(p), np.inf)
+    d = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+    d = d - np.asarray(centre_radii, dtype=float)[None, :] - np.asarray(radii, dtype=float)[:, None]
+    k = np.flatnonzero(own >= 0)
+    d[k, own[k]] = np.inf
+    return d.min(axis=1)
 
 
 # ------------------------------------------------------------------------- segment distances
