@@ -40,7 +40,7 @@ def test_mppi_defaults_do_not_collide(scenario: str) -> None:
 
 def test_mppi_brakes_when_every_sample_collides() -> None:
     world = sidestep.load("corridor").world(0)
-    ctrl = make("mppi", samples=200, time_steps=20)
+    ctrl = make("mppi", samples=200, time_steps=20, ancillary=False)  # Gaussian samples only
     ctrl.reset(np.array([10.0, 0.0]), RobotModel(Unicycle(), radius=0.15))
     pose = np.array([0.0, 0.3, np.pi / 2])  # facing the corridor's wall, about 0.3 m away
     obs = Observation(t=0.0, pose=pose, velocity=np.array([1.0, 0.0]), goal=np.array([10.0, 0.0]),

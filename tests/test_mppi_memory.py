@@ -1,8 +1,12 @@
 """MPPI's occupancy memory forgets what the scan sees through (``mppi_moving.free_cells``):
 the cell-by-cell angular-interval test against a brute force over every (cell, beam) pair, and
-in a world: a remembered wall that is gone is cleared, the cells at a current return are kept."""
+in a world: a remembered wall that is gone is cleared, the cells at a current return are kept;
+and on BARN worlds where MPPI used to stall."""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -77,3 +81,24 @@ def test_a_wall_that_is_gone_is_cleared_and_a_present_one_kept() -> None:
     cleared = set(zip(i.tolist(), j.tolist()))
     assert set(zip(*gone)) <= cleared
     assert not cleared & set(map(tuple, wall_now.tolist()))
+
+
+ROOT = Path(__file__).resolve().parents[1]
+BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
+                         Path(os.environ.get("SIDESTEP_BARN", "/nonexistent"))) if p.is_file()), None)
+
+
+@pytest.mark.skipif(BARN is None, reason="the BARN training split is not beside the repository")
+def test_mppi_crosses_barn_worlds_where_it_stalled() -> None:
+    """BARN worlds (of the tuning part) where MPPI's defaults ended ``stuck`` before its
+    cost-to-go kept lethal cells dear but finite and an inflation layer, and before the
+    ancillary samples: in 242 it crept into a pocket its coarse grid had cut off and followed a
+    straight-line fallback, in 272 and 285 it stalled before gaps the grid had closed. Each is
+    crossed with no collision, within the score's 4·OT."""
+    from sidestep.bench import parse_settings, plan
+    from sidestep.bench.execute import execute
+
+    p = plan(["barn"], ["mppi"], parse_settings([], ["mppi"]), data=str(BARN), worlds={242, 272, 285})
+    recs = [execute(t)[0] for t in p.tasks]
+    assert [r["status"] for r in recs] == ["reached"] * 3, [(r["scenario"], r["reason"]) for r in recs]
+    assert all(r["min_clearance"] > 0 and r["score_k4"] == pytest.approx(0.25) for r in recs)

@@ -459,7 +459,7 @@ class MPPI(Controller):
         K, T = p.samples, p.time_steps
         u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
         u = u_nom + self.noise(K, T)  # (2, K, T), channel first
-        if p.ancillary:
+        if p.ancillary and not len(self.moving):
             u = np.concatenate([u, self.ancillary(obs.pose, lo, hi).astype(u.dtype)], axis=1)
         for c in range(2):
             np.clip(u[c], lo[c], hi[c], out=u[c])
