@@ -39,9 +39,9 @@ def row(what: str, figure: str, baseline: str = "", target: str = "", **values: 
 
 
 def record(name: str, rows: list[dict], command: str, load_start: tuple[float, ...] | None = None,
-           note: str = "") -> Path:
+           note: str = "", **extra: object) -> Path:
     """Write ``results/<name>.json`` (``load_start``: ``os.getloadavg()`` when the run began;
-    the load at the end is read now)."""
+    the load at the end is read now; ``extra``: further keys, e.g. a benchmark's own table)."""
     RESULTS.mkdir(exist_ok=True)
     out = {
         "benchmark": name,
@@ -53,6 +53,7 @@ def record(name: str, rows: list[dict], command: str, load_start: tuple[float, .
         "carried": False,
         "note": note,
         "rows": rows,
+        **extra,
     }
     path = RESULTS / f"{name}.json"
     path.write_text(json.dumps(out, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")

@@ -2,7 +2,8 @@
 the worlds they are reported on (issue: a controller that clears BARN, success >= 0.99 with no
 collision and a mean score k = 4 >= 0.245).
 
-    python benchmarks/bench_barn_outcomes.py [--controllers mppi,global_dwa] [--out DIR] [--jobs N]
+    python benchmarks/bench_barn_outcomes.py [--controllers mppi,global_dwa,mpc,mpc_constrained]
+        [--out DIR] [--jobs N] [--from DIR] [--write-docs]
 
 Runs ``sidestep bench barn`` (default parameters, the challenge robot, the lidar only; the MPC
 with ``solver: ddp``) into ``--out`` (resumable: a rerun runs only what is missing), then
@@ -16,7 +17,9 @@ scores every controller on three sets of worlds:
 - **all**: the 250.
 
 The rows go to ``benchmarks/results/barn_outcomes.json`` and the README's performance table
-(``python benchmarks/table.py --write``). The first controller is the one judged against the
+(``python benchmarks/table.py --write``); with ``--write-docs`` every controller's table also
+goes to docs/bench.md (``tests/test_perf_table.py`` checks that it is what the results file
+holds). The first controller is the one judged against the
 target; the others are its baselines from the same records.
 """
 
@@ -31,6 +34,7 @@ from pathlib import Path
 import numpy as np
 from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
+DEFAULT = "mppi,global_dwa,mpc,mpc_constrained"
 TARGET = {"success": 0.99, "score_k4": 0.245}
 SETTINGS = {"mpc": ["mpc.solver=ddp"]}  # the faster solver where it is sound (docs/mpc.md)
 
@@ -72,13 +76,15 @@ def describe(s: dict[str, float]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", default="mppi,global_dwa",
+    ap.add_argument("--controllers", default=DEFAULT,
                     help="the first is judged against the target, the others are baselines")
     ap.add_argument("--out", default="bench-results/barn-outcomes", help="the bench's records")
     ap.add_argument("--data", default=None, help="BARN .npz file")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--from", dest="src", default=None,
                     help="read DIR/runs.jsonl (every controller's records) instead of running")
+    ap.add_argument("--write-docs", action="store_true",
+                    help="also put every controller's table in docs/bench.md (between its markers)")
     a = ap.parse_args()
     load0 = os.getloadavg()
     controllers = [c for c in a.controllers.split(",") if c]
@@ -115,7 +121,9 @@ def main() -> None:
         s = table[first, part]
         met = (s["success"] >= TARGET["success"] and s["collision"] == 0
                and s["score_k4"] >= TARGET["score_k4"])
-        base = "; ".join(f"`{c}` " + describe(table[c, part]).split("; mean")[0] for c in controllers[1:])
+        base = "; ".join(f"`{c}` success {table[c, part]['success']:.3f}, collision "
+                         f"{table[c, part]['collision']:.3f}, score k=4 {table[c, part]['score_k4']:.4f}"
+                         for c in controllers[1:])
         what = {"tuning": "the 126 worlds its BARN defaults were chosen on",
                 "reporting": "the 124 held-out worlds (nothing chosen on them)",
                 "all": "all 250 training worlds"}[part]
@@ -123,9 +131,43 @@ def main() -> None:
                         f"success >= {TARGET['success']}, no collision, score k=4 >= "
                         f"{TARGET['score_k4']}: {'met' if met else 'NOT met'}",
                         **{k: v for k, v in s.items()}))
-    record("barn_outcomes", rows, "python benchmarks/bench_barn_outcomes.py", load0,
+    full = [{"controller": c, "part": part, **s} for (c, part), s in table.items()]
+    cmd = "python benchmarks/bench_barn_outcomes.py" + (
+        f" --controllers {a.controllers}" if a.controllers != DEFAULT else "")
+    record("barn_outcomes", rows, cmd, load0,
            note="tuning/reporting worlds: sidestep.tune.split's u(w) >= 0.5 / < 0.5; one run per "
-                "world; CPU s per world in the JSON (`cpu_s`)")
+                "world; every controller's rows: docs/bench.md", table=full)
+    if a.write_docs:
+        write_docs(full, cmd)
+
+
+BEGIN, END = "<!-- barn-outcomes:begin -->", "<!-- barn-outcomes:end -->"
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "bench.md"
+
+
+def render_docs(full: list[dict], command: str) -> str:
+    """The table of docs/bench.md: every controller on every part (from the results file)."""
+    lines = [f"Written by `{command}` (`benchmarks/results/barn_outcomes.json`):", "",
+             "| controller | worlds | runs | success | collision | stuck | score k=4 | score k=2 | "
+             "mean time (s) | least clearance (cm) | CPU s per world |",
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for r in full:
+        lines.append(f"| `{r['controller']}` | {r['part']} | {r['runs']} | {r['success']:.3f} | "
+                     f"{r['collision']:.3f} | {r['stuck']:.3f} | {r['score_k4']:.4f} | "
+                     f"{r['score_k2']:.3f} | {r['mean_time']:.2f} | {r['min_clearance'] * 100:.1f} | "
+                     f"{r['cpu_s']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def docs_section(text: str) -> str:
+    i, j = text.index(BEGIN) + len(BEGIN), text.index(END)
+    return text[i:j].strip("\n") + "\n"
+
+
+def write_docs(full: list[dict], command: str, docs: Path = DOCS) -> None:
+    text = docs.read_text(encoding="utf-8")
+    i, j = text.index(BEGIN) + len(BEGIN), text.index(END)
+    docs.write_text(text[:i] + "\n" + render_docs(full, command) + text[j:], encoding="utf-8")
 
 
 if __name__ == "__main__":

@@ -51,3 +51,22 @@ def test_a_hand_typed_figure_is_caught(tmp_path):
     (tmp_path / "README.md").write_text(edited, encoding="utf-8")
     table.write(tmp_path / "README.md")  # --write puts the results back
     assert table.readme_section((tmp_path / "README.md").read_text(encoding="utf-8")) == section
+
+
+def test_docs_barn_table_is_rendered_from_the_results():
+    spec = importlib.util.spec_from_file_location("barn_outcomes", ROOT / "benchmarks" / "bench_barn_outcomes.py")
+    mod = importlib.util.module_from_spec(spec)
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    import json
+
+    res = json.loads((ROOT / "benchmarks" / "results" / "barn_outcomes.json").read_text(encoding="utf-8"))
+    docs = (ROOT / "docs" / "bench.md").read_text(encoding="utf-8")
+    assert mod.docs_section(docs) == mod.render_docs(res["table"], res["command"]), (
+        "docs/bench.md's BARN outcome table differs from benchmarks/results/barn_outcomes.json: "
+        "python benchmarks/bench_barn_outcomes.py --from DIR --write-docs")

@@ -12,7 +12,9 @@ rolled out on the unicycle over T steps of ``model_dt``, and scored
                 + w_e ‖u^k_t‖² + w_s ‖u^k_t − u^k_{t−1}‖² + γ ū_tᵀ Σ⁻¹ ε^k_t ] + w_T D(x^k_T),
 
 with D the goal cost (the Euclidean distance, or the cost-to-go on the controller's own
-occupancy memory, which plays the part of Navigation2's path critics), U_rep the potential
+occupancy memory, which plays the part of Navigation2's planner and path critics: Dijkstra over
+a costmap whose cells cost 1 in the clear, more within ``inflation_radius`` of a return, and
+``lethal_cost`` where the disc would touch one), U_rep the potential
 field of eq. 5 (the potential field's own, :mod:`sidestep.controllers.field.potential`) on ρ,
 the distance from the robot's boundary to the nearest remembered range return, and the
 collision indicator. The state terms depend on x only, so they are tabulated
@@ -26,7 +28,11 @@ the softmin (path-integral) average
 
     w^k = exp(−(S^k − min S)/λ) / Σ_j exp(−(S^j − min S)/λ),   ū ← ū + Σ_k w^k ε^k,
 
-with temperature λ; ū_0 is applied and ū is shifted by one step. When the averaged sequence
+with temperature λ; ū_0 is applied and ū is shifted by one step. Beside the K Gaussian
+samples, the sequences of an ancillary controller are weighted by the same softmin (Biased-MPPI,
+Trevisan & Alonso-Mora 2024): a follower of the cost-to-go's steepest descent at three speeds,
+which proposes what the cloud round ū cannot reach (turning round, slowing into a gap); it is
+left out while moving obstacles are tracked, whose motion the static cost-to-go does not know. When the averaged sequence
 would collide while the best sample does not, the best sample becomes the nominal sequence.
 When the sequence followed still brings the robot onto a return of the current scan within the
 braking distance of its first speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's
