@@ -41,10 +41,12 @@ def test_a_second_solver_of_the_same_shape_loads_the_cached_library(tmp_path, mo
     before = codegen.compiles
     first = ddp.Ddp(shape)
     libs = sorted(tmp_path.glob("ddp_*.so"))
-    assert codegen.compiles == before + 1 and len(libs) == 1 and _compiled(first)
+    # two libraries: the point kernels (loaded to build the passes) and the passes with them
+    assert codegen.compiles == before + 2 and len(libs) == 1 and _compiled(first)
+    assert len(list(tmp_path.glob("kernels_*.so"))) == 1
     stamp = libs[0].stat().st_mtime_ns
     second = ddp.Ddp(shape)  # a new solver object, as a new process would make
-    assert codegen.compiles == before + 1 and _compiled(second)
+    assert codegen.compiles == before + 2 and _compiled(second)
     assert sorted(tmp_path.glob("ddp_*.so")) == libs and libs[0].stat().st_mtime_ns == stamp
     par, lo, hi, u0 = _problem()
     a, b = first.solve(u0, par, lo, hi, 100, 1e-9), second.solve(u0, par, lo, hi, 100, 1e-9)
@@ -83,3 +85,74 @@ def test_the_fatrop_variant_solves_its_first_problem():
                       proximity=a.sensors["proximity"].measure(sim.world, pose, 0.0))
     a.controller.compute(obs)
     assert a.controller.info.success, a.controller.info.status
+
+
+def test_the_point_kernels_give_the_expressions_values(tmp_path, monkeypatch):
+    """The hand-written C of the chord points' terms (``ddp_kernels``) against the CasADi
+    expressions they stand for: the terms, gradient, Hessian and least clearance at points
+    around the discs — outside their influence, inside it, below the floor ρ_f and inside a
+    disc."""
+    if not HAS_CC:
+        pytest.skip("no C compiler")
+    from sidestep.controllers.mpc import ddp_kernels, ddp_passes
+
+    monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
+    shape = dataclasses.replace(SHAPE, n_obstacles=8, substeps=3)
+    par = _problem()[0]
+    kc, kv = codegen.kernels(ca, ddp_kernels.source(shape, ddp_passes.n_par(ca, shape)),
+                             ddp_kernels.names(shape))
+    fc, fv = ddp_passes.point_functions(ca, shape)
+    rng = np.random.default_rng(0)
+    centres, radii = par[7:23].reshape(8, 2), par[23:31]
+    floors = 0
+    for i in range(400):
+        j = rng.integers(8)
+        p = centres[j] + rng.normal(0, 0.4, 2) * (0.05 if i % 4 == 0 else 1.0)
+        rho = np.linalg.norm(centres - p, axis=1) - radii
+        floors += bool(rho.min() < 0.005)
+        for a, b in zip(fc(p, par), kc(p, par)):
+            np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(np.array(kv(p, par)), np.array(fv(p, par)), rtol=1e-12, atol=1e-12)
+    assert floors > 20  # the continuation below the floor was exercised
+    with pytest.raises(ValueError, match="disc obstacles"):
+        ddp_kernels.source(dataclasses.replace(shape, n_polygons=2), 0)
+
+
+@pytest.mark.skipif(not HAS_CC, reason="no C compiler")
+@pytest.mark.parametrize("horizon, step", [(6, 0.4), (20, 0.12)])
+def test_the_compiled_solver_gives_the_interpreted_solution(tmp_path, monkeypatch, horizon, step):
+    """The defaults where a compiler is found (the passes compiled, the chord points' terms in
+    hand-written C) and the interpreted solver (CasADi's virtual machine on the expressions)
+    give the same plans on closed-loop problems of forest seed 0: the same status and
+    iterations, the plan to 1e-10."""
+    monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
+    sc = sidestep.load("forest")
+    sim = sc.simulator(controller="mpc", params={"horizon": 6}, seed=0)
+    c = make("mpc", horizon=horizon, step=step, solver="ddp", jit=False, restarts=False)
+    c.reset(sim.agents[0].goal, sim.agents[0].model)
+    calls = []
+    solve = c._solve
+
+    def record(ocp, x_hat, u_guess, par, lo, hi, lam0):
+        calls.append((ocp, u_guess.copy(), par.copy(), lo.copy(), hi.copy()))
+        return solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
+
+    c._solve = record
+    for i in range(40):
+        tr = sim.tracks[0]
+        if i % 5 == 0:
+            prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
+            c.compute(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
+                                  goal=sim.agents[0].goal.copy(), dt=sim.config.dt, proximity=prox))
+        sim.step()
+    slots = max({o.shape.n_obstacles for o, *_ in calls}, key=[o.shape.n_obstacles for o, *_ in calls].count)
+    same = [cl for cl in calls if cl[0].shape.n_obstacles == slots]
+    compiled = ddp.Ddp(dataclasses.replace(same[0][0].shape, jit=True))
+    assert _compiled(compiled)
+    for interp, u0, par, lo, hi in same:
+        a = interp.solve(u0, par, lo, hi, 100, 1e-9)
+        b = compiled.solve(u0, par, lo, hi, 100, 1e-9)
+        assert a.ok and b.ok and a.status == b.status and a.iterations == b.iterations
+        np.testing.assert_allclose(b.w, a.w, rtol=0, atol=1e-10)
+        assert b.cost == pytest.approx(a.cost, rel=1e-12) and b.clearance == pytest.approx(a.clearance, abs=1e-12)
+    assert len(same) >= 4

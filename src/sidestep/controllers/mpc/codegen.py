@@ -46,39 +46,74 @@ def cache_dir() -> Path:
     return Path(os.environ.get("SIDESTEP_CACHE", Path(root) / "sidestep"))
 
 
-def compiled(ca: Any, funcs: list) -> list:
-    """The functions as C (CasADi's code generator), compiled with -O1 into a shared library
-    cached by the hash of its source, and loaded back; the functions unchanged, with a warning,
-    where no compiler is found or the compile fails."""
+FLAGS = ("-O1", "-fno-math-errno", "-fPIC")  # the generated passes: long straight-line code
+KERNEL_FLAGS = ("-O3", "-fno-math-errno", "-fPIC")  # hand-written loops (:mod:`.ddp_kernels`)
+
+
+def _library(prefix: str, sources: list[tuple[str, tuple[str, ...]]], ca_version: str) -> Path | None:
+    """The shared library of the C ``sources`` (text, flags), each compiled with its own flags
+    and linked, cached as ``prefix_<hash>.so`` by the hash of the sources, the compiler, the
+    flags and CasADi's version; None, with a warning, where no compiler is found or the
+    compile fails."""
     global compiles
     cc = compiler()
-    flags = ["-O1", "-fPIC", "-shared"]
+    h = hashlib.sha256()
+    for text, flags in sources:
+        h.update(text.encode() + b"\0" + " ".join(flags).encode() + b"\0")
+    h.update(f"{cc} {ca_version}".encode())
+    lib = cache_dir() / f"{prefix}_{h.hexdigest()[:24]}.so"
+    if lib.exists():
+        return lib
+    try:
+        if cc is None:
+            raise OSError("no C compiler ($CC, cc or gcc) found")
+        lib.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
+            objs = []
+            for i, (text, flags) in enumerate(sources):
+                c_file, obj = Path(tmp, f"{prefix}{i}.c"), Path(tmp, f"{prefix}{i}.o")
+                c_file.write_text(text)
+                subprocess.run([cc, *flags, "-c", str(c_file), "-o", str(obj)], check=True,
+                               capture_output=True, text=True)
+                objs.append(str(obj))
+            so = Path(tmp, f"{prefix}.so")
+            subprocess.run([cc, "-shared", *objs, "-o", str(so), "-lm"], check=True,
+                           capture_output=True, text=True)
+            os.replace(so, lib)  # atomic: a concurrent process loads a whole library
+        compiles += 1
+    except (OSError, subprocess.CalledProcessError) as e:
+        detail = getattr(e, "stderr", "") or str(e)
+        warnings.warn(f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs "
+                      "interpreted", RuntimeWarning, stacklevel=4)
+        return None
+    return lib
+
+
+def kernels(ca: Any, text: str, names: tuple[str, ...]) -> list | None:
+    """Hand-written C functions in CasADi's external convention, compiled (``KERNEL_FLAGS``,
+    cached) and loaded as CasADi functions that generated code can call by name; None where
+    they cannot be compiled."""
+    lib = _library("kernels", [(text, KERNEL_FLAGS)], ca.__version__)
+    return None if lib is None else [ca.external(n, str(lib)) for n in names]
+
+
+def compiled(ca: Any, funcs: list, extra: str | None = None) -> list:
+    """The functions as C (CasADi's code generator), compiled (``FLAGS``) with the hand-written
+    C ``extra`` that they call (``KERNEL_FLAGS``) into a shared library cached by the hash of
+    its sources, and loaded back; the functions unchanged, with a warning, where no compiler
+    is found or the compile fails."""
     with tempfile.TemporaryDirectory() as tmp:
         gen = ca.CodeGenerator("ddp.c", {"with_header": False})
         for f in funcs:
             gen.add(f)
         gen.generate(tmp + os.sep)
-        src = Path(tmp, "ddp.c").read_bytes()
-    key = hashlib.sha256(src + " ".join([str(cc), *flags, ca.__version__]).encode()).hexdigest()[:24]
-    lib = cache_dir() / f"ddp_{key}.so"
-    if not lib.exists():
-        try:
-            if cc is None:
-                raise OSError("no C compiler ($CC, cc or gcc) found")
-            lib.parent.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=lib.parent) as tmp:
-                c_file, so = Path(tmp, "ddp.c"), Path(tmp, "ddp.so")
-                c_file.write_bytes(src)
-                subprocess.run([cc, *flags, str(c_file), "-o", str(so), "-lm"], check=True,
-                               capture_output=True, text=True)
-                os.replace(so, lib)  # atomic: a concurrent process loads a whole library
-            compiles += 1
-        except (OSError, subprocess.CalledProcessError) as e:
-            detail = getattr(e, "stderr", "") or str(e)
-            warnings.warn(f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs "
-                          "interpreted", RuntimeWarning, stacklevel=3)
-            return funcs
+        src = Path(tmp, "ddp.c").read_text()
+    sources = [(src, FLAGS)] + ([(extra, KERNEL_FLAGS)] if extra else [])
+    lib = _library("ddp", sources, ca.__version__)
+    if lib is None:
+        return funcs
     return [ca.external(f.name(), str(lib)) for f in funcs]
 
 
-__all__ = ["cache_dir", "compiled", "compiler", "compiles", "default_on"]
+__all__ = ["FLAGS", "KERNEL_FLAGS", "cache_dir", "compiled", "compiler", "compiles",
+           "default_on", "kernels"]

@@ -42,7 +42,7 @@ import threading
 
 import numpy as np
 
-from . import codegen, ddp_passes
+from . import codegen, ddp_kernels, ddp_passes
 from .problem import OcpShape, SolveResult
 
 _CACHE: dict[OcpShape, "Ddp"] = {}
@@ -69,9 +69,16 @@ class Ddp:
         self.n_x, self.n_u = 3, 2
         self.n_w = (shape.horizon + 1) * 3 + shape.horizon * 2
         self._local = threading.local()
-        self._direction, self._trial = ddp_passes.build(ca, shape)
+        kern, extra = None, None
+        if shape.jit and ddp_kernels.applies(shape):  # the chord points' terms in hand-written C
+            extra = ddp_kernels.source(shape, ddp_passes.n_par(ca, shape))
+            kern = codegen.kernels(ca, extra, ddp_kernels.names(shape))
+        self._direction, self._trial = ddp_passes.build(ca, shape, kern)
         if shape.jit:
-            self._direction, self._trial = codegen.compiled(ca, [self._direction, self._trial])
+            funcs = codegen.compiled(ca, [self._direction, self._trial], extra if kern else None)
+            if kern is not None and funcs[0] is self._direction:  # not compiled: the expressions
+                funcs = list(ddp_passes.build(ca, shape))
+            self._direction, self._trial = funcs
 
     # the decision-vector layout of the IPOPT problem, so that the controller treats both alike
     def x_index(self, k: int) -> slice:

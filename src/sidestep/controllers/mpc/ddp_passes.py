@@ -23,17 +23,32 @@ def _flip(ca: Any, lam: Any, eps: Any) -> Any:
     return ca.if_else(lam < eps, ca.fabs(lam) + eps - lam, 0)
 
 
-def build(ca: Any, shape: OcpShape) -> tuple[Any, Any]:
+def build(ca: Any, shape: OcpShape, kernels: tuple[Any, Any] | None = None) -> tuple[Any, Any]:
     """The backward pass ``ddp_backward(U, p, lo, hi, μ)`` and the forward trial
-    ``ddp_forward(U, k, K, X̄, p, lo, hi, α)`` of ``shape``."""
-    passes = _Passes(ca, shape)
+    ``ddp_forward(U, k, K, X̄, p, lo, hi, α)`` of ``shape``; with ``kernels`` (the compiled
+    ``point_cost`` and ``point_value`` of :mod:`.ddp_kernels`) the passes call those at the
+    chord points instead of the expressions of :meth:`_Passes._point_cost`."""
+    passes = _Passes(ca, shape, kernels)
     return passes.backward(), passes.forward()
+
+
+def n_par(ca: Any, shape: OcpShape) -> int:
+    """The length of the parameter vector of ``shape``."""
+    return int(OcpParameters.symbols(ca, shape)[1].numel())
+
+
+def point_functions(ca: Any, shape: OcpShape) -> tuple[Any, Any]:
+    """The chord point's terms as CasADi functions of (p, par), the definition the kernels of
+    :mod:`.ddp_kernels` are compared with: ``point_cost`` (terms, gradient, Hessian, least
+    clearance) and ``point_value`` (terms)."""
+    passes = _Passes(ca, shape)
+    return passes.Fpt, passes.Fpv
 
 
 class _Passes:
     """The symbols, the model and the stage costs both passes are written with."""
 
-    def __init__(self, ca: Any, s: OcpShape) -> None:
+    def __init__(self, ca: Any, s: OcpShape, kernels: tuple[Any, Any] | None = None) -> None:
         self.ca, self.s = ca, s
         xs, us = ca.SX.sym("x", 3), ca.SX.sym("u", 2)
         f_expr = unicycle_step_ca(ca, s, xs, us)
@@ -58,6 +73,8 @@ class _Passes:
         call = {"never_inline": s.jit or s.horizon * s.substeps > 30}
         self.Fpt = ca.Function("point_cost", [ps, self.par], list(self._point_cost(ps, True)), call)
         self.Fpv = ca.Function("point_value", [ps, self.par], [self._point_cost(ps, False)[0]], call)
+        if kernels is not None:  # the same terms, hand-written C (:mod:`.ddp_kernels`)
+            self.Fpt, self.Fpv = kernels
         self.U = ca.SX.sym("U", 2, s.horizon)
         self.mu = ca.SX.sym("mu")
 

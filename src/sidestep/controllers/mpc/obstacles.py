@@ -123,8 +123,13 @@ class PointMemory:
         R = np.concatenate([self.radii[keep], r])
         T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
         cell = np.floor(P / self.resolution).astype(np.int64)
-        _, last = np.unique(cell[::-1], axis=0, return_index=True)  # the latest per cell
-        idx = np.sort(len(P) - 1 - last)
+        # the latest per cell: sorted by cell (stable, so by time within a cell), the last of
+        # each run of equal cells
+        order = np.lexsort((cell[:, 1], cell[:, 0]))
+        c = cell[order]
+        last = np.ones(len(order), dtype=bool)
+        last[:-1] = np.any(c[1:] != c[:-1], axis=1)
+        idx = np.sort(order[last])
         self.points, self.radii, self.times = P[idx], R[idx], T[idx]
         return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
 
@@ -141,9 +146,14 @@ def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: in
     rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
     sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(int) % M
     order = np.lexsort((rho, sector))
-    first = order[np.r_[True, sector[order][1:] != sector[order][:-1]]]
-    rest = np.setdiff1d(np.argsort(rho), first, assume_unique=True)
-    rest = rest[np.argsort(rho[rest], kind="stable")]
+    s_sorted = sector[order]
+    head = np.ones(len(order), dtype=bool)
+    head[1:] = s_sorted[1:] != s_sorted[:-1]
+    first = order[head]
+    by_rho = np.argsort(rho)
+    taken = np.zeros(len(q), dtype=bool)
+    taken[first] = True
+    rest = by_rho[~taken[by_rho]]  # the others, closest first
     chosen = np.concatenate([first, rest])[:M]
     return chosen[np.argsort(rho[chosen], kind="stable")]
 

@@ -87,6 +87,13 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
     fine = rollout(pose, np.repeat(us[:k], n, axis=0), h / n, holonomic)
     upto = int(np.searchsorted(np.cumsum(np.hypot(*np.diff(fine[:, :2], axis=0).T)), distance)) + 2
     pts = fine[:upto, :2]
+    # a disc farther than radius + reach from the pose (reach: the farthest point tested) is
+    # farther than radius from every point (the triangle inequality): left out
+    reach = float(np.max(np.hypot(pts[:, 0] - pose[0], pts[:, 1] - pose[1])))
+    near = np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r < radius + reach + 1e-9
+    q, r = q[near], r[near]
+    if not len(q):
+        return False
     gap = np.hypot(pts[:, None, 0] - q[None, :, 0], pts[:, None, 1] - q[None, :, 1]) - r
     return bool(gap.min() < radius)
 

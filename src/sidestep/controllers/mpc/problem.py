@@ -79,9 +79,9 @@ class OcpParameters:
 
     def pack(self) -> np.ndarray:
         """p as one float vector."""
-        parts = [np.ravel(np.asarray(getattr(self, f.name), dtype=float))
-                 for f in fields(self) if f.name != "weights"]
-        parts.append(np.array([getattr(self.weights, f.name) for f in fields(OcpWeights)], dtype=float))
+        w = self.weights
+        parts = [np.ravel(np.asarray(getattr(self, n), dtype=float)) for n in _PARAMETER_FIELDS]
+        parts.append(np.array([getattr(w, n) for n in _WEIGHT_FIELDS], dtype=float))
         return np.concatenate(parts)
 
     @staticmethod
@@ -98,6 +98,10 @@ class OcpParameters:
         vector = ca.vertcat(*(ca.vec(getattr(sym, f.name)) for f in fields(sym) if f.name != "weights"),
                             wts)
         return sym, vector
+
+
+_PARAMETER_FIELDS = tuple(f.name for f in fields(OcpParameters) if f.name != "weights")
+_WEIGHT_FIELDS = tuple(f.name for f in fields(OcpWeights))
 
 
 @dataclass(frozen=True)
