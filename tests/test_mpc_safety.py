@@ -60,9 +60,13 @@ def test_mpc_in_deep_u_traps_does_not_collide(name: str, scenario: str) -> None:
     _clear(sidestep.load(scenario).run(controller=name)[0])
 
 
-def test_a_plan_into_an_obstacle_within_the_braking_distance_brakes() -> None:
-    from sidestep.controllers.mpc.plans import enters_within
+@pytest.mark.parametrize("backend", ["numpy", "auto"])
+def test_a_plan_into_an_obstacle_within_the_braking_distance_brakes(backend: str) -> None:
+    from functools import partial
 
+    from sidestep.controllers.mpc import plans
+
+    enters_within = partial(plans.enters_within, backend=backend)
     us = np.tile([1.0, 0.0], (6, 1))
     q, r = np.array([[0.5, 0.0]]), np.array([0.0])
     assert enters_within(np.zeros(3), us, 0.4, False, q, r, 0.15, 0.5)

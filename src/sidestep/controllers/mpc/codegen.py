@@ -47,7 +47,8 @@ def cache_dir() -> Path:
 
 
 FLAGS = ("-O1", "-fno-math-errno", "-fPIC")  # the generated passes: long straight-line code
-KERNEL_FLAGS = ("-O3", "-fno-math-errno", "-fPIC")  # hand-written loops (:mod:`.ddp_kernels`)
+KERNEL_FLAGS = ("-O3", "-fno-math-errno", "-fno-trapping-math", "-fPIC")  # hand-written loops,
+# vectorised (:mod:`.ddp_kernels`); neither option changes a value
 
 
 def _library(prefix: str, sources: list[tuple[str, tuple[str, ...]]], ca_version: str) -> Path | None:

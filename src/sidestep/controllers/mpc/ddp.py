@@ -38,6 +38,7 @@ on arrays bound once, and optionally compiled to C (``jit``, :mod:`.codegen`).
 
 from __future__ import annotations
 
+import math
 import threading
 
 import numpy as np
@@ -114,8 +115,8 @@ class Ddp:
         it, status, slow = 0, "max_iter", 0
         while True:
             ws.backward()
-            J, pg = ws.J0[0], ws.pg[0]
-            if not (np.isfinite(J) and np.isfinite(pg)):
+            J, pg = ws.J0.item(0), ws.pg.item(0)  # Python floats: the same doubles, less overhead
+            if not (math.isfinite(J) and math.isfinite(pg)):
                 return SolveResult(False, "non-finite cost or gradient", it, None, np.inf, clearance=np.nan)
             if it >= max_iter:
                 break
@@ -128,41 +129,43 @@ class Ddp:
             it += 1
             decrease = self._line_search(ws, J)
             if decrease is None:  # no step length decreases the cost: convexify more (LM)
-                ws.mu[0] = max(10 * ws.mu[0], 1e-4 * (1 + abs(J)))
-                if ws.mu[0] > 1e6 * (1 + abs(J)):
+                ws.mu[0] = mu = max(10 * ws.mu.item(0), 1e-4 * (1 + abs(J)))
+                if mu > 1e6 * (1 + abs(J)):
                     status = "acceptable" if pg <= _ACCEPTABLE else "line search failed"
                     break
             else:
                 slow = slow + 1 if decrease < 1e-10 * (1 + abs(J)) else 0
             if slow >= 3:  # three steps in a row too short to matter
                 ws.backward()  # the terms and plan of the point reached
-                status = "acceptable" if ws.pg[0] <= _ACCEPTABLE else "no progress"
-                J = ws.J0[0]
+                status = "acceptable" if ws.pg.item(0) <= _ACCEPTABLE else "no progress"
+                J = ws.J0.item(0)
                 break
         U, X = ws.U.reshape(-1, 2), ws.X.reshape(-1, 3)
         if it >= max_iter and pg <= tol:
             status = self._stationary(ws)
-        if not (np.all(np.isfinite(U)) and np.all(np.isfinite(X))):
+        if not (np.isfinite(U).all() and np.isfinite(X).all()):
             return SolveResult(False, "non-finite plan", it, None, np.inf, clearance=np.nan)
         # the terms are those of the plan returned: the last backward pass was at U
         ok = status in ("success", "acceptable", "saddle point")
         return SolveResult(ok, status, it, self.pack(X.T, U.T), float(J), terms=ws.terms.tolist(),
-                           clearance=float(ws.clearance[0]))
+                           clearance=ws.clearance.item(0))
 
     @staticmethod
     def _line_search(ws: "_Workspace", J: float) -> float | None:
         """Backtrack on α from the last backward pass until the cost falls by Armijo's rule on
         the predicted decrease α Σ kᵀq_u + ½α² Σ kᵀQ_uu k; take that step (and relax μ) and
         return the decrease, or None when no step length lowers the cost."""
-        d1, d2 = ws.dJ1[0], ws.dJ2[0]
+        d1, d2 = ws.dJ1.item(0), ws.dJ2.item(0)
+        alpha, forward, Jn_out = ws.alpha, ws.forward, ws.Jn
         for a in _ALPHAS:
-            ws.alpha[0] = a
-            ws.forward()
-            Jn = ws.Jn[0]
+            alpha[0] = a
+            forward()
+            Jn = Jn_out.item(0)
             if Jn < J and J - Jn >= -1e-4 * min(a * d1 + a * a * d2, 0.0):
                 ws.U[:] = ws.Un
-                ws.mu[0] = ws.mu[0] / 10 if ws.mu[0] > 1e-6 else 0.0
-                return float(J - Jn)
+                mu = ws.mu.item(0)
+                ws.mu[0] = mu / 10 if mu > 1e-6 else 0.0
+                return J - Jn
         return None
 
     def _stationary(self, ws: "_Workspace") -> str:
@@ -172,7 +175,7 @@ class Ddp:
 
     @staticmethod
     def _neg_curv(ws: "_Workspace") -> float:
-        return -1e-6 * (1 + abs(ws.J0[0]))
+        return -1e-6 * (1 + abs(ws.J0.item(0)))
 
     def _leave_saddle(self, ws: "_Workspace", J: float) -> bool:
         """At a stationary point with negative curvature (a symmetric plan into an obstacle,

@@ -64,60 +64,82 @@ def source(shape: OcpShape, n_par: int) -> str:
 #define R0_ {7 + 2 * M}
 #define W0_ {w0}
 #define NPAR_ {n_par}
+/* C99's fmax and fmin (a NaN argument gives the other one) as selects, which vectorise */
+#define SIDESTEP_FMAXC(x, c) ((x) > (c) ? (x) : (c))
+#define SIDESTEP_FMINC(x, c) ((x) < (c) ? (x) : (c))
+#define SIDESTEP_FMAX(x, y) ((x) != (x) ? (y) : (y) != (y) ? (x) : (x) > (y) ? (x) : (y))
 static const casadi_int sidestep_sp_p[] = {{2, 1, 0, 2, 0, 1}};
 static const casadi_int sidestep_sp_par[] = {{NPAR_, 1, 0, NPAR_, """ + ", ".join(map(str, range(n_par))) + f"""}};
 static const casadi_int sidestep_sp_c[] = {{2, 1, 0, 2, 0, 1}};
 static const casadi_int sidestep_sp_H[] = {{2, 2, 0, 2, 4, 0, 1, 0, 1}};
 static const casadi_int sidestep_sp_s[] = {{1, 1, 0, 1, 0}};
 
-/* the repulsion U(rho), U'(rho), U''(rho) of every slot, and the unit vectors to the discs */
-static void sidestep_discs(const double* p, const double* par, double* U, double* d1,
-                           double* d2, double* nx, double* ny, double* dist, double* rho,
-                           int derivatives) {{
-  const double k = par[W0_ + 2], rho_0 = par[W0_ + 3];
-  const double c0 = 1.0 / rho_0;
+/* every slot's repulsion U(rho) and clearance rho; with derivatives also U'(rho), the Hessian
+   weights a = U'' - b, b = U' / max(dist, r), and the unit vector n to the disc. Straight-line
+   loops without branches, which the compiler vectorises. */
+static void sidestep_discs(const double* p, const double* par, double* U, double* rho) {{
+  const double k = par[W0_ + 2], c0 = 1.0 / par[W0_ + 3];
   const double fs = (-k) * fmax(0.0, {inv_rf} - c0) / {rf2};
+  const double px = p[0], py = p[1];
   int j;
   for (j = 0; j < M_; ++j) {{
-    double dx = par[Q0_ + 2 * j] - p[0], dy = par[Q0_ + 2 * j + 1] - p[1];
-    double dj = sqrt((dx * dx + dy * dy) + 1e-9);
-    double rj = dj - par[R0_ + j];
-    double rc = fmax(rj, {rf});
-    double t = fmax(0.0, 1.0 / rc - c0);
-    U[j] = 0.5 * k * (t * t) + fs * fmin(rj - {rf}, 0.0);
+    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
+    double rj = sqrt((dx * dx + dy * dy) + 1e-9) - par[R0_ + j];
+    double t = SIDESTEP_FMAXC(1.0 / SIDESTEP_FMAXC(rj, {rf}) - c0, 0.0);
+    U[j] = 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
     rho[j] = rj;
-    if (derivatives) {{
-      double rc2 = rc * rc;
-      int below = rj < {rf};
-      d1[j] = below ? fs : ((-k) * t) / rc2;
-      d2[j] = below ? 0.0 : (t > 0.0 ? k / (rc2 * rc2) : 0.0) + (2.0 * k) * t / (rc2 * rc);
-      nx[j] = dx / dj;
-      ny[j] = dy / dj;
-      dist[j] = dj;
-    }}
+  }}
+}}
+
+static void sidestep_discs_d(const double* p, const double* par, double* U, double* rho,
+                             double* d1, double* a, double* b, double* nx, double* ny) {{
+  const double k = par[W0_ + 2], c0 = 1.0 / par[W0_ + 3];
+  const double fs = (-k) * fmax(0.0, {inv_rf} - c0) / {rf2};
+  const double px = p[0], py = p[1];
+  int j;
+  for (j = 0; j < M_; ++j) {{
+    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
+    double dj = sqrt((dx * dx + dy * dy) + 1e-9);
+    double rr = par[R0_ + j];
+    double rj = dj - rr;
+    double rc = SIDESTEP_FMAXC(rj, {rf});
+    double t = SIDESTEP_FMAXC(1.0 / rc - c0, 0.0);
+    double rc2 = rc * rc;
+    double slope = ((-k) * t) / rc2;
+    double q4 = k / (rc2 * rc2);
+    double curv = (t > 0.0 ? q4 : 0.0) + (2.0 * k) * t / (rc2 * rc);
+    double below = rj < {rf} ? 1.0 : 0.0;
+    double d1j = below > 0.0 ? fs : slope;
+    double d2j = below > 0.0 ? 0.0 : curv;
+    double bj = d1j / SIDESTEP_FMAX(dj, rr);
+    U[j] = 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
+    rho[j] = rj;
+    d1[j] = d1j;
+    b[j] = bj;
+    a[j] = d2j - bj;
+    nx[j] = dx / dj;
+    ny[j] = dy / dj;
   }}
 }}
 
 int {cost}(const double** arg, double** res, casadi_int* iw, double* w, int mem) {{
   const double *p = arg[0], *par = arg[1];
-  double U[M_], d1[M_], d2[M_], nx[M_], ny[M_], dist[M_], rho[M_];
+  double U[M_], rho[M_], d1[M_], a[M_], b[M_], nx[M_], ny[M_];
   const double w_g = par[W0_], beta = par[W0_ + 1];
   const double ex = p[0] - par[3], ey = p[1] - par[4];
   double sU = 0.0, sgx = 0.0, sgy = 0.0, hxx = 0.0, hxy = 0.0, hyy = 0.0, rmin;
   int j;
-  sidestep_discs(p, par, U, d1, d2, nx, ny, dist, rho, 1);
+  sidestep_discs_d(p, par, U, rho, d1, a, b, nx, ny);
   rmin = rho[0];
-  for (j = 0; j < M_; ++j) {{
-    double b = d1[j] / fmax(dist[j], par[R0_ + j]);
-    double a = d2[j] - b;
+  for (j = 0; j < M_; ++j) {{  /* in slot order, as the expressions sum */
     sU += U[j];
     sgx += nx[j] * d1[j];
     sgy += ny[j] * d1[j];
-    hxx += a * (nx[j] * nx[j]) + b;
-    hxy += a * nx[j] * ny[j];
-    hyy += a * (ny[j] * ny[j]) + b;
-    if (j) rmin = fmin(rmin, rho[j]);
+    hxx += a[j] * (nx[j] * nx[j]) + b[j];
+    hxy += a[j] * nx[j] * ny[j];
+    hyy += a[j] * (ny[j] * ny[j]) + b[j];
   }}
+  for (j = 1; j < M_; ++j) rmin = fmin(rmin, rho[j]);
   if (res[0]) {{ res[0][0] = w_g * (ex * ex + ey * ey) / S_; res[0][1] = beta * sU / S_; }}
   if (res[1]) {{
     res[1][0] = (2.0 * w_g * ex - beta * sgx) / S_;
@@ -140,7 +162,7 @@ int {value}(const double** arg, double** res, casadi_int* iw, double* w, int mem
   const double ex = p[0] - par[3], ey = p[1] - par[4];
   double sU = 0.0;
   int j;
-  sidestep_discs(p, par, U, 0, 0, 0, 0, 0, rho, 0);
+  sidestep_discs(p, par, U, rho);
   for (j = 0; j < M_; ++j) sU += U[j];
   if (res[0]) {{ res[0][0] = w_g * (ex * ex + ey * ey) / S_; res[0][1] = beta * sU / S_; }}
   return 0;

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
 from ...geometry import Circle
 from ..base import Observation
 
@@ -81,11 +82,14 @@ def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, se
     ``radius`` + the disc's), P·E polygon edges (P·E, 4) and P offsets (the robot's radius + the
     margin); the unused slots lie far from ``pose``, where they add nothing."""
     far = pose[:2] + 1e4
-    q_slots = np.tile(far, (M, 1))
+    q_slots = np.empty((M, 2))
+    q_slots[:] = far
     r_slots = np.full(M, radius)
     q_slots[: len(q)] = q[:M]
     r_slots[: len(q)] += r_disc[:M]
-    seg_slots = np.tile(np.concatenate([far, far + 1.0]), (P * E, 1))
+    seg_slots = np.empty((P * E, 4))
+    seg_slots[:, :2] = far
+    seg_slots[:, 2:] = far + 1.0
     seg_slots[: segs.size // 4] = segs.reshape(-1, 4)
     rp_slots = np.full(P, radius)
     rp_slots[: len(margins)] += margins
@@ -104,8 +108,8 @@ class PointMemory:
     for the whole boundary; forgetting after ``memory`` s keeps moving obstacles from leaving
     long trails."""
 
-    def __init__(self, memory: float, resolution: float = 0.05) -> None:
-        self.memory, self.resolution = memory, resolution
+    def __init__(self, memory: float, resolution: float = 0.05, backend: str | None = None) -> None:
+        self.memory, self.resolution, self.backend = memory, resolution, backend  # backend: :mod:`sidestep.kernels`
         self.points = np.zeros((0, 2))
         self.radii = np.zeros(0)
         self.times = np.zeros(0)
@@ -114,23 +118,31 @@ class PointMemory:
         """Add the points ``q`` (J, 2) with radii ``r`` seen at ``t``; every remembered point
         and radius (a non-finite point of this reading is handed on, not remembered)."""
         ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
-        bad_q, bad_r = q[~ok], r[~ok]  # handed on as they are: the solve fails and the robot stops
-        q, r = q[ok], r[ok]
+        clean = bool(ok.all())
+        if not clean:  # handed on as they are: the solve fails and the robot stops
+            bad_q, bad_r = q[~ok], r[~ok]
+            q, r = q[ok], r[ok]
         if self.memory <= 0:
-            return np.vstack([q, bad_q]), np.concatenate([r, bad_r])
+            return (q, r) if clean else (np.vstack([q, bad_q]), np.concatenate([r, bad_r]))
         keep = self.times >= t - self.memory
         P = np.vstack([self.points[keep], q])
         R = np.concatenate([self.radii[keep], r])
         T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
-        cell = np.floor(P / self.resolution).astype(np.int64)
-        # the latest per cell: sorted by cell (stable, so by time within a cell), the last of
-        # each run of equal cells
-        order = np.lexsort((cell[:, 1], cell[:, 0]))
-        c = cell[order]
-        last = np.ones(len(order), dtype=bool)
-        last[:-1] = np.any(c[1:] != c[:-1], axis=1)
-        idx = np.sort(order[last])
+        jit = kernels.compiled("controllers.mpc.plans_jit", self.backend)
+        if jit is not None:
+            idx = jit.latest_per_cell(P, float(self.resolution))
+        else:
+            cell = np.floor(P / self.resolution).astype(np.int64)
+            # the latest per cell: sorted by cell (stable, so by time within a cell), the last
+            # of each run of equal cells
+            order = np.lexsort((cell[:, 1], cell[:, 0]))
+            c = cell[order]
+            last = np.ones(len(order), dtype=bool)
+            last[:-1] = np.any(c[1:] != c[:-1], axis=1)
+            idx = np.sort(order[last])
         self.points, self.radii, self.times = P[idx], R[idx], T[idx]
+        if clean:
+            return self.points, self.radii
         return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
+
 
 def rollout(x0: np.ndarray, u: np.ndarray, h: float, holonomic: bool) -> np.ndarray:
     """The prediction model over the inputs u (N, 2) at step h: states (N+1, 3), the unicycle by
@@ -13,21 +15,30 @@ def rollout(x0: np.ndarray, u: np.ndarray, h: float, holonomic: bool) -> np.ndar
     integrator (``holonomic``) by x_{k+1} = x_k + h u_k."""
     x0 = np.asarray(x0, dtype=float)[:3]
     u = np.asarray(u, dtype=float).reshape(-1, 2)
-    xs = np.tile(x0, (len(u) + 1, 1))
+    n = len(u)
+    xs = np.empty((n + 1, 3))
+    xs[0] = x0
     if holonomic:
-        xs[1:, :2] += np.cumsum(h * u, axis=0)
+        np.cumsum(h * u, axis=0, out=xs[1:, :2])
+        xs[1:, :2] += x0[:2]
+        xs[1:, 2] = x0[2]
         return xs
     dth = u[:, 1] * h
-    th = x0[2] + np.concatenate([[0.0], np.cumsum(dth)])
+    th = xs[:, 2]
+    np.cumsum(dth, out=th[1:])
+    th[1:] += x0[2]
     small = np.abs(dth) < 1e-6
-    safe = np.where(small, 1.0, dth)
-    s1 = np.where(small, 1 - dth**2 / 6, np.sin(safe) / safe)
-    s2 = np.where(small, dth / 2, (1 - np.cos(safe)) / safe)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s1 = np.sin(dth) / dth
+        s2 = (1 - np.cos(dth)) / dth
+    if small.any():
+        s1[small] = 1 - dth[small] ** 2 / 6
+        s2[small] = dth[small] / 2
     d = u[:, 0] * h
     c, sn = np.cos(th[:-1]), np.sin(th[:-1])
-    xs[1:, 0] += np.cumsum(d * (c * s1 - sn * s2))
-    xs[1:, 1] += np.cumsum(d * (sn * s1 + c * s2))
-    xs[:, 2] = th
+    np.cumsum(d * (c * s1 - sn * s2), out=xs[1:, 0])
+    np.cumsum(d * (sn * s1 + c * s2), out=xs[1:, 1])
+    xs[1:, :2] += x0[:2]
     return xs
 
 
@@ -73,10 +84,16 @@ def detours(pose: np.ndarray, goal: np.ndarray, N: int, lo: np.ndarray, hi: np.n
 
 
 def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q: np.ndarray,
-                  r: np.ndarray, radius: float, distance: float) -> bool:
+                  r: np.ndarray, radius: float, distance: float, backend: str | None = None) -> bool:
     """The disc of ``radius`` following the inputs ``us`` (N, 2) from ``pose`` overlaps one of
     the discs (q (J, 2), r (J,)) before it has travelled ``distance`` m (its path sampled every
-    2 cm; non-finite discs are left out)."""
+    2 cm; non-finite discs are left out). ``backend``: :mod:`sidestep.kernels` (numba's
+    :mod:`.plans_jit` where installed, these array operations otherwise)."""
+    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    if jit is not None:
+        return bool(jit.enters_within(np.asarray(pose, dtype=float), np.asarray(us, dtype=float),
+                                      float(h), bool(holonomic), np.asarray(q, dtype=float),
+                                      np.asarray(r, dtype=float), float(radius), float(distance)))
     ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
     q, r = q[ok], r[ok]
     v = float(np.hypot(*us[0])) if holonomic else abs(float(us[0, 0]))
@@ -84,6 +101,11 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
         return False
     n = max(int(np.ceil(h * v / 0.02)), 1)  # substeps per prediction step
     k = min(int(np.ceil(distance / (v * h))) + 1, len(us))
+    # every point of the path lies within its length L from the pose: a disc farther than
+    # radius + L cannot be met
+    speeds = np.hypot(us[:k, 0], us[:k, 1]) if holonomic else np.abs(us[:k, 0])
+    if not np.any(np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r < radius + h * speeds.sum() + 1e-9):
+        return False
     fine = rollout(pose, np.repeat(us[:k], n, axis=0), h / n, holonomic)
     upto = int(np.searchsorted(np.cumsum(np.hypot(*np.diff(fine[:, :2], axis=0).T)), distance)) + 2
     pts = fine[:upto, :2]
