@@ -58,3 +58,22 @@ def test_the_compiled_braking_test_gives_the_same_answers() -> None:
                 assert a == b, args
                 answers.append(a)
     assert 0.2 < np.mean(answers) < 0.8  # both answers were met often
+
+
+@needs_numba
+def test_the_compiled_sector_selection_picks_the_same_discs() -> None:
+    from sidestep.controllers.mpc.obstacles import sectors
+
+    rng = np.random.default_rng(5)
+    for i in range(300):
+        K = int(rng.integers(1, 120))
+        q, r = rng.uniform(-3, 3, (K, 2)), rng.uniform(0, 0.1, K)
+        if i % 10 == 0:  # ties in clearance: the same point twice
+            q[K // 2] = q[0]
+            r[K // 2] = r[0]
+        pose = rng.uniform(-1, 1, 3)
+        for M in (4, 8, 24):
+            a = sectors(pose, q, r, 0.15, M, backend="numba")
+            b = sectors(pose, q, r, 0.15, M, backend="numpy")
+            np.testing.assert_array_equal(a, b)
+            assert len(a) == min(M, K) and len(set(a.tolist())) == len(a)

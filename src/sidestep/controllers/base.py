@@ -199,8 +199,9 @@ def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
     @functools.wraps(compute)
     def arriving(self: Controller, obs: Observation) -> np.ndarray:
         u = np.asarray(compute(self, obs), dtype=float)
-        if not self.arrival or u.shape != (self.dynamics.n_u,) or not np.all(np.isfinite(u)) \
-                or not np.allclose(self.dynamics.clip(u), u, rtol=0.0, atol=1e-9):
+        # within the bounds: |clip(u) − u| ≤ 1e-9 (np.allclose(rtol=0) on a finite u, fewer calls)
+        if not self.arrival or u.shape != (self.dynamics.n_u,) or not np.isfinite(u).all() \
+                or not (np.abs(self.dynamics.clip(u) - u) <= 1e-9).all():
             return u  # an ill-formed or out-of-bounds command reaches the producer as it is
         return arrive(self.dynamics, np.asarray(obs.pose, dtype=float), obs.goal,
                       obs.goal_tolerance, u)

@@ -243,6 +243,12 @@ class MPC(Controller):
         """The (cached) solver of this problem shape, with ``n_slots`` disc slots (default
         ``max_obstacles``)."""
         p = self.params
+        cache = getattr(self, "_ocps", None)
+        if cache is None or cache[0] is not p:  # one table per parameter object
+            cache = self._ocps = (p, {})
+        key = (n_slots, self.model)
+        if key in cache[1]:
+            return cache[1][key]
         solver = p.solver if self.formulation == "cost" else "ipopt"
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
@@ -250,7 +256,8 @@ class MPC(Controller):
         shape = OcpShape(p.horizon, p.step, M, self.model, p.integrator, self.formulation, solver,
                          p.max_iter, p.tol, p.substeps, p.max_polygons if p.obstacles == "map" else 0,
                          p.max_edges, jit=solver == "ddp" and self._jit())
-        return ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
+        ocp = cache[1][key] = ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
+        return ocp
 
     def _jit(self) -> bool:
         """Whether ddp compiles: ``jit``, or where it is None whether a compiler is found
@@ -313,7 +320,7 @@ class MPC(Controller):
         derivatives anywhere the plan can go; the discs come closest first."""
         p = self.params
         reach = p.horizon * p.step * max(abs(lo[0]), abs(hi[0]))
-        rho = np.linalg.norm(q - pose[:2], axis=1) - r_disc - self.robot.radius
+        rho = np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r_disc - self.robot.radius
         n = int(np.count_nonzero(~(rho >= p.rho_0 + reach)))  # NaN counts as relevant
         return int(min(p.max_obstacles, 8 * max(1, -(-n // 8))))
 

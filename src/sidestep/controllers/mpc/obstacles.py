@@ -54,9 +54,11 @@ def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edge
     """Polygon obstacles of the known map (``source`` "map"; none otherwise): edges (P, E, 4) as
     (a_x, a_y, b_x, b_y) and margins (P,), the closest ``max_polygons`` polygons and of each its
     closest ``max_edges`` edges."""
-    polys, margins, dists = [], [], []
     E = max_edges
-    for o in obs.map.obstacles if (source == "map" and obs.map is not None) else ():
+    if source != "map" or obs.map is None:
+        return np.zeros((0, E, 4)), np.zeros(0)
+    polys, margins, dists = [], [], []
+    for o in obs.map.obstacles:
         shp = o.at(obs.t)
         if isinstance(shp, Circle):
             continue
@@ -117,21 +119,24 @@ class PointMemory:
     def update(self, q: np.ndarray, r: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Add the points ``q`` (J, 2) with radii ``r`` seen at ``t``; every remembered point
         and radius (a non-finite point of this reading is handed on, not remembered)."""
-        ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
+        ok = np.isfinite(q).all(axis=1) & np.isfinite(r)
         clean = bool(ok.all())
         if not clean:  # handed on as they are: the solve fails and the robot stops
             bad_q, bad_r = q[~ok], r[~ok]
             q, r = q[ok], r[ok]
         if self.memory <= 0:
             return (q, r) if clean else (np.vstack([q, bad_q]), np.concatenate([r, bad_r]))
-        keep = self.times >= t - self.memory
-        P = np.vstack([self.points[keep], q])
-        R = np.concatenate([self.radii[keep], r])
-        T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
         jit = kernels.compiled("controllers.mpc.plans_jit", self.backend)
         if jit is not None:
-            idx = jit.latest_per_cell(P, float(self.resolution))
+            self.points, self.radii, self.times = jit.remember(
+                self.points, self.radii, self.times, np.ascontiguousarray(q, dtype=float),
+                np.ascontiguousarray(r, dtype=float), float(t), float(self.memory),
+                float(self.resolution))
         else:
+            keep = self.times >= t - self.memory
+            P = np.vstack([self.points[keep], q])
+            R = np.concatenate([self.radii[keep], r])
+            T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
             cell = np.floor(P / self.resolution).astype(np.int64)
             # the latest per cell: sorted by cell (stable, so by time within a cell), the last
             # of each run of equal cells
@@ -140,29 +145,34 @@ class PointMemory:
             last = np.ones(len(order), dtype=bool)
             last[:-1] = np.any(c[1:] != c[:-1], axis=1)
             idx = np.sort(order[last])
-        self.points, self.radii, self.times = P[idx], R[idx], T[idx]
+            self.points, self.radii, self.times = P[idx], R[idx], T[idx]
         if clean:
             return self.points, self.radii
         return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
 
 
-def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
-            ) -> np.ndarray:
+def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int,
+            backend: str | None = None) -> np.ndarray:
     """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
     equal sectors of direction around the robot, then the closest of the rest — every side of
-    the robot is represented before a near wall takes every slot."""
-    if len(q) <= M or not np.all(np.isfinite(q)):
+    the robot is represented before a near wall takes every slot (ties in clearance by index).
+    ``backend``: :mod:`sidestep.kernels` (the selection compiled, :mod:`.plans_jit`, where numba
+    is installed)."""
+    if len(q) <= M or not np.isfinite(q).all():
         rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
         return np.argsort(rho)[:M]
     d = q - pose[:2]
     rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
-    sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(int) % M
+    sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(np.int64) % M
+    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    if jit is not None:
+        return jit.sector_pick(rho, sector, M)
     order = np.lexsort((rho, sector))
     s_sorted = sector[order]
     head = np.ones(len(order), dtype=bool)
     head[1:] = s_sorted[1:] != s_sorted[:-1]
     first = order[head]
-    by_rho = np.argsort(rho)
+    by_rho = np.argsort(rho, kind="stable")
     taken = np.zeros(len(q), dtype=bool)
     taken[first] = True
     rest = by_rho[~taken[by_rho]]  # the others, closest first

@@ -9,8 +9,11 @@ times per step by exact arcs (x += d (cos θ s₁ − sin θ s₂), y += d (sin 
 s₁ = sin Δθ / Δθ, s₂ = (1 − cos Δθ) / Δθ, their series below |Δθ| = 10⁻⁶), its points up to the first
 at path length d_b; it enters when min_{i,j} ‖p_i − q_j‖ − r_j < radius.
 
-Memory: the points of the last ``memory`` s and this reading, sorted by 5 cm cell (a stable
+Memory (:func:`remember`): the points of the last ``memory`` s and this reading, sorted by 5 cm cell (a stable
 sort, so by time within a cell), the last of each cell kept, in time order.
+
+Sectors (:func:`sector_pick`): the closest disc of each sector, then the closest of the rest,
+by stable sorts, as the numpy path.
 
 Imported only by the compiled backend (:mod:`sidestep.kernels`); cached on disk
 (``cache=True``).
@@ -101,3 +104,53 @@ def latest_per_cell(P: np.ndarray, resolution: float) -> np.ndarray:  # pragma: 
             if cx[nxt] != cx[i] or cy[nxt] != cy[i]:
                 keep[i] = True
     return np.flatnonzero(keep)
+
+
+@njit(cache=True)
+def remember(points: np.ndarray, radii: np.ndarray, times: np.ndarray, q: np.ndarray,
+             r: np.ndarray, t: float, memory: float, resolution: float
+             ) -> tuple:  # pragma: no cover - compiled
+    """:meth:`.obstacles.PointMemory.update` on finite points: the remembered points seen at
+    ``times`` ≥ t − memory and this reading's (seen at t), the last of each cell kept."""
+    K0 = 0
+    for i in range(points.shape[0]):
+        if times[i] >= t - memory:
+            K0 += 1
+    K = K0 + q.shape[0]
+    P = np.empty((K, 2))
+    R = np.empty(K)
+    T = np.empty(K)
+    k = 0
+    for i in range(points.shape[0]):
+        if times[i] >= t - memory:
+            P[k, 0], P[k, 1], R[k], T[k] = points[i, 0], points[i, 1], radii[i], times[i]
+            k += 1
+    for i in range(q.shape[0]):
+        P[k, 0], P[k, 1], R[k], T[k] = q[i, 0], q[i, 1], r[i], t
+        k += 1
+    idx = latest_per_cell(P, resolution)
+    return P[idx], R[idx], T[idx]
+
+
+@njit(cache=True)
+def sector_pick(rho: np.ndarray, sector: np.ndarray, M: int) -> np.ndarray:  # pragma: no cover - compiled
+    """The selection of :func:`.obstacles.sectors` from the clearances and sector indices: the
+    closest disc of each sector, then the closest of the rest, at most M, closest first (ties
+    by index: stable sorts throughout)."""
+    K = rho.shape[0]
+    by_rho = np.argsort(rho, kind="mergesort")
+    order = by_rho[np.argsort(sector[by_rho], kind="mergesort")]  # by sector, clearance, index
+    taken = np.zeros(K, dtype=np.bool_)
+    chosen = np.empty(K, dtype=np.int64)
+    n = 0
+    for t in range(K):
+        if t == 0 or sector[order[t]] != sector[order[t - 1]]:
+            taken[order[t]] = True
+            chosen[n] = order[t]
+            n += 1
+    for t in range(K):
+        if not taken[by_rho[t]]:
+            chosen[n] = by_rho[t]
+            n += 1
+    pick = chosen[:min(M, K)]
+    return pick[np.argsort(rho[pick], kind="mergesort")]

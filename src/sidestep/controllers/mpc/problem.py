@@ -80,9 +80,9 @@ class OcpParameters:
     def pack(self) -> np.ndarray:
         """p as one float vector."""
         w = self.weights
-        parts = [np.ravel(np.asarray(getattr(self, n), dtype=float)) for n in _PARAMETER_FIELDS]
-        parts.append(np.array([getattr(w, n) for n in _WEIGHT_FIELDS], dtype=float))
-        return np.concatenate(parts)
+        parts = [np.asarray(getattr(self, n)).reshape(-1) for n in _PARAMETER_FIELDS]
+        parts.append([getattr(w, n) for n in _WEIGHT_FIELDS])
+        return np.concatenate(parts, dtype=float)
 
     @staticmethod
     def symbols(ca: Any, shape: OcpShape) -> tuple["OcpParameters", Any]:
