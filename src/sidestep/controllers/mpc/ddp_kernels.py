@@ -91,54 +91,53 @@ static void sidestep_discs(const double* p, const double* par, double* U, double
   }}
 }}
 
-static void sidestep_discs_d(const double* p, const double* par, double* U, double* rho,
-                             double* d1, double* a, double* b, double* nx, double* ny) {{
+int {cost}(const double** arg, double** res, casadi_int* iw, double* w, int mem) {{
+  const double *p = arg[0], *par = arg[1];
+  double dxs[M_], dys[M_], dist[M_], tt[M_], rho[M_];
+  const double w_g = par[W0_], beta = par[W0_ + 1];
   const double k = par[W0_ + 2], c0 = 1.0 / par[W0_ + 3];
   const double fs = (-k) * fmax(0.0, {inv_rf} - c0) / {rf2};
   const double px = p[0], py = p[1];
-  int j;
-  for (j = 0; j < M_; ++j) {{
-    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
-    double dj = sqrt((dx * dx + dy * dy) + 1e-9);
-    double rr = par[R0_ + j];
-    double rj = dj - rr;
-    double rc = SIDESTEP_FMAXC(rj, {rf});
-    double t = SIDESTEP_FMAXC(1.0 / rc - c0, 0.0);
-    double rc2 = rc * rc;
-    double slope = ((-k) * t) / rc2;
-    double q4 = k / (rc2 * rc2);
-    double curv = (t > 0.0 ? q4 : 0.0) + (2.0 * k) * t / (rc2 * rc);
-    double below = rj < {rf} ? 1.0 : 0.0;
-    double d1j = below > 0.0 ? fs : slope;
-    double d2j = below > 0.0 ? 0.0 : curv;
-    double bj = d1j / SIDESTEP_FMAX(dj, rr);
-    U[j] = 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
-    rho[j] = rj;
-    d1[j] = d1j;
-    b[j] = bj;
-    a[j] = d2j - bj;
-    nx[j] = dx / dj;
-    ny[j] = dy / dj;
-  }}
-}}
-
-int {cost}(const double** arg, double** res, casadi_int* iw, double* w, int mem) {{
-  const double *p = arg[0], *par = arg[1];
-  double U[M_], rho[M_], d1[M_], a[M_], b[M_], nx[M_], ny[M_];
-  const double w_g = par[W0_], beta = par[W0_ + 1];
-  const double ex = p[0] - par[3], ey = p[1] - par[4];
+  const double ex = px - par[3], ey = py - par[4];
+  const int every = !(k - k == 0.0);  /* k not finite: no slot is skipped */
   double sU = 0.0, sgx = 0.0, sgy = 0.0, hxx = 0.0, hxy = 0.0, hyy = 0.0, rmin;
   int j;
-  sidestep_discs_d(p, par, U, rho, d1, a, b, nx, ny);
-  rmin = rho[0];
-  for (j = 0; j < M_; ++j) {{  /* in slot order, as the expressions sum */
-    sU += U[j];
-    sgx += nx[j] * d1[j];
-    sgy += ny[j] * d1[j];
-    hxx += a[j] * (nx[j] * nx[j]) + b[j];
-    hxy += a[j] * nx[j] * ny[j];
-    hyy += a[j] * (ny[j] * ny[j]) + b[j];
+  for (j = 0; j < M_; ++j) {{  /* clearances (vectorised) */
+    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
+    double dj = sqrt((dx * dx + dy * dy) + 1e-9);
+    double rj = dj - par[R0_ + j];
+    dxs[j] = dx;
+    dys[j] = dy;
+    dist[j] = dj;
+    rho[j] = rj;
+    tt[j] = SIDESTEP_FMAXC(1.0 / SIDESTEP_FMAXC(rj, {rf}) - c0, 0.0);
   }}
+  /* the terms of the slots within the influence (t > 0), below the floor or not finite, in
+     slot order as the expressions sum; beyond rho_0 every term is a zero, which adds nothing */
+  for (j = 0; j < M_; ++j) {{
+    double rj = rho[j], t = tt[j];
+    if (every || t > 0.0 || !(rj >= {rf})) {{
+      double dj = dist[j], rr = par[R0_ + j];
+      double rc = SIDESTEP_FMAXC(rj, {rf});
+      double rc2 = rc * rc;
+      double slope = ((-k) * t) / rc2;
+      double q4 = k / (rc2 * rc2);
+      double curv = (t > 0.0 ? q4 : 0.0) + (2.0 * k) * t / (rc2 * rc);
+      int below = rj < {rf};
+      double d1 = below ? fs : slope;
+      double d2 = below ? 0.0 : curv;
+      double b = d1 / SIDESTEP_FMAX(dj, rr);
+      double a = d2 - b;
+      double nx = dxs[j] / dj, ny = dys[j] / dj;
+      sU += 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
+      sgx += nx * d1;
+      sgy += ny * d1;
+      hxx += a * (nx * nx) + b;
+      hxy += a * nx * ny;
+      hyy += a * (ny * ny) + b;
+    }}
+  }}
+  rmin = rho[0];
   for (j = 1; j < M_; ++j) rmin = fmin(rmin, rho[j]);
   if (res[0]) {{ res[0][0] = w_g * (ex * ex + ey * ey) / S_; res[0][1] = beta * sU / S_; }}
   if (res[1]) {{
