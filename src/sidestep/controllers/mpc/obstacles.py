@@ -161,12 +161,13 @@ def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: in
     if len(q) <= M or not np.isfinite(q).all():
         rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
         return np.argsort(rho)[:M]
+    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    if jit is not None:
+        return jit.sectors(np.asarray(pose, dtype=float), np.ascontiguousarray(q, dtype=float),
+                           np.ascontiguousarray(r, dtype=float), float(radius), int(M))
     d = q - pose[:2]
     rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
     sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(np.int64) % M
-    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
-    if jit is not None:
-        return jit.sector_pick(rho, sector, M)
     order = np.lexsort((rho, sector))
     s_sorted = sector[order]
     head = np.ones(len(order), dtype=bool)

@@ -47,7 +47,8 @@ def shifted(plan_u: np.ndarray | None, age: float, N: int, h: float) -> np.ndarr
     now on, its last input held; None once the whole plan has been used up (or without one)."""
     if plan_u is None or age >= N * h - 1e-9:
         return None
-    idx = np.minimum(((age + np.arange(N) * h) / h + 1e-9).astype(int), N - 1)
+    # the input in force at age + k h (k = 0 … N−1), in Python floats: a few dozen at most
+    idx = [min(int((age + k * h) / h + 1e-9), N - 1) for k in range(N)]
     return plan_u[idx]
 
 

@@ -154,3 +154,19 @@ def sector_pick(rho: np.ndarray, sector: np.ndarray, M: int) -> np.ndarray:  # p
             n += 1
     pick = chosen[:min(M, K)]
     return pick[np.argsort(rho[pick], kind="mergesort")]
+
+
+@njit(cache=True)
+def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
+            ) -> np.ndarray:  # pragma: no cover - compiled
+    """:func:`.obstacles.sectors` of finite discs, more than M: the clearance ρ_i = ‖q_i − x‖ − r_i
+    − radius and the sector ⌊(atan2(d_y, d_x) + π) / 2π · M⌋ mod M of each disc, then
+    :func:`sector_pick`."""
+    K = q.shape[0]
+    rho = np.empty(K)
+    sector = np.empty(K, dtype=np.int64)
+    for i in range(K):
+        dx, dy = q[i, 0] - pose[0], q[i, 1] - pose[1]
+        rho[i] = np.hypot(dx, dy) - r[i] - radius
+        sector[i] = np.int64(np.floor((np.arctan2(dy, dx) + np.pi) / (2 * np.pi) * M)) % M
+    return sector_pick(rho, sector, M)
