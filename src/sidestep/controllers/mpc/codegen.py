@@ -7,6 +7,13 @@ version: a second solver of the same problem shape, in this process or any later
 the library already built (:data:`compiles` counts the compilations of this process). The
 ``ddp`` solver compiles by default wherever :func:`compiler` finds a C compiler, and is
 interpreted by CasADi's virtual machine otherwise (``SIDESTEP_JIT=0`` turns the default off).
+
+The generated passes are compiled with ``FLAGS`` (−O1: long straight-line code, which higher
+levels compile several times longer for no faster code); hand-written C they call
+(:mod:`.ddp_kernels`) is compiled with ``KERNEL_FLAGS`` (−O3, vectorised), first alone into a
+small library that defines the CasADi functions the passes are built with, then linked into the
+passes' library. ``-fno-math-errno`` and ``-fno-trapping-math`` change no value: they let the
+compiler inline ``sqrt`` and vectorise the branch-free loops.
 """
 
 from __future__ import annotations

@@ -33,7 +33,9 @@ It stops when the projected gradient ‖clip(u − ∇_u V) − u‖_∞ is belo
 Each iteration is two CasADi SX functions generated once per problem shape (:mod:`.ddp_passes`):
 the backward pass (rollout, derivatives, Riccati; it also returns the cost terms and the least
 clearance of the chord points) and one forward trial, called through CasADi's buffer interface
-on arrays bound once, and optionally compiled to C (``jit``, :mod:`.codegen`).
+on arrays bound once, and optionally compiled to C (``jit``, :mod:`.codegen`). Compiled, the
+passes call hand-written C for the chord points' terms (:mod:`.ddp_kernels`, disc obstacles;
+the same values as the expressions, which the interpreted solver evaluates).
 """
 
 from __future__ import annotations

@@ -14,8 +14,11 @@ the repulsion of :mod:`..field.potential` (floor ρ_f, continued along its tange
     ∇c  = (2 w_g (p − x_t) − β Σ_j U'(ρ_j) n_j) / S
     ∇²c = (2 w_g I + β Σ_j [(U''(ρ_j) − b_j) n_j n_jᵀ + b_j I]) / S,   b_j = U'(ρ_j) / max(dist_j, r_j)
 
-and the least clearance min_j ρ_j; S is the number of chord points per step. The loop over the
-slots is written first elementwise (vectorised by the compiler) and then summed in slot order.
+and the least clearance min_j ρ_j; S is the number of chord points per step. The clearances
+are computed for every slot in a branch-free loop (vectorised by the compiler); the derivative
+terms only for the slots within the influence (t = max(1/max(ρ_j, ρ_f) − 1/ρ_0, 0) > 0), below
+the floor or not finite: beyond ρ_0 each of a slot's terms is a zero (±0), which leaves every
+sum as it is; the sums are taken in slot order, as the expressions take them.
 The functions follow CasADi's calling convention for external functions (``casadi_int``
 sparsity arrays, ``name_n_in``, ``name_work`` …), so that the generated passes call them as
 they would call a CasADi function.
