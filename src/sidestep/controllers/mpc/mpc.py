@@ -270,13 +270,18 @@ class MPC(Controller):
 
     def _weights(self, v_max: float) -> OcpWeights:
         p = self.params
-        return OcpWeights(
+        cached = getattr(self, "_weights_of", None)  # (parameters, v_max, weights)
+        if cached is not None and cached[0] is p and cached[1] == v_max:
+            return cached[2]
+        w = OcpWeights(
             goal_weight=p.goal_weight, beta=p.beta, k_rep=p.k_rep, rho_0=p.rho_0,
             input_weight_v=p.input_weight[0], input_weight_w=p.input_weight[1],
             rate_weight_v=p.rate_weight[0], rate_weight_w=p.rate_weight[1],
             terminal_weight=p.terminal_weight, safety_distance=getattr(p, "safety_distance", 0.0),
             slack_weight=getattr(p, "slack_weight", 0.0), v_max=v_max,
         )
+        self._weights_of = (p, v_max, w)
+        return w
 
     def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
                lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None

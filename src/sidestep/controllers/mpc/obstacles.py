@@ -44,7 +44,7 @@ def disc_obstacles(obs: Observation, source: str, disc_radius: float, max_obstac
             raise ValueError("obstacles='scan' needs a RangeFinder scan")
         q_arr = obs.scan.points(obs.pose)
         r_arr = np.full(len(q_arr), disc_radius)
-    rho = np.linalg.norm(q_arr - obs.pose[:2], axis=1) - r_arr
+    rho = np.hypot(q_arr[:, 0] - obs.pose[0], q_arr[:, 1] - obs.pose[1]) - r_arr
     order = np.argsort(rho)[:max_obstacles]
     return q_arr[order], r_arr[order]
 
