@@ -33,16 +33,19 @@ It stops when the projected gradient ‖clip(u − ∇_u V) − u‖_∞ is belo
 Each iteration is two CasADi SX functions generated once per problem shape (:mod:`.ddp_passes`):
 the backward pass (rollout, derivatives, Riccati; it also returns the cost terms and the least
 clearance of the chord points) and one forward trial, called through CasADi's buffer interface
-on arrays bound once, and optionally compiled to C (``jit``, :mod:`.codegen`).
+on arrays bound once, and optionally compiled to C (``jit``, :mod:`.codegen`). Compiled, the
+passes call hand-written C for the chord points' terms (:mod:`.ddp_kernels`, disc obstacles;
+the same values as the expressions, which the interpreted solver evaluates).
 """
 
 from __future__ import annotations
 
+import math
 import threading
 
 import numpy as np
 
-from . import codegen, ddp_passes
+from . import codegen, ddp_kernels, ddp_passes
 from .problem import OcpShape, SolveResult
 
 _CACHE: dict[OcpShape, "Ddp"] = {}
@@ -69,9 +72,16 @@ class Ddp:
         self.n_x, self.n_u = 3, 2
         self.n_w = (shape.horizon + 1) * 3 + shape.horizon * 2
         self._local = threading.local()
-        self._direction, self._trial = ddp_passes.build(ca, shape)
+        kern, extra = None, None
+        if shape.jit and ddp_kernels.applies(shape):  # the chord points' terms in hand-written C
+            extra = ddp_kernels.source(shape, ddp_passes.n_par(ca, shape))
+            kern = codegen.kernels(ca, extra, ddp_kernels.names(shape))
+        self._direction, self._trial = ddp_passes.build(ca, shape, kern)
         if shape.jit:
-            self._direction, self._trial = codegen.compiled(ca, [self._direction, self._trial])
+            funcs = codegen.compiled(ca, [self._direction, self._trial], extra if kern else None)
+            if kern is not None and funcs[0] is self._direction:  # not compiled: the expressions
+                funcs = list(ddp_passes.build(ca, shape))
+            self._direction, self._trial = funcs
 
     # the decision-vector layout of the IPOPT problem, so that the controller treats both alike
     def x_index(self, k: int) -> slice:
@@ -107,8 +117,8 @@ class Ddp:
         it, status, slow = 0, "max_iter", 0
         while True:
             ws.backward()
-            J, pg = ws.J0[0], ws.pg[0]
-            if not (np.isfinite(J) and np.isfinite(pg)):
+            J, pg = ws.J0.item(0), ws.pg.item(0)  # Python floats: the same doubles, less overhead
+            if not (math.isfinite(J) and math.isfinite(pg)):
                 return SolveResult(False, "non-finite cost or gradient", it, None, np.inf, clearance=np.nan)
             if it >= max_iter:
                 break
@@ -121,41 +131,43 @@ class Ddp:
             it += 1
             decrease = self._line_search(ws, J)
             if decrease is None:  # no step length decreases the cost: convexify more (LM)
-                ws.mu[0] = max(10 * ws.mu[0], 1e-4 * (1 + abs(J)))
-                if ws.mu[0] > 1e6 * (1 + abs(J)):
+                ws.mu[0] = mu = max(10 * ws.mu.item(0), 1e-4 * (1 + abs(J)))
+                if mu > 1e6 * (1 + abs(J)):
                     status = "acceptable" if pg <= _ACCEPTABLE else "line search failed"
                     break
             else:
                 slow = slow + 1 if decrease < 1e-10 * (1 + abs(J)) else 0
             if slow >= 3:  # three steps in a row too short to matter
                 ws.backward()  # the terms and plan of the point reached
-                status = "acceptable" if ws.pg[0] <= _ACCEPTABLE else "no progress"
-                J = ws.J0[0]
+                status = "acceptable" if ws.pg.item(0) <= _ACCEPTABLE else "no progress"
+                J = ws.J0.item(0)
                 break
         U, X = ws.U.reshape(-1, 2), ws.X.reshape(-1, 3)
         if it >= max_iter and pg <= tol:
             status = self._stationary(ws)
-        if not (np.all(np.isfinite(U)) and np.all(np.isfinite(X))):
+        if not (np.isfinite(U).all() and np.isfinite(X).all()):
             return SolveResult(False, "non-finite plan", it, None, np.inf, clearance=np.nan)
         # the terms are those of the plan returned: the last backward pass was at U
         ok = status in ("success", "acceptable", "saddle point")
         return SolveResult(ok, status, it, self.pack(X.T, U.T), float(J), terms=ws.terms.tolist(),
-                           clearance=float(ws.clearance[0]))
+                           clearance=ws.clearance.item(0))
 
     @staticmethod
     def _line_search(ws: "_Workspace", J: float) -> float | None:
         """Backtrack on α from the last backward pass until the cost falls by Armijo's rule on
         the predicted decrease α Σ kᵀq_u + ½α² Σ kᵀQ_uu k; take that step (and relax μ) and
         return the decrease, or None when no step length lowers the cost."""
-        d1, d2 = ws.dJ1[0], ws.dJ2[0]
+        d1, d2 = ws.dJ1.item(0), ws.dJ2.item(0)
+        alpha, forward, Jn_out = ws.alpha, ws.forward, ws.Jn
         for a in _ALPHAS:
-            ws.alpha[0] = a
-            ws.forward()
-            Jn = ws.Jn[0]
+            alpha[0] = a
+            forward()
+            Jn = Jn_out.item(0)
             if Jn < J and J - Jn >= -1e-4 * min(a * d1 + a * a * d2, 0.0):
                 ws.U[:] = ws.Un
-                ws.mu[0] = ws.mu[0] / 10 if ws.mu[0] > 1e-6 else 0.0
-                return float(J - Jn)
+                mu = ws.mu.item(0)
+                ws.mu[0] = mu / 10 if mu > 1e-6 else 0.0
+                return J - Jn
         return None
 
     def _stationary(self, ws: "_Workspace") -> str:
@@ -165,7 +177,7 @@ class Ddp:
 
     @staticmethod
     def _neg_curv(ws: "_Workspace") -> float:
-        return -1e-6 * (1 + abs(ws.J0[0]))
+        return -1e-6 * (1 + abs(ws.J0.item(0)))
 
     def _leave_saddle(self, ws: "_Workspace", J: float) -> bool:
         """At a stationary point with negative curvature (a symmetric plan into an obstacle,

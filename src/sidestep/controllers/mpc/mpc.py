@@ -243,6 +243,12 @@ class MPC(Controller):
         """The (cached) solver of this problem shape, with ``n_slots`` disc slots (default
         ``max_obstacles``)."""
         p = self.params
+        cache = getattr(self, "_ocps", None)
+        if cache is None or cache[0] is not p:  # one table per parameter object
+            cache = self._ocps = (p, {})
+        key = (n_slots, self.model)
+        if key in cache[1]:
+            return cache[1][key]
         solver = p.solver if self.formulation == "cost" else "ipopt"
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
@@ -250,7 +256,8 @@ class MPC(Controller):
         shape = OcpShape(p.horizon, p.step, M, self.model, p.integrator, self.formulation, solver,
                          p.max_iter, p.tol, p.substeps, p.max_polygons if p.obstacles == "map" else 0,
                          p.max_edges, jit=solver == "ddp" and self._jit())
-        return ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
+        ocp = cache[1][key] = ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
+        return ocp
 
     def _jit(self) -> bool:
         """Whether ddp compiles: ``jit``, or where it is None whether a compiler is found
@@ -263,13 +270,18 @@ class MPC(Controller):
 
     def _weights(self, v_max: float) -> OcpWeights:
         p = self.params
-        return OcpWeights(
+        cached = getattr(self, "_weights_of", None)  # (parameters, v_max, weights)
+        if cached is not None and cached[0] is p and cached[1] == v_max:
+            return cached[2]
+        w = OcpWeights(
             goal_weight=p.goal_weight, beta=p.beta, k_rep=p.k_rep, rho_0=p.rho_0,
             input_weight_v=p.input_weight[0], input_weight_w=p.input_weight[1],
             rate_weight_v=p.rate_weight[0], rate_weight_w=p.rate_weight[1],
             terminal_weight=p.terminal_weight, safety_distance=getattr(p, "safety_distance", 0.0),
             slack_weight=getattr(p, "slack_weight", 0.0), v_max=v_max,
         )
+        self._weights_of = (p, v_max, w)
+        return w
 
     def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
                lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None
@@ -313,7 +325,7 @@ class MPC(Controller):
         derivatives anywhere the plan can go; the discs come closest first."""
         p = self.params
         reach = p.horizon * p.step * max(abs(lo[0]), abs(hi[0]))
-        rho = np.linalg.norm(q - pose[:2], axis=1) - r_disc - self.robot.radius
+        rho = np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r_disc - self.robot.radius
         n = int(np.count_nonzero(~(rho >= p.rho_0 + reach)))  # NaN counts as relevant
         return int(min(p.max_obstacles, 8 * max(1, -(-n // 8))))
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
 from ...geometry import Circle
 from ..base import Observation
 
@@ -43,7 +44,7 @@ def disc_obstacles(obs: Observation, source: str, disc_radius: float, max_obstac
             raise ValueError("obstacles='scan' needs a RangeFinder scan")
         q_arr = obs.scan.points(obs.pose)
         r_arr = np.full(len(q_arr), disc_radius)
-    rho = np.linalg.norm(q_arr - obs.pose[:2], axis=1) - r_arr
+    rho = np.hypot(q_arr[:, 0] - obs.pose[0], q_arr[:, 1] - obs.pose[1]) - r_arr
     order = np.argsort(rho)[:max_obstacles]
     return q_arr[order], r_arr[order]
 
@@ -53,9 +54,11 @@ def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edge
     """Polygon obstacles of the known map (``source`` "map"; none otherwise): edges (P, E, 4) as
     (a_x, a_y, b_x, b_y) and margins (P,), the closest ``max_polygons`` polygons and of each its
     closest ``max_edges`` edges."""
-    polys, margins, dists = [], [], []
     E = max_edges
-    for o in obs.map.obstacles if (source == "map" and obs.map is not None) else ():
+    if source != "map" or obs.map is None:
+        return np.zeros((0, E, 4)), np.zeros(0)
+    polys, margins, dists = [], [], []
+    for o in obs.map.obstacles:
         shp = o.at(obs.t)
         if isinstance(shp, Circle):
             continue
@@ -81,11 +84,14 @@ def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, se
     ``radius`` + the disc's), P·E polygon edges (P·E, 4) and P offsets (the robot's radius + the
     margin); the unused slots lie far from ``pose``, where they add nothing."""
     far = pose[:2] + 1e4
-    q_slots = np.tile(far, (M, 1))
+    q_slots = np.empty((M, 2))
+    q_slots[:] = far
     r_slots = np.full(M, radius)
     q_slots[: len(q)] = q[:M]
     r_slots[: len(q)] += r_disc[:M]
-    seg_slots = np.tile(np.concatenate([far, far + 1.0]), (P * E, 1))
+    seg_slots = np.empty((P * E, 4))
+    seg_slots[:, :2] = far
+    seg_slots[:, 2:] = far + 1.0
     seg_slots[: segs.size // 4] = segs.reshape(-1, 4)
     rp_slots = np.full(P, radius)
     rp_slots[: len(margins)] += margins
@@ -104,8 +110,8 @@ class PointMemory:
     for the whole boundary; forgetting after ``memory`` s keeps moving obstacles from leaving
     long trails."""
 
-    def __init__(self, memory: float, resolution: float = 0.05) -> None:
-        self.memory, self.resolution = memory, resolution
+    def __init__(self, memory: float, resolution: float = 0.05, backend: str | None = None) -> None:
+        self.memory, self.resolution, self.backend = memory, resolution, backend  # backend: :mod:`sidestep.kernels`
         self.points = np.zeros((0, 2))
         self.radii = np.zeros(0)
         self.times = np.zeros(0)
@@ -113,37 +119,64 @@ class PointMemory:
     def update(self, q: np.ndarray, r: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Add the points ``q`` (J, 2) with radii ``r`` seen at ``t``; every remembered point
         and radius (a non-finite point of this reading is handed on, not remembered)."""
-        ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
-        bad_q, bad_r = q[~ok], r[~ok]  # handed on as they are: the solve fails and the robot stops
-        q, r = q[ok], r[ok]
+        ok = np.isfinite(q).all(axis=1) & np.isfinite(r)
+        clean = bool(ok.all())
+        if not clean:  # handed on as they are: the solve fails and the robot stops
+            bad_q, bad_r = q[~ok], r[~ok]
+            q, r = q[ok], r[ok]
         if self.memory <= 0:
-            return np.vstack([q, bad_q]), np.concatenate([r, bad_r])
-        keep = self.times >= t - self.memory
-        P = np.vstack([self.points[keep], q])
-        R = np.concatenate([self.radii[keep], r])
-        T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
-        cell = np.floor(P / self.resolution).astype(np.int64)
-        _, last = np.unique(cell[::-1], axis=0, return_index=True)  # the latest per cell
-        idx = np.sort(len(P) - 1 - last)
-        self.points, self.radii, self.times = P[idx], R[idx], T[idx]
+            return (q, r) if clean else (np.vstack([q, bad_q]), np.concatenate([r, bad_r]))
+        jit = kernels.compiled("controllers.mpc.plans_jit", self.backend)
+        if jit is not None:
+            self.points, self.radii, self.times = jit.remember(
+                self.points, self.radii, self.times, np.ascontiguousarray(q, dtype=float),
+                np.ascontiguousarray(r, dtype=float), float(t), float(self.memory),
+                float(self.resolution))
+        else:
+            keep = self.times >= t - self.memory
+            P = np.vstack([self.points[keep], q])
+            R = np.concatenate([self.radii[keep], r])
+            T = np.concatenate([self.times[keep], np.full(len(q), float(t))])
+            cell = np.floor(P / self.resolution).astype(np.int64)
+            # the latest per cell: sorted by cell (stable, so by time within a cell), the last
+            # of each run of equal cells
+            order = np.lexsort((cell[:, 1], cell[:, 0]))
+            c = cell[order]
+            last = np.ones(len(order), dtype=bool)
+            last[:-1] = np.any(c[1:] != c[:-1], axis=1)
+            idx = np.sort(order[last])
+            self.points, self.radii, self.times = P[idx], R[idx], T[idx]
+        if clean:
+            return self.points, self.radii
         return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
 
 
-def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
-            ) -> np.ndarray:
+def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int,
+            backend: str | None = None) -> np.ndarray:
     """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
     equal sectors of direction around the robot, then the closest of the rest — every side of
-    the robot is represented before a near wall takes every slot."""
-    if len(q) <= M or not np.all(np.isfinite(q)):
+    the robot is represented before a near wall takes every slot (ties in clearance by index).
+    ``backend``: :mod:`sidestep.kernels` (the selection compiled, :mod:`.plans_jit`, where numba
+    is installed)."""
+    if len(q) <= M or not np.isfinite(q).all():
         rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
         return np.argsort(rho)[:M]
+    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    if jit is not None:
+        return jit.sectors(np.asarray(pose, dtype=float), np.ascontiguousarray(q, dtype=float),
+                           np.ascontiguousarray(r, dtype=float), float(radius), int(M))
     d = q - pose[:2]
     rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
-    sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(int) % M
+    sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(np.int64) % M
     order = np.lexsort((rho, sector))
-    first = order[np.r_[True, sector[order][1:] != sector[order][:-1]]]
-    rest = np.setdiff1d(np.argsort(rho), first, assume_unique=True)
-    rest = rest[np.argsort(rho[rest], kind="stable")]
+    s_sorted = sector[order]
+    head = np.ones(len(order), dtype=bool)
+    head[1:] = s_sorted[1:] != s_sorted[:-1]
+    first = order[head]
+    by_rho = np.argsort(rho, kind="stable")
+    taken = np.zeros(len(q), dtype=bool)
+    taken[first] = True
+    rest = by_rho[~taken[by_rho]]  # the others, closest first
     chosen = np.concatenate([first, rest])[:M]
     return chosen[np.argsort(rho[chosen], kind="stable")]
 

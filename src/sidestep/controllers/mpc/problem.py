@@ -79,10 +79,10 @@ class OcpParameters:
 
     def pack(self) -> np.ndarray:
         """p as one float vector."""
-        parts = [np.ravel(np.asarray(getattr(self, f.name), dtype=float))
-                 for f in fields(self) if f.name != "weights"]
-        parts.append(np.array([getattr(self.weights, f.name) for f in fields(OcpWeights)], dtype=float))
-        return np.concatenate(parts)
+        w = self.weights
+        parts = [np.asarray(getattr(self, n)).reshape(-1) for n in _PARAMETER_FIELDS]
+        parts.append([getattr(w, n) for n in _WEIGHT_FIELDS])
+        return np.concatenate(parts, dtype=float)
 
     @staticmethod
     def symbols(ca: Any, shape: OcpShape) -> tuple["OcpParameters", Any]:
@@ -98,6 +98,10 @@ class OcpParameters:
         vector = ca.vertcat(*(ca.vec(getattr(sym, f.name)) for f in fields(sym) if f.name != "weights"),
                             wts)
         return sym, vector
+
+
+_PARAMETER_FIELDS = tuple(f.name for f in fields(OcpParameters) if f.name != "weights")
+_WEIGHT_FIELDS = tuple(f.name for f in fields(OcpWeights))
 
 
 @dataclass(frozen=True)
