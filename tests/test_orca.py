@@ -11,6 +11,7 @@ import pytest
 
 import sidestep
 from sidestep.controllers.reciprocal import orca_lines, orca_program, solve
+from sidestep.kernels import numba_available
 
 
 def _configurations(n: int, seed: int = 1):
@@ -20,19 +21,24 @@ def _configurations(n: int, seed: int = 1):
         yield (rng.uniform(-2, 2, (k, 2)), rng.uniform(-1, 1, (k, 2)), rng.uniform(-1.5, 1.5, (k, 2)))
 
 
-def _ours(pos, vel, pref, r, v_max, tau, dt):
+def _ours(pos, vel, pref, r, v_max, tau, dt, backend=None):
     out, feasible = [], []
     for i in range(len(pos)):
         o = np.arange(len(pos)) != i
         order = np.argsort(np.hypot(*(pos[o] - pos[i]).T), kind="stable")
         P, D = orca_lines(pos[i], vel[i], r, pos[o][order], vel[o][order], np.full(o.sum(), r), tau, dt, 0.5)
-        v, ok = orca_program(P, D, 0, v_max, pref[i])
+        v, ok = orca_program(P, D, 0, v_max, pref[i], backend=backend)
         out.append(v)
         feasible.append(ok)
     return np.array(out), np.array(feasible)
 
 
-def test_orca_gives_the_reference_implementations_new_velocities() -> None:
+BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(
+    not numba_available(), reason="numba is not installed (the fast extra)"))]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_orca_gives_the_reference_implementations_new_velocities(backend: str) -> None:
     """Same agents, velocities and preferred velocities as RVO2 (``pyrvo``): the same new
     velocities. RVO2 computes in single precision: feasible programs agree to 1e-4 m/s; the
     least-violation fallback, a cascade of projections, to 1e-2 m/s."""
@@ -47,7 +53,7 @@ def test_orca_gives_the_reference_implementations_new_velocities() -> None:
             sim.set_agent_pref_velocity(i, tuple(pref[i]))
         sim.do_step()
         ref = np.array([sim.get_agent_velocity(i).to_tuple() for i in range(len(pos))])
-        ours, ok = _ours(pos, vel, pref, r, v_max, tau, dt)
+        ours, ok = _ours(pos, vel, pref, r, v_max, tau, dt, backend)
         err = np.abs(ours - ref).max(axis=1)
         assert np.all(err[ok] < 1e-4), err[ok].max()
         assert np.all(err[~ok] < 1e-2), err[~ok].max()
@@ -56,15 +62,51 @@ def test_orca_gives_the_reference_implementations_new_velocities() -> None:
     assert n_feasible > 500 and n_fallback > 50  # both branches were compared
 
 
-def test_the_linear_program_finds_the_closest_permitted_velocity() -> None:
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_linear_program_finds_the_closest_permitted_velocity(backend: str) -> None:
     # one half-plane v_x ≤ 0.5 (the line x = 0.5 upward: permitted side on its left)
     P, D = np.array([[0.5, 0.0]]), np.array([[0.0, 1.0]])
-    v, k = solve(P, D, 1.0, np.array([1.0, 0.2]))
+    v, k = solve(P, D, 1.0, np.array([1.0, 0.2]), backend=backend)
     assert k == 1 and np.allclose(v, [0.5, 0.2])
     # and v_x ≥ 0.7 as well: infeasible, the least violation is midway
     P2, D2 = np.array([[0.5, 0.0], [0.7, 0.0]]), np.array([[0.0, 1.0], [0.0, -1.0]])
-    v, ok = orca_program(P2, D2, 0, 1.0, np.array([1.0, 0.0]))
+    v, ok = orca_program(P2, D2, 0, 1.0, np.array([1.0, 0.0]), backend=backend)
     assert not ok and v[0] == pytest.approx(0.6)
+    # no lines: the preferred velocity, saturated by the disc
+    v, ok = orca_program(np.zeros((0, 2)), np.zeros((0, 2)), 0, 1.0, np.array([3.0, 4.0]),
+                         backend=backend)
+    assert ok and np.allclose(v, [0.6, 0.8])
+
+
+def _scan_programs(n: int, seed: int = 2):
+    """Programs as a robot among scan returns has them: up to a few hundred static lines (hard),
+    then a few neighbours'; most are infeasible, so both the program and its fallback run."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        m = int(rng.integers(1, 300))
+        v = rng.uniform(-1, 1, 2)
+        pts = rng.uniform(-1.5, 1.5, (m, 2)) * rng.uniform(0.3, 1.5)
+        P, D = orca_lines(np.zeros(2), v, 0.37, pts, np.zeros((m, 2)), np.zeros(m), 1.0, 0.1, 1.0)
+        k = int(rng.integers(0, 5))
+        Pm, Dm = orca_lines(np.zeros(2), v, 0.37, rng.uniform(-3, 3, (k, 2)),
+                            rng.uniform(-1, 1, (k, 2)), np.full(k, 0.3), 2.0, 0.1, 0.5)
+        a = rng.uniform(-np.pi, np.pi)
+        yield np.concatenate([P, Pm]), np.concatenate([D, Dm]), m, np.array([np.cos(a), np.sin(a)])
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
+def test_the_compiled_programs_give_the_numpy_velocities_bit_for_bit() -> None:
+    n_infeasible = n_long = 0
+    for P, D, hard, pref in _scan_programs(300):
+        v_np, ok_np = orca_program(P, D, hard, 1.0, pref, backend="numpy")
+        v_nb, ok_nb = orca_program(P, D, hard, 1.0, pref, backend="numba")
+        assert ok_np == ok_nb and np.array_equal(v_np, v_nb)
+        w_np, k_np = solve(P, D, 1.0, pref, direction=True, backend="numpy")
+        w_nb, k_nb = solve(P, D, 1.0, pref, direction=True, backend="numba")
+        assert k_np == k_nb and np.array_equal(w_np, w_nb)
+        n_infeasible += not ok_np
+        n_long += len(P) > 64
+    assert n_infeasible > 100 and n_long > 100  # the fallback and the array path both ran
 
 
 def test_two_robots_head_on_pass_each_other_with_half_the_avoidance_each() -> None:

@@ -13,14 +13,23 @@ With the speed disc ‖v‖ ≤ R:
   solved as a sequence of 2-D ones on the lines' bisectors, the first ``hard`` lines (static
   obstacles) kept as constraints throughout.
 
-Computed on plain floats: a program has a few tens of lines, and each step is a branch.
+A program has as many lines as there are scan returns within reach, a few hundred where a
+robot stands among obstacles: :func:`orca_program` and :func:`solve` run the compiled loops of
+:mod:`.lp_jit` where numba is installed (the ``fast`` extra; ``backend``, as
+:mod:`sidestep.kernels` chooses), and here otherwise, where a 1-D program on line i takes the
+bounds of lines 0..i−1 at once as arrays beyond 32 of them. Both give the same velocities, bit
+for bit.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
+
 EPS = 1e-5
+_JIT = "controllers.reciprocal.lp_jit"
+_LOOP = 32  # earlier lines up to which a 1-D program loops over them (arrays beyond)
 
 
 def _det(ax: float, ay: float, bx: float, by: float) -> float:
@@ -39,18 +48,39 @@ def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, opt: np.ndarray, di
         return None  # the line misses the speed disc
     s = np.sqrt(disc)
     t_lo, t_hi = -dot - s, -dot + s
-    for j in range(i):
-        den = _det(dx, dy, D[j, 0], D[j, 1])
-        num = _det(D[j, 0], D[j, 1], px - P[j, 0], py - P[j, 1])
-        if abs(den) <= EPS:  # parallel lines
-            if num < 0.0:
+    if i <= _LOOP:
+        for j in range(i):
+            den = _det(dx, dy, D[j, 0], D[j, 1])
+            num = _det(D[j, 0], D[j, 1], px - P[j, 0], py - P[j, 1])
+            if abs(den) <= EPS:  # parallel lines
+                if num < 0.0:
+                    return None
+                continue
+            t = num / den
+            if den >= 0.0:
+                t_hi = min(t_hi, t)
+            else:
+                t_lo = max(t_lo, t)
+            if t_lo > t_hi:
                 return None
-            continue
-        t = num / den
-        if den >= 0.0:
-            t_hi = min(t_hi, t)
-        else:
-            t_lo = max(t_lo, t)
+    else:
+        # the same bounds of every earlier line j at once: t = det(d_j, p_i − p_j) /
+        # det(d_i, d_j), an upper bound where det(d_i, d_j) ≥ 0, a lower one otherwise; a
+        # parallel line (|det| ≤ EPS) leaves nothing when p_i lies on its wrong side
+        Dj, Pj = D[:i], P[:i]
+        den = dx * Dj[:, 1] - dy * Dj[:, 0]
+        num = Dj[:, 0] * (py - Pj[:, 1]) - Dj[:, 1] * (px - Pj[:, 0])
+        parallel = np.abs(den) <= EPS
+        if np.any(parallel & (num < 0.0)):
+            return None
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = num / den
+        bound = ~parallel & ~np.isnan(t)  # a NaN bound binds nothing (as min/max of floats)
+        upper, lower = t[bound & (den >= 0.0)], t[bound & (den < 0.0)]
+        if len(upper):
+            t_hi = min(t_hi, upper.min())
+        if len(lower):
+            t_lo = max(t_lo, lower.max())
         if t_lo > t_hi:
             return None
     if direction:
@@ -60,10 +90,20 @@ def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, opt: np.ndarray, di
     return np.array([px + t * dx, py + t * dy])
 
 
-def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False
-          ) -> tuple[np.ndarray, int]:
+def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False,
+          backend: str | None = None) -> tuple[np.ndarray, int]:
     """(the velocity of the disc ‖v‖ ≤ R and the half-planes closest to ``opt``, the number of
-    lines it satisfies before the first it cannot: ``len(P)`` when the program is feasible)."""
+    lines it satisfies before the first it cannot: ``len(P)`` when the program is feasible).
+    ``backend``: ``"numba"`` (:mod:`.lp_jit`), ``"numpy"`` or ``"auto"``; None: as
+    :mod:`sidestep.kernels` chooses."""
+    jit = kernels.compiled(_JIT, backend)
+    if jit is not None:
+        return jit.solve_compiled(P, D, R, np.asarray(opt, dtype=float), direction)
+    return _solve(P, D, R, opt, direction)
+
+
+def _solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False
+           ) -> tuple[np.ndarray, int]:
     opt = np.asarray(opt, dtype=float)
     if direction:
         v = opt * R
@@ -101,18 +141,22 @@ def _least_violation(P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: flo
             pts.append(point[None])
             dirs.append((bis / np.hypot(*bis))[None])
         Pi, Di = np.concatenate(pts), np.concatenate(dirs)
-        w, k = solve(Pi, Di, R, np.array([-D[i, 1], D[i, 0]]), direction=True)
+        w, k = _solve(Pi, Di, R, np.array([-D[i, 1], D[i, 0]]), direction=True)
         if k == len(Pi):  # else rounding: keep v
             v = w
         worst = _det(D[i, 0], D[i, 1], P[i, 0] - v[0], P[i, 1] - v[1])
     return v
 
 
-def orca_program(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.ndarray
-                 ) -> tuple[np.ndarray, bool]:
+def orca_program(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.ndarray,
+                 backend: str | None = None) -> tuple[np.ndarray, bool]:
     """(the new velocity, whether every half-plane holds): the program of eq. 9, and where it
-    is infeasible the least-violation fallback with the first ``hard`` lines kept."""
-    v, k = solve(P, D, R, v_pref)
+    is infeasible the least-violation fallback with the first ``hard`` lines kept.
+    ``backend``: as :func:`solve`."""
+    jit = kernels.compiled(_JIT, backend)
+    if jit is not None:
+        return jit.orca_program_compiled(P, D, hard, R, np.asarray(v_pref, dtype=float))
+    v, k = _solve(P, D, R, v_pref)
     if k == len(P):
         return v, True
     return _least_violation(P, D, hard, k, R, v), False
