@@ -14,7 +14,11 @@ from sidestep.controllers.window.critics import WindowContext
 from sidestep.controllers.window.cvm import tangent_curvatures
 from sidestep.dynamics import unicycle_step
 from sidestep.errors import ParameterError
+from sidestep.kernels import numba_available
 from sidestep.perception import scan_circles
+
+needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
+BACKENDS = ["numpy", pytest.param("numba", marks=needs_numba)]
 
 
 def brute_arc_distance(v: float, w: float, pts: np.ndarray, r: float, cap: float) -> float:
@@ -25,31 +29,34 @@ def brute_arc_distance(v: float, w: float, pts: np.ndarray, r: float, cap: float
     return float(s[i[0]]) if len(i) else cap
 
 
-def test_arc_distance_is_the_first_contact_along_the_arc():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_arc_distance_is_the_first_contact_along_the_arc(backend: str):
     rng = np.random.default_rng(4)
     pts = rng.uniform(-2, 2, (40, 2))
     pts = pts[np.hypot(*pts.T) > 0.4]
     v = rng.uniform(0.1, 1.0, 60)
     w = rng.uniform(-2, 2, 60)
     w[:5] = 0.0
-    d = arc_distance(curvature(v, w), pts, 0.2, 3.0)
+    d = arc_distance(curvature(v, w), pts, 0.2, 3.0, backend)
     ref = [brute_arc_distance(v[i], w[i], pts, 0.2, 3.0) for i in range(60)]
     assert np.allclose(d, ref, atol=3e-4)
 
 
-def test_a_point_already_inside_the_disc_blocks_only_the_arcs_that_approach_it():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_point_already_inside_the_disc_blocks_only_the_arcs_that_approach_it(backend: str):
     v, w = np.full(5, 0.5), np.array([1.0, 0.5, 0.0, -0.5, -1.0])
     kappa = curvature(v, w)
     # 1 mm inside the grown radius, abeam on the left: every forward arc takes the robot away
     # from it at first; its first contact is the one of a disc shrunk to the present distance
     pts = np.array([[0.0, 0.199], [1.5, -1.5]])
-    d = arc_distance(kappa, pts, 0.2, 3.0)
+    d = arc_distance(kappa, pts, 0.2, 3.0, backend)
     ref = [brute_arc_distance(0.5, wi, pts, 0.199 * (1 - 1e-6), 3.0) for wi in w]
     assert np.allclose(d, ref, atol=3e-4) and np.all(d > 0.5)
     # ahead of the robot, inside the disc: every forward arc approaches it at once
-    assert np.all(arc_distance(kappa, np.array([[0.1, 0.17]]), 0.2, 3.0) < 1e-3)
+    assert np.all(arc_distance(kappa, np.array([[0.1, 0.17]]), 0.2, 3.0, backend) < 1e-3)
     # at the robot's centre: every arc that moves is blocked, turning on the spot is not
-    d0 = arc_distance(curvature(np.r_[v, 0.0], np.r_[w, 1.0]), np.zeros((1, 2)), 0.2, 3.0)
+    d0 = arc_distance(curvature(np.r_[v, 0.0], np.r_[w, 1.0]), np.zeros((1, 2)), 0.2, 3.0,
+                      backend)
     assert np.all(d0[:5] == 0) and d0[5] == 3.0
 
 
@@ -69,6 +76,30 @@ def test_annulus_pairs_are_exactly_those_of_the_full_test():
     got = np.zeros_like(full)
     got[i, j] = True
     assert len(i) == full.sum() and np.array_equal(got, full)
+
+
+@needs_numba
+@pytest.mark.parametrize("radius", ["one", "each"])
+def test_the_compiled_arc_distances_are_the_numpy_ones_bit_for_bit(radius: str):
+    """Windows of every curvature (κ = 0, tiny, ±inf among them) against scans of hundreds of
+    points, some inside the disc, with one radius or one per point (the curvature-velocity
+    method's circles): the compiled loop, which skips the pairs that cannot lower an arc's
+    distance, gives the array path's distances exactly."""
+    rng = np.random.default_rng(11)
+    v, w = np.meshgrid(np.linspace(0.0, 2.0, 20), np.linspace(-2.0, 2.0, 41), indexing="ij")
+    w[:, 20] = 1e-6  # |κ| below STRAIGHT
+    kappa = curvature(v, w)
+    n_blocked = 0
+    for _ in range(40):
+        n = int(rng.integers(1, 700))
+        pts = rng.uniform(-3.0, 3.0, (n, 2)) * rng.uniform(0.2, 1.0)
+        r = 0.37 if radius == "one" else rng.uniform(0.3, 0.9, n)
+        cap = float(rng.choice([1.0, 3.0, 30.0]))
+        d_np = arc_distance(kappa, pts, r, cap, "numpy")
+        d_nb = arc_distance(kappa, pts, r, cap, "numba")
+        assert np.array_equal(d_np, d_nb)
+        n_blocked += int((d_np < cap).sum())
+    assert n_blocked > 1000
 
 
 def test_turning_on_the_spot_never_collides_and_rays_see_straight_ahead():

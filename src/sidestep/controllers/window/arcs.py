@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
 from ...dynamics import unicycle_step
 
 TWO_PI = 2.0 * np.pi
@@ -30,7 +31,8 @@ def curvature(v: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 def arc_distance(
-    kappa: np.ndarray, points: np.ndarray, radius: float | np.ndarray, cap: float
+    kappa: np.ndarray, points: np.ndarray, radius: float | np.ndarray, cap: float,
+    backend: str | None = None,
 ) -> np.ndarray:
     """Arc length (m) from the robot (origin, heading +x) along each curvature ``kappa`` (P,)
     until a disc of ``radius`` first touches one of ``points`` (N, 2, robot frame), capped at
@@ -40,6 +42,8 @@ def arc_distance(
     (:func:`annulus_pairs`, O(N log P + hits)), the trigonometry runs only on them.
     A point already inside its disc counts at the robot's present distance from it: an arc
     that brings the robot closer meets it at once, an arc that takes the robot away is free.
+    ``backend``: the pairs in one compiled loop (``"numba"``, :mod:`.arcs_jit`) or as arrays
+    (``"numpy"``); None: as :mod:`sidestep.kernels` chooses. Both give the same distances.
     """
     kappa = np.asarray(kappa, dtype=float).ravel()
     out = np.full(kappa.shape, float(cap))
@@ -63,6 +67,12 @@ def arc_distance(
             return np.where(np.isinf(kappa), out, 0.0)
         r = np.where(inside, np.sqrt(rho2) * (1.0 - 1e-6), r)
     a = 0.5 * (rho2 - r * r)
+    jit = kernels.compiled("controllers.window.arcs_jit", backend)
+    if jit is not None:
+        near_first = np.argsort(np.sqrt(rho2) - r, kind="stable")  # nearest first
+        jit.arc_min(kappa, np.argsort(kappa, kind="stable"), x[near_first], y[near_first],
+                    a[near_first], r[near_first], rho2[near_first], out)
+        return out
     i, j = annulus_pairs(kappa, a, y, r)
     if not len(i):
         return out
