@@ -49,6 +49,14 @@ class HistogramGrid:
         self.origin = new_origin
         self._centred = True
 
+    def _samples(self, max_range: float) -> np.ndarray:
+        """Distances (m) of the samples along a beam: every 0.7 cell from 0.35 cell up to
+        ``max_range`` (made once per range)."""
+        if getattr(self, "_s_range", None) != max_range:
+            step = 0.7 * self.cell_size
+            self._s, self._s_range = np.arange(0.5 * step, max_range, step), max_range
+        return self._s
+
     def update(self, pose: np.ndarray, scan: Scan) -> None:
         """Fold one scan in: the beams' free cells lose ``decrement``, their return cells gain
         ``increment`` (each cell once per scan), all clipped to [0, c_max]."""
@@ -58,8 +66,11 @@ class HistogramGrid:
         cos, sin = np.cos(a) / cs, np.sin(a) / cs
         # pose in cell units; samples every 0.7 cell along each beam, up to a cell before its return
         gx, gy = (pose[0] - self.origin[0]) / cs, (pose[1] - self.origin[1]) / cs
-        step = 0.7 * cs
-        s = np.arange(0.5 * step, scan.max_range, step)
+        s = self._samples(scan.max_range)
+        # samples no beam keeps, and those beyond the grid's farthest corner (+ a cell), are
+        # left out: the cells updated are the same, in the same order
+        reach = cs * (np.hypot(max(gx, n - gx), max(gy, n - gy)) + 1.0)
+        s = s[: int(np.searchsorted(s, min(np.max(scan.ranges) - cs, reach)))]
         fx = np.multiply.outer(cos, s)
         fx += gx
         fy = np.multiply.outer(sin, s)
