@@ -142,6 +142,40 @@ def test_other_obstacle_sources_and_constrained_formulation() -> None:
         assert ep.metrics()["min_clearance"] > 0
 
 
+def test_the_constrained_solves_without_mumps_scaling_give_the_scaled_plans() -> None:
+    """The clearance-constrained problem is solved with MUMPS's permuting and scaling off (a
+    third of each solve): from the same warm starts, the plans, costs and iteration counts are
+    those of IPOPT's automatic scaling, to the solver's tolerance."""
+    from sidestep.controllers.mpc import ipopt
+
+    sc = sidestep.load("pf_trap_wall")
+    world, goal = sc.world(0), sc.agents[0].goal
+    c = make("mpc_constrained")
+    c.reset(goal, RobotModel(Unicycle(), radius=0.2))
+    calls = []
+    solve = c._solve
+
+    def both(ocp, x_hat, u_guess, par, lo, hi, lam0):
+        r = solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
+        scaled = ipopt.get(dataclasses.replace(ocp.shape, options=(
+            ("mumps_permuting_scaling", 7), ("mumps_scaling", 77))))
+        calls.append((r, solve(scaled, x_hat, u_guess, par, lo, hi, lam0)))
+        return r
+
+    c._solve = both
+    pose = np.array([*sc.agents[0].start[:2], 0.0])
+    for k in range(15):
+        c.compute(_obs(world, pose, goal, (0.5, 0.0)))
+        pose = pose + [0.1, 0.0, 0.0]
+    assert "mumps_permuting_scaling" in dict(ipopt._options(c._ocp().shape, [], [])[1]["ipopt"])
+    assert len(calls) >= 15
+    for r, ref in calls:
+        assert r.ok and ref.ok
+        assert abs(r.iterations - ref.iterations) <= 2
+        assert r.cost == pytest.approx(ref.cost, rel=1e-5, abs=1e-6)
+        assert np.allclose(r.w, ref.w, atol=1e-4)
+
+
 def test_parameters_are_validated() -> None:
     with pytest.raises(ParameterError, match="horizn"):
         make("mpc", horizn=3)

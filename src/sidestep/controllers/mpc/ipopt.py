@@ -173,6 +173,12 @@ def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
                       "warm_start_slack_bound_push": 1e-6, "hessian_approximation": "exact",
                       "linear_solver": "mumps"},
         }
+        if s.formulation == "constraint":
+            # the clearance constraints make the KKT system mostly inequality rows (M·N·S of
+            # them); MUMPS's automatic permuting and scaling of it (a weighted matching at
+            # every factorisation) cost about a third of each solve there, and leave the
+            # iterations and the plans the same to the solver's tolerance: both off
+            opts["ipopt"].update(mumps_permuting_scaling=0, mumps_scaling=0)
     inner = opts.get(plugin) if plugin in ("ipopt", "fatrop") else opts
     inner.update(dict(s.options))
     return plugin, opts
