@@ -73,7 +73,9 @@ class World:
 
     @property
     def moving(self) -> tuple[Obstacle, ...]:
-        return tuple(o for o in self.obstacles if o.motion is not None)
+        if "moving" not in self._static:  # the obstacles are fixed: found once
+            self._static["moving"] = tuple(o for o in self.obstacles if o.motion is not None)
+        return self._static["moving"]
 
     def geometry(self, t: float = 0.0, inflated: bool = True) -> Geometry:
         """Primitive arrays of the world at time ``t``: inflated (sensed) or true shapes."""

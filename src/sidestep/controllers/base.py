@@ -199,8 +199,9 @@ def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
     @functools.wraps(compute)
     def arriving(self: Controller, obs: Observation) -> np.ndarray:
         u = np.asarray(compute(self, obs), dtype=float)
+        # |clip(u) − u| ≤ 1e-9 on a finite u: np.allclose(clip(u), u, rtol=0, atol=1e-9)
         if not self.arrival or u.shape != (self.dynamics.n_u,) or not np.all(np.isfinite(u)) \
-                or not np.allclose(self.dynamics.clip(u), u, rtol=0.0, atol=1e-9):
+                or not np.all(np.abs(self.dynamics.clip(u) - u) <= 1e-9):
             return u  # an ill-formed or out-of-bounds command reaches the producer as it is
         return arrive(self.dynamics, np.asarray(obs.pose, dtype=float), obs.goal,
                       obs.goal_tolerance, u)
