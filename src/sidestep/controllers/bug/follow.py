@@ -89,6 +89,8 @@ def free_heading(
     if len(pts) == 0:
         return float(wrap_angle(psi[0]))
     d = pts - q
+    # a return blocks a band only within lookahead + half_width of q: the others are left out
+    d = d[np.hypot(d[:, 0], d[:, 1]) < lookahead + half_width + 1e-6]
     c, s = np.cos(psi), np.sin(psi)
     along = d[:, :1] * c + d[:, 1:] * s                      # (P, K)
     across = d[:, :1] * s - d[:, 1:] * c
