@@ -208,6 +208,46 @@ def test_grid_remembers_and_scrolls_with_the_robot() -> None:
     assert not grid.cv.any()  # what fell off the window is forgotten
 
 
+def _update_every_sample(grid: HistogramGrid, pose: np.ndarray, scan) -> None:
+    """The grid update over every 0.7-cell sample of every beam up to the scan's range."""
+    grid.recentre(pose[:2])
+    n, cs = grid.size, grid.cell_size
+    a = pose[2] + scan.angles
+    cos, sin = np.cos(a) / cs, np.sin(a) / cs
+    gx, gy = (pose[0] - grid.origin[0]) / cs, (pose[1] - grid.origin[1]) / cs
+    step = 0.7 * cs
+    s = np.arange(0.5 * step, scan.max_range, step)
+    fx, fy = np.multiply.outer(cos, s) + gx, np.multiply.outer(sin, s) + gy
+    keep = (s[None, :] < scan.ranges[:, None] - cs) & (fx >= 0) & (fx < n) & (fy >= 0) & (fy < n)
+    flat = grid.cv.reshape(-1)
+    idx = fx[keep].astype(np.int64) * n + fy[keep].astype(np.int64)
+    flat[idx] = np.maximum(flat[idx] - grid.decrement, 0.0)
+    hx, hy = gx + cos[scan.hit] * scan.ranges[scan.hit], gy + sin[scan.hit] * scan.ranges[scan.hit]
+    inside = (hx >= 0) & (hx < n) & (hy >= 0) & (hy < n)
+    idx = hx[inside].astype(np.int64) * n + hy[inside].astype(np.int64)
+    flat[idx] = np.minimum(flat[idx] + grid.increment, grid.c_max)
+
+
+def test_grid_update_stops_sampling_where_no_beam_or_cell_is_left() -> None:
+    """A long-range lidar over a small grid: the update samples a beam only up to the farthest
+    return and the grid's far corner, and marks the cells of sampling every beam to its range."""
+    rng = np.random.default_rng(5)
+    posts = tuple(Obstacle(rectangle(tuple(rng.uniform(-6, 6, 2)), (0.3, 0.3))) for _ in range(25))
+    world = World(posts)
+    lidar = RangeFinder(360, fov=1.5 * np.pi, max_range=30.0)
+    fast = HistogramGrid(0.1, 51, 3.0, 1.0, 15.0, recentre_distance=0.5)
+    ref = HistogramGrid(0.1, 51, 3.0, 1.0, 15.0, recentre_distance=0.5)
+    marked = []
+    for _ in range(30):
+        pose = np.array([*rng.uniform(-4, 4, 2), rng.uniform(-np.pi, np.pi)])
+        scan = lidar.measure(world, pose)
+        fast.update(pose, scan)
+        _update_every_sample(ref, pose, scan)
+        assert np.array_equal(fast.origin, ref.origin) and np.array_equal(fast.cv, ref.cv)
+        marked.append(int((ref.cv > 0).sum()))
+    assert max(marked) > 20 and min(marked) > 0  # returns were marked at every step
+
+
 @pytest.mark.parametrize("name", ["vfh", "vfh_star"])
 def test_memory_stays_bounded_over_a_long_run(name: str) -> None:
     posts = tuple(Obstacle(rectangle((x, 0.9 * (-1) ** i), (0.3, 0.3))) for i, x in enumerate(range(-10, 11, 2)))
