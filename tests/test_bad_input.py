@@ -133,7 +133,9 @@ def assert_runs_or_one_line(rc: int, err: str, path: Path) -> None:
     assert str(path) in line or line.startswith("sidestep: error: sim"), line
 
 
-SETTINGS = dict(deadline=5000, suppress_health_check=[
+# no deadline: an example's first run may compile kernels (numba) for seconds; the test is
+# about the outcome, and speed is measured in benchmarks/
+SETTINGS = dict(deadline=None, suppress_health_check=[
     HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large])
 
 
