@@ -98,7 +98,8 @@ def main() -> None:
         subprocess.run(cmd + (["--data", a.data] if a.data else []), check=True)
     from sidestep.bench import read_records
 
-    records = read_records(src)
+    # one record per run id (folders merged by concatenating their runs.jsonl may repeat one)
+    records = list({r["id"]: r for r in read_records(src)}.values())
     from sidestep.bench.suites import _barn, resolve_barn
 
     ids = [int(i) for i in _barn(str(resolve_barn(a.data))).world_id]
