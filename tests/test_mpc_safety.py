@@ -83,8 +83,10 @@ def test_the_paper_table_still_holds(horizon: int) -> None:
         assert ep.status == "reached", (scenario, ep.reason)
 
 
-# BARN worlds where the MPC collided before (lidar returns as obstacles: obstacles=scan)
-BARN_WORLDS = [1, 91]
+# BARN worlds where the MPC collided before (lidar returns as obstacles: obstacles=scan); in
+# 242 `mpc` grazed a cylinder at 2 m/s that its braking test missed: the obstacle memory keeps one
+# return per 5 cm cell, and the test now reads the current scan's every return beside it
+BARN_WORLDS = [1, 91, 242]
 
 
 @pytest.mark.skipif(BARN is None, reason="the BARN training split is not beside the repository")

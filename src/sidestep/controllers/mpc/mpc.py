@@ -214,9 +214,11 @@ class MPC(Controller):
             q, r = disc_obstacles(obs, p.obstacles, p.disc_radius, p.max_obstacles)
             self._points = (q, r)
             return q, r
-        q, r = disc_obstacles(obs, p.obstacles, p.disc_radius, 1 << 30)
-        q, r = self._memory.update(q, r, obs.t)
-        self._points = (q, r)
+        q_now, r_now = disc_obstacles(obs, p.obstacles, p.disc_radius, 1 << 30)
+        q, r = self._memory.update(q_now, r_now, obs.t)
+        # the braking test reads the memory and this reading's every point: the memory keeps
+        # one point per cell, and the returns it drops can lie up to a cell's diagonal nearer
+        self._points = (np.vstack([q, q_now]), np.concatenate([r, r_now])) if len(q_now) else (q, r)
         pick = sectors(obs.pose, q, r, self.robot.radius, p.max_obstacles)
         return q[pick], r[pick]
 
