@@ -22,6 +22,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ...raycast_jit import _bisect_left, _bisect_right  # the same sorted-array searches
+
 TWO_PI = 2.0 * math.pi
 STRAIGHT = 1e-4  # as :data:`.arcs.STRAIGHT`
 PRUNE = 1e-3  # m below the bound |p| − r at which a pair is still computed (rounding of s)
@@ -37,30 +39,6 @@ def _mod(a: float, b: float) -> float:  # pragma: no cover - compiled
     else:
         m = math.copysign(0.0, b)
     return m
-
-
-@njit(cache=True, inline="always")
-def _bisect_left(a: np.ndarray, x: float) -> int:  # pragma: no cover - compiled
-    lo, hi = 0, a.shape[0]
-    while lo < hi:
-        mid = (lo + hi) >> 1
-        if a[mid] < x:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo
-
-
-@njit(cache=True, inline="always")
-def _bisect_right(a: np.ndarray, x: float) -> int:  # pragma: no cover - compiled
-    lo, hi = 0, a.shape[0]
-    while lo < hi:
-        mid = (lo + hi) >> 1
-        if x < a[mid]:
-            hi = mid
-        else:
-            lo = mid + 1
-    return lo
 
 
 @njit(cache=True)
