@@ -151,6 +151,7 @@ class MPPI(Controller):
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
         self._D = self._stage_field = self._terminal_field = np.zeros(0)  # the cost fields
         self._dirty = True
+        self._descent_field, self._descent_of = np.zeros((0, 0)), None  # of this cost-to-go
         self._replans = 0
         self._fallbacks = 0
         self._brakes = 0
@@ -314,12 +315,8 @@ class MPPI(Controller):
         p = self.params
         T, h = p.time_steps, p.model_dt
         seqs = []
-        vg, wg = np.meshgrid([lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
-                             [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]], indexing="ij")
-        arcs = np.stack([np.repeat(vg.ravel()[:, None], T, axis=1),
-                         np.repeat(wg.ravel()[:, None], T, axis=1)])  # (2, 15, T)
         if p.goal_cost == "navigation" and self._ctg is not None:
-            if getattr(self, "_descent_of", None) is not self._ctg:
+            if self._descent_of is not self._ctg:
                 self._descent_field, self._descent_of = self._descent(), self._ctg
             res = p.resolution * max(int(round(p.plan_resolution / p.resolution)), 1)
             caps = hi[0] * np.array([1.0, 0.5, 0.25])
@@ -337,7 +334,10 @@ class MPPI(Controller):
                 th = th + w[:, t] * h
             seqs.append(np.stack([v, w]))
         if p.ancillary_arcs:
-            seqs.append(arcs)
+            vg, wg = np.meshgrid([lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
+                                 [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]], indexing="ij")
+            seqs.append(np.stack([np.repeat(vg.ravel()[:, None], T, axis=1),
+                                  np.repeat(wg.ravel()[:, None], T, axis=1)]))  # (2, 15, T)
         return np.concatenate(seqs, axis=1) if seqs else np.zeros((2, 0, T))
 
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
