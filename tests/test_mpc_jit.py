@@ -17,6 +17,7 @@ import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
 from sidestep.controllers.mpc import codegen, ddp, problem  # noqa: E402
+from test_mpc_ddp import _recorded_solves  # noqa: E402 - the same recording of each solve's inputs
 
 SHAPE = problem.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)
 HAS_CC = bool(shutil.which("cc") or shutil.which("gcc"))
@@ -130,21 +131,16 @@ def test_the_compiled_solver_gives_the_interpreted_solution(tmp_path, monkeypatc
     sim = sc.simulator(controller="mpc", params={"horizon": 6}, seed=0)
     c = make("mpc", horizon=horizon, step=step, solver="ddp", jit=False, restarts=False)
     c.reset(sim.agents[0].goal, sim.agents[0].model)
-    calls = []
-    solve = c._solve
-
-    def record(ocp, x_hat, u_guess, par, lo, hi, lam0):
-        calls.append((ocp, u_guess.copy(), par.copy(), lo.copy(), hi.copy()))
-        return solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
-
-    c._solve = record
+    observations = []
     for i in range(40):
         tr = sim.tracks[0]
         if i % 5 == 0:
             prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
-            c.compute(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
-                                  goal=sim.agents[0].goal.copy(), dt=sim.config.dt, proximity=prox))
+            observations.append(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
+                                            goal=sim.agents[0].goal.copy(), dt=sim.config.dt,
+                                            proximity=prox))
         sim.step()
+    calls = _recorded_solves(c, observations)
     slots = max({o.shape.n_obstacles for o, *_ in calls}, key=[o.shape.n_obstacles for o, *_ in calls].count)
     same = [cl for cl in calls if cl[0].shape.n_obstacles == slots]
     compiled = ddp.Ddp(dataclasses.replace(same[0][0].shape, jit=True))
