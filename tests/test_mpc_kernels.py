@@ -1,4 +1,4 @@
-"""The MPC's per-call geometry compiled (numba, :mod:`sidestep.controllers.mpc.plans_jit`) and
+"""The MPC's per-call geometry compiled (numba, :mod:`sidestep.controllers.mpc._plans_jit`) and
 as array operations: the braking test and the obstacle memory give the same answers."""
 
 from __future__ import annotations

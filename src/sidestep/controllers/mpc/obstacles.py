@@ -126,7 +126,7 @@ class PointMemory:
             q, r = q[ok], r[ok]
         if self.memory <= 0:
             return (q, r) if clean else (np.vstack([q, bad_q]), np.concatenate([r, bad_r]))
-        jit = kernels.compiled("controllers.mpc.plans_jit", self.backend)
+        jit = kernels.compiled("controllers.mpc._plans_jit", self.backend)
         if jit is not None:
             self.points, self.radii, self.times = jit.remember(
                 self.points, self.radii, self.times, np.ascontiguousarray(q, dtype=float),
@@ -156,12 +156,12 @@ def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: in
     """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
     equal sectors of direction around the robot, then the closest of the rest — every side of
     the robot is represented before a near wall takes every slot (ties in clearance by index).
-    ``backend``: :mod:`sidestep.kernels` (the selection compiled, :mod:`.plans_jit`, where numba
+    ``backend``: :mod:`sidestep.kernels` (the selection compiled, :mod:`._plans_jit`, where numba
     is installed)."""
     if len(q) <= M or not np.isfinite(q).all():
         rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
         return np.argsort(rho)[:M]
-    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    jit = kernels.compiled("controllers.mpc._plans_jit", backend)
     if jit is not None:
         return jit.sectors(np.asarray(pose, dtype=float), np.ascontiguousarray(q, dtype=float),
                            np.ascontiguousarray(r, dtype=float), float(radius), int(M))

@@ -89,8 +89,8 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
     """The disc of ``radius`` following the inputs ``us`` (N, 2) from ``pose`` overlaps one of
     the discs (q (J, 2), r (J,)) before it has travelled ``distance`` m (its path sampled every
     2 cm; non-finite discs are left out). ``backend``: :mod:`sidestep.kernels` (numba's
-    :mod:`.plans_jit` where installed, these array operations otherwise)."""
-    jit = kernels.compiled("controllers.mpc.plans_jit", backend)
+    :mod:`._plans_jit` where installed, these array operations otherwise)."""
+    jit = kernels.compiled("controllers.mpc._plans_jit", backend)
     if jit is not None:
         return bool(jit.enters_within(np.asarray(pose, dtype=float), np.asarray(us, dtype=float),
                                       float(h), bool(holonomic), np.asarray(q, dtype=float),

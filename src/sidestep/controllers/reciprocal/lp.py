@@ -15,7 +15,7 @@ With the speed disc ‖v‖ ≤ R:
 
 A program has as many lines as there are scan returns within reach, a few hundred where a
 robot stands among obstacles: :func:`orca_program` and :func:`solve` run the compiled loops of
-:mod:`.lp_jit` where numba is installed (the ``fast`` extra; ``backend``, as
+:mod:`._lp_jit` where numba is installed (the ``fast`` extra; ``backend``, as
 :mod:`sidestep.kernels` chooses), and here otherwise, where a 1-D program on line i takes the
 bounds of lines 0..i−1 at once as arrays beyond 32 of them. Both give the same velocities, bit
 for bit.
@@ -28,7 +28,7 @@ import numpy as np
 from ... import kernels
 
 EPS = 1e-5
-_JIT = "controllers.reciprocal.lp_jit"
+_JIT = "controllers.reciprocal._lp_jit"
 _LOOP = 32  # earlier lines up to which a 1-D program loops over them (arrays beyond)
 
 
@@ -94,7 +94,7 @@ def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bo
           backend: str | None = None) -> tuple[np.ndarray, int]:
     """(the velocity of the disc ‖v‖ ≤ R and the half-planes closest to ``opt``, the number of
     lines it satisfies before the first it cannot: ``len(P)`` when the program is feasible).
-    ``backend``: ``"numba"`` (:mod:`.lp_jit`), ``"numpy"`` or ``"auto"``; None: as
+    ``backend``: ``"numba"`` (:mod:`._lp_jit`), ``"numpy"`` or ``"auto"``; None: as
     :mod:`sidestep.kernels` chooses."""
     jit = kernels.compiled(_JIT, backend)
     if jit is not None:
