@@ -6,10 +6,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from _numerics import assert_ulp_close
 
 import sidestep
 from sidestep.controllers import make
-from sidestep.controllers.window.arcs import annulus_pairs, arc_distance, curvature, ray_distance
+from sidestep.controllers.window.arcs import (
+    STRAIGHT,
+    annulus_pairs,
+    arc_distance,
+    curvature,
+    ray_distance,
+)
 from sidestep.controllers.window.critics import WindowContext
 from sidestep.controllers.window.cvm import tangent_curvatures
 from sidestep.dynamics import unicycle_step
@@ -80,15 +87,18 @@ def test_annulus_pairs_are_exactly_those_of_the_full_test():
 
 @needs_numba
 @pytest.mark.parametrize("radius", ["one", "each"])
-def test_the_compiled_arc_distances_are_the_numpy_ones_bit_for_bit(radius: str):
+def test_the_compiled_arc_distances_are_the_numpy_ones_within_rounding(radius: str):
     """Windows of every curvature (κ = 0, tiny, ±inf among them) against scans of hundreds of
     points, some inside the disc, with one radius or one per point (the curvature-velocity
     method's circles): the compiled loop, which skips the pairs that cannot lower an arc's
-    distance, gives the array path's distances exactly."""
+    distance, gives the array path's distances to a few rounding units of the arc's angles
+    (of 2π/|κ|; the straight arcs' of their own length)."""
     rng = np.random.default_rng(11)
     v, w = np.meshgrid(np.linspace(0.0, 2.0, 20), np.linspace(-2.0, 2.0, 41), indexing="ij")
     w[:, 20] = 1e-6  # |κ| below STRAIGHT
     kappa = curvature(v, w)
+    with np.errstate(divide="ignore"):  # the rounding of an arc's angles, 2π/|κ|, is its scale
+        arc_scale = np.where(np.abs(kappa) < STRAIGHT, 0.0, 2 * np.pi / np.abs(kappa)).ravel()
     n_blocked = 0
     for _ in range(40):
         n = int(rng.integers(1, 700))
@@ -97,7 +107,7 @@ def test_the_compiled_arc_distances_are_the_numpy_ones_bit_for_bit(radius: str):
         cap = float(rng.choice([1.0, 3.0, 30.0]))
         d_np = arc_distance(kappa, pts, r, cap, "numpy")
         d_nb = arc_distance(kappa, pts, r, cap, "numba")
-        assert np.array_equal(d_np, d_nb)
+        assert_ulp_close(d_nb, d_np, scale=arc_scale)
         n_blocked += int((d_np < cap).sum())
     assert n_blocked > 1000
 

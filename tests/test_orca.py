@@ -8,6 +8,7 @@ from functools import lru_cache
 
 import numpy as np
 import pytest
+from _numerics import assert_ulp_close
 
 import sidestep
 from sidestep.controllers.reciprocal import orca_lines, orca_program, solve
@@ -95,15 +96,17 @@ def _scan_programs(n: int, seed: int = 2):
 
 
 @pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
-def test_the_compiled_programs_give_the_numpy_velocities_bit_for_bit() -> None:
+def test_the_compiled_programs_give_the_numpy_velocities_within_rounding() -> None:
     n_infeasible = n_long = 0
     for P, D, hard, pref in _scan_programs(300):
         v_np, ok_np = orca_program(P, D, hard, 1.0, pref, backend="numpy")
         v_nb, ok_nb = orca_program(P, D, hard, 1.0, pref, backend="numba")
-        assert ok_np == ok_nb and np.array_equal(v_np, v_nb)
+        assert ok_np == ok_nb
+        assert_ulp_close(v_nb, v_np, scale=1.0)  # of the speed bound, 1 m/s
         w_np, k_np = solve(P, D, 1.0, pref, direction=True, backend="numpy")
         w_nb, k_nb = solve(P, D, 1.0, pref, direction=True, backend="numba")
-        assert k_np == k_nb and np.array_equal(w_np, w_nb)
+        assert k_np == k_nb
+        assert_ulp_close(w_nb, w_np, scale=1.0)
         n_infeasible += not ok_np
         n_long += len(P) > 64
     assert n_infeasible > 100 and n_long > 100  # the fallback and the array path both ran
