@@ -21,10 +21,11 @@ from sidestep.bench.runner import Progress
 from sidestep.bench.summary import barn_score, summarize
 from sidestep.cli import main
 from sidestep.controllers.base import REGISTRY, Controller, register
+from sidestep.data import barn_train  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
-REAL_BARN = ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz"
+REAL_BARN = barn_train()
 CONTROLLERS = ["goal", "potential_field"]
 
 OPEN = """
@@ -351,7 +352,6 @@ def test_barn_world_selection_and_missing_file(tmp_path: Path, capsys) -> None:
     assert str(missing) in err and "not found" in err and len(err.strip().splitlines()) == 1
 
 
-@pytest.mark.skipif(not REAL_BARN.is_file(), reason="the BARN training split is not beside the repository")
 def test_real_barn_worlds(tmp_path: Path) -> None:
     p = plan(["barn"], ["potential_field"], data=str(REAL_BARN), worlds={1, 2, 3})
     records = run(p, tmp_path / "out", jobs=1, progress=False)

@@ -19,15 +19,17 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv  # noqa: E402
 
 import sidestep.envs  # noqa: E402
 from sidestep.cli import main  # noqa: E402
-from sidestep.envs import ControllerPolicy, NavigateEnv, NavigateVectorEnv, RewardWeights  # noqa: E402
+from sidestep.data import barn_train  # noqa: E402
+from sidestep.envs import (  # noqa: E402
+    ControllerPolicy,
+    NavigateEnv,
+    NavigateVectorEnv,
+    RewardWeights,
+)
 from sidestep.errors import ParameterError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = Path("/work/shared/data/barn/barn_train.npz")
-for candidate in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
-                  ROOT / ".." / ".." / "shared" / "data" / "barn" / "barn_train.npz"):
-    if candidate.is_file():
-        BARN = candidate
+BARN = barn_train()
 
 
 def roll(env, actions, seed):
@@ -118,7 +120,6 @@ def test_reset_options_switch_the_world():
     assert env.reset(seed=2)[1]["scenario"] == "forest_d0.2"  # a refused switch changes nothing
 
 
-@pytest.mark.skipif(not BARN.is_file(), reason="BARN data absent")
 def test_barn_worlds_by_index_and_at_random():
     env = NavigateEnv(barn=3, barn_file=BARN)
     from sidestep.bench.suites import barn_scenario
@@ -265,7 +266,6 @@ def test_global_dwa_through_the_env_matches_sidestep_run_on_seed_bug(capsys):
     assert info["metrics"]["path_length"] == pytest.approx(ran["path_length"], rel=1e-3)
 
 
-@pytest.mark.skipif(not BARN.is_file(), reason="BARN data absent")
 def test_vfh_through_the_env_matches_the_barn_run():
     from sidestep.bench.suites import barn_params, barn_scenario
 

@@ -5,7 +5,6 @@ obstacle within the braking distance brakes."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -14,13 +13,13 @@ import pytest
 import sidestep
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.sensors import RangeFinder
 
 ROOT = Path(__file__).resolve().parents[1]
 DEEP = ROOT / "tests" / "data" / "u_trap_deep.yaml"
-BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
-                         Path(os.environ.get("SIDESTEP_BARN", "/nonexistent"))) if p.is_file()), None)
+BARN = barn_train()
 
 
 def _clear(ep: sidestep.Episode) -> None:
@@ -89,7 +88,6 @@ def test_the_paper_table_still_holds(horizon: int) -> None:
 BARN_WORLDS = [1, 91, 242]
 
 
-@pytest.mark.skipif(BARN is None, reason="the BARN training split is not beside the repository")
 @pytest.mark.parametrize("name", ["mpc", "mpc_constrained"])
 def test_mpc_on_barn_worlds_where_it_collided(name: str) -> None:
     pytest.importorskip("casadi")

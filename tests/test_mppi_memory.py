@@ -5,13 +5,13 @@ and on BARN worlds where MPPI used to stall."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from sidestep.controllers.mpc.mppi_moving import free_cells
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.sensors import Scan
 
 
@@ -84,11 +84,9 @@ def test_a_wall_that_is_gone_is_cleared_and_a_present_one_kept() -> None:
 
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
-                         Path(os.environ.get("SIDESTEP_BARN", "/nonexistent"))) if p.is_file()), None)
+BARN = barn_train()
 
 
-@pytest.mark.skipif(BARN is None, reason="the BARN training split is not beside the repository")
 def test_mppi_crosses_barn_worlds_where_it_stalled() -> None:
     """BARN worlds (of the tuning part) where MPPI's defaults ended ``stuck`` before its
     cost-to-go kept lethal cells dear but finite and an inflation layer, and before the

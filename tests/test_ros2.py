@@ -22,11 +22,12 @@ import yaml
 
 from sidestep import messages as m
 from sidestep.cli import main
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.planning import OccupancyGrid
 from sidestep.ros2.env import rclpy_location
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = Path("/work/shared/data/barn/barn_train.npz")
+BARN = barn_train()
 needs_ros = pytest.mark.skipif(rclpy_location() is None, reason='rclpy absent: pip install "sidestep[ros]"')
 
 
@@ -267,7 +268,6 @@ def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
 
 
 @needs_ros
-@pytest.mark.skipif(not BARN.is_file(), reason=f"BARN data absent ({BARN})")
 @pytest.mark.parametrize("controller, params", [
     ("dwa", {}),
     # a coarser NF1 grid than the default keeps it to half a minute (python -m pytest -m slow)

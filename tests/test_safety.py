@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -15,15 +14,20 @@ import pytest
 
 import sidestep
 from sidestep.cli import main
-from sidestep.controllers.safety import CollisionMonitor, SafetyParams, free_arc_length, scan_outline
+from sidestep.controllers.safety import (
+    CollisionMonitor,
+    SafetyParams,
+    free_arc_length,
+    scan_outline,
+)
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.dynamics import RobotModel, Unicycle
 from sidestep.errors import ParameterError
 from sidestep.scenarios import builtin_names, parse
 from sidestep.sensors import RangeFinder, Scan
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
-                         Path(os.environ.get("SIDESTEP_BARN", "/nonexistent"))) if p.is_file()), None)
+BARN = barn_train()
 WALL = """
 name: wall_ahead
 world:
@@ -152,7 +156,6 @@ def test_no_collision_on_the_builtin_scenarios_slow(name: str, scenario: str) ->
 BARN_COLLISIONS = {"vfh": [19, 55, 73], "potential_field": [49, 85]}
 
 
-@pytest.mark.skipif(BARN is None, reason="the BARN training split is not beside the repository")
 @pytest.mark.parametrize("name", sorted(BARN_COLLISIONS))
 def test_no_collision_on_barn_worlds_where_it_collided(name: str) -> None:
     from sidestep.bench import parse_settings, plan

@@ -18,6 +18,7 @@ optuna = pytest.importorskip("optuna")
 from sidestep.bench import plan
 from sidestep.cli import main
 from sidestep.controllers import controller_class, describe, names
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.errors import ParameterError
 from sidestep.params import read_overrides
 from sidestep.tune import default_space, split, world_key
@@ -25,10 +26,7 @@ from sidestep.tune.space import _check_value
 from sidestep.tune.study import JOURNAL, with_params
 
 ROOT = Path(__file__).resolve().parents[1]
-BARN = next((p for p in (ROOT.parent / "shared" / "data" / "barn" / "barn_train.npz",
-                         ROOT.parents[1] / "shared" / "data" / "barn" / "barn_train.npz")
-             if p.is_file()), None)
-needs_barn = pytest.mark.skipif(BARN is None, reason="the BARN training file is not beside the repo")
+BARN = barn_train()
 
 # a cheap tune: the potential field on six easy BARN worlds, a 90-beam lidar, 20 s per run
 CHEAP = ["--worlds", "1-5,7", "--holdout", "0.5", "--jobs", "1", "--set", "robot.n_beams=90",
@@ -125,14 +123,11 @@ def test_the_split_is_a_fixed_rule_of_the_world_names() -> None:
 # ------------------------------------------------------------------------------ a tune
 @pytest.fixture(scope="module")
 def tuned(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    if BARN is None:
-        pytest.skip("the BARN training file is not beside the repo")
     out = tmp_path_factory.mktemp("tune") / "pf"
     assert main(tune_args(out, 6, *BAD, "-q")) == 0
     return out
 
 
-@needs_barn
 def test_a_tune_beats_a_bad_start_on_training_and_validation_worlds(tuned: Path) -> None:
     text = (tuned / "summary.md").read_text()
     rows = {}
@@ -151,7 +146,6 @@ def test_a_tune_beats_a_bad_start_on_training_and_validation_worlds(tuned: Path)
         assert (tuned / f).stat().st_size > 0
 
 
-@needs_barn
 def test_best_yaml_is_a_params_file_for_run_and_bench(tuned: Path, tmp_path: Path, capsys) -> None:
     best = read_overrides(tuned / "best.yaml")
     study = study_of(tuned)
@@ -173,7 +167,6 @@ def test_best_yaml_is_a_params_file_for_run_and_bench(tuned: Path, tmp_path: Pat
 
 
 # ------------------------------------------------------------------------------ resuming
-@needs_barn
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_a_killed_tune_resumes_losing_and_repeating_no_finished_trial(tmp_path: Path,
                                                                       sig: int) -> None:

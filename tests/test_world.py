@@ -1,16 +1,15 @@
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from sidestep.barn import load_barn, score
+from sidestep.data import barn_train  # noqa: E402
 from sidestep.errors import SidestepError
 from sidestep.geometry import Circle, clearance
 from sidestep.world import Motion, Obstacle, World
 
-BARN = Path(__file__).resolve().parents[2] / "shared" / "data" / "barn" / "barn_train.npz"
+BARN = barn_train()
 
 
 def test_occupancy_grid_merges_cells_into_boxes():
@@ -62,7 +61,6 @@ def test_barn_missing_file_is_a_clear_error(tmp_path):
         load_barn(bad)
 
 
-@pytest.mark.skipif(not BARN.is_file(), reason="BARN data not present")
 def test_barn_worlds_load_as_circles():
     d = load_barn(BARN)
     assert len(d) == 250

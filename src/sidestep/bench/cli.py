@@ -56,7 +56,7 @@ def add_world_options(b: argparse.ArgumentParser) -> None:
     b.add_argument("--seed-start", type=int, default=0, metavar="S",
                    help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
     b.add_argument("--data", metavar="FILE",
-                   help="BARN .npz file (default ../shared/data/barn/barn_train.npz, then $SIDESTEP_BARN)")
+                   help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped with sidestep)")
     b.add_argument("--worlds", metavar="IDS", help="BARN world ids to run, e.g. 1,5,10-20 (default all)")
     b.add_argument("--density", default="0.15",
                    help="forest densities in discs per m², comma-separated (default 0.15)")

@@ -23,14 +23,22 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-
 from ..controllers.base import controller_class, validate_params
+from ..data import barn_train
 from ..errors import ParameterError, SidestepError
-from ..params import Invalid, Spec, as_dict, override, overrides_from, param, params_model, validate
+from ..params import (
+    Invalid,
+    Spec,
+    as_dict,
+    override,
+    overrides_from,
+    param,
+    params_model,
+    validate,
+)
 from ..sim import SimConfig
 
 SUITES = ("builtin", "forest", "barn")
-DEFAULT_BARN = Path("..") / "shared" / "data" / "barn" / "barn_train.npz"
 BARN_ENV = "SIDESTEP_BARN"
 # wall_s, cpu_s: the whole run, wall-clock and CPU time of its process (s)
 TIMING_KEYS = ("compute_ms_median", "compute_ms_p95", "wall_s", "cpu_s")
@@ -181,13 +189,14 @@ def parse_worlds(text: str | None) -> set[int] | None:
 
 
 def resolve_barn(data: str | None) -> Path:
-    """``--data``, else ``../shared/data/barn/barn_train.npz`` from here, else $SIDESTEP_BARN."""
+    """``--data``, else $SIDESTEP_BARN, else the training split that ships with the package
+    (:func:`sidestep.data.barn_train`)."""
     if data:
         p = Path(data)
-    elif DEFAULT_BARN.is_file() or not os.environ.get(BARN_ENV):
-        p = DEFAULT_BARN
-    else:
+    elif os.environ.get(BARN_ENV):
         p = Path(os.environ[BARN_ENV])
+    else:
+        p = barn_train()
     if not p.is_file():
         hint = "" if data else f" (give --data FILE or set {BARN_ENV})"
         raise SidestepError(f"{p}: BARN data file not found{hint}")
