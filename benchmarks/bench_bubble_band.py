@@ -15,14 +15,13 @@ import os
 import time
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 from sidestep.controllers import Observation, make
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.geometry import Circle, rectangle
-from sidestep.sensors import RangeFinder
-from sidestep.world import Obstacle, World
-
-from _results import record, row  # benchmarks/_results.py (the script's own folder)
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder
+from sidestep.world.geometry import Circle, rectangle
+from sidestep.world.obstacles import Obstacle, World
 
 N_BUBBLES, N_BEAMS, REPEAT = 100, 360, 200
 

@@ -16,14 +16,13 @@ import os
 import time
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 from sidestep import Circle, Obstacle, RangeFinder, World, rectangle
 from sidestep.controllers import Observation, make
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.geometry import wrap_angle
 from sidestep.planning import OccupancyGrid, nf1
-
-from _results import record, row  # benchmarks/_results.py (the script's own folder)
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.world.geometry import wrap_angle
 
 N_V, N_W, HORIZON, BEAMS = 20, 40, 2.0, 360
 

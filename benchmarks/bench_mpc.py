@@ -39,13 +39,13 @@ if hasattr(os, "sched_setaffinity"):  # one core
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
 import numpy as np  # noqa: E402
+from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
 
 import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
-from sidestep.controllers.mpc import ipopt  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.metrics import format_table  # noqa: E402
-from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
+from sidestep.controllers.mpc import ipopt  # noqa: E402
+from sidestep.sim.metrics import format_table  # noqa: E402
 
 
 def observations(steps: int) -> tuple[list[Observation], object]:

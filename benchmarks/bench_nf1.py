@@ -26,8 +26,8 @@ import numpy as np
 from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 from sidestep.bench.suites import barn_scenario, resolve_barn
-from sidestep.metrics import format_table
 from sidestep.planning import OccupancyGrid, nf1
+from sidestep.sim.metrics import format_table
 
 MODES = ("incremental", "full")
 

@@ -33,10 +33,11 @@ import shapely  # noqa: E402
 from _results import record, row  # noqa: E402
 from _timing import median_time, table  # noqa: E402
 
-from sidestep.barn import load_barn  # noqa: E402
+from sidestep.core.kernels import numba_available  # noqa: E402
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.geometry import Circle, Geometry, cast_rays, cast_scan, rectangle  # noqa: E402
-from sidestep.kernels import numba_available  # noqa: E402
+from sidestep.world.barn import load_barn  # noqa: E402
+from sidestep.world.geometry import Circle, Geometry, rectangle  # noqa: E402
+from sidestep.world.raycast import cast_rays, cast_scan  # noqa: E402
 
 BACKEND = "numba" if numba_available() else "numpy"
 BARN = Path(os.environ.get("SIDESTEP_BARN") or barn_train())

@@ -64,8 +64,8 @@ def main() -> None:
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import LaserScan
 
-    from sidestep import messages as m
-    from sidestep.params import validate
+    from sidestep.core.params import validate
+    from sidestep.ros2 import messages as m
     from sidestep.ros2.controller_node import ControllerNode
     from sidestep.ros2.settings import NodeSettings
 

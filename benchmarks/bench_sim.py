@@ -41,12 +41,13 @@ from _results import record, row  # noqa: E402
 from _timing import table  # noqa: E402
 
 import sidestep  # noqa: E402
-from sidestep import geometry, sensors  # noqa: E402
-from sidestep import sim as sim_module  # noqa: E402
-from sidestep.geometry import Circle, rectangle  # noqa: E402
-from sidestep.kernels import numba_available  # noqa: E402
-from sidestep.sim import Agent, SimConfig, Simulator  # noqa: E402
-from sidestep.world import World  # noqa: E402
+from sidestep.core.kernels import numba_available  # noqa: E402
+from sidestep.sensors import range as sensors  # noqa: E402
+from sidestep.sim import loop as sim_module  # noqa: E402
+from sidestep.sim.loop import Agent, SimConfig, Simulator  # noqa: E402
+from sidestep.world import raycast  # noqa: E402
+from sidestep.world.geometry import Circle, clearance, rectangle  # noqa: E402
+from sidestep.world.obstacles import World  # noqa: E402
 
 BACKEND = "numba" if numba_available() else "numpy"
 
@@ -74,7 +75,7 @@ def crowd(n: int = 50, steps: int = 40, batch: bool = True) -> Simulator:
     agents = []
     while len(agents) < n:
         s = rng.uniform(-14, 14, 2)
-        if geometry.clearance(s, geom)[0] < 0.5 or any(np.hypot(*(s - a.start[:2])) < 0.8 for a in agents):
+        if clearance(s, geom)[0] < 0.5 or any(np.hypot(*(s - a.start[:2])) < 0.8 for a in agents):
             continue
         agents.append(Agent(sidestep.make("potential_field", sensing="scan"), start=[*s, rng.uniform(-3, 3)],
                             goal=-s, radius=0.2, name=f"a{len(agents)}",
@@ -181,13 +182,13 @@ def irsim_step_ms(python: str, steps: int = 5) -> dict | None:
 
 def seed_bug_loop_rate(repeats: int = 3) -> float:
     """The same run with a per-beam Python loop ray caster."""
-    original = geometry.cast_scan
+    original = sensors.cast_scan
 
     def per_beam(origins, headings, beams, max_range, geom, agent_ids=None):
         out = np.empty((len(origins), len(beams)))
         for i, (o, h) in enumerate(zip(origins, headings)):
             for j, b in enumerate(beams):
-                out[i, j] = geometry.cast_rays(o[None], np.array([h + b]), max_range, geom)[0]
+                out[i, j] = raycast.cast_rays(o[None], np.array([h + b]), max_range, geom)[0]
         return out
 
     sensors.cast_scan = per_beam

@@ -13,15 +13,14 @@ import time
 from typing import Callable
 
 import numpy as np
+from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 import sidestep
 from sidestep.controllers import Observation, make
 from sidestep.controllers.vfh.grid import HistogramGrid
 from sidestep.controllers.vfh.histogram import enlarged_histogram
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.sensors import RangeFinder, Scan
-
-from _results import record, row  # benchmarks/_results.py (the script's own folder)
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder, Scan
 
 N_BEAMS = 360
 

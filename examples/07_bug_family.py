@@ -13,9 +13,10 @@ import sys
 from pathlib import Path
 
 import sidestep
-from sidestep.metrics import format_table, path_length_ratio
 from sidestep.plot import save
 from sidestep.plot.bug import plot_bug_family
+from sidestep.sim.episode import path_length_ratio
+from sidestep.sim.metrics import format_table
 
 BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
 # Bug1 goes once round every obstacle it meets: it vouches for that arc as progress

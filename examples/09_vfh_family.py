@@ -7,9 +7,9 @@ Prints a table and writes the trajectory beside the polar histogram (the seed's 
 from __future__ import annotations
 
 import sidestep
-from sidestep.metrics import format_table
 from sidestep.plot import save
 from sidestep.plot.vfh import figure_histogram
+from sidestep.sim.metrics import format_table
 
 scenario = sidestep.load("vfh_dead_end")
 rows = []

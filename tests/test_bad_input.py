@@ -27,7 +27,7 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from sidestep.cli import MAX_MESSAGE, main
+from sidestep.cli.app import MAX_MESSAGE, main
 from sidestep.planning import shortest_path
 from sidestep.scenarios import MAX_DISCS, RandomDiscsSpec, _random_discs, load
 

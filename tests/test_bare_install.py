@@ -46,7 +46,7 @@ def _bare(code: str, tmp_path: Path) -> subprocess.CompletedProcess[str]:
 
 def test_the_readme_demo_and_the_listings_run_without_any_extra(tmp_path: Path) -> None:
     out = _bare("""
-from sidestep.cli import main
+from sidestep.cli.app import main
 for argv in (["controllers"], ["scenarios"], ["run", "seed_bug", "--plot", "seed_bug.png"],
              ["bench", "builtin", "-c", "dwa", "--seeds", "1", "--no-plots", "--out", "b", "-q"]):
     rc = main(argv)
@@ -88,7 +88,7 @@ def test_an_adapter_without_its_extra_names_the_extra_in_one_line(tmp_path: Path
                                                                   needs: str) -> None:
     (tmp_path / "run.mcap").write_bytes(b"")
     out = _bare(f"""
-from sidestep.cli import main
+from sidestep.cli.app import main
 sys.exit(main({json.dumps(argv)}))
 """, tmp_path)
     assert out.returncode == 2, (out.stdout[-500:], out.stderr[-2000:])

@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 from sidestep import bench
-from sidestep.barn import score
 from sidestep.bench import TIMING_KEYS, plan, read_records, report, run
 from sidestep.bench.runner import Progress
 from sidestep.bench.summary import barn_score, summarize
-from sidestep.cli import main
+from sidestep.cli.app import main
 from sidestep.controllers.base import REGISTRY, Controller, register
 from sidestep.data import barn_train  # noqa: E402
+from sidestep.world.barn import score
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
@@ -122,7 +122,7 @@ def test_records_summary_and_files(tmp_path: Path, suite: list[str]) -> None:
 
     # the world a record is drawn in is the one it ran in: its path keeps the recorded clearance
     from sidestep.bench.execute import world_of
-    from sidestep.geometry import clearance
+    from sidestep.world.geometry import clearance
 
     tasks = {t.id: t for t in p.tasks}
     for r in records:

@@ -8,13 +8,13 @@ import pytest
 
 import sidestep
 from sidestep.controllers import make
-from sidestep.dynamics import Unicycle
-from sidestep.errors import ParameterError
-from sidestep.geometry import Circle, clearance, rectangle
+from sidestep.core.errors import ParameterError
 from sidestep.planning import segment_clearance, shortest_path
-from sidestep.sensors import RangeFinder
-from sidestep.sim import Agent, SimConfig, Simulator
-from sidestep.world import Obstacle, World
+from sidestep.robot.dynamics import Unicycle
+from sidestep.sensors.range import RangeFinder
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.world.geometry import Circle, clearance, rectangle
+from sidestep.world.obstacles import Obstacle, World
 
 SCENARIOS = ["seed_bug", "seed_multi", "u_trap", "corridor", "crossing"]
 

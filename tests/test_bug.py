@@ -15,9 +15,10 @@ import shapely
 import sidestep
 from sidestep.controllers import make
 from sidestep.controllers.bug import mline_offset
-from sidestep.errors import ParameterError
-from sidestep.metrics import path_length_ratio, shortest_path_length
-from sidestep.sensors import RangeFinder
+from sidestep.core.errors import ParameterError
+from sidestep.sensors.range import RangeFinder
+from sidestep.sim.episode import path_length_ratio
+from sidestep.sim.metrics import shortest_path_length
 
 BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
 SIM = {"record_info": True, "record_scans": False}

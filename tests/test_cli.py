@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from sidestep.cli import main, run_overrides
-from sidestep.errors import ParameterError
+from sidestep.cli.app import main, run_overrides
+from sidestep.core.errors import ParameterError
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -140,7 +140,7 @@ def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
 
 # the interpreter of the CLI with CasADi hidden: a None entry in sys.modules makes
 # `import casadi` raise ImportError, as it does where CasADi is not installed
-WITHOUT_CASADI = ("import sys; sys.modules['casadi'] = None; from sidestep.cli import main; "
+WITHOUT_CASADI = ("import sys; sys.modules['casadi'] = None; from sidestep.cli.app import main; "
                   "raise SystemExit(main(sys.argv[1:]))")
 
 
@@ -159,7 +159,7 @@ def test_mpc_without_casadi_says_what_to_install(name):
 
 def test_building_mpc_without_casadi_is_a_dependency_error(monkeypatch):
     from sidestep.controllers import make
-    from sidestep.errors import DependencyError, SidestepError
+    from sidestep.core.errors import DependencyError, SidestepError
 
     monkeypatch.setitem(sys.modules, "casadi", None)
     with pytest.raises(DependencyError, match=r'pip install "sidestep\[mpc\]"') as e:

@@ -8,14 +8,20 @@ import numpy as np
 import pytest
 
 import sidestep
-import sidestep.sim
+import sidestep.sim.loop
 from sidestep import ContractViolation
-from sidestep.controllers import (Controller, Observation, controller_class, describe, names,
-                                  register)
-from sidestep.controllers.check import GOAL, _episode
-from sidestep.errors import ParameterError
-from sidestep.params import Spec, param, params_model
-from sidestep.sim import SimConfig
+from sidestep.controllers import (
+    Controller,
+    Observation,
+    controller_class,
+    describe,
+    names,
+    register,
+)
+from sidestep.core.errors import ParameterError
+from sidestep.core.params import Spec, param, params_model
+from sidestep.sim.check import GOAL, _episode
+from sidestep.sim.loop import SimConfig
 
 
 @pytest.mark.parametrize("name", names())
@@ -52,7 +58,7 @@ def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(na
     a new instance of a dataclass defined in the controller's family package."""
     ctrl = sidestep.make(name, **params)
     _READ.clear()
-    monkeypatch.setattr(sidestep.sim, "Observation", _Watched)
+    monkeypatch.setattr(sidestep.sim.loop, "Observation", _Watched)
     ep, calls = _episode(ctrl, "unicycle", 1, GOAL, 20)
     assert ep.status != "error", ep.reason
     assert _READ == ctrl.needs
@@ -177,9 +183,9 @@ def test_a_name_is_registered_once():
 
 
 def test_a_run_that_lacks_a_reading_is_refused_before_it_starts(capsys):
-    from sidestep.cli import main
-    from sidestep.sim import Agent, Simulator
-    from sidestep.world import World
+    from sidestep.cli.app import main
+    from sidestep.sim.loop import Agent, Simulator
+    from sidestep.world.obstacles import World
 
     assert main(["run", "seed_bug", "-c", "bubble_band", "--set", "use_map=true"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -19,10 +19,10 @@ from sidestep.controllers.window.arcs import (
 )
 from sidestep.controllers.window.critics import WindowContext
 from sidestep.controllers.window.cvm import tangent_curvatures
-from sidestep.dynamics import unicycle_step
-from sidestep.errors import ParameterError
-from sidestep.kernels import numba_available
+from sidestep.core.errors import ParameterError
+from sidestep.core.kernels import numba_available
 from sidestep.perception import scan_circles
+from sidestep.robot.dynamics import unicycle_step
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
 BACKENDS = ["numpy", pytest.param("numba", marks=needs_numba)]
@@ -192,8 +192,8 @@ def test_the_tracker_sees_the_crossing_discs_move_and_the_static_world_stand_sti
 
 def test_the_moving_discs_velocity_is_estimated():
     from sidestep.perception import ObstacleTracker
-    from sidestep.sensors import RangeFinder
-    from sidestep.world import Motion, Obstacle, World
+    from sidestep.sensors.range import RangeFinder
+    from sidestep.world.obstacles import Motion, Obstacle, World
 
     disc = Obstacle(sidestep.Circle((1.5, -1.0), 0.3), 0.05, Motion(waypoints=np.array([[0.0, 2.0]]), speed=0.4))
     world = World((disc,))

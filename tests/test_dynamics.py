@@ -3,7 +3,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sidestep.dynamics import Bicycle, DifferentialDrive, SingleIntegrator, Unicycle, unicycle_step
+from sidestep.robot.dynamics import (
+    Bicycle,
+    DifferentialDrive,
+    SingleIntegrator,
+    Unicycle,
+    unicycle_step,
+)
 
 
 def test_unicycle_matches_closed_form_arc():

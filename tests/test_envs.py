@@ -18,7 +18,8 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from gymnasium.vector import AutoresetMode, SyncVectorEnv  # noqa: E402
 
 import sidestep.envs  # noqa: E402
-from sidestep.cli import main  # noqa: E402
+from sidestep.cli.app import main  # noqa: E402
+from sidestep.core.errors import ParameterError  # noqa: E402
 from sidestep.data import barn_train  # noqa: E402
 from sidestep.envs import (  # noqa: E402
     ControllerPolicy,
@@ -26,7 +27,6 @@ from sidestep.envs import (  # noqa: E402
     NavigateVectorEnv,
     RewardWeights,
 )
-from sidestep.errors import ParameterError  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BARN = barn_train()
@@ -61,7 +61,7 @@ def test_registered_id_makes_the_environment():
 
 
 def test_core_import_does_not_import_gymnasium():
-    code = "import sidestep, sidestep.cli, sys; print('gymnasium' in sys.modules)"
+    code = "import sidestep, sidestep.cli.app, sys; print('gymnasium' in sys.modules)"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        env={"PYTHONPATH": str(ROOT / "src")})
     assert r.stdout.strip() == "False", r.stderr

@@ -6,12 +6,10 @@ import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from sidestep.geometry import (
+from sidestep.world.geometry import (
     Circle,
     Geometry,
     Polygon,
-    cast_rays,
-    cast_scan,
     clearance,
     closest_points,
     point_segment_distance,
@@ -20,6 +18,7 @@ from sidestep.geometry import (
     segment_segment_distance,
     wrap_angle,
 )
+from sidestep.world.raycast import cast_rays, cast_scan
 
 
 def test_wrap_angle_range():

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sidestep.errors import ParameterError
-from sidestep.geometry import Circle, Geometry, Polygon, clearance, rectangle
-from sidestep.kernels import compiled, numba_available
+from sidestep.core.errors import ParameterError
+from sidestep.core.kernels import compiled, numba_available
+from sidestep.world.geometry import Circle, Geometry, Polygon, clearance, rectangle
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
 
@@ -39,4 +39,4 @@ def test_compiled_clearance_of_discs_only_and_of_an_empty_world():
 
 def test_unknown_kernel_backend_is_named():
     with pytest.raises(ParameterError, match="unknown kernel backend 'gpu'"):
-        compiled("clearance_jit", "gpu")
+        compiled("sidestep.world._clearance_jit", "gpu")

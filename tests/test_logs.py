@@ -16,11 +16,16 @@ pytest.importorskip("foxglove")
 pytest.importorskip("mcap")
 
 import sidestep
-from sidestep.cli import main
-from sidestep.logs import (LaserScanRangeFinder, interpolate_odometry, read_bag,
-                           record_episodes, replay)
-from sidestep.params import as_dict
-from sidestep.sensors import RangeFinder
+from sidestep.cli.app import main
+from sidestep.core.params import as_dict
+from sidestep.logs import (
+    LaserScanRangeFinder,
+    interpolate_odometry,
+    read_bag,
+    record_episodes,
+    replay,
+)
+from sidestep.sensors.range import RangeFinder
 
 
 def _run(controller: str, params: dict, laserscan: bool = True):
@@ -330,7 +335,7 @@ def test_interpolated_heading_turns_the_short_way_and_samples_are_exact():
 
 
 def test_importing_sidestep_imports_no_log_library():
-    code = ("import sys, sidestep, sidestep.logs, sidestep.cli; sidestep.cli.build_parser(); "
+    code = ("import sys, sidestep, sidestep.logs, sidestep.cli.app; sidestep.cli.app.build_parser(); "
             "print([m for m in ('rosbags', 'foxglove', 'mcap') if m in sys.modules])")
     env = {**os.environ, "PYTHONPATH": str(Path(sidestep.__file__).parents[1])}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)

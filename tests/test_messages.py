@@ -5,11 +5,18 @@ from types import SimpleNamespace as NS
 import numpy as np
 import pytest
 
-from sidestep.messages import (MessageError, goal_from_pose, laserscan_fields, pose_from_odometry,
-                               quaternion_from_yaw, scan_from_laserscan, yaw_from_quaternion)
-from sidestep.sensors import RangeFinder
-from sidestep.geometry import Circle
-from sidestep.world import Obstacle, World
+from sidestep.ros2.messages import (
+    MessageError,
+    goal_from_pose,
+    laserscan_fields,
+    pose_from_odometry,
+    quaternion_from_yaw,
+    scan_from_laserscan,
+    yaw_from_quaternion,
+)
+from sidestep.sensors.range import RangeFinder
+from sidestep.world.geometry import Circle
+from sidestep.world.obstacles import Obstacle, World
 
 
 def _laserscan(ranges, angle_min=-1.0, inc=0.5, rmin=0.1, rmax=10.0):

@@ -16,10 +16,10 @@ pytest.importorskip("casadi")
 import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.dynamics import RobotModel, SingleIntegrator, Unicycle  # noqa: E402
-from sidestep.errors import ParameterError  # noqa: E402
-from sidestep.geometry import clearance  # noqa: E402
-from sidestep.sensors import Proximity, ProximitySensor  # noqa: E402
+from sidestep.core.errors import ParameterError  # noqa: E402
+from sidestep.robot.dynamics import RobotModel, SingleIntegrator, Unicycle  # noqa: E402
+from sidestep.sensors.range import Proximity, ProximitySensor  # noqa: E402
+from sidestep.world.geometry import clearance  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,8 +14,8 @@ ca = pytest.importorskip("casadi")
 import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.dynamics import RobotModel, Unicycle  # noqa: E402
-from sidestep.sensors import Proximity  # noqa: E402
+from sidestep.robot.dynamics import RobotModel, Unicycle  # noqa: E402
+from sidestep.sensors.range import Proximity  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -228,7 +228,8 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     solver warns and stays interpreted."""
     import shutil
 
-    from sidestep.controllers.mpc import ddp as _mpc_ddp, problem as _mpc_ocp
+    from sidestep.controllers.mpc import ddp as _mpc_ddp
+    from sidestep.controllers.mpc import problem as _mpc_ocp
 
     monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
     shape = _mpc_ocp.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)

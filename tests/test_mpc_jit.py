@@ -13,11 +13,12 @@ import pytest
 
 ca = pytest.importorskip("casadi")
 
+from test_mpc_ddp import _recorded_solves  # noqa: E402 - the same recording of each solve's inputs
+
 import sidestep  # noqa: E402
 from sidestep.controllers import make  # noqa: E402
 from sidestep.controllers.base import Observation  # noqa: E402
 from sidestep.controllers.mpc import codegen, ddp, problem  # noqa: E402
-from test_mpc_ddp import _recorded_solves  # noqa: E402 - the same recording of each solve's inputs
 
 SHAPE = problem.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)
 HAS_CC = bool(shutil.which("cc") or shutil.which("gcc"))

@@ -8,7 +8,7 @@ import pytest
 
 from sidestep.controllers.mpc.obstacles import PointMemory
 from sidestep.controllers.mpc.plans import enters_within
-from sidestep.kernels import numba_available
+from sidestep.core.kernels import numba_available
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
 

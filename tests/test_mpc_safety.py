@@ -14,8 +14,8 @@ import sidestep
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.sensors import RangeFinder
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder
 
 ROOT = Path(__file__).resolve().parents[1]
 DEEP = ROOT / "tests" / "data" / "u_trap_deep.yaml"

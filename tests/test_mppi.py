@@ -9,9 +9,9 @@ import pytest
 import sidestep
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.errors import ParameterError
-from sidestep.sensors import RangeFinder
+from sidestep.core.errors import ParameterError
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder
 
 FAST = {"samples": 400, "time_steps": 40}
 

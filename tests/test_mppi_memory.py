@@ -12,7 +12,7 @@ import pytest
 
 from sidestep.controllers.mpc.mppi_moving import free_cells
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.sensors import Scan
+from sidestep.sensors.range import Scan
 
 
 def _brute(scan: Scan, pose, origin, res, occupied, protect):

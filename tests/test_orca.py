@@ -12,7 +12,7 @@ from _numerics import assert_ulp_close
 
 import sidestep
 from sidestep.controllers.reciprocal import orca_lines, orca_program, solve
-from sidestep.kernels import numba_available
+from sidestep.core.kernels import numba_available
 
 
 def _configurations(n: int, seed: int = 1):
@@ -145,5 +145,5 @@ def test_orca_is_registered_with_its_parameters() -> None:
     assert "orca" in names()
     fields = {f.name for f in describe("orca")}
     assert {"time_horizon", "responsibility", "max_neighbours", "keep_right"} <= fields
-    with pytest.raises(sidestep.errors.ParameterError, match="time_horizont"):
+    with pytest.raises(sidestep.core.errors.ParameterError, match="time_horizont"):
         sidestep.make("orca", time_horizont=2.0)

@@ -10,9 +10,9 @@ import sidestep
 from sidestep.controllers import names
 from sidestep.controllers.arrival import arrival_speed, arrive
 from sidestep.controllers.base import Observation
-from sidestep.outcomes import stuck_reason
-from sidestep.sim import Agent, SimConfig, Simulator
-from sidestep.world import World
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.sim.outcomes import stuck_reason
+from sidestep.world.obstacles import World
 
 OPEN_GOAL = np.array([3.0, 1.0])
 

@@ -8,16 +8,22 @@ import jsonschema
 import pytest
 
 import sidestep
-from sidestep.cli import main
+from sidestep.cli.app import main
 from sidestep.controllers import controller_class, names
-from sidestep.controllers.mpc import MPCParams
 from sidestep.controllers.field import PotentialFieldParams
-from sidestep.dynamics import Bicycle, Unicycle
-from sidestep.errors import ParameterError, ScenarioError
-from sidestep.params import (Invalid, json_schema, load_yaml, override, parse_overrides,
-                             read_overrides)
+from sidestep.controllers.mpc import MPCParams
+from sidestep.core.errors import ParameterError, ScenarioError
+from sidestep.core.params import (
+    Invalid,
+    json_schema,
+    load_yaml,
+    override,
+    parse_overrides,
+    read_overrides,
+)
+from sidestep.robot.dynamics import Bicycle, Unicycle
 from sidestep.scenarios import ScenarioFile, builtin_names, parse
-from sidestep.sim import SimConfig
+from sidestep.sim.loop import SimConfig
 
 
 def test_params_validate_on_construction_in_python():

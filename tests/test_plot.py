@@ -28,7 +28,7 @@ def test_animation_writes_the_format_named_or_refuses(tmp_path, monkeypatch):
     import pytest
     from matplotlib import animation
 
-    from sidestep.errors import SidestepError
+    from sidestep.core.errors import SidestepError
 
     sim = sidestep.load("seed_bug").simulator(sim={"t_max": 0.5})
     ep, = sim.run()

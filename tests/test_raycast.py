@@ -13,9 +13,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sidestep.errors import ParameterError
-from sidestep.geometry import Circle, Geometry, Polygon, cast_rays, cast_scan, rectangle
-from sidestep.kernels import numba_available
+from sidestep.core.errors import ParameterError
+from sidestep.core.kernels import numba_available
+from sidestep.world.geometry import Circle, Geometry, Polygon, rectangle
+from sidestep.world.raycast import cast_rays, cast_scan
 
 BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(
     not numba_available(), reason="numba is not installed (the fast extra)"))]
@@ -150,7 +151,7 @@ def _python(code: str, **env: str) -> str:
                           check=True).stdout.strip()
 
 
-CAST = ("import sys, numpy as np\nfrom sidestep.geometry import Circle, Geometry, cast_scan\n"
+CAST = ("import sys, numpy as np\nfrom sidestep.world.geometry import Circle, Geometry\nfrom sidestep.world.raycast import cast_scan\n"
         "g = Geometry.build([Circle((1.0, 0.0), 0.2)])\n"
         "r = cast_scan([[0, 0]], [0.0], np.linspace(-1, 1, 9), 5.0, g)\n")
 

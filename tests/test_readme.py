@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 import sidestep
-from sidestep.cli import main
-from sidestep.geometry import Circle, Polygon
+from sidestep.cli.app import main
+from sidestep.world.geometry import Circle, Polygon
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 import yaml
 
-from sidestep import messages as m
-from sidestep.cli import main
+from sidestep.cli.app import main
 from sidestep.data import barn_train  # noqa: E402
 from sidestep.planning import OccupancyGrid
+from sidestep.ros2 import messages as m
 from sidestep.ros2.env import rclpy_location
 
 ROOT = Path(__file__).resolve().parents[1]

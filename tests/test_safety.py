@@ -13,18 +13,18 @@ import numpy as np
 import pytest
 
 import sidestep
-from sidestep.cli import main
+from sidestep.cli.app import main
 from sidestep.controllers.safety import (
     CollisionMonitor,
     SafetyParams,
     free_arc_length,
     scan_outline,
 )
+from sidestep.core.errors import ParameterError
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.errors import ParameterError
+from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.scenarios import builtin_names, parse
-from sidestep.sensors import RangeFinder, Scan
+from sidestep.sensors.range import RangeFinder, Scan
 
 ROOT = Path(__file__).resolve().parents[1]
 BARN = barn_train()

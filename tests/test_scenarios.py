@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sidestep.errors import ScenarioError
+from sidestep.core.errors import ScenarioError
 from sidestep.scenarios import builtin, load, parse
 
 

@@ -3,9 +3,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sidestep.geometry import Circle, Geometry, rectangle
-from sidestep.sensors import ProximitySensor, RangeFinder
-from sidestep.world import Obstacle, World
+from sidestep.sensors.range import ProximitySensor, RangeFinder
+from sidestep.world.geometry import Circle, Geometry, rectangle
+from sidestep.world.obstacles import Obstacle, World
 
 
 def room(half: float = 2.0) -> World:

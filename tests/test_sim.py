@@ -5,11 +5,11 @@ import pytest
 
 import sidestep
 from sidestep.controllers.base import Controller, Observation
-from sidestep.dynamics import SingleIntegrator, Unicycle, unicycle_step
-from sidestep.geometry import Circle, clearance, point_segment_distance, rectangle
-from sidestep.sensors import RangeFinder
-from sidestep.sim import Agent, SimConfig, Simulator
-from sidestep.world import Motion, Obstacle, World
+from sidestep.robot.dynamics import SingleIntegrator, Unicycle, unicycle_step
+from sidestep.sensors.range import RangeFinder
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.world.geometry import Circle, clearance, point_segment_distance, rectangle
+from sidestep.world.obstacles import Motion, Obstacle, World
 
 
 class Failing(Controller):

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 import sidestep
-from sidestep import kernels
 from sidestep.controllers.arrival import arrive, arrive_batch
 from sidestep.controllers.base import ObservationBatch
 from sidestep.controllers.field.potential_field import PotentialField
-from sidestep.dynamics import RobotModel, Unicycle
-from sidestep.geometry import Circle, rectangle
-from sidestep.sensors import RangeFinder, ScanBatch
-from sidestep.sim import Agent, SimConfig, Simulator
-from sidestep.world import World
+from sidestep.core import kernels
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder, ScanBatch
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.world.geometry import Circle, rectangle
+from sidestep.world.obstacles import World
 
 
 def _world() -> World:
@@ -283,7 +283,7 @@ def test_compiled_field_is_the_numpy_field():
 
 @pytest.mark.parametrize("backend", ["numpy", "auto"])
 def test_disc_clearance_leaves_its_own_disc_out(backend):
-    from sidestep.geometry import disc_clearance
+    from sidestep.world.geometry import disc_clearance
 
     rng = np.random.default_rng(7)
     c = rng.uniform(-2, 2, (9, 2))
@@ -301,8 +301,8 @@ def test_disc_clearance_leaves_its_own_disc_out(backend):
 
 def test_clearance_skipping_far_polygons_changes_nothing():
     pytest.importorskip("numba")
-    from sidestep import clearance_jit
-    from sidestep.geometry import clearance
+    from sidestep.world import _clearance_jit as clearance_jit
+    from sidestep.world.geometry import clearance
 
     rng = np.random.default_rng(8)
     shapes = [rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 1.5, 2), float(rng.uniform(0, 3)))
@@ -320,7 +320,7 @@ def test_clearance_skipping_far_polygons_changes_nothing():
 
 @pytest.mark.parametrize("backend", ["numpy", "auto"])
 def test_unicycle_steps_are_unicycle_step_row_by_row(backend):
-    from sidestep.dynamics import unicycle_steps
+    from sidestep.robot.dynamics import unicycle_steps
 
     rng = np.random.default_rng(9)
     n = 300
@@ -356,7 +356,7 @@ class _Rounding(RangeFinder):
     """A range finder that shapes its scans (ranges to the centimetre)."""
 
     def measure_batch(self, geom, poses, rng=None, agent_ids=None):
-        from sidestep.sensors import Scan
+        from sidestep.sensors.range import Scan
 
         return [Scan(s.angles, np.round(s.ranges, 2), s.max_range, s.hit)
                 for s in super().measure_batch(geom, poses, rng, agent_ids)]

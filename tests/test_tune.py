@@ -16,11 +16,11 @@ import pytest
 optuna = pytest.importorskip("optuna")
 
 from sidestep.bench import plan
-from sidestep.cli import main
+from sidestep.cli.app import main
 from sidestep.controllers import controller_class, describe, names
+from sidestep.core.errors import ParameterError
+from sidestep.core.params import read_overrides
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.errors import ParameterError
-from sidestep.params import read_overrides
 from sidestep.tune import default_space, split, world_key
 from sidestep.tune.space import _check_value
 from sidestep.tune.study import JOURNAL, with_params

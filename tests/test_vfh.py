@@ -19,12 +19,12 @@ from sidestep.controllers.vfh.histogram import (
     vfh_steering,
 )
 from sidestep.controllers.vfh.vfh_seed import free_distance
-from sidestep.dynamics import Bicycle, RobotModel, Unicycle
-from sidestep.errors import ParameterError
-from sidestep.geometry import rectangle, wrap_angle
-from sidestep.sensors import RangeFinder
-from sidestep.sim import Agent, SimConfig, Simulator
-from sidestep.world import Obstacle, World
+from sidestep.core.errors import ParameterError
+from sidestep.robot.dynamics import Bicycle, RobotModel, Unicycle
+from sidestep.sensors.range import RangeFinder
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.world.geometry import rectangle, wrap_angle
+from sidestep.world.obstacles import Obstacle, World
 
 FAMILY = ["vfh", "vfh_plus", "vfh_star", "vfh_seed"]
 

@@ -3,11 +3,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sidestep.barn import load_barn, score
+from sidestep.core.errors import SidestepError
 from sidestep.data import barn_train  # noqa: E402
-from sidestep.errors import SidestepError
-from sidestep.geometry import Circle, clearance
-from sidestep.world import Motion, Obstacle, World
+from sidestep.world.barn import load_barn, score
+from sidestep.world.geometry import Circle, clearance
+from sidestep.world.obstacles import Motion, Obstacle, World
 
 BARN = barn_train()
 

@@ -11,7 +11,7 @@ recorded run by run, summarised as a paper's results section would show them.
 Records (``OUT/runs.jsonl``, one JSON line per episode): ``id`` (a hash of everything that
 defines the run), ``suite``, ``scenario``, ``controller``, ``params`` (every parameter, defaults
 included), ``seed``, ``status``, ``reason``, the episode metrics of
-:func:`sidestep.metrics.episode_metrics`, on BARN ``world_id``, ``optimal_time``, ``score_k2``
+:func:`sidestep.sim.episode.episode_metrics`, on BARN ``world_id``, ``optimal_time``, ``score_k2``
 and ``score_k4``, the ``path`` (at most 200 points, mm precision) for the trajectory figures, and ``wall_s`` and
 ``cpu_s``, the run's wall-clock time and its process's CPU time (s).
 The same command gives the same records, controller timings aside
@@ -135,7 +135,7 @@ def trajectory_rows(records: Sequence[dict[str, Any]], p: Plan, names: Sequence[
                     ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The records and worlds of a trajectory grid: per scenario, the world of its lowest seed
     and the runs made in it."""
-    from ..errors import SidestepError
+    from ..core.errors import SidestepError
     from .execute import world_of
 
     first: dict[str, Task] = {}
@@ -165,15 +165,8 @@ def write_plots(records: Sequence[dict[str, Any]], p: Plan, out: Path, controlle
     return [str(x) for x in paths]
 
 
-def add_cli(sub: Any) -> None:
-    """Register ``sidestep bench`` on the ``sidestep`` command line."""
-    from .cli import add_parser
-
-    add_parser(sub)
-
-
 __all__ = [
-    "SUITES", "TIMING_KEYS", "BarnRobot", "Plan", "Settings", "Store", "Task", "add_cli",
+    "SUITES", "TIMING_KEYS", "BarnRobot", "Plan", "Settings", "Store", "Task",
     "choose_worlds", "execute", "parse_controllers", "parse_settings", "parse_worlds", "plan",
     "trajectory_rows",
     "read_records", "report", "run", "summarize", "tables",

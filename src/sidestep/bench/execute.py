@@ -14,12 +14,19 @@ from typing import Any
 
 import numpy as np
 
-from ..params import as_dict
-from .suites import MAX_PATH_POINTS, Task, _barn, _scenario, barn_scenario, forest_scenario
+from ..core.params import as_dict
+from .suites import (
+    MAX_PATH_POINTS,
+    Task,
+    _barn,
+    _scenario,
+    barn_scenario,
+    forest_scenario,
+)
 
 
 def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
-    """The :class:`~sidestep.sim.Simulator` of ``task`` and what its records add (BARN: the
+    """The :class:`~sidestep.sim.loop.Simulator` of ``task`` and what its records add (BARN: the
     world id and its optimal time OT)."""
     extra: dict[str, Any] = {}
     if task.suite == "barn":
@@ -41,7 +48,7 @@ def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
 
 
 def world_of(task: Task) -> Any:
-    """The :class:`~sidestep.world.World` that ``task`` runs in (for figures)."""
+    """The :class:`~sidestep.world.obstacles.World` that ``task`` runs in (for figures)."""
     if task.suite == "barn":
         return _barn(task.source).world(task.index)
     sc = forest_scenario(float(task.source)) if task.suite == "forest" else _scenario(task.source)
@@ -83,7 +90,7 @@ def _base(task: Task) -> dict[str, Any]:
 def execute(task: Task) -> list[dict[str, Any]]:
     """Run ``task``; one record per agent. Never raises: a failure is an ``error`` record
     with its reason."""
-    from ..barn import score
+    from ..world.barn import score
 
     try:
         t0, c0 = time.perf_counter(), time.process_time()

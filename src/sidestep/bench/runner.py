@@ -98,13 +98,13 @@ def run_dask(tasks: Sequence[Task], on_result: OnResult, address: str) -> None:
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
-        from ..errors import SidestepError
+        from ..core.errors import SidestepError
 
         raise SidestepError("--cluster needs dask.distributed: pip install 'sidestep[bench]'") from None
     try:
         client = Client(address, timeout=30, set_as_default=False)
     except (OSError, TimeoutError) as e:
-        from ..errors import SidestepError
+        from ..core.errors import SidestepError
 
         raise SidestepError(f"--cluster {address}: cannot connect ({e})") from None
     try:

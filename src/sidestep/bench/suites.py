@@ -24,9 +24,8 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from ..controllers.base import controller_class, validate_params
-from ..data import barn_train
-from ..errors import ParameterError, SidestepError
-from ..params import (
+from ..core.errors import ParameterError, SidestepError
+from ..core.params import (
     Invalid,
     Spec,
     as_dict,
@@ -36,7 +35,8 @@ from ..params import (
     params_model,
     validate,
 )
-from ..sim import SimConfig
+from ..data import barn_train
+from ..sim.loop import SimConfig
 
 SUITES = ("builtin", "forest", "barn")
 BARN_ENV = "SIDESTEP_BARN"
@@ -139,7 +139,7 @@ def parse_controllers(text: str) -> list[str]:
 def parse_settings(items: Sequence[str], controllers: Sequence[str],
                    params_file: str | None = None, monitor: bool = False) -> Settings:
     """``--params FILE`` and ``--set`` items in the one override grammar
-    (:func:`sidestep.params.parse_overrides`): ``CONTROLLER.key=value`` (one of
+    (:func:`sidestep.core.params.parse_overrides`): ``CONTROLLER.key=value`` (one of
     ``controllers``; a bare ``key=value`` when only one is benchmarked), ``sim.key=value`` or
     ``robot.key=value`` (the BARN robot), each validated now so that a typo fails before any
     run starts. ``monitor`` (``--safety``) or any ``safety.key=value`` puts a collision monitor
@@ -335,7 +335,7 @@ def plan(
 # ------------------------------------------------------------------------------- execution
 @lru_cache(maxsize=4)
 def _barn(path: str) -> Any:
-    from ..barn import load_barn
+    from ..world.barn import load_barn
 
     return load_barn(path)
 

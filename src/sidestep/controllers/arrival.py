@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import kernels
-from ..dynamics import SingleIntegrator, Unicycle
-from ..geometry import wrap_angle
+from ..core import kernels
+from ..robot.dynamics import SingleIntegrator, Unicycle
+from ..world.geometry import wrap_angle
 
 ARRIVAL_DECEL = 1.0  # m/s²: the braking deceleration assumed at most
 ARRIVAL_GAIN = 2.0  # 1/s: v ≤ k·(d − d₀) in the last stretch
@@ -85,11 +85,11 @@ def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
     turn on the spot (v = 0, ω = sign(α)·ω_max) for |α| > π/2, else the arc through the goal
     v = v_arrive, ω = 2·v·sin α / d; then saturated. ``checked``: a row that is not finite
     or lies outside the bounds (by more than 1e-9) passes as it is, as :meth:`Controller.compute`
-    passes such a command. ``backend``: the compiled kernel (:mod:`sidestep.arrival_jit`) or
-    ``"numpy"``; None: as :mod:`sidestep.kernels` chooses."""
+    passes such a command. ``backend``: the compiled kernel (:mod:`sidestep.controllers._arrival_jit`) or
+    ``"numpy"``; None: as :mod:`sidestep.core.kernels` chooses."""
     if type(dynamics) is not Unicycle:
         raise TypeError(f"arrive_batch drives unicycles, not {type(dynamics).__name__}")
-    jit = kernels.compiled("arrival_jit", backend)
+    jit = kernels.compiled("sidestep.controllers._arrival_jit", backend)
     if jit is not None:
         a = min(float(dynamics.max_accel), ARRIVAL_DECEL) if np.isfinite(dynamics.max_accel) \
             else ARRIVAL_DECEL

@@ -11,16 +11,28 @@ the registry with validated parameters: an unknown parameter is an error that na
 from __future__ import annotations
 
 import functools
+import importlib
+import pkgutil
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any, Callable, ClassVar, Mapping, Sequence
 
 import numpy as np
 
-from ..params import FieldDoc, Invalid, Spec, as_dict, fields_of, override, params_model, validate
-from ..dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
-from ..errors import ParameterError
-from ..geometry import wrap_angle
-from ..sensors import Proximity, Scan, ScanBatch
+from ..core.errors import ParameterError
+from ..core.params import (
+    FieldDoc,
+    Invalid,
+    Spec,
+    as_dict,
+    fields_of,
+    override,
+    params_model,
+    validate,
+)
+from ..robot.dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
+from ..sensors.range import Proximity, Scan, ScanBatch
+from ..world.geometry import wrap_angle
 from .arrival import arrive, arrive_batch
 
 
@@ -50,7 +62,7 @@ class Observation:
 class ObservationBatch:
     """The observations of N robots at one time ``t`` (s), side by side, for
     :meth:`Controller.compute_batch`: ``pose`` (N, 3), ``velocity`` (N, 2), ``goal`` (N, 2),
-    ``goal_tolerance`` (N,), and ``scan`` (a :class:`~sidestep.sensors.ScanBatch` of the same
+    ``goal_tolerance`` (N,), and ``scan`` (a :class:`~sidestep.sensors.range.ScanBatch` of the same
     range finder, or None). Row i is the :class:`Observation` ``observation(i)``."""
 
     t: float
@@ -105,7 +117,7 @@ def model_name(dynamics: Any) -> str:
 
 class Controller:
     """Base class. Subclasses set ``name``, ``Params`` (a parameter model, see
-    :mod:`sidestep.params`), ``supports`` (the dynamics models it drives, by scenario name),
+    :mod:`sidestep.core.params`), ``supports`` (the dynamics models it drives, by scenario name),
     implement :meth:`compute` and, when they read more than the pose, velocity and goal, the
     :attr:`needs` property. :meth:`reset` is called with the goal and the robot before each run
     and creates all of the controller's run state; ``__init__`` builds only what depends on the
@@ -323,9 +335,33 @@ def register(cls: type[Controller]) -> type[Controller]:
     return cls
 
 
-def controller_class(name: str) -> type[Controller]:
-    from . import _load_all
+_loaded = False
 
+
+def _load_all() -> None:
+    """Import every public module of this package and its family subpackages (each registers
+    its classes); modules whose name starts with ``_`` are private helpers and are skipped.
+
+    Done on first use of the registry so that ``import sidestep`` stays light; heavy
+    back-ends (CasADi) are imported inside the controllers that use them.
+    """
+    global _loaded
+    if _loaded:
+        return
+    for m in pkgutil.walk_packages([str(Path(__file__).parent)], f"{__package__}."):
+        if not m.name.rsplit(".", 1)[-1].startswith("_") and m.name not in (
+                f"{__package__}.base", f"{__package__}.build"):
+            importlib.import_module(m.name)
+    _loaded = True
+
+
+def names() -> list[str]:
+    """Every registered controller name, sorted."""
+    _load_all()
+    return sorted(REGISTRY)
+
+
+def controller_class(name: str) -> type[Controller]:
     _load_all()
     if name not in REGISTRY:
         known = ", ".join(sorted(REGISTRY))
@@ -353,22 +389,6 @@ def override_params(cls: type[Controller], params: Any, changes: Mapping[str, An
         raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
 
 
-def make(name: str, params: Any = None, *, monitor: Any = None, **overrides: Any) -> Controller:
-    """Build the registered controller ``name``: ``params`` is its validated ``Params`` or a
-    mapping of them; ``overrides`` are applied on top and validated again. ``monitor`` (True,
-    a mapping of :class:`~sidestep.controllers.safety.SafetyParams` or those) wraps it in a
-    :class:`~sidestep.controllers.safety.CollisionMonitor`; None (the default) leaves it bare.
-    (Not ``safety``: VFH's and others' ``safety`` is a parameter of their own.)"""
-    cls = controller_class(name)
-    p = validate_params(cls, params if params is not None else {})
-    ctrl = cls(override_params(cls, p, overrides) if overrides else p)
-    if monitor is None or monitor is False:
-        return ctrl
-    from .safety import monitored
-
-    return monitored(ctrl, monitor)
-
-
 def describe(name: str) -> list[FieldDoc]:
     """Every parameter of controller ``name``: name, type, default, doc (unit included), bounds."""
     return fields_of(controller_class(name).Params)
@@ -384,8 +404,8 @@ __all__ = [
     "model_name",
     "REGISTRY",
     "register",
-    "make",
     "describe",
+    "names",
     "controller_class",
     "validate_params",
     "override_params",

@@ -1,6 +1,6 @@
 """One simulator step of many single-robot lanes at once (the vector environment's step).
 
-Each lane keeps its own :class:`~sidestep.sim.Simulator` — world, clock, generator, continuous
+Each lane keeps its own :class:`~sidestep.sim.loop.Simulator` — world, clock, generator, continuous
 collision check, the per-step records its episode and metrics are built from — and this module
 advances all of them by one ``dt`` the way :meth:`Simulator.step` does, in the same order, with
 what costs most batched over the lanes:
@@ -26,8 +26,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..geometry import Geometry, clearance
-from ..sim import Simulator
+from ..sim.loop import Simulator
+from ..world.geometry import Geometry, clearance
 from .core import Lane
 
 

@@ -3,7 +3,7 @@ policy drives, one episode of the simulator driven by actions (a :class:`Lane`),
 observation and reward, vectorised over robots.
 
 The simulator does the work — dynamics, the continuous collision check, the goal, stuck and
-timeout checks, the run's random generator — through a :class:`~sidestep.sim.Simulator` whose
+timeout checks, the run's random generator — through a :class:`~sidestep.sim.loop.Simulator` whose
 agents are driven by :class:`ActionController`\\ s: a controller that returns the command the
 policy chose. That controller reads nothing, so the simulator casts no scan of its own; the
 lane casts the scan the policy sees once per step, from the pose the step ended at, with the
@@ -41,14 +41,14 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..controllers.base import Controller
-from ..dynamics import MODELS, Dynamics
-from ..errors import ParameterError
-from ..geometry import Geometry
-from ..params import Invalid, Spec, override, param, params_model, validate
+from ..core.errors import ParameterError
+from ..core.params import Invalid, Spec, override, param, params_model, validate
+from ..robot.dynamics import MODELS, Dynamics
 from ..scenarios import Scenario, load
-from ..sensors import RangeFinder
-from ..sim import RUNNING, Agent, Simulator
-from ..world import World
+from ..sensors.range import RangeFinder
+from ..sim.loop import RUNNING, Agent, Simulator
+from ..world.geometry import Geometry
+from ..world.obstacles import World
 
 TERMINATED = ("reached", "collided", "unreachable", "error")
 TRUNCATED = ("stuck", "timeout")
@@ -200,7 +200,7 @@ def _fields(spec: Spec) -> dict[str, Any]:
 
 # ------------------------------------------------------------------------------- a lane
 class Lane:
-    """One episode of ``scenario`` from ``seed``: a :class:`~sidestep.sim.Simulator` whose
+    """One episode of ``scenario`` from ``seed``: a :class:`~sidestep.sim.loop.Simulator` whose
     agents (every agent of the scenario, each as ``robot``) are driven by actions.
 
     ``prior_map`` (``"world"``, ``"empty"`` or None) is the agents' map as in

@@ -26,10 +26,10 @@ from typing import Any, Mapping
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from ..dynamics import Dynamics
-from ..errors import ParameterError
+from ..core.errors import ParameterError
+from ..robot.dynamics import Dynamics
 from ..scenarios import Scenario
-from ..sensors import RangeFinder
+from ..sensors.range import RangeFinder
 from .core import (
     TERMINATED,
     TRUNCATED,

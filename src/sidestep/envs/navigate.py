@@ -9,7 +9,7 @@ The observation, action and reward are those of :mod:`sidestep.envs.core`. ``ter
 true when the robot reached its goal or collided, ``truncated`` when the simulator ended the
 run ``stuck`` (no progress for its stuck window) or at its time limit; ``info`` holds the
 ``status`` and ``reason`` of the simulator at every step, and the episode's ``metrics``
-(:meth:`~sidestep.sim.Episode.metrics`) at its last step. The same seed gives the same
+(:meth:`~sidestep.sim.loop.Episode.metrics`) at its last step. The same seed gives the same
 episode: ``reset(seed=s)`` draws the world (a forest's discs, a random BARN world) and seeds
 the simulator from ``s``; a reset without a seed draws its seed from the environment's
 generator.
@@ -28,11 +28,11 @@ import gymnasium as gym
 import numpy as np
 
 from ..controllers.base import Observation
-from ..dynamics import Dynamics
-from ..errors import ParameterError
-from ..params import Invalid, validate
+from ..core.errors import ParameterError
+from ..core.params import Invalid, validate
+from ..robot.dynamics import Dynamics
 from ..scenarios import Scenario
-from ..sensors import ProximitySensor, RangeFinder
+from ..sensors.range import ProximitySensor, RangeFinder
 from .core import (
     TERMINATED,
     TRUNCATED,
@@ -74,11 +74,11 @@ class NavigateEnv(gym.Env):
     ``barn``, ``forest``) switches the world for this and later resets.
 
     Robot: ``robot`` (a dynamics model, or a mapping of ``model``, its parameters and
-    ``radius``) and ``sensor`` (a :class:`~sidestep.sensors.RangeFinder` or a mapping of its
+    ``radius``) and ``sensor`` (a :class:`~sidestep.sensors.range.RangeFinder` or a mapping of its
     fields) over the first world's own robot; they stay when the world switches.
     ``reward`` (:class:`~sidestep.envs.RewardWeights` or a mapping), ``scale``
     (:class:`~sidestep.envs.ObservationScale` or a mapping), ``sim`` (overrides of the
-    scenario's :class:`~sidestep.sim.SimConfig`) and ``prior_map`` (``"world"``: the static
+    scenario's :class:`~sidestep.sim.loop.SimConfig`) and ``prior_map`` (``"world"``: the static
     world is known, for controllers that read a map) complete it.
     """
 

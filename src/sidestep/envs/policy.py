@@ -19,7 +19,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..controllers.base import make
+from ..controllers import make
 
 
 class ControllerPolicy:

@@ -7,7 +7,7 @@ made with the same options and seeded alike (``reset(seed=s)`` seeds lane i with
 besides the simulator's own checks: every robot's scan comes from **one** ray cast. The lanes'
 sensed worlds are laid side by side along x, lane i moved by its offset o_i, each in a band
 that holds its world's extent, its start and goal, and a pad of the sensor's range plus
-``SLACK`` m on either side; one :meth:`~sidestep.sensors.RangeFinder.measure_batch` casts
+``SLACK`` m on either side; one :meth:`~sidestep.sensors.range.RangeFinder.measure_batch` casts
 every robot's beams from its pose moved by o_i. A robot closer than the sensor's range to
 the edge of its band (it wandered over ``SLACK`` m off its world) is cast alone in its own
 world, so no beam ever sees another lane. A sensor with noise or dropout is cast lane by lane
@@ -32,8 +32,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..errors import ParameterError
-from ..geometry import Geometry
+from ..core.errors import ParameterError
+from ..world.geometry import Geometry
 from .batch import Layout, step_lanes
 from .core import TERMINATED, TRUNCATED, Lane, observe, options_scenario, reward
 from .navigate import NavigateEnv

@@ -2,7 +2,7 @@
 ``rosbags`` (pure Python: no ROS installed).
 
 :func:`read_bag` returns the scans, the odometry, the commands and the goal of one robot as
-arrays and :class:`~sidestep.sensors.Scan` objects, every message checked first: a missing
+arrays and :class:`~sidestep.sensors.range.Scan` objects, every message checked first: a missing
 topic, a message of the wrong type, stamps out of order or repeated, scans whose size changes,
 a truncated or corrupt file each raise :class:`BagError`, one line naming the bag, the topic
 and the message. Times are the messages' header stamps (the bag's receive time for a bare
@@ -18,10 +18,16 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from ..errors import SidestepError, require
-from ..messages import (MessageError, goal_from_pose, pose_from_odometry, scan_from_laserscan,
-                        stamp_nanoseconds, yaw_from_quaternion)
-from ..sensors import Scan
+from ..core.errors import SidestepError, require
+from ..ros2.messages import (
+    MessageError,
+    goal_from_pose,
+    pose_from_odometry,
+    scan_from_laserscan,
+    stamp_nanoseconds,
+    yaw_from_quaternion,
+)
+from ..sensors.range import Scan
 
 SCAN_TYPES = ("sensor_msgs/msg/LaserScan",)
 ODOM_TYPES = ("nav_msgs/msg/Odometry",)

@@ -34,9 +34,9 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import Circle
-from ..messages import quaternion_from_yaw, seconds_stamp
-from ..sensors import Scan
+from ..ros2.messages import quaternion_from_yaw, seconds_stamp
+from ..sensors.range import Scan
+from ..world.geometry import Circle
 from .record import ScanFields
 
 PATH_PERIOD = 1.0  # s between /path messages

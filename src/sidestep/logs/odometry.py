@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import wrap_angle
+from ..world.geometry import wrap_angle
 
 
 def interpolate_odometry(

@@ -25,9 +25,9 @@ from typing import Any, Literal, Sequence
 
 import numpy as np
 
-from ..errors import ParameterError, require
-from ..params import as_dict
-from ..sensors import Scan
+from ..core.errors import ParameterError, require
+from ..core.params import as_dict
+from ..sensors.range import Scan
 
 Format = Literal["foxglove", "ros2"]
 FORMATS = ("foxglove", "ros2")
@@ -42,7 +42,7 @@ class ScanFields:
         self._header: dict[str, Any] = {}
 
     def __call__(self, scan: Scan) -> dict[str, Any]:
-        from ..messages import laserscan_fields
+        from ..ros2.messages import laserscan_fields
 
         a = scan.angles
         if self._angles is not None and (a is self._angles or (
@@ -56,7 +56,7 @@ class ScanFields:
 
 
 def robot_meta(robot: Any) -> dict[str, Any]:
-    """The JSON of a :class:`~sidestep.dynamics.RobotModel` that replay rebuilds it from."""
+    """The JSON of a :class:`~sidestep.robot.dynamics.RobotModel` that replay rebuilds it from."""
     from ..controllers.base import model_name
 
     return {"model": model_name(robot.dynamics), "dynamics": as_dict(robot.dynamics),
@@ -147,7 +147,7 @@ def episode_meta(episode: Any, robot: Any) -> dict[str, Any]:
 def record_episodes(path: str | Path, episodes: Sequence[Any], world: Any, robots: Sequence[Any],
                     format: Format = "foxglove") -> Path:
     """Write the run of ``episodes`` (with their scans and, for Foxglove, their ``info``) in
-    ``world`` to ``path``; ``robots``: each episode's :class:`~sidestep.dynamics.RobotModel`.
+    ``world`` to ``path``; ``robots``: each episode's :class:`~sidestep.robot.dynamics.RobotModel`.
     Steps of every robot are interleaved in time; one robot's topics are at the root."""
     several = len(episodes) > 1
     meta = episode_meta(episodes[0], robots[0]) if len(episodes) == 1 else {

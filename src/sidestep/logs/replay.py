@@ -27,10 +27,11 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..controllers.base import ControllerFailure, Observation, make
-from ..dynamics import MODELS, RobotModel
-from ..errors import ParameterError
-from ..params import Invalid, validate
+from ..controllers import make
+from ..controllers.base import ControllerFailure, Observation
+from ..core.errors import ParameterError
+from ..core.params import Invalid, validate
+from ..robot.dynamics import MODELS, RobotModel
 from .bag import BagData, BagError, read_bag
 from .odometry import interpolate_odometry
 

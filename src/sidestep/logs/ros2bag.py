@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from ..messages import quaternion_from_yaw, seconds_stamp
-from ..sensors import Scan
-from .record import ScanFields
+from ..ros2.messages import quaternion_from_yaw, seconds_stamp
+from ..sensors.range import Scan
 from .bag import META_KEY
+from .record import ScanFields
 
 BAG_VERSION = 9  # rosbag2 metadata version (Jazzy and later)
 

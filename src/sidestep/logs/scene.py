@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics import unicycle_step
+from ..robot.dynamics import unicycle_step
 
 GREY, RED, GREEN, ORANGE, BLUE = ((0.6, 0.6, 0.6, 0.5), (0.9, 0.2, 0.2, 0.6), (0.1, 0.8, 0.2, 1.0),
                                   (1.0, 0.6, 0.0, 0.9), (0.2, 0.5, 1.0, 0.6))

@@ -1,7 +1,7 @@
 """Perception on the robot's own range scans, shared by the controllers that need more than raw
 hits: scan segmentation and covering circles (:mod:`.segments`), circle fits (:mod:`.circles`),
 and moving-obstacle tracks with their predicted positions (:mod:`.tracks`). Everything here
-reads a :class:`~sidestep.sensors.Scan` and a pose, never the world.
+reads a :class:`~sidestep.sensors.range.Scan` and a pose, never the world.
 """
 
 from __future__ import annotations

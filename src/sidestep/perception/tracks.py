@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..sensors import Scan
+from ..sensors.range import Scan
 from .circles import fit_circles
 from .segments import scan_clusters
 

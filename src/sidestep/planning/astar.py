@@ -7,29 +7,26 @@ from typing import Sequence
 
 import numpy as np
 
+from ..core import kernels
 from .grids import SQRT2, OccupancyGrid, _nearest_free
 
 
 def astar(grid: OccupancyGrid, start_xy: Sequence[float], goal_xy: Sequence[float],
-          backend: str = "auto") -> np.ndarray | None:
+          backend: str | None = None) -> np.ndarray | None:
     """A* (Hart, Nilsson & Raphael 1968) on the 8-connected grid, f = g + h with the octile
     distance as the admissible heuristic h. Returns cell-centre waypoints (K, 2) from start to
-    goal, or None when no path exists. ``backend``: ``numba`` (:mod:`.astar_jit`, the same
-    search compiled: the same path), ``python``, or ``auto`` (numba where it is installed)."""
+    goal, or None when no path exists. ``backend``: ``numba`` (:mod:`._astar_jit`, the same
+    search compiled: the same path), ``python`` (or ``numpy``), ``auto`` (numba where it is
+    installed) or None (the default: as ``SIDESTEP_KERNELS`` says, :mod:`sidestep.core.kernels`)."""
     s = _nearest_free(grid, grid.cell(np.asarray(start_xy, dtype=float)))
     g = _nearest_free(grid, grid.cell(np.asarray(goal_xy, dtype=float)))
     if s is None or g is None:
         return None
     occ = grid.occupied
-    if backend != "python":
-        try:
-            from .astar_jit import search
-        except ImportError:
-            if backend == "numba":
-                raise ImportError("astar backend 'numba' needs numba: pip install 'sidestep[fast]'")
-        else:
-            cells = search(np.ascontiguousarray(occ), s[0], s[1], g[0], g[1])
-            return grid.center(cells) if len(cells) else None
+    jit = kernels.compiled("sidestep.planning._astar_jit", "numpy" if backend == "python" else backend)
+    if jit is not None:
+        cells = jit.search(np.ascontiguousarray(occ), s[0], s[1], g[0], g[1])
+        return grid.center(cells) if len(cells) else None
     h, w = grid.shape
     moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
              (-1, -1, SQRT2), (-1, 1, SQRT2), (1, -1, SQRT2), (1, 1, SQRT2)]

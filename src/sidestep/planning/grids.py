@@ -12,8 +12,8 @@ import numpy as np
 
 MAX_CELLS = 25_000_000  # 5000 x 5000: 25 MB of booleans, far more than any local map needs
 
-from ..geometry import Geometry, clearance
-from ..world import World
+from ..world.geometry import Geometry, clearance
+from ..world.obstacles import World
 
 SQRT2 = float(np.sqrt(2.0))
 

@@ -4,8 +4,8 @@ distance in steps from the goal; and :class:`IncrementalNF1`, the same function 
 date on a grid that gains occupied cells, repairing only the cells whose count changed.
 
 Two backends give the same counts: ``numpy`` (whole waves as array operations) and ``numba``
-(a breadth-first search in machine code, :mod:`.nf1_jit`, the optional ``fast`` extra);
-``auto`` takes numba where it is installed.
+(a breadth-first search in machine code, :mod:`._nf1_jit`, the optional ``fast`` extra);
+``auto`` takes numba where it is installed; None (the default) follows ``SIDESTEP_KERNELS``.
 """
 
 from __future__ import annotations
@@ -16,22 +16,16 @@ from typing import Any, Literal, Sequence
 
 import numpy as np
 
+from ..core import kernels
 from .grids import OccupancyGrid, _nearest_free
 
 Backend = Literal["auto", "numpy", "numba"]
 
 
-def _kernels(backend: Backend) -> Any:
-    """The compiled kernels (:mod:`.nf1_jit`), or None for the numpy path."""
-    if backend == "numpy":
-        return None
-    try:
-        from . import nf1_jit
-    except ImportError:
-        if backend == "numba":
-            raise ImportError("nf1 backend 'numba' needs numba: pip install 'sidestep[fast]'")
-        return None
-    return nf1_jit
+def _kernels(backend: Backend | None) -> Any:
+    """The compiled kernels (:mod:`._nf1_jit`), or None for the numpy path; ``backend`` None
+    follows ``SIDESTEP_KERNELS`` (:mod:`sidestep.core.kernels`)."""
+    return kernels.compiled("sidestep.planning._nf1_jit", backend)
 
 
 def _moves(connectivity: int) -> int:
@@ -41,7 +35,7 @@ def _moves(connectivity: int) -> int:
 
 
 def nf1(grid: OccupancyGrid, goal_xy: Sequence[float], connectivity: int = 8,
-        corner_cutting: bool = True, backend: Backend = "auto") -> np.ndarray:
+        corner_cutting: bool = True, backend: Backend | None = None) -> np.ndarray:
     """NF1 grassfire navigation function: the wavefront distance (m) from the goal to every free
     cell (inf where occupied or unreachable).
 
@@ -171,16 +165,16 @@ class NavigationFunction:
 class IncrementalNF1:
     """NF1 (:func:`nf1`) kept up to date on a grid that only gains occupied cells, as a robot's
     grid of sensed hits does: :meth:`update` repairs the previous wave counts where the new
-    obstacles changed them (:func:`.nf1_jit.repair`) instead of spreading the whole wave again,
+    obstacles changed them (:func:`._nf1_jit.repair`) instead of spreading the whole wave again,
     and gives the same values as :func:`nf1` on the new grid. A grid of another shape or
     origin, a goal cell that became occupied, or the numpy backend start a whole wave."""
 
     def __init__(self, goal_xy: Sequence[float], connectivity: int = 8,
-                 corner_cutting: bool = True, backend: Backend = "auto") -> None:
+                 corner_cutting: bool = True, backend: Backend | None = None) -> None:
         self.goal_xy = np.asarray(goal_xy, dtype=float)
         self.n_moves = _moves(connectivity)
         self.corner_cutting = corner_cutting
-        self.backend: Backend = backend
+        self.backend: Backend | None = backend
         self.jit = _kernels(backend)
         self.grid: OccupancyGrid | None = None
         self.nav: NavigationFunction | None = None

@@ -9,8 +9,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..geometry import Geometry
-from ..world import World
+from ..world.geometry import Geometry
+from ..world.obstacles import World
 from .grids import SQRT2, OccupancyGrid, _nearest_free
 
 
@@ -79,7 +79,8 @@ def descend(values: np.ndarray, grid: OccupancyGrid, start_xy: Sequence[float], 
 def segment_clearance(p: np.ndarray, q: np.ndarray, geom: Geometry) -> np.ndarray:
     """Exact distance from each segment p_k q_k (S, 2), (S, 2) to the nearest inflated obstacle
     (0 when it crosses one)."""
-    from ..geometry import _inside_polygons, _point_segment_sqdist, ray_segment_distance
+    from ..world.geometry import _inside_polygons, _point_segment_sqdist
+    from ..world.raycast import ray_segment_distance
 
     p, q = np.atleast_2d(p).astype(float), np.atleast_2d(q).astype(float)
     S = len(p)

@@ -1,6 +1,6 @@
 """Figures and animations of episodes. Headless-safe: nothing here opens a window.
 
-Plotting reads :class:`~sidestep.sim.Episode` objects (and the ``controller.info`` they recorded);
+Plotting reads :class:`~sidestep.sim.loop.Episode` objects (and the ``controller.info`` they recorded);
 algorithms never import this module. Family-specific figures (histograms, velocity spaces,
 bands, horizons) live in submodules of this package.
 """
@@ -15,8 +15,8 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from ..sim import Episode
-    from ..world import World
+    from ..sim.loop import Episode
+    from ..world.obstacles import World
 
 STATUS_COLOURS = {
     "reached": "tab:green",
@@ -58,7 +58,7 @@ def plot_world(world: "World", ax: "Axes | None" = None, t: float = 0.0, inflate
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon as PolygonPatch
 
-    from ..geometry import Circle
+    from ..world.geometry import Circle
 
     ax = _axes(ax)
     for o in world.obstacles:
@@ -188,11 +188,11 @@ def figure(episodes: "Episode | Sequence[Episode]", world: "World", rays_at: Seq
 
 def check_figure_path(path: str | Path, option: str = "figure") -> Path:
     """``path`` if matplotlib can write a figure in the format its extension names, else a
-    :class:`~sidestep.errors.SidestepError` naming ``option`` and the file. Cheap: call it
+    :class:`~sidestep.core.errors.SidestepError` naming ``option`` and the file. Cheap: call it
     before a long run whose figure would otherwise fail at the end."""
     from matplotlib.backend_bases import FigureCanvasBase
 
-    from ..errors import SidestepError
+    from ..core.errors import SidestepError
 
     p = Path(path)
     known = FigureCanvasBase.get_supported_filetypes()
@@ -205,8 +205,8 @@ def check_figure_path(path: str | Path, option: str = "figure") -> Path:
 
 def check_animation_path(path: str | Path, option: str = "animation") -> Path:
     """``path`` if :func:`animate` can write it: ``.gif`` (Pillow), or ``.mp4`` where ffmpeg is
-    found; else a :class:`~sidestep.errors.SidestepError` naming ``option`` and the file."""
-    from ..errors import SidestepError
+    found; else a :class:`~sidestep.core.errors.SidestepError` naming ``option`` and the file."""
+    from ..core.errors import SidestepError
 
     p = Path(path)
     fmt = p.suffix.lower()

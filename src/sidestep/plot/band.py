@@ -15,8 +15,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from ..controllers.band import BandInfo
-    from ..sim import Episode
-    from ..world import World
+    from ..sim.loop import Episode
+    from ..world.obstacles import World
 
 
 def plot_band(info: "BandInfo", ax: "Axes | None" = None, colour: str = "tab:blue",

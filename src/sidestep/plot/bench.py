@@ -12,7 +12,7 @@ from . import STATUS_COLOURS, _axes, _plt, plot_world
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from ..world import World
+    from ..world.obstacles import World
 
 OUTCOMES = ("reached", "collided", "stuck", "timeout", "unreachable", "error")
 

@@ -16,8 +16,8 @@ from . import _axes, plot_episode
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from ..sim import Episode
-    from ..world import World
+    from ..sim.loop import Episode
+    from ..world.obstacles import World
 
 
 def plot_horizons(

@@ -15,7 +15,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from ..episode import Episode
+    from ..sim.episode import Episode
 
 ZONE_COLOURS = {"approach": "gold", "slow": "darkorange", "stop": "red", "evade": "magenta"}
 

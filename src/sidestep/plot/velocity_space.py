@@ -15,8 +15,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from ..controllers.window import WindowInfo
-    from ..sim import Episode
-    from ..world import World
+    from ..sim.loop import Episode
+    from ..world.obstacles import World
 
 
 def _rect(ax: "Axes", bounds: tuple[float, float, float, float], **kw: Any) -> None:

@@ -1,6 +1,6 @@
 """Figures of the VFH family: the polar histogram at an instant beside the trajectory (the
 seed's figure 1.3), the rotational command over time (the seed's figure 2.6), and VFH*'s
-look-ahead tree. They read an :class:`~sidestep.sim.Episode` run with ``record_info`` and the
+look-ahead tree. They read an :class:`~sidestep.sim.loop.Episode` run with ``record_info`` and the
 ``controller.info`` (a :class:`~sidestep.controllers.vfh.HistogramInfo`) of
 :mod:`sidestep.controllers.vfh`, :mod:`.vfh_star`, :mod:`.vfh_seed`.
 """
@@ -17,8 +17,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from ..controllers.vfh import HistogramInfo
-    from ..sim import Episode
-    from ..world import World
+    from ..sim.loop import Episode
+    from ..world.obstacles import World
 
 
 def plot_polar_histogram(info: "HistogramInfo", ax: "Axes | None" = None,

@@ -2,12 +2,9 @@
 
 ``sidestep ros2 controller --controller NAME`` (:mod:`.controller_node`) and ``sidestep ros2
 sim SCENARIO`` (:mod:`.sim_node`). They need rclpy (``pip install "sidestep[ros]"``, or a ROS 2
-distribution); this package imports it only in the node modules, so ``import sidestep.ros2``
-and the command line's help work without it.
+distribution); only the node modules import it, so ``import sidestep.ros2`` and the command
+line's help (:mod:`sidestep.cli.ros2`) work without it. :mod:`.messages` converts the ROS
+messages' fields to and from sidestep's arrays with no ROS runtime (the bag reader uses it too).
+
+Layer: an adapter. It may import every layer below it (core … scenarios); nothing below imports it.
 """
-
-from __future__ import annotations
-
-from .cli import add_cli
-
-__all__ = ["add_cli"]

@@ -3,7 +3,7 @@
 The node is a thin adapter around the same controller object the simulator drives: its
 callbacks only keep the latest message, and one timer at ``control_rate`` (on the node's clock,
 so sim time when ``use_sim_time`` is set) builds the :class:`~sidestep.controllers.Observation`
-(:mod:`sidestep.messages` converts the messages), calls ``controller.compute`` and publishes
+(:mod:`sidestep.ros2.messages` converts the messages), calls ``controller.compute`` and publishes
 the command. Topics (relative, so that a namespace or ``-r old:=new`` remaps them):
 
     in   scan (sensor_msgs/LaserScan, sensor-data QoS)   odom (nav_msgs/Odometry, sensor-data QoS)
@@ -42,15 +42,15 @@ from rclpy.qos import (
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
-from .. import messages as m
 from ..controllers.base import (
     ControllerFailure,
     Observation,
     controller_class,
     override_params,
 )
-from ..errors import ParameterError
-from ..params import Invalid, override, validate
+from ..core.errors import ParameterError
+from ..core.params import Invalid, override, validate
+from . import messages as m
 from .parameters import descriptor, model_value, ros_fields, ros_value
 from .settings import NodeSettings
 

@@ -17,7 +17,7 @@ import os
 import sys
 from pathlib import Path
 
-from ..errors import DependencyError
+from ..core.errors import DependencyError
 
 INSTALL = 'pip install "sidestep[ros]"'
 GUARD = "SIDESTEP_ROS_ENV"  # set in the re-run process: never run again
@@ -49,7 +49,7 @@ def wheel_library_dirs(rclpy_dir: Path) -> list[str]:
 def environment(base: dict[str, str] | None = None) -> dict[str, str]:
     """``base`` (default: this process's environment) with what rclpy's wheels need.
 
-    Raises :class:`~sidestep.errors.DependencyError` (one line, the install command) when
+    Raises :class:`~sidestep.core.errors.DependencyError` (one line, the install command) when
     rclpy is not installed."""
     env = dict(os.environ if base is None else base)
     where = rclpy_location()

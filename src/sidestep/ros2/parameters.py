@@ -1,6 +1,6 @@
 """ROS 2 parameters declared from sidestep's parameter model, and their values read back.
 
-Each field of a model (:func:`sidestep.params.fields_of`) becomes one ROS parameter, declared
+Each field of a model (:func:`sidestep.core.params.fields_of`) becomes one ROS parameter, declared
 up front with a ``ParameterDescriptor``: its one-line doc (unit included) and bounds as the
 description, its range as a ``FloatingPointRange`` or ``IntegerRange`` (ROS ranges are closed:
 a strict bound such as ``> 0`` is given as its end point and the model refuses the end point
@@ -11,7 +11,7 @@ itself), and its choices as ``additional_constraints``. Types map as
     X | None → X with dynamic typing (None is "not set")
 
 A value set through the ROS parameter services goes back through :func:`model_value` and is
-validated again by the model (:func:`sidestep.params.override`) before anything changes.
+validated again by the model (:func:`sidestep.core.params.override`) before anything changes.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 
-from ..params import FieldDoc, fields_of
+from ..core.params import FieldDoc, fields_of
 
 INT_MIN, INT_MAX = -(2**63), 2**63 - 1
 

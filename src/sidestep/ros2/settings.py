@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 
-from ..dynamics import RobotModel, Unicycle
-from ..params import Spec, param, params_model
+from ..core.params import Spec, param, params_model
+from ..robot.dynamics import RobotModel, Unicycle
 
 
 @params_model

@@ -14,7 +14,7 @@ agent's base frame is ``base_link`` (``<agent>/base_link`` with several agents).
 
 Each step of ``dt`` (the scenario's): the sensors are read at time t_k, the scans and
 odometry are published stamped t_k, then the clock t_k; the agents apply the latest command
-received for [t_k, t_k + dt] (the same :class:`~sidestep.sim.Simulator` as ``sidestep run``:
+received for [t_k, t_k + dt] (the same :class:`~sidestep.sim.loop.Simulator` as ``sidestep run``:
 dynamics, collisions, goal, stuck and time limit). With ``lockstep`` the simulator waits (at most
 ``reply_timeout`` s) for each agent's command after publishing — with ``--stamped``, for the
 command stamped with this step's time, so a late answer is never taken for the next one — and
@@ -39,14 +39,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
-from .. import messages as m
 from ..controllers.base import Controller, Observation
-from ..dynamics import SingleIntegrator
-from ..geometry import Geometry
 from ..planning import OccupancyGrid as Grid
-from ..sensors import RangeFinder, Scan
-from ..sim import Simulator
-from ..world import World
+from ..robot.dynamics import SingleIntegrator
+from ..sensors.range import RangeFinder, Scan
+from ..sim.loop import Simulator
+from ..world.geometry import Geometry
+from ..world.obstacles import World
+from . import messages as m
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

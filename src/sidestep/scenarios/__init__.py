@@ -2,7 +2,7 @@
 
 A scenario names a world, one or more agents (start, goal, dynamics, sensors, controller) and
 the simulation settings. Any unknown key, wrong type, non-finite number, self-intersecting
-polygon, or start or goal inside an obstacle is a :class:`~sidestep.errors.ScenarioError` that
+polygon, or start or goal inside an obstacle is a :class:`~sidestep.core.errors.ScenarioError` that
 names the file and the key path. Files are read with ``yaml.safe_load`` (no code is evaluated).
 So is input that would hang or overflow: a number beyond ±``MAX_NUMBER`` (1e9; seeds and
 controller parameters aside), more than ``MAX_VALUES`` values with the YAML aliases expanded,
@@ -53,14 +53,15 @@ from typing import Any, Literal, Mapping
 import numpy as np
 import yaml
 
-from ..controllers.base import controller_class, make, override_params, validate_params
-from ..dynamics import MODELS, Dynamics
-from ..errors import ParameterError, ScenarioError, SidestepError
-from ..geometry import Circle, Polygon, clearance, polygon_problem, rectangle
-from ..params import Invalid, load_yaml, override, validate
-from ..sensors import ProximitySensor, RangeFinder
-from ..sim import Agent, SimConfig, Simulator
-from ..world import Motion, Obstacle, World
+from ..controllers import make
+from ..controllers.base import controller_class, override_params, validate_params
+from ..core.errors import ParameterError, ScenarioError, SidestepError
+from ..core.params import Invalid, load_yaml, override, validate
+from ..robot.dynamics import MODELS, Dynamics
+from ..sensors.range import ProximitySensor, RangeFinder
+from ..sim.loop import Agent, SimConfig, Simulator
+from ..world.geometry import Circle, Polygon, clearance, polygon_problem, rectangle
+from ..world.obstacles import Motion, Obstacle, World
 from .schema import (  # noqa: F401 - the schema is part of this package's API
     MAX_DISCS,
     AgentFileSpec,
@@ -148,7 +149,7 @@ class Scenario:
         as its prior map (as the agent key ``map: world`` does), ``"empty"`` gives an agent
         whose controller reads a map an empty one of the world's extent (a benchmark: the
         controller maps the obstacles with its scan). A controller that reads what its agent
-        lacks is refused (:class:`~sidestep.errors.ParameterError`). ``safety`` wraps every
+        lacks is refused (:class:`~sidestep.core.errors.ParameterError`). ``safety`` wraps every
         controller in a collision monitor (True, a mapping of its parameters, or
         :class:`~sidestep.controllers.safety.SafetyParams`); None keeps the scenario's own
         ``safety`` key, False turns it off."""
@@ -313,7 +314,7 @@ def _sensors(d: Mapping[str, Mapping[str, Any] | None], path: str) -> dict:
 
 
 def _resolve_barn(spec: BarnSpec, base_dir: str, path: str) -> World:
-    from ..barn import load_barn
+    from ..world.barn import load_barn
 
     p = Path(spec.file)
     if not p.is_absolute():

@@ -1,4 +1,4 @@
-"""The schema of a scenario file: one pydantic model per key (see :mod:`sidestep.params`);
+"""The schema of a scenario file: one pydantic model per key (see :mod:`sidestep.core.params`);
 ``sidestep schema scenario`` prints it as JSON Schema."""
 
 from __future__ import annotations
@@ -7,9 +7,9 @@ from typing import Annotated, Any, Literal
 
 import pydantic
 
-from ..params import Spec, param, params_model
 from ..controllers.safety import SafetyParams
-from ..sim import SimConfig
+from ..core.params import Spec, param, params_model
+from ..sim.loop import SimConfig
 
 Vec2 = tuple[float, float]
 Box = tuple[float, float, float, float]

@@ -17,18 +17,8 @@ tune runs (``pip install 'sidestep[tune]'``).
 
 from __future__ import annotations
 
-from typing import Any
-
 from .space import Dim, default_space, read_space
 from .split import OBJECTIVES, Split, split, world_key, world_u
 
-
-def add_cli(sub: Any) -> None:
-    """Register ``sidestep tune`` on the ``sidestep`` command line."""
-    from .cli import add_parser
-
-    add_parser(sub)
-
-
-__all__ = ["OBJECTIVES", "Dim", "Split", "add_cli", "default_space", "read_space", "split",
+__all__ = ["OBJECTIVES", "Dim", "Split", "default_space", "read_space", "split",
            "world_key", "world_u"]

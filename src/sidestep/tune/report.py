@@ -3,7 +3,7 @@ parameters as a ``--params`` file, Optuna's figures.
 
 - ``best.yaml``: ``CONTROLLER: {key: value}``, the tuned parameters of the best trial with the
   starting point's ``--set`` / ``--params`` values, read as it is by
-  ``sidestep run/bench --params OUT/best.yaml`` (:func:`sidestep.params.read_overrides`);
+  ``sidestep run/bench --params OUT/best.yaml`` (:func:`sidestep.core.params.read_overrides`);
 - ``summary.md``: the command, the split, the table of the starting point (the defaults unless
   ``--set`` or ``--params`` changed them) against the best trial on the training and the
   validation worlds, the parameters, the trials;
@@ -25,7 +25,7 @@ import yaml
 
 from ..bench.store import Store
 from ..bench.summary import markdown_table, summarize
-from ..params import read_overrides
+from ..core.params import read_overrides
 from .split import objective_value
 from .study import Setup, _defaults, best_trial, finished, run_tasks, with_params
 
@@ -166,7 +166,7 @@ def write(study: Any, setup: Setup, store: Store, plots: bool = True) -> list[di
     """Evaluate the starting point and the best trial on both parts; write every output."""
     best = best_trial(study)
     if best is None:
-        from ..errors import SidestepError
+        from ..core.errors import SidestepError
 
         raise SidestepError(f"no trial of the tune completed (see {setup.out}/summary of the study)")
     start_name = "start" if setup.start else "defaults"

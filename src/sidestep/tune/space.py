@@ -1,7 +1,7 @@
 """The search space of a tune: which parameters of a controller, over which ranges.
 
 By default it is every parameter the controller's model marks tunable
-(``param(..., tune=(low, high), log=...)`` in :mod:`sidestep.params`), over that range. A YAML
+(``param(..., tune=(low, high), log=...)`` in :mod:`sidestep.core.params`), over that range. A YAML
 space file replaces it; each key is a parameter of the controller, each value one of
 
 ```yaml
@@ -13,7 +13,7 @@ sensing: {choices: [proximity, scan]}   # a choice among values the parameter ac
 
 Every end of a range and every choice is checked against the parameter's own bounds and type
 (its field in the controller's ``Params``) before any run starts: a bad file is a one-line
-:class:`~sidestep.errors.ParameterError` naming the file and the key. Limits that tie two
+:class:`~sidestep.core.errors.ParameterError` naming the file and the key. Limits that tie two
 parameters together (VFH+'s τ_low ≤ τ_high) are checked on each sampled set, and a set that
 breaks one is a failed trial.
 """
@@ -29,8 +29,8 @@ import pydantic
 import yaml
 
 from ..controllers.base import controller_class
-from ..errors import ParameterError
-from ..params import _message, _numeric, fields_of, load_yaml
+from ..core.errors import ParameterError
+from ..core.params import _message, _numeric, fields_of, load_yaml
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..bench.suites import Task
 from ..bench.summary import barn_score
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 
 OBJECTIVES = ("score_k4", "score_k2", "success")
 DEFAULT_HOLDOUT = 0.3

@@ -39,7 +39,7 @@ from typing import Any, Callable, Sequence
 from ..bench.store import Store
 from ..bench.suites import Task
 from ..controllers.base import controller_class, override_params
-from ..errors import ParameterError, SidestepError
+from ..core.errors import ParameterError, SidestepError
 from .space import Dim, inside
 from .split import Split, compute_ms, mean_time, objective_value
 
@@ -173,7 +173,11 @@ def open_study(setup: Setup) -> Any:
 
 
 def distributions(dims: Sequence[Dim]) -> dict[str, Any]:
-    from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
+    from optuna.distributions import (
+        CategoricalDistribution,
+        FloatDistribution,
+        IntDistribution,
+    )
 
     out: dict[str, Any] = {}
     for d in dims:
@@ -355,7 +359,7 @@ def optimize(setup: Setup, store: Store) -> Any:
 
 
 def _defaults(controller: str) -> dict[str, Any]:
-    from ..params import as_dict
+    from ..core.params import as_dict
 
     return as_dict(controller_class(controller).Params())
 

@@ -45,9 +45,9 @@ from typing import Any
 
 import numpy as np
 
-from ...geometry import wrap_angle
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
 from ...planning import OccupancyGrid, astar
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
 from .field import BandField
 

@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 
 from ...planning import SQRT2, OccupancyGrid
-from ...sensors import Scan
-from ...world import World
+from ...sensors.range import Scan
+from ...world.obstacles import World
 
 
 class BandField:

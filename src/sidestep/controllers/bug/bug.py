@@ -27,10 +27,17 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ...params import param, params_model
+from ...core.params import param, params_model
 from ..base import GoalUnreachable, Observation, register
-from .follow import (BOUNDARY_FOLLOWING, MOTION_TO_GOAL, RETURNING, BugBase, BugInfo, FollowParams,
-                     mline_offset)
+from .follow import (
+    BOUNDARY_FOLLOWING,
+    MOTION_TO_GOAL,
+    RETURNING,
+    BugBase,
+    BugInfo,
+    FollowParams,
+    mline_offset,
+)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from ...params import param, params_model
-from ...geometry import wrap_angle
+from ...core.params import param, params_model
+from ...world.geometry import wrap_angle
 from ..base import Observation, register
 from .follow import BugBase, BugInfo, FollowParams, corridor_distance
 

@@ -30,9 +30,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ...dynamics import SingleIntegrator
-from ...geometry import wrap_angle
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
+from ...robot.dynamics import SingleIntegrator
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation
 
 MOTION_TO_GOAL = "motion_to_goal"

@@ -28,9 +28,15 @@ from typing import Any
 
 import numpy as np
 
-from ...params import param, params_model
+from ...core.params import param, params_model
 from ..base import GoalUnreachable, Observation, register
-from .follow import BOUNDARY_FOLLOWING, BugBase, BugInfo, FollowParams, corridor_distance
+from .follow import (
+    BOUNDARY_FOLLOWING,
+    BugBase,
+    BugInfo,
+    FollowParams,
+    corridor_distance,
+)
 
 
 def endpoints(

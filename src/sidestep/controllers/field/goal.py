@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
 from ..base import Controller, Observation, register
 
 

@@ -37,10 +37,10 @@ from typing import Any, Literal, Sequence
 
 import numpy as np
 
-from ... import kernels
-from ...dynamics import Unicycle
-from ...geometry import wrap_angle
-from ...params import Spec, param, params_model
+from ...core import kernels
+from ...core.params import Spec, param, params_model
+from ...robot.dynamics import Unicycle
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, ObservationBatch, register
 from .potential import repulsive_force, repulsive_potential, repulsive_slope
 
@@ -160,7 +160,7 @@ class PotentialField(Controller):
         ρ = r_i* − radius, F_att = −k_att (q − q_t), F_rep = −U'_rep(ρ) (q − q_i)/‖q − q_i‖
         (0 without a hit), F = F_att + F_rep, v = k‖F‖·max(0, cos(∠F − θ)) (with the heading
         gate), ω = k_ω·wrap(∠F − θ), saturated. ``backend``: the compiled kernel
-        (:mod:`sidestep.field_jit`) or ``"numpy"``; None: as :mod:`sidestep.kernels` chooses."""
+        (:mod:`sidestep.controllers.field._field_jit`) or ``"numpy"``; None: as :mod:`sidestep.core.kernels` chooses."""
         c0 = controllers[0]
         p, dyn = c0.params, c0.dynamics
         if p.sensing != "scan" or obs.scan is None or type(dyn) is not Unicycle:
@@ -170,7 +170,7 @@ class PotentialField(Controller):
         goal = np.concatenate([c.goal for c in controllers]).reshape(n, 2)
         radius = np.fromiter((c.robot.radius for c in controllers), dtype=float, count=n)
         sc = obs.scan
-        jit = kernels.compiled("field_jit", backend)
+        jit = kernels.compiled("sidestep.controllers.field._field_jit", backend)
         if jit is not None:
             u, batch = jit.field_scan_compiled(pose, goal, radius, sc.ranges, sc.hit, sc.angles,
                                                p, dyn)

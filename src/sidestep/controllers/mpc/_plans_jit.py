@@ -15,7 +15,7 @@ sort, so by time within a cell), the last of each cell kept, in time order.
 Sectors (:func:`sector_pick`): the closest disc of each sector, then the closest of the rest,
 by stable sorts, as the numpy path.
 
-Imported only by the compiled backend (:mod:`sidestep.kernels`); cached on disk
+Imported only by the compiled backend (:mod:`sidestep.core.kernels`); cached on disk
 (``cache=True``).
 """
 

@@ -27,7 +27,6 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-
 compiles = 0  # shared libraries this process compiled (the others were loaded from the cache)
 
 

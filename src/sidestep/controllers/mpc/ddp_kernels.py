@@ -26,10 +26,10 @@ they would call a CasADi function.
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from ..field.potential import RHO_FLOOR
 from .problem import OcpShape, OcpWeights
-
-from dataclasses import fields
 
 
 def names(shape: OcpShape) -> tuple[str, str]:

@@ -52,9 +52,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ...dynamics import SingleIntegrator
-from ...errors import require
-from ...params import Spec, param, params_model
+from ...core.errors import require
+from ...core.params import Spec, param, params_model
+from ...robot.dynamics import SingleIntegrator
 from ..base import Controller, Observation, register
 from . import codegen, ddp, ipopt, plans
 from .obstacles import PointMemory, disc_obstacles, polygon_obstacles, sectors, slots

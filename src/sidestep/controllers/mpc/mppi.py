@@ -51,9 +51,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ...params import Spec, param, params_model
-from ..base import Controller, Observation, register
+from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles, ObstacleTracker
+from ..base import Controller, Observation, register
 from ..field.potential import repulsive_potential
 from .mppi_moving import free_cells, moving_cost
 

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ...perception import MovingObstacles
-from ...sensors import Scan
+from ...sensors.range import Scan
 from ..field.potential import repulsive_potential
 
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import kernels
-from ...geometry import Circle
+from ...core import kernels
+from ...world.geometry import Circle
 from ..base import Observation
 
 
@@ -111,7 +111,7 @@ class PointMemory:
     long trails."""
 
     def __init__(self, memory: float, resolution: float = 0.05, backend: str | None = None) -> None:
-        self.memory, self.resolution, self.backend = memory, resolution, backend  # backend: :mod:`sidestep.kernels`
+        self.memory, self.resolution, self.backend = memory, resolution, backend  # backend: :mod:`sidestep.core.kernels`
         self.points = np.zeros((0, 2))
         self.radii = np.zeros(0)
         self.times = np.zeros(0)
@@ -126,7 +126,7 @@ class PointMemory:
             q, r = q[ok], r[ok]
         if self.memory <= 0:
             return (q, r) if clean else (np.vstack([q, bad_q]), np.concatenate([r, bad_r]))
-        jit = kernels.compiled("controllers.mpc._plans_jit", self.backend)
+        jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", self.backend)
         if jit is not None:
             self.points, self.radii, self.times = jit.remember(
                 self.points, self.radii, self.times, np.ascontiguousarray(q, dtype=float),
@@ -156,12 +156,12 @@ def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: in
     """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
     equal sectors of direction around the robot, then the closest of the rest — every side of
     the robot is represented before a near wall takes every slot (ties in clearance by index).
-    ``backend``: :mod:`sidestep.kernels` (the selection compiled, :mod:`._plans_jit`, where numba
+    ``backend``: :mod:`sidestep.core.kernels` (the selection compiled, :mod:`._plans_jit`, where numba
     is installed)."""
     if len(q) <= M or not np.isfinite(q).all():
         rho = np.linalg.norm(q - pose[:2], axis=1) - r - radius
         return np.argsort(rho)[:M]
-    jit = kernels.compiled("controllers.mpc._plans_jit", backend)
+    jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", backend)
     if jit is not None:
         return jit.sectors(np.asarray(pose, dtype=float), np.ascontiguousarray(q, dtype=float),
                            np.ascontiguousarray(r, dtype=float), float(radius), int(M))

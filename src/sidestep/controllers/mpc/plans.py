@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import kernels
+from ...core import kernels
 
 
 def rollout(x0: np.ndarray, u: np.ndarray, h: float, holonomic: bool) -> np.ndarray:
@@ -88,9 +88,9 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
                   r: np.ndarray, radius: float, distance: float, backend: str | None = None) -> bool:
     """The disc of ``radius`` following the inputs ``us`` (N, 2) from ``pose`` overlaps one of
     the discs (q (J, 2), r (J,)) before it has travelled ``distance`` m (its path sampled every
-    2 cm; non-finite discs are left out). ``backend``: :mod:`sidestep.kernels` (numba's
+    2 cm; non-finite discs are left out). ``backend``: :mod:`sidestep.core.kernels` (numba's
     :mod:`._plans_jit` where installed, these array operations otherwise)."""
-    jit = kernels.compiled("controllers.mpc._plans_jit", backend)
+    jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", backend)
     if jit is not None:
         return bool(jit.enters_within(np.asarray(pose, dtype=float), np.asarray(us, dtype=float),
                                       float(h), bool(holonomic), np.asarray(q, dtype=float),

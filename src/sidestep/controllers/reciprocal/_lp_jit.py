@@ -16,7 +16,7 @@ algorithms, the same operations in the same order, looped in machine code.
 
 A program has a few hundred lines where a robot stands among scan returns, and the numpy path
 (:mod:`.lp`) pays an interpreted step per line pair; here it is a machine-code loop. Imported
-only by :func:`.lp.orca_program` with the compiled backend (:mod:`sidestep.kernels`); cached on
+only by :func:`.lp.orca_program` with the compiled backend (:mod:`sidestep.core.kernels`); cached on
 disk (``cache=True``).
 """
 

@@ -16,7 +16,7 @@ With the speed disc ‖v‖ ≤ R:
 A program has as many lines as there are scan returns within reach, a few hundred where a
 robot stands among obstacles: :func:`orca_program` and :func:`solve` run the compiled loops of
 :mod:`._lp_jit` where numba is installed (the ``fast`` extra; ``backend``, as
-:mod:`sidestep.kernels` chooses), and here otherwise, where a 1-D program on line i takes the
+:mod:`sidestep.core.kernels` chooses), and here otherwise, where a 1-D program on line i takes the
 bounds of lines 0..i−1 at once as arrays beyond 32 of them. Both give the same velocities, bit
 for bit.
 """
@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import kernels
+from ...core import kernels
 
 EPS = 1e-5
-_JIT = "controllers.reciprocal._lp_jit"
+_JIT = "sidestep.controllers.reciprocal._lp_jit"
 _LOOP = 32  # earlier lines up to which a 1-D program loops over them (arrays beyond)
 
 
@@ -95,7 +95,7 @@ def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bo
     """(the velocity of the disc ‖v‖ ≤ R and the half-planes closest to ``opt``, the number of
     lines it satisfies before the first it cannot: ``len(P)`` when the program is feasible).
     ``backend``: ``"numba"`` (:mod:`._lp_jit`), ``"numpy"`` or ``"auto"``; None: as
-    :mod:`sidestep.kernels` chooses."""
+    :mod:`sidestep.core.kernels` chooses."""
     jit = kernels.compiled(_JIT, backend)
     if jit is not None:
         return jit.solve_compiled(P, D, R, np.asarray(opt, dtype=float), direction)

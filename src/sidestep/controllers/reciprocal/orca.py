@@ -40,10 +40,10 @@ from typing import Any
 
 import numpy as np
 
-from ...dynamics import SingleIntegrator
-from ...geometry import wrap_angle
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
 from ...perception import ObstacleTracker
+from ...robot.dynamics import SingleIntegrator
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
 from .lp import orca_program
 

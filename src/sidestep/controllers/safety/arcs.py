@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...sensors import Scan
+from ...sensors.range import Scan
 
 _STRAIGHT = 1e-6  # |κ|·L below this: the arc is taken as its chord (sagitta < L·1e-6 / 8)
 

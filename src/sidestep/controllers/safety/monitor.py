@@ -40,9 +40,9 @@ from typing import Any
 
 import numpy as np
 
-from ...dynamics import SingleIntegrator, unicycle_step
-from ...errors import ParameterError
-from ...params import Invalid, Spec, override, param, params_model, validate
+from ...core.errors import ParameterError
+from ...core.params import Invalid, Spec, override, param, params_model, validate
+from ...robot.dynamics import SingleIntegrator, unicycle_step
 from ..base import Controller, Observation
 from .arcs import free_arc_length, scan_outline
 

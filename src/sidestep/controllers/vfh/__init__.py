@@ -5,8 +5,16 @@
 from __future__ import annotations
 
 from .grid import HistogramGrid
-from .vfh import (VFH, GridHistogramInfo, HistogramInfo, VFHInfo, VFHParams, VFHPlus, VFHPlusInfo,
-                  VFHPlusParams)
+from .vfh import (
+                  VFH,
+                  GridHistogramInfo,
+                  HistogramInfo,
+                  VFHInfo,
+                  VFHParams,
+                  VFHPlus,
+                  VFHPlusInfo,
+                  VFHPlusParams,
+)
 from .vfh_seed import SeedVFH, SeedVFHInfo, SeedVFHParams
 from .vfh_star import LookAheadTree, VFHStar, VFHStarInfo, VFHStarParams
 

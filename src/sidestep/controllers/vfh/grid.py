@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...sensors import Scan
+from ...sensors.range import Scan
 
 
 class HistogramGrid:

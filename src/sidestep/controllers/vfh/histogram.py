@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ...geometry import wrap_angle
+from ...world.geometry import wrap_angle
 
 TWO_PI = 2.0 * np.pi
 

@@ -44,13 +44,25 @@ from typing import Any
 
 import numpy as np
 
-from ...geometry import wrap_angle
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
 from .grid import HistogramGrid
-from .histogram import (TWO_PI, binary_histogram, density_speed, direction_cost, enlarged_histogram,
-                        masked_histogram, polar_histogram, sector_of, smooth, turning_limits,
-                        turning_radius, vfh_plus_candidates, vfh_steering)
+from .histogram import (
+    TWO_PI,
+    binary_histogram,
+    density_speed,
+    direction_cost,
+    enlarged_histogram,
+    masked_histogram,
+    polar_histogram,
+    sector_of,
+    smooth,
+    turning_limits,
+    turning_radius,
+    vfh_plus_candidates,
+    vfh_steering,
+)
 
 
 # ----------------------------------------------------------------------------- parameters

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...params import Spec, param, params_model
-from ...geometry import wrap_angle
+from ...core.params import Spec, param, params_model
+from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
 from .vfh import HistogramInfo
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...params import param, params_model
+from ...core.params import param, params_model
 from ..base import Observation, register
 from .histogram import TWO_PI, sector_distance, sector_of
 from .vfh import VFHPlusInfo, VFHPlusParams, _VFHPlusBase

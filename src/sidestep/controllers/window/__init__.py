@@ -6,7 +6,14 @@ window (:mod:`.velocity_window`), the arc geometry (:mod:`.arcs`), the critics
 from __future__ import annotations
 
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
-from .critics import Critic, DistCritic, HeadingCritic, NF1Critic, VelocityCritic, WindowContext
+from .critics import (
+    Critic,
+    DistCritic,
+    HeadingCritic,
+    NF1Critic,
+    VelocityCritic,
+    WindowContext,
+)
 from .cvm import CurvatureVelocity, CurvatureVelocityInfo, CurvatureVelocityParams
 from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo, WindowParams
 from .global_dwa import GlobalDynamicWindow, GlobalDynamicWindowParams, GlobalWindowInfo

@@ -11,7 +11,7 @@ along each, with k = |κ| and y' = y·sgn κ,
     s(κ, p) = ((θ_p − Δ) mod 2π) / k           (s = x − √(r² − y²) on a straight line, |κ| < 10⁻⁴)
 
 and the distance of arc i is the least s over its points (from ``cap``). Imported only by
-:func:`.arcs.arc_distance` with the compiled backend (:mod:`sidestep.kernels`); cached on disk
+:func:`.arcs.arc_distance` with the compiled backend (:mod:`sidestep.core.kernels`); cached on disk
 (``cache=True``).
 """
 
@@ -22,7 +22,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ...raycast_jit import _bisect_left, _bisect_right  # the same sorted-array searches
+from ...world._raycast_jit import (  # the same sorted-array searches
+    _bisect_left,
+    _bisect_right,
+)
 
 TWO_PI = 2.0 * math.pi
 STRAIGHT = 1e-4  # as :data:`.arcs.STRAIGHT`

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import kernels
-from ...dynamics import unicycle_step
+from ...core import kernels
+from ...robot.dynamics import unicycle_step
 
 TWO_PI = 2.0 * np.pi
 STRAIGHT = 1e-4  # |κ| (1/m) below which an arc is treated as a straight line
@@ -43,7 +43,7 @@ def arc_distance(
     A point already inside its disc counts at the robot's present distance from it: an arc
     that brings the robot closer meets it at once, an arc that takes the robot away is free.
     ``backend``: the pairs in one compiled loop (``"numba"``, :mod:`._arcs_jit`) or as arrays
-    (``"numpy"``); None: as :mod:`sidestep.kernels` chooses. Both give the same distances.
+    (``"numpy"``); None: as :mod:`sidestep.core.kernels` chooses. Both give the same distances.
     """
     kappa = np.asarray(kappa, dtype=float).ravel()
     out = np.full(kappa.shape, float(cap))
@@ -67,7 +67,7 @@ def arc_distance(
             return np.where(np.isinf(kappa), out, 0.0)
         r = np.where(inside, np.sqrt(rho2) * (1.0 - 1e-6), r)
     a = 0.5 * (rho2 - r * r)
-    jit = kernels.compiled("controllers.window._arcs_jit", backend)
+    jit = kernels.compiled("sidestep.controllers.window._arcs_jit", backend)
     if jit is not None:
         near_first = np.argsort(np.sqrt(rho2) - r, kind="stable")  # nearest first
         jit.arc_min(kappa, np.argsort(kappa, kind="stable"), x[near_first], y[near_first],

@@ -12,8 +12,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ...geometry import wrap_angle
 from ...planning import NavigationFunction
+from ...world.geometry import wrap_angle
 from ..base import Observation
 from .arcs import arc_pose
 from .velocity_window import Window

@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from ...geometry import wrap_angle
-from ...params import param, params_model
+from ...core.params import param, params_model
 from ...perception import scan_circles
+from ...world.geometry import wrap_angle
 from ..base import Observation, register
 from .critics import Critic, WindowContext
 from .dwa import DynamicWindow, WindowInfo, WindowParams

@@ -36,13 +36,20 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ...params import Spec, param, params_model
+from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles, ObstacleTracker
 from ...planning import NavigationFunction
 from ..base import Controller, Observation, register
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
-from .critics import (Critic, DistCritic, HeadingCritic, VelocityCritic, WindowContext, normalised,
-                      smooth)
+from .critics import (
+    Critic,
+    DistCritic,
+    HeadingCritic,
+    VelocityCritic,
+    WindowContext,
+    normalised,
+    smooth,
+)
 from .moving import moving_obstacle_check
 from .velocity_window import Window, dynamic_window, limits_of
 

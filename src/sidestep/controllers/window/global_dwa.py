@@ -33,9 +33,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ...params import param, params_model
+from ...core.params import param, params_model
 from ...planning import IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within
-from ...world import World
+from ...world.obstacles import World
 from ..base import Observation, register
 from .critics import Critic, DistCritic, NF1Critic, VelocityCritic, WindowContext
 from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo

@@ -1,0 +1,5 @@
+"""``python -m sidestep.cli``: the ``sidestep`` command line."""
+
+from .app import main
+
+raise SystemExit(main())

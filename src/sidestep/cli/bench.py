@@ -1,0 +1,130 @@
+"""``sidestep bench``: the command line of the benchmark."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import shlex
+import sys
+from typing import Any
+
+from ..core.errors import ParameterError, SidestepError
+
+
+def add_parser(sub: Any) -> None:
+    b = sub.add_parser(
+        "bench",
+        help="run suites of scenarios against controllers; write records, tables and plots",
+        description=(
+            "Run every controller on every scenario of the suites (builtin, forest, barn, or "
+            "scenario files and folders), record each run as it ends in OUT/runs.jsonl (re-running "
+            "the same command resumes), and write OUT/summary.csv, summary.md and plots."
+        ),
+    )
+    b.add_argument("suites", nargs="+", metavar="SUITE",
+                   help="builtin, forest, barn, or scenario files / folders of them")
+    b.add_argument("--controllers", "-c", default="all",
+                   help="comma-separated controller names, or 'all' (default)")
+    b.add_argument("--set", "-s", action="append", default=[], metavar="CTRL.KEY=VALUE",
+                   help="a controller parameter (potential_field.k_rep=0.8), a simulation setting "
+                        "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
+    b.add_argument("--params", "-p", metavar="FILE",
+                   help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
+    b.add_argument("--safety", action="store_true",
+                   help="a collision monitor over every controller (its keys: --set safety.KEY=VALUE)")
+    add_world_options(b)
+    b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
+    b.add_argument("--jobs", "-j", type=int, help="worker processes (default: every core; 1: in this process)")
+    b.add_argument("--cluster", metavar="ADDRESS",
+                   help="run on the Dask distributed scheduler at ADDRESS (e.g. tcp://10.0.0.5:8786)")
+    b.add_argument("--retry-errors", action="store_true", help="re-run the runs recorded as 'error'")
+    b.add_argument("--plot-worlds", metavar="NAMES",
+                   help="scenarios of the trajectory grid, comma-separated (default: the 4 where "
+                        "outcomes differ most)")
+    b.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
+    b.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no table")
+    from .logs import add_record_options
+
+    add_record_options(b, "DIR")
+    b.set_defaults(func=cmd_bench)
+
+
+def add_world_options(b: argparse.ArgumentParser) -> None:
+    """The options that choose worlds and seeds (``sidestep bench`` and ``sidestep tune``)."""
+    b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
+    b.add_argument("--seed-start", type=int, default=0, metavar="S",
+                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
+    b.add_argument("--data", metavar="FILE",
+                   help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped with sidestep)")
+    b.add_argument("--worlds", metavar="IDS", help="BARN world ids to run, e.g. 1,5,10-20 (default all)")
+    b.add_argument("--density", default="0.15",
+                   help="forest densities in discs per m², comma-separated (default 0.15)")
+
+
+def plan_worlds(args: argparse.Namespace, controllers: list[str], settings: Any) -> Any:
+    """The plan of the world options of ``args`` (:func:`add_world_options`), checked."""
+    from ..bench import parse_worlds, plan
+
+    if args.seeds is not None and args.seeds < 1:
+        raise ParameterError("--seeds must be at least 1")
+    if args.seed_start < 0:
+        raise ParameterError("--seed-start must be at least 0")
+    p = plan(args.suites, controllers, settings, args.seeds, args.data,
+             parse_worlds(args.worlds), _densities(args.density))
+    if args.seed_start:
+        p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
+    for name, msg in p.problems:
+        print(f"sidestep: warning: skipped {name}: {msg}", file=sys.stderr)
+    if not p.tasks:
+        raise SidestepError("nothing to run: no scenario of the suites could be loaded")
+    return p
+
+
+def _densities(text: str) -> list[float]:
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError(f"--density {text!r}: expected numbers like 0.1,0.2") from None
+    if not out or any(not d > 0 for d in out):
+        raise ParameterError(f"--density {text!r}: densities must be positive")
+    return out
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from ..bench import parse_controllers, parse_settings, report, run
+    from ..bench.summary import SHORT
+    from ..sim.metrics import format_table
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ParameterError("--jobs must be at least 1")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
+    controllers = parse_controllers(args.controllers)
+    settings = parse_settings(args.set, controllers, args.params, args.safety)
+    if settings.robot and "barn" not in args.suites:
+        raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
+    p = plan_worlds(args, controllers, settings)
+    if args.record:
+        os.makedirs(args.record, exist_ok=True)
+        p.tasks = [dataclasses.replace(t, record=os.path.abspath(args.record),
+                                       record_format=args.record_format) for t in p.tasks]
+    worlds = [w.strip() for w in args.plot_worlds.split(",")] if args.plot_worlds else None
+    unknown = sorted(set(worlds or ()) - {t.scenario for t in p.tasks})
+    if unknown:
+        raise ParameterError(f"--plot-worlds: {unknown[0]!r} is not a scenario of this bench")
+    records = run(p, args.out, args.jobs, args.cluster, False if args.quiet else None,
+                  args.retry_errors)
+    command = "sidestep bench " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
+        if len(sys.argv) > 1 and sys.argv[1] == "bench" else "sidestep bench"
+    overall, per_suite = report(records, p, args.out, controllers, command, args.plots, worlds)
+    if not args.quiet:
+        cols = [c for c in SHORT if not (c.startswith("score") and not any(
+            r["suite"] == "barn" for r in per_suite))]
+        n_sc = len({t.scenario for t in p.tasks})
+        print(f"{len(p.tasks)} runs ({n_sc} scenarios × {len(controllers)} controllers × seeds) "
+              f"in {args.out}")
+        print(format_table(overall, cols))
+        print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, summary.md"
+              + (", success.png, time_to_goal.png, trajectories.png" if args.plots else ""))
+    return 1 if p.problems else 0
