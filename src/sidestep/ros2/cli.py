@@ -177,10 +177,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
         node = SimNode(simulator, opts, context=context)
         executor.add_node(node)
         try:
-            node.run(executor, lambda: stop() or not context.ok())
+            episodes = node.run(executor, lambda: stop() or not context.ok())
         finally:
             node.destroy_node()
-        _report(args, scenario, simulator.episodes())
+        _report(args, scenario, episodes)
         return 0
 
     return _with_ros(args, body)

@@ -21,13 +21,20 @@ command stamped with this step's time, so a late answer is never taken for the n
 a controller ticking on sim time at 1/dt sees every step, however fast the loop runs (its first
 tick comes at t_1, so the first step is driven by a zero command); ``speed`` is the real-time factor (0: as fast
 as the loop goes). The run starts once every agent's cmd_vel has a publisher.
+
+Mismatches are said, not waited out (:mod:`.graph`): a speed above real time without lockstep
+is warned of at the start; a publisher of cmd_vel whose type is not the one subscribed (Twist
+against TwistStamped) is named with the fix, and lockstep does not wait for it; an agent that
+has heard no command for ``silence`` s (wall clock) is warned of, once per silence, with the
+nodes that publish on its cmd_vel; and an agent that never got a command ends (stuck or
+timeout) with that as its reason.
 """
 
 from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -42,11 +49,13 @@ from std_msgs.msg import String
 from .. import messages as m
 from ..controllers.base import Controller, Observation
 from ..dynamics import SingleIntegrator
+from ..episode import Episode
 from ..geometry import Geometry
 from ..planning import OccupancyGrid as Grid
 from ..sensors import RangeFinder, Scan
 from ..sim import Simulator
 from ..world import World
+from .graph import cmd_type, endpoints, node_name, type_fix
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -69,6 +78,7 @@ class External(Controller):
         self.command = np.zeros(3)  # v_x, v_y (base frame, m/s), ω (rad/s)
         self.received = 0
         self.stamp = -np.inf  # of the latest TwistStamped (s)
+        self.heard = -np.inf  # when the latest command arrived (s, steady clock)
 
     def compute(self, obs: Observation) -> np.ndarray:
         vx, vy, w = self.command
@@ -86,6 +96,7 @@ class SimOptions:
     stamped: bool = False
     map_resolution: float = 0.05  # m
     frame: str = "odom"
+    silence: float = 2.0  # s (wall clock) without a command before an agent's silence is said
 
 
 class SimNode(Node):
@@ -94,14 +105,15 @@ class SimNode(Node):
     def __init__(self, simulator: Simulator, options: SimOptions, **node_kw: Any) -> None:
         super().__init__("sidestep_sim", **node_kw)
         self.sim, self.opt = simulator, options
+        self._started = time.monotonic()  # when the run started (stepping), steady clock
         for a in simulator.agents:
             a.controller = External()
         simulator.reset()
         many = len(simulator.agents) > 1
         self.ns = [f"{a.name}/" if many else "" for a in simulator.agents]
         self.base = [f"{a.name}/base_link" if many else "base_link" for a in simulator.agents]
-        cmd_type = TwistStamped if options.stamped else Twist
-        self.pubs = []
+        self.cmd_type = cmd_type(options.stamped)
+        self.pubs, self.cmd_subs = [], []
         for i, ns in enumerate(self.ns):
             self.pubs.append({
                 "scan": self.create_publisher(LaserScan, ns + "scan", 10),
@@ -109,15 +121,29 @@ class SimNode(Node):
                 "map": self.create_publisher(OccupancyGrid, ns + "map", LATCHED),
                 "goal": self.create_publisher(PoseStamped, ns + "goal_pose", LATCHED),
             })
-            self.create_subscription(cmd_type, ns + "cmd_vel", lambda msg, i=i: self._on_cmd(i, msg), 10)
+            self.cmd_subs.append(self.create_subscription(
+                TwistStamped if options.stamped else Twist, ns + "cmd_vel",
+                lambda msg, i=i: self._on_cmd(i, msg), 10))
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
         self.tf_pub = self.create_publisher(TFMessage, "/tf", 10) if TFMessage else None
         self.status_pub = self.create_publisher(String, "sim_status", LATCHED)
         self._latched()
+        self._mismatched: set[tuple[int, str, str]] = set()  # (agent, node, type) said
+        self._hushed = [np.nan] * len(simulator.agents)  # the silence said: since this command
+        self._watched = -np.inf  # when the graph and the silences were last looked at
+        if options.lockstep or 0 < options.speed <= 1:
+            return
+        pace = "as fast as it goes" if options.speed == 0 else f"at {options.speed:g}x real time"
+        self.get_logger().warning(
+            f"--speed {options.speed:g} without --lockstep: the simulation runs {pace} and does "
+            "not wait for commands, so a controller that runs in real time sees fewer of its "
+            "steps and answers each late; add --lockstep to wait for every agent's command "
+            "after each step")
 
     # ----------------------------------------------------------------------------- inputs
     def _on_cmd(self, i: int, msg: Any) -> None:
         c = self.sim.agents[i].controller
+        c.heard = time.monotonic()
         if hasattr(msg, "twist"):  # TwistStamped: the stamp says which step it answers
             stamp = m.stamp_seconds(msg.header.stamp)
             if stamp < c.stamp:
@@ -220,33 +246,111 @@ class SimNode(Node):
         clock.clock.sec, clock.clock.nanosec = m.seconds_stamp(self.sim.t)
         self.clock_pub.publish(clock)
 
-    def report(self, final: bool) -> None:
-        eps = self.sim.episodes()
+    def report(self, episodes: list[Episode], final: bool) -> None:
         out = [{"agent": e.agent, "status": e.status, "reason": e.reason,
-                "t": float(e.t[-1]), "final": final} for e in eps]
+                "t": float(e.t[-1]), "final": final} for e in episodes]
         self.status_pub.publish(String(data=json.dumps(out)))
+
+    def episodes(self) -> list[Episode]:
+        """The simulator's episodes, except that an agent that never got a command and ended
+        ``stuck`` or ``timeout`` (standing where it started) has that for its reason, with who
+        publishes on its cmd_vel — not a local minimum."""
+        out = self.sim.episodes()
+        for i, e in enumerate(out):
+            if e.status in ("stuck", "timeout") and self.sim.agents[i].controller.received == 0:
+                out[i] = replace(e, reason=f"no command ever arrived on {self.cmd_topic(i)} in "
+                                           f"{float(e.t[-1]):.2f} s ({self._senders(i)})")
+        return out
+
+    # -------------------------------------------------------------------------- the graph
+    def cmd_topic(self, i: int) -> str:
+        """Agent ``i``'s cmd_vel, as resolved (namespace and remappings applied)."""
+        return self.cmd_subs[i].topic_name
+
+    def _cmd_publishers(self, i: int) -> tuple[list[Any], list[Any]]:
+        """The publishers of agent ``i``'s cmd_vel: those of the subscribed type, the others."""
+        infos = self.get_publishers_info_by_topic(self.cmd_topic(i))
+        return ([e for e in infos if e.topic_type == self.cmd_type],
+                [e for e in infos if e.topic_type != self.cmd_type])
+
+    def _mismatch(self, others: list[Any]) -> str:
+        flag = "--stamped" if self.opt.stamped else "no --stamped"
+        return (f"the simulator subscribes {self.cmd_type} ({flag}), {endpoints(others)} "
+                f"publish{'es' if len(others) == 1 else ''} it, and DDS delivers no message "
+                f"across types: {type_fix(self.cmd_type, others[0].topic_type)}")
+
+    def _senders(self, i: int) -> str:
+        """Who publishes agent ``i``'s cmd_vel, as a phrase: nobody, the publishers of another
+        type (with the fix), or those of its type that nothing arrived from."""
+        right, others = self._cmd_publishers(i)
+        if not right and not others:
+            return "no node publishes on it"
+        said = [self._mismatch(others)] if others else []
+        if right:
+            said.append(f"{endpoints(right)} publish{'es' if len(right) == 1 else ''} on it")
+        return "; ".join(said)
+
+    def _watch(self, every: float = 0.5) -> None:
+        """At most every ``every`` s: warn of each new publisher of another type on a cmd_vel,
+        and of each running agent that has heard no command for ``silence`` s (once a silence)."""
+        now = time.monotonic()
+        if now - self._watched < every:
+            return
+        self._watched = now
+        log = self.get_logger()
+        for tr in self.sim.tracks:
+            if tr.status != "running":
+                continue
+            i, c = tr.index, tr.agent.controller
+            others = [e for e in self._cmd_publishers(i)[1]
+                      if (i, node_name(e), e.topic_type) not in self._mismatched]
+            if others:
+                self._mismatched |= {(i, node_name(e), e.topic_type) for e in others}
+                log.warning(f"cmd_vel type mismatch on {self.cmd_topic(i)} (agent "
+                            f"{tr.agent.name}): {self._mismatch(others)}")
+            quiet = now - max(c.heard, self._started)
+            if quiet >= self.opt.silence and self._hushed[i] != c.heard:
+                self._hushed[i] = c.heard
+                never = "no command yet" if c.received == 0 else "no command"
+                log.warning(f"{never} on {self.cmd_topic(i)} (agent {tr.agent.name}) for "
+                            f"{quiet:.1f} s, at t = {self.sim.t:.2f} s: {self._senders(i)}")
 
     # ------------------------------------------------------------------------------- loop
     def _controlled(self) -> list[int]:
-        """The running agents whose cmd_vel has a publisher."""
-        return [tr.index for tr in self.sim.tracks if tr.status == "running"
-                and self.count_publishers(self.ns[tr.index] + "cmd_vel") > 0]
+        """The running agents whose cmd_vel has a publisher of the type subscribed (lockstep
+        waits for those only: a command of another type never arrives)."""
+        return [tr.index for tr in self.sim.tracks
+                if tr.status == "running" and self._cmd_publishers(tr.index)[0]]
 
-    def run(self, executor: Any, stopping: Any, settle: float = 0.5, linger: float = 0.5) -> None:
+    def _published(self) -> list[int]:
+        """The agents whose cmd_vel has a publisher, of any type."""
+        return [i for i in range(len(self.sim.agents)) if self.count_publishers(self.cmd_topic(i)) > 0]
+
+    def run(self, executor: Any, stopping: Any, settle: float = 0.5,
+            linger: float = 0.5) -> list[Episode]:
         """Publish the first readings until every agent's cmd_vel has had a publisher for
-        ``settle`` s (discovery completes both ways), step to the end, publish the last
-        readings and keep the node up ``linger`` s for them to go out."""
+        ``settle`` s (discovery completes both ways; a wait longer than ``silence`` s is said,
+        with the topics that have none), step to the end, publish the last readings and keep
+        the node up ``linger`` s for them to go out. Returns :meth:`episodes` as the run ended."""
         spin = executor.spin_once
         n = len(self.sim.agents)
-        announced, ready = -np.inf, np.inf
+        announced, ready, waiting = -np.inf, np.inf, time.monotonic()
         while not stopping() and time.monotonic() < ready + settle:
             if time.monotonic() - announced >= 0.1:
                 self.publish()
                 announced = time.monotonic()
             spin(timeout_sec=0.02)
-            if not np.isfinite(ready) and len(self._controlled()) == n:
+            if not np.isfinite(ready) and len(self._published()) == n:
                 ready = time.monotonic()
-        start = time.monotonic()
+            if not np.isfinite(ready) and time.monotonic() - waiting >= self.opt.silence:
+                waiting = np.inf  # said once
+                silent = [self.cmd_topic(i) for i in range(n) if i not in self._published()]
+                them = "it" if len(silent) == 1 else "them"
+                self.get_logger().warning(
+                    f"waiting for a publisher on {', '.join(silent)}: no node publishes on {them} "
+                    "yet, and the run starts when every agent's cmd_vel has one (start the "
+                    f"controller, or remap its cmd_vel to {them})")
+        start = self._started = time.monotonic()
         while not stopping() and not self.sim.done:
             before = {i: self.sim.agents[i].controller.received for i in range(n)}
             self.publish()
@@ -261,12 +365,15 @@ class SimNode(Node):
                 while time.monotonic() < due and not stopping():
                     spin(timeout_sec=max(0.0, min(0.01, due - time.monotonic())))
             spin(timeout_sec=0.0)
+            self._watch()
             self.sim.step()
         self.publish()  # where the run ended, so that each controller sees it (goal reached)
-        self.report(final=True)
+        episodes = self.episodes()
+        self.report(episodes, final=True)
         end = time.monotonic() + linger
         while time.monotonic() < end and not stopping():
             spin(timeout_sec=0.02)
+        return episodes
 
 
 __all__ = ["External", "SimNode", "SimOptions"]
