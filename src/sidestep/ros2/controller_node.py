@@ -19,6 +19,10 @@ stopped simulator's frozen sim time stops the robot too), when a message cannot 
 empty scan, ranges that do not match the angles, a non-finite pose, a goal or map in another
 frame, an odometry jump), when the controller raises or returns a non-finite command, on goal
 reached, and at shutdown. Each change of state is logged once, with its reason.
+
+A node that subscribes this node's cmd_vel with another type (a simulator that takes
+TwistStamped while ``stamped`` is false, or Twist while it is true) gets none of its commands:
+the ROS graph is read once a second and each such subscriber is warned of once, with the fix.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from ..controllers.base import (
 )
 from ..errors import ParameterError
 from ..params import Invalid, override, validate
+from . import graph
 from .parameters import descriptor, model_value, ros_fields, ros_value
 from .settings import NodeSettings
 
@@ -93,6 +98,8 @@ class ControllerNode(Node):
         self.plan_pub = self.create_publisher(Path, "plan", 10)
         self.status_pub = self.create_publisher(String, "status", LATCHED)
         self._start_timers()
+        self._mismatched: set[tuple[str, str]] = set()  # (node, type) of subscribers said
+        self.create_timer(1.0, self._check_subscribers, clock=self.steady)
         self.add_on_set_parameters_callback(self._on_set)
         self._set_state("waiting", "no goal yet (goal_pose)")
 
@@ -141,6 +148,24 @@ class ControllerNode(Node):
         period = 1.0 / self.settings.control_rate
         self._timer_list = [self.create_timer(period, self._tick),
                             self.create_timer(period, self._watchdog, clock=self.steady)]
+
+    def _check_subscribers(self) -> None:
+        """Warn once of each node that subscribes cmd_vel with a type other than the one this
+        node publishes: DDS delivers it nothing."""
+        mine = graph.cmd_type(self.settings.stamped)
+        topic = self.cmd_pub.topic_name
+        others = [e for e in self.get_subscriptions_info_by_topic(topic)
+                  if e.topic_type != mine and (graph.node_name(e), e.topic_type) not in self._mismatched]
+        if not others:
+            return
+        self._mismatched |= {(graph.node_name(e), e.topic_type) for e in others}
+        twists = {mine, others[0].topic_type} == {graph.TWIST, graph.TWIST_STAMPED}
+        fix = graph.cmd_fix(not self.settings.stamped) if twists else f"subscribe {mine} there"
+        self.get_logger().warning(
+            f"cmd_vel type mismatch on {topic}: this node publishes {mine} (node.stamped="
+            f"{str(self.settings.stamped).lower()}), {graph.endpoints(others)} "
+            f"subscribe{'s' if len(others) == 1 else ''} it, and DDS delivers no message "
+            f"across types, so none of this node's commands arrive there: {fix}")
 
     # -------------------------------------------------------------------------- callbacks
     def _times(self) -> tuple[float, float]:
