@@ -520,3 +520,83 @@ def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
     map_pub.publish(grid)
     assert probe.spin(10, each=each, until=lambda: bool(cmds) and cmds[-1].linear.x > 0.05)
     assert "controller raised ValueError" in procs.text("ctl", "err")
+
+
+# ----------------------------------------------------------------------- loud mismatches
+def _said(procs: Procs, probe: Probe, name: str, text: str, seconds: float) -> bool:
+    """Whether process ``name`` writes ``text`` to its stderr within ``seconds`` (the probe
+    spinning meanwhile)."""
+    return probe.spin(seconds, until=lambda: text in procs.text(name, "err"), period=0.1)
+
+
+@needs_ros
+def test_sim_says_whom_it_waits_for_and_that_no_command_ever_arrived(ros):
+    from geometry_msgs.msg import Twist
+
+    procs, probe, ns = ros
+    sim = procs.start("sim", "sim", "seed_bug", "--speed", "1", "--json", "--set", "sim.t_max=2.5",
+                      "--ros-args", "-r", f"__ns:={ns}")
+    # no publisher: the run waits for one, and says on which topic
+    assert _said(procs, probe, "sim", f"waiting for a publisher on {ns}/cmd_vel", 30), \
+        procs.text("sim", "err")[-2000:]
+    probe.node.create_publisher(Twist, "cmd_vel", 10)  # of the right type, and silent
+    end = time.monotonic() + 30
+    while sim.poll() is None and time.monotonic() < end:
+        probe.spin(0.1)
+    assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
+    err = procs.text("sim", "err")
+    assert f"no command yet on {ns}/cmd_vel (agent robot) for 2." in err, err[-2000:]
+    assert f"{ns}/probe (geometry_msgs/msg/Twist) publishes on it" in err
+    assert err.count("no command yet") == 1  # once for the one silence
+    out = _outcome(procs, "sim")
+    assert out["status"] == "timeout"
+    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 2.50 s ("), out["reason"]
+
+
+@needs_ros
+def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
+    """The README's simulator line (--lockstep --stamped) with a controller that publishes a
+    plain Twist: both sides name the mismatch and the fix, the simulator does not wait for
+    commands that cannot arrive, and the robot that stood still ends stuck for want of them."""
+    procs, probe, ns = ros
+    common = ["--ros-args", "-r", f"__ns:={ns}"]
+    procs.start("ctl", "controller", "--controller", "dwa", *common)
+    assert probe.spin(30, until=lambda: probe.node.count_publishers(f"{ns}/cmd_vel") > 0)
+    started = time.monotonic()
+    sim = procs.start("sim", "sim", "seed_bug", "--speed", "4", "--lockstep", "--stamped", "--json",
+                      *common)
+    fix = "start the controller with --set node.stamped=true, or run the simulator without --stamped"
+    ctl_said = f"{ns}/sidestep_sim (geometry_msgs/msg/TwistStamped) subscribes it"
+    assert _said(procs, probe, "ctl", ctl_said, 30), procs.text("ctl", "err")[-2000:]
+    ctl_err = procs.text("ctl", "err")
+    assert f"cmd_vel type mismatch on {ns}/cmd_vel: this node publishes geometry_msgs/msg/Twist " \
+           "(node.stamped=false)" in ctl_err and fix in ctl_err
+    end = time.monotonic() + 30
+    while sim.poll() is None and time.monotonic() < end:
+        probe.spin(0.1)
+    assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
+    # 10 s of sim time to 'stuck' at 4x, not 0.5 s of --reply-timeout for each of 100 steps
+    assert time.monotonic() - started < 25
+    err = procs.text("sim", "err")
+    mismatch = (f"the simulator subscribes geometry_msgs/msg/TwistStamped (--stamped), "
+                f"{ns}/sidestep_controller (geometry_msgs/msg/Twist) publishes it")
+    assert f"cmd_vel type mismatch on {ns}/cmd_vel (agent robot): {mismatch}" in err, err[-2000:]
+    assert f"no command yet on {ns}/cmd_vel (agent robot)" in err
+    out = _outcome(procs, "sim")
+    assert out["status"] == "stuck" and "local minimum" not in out["reason"]
+    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 10.00 s ("), out["reason"]
+    assert mismatch in out["reason"] and fix in out["reason"]
+
+
+@needs_ros
+def test_speed_above_real_time_without_lockstep_warns_at_the_start(ros):
+    procs, probe, ns = ros
+    procs.start("fast", "sim", "seed_bug", "--speed", "4", "--ros-args", "-r", f"__ns:={ns}/fast")
+    procs.start("real", "sim", "seed_bug", "--speed", "1", "--ros-args", "-r", f"__ns:={ns}/real")
+    said = ("--speed 4 without --lockstep: the simulation runs at 4x real time and does not wait "
+            "for commands, so a controller that runs in real time sees fewer of its steps")
+    assert _said(procs, probe, "fast", said, 30), procs.text("fast", "err")[-2000:]
+    assert "add --lockstep" in procs.text("fast", "err")
+    # at real time there is nothing to say: its first warning is that no controller is there
+    assert _said(procs, probe, "real", "waiting for a publisher", 30), procs.text("real", "err")[-2000:]
+    assert "--lockstep" not in procs.text("real", "err")
