@@ -1,5 +1,10 @@
 """Reading a robot's bag: ROS 2 bags (sqlite3 or MCAP storage) and ROS 1 bags, with
-``rosbags`` (pure Python: no ROS installed).
+``rosbags`` (pure Python: no ROS installed), and the Foxglove MCAP a sidestep recording
+writes, with ``mcap`` (:mod:`.foxglove_read`).
+
+A rosbag2 is read as its folder, whether the path names the folder or a storage file
+(``.mcap``, ``.db3``) inside it: the folder's ``metadata.yaml`` keeps what a sidestep recording
+says of its robot, which its storage file alone does not (:func:`bag_source`).
 
 :func:`read_bag` returns the scans, the odometry, the commands and the goal of one robot as
 arrays and :class:`~sidestep.sensors.Scan` objects, every message checked first: a missing
@@ -29,6 +34,7 @@ CMD_TYPES = ("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped")
 GOAL_TYPES = ("geometry_msgs/msg/PoseStamped",)
 TF_TYPES = ("tf2_msgs/msg/TFMessage",)
 META_KEY = "sidestep"  # rosbag2 custom_data key of a recording's robot and run (JSON)
+STORAGE_SUFFIXES = (".mcap", ".db3")  # a rosbag2's storage files
 
 
 class BagError(SidestepError):
@@ -72,6 +78,33 @@ def _increasing(ns: list[int], where: str) -> np.ndarray:
     return a
 
 
+def bag_source(path: Path) -> Path:
+    """The path to read a bag by: the rosbag2 folder of a storage file (``.mcap``, ``.db3``)
+    that its ``metadata.yaml`` lists, else ``path`` itself."""
+    meta = path.parent / "metadata.yaml"
+    if not (path.is_file() and path.suffix in STORAGE_SUFFIXES and meta.is_file()):
+        return path
+    from ruamel.yaml import YAML  # rosbags' own YAML library
+
+    try:
+        info = YAML(typ="safe").load(meta.read_text())["rosbag2_bagfile_information"]
+        files = {Path(str(f)).name for f in info["relative_file_paths"]}
+    except Exception:  # noqa: BLE001 - a damaged metadata.yaml: the folder's reader names it
+        return path.parent
+    return path.parent if path.name in files else path
+
+
+def is_foxglove_mcap(path: Path) -> bool:
+    """Whether ``path`` is an MCAP file of another profile than ROS 2's (a Foxglove one)."""
+    if not (path.is_file() and path.suffix == ".mcap"):
+        return False
+    require("mcap", "logs", "sidestep replay")
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        return make_reader(f).get_header().profile != "ros2"
+
+
 def _open(path: Path) -> Any:
     require("rosbags", "logs", "sidestep replay")
     from rosbags.highlevel import AnyReader
@@ -86,7 +119,7 @@ def _messages(reader: Any, conns: list[Any]) -> Iterator[tuple[str, int, Any]]:
         yield conn.topic, int(t), reader.deserialize(raw, conn.msgtype)
 
 
-def _connection(reader: Any, path: Path, topic: str, types: tuple[str, ...], option: str,
+def _connection(reader: Any, path: str, topic: str, types: tuple[str, ...], option: str,
                 required: bool = True) -> Any:
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
@@ -114,8 +147,10 @@ def _meta(reader: Any) -> dict[str, Any]:
 
 def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: str = "/cmd_vel",
              goal: str = "/goal_pose", scan_offset: tuple[float, float, float] | None = None) -> BagData:
-    """The scans, odometry, commands and goal of the bag at ``path`` (a rosbag2 folder, or a
-    ROS 1 ``.bag`` file). ``cmd`` and ``goal`` may be absent from the bag, or '' to skip.
+    """The scans, odometry, commands and goal of the bag at ``path``: a rosbag2 folder or a
+    storage file inside it (read as the folder), a ROS 1 ``.bag`` file, or a sidestep
+    Foxglove MCAP (:func:`~.foxglove_read.read_foxglove`). ``cmd`` and ``goal`` may be absent
+    from the bag, or '' to skip.
 
     Scans are moved into the base frame (the odometry's ``child_frame_id``): by
     ``scan_offset`` (x, y, yaw) when given, else by the bag's ``/tf_static`` transform from the
@@ -125,7 +160,12 @@ def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: st
     if not path.exists():
         raise BagError(f"{path}: no such bag")
     try:
-        return _read(path, scan, odom, cmd, goal, scan_offset)
+        source = bag_source(path)
+        if is_foxglove_mcap(source):
+            from .foxglove_read import read_foxglove
+
+            return read_foxglove(source, str(path), scan, odom, cmd, goal, scan_offset)
+        return _read(source, str(path), scan, odom, cmd, goal, scan_offset)
     except (BagError, SidestepError):
         raise
     except Exception as e:  # noqa: BLE001 - a reader's failure on a damaged file, named
@@ -143,7 +183,7 @@ def _static_transforms(msgs: list[Any]) -> dict[tuple[str, str], tuple[float, fl
     return out
 
 
-def _scan_offset(path: Path, scan_msgs: list[Any], base: str, tf_static: list[Any],
+def _scan_offset(scan_msgs: list[Any], base: str, tf_static: list[Any],
                  given: tuple[float, float, float] | None) -> tuple[tuple[float, float, float], str]:
     if given is not None:
         return tuple(float(v) for v in given), ""  # type: ignore[return-value]
@@ -157,15 +197,15 @@ def _scan_offset(path: Path, scan_msgs: list[Any], base: str, tf_static: list[An
                              "has no transform between them: taken as the base frame (--scan-offset)")
 
 
-def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_topic: str,
+def _read(source: Path, name: str, scan_topic: str, odom_topic: str, cmd_topic: str, goal_topic: str,
           scan_offset: tuple[float, float, float] | None = None) -> BagData:
-    reader = _open(path)
+    reader = _open(source)
     with reader:
-        c_scan = _connection(reader, path, scan_topic, SCAN_TYPES, "--scan")
-        c_odom = _connection(reader, path, odom_topic, ODOM_TYPES, "--odom")
-        c_cmd = _connection(reader, path, cmd_topic, CMD_TYPES, "--cmd", False) if cmd_topic else None
-        c_goal = _connection(reader, path, goal_topic, GOAL_TYPES, "", False) if goal_topic else None
-        c_tf = _connection(reader, path, "/tf_static", TF_TYPES, "", False)
+        c_scan = _connection(reader, name, scan_topic, SCAN_TYPES, "--scan")
+        c_odom = _connection(reader, name, odom_topic, ODOM_TYPES, "--odom")
+        c_cmd = _connection(reader, name, cmd_topic, CMD_TYPES, "--cmd", False) if cmd_topic else None
+        c_goal = _connection(reader, name, goal_topic, GOAL_TYPES, "", False) if goal_topic else None
+        c_tf = _connection(reader, name, "/tf_static", TF_TYPES, "", False)
         conns = [c for c in (c_scan, c_odom, c_cmd, c_goal, c_tf) if c is not None]
         scan_ns: list[int] = []
         scan_msgs: list[Any] = []
@@ -174,7 +214,7 @@ def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_top
         poses, twists, cmd_ns, cmds = [], [], [], []
         goal, base = None, ""
         for topic, t, msg in _messages(reader, conns):
-            where = f"{path}: {topic}"
+            where = f"{name}: {topic}"
             try:
                 if topic == scan_topic:
                     n, n0 = len(msg.ranges), len(scan_msgs[0].ranges) if scan_msgs else len(msg.ranges)
@@ -199,24 +239,28 @@ def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_top
             except MessageError as e:
                 raise BagError(f"{where}: message {len(odom_ns) if topic == odom_topic else 0}: {e}") from None
         meta = _meta(reader)
+    lone = source.is_file() and source.suffix in STORAGE_SUFFIXES  # without its metadata.yaml
     if not scan_msgs:
-        raise BagError(f"{path}: topic {scan_topic!r} holds no message")
-    offset, note = _scan_offset(path, scan_msgs, base, tf_static, scan_offset)
+        raise BagError(f"{name}: topic {scan_topic!r} holds no message")
+    offset, note = _scan_offset(scan_msgs, base, tf_static, scan_offset)
+    if lone:
+        alone = "a rosbag2 storage file without its metadata.yaml: no recorded robot model (robot.*)"
+        note = f"{note}; {alone}" if note else alone
     scans: list[Scan] = []
     for k, msg in enumerate(scan_msgs):
         try:
             scans.append(scan_from_laserscan(msg, offset=offset))
         except MessageError as e:
-            raise BagError(f"{path}: {scan_topic}: message {k}: {e}") from None
+            raise BagError(f"{name}: {scan_topic}: message {k}: {e}") from None
     if not odom_ns:
-        raise BagError(f"{path}: topic {odom_topic!r} holds no message")
+        raise BagError(f"{name}: topic {odom_topic!r} holds no message")
     return BagData(
-        path=str(path),
+        path=name,
         topics={"scan": scan_topic, "odom": odom_topic, "cmd": cmd_topic if c_cmd else "",
                 "goal": goal_topic if c_goal else ""},
-        scan_ns=_increasing(scan_ns, f"{path}: {scan_topic}"),
+        scan_ns=_increasing(scan_ns, f"{name}: {scan_topic}"),
         scans=scans,
-        odom_ns=_increasing(odom_ns, f"{path}: {odom_topic}"),
+        odom_ns=_increasing(odom_ns, f"{name}: {odom_topic}"),
         odom_pose=np.array(poses).reshape(-1, 3),
         odom_twist=np.array(twists).reshape(-1, 2),
         cmd_ns=np.asarray(cmd_ns, dtype=np.int64),
@@ -228,4 +272,4 @@ def _read(path: Path, scan_topic: str, odom_topic: str, cmd_topic: str, goal_top
     )
 
 
-__all__ = ["BagData", "BagError", "read_bag"]
+__all__ = ["BagData", "BagError", "bag_source", "is_foxglove_mcap", "read_bag"]

@@ -31,11 +31,12 @@ def _floats(text: str, option: str, n: int | None = None) -> list[float]:
 
 def add_parser(sub: Any) -> None:
     p = sub.add_parser(
-        "replay", help="run a controller open loop on a robot's bag (ROS 2 or ROS 1)",
+        "replay", help="run a controller open loop on a robot's bag (ROS 2, ROS 1 or a sidestep recording)",
         description="Give a controller each recorded scan with the odometry interpolated to its "
                     "stamp, and set its commands beside the recorded ones: OUT/replay.csv, "
                     "OUT/replay.png and a summary.")
-    p.add_argument("bag", help="a rosbag2 folder (sqlite3 or MCAP storage) or a ROS 1 .bag file")
+    p.add_argument("bag", help="a rosbag2 folder (sqlite3 or MCAP storage) or its .mcap/.db3 file, "
+                               "a ROS 1 .bag file, or a Foxglove .mcap that sidestep recorded")
     p.add_argument("--controller", "-c", required=True, help="the controller to replay")
     p.add_argument("--set", "-s", action="append", metavar="[robot.]KEY=VALUE",
                    help="a controller parameter (KEY or NAME.KEY) or a robot setting (robot.radius, "

@@ -8,8 +8,10 @@ Topics (each under ``/<agent>`` when a file holds several robots; frames ``map``
     /tf                foxglove.FrameTransforms   map → base_link at every step
     /pose              foxglove.PoseInFrame       the robot's pose
     /path              foxglove.PosesInFrame      the path so far (every second, and at the end)
-    /scan              foxglove.LaserScan         in base_link; no return: +inf
+    /scan              foxglove.LaserScan         in base_link; no return: +inf; the channel's
+                                                  metadata: range_min, range_max (m)
     /goal              foxglove.PoseInFrame
+    /velocity          json (sidestep.Velocity)   v (m/s), omega (rad/s) the controller was given
     /cmd               json (sidestep.Command)    v (m/s), omega (rad/s), compute_time (s)
     /robot             foxglove.SceneUpdate       the body (a disc in base_link, frame-locked)
     /obstacles         foxglove.SceneUpdate       the world once; moving obstacles every step
@@ -21,7 +23,8 @@ grey, inadmissible in red) and the chosen one; a VFH histogram as a polar plot a
 robot (blocked sectors red) with the chosen direction; an MPC or MPPI plan (and MPPI's best
 and sampled rollouts); the bubble band with its bubbles and the planned path; the potential
 field's forces; a Bug's hit and leave points. The file is written under a temporary name and
-renamed when closed, or removed when writing fails.
+renamed when closed, or removed when writing fails. ``sidestep replay`` reads the file back
+(:mod:`.foxglove_read`).
 """
 
 from __future__ import annotations
@@ -44,6 +47,11 @@ MAX_ARCS = 16  # candidate arcs drawn per step (the velocity grid subsampled)
 ARC_POINTS = 4
 COMMAND_SCHEMA = {"type": "object", "title": "sidestep.Command", "properties": {
     "v": {"type": "number"}, "omega": {"type": "number"}, "compute_time": {"type": "number"}}}
+VELOCITY_SCHEMA = {"type": "object", "title": "sidestep.Velocity", "properties": {
+    "v": {"type": "number"}, "omega": {"type": "number"}}}
+JSON_SCHEMAS = {"cmd": ("sidestep.Command", COMMAND_SCHEMA),  # a JSON topic's last name: schema
+                "velocity": ("sidestep.Velocity", VELOCITY_SCHEMA),
+                "info": ("sidestep.ControllerInfo", {"type": "object"})}
 
 
 class FoxgloveWriter:
@@ -70,19 +78,17 @@ class FoxgloveWriter:
         self._moving_t = -math.inf
 
     # ------------------------------------------------------------------------- helpers
-    def _ch(self, topic: str, kind: str) -> Any:
+    def _ch(self, topic: str, kind: str, metadata: dict[str, str] | None = None) -> Any:
         ch = self.channels.get(topic)
         if ch is None:
             if kind == "json":
-                schema = self.fg.Schema(name="sidestep.Command" if topic.endswith("/cmd") else
-                                        "sidestep.ControllerInfo", encoding="jsonschema",
-                                        data=json.dumps(COMMAND_SCHEMA if topic.endswith("/cmd")
-                                                        else {"type": "object"}).encode())
+                name, body = JSON_SCHEMAS[topic.rsplit("/", 1)[-1]]
+                schema = self.fg.Schema(name=name, encoding="jsonschema", data=json.dumps(body).encode())
                 ch = self.fg.Channel(topic, schema=schema, message_encoding="json", context=self.ctx)
             else:
                 from foxglove import channels
 
-                ch = getattr(channels, f"{kind}Channel")(topic, context=self.ctx)
+                ch = getattr(channels, f"{kind}Channel")(topic, metadata=metadata, context=self.ctx)
             self.channels[topic] = ch
         return ch
 
@@ -170,10 +176,13 @@ class FoxgloveWriter:
                 m.PosesInFrame(timestamp=ts, frame_id="map", poses=list(path)), log_time=stamp)
         if scan is not None:
             f = self.scan_fields(scan)
-            self._ch(f"{ns}/scan", "LaserScan").log(m.LaserScan(
+            limits = {k: repr(float(f[k])) for k in ("range_min", "range_max")}
+            self._ch(f"{ns}/scan", "LaserScan", limits).log(m.LaserScan(
                 timestamp=ts, frame_id=self._base(ns), pose=self._pose(0, 0),
                 start_angle=f["angle_min"], end_angle=f["angle_max"], ranges=f["ranges"].tolist()),
                 log_time=stamp)
+        self._ch(f"{ns}/velocity", "json").log({"v": float(velocity[0]), "omega": float(velocity[1])},
+                                               log_time=stamp)
         if command is not None:
             self._ch(f"{ns}/cmd", "json").log(
                 {"v": float(command[0]), "omega": float(command[1]),
