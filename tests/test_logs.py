@@ -49,6 +49,20 @@ def dwa_bag(dwa_run, tmp_path_factory):
     return path
 
 
+@pytest.fixture(scope="module")
+def dwa_mcap(dwa_run, tmp_path_factory):
+    """The same run as ``dwa_bag``, recorded in the default format (Foxglove)."""
+    sim, ep = dwa_run
+    return record_episodes(tmp_path_factory.mktemp("mcaps") / "dwa.mcap", [ep], sim.world,
+                           [sim.agents[0].model])
+
+
+def _figures(result) -> dict:
+    """A replay's summary without what depends on the machine (compute and wall time)."""
+    return {k: v for k, v in result.summary().items()
+            if not k.startswith("compute_ms") and k != "real_time_factor"}
+
+
 # ------------------------------------------------------------------------------ round trip
 # The controller saw float32 scans (LaserScanRangeFinder: the numbers its LaserScan message
 # holds), float64 twists and goal, and its pose; the pose alone passes through a quaternion,
@@ -117,9 +131,12 @@ def test_a_ros1_bag_and_a_sqlite3_rosbag2_replay_alike(dwa_run, dwa_bag, tmp_pat
     convert([dwa_bag], sql, "sqlite3", 9, None, "none", None, None, [], [], [], [])
     assert list(sql.glob("*.db3"))
     _, ep = dwa_run
-    for bag in (ros1, sql):  # conversion keeps the messages, not the metadata: robot by hand
+    (db3,) = sql.glob("*.db3")
+    for bag in (ros1, sql, db3):  # conversion keeps the messages, not the metadata: robot by hand
         r = replay(bag, "dwa", robot={"radius": 0.15})
         np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
+    by_file, by_folder = replay(db3, "vfh_plus", robot={"radius": 0.15}), replay(sql, "vfh_plus", robot={"radius": 0.15})
+    assert _figures(by_file) == _figures(by_folder) and by_file.bag.path == str(db3)
 
 
 def test_replay_cli_writes_csv_figure_and_summary(dwa_bag, tmp_path, capsys):
@@ -146,9 +163,12 @@ def test_a_foxglove_recording_reads_back_with_the_mcap_reader(dwa_run, tmp_path)
         counts = summary.statistics.channel_message_counts
         seen = {c.topic: (summary.schemas[c.schema_id].name, counts[c.id]) for c in summary.channels.values()}
         meta = {m.name: m.metadata for m in reader.iter_metadata()}
+        scan_meta = next(c.metadata for c in summary.channels.values() if c.topic == "/scan")
     K = len(ep.u)
+    assert float(scan_meta["range_max"]) == np.float32(ep.scans[0].max_range)
     assert seen == {
         "/tf": ("foxglove.FrameTransforms", K + 1), "/pose": ("foxglove.PoseInFrame", K + 1),
+        "/velocity": ("sidestep.Velocity", K + 1),
         "/scan": ("foxglove.LaserScan", K), "/cmd": ("sidestep.Command", K),
         "/controller": ("foxglove.SceneUpdate", K), "/controller/info": ("sidestep.ControllerInfo", K),
         "/goal": ("foxglove.PoseInFrame", 1), "/robot": ("foxglove.SceneUpdate", 1),
@@ -160,12 +180,74 @@ def test_a_foxglove_recording_reads_back_with_the_mcap_reader(dwa_run, tmp_path)
     assert not list(tmp_path.glob(".*"))  # no temporary file left
 
 
+# ------------------------------------------------------------------------------ replay by any path
+@pytest.mark.parametrize("controller", ["dwa", "vfh_plus"])
+def test_a_recording_replays_alike_by_every_path_and_format(controller, dwa_bag, dwa_mcap):
+    (storage,) = dwa_bag.glob("*.mcap")
+    results = {str(p): replay(p, controller) for p in (dwa_bag, storage, dwa_mcap)}
+    first = results[str(dwa_bag)]
+    assert first.bag.meta["robot"]["radius"] == 0.15
+    for path, r in results.items():
+        assert r.bag.path == path and r.bag.meta == first.bag.meta and not r.bag.note
+        assert _figures(r) == _figures(first), path
+        np.testing.assert_array_equal(r.t, first.t)
+        np.testing.assert_array_equal(r.recorded, first.recorded)
+        np.testing.assert_array_equal(r.computed, first.computed)
+        np.testing.assert_array_equal(r.pose, first.pose)
+
+
+def test_a_foxglove_recording_replays_to_its_own_commands(dwa_run, dwa_mcap, tmp_path, capsys):
+    _, ep = dwa_run
+    r = replay(dwa_mcap, "dwa")
+    assert len(r.t) == len(ep.u) and r.skipped == 0 and not r.ended
+    np.testing.assert_array_equal(r.recorded, ep.vw)
+    np.testing.assert_allclose(r.pose, ep.x[: len(ep.u)], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
+    np.testing.assert_array_equal(r.goal, ep.goal)
+    assert main(["replay", str(dwa_mcap), "-c", "dwa", "--out", str(tmp_path / "o"), "--no-plot"]) == 0
+    assert "RMS difference 0" in capsys.readouterr().out
+
+
+def _without_velocity_and_range(src: Path, dst: Path) -> Path:
+    """``src`` copied by the mcap writer without /velocity and the /scan channel's metadata:
+    a Foxglove recording as an earlier sidestep wrote it."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+
+    with open(src, "rb") as f, open(dst, "wb") as out:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        w = Writer(out)
+        w.start(profile="", library="test")
+        schemas = {i: w.register_schema(s.name, s.encoding, s.data) for i, s in summary.schemas.items()}
+        channels = {c.id: w.register_channel(c.topic, c.message_encoding, schemas[c.schema_id])
+                    for c in summary.channels.values() if c.topic != "/velocity"}
+        for m in reader.iter_metadata():
+            w.add_metadata(m.name, m.metadata)
+        for _, channel, message in reader.iter_messages():
+            if channel.id in channels:
+                w.add_message(channels[channel.id], message.log_time, message.data, message.publish_time)
+        w.finish()
+    return dst
+
+
+def test_an_earlier_foxglove_recording_replays_with_a_note(dwa_run, dwa_mcap, tmp_path):
+    _, ep = dwa_run
+    old = _without_velocity_and_range(dwa_mcap, tmp_path / "old.mcap")
+    r = replay(old, "dwa")
+    assert "no /velocity" in r.bag.note and "farthest return" in r.bag.note
+    np.testing.assert_array_equal(r.bag.odom_twist, replay(dwa_mcap, "dwa").bag.odom_twist)
+    np.testing.assert_array_equal(r.recorded, ep.vw)
+    np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
+
+
 def test_run_and_bench_record(tmp_path, capsys):
     mcap_path, bag = tmp_path / "r.mcap", tmp_path / "r_bag"
     assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(mcap_path)]) == 0
     assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(bag), "--record-format", "ros2"]) == 0
     assert mcap_path.stat().st_size > 0 and (bag / "metadata.yaml").exists()
     assert len(replay(bag, "vfh_plus").t) > 10
+    assert _figures(replay(mcap_path, "vfh_plus")) == _figures(replay(bag, "vfh_plus"))
     scenario = Path(sidestep.__file__).parent / "scenarios" / "seed_bug.yaml"
     rec = tmp_path / "rec"
     assert main(["bench", str(scenario), "-c", "dwa,goal", "--seeds", "2", "--jobs", "1", "-q", "--no-plots",
@@ -221,9 +303,25 @@ def test_a_truncated_and_a_corrupt_bag_are_one_line_and_exit_2(dwa_bag, tmp_path
         _one_line_exit_2(capsys, ["replay", str(bag), "-c", "dwa", "--out", str(out)],
                          str(bag), "truncated or corrupt")
         assert not out.exists()
+        storage = bag / "dwa_bag.mcap"  # named by its storage file: the same error, naming it
+        _one_line_exit_2(capsys, ["replay", str(storage), "-c", "dwa", "--out", str(out)],
+                         str(storage), "truncated or corrupt")
     garbage = tmp_path / "garbage.bag"
     garbage.write_bytes(b"#ROSBAG V2.0\n" + bytes(100))
     _one_line_exit_2(capsys, ["replay", str(garbage), "-c", "dwa"], "garbage.bag")
+
+
+def test_an_unreadable_foxglove_mcap_is_one_line_naming_it(dwa_mcap, tmp_path, capsys):
+    data = dwa_mcap.read_bytes()
+    for name, body in (("truncated.mcap", data[: len(data) // 2]), ("garbage.mcap", bytes(200)),
+                       ("empty.mcap", b"")):
+        f = tmp_path / name
+        f.write_bytes(body)
+        _one_line_exit_2(capsys, ["replay", str(f), "-c", "dwa", "--out", str(tmp_path / "o")],
+                         str(f), "truncated or corrupt")
+    assert not (tmp_path / "o").exists()
+    _one_line_exit_2(capsys, ["replay", str(dwa_mcap), "-c", "dwa", "--scan", "/front"],
+                     str(dwa_mcap), "no topic '/front'", "/scan")
 
 
 def _bag(path: Path, scans: list[tuple[int, int]], odoms: list[int], storage: str = "sqlite3",
@@ -350,13 +448,15 @@ def test_the_readme_block_runs(tmp_path, monkeypatch, capsys):
     assert namespace["result"].summary()["omega_rms_diff"] < 1e-9
 
 
-def test_one_robot_of_a_recording_of_several_replays(tmp_path):
+@pytest.mark.parametrize("fmt, name", [("ros2", "swap"), ("foxglove", "swap.mcap")])
+def test_one_robot_of_a_recording_of_several_replays(tmp_path, fmt, name):
     sim = sidestep.load("swap").simulator("dwa", {}, 0, {"record_scans": True, "t_max": 3.0})
     eps = sim.run()
-    bag = record_episodes(tmp_path / "swap", eps, sim.world, [a.model for a in sim.agents], "ros2")
+    bag = record_episodes(tmp_path / name, eps, sim.world, [a.model for a in sim.agents], fmt)
     k = 1
     ep = eps[k]
     r = replay(bag, "dwa", scan=f"/{ep.agent}/scan", odom=f"/{ep.agent}/odom", cmd=f"/{ep.agent}/cmd_vel")
     np.testing.assert_array_equal(r.goal, ep.goal)
     np.testing.assert_array_equal(r.recorded, ep.vw)
     assert len(r.t) == len(ep.u)
+    assert r.bag.meta["agents"][k]["agent"] == ep.agent
