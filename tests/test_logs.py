@@ -135,7 +135,7 @@ def test_a_ros1_bag_and_a_sqlite3_rosbag2_replay_alike(dwa_run, dwa_bag, tmp_pat
     for bag in (ros1, sql, db3):  # conversion keeps the messages, not the metadata: robot by hand
         r = replay(bag, "dwa", robot={"radius": 0.15})
         np.testing.assert_allclose(r.computed, ep.vw, rtol=0, atol=ROUND_TRIP_ATOL)
-    by_file, by_folder = replay(db3, "vfh_plus", robot={"radius": 0.15}), replay(sql, "vfh_plus", robot={"radius": 0.15})
+    by_file, by_folder = (replay(bag, "vfh_plus", robot={"radius": 0.15}) for bag in (db3, sql))
     assert _figures(by_file) == _figures(by_folder) and by_file.bag.path == str(db3)
 
 

@@ -2,7 +2,8 @@
 Foxglove or as ROS 2 bags (the ``logs`` extra: ``rosbags``, ``foxglove-sdk``, ``mcap``).
 
 - :func:`replay` runs a controller open loop on each scan of a ROS 2 (sqlite3 or MCAP) or
-  ROS 1 bag, with the odometry interpolated to the scan's stamp (``sidestep replay``);
+  ROS 1 bag, or of a sidestep Foxglove MCAP, with the odometry interpolated to the scan's
+  stamp (``sidestep replay``);
 - :class:`Recorder` and :func:`record_episodes` write a run as a Foxglove MCAP or a rosbag2
   (``sidestep run --record FILE``);
 - :class:`LaserScanRangeFinder` simulates a scan as its LaserScan message holds it.
