@@ -1,5 +1,6 @@
 """Reading back a Foxglove MCAP that sidestep recorded (:mod:`.foxglove_mcap`), with the
-``mcap`` library's reader and the protobuf schemas the file carries (:mod:`.protobuf`).
+``mcap`` library's reader: the protobuf channels decoded by the schemas the file carries
+(``mcap-protobuf-support``), the JSON channels by :func:`json.loads`.
 
 The replay's topics are named as in a ROS 2 bag and read from their Foxglove counterparts
 under the same namespace: ``/scan`` from ``/scan`` (``foxglove.LaserScan``), ``/odom`` from
@@ -23,7 +24,6 @@ import numpy as np
 from ..messages import MessageError, scan_from_laserscan, yaw_from_quaternion
 from .bag import BagData, BagError
 from .bag import _increasing as increasing
-from .protobuf import Schemas
 
 FOXGLOVE_NAMES = {"odom": "pose", "cmd_vel": "cmd", "goal_pose": "goal"}  # ROS 2 name -> Foxglove
 SCAN_SCHEMA, POSE_SCHEMA = "foxglove.LaserScan", "foxglove.PoseInFrame"
@@ -41,11 +41,25 @@ def _stamp(msg: Any) -> int:
     return int(msg.timestamp.seconds) * 1_000_000_000 + int(msg.timestamp.nanos)
 
 
+def _decoder_factories() -> list[Any]:
+    """The decoders of a recording's channels: protobuf by the schemas the file carries,
+    JSON (``/velocity``, ``/cmd``) by :func:`json.loads`."""
+    from mcap.decoder import DecoderFactory
+    from mcap.well_known import MessageEncoding
+    from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
+
+    class JsonDecoderFactory(DecoderFactory):
+        def decoder_for(self, message_encoding: str, schema: Any) -> Any:
+            return json.loads if message_encoding == MessageEncoding.JSON else None
+
+    return [ProtobufDecoderFactory(), JsonDecoderFactory()]
+
+
 class _Scan:
     """A ``foxglove.LaserScan`` in the LaserScan fields :func:`scan_from_laserscan` reads."""
 
-    def __init__(self, msg: Any, range_min: float, range_max: float) -> None:
-        self.ranges = np.asarray(msg.ranges, dtype=float)
+    def __init__(self, msg: Any, ranges: np.ndarray, range_min: float, range_max: float) -> None:
+        self.ranges = ranges
         n = self.ranges.size
         self.angle_min, self.angle_max = float(msg.start_angle), float(msg.end_angle)
         # the recorder writes a LaserScan's float32 fields; the increment is one of them too
@@ -65,7 +79,7 @@ def read_foxglove(path: Path, name: str, scan: str, odom: str, cmd: str, goal: s
     ns = topics["odom"].rpartition("/")[0]
     topics["velocity"] = f"{ns}/velocity"
     with open(path, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=_decoder_factories())
         summary = reader.get_summary()
         if summary is None:
             raise BagError(f"{name}: not a readable bag, truncated or corrupt (no MCAP summary)")
@@ -89,17 +103,11 @@ def read_foxglove(path: Path, name: str, scan: str, odom: str, cmd: str, goal: s
         meta = {m.name: m.metadata for m in reader.iter_metadata()}.get(META_NAME, {})
         scan_meta = channels[topics["scan"]].metadata
         wanted = [t for t in topics.values() if t]
-        decoders: dict[int, Schemas] = {}
         got: dict[str, list[tuple[int, Any]]] = {t: [] for t in wanted}
-        for schema, channel, message in reader.iter_messages(topics=wanted):
-            if channel.message_encoding == "json":
-                msg = json.loads(message.data)
-                got[channel.topic].append((int(message.log_time), msg))
-                continue
-            if schema.id not in decoders:
-                decoders[schema.id] = Schemas(schema.data)
-            msg = decoders[schema.id].decode(schema.name, message.data)
-            got[channel.topic].append((_stamp(msg), msg))
+        for _, channel, message, msg in reader.iter_decoded_messages(topics=wanted):
+            # a JSON message is stamped by its log time, a protobuf one by its own timestamp
+            stamp = int(message.log_time) if channel.message_encoding == "json" else _stamp(msg)
+            got[channel.topic].append((stamp, msg))
     return _bag_data(name, topics, got, scan_meta, meta, scan_offset)
 
 
@@ -110,14 +118,15 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
     scans = got[topics["scan"]]
     if not scans:
         raise BagError(f"{name}: topic {topics['scan']!r} holds no message")
-    n0 = len(scans[0][1].ranges)
-    for k, (_, msg) in enumerate(scans):
-        if len(msg.ranges) != n0:
-            raise BagError(f"{name}: {topics['scan']}: scan {k} has {len(msg.ranges)} beams, the first has {n0}")
+    ranges = [np.asarray(msg.ranges, dtype=float) for _, msg in scans]
+    n0 = ranges[0].size
+    for k, r in enumerate(ranges):
+        if r.size != n0:
+            raise BagError(f"{name}: {topics['scan']}: scan {k} has {r.size} beams, the first has {n0}")
     if "range_max" in scan_meta:
         r_min, r_max = float(scan_meta.get("range_min", 0.0)), float(scan_meta["range_max"])
     else:
-        finite = [r for _, m in scans for r in np.asarray(m.ranges)[np.isfinite(m.ranges)]]
+        finite = [v for r in ranges for v in r[np.isfinite(r)]]
         r_min, r_max = 0.0, float(np.nextafter(max(finite), np.inf)) if finite else 1.0
         notes.append(f"the recording keeps no range limit of its scans: taken as {r_max:.3f} m, "
                      "the farthest return")
@@ -125,9 +134,9 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
         p = scans[0][1].pose
         scan_offset = (float(p.position.x), float(p.position.y), yaw_from_quaternion(p.orientation))
     out = []
-    for k, (_, msg) in enumerate(scans):
+    for k, ((_, msg), r) in enumerate(zip(scans, ranges)):
         try:
-            out.append(scan_from_laserscan(_Scan(msg, r_min, r_max), offset=scan_offset))
+            out.append(scan_from_laserscan(_Scan(msg, r, r_min, r_max), offset=scan_offset))
         except MessageError as e:
             raise BagError(f"{name}: {topics['scan']}: message {k}: {e}") from None
     poses = got[topics["odom"]]
