@@ -291,6 +291,21 @@ def test_broken_scenario_file_is_named_and_the_rest_runs(tmp_path: Path, suite: 
     assert "broken.yaml" in (out / "summary.md").read_text()
 
 
+def test_an_unknown_key_of_a_params_file_names_the_file_and_the_known_keys(
+        tmp_path: Path, suite: list[str], capsys) -> None:
+    f = tmp_path / "mine.yaml"
+    f.write_text("goal: {k_vv: 1}\n")
+    out = tmp_path / "out"
+    assert main(["bench", *suite, "-c", "goal,potential_field", "--params", str(f), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"sidestep: error: --params {f}: controller 'goal': parameter k_vv: "
+                          "unknown key (known: ") and "k_v" in err.split("(known: ")[1]
+    assert len(err.splitlines()) == 1
+    assert main(["bench", *suite, "-c", "goal,potential_field", "--set", "goal.k_vv=1", "--out", str(out)]) == 2
+    assert capsys.readouterr().err.strip() == err.replace(f"--params {f}", "--set")
+    assert not (out / "runs.jsonl").exists()
+
+
 @pytest.mark.parametrize("argv, expected", [
     (["-c", "nope"], "unknown controller 'nope'"),
     (["-c", "goal", "--set", "goal.k_vv=1"], "k_vv"),

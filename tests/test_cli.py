@@ -167,3 +167,36 @@ def test_building_mpc_without_casadi_is_a_dependency_error(monkeypatch):
     assert isinstance(e.value, SidestepError) and isinstance(e.value, ImportError)
     with pytest.raises(ParameterError, match="horizn"):  # parameters are still checked first
         make("mpc", horizn=3)
+
+
+
+@pytest.mark.parametrize("text, item, key, known", [
+    ("k_rep: 0.8\nk_rp: 1\n", "k_rp=1", "controller 'potential_field': parameter k_rp", "k_rep"),
+    ("potential_field: {k_rp: 1}\n", "potential_field.k_rp=1",
+     "controller 'potential_field': parameter k_rp", "k_rep"),
+    ("sim: {dtt: 0.1}\n", "sim.dtt=0.1", "sim.dtt", "t_max"),
+    ("safety: {stop_margn: 0.1}\n", "safety.stop_margn=0.1",
+     "collision monitor: parameter safety.stop_margn", "stop_margin"),
+])
+def test_an_unknown_key_of_a_params_file_names_the_file_the_key_and_the_known_keys(
+        tmp_path, text, item, key, known):
+    f = tmp_path / "mine.yaml"
+    f.write_text(text)
+    r = run_cli("run", "seed_bug", "-c", "potential_field", "--params", str(f))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"sidestep: error: --params {f}: {key}: unknown key (known: ")
+    assert known in lines[0].split("(known: ")[1]
+    # the same key given with --set: the same line, naming --set instead of the file
+    s = run_cli("run", "seed_bug", "-c", "potential_field", "--set", item)
+    assert s.returncode == 2
+    assert s.stderr.strip() == lines[0].replace(f"--params {f}", "--set")
+
+
+def test_a_bad_value_of_a_params_file_names_the_file(tmp_path):
+    f = tmp_path / "mine.yaml"
+    f.write_text("k_att: 1.0\nsim: {dt: -1}\n")
+    r = run_cli("run", "seed_bug", "-c", "potential_field", "--params", str(f), "--set", "k_rep=0.3")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().startswith(f"sidestep: error: --params {f}: sim.dt: ")

@@ -31,6 +31,22 @@ def run_overrides(sets: Sequence[str] | None, params_file: str | None) -> Any:
     return overrides_from(sets, params_file)
 
 
+def check_overrides(ov: Any, scenario: Any, controller: str | None) -> None:
+    """Validate the overrides of ``run`` before it starts, on what they change: each agent's
+    parameters, the scenario's simulation settings, the collision monitor's; an error names
+    the ``--set`` item or the ``--params`` file of the failing key."""
+    from .controllers.base import controller_class
+    from .controllers.safety import SafetyParams
+
+    names = sorted({controller or a.controller for a in scenario.agents})
+    for a in scenario.agents:
+        cls = controller_class(controller or a.controller)
+        base = a.params if cls.name == a.controller else cls.Params()
+        ov.validated(base, [None, "controller", *names], what=f"controller {cls.name!r}: parameter ")
+    ov.validated(scenario.sim, ["sim"], "sim")
+    ov.validated(SafetyParams(), ["safety"], "safety", "collision monitor: parameter ")
+
+
 def _jsonable(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
@@ -124,6 +140,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     ov = run_overrides(args.set, args.params)
     names = {args.controller or a.controller for a in scenario.agents}
     ov.check([None, "sim", "controller", "safety", *names])
+    check_overrides(ov, scenario, args.controller)
     sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
            **({"record_scans": True, "record_info": True} if args.record else {}), **ov.get("sim")}
     params = {}

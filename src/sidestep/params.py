@@ -170,10 +170,44 @@ def _spec_named(name: str) -> type | None:
     return None
 
 
-def invalid_from(e: ValidationError, base: str = "") -> Invalid:
-    """The first error of ``e`` as :class:`Invalid`, its key path joined to ``base``."""
+def _model_at(cls: type | None, loc: Sequence[Any]) -> type | None:
+    """The model found at key path ``loc`` below model ``cls`` (through optional, list, tuple
+    and mapping fields), or None."""
+    for k in loc:
+        if cls is None:
+            return None
+        if isinstance(k, int):
+            continue
+        f = getattr(cls, "__pydantic_fields__", {}).get(k)
+        cls = _model_in(f.annotation) if f is not None else None
+    return cls if dataclasses.is_dataclass(cls) else None
+
+
+def _model_in(tp: Any) -> type | None:
+    if dataclasses.is_dataclass(tp):
+        return tp
+    for a in typing.get_args(tp):
+        found = _model_in(a)
+        if found is not None:
+            return found
+    return None
+
+
+def unknown_key(cls: type, key: str, path: str = "") -> Invalid:
+    """Key ``key`` is not a field of model ``cls``: the error names it and the known keys."""
+    return Invalid(_path([key], path), f"unknown key (known: {', '.join(sorted(fields_names(cls)))})")
+
+
+def invalid_from(e: ValidationError, base: str = "", cls: type | None = None) -> Invalid:
+    """The first error of ``e`` as :class:`Invalid`, its key path joined to ``base``; an
+    unknown key of a model found below ``cls`` lists the known ones."""
     err = e.errors(include_url=False)[0]
-    return Invalid(_path(err["loc"], base), _message(err))
+    loc = list(err["loc"])
+    if err["type"] in ("unexpected_keyword_argument", "extra_forbidden") and loc:
+        model = _model_at(cls, loc[:-1])
+        if model is not None:
+            return unknown_key(model, str(loc[-1]), _path(loc[:-1], base))
+    return Invalid(_path(loc, base), _message(err))
 
 
 @functools.lru_cache(maxsize=None)
@@ -189,24 +223,29 @@ def validate(cls: type, data: Any, path: str = "") -> Any:
     if not isinstance(data, Mapping):
         names = ", ".join(fields_names(cls))
         raise Invalid(path, f"must be a mapping of {cls.__name__} fields ({names}), got {data!r}")
+    _check_keys(cls, data, path)
     try:
         return _adapter(cls).validate_python(dict(data))
     except ValidationError as e:
-        raise invalid_from(e, path) from None
+        raise invalid_from(e, path, cls) from None
+
+
+def _check_keys(cls: type, keys: Iterable[Any], path: str) -> None:
+    known = set(fields_names(cls))
+    for k in keys:
+        if k not in known:
+            raise unknown_key(cls, str(k), path)
 
 
 def override(obj: Any, changes: Mapping[str, Any], path: str = "") -> Any:
     """``obj`` with ``changes`` applied, validated again (``dataclasses.replace``)."""
     if not changes:
         return obj
-    known = set(fields_names(type(obj)))
-    for k in changes:
-        if k not in known:
-            raise Invalid(_path([k], path), f"unknown key (known: {', '.join(sorted(known))})")
+    _check_keys(type(obj), changes, path)
     try:
         return dataclasses.replace(obj, **dict(changes))
     except ValidationError as e:
-        raise invalid_from(e, path) from None
+        raise invalid_from(e, path, type(obj)) from None
 
 
 def as_dict(obj: Any) -> dict[str, Any]:
@@ -325,14 +364,16 @@ def parse_value(text: str) -> Any:
 # -------------------------------------------------------------------------------- overrides
 @dataclass(frozen=True)
 class Overrides:
-    """``[target.]key=value`` settings grouped by target (``None``: the untargeted ones).
+    """``[target.]key=value`` settings grouped by target (``None``: the untargeted ones), and
+    where each was given (``origins``: ``--set``, or ``--params FILE``).
 
     Targets are ``sim`` (:class:`~sidestep.sim.SimConfig`), ``robot`` (the benchmark robot),
     ``controller`` or a controller's name (its parameters); what a command accepts is checked
-    by :meth:`check`.
+    by :meth:`check`, the settings themselves by :meth:`validated`.
     """
 
     groups: Mapping[str | None, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
+    origins: Mapping[str | None, Mapping[str, str]] = dataclasses.field(default_factory=dict)
 
     def get(self, target: str | None) -> dict[str, Any]:
         return dict(self.groups.get(target, {}))
@@ -340,11 +381,20 @@ class Overrides:
     def targets(self) -> set[str | None]:
         return {t for t, g in self.groups.items() if g}
 
+    def origin(self, target: str | None, key: str | None = None) -> str:
+        """Where ``key`` of ``target`` was given (of any key of ``target`` when ``key`` is
+        None): ``--set``, ``--params FILE``, or both joined by "and"."""
+        given = self.origins.get(target, {})
+        keys = self.groups.get(target, {}) if key is None else [key]
+        return " and ".join(dict.fromkeys(given.get(k, "--set") for k in keys)) or "--set"
+
     def merged(self, other: Overrides) -> Overrides:
         out: dict[str | None, dict[str, Any]] = {t: dict(g) for t, g in self.groups.items()}
+        origins: dict[str | None, dict[str, str]] = {t: dict(g) for t, g in self.origins.items()}
         for t, g in other.groups.items():
             out.setdefault(t, {}).update(g)
-        return Overrides(out)
+            origins.setdefault(t, {}).update({k: other.origin(t, k) for k in g})
+        return Overrides(out, origins)
 
     def controller(self, name: str) -> dict[str, Any]:
         """The parameters for controller ``name``: untargeted, ``controller.`` and ``name.``."""
@@ -357,7 +407,27 @@ class Overrides:
             if t not in allowed:
                 names = ", ".join(str(a) for a in allowed if a is not None)
                 what = "a key without a target" if t is None else f"target {t!r}"
-                raise ParameterError(f"{option}: {what} is not allowed here (targets: {names})")
+                where = self.origin(t) if t in self.origins else option
+                raise ParameterError(f"{where}: {what} is not allowed here (targets: {names})")
+
+    def validated(self, base: Any, targets: Sequence[str | None], path: str = "",
+                  what: str = "") -> Any:
+        """Model instance ``base`` with the settings of ``targets`` (later ones over earlier)
+        applied and validated again (:func:`override`). A :class:`ParameterError` names where
+        the failing key was given, ``what`` it sets, the key below ``path`` and, for an
+        unknown key, the known ones: ``--params p.yaml: sim.dtt: unknown key (known: ...)``."""
+        values: dict[str, Any] = {}
+        given: dict[str, str] = {}
+        for t in targets:
+            for k, v in self.get(t).items():
+                values[k], given[k] = v, self.origin(t, k)
+        try:
+            return override(base, values, path)
+        except Invalid as e:
+            rest = e.path.removeprefix(f"{path}.") if path else e.path
+            key = re.split(r"[.\[]", rest, maxsplit=1)[0]
+            where = given.get(key) or " and ".join(dict.fromkeys(given.values()))
+            raise ParameterError(f"{where}: {what}{e}") from None
 
 
 def parse_overrides(items: Sequence[str], option: str = "--set") -> Overrides:
@@ -373,7 +443,7 @@ def parse_overrides(items: Sequence[str], option: str = "--set") -> Overrides:
         if not name or (target == "" and "." in key):
             raise ParameterError(f"{option} {item!r}: empty key")
         groups.setdefault(target or None, {})[name] = parse_value(text)
-    return Overrides(groups)
+    return Overrides(groups, {t: dict.fromkeys(g, option) for t, g in groups.items()})
 
 
 def read_overrides(path: str | Path, option: str = "--params") -> Overrides:
@@ -401,7 +471,7 @@ def read_overrides(path: str | Path, option: str = "--params") -> Overrides:
             groups.setdefault(k, {}).update({str(kk): vv for kk, vv in v.items()})
         else:
             groups.setdefault(None, {})[k] = v
-    return Overrides(groups)
+    return Overrides(groups, {t: dict.fromkeys(g, f"{option} {p}") for t, g in groups.items()})
 
 
 def overrides_from(sets: Sequence[str] | None, params_file: str | None) -> Overrides:
@@ -412,6 +482,6 @@ def overrides_from(sets: Sequence[str] | None, params_file: str | None) -> Overr
 
 __all__ = [
     "CONFIG", "FieldDoc", "TUNE_KEY", "Invalid", "Overrides", "Spec", "as_dict", "dumps_schema", "fields_of",
-    "json_schema", "load_yaml", "override", "param", "params_model", "parse_overrides",
+    "json_schema", "load_yaml", "override", "unknown_key", "param", "params_model", "parse_overrides",
     "parse_value", "read_overrides", "overrides_from", "tune_range", "validate",
 ]

@@ -26,7 +26,7 @@ from typing import Any, Mapping, Sequence
 
 from ..controllers.base import controller_class, validate_params
 from ..errors import ParameterError, SidestepError
-from ..params import Invalid, Spec, as_dict, override, overrides_from, param, params_model, validate
+from ..params import Spec, as_dict, overrides_from, param, params_model, validate
 from ..sim import SimConfig
 
 SUITES = ("builtin", "forest", "barn")
@@ -145,20 +145,20 @@ def parse_settings(items: Sequence[str], controllers: Sequence[str],
                     "robot.key=value") if t is None else (
                 f"{t!r} is not one of the benchmarked controllers ({', '.join(controllers)}) "
                 "nor 'sim' or 'robot'")
-            raise ParameterError(f"--set: {what}")
+            raise ParameterError(f"{ov.origin(t)}: {what}")
     params = {c: ov.controller(c) if one else ov.get(c) for c in controllers}
-    for c, p in params.items():
-        validate_params(controller_class(c), p, where="--set")
-    try:
-        override(SimConfig(), ov.get("sim"), "sim")
-        validate(BarnRobot, ov.get("robot"), "robot")
-    except Invalid as e:
-        raise ParameterError(f"--set {e}") from None
+    for c in controllers:
+        cls = controller_class(c)
+        ov.validated(cls.Params(), [None, "controller", c] if one else [c],
+                     what=f"controller {c!r}: parameter ")
+    ov.validated(SimConfig(), ["sim"], "sim")
+    ov.validated(BarnRobot(), ["robot"], "robot")
     safety = None
     if "safety" in ov.targets() or monitor:
-        from ..controllers.safety import safety_params
+        from ..controllers.safety import SafetyParams
 
-        safety = as_dict(safety_params(ov.get("safety"), "--set safety"))
+        safety = as_dict(ov.validated(SafetyParams(), ["safety"], "safety",
+                                      "collision monitor: parameter "))
     return Settings(params, ov.get("sim"), ov.get("robot"), safety)
 
 

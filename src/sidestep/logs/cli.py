@@ -56,11 +56,14 @@ def add_parser(sub: Any) -> None:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    from ..controllers.base import controller_class
     from ..params import overrides_from
     from .replay import replay, write_outputs
 
     ov = overrides_from(args.set, args.params)
     ov.check([None, "controller", args.controller, "robot"])
+    ov.validated(controller_class(args.controller).Params(), [None, "controller", args.controller],
+                 what=f"controller {args.controller!r}: parameter ")
     goal = _floats(args.goal, "--goal", 2) if args.goal else None
     scans_at = _floats(args.scans_at, "--scans-at") if args.scans_at else None
     offset = _floats(args.scan_offset, "--scan-offset", 3) if args.scan_offset else None

@@ -55,19 +55,17 @@ def add_cli(sub: Any) -> None:
 
 
 def _controller_setup(args: argparse.Namespace) -> tuple[Any, Any]:
-    from ..controllers.base import controller_class, validate_params
-    from ..params import Invalid, overrides_from, validate
+    from ..controllers.base import controller_class
+    from ..params import overrides_from
     from .settings import NodeSettings
 
     name = args.controller
     cls = controller_class(name)
     ov = overrides_from(args.set, args.params)
     ov.check([None, "controller", name, "node"])
-    params = validate_params(cls, ov.controller(name))
-    try:
-        settings = validate(NodeSettings, ov.get("node"), "node")
-    except Invalid as e:
-        raise ParameterError(f"--set {e}") from None
+    params = ov.validated(cls.Params(), [None, "controller", name],
+                          what=f"controller {name!r}: parameter ")
+    settings = ov.validated(NodeSettings(), ["node"], "node")
     return params, settings
 
 
