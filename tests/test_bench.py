@@ -291,6 +291,34 @@ def test_broken_scenario_file_is_named_and_the_rest_runs(tmp_path: Path, suite: 
     assert "broken.yaml" in (out / "summary.md").read_text()
 
 
+PAIR = """
+name: pair
+description: two robots trading places
+agents:
+  - {start: [-1.5, 0.0, 0.0], goal: [1.5, 0.0], radius: 0.15, sensors: {scan: {n_beams: 36}, proximity: {}}}
+  - {start: [1.5, 0.5, 3.14159], goal: [-1.5, 0.5], radius: 0.15, sensors: {scan: {n_beams: 36}, proximity: {}}}
+sim: {dt: 0.1, t_max: 10}
+"""
+
+
+def test_the_announced_runs_are_the_runs_of_the_table(tmp_path: Path, capsys) -> None:
+    folder = tmp_path / "suite"
+    folder.mkdir()
+    for name, text in (("open", OPEN), ("pair", PAIR), ("broken", BROKEN)):
+        (folder / f"{name}.yaml").write_text(text)
+    out = tmp_path / "out"
+    rc = main(["bench", str(folder), "-c", "goal,potential_field", "--seeds", "2", "--out", str(out),
+               "-j", "1", "--no-plots"])
+    assert rc == 1  # broken.yaml was skipped
+    said = capsys.readouterr().out.splitlines()[0]
+    assert said == (f"12 runs in {out}: 2 controllers × 2 scenarios × 2 seeds, one per robot "
+                    "(pair has 2 robots; 8 simulations); 1 scenario file skipped")
+    with open(out / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["runs"]) for r in rows] == [6, 6]
+    assert len(read_records(out)) == 12
+
+
 def test_an_unknown_key_of_a_params_file_names_the_file_and_the_known_keys(
         tmp_path: Path, suite: list[str], capsys) -> None:
     f = tmp_path / "mine.yaml"

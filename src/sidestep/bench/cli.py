@@ -91,6 +91,42 @@ def _densities(text: str) -> list[float]:
     return out
 
 
+def announce(p: Any, out: str) -> str:
+    """What plan ``p`` runs: its records — one per robot of each simulation, as the table
+    counts them — and their factors, e.g. ``60 runs in OUT: 3 controllers × 12 scenarios ×
+    1 seed, one per robot (crowd_crossing has 6 robots, swap 4; 36 simulations)``."""
+    from collections import Counter
+
+    from .suites import robots
+
+    seeds: dict[tuple[str, str], set[int]] = {}
+    crowds: dict[str, int] = {}
+    for t in p.tasks:
+        seeds.setdefault((t.suite, t.scenario), set()).add(t.seed)
+        n = robots(t)
+        if n > 1:
+            crowds[t.scenario] = n
+    runs = sum(robots(t) for t in p.tasks)
+    n_ctrl = len({t.controller for t in p.tasks})
+    per = Counter(len(s) for s in seeds.values())
+    k = per.most_common(1)[0][0]
+    odd = [f"{sc}: {len(s)}" for (_, sc), s in seeds.items() if len(s) != k]
+    text = (f"{_count(runs, 'run')} in {out}: {_count(n_ctrl, 'controller')} × "
+            f"{_count(len(seeds), 'scenario')} × {_count(k, 'seed')}"
+            + (f" ({', '.join(odd)})" if odd else ""))
+    if crowds:
+        names = [f"{sc} has {n} robots" if i == 0 else f"{sc} {n}"
+                 for i, (sc, n) in enumerate(crowds.items())]
+        text += f", one per robot ({', '.join(names)}; {len(p.tasks)} simulations)"
+    if p.problems:
+        text += f"; {_count(len(p.problems), 'scenario file')} skipped"
+    return text
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from ..metrics import format_table
     from . import parse_controllers, parse_settings, report, run
@@ -113,6 +149,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     unknown = sorted(set(worlds or ()) - {t.scenario for t in p.tasks})
     if unknown:
         raise ParameterError(f"--plot-worlds: {unknown[0]!r} is not a scenario of this bench")
+    if not args.quiet:
+        print(announce(p, args.out), flush=True)
     records = run(p, args.out, args.jobs, args.cluster, False if args.quiet else None,
                   args.retry_errors)
     command = "sidestep bench " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
@@ -121,9 +159,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if not args.quiet:
         cols = [c for c in SHORT if not (c.startswith("score") and not any(
             r["suite"] == "barn" for r in per_suite))]
-        n_sc = len({t.scenario for t in p.tasks})
-        print(f"{len(p.tasks)} runs ({n_sc} scenarios × {len(controllers)} controllers × seeds) "
-              f"in {args.out}")
         print(format_table(overall, cols))
         print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, summary.md"
               + (", success.png, time_to_goal.png, trajectories.png" if args.plots else ""))

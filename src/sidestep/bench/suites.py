@@ -323,6 +323,14 @@ def plan(
     return Plan(out, problems, barn_path)
 
 
+def robots(task: Task) -> int:
+    """The robots of ``task``'s scenario: a run gives one record per robot (BARN and forest
+    worlds have one)."""
+    if task.suite in ("barn", "forest"):
+        return 1
+    return len(_scenario(task.source).agents)
+
+
 # ------------------------------------------------------------------------------- execution
 @lru_cache(maxsize=4)
 def _barn(path: str) -> Any:
@@ -391,4 +399,4 @@ def forest_scenario(density: float) -> Any:
 
 __all__ = ["Task", "Plan", "Settings", "BarnRobot", "ForestSpec", "SUITES", "TIMING_KEYS", "plan",
            "parse_controllers", "parse_settings", "parse_worlds", "resolve_barn", "barn_params",
-           "barn_scenario", "forest_scenario"]
+           "barn_scenario", "forest_scenario", "robots"]
