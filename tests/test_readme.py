@@ -6,6 +6,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import sidestep
 from sidestep.cli import main
@@ -57,3 +58,14 @@ def test_controller_on_its_own_block_runs():
     # acceleration) and does not turn away
     assert 0 < v <= 0.6 and abs(omega) < 0.2
     assert scope["controller"].info  # its internals are there for plots
+
+
+def test_gymnasium_checker_block_runs():
+    pytest.importorskip("gymnasium")
+    code = block("Gymnasium's environment checker", "python")
+    assert "check_env(env.unwrapped" in code
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    from sidestep.envs import NavigateEnv
+
+    assert isinstance(scope["env"].unwrapped, NavigateEnv)
