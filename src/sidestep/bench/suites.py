@@ -25,18 +25,9 @@ from typing import Any, Mapping, Sequence
 
 from ..controllers.base import controller_class, validate_params
 from ..core.errors import ParameterError, SidestepError
-from ..core.params import (
-    Invalid,
-    Spec,
-    as_dict,
-    override,
-    overrides_from,
-    param,
-    params_model,
-    validate,
-)
+from ..core.params import Spec, as_dict, overrides_from, param, params_model, validate
 from ..data import barn_train
-from ..sim.loop import SimConfig
+from ..sim.config import SimConfig
 
 SUITES = ("builtin", "forest", "barn")
 BARN_ENV = "SIDESTEP_BARN"
@@ -153,20 +144,20 @@ def parse_settings(items: Sequence[str], controllers: Sequence[str],
                     "robot.key=value") if t is None else (
                 f"{t!r} is not one of the benchmarked controllers ({', '.join(controllers)}) "
                 "nor 'sim' or 'robot'")
-            raise ParameterError(f"--set: {what}")
+            raise ParameterError(f"{ov.origin(t)}: {what}")
     params = {c: ov.controller(c) if one else ov.get(c) for c in controllers}
-    for c, p in params.items():
-        validate_params(controller_class(c), p, where="--set")
-    try:
-        override(SimConfig(), ov.get("sim"), "sim")
-        validate(BarnRobot, ov.get("robot"), "robot")
-    except Invalid as e:
-        raise ParameterError(f"--set {e}") from None
+    for c in controllers:
+        cls = controller_class(c)
+        ov.validated(cls.Params(), [None, "controller", c] if one else [c],
+                     what=f"controller {c!r}: parameter ")
+    ov.validated(SimConfig(), ["sim"], "sim")
+    ov.validated(BarnRobot(), ["robot"], "robot")
     safety = None
     if "safety" in ov.targets() or monitor:
-        from ..controllers.safety import safety_params
+        from ..controllers.safety import SafetyParams
 
-        safety = as_dict(safety_params(ov.get("safety"), "--set safety"))
+        safety = as_dict(ov.validated(SafetyParams(), ["safety"], "safety",
+                                      "collision monitor: parameter "))
     return Settings(params, ov.get("sim"), ov.get("robot"), safety)
 
 
@@ -332,6 +323,14 @@ def plan(
     return Plan(out, problems, barn_path)
 
 
+def robots(task: Task) -> int:
+    """The robots of ``task``'s scenario: a run gives one record per robot (BARN and forest
+    worlds have one)."""
+    if task.suite in ("barn", "forest"):
+        return 1
+    return len(_scenario(task.source).agents)
+
+
 # ------------------------------------------------------------------------------- execution
 @lru_cache(maxsize=4)
 def _barn(path: str) -> Any:
@@ -400,4 +399,4 @@ def forest_scenario(density: float) -> Any:
 
 __all__ = ["Task", "Plan", "Settings", "BarnRobot", "ForestSpec", "SUITES", "TIMING_KEYS", "plan",
            "parse_controllers", "parse_settings", "parse_worlds", "resolve_barn", "barn_params",
-           "barn_scenario", "forest_scenario"]
+           "barn_scenario", "forest_scenario", "robots"]

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..messages import MessageError, scan_from_laserscan, yaw_from_quaternion
+from ..ros2.messages import MessageError, scan_from_laserscan, yaw_from_quaternion
 from .bag import BagData, BagError
 from .bag import _increasing as increasing
 
