@@ -129,8 +129,9 @@ def assert_runs_or_one_line(rc: int, err: str, path: Path) -> None:
         assert err == "", err  # a run that goes through says nothing on stderr, not even a warning
         return
     line = one_line(rc, err)
-    # the file, or the sim settings that --set sim.t_max=1 changed (a dt the file's t_max allows)
-    assert str(path) in line or line.startswith("sidestep: error: sim"), line
+    # the file, or the --set item whose sim settings it made invalid (sim.t_max=1 below a dt
+    # that the file's own t_max allows)
+    assert str(path) in line or line.startswith("sidestep: error: --set: sim: dt"), line
 
 
 # no deadline: an example's first run may compile kernels (numba) for seconds; the test is

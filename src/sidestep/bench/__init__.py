@@ -16,6 +16,8 @@ and ``score_k4``, the ``path`` (at most 200 points, mm precision) for the trajec
 ``cpu_s``, the run's wall-clock time and its process's CPU time (s).
 The same command gives the same records, controller timings aside
 (:data:`~sidestep.bench.suites.TIMING_KEYS`).
+
+Layer: an adapter above logs. May import: every layer up to scenarios, data, plot, logs.
 """
 
 from __future__ import annotations

@@ -97,7 +97,7 @@ def announce(p: Any, out: str) -> str:
     1 seed, one per robot (crowd_crossing has 6 robots, swap 4; 36 simulations)``."""
     from collections import Counter
 
-    from .suites import robots
+    from ..bench.suites import robots
 
     seeds: dict[tuple[str, str], set[int]] = {}
     crowds: dict[str, int] = {}

@@ -2,6 +2,9 @@
 
 >>> from sidestep.controllers import make
 >>> pf = make("potential_field", k_rep=0.5)
+
+Layer: above perception. May import: core, world, robot, sensors, planning, perception;
+never the simulator (a controller sees only its Observation) nor anything above.
 """
 
 from __future__ import annotations

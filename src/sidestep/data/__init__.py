@@ -10,6 +10,8 @@
 Both were rebuilt from the world files and obstacle plugins of the public BARN Challenge
 repository (MIT licence); ``README.md`` beside this file gives the formats and the rules.
 ``--data FILE`` (or ``$SIDESTEP_BARN``) still names another file of the same format.
+
+Layer: the bottom, beside core; files only. May import: nothing of sidestep's.
 """
 
 from __future__ import annotations

@@ -10,6 +10,8 @@ so import it first, or name it in the id: ``gymnasium.make("sidestep.envs:sidest
 - :class:`ControllerPolicy` — a registered controller as a policy of these environments.
 
 Observation, action and reward: :mod:`sidestep.envs.core`.
+
+Layer: an adapter above bench. May import: every layer up to bench.
 """
 
 from __future__ import annotations

@@ -9,6 +9,9 @@ Foxglove or as ROS 2 bags (the ``logs`` extra: ``rosbags``, ``foxglove-sdk``, ``
 - :class:`LaserScanRangeFinder` simulates a scan as its LaserScan message holds it.
 
 Importing this package imports none of the optional libraries; each is imported where used.
+
+Layer: an adapter above plot and ros2 (whose message conversions it shares). May import:
+every layer up to scenarios, plot, ros2.messages.
 """
 
 from __future__ import annotations

@@ -40,11 +40,9 @@ import numpy as np
 from ..ros2.messages import quaternion_from_yaw, seconds_stamp
 from ..sensors.range import Scan
 from ..world.geometry import Circle
-from .record import ScanFields
+from .fields import ScanFields
 
 PATH_PERIOD = 1.0  # s between /path messages
-MAX_ARCS = 16  # candidate arcs drawn per step (the velocity grid subsampled)
-ARC_POINTS = 4
 COMMAND_SCHEMA = {"type": "object", "title": "sidestep.Command", "properties": {
     "v": {"type": "number"}, "omega": {"type": "number"}, "compute_time": {"type": "number"}}}
 VELOCITY_SCHEMA = {"type": "object", "title": "sidestep.Velocity", "properties": {

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from ..ros2.messages import MessageError, scan_from_laserscan, yaw_from_quaternion
-from .bag import BagData, BagError
-from .bag import _increasing as increasing
+from .bagdata import BagData, BagError
+from .bagdata import _increasing as increasing
 
 FOXGLOVE_NAMES = {"odom": "pose", "cmd_vel": "cmd", "goal_pose": "goal"}  # ROS 2 name -> Foxglove
 SCAN_SCHEMA, POSE_SCHEMA = "foxglove.LaserScan", "foxglove.PoseInFrame"

@@ -33,28 +33,6 @@ Format = Literal["foxglove", "ros2"]
 FORMATS = ("foxglove", "ros2")
 
 
-class ScanFields:
-    """The float32 LaserScan fields of scans, the beam-angle header worked out once per
-    angle array (a sensor's beams do not change between its scans)."""
-
-    def __init__(self) -> None:
-        self._angles: np.ndarray | None = None
-        self._header: dict[str, Any] = {}
-
-    def __call__(self, scan: Scan) -> dict[str, Any]:
-        from ..ros2.messages import laserscan_fields
-
-        a = scan.angles
-        if self._angles is not None and (a is self._angles or (
-                a.shape == self._angles.shape and np.array_equal(a, self._angles))) \
-                and self._header["range_max"] == np.float32(scan.max_range):
-            ranges = np.where(scan.hit, scan.ranges, np.inf).astype(np.float32)
-            return {**self._header, "ranges": ranges}
-        f = laserscan_fields(scan, float32=True)
-        self._angles, self._header = a, {k: v for k, v in f.items() if k != "ranges"}
-        return f
-
-
 def robot_meta(robot: Any) -> dict[str, Any]:
     """The JSON of a :class:`~sidestep.robot.dynamics.RobotModel` that replay rebuilds it from."""
     from ..controllers.base import model_name
@@ -190,4 +168,4 @@ def record_task(task: Any, simulator: Any, episodes: Sequence[Any]) -> str:
     return str(path)
 
 
-__all__ = ["FORMATS", "Recorder", "ScanFields", "record_episodes", "record_task", "robot_meta"]
+__all__ = ["FORMATS", "Recorder", "record_episodes", "record_task", "robot_meta"]

@@ -28,7 +28,7 @@ import numpy as np
 from ..ros2.messages import quaternion_from_yaw, seconds_stamp
 from ..sensors.range import Scan
 from .bag import META_KEY
-from .record import ScanFields
+from .fields import ScanFields
 
 BAG_VERSION = 9  # rosbag2 metadata version (Jazzy and later)
 

@@ -29,7 +29,7 @@ def _arr(info: Any, name: str) -> np.ndarray | None:
 
 
 def _arcs(w: Any, info: Any, out: dict[str, list]) -> None:
-    from .foxglove_mcap import ARC_POINTS, MAX_ARCS
+    from .fields import ARC_POINTS, MAX_ARCS
 
     v, om, pose = getattr(info, "v", None), getattr(info, "w", None), getattr(info, "pose", None)
     if v is None or om is None or pose is None:

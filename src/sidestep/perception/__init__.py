@@ -2,6 +2,8 @@
 hits: scan segmentation and covering circles (:mod:`.segments`), circle fits (:mod:`.circles`),
 and moving-obstacle tracks with their predicted positions (:mod:`.tracks`). Everything here
 reads a :class:`~sidestep.sensors.range.Scan` and a pose, never the world.
+
+Layer: above sensors and planning. May import: core, world, robot, sensors, planning.
 """
 
 from __future__ import annotations

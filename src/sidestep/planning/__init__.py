@@ -1,6 +1,8 @@
 """Grid planning: occupancy grids and the configuration space of a disc robot (:mod:`.grids`),
 the NF1 grassfire navigation function and its incremental form (:mod:`.nf1`), A* (:mod:`.astar`), and geodesic distances
 and the shortest collision-free path of a disc robot (:mod:`.paths`).
+
+Layer: above sensors. May import: core, world.
 """
 
 from __future__ import annotations

@@ -3,6 +3,8 @@
 Plotting reads :class:`~sidestep.sim.loop.Episode` objects (and the ``controller.info`` they recorded);
 algorithms never import this module. Family-specific figures (histograms, velocity spaces,
 bands, horizons) live in submodules of this package.
+
+Layer: the first adapter, above scenarios. May import: every layer up to scenarios.
 """
 
 from __future__ import annotations

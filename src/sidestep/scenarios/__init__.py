@@ -40,6 +40,8 @@ Schema (every key but ``agents`` optional)::
         map: world                     # the static world is known in advance (Observation.map)
     sim: {dt: 0.1, t_max: 60, stuck_window: 10}
     safety: {time_to_collision: 1.0}   # a collision monitor over every controller ({}: defaults)
+
+Layer: above sim. May import: core, world, robot, sensors, controllers, sim.
 """
 
 from __future__ import annotations

@@ -13,6 +13,8 @@ tune runs (``pip install 'sidestep[tune]'``).
 >>> from sidestep.tune import default_space
 >>> [d.name for d in default_space("potential_field")]
 ['k_att', 'k_rep', 'rho_0', 'k_v', 'k_omega']
+
+Layer: an adapter above bench. May import: every layer up to bench.
 """
 
 from __future__ import annotations
