@@ -1,4 +1,4 @@
-"""Hand-written C for the chord points' terms of the Riccati–Newton solver (:mod:`.ddp`): the
+"""The hand-written C (``ddp_kernels.c``) of the chord points' terms of the Riccati–Newton solver (:mod:`.ddp`): the
 stage cost at one point p, its gradient and Hessian, and its value alone — the functions
 ``point_cost`` and ``point_value`` of :mod:`.ddp_passes`, which take most of a pass's time
 (every chord point against every disc slot). The compiled passes call these in place of the
@@ -27,9 +27,12 @@ they would call a CasADi function.
 from __future__ import annotations
 
 from dataclasses import fields
+from pathlib import Path
 
 from ..field.potential import RHO_FLOOR
 from .problem import OcpShape, OcpWeights
+
+C_SOURCE = Path(__file__).with_name("ddp_kernels.c")  # the kernels; a shape's #defines go first
 
 
 def names(shape: OcpShape) -> tuple[str, str]:
@@ -54,145 +57,13 @@ def source(shape: OcpShape, n_par: int) -> str:
     if n_par != w0 + len(fields(OcpWeights)):
         raise ValueError(f"parameter vector of {n_par} entries, expected {w0 + len(fields(OcpWeights))}")
     cost, value = names(shape)
-    rf = repr(float(RHO_FLOOR))
-    rf2 = repr(float(RHO_FLOOR) ** 2)
-    inv_rf = repr(1 / float(RHO_FLOOR))
-    head = f"""#include <math.h>
-#ifndef casadi_int
-#define casadi_int long long int
-#endif
-#define M_ {M}
-#define S_ {S}.0
-#define Q0_ 7
-#define R0_ {7 + 2 * M}
-#define W0_ {w0}
-#define NPAR_ {n_par}
-/* C99's fmax and fmin (a NaN argument gives the other one) as selects, which vectorise */
-#define SIDESTEP_FMAXC(x, c) ((x) > (c) ? (x) : (c))
-#define SIDESTEP_FMINC(x, c) ((x) < (c) ? (x) : (c))
-#define SIDESTEP_FMAX(x, y) ((x) != (x) ? (y) : (y) != (y) ? (x) : (x) > (y) ? (x) : (y))
-static const casadi_int sidestep_sp_p[] = {{2, 1, 0, 2, 0, 1}};
-static const casadi_int sidestep_sp_par[] = {{NPAR_, 1, 0, NPAR_, """ + ", ".join(map(str, range(n_par))) + f"""}};
-static const casadi_int sidestep_sp_c[] = {{2, 1, 0, 2, 0, 1}};
-static const casadi_int sidestep_sp_H[] = {{2, 2, 0, 2, 4, 0, 1, 0, 1}};
-static const casadi_int sidestep_sp_s[] = {{1, 1, 0, 1, 0}};
-
-/* every slot's repulsion U(rho) and clearance rho; with derivatives also U'(rho), the Hessian
-   weights a = U'' - b, b = U' / max(dist, r), and the unit vector n to the disc. Straight-line
-   loops without branches, which the compiler vectorises. */
-static void sidestep_discs(const double* p, const double* par, double* U, double* rho) {{
-  const double k = par[W0_ + 2], c0 = 1.0 / par[W0_ + 3];
-  const double fs = (-k) * fmax(0.0, {inv_rf} - c0) / {rf2};
-  const double px = p[0], py = p[1];
-  int j;
-  for (j = 0; j < M_; ++j) {{
-    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
-    double rj = sqrt((dx * dx + dy * dy) + 1e-9) - par[R0_ + j];
-    double t = SIDESTEP_FMAXC(1.0 / SIDESTEP_FMAXC(rj, {rf}) - c0, 0.0);
-    U[j] = 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
-    rho[j] = rj;
-  }}
-}}
-
-int {cost}(const double** arg, double** res, casadi_int* iw, double* w, int mem) {{
-  const double *p = arg[0], *par = arg[1];
-  double dxs[M_], dys[M_], dist[M_], tt[M_], rho[M_];
-  const double w_g = par[W0_], beta = par[W0_ + 1];
-  const double k = par[W0_ + 2], c0 = 1.0 / par[W0_ + 3];
-  const double fs = (-k) * fmax(0.0, {inv_rf} - c0) / {rf2};
-  const double px = p[0], py = p[1];
-  const double ex = px - par[3], ey = py - par[4];
-  const int every = !(k - k == 0.0);  /* k not finite: no slot is skipped */
-  double sU = 0.0, sgx = 0.0, sgy = 0.0, hxx = 0.0, hxy = 0.0, hyy = 0.0, rmin;
-  int j;
-  for (j = 0; j < M_; ++j) {{  /* clearances (vectorised) */
-    double dx = par[Q0_ + 2 * j] - px, dy = par[Q0_ + 2 * j + 1] - py;
-    double dj = sqrt((dx * dx + dy * dy) + 1e-9);
-    double rj = dj - par[R0_ + j];
-    dxs[j] = dx;
-    dys[j] = dy;
-    dist[j] = dj;
-    rho[j] = rj;
-    tt[j] = SIDESTEP_FMAXC(1.0 / SIDESTEP_FMAXC(rj, {rf}) - c0, 0.0);
-  }}
-  /* the terms of the slots within the influence (t > 0), below the floor or not finite, in
-     slot order as the expressions sum; beyond rho_0 every term is a zero, which adds nothing */
-  for (j = 0; j < M_; ++j) {{
-    double rj = rho[j], t = tt[j];
-    if (every || t > 0.0 || !(rj >= {rf})) {{
-      double dj = dist[j], rr = par[R0_ + j];
-      double rc = SIDESTEP_FMAXC(rj, {rf});
-      double rc2 = rc * rc;
-      double slope = ((-k) * t) / rc2;
-      double q4 = k / (rc2 * rc2);
-      double curv = (t > 0.0 ? q4 : 0.0) + (2.0 * k) * t / (rc2 * rc);
-      int below = rj < {rf};
-      double d1 = below ? fs : slope;
-      double d2 = below ? 0.0 : curv;
-      double b = d1 / SIDESTEP_FMAX(dj, rr);
-      double a = d2 - b;
-      double nx = dxs[j] / dj, ny = dys[j] / dj;
-      sU += 0.5 * k * (t * t) + fs * SIDESTEP_FMINC(rj - {rf}, 0.0);
-      sgx += nx * d1;
-      sgy += ny * d1;
-      hxx += a * (nx * nx) + b;
-      hxy += a * nx * ny;
-      hyy += a * (ny * ny) + b;
-    }}
-  }}
-  rmin = rho[0];
-  for (j = 1; j < M_; ++j) rmin = fmin(rmin, rho[j]);
-  if (res[0]) {{ res[0][0] = w_g * (ex * ex + ey * ey) / S_; res[0][1] = beta * sU / S_; }}
-  if (res[1]) {{
-    res[1][0] = (2.0 * w_g * ex - beta * sgx) / S_;
-    res[1][1] = (2.0 * w_g * ey - beta * sgy) / S_;
-  }}
-  if (res[2]) {{
-    res[2][0] = (2.0 * w_g + beta * hxx) / S_;
-    res[2][1] = beta * hxy / S_;
-    res[2][2] = beta * hxy / S_;
-    res[2][3] = (2.0 * w_g + beta * hyy) / S_;
-  }}
-  if (res[3]) res[3][0] = rmin;
-  return 0;
-}}
-
-int {value}(const double** arg, double** res, casadi_int* iw, double* w, int mem) {{
-  const double *p = arg[0], *par = arg[1];
-  double U[M_], rho[M_];
-  const double w_g = par[W0_], beta = par[W0_ + 1];
-  const double ex = p[0] - par[3], ey = p[1] - par[4];
-  double sU = 0.0;
-  int j;
-  sidestep_discs(p, par, U, rho);
-  for (j = 0; j < M_; ++j) sU += U[j];
-  if (res[0]) {{ res[0][0] = w_g * (ex * ex + ey * ey) / S_; res[0][1] = beta * sU / S_; }}
-  return 0;
-}}
-"""
-    tail = ""
-    for name, outs in ((cost, ("sidestep_sp_c", "sidestep_sp_c", "sidestep_sp_H", "sidestep_sp_s")),
-                       (value, ("sidestep_sp_c",))):
-        tail += f"""
-casadi_int {name}_n_in(void) {{ return 2; }}
-casadi_int {name}_n_out(void) {{ return {len(outs)}; }}
-const casadi_int* {name}_sparsity_in(casadi_int i) {{
-  return i == 0 ? sidestep_sp_p : i == 1 ? sidestep_sp_par : 0;
-}}
-const casadi_int* {name}_sparsity_out(casadi_int i) {{
-  switch (i) {{
-""" + "".join(f"    case {i}: return {sp};\n" for i, sp in enumerate(outs)) + f"""    default: return 0;
-  }}
-}}
-int {name}_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
-  if (sz_arg) *sz_arg = 2;
-  if (sz_res) *sz_res = {len(outs)};
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
-  return 0;
-}}
-"""
-    return head + tail
+    defines = {
+        "SIDESTEP_COST": cost, "SIDESTEP_VALUE": value, "M_": M, "S_": f"{S}.0", "Q0_": 7,
+        "R0_": 7 + 2 * M, "W0_": w0, "NPAR_": n_par, "PAR_ROWS_": ", ".join(map(str, range(n_par))),
+        "RF_": repr(float(RHO_FLOOR)), "RF2_": repr(float(RHO_FLOOR) ** 2),
+        "INV_RF_": repr(1 / float(RHO_FLOOR)),
+    }
+    return "".join(f"#define {k} {v}\n" for k, v in defines.items()) + C_SOURCE.read_text()
 
 
 __all__ = ["applies", "names", "source"]
