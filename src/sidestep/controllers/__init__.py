@@ -22,17 +22,21 @@ from .base import (
     register,
 )
 from .build import make
+from .observation import GOAL_TOLERANCE, observe, observe_batch
 
 __all__ = [
+    "GOAL_TOLERANCE",
+    "REGISTRY",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
     "Observation",
     "ObservationBatch",
-    "REGISTRY",
     "controller_class",
     "describe",
     "make",
     "names",
+    "observe",
+    "observe_batch",
     "register",
 ]

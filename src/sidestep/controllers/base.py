@@ -13,9 +13,10 @@ from __future__ import annotations
 import functools
 import importlib
 import pkgutil
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -31,58 +32,15 @@ from ..core.params import (
     validate,
 )
 from ..robot.dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
-from ..sensors.range import Proximity, Scan, ScanBatch
 from ..world.geometry import wrap_angle
 from .arrival import arrive, arrive_batch
-
-
-@dataclass(frozen=True, eq=False)
-class Observation:
-    """What the robot knows at time ``t`` (s).
-
-    ``pose`` [x, y, θ] (m, rad); ``velocity`` [v, ω] (m/s, rad/s), the last applied command in
-    unicycle terms; ``goal`` [x, y]; ``goal_tolerance`` (m), the distance within which the goal
-    counts as reached (the goal checker's, which Navigation2 also hands its controllers);
-    ``scan`` from a RangeFinder, ``proximity`` from a ProximitySensor and ``map`` (a prior
-    world or grid) when the controller declared them.
-    """
-
-    t: float
-    pose: np.ndarray
-    velocity: np.ndarray
-    goal: np.ndarray
-    dt: float = 0.1
-    scan: Scan | None = None
-    proximity: Proximity | None = None
-    map: Any = None
-    goal_tolerance: float = 0.1
-
-
-@dataclass(frozen=True, eq=False)
-class ObservationBatch:
-    """The observations of N robots at one time ``t`` (s), side by side, for
-    :meth:`Controller.compute_batch`: ``pose`` (N, 3), ``velocity`` (N, 2), ``goal`` (N, 2),
-    ``goal_tolerance`` (N,), and ``scan`` (a :class:`~sidestep.sensors.range.ScanBatch` of the same
-    range finder, or None). Row i is the :class:`Observation` ``observation(i)``."""
-
-    t: float
-    pose: np.ndarray
-    velocity: np.ndarray
-    goal: np.ndarray
-    dt: float = 0.1
-    scan: ScanBatch | None = None
-    goal_tolerance: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.pose)
-
-    def observation(self, i: int) -> Observation:
-        """Robot ``i``'s observation (copies of its rows)."""
-        tol = 0.1 if self.goal_tolerance is None else float(self.goal_tolerance[i])
-        return Observation(t=self.t, pose=self.pose[i].copy(), velocity=self.velocity[i].copy(),
-                           goal=self.goal[i].copy(), dt=self.dt,
-                           scan=None if self.scan is None else self.scan.scan(i),
-                           goal_tolerance=tol)
+from .observation import (
+    GOAL_TOLERANCE,
+    Observation,
+    ObservationBatch,
+    observe,
+    observe_batch,
+)
 
 
 class ControllerFailure(Exception):
@@ -244,7 +202,7 @@ class Controller:
         dyn = ctrls[0].dynamics
         if not cls.arrival or u.shape != (len(ctrls), dyn.n_u):
             return u
-        return arrive_batch(dyn, obs.pose, obs.goal, _tolerances(obs), u, checked=True)
+        return arrive_batch(dyn, obs.pose, obs.goal, obs.tolerances, u, checked=True)
 
     def progress(self) -> float | None:
         """The progress (m) the method vouches it has made since :meth:`reset` by its own
@@ -312,10 +270,6 @@ def _one_key(ctrls: Sequence[Controller]) -> bool:
     keys = [type(c).batch_key(c) for c in ctrls]
     return keys[0] is not None and all(k == keys[0] for k in keys[1:]) \
         and all(type(c) is type(ctrls[0]) for c in ctrls)
-
-
-def _tolerances(obs: ObservationBatch) -> np.ndarray:
-    return np.full(len(obs), 0.1) if obs.goal_tolerance is None else obs.goal_tolerance
 
 
 # ------------------------------------------------------------------------------ the registry
@@ -395,20 +349,23 @@ def describe(name: str) -> list[FieldDoc]:
 
 
 __all__ = [
-    "Observation",
-    "ObservationBatch",
+    "GOAL_TOLERANCE",
+    "REGISTRY",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
+    "Observation",
+    "ObservationBatch",
     "UnsupportedRobot",
-    "model_name",
-    "REGISTRY",
-    "register",
-    "describe",
-    "names",
-    "controller_class",
-    "validate_params",
-    "override_params",
     "as_dict",
+    "controller_class",
+    "describe",
+    "model_name",
+    "names",
+    "observe",
+    "observe_batch",
+    "override_params",
+    "register",
     "replace",
+    "validate_params",
 ]
