@@ -1,9 +1,15 @@
-"""What a run that ends ``stuck`` was doing, read from its recent trajectory.
+"""How a step of a run ends: the checks on the true state after each step, and what a run
+that ends ``stuck`` was doing.
 
-The simulator ends a run ``stuck`` when, for ``stuck_window`` seconds, the closest distance to
-the goal has not improved by ``stuck_progress`` and the controller has vouched for no progress
-of its own (:meth:`~sidestep.controllers.base.Controller.progress`). Over that window, with
-p_k the positions and g the goal, :func:`stuck_reason` names one of:
+    c_i = min( clearance(p_i, true world), min_{j≠i} ‖p_i − p_j‖ − r_j ) − r_i   (m, signed)
+    collided  the swept check found a contact during the step, or c_i < 0
+    reached   ‖goal − p_i‖ ≤ goal_tolerance
+    stuck     no progress toward the goal (by ``stuck_progress`` m), nor any the controller
+              vouches for (Controller.progress), for ``stuck_window`` s
+    timeout   t ≥ t_max
+
+(:func:`clearances`, :func:`judge`.) The reason of a ``stuck`` run says what the robot did over
+that window (:func:`stuck_reason`): with p_k the positions and g the goal, one of
 
 - **circling the goal**: the bearing of p_k − g winds by at least one full turn,
   |Σ wrap(∠(p_{k+1} − g) − ∠(p_k − g))| ≥ 2π (a unicycle arriving too fast for its turn rate);
@@ -18,9 +24,13 @@ p_k the positions and g the goal, :func:`stuck_reason` names one of:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
-from ..world.geometry import wrap_angle
+from ..world.geometry import Geometry, clearance, disc_clearance, wrap_angle
+from .agent import Track
+from .config import RUNNING, SimConfig
 
 REST_RADIUS = 0.25  # m: a robot that stays this close to one point is held there
 
@@ -62,4 +72,54 @@ def stuck_reason(p: np.ndarray, goal: np.ndarray, rest_radius: float = REST_RADI
     return f"wandering: {travelled:.1f} m travelled, none of it toward the goal"
 
 
-__all__ = ["stuck_reason", "winding", "REST_RADIUS"]
+def clearances(tracks: Sequence[Track], radii: np.ndarray, true_geom: Geometry,
+               pos: np.ndarray | None = None, every: np.ndarray | None = None) -> np.ndarray:
+    """c_i (see the module) of each of ``tracks`` among all the run's agents, of ``radii``
+    (N,) (m): ``pos`` their positions (gathered from the tracks where None), ``every`` all
+    agents' (N, 2) (None: ``tracks`` are all the agents)."""
+    if pos is None:
+        pos = np.array([tr.x[:2] for tr in tracks])
+    if every is None:
+        every = pos
+    own = np.array([tr.index for tr in tracks], dtype=np.int64)
+    rad = radii[own]
+    c = clearance(pos, true_geom) - rad
+    if len(radii) > 1:
+        c = np.minimum(c, disc_clearance(pos, rad, own, every, radii))
+    return c
+
+
+def judge(tr: Track, c: float, contact: str | None, t: float, config: SimConfig,
+          d: float | None = None) -> None:
+    """The end-of-step outcome of one running track at time ``t`` (s): its clearance ``c`` (m)
+    at the end of the step and the swept check's ``contact`` (its reason, or None); see the
+    module. ``d``: its distance to the goal (m), computed here where None."""
+    a = tr.agent
+    tr.clear.append(c)
+    if d is None:
+        d = float(np.hypot(*(a.goal - tr.x[:2])))
+    if contact is not None:
+        tr.end("collided", contact)
+    elif c < 0:
+        tr.end("collided", f"collision at t={t:.2f} s, x=({tr.x[0]:.2f}, {tr.x[1]:.2f})")
+    elif d <= a.goal_tolerance:
+        tr.end("reached", f"goal reached at t={t:.2f} s")
+    elif d < tr.best - config.stuck_progress:
+        tr.best, tr.best_t = d, t
+    if tr.status != RUNNING:
+        return
+    vouched = a.controller.progress()
+    if vouched is not None and vouched >= tr.vouched + config.stuck_progress:
+        tr.vouched, tr.best_t = vouched, t
+    if t - tr.best_t >= config.stuck_window:
+        window = np.array(tr.xs[-(round(config.stuck_window / config.dt) + 1):])
+        tr.end(
+            "stuck",
+            f"no progress toward the goal for {config.stuck_window:g} s "
+            f"(closest {tr.best:.2f} m, now {d:.2f} m): {stuck_reason(window, a.goal)}",
+        )
+    elif t >= config.t_max - 1e-9:
+        tr.end("timeout", f"time limit {config.t_max:g} s reached {d:.2f} m from the goal")
+
+
+__all__ = ["REST_RADIUS", "clearances", "judge", "stuck_reason", "winding"]

@@ -1,0 +1,125 @@
+"""One step of a set of tracks: the controller's box and the plant's of the block diagram.
+
+    u, τ = controller.compute(obs)                 :func:`command` (one track; τ its compute time)
+    U, τ = Controller.compute_batch(group, obs)    :func:`command_batch` (a batch; τ shared)
+    :func:`step`:
+      u   = dynamics.clip(u)                       the input bounds
+      vw  = dynamics.to_unicycle(x, u)             the velocity the next observation reports
+      x⁺  = dynamics.step(x, u, dt)                x(k+1) = f(x(k), u(k)), exactly
+      each track's record: u, vw, τ, x⁺ (and its scan, controller.info, a monitor's zone)
+
+:func:`step` is the one plant step of sidestep: the simulator calls it for a track computed
+alone and for a batch, and the vector environment's lanes
+(:func:`sidestep.envs.batch.step_lanes`) for the commands a policy chose. One track moves by
+its dynamics' one-robot path; N unicycles by :func:`~sidestep.robot.dynamics.unicycle_steps`
+(the same formulas row by row); N robots of another model by its ``step`` over the rows.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..controllers.base import ControllerFailure, Observation, ObservationBatch
+from ..robot.dynamics import Dynamics, Unicycle, unicycle_steps
+from .agent import Track
+
+
+def command(tr: Track, obs: Observation) -> tuple[np.ndarray | None, float]:
+    """The command of ``tr``'s controller for ``obs`` (1-D, ``n_u`` values) and its compute
+    time (s); None where the track's run ended: the controller raised (a
+    :class:`ControllerFailure` ends it with its status, any other error as ``error``) or
+    returned a command of the wrong shape."""
+    c = tr.agent.controller
+    t0 = time.perf_counter()
+    try:
+        u = np.asarray(c.compute(obs), dtype=float)
+    except ControllerFailure as e:
+        tr.end(e.status, f"{type(e).__name__}: {e}")
+        return None, 0.0
+    except Exception as e:  # noqa: BLE001 - a failing controller ends its episode only
+        tr.end("error", f"controller raised {type(e).__name__}: {e}")
+        return None, 0.0
+    elapsed = time.perf_counter() - t0
+    if u.shape != (tr.agent.dynamics.n_u,):
+        tr.end("error", f"controller returned a non-finite or ill-shaped command {u!r}")
+        return None, 0.0
+    return u, elapsed
+
+
+def command_batch(cls: type, controllers: Sequence[Any], obs: ObservationBatch,
+                  n_u: int) -> tuple[np.ndarray | None, float]:
+    """The commands (N, ``n_u``) of N controllers of class ``cls`` grouped by their batch key,
+    by one :meth:`Controller.compute_batch` call, and its time (s); None where the call raises
+    or returns no (N, n_u) array (each is then computed alone, where errors are judged)."""
+    t0 = time.perf_counter()
+    try:
+        u = np.asarray(cls.compute_batch(controllers, obs, grouped=True), dtype=float)
+    except Exception:  # noqa: BLE001 - computed again one by one
+        return None, 0.0
+    elapsed = time.perf_counter() - t0
+    if u.shape != (len(controllers), n_u):
+        return None, 0.0
+    return u, elapsed
+
+
+def integrate(dynamics: Dynamics, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+    """x⁺ (N, 3) of N robots of one ``dynamics`` at ``x`` (N, 3) under ``u`` (N, n_u) over
+    ``dt`` s: one robot by the model's one-robot path, N unicycles by
+    :func:`~sidestep.robot.dynamics.unicycle_steps`, others by ``step`` over the rows."""
+    if len(x) == 1:
+        return dynamics.step(x[0], u[0], dt)[None]
+    if type(dynamics) is Unicycle:
+        return unicycle_steps(x, u, dt)
+    return dynamics.step(x, u, dt)
+
+
+def step(tracks: Sequence[Track], u: np.ndarray, dt: float, *,
+         x: np.ndarray | None = None, compute_time: float | np.ndarray = 0.0,
+         scans: Sequence[Any] | None = None, record_info: bool = False) -> None:
+    """Move ``tracks`` (their robots share one dynamics model) one step of ``dt`` s under
+    their controllers' commands ``u`` (N, n_u), saturated (see the module), and append it to
+    their records: the input, the velocity (v, ω), ``compute_time`` (s; one for all, or (N,)),
+    the new state; ``scans[i]`` where given and not None, the controller's ``info`` with
+    ``record_info``, and a collision monitor's zone where the controller has one. A track
+    whose command is not finite ends ``error`` and does not move. ``x``: the tracks' states
+    (N, 3), gathered here where None."""
+    dyn = tracks[0].agent.dynamics
+    u = np.asarray(u, dtype=float)
+    bad = ~np.isfinite(u).all(axis=1)
+    if x is None:
+        x = np.array([tr.x for tr in tracks]) if len(tracks) > 1 else tracks[0].x[None]
+    if len(tracks) == 1:  # the one-robot paths of clip and to_unicycle
+        uc = dyn.clip(u[0])[None]
+        vw = np.array(dyn.to_unicycle(x[0], uc[0]))[None]
+    else:
+        uc = dyn.clip(u)
+        vw = uc.copy() if type(dyn) is Unicycle else \
+            np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
+    x1 = integrate(dyn, x, uc, dt)
+    ct = np.broadcast_to(np.asarray(compute_time, dtype=float), (len(tracks),)).tolist()
+    for k, tr in enumerate(tracks):
+        if bad[k]:
+            tr.end("error", f"controller returned a non-finite or ill-shaped command {u[k]!r}")
+            continue
+        c = tr.agent.controller
+        tr.us.append(uc[k])
+        tr.vw = vw[k]
+        tr.vws.append(tr.vw)
+        tr.ct.append(ct[k])
+        if scans is not None and scans[k] is not None:
+            tr.scans.append(scans[k])
+        if record_info:
+            tr.infos.append(c.info)  # made afresh by each compute: no copy
+        act = getattr(c, "intervention", None)
+        if act is not None:
+            tr.interventions.append(act)
+        tr.x_before = tr.x
+        tr.x = x1[k]
+        tr.xs.append(tr.x)
+
+
+__all__ = ["command", "command_batch", "integrate", "step"]
