@@ -76,10 +76,13 @@ class ActionController(Controller):
     """The command a policy chose, as a controller: :attr:`command` is set before each step.
 
     It reads nothing (the lane senses for the policy), so a simulator that runs it casts no
-    scan. Not registered: it is not a controller a scenario could name."""
+    scan; its command is the policy's as it is (no arrival law: the action is what moves the
+    robot, in :class:`~sidestep.envs.NavigateEnv` as in the vector environment's lanes). Not
+    registered: it is not a controller a scenario could name."""
 
     name = "policy"
     summary = "the command a policy chose"
+    arrival = False
 
     def __init__(self) -> None:
         super().__init__()
@@ -300,7 +303,7 @@ class Lane:
         return [e.metrics() for e in self.sim.episodes()]
 
 
-def observe(ranges: np.ndarray, max_range: float, poses: np.ndarray, goals: np.ndarray,
+def observation_rows(ranges: np.ndarray, max_range: float, poses: np.ndarray, goals: np.ndarray,
             velocities: np.ndarray, scales: np.ndarray, goal_range: float) -> np.ndarray:
     """Observation rows (see the module's table) of robots at ``poses`` (N, 3)."""
     dx, dy = goals[:, 0] - poses[:, 0], goals[:, 1] - poses[:, 1]
@@ -334,5 +337,5 @@ def options_scenario(options: Mapping[str, Any] | None) -> dict[str, Any] | None
     return {k: options[k] for k in known if k in options}
 
 
-__all__ = ["RewardWeights", "ObservationScale", "ActionController", "Robot", "Lane", "observe",
+__all__ = ["RewardWeights", "ObservationScale", "ActionController", "Robot", "Lane", "observation_rows",
            "reward", "scenario_of", "robot_of", "TERMINATED", "TRUNCATED"]

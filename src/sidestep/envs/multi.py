@@ -36,7 +36,7 @@ from .core import (
     Lane,
     ObservationScale,
     RewardWeights,
-    observe,
+    observation_rows,
     reward,
     robot_of,
     scenario_of,
@@ -129,7 +129,7 @@ class ParallelNavigateEnv(ParallelEnv):
     def _observations(self) -> dict[str, np.ndarray]:
         lane = self.lane
         assert lane is not None and lane.last_scan is not None
-        rows = observe(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
+        rows = observation_rows(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
                        lane.velocities(), self.robot.scales, self.scale.goal_range)
         return {name: rows[i] for i, name in enumerate(self.possible_agents) if name in self.agents}
 

@@ -27,7 +27,7 @@ from typing import Any, Mapping
 import gymnasium as gym
 import numpy as np
 
-from ..controllers.base import Observation
+from ..controllers.observation import Observation, observe
 from ..core.errors import ParameterError
 from ..core.params import Invalid, validate
 from ..robot.dynamics import Dynamics
@@ -39,7 +39,7 @@ from .core import (
     Lane,
     ObservationScale,
     RewardWeights,
-    observe,
+    observation_rows,
     options_scenario,
     reward,
     robot_of,
@@ -161,7 +161,7 @@ class NavigateEnv(gym.Env):
     def _obs(self) -> np.ndarray:
         lane = self.lane
         assert lane is not None and lane.last_scan is not None
-        return observe(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
+        return observation_rows(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
                        lane.velocities(), self.robot.scales, self.scale.goal_range)[0]
 
     def observation(self, needs: frozenset[str] = frozenset({"scan"})) -> Observation:
@@ -182,9 +182,9 @@ class NavigateEnv(gym.Env):
         if "map" in needs and agent.prior_map is None:
             raise ParameterError("the controller reads a map: make the environment with "
                                  "prior_map='world' (or 'empty')")
-        return Observation(t=lane.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=agent.goal.copy(),
-                           dt=lane.sim.config.dt, scan=lane.last_scans[0] if "scan" in needs else None,
-                           proximity=prox, map=agent.prior_map if "map" in needs else None)
+        return observe(lane.t, tr.x, tr.vw, agent.goal, lane.sim.config.dt,
+                       {"scan": lane.last_scans[0], "proximity": prox}, needs=needs,
+                       goal_tolerance=agent.goal_tolerance, map=agent.prior_map)
 
     # ------------------------------------------------------------------------------ render
     def render(self) -> np.ndarray | None:

@@ -35,7 +35,14 @@ from gymnasium.vector.utils import batch_space
 from ..core.errors import ParameterError
 from ..world.geometry import Geometry
 from .batch import Layout, step_lanes
-from .core import TERMINATED, TRUNCATED, Lane, observe, options_scenario, reward
+from .core import (
+    TERMINATED,
+    TRUNCATED,
+    Lane,
+    observation_rows,
+    options_scenario,
+    reward,
+)
 from .navigate import NavigateEnv
 
 SLACK = 20.0  # m a robot may wander off its world's extent and still be cast with the others
@@ -180,7 +187,7 @@ class NavigateVectorEnv(VectorEnv):
         poses = np.array([tr.x for tr in tracks])
         goals = np.array([tr.agent.goal for tr in tracks])
         vw = np.array([tr.vw for tr in tracks])
-        return observe(ranges, self.robot.sensor.max_range, poses, goals, vw, self.robot.scales,
+        return observation_rows(ranges, self.robot.sensor.max_range, poses, goals, vw, self.robot.scales,
                        self.envs[0].scale.goal_range)
 
     def _sense(self) -> None:
