@@ -3,7 +3,8 @@
 The node is a thin adapter around the same controller object the simulator drives: its
 callbacks only keep the latest message, and one timer at ``control_rate`` (on the node's clock,
 so sim time when ``use_sim_time`` is set) builds the :class:`~sidestep.controllers.Observation`
-(:mod:`sidestep.ros2.messages` converts the messages), calls ``controller.compute`` and publishes
+(:func:`sidestep.ros2.messages.observation_from`: the messages converted, then the simulator's
+own builder, with the node's ``goal_tolerance``), calls ``controller.compute`` and publishes
 the command. Topics (relative, so that a namespace or ``-r old:=new`` remaps them):
 
     in   scan (sensor_msgs/LaserScan, sensor-data QoS)   odom (nav_msgs/Odometry, sensor-data QoS)
@@ -46,12 +47,8 @@ from rclpy.qos import (
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
-from ..controllers.base import (
-    ControllerFailure,
-    Observation,
-    controller_class,
-    override_params,
-)
+from ..controllers.base import ControllerFailure, controller_class, override_params
+from ..controllers.observation import observe
 from ..core.errors import ParameterError
 from ..core.params import Invalid, override, validate
 from . import graph
@@ -258,7 +255,7 @@ class ControllerNode(Node):
         if stale or self.problem or self.odom is None:
             self._stop("stale" if stale else "unsafe", stale or self.problem or "no odometry")
             return
-        pose, vel = self.odom
+        pose = self.odom[0]
         distance = float(np.hypot(*(self.goal - pose[:2])))
         if distance <= self.settings.goal_tolerance:
             self._stop("reached", f"goal reached, {distance:.2f} m from it")
@@ -267,11 +264,8 @@ class ControllerNode(Node):
         s = self.settings
         try:
             needs = self.controller.needs
-            scan = (m.scan_from_laserscan(self.scan_msg, s.max_range, s.scan_offset)
-                    if "scan" in needs else None)
-            obs = Observation(t=self._times()[0], pose=pose, velocity=vel, goal=self.goal,
-                              dt=1.0 / s.control_rate, scan=scan,
-                              map=self._grid() if "map" in needs else None)
+            obs = m.observation_from(self._times()[0], self.odom, self.goal, self.scan_msg, s,
+                                     needs, map=self._grid() if "map" in needs else None)
         except m.MessageError as e:
             self._stop("unsafe", str(e))
             return
@@ -363,9 +357,9 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
         c.reset(np.array([1.0, 0.0]), settings.robot)
         angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
         scan = m.Scan(angles, np.full(360, 5.0), 5.0, np.zeros(360, dtype=bool))
-        c.compute(Observation(t=0.0, pose=np.zeros(3), velocity=np.zeros(2),
-                              goal=np.array([1.0, 0.0]), dt=1.0 / settings.control_rate,
-                              scan=scan, map=None))
+        c.compute(observe(0.0, np.zeros(3), np.zeros(2), np.array([1.0, 0.0]),
+                          1.0 / settings.control_rate, {"scan": scan},
+                          goal_tolerance=settings.goal_tolerance))
     except Exception:  # noqa: BLE001, S110 - only a warm-up; the real steps report their failures
         pass
     return cls(params)

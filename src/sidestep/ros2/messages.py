@@ -25,8 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from ..controllers.observation import Observation, observe
 from ..planning import OccupancyGrid
 from ..sensors.range import Scan
+from .settings import NodeSettings
 
 
 class MessageError(ValueError):
@@ -131,6 +133,23 @@ def scan_from_laserscan(
         angles = angles + oyaw
     angles = np.arctan2(np.sin(angles), np.cos(angles))
     return Scan(angles=angles, ranges=r, max_range=cap, hit=hit)
+
+
+def observation_from(t: float, odometry: tuple[np.ndarray, np.ndarray], goal: np.ndarray,
+                     scan: Any, settings: NodeSettings, needs: frozenset[str],
+                     map: Any = None) -> Observation:
+    """The controller node's :class:`~sidestep.controllers.Observation` at time ``t`` (s):
+    ``odometry`` the (pose, velocity) :func:`pose_from_odometry` read, ``goal`` [x, y] of the
+    goal pose, ``scan`` a LaserScan (converted by :func:`scan_from_laserscan` with the
+    settings' ``max_range`` and scan offset, where the controller ``needs`` a scan), ``map``
+    the converted grid; ``dt`` = 1 / ``control_rate`` and the settings' ``goal_tolerance``.
+    Built by :func:`~sidestep.controllers.observation.observe`, as the simulator builds its
+    own. Raises :class:`MessageError` for a scan that cannot be read."""
+    readings = ({"scan": scan_from_laserscan(scan, settings.max_range, settings.scan_offset)}
+                if "scan" in needs else None)
+    pose, velocity = odometry
+    return observe(t, pose, velocity, goal, 1.0 / settings.control_rate, readings, needs=needs,
+                   goal_tolerance=settings.goal_tolerance, map=map)
 
 
 def _float32(v: float, toward_zero: bool = False) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from ..controllers.observation import GOAL_TOLERANCE
 from ..core.params import Spec, param, params_model
 from ..robot.dynamics import RobotModel, Unicycle
 
@@ -20,7 +21,8 @@ class NodeSettings(Spec):
     odom_frame: str = param("odom", "frame of the odometry pose, the goal and the map")
     base_frame: str = param("base_link", "the robot's frame (the TwistStamped header)")
     radius: float = param(0.2, "robot body radius (m)", gt=0)
-    goal_tolerance: float = param(0.1, "the goal is reached within this distance (m)", gt=0)
+    goal_tolerance: float = param(GOAL_TOLERANCE, "the goal is reached within this distance (m); "
+                                  "the controller's observation carries it", gt=0)
     max_speed: float = param(1.0, "top speed v_max (m/s)", gt=0)
     min_speed: float = param(0.0, "lowest speed (m/s); negative: it may reverse", le=0)
     max_omega: float = param(2.0, "top turn rate ω_max (rad/s)", gt=0)
