@@ -3,16 +3,16 @@
 For each recorded scan k at stamp t_k the controller is given what the robot had then:
 
     pose_k, velocity_k = odometry interpolated to t_k      (:mod:`.odometry`)
-    u_k = controller.compute(Observation(t_k, pose_k, velocity_k, goal, dt, scan_k))
+    u_k = controller.compute(observe(t_k, pose_k, velocity_k, goal, dt, scan_k, goal_tolerance))
 
 and its command (in unicycle terms, v and ω) is set beside the one the robot recorded: the
 first command stamped at or after t_k and before t_{k+1} (the answer to that scan), NaN when
 none. The robot does not move by the computed commands (open loop): the replay asks what the
 controller would have said, step by step, to what the robot saw. ``dt`` is the median scan
-period; the goal is the bag's last ``goal_pose`` (beside the scan topic: ``/east/goal_pose``
-for ``/east/scan``) unless one is given; the robot model is the
-one a sidestep recording keeps in the bag's metadata, else a unicycle of radius 0.2 m, either
-overridden by ``robot`` settings. Scans outside the odometry's time span are skipped (no
+period; ``goal_tolerance`` the simulator's default unless one is given; the goal is the bag's
+last ``goal_pose`` (beside the scan topic: ``/east/goal_pose`` for ``/east/scan``) unless one
+is given; the robot model is the one a sidestep recording keeps in the bag's metadata, else a
+unicycle of radius 0.2 m, either overridden by ``robot`` settings. Scans outside the odometry's time span are skipped (no
 extrapolation) and counted.
 """
 
@@ -28,7 +28,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..controllers import make
-from ..controllers.base import ControllerFailure, Observation
+from ..controllers.base import ControllerFailure
+from ..controllers.observation import GOAL_TOLERANCE, observe
 from ..core.errors import ParameterError
 from ..core.params import Invalid, validate
 from ..robot.dynamics import MODELS, RobotModel
@@ -124,9 +125,11 @@ def _recorded(bag: BagData, scan_ns: np.ndarray) -> np.ndarray:
 def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any] | None = None,
            goal: Sequence[float] | None = None, robot: Mapping[str, Any] | None = None,
            scan: str = "/scan", odom: str = "/odom", cmd: str = "/cmd_vel",
-           scan_offset: Sequence[float] | None = None, keep_info: bool = False) -> ReplayResult:
+           scan_offset: Sequence[float] | None = None, keep_info: bool = False,
+           goal_tolerance: float = GOAL_TOLERANCE) -> ReplayResult:
     """Replay ``bag`` (a path or what :func:`~.bag.read_bag` read) through ``controller``
-    (a registered name) with ``params``; see the module docstring."""
+    (a registered name) with ``params``, toward ``goal`` within ``goal_tolerance`` (m); see
+    the module docstring."""
     t_start = time.perf_counter()
     ns = scan.rsplit("/", 1)[0] if scan.count("/") > 1 else ""  # /east/scan: robot 'east'
     data = bag if isinstance(bag, BagData) else read_bag(
@@ -156,8 +159,8 @@ def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any]
     rows = 0
     for row, k in enumerate(index):
         s = data.scans[k]
-        obs = Observation(t=float(data.scan_ns[k]) / 1e9, pose=pose[k].copy(), velocity=twist[k].copy(),
-                          goal=g.copy(), dt=dt, scan=s if "scan" in ctrl.needs else None)
+        obs = observe(float(data.scan_ns[k]) / 1e9, pose[k], twist[k], g, dt, {"scan": s},
+                      needs=ctrl.needs, goal_tolerance=goal_tolerance)
         t0 = time.perf_counter()
         try:
             u = np.asarray(ctrl.compute(obs), dtype=float)

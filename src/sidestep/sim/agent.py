@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Controller
+from ..controllers.observation import GOAL_TOLERANCE
 from ..core.errors import ParameterError
 from ..robot.dynamics import Dynamics, RobotModel, Unicycle
 from ..sensors.range import ProximitySensor, RangeFinder, Scan
@@ -30,7 +31,7 @@ class Agent:
     dynamics: Dynamics = field(default_factory=Unicycle)
     radius: float = 0.2
     sensors: dict[str, RangeFinder | ProximitySensor] = field(default_factory=dict)
-    goal_tolerance: float = 0.1
+    goal_tolerance: float = GOAL_TOLERANCE
     name: str = "robot"
     footprint: tuple[tuple[float, float], ...] | None = None
     prior_map: Any = None  # a World or OccupancyGrid known in advance, passed as Observation.map
