@@ -43,7 +43,7 @@ from _timing import table  # noqa: E402
 import sidestep  # noqa: E402
 from sidestep.core.kernels import numba_available  # noqa: E402
 from sidestep.sensors import range as sensors  # noqa: E402
-from sidestep.sim import loop as sim_module  # noqa: E402
+from sidestep.sim import outcomes as sim_module  # noqa: E402 - the checks' clearances
 from sidestep.sim.loop import Agent, SimConfig, Simulator  # noqa: E402
 from sidestep.world import raycast  # noqa: E402
 from sidestep.world.geometry import Circle, clearance, rectangle  # noqa: E402

@@ -58,7 +58,7 @@ def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(na
     a new instance of a dataclass defined in the controller's family package."""
     ctrl = sidestep.make(name, **params)
     _READ.clear()
-    monkeypatch.setattr(sidestep.sim.loop, "Observation", _Watched)
+    monkeypatch.setattr(sidestep.controllers.observation, "Observation", _Watched)  # observe() builds it
     ep, calls = _episode(ctrl, "unicycle", 1, GOAL, 20)
     assert ep.status != "error", ep.reason
     assert _READ == ctrl.needs
