@@ -13,9 +13,10 @@ from __future__ import annotations
 import functools
 import importlib
 import pkgutil
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from ..core.params import (
     params_model,
     validate,
 )
+from ..core.registry import Registry
 from ..robot.dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..sensors.range import Proximity, Scan, ScanBatch
 from ..world.geometry import wrap_angle
@@ -319,25 +321,6 @@ def _tolerances(obs: ObservationBatch) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ the registry
-REGISTRY: dict[str, type[Controller]] = {}
-
-
-def register(cls: type[Controller]) -> type[Controller]:
-    """Class decorator: make ``cls`` available by ``cls.name``; a name is registered once."""
-    if not cls.name:
-        raise TypeError(f"{cls.__name__} has no name")
-    old = REGISTRY.get(cls.name)
-    # the same class defined again (its module reloaded) replaces itself; another class may not
-    if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
-        raise TypeError(f"controller name {cls.name!r} is already registered by "
-                        f"{old.__module__}.{old.__qualname__}")
-    REGISTRY[cls.name] = cls
-    return cls
-
-
-_loaded = False
-
-
 def _load_all() -> None:
     """Import every public module of this package and its family subpackages (each registers
     its classes); modules whose name starts with ``_`` are private helpers and are skipped.
@@ -345,28 +328,35 @@ def _load_all() -> None:
     Done on first use of the registry so that ``import sidestep`` stays light; heavy
     back-ends (CasADi) are imported inside the controllers that use them.
     """
-    global _loaded
-    if _loaded:
-        return
     for m in pkgutil.walk_packages([str(Path(__file__).parent)], f"{__package__}."):
         if not m.name.rsplit(".", 1)[-1].startswith("_") and m.name not in (
                 f"{__package__}.base", f"{__package__}.build"):
             importlib.import_module(m.name)
-    _loaded = True
+
+
+REGISTRY: Registry[Controller] = Registry("controller", Controller, load=_load_all)
+"""Every controller by name (a mapping of names to classes); ``package.module:Class`` also
+names a controller wherever a name is taken."""
+
+
+def register(cls: type[Controller]) -> type[Controller]:
+    """Class decorator: make ``cls`` available by ``cls.name``; a name is registered once (the
+    same class defined again, its module reloaded, replaces itself)."""
+    if not cls.name:
+        raise TypeError(f"{cls.__name__} has no name")
+    REGISTRY.register(cls)
+    return cls
 
 
 def names() -> list[str]:
     """Every registered controller name, sorted."""
-    _load_all()
-    return sorted(REGISTRY)
+    return REGISTRY.names()
 
 
 def controller_class(name: str) -> type[Controller]:
-    _load_all()
-    if name not in REGISTRY:
-        known = ", ".join(sorted(REGISTRY))
-        raise ParameterError(f"unknown controller {name!r} (known: {known})")
-    return REGISTRY[name]
+    """The controller registered as ``name``, or the class ``package.module:Class`` names (a
+    :class:`Controller` subclass); an unknown name is an error listing the known ones."""
+    return REGISTRY.get(name)
 
 
 def validate_params(cls: type[Controller], values: Any, where: str = "") -> Any:
@@ -395,20 +385,20 @@ def describe(name: str) -> list[FieldDoc]:
 
 
 __all__ = [
-    "Observation",
-    "ObservationBatch",
+    "REGISTRY",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
+    "Observation",
+    "ObservationBatch",
     "UnsupportedRobot",
-    "model_name",
-    "REGISTRY",
-    "register",
-    "describe",
-    "names",
-    "controller_class",
-    "validate_params",
-    "override_params",
     "as_dict",
+    "controller_class",
+    "describe",
+    "model_name",
+    "names",
+    "override_params",
+    "register",
     "replace",
+    "validate_params",
 ]

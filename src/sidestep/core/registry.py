@@ -18,7 +18,8 @@ True
 from __future__ import annotations
 
 import importlib
-from typing import Callable, Generic, Iterator, TypeVar
+from collections.abc import Callable, Iterator
+from typing import Generic, TypeVar
 
 from .errors import ParameterError
 
@@ -96,6 +97,27 @@ class Registry(Generic[T]):
         """Every registered name, sorted."""
         self._ensure()
         return sorted(self._entries)
+
+    def name_of(self, cls: type) -> str | None:
+        """The name ``cls`` is registered under, or None."""
+        self._ensure()
+        return next((k for k, c in self._entries.items() if c is cls), None)
+
+    def pop(self, name: str, default: object = None) -> object:
+        """Remove ``name`` (a test's temporary entry); ``default`` where it is not registered."""
+        self._ensure()
+        return self._entries.pop(name, default)
+
+    def keys(self) -> list[str]:
+        return self.names()
+
+    def values(self) -> list[type[T]]:
+        return [c for _, c in self.items()]
+
+    def __getitem__(self, name: str) -> type[T]:
+        """The class registered as ``name`` (a :class:`KeyError` where none is, as a mapping)."""
+        self._ensure()
+        return self._entries[name]
 
     def items(self) -> list[tuple[str, type[T]]]:
         self._ensure()
