@@ -110,11 +110,10 @@ class UnsupportedRobot(ParameterError):
 
 
 def model_name(dynamics: Any) -> str:
-    """The scenario name of a dynamics model (``unicycle``, ``bicycle``, ...)."""
-    for name, cls in MODELS.items():
-        if type(dynamics) is cls:
-            return name
-    return type(dynamics).__name__
+    """The scenario name of a dynamics model (``unicycle``, ``bicycle``, ...): its registered
+    name, else its class's ``name``, else the class name."""
+    cls = type(dynamics)
+    return MODELS.name_of(cls) or getattr(cls, "name", "") or cls.__name__
 
 
 class Controller:

@@ -4,26 +4,91 @@ Every model is a frozen dataclass with ``deriv(x, u)``, ``step(x, u, dt)`` and `
 functions broadcast over leading axes, so (K, 3) states and (K, 2) inputs roll out K robots at
 once. ``to_unicycle``/``from_unicycle`` translate to and from the (v, ω) that most controllers
 reason in, so one controller drives any model.
+
+The models are a registry (:data:`DYNAMICS`, also ``MODELS``): a scenario's
+``dynamics: {model: NAME}`` names a registered one, or a user's class as
+``package.module:Class`` (a :class:`DynamicsModel`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 from pydantic import model_validator
 
 from ..core.params import Spec, param, params_model
+from ..core.registry import Registry
 from ..world.geometry import wrap_angle
 
 
 @params_model
-class _SpeedRange(Spec):
+class DynamicsModel(Spec):
+    """Base of every dynamics model. An entry is a ``@params_model`` class whose fields are its
+    limits (validated from the scenario file's ``dynamics`` mapping), with state
+    x = [x, y, θ] (m, rad), and defines:
+
+    - ``name`` (class attribute): its name in scenario files (``dynamics: {model: NAME}``);
+    - ``n_u`` (class attribute): the length of the input u; ``u_low`` and ``u_high``, its bounds
+      (arrays of ``n_u``);
+    - ``clip(u)``: u brought within the bounds (an input within them is returned as it is);
+    - ``deriv(x, u)``: ẋ, shape (…, 3); ``step(x, u, dt)``: the state after ``dt`` s under a
+      constant u, heading wrapped to (−π, π]; both broadcast over leading axes ((K, 3) states
+      and (K, n_u) inputs give K robots), and ``step`` with a zero input leaves x unchanged;
+    - ``to_unicycle(x, u)`` → (v, ω) and ``from_unicycle(x, v, ω)`` → u, within the bounds: the
+      translation that lets a controller reasoning in (v, ω) drive the model;
+    - ``max_speed`` (m/s) and ``min_turning_radius`` (m), read by controllers.
+
+    ``heading_from_motion`` is True for a model whose ``step`` sets θ to the direction of motion
+    instead of integrating ``deriv``'s θ̇ (the single integrator); ``deriv`` then gives its
+    position's rate only. The contract test (``tests/test_registries.py``) checks every entry.
+    """
+
+    name: ClassVar[str] = ""
+    n_u: ClassVar[int] = 2
+    heading_from_motion: ClassVar[bool] = False
+
+    @property
+    def u_low(self) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def u_high(self) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def min_turning_radius(self) -> float:
+        return 0.0
+
+    def clip(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(np.asarray(u, dtype=float), self.u_low, self.u_high)
+
+    def deriv(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def step(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def to_unicycle(self, x: np.ndarray, u: np.ndarray) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def from_unicycle(self, x: np.ndarray, v: float, w: float) -> np.ndarray:
+        raise NotImplementedError
+
+
+DYNAMICS: Registry[DynamicsModel] = Registry("dynamics model", DynamicsModel)
+"""Every dynamics model by name (``unicycle``, ``single_integrator``, ``differential_drive``,
+``bicycle``, and those registered with ``@DYNAMICS.register``)."""
+
+
+@params_model
+class _SpeedRange(DynamicsModel):
     """A forward speed range: ``min_speed`` ≤ ``max_speed`` (a negative ``min_speed`` reverses)."""
 
     @model_validator(mode="after")
     def _ordered(self) -> _SpeedRange:
-        lo, hi = getattr(self, "min_speed", 0.0), getattr(self, "max_speed")
+        lo, hi = getattr(self, "min_speed", 0.0), self.max_speed
         if lo > hi:
             raise ValueError(f"min_speed ({lo:g} m/s) must not exceed max_speed ({hi:g} m/s)")
         return self
@@ -84,6 +149,7 @@ def _unicycle_step_scalar(x: np.ndarray, v: float, w: float, dt: float) -> np.nd
     return np.array([x[0] + d * (c * s1 - s * s2), x[1] + d * (s * s1 + c * s2), th2])
 
 
+@DYNAMICS.register
 @params_model
 class Unicycle(_SpeedRange):
     """ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω; u = [v, ω] (m/s, rad/s); integrated exactly.
@@ -100,7 +166,8 @@ class Unicycle(_SpeedRange):
     max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
                                      allow_inf=True)
 
-    n_u = 2
+    name: ClassVar[str] = "unicycle"
+    n_u: ClassVar[int] = 2
 
     @property
     def u_low(self) -> np.ndarray:
@@ -137,15 +204,18 @@ class Unicycle(_SpeedRange):
         return self.clip(np.array([v, w], dtype=float))
 
 
+@DYNAMICS.register
 @params_model
-class SingleIntegrator(Spec):
+class SingleIntegrator(DynamicsModel):
     """ẋ = u_x, ẏ = u_y, ‖u‖ ≤ max_speed (m/s). The heading θ follows the direction of motion,
     so a sensor mounted on the robot faces where it goes (it is kept when the robot stops)."""
 
     max_speed: float = param(1.0, "top speed ‖u‖ (m/s)", gt=0)
     max_accel: float = param(np.inf, "acceleration limit (m/s²); inf: none", gt=0, allow_inf=True)
 
-    n_u = 2
+    name: ClassVar[str] = "single_integrator"
+    n_u: ClassVar[int] = 2
+    heading_from_motion: ClassVar[bool] = True
 
     @property
     def u_low(self) -> np.ndarray:
@@ -186,8 +256,9 @@ class SingleIntegrator(Spec):
         return self.clip(np.array([v * np.cos(th), v * np.sin(th)]))
 
 
+@DYNAMICS.register
 @params_model
-class DifferentialDrive(Spec):
+class DifferentialDrive(DynamicsModel):
     """Two driven wheels of radius ``wheel_radius`` (m), ``wheel_base`` (m) apart; u = [ω_L, ω_R]
     wheel speeds (rad/s), |ω_wheel| ≤ max_wheel_speed. v = r(ω_R + ω_L)/2, ω = r(ω_R − ω_L)/b;
     integrated exactly as the equivalent unicycle."""
@@ -199,7 +270,8 @@ class DifferentialDrive(Spec):
     max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
                                      allow_inf=True)
 
-    n_u = 2
+    name: ClassVar[str] = "differential_drive"
+    n_u: ClassVar[int] = 2
 
     @property
     def u_low(self) -> np.ndarray:
@@ -249,6 +321,7 @@ class DifferentialDrive(Spec):
         return u * min(1.0, self.max_wheel_speed / peak) if peak > 0 else u
 
 
+@DYNAMICS.register
 @params_model
 class Bicycle(_SpeedRange):
     """Kinematic bicycle about the rear axle: θ̇ = v tan δ / L; u = [v, δ] (m/s, rad) with
@@ -263,7 +336,8 @@ class Bicycle(_SpeedRange):
     max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
                                      allow_inf=True)
 
-    n_u = 2
+    name: ClassVar[str] = "bicycle"
+    n_u: ClassVar[int] = 2
 
     @property
     def u_low(self) -> np.ndarray:
@@ -305,14 +379,9 @@ class Bicycle(_SpeedRange):
         return self.clip(np.array([v, delta]))
 
 
-Dynamics = Unicycle | SingleIntegrator | DifferentialDrive | Bicycle
+Dynamics = DynamicsModel  # any registered model, or a user's subclass
 
-MODELS: dict[str, type] = {
-    "unicycle": Unicycle,
-    "single_integrator": SingleIntegrator,
-    "differential_drive": DifferentialDrive,
-    "bicycle": Bicycle,
-}
+MODELS = DYNAMICS  # the name it had: a mapping of model names to classes
 
 
 @params_model

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
-from ..core.params import Spec, param, params_model
+from ..core.params import param, params_model
 from ..world.geometry import Geometry, closest_points
 from ..world.obstacles import World
 from ..world.raycast import cast_scan
+from .base import SENSORS, SensorModel
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,8 +81,9 @@ def _geometry(world: World | Geometry, t: float) -> Geometry:
     return world.geometry(t) if isinstance(world, World) else world
 
 
+@SENSORS.register
 @params_model
-class RangeFinder(Spec):
+class RangeFinder(SensorModel):
     """A ring of ``n_beams`` range beams over ``fov`` rad centred on the heading.
 
     ``max_range`` (m); Gaussian range noise of ``noise_std`` (m); each beam drops out with
@@ -93,6 +96,12 @@ class RangeFinder(Spec):
     max_range: float = param(1.5, "range (m): a beam that hits nothing reads this", gt=0)
     noise_std: float = param(0.0, "standard deviation of Gaussian range noise (m)", ge=0)
     dropout: float = param(0.0, "probability that a beam returns nothing", ge=0, le=1)
+
+    name: ClassVar[str] = "scan"
+    reading: ClassVar[type] = Scan
+
+    def shape(self) -> dict[str, tuple[int | None, ...]]:
+        return {"angles": (self.n_beams,), "ranges": (self.n_beams,), "hit": (self.n_beams,)}
 
     @cached_property
     def angles(self) -> np.ndarray:
@@ -149,12 +158,19 @@ class RangeFinder(Spec):
         return ScanBatch(self.angles, r, self.max_range, hit)
 
 
+@SENSORS.register
 @params_model
-class ProximitySensor(Spec):
+class ProximitySensor(SensorModel):
     """The closest point of every obstacle within ``max_range`` (m) of the robot (the seed's
     ``minSense``/``distPoly``). Not a physical sensor: an oracle of known obstacles."""
 
     max_range: float = param(np.inf, "range (m); inf: every obstacle", gt=0, allow_inf=True)
+
+    name: ClassVar[str] = "proximity"
+    reading: ClassVar[type] = Proximity
+
+    def shape(self) -> dict[str, tuple[int | None, ...]]:
+        return {"points": (None, 2), "distances": (None,), "ids": (None,)}
 
     def measure(
         self,
@@ -177,4 +193,4 @@ class ProximitySensor(Spec):
 
 Sensor = RangeFinder | ProximitySensor
 
-__all__ = ["RangeFinder", "ProximitySensor", "Scan", "ScanBatch", "Proximity", "Sensor"]
+__all__ = ["Proximity", "ProximitySensor", "RangeFinder", "Scan", "ScanBatch", "Sensor"]

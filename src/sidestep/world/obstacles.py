@@ -1,19 +1,138 @@
-"""World: static obstacles, moving obstacles, bounds, and occupancy-grid import."""
+"""World: static obstacles, moving obstacles, bounds, and occupancy-grid import.
+
+How an obstacle moves is an extension point: the :class:`MotionModel` protocol and the
+:data:`MOTIONS` registry (``linear``, ``loop``, and a user's class named
+``package.module:Class`` as a scenario's ``motion: {type: ...}``).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import ClassVar
 
 import numpy as np
 
+from ..core.params import Spec, param, params_model
+from ..core.registry import Registry
 from .geometry import Circle, Geometry, Polygon, Shape, rectangle
 
 
+class MotionModel:
+    """Base of every obstacle motion. An entry defines:
+
+    - ``name`` (class attribute): its registered name (a scenario's ``motion: {type: NAME}``);
+    - ``offset(t)``: the obstacle's displacement (2,) (m) from its start position at time
+      ``t`` ≥ 0 (s): finite, zero at t = 0, continuous in t;
+    - ``speed``: a bound (m/s) on how fast the offset changes, which the swept collision
+      check relies on (an obstacle faster than its ``speed`` can pass through a robot unseen);
+    - ``velocity``: its constant velocity (vx, vy) (m/s), or None for any other motion;
+    - ``period``: the time (s) after which the motion repeats (offset(t + period) = offset(t)),
+      or None for one that does not loop.
+
+    An entry named in scenario files is a ``@params_model`` class over :class:`Spec` and this
+    base (``class Spiral(Spec, MotionModel)``), its fields validated from the ``motion``
+    mapping; ``example()`` gives the instance the contract test (``tests/test_registries.py``)
+    checks, by default the class with its defaults.
+    """
+
+    name: ClassVar[str] = ""
+    velocity: tuple[float, float] | None = None
+    speed: float = 0.0
+
+    def offset(self, t: float) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def period(self) -> float | None:
+        return None
+
+    def velocity_at(self, t: float, h: float = 1e-4) -> np.ndarray:
+        return (self.offset(t + h) - self.offset(t)) / h
+
+    @classmethod
+    def example(cls) -> MotionModel:
+        return cls()
+
+
+MOTIONS: Registry[MotionModel] = Registry("motion", MotionModel)
+"""Every obstacle motion by name (``linear``, ``loop``, and those registered with
+``@MOTIONS.register``)."""
+
+
+def _loop_offset(waypoints: np.ndarray, speed: float, t: float) -> np.ndarray:
+    """The offset at ``t`` along the closed loop start → ``waypoints`` → start at ``speed``."""
+    wp = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+    loop = np.vstack([np.zeros((1, 2)), wp, np.zeros((1, 2))])
+    seg = np.diff(loop, axis=0)
+    lens = np.linalg.norm(seg, axis=1)
+    total = float(lens.sum())
+    if total <= 0 or speed <= 0:
+        return np.zeros(2)
+    s = (speed * t) % total
+    cum = np.concatenate([[0.0], np.cumsum(lens)])
+    i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1))
+    u = (s - cum[i]) / lens[i] if lens[i] > 0 else 0.0
+    return loop[i] + u * seg[i]
+
+
+def _loop_period(waypoints: np.ndarray, speed: float) -> float | None:
+    wp = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+    loop = np.vstack([np.zeros((1, 2)), wp, np.zeros((1, 2))])
+    total = float(np.linalg.norm(np.diff(loop, axis=0), axis=1).sum())
+    return total / speed if total > 0 and speed > 0 else None
+
+
+@MOTIONS.register
+@params_model
+class Linear(Spec, MotionModel):
+    """A constant ``velocity`` (m/s), forever."""
+
+    velocity: tuple[float, float] = param((0.0, 0.0), "constant velocity [vx, vy] (m/s)")
+
+    name: ClassVar[str] = "linear"
+
+    @property
+    def speed(self) -> float:  # type: ignore[override]
+        return float(np.hypot(*self.velocity))
+
+    def offset(self, t: float) -> np.ndarray:
+        return np.asarray(self.velocity, dtype=float) * t
+
+    @classmethod
+    def example(cls) -> Linear:
+        return cls(velocity=(0.4, -0.3))
+
+
+@MOTIONS.register
+@params_model
+class Loop(Spec, MotionModel):
+    """A closed loop from the start through ``waypoints`` (offsets from the start, m) and back,
+    travelled at ``speed`` (m/s), again and again."""
+
+    waypoints: tuple[tuple[float, float], ...] = param(
+        ..., "a loop of offsets from the start (m)", min_length=1)
+    speed: float = param(0.0, "speed along the waypoint loop (m/s)", ge=0)
+
+    name: ClassVar[str] = "loop"
+
+    def offset(self, t: float) -> np.ndarray:
+        return _loop_offset(np.array(self.waypoints, dtype=float), self.speed, t)
+
+    @property
+    def period(self) -> float | None:
+        return _loop_period(np.array(self.waypoints, dtype=float), self.speed)
+
+    @classmethod
+    def example(cls) -> Loop:
+        return cls(waypoints=((1.0, 0.0), (1.0, 1.0)), speed=0.5)
+
+
 @dataclass(frozen=True, eq=False)
-class Motion:
+class Motion(MotionModel):
     """How a moving obstacle moves: a constant ``velocity`` (m/s), or a closed loop of
-    ``waypoints`` (offsets from the start position, m) travelled at ``speed`` (m/s)."""
+    ``waypoints`` (offsets from the start position, m) travelled at ``speed`` (m/s) (the two
+    built-in motions, :class:`Linear` and :class:`Loop`, in one class)."""
 
     velocity: tuple[float, float] | None = None
     waypoints: np.ndarray | None = None
@@ -23,30 +142,25 @@ class Motion:
         """Displacement from the initial position at time ``t``."""
         if self.velocity is not None:
             return np.asarray(self.velocity, dtype=float) * t
-        wp = np.asarray(self.waypoints, dtype=float)
-        loop = np.vstack([np.zeros((1, 2)), wp, np.zeros((1, 2))])
-        seg = np.diff(loop, axis=0)
-        lens = np.linalg.norm(seg, axis=1)
-        total = float(lens.sum())
-        if total <= 0 or self.speed <= 0:
-            return np.zeros(2)
-        s = (self.speed * t) % total
-        cum = np.concatenate([[0.0], np.cumsum(lens)])
-        i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1))
-        u = (s - cum[i]) / lens[i] if lens[i] > 0 else 0.0
-        return loop[i] + u * seg[i]
+        return _loop_offset(self.waypoints, self.speed, t)
 
-    def velocity_at(self, t: float, h: float = 1e-4) -> np.ndarray:
-        return (self.offset(t + h) - self.offset(t)) / h
+    @property
+    def period(self) -> float | None:
+        return None if self.velocity is not None else _loop_period(self.waypoints, self.speed)
+
+    @classmethod
+    def example(cls) -> Motion:
+        return cls(waypoints=np.array([[2.0, 0.0]]), speed=1.0)
 
 
 @dataclass(frozen=True, eq=False)
 class Obstacle:
-    """A shape with a safety margin (m) and, for moving obstacles, a :class:`Motion`."""
+    """A shape with a safety margin (m) and, for moving obstacles, a motion (a
+    :class:`MotionModel`: :class:`Motion`, :class:`Linear`, :class:`Loop`, a user's)."""
 
     shape: Shape
     margin: float = 0.0
-    motion: Motion | None = None
+    motion: MotionModel | None = None
 
     def at(self, t: float) -> Shape:
         if self.motion is None:
@@ -115,7 +229,7 @@ class World:
     @staticmethod
     def from_shapes(
         shapes: Sequence[Shape], margin: float = 0.0, bounds: tuple | None = None
-    ) -> "World":
+    ) -> World:
         return World(tuple(Obstacle(s, margin) for s in shapes), bounds)
 
     @staticmethod
@@ -124,7 +238,7 @@ class World:
         resolution: float,
         origin: Sequence[float] = (0.0, 0.0),
         margin: float = 0.0,
-    ) -> "World":
+    ) -> World:
         """A world of boxes from an occupancy grid.
 
         ``grid[r, c]`` true means occupied; cell (r, c) spans x ∈ origin_x + [c, c + 1)·res and
@@ -160,4 +274,4 @@ class World:
         )
 
 
-__all__ = ["Motion", "Obstacle", "World", "Circle", "Polygon", "rectangle"]
+__all__ = ["MOTIONS", "Circle", "Linear", "Loop", "Motion", "MotionModel", "Obstacle", "Polygon", "World", "rectangle"]
