@@ -24,13 +24,14 @@ from __future__ import annotations
 
 import os
 import signal
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .execute import execute
+from .registry import SUITES, Planner, Suite
 from .store import Store, read_records
 from .suites import (
-    SUITES,
     TIMING_KEYS,
     BarnRobot,
     Plan,
@@ -168,8 +169,25 @@ def write_plots(records: Sequence[dict[str, Any]], p: Plan, out: Path, controlle
 
 
 __all__ = [
-    "SUITES", "TIMING_KEYS", "BarnRobot", "Plan", "Settings", "Store", "Task",
-    "choose_worlds", "execute", "parse_controllers", "parse_settings", "parse_worlds", "plan",
+    "SUITES",
+    "TIMING_KEYS",
+    "BarnRobot",
+    "Plan",
+    "Planner",
+    "Settings",
+    "Store",
+    "Suite",
+    "Task",
+    "choose_worlds",
+    "execute",
+    "parse_controllers",
+    "parse_settings",
+    "parse_worlds",
+    "plan",
+    "read_records",
+    "report",
+    "run",
+    "summarize",
+    "tables",
     "trajectory_rows",
-    "read_records", "report", "run", "summarize", "tables",
 ]

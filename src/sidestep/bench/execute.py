@@ -15,44 +15,27 @@ from typing import Any
 import numpy as np
 
 from ..core.params import as_dict
-from .suites import (
-    MAX_PATH_POINTS,
-    Task,
-    _barn,
-    _scenario,
-    barn_scenario,
-    forest_scenario,
-)
+from .registry import suite_of
+from .tasks import MAX_PATH_POINTS, Task
 
 
-def simulator(task: Task) -> tuple[Any, dict[str, Any]]:
-    """The :class:`~sidestep.sim.loop.Simulator` of ``task`` and what its records add (BARN: the
-    world id and its optimal time OT)."""
-    extra: dict[str, Any] = {}
-    if task.suite == "barn":
-        sc = barn_scenario(task.source, task.index, tuple(sorted(dict(task.robot).items())))
-        bd = _barn(task.source)
-        extra = {"world_id": int(bd.world_id[task.index]),
-                 "optimal_time": float(bd.optimal_time_s[task.index])}
-    elif task.suite == "forest":
-        sc = forest_scenario(float(task.source))
-    else:
-        sc = _scenario(task.source)
+def simulator(task: Task) -> tuple[Any, Any]:
+    """The :class:`~sidestep.sim.loop.Simulator` of ``task`` and its suite (which says what
+    its records add)."""
+    suite = suite_of(task.suite)
+    sc = suite.scenario(task)
     sim = {"record_scans": False, **task.sim, "record_info": False}
     if task.record:  # a recording needs every scan and controller.info
         sim |= {"record_scans": True, "record_info": True}
     # in a benchmark no controller knows the obstacles in advance (unless the scenario gives a
     # map): one that plans on a map starts from an empty one and maps them with its scan
     return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty",
-                        safety=task.safety), extra
+                        safety=task.safety), suite
 
 
 def world_of(task: Task) -> Any:
     """The :class:`~sidestep.world.obstacles.World` that ``task`` runs in (for figures)."""
-    if task.suite == "barn":
-        return _barn(task.source).world(task.index)
-    sc = forest_scenario(float(task.source)) if task.suite == "forest" else _scenario(task.source)
-    return sc.world(task.seed)
+    return suite_of(task.suite).world(task)
 
 
 def _finite(v: Any) -> Any:
@@ -90,13 +73,13 @@ def _base(task: Task) -> dict[str, Any]:
 def execute(task: Task) -> list[dict[str, Any]]:
     """Run ``task``; one record per agent. Never raises: a failure is an ``error`` record
     with its reason."""
-    from ..world.barn import score
-
     try:
         t0, c0 = time.perf_counter(), time.process_time()
-        sim, extra = simulator(task)
+        sim, suite = simulator(task)
         episodes = sim.run()
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        metrics = [ep.metrics() for ep in episodes]
+        extras = [suite.record(task, ep, m) for ep, m in zip(episodes, metrics)]
     except Exception as e:  # noqa: BLE001 - any failure of one run is recorded, not raised
         tb = traceback.extract_tb(e.__traceback__)
         where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
@@ -106,15 +89,11 @@ def execute(task: Task) -> list[dict[str, Any]]:
             "reason": f"{type(e).__name__}: {e}{where}", "reached": False,
         }]
     out = []
-    for i, ep in enumerate(episodes):
-        m = ep.metrics()
+    for i, (ep, m, extra) in enumerate(zip(episodes, metrics, extras)):
         rec = {**_base(task), "agent": ep.agent, "agent_index": i, "n_agents": len(episodes),
                "params": ep.params, **m, "goal": ep.goal, "goal_tolerance": ep.goal_tolerance,
                "wall_s": wall, "cpu_s": cpu}
-        if task.suite == "barn":
-            ot = extra["optimal_time"]
-            rec.update(extra, score_k2=score(ep.reached, m["time_to_goal"], ot, 2),
-                       score_k4=score(ep.reached, m["time_to_goal"], ot, 4))
+        rec.update(extra)
         rec["path"] = _path(ep.x)
         out.append(_finite(rec))
     if task.record:
@@ -132,4 +111,4 @@ def error_record(task: Task, reason: str) -> dict[str, Any]:
             "params": as_dict(task.params), "status": "error", "reason": reason, "reached": False}
 
 
-__all__ = ["execute", "error_record", "simulator", "world_of"]
+__all__ = ["error_record", "execute", "simulator", "world_of"]

@@ -17,10 +17,13 @@ from __future__ import annotations
 import csv
 import math
 from collections import defaultdict
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
+
+from .registry import scored
 
 STATUS_COLUMNS = {"success": "reached", "collision": "collided", "stuck": "stuck",
                   "timeout": "timeout", "unreachable": "unreachable", "error": "error"}
@@ -42,10 +45,10 @@ def _nan_stat(f: Any, a: np.ndarray) -> float:
 
 
 def barn_score(records: Sequence[dict[str, Any]], key: str) -> float:
-    """Mean over worlds of the mean over each world's runs."""
+    """Mean over worlds of the mean over each world's runs (of the scored suites: BARN)."""
     per_world: dict[Any, list[float]] = defaultdict(list)
     for r in records:
-        if r.get("suite") == "barn":
+        if scored(r.get("suite", "")):
             per_world[r.get("scenario")].append(float(r.get(key) or 0.0))
     if not per_world:
         return float("nan")
@@ -81,7 +84,7 @@ def tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
         by_ctrl[r["controller"]].append(r)
         by_suite[(r["suite"], r["controller"])].append(r)
     overall = [summarize(by_ctrl[c], c) for c in controllers if c in by_ctrl]
-    suites = sorted({s for s, _ in by_suite}, key=lambda s: (s != "barn", s))
+    suites = sorted({s for s, _ in by_suite}, key=lambda s: (not scored(s), s))
     per_suite = [{"suite": s, **summarize(by_suite[(s, c)], c)}
                  for s in suites for c in controllers if (s, c) in by_suite]
     return overall, per_suite
@@ -123,12 +126,12 @@ def markdown(overall: Sequence[dict[str, Any]], per_suite: Sequence[dict[str, An
                                     (isinstance(r.get(c), float) and math.isfinite(r[c]))
                                     for r in overall)]
     parts = ["# Benchmark results", "", f"Command: `{command}`", "",
-             "Rates are fractions of episodes; times in s, lengths in m, compute in ms per step; "
-             "`score_k2`/`score_k4` are BARN Challenge scores (BARN runs only).", "",
+             ("Rates are fractions of episodes; times in s, lengths in m, compute in ms per step; "
+              "`score_k2`/`score_k4` are BARN Challenge scores (BARN runs only)."), "",
              "## All suites", "", markdown_table(overall, cols)]
     for suite in dict.fromkeys(r["suite"] for r in per_suite):
         rows = [r for r in per_suite if r["suite"] == suite]
-        scols = [c for c in cols if not (c.startswith("score") and suite != "barn")]
+        scols = [c for c in cols if not (c.startswith("score") and not scored(suite))]
         parts += ["", f"## Suite `{suite}`", "", markdown_table(rows, scols)]
     if problems:
         parts += ["", "## Scenario files not run", ""]

@@ -12,18 +12,26 @@ from typing import Any
 from ..core.errors import ParameterError, SidestepError
 
 
+def _suites() -> str:
+    """The registered suites, as the help lists them."""
+    from ..bench.registry import SUITES
+
+    return ", ".join(SUITES)
+
+
 def add_parser(sub: Any) -> None:
     b = sub.add_parser(
         "bench",
         help="run suites of scenarios against controllers; write records, tables and plots",
         description=(
-            "Run every controller on every scenario of the suites (builtin, forest, barn, or "
-            "scenario files and folders), record each run as it ends in OUT/runs.jsonl (re-running "
-            "the same command resumes), and write OUT/summary.csv, summary.md and plots."
+            f"Run every controller on every scenario of the suites ({_suites()}, a suite class "
+            "as package.module:Class, or scenario files and folders), record each run as it ends "
+            "in OUT/runs.jsonl (re-running the same command resumes), and write OUT/summary.csv, "
+            "summary.md and plots."
         ),
     )
     b.add_argument("suites", nargs="+", metavar="SUITE",
-                   help="builtin, forest, barn, or scenario files / folders of them")
+                   help=f"{_suites()}, package.module:Class, or scenario files / folders of them")
     b.add_argument("--controllers", "-c", default="all",
                    help="comma-separated controller names, or 'all' (default)")
     b.add_argument("--set", "-s", action="append", default=[], metavar="CTRL.KEY=VALUE",
@@ -129,6 +137,7 @@ def _count(n: int, word: str) -> str:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from ..bench import parse_controllers, parse_settings, report, run
+    from ..bench.registry import SUITES, is_suite, scored, suite_of
     from ..bench.summary import SHORT
     from ..sim.metrics import format_table
 
@@ -138,8 +147,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ParameterError(f"--out {args.out!r}: exists and is not a folder")
     controllers = parse_controllers(args.controllers)
     settings = parse_settings(args.set, controllers, args.params, args.safety)
-    if settings.robot and "barn" not in args.suites:
-        raise ParameterError("--set robot.*: the robot settings apply to the barn suite only")
+    if settings.robot and not any(is_suite(s) and suite_of(s).robot_settings for s in args.suites):
+        takes = [n for n in SUITES if suite_of(n).robot_settings]
+        raise ParameterError(f"--set robot.*: the robot settings apply to the {', '.join(takes)} "
+                             f"suite{'s' if len(takes) > 1 else ''} only")
     p = plan_worlds(args, controllers, settings)
     if args.record:
         os.makedirs(args.record, exist_ok=True)
@@ -158,7 +169,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     overall, per_suite = report(records, p, args.out, controllers, command, args.plots, worlds)
     if not args.quiet:
         cols = [c for c in SHORT if not (c.startswith("score") and not any(
-            r["suite"] == "barn" for r in per_suite))]
+            scored(r["suite"]) for r in per_suite))]
         print(format_table(overall, cols))
         print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, summary.md"
               + (", success.png, time_to_goal.png, trajectories.png" if args.plots else ""))
