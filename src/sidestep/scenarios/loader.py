@@ -95,12 +95,11 @@ def _dynamics(d: Mapping[str, Any], path: str) -> Dynamics:
     model = d.pop("model", "unicycle")
     if not isinstance(model, str):
         raise Invalid(f"{path}.model", f"must be a model name, got {model!r}")
-    try:
-        cls = DYNAMICS.get(model)
-    except ParameterError:
+    if ":" not in model and model not in DYNAMICS:
         known = ", ".join(DYNAMICS.names())
         raise Invalid(f"{path}.model", f"unknown model {model!r} (known: {known}; or a class as "
-                      "package.module:Class)") from None
+                      "package.module:Class)")
+    cls = _entry(DYNAMICS, model, f"{path}.model")
     return _built(cls, d, path, "dynamics model")
 
 
