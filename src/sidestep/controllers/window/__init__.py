@@ -7,12 +7,16 @@ from __future__ import annotations
 
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import (
+    WINDOW_CRITICS,
     Critic,
     DistCritic,
+    HeadCritic,
     HeadingCritic,
     NF1Critic,
+    SpeedCritic,
     VelocityCritic,
     WindowContext,
+    WindowCritic,
 )
 from .cvm import CurvatureVelocity, CurvatureVelocityInfo, CurvatureVelocityParams
 from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo, WindowParams
@@ -20,9 +24,32 @@ from .global_dwa import GlobalDynamicWindow, GlobalDynamicWindowParams, GlobalWi
 from .velocity_window import Window, dynamic_window, limits_of
 
 __all__ = [
-    "Critic", "CurvatureVelocity", "CurvatureVelocityInfo", "CurvatureVelocityParams",
-    "DistCritic", "DynamicWindow", "DynamicWindowParams", "GlobalDynamicWindow",
-    "GlobalDynamicWindowParams", "GlobalWindowInfo", "HeadingCritic", "NF1Critic",
-    "VelocityCritic", "Window", "WindowContext", "WindowInfo", "WindowParams", "arc_distance",
-    "arc_points", "arc_pose", "curvature", "dynamic_window", "limits_of", "ray_distance",
+    "WINDOW_CRITICS",
+    "Critic",
+    "CurvatureVelocity",
+    "CurvatureVelocityInfo",
+    "CurvatureVelocityParams",
+    "DistCritic",
+    "DynamicWindow",
+    "DynamicWindowParams",
+    "GlobalDynamicWindow",
+    "GlobalDynamicWindowParams",
+    "GlobalWindowInfo",
+    "HeadCritic",
+    "HeadingCritic",
+    "NF1Critic",
+    "SpeedCritic",
+    "VelocityCritic",
+    "Window",
+    "WindowContext",
+    "WindowCritic",
+    "WindowInfo",
+    "WindowParams",
+    "arc_distance",
+    "arc_points",
+    "arc_pose",
+    "curvature",
+    "dynamic_window",
+    "limits_of",
+    "ray_distance",
 ]

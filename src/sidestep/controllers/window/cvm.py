@@ -30,18 +30,16 @@ with the goal behind it, where no arc in the small window gains more dist than i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ...core.params import param, params_model
 from ...perception import scan_circles
-from ...world.geometry import wrap_angle
 from ..base import Observation, register
-from .critics import Critic, WindowContext
-from .dwa import DynamicWindow, WindowInfo, WindowParams
-from .velocity_window import limits_of
+from .critics import Critic, DistCritic, HeadCritic, SpeedCritic, WindowContext
+from .dwa import CriticNames, DynamicWindow, WindowInfo, WindowParams
 
 
 def tangent_curvatures(centres: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -56,43 +54,11 @@ def tangent_curvatures(centres: np.ndarray, radii: np.ndarray) -> tuple[np.ndarr
 
 
 @dataclass(frozen=True)
-class SpeedCritic:
-    """speed(v) = v / v_max."""
+class LimitedDistCritic(DistCritic):
+    """dist(v, ω) = D_lim(v, ω) / L: :class:`~.critics.DistCritic` as Simmons weighs it, not
+    renormalised (``cvm`` configures its ``dist`` so)."""
 
-    v_max: float
-    weight: float = 1.0
-    name: str = "speed"
     normalise: bool = False
-
-    def score(self, ctx: WindowContext) -> np.ndarray:
-        return ctx.v / self.v_max
-
-
-@dataclass(frozen=True)
-class LimitedDistCritic:
-    """dist(v, ω) = D_lim(v, ω) / L."""
-
-    weight: float = 1.0
-    name: str = "dist"
-    normalise: bool = False
-
-    def score(self, ctx: WindowContext) -> np.ndarray:
-        return ctx.dist / ctx.cap
-
-
-@dataclass(frozen=True)
-class HeadCritic:
-    """head(ω) = 1 − |θ_goal − ω T_c| / π, θ_goal the goal's bearing from the robot."""
-
-    t_c: float
-    weight: float = 1.0
-    name: str = "head"
-    normalise: bool = False
-
-    def score(self, ctx: WindowContext) -> np.ndarray:
-        pose = ctx.obs.pose
-        bearing = np.arctan2(ctx.goal[1] - pose[1], ctx.goal[0] - pose[0]) - pose[2]
-        return 1.0 - np.abs(wrap_angle(bearing - ctx.w * self.t_c)) / np.pi
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -110,6 +76,12 @@ class CurvatureVelocityInfo(WindowInfo):
 
 @params_model
 class CurvatureVelocityParams(WindowParams):
+    weight_params: ClassVar[dict[str, str]] = {"speed": "alpha_speed", "dist": "alpha_dist",
+                                               "head": "alpha_head"}
+
+    critics: CriticNames = param(
+        ("speed", "dist", "head"), "the terms of f(v, ω), by name (dist as D_lim/L, not "
+        "renormalised) or as package.module:Class")
     alpha_speed: float = param(0.3, "weight α₁ of speed(v)", ge=0)
     alpha_dist: float = param(1.0, "weight α₂ of dist(v, ω)", ge=0)
     alpha_head: float = param(0.3, "weight α₃ of head(ω)", ge=0)
@@ -131,19 +103,17 @@ class CurvatureVelocity(DynamicWindow):
     summary = "curvature-velocity method: circle obstacles, arcs scored by speed, dist, head (Simmons 1996)"
     Params = CurvatureVelocityParams
 
-    def default_critics(self) -> list[Critic]:
-        p = self.params
-        v_max = limits_of(self.dynamics)[1]
-        return [SpeedCritic(v_max, p.alpha_speed), LimitedDistCritic(p.alpha_dist),
-                HeadCritic(p.t_c, p.alpha_head)]
+    def configure(self, critic: Critic) -> Critic:
+        """Simmons' terms are not renormalised: dist is D_lim/L; head takes T_c (``t_c``)."""
+        if type(critic) is DistCritic:
+            return LimitedDistCritic()
+        if type(critic) is HeadCritic:
+            return replace(critic, t_c=self.params.t_c)
+        return critic
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
-        """Start a run; the speed critic is made again for this robot's v_max."""
         super().reset(goal, robot)
         self._circles = (np.zeros((0, 2)), np.zeros(0))  # the last scan's circles (robot frame)
-        v_max = limits_of(self.dynamics)[1]
-        self.critics = [SpeedCritic(v_max, c.weight) if isinstance(c, SpeedCritic) else c
-                        for c in self.critics]
 
     def obstacles(self, obs: Observation, static: np.ndarray | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
@@ -178,5 +148,12 @@ class CurvatureVelocity(DynamicWindow):
             c_max=c_max, curvature=ctx.w / np.where(ctx.v > 0, ctx.v, np.nan))
 
 
-__all__ = ["CurvatureVelocity", "CurvatureVelocityInfo", "CurvatureVelocityParams",
-           "tangent_curvatures", "SpeedCritic", "LimitedDistCritic", "HeadCritic"]
+__all__ = [
+    "CurvatureVelocity",
+    "CurvatureVelocityInfo",
+    "CurvatureVelocityParams",
+    "HeadCritic",
+    "LimitedDistCritic",
+    "SpeedCritic",
+    "tangent_curvatures",
+]

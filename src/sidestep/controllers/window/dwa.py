@@ -31,30 +31,36 @@ arc, Simmons' L), so a long free arc does not outweigh the goal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Any, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
+import pydantic
 
+from ...core.errors import ParameterError
 from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles, ObstacleTracker
 from ...planning import NavigationFunction
-from ..base import Controller, Observation, register
+from ..base import Controller, Observation, override_params, register
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import (
+    WINDOW_CRITICS,
     Critic,
-    DistCritic,
-    HeadingCritic,
-    VelocityCritic,
+    Weights,
     WindowContext,
+    check_weights,
+    critic_names,
     normalised,
     smooth,
 )
 from .moving import moving_obstacle_check
 from .velocity_window import Window, dynamic_window, limits_of
 
-
 # --------------------------------------------------------------------------- the params
+CriticNames = critic_names(WINDOW_CRITICS)
+
+
 @params_model
 class WindowParams(Spec):
     """The sampled velocity space and the admissibility test, shared by the window methods."""
@@ -82,10 +88,28 @@ class WindowParams(Spec):
     moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
     moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving",
                                 gt=0)
+    critics: CriticNames = param(
+        ("heading", "dist", "velocity"), "the terms of the objective G, by name (" +
+        ", ".join(WINDOW_CRITICS.names()) + ") or as package.module:Class; a list or "
+        "'a,b,c'")
+    weights: Weights = param({}, "weights of the critics that have no weight parameter of "
+                             "their own (a user's critic), by name: {name: w}; default: the "
+                             "critic's own weight, else 1")
+
+    # critic name -> the parameter that holds its weight (the method's own α, β, γ, …)
+    weight_params: ClassVar[dict[str, str]] = {}
+
+    @pydantic.model_validator(mode="after")
+    def _weights_in_one_place(self) -> WindowParams:
+        check_weights(self.weights, type(self).weight_params)
+        return self
 
 
 @params_model
 class DynamicWindowParams(WindowParams):
+    weight_params: ClassVar[dict[str, str]] = {"heading": "alpha", "nf1": "alpha", "dist": "beta",
+                                               "velocity": "gamma"}
+
     alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0,
                          tune=(0.05, 5.0), log=True)
     beta: float = param(1.0, "weight β of the dist term", ge=0, tune=(0.05, 5.0), log=True)
@@ -133,12 +157,27 @@ class DynamicWindow(Controller):
 
     def __init__(self, params: Any = None, *, critics: Sequence[Critic] | None = None,
                  **overrides: Any) -> None:
+        """The critics are made from the ``critics`` parameter, or ``critics`` are given as
+        objects; either way every weight is kept in the parameters (:meth:`weight`)."""
         super().__init__(params, **overrides)
         # the critics are configuration (made from the parameters, or given), not run state:
         # reset keeps them
         self.critics: list[Critic] = []
-        for c in critics if critics is not None else self.default_critics():
-            self.add_critic(c)
+        if critics is None:
+            for spec in self.params.critics:
+                c = self.make_critic(spec)
+                own = getattr(c, "weight", None)
+                if own is not None and c.name not in self.params.weights:
+                    self._set_weight(c.name, own)  # a user's class brings its weight
+                self._append(c)
+        else:
+            for c in critics:
+                self.add_critic(c)
+        names = [c.name for c in self.critics]
+        for name in self.params.weights:
+            if name not in names:
+                raise ParameterError(f"controller {self.name!r}: parameter weights: no critic "
+                                     f"{name!r} among the critics ({', '.join(names)})")
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         """Start a run: a new moving-obstacle tracker (when tracking), nothing tracked yet."""
@@ -148,21 +187,61 @@ class DynamicWindow(Controller):
         self._moving: MovingObstacles | None = None
 
     # ------------------------------------------------------------------------- critics
-    def default_critics(self) -> list[Critic]:
-        p = self.params
-        return [HeadingCritic(p.alpha), DistCritic(p.beta), VelocityCritic(p.gamma)]
+    def make_critic(self, spec: str) -> Critic:
+        """The critic ``spec`` names (:data:`~.critics.WINDOW_CRITICS`, or
+        ``package.module:Class``), made with no arguments and configured for this method
+        (:meth:`configure`)."""
+        return self.configure(WINDOW_CRITICS.get(spec)())
 
-    def add_critic(self, critic: Critic) -> None:
-        """Add a term to the objective; its ``name`` must be new."""
+    def configure(self, critic: Critic) -> Critic:
+        """A named critic as this method uses it (the plain window: as it is)."""
+        return critic
+
+    def default_critics(self) -> list[Critic]:
+        """The critics of the ``critics`` parameter's default."""
+        field = type(self.params).__pydantic_fields__["critics"]
+        return [self.make_critic(spec) for spec in field.default]
+
+    def weight(self, name: str) -> float:
+        """The weight of critic ``name``: its own parameter (α, β, γ of ``dwa``), else
+        ``weights[name]``, else 1."""
+        p = self.params
+        own = type(p).weight_params.get(name)
+        return float(getattr(p, own)) if own else float(p.weights.get(name, 1.0))
+
+    def weights(self) -> dict[str, float]:
+        """Every critic's weight, by name (in the order of the sum)."""
+        return {c.name: self.weight(c.name) for c in self.critics}
+
+    def _set_weight(self, name: str, weight: float) -> None:
+        own = type(self.params).weight_params.get(name)
+        change = {own: weight} if own else {"weights": {**self.params.weights, name: weight}}
+        self.params = override_params(type(self), self.params, change)
+
+    def _append(self, critic: Critic) -> None:
         if not isinstance(critic, Critic):
-            raise TypeError(f"{critic!r} is not a critic (needs name, weight and score(ctx))")
+            raise TypeError(f"{critic!r} is not a critic (needs name and score(ctx))")
         if any(c.name == critic.name for c in self.critics):
             raise ValueError(f"a critic named {critic.name!r} is already there")
         self.critics.append(critic)
 
+    def add_critic(self, critic: Critic | str) -> None:
+        """Add a term to the objective: an object, or a name as the ``critics`` parameter takes
+        it; its ``name`` must be new. An object's ``weight`` (when not None) is written to the
+        parameters (:meth:`reweigh`)."""
+        if isinstance(critic, str):
+            critic = self.make_critic(critic)
+        self._append(critic)
+        own = getattr(critic, "weight", None)
+        if own is not None:
+            self._set_weight(critic.name, own)
+
     def remove_critic(self, name: str) -> Critic:
         c = self.critic(name)
         self.critics.remove(c)
+        if name in self.params.weights:
+            rest = {k: w for k, w in self.params.weights.items() if k != name}
+            self.params = override_params(type(self), self.params, {"weights": rest})
         return c
 
     def critic(self, name: str) -> Critic:
@@ -173,13 +252,10 @@ class DynamicWindow(Controller):
         raise KeyError(f"no critic named {name!r} (known: {known})")
 
     def reweigh(self, name: str, weight: float) -> None:
-        """Set a critic's weight (frozen dataclass critics are replaced by a copy)."""
-        i = self.critics.index(self.critic(name))
-        c = self.critics[i]
-        try:
-            self.critics[i] = replace(c, weight=float(weight))  # type: ignore[type-var]
-        except TypeError:
-            c.weight = float(weight)
+        """Set critic ``name``'s weight in the parameters: its own (``dwa.alpha``) or
+        ``weights``."""
+        self.critic(name)
+        self._set_weight(name, float(weight))
 
     # ---------------------------------------------------------------------------- steps
     def navigation(self, obs: Observation) -> NavigationFunction | None:
@@ -260,8 +336,15 @@ class DynamicWindow(Controller):
                                      t0=obs.dt + p.headway, acc=acc, horizon=p.moving_horizon,
                                      step=p.moving_step)
 
-    def evaluate(self, ctx: WindowContext) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        """Every critic's normalised score and the smoothed objective G over the window."""
+    def evaluate(self, ctx: WindowContext, weights: dict[str, float] | None = None
+                 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """Every critic's normalised score and the smoothed objective over the window,
+
+            G(v, ω) = σ(Σ_c w_c · ŝ_c(v, ω)),   ŝ_c = the critic's score normalised over V_r
+
+        (Fox, Burgard & Thrun 1997: G = σ(α·heading + β·dist + γ·velocity)), with the weights
+        ``weights`` (default: :meth:`weights`)."""
+        weights = self.weights() if weights is None else weights
         scores: dict[str, np.ndarray] = {}
         total = np.zeros(ctx.v.shape)
         for c in self.critics:
@@ -270,13 +353,14 @@ class DynamicWindow(Controller):
                 span = c.span(ctx) if hasattr(c, "span") else 0.0
                 s = normalised(s, ctx.admissible, span)
             scores[c.name] = s
-            total = total + c.weight * s
+            total = total + weights[c.name] * s
         g = smooth(np.where(ctx.admissible, total, 0.0), self.params.sigma)
         return scores, g
 
     def compute(self, obs: Observation) -> np.ndarray:
         ctx = self.context(obs)
-        scores, g = self.evaluate(ctx)
+        weights = self.weights()
+        scores, g = self.evaluate(ctx, weights)
         found = bool(ctx.admissible.any())
         if found:
             k = np.unravel_index(int(np.argmax(np.where(ctx.admissible, g, -np.inf))), g.shape)
@@ -294,7 +378,7 @@ class DynamicWindow(Controller):
             dist=ctx.dist,
             admissible=ctx.admissible,
             scores=scores,
-            weights={c.name: c.weight for c in self.critics},
+            weights=weights,
             objective=g,
             choice=(v, w),
             choice_index=(int(k[0]), int(k[1])),

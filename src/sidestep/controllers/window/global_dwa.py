@@ -28,7 +28,7 @@ spread each time, as the navigation function was first computed).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -37,8 +37,8 @@ from ...core.params import param, params_model
 from ...planning import IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within
 from ...world.obstacles import World
 from ..base import Observation, register
-from .critics import Critic, DistCritic, NF1Critic, VelocityCritic, WindowContext
-from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo
+from .critics import Critic, VelocityCritic, WindowContext
+from .dwa import CriticNames, DynamicWindow, DynamicWindowParams, WindowInfo
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -50,6 +50,9 @@ class GlobalWindowInfo(WindowInfo):
 
 @params_model
 class GlobalDynamicWindowParams(DynamicWindowParams):
+    critics: CriticNames = param(
+        ("nf1", "dist", "velocity"), "the terms of the objective G, by name (nf1 replaces "
+        "heading; velocity spans the whole speed range) or as package.module:Class")
     resolution: float = param(0.05, "NF1 grid cell size (m)", gt=0)
     grid_margin: float = param(3.0, "the grid spans the start–goal box grown by this (m)",
                                gt=0)
@@ -79,9 +82,11 @@ class GlobalDynamicWindow(DynamicWindow):
     def needs(self) -> frozenset[str]:
         return frozenset({"scan", "map"} if self.params.use_map else {"scan"})
 
-    def default_critics(self) -> list[Critic]:
-        p = self.params
-        return [NF1Critic(p.alpha), DistCritic(p.beta), VelocityCritic(p.gamma, absolute=True)]
+    def configure(self, critic: Critic) -> Critic:
+        """The velocity term spans the whole speed range here (see the module)."""
+        if type(critic) is VelocityCritic:
+            return replace(critic, absolute=True)
+        return critic
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
