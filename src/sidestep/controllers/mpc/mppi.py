@@ -46,88 +46,22 @@ inputs); the noise is the Box–Muller transform of uniforms from a generator se
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from ...core.params import Spec, param, params_model
+from ...core.errors import ParameterError
 from ...perception import MovingObstacles, ObstacleTracker
 from ..base import Controller, Observation, register
-from ..field.potential import repulsive_potential
-from .mppi_moving import free_cells, moving_cost
-
-
-def _collision(rho: np.ndarray) -> np.ndarray:
-    """1{ρ < 0}(1 − ρ/5 cm): every step inside an obstacle, deeper is worse (a sample can
-    still climb out)."""
-    return np.where(rho < 0, 1.0 - rho / 0.05, 0.0)
-
-
-@dataclass(frozen=True, eq=False, kw_only=True)
-class MPPIInfo:
-    """``controller.info`` of :class:`MPPI` at one step (states (m, m, rad))."""
-
-    predicted: np.ndarray  # (T+1, 3) the nominal rollout, the robot's pose first
-    best_sample_used: bool  # the averaged sequence would collide: the best sample replaced it
-    braked: bool = False  # the plan entered an obstacle within the braking distance: v = 0
-    best: np.ndarray  # (T+1, 3) the rollout of the lowest-cost sample
-    samples: np.ndarray  # (k, T+1, 3) a few of the sampled rollouts (for plots)
-    weights_ess: float  # effective sample size 1/Σ(w^k)² of the softmin weights
-    cost: dict[str, float]  # the nominal sequence's cost: goal, obstacle, collision, effort, smooth
-
-
-@params_model
-class MPPIParams(Spec):
-    samples: int = param(2000, "K: sampled input sequences per step", gt=0)
-    time_steps: int = param(56, "T: steps of each rollout", gt=0)
-    model_dt: float = param(0.05, "rollout step (s)", gt=0)
-    temperature: float = param(0.3, "λ of the softmin weights", gt=0, tune=(0.05, 2.0),
-                               log=True)
-    gamma: float = param(0.015, "γ: weight of the path-integral control cost ūᵀΣ⁻¹ε", ge=0)
-    std: tuple[float, float] = param((0.2, 0.4), "σ_v (m/s), σ_ω (rad/s) of the sampling noise")
-    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0,
-                               tune=(5.0, 150.0), log=True)
-    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0,
-                                   tune=(5.0, 150.0), log=True)
-    goal_cost: Literal["navigation", "euclidean"] = param(
-        "navigation", "'navigation': cost-to-go (m) on the remembered occupancy grid; 'euclidean': ‖x − x_t‖"
-    )
-    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", ge=0,
-                                   tune=(0.1, 10.0), log=True)
-    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0,
-                         tune=(0.01, 0.5), log=True)
-    rho_0: float = param(0.4, "distance of influence ρ_0 (m)", gt=0, tune=(0.2, 1.0))
-    collision_cost: float = param(1000.0, "w_c: cost of every rollout step inside an obstacle", ge=0)
-    effort_weight: float = param(0.01, "w_e of ‖u‖²", ge=0)
-    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", ge=0,
-                                 tune=(0.001, 0.2), log=True)
-    resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", gt=0)
-    plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", gt=0)
-    lethal_cost: float = param(50.0, "cost per metre of the cost-to-go through a cell where the "
-                               "disc would touch a remembered return (free cells: 1)", ge=1)
-    replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
-                                 "this often (s); obstacle distances at every new return", ge=0)
-    extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
-    track_moving: bool = param(
-        True, "predict the discs tracked moving in the scans instead of remembering them, and "
-        "clear remembered cells the scan sees through (mppi_moving)")
-    moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
-                                ge=0)
-    inflation_radius: float = param(0.3, "ρ_inf: the cost-to-go's cells within this clearance "
-                                    "(m) of a remembered return cost more", gt=0)
-    inflation_weight: float = param(2.0, "w_inf: extra cost per metre of the cost-to-go at zero "
-                                    "clearance, falling linearly to 0 at ρ_inf", ge=0)
-    ancillary: bool = param(True, "add the sequences of ancillary controllers to the samples "
-                            "(Biased-MPPI): following the cost-to-go at three speeds")
-    ancillary_arcs: bool = param(False, "with ``ancillary``, also the 15 constant arcs")
-    brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
-                                "its braking distance plus this (m)", ge=0)
-    seed: int = param(0, "seed of the sampling noise")
+from .mppi_ancillary import Ancillary
+from .mppi_costs import MPPI_COSTS, MPPICost, RolloutContext, StateCost, tabulate
+from .mppi_moving import free_cells
+from .mppi_params import MPPIInfo, MPPIParams
+from .mppi_sampling import Sampling
 
 
 @register
-class MPPI(Controller):
+class MPPI(Ancillary, Sampling, Controller):
     """Model predictive path integral control on the unicycle, scored on the range scan."""
 
     name = "mppi"
@@ -136,6 +70,35 @@ class MPPI(Controller):
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
+
+    def __init__(self, params: Any = None, **overrides: Any) -> None:
+        """The cost terms are made from the ``critics`` parameter (:mod:`.mppi_costs`)."""
+        super().__init__(params, **overrides)
+        self.critics: list[MPPICost] = [MPPI_COSTS.get(spec)() for spec in self.params.critics]
+        names = [c.name for c in self.critics]
+        for name in self.params.weights:
+            if name not in names:
+                raise ParameterError(f"controller {self.name!r}: parameter weights: no cost "
+                                     f"term {name!r} among the critics ({', '.join(names)})")
+
+    def weight(self, name: str) -> float:
+        """The weight of cost term ``name``: its own parameter (``goal_weight``, …), else
+        ``weights[name]``, else the term's class ``weight``, else 1."""
+        p = self.params
+        own = type(p).weight_params.get(name)
+        if own:
+            return float(getattr(p, own))
+        if name in p.weights:
+            return float(p.weights[name])
+        default = getattr(next((c for c in self.critics if c.name == name), None), "weight", None)
+        return 1.0 if default is None else float(default)
+
+    def _terms(self) -> tuple[list[tuple[StateCost, float]], list[tuple[MPPICost, float]]]:
+        """The weighed terms tabulated on the grid (state) and those computed on the rollouts."""
+        state, rollout = [], []
+        for c in self.critics:
+            (state if isinstance(c, StateCost) else rollout).append((c, self.weight(c.name)))
+        return state, rollout
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         """Start a run: the noise generator seeded again, a zero nominal sequence, no memory."""
@@ -149,7 +112,9 @@ class MPPI(Controller):
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
-        self._D = self._stage_field = self._terminal_field = np.zeros(0)  # the cost fields
+        self._D = np.zeros(0)  # the goal cost D per cell
+        self._stage_field: np.ndarray | None = None  # the tabulated state costs (None: no term)
+        self._terminal_field: np.ndarray | None = None
         self._dirty = True
         self._descent_field, self._descent_of = np.zeros((0, 0)), None  # of this cost-to-go
         self._replans = 0
@@ -227,19 +192,15 @@ class MPPI(Controller):
         return np.hypot(cx[:, None] - self.goal[0], cy[None, :] - self.goal[1])
 
     def _fields(self) -> None:
-        """The state cost of a rollout step and of its end, per cell (flattened, float32):
+        """The state cost of a rollout step and of its end, per cell (flattened, float32), from
+        the state terms (:func:`.mppi_costs.tabulate`), by default
 
             c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < 0}(1 − ρ/5 cm),   c_T(x) = w_T D(x),
 
         so that scoring K rollouts of T steps is one gather of K·T cells."""
-        p = self.params
         D = self._D = self._goal_field()
         rho = self._dist - self.robot.radius
-        stage = p.goal_weight * D / p.time_steps
-        stage += p.obstacle_weight * repulsive_potential(rho, p.k_rep, p.rho_0)
-        stage += p.collision_cost * _collision(rho)
-        self._stage_field = stage.astype(np.float32).ravel()
-        self._terminal_field = (p.terminal_weight * D).astype(np.float32).ravel()
+        self._stage_field, self._terminal_field = tabulate(self._terms()[0], D, rho, self.params)
 
     def _cost_to_go(self) -> np.ndarray:
         """Cost-to-go D (m) to the goal on the planning grid (``plan_resolution``; unknown space
@@ -285,61 +246,6 @@ class MPPI(Controller):
         gi = np.clip(np.floor((self.goal - self._origin) / res).astype(int), 0, [nx - 1, ny - 1])
         return dijkstra(g, directed=False, indices=int(ids[gi[0], gi[1]])).reshape(nx, ny)
 
-    def _descent(self) -> np.ndarray:
-        """The direction (rad) of steepest descent of the cost-to-go at every planning cell: the
-        bearing of its 8-neighbour with the least D (the goal's cell: toward the goal)."""
-        D = self._ctg
-        nx, ny = D.shape
-        pad = np.pad(D, 1, constant_values=np.inf)
-        moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
-        nb = np.stack([pad[1 + dx:nx + 1 + dx, 1 + dy:ny + 1 + dy] for dx, dy in moves])
-        nb = (nb - D[None]) / np.hypot(*np.array(moves).T)[:, None, None]  # slope of each move
-        k = np.argmin(nb, axis=0)
-        ang = np.arctan2(np.array(moves)[:, 1], np.array(moves)[:, 0])
-        return ang[k]
-
-    def ancillary(self, pose: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """The input sequences (2, A, T) of Biased-MPPI's ancillary controllers (Trevisan &
-        Alonso-Mora 2024, "Biased-MPPI: informing sampling-based model predictive control by
-        fusing ancillary controllers"), added to the K Gaussian samples and weighted with them
-        by the same softmin: the importance sampler stays unbiased in the limit, and a good
-        sequence the Gaussian cloud round ū cannot reach — turning round on the spot, slowing
-        into a gap, following the cost-to-go round a trap — is there to be weighted.
-
-        - **Follow the cost-to-go** at three speed caps (v_max, v_max/2, v_max/4): at every
-          rollout step the heading error e to the steepest descent of D (:meth:`_descent`),
-          ω = clip(k e, ±ω_max) with k = 2/s, v = v_cap · max(0, cos e)²  (turn on the spot
-          when the descent lies behind).
-        - **Arcs**: constant (v, ω) on the grid v ∈ {0, ½, 1}·v_max × ω ∈ {−1, −½, 0, ½, 1}·ω_max,
-          the dynamic window's candidates held over the horizon."""
-        p = self.params
-        T, h = p.time_steps, p.model_dt
-        seqs = []
-        if p.goal_cost == "navigation" and self._ctg is not None:
-            if self._descent_of is not self._ctg:
-                self._descent_field, self._descent_of = self._descent(), self._ctg
-            res = p.resolution * max(int(round(p.plan_resolution / p.resolution)), 1)
-            caps = hi[0] * np.array([1.0, 0.5, 0.25])
-            n = len(caps)
-            x, y, th = np.full(n, pose[0]), np.full(n, pose[1]), np.full(n, pose[2])
-            v = np.zeros((n, T))
-            w = np.zeros((n, T))
-            for t in range(T):
-                want = self._lookup(self._descent_field, res, np.stack([x, y], -1))
-                e = (want - th + np.pi) % (2 * np.pi) - np.pi
-                w[:, t] = np.clip(2.0 * e, lo[1], hi[1])
-                v[:, t] = np.clip(caps * np.maximum(np.cos(e), 0.0) ** 2, lo[0], hi[0])
-                x = x + v[:, t] * h * np.cos(th)
-                y = y + v[:, t] * h * np.sin(th)
-                th = th + w[:, t] * h
-            seqs.append(np.stack([v, w]))
-        if p.ancillary_arcs:
-            vg, wg = np.meshgrid([lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
-                                 [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]], indexing="ij")
-            seqs.append(np.stack([np.repeat(vg.ravel()[:, None], T, axis=1),
-                                  np.repeat(wg.ravel()[:, None], T, axis=1)]))  # (2, 15, T)
-        return np.concatenate(seqs, axis=1) if seqs else np.zeros((2, 0, T))
-
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
         idx = np.floor((xy - self._origin) / res).astype(np.intp)
         i = np.clip(idx[..., 0], 0, grid.shape[0] - 1)
@@ -360,76 +266,42 @@ class MPPI(Controller):
         """ρ: distance (m) from the robot's boundary to the nearest remembered return."""
         return self._lookup(self._dist, self.params.resolution, xy) - self.robot.radius
 
-    # ----------------------------------------------------------------------------- rollout
-    def rollout(self, pose: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Positions and headings (K, T+1, 3) of the unicycle under inputs u (K, T, 2)."""
-        x, y, th = self._positions(pose, u[..., 0], u[..., 1], np.float64)
-        z = np.zeros(u.shape[:1] + (1,))
-        return np.stack([np.concatenate([z + pose[0], x], axis=1), np.concatenate([z + pose[1], y], axis=1),
-                         np.concatenate([z + pose[2], th], axis=1)], axis=-1)
-
-    def _positions(self, pose: np.ndarray, v: np.ndarray, w: np.ndarray, dtype: Any = np.float32) -> tuple:
-        """x_t, y_t, θ_t for t = 1 … T (each (K, T)) under speeds v and turn rates ω (K, T):
-        θ_t = θ_0 + Σ_{s<t} ω_s h,  p_t = p_0 + Σ_{s<t} v_s h (cos θ_s, sin θ_s)  (h = ``model_dt``)."""
-        dt = self.params.model_dt
-        wdt = w.astype(dtype) * dtype(dt)
-        th = np.cumsum(wdt, axis=1)
-        th += dtype(pose[2])
-        heading = th - wdt  # θ_{t−1}, the heading of step t
-        step = v.astype(dtype) * dtype(dt)
-        x = np.cumsum(step * np.cos(heading), axis=1)
-        y = np.cumsum(step * np.sin(heading), axis=1)
-        x += dtype(pose[0])
-        y += dtype(pose[1])
-        return x, y, th
-
+    # ----------------------------------------------------------------------------- scoring
     def scores(self, traj: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """S^k of every rollout (K,) from its states (K, T+1, ≥2), inputs and noise (K, T, 2),
         and its terms: the state costs sampled from the cost fields, effort, smoothness, control."""
         return self._scores(traj[:, 1:, 0], traj[:, 1:, 1], np.moveaxis(u, -1, 0), np.moveaxis(eps, -1, 0))
 
-    def _scores(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple:
-        """The same from positions (K, T) and channel-first inputs and noise (2, K, T)."""
-        p = self.params
-        cells = self._cells(x, y)
-        sig_inv = 1.0 / np.square(np.asarray(p.std, dtype=float))
-        du0 = u[:, :, 0] - self.u_prev[:, None]
-        du = u[:, :, 1:] - u[:, :, :-1]
-        terms = {
-            "state": self._stage_field.take(cells).sum(axis=1, dtype=np.float64),
-            "terminal": self._terminal_field.take(cells[:, -1]).astype(np.float64),
-            "effort": p.effort_weight * np.einsum("ckt,ckt->k", u, u),
-            "smooth": p.smooth_weight * (np.einsum("ckt,ckt->k", du, du) + np.einsum("ck,ck->k", du0, du0)),
-            "control": np.einsum("ckt,ct->k", eps, p.gamma * self.u_nom.T * sig_inv[:, None]),
-            "moving": moving_cost(x, y, p.model_dt, self.moving, self.robot.radius, p.k_rep,
-                                  p.rho_0, p.obstacle_weight, p.collision_cost),
-        }
-        return sum(terms.values()), terms
+    def _context(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray
+                 ) -> RolloutContext:
+        return RolloutContext(
+            x, y, u, eps, self.u_prev, self.u_nom, self.params, self.robot.radius, self.moving,
+            goal_cost_at=lambda px, py: self._D.ravel()[self._cells(px, py)],
+            clearance_at=lambda px, py: self._clearance(np.stack([px, py], axis=-1)))
 
-    def noise(self, K: int, T: int) -> np.ndarray:
-        """ε (2, K, T), ε_c ~ N(0, σ_c²): the Box–Muller transform of the generator's uniforms,
-        r = √(−2 ln(1 − a)), (r cos 2πb, r sin 2πb) (float32)."""
-        a, b = self.rng.random((2, K * T), dtype=np.float32)
-        r = np.sqrt(np.float32(-2.0) * np.log1p(-a))
-        b *= np.float32(2 * np.pi)
-        sd = np.asarray(self.params.std, dtype=np.float32)
-        return np.stack([(r * sd[0]) * np.cos(b), (r * sd[1]) * np.sin(b)]).reshape(2, K, T)
+    def _scores(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple:
+        """The same from positions (K, T) and channel-first inputs and noise (2, K, T): the
+        tabulated state terms by one gather ("state", "terminal"), then every other term."""
+        terms: dict[str, np.ndarray] = {}
+        cells = self._cells(x, y)
+        if self._stage_field is not None:
+            terms["state"] = self._stage_field.take(cells).sum(axis=1, dtype=np.float64)
+        if self._terminal_field is not None:
+            terms["terminal"] = self._terminal_field.take(cells[:, -1]).astype(np.float64)
+        rollout = self._terms()[1]
+        if rollout:
+            ctx = self._context(x, y, u, eps)
+            for c, w in rollout:
+                terms[c.name] = c.cost(ctx, w)
+        S = sum(terms.values()) if terms else np.zeros(len(x))
+        return S, terms
 
     def cost_terms(self, traj: np.ndarray, u: np.ndarray) -> dict[str, float]:
-        """The state cost of one rollout (T+1, 3) split into goal, obstacle and collision, read
-        from D and ρ directly (for ``info``; the same values as the cost fields)."""
-        p = self.params
-        xy = traj[None, 1:, :2]
-        D = self._D.ravel()[self._cells(xy[..., 0], xy[..., 1])]
-        rho = self._clearance(xy)
-        du = np.diff(u, axis=0, prepend=self.u_prev[None])
-        return {
-            "goal": float(p.goal_weight * D.mean() + p.terminal_weight * D[0, -1]),
-            "obstacle": float(p.obstacle_weight * repulsive_potential(rho, p.k_rep, p.rho_0).sum()),
-            "collision": float(p.collision_cost * _collision(rho).sum()),
-            "effort": float(p.effort_weight * np.sum(u * u)),
-            "smooth": float(p.smooth_weight * np.sum(du * du)),
-        }
+        """The cost of one rollout (T+1, 3) under inputs u (T, 2) by term, each term at the
+        rollout's points (the state terms read D and ρ directly; for ``info``)."""
+        ctx = self._context(traj[None, 1:, 0], traj[None, 1:, 1], u.T[:, None, :],
+                            np.zeros((2, 1, len(u))))
+        return {c.name: float(c.cost(ctx, self.weight(c.name))[0]) for c in self.critics}
 
     def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
         """The rollout (states (T+1, ≥2)) brings the robot's disc onto a return of the current
@@ -511,3 +383,6 @@ class MPPI(Controller):
         )
         self.u_nom = np.vstack([self.u_nom[1:], self.u_nom[-1:]])
         return self.drive(obs, float(u0[0]), float(u0[1]))
+
+
+__all__ = ["MPPI", "MPPIInfo", "MPPIParams"]

@@ -1,0 +1,48 @@
+"""MPPI's samples and rollouts (Williams et al. 2017): the Gaussian noise ε ~ N(0, Σ) by the
+Box–Muller transform, and the unicycle rolled out over T steps of ``model_dt``, vectorised over
+the samples (:class:`~.mppi.MPPI`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+class Sampling:
+    """The noise and the rollouts of :class:`~.mppi.MPPI` (a part of it: it reads the
+    controller's parameters and its generator ``rng``)."""
+
+    def rollout(self, pose: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Positions and headings (K, T+1, 3) of the unicycle under inputs u (K, T, 2)."""
+        x, y, th = self._positions(pose, u[..., 0], u[..., 1], np.float64)
+        z = np.zeros(u.shape[:1] + (1,))
+        return np.stack([np.concatenate([z + pose[0], x], axis=1), np.concatenate([z + pose[1], y], axis=1),
+                         np.concatenate([z + pose[2], th], axis=1)], axis=-1)
+
+    def _positions(self, pose: np.ndarray, v: np.ndarray, w: np.ndarray, dtype: Any = np.float32) -> tuple:
+        """x_t, y_t, θ_t for t = 1 … T (each (K, T)) under speeds v and turn rates ω (K, T):
+        θ_t = θ_0 + Σ_{s<t} ω_s h,  p_t = p_0 + Σ_{s<t} v_s h (cos θ_s, sin θ_s)  (h = ``model_dt``)."""
+        dt = self.params.model_dt
+        wdt = w.astype(dtype) * dtype(dt)
+        th = np.cumsum(wdt, axis=1)
+        th += dtype(pose[2])
+        heading = th - wdt  # θ_{t−1}, the heading of step t
+        step = v.astype(dtype) * dtype(dt)
+        x = np.cumsum(step * np.cos(heading), axis=1)
+        y = np.cumsum(step * np.sin(heading), axis=1)
+        x += dtype(pose[0])
+        y += dtype(pose[1])
+        return x, y, th
+
+    def noise(self, K: int, T: int) -> np.ndarray:
+        """ε (2, K, T), ε_c ~ N(0, σ_c²): the Box–Muller transform of the generator's uniforms,
+        r = √(−2 ln(1 − a)), (r cos 2πb, r sin 2πb) (float32)."""
+        a, b = self.rng.random((2, K * T), dtype=np.float32)
+        r = np.sqrt(np.float32(-2.0) * np.log1p(-a))
+        b *= np.float32(2 * np.pi)
+        sd = np.asarray(self.params.std, dtype=np.float32)
+        return np.stack([(r * sd[0]) * np.cos(b), (r * sd[1]) * np.sin(b)]).reshape(2, K, T)
+
+
+__all__ = ["Sampling"]
