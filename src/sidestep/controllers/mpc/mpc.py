@@ -47,16 +47,16 @@ starts are :mod:`.plans`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from ...core.errors import require
-from ...core.params import Spec, param, params_model
 from ...robot.dynamics import SingleIntegrator
 from ..base import Controller, Observation, register
 from . import codegen, ddp, ipopt, plans
+from .mpc_layout import VectorLayout
+from .mpc_params import MPCConstrainedParams, MPCInfo, MPCParams
 from .obstacles import PointMemory, disc_obstacles, polygon_obstacles, sectors, slots
 from .problem import OcpParameters, OcpShape, OcpWeights, SolveResult
 
@@ -64,83 +64,8 @@ _STOP = np.zeros(2)
 _GOOD = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "success", "Success"}
 
 
-@dataclass(frozen=True, eq=False, kw_only=True)
-class MPCInfo:
-    """``controller.info`` of :class:`MPC` and :class:`MPCConstrained` at one step: the plan
-    followed (the solution, or a fallback) and how the solve went."""
-
-    predicted: np.ndarray  # (N+1, 3) predicted states (m, m, rad), x_0 the current pose
-    inputs: np.ndarray  # (N, 2) planned inputs (v, ω), or (v_x, v_y) on a single integrator
-    cost: dict[str, float]  # goal, repulsion, input, rate, terminal, slack (NaN on a fallback)
-    status: str  # the solver's return status
-    success: bool  # the solve succeeded (its plan is followed)
-    fallback: str | None  # "shifted" (the previous plan, shifted), "stop", "brake", or None
-    iterations: int  # solver iterations, restarts included
-    restarts: int  # solves from the detour guesses
-    solve_time: float  # wall time (s) of all the solves
-    obstacle_points: np.ndarray  # (J, 2) disc obstacle centres (world frame, m), closest first
-    obstacle_radii: np.ndarray  # (J,) their radii (m)
-    obstacle_edges: np.ndarray  # (P, E, 4) polygon edges (a_x, a_y, b_x, b_y) of the map
-
-
-@params_model
-class MPCParams(Spec):
-    horizon: int = param(6, "horizon length N (steps)", ge=1, le=100)
-    step: float = param(0.4, "prediction step h (s), independent of the simulator's dt", gt=0)
-    goal_weight: float = param(0.5, "w_g of the stage cost w_g‖x_i − x_t‖² (1/m²·cost); k_att/2 of the potential field", ge=0)
-    beta: float = param(1.0, "weight β of the repulsive soft constraint (eq. 19)", ge=0)
-    k_rep: float = param(0.5, "repulsive gain k_rep of U_rep (m²·cost)", gt=0)
-    rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0)
-    input_weight: tuple[float, float] = param((0.01, 0.01), "R: weights of v² and ω² (s²/m², s²/rad²)")
-    rate_weight: tuple[float, float] = param((0.05, 0.02), "S: weights of Δv² and Δω² between steps")
-    substeps: int = param(3, "points along each step at which the stage cost is averaged "
-                          "(1: at x_i only, as eq. 21; more: a long step cannot jump an obstacle)",
-                          gt=0)
-    terminal_weight: float = param(0.0, "w_N of m(x_N) = w_N‖x_N − x_t‖² (0: the paper's m = 0)", ge=0)
-    obstacles: Literal["map", "proximity", "scan"] = param(
-        "proximity", "'map': the known obstacles (circles and polygons, as in the paper's simulations); "
-        "'proximity': a disc at the closest point of every obstacle; 'scan': a disc at every range return"
-    )
-    disc_radius: float = param(0.0, "radius (m) of the disc placed at every obstacle point", ge=0)
-    max_obstacles: int = param(24, "disc slots of the problem; the closest discs are kept", gt=0)
-    max_polygons: int = param(4, "polygon slots ('map'); the closest polygons are kept", gt=0)
-    max_edges: int = param(8, "edges per polygon slot; the closest edges are kept", gt=0)
-    v_max: float | None = param(None, "speed bound (m/s); None: the robot's", allow_inf=False)
-    v_min: float | None = param(None, "lowest speed (m/s); None: the robot's")
-    omega_max: float | None = param(None, "turn-rate bound (rad/s); None: the robot's")
-    integrator: Literal["exact", "rk4"] = param("exact", "unicycle discretisation: exact arcs or RK4")
-    solver: Literal["ipopt", "ddp", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
-        "ipopt", "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
-        "repulsion as a cost; otherwise IPOPT); 'ipopt', 'fatrop' (structure-exploiting "
-        "interior point) or CasADi's sqpmethod on the named QP solver")
-    restarts: bool = param(
-        True, "when the warm-started plan stalls (see progress) — with ddp also when it enters an "
-        "obstacle or is a saddle point — also solve from left- and right-turning guesses (ddp: "
-        "and turns on the spot) and keep the best: breaks symmetric local minima")
-    progress: float = param(0.1, "a plan stalls when it gains less than this fraction of its reach "
-                            "N·h·v_max toward the goal", ge=0)
-    max_iter: int = param(100, "solver iteration limit", gt=0)
-    tol: float = param(1e-6, "solver tolerance", gt=0)
-    memory: float = param(5.0, "obstacle points ('proximity', 'scan') are remembered this long "
-                          "(s) and the slots filled by direction; 0: the latest reading alone, "
-                          "closest first", ge=0)
-    brake_margin: float = param(0.1, "the robot stops when its plan enters an obstacle disc "
-                                "within its braking distance plus this (m)", ge=0)
-    jit: bool | None = param(
-        None, "ddp: compile its generated functions with the C compiler ($CC, cc or gcc, -O1), "
-        "once per problem shape, cached in ~/.cache/sidestep (10-30 s the first time, several "
-        "times faster solves after); None: wherever a compiler is found (SIDESTEP_JIT=0: never), "
-        "interpreted otherwise; true: compile, warn where it cannot; false: interpreted")
-
-
-@params_model
-class MPCConstrainedParams(MPCParams):
-    safety_distance: float = param(0.25, "clearance d_safe (m) the predicted states must keep", ge=0)
-    slack_weight: float = param(100.0, "exact-penalty weight w_s of the clearance slack", gt=0)
-
-
 @register
-class MPC(Controller):
+class MPC(VectorLayout, Controller):
     """Potential-field MPC: the repulsion is a soft constraint in the stage cost (paper eq. 21)."""
 
     name = "mpc"
@@ -443,32 +368,6 @@ class MPC(Controller):
         if self.model == "single_integrator":
             return self.dynamics.clip(u0)
         return self.drive(obs, float(u0[0]), float(u0[1]))
-
-    # ----------------------------------------------------------------------- vector layout
-    def _pack(self, ocp: Any, xs: np.ndarray, us: np.ndarray) -> np.ndarray:
-        """The decision vector (x_0, u_0, x_1, u_1, …, x_N) of states (N+1, 3) and inputs (N, 2)."""
-        N = self.params.horizon
-        w = np.zeros((N + 1, ocp.n_x + ocp.n_u))
-        w[:, : ocp.n_x] = xs[:, : ocp.n_x]
-        w[:N, ocp.n_x: ocp.n_x + 2] = us
-        return w.ravel()[: ocp.n_w]
-
-    def _unpack(self, ocp: Any, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        N = self.params.horizon
-        stages = np.concatenate([w, np.zeros(ocp.n_u)]).reshape(N + 1, ocp.n_x + ocp.n_u)
-        xs = stages[:, : ocp.n_x]
-        if ocp.n_x == 2:
-            xs = np.column_stack([xs, np.zeros(N + 1)])
-        return xs.copy(), stages[:N, ocp.n_x: ocp.n_x + 2].copy()
-
-    def _box(self, ocp: Any, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        N = self.params.horizon
-        lb = np.full((N + 1, ocp.n_x + ocp.n_u), -np.inf)
-        ub = np.full((N + 1, ocp.n_x + ocp.n_u), np.inf)
-        lb[:N, ocp.n_x: ocp.n_x + 2], ub[:N, ocp.n_x: ocp.n_x + 2] = lo, hi
-        if ocp.n_u == 3:
-            lb[:N, ocp.n_x + 2] = 0.0
-        return lb.ravel()[: ocp.n_w].copy(), ub.ravel()[: ocp.n_w].copy()
 
 
 @register
