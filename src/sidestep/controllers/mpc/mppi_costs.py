@@ -1,6 +1,6 @@
 """MPPI's cost terms, its critics (as Navigation2's MPPI controller has them): each scores the
 K sampled rollouts given a :class:`RolloutContext` and returns one cost per rollout, a (K,)
-float64 array, **lower is better**; the rollout's cost is their sum (Williams et al. 2017),
+array of floats, **lower is better**; the rollout's cost is their sum (Williams et al. 2017),
 
     S^k = Σ_c cost_c(rollout k; w_c),
 
@@ -70,7 +70,7 @@ class RolloutContext:
 
 class MPPICost:
     """Base of MPPI's cost terms: ``cost(ctx, weight)`` gives one cost per rollout, (K,)
-    float64, finite, lower is better, and 0 when ``weight`` is 0. ``weight`` (a class
+    floats, finite, lower is better, and 0 when ``weight`` is 0. ``weight`` (a class
     attribute; None: 1) is the default of a term that has no weight parameter of its own."""
 
     name: ClassVar[str] = ""
