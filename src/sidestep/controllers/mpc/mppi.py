@@ -11,9 +11,9 @@ rolled out on the unicycle over T steps of ``model_dt``, and scored
     S^k = Σ_t [ w_g D(x^k_t)/T + w_o U_rep(ρ(x^k_t)) + w_c 1{ρ < 0}(1 − ρ/5 cm)
                 + w_e ‖u^k_t‖² + w_s ‖u^k_t − u^k_{t−1}‖² + γ ū_tᵀ Σ⁻¹ ε^k_t ] + w_T D(x^k_T),
 
-with D the goal cost (the Euclidean distance, or the cost-to-go on the controller's own
-occupancy memory, which plays the part of Navigation2's planner and path critics: Dijkstra over
-a costmap whose cells cost 1 in the clear, more within ``inflation_radius`` of a return, and
+with D the goal cost (the Euclidean distance, or the cost-to-go on the occupancy memory — the
+returns marked in the shared rolling costmap, :mod:`sidestep.planning.costmap` — which plays
+the part of Navigation2's planner and path critics: Dijkstra over a costmap whose cells cost 1 in the clear, more within ``inflation_radius`` of a return, and
 ``lethal_cost`` where the disc would touch one), U_rep the potential
 field of eq. 5 (the potential field's own, :mod:`sidestep.controllers.field.potential`) on ρ,
 the distance from the robot's boundary to the nearest remembered range return, and the
@@ -53,9 +53,10 @@ import numpy as np
 
 from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles, ObstacleTracker
+from ...planning.costmap import Costmap, CostmapConfig
 from ..base import Controller, Observation, register
 from ..field.potential import repulsive_potential
-from .mppi_moving import free_cells, moving_cost
+from .mppi_moving import moving_cost
 
 
 def _collision(rho: np.ndarray) -> np.ndarray:
@@ -133,6 +134,8 @@ class MPPI(Controller):
     name = "mppi"
     summary = "MPPI (Williams et al. 2017; Navigation2's MPPI controller), sampled rollouts"
     Params = MPPIParams
+    shared_costmap: Costmap | None = None  # set before reset to read a costmap shared with others
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
@@ -145,6 +148,7 @@ class MPPI(Controller):
         self.u_nom = np.zeros((p.time_steps, 2))
         self.u_prev = np.zeros(2)  # the last applied (v, ω), for the smoothness term
         self._t = 0.0
+        self.costmap = Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap)
         self._grid: np.ndarray | None = None  # remembered hits, obstacle-distance resolution
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
@@ -165,47 +169,32 @@ class MPPI(Controller):
                 "mppi_brakes": self._brakes}
 
     # ---------------------------------------------------------------------------- memory
-    def _ensure_grid(self, pose: np.ndarray) -> None:
-        if self._grid is not None:
-            return
+    def costmap_config(self) -> CostmapConfig:
+        """The shared costmap's layers this controller reads (:mod:`sidestep.planning.costmap`):
+        each return's own cell on ``resolution`` cells over the start–goal box grown by
+        ``extent`` (fixed), cleared along the beams when tracking moving obstacles."""
         p = self.params
-        lo = np.minimum(pose[:2], self.goal) - p.extent
-        hi = np.maximum(pose[:2], self.goal) + p.extent
-        self._origin = lo
-        shape = np.ceil((hi - lo) / p.resolution).astype(int) + 1
-        self._grid = np.zeros(tuple(shape), dtype=bool)
+        return CostmapConfig(p.resolution, "fixed", p.extent, clearing=p.track_moving,
+                             protect=2 * p.resolution)
 
     def remember(self, obs: Observation) -> None:
-        """Add the scan's returns to the occupancy memory; when tracking moving obstacles, clear
-        the cells the scan sees through first and leave the moving discs' returns out
-        (:mod:`.mppi_moving`)."""
-        pts = obs.scan.points(obs.pose)
+        """Fold the scan into the costmap (built once per step, :meth:`Costmap.update`): when
+        tracking moving obstacles, the cells the scan sees through are cleared and the moving
+        discs' returns left out (:mod:`.mppi_moving`)."""
+        exclude = None
         if self.tracker is not None:
             self.moving = self.tracker.update(obs.scan, obs.pose, obs.t)
-            i, j = free_cells(obs.scan, obs.pose, self._origin, self.params.resolution,
-                              self._grid, protect=2 * self.params.resolution)
-            if len(i):
-                self._grid[i, j] = False
-                self._dirty = True
-            if len(self.moving.moving_hits):
-                pts = pts[~self.moving.moving_hits]
-        if not len(pts):
-            return
-        idx = np.floor((pts - self._origin) / self.params.resolution).astype(int)
-        ok = np.all((idx >= 0) & (idx < self._grid.shape), axis=1)
-        idx = idx[ok]
-        new = ~self._grid[idx[:, 0], idx[:, 1]]
-        if new.any():
-            self._grid[idx[new, 0], idx[new, 1]] = True
-            self._dirty = True
+            exclude = self.moving.moving_hits
+        cm = self.costmap.update(obs, exclude)
+        self._grid = cm.grid.occupied.T  # indexed (x, y)
+        self._origin = np.array(cm.grid.origin)
+        self._dirty |= cm.changed
 
     def _refresh(self, replan: bool) -> None:
         """Distance to the remembered hits (an EDT of the occupancy memory), on the coarser
         grid the cost-to-go, and from both the per-cell cost fields the rollouts sample."""
-        from scipy import ndimage
-
         p = self.params
-        self._dist = ndimage.distance_transform_edt(~self._grid) * p.resolution
+        self._dist = self.costmap.distance().T  # indexed (x, y), as the grid
         if p.goal_cost == "navigation" and (replan or self._ctg is None):
             self._ctg = self._cost_to_go()
             self._replans += 1
@@ -457,7 +446,6 @@ class MPPI(Controller):
         hi = np.array([float(getattr(d, "max_speed", 1.0)), float(getattr(d, "max_omega", 2.0))])
         self.u_prev = np.asarray(obs.velocity, dtype=float)[:2]
         self._t = obs.t
-        self._ensure_grid(obs.pose)
         self.remember(obs)
         if self._dist is None or self._dirty:
             self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
