@@ -7,11 +7,12 @@ over an occupancy grid of what the robot has sensed so far (and an optional prio
 
 so the window follows the free-space distance to the goal and leaves concave traps (a U-shaped
 obstacle) the plain window cannot see out of. With ``use_map`` the grid starts from the prior
-map (``Observation.map``) as well, so the wave goes round obstacles before they are sensed. The grid is the robot's configuration space: a
-cell is occupied iff its centre lies within the robot's radius of a sensed hit (exact, on
-``resolution`` = 0.05 m cells, so every gap the robot fits through keeps free cells), and the
-8-connected wave never steps diagonally between two occupied cells
-(:func:`sidestep.planning.configuration_space`, :func:`sidestep.planning.nf1`).
+map (``Observation.map``) as well, so the wave goes round obstacles before they are sensed. The
+grid is the shared rolling costmap's (:mod:`sidestep.planning.costmap`, built once per step) in
+the robot's configuration space: a cell is occupied iff its centre lies within the robot's
+radius of a sensed hit (exact, on ``resolution`` = 0.05 m cells, so every gap the robot fits
+through keeps free cells), and the 8-connected wave never steps diagonally between two occupied
+cells (:func:`sidestep.planning.cells_within`, :func:`sidestep.planning.nf1`).
 
 Choices beyond the paper (measured on the 20 ``forest`` scenarios, whose gaps leave the robot
 a few centimetres): the velocity term spans the whole speed range
@@ -34,8 +35,8 @@ from typing import Any, Literal
 import numpy as np
 
 from ...core.params import param, params_model
-from ...planning import IncrementalNF1, NavigationFunction, OccupancyGrid, cells_within
-from ...world.obstacles import World
+from ...planning import IncrementalNF1, NavigationFunction, OccupancyGrid
+from ...planning.costmap import Costmap, CostmapConfig
 from ..base import Observation, register
 from .critics import Critic, DistCritic, NF1Critic, VelocityCritic, WindowContext
 from .dwa import DynamicWindow, DynamicWindowParams, WindowInfo
@@ -75,6 +76,8 @@ class GlobalDynamicWindow(DynamicWindow):
     name = "global_dwa"
     summary = "global dynamic window: NF1 progress over a grid of sensed hits (Brock 1999)"
     Params = GlobalDynamicWindowParams
+    shared_costmap: Costmap | None = None  # set before reset to read a costmap shared with others
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan", "map"} if self.params.use_map else {"scan"})
@@ -85,7 +88,8 @@ class GlobalDynamicWindow(DynamicWindow):
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
-        self.grid: OccupancyGrid | None = None
+        self.costmap = Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap)
+        self.grid: OccupancyGrid | None = None  # this step's grid of the costmap
         self.nav: NavigationFunction | None = None
         p = self.params
         self.planner = IncrementalNF1(self.goal, p.connectivity, corner_cutting=False,
@@ -102,62 +106,30 @@ class GlobalDynamicWindow(DynamicWindow):
         assert ctx.navigation is not None
         return GlobalWindowInfo(**fields, nf1=ctx.navigation)
 
-    def _bounds(self) -> np.ndarray:
-        g = self.grid
-        assert g is not None
-        lo = np.array(g.origin)
-        return np.concatenate([lo, lo + np.array(g.shape[::-1]) * g.resolution])
-
-    def _grid_for(self, pose: np.ndarray, prior: Any, edge: float) -> OccupancyGrid:
-        """A grid over the start–goal box grown by ``grid_margin`` and over the robot's
-        surroundings grown by ``edge`` (by a further metre when the robot neared the old grid's
-        edge, so it is not regrown every step), keeping every cell sensed so far and the prior
-        map's: an OccupancyGrid's occupied cells, or a World's obstacles as configuration space
-        (the cells within the robot's radius + ``inflate`` of an obstacle grown by its margin)."""
+    def costmap_config(self) -> CostmapConfig:
+        """The shared costmap's layers this controller reads (:mod:`sidestep.planning.costmap`):
+        configuration space on ``resolution`` cells — the cells whose centre lies within the
+        robot's radius + ``inflate`` of a return (and, with ``use_map``, of a prior World's
+        obstacle) — over the start–goal box grown by ``grid_margin`` and the robot's sensor
+        reach, regridded as the robot nears the border; never cleared."""
         p = self.params
-        lo = np.minimum(np.minimum(pose[:2], self.goal) - p.grid_margin,
-                        pose[:2] - edge - (1.0 if self.grid is not None else 0.0))
-        hi = np.maximum(np.maximum(pose[:2], self.goal) + p.grid_margin,
-                        pose[:2] + edge + (1.0 if self.grid is not None else 0.0))
-        if self.grid is not None:
-            b = self._bounds()
-            lo, hi = np.minimum(lo, b[:2]), np.maximum(hi, b[2:])
-        grid = OccupancyGrid.empty((lo[0], lo[1], hi[0], hi[1]), p.resolution)
-        if isinstance(prior, World):
-            prior = OccupancyGrid.from_world(prior, p.resolution, (lo[0], lo[1], hi[0], hi[1]),
-                                             inflate=self.robot.radius + p.inflate)
-        for known in (self.grid, prior if isinstance(prior, OccupancyGrid) else None):
-            if known is not None and known.occupied.any():
-                rc = grid.cell(known.center(np.argwhere(known.occupied)))
-                ok = grid.inside(rc)
-                grid.occupied[rc[ok, 0], rc[ok, 1]] = True
-        return grid
+        reach = self.robot.radius + p.inflate
+        return CostmapConfig(p.resolution, "regrid", p.grid_margin, reach=reach,
+                             prior=p.use_map, prior_reach=reach)
 
     def navigation(self, obs: Observation) -> NavigationFunction:
-        """Mark the new scan hits and, when the grid changed, redo the NF1 wavefront."""
+        """Read this step's costmap (the new scan hits marked, :meth:`Costmap.update`) and, when
+        the grid changed, redo the NF1 wavefront: a whole wave on a new window, else a repair
+        behind the cells marked since the last update."""
         p = self.params
-        pose = obs.pose
-        changed = False
-        edge = 1.0 + (obs.scan.max_range if obs.scan is not None else 0.0)
-        if self.grid is None or np.any(pose[:2] - edge < self._bounds()[:2]) or np.any(
-            pose[:2] + edge > self._bounds()[2:]
-        ):
-            self.grid = self._grid_for(pose, obs.map, edge)
-            changed = True
-        g = self.grid
-        if obs.scan is not None and obs.scan.hit.any():
-            hits = obs.scan.points(pose)
-            moving = self._moving
-            if moving is not None and len(moving):  # moving discs would smear over the grid
-                hits = hits[~moving.moving_hits]
-            rr, cc = cells_within(g, hits, self.robot.radius + p.inflate)
-            fresh = ~g.occupied[rr, cc]
-            if fresh.any():
-                occ = g.occupied.copy()  # the grid the last function was made on stays as it was
-                occ[rr[fresh], cc[fresh]] = True
-                self.grid = g = OccupancyGrid(occ, g.resolution, g.origin)
-                self._blocked.append(np.stack([rr[fresh], cc[fresh]], axis=-1))
-                self._stale = True
+        moving = self._moving  # moving discs would smear over the grid: their returns left out
+        cm = self.costmap.update(obs, moving.moving_hits if moving is not None and len(moving)
+                                 else None)
+        self.grid = g = cm.grid
+        changed = cm.regridded
+        if len(cm.fresh):
+            self._blocked.append(cm.fresh)
+            self._stale = True
         due = obs.t - self._nf1_t >= p.nf1_period - 1e-9
         if changed or self.nav is None or (self._stale and due):
             blocked = None if changed else np.concatenate(self._blocked or [np.zeros((0, 2), int)])
