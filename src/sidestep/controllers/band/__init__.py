@@ -1,5 +1,5 @@
 """The bubble band (Quinlan & Khatib 1993; seed §1.2.3): the elastic band of free-space bubbles
-(:mod:`.bubble_band`) over the conservative distance field of the prior map and the scan
+(:mod:`.bubble_band`, its update in :mod:`.elastic`) over the conservative distance field of the prior map and the scan
 (:mod:`.field`)."""
 
 from __future__ import annotations

@@ -2,9 +2,10 @@
 Quinlan & Khatib, "Elastic bands: connecting path planning and control", ICRA 1993).
 
 A global path is planned first with A* on an occupancy grid (:func:`sidestep.planning.astar`):
-of the prior map with ``use_map``, else of what the robot's scan has hit so far (unknown space
-counts as free, as in ``global_dwa``'s grid: the band breaks and is planned again as walls come
-into view). The band is a chain of bubbles b_0 … b_n from the robot to
+of the prior map with ``use_map``, else of what the robot's scan has hit so far — the returns
+marked in the shared rolling costmap (:mod:`sidestep.planning.costmap`, built once per step) —
+with unknown space counted as free, as in ``global_dwa``'s grid: the band breaks and is planned
+again as walls come into view. The band is a chain of bubbles b_0 … b_n from the robot to
 the goal; bubble i is the free disc of radius
 
     ρ(b) = D(b) − r                      (a disc robot of radius r)
@@ -26,7 +27,7 @@ Each step the band relaxes under two forces (Quinlan & Khatib eqs. for f_c and f
 the contraction pulls it taut, the repulsion pushes bubbles away from obstacles within ρ_0.
 The component of f_i = f_c,i + f_r,i along the band is removed (it would only slide bubbles
 along it), and each bubble moves by α ρ_i f_i, at most half its own radius, so it stays inside
-its old bubble; a move that would shrink a bubble below ρ_min is rejected. Bubbles an obstacle
+its old bubble (:mod:`.elastic`); a move that would shrink a bubble below ρ_min is rejected. Bubbles an obstacle
 has entered (a new or moving one) are pushed sideways out of it, the whole colliding run to
 the side that needs the smaller push (at most ``max_deformation`` m): the band deforms. Then a
 bubble is inserted wherever neighbours stop overlapping (‖b_i − b_{i+1}‖ > λ_ins (ρ_i + ρ_{i+1}))
@@ -47,14 +48,11 @@ import numpy as np
 
 from ...core.params import Spec, param, params_model
 from ...planning import OccupancyGrid, astar
+from ...planning.costmap import Costmap, CostmapConfig
 from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
+from .elastic import ElasticBand, _unit  # noqa: F401 - _unit kept importable here
 from .field import BandField
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-12)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -103,12 +101,14 @@ class BubbleBandParams(Spec):
 
 
 @register
-class BubbleBand(Controller):
+class BubbleBand(ElasticBand, Controller):
     """Quinlan & Khatib's elastic band of bubbles, followed by a P tracking law."""
 
     name = "bubble_band"
     summary = "elastic band of free-space bubbles over an A* path (seed §1.2.3, Quinlan & Khatib 1993)"
     Params = BubbleBandParams
+    shared_costmap: Costmap | None = None  # set before reset to read a costmap shared with others
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan", "map"}) if self.params.use_map else frozenset({"scan"})
@@ -140,6 +140,8 @@ class BubbleBand(Controller):
             self._samples = None
             self._sample_slack = 0.0
             self.body_radius = float(self.robot.radius)
+        self.costmap = (None if self.params.use_map else
+                        Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap))
 
     def stats(self) -> dict[str, float]:
         return {"replans": float(self.replans), "deformations": float(self.deformations)}
@@ -151,28 +153,21 @@ class BubbleBand(Controller):
         self.field = BandField.of_map(prior, pose, self.goal, self.params.resolution, pad)
         self._map_of = prior
 
-    def _sensed_map(self, pose: np.ndarray) -> OccupancyGrid:
-        """The grid of the cells the scan has hit so far (none at the start): the robot's map
-        when it has no prior one, as ``global_dwa``'s grid is."""
-        if self.field is not None:
-            return self.field.grid
+    def costmap_config(self) -> CostmapConfig:
+        """The shared costmap's layers this controller reads without ``use_map``
+        (:mod:`sidestep.planning.costmap`): each return's own cell on ``resolution`` cells over
+        the robot and the goal grown by ρ_max + the body's radius + 3 m, extended by whole cells
+        to keep them so as returns are marked; never cleared (as ``global_dwa``'s grid)."""
         pad = self.params.rho_max + self.body_radius + 3.0
-        lo = np.minimum(pose[:2], self.goal) - pad
-        hi = np.maximum(pose[:2], self.goal) + pad
-        return OccupancyGrid.empty((lo[0], lo[1], hi[0], hi[1]), self.params.resolution)
+        return CostmapConfig(self.params.resolution, "extend", pad)
 
-    def _remember(self, obs: Observation) -> None:
-        """Mark the cells of the scan's returns in the sensed grid; the field is rebuilt over it
-        (grown to keep the robot and the goal ``pad`` m inside) when a cell is new."""
-        grid = self.field.grid
-        rc = grid.cell(obs.scan.points(obs.pose))
-        h, w = grid.shape
-        rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < h) & (rc[:, 1] >= 0) & (rc[:, 1] < w)]
-        if not len(rc) or grid.occupied[rc[:, 0], rc[:, 1]].all():
-            return
-        occ = grid.occupied.copy()
-        occ[rc[:, 0], rc[:, 1]] = True
-        self._build_map(OccupancyGrid(occ, grid.resolution, grid.origin), obs.pose)
+    def _sensed_field(self, obs: Observation) -> None:
+        """Without a prior map, D is made over the costmap's grid of the returns sensed before
+        this step (``Costmap.previous``: this step's returns are the live scan's, with their
+        sectors and shadows), afresh when that grid changed."""
+        grid = self.costmap.update(obs).previous
+        if self.field is None or self.field.grid is not grid:
+            self.field = BandField(grid)
 
     def _update_scan(self, obs: Observation) -> None:
         """Fold the live scan into D (:meth:`.field.BandField.update_scan`)."""
@@ -199,27 +194,6 @@ class BubbleBand(Controller):
             rho = self.distance(world).min(axis=1) - self._sample_slack
         return np.minimum(rho, self.params.rho_max)
 
-    def _headings(self, band: np.ndarray) -> np.ndarray | None:
-        if self._samples is None:
-            return None
-        d = np.empty_like(band)
-        d[1:-1] = band[2:] - band[:-2]
-        d[0] = band[1] - band[0] if len(band) > 1 else (1.0, 0.0)
-        d[-1] = band[-1] - band[-2] if len(band) > 1 else (1.0, 0.0)
-        th = np.arctan2(d[:, 1], d[:, 0])
-        if self._robot_heading is not None:
-            th[0] = self._robot_heading
-        return th
-
-    def _radius_gradient(self, b: np.ndarray, heading: np.ndarray | None) -> np.ndarray:
-        """∂ρ/∂b by central differences of the field, one cell either side."""
-        h = self.params.resolution
-        off = np.array([[h, 0.0], [-h, 0.0], [0.0, h], [0.0, -h]])
-        pts = (b[:, None, :] + off[None]).reshape(-1, 2)
-        hd = None if heading is None else np.repeat(heading, 4)
-        r = self.bubble_radius(pts, hd).reshape(-1, 4)
-        return np.stack([r[:, 0] - r[:, 1], r[:, 2] - r[:, 3]], axis=1) / (2 * h)
-
     # -------------------------------------------------------------------------------- planning
     def plan(self, start: np.ndarray) -> bool:
         """The global path: A* on the grid of cells where the body's circumscribed disc has a
@@ -232,165 +206,13 @@ class BubbleBand(Controller):
             return False
         self.path = path
         # every m-th cell centre, about 0.2 m apart; insertion fills in where bubbles are small
-        m = max(1, int(round(0.2 / g.resolution)))
+        m = max(1, round(0.2 / g.resolution))
         inner = path[m:-1:m]
         inner = inner[np.linalg.norm(inner - self.goal, axis=1) > 0.1]
         band = np.vstack([path[:1], inner, self.goal[None]])
         self.band = band
         self.radii = self.bubble_radius(band, self._headings(band))
         return True
-
-    # -------------------------------------------------------------------------------- the band
-    def _attach(self, p: np.ndarray) -> None:
-        """Drop the bubbles the robot has passed and put the robot's own bubble at the head."""
-        band, rho = self.band, self.radii
-        inside = np.flatnonzero(np.linalg.norm(band - p, axis=1) < rho)
-        if len(inside):
-            band, rho = band[inside[-1]:], rho[inside[-1]:]
-        hd = None if self._robot_heading is None else np.array([self._robot_heading])
-        rp = self.bubble_radius(p[None], hd)[0]
-        if rp > self.params.rho_min and len(band) > 1:
-            band, rho = np.vstack([p, band]), np.concatenate([[rp], rho])
-        self.band, self.radii = band, rho
-        self._head_fixed = rp > self.params.rho_min
-
-    def _deform(self) -> bool:
-        """Push every run of colliding interior bubbles sideways out of the obstacle, the whole
-        run to the side that needs the smaller push; False when some run cannot be freed."""
-        p = self.params
-        band, rho = self.band, self.radii
-        bad = rho <= p.rho_min
-        bad[0] = bad[0] and not self._head_fixed
-        bad[-1] = False
-        if not bad.any():
-            return True
-        idx = np.flatnonzero(bad)
-        prev = band[np.maximum(idx - 1, 0)]
-        nxt = band[np.minimum(idx + 1, len(band) - 1)]
-        t = _unit(nxt - prev)
-        n = np.stack([-t[:, 1], t[:, 0]], axis=1)
-        k = np.arange(1, int(np.ceil(p.max_deformation / p.resolution)) + 1) * p.resolution
-        sides = np.array([1.0, -1.0])
-        cand = band[idx][:, None, None, :] + sides[None, :, None, None] * k[None, None, :, None] * n[:, None, None, :]
-        hd = None if self._samples is None else np.repeat(np.arctan2(t[:, 1], t[:, 0]), 2 * len(k))
-        r = self.bubble_radius(cand.reshape(-1, 2), hd).reshape(len(idx), 2, len(k))
-        ok = r > 2 * p.rho_min
-        first = np.where(ok.any(axis=2), ok.argmax(axis=2), len(k))  # (n_bad, 2)
-        run = np.concatenate([[0], np.cumsum(np.diff(idx) > 1)])
-        starts = np.flatnonzero(np.r_[True, np.diff(run) > 0])
-        worst = np.maximum.reduceat(first, starts, axis=0)  # (runs, 2)
-        side = worst.argmin(axis=1)
-        if np.any(worst[np.arange(len(side)), side] >= len(k)):
-            return False
-        s = side[run]
-        j = first[np.arange(len(idx)), s]
-        band = band.copy()
-        rho = rho.copy()
-        band[idx] = cand[np.arange(len(idx)), s, j]
-        rho[idx] = r[np.arange(len(idx)), s, j]
-        self.band, self.radii = band, rho
-        self.deformations += 1
-        self._deformed = True
-        return True
-
-    def _relax(self) -> None:
-        """One relaxation iteration of every interior bubble under f_c + f_r."""
-        p = self.params
-        band, rho = self.band, self.radii
-        if len(band) < 3:
-            return
-        i = np.arange(1, len(band) - 1)  # the head (the robot) and the goal stay put
-        prev, b, nxt = band[i - 1], band[i], band[i + 1]
-        f_c = p.k_c * (_unit(prev - b) + _unit(nxt - b))
-        hd = self._headings(band)
-        hdi = None if hd is None else hd[i]
-        grad = self._radius_gradient(b, hdi)
-        f_r = p.k_r * np.maximum(0.0, p.rho_0 - rho[i])[:, None] * grad
-        f = f_c + f_r
-        t = _unit(nxt - prev)
-        f = f - np.sum(f * t, axis=1, keepdims=True) * t
-        step = p.alpha * rho[i][:, None] * f
-        ln = np.linalg.norm(step, axis=1, keepdims=True)
-        cap = 0.5 * rho[i][:, None]
-        step = np.where(ln > cap, step * cap / np.maximum(ln, 1e-12), step)
-        new = b + step
-        r_new = self.bubble_radius(new, hdi)
-        keep = r_new > p.rho_min
-        band = band.copy()
-        rho = rho.copy()
-        band[i[keep]] = new[keep]
-        rho[i[keep]] = r_new[keep]
-        self.band, self.radii = band, rho
-        self.f_c = np.zeros_like(band)
-        self.f_r = np.zeros_like(band)
-        self.f_c[i], self.f_r[i] = f_c, f_r
-
-    def _insert(self) -> bool:
-        """Insert a bubble between neighbours that stop overlapping; False if one cannot be
-        placed (the band is broken)."""
-        p = self.params
-        for _ in range(6):
-            band, rho = self.band, self.radii
-            gap = np.linalg.norm(np.diff(band, axis=0), axis=1) > p.insert_overlap * (rho[:-1] + rho[1:])
-            if not gap.any():
-                return True
-            j = np.flatnonzero(gap)
-            mid = 0.5 * (band[j] + band[j + 1])
-            hd = None
-            if self._samples is not None:
-                d = band[j + 1] - band[j]
-                hd = np.arctan2(d[:, 1], d[:, 0])
-            r = self.bubble_radius(mid, hd)
-            self.band = np.insert(band, j + 1, mid, axis=0)
-            self.radii = np.insert(rho, j + 1, r)
-            if np.any(r <= p.rho_min) and not self._deform():
-                return False
-        band, rho = self.band, self.radii
-        return not np.any(np.linalg.norm(np.diff(band, axis=0), axis=1) >= rho[:-1] + rho[1:])
-
-    def _delete(self) -> None:
-        """Delete redundant bubbles: b_i whose neighbours overlap strongly without it (odd and
-        even indices in turn, so no two neighbours go at once)."""
-        p = self.params
-        for parity in (1, 0):
-            band, rho = self.band, self.radii
-            if len(band) < 3:
-                return
-            i = np.arange(1, len(band) - 1)
-            i = i[i % 2 == parity]
-            red = np.linalg.norm(band[i + 1] - band[i - 1], axis=1) < p.delete_overlap * (rho[i - 1] + rho[i + 1])
-            if red.any():
-                keep = np.ones(len(band), dtype=bool)
-                keep[i[red]] = False
-                self.band, self.radii = band[keep], rho[keep]
-
-    def valid(self) -> bool:
-        """Every bubble free and consecutive bubbles overlapping."""
-        band, rho = self.band, self.radii
-        if band is None or len(band) == 0:
-            return False
-        return bool(np.all(rho > 0) and np.all(np.linalg.norm(np.diff(band, axis=0), axis=1) < rho[:-1] + rho[1:]))
-
-    def update(self, p: np.ndarray) -> bool:
-        """One band update: attach the robot, deform out of new obstacles, relax, insert and
-        delete bubbles. Returns False when the band is broken."""
-        self._deformed = False
-        self.f_c = np.zeros((0, 2))
-        self.f_r = np.zeros((0, 2))
-        self.radii = self.bubble_radius(self.band, self._headings(self.band))
-        self._attach(p)
-        self._delete()
-        if not self._deform():
-            return False
-        for _ in range(self.params.iterations):
-            self._relax()
-            if not self._insert():
-                return False
-        self._delete()
-        if len(self.f_c) != len(self.band):
-            self.f_c = np.zeros_like(self.band)
-            self.f_r = np.zeros_like(self.band)
-        return self.valid()
 
     # ---------------------------------------------------------------------------- the control
     def compute(self, obs: Observation) -> np.ndarray:
@@ -404,8 +226,8 @@ class BubbleBand(Controller):
         if prm.use_map and obs.map is not self._map_of:
             self._build_map(obs.map, obs.pose)
             self.band = None
-        elif not prm.use_map and self.field is None:
-            self._build_map(self._sensed_map(obs.pose), obs.pose)
+        elif not prm.use_map:
+            self._sensed_field(obs)
         p = obs.pose[:2].astype(float)
         self._robot_heading = float(obs.pose[2]) if self._samples is not None else None
         self._update_scan(obs)
@@ -434,8 +256,6 @@ class BubbleBand(Controller):
             deformed=self._deformed if not replanned else False,
             replans=self.replans,
         )
-        if not prm.use_map:
-            self._remember(obs)  # for the next step: this one's returns are in the live field
         if target is None:
             return self.drive(obs, 0.0, 0.0)
         alpha = float(wrap_angle(heading - obs.pose[2]))

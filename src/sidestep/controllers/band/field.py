@@ -29,7 +29,7 @@ class BandField:
         self._scan_occ: np.ndarray | None = None
 
     @staticmethod
-    def of_map(prior: Any, pose: np.ndarray, goal: np.ndarray, res: float, pad: float) -> "BandField":
+    def of_map(prior: Any, pose: np.ndarray, goal: np.ndarray, res: float, pad: float) -> BandField:
         """Rasterise the prior map (a World or an OccupancyGrid of cell size ``res``) over the
         robot and the goal grown by ``pad``: a cell is occupied when its centre lies within
         res·√2/2 of an obstacle, so D(p) ≥ true distance − res·(√2 + ¼) for every p."""
