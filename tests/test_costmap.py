@@ -1,0 +1,180 @@
+"""The shared rolling costmap (:mod:`sidestep.planning.costmap`): marking returns, free-space
+clearing, the window rolling with the robot, the prior map layer and inflation, each against
+values worked out by hand; and one build per step however many controllers read it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sidestep.controllers import make
+from sidestep.controllers.base import Observation
+from sidestep.planning import Costmap, CostmapConfig, OccupancyGrid, inflation_cost
+from sidestep.robot.dynamics import RobotModel, Unicycle
+from sidestep.sensors.range import Scan
+from sidestep.world.geometry import Circle
+from sidestep.world.obstacles import Obstacle, World
+
+
+def scan(angles, ranges, max_range=5.0, hit=None) -> Scan:
+    a, r = np.asarray(angles, float), np.asarray(ranges, float)
+    return Scan(a, r, max_range, np.ones(len(a), bool) if hit is None else np.asarray(hit))
+
+
+def obs(t, pose, s, goal=(2.0, 0.0), map=None) -> Observation:
+    return Observation(t, np.asarray(pose, float), np.zeros(2), np.asarray(goal, float), 0.1, s,
+                       map=map)
+
+
+def cells(cm: Costmap) -> set[tuple[int, int]]:
+    return {tuple(int(v) for v in rc) for rc in np.argwhere(cm.grid.occupied)}
+
+
+def test_marking_puts_each_return_in_its_cell_of_the_fixed_window():
+    # window: the box of (0, 0) and the goal (2, 0) grown by 1 m, 0.5 m cells, one more per axis
+    cm = Costmap(CostmapConfig(0.5, "fixed", 1.0), goal=(2.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0, np.pi / 2], [1.2, 0.7])))
+    assert cm.grid.origin == (-1.0, -1.0) and cm.grid.shape == (5, 9)  # ⌈2/.5⌉+1, ⌈4/.5⌉+1
+    # (1.2, 0): col ⌊2.2/.5⌋ = 4, row ⌊1/.5⌋ = 2;  (0, 0.7): col 2, row ⌊1.7/.5⌋ = 3
+    assert cells(cm) == {(2, 4), (3, 2)}
+    assert {tuple(c) for c in cm.fresh} == {(2, 4), (3, 2)} and cm.changed
+    # a beam that hits nothing marks nothing; a return outside the window is dropped
+    cm.update(obs(0.1, (0, 0, 0), scan([np.pi, 0.0], [5.0, 9.0], max_range=10, hit=[False, True])))
+    assert cells(cm) == {(2, 4), (3, 2)} and not cm.changed and not len(cm.fresh)
+
+
+def test_a_marked_cell_the_scan_sees_through_is_cleared():
+    cfg = CostmapConfig(0.5, "fixed", 1.0, clearing=True, protect=0.1)
+    cm = Costmap(cfg, goal=(2.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
+    assert cells(cm) == {(2, 4)}  # centre (1.25, 0.25): ‖c‖ = 1.2748, its corners' bearings 0 … 0.4636
+    # a beam at 0.2 rad crosses it; farthest corner + two cells: 1.2748 + 0.5(√2/2 + 2) = 2.628
+    short = Costmap(cfg, goal=(2.0, 0.0))
+    short.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
+    short.update(obs(0.1, (0, 0, 0), scan([0.2], [2.5])))  # returns short of 2.628: kept
+    assert (2, 4) in cells(short)
+    first = cm.grid
+    cm.update(obs(0.1, (0, 0, 0), scan([0.2], [3.0])))  # beyond: free again
+    # the new return (3 cos .2, 3 sin .2) = (2.940, 0.596): col ⌊3.94/.5⌋ = 7, row ⌊1.596/.5⌋ = 3
+    assert cells(cm) == {(3, 7)}
+    assert cm.previous is first and first.occupied[2, 4]  # copied on write: the old grid stays
+    # a beam outside the cell's angular interval does not clear it
+    other = Costmap(cfg, goal=(2.0, 0.0))
+    other.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
+    other.update(obs(0.1, (0, 0, 0), scan([0.6], [4.0], hit=[False])))
+    assert cells(other) == {(2, 4)}
+
+
+def test_protect_keeps_cells_near_a_current_return():
+    cm = Costmap(CostmapConfig(0.5, "fixed", 1.0, clearing=True, protect=0.5), goal=(2.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
+    # a beam through the cell (centre (1.25, 0.25)) whose neighbour beam returns 0.35 m from it
+    cm.update(obs(0.1, (0, 0, 0), scan([0.2, 0.05], [3.0, 1.6])))
+    assert (2, 4) in cells(cm)
+
+
+def test_the_extended_window_grows_by_whole_cells_as_the_robot_moves():
+    cm = Costmap(CostmapConfig(0.5, "extend", 1.0), goal=(1.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [4.0], hit=[False]), goal=(1, 0)))
+    assert cm.grid.origin == (-1.0, -1.0) and cm.grid.shape == (4, 6)  # (-1, -1) – (2, 1)
+    first = cm.grid
+    # at (3, 0) a return behind it at (1.7, 0.2): cell (row ⌊1.2/.5⌋ = 2, col ⌊2.7/.5⌋ = 5)
+    d = np.array([1.7 - 3.0, 0.2])
+    cm.update(obs(0.1, (3, 0, 0), scan([np.arctan2(d[1], d[0])], [np.hypot(*d)]), goal=(1, 0)))
+    assert cm.previous is first
+    # grown by ⌈(3 + 1 − 2)/.5⌉ = 4 columns on the right, the lattice (and the cell) kept
+    assert cm.grid.origin == (-1.0, -1.0) and cm.grid.shape == (4, 10)
+    assert cells(cm) == {(2, 5)}
+    # a return outside the window is dropped and the window stays
+    cm.update(obs(0.2, (3, 0, 0), scan([0.0], [2.0]), goal=(1, 0)))
+    assert cm.grid.shape == (4, 10) and cells(cm) == {(2, 5)}
+
+
+def test_the_regridded_window_follows_the_sensor_reach_and_keeps_its_cells():
+    cm = Costmap(CostmapConfig(0.5, "regrid", 1.0), goal=(1.0, 0.0))
+    # edge = 1 + max_range = 2: the box (-1, -1) – (2, 1) ∪ the robot ± 2
+    cm.update(obs(0.0, (0, 0, 0), scan([np.arctan2(0.1, 0.6)], [np.hypot(0.6, 0.1)], 1.0),
+                  goal=(1, 0)))
+    assert cm.regridded and cm.grid.origin == (-2.0, -2.0) and cm.grid.shape == (8, 8)
+    assert cells(cm) == {(4, 5)}  # (0.6, 0.1): row ⌊2.1/.5⌋, col ⌊2.6/.5⌋
+    cm.update(obs(0.1, (0, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), goal=(1, 0)))
+    assert not cm.regridded and cm.grid.shape == (8, 8)  # the reach ±2 is still inside
+    # at (1, 0): 1 + 2 > 2, a new grid over the box, the robot ± 3 (a metre more) and the old
+    # grid: (-2, -3) – (4, 3), the old cell's centre (0.75, 0.25) now in row 6, col 5
+    cm.update(obs(0.2, (1, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), goal=(1, 0)))
+    assert cm.regridded and cm.grid.origin == (-2.0, -3.0) and cm.grid.shape == (12, 12)
+    assert cells(cm) == {(6, 5)}
+
+
+def test_the_prior_map_layer():
+    # an OccupancyGrid's cells by their centres: (0.25, 0.25) in the window from (-2, -2)
+    prior = OccupancyGrid(np.array([[True, False]]), 0.5, (0.0, 0.0))
+    cm = Costmap(CostmapConfig(0.5, "regrid", 1.0, prior=True), goal=(1.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), (1, 0), map=prior))
+    assert cells(cm) == {(4, 4)}
+    # a World: the cells whose centre lies within prior_reach 0.3 of the disc (1, 1), r = 0.1,
+    # i.e. within 0.4 of (1, 1): the centres (0.75 | 1.25, 0.75 | 1.25), 0.354 away
+    world = World((Obstacle(Circle((1.0, 1.0), 0.1), 0.0),))
+    cm = Costmap(CostmapConfig(0.5, "regrid", 1.0, prior=True, prior_reach=0.3), goal=(1.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), (1, 0), map=world))
+    assert cells(cm) == {(5, 5), (5, 6), (6, 5), (6, 6)}
+    # without the layer the map is not read
+    cm = Costmap(CostmapConfig(0.5, "regrid", 1.0), goal=(1.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), (1, 0), map=world))
+    assert not cm.grid.occupied.any()
+
+
+def test_inflation_marks_the_disc_of_cells_within_reach_and_costs_fall_with_clearance():
+    # a return on the centre (0.05, 0.05) of cell (10, 10); 0.1 m cells within 0.305 m: the
+    # integer offsets with k² + l² ≤ 9, 29 of them (1 + 4·3 + 4·4: axes, and (±1|±2, ±1|±2))
+    cm = Costmap(CostmapConfig(0.1, "fixed", 1.0, reach=0.305), goal=(0.0, 0.0))
+    cm.update(obs(0.0, (0, 0, 0), scan([np.pi / 4], [0.05 * np.sqrt(2)]), goal=(0, 0)))
+    got = np.argwhere(cm.grid.occupied) - 10
+    assert len(got) == 29 and np.all(np.sum(got**2, axis=1) <= 9)
+    # the distance transform from the marked cells, once per grid
+    one = Costmap(CostmapConfig(0.5, "fixed", 1.0), goal=(0.0, 0.0))
+    one.update(obs(0.0, (0, 0, 0), scan([np.pi / 4], [0.25 * np.sqrt(2)]), goal=(0, 0)))
+    d = one.distance()
+    assert d[2, 2] == 0 and d[2, 3] == 0.5 and np.isclose(d[3, 3], 0.5 * np.sqrt(2))
+    assert d[0, 0] == pytest.approx(np.sqrt(8) * 0.5) and one.distance() is d
+    # costmap_2d's inflation as a cost per metre: lethal at contact, 1 + w(1 − ρ/ρ_inf) within
+    c = inflation_cost(np.array([-0.1, 0.0, 0.15, 0.3, 0.5]), 0.3, 2.0, 50.0)
+    assert np.allclose(c, [50.0, 50.0, 2.0, 1.0, 1.0])
+
+
+ROBOT = RobotModel(Unicycle(), 0.15)
+
+
+def _ring(n=90, r=1.0) -> Scan:
+    return scan(np.linspace(-np.pi, np.pi, n, endpoint=False), np.full(n, r))
+
+
+def test_two_readers_in_one_step_share_one_build():
+    cm = Costmap(CostmapConfig(0.05, "fixed", 4.0, clearing=True, protect=0.1))
+    a, b, alone = (make("mppi", samples=64, time_steps=10) for _ in range(3))
+    a.shared_costmap = b.shared_costmap = cm
+    goal = np.array([3.0, 0.0])
+    for c in (a, b, alone):
+        c.reset(goal, ROBOT)
+    assert a.costmap is cm and b.costmap is cm and alone.costmap is not cm
+    for k in range(3):
+        o = obs(0.1 * k, (0.1 * k, 0, 0), _ring(), goal=goal)
+        ua, ub, u1 = a.compute(o), b.compute(o), alone.compute(o)
+        assert cm.builds == k + 1  # one build a step, whichever reader came first
+        assert np.array_equal(ua, ub) and np.array_equal(ua, u1)  # a shared costmap changes nothing
+        assert np.array_equal(a._grid, alone._grid) and np.shares_memory(a._grid, b._grid)
+    # a reader that needs other layers cannot share this one
+    dwa = make("global_dwa")
+    dwa.shared_costmap = cm
+    with pytest.raises(ValueError, match="shared costmap"):
+        dwa.reset(goal, ROBOT)
+
+
+def test_an_update_is_built_once_per_observation():
+    cm = Costmap(CostmapConfig(0.5, "fixed", 1.0), goal=(2.0, 0.0))
+    o = obs(0.0, (0, 0, 0), scan([0.0], [1.2]))
+    g = cm.update(o).grid
+    assert cm.update(o).grid is g and cm.builds == 1
+    # the same time with another scan object (a new observation) is another step's
+    cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
+    assert cm.builds == 2
