@@ -71,21 +71,18 @@ def test_batched_crowd_follows_the_same_trajectories():
                                            atol=1e-9)
 
 
-def test_the_crowd_is_computed_in_one_batch():
+def test_the_crowd_is_computed_in_one_batch(monkeypatch):
     sim = _crowd(True)
     calls = []
-    original = PotentialField.compute_batch.__func__
+    original = PotentialField.vectorised_compute.__func__
 
-    def counting(cls, ctrls, obs, **kw):
+    def counting(cls, ctrls, obs):
         calls.append(len(ctrls))
-        return original(cls, ctrls, obs, **kw)
+        return original(cls, ctrls, obs)
 
-    PotentialField.compute_batch = classmethod(counting)
-    try:
-        sim.step()
-        sim.step()
-    finally:
-        del PotentialField.compute_batch
+    monkeypatch.setattr(PotentialField, "vectorised_compute", classmethod(counting))
+    sim.step()
+    sim.step()
     assert calls == [8, 8]
     off = _crowd(False)
     assert not off._plan(off.tracks).batches and len(off._plan(off.tracks).singles) == 8

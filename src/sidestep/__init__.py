@@ -14,7 +14,7 @@ the adapters on top: plot, ros2, logs, bench, envs, tune, cli.
 from __future__ import annotations
 
 from . import _compat
-from .controllers import Observation, make, names
+from .controllers import Arriving, Observation, make, names
 from .controllers.safety import CollisionMonitor, SafetyParams
 from .core.errors import ParameterError, ScenarioError, SidestepError
 from .robot import Bicycle, DifferentialDrive, RobotModel, SingleIntegrator, Unicycle
@@ -29,7 +29,7 @@ _compat.install()  # the flat layout's module paths, deprecated
 __version__ = "0.1.0"
 
 __all__ = [
-    "Agent", "Bicycle", "Circle", "CollisionMonitor", "ContractViolation", "DifferentialDrive", "Episode", "Motion",
+    "Agent", "Arriving", "Bicycle", "Circle", "CollisionMonitor", "ContractViolation", "DifferentialDrive", "Episode", "Motion",
     "Obstacle", "check_controller",
     "Observation", "ParameterError", "Polygon", "ProximitySensor", "RangeFinder", "RobotModel",
     "Scan", "Scenario", "ScenarioError", "SidestepError", "SimConfig", "Simulator",

@@ -21,12 +21,16 @@ from .base import (
     names,
     register,
 )
-from .build import make
+from .build import build, make
 from .observation import GOAL_TOLERANCE, observe, observe_batch
+from .wrappers import Arriving, Wrapper
 
 __all__ = [
     "GOAL_TOLERANCE",
     "REGISTRY",
+    "Arriving",
+    "Wrapper",
+    "build",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",

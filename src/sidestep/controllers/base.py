@@ -10,10 +10,9 @@ the registry with validated parameters: an unknown parameter is an error that na
 
 from __future__ import annotations
 
-import functools
 import importlib
 import pkgutil
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, ClassVar
@@ -34,7 +33,6 @@ from ..core.params import (
 from ..core.registry import Registry
 from ..robot.dynamics import MODELS, RobotModel, SingleIntegrator, Unicycle
 from ..world.geometry import wrap_angle
-from .arrival import arrive, arrive_batch
 from .observation import (
     GOAL_TOLERANCE,
     Observation,
@@ -83,22 +81,17 @@ class Controller:
     family (None before the first call). :func:`sidestep.check_controller` tests the whole
     contract.
 
-    Arriving is part of every method: the :meth:`compute` a subclass defines is wrapped so that
-    its command goes through the arrival law of :mod:`.arrival` (slow to the goal, stop inside
-    ``Observation.goal_tolerance``; no circling it). A class that sets :attr:`arrival` False
-    (a test fixture driving a fixed command) returns its commands as they are."""
+    Arriving is part of every method as it is built by name: :func:`sidestep.controllers.make`
+    returns ``Arriving(cls(params))`` (:class:`~sidestep.controllers.wrappers.Arriving`: the
+    arrival law of :mod:`.arrival` on the command, slow to the goal, stop inside
+    ``Observation.goal_tolerance``, no circling it); ``cls(params)`` is the bare law. A class
+    that sets :attr:`arrival` False (a test fixture driving a fixed command) is built bare."""
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
-    arrival: ClassVar[bool] = True  # the command goes through the arrival law
-
-    def __init_subclass__(cls, **kwargs: Any) -> None:
-        super().__init_subclass__(**kwargs)
-        own = cls.__dict__.get("compute")
-        if own is not None and not getattr(own, "arrives", False):
-            cls.compute = _arriving(own)  # type: ignore[method-assign]
+    arrival: ClassVar[bool] = True  # make() wraps it in the arrival law (wrappers.Arriving)
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:
@@ -154,14 +147,14 @@ class Controller:
     def vectorised_compute(cls, controllers: Sequence[Controller],
                            obs: ObservationBatch) -> np.ndarray | None:
         """The commands (N, n_u) of :meth:`compute` for N controllers of this class at once,
-        before the arrival law, or None where this class's law is not vectorised (the base).
+        or None where this class's law is not vectorised (the base).
 
         A subclass whose law vectorises over robots overrides it: ``controllers`` share the
         class, the parameters and the dynamics (:meth:`batch_key`; read them from
         ``controllers[0]``), each has its own goal, robot radius and state; row i of ``obs`` is
         controller i's observation. The rows must be :meth:`compute`'s commands to rounding,
         and each controller's :attr:`info` is then that of its row (it may be built when first
-        read). :meth:`compute_batch` calls it and applies the arrival law to its rows."""
+        read). :meth:`compute_batch` calls it."""
         return None
 
     @classmethod
@@ -183,14 +176,13 @@ class Controller:
     def compute_batch(cls, controllers: Sequence[Controller], obs: ObservationBatch, *,
                       grouped: bool = False) -> np.ndarray:
         """The commands (N, n_u) of N controllers for the N observations ``obs``: row i is
-        ``controllers[i].compute(obs.observation(i))``, to rounding, arrival law included.
+        ``controllers[i].compute(obs.observation(i))``, to rounding.
 
         Where the controllers share a :meth:`batch_key` (``grouped``: the caller grouped them
-        so) and the class vectorises its law, one call of :meth:`vectorised_compute` and of the
-        batched arrival law (:func:`.arrival.arrive_batch`) computes every row; otherwise
-        each controller's :meth:`compute` is called in turn. A command that is not ``n_u``
-        finite values within the bounds leaves the arrival law as it is (as from
-        :meth:`compute`)."""
+        so) and the class vectorises its law, one call of :meth:`vectorised_compute` computes
+        every row; otherwise each controller's :meth:`compute` is called in turn
+        (:class:`~sidestep.controllers.wrappers.Arriving` then applies the arrival law to the
+        rows at once)."""
         ctrls = list(controllers)
         u = None
         if ctrls and type(ctrls[0]) is cls and (grouped or _one_key(ctrls)):
@@ -198,11 +190,7 @@ class Controller:
         if u is None:
             return np.array([np.asarray(c.compute(obs.observation(i)), dtype=float)
                              for i, c in enumerate(ctrls)])
-        u = np.asarray(u, dtype=float)
-        dyn = ctrls[0].dynamics
-        if not cls.arrival or u.shape != (len(ctrls), dyn.n_u):
-            return u
-        return arrive_batch(dyn, obs.pose, obs.goal, obs.tolerances, u, checked=True)
+        return np.asarray(u, dtype=float)
 
     def progress(self) -> float | None:
         """The progress (m) the method vouches it has made since :meth:`reset` by its own
@@ -241,24 +229,6 @@ class Controller:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params})"
-
-
-def _arriving(compute: Callable[[Controller, Observation], np.ndarray]
-              ) -> Callable[[Controller, Observation], np.ndarray]:
-    """``compute`` followed by the arrival law (:func:`.arrival.arrive`)."""
-
-    @functools.wraps(compute)
-    def arriving(self: Controller, obs: Observation) -> np.ndarray:
-        u = np.asarray(compute(self, obs), dtype=float)
-        # within the bounds: |clip(u) − u| ≤ 1e-9 (np.allclose(rtol=0) on a finite u, fewer calls)
-        if not self.arrival or u.shape != (self.dynamics.n_u,) or not np.isfinite(u).all() \
-                or not (np.abs(self.dynamics.clip(u) - u) <= 1e-9).all():
-            return u  # an ill-formed or out-of-bounds command reaches the producer as it is
-        return arrive(self.dynamics, np.asarray(obs.pose, dtype=float), obs.goal,
-                      obs.goal_tolerance, u)
-
-    arriving.arrives = True  # type: ignore[attr-defined]
-    return arriving
 
 
 def _definer(cls: type, name: str) -> type:

@@ -1,5 +1,5 @@
 """Controllers around controllers, composed where a controller is built so that a reader sees
-them: ``Monitored(Arriving(DynamicWindow()))`` is what ``sidestep.make("dwa", monitor=True)``
+them: ``CollisionMonitor(Arriving(DynamicWindow(params)), safety)`` is what ``sidestep.make("dwa", monitor=True)``
 returns (:func:`sidestep.controllers.make`).
 
 - :class:`Wrapper`: a controller that is another one to the world: its ``name``, ``params``,
@@ -8,8 +8,8 @@ returns (:func:`sidestep.controllers.make`).
   command (slow to the goal, stop inside ``Observation.goal_tolerance``, no circling it), one
   robot at a time or a batch at once.
 
-The collision monitor (:class:`~sidestep.controllers.safety.CollisionMonitor`) is the third,
-in its own package.
+- :class:`~sidestep.controllers.safety.CollisionMonitor` (in its own package): a wrapper that
+  checks the inner command against the scan and slows or stops it.
 """
 
 from __future__ import annotations
@@ -70,16 +70,6 @@ class Wrapper(Controller):
             raise AttributeError(name)
         return getattr(self.inner, name)
 
-    def __setattr__(self, name: str, value: Any) -> None:
-        """An attribute of the inner controller's own (its state, a solver a test replaces) is
-        set on it; the wrapper's own attributes and those of its class stay the wrapper's."""
-        inner = self.__dict__.get("inner")
-        if inner is not None and name not in self.__dict__ and not hasattr(type(self), name) \
-                and hasattr(inner, name):
-            setattr(inner, name, value)
-        else:
-            object.__setattr__(self, name, value)
-
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.inner!r})"
 
@@ -91,6 +81,16 @@ class Arriving(Wrapper):
     it is, so that the producer of observations can end the run with status ``error``. Robots
     whose inner controllers share a batch key (:meth:`Controller.batch_key`) are computed
     together, the law then applied to every row at once (:func:`.arrival.arrive_batch`)."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        """The law has no state of its own: an attribute of the inner controller's (its state,
+        a solver a test replaces) is set on it; those of the wrapper's class stay its own."""
+        inner = self.__dict__.get("inner")
+        if inner is not None and name not in self.__dict__ and not hasattr(type(self), name) \
+                and hasattr(inner, name):
+            setattr(inner, name, value)
+        else:
+            object.__setattr__(self, name, value)
 
     def compute(self, obs: Observation) -> np.ndarray:
         u = np.asarray(self.inner.compute(obs), dtype=float)
@@ -124,8 +124,7 @@ class Arriving(Wrapper):
         dyn = inners[0].dynamics
         if u.shape != (len(ctrls), dyn.n_u):
             return u
-        tol = np.full(len(obs), 0.1) if obs.goal_tolerance is None else obs.goal_tolerance
-        return arrive_batch(dyn, obs.pose, obs.goal, tol, u, checked=True)
+        return arrive_batch(dyn, obs.pose, obs.goal, obs.tolerances, u, checked=True)
 
 
 __all__ = ["Arriving", "Wrapper"]

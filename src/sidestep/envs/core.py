@@ -41,6 +41,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..controllers.base import Controller
+from ..controllers.wrappers import Arriving
 from ..core.errors import ParameterError
 from ..core.params import Invalid, Spec, override, param, params_model, validate
 from ..robot.dynamics import MODELS, Dynamics
@@ -225,7 +226,7 @@ class Lane:
             choice = a.map or prior_map
             known = (World(world.static, world.bounds) if choice == "world"
                      else World((), world.extent()) if choice == "empty" else None)
-            agents.append(Agent(controller=c, start=a.start.copy(), goal=a.goal.copy(),
+            agents.append(Agent(controller=Arriving(c), start=a.start.copy(), goal=a.goal.copy(),
                                 dynamics=robot.dynamics, radius=robot.radius,
                                 sensors={"scan": robot.sensor, **sensors},
                                 goal_tolerance=a.goal_tolerance, name=a.name, prior_map=known))

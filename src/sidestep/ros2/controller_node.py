@@ -48,6 +48,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 from ..controllers.base import ControllerFailure, controller_class, override_params
+from ..controllers.build import build
 from ..controllers.observation import observe
 from ..core.errors import ParameterError
 from ..core.params import Invalid, override, validate
@@ -127,7 +128,7 @@ class ControllerNode(Node):
                     changes[target][f.doc.name] = model_value(f, p.value)
             params = override_params(self.cls, self.controller.params, changes["controller"])
             settings = _override_settings(self.settings, changes["node"])
-            controller = self.cls(params) if changes["controller"] else self.controller
+            controller = build(self.cls, params) if changes["controller"] else self.controller
         except (ParameterError, ValueError, TypeError) as e:
             self.get_logger().warning(f"parameter change refused: {e}")
             return SetParametersResult(successful=False, reason=str(e))
@@ -353,7 +354,7 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
     controller imports and compiles what it uses (half a second), better before the robot
     waits on it."""
     try:
-        c = cls(params)
+        c = build(cls, params)
         c.reset(np.array([1.0, 0.0]), settings.robot)
         angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
         scan = m.Scan(angles, np.full(360, 5.0), 5.0, np.zeros(360, dtype=bool))
@@ -362,7 +363,7 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
                           goal_tolerance=settings.goal_tolerance))
     except Exception:  # noqa: BLE001, S110 - only a warm-up; the real steps report their failures
         pass
-    return cls(params)
+    return build(cls, params)
 
 
 def _override_settings(settings: NodeSettings, changes: dict[str, Any]) -> NodeSettings:

@@ -47,6 +47,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 from ..controllers.base import Controller, Observation
+from ..controllers.wrappers import Arriving
 from ..planning import OccupancyGrid as Grid
 from ..robot.dynamics import SingleIntegrator
 from ..sensors.range import RangeFinder, Scan
@@ -100,14 +101,17 @@ class SimOptions:
 
 
 class SimNode(Node):
-    """Runs ``simulator`` (its agents' controllers replaced by :class:`External`)."""
+    """Runs ``simulator``, its agents' controllers replaced by ``Arriving(External())``: the
+    latest command heard on each agent's cmd_vel, through the arrival law as every controller's
+    command is (:class:`~sidestep.controllers.wrappers.Arriving`)."""
 
     def __init__(self, simulator: Simulator, options: SimOptions, **node_kw: Any) -> None:
         super().__init__("sidestep_sim", **node_kw)
         self.sim, self.opt = simulator, options
         self._started = time.monotonic()  # when the run started (stepping), steady clock
-        for a in simulator.agents:
-            a.controller = External()
+        self.externals = [External() for _ in simulator.agents]
+        for a, ext in zip(simulator.agents, self.externals):
+            a.controller = Arriving(ext)
         simulator.reset()
         many = len(simulator.agents) > 1
         self.ns = [f"{a.name}/" if many else "" for a in simulator.agents]
@@ -142,7 +146,7 @@ class SimNode(Node):
 
     # ----------------------------------------------------------------------------- inputs
     def _on_cmd(self, i: int, msg: Any) -> None:
-        c = self.sim.agents[i].controller
+        c = self.externals[i]
         c.heard = time.monotonic()
         if hasattr(msg, "twist"):  # TwistStamped: the stamp says which step it answers
             stamp = m.stamp_seconds(msg.header.stamp)
@@ -158,7 +162,7 @@ class SimNode(Node):
     def _answered(self, i: int, received: int) -> bool:
         """Agent ``i`` has a command for this step: stamped now or later (TwistStamped), or
         any command since ``received`` (Twist)."""
-        c = self.sim.agents[i].controller
+        c = self.externals[i]
         if self.opt.stamped:
             return c.stamp >= self.sim.t - 1e-9
         return c.received > received
@@ -257,7 +261,7 @@ class SimNode(Node):
         publishes on its cmd_vel — not a local minimum."""
         out = self.sim.episodes()
         for i, e in enumerate(out):
-            if e.status in ("stuck", "timeout") and self.sim.agents[i].controller.received == 0:
+            if e.status in ("stuck", "timeout") and self.externals[i].received == 0:
                 out[i] = replace(e, reason=f"no command ever arrived on {self.cmd_topic(i)} in "
                                            f"{float(e.t[-1]):.2f} s ({self._senders(i)})")
         return out
@@ -301,7 +305,7 @@ class SimNode(Node):
         for tr in self.sim.tracks:
             if tr.status != "running":
                 continue
-            i, c = tr.index, tr.agent.controller
+            i, c = tr.index, self.externals[tr.index]
             others = [e for e in self._cmd_publishers(i)[1]
                       if (i, node_name(e), e.topic_type) not in self._mismatched]
             if others:
@@ -352,7 +356,7 @@ class SimNode(Node):
                     f"controller, or remap its cmd_vel to {them})")
         start = self._started = time.monotonic()
         while not stopping() and not self.sim.done:
-            before = {i: self.sim.agents[i].controller.received for i in range(n)}
+            before = {i: self.externals[i].received for i in range(n)}
             self.publish()
             if self.opt.lockstep and self.sim.k > 0:  # a controller's first tick is at t_1
                 waiting = set(self._controlled())

@@ -37,6 +37,7 @@ from ..controllers.base import (
     controller_class,
     validate_params,
 )
+from ..controllers.build import build
 from ..robot.dynamics import MODELS
 
 START, GOAL, OTHER_GOAL = (-3.0, 0.0, -0.349), (3.0, 1.0), (2.5, -1.5)
@@ -113,7 +114,7 @@ def _same(a: Any, b: Any) -> bool:
 
 
 def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
-    """Three unicycles with ``cls(p)`` in the check's world, computed together or alone."""
+    """Three unicycles with ``build(cls, p)`` in the check's world, computed together or alone."""
     from ..sensors.range import ProximitySensor, RangeFinder
     from .loop import Agent, SimConfig, Simulator
 
@@ -121,7 +122,7 @@ def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
     agents = []
     for k, (start, goal) in enumerate([(START, GOAL), ((-3.0, 1.5, 0.0), OTHER_GOAL),
                                        ((3.0, -1.0, 3.0), (-3.0, 0.5))]):
-        ctrl = cls(p)
+        ctrl = build(cls, p)
         agents.append(Agent(ctrl, start=start, goal=goal, radius=0.2, name=f"r{k}",
                             sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
                                      "proximity": ProximitySensor(max_range=3.0)},
@@ -151,23 +152,23 @@ def check_controller(name_or_class: str | type[Controller], params: Any = None,
     cls = controller_class(name_or_class) if isinstance(name_or_class, str) else name_or_class
     p = validate_params(cls, params if params is not None else {})
     name = cls.name or cls.__name__
-    needs = cls(p).needs
+    needs = build(cls, p).needs
     if not needs <= {"scan", "proximity", "map"}:
         raise ContractViolation(f"{name}: needs {sorted(needs)} names an unknown reading")
     out: dict[str, str] = {}
     for model in MODELS:
         if model not in cls.supports:
             try:
-                _episode(cls(p), model, 1, GOAL, steps)
+                _episode(build(cls, p), model, 1, GOAL, steps)
             except UnsupportedRobot:
                 out[model] = "refused"
                 continue
             raise ContractViolation(f"{name} claims not to drive a {model} but did not refuse it")
         dyn = MODELS[model]()
-        ctrl = cls(p)
+        ctrl = build(cls, p)
         first, calls = _episode(ctrl, model, 1, GOAL, steps)
         _check_commands(name, model, first, calls, dyn.n_u, dyn)
-        again, _ = _episode(cls(p), model, 1, GOAL, steps)
+        again, _ = _episode(build(cls, p), model, 1, GOAL, steps)
         if not _same(first, again):
             raise ContractViolation(f"{name} on a {model}: two runs from seed 1 differ")
         _episode(ctrl, model, 2, OTHER_GOAL, steps)
@@ -176,9 +177,9 @@ def check_controller(name_or_class: str | type[Controller], params: Any = None,
             raise ContractViolation(f"{name} on a {model}: after reset the same object does not "
                                     "repeat its first run (state is left from a previous run)")
         out[model] = "ok"
-    probe = cls(p)
+    probe = build(cls, p)
     probe.reset(np.asarray(GOAL), None)
-    if "unicycle" in cls.supports and cls.batch_key(probe) is not None:
+    if "unicycle" in cls.supports and type(probe).batch_key(probe) is not None:
         _check_batch(name, cls, p, steps)
     return out
 

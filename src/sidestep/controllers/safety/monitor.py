@@ -44,6 +44,7 @@ from ...core.errors import ParameterError
 from ...core.params import Invalid, Spec, override, param, params_model, validate
 from ...robot.dynamics import SingleIntegrator, unicycle_step
 from ..base import Controller, Observation
+from ..wrappers import Wrapper
 from .arcs import free_arc_length, scan_outline
 
 ACTIONS = ("none", "approach", "slow", "stop", "evade")
@@ -101,9 +102,10 @@ def safety_params(value: Any, where: str = "safety") -> SafetyParams | None:
         raise ParameterError(f"collision monitor: parameter {e}") from None
 
 
-class CollisionMonitor(Controller):
-    """Wraps ``controller``; ``name``, ``params``, ``supports`` and ``info`` are the wrapped
-    controller's, the monitor's own parameters are :attr:`safety`.
+class CollisionMonitor(Wrapper):
+    """Wraps ``controller`` (a :class:`~sidestep.controllers.wrappers.Wrapper`: ``name``,
+    ``params``, ``supports`` and ``info`` are the wrapped controller's); the monitor's own
+    parameters are :attr:`safety`, and it reads the scan whatever the inner controller needs.
 
     >>> monitored = sidestep.CollisionMonitor(sidestep.make("vfh"), {"time_to_collision": 1.5})
     """
@@ -117,33 +119,13 @@ class CollisionMonitor(Controller):
                 p = override(p, overrides, "safety")
             except Invalid as e:
                 raise ParameterError(f"collision monitor: parameter {e}") from None
-        self.inner = controller
+        super().__init__(controller)
         self.safety = p
-        self.name = controller.name
-        self.summary = controller.summary
-        self.supports = controller.supports
         self.goal = controller.goal
         self.robot = controller.robot
         self.intervention = "none"
         self.decision: SafetyDecision | None = None
         self._reset_counts()
-
-    # the wrapped controller's identity, so that episodes and records read as its own
-    @property
-    def params(self) -> Any:  # type: ignore[override]
-        return self.inner.params
-
-    @params.setter
-    def params(self, value: Any) -> None:
-        pass  # Controller.__init__ is not called; the wrapped controller keeps its parameters
-
-    @property
-    def info(self) -> Any:  # type: ignore[override]
-        return self.inner.info
-
-    @info.setter
-    def info(self, value: Any) -> None:
-        pass
 
     @property
     def needs(self) -> frozenset[str]:
