@@ -5,6 +5,9 @@ A registry maps a name to a class that derives from the extension point's base. 
 joins one of two ways: by :meth:`Registry.register` (a decorator) in code that runs before it is
 named, or by naming it ``package.module:Class`` wherever a name is taken (a scenario file, a
 ``--set`` item, ``make``), which imports the module and checks the class against the base.
+A renamed entry keeps its old name for one release as an alias (``aliases``, old → new): looking
+the old name up warns once (:func:`~sidestep.core.deprecation.renamed`) and gives the entry; the
+listing (:meth:`Registry.names`) and the mapping show only the new names.
 
 >>> from sidestep.core.registry import Registry
 >>> class Critic: name = ""
@@ -18,9 +21,10 @@ True
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from typing import Generic, TypeVar
 
+from .deprecation import renamed
 from .errors import ParameterError
 
 T = TypeVar("T")
@@ -31,14 +35,17 @@ class Registry(Generic[T]):
 
     ``kind`` names the extension point in errors ("controller", "sensor", …); ``base`` is the
     class every entry derives from; ``load`` (optional) imports the built-in entries on first use,
-    so that importing the registry stays light."""
+    so that importing the registry stays light; ``aliases`` maps deprecated old names to the new
+    ones (:meth:`get` takes both)."""
 
-    def __init__(self, kind: str, base: type[T], load: Callable[[], None] | None = None) -> None:
+    def __init__(self, kind: str, base: type[T], load: Callable[[], None] | None = None,
+                 aliases: Mapping[str, str] | None = None) -> None:
         self.kind = kind
         self.base = base
         self._load = load
         self._loaded = load is None
         self._entries: dict[str, type[T]] = {}
+        self.aliases: dict[str, str] = dict(aliases or {})
 
     def _ensure(self) -> None:
         if not self._loaded:
@@ -67,11 +74,19 @@ class Registry(Generic[T]):
 
         return add if cls is None else add(cls)
 
+    def resolve(self, name: str) -> str:
+        """``name`` as it is registered: a deprecated old name (of :attr:`aliases`) gives its new
+        one and warns once per process; any other name is itself."""
+        new = self.aliases.get(name)
+        return name if new is None else renamed(self.kind, name, new)
+
     def get(self, name: str) -> type[T]:
-        """The class registered as ``name``, or the class ``package.module:Class`` names; an
-        unknown name is an error that lists the known ones."""
+        """The class registered as ``name`` (or under a deprecated old name, which warns once),
+        or the class ``package.module:Class`` names; an unknown name is an error that lists the
+        known ones."""
         if ":" in name:
             return self._import(name)
+        name = self.resolve(name)
         self._ensure()
         if name not in self._entries:
             raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(self.names())}; "
