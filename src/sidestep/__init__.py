@@ -6,7 +6,7 @@ core → world → robot → sensors → planning → perception → controllers
 the adapters on top: plot, ros2, logs, bench, envs, tune, cli.
 
 >>> import sidestep
->>> episode, = sidestep.load("seed_bug").run(controller="potential_field")
+>>> episode, = sidestep.load("mitjans_bug").run(controller="potential_field")
 >>> episode.status
 'reached'
 """

@@ -1,6 +1,7 @@
 """The module paths of the flat layout, kept importable for one release as deprecated aliases
-of the layered one (``sidestep.geometry`` is :mod:`sidestep.world.geometry`, …): importing an
-old path warns once (``DeprecationWarning``) and gives the new module itself."""
+of the layered one (``sidestep.geometry`` is :mod:`sidestep.world.geometry`, …), and the old
+paths of renamed modules: importing an old path warns once (``DeprecationWarning``) and gives
+the new module itself."""
 
 from __future__ import annotations
 
@@ -30,6 +31,9 @@ MOVED = {
     "sidestep.logs.cli": "sidestep.cli.logs",
     "sidestep.ros2.cli": "sidestep.cli.ros2",
     "sidestep.tune.cli": "sidestep.cli.tune",
+    # the modules named after Mitjans 2014, renamed
+    "sidestep.controllers.bug.bug_seed": "sidestep.controllers.bug.bug_mitjans",
+    "sidestep.controllers.vfh.vfh_seed": "sidestep.controllers.vfh.vfh_mitjans",
 }
 
 

@@ -221,7 +221,7 @@ class Controller:
 
     def steer(self, obs: Observation, speed: float, heading: float, k_omega: float) -> np.ndarray:
         """Move at ``speed`` toward world ``heading``: a holonomic robot goes there directly;
-        a unicycle-like robot gets ω = k_ω·wrap(heading − θ) (the seed's P law)."""
+        a unicycle-like robot gets ω = k_ω·wrap(heading − θ) (Mitjans 2014's P law)."""
         if isinstance(self.dynamics, SingleIntegrator):
             return self.dynamics.clip(speed * np.array([np.cos(heading), np.sin(heading)]))
         err = wrap_angle(heading - obs.pose[2])
@@ -256,9 +256,13 @@ def _load_all() -> None:
             importlib.import_module(m.name)
 
 
-REGISTRY: Registry[Controller] = Registry("controller", Controller, load=_load_all)
+RENAMED = {"bug_seed": "bug_mitjans", "vfh_seed": "vfh_mitjans"}
+"""The controllers' old names (deprecated for one release) and their new ones."""
+
+REGISTRY: Registry[Controller] = Registry("controller", Controller, load=_load_all, aliases=RENAMED)
 """Every controller by name (a mapping of names to classes); ``package.module:Class`` also
-names a controller wherever a name is taken."""
+names a controller wherever a name is taken, and so does an old name of :data:`RENAMED` (it
+warns once)."""
 
 
 def register(cls: type[Controller]) -> type[Controller]:
@@ -277,8 +281,14 @@ def names() -> list[str]:
 
 def controller_class(name: str) -> type[Controller]:
     """The controller registered as ``name``, or the class ``package.module:Class`` names (a
-    :class:`Controller` subclass); an unknown name is an error listing the known ones."""
+    :class:`Controller` subclass); an unknown name is an error listing the known ones. A
+    deprecated old name (:data:`RENAMED`) gives the renamed controller and warns once."""
     return REGISTRY.get(name)
+
+
+def current_name(name: str) -> str:
+    """``name`` with a deprecated old controller name replaced by its new one (warning once)."""
+    return REGISTRY.resolve(name)
 
 
 def validate_params(cls: type[Controller], values: Any, where: str = "") -> Any:
@@ -309,6 +319,7 @@ def describe(name: str) -> list[FieldDoc]:
 __all__ = [
     "GOAL_TOLERANCE",
     "REGISTRY",
+    "RENAMED",
     "Controller",
     "ControllerFailure",
     "GoalUnreachable",
@@ -317,6 +328,7 @@ __all__ = [
     "UnsupportedRobot",
     "as_dict",
     "controller_class",
+    "current_name",
     "describe",
     "model_name",
     "names",

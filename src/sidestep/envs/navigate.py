@@ -1,7 +1,7 @@
 """``sidestep/Navigate-v0``: one robot driven to its goal through one of sidestep's worlds.
 
 >>> import gymnasium, sidestep.envs
->>> env = gymnasium.make("sidestep/Navigate-v0", scenario="seed_bug")
+>>> env = gymnasium.make("sidestep/Navigate-v0", scenario="mitjans_bug")
 >>> obs, info = env.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 

@@ -1,7 +1,7 @@
 """A registered controller as a policy of :class:`~sidestep.envs.NavigateEnv`: a baseline for
 learned policies and a source of demonstrations.
 
->>> env = NavigateEnv(scenario="seed_bug")
+>>> env = NavigateEnv(scenario="mitjans_bug")
 >>> policy = ControllerPolicy(env, "global_dwa")
 >>> obs, info = env.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = env.step(policy(obs))

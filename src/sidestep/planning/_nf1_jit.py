@@ -16,7 +16,7 @@ changed, in the manner of Ramalingam & Reps' dynamic shortest paths (1996):
 1. a reached cell is *affected* when no neighbour of count n − 1 that can move into it is
    still sound; starting from the new obstacles' neighbours, the affected cells are found in
    order of their old count (a cell's supports all have the count below it);
-2. the affected cells are reset, and a breadth-first search seeded with the sound cells that
+2. the affected cells are reset, and a breadth-first search started from the sound cells that
    border them, taken in order of their counts, gives them their new counts.
 
 The result equals a full wavefront on the new grid cell for cell (the tests compare them on
@@ -183,7 +183,7 @@ def repair(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, blocked: np.nd
                     n_grown += 1
     if n_aff == 0:
         return 0
-    # step 2. reset the affected cells; their sound neighbours, in order of count, seed a
+    # step 2. reset the affected cells; their sound neighbours, in order of count, start a
     # search over them alone
     for i in range(n_aff):
         waves[affected[i]] = -1
@@ -205,7 +205,7 @@ def repair(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, blocked: np.nd
         mark[border[i]] = False
         keys[i] = waves[border[i]]
     order = np.argsort(keys, kind="mergesort")
-    # the seeds, by count, merged with the queue of cells they reach: counts never decrease
+    # the starting cells, by count, merged with the queue of cells they reach: counts never decrease
     head, tail, nb = 0, 0, 0
     pending = np.empty(n_aff, dtype=np.int32)
     while nb < n_border or head < tail:

@@ -152,7 +152,7 @@ def plot_episode(
 
 
 def plot_controls(episode: "Episode", axes: Sequence["Axes"] | None = None) -> Sequence["Axes"]:
-    """The control inputs v (m/s) and ω (rad/s) against time (the seed's figs. 2.4, 2.6, 2.9)."""
+    """The control inputs v (m/s) and ω (rad/s) against time (Mitjans 2014's figs. 2.4, 2.6, 2.9)."""
     if axes is None:
         plt = _plt()
         _, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 4))

@@ -1,5 +1,5 @@
 """Bubble-band figures: the band (bubble discs and their centres) at chosen instants over the
-trajectory, as in the seed's figure 1.4. Reads ``controller.info`` (a
+trajectory, as in Mitjans 2014's figure 1.4. Reads ``controller.info`` (a
 :class:`~sidestep.controllers.band.BandInfo`) recorded in the episode (run with
 ``sim={"record_info": True}``)."""
 

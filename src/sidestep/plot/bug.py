@@ -1,4 +1,4 @@
-"""Bug figures: the path coloured by the state machine's mode (the seed's fig. 2.1 made
+"""Bug figures: the path coloured by the state machine's mode (Mitjans 2014's fig. 2.1 made
 visible), with the hit points H_i, the leave points L_i and, for Bug2, the m-line.
 
 Needs an episode run with ``sim={"record_info": True}`` so that the mode of every step is kept

@@ -1,5 +1,5 @@
 """Velocity-space figures of the window methods (dwa, global_dwa, cvm): the (v, ω) plane at one
-instant (seed fig. 1.6) and the predicted arcs over the world. They read ``controller.info``, a
+instant (Mitjans 2014 fig. 1.6) and the predicted arcs over the world. They read ``controller.info``, a
 :class:`~sidestep.controllers.window.WindowInfo` (recorded per step with
 ``sim={"record_info": True}``)."""
 

@@ -1,8 +1,8 @@
 """Figures of the VFH family: the polar histogram at an instant beside the trajectory (the
-seed's figure 1.3), the rotational command over time (the seed's figure 2.6), and VFH*'s
+Mitjans 2014's figure 1.3), the rotational command over time (Mitjans 2014's figure 2.6), and VFH*'s
 look-ahead tree. They read an :class:`~sidestep.sim.loop.Episode` run with ``record_info`` and the
 ``controller.info`` (a :class:`~sidestep.controllers.vfh.HistogramInfo`) of
-:mod:`sidestep.controllers.vfh`, :mod:`.vfh_star`, :mod:`.vfh_seed`.
+:mod:`sidestep.controllers.vfh`, :mod:`.vfh_star`, :mod:`.vfh_mitjans`.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def plot_polar_histogram(info: "HistogramInfo", ax: "Axes | None" = None,
     ax.bar(ang, h, width=width * 0.9, color=np.where(blocked, "tab:red", "0.6"), alpha=0.75)
     top = max(float(h.max()) if len(h) else 1.0, float(info.threshold)) * 1.15 or 1.0
     ring = np.linspace(0, 2 * np.pi, 181)
-    # VFH+ and VFH* have two thresholds (hysteresis), VFH and the seed's VFH one
+    # VFH+ and VFH* have two thresholds (hysteresis), VFH and Mitjans 2014's VFH one
     levels = ((("tau_low", ":"), ("tau_high", "--")) if hasattr(info, "tau_low")
               else (("threshold", "--"),))
     for key, style in levels:
@@ -71,7 +71,7 @@ def plot_tree(info: "HistogramInfo", ax: "Axes") -> "Axes":
 
 
 def plot_omega(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
-    """The rotational command ω (rad/s) against time (the seed's figure 2.6)."""
+    """The rotational command ω (rad/s) against time (Mitjans 2014's figure 2.6)."""
     ax = _axes(ax, (7, 3))
     t = episode.t[: len(episode.vw)]
     ax.plot(t, episode.vw[:, 1], color="tab:red", lw=1.2)
@@ -84,7 +84,7 @@ def plot_omega(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
 
 def figure_histogram(episode: "Episode", world: "World", at: float) -> Any:
     """The trajectory (with the robot, its rays and VFH*'s tree at time ``at`` s) beside the
-    polar histogram of that instant: the seed's figure 1.3. Needs ``record_info``."""
+    polar histogram of that instant: Mitjans 2014's figure 1.3. Needs ``record_info``."""
     if not episode.info:
         raise ValueError("the episode has no controller info: run it with sim={'record_info': True}")
     k = int(np.clip(round(at / episode.dt), 0, len(episode.info) - 1))

@@ -1,4 +1,4 @@
-"""Robot motion models x(k+1) = f(x(k), u(k)) (the seed's eq. 1), all with state x = [x, y, θ].
+"""Robot motion models x(k+1) = f(x(k), u(k)) (Mitjans 2014's eq. 1), all with state x = [x, y, θ].
 
 Every model is a frozen dataclass with ``deriv(x, u)``, ``step(x, u, dt)`` and ``clip(u)``; the
 functions broadcast over leading axes, so (K, 3) states and (K, 2) inputs roll out K robots at

@@ -11,7 +11,7 @@ more than ``sim.MAX_STEPS`` steps or 100000 beams).
 
 Schema (every key but ``agents`` optional)::
 
-    name: seed_bug
+    name: mitjans_bug
     description: one line
     world:
       margin: 0.1                      # safety contour of every obstacle (m)

@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..controllers.base import controller_class, validate_params
+from ..controllers.base import controller_class, current_name, validate_params
+from ..core.deprecation import renamed
 from ..core.errors import ParameterError, ScenarioError, SidestepError
 from ..core.params import Invalid, load_yaml, validate
 from ..robot.dynamics import DYNAMICS, Dynamics
@@ -210,16 +211,23 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
                 raise Invalid(f"{where}.params", str(e)) from None
             name = a.name or ("robot" if len(spec.agents) == 1 else f"robot{i}")
             agents.append(AgentSpec(name, start, goal, a.radius, a.goal_tolerance, dyn, sensors,
-                                    cs.name, params, a.map))
+                                    current_name(cs.name), params, a.map))
     except Invalid as e:
         raise ScenarioError(source, e.path, e.message) from None
     return Scenario(spec.name or Path(source).stem, spec.description, source, tuple(agents), sim,
                     spec.world, base_dir, world, spec.safety)
 
 
+RENAMED = {"seed_bug": "mitjans_bug", "seed_multi": "mitjans_multi"}
+"""The built-in scenarios' old names (deprecated for one release) and their new ones."""
+
+
 def load(name_or_path: str | Path) -> Scenario:
-    """Load a built-in scenario by name, or a YAML file by path."""
+    """Load a built-in scenario by name (an old name of :data:`RENAMED` gives the renamed one and
+    warns once), or a YAML file by path."""
     s = str(name_or_path)
+    if s in RENAMED:
+        s = renamed("scenario", s, RENAMED[s])
     builtin = _builtin_dir() / f"{s}.yaml"
     if not s.endswith((".yaml", ".yml")) and builtin.is_file():
         path = builtin
@@ -287,4 +295,4 @@ def builtin() -> dict[str, str]:
     return out
 
 
-__all__ = ["MAX_NUMBER", "MAX_VALUES", "builtin", "builtin_names", "load", "parse"]
+__all__ = ["MAX_NUMBER", "MAX_VALUES", "RENAMED", "builtin", "builtin_names", "load", "parse"]

@@ -10,7 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..controllers import make
-from ..controllers.base import controller_class, override_params
+from ..controllers.base import controller_class, current_name, override_params
 from ..core.errors import ParameterError, ScenarioError
 from ..core.params import Invalid, override
 from ..robot.dynamics import Dynamics
@@ -120,7 +120,7 @@ class Scenario:
 def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
            prior_map: str | None, safety: Any = None) -> Agent:
     """A fresh agent of ``a`` (see :meth:`Scenario.simulator` for the arguments)."""
-    name = controller or a.controller
+    name = current_name(controller) if controller else a.controller
     cls = controller_class(name)
     base = a.params if name == a.controller else cls.Params()
     if isinstance(params, cls.Params):

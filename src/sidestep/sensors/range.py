@@ -1,7 +1,7 @@
 """Sensors: what a robot perceives of the world. No sensor holds a reference to a robot.
 
-``RangeFinder`` is a sonar ring or a lidar (the seed's sonar: 72 beams over 360°, range 1.5);
-``ProximitySensor`` returns the closest point of every obstacle within range (the seed's
+``RangeFinder`` is a sonar ring or a lidar (Mitjans 2014's sonar: 72 beams over 360°, range 1.5);
+``ProximitySensor`` returns the closest point of every obstacle within range (Mitjans 2014's
 ``minSense``). Both see other agents as discs, and the inflated (safety-contour) shapes.
 """
 
@@ -161,7 +161,7 @@ class RangeFinder(SensorModel):
 @SENSORS.register
 @params_model
 class ProximitySensor(SensorModel):
-    """The closest point of every obstacle within ``max_range`` (m) of the robot (the seed's
+    """The closest point of every obstacle within ``max_range`` (m) of the robot (Mitjans 2014's
     ``minSense``/``distPoly``). Not a physical sensor: an oracle of known obstacles."""
 
     max_range: float = param(np.inf, "range (m); inf: every obstacle", gt=0, allow_inf=True)

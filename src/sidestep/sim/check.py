@@ -1,6 +1,6 @@
 """The controller contract as a check, as Gymnasium's ``env_checker`` is for environments.
 
-:func:`check_controller` runs a controller in a small world (the seed's Bug scenario: a
+:func:`check_controller` runs a controller in a small world (Mitjans 2014's Bug scenario: a
 rectangle across the start–goal line, a noisy sonar ring, proximity readings and, when it reads
 one, the world as a prior map) on every dynamics model, and raises :class:`ContractViolation`
 naming the first broken rule:

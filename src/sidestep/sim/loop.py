@@ -1,4 +1,4 @@
-"""The closed loop, read like a block diagram (the seed's VirtualArena structure):
+"""The closed loop, read like a block diagram (Mitjans 2014's VirtualArena structure):
 
     every step:  plan     = what is sensed and computed together      (:mod:`.plan`)
                  readings = sensor.measure(world, pose)               (:mod:`.sense`)

@@ -16,7 +16,7 @@ that window (:func:`stuck_reason`): with p_k the positions and g the goal, one o
 - **repeating a loop**: the bearing of p_k round the window's centroid c winds by a full turn
   (a boundary follower going round and round);
 - **a local minimum**: every p_k lies within ``rest_radius`` of c, the robot is held where the
-  forces on it balance (the potential field's trap, seed eqs. 6-7);
+  forces on it balance (the potential field's trap, Mitjans 2014 eqs. 6-7);
 - **oscillating**: the path is at least three times as long as the region it stays in
   (back and forth between the same places);
 - otherwise **wandering**: moving about without coming closer.

@@ -1,7 +1,7 @@
 """Planar geometry: shapes, exact vectorised ray casting and closest points.
 
 Obstacles are simple polygons (convex or not) and circles. A polygon inflated by a safety margin
-m (the seed's "safety contour") is the Minkowski sum of the polygon and a disc of radius m: the
+m (Mitjans 2014's "safety contour") is the Minkowski sum of the polygon and a disc of radius m: the
 union of one *capsule* per edge. Its boundary is made of edges offset by ±m along their normals and
 of discs of radius m at the vertices, so ray casting against an inflated polygon is exact with
 segments and circles only; circles are inflated to r + m. Nothing is sampled along a ray.

@@ -173,7 +173,7 @@ class World:
     """Obstacles in the plane, with optional ``bounds`` (xmin, ymin, xmax, ymax) in m.
 
     Two views of the same world: the *true* shapes, for collision checks, and the *sensed*
-    shapes inflated by their margins, which is what the sensors report (the seed's safety
+    shapes inflated by their margins, which is what the sensors report (Mitjans 2014's safety
     contour deceives the sensor so that a point robot keeps its distance).
     """
 

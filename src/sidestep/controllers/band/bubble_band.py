@@ -1,4 +1,4 @@
-"""Bubble band: an elastic band of free-space bubbles over a global path (seed §1.2.3;
+"""Bubble band: an elastic band of free-space bubbles over a global path (Mitjans 2014 §1.2.3;
 Quinlan & Khatib, "Elastic bands: connecting path planning and control", ICRA 1993).
 
 A global path is planned first with A* on an occupancy grid (:func:`sidestep.planning.astar`):
@@ -105,7 +105,7 @@ class BubbleBand(ElasticBand, Controller):
     """Quinlan & Khatib's elastic band of bubbles, followed by a P tracking law."""
 
     name = "bubble_band"
-    summary = "elastic band of free-space bubbles over an A* path (seed §1.2.3, Quinlan & Khatib 1993)"
+    summary = "elastic band of free-space bubbles on an A* path (Quinlan & Khatib 1993; Mitjans 2014 §1.2.3)"
     Params = BubbleBandParams
     shared_costmap: Costmap | None = None  # set before reset to read a costmap shared with others
 

@@ -1,4 +1,4 @@
-"""Bug1 and Bug2 (Lumelsky & Stepanov 1987), driven by a range sensor (seed §1.2.1).
+"""Bug1 and Bug2 (Lumelsky & Stepanov 1987), driven by a range sensor (Mitjans 2014 §1.2.1).
 
 Both alternate two behaviours, motion-to-goal (straight toward q_goal) and boundary-following
 (the obstacle kept on one side at a clearance d_f), and differ in when they leave a boundary:
@@ -64,7 +64,7 @@ class BugParams(FollowParams):
     )
     turn: Literal["left", "right", "auto"] = param(
         "auto", "which way to turn at a hit point ('left' keeps the obstacle on the right; 'auto' "
-        "turns toward the half of the scan with fewer returns, the seed's rule)",
+        "turns toward the half of the scan with fewer returns, Mitjans 2014's rule)",
     )
 
 

@@ -1,6 +1,6 @@
-"""What every Bug shares (seed §1.2.1): motion-to-goal, the hit test and a boundary follower
+"""What every Bug shares (Mitjans 2014 §1.2.1): motion-to-goal, the hit test and a boundary follower
 driven by a range scan, as a state machine the members of the family (:mod:`.bug`,
-:mod:`.tangent_bug`, :mod:`.bug_seed`) drive through their own ``step``.
+:mod:`.tangent_bug`, :mod:`.bug_mitjans`) drive through their own ``step``.
 
 Boundary following from a scan. With p the closest return on the followed side, n = ∠(p − q)
 and σ = +1 when the obstacle is on the robot's left (−1 on its right), the heading is the first
@@ -148,7 +148,7 @@ class BoundaryOdometer:
     ``passes`` runs lie there. Bug1 passes each boundary point twice (the circumnavigation, then
     the return to L_i), so two passes are progress; a third, a loop that repeats with no leave
     in between to end it, is not. Crumbs are kept over the whole run: a follower that leaves
-    and hits the same boundary again and again (the seed's literal rule in a U) also repeats.
+    and hits the same boundary again and again (Mitjans 2014's literal rule in a U) also repeats.
     """
 
     tolerance: float
@@ -190,7 +190,7 @@ class BoundaryOdometer:
 @dataclass(frozen=True, eq=False, kw_only=True)
 class BugInfo:
     """``controller.info`` of a Bug at one step (world frame, m and rad). The members add their
-    own fields (:class:`~.bug.Bug1Info`, :class:`~.bug.Bug2Info`, :class:`~.bug_seed.BugSeedInfo`,
+    own fields (:class:`~.bug.Bug1Info`, :class:`~.bug.Bug2Info`, :class:`~.bug_mitjans.BugMitjansInfo`,
     :class:`~.tangent_bug.TangentBugInfo`)."""
 
     mode: str  # the state of the machine after this step (motion_to_goal, boundary_following, ...)
@@ -322,7 +322,7 @@ class BugBase(Controller):
         return self.go(obs, pts, heading, p.follow_speed)
 
     def fewer_side(self, obs: Observation) -> int:
-        """σ that turns the robot toward the half of the scan with fewer returns (seed §2.1.2):
+        """σ that turns the robot toward the half of the scan with fewer returns (Mitjans 2014 §2.1.2):
         the obstacle is kept on the side with more."""
         scan = obs.scan
         assert scan is not None

@@ -1,4 +1,4 @@
-"""Goal seeking without obstacles: the seed's proportional controller (paper eq. 2).
+"""Goal seeking without obstacles: Mitjans 2014's proportional controller (paper eq. 2).
 
     v = k_v · ‖x − x_t‖ (saturated at the robot's limit),
     ω = k_ω · θ_err,  θ_err = atan2(y_t − y, x_t − x) − θ.

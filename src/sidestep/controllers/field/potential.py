@@ -87,7 +87,7 @@ def repulsive_curvature(rho: Any, k_rep: Any, rho_0: Any) -> Any:
 
 def repulsive_force(q: np.ndarray, q_i: np.ndarray, rho_i: np.ndarray, k_rep: float,
                     rho_0: float) -> np.ndarray:
-    """F_rep = −∇_q Σ_i U_rep(ρ_i) = Σ_i −U'_rep(ρ_i) (q − q_i)/‖q − q_i‖ (seed eq. 2.5) at the
+    """F_rep = −∇_q Σ_i U_rep(ρ_i) = Σ_i −U'_rep(ρ_i) (q − q_i)/‖q − q_i‖ (Mitjans 2014 eq. 2.5) at the
     point ``q`` (2,), for closest obstacle points ``q_i`` (K, 2) at clearances ``rho_i`` (K,)."""
     q_i = np.atleast_2d(q_i)
     rho_i = np.atleast_1d(np.asarray(rho_i, dtype=float))

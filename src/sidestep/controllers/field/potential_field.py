@@ -1,11 +1,11 @@
-"""Artificial potential field (Khatib 1986), as the seed writes it (§2.3 and paper eqs. 3–5, 25).
+"""Artificial potential field (Khatib 1986), as Mitjans 2014 writes it (§2.3 and paper eqs. 3–5, 25).
 
     U_t(q) = U_att(q) + Σ_i U_rep,i(q)
     U_att(q) = ½ k_att ρ_t(q)²
     U_rep,i(q) = ½ k_rep (1/ρ_i − 1/ρ_0)²   if ρ_i ≤ ρ_0,   0 otherwise
 
 with ρ_t the distance to the target, ρ_i the closest distance to obstacle O_i and ρ_0 the
-distance of influence. The analytic gradient gives the force F_t = −∇U_t (seed eqs. 2.4, 2.5):
+distance of influence. The analytic gradient gives the force F_t = −∇U_t (Mitjans 2014 eqs. 2.4, 2.5):
 
     F_att = −k_att (q − q_t)
     F_rep,i = k_rep (1/ρ_i − 1/ρ_0) (1/ρ_i²) (q − q_i)/ρ_i   if ρ_i ≤ ρ_0
@@ -19,7 +19,7 @@ obstacle's edge. On a unicycle (paper eq. 25):
 By default v is also scaled by max(0, cos ∠(θ, −∇U_t)) (``heading_gate``): eq. 25 alone keeps
 v > 0 while the robot turns round, so it drives on toward an obstacle that pushes it back.
 
-Two sensing modes, as in the seed: ``proximity`` sums the repulsion of every obstacle from a
+Two sensing modes, as in Mitjans 2014: ``proximity`` sums the repulsion of every obstacle from a
 ``ProximitySensor`` (minSense); ``scan`` uses one repulsion from the closest ``RangeFinder``
 return. Distances are taken from the robot's boundary (its radius is subtracted), i.e. in the
 configuration space of a disc robot. The method stops where F_t = 0: a local minimum, where
@@ -89,7 +89,7 @@ class PotentialField(Controller):
     """Khatib's potential field with the paper's unicycle law (eq. 25)."""
 
     name = "potential_field"
-    summary = "Khatib potential field; stops in local minima (seed §2.3, paper eqs. 3-5, 25)"
+    summary = "Khatib potential field; stops in local minima (Mitjans 2014 §2.3, paper eqs. 3-5, 25)"
     Params = PotentialFieldParams
 
     # info is a property: after a batched compute it is built from the batch's row on first read

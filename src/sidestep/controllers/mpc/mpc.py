@@ -1,4 +1,4 @@
-"""Potential-field model-predictive control (Mitjans 2014, the paper appended to the seed).
+"""Potential-field model-predictive control (Mitjans 2014, the paper appended to the report).
 
 Discrete-time MPC (paper eqs. 8–12) over the unicycle x(k+1) = f(x(k), u(k)) (eq. 24), discretised
 exactly (an arc of constant v, ω) or with RK4 at the controller's own ``step`` h:

@@ -1,9 +1,10 @@
-"""The Vector Field Histogram family (seed §1.2.2): VFH and VFH+ (:mod:`.vfh`), VFH*
-(:mod:`.vfh_star`) and the seed's own VFH (:mod:`.vfh_seed`), on the histogram grid of
+"""The Vector Field Histogram family (Mitjans 2014 §1.2.2): VFH and VFH+ (:mod:`.vfh`), VFH*
+(:mod:`.vfh_star`) and Mitjans 2014's own VFH (:mod:`.vfh_mitjans`), on the histogram grid of
 :mod:`.grid` and the polar histograms of :mod:`.histogram`."""
 
 from __future__ import annotations
 
+from ...core.deprecation import renamed_attributes
 from .grid import HistogramGrid
 from .vfh import (
                   VFH,
@@ -15,9 +16,11 @@ from .vfh import (
                   VFHPlusInfo,
                   VFHPlusParams,
 )
-from .vfh_seed import SeedVFH, SeedVFHInfo, SeedVFHParams
+from .vfh_mitjans import _RENAMED, MitjansVFH, MitjansVFHInfo, MitjansVFHParams
 from .vfh_star import LookAheadTree, VFHStar, VFHStarInfo, VFHStarParams
 
-__all__ = ["GridHistogramInfo", "HistogramGrid", "HistogramInfo", "LookAheadTree", "SeedVFH",
-           "SeedVFHInfo", "SeedVFHParams", "VFH", "VFHInfo", "VFHParams", "VFHPlus", "VFHPlusInfo",
+__getattr__ = renamed_attributes(__name__, _RENAMED, globals())  # the old class names, deprecated
+
+__all__ = ["GridHistogramInfo", "HistogramGrid", "HistogramInfo", "LookAheadTree", "MitjansVFH",
+           "MitjansVFHInfo", "MitjansVFHParams", "VFH", "VFHInfo", "VFHParams", "VFHPlus", "VFHPlusInfo",
            "VFHPlusParams", "VFHStar", "VFHStarInfo", "VFHStarParams"]

@@ -1,6 +1,6 @@
 """The polar histograms of the VFH family and the rules that pick a direction from them: VFH's
 density histogram, smoothing and valley steering; VFH+'s enlarged, binary and masked histograms,
-its candidates and the cost of the seed's eq. 1.1 (the equations are in :mod:`.vfh`)."""
+its candidates and the cost of Mitjans 2014's eq. 1.1 (the equations are in :mod:`.vfh`)."""
 
 from __future__ import annotations
 
@@ -161,7 +161,7 @@ def vfh_plus_candidates(blocked: np.ndarray, k_t: int, s_max: int) -> np.ndarray
 
 def direction_cost(c: np.ndarray, k_t: int, k_theta: int, k_prev: int | None, n: int,
                    mu: tuple[float, float, float]) -> np.ndarray:
-    """The seed's eq. 1.1: g = μ1·Δ(c, k_t) + μ2·Δ(c, θ/α) + μ3·Δ(c, k_{d,n−1})."""
+    """Mitjans 2014's eq. 1.1: g = μ1·Δ(c, k_t) + μ2·Δ(c, θ/α) + μ3·Δ(c, k_{d,n−1})."""
     g = mu[0] * sector_distance(c, k_t, n) + mu[1] * sector_distance(c, k_theta, n)
     if k_prev is not None:
         g = g + mu[2] * sector_distance(c, k_prev, n)

@@ -1,4 +1,4 @@
-"""The Vector Field Histogram family (seed §1.2.2): VFH, VFH+ and the seed's own VFH (§2.2).
+"""The Vector Field Histogram family (Mitjans 2014 §1.2.2): VFH, VFH+ and Mitjans 2014's own VFH (§2.2).
 
 **VFH** (Borenstein & Koren 1991). A *histogram grid* C of certainty values c_ij is updated from
 every range reading (the cell of the return gains ``increment``, the cells the beam crossed lose
@@ -29,12 +29,12 @@ turning radius at its speed, r = max(R_min, v/ω_max)) centred at Δ_r = (r sin 
 Δ_l = (−r sin θ, r cos θ), an obstacle cell with ‖C_ij − Δ_{r,l}‖ < r + r_{r+s} blocks every
 direction beyond its own on that side (limits φ_r, φ_l, initially θ + π). Candidate directions are
 the centre of a narrow valley, and k_r + s_max/2, k_l − s_max/2 (and k_t if between) of a wide
-one; the chosen one minimises the seed's eq. 1.1,
+one; the chosen one minimises Mitjans 2014's eq. 1.1,
 
     g(c) = μ1·Δ(c, k_t) + μ2·Δ(c, θ/α) + μ3·Δ(c, k_{d,n−1}),   Δ(c1, c2) = circular |c1 − c2|.
 
 The histogram grid is :mod:`.grid`, the histograms and the valley rules :mod:`.histogram`.
-**The seed's VFH** (§2.2) is :class:`~.vfh_seed.SeedVFH`; VFH* is in :mod:`.vfh_star`.
+**Mitjans 2014's VFH** (§2.2) is :class:`~.vfh_mitjans.MitjansVFH`; VFH* is in :mod:`.vfh_star`.
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ class HistogramInfo:
     of n sectors (world directions) and the choice made on it."""
 
     sector_angles: np.ndarray  # (n,) world direction (rad) of each sector
-    histogram: np.ndarray  # (n,) H: VFH's density, VFH+'s primary H^p, the seed's ranges (m)
+    histogram: np.ndarray  # (n,) H: VFH's density, VFH+'s primary H^p, Mitjans 2014's ranges (m)
     threshold: float  # the level at which a sector is blocked (τ, τ_high, or the free range, m)
     blocked: np.ndarray  # (n,) bool: the sectors not open to the robot
     target_sector: int  # k_t, the sector toward the goal

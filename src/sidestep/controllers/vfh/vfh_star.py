@@ -1,4 +1,4 @@
-"""VFH* (Ulrich & Borenstein 2000): VFH+ with look-ahead verification by A* (seed §1.2.2).
+"""VFH* (Ulrich & Borenstein 2000): VFH+ with look-ahead verification by A* (Mitjans 2014 §1.2.2).
 
 VFH+ picks the locally cheapest valley, which may lead into a dead end. VFH* checks each
 candidate by projecting the robot along it: from the robot's pose, every primary candidate

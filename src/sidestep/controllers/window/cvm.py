@@ -1,4 +1,4 @@
-"""The curvature-velocity method (Simmons 1996; seed §1.2.4, fig. 1.5).
+"""The curvature-velocity method (Simmons 1996; Mitjans 2014 §1.2.4, fig. 1.5).
 
 The robot moves on arcs of curvature c = ω/v. Obstacles are circles: the scan's hits are cut
 into runs of neighbouring beams, each run into pieces no wider than ``2·max_circle_radius``,
@@ -43,7 +43,7 @@ from .dwa import CriticNames, DynamicWindow, WindowInfo, WindowParams
 
 
 def tangent_curvatures(centres: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """c_min, c_max (1/m) of the arcs from the robot tangent to each circle (seed fig. 1.5);
+    """c_min, c_max (1/m) of the arcs from the robot tangent to each circle (Mitjans 2014 fig. 1.5);
     every curvature between them meets the circle. NaN for a circle holding the robot."""
     x, y = centres[:, 0], centres[:, 1]
     den = x * x + y * y - radii * radii
@@ -64,7 +64,7 @@ class LimitedDistCritic(DistCritic):
 @dataclass(frozen=True, eq=False, kw_only=True)
 class CurvatureVelocityInfo(WindowInfo):
     """:class:`~.dwa.WindowInfo` and the circle obstacles (robot frame, m) with their tangent
-    curvatures (seed fig. 1.5)."""
+    curvatures (Mitjans 2014 fig. 1.5)."""
 
     circles: np.ndarray  # (C, 2) centres of the circles fitted to the scan's runs
     circle_radii: np.ndarray  # (C,) their radii (m)

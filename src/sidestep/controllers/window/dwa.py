@@ -1,5 +1,5 @@
 """The dynamic window approach (Fox, Burgard & Thrun 1997): search the velocity space (v, ω)
-of circular arcs (seed §1.2.5).
+of circular arcs (Mitjans 2014 §1.2.5).
 
 The robot moves on arcs of curvature κ = ω/v. Three sets of velocities are intersected:
 
@@ -10,7 +10,7 @@ The robot moves on arcs of curvature κ = ω/v. Three sets of velocities are int
 with (v_a, ω_a) the current velocity, Δt the control period and dist(v, ω) the arc length to
 the first obstacle point on the curvature (capped at ``dist_cap``). V_a is Fox's "can still stop
 before the obstacle", with the one period of latency before braking starts. Among the pairs of
-V_r = V_s ∩ V_d ∩ V_a the robot takes the maximum of the objective (seed eq. 1.2)
+V_r = V_s ∩ V_d ∩ V_a the robot takes the maximum of the objective (Mitjans 2014 eq. 1.2)
 
     G(v, ω) = σ(α · heading(v, ω) + β · dist(v, ω) + γ · velocity(v, ω))
 
@@ -146,7 +146,7 @@ class WindowInfo:
 
 @register
 class DynamicWindow(Controller):
-    """Fox, Burgard & Thrun's dynamic window on a range scan (seed §1.2.5, eq. 1.2)."""
+    """Fox, Burgard & Thrun's dynamic window on a range scan (Mitjans 2014 §1.2.5, eq. 1.2)."""
 
     name = "dwa"
     summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"

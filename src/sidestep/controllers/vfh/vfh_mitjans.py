@@ -1,20 +1,20 @@
-"""The seed's own Vector Field Histogram (seed §2.2, with the cost of eq. 1.1).
+"""Mitjans 2014's own Vector Field Histogram (Mitjans 2014 §2.2, with the cost of eq. 1.1).
 
 The histogram is the range finder's own: the minimum distance to collision r(α_i) for every
 sensed angle α_i. A direction is *free* when it "apparently indicates an infinite distance to
 collision": no return within range. The robot is not a point, so every return q_j is inflated by a
-safety contour r_s = robot radius + ``safety`` (the seed enlarges the obstacles instead), and the
+safety contour r_s = robot radius + ``safety`` (Mitjans 2014 enlarges the obstacles instead), and the
 free distance along the unit direction u_i is the first contact with one of those discs,
 
     D(α_i) = min( R_max,  min_j { s_ij − √(r_s² − e_ij²) : e_ij < r_s } ),
     s_ij = q_j·u_i (along the beam),  e_ij = |q_j × u_i| (across it);
 
 α_i is free when D(α_i) ≥ min(R_max, ‖x_t − x‖) (a return behind the goal does not block the
-way to it). Among the free directions the seed's eq. 1.1 picks
+way to it). Among the free directions Mitjans 2014's eq. 1.1 picks
 
     G_i = a·|α_i − α_goal| + b·|α_i − θ| + c·|α_i − α_{n−1}|,
 
-and the P controller drives toward it (seed §2.2): v = k_v·‖x_t − x‖, ω = k_ω·(α* − θ). With
+and the P controller drives toward it (Mitjans 2014 §2.2): v = k_v·‖x_t − x‖, ω = k_ω·(α* − θ). With
 ``heading_gate`` v is also scaled by max(0, cos(α* − θ)), so the robot does not drive on at full
 speed while it turns toward a new direction.
 """
@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...core.deprecation import renamed_attributes
 from ...core.params import Spec, param, params_model
 from ...world.geometry import wrap_angle
 from ..base import Controller, Observation, register
@@ -93,8 +94,8 @@ def free_distance_dense(angles: np.ndarray, points: np.ndarray, r_s: float,
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class SeedVFHInfo(HistogramInfo):
-    """``controller.info`` of :class:`SeedVFH`: one sector per beam, ``histogram`` the scan's
+class MitjansVFHInfo(HistogramInfo):
+    """``controller.info`` of :class:`MitjansVFH`: one sector per beam, ``histogram`` the scan's
     ranges (m), ``threshold`` the free distance a direction needs (m)."""
 
     free_distance: np.ndarray  # (n,) D(α_i) (m) with the safety contour
@@ -102,7 +103,7 @@ class SeedVFHInfo(HistogramInfo):
 
 
 @params_model
-class SeedVFHParams(Spec):
+class MitjansVFHParams(Spec):
     safety: float = param(0.1, "safety contour added to the robot radius around every return (m)",
                           ge=0)
     a: float = param(5.0, "weight a of the deviation from the goal direction (eq. 1.1)", ge=0)
@@ -115,12 +116,12 @@ class SeedVFHParams(Spec):
 
 
 @register
-class SeedVFH(Controller):
-    """The seed's VFH: free sensed directions, eq. 1.1, the P law."""
+class MitjansVFH(Controller):
+    """Mitjans 2014's VFH: free sensed directions, eq. 1.1, the P law."""
 
-    name = "vfh_seed"
-    summary = "The seed's VFH: free sensed angles with a safety contour, cost eq. 1.1, P law (§2.2)"
-    Params = SeedVFHParams
+    name = "vfh_mitjans"
+    summary = "Mitjans 2014's VFH: free sensed angles with a safety contour, cost eq. 1.1, P law (§2.2)"
+    Params = MitjansVFHParams
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
@@ -133,7 +134,7 @@ class SeedVFH(Controller):
         p = self.params
         scan = obs.scan
         if scan is None:
-            raise ValueError("vfh_seed needs a RangeFinder scan")
+            raise ValueError("vfh_mitjans needs a RangeFinder scan")
         theta = float(obs.pose[2])
         to_goal = self.goal - obs.pose[:2]
         rho = float(np.hypot(*to_goal))
@@ -154,7 +155,7 @@ class SeedVFH(Controller):
         )
         if len(cand) == 0:  # nothing free: stop and turn toward the longest free distance
             i = int(np.argmax(dist))
-            self.info = SeedVFHInfo(**fields, chosen_sector=None, chosen=None, speed=0.0)
+            self.info = MitjansVFHInfo(**fields, chosen_sector=None, chosen=None, speed=0.0)
             w = float(np.sign(scan.angles[i]) or 1.0) * float(getattr(self.dynamics, "max_omega", 2.0))
             return self.drive(obs, 0.0, w)
         i = int(cand[np.argmin(cost)])
@@ -162,8 +163,12 @@ class SeedVFH(Controller):
         self.previous = chosen
         err = float(wrap_angle(chosen - theta))
         v = p.k_v * rho * (max(0.0, np.cos(err)) if p.heading_gate else 1.0)
-        self.info = SeedVFHInfo(**fields, chosen_sector=i, chosen=chosen, speed=v)
+        self.info = MitjansVFHInfo(**fields, chosen_sector=i, chosen=chosen, speed=v)
         return self.steer(obs, v, chosen, p.k_omega)
 
 
-__all__ = ["SeedVFH", "SeedVFHInfo", "SeedVFHParams", "free_distance"]
+_RENAMED = {"SeedVFH": "MitjansVFH", "SeedVFHInfo": "MitjansVFHInfo", "SeedVFHParams": "MitjansVFHParams"}
+"""The classes' old names (deprecated for one release)."""
+__getattr__ = renamed_attributes(__name__, _RENAMED, globals())
+
+__all__ = ["MitjansVFH", "MitjansVFHInfo", "MitjansVFHParams", "free_distance"]

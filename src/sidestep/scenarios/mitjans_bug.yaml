@@ -1,5 +1,5 @@
-name: seed_bug
-description: "The seed's Bug run: start (-3, 0) heading -20 deg, goal (3, 1), sonar range 1.5, a rectangle across the line"
+name: mitjans_bug
+description: "Mitjans 2014's Bug run: start (-3, 0) heading -20 deg, goal (3, 1), sonar range 1.5, a rectangle across the line"
 world:
   margin: 0.1
   obstacles:

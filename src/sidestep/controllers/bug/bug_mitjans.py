@@ -1,4 +1,4 @@
-"""The seed's own Bug (§2.1.1–2.1.2): a Bug2-like machine of two states on a sonar ring.
+"""Mitjans 2014's own Bug (§2.1.1–2.1.2): a Bug2-like machine of two states on a sonar ring.
 
 goal tracking:       ψ = ∠(q_goal − q),  v = min(v_max, ‖q_goal − q‖)
                      → obstacle following when a return lies in front (in the band of
@@ -12,16 +12,16 @@ obstacle following:  with φ the bearing of the closest return in the robot fram
                        return falls behind the beam, σφ > π/2 + ``edge_angle``, and the robot
                        is not closer than d_f: moving away comes first), or as soon as the
                        goal is closer than the nearest obstacle.
-rotation:            ω = k_ω·e with the seed's strong gain k_ω = 10 (fig. 2.4), e the angle
+rotation:            ω = k_ω·e with Mitjans 2014's strong gain k_ω = 10 (fig. 2.4), e the angle
                      error; v is scaled by max(0, cos e) on a unicycle.
 
-The seed leaves at every edge. Its §2.1.2 notes the price: unlike Bug2 the variant is not
+Mitjans 2014 leaves at every edge. Its §2.1.2 notes the price: unlike Bug2 the variant is not
 complete. In a U-shaped trap, leaving at the tip of an arm turns the robot straight back in,
 and a sonar of 1.5 m cannot see the bottom of the U from there. ``leave_closer`` (default on)
 keeps the one condition of Bug2 that closes that loop: a passed edge is a leave point only if
 the robot is closer to the goal than at the hit point, ‖q − q_goal‖ < ‖H − q_goal‖; otherwise
 it goes on round the edge (turning to bring the closest return back abeam). Switch it off for
-the seed's literal machine.
+Mitjans 2014's literal machine.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from ...core.deprecation import renamed_attributes
 from ...core.params import param, params_model
 from ...world.geometry import wrap_angle
 from ..base import Observation, register
@@ -41,8 +42,8 @@ OBSTACLE_FOLLOWING = "obstacle_following"
 
 
 @params_model
-class BugSeedParams(FollowParams):
-    k_omega: float = param(10.0, "the seed's P gain k_ω (1/s): ω = k_ω·(ψ − θ)", gt=0)
+class BugMitjansParams(FollowParams):
+    k_omega: float = param(10.0, "Mitjans 2014's P gain k_ω (1/s): ω = k_ω·(ψ − θ)", gt=0)
     detect_distance: float = param(
         0.5, "clearance (m) at which an obstacle in front starts the following", gt=0
     )
@@ -54,25 +55,25 @@ class BugSeedParams(FollowParams):
     gamma_max: float = param(0.4, "largest turn away γ_max (rad)", gt=0)
     leave_closer: bool = param(
         True, "leave at a passed edge only if closer to the goal than at the hit point (Bug2's "
-        "condition; false: the seed's literal rule, which loops in a U-shaped trap)",
+        "condition; false: Mitjans 2014's literal rule, which loops in a U-shaped trap)",
     )
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class BugSeedInfo(BugInfo):
+class BugMitjansInfo(BugInfo):
     """:class:`~.follow.BugInfo` and, while following, the closest return's bearing."""
 
     bearing: float | None = None  # φ (rad) of the closest return from the reference heading
 
 
 @register
-class BugSeed(BugBase):
-    """The seed's Bug: goal tracking and obstacle following, closest return kept at ±90°."""
+class BugMitjans(BugBase):
+    """Mitjans 2014's Bug: goal tracking and obstacle following, closest return kept at ±90°."""
 
-    name = "bug_seed"
-    summary = "the seed's Bug (§2.1.1-2.1.2): track the goal, keep the obstacle at ±90°, leave at edges"
-    Params = BugSeedParams
-    Info = BugSeedInfo
+    name = "bug_mitjans"
+    summary = "Mitjans 2014's Bug (§2.1.1-2.1.2): track the goal, keep the obstacle at ±90°, leave at edges"
+    Params = BugMitjansParams
+    Info = BugMitjansInfo
     free_modes = frozenset({GOAL_TRACKING})
     boundary_passes = 1  # it never goes round an obstacle by design: a second pass is a loop
 
@@ -84,7 +85,7 @@ class BugSeed(BugBase):
 
     def choose_side(self, obs: Observation) -> int:
         """σ: follow with the obstacle on the side of the scan with *more* obstructed beams,
-        i.e. turn toward the side with fewer (seed §2.1.2)."""
+        i.e. turn toward the side with fewer (Mitjans 2014 §2.1.2)."""
         scan = obs.scan
         assert scan is not None
         a = wrap_angle(scan.angles)
@@ -139,4 +140,8 @@ class BugSeed(BugBase):
         return self.go(obs, pts, to_goal, min(self.params.speed, d))
 
 
-__all__ = ["BugSeed", "BugSeedInfo", "BugSeedParams", "GOAL_TRACKING", "OBSTACLE_FOLLOWING"]
+_RENAMED = {"BugSeed": "BugMitjans", "BugSeedInfo": "BugMitjansInfo", "BugSeedParams": "BugMitjansParams"}
+"""The classes' old names (deprecated for one release)."""
+__getattr__ = renamed_attributes(__name__, _RENAMED, globals())
+
+__all__ = ["BugMitjans", "BugMitjansInfo", "BugMitjansParams", "GOAL_TRACKING", "OBSTACLE_FOLLOWING"]

@@ -1,5 +1,5 @@
-name: seed_multi
-description: "Several rectangles in the way (the seed's multi-obstacle runs, fig. 2.3)"
+name: mitjans_multi
+description: "Several rectangles in the way (Mitjans 2014's multi-obstacle runs, fig. 2.3)"
 world:
   margin: 0.1
   obstacles:
