@@ -1,7 +1,7 @@
 """Ray casting throughput: sidestep's exact vectorised caster beside two baselines.
 
-(a) the seed's own method (§2.1.1): march along each beam in 0.02 m steps and test whether the
-    points lie inside an obstacle — as the seed does it, point-in-polygon against each obstacle
+(a) Mitjans 2014's own method (§2.1.1): march along each beam in 0.02 m steps and test whether the
+    points lie inside an obstacle — as Mitjans 2014 does it, point-in-polygon against each obstacle
     in turn (shapely's vectorised ``contains_xy`` over the points of a beam, like MATLAB's
     ``inpolygon``), and (a') a faster variant testing the points once against the union of all
     obstacles;
@@ -57,8 +57,8 @@ def random_world(seed: int = 0) -> tuple[list, Geometry]:
     return shapes, Geometry.build(shapes)
 
 
-def seed_march(origin: np.ndarray, angles: np.ndarray, max_range: float, union) -> np.ndarray:
-    """The seed's sampling sonar: points every 0.02 m along each beam, first one inside."""
+def mitjans_march(origin: np.ndarray, angles: np.ndarray, max_range: float, union) -> np.ndarray:
+    """Mitjans 2014's sampling sonar: points every 0.02 m along each beam, first one inside."""
     steps = np.arange(0.0, max_range + 1e-9, 0.02)
     out = np.full(len(angles), max_range)
     for i, a in enumerate(angles):
@@ -71,8 +71,9 @@ def seed_march(origin: np.ndarray, angles: np.ndarray, max_range: float, union) 
     return out
 
 
-def seed_march_per_obstacle(origin: np.ndarray, angles: np.ndarray, max_range: float, obstacles) -> np.ndarray:
-    """The same march with the seed's test as written: inpolygon of the beam's points against
+def mitjans_march_per_obstacle(origin: np.ndarray, angles: np.ndarray, max_range: float,
+                               obstacles) -> np.ndarray:
+    """The same march with Mitjans 2014's test as written: inpolygon of the beam's points against
     each obstacle in turn (MATLAB's inpolygon takes one polygon and many points)."""
     steps = np.arange(0.0, max_range + 1e-9, 0.02)
     out = np.full(len(angles), max_range)
@@ -124,27 +125,28 @@ def main() -> None:
     origin, beams, R = np.zeros(2), np.linspace(-np.pi, np.pi, 360, endpoint=False), 8.0
     t_fast, t_np = both(lambda b: cast_scan(origin[None], np.zeros(1), beams, R, geom, backend=b))
     sub = beams[::12]  # the baselines are slow: time 30 beams and scale per ray
-    t_march = median_time(lambda: seed_march(origin, sub, R, union), repeats=5) / len(sub) * len(beams)
-    t_seed = median_time(lambda: seed_march_per_obstacle(origin, sub, R, obstacles), repeats=3) / len(sub) * len(beams)
+    t_march = median_time(lambda: mitjans_march(origin, sub, R, union), repeats=5) / len(sub) * len(beams)
+    t_mitjans = median_time(lambda: mitjans_march_per_obstacle(origin, sub, R, obstacles),
+                            repeats=3) / len(sub) * len(beams)
     t_loop = median_time(lambda: per_beam_loop(origin, sub, R, geom), repeats=5) / len(sub) * len(beams)
     fast = cast_scan(origin[None], np.zeros(1), beams, R, geom)[0]
-    err = np.max(np.abs(seed_march(origin, sub, R, union) - fast[::12]))
+    err = np.max(np.abs(mitjans_march(origin, sub, R, union) - fast[::12]))
     n = len(beams)
     rows += [
         ("200 segs + 50 discs, 360 beams", f"sidestep cast_scan ({BACKEND})", n / t_fast, 1.0),
         ("", "sidestep cast_scan (numpy)", n / t_np, t_np / t_fast),
-        ("", "(a) seed: 0.02 m march, inpolygon per obstacle", n / t_seed, t_seed / t_fast),
+        ("", "(a) seed: 0.02 m march, inpolygon per obstacle", n / t_mitjans, t_mitjans / t_fast),
         ("", "(a') the march, one test on the union", n / t_march, t_march / t_fast),
         ("", "(b) per-beam Python loop", n / t_loop, t_loop / t_fast),
     ]
     readme.append(row(
         "ray casting, 360 beams, 200 segments + 50 discs", f"{mrays(n / t_fast)} ({BACKEND})",
-        f"numpy path {mrays(n / t_np)}: {t_np / t_fast:.1f}x; the seed's 0.02 m march with "
-        f"`inpolygon` per obstacle {t_seed / t_fast:,.0f}x, tested once on the union "
+        f"numpy path {mrays(n / t_np)}: {t_np / t_fast:.1f}x; Mitjans 2014's 0.02 m march with "
+        f"`inpolygon` per obstacle {t_mitjans / t_fast:,.0f}x, tested once on the union "
         f"{t_march / t_fast:,.0f}x; a per-beam loop {t_loop / t_fast:,.0f}x",
-        ">= 8x the numpy path; >= 200x the seed's method",
-        rays_per_s=n / t_fast, numpy_rays_per_s=n / t_np, seed_ratio=t_seed / t_fast))
-    print(f"seed-march range error vs exact: {err:.3f} m (its 0.02 m step)")
+        ">= 8x the numpy path; >= 200x Mitjans 2014's method",
+        rays_per_s=n / t_fast, numpy_rays_per_s=n / t_np, mitjans_ratio=t_mitjans / t_fast))
+    print(f"the march of Mitjans 2014: range error vs exact {err:.3f} m (its 0.02 m step)")
     if BARN.is_file():
         d = load_barn(BARN)
         g = d.world(0).geometry()

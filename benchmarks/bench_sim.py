@@ -1,6 +1,6 @@
 """Simulation throughput.
 
-1. Agent-steps per second of the potential field on ``seed_bug`` reading the seed's 72-beam sonar
+1. Agent-steps per second of the potential field on ``mitjans_bug`` reading Mitjans 2014's 72-beam sonar
    (``sensing: scan``), beside the same loop with the range finder replaced by a per-beam Python
    loop (baseline, same run). Target ≥ 5,000 agent-steps/s.
    The same run with the numpy path of the caster beside the compiled one (numba).
@@ -52,9 +52,9 @@ from sidestep.world.obstacles import World  # noqa: E402
 BACKEND = "numba" if numba_available() else "numpy"
 
 
-def seed_bug_rate(repeats: int = 7) -> tuple[float, float]:
+def mitjans_bug_rate(repeats: int = 7) -> tuple[float, float]:
     """Agent-steps per second of wall-clock time and of this process's CPU time (medians)."""
-    sc = sidestep.load("seed_bug")
+    sc = sidestep.load("mitjans_bug")
     rates, cpu_rates = [], []
     for _ in range(repeats):
         sim = sc.simulator("potential_field", {"sensing": "scan"}, sim={"record_scans": False})
@@ -180,7 +180,7 @@ def irsim_step_ms(python: str, steps: int = 5) -> dict | None:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def seed_bug_loop_rate(repeats: int = 3) -> float:
+def mitjans_bug_loop_rate(repeats: int = 3) -> float:
     """The same run with a per-beam Python loop ray caster."""
     original = sensors.cast_scan
 
@@ -193,19 +193,19 @@ def seed_bug_loop_rate(repeats: int = 3) -> float:
 
     sensors.cast_scan = per_beam
     try:
-        return seed_bug_rate(repeats)
+        return mitjans_bug_rate(repeats)
     finally:
         sensors.cast_scan = original
 
 
-def seed_bug_numpy_rate(repeats: int = 7) -> tuple[float, float]:
+def mitjans_bug_numpy_rate(repeats: int = 7) -> tuple[float, float]:
     """The same run with the numpy paths of the caster and the clearance (the compiled
     kernels' baseline)."""
     cast, clear = sensors.cast_scan, sim_module.clearance
     sensors.cast_scan = partial(cast, backend="numpy")
     sim_module.clearance = partial(clear, backend="numpy")
     try:
-        return seed_bug_rate(repeats)
+        return mitjans_bug_rate(repeats)
     finally:
         sensors.cast_scan, sim_module.clearance = cast, clear
 
@@ -216,9 +216,9 @@ def main() -> None:
                     help="the Python of an environment with ir-sim installed (IR-SIM baseline)")
     args = ap.parse_args()
     load0 = os.getloadavg()
-    fast, fast_cpu = seed_bug_rate()
-    _, np_cpu = seed_bug_numpy_rate()
-    slow, slow_cpu = seed_bug_loop_rate()
+    fast, fast_cpu = mitjans_bug_rate()
+    _, np_cpu = mitjans_bug_numpy_rate()
+    slow, slow_cpu = mitjans_bug_loop_rate()
     c = crowd_step_ms()
     cn = crowd_step_ms(backend="numpy")
     cl = crowd_step_ms(loop=True)
@@ -227,7 +227,8 @@ def main() -> None:
     sim_part = c["cpu"] - c["controllers"]
     nan = float("nan")
     rows = [
-        ("potential_field, seed_bug, 72-beam sonar", "agent-steps/s (CPU)", fast_cpu, slow_cpu, fast_cpu / slow_cpu, ">= 5,000"),
+        ("potential_field, mitjans_bug, 72-beam sonar", "agent-steps/s (CPU)", fast_cpu, slow_cpu,
+         fast_cpu / slow_cpu, ">= 5,000"),
         ("  same, wall-clock", "agent-steps/s", fast, slow, fast / slow, ""),
         ("  same, numpy kernels (CPU)", "agent-steps/s", np_cpu, slow_cpu, np_cpu / slow_cpu, ""),
         ("50 agents x 360-beam lidar, one world (CPU)", "ms/step", c["cpu"], cl["cpu"], cl["cpu"] / c["cpu"], ""),
@@ -248,11 +249,11 @@ def main() -> None:
                  ("  IR-SIM's step / sidestep's simulator part (CPU)", "ratio", ir["cpu_ms_per_step"] / sim_part,
                   nan, nan, "")]
     print(table(rows, ("case", "unit", "sidestep", "baseline", "ratio", "target")))
-    print("baselines: per-beam Python loop caster (seed_bug rows); one scan cast per agent (crowd rows; "
+    print("baselines: per-beam Python loop caster (mitjans_bug rows); one scan cast per agent (crowd rows; "
           "the one-by-one row: each controller's compute and dynamics step alone); "
           "CPU: this process's CPU time (other processes' load does not count)"
           + ("" if ir else "; IR-SIM not run (pass --irsim PYTHON or set SIDESTEP_IRSIM_PYTHON)"))
-    readme = [row("potential field on `seed_bug`, 72-beam sonar",
+    readme = [row("potential field on `mitjans_bug`, 72-beam sonar",
                   f"{fast_cpu:,.0f} agent-steps/s of CPU time, {fast:,.0f} of wall-clock time ({BACKEND})",
                   f"numpy kernels {np_cpu:,.0f} ({fast_cpu / np_cpu:.1f}x); a per-beam caster "
                   f"{slow_cpu:,.0f} ({fast_cpu / slow_cpu:.0f}x)", ">= 5,000",

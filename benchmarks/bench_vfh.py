@@ -110,7 +110,7 @@ def loop_histogram(grid: HistogramGrid, xy: np.ndarray, radius: float, n: int, r
 def main() -> None:
     load0 = os.getloadavg()
     rows = []
-    obs = observation("seed_multi", [-2.4, 0.2, 0.1], 1.5)
+    obs = observation("mitjans_multi", [-2.4, 0.2, 0.1], 1.5)
     plus = warmed("vfh_plus", obs)
     rows.append(("vfh_plus step, 360 beams", median_ms(lambda: plus.compute(obs), 300), None, 0.5))
 

@@ -3,7 +3,7 @@
 import sidestep
 from sidestep import plot
 
-scenario = sidestep.load("seed_bug")
+scenario = sidestep.load("mitjans_bug")
 sim = scenario.simulator(controller="potential_field", seed=0)
 episode, = sim.run()
 print(episode.status, "-", episode.reason)

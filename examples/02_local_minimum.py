@@ -1,4 +1,4 @@
-"""The potential field's local minimum (the seed's paper, configurations 1 and 2).
+"""The potential field's local minimum (Mitjans 2014's paper, configurations 1 and 2).
 
 On both trap scenarios the attraction and the repulsion end parallel and equal and the robot
 stops: the simulator ends the run `stuck`, with the reason.

@@ -1,4 +1,4 @@
-"""The Bug family on the built-in scenarios: Bug1, Bug2, TangentBug and the seed's own Bug.
+"""The Bug family on the built-in scenarios: Bug1, Bug2, TangentBug and Mitjans 2014's own Bug.
 
 Prints each one's status, path length and path-length ratio (path over the shortest
 collision-free path), and writes one figure per scenario with the paths coloured by mode.
@@ -18,13 +18,14 @@ from sidestep.plot.bug import plot_bug_family
 from sidestep.sim.episode import path_length_ratio
 from sidestep.sim.metrics import format_table
 
-BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
+BUGS = ("bug1", "bug2", "tangent_bug", "bug_mitjans")
 # Bug1 goes once round every obstacle it meets: it vouches for that arc as progress
 # (Controller.progress), so the scenarios' own stuck windows apply
 SIM = {"record_info": True}
 
 
-def main(out: Path, scenarios: tuple[str, ...] = ("seed_bug", "seed_multi", "u_trap", "goal_enclosed")) -> list[dict]:
+def main(out: Path, scenarios: tuple[str, ...] = ("mitjans_bug", "mitjans_multi", "u_trap", "goal_enclosed"),
+         ) -> list[dict]:
     rows = []
     for name in scenarios:
         scenario = sidestep.load(name)
@@ -42,6 +43,6 @@ def main(out: Path, scenarios: tuple[str, ...] = ("seed_bug", "seed_multi", "u_t
 
 
 if __name__ == "__main__":
-    quick = ("seed_bug",) if os.environ.get("SIDESTEP_QUICK") else None  # the test suite's short run
+    quick = ("mitjans_bug",) if os.environ.get("SIDESTEP_QUICK") else None  # the test suite's short run
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out")
     main(out, quick) if quick else main(out)

@@ -1,7 +1,7 @@
 """The Vector Field Histogram family in the cul-de-sac: VFH+ takes the locally best valley into
 the dead end and stalls; VFH*'s look-ahead tree sees that the valley closes and goes round.
 
-Prints a table and writes the trajectory beside the polar histogram (the seed's fig. 1.3).
+Prints a table and writes the trajectory beside the polar histogram (Mitjans 2014's fig. 1.3).
 """
 
 from __future__ import annotations

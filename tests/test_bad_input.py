@@ -190,7 +190,7 @@ def test_a_directory_is_not_a_scenario(tmp_path, capsys):
 
 
 def test_a_negative_seed_names_the_option(capsys):
-    assert "--seed" in refused(capsys, "run", "seed_bug", "--seed", "-1")
+    assert "--seed" in refused(capsys, "run", "mitjans_bug", "--seed", "-1")
     assert "--seeds" in refused(capsys, "bench", "builtin", "-c", "goal", "--seeds", "-1")
     assert "--seeds" in refused(capsys, "bench", "builtin", "-c", "goal", "--seeds", "0")
 
@@ -213,7 +213,7 @@ def test_bench_out_naming_a_file(tmp_path, capsys):
 def test_an_unwritable_plot_names_the_file(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    line = refused(capsys, "run", "seed_bug", *SHORT, "--plot", str(blocker / "a.png"))
+    line = refused(capsys, "run", "mitjans_bug", *SHORT, "--plot", str(blocker / "a.png"))
     assert str(blocker) in line
 
 
@@ -275,7 +275,7 @@ def test_the_built_in_forest_places_all_its_discs():
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, "x"])
 def test_a_bad_start_item_is_named(tmp_path, capsys, bad):
-    path = scenario_file(tmp_path, "seed_bug", ("agents", 0, "start", 0), bad)
+    path = scenario_file(tmp_path, "mitjans_bug", ("agents", 0, "start", 0), bad)
     line = refused(capsys, "run", str(path))
     assert f"{path}: agents[0].start[0]" in line and "number" in line and "; or" not in line
     if bad != "x":
@@ -292,12 +292,12 @@ def test_a_bad_start_item_is_named(tmp_path, capsys, bad):
     (("world", "obstacles", 0, "rectangle", "size", 0), 1e-300, "world.obstacles[0].rectangle.size"),
 ])
 def test_legal_looking_but_absurd_numbers_are_bounded(tmp_path, capsys, at, value, key):
-    path = scenario_file(tmp_path, "seed_bug", at, value)
+    path = scenario_file(tmp_path, "mitjans_bug", at, value)
     assert f"{path}: {key}" in refused(capsys, "run", str(path))
 
 
 def test_a_tiny_dt_given_on_the_command_line_is_bounded(capsys):
-    assert "sim" in refused(capsys, "run", "seed_bug", "--set", "sim.dt=0.000000001")
+    assert "sim" in refused(capsys, "run", "mitjans_bug", "--set", "sim.dt=0.000000001")
 
 
 def test_a_polygon_with_a_repeated_vertex_and_empty_waypoints(tmp_path, capsys):
@@ -309,7 +309,7 @@ def test_a_polygon_with_a_repeated_vertex_and_empty_waypoints(tmp_path, capsys):
 
 
 def test_the_shortest_path_of_a_far_start_is_bounded_in_time():
-    world = load("seed_bug").world(0)
+    world = load("mitjans_bug").world(0)
     t = time.perf_counter()
     _, length = shortest_path(world, [-20000.0, 0.0], [3.0, 1.0], 0.15)
     assert time.perf_counter() - t < 20
@@ -345,8 +345,8 @@ def test_yaml_that_python_cannot_hold_is_one_line(tmp_path, capsys, text):
     path = tmp_path / "odd.yaml"  # a date that is none, 5000 digits, nesting past the recursion limit
     path.write_text(text)
     assert str(path) in refused(capsys, "run", str(path))
-    assert f"--params {path}" in refused(capsys, "run", "seed_bug", *SHORT, "--params", str(path))
-    assert "k_rep" in refused(capsys, "run", "seed_bug", *SHORT, "--set", "k_rep=2020-13-01")
+    assert f"--params {path}" in refused(capsys, "run", "mitjans_bug", *SHORT, "--params", str(path))
+    assert "k_rep" in refused(capsys, "run", "mitjans_bug", *SHORT, "--set", "k_rep=2020-13-01")
 
 
 def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
@@ -370,7 +370,7 @@ def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
 
 
 @pytest.mark.parametrize("args", [
-    ["run", "{junk}"], ["run", "{dir}"], ["run", "seed_bug", "--seed", "-1"],
+    ["run", "{junk}"], ["run", "{dir}"], ["run", "mitjans_bug", "--seed", "-1"],
     ["bench", "builtin", "-c", "goal", "--out", "{junk}"],
 ])
 def test_in_a_real_process_no_traceback(tmp_path, args):

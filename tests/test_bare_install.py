@@ -47,7 +47,7 @@ def _bare(code: str, tmp_path: Path) -> subprocess.CompletedProcess[str]:
 def test_the_readme_demo_and_the_listings_run_without_any_extra(tmp_path: Path) -> None:
     out = _bare("""
 from sidestep.cli.app import main
-for argv in (["controllers"], ["scenarios"], ["run", "seed_bug", "--plot", "seed_bug.png"],
+for argv in (["controllers"], ["scenarios"], ["run", "mitjans_bug", "--plot", "mitjans_bug.png"],
              ["bench", "builtin", "-c", "dwa", "--seeds", "1", "--no-plots", "--out", "b", "-q"]):
     rc = main(argv)
     assert rc == 0, (argv, rc)
@@ -55,7 +55,7 @@ print("extras imported:", sorted(m for m in sys.modules if m.split(".")[0] in BL
 """, tmp_path)
     assert out.returncode == 0, out.stderr[-3000:]
     assert "reached" in out.stdout and "extras imported: []" in out.stdout
-    assert (tmp_path / "seed_bug.png").stat().st_size > 10_000
+    assert (tmp_path / "mitjans_bug.png").stat().st_size > 10_000
     assert (tmp_path / "b" / "summary.csv").is_file()
 
 
@@ -67,7 +67,7 @@ import json, sidestep
 from sidestep.controllers import names
 statuses = {}
 for name in names():
-    sim = sidestep.load("seed_bug").simulator(controller=name, seed=0)
+    sim = sidestep.load("mitjans_bug").simulator(controller=name, seed=0)
     episode, = sim.run()
     statuses[name] = episode.status
 print(json.dumps(statuses))
@@ -82,7 +82,7 @@ print(json.dumps(statuses))
 @pytest.mark.parametrize("argv, needs", [
     (["tune", "potential_field", "barn", "--trials", "1"], "sidestep[tune]"),
     (["replay", "run.mcap", "-c", "dwa"], "sidestep[logs]"),
-    (["ros2", "sim", "seed_bug"], "sidestep[ros]"),
+    (["ros2", "sim", "mitjans_bug"], "sidestep[ros]"),
 ])
 def test_an_adapter_without_its_extra_names_the_extra_in_one_line(tmp_path: Path, argv: list[str],
                                                                   needs: str) -> None:

@@ -16,7 +16,7 @@ from sidestep.sim.loop import Agent, SimConfig, Simulator
 from sidestep.world.geometry import Circle, clearance, rectangle
 from sidestep.world.obstacles import Obstacle, World
 
-SCENARIOS = ["seed_bug", "seed_multi", "u_trap", "corridor", "crossing"]
+SCENARIOS = ["mitjans_bug", "mitjans_multi", "u_trap", "corridor", "crossing"]
 
 
 def run_builtin(name: str, params: dict | None = None):
@@ -69,8 +69,8 @@ def test_band_bends_around_moving_obstacles_on_crossing() -> None:
     assert any(len(info.unmapped_hits) for info in ep.info)
 
 
-def test_path_length_on_seed_multi_within_15_percent_of_shortest() -> None:
-    sc, sim, ep = run_builtin("seed_multi")
+def test_path_length_on_mitjans_multi_within_15_percent_of_shortest() -> None:
+    sc, sim, ep = run_builtin("mitjans_multi")
     assert ep.reached
     a = sc.agents[0]
     _, best = shortest_path(sim.world, a.start, a.goal, a.radius)
@@ -144,7 +144,7 @@ def test_with_use_map_it_needs_a_map_and_says_so() -> None:
     assert {"map", "scan"} <= ctrl.needs
     assert make("bubble_band").needs == {"scan"}  # without: the lidar alone
     with pytest.raises(ParameterError, match="reads map"):  # refused before the run starts
-        sidestep.load("seed_bug").run(controller="bubble_band", params={"use_map": True})
+        sidestep.load("mitjans_bug").run(controller="bubble_band", params={"use_map": True})
 
 
 @pytest.mark.parametrize("name", sidestep.scenarios.builtin_names())
@@ -152,7 +152,7 @@ def test_without_a_map_it_plans_on_what_it_has_sensed_on_every_scenario(name: st
     eps = sidestep.load(name).run("bubble_band", sim={"record_scans": False, "record_info": True})
     for ep in eps:
         assert ep.status != "error", ep.reason
-        if name in ("seed_bug", "seed_multi", "u_trap", "pf_trap_wall", "pf_trap_symmetric",
+        if name in ("mitjans_bug", "mitjans_multi", "u_trap", "pf_trap_wall", "pf_trap_symmetric",
                     "corridor", "forest", "vfh_dead_end"):
             assert ep.status == "reached", ep.reason
     # the sensed grid holds the returns seen so far, and the band's bubbles are free of them
@@ -168,7 +168,7 @@ def test_unknown_parameter_is_named() -> None:
 def test_info_and_plot() -> None:
     from sidestep.plot.band import plot_band_episode
 
-    _, sim, ep = run_builtin("seed_bug")
+    _, sim, ep = run_builtin("mitjans_bug")
     info = ep.info[10]
     for key in ("band", "radii", "f_contraction", "f_repulsion", "path", "target"):
         assert hasattr(info, key)

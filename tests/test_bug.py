@@ -1,4 +1,4 @@
-"""The Bug family (Bug1, Bug2, TangentBug, the seed's Bug) on the built-in scenarios, with the
+"""The Bug family (Bug1, Bug2, TangentBug, Mitjans 2014's Bug) on the built-in scenarios, with the
 scenarios' own simulation settings: a Bug vouches for the arc it follows round an obstacle
 (``Controller.progress``), so Bug1's circumnavigation is not ``stuck``.
 """
@@ -20,9 +20,10 @@ from sidestep.sensors.range import RangeFinder
 from sidestep.sim.episode import path_length_ratio
 from sidestep.sim.metrics import shortest_path_length
 
-BUGS = ("bug1", "bug2", "tangent_bug", "bug_seed")
+BUGS = ("bug1", "bug2", "tangent_bug", "bug_mitjans")
 SIM = {"record_info": True, "record_scans": False}
-SOLVABLE = ("seed_bug", "seed_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap", "corridor", "forest")
+SOLVABLE = ("mitjans_bug", "mitjans_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap", "corridor",
+            "forest")
 
 
 def _scenario(name: str, dynamics: str = "unicycle", scan: RangeFinder | None = None) -> sidestep.Scenario:
@@ -74,14 +75,15 @@ def test_an_enclosed_goal_is_reported_unreachable_after_one_loop(controller: str
 
 
 # ---------------------------------------------------------------------------- unicycle
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap", "corridor"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap", "corridor"])
 @pytest.mark.parametrize("controller", BUGS)
 def test_all_four_reach_the_goal_on_the_unicycle(controller: str, scenario: str) -> None:
     (ep,), _ = run(scenario, controller)
     assert ep.status == "reached", ep.reason
 
 
-@pytest.mark.parametrize("scenario", sorted(set(sidestep.scenarios.builtin_names()) - {"seed_bug", "seed_multi", "u_trap", "corridor"}))
+@pytest.mark.parametrize("scenario", sorted(set(sidestep.scenarios.builtin_names())
+                                            - {"mitjans_bug", "mitjans_multi", "u_trap", "corridor"}))
 @pytest.mark.parametrize("controller", BUGS)
 def test_no_bug_collides_on_the_built_in_scenarios(controller: str, scenario: str) -> None:
     eps, _ = run(scenario, controller)
@@ -90,14 +92,14 @@ def test_no_bug_collides_on_the_built_in_scenarios(controller: str, scenario: st
         assert ep.status != "error", ep.reason
 
 
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap", "corridor"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap", "corridor"])
 @pytest.mark.parametrize("controller", BUGS)
 def test_boundary_following_keeps_its_clearance(controller: str, scenario: str) -> None:
     (ep,), _ = run(scenario, controller)
     assert ep.metrics()["min_clearance"] > 0.1
 
 
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap"])
 def test_bug1_circumnavigation_is_progress_with_the_default_stuck_window(scenario: str) -> None:
     """Bug1 moves away from the goal for longer than the 10-15 s stuck window while it goes
     round; the arc it vouches for keeps the run alive, and it reaches."""
@@ -130,7 +132,7 @@ def test_a_repeated_loop_is_not_progress() -> None:
 
 # ---------------------------------------------------------------------------- defining properties
 @pytest.mark.parametrize("dynamics", ["single_integrator", "unicycle"])
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap", "forest"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap", "forest"])
 def test_bug2_leaves_only_on_the_m_line(scenario: str, dynamics: str) -> None:
     (ep,), _ = run(scenario, "bug2", dynamics)
     info = ep.info[-1]
@@ -144,7 +146,7 @@ def test_bug2_leaves_only_on_the_m_line(scenario: str, dynamics: str) -> None:
 
 
 @pytest.mark.parametrize("dynamics", ["single_integrator", "unicycle"])
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "u_trap", "pf_trap_wall"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap", "pf_trap_wall"])
 def test_bug1_path_is_at_least_one_perimeter_of_each_obstacle_it_meets(scenario: str, dynamics: str) -> None:
     (ep,), world = run(scenario, "bug1", dynamics)
     assert ep.reached
@@ -159,21 +161,21 @@ def test_bug1_path_is_at_least_one_perimeter_of_each_obstacle_it_meets(scenario:
         assert loop >= shapely.Polygon(o.shape.vertices).buffer(o.margin).length
 
 
-def test_tangent_bug_is_shorter_than_bug2_on_seed_multi() -> None:
-    (tb,), _ = run("seed_multi", "tangent_bug")
-    (b2,), _ = run("seed_multi", "bug2")
+def test_tangent_bug_is_shorter_than_bug2_on_mitjans_multi() -> None:
+    (tb,), _ = run("mitjans_multi", "tangent_bug")
+    (b2,), _ = run("mitjans_multi", "bug2")
     assert tb.reached and b2.reached
     assert tb.metrics()["path_length"] < b2.metrics()["path_length"]
 
 
-def test_the_seeds_literal_rule_loops_in_the_u_trap() -> None:
-    """Leaving at every passed edge (the seed's §2.1.2 rule) sends the robot back into the U."""
-    (ep,) = _scenario("u_trap").run("bug_seed", {"leave_closer": False}, sim={"record_scans": False})
+def test_the_literal_rule_of_mitjans_2014_loops_in_the_u_trap() -> None:
+    """Leaving at every passed edge (Mitjans 2014's §2.1.2 rule) sends the robot back into the U."""
+    (ep,) = _scenario("u_trap").run("bug_mitjans", {"leave_closer": False}, sim={"record_scans": False})
     assert ep.status == "stuck", ep.reason
 
 
-def test_the_seeds_bug_follows_the_side_with_fewer_obstructed_beams() -> None:
-    (ep,), _ = run("seed_bug", "bug_seed")
+def test_bug_mitjans_follows_the_side_with_fewer_obstructed_beams() -> None:
+    (ep,), _ = run("mitjans_bug", "bug_mitjans")
     first = next(i for i in ep.info if i.mode == "obstacle_following")
     # the rectangle is centred below the start-goal line: more of it on the right
     assert first.side == "right"
@@ -181,8 +183,8 @@ def test_the_seeds_bug_follows_the_side_with_fewer_obstructed_beams() -> None:
 
 # ---------------------------------------------------------------------------- sensing
 @pytest.mark.parametrize("controller", BUGS)
-def test_noise_and_dropouts_do_not_make_any_bug_collide_on_seed_bug(controller: str) -> None:
-    sc = _scenario("seed_bug", scan=RangeFinder(n_beams=72, max_range=1.5, noise_std=0.02, dropout=0.1))
+def test_noise_and_dropouts_do_not_make_any_bug_collide_on_mitjans_bug(controller: str) -> None:
+    sc = _scenario("mitjans_bug", scan=RangeFinder(n_beams=72, max_range=1.5, noise_std=0.02, dropout=0.1))
     for seed in range(20):
         (ep,) = sc.run(controller, seed=seed, sim={"record_scans": False, "t_max": 40.0, "stuck_window": 40.0})
         assert ep.status != "collided", f"seed {seed}: {ep.reason}"
@@ -192,7 +194,7 @@ def test_noise_and_dropouts_do_not_make_any_bug_collide_on_seed_bug(controller: 
 # ---------------------------------------------------------------------------- info, plots, metrics
 @pytest.mark.parametrize("controller", BUGS)
 def test_info_holds_mode_hit_and_leave_points(controller: str) -> None:
-    (ep,), _ = run("seed_bug", controller)
+    (ep,), _ = run("mitjans_bug", controller)
     modes = {i.mode for i in ep.info}
     assert len(modes) >= 2
     last = ep.info[-1]
@@ -217,7 +219,7 @@ def test_plot_colours_the_path_by_mode() -> None:
 
 
 def test_path_length_ratio_is_at_least_one_up_to_the_goal_tolerance() -> None:
-    for name in ("seed_bug", "u_trap"):
+    for name in ("mitjans_bug", "u_trap"):
         for c in BUGS:
             (ep,), world = run(name, c)
             best = shortest_path_length(world, ep.x[0, :2], ep.goal, ep.radius)
@@ -242,6 +244,6 @@ def test_example_runs_headless(tmp_path) -> None:
     mod = importlib.util.module_from_spec(spec)
     assert spec.loader is not None
     spec.loader.exec_module(mod)
-    rows = mod.main(tmp_path, ("seed_bug",))
+    rows = mod.main(tmp_path, ("mitjans_bug",))
     assert {r["status"] for r in rows} == {"reached"}
-    assert (tmp_path / "bug_family_seed_bug.png").is_file()
+    assert (tmp_path / "bug_family_mitjans_bug.png").is_file()

@@ -23,7 +23,7 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 def test_lists(capsys):
     assert main(["scenarios"]) == 0
     out = capsys.readouterr().out
-    assert "seed_bug" in out and "pf_trap_wall" in out
+    assert "mitjans_bug" in out and "pf_trap_wall" in out
     assert main(["controllers"]) == 0
     out = capsys.readouterr().out
     from sidestep.controllers import names
@@ -37,7 +37,7 @@ def test_lists(capsys):
 
 def test_run_prints_a_metrics_table_and_writes_a_plot(tmp_path, capsys):
     png = tmp_path / "run.png"
-    assert main(["run", "seed_bug", "--plot", str(png)]) == 0
+    assert main(["run", "mitjans_bug", "--plot", str(png)]) == 0
     out = capsys.readouterr().out
     assert "reached" in out and "path_length" in out and "min_clearance" in out
     assert png.is_file() and png.stat().st_size > 10_000
@@ -66,10 +66,10 @@ def test_run_overrides_grammar():
     "args, words",
     [
         (["run", "nowhere"], "no such scenario"),
-        (["run", "seed_bug", "--controller", "nope"], "unknown controller 'nope'"),
-        (["run", "seed_bug", "--set", "k_rp=1"], "k_rp"),
-        (["run", "seed_bug", "--set", "k_rep=abc"], "k_rep"),
-        (["run", "seed_bug", "--set", "sim.dt=-1"], "sim.dt"),
+        (["run", "mitjans_bug", "--controller", "nope"], "unknown controller 'nope'"),
+        (["run", "mitjans_bug", "--set", "k_rp=1"], "k_rp"),
+        (["run", "mitjans_bug", "--set", "k_rep=abc"], "k_rep"),
+        (["run", "mitjans_bug", "--set", "sim.dt=-1"], "sim.dt"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, words):
@@ -97,13 +97,13 @@ def test_animation(tmp_path):
 
 def test_prior_map_option(capsys):
     on_map = ["--controller", "bubble_band", "--set", "use_map=true", "--json"]
-    assert main(["run", "seed_multi", *on_map]) == 2
+    assert main(["run", "mitjans_multi", *on_map]) == 2
     assert "--map world" in capsys.readouterr().err
-    assert main(["run", "seed_multi", *on_map, "--map", "world"]) == 0
+    assert main(["run", "mitjans_multi", *on_map, "--map", "world"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "reached"
     # without use_map it plans on what its scan has sensed: no map needed
-    assert main(["run", "seed_multi", "--controller", "bubble_band", "--json"]) == 0
+    assert main(["run", "mitjans_multi", "--controller", "bubble_band", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["status"] == "reached"
 
 
@@ -118,7 +118,7 @@ def test_prior_map_option(capsys):
 )
 def test_a_bad_output_file_fails_before_the_run(tmp_path, capsys, option, name, words):
     path = tmp_path / name
-    assert main(["run", "seed_bug", option, str(path)]) == 2
+    assert main(["run", "mitjans_bug", option, str(path)]) == 2
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
     assert len(lines) == 1 and option in lines[0] and name in lines[0] and words in lines[0]
@@ -131,7 +131,7 @@ def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
 
     # the ffmpeg that matplotlib looks for is a program that does not exist
     monkeypatch.setitem(matplotlib.rcParams, "animation.ffmpeg_path", str(tmp_path / "no-ffmpeg"))
-    assert main(["run", "seed_bug", "--animate", str(tmp_path / "a.mp4")]) == 2
+    assert main(["run", "mitjans_bug", "--animate", str(tmp_path / "a.mp4")]) == 2
     out, err = capsys.readouterr()
     assert out == "" and len(err.strip().splitlines()) == 1
     assert "--animate" in err and "a.mp4" in err and "ffmpeg" in err
@@ -182,14 +182,14 @@ def test_an_unknown_key_of_a_params_file_names_the_file_the_key_and_the_known_ke
         tmp_path, text, item, key, known):
     f = tmp_path / "mine.yaml"
     f.write_text(text)
-    r = run_cli("run", "seed_bug", "-c", "potential_field", "--params", str(f))
+    r = run_cli("run", "mitjans_bug", "-c", "potential_field", "--params", str(f))
     assert r.returncode == 2 and "Traceback" not in r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1
     assert lines[0].startswith(f"sidestep: error: --params {f}: {key}: unknown key (known: ")
     assert known in lines[0].split("(known: ")[1]
     # the same key given with --set: the same line, naming --set instead of the file
-    s = run_cli("run", "seed_bug", "-c", "potential_field", "--set", item)
+    s = run_cli("run", "mitjans_bug", "-c", "potential_field", "--set", item)
     assert s.returncode == 2
     assert s.stderr.strip() == lines[0].replace(f"--params {f}", "--set")
 
@@ -197,6 +197,6 @@ def test_an_unknown_key_of_a_params_file_names_the_file_the_key_and_the_known_ke
 def test_a_bad_value_of_a_params_file_names_the_file(tmp_path):
     f = tmp_path / "mine.yaml"
     f.write_text("k_att: 1.0\nsim: {dt: -1}\n")
-    r = run_cli("run", "seed_bug", "-c", "potential_field", "--params", str(f), "--set", "k_rep=0.3")
+    r = run_cli("run", "mitjans_bug", "-c", "potential_field", "--params", str(f), "--set", "k_rep=0.3")
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().startswith(f"sidestep: error: --params {f}: sim.dt: ")

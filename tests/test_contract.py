@@ -187,13 +187,13 @@ def test_a_run_that_lacks_a_reading_is_refused_before_it_starts(capsys):
     from sidestep.sim.loop import Agent, Simulator
     from sidestep.world.obstacles import World
 
-    assert main(["run", "seed_bug", "-c", "bubble_band", "--set", "use_map=true"]) == 2
+    assert main(["run", "mitjans_bug", "-c", "bubble_band", "--set", "use_map=true"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "reads map" in err[0] and "--map world" in err[0]
     with pytest.raises(ParameterError, match="reads scan"):
         Simulator(World(()), [Agent(sidestep.make("vfh"), start=[0, 0, 0], goal=[1, 0])])
     # with the reading given, it runs
-    ep, = sidestep.load("seed_bug").run("bubble_band", {"use_map": True}, prior_map="world",
+    ep, = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world",
                                         sim={"t_max": 1.0})
     assert ep.status == "timeout"
 

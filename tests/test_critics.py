@@ -30,7 +30,7 @@ from sidestep.robot.dynamics import RobotModel
 #   ep, = sidestep.load(scenario).run(controller=c, seed=0, params=p, sim={"t_max": 2.0})
 #   ep.u[::5]
 BEFORE = {
-    ("dwa", "seed_bug"): [
+    ("dwa", "mitjans_bug"): [
         [0.1, 0.2], [0.6, 0.31794871794871804], [1.0, 0.3948717948717949],
         [1.0, 0.31794871794871826], [1.0, 0.25128205128205167], [1.0, 0.19487179487179523],
         [1.0, 0.1589743589743593], [0.9634349030470915, 0.5025641025641028]],
@@ -39,7 +39,7 @@ BEFORE = {
         [1.0, 0.005128205128204971], [1.0, -2.220446049250313e-16],
         [1.0, -0.005128205128205415], [1.0, -3.608224830031759e-16],
         [1.0, 0.005128205128204694], [1.0, -4.996003610813204e-16]],
-    ("cvm", "seed_bug"): [
+    ("cvm", "mitjans_bug"): [
         [0.1, 0.2], [0.6, 0.7589743589743589], [1.0, 0.4666666666666666],
         [1.0, 0.28717948717948716], [1.0, 0.1794871794871794], [1.0, 0.11282051282051273],
         [1.0, 0.3025641025641025], [1.0, 0.9743589743589742]],
@@ -193,7 +193,7 @@ def test_a_users_mppi_cost_is_weighed_from_weights(user_module):
 
 
 # ------------------------------------------------------------------------------ contracts
-def _window_context(controller="dwa", scenario="seed_bug"):
+def _window_context(controller="dwa", scenario="mitjans_bug"):
     sc = sidestep.load(scenario)
     a = sc.agents[0]
     obs = sidestep.Observation(t=0.0, pose=a.start.copy(), velocity=np.array([0.4, 0.1]),

@@ -135,7 +135,7 @@ def test_tangent_curvatures_bound_the_arcs_that_meet_a_circle():
 
 def test_scan_circles_cover_every_hit():
     scan = sidestep.RangeFinder(n_beams=72, max_range=3.0).measure(
-        sidestep.load("seed_bug").world(), np.array([-1.0, 0.0, 0.0]))
+        sidestep.load("mitjans_bug").world(), np.array([-1.0, 0.0, 0.0]))
     pts = scan.points()
     c, r = scan_circles(pts, np.flatnonzero(scan.hit), 0.25, 0.3)
     d = np.hypot(pts[:, None, 0] - c[None, :, 0], pts[:, None, 1] - c[None, :, 1]) - r[None]
@@ -143,7 +143,7 @@ def test_scan_circles_cover_every_hit():
 
 
 @pytest.mark.parametrize("name,scenario", [
-    (n, s) for n in ("dwa", "global_dwa", "cvm") for s in ("seed_bug", "crossing")
+    (n, s) for n in ("dwa", "global_dwa", "cvm") for s in ("mitjans_bug", "crossing")
 ])
 def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scenario):
     ep, = sidestep.load(scenario).run(controller=name, seed=0, sim={"record_info": True, "t_max": 6})
@@ -159,7 +159,7 @@ def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scen
 
 @pytest.mark.parametrize("name,scenario", [
     (n, s) for n in ("dwa", "global_dwa", "cvm")
-    for s in ("seed_bug", "seed_multi", "corridor", "crossing")
+    for s in ("mitjans_bug", "mitjans_multi", "corridor", "crossing")
 ] + [("global_dwa", "u_trap")])
 def test_reaches_the_goal_without_collision(name, scenario):
     ep, = sidestep.load(scenario).run(controller=name, seed=0)
@@ -175,7 +175,7 @@ def test_plain_window_is_stuck_in_the_u_trap():
 def test_the_tracker_sees_the_crossing_discs_move_and_the_static_world_stand_still():
     from sidestep.perception import ObstacleTracker
 
-    for scenario, expect in (("crossing", True), ("seed_bug", False), ("forest", False)):
+    for scenario, expect in (("crossing", True), ("mitjans_bug", False), ("forest", False)):
         sc = sidestep.load(scenario)
         sim = sc.simulator(controller="dwa", seed=0)
         a = sc.agents[0]
@@ -287,8 +287,8 @@ def test_global_window_reads_the_prior_map_only_with_use_map():
 def test_velocity_space_plots():
     from sidestep.plot import velocity_space
 
-    ep, = sidestep.load("seed_bug").run(controller="cvm", seed=0, sim={"record_info": True, "t_max": 3})
-    fig = velocity_space.figure(ep, 40, sidestep.load("seed_bug").world())
+    ep, = sidestep.load("mitjans_bug").run(controller="cvm", seed=0, sim={"record_info": True, "t_max": 3})
+    fig = velocity_space.figure(ep, 40, sidestep.load("mitjans_bug").world())
     ax = fig.axes[0]
     star = [ln for ln in ax.lines if ln.get_marker() == "*"]
     assert star and star[0].get_xdata()[0] == pytest.approx(ep.info[40].choice[1])

@@ -44,14 +44,14 @@ def roll(env, actions, seed):
 
 
 # ----------------------------------------------------------------------------- the API checks
-@pytest.mark.parametrize("options", [{"scenario": "seed_bug"}, {}, {"scenario": "crossing"}])
+@pytest.mark.parametrize("options", [{"scenario": "mitjans_bug"}, {}, {"scenario": "crossing"}])
 def test_navigate_passes_gymnasiums_env_checker(options):
     env = gymnasium.make("sidestep/Navigate-v0", **options, render_mode="rgb_array")
     check_env(env.unwrapped, skip_render_check=False)
 
 
 def test_registered_id_makes_the_environment():
-    env = gymnasium.make("sidestep/Navigate-v0", scenario="seed_bug")
+    env = gymnasium.make("sidestep/Navigate-v0", scenario="mitjans_bug")
     assert isinstance(env.unwrapped, NavigateEnv)
     code = ("import gymnasium; e = gymnasium.make('sidestep.envs:sidestep/Navigate-v0'); "
             "print(type(e.unwrapped).__name__)")
@@ -68,7 +68,7 @@ def test_core_import_does_not_import_gymnasium():
 
 
 def test_spaces_are_documented_boxes():
-    env = NavigateEnv(scenario="seed_bug")
+    env = NavigateEnv(scenario="mitjans_bug")
     assert env.observation_space.shape == (72 + 5,)
     assert env.action_space.shape == (2,) and (env.action_space.low == -1).all()
     obs, _ = env.reset(seed=0)
@@ -83,14 +83,14 @@ def test_spaces_are_documented_boxes():
 
 
 def test_actions_map_onto_the_robots_limits():
-    env = NavigateEnv(scenario="seed_bug", robot={"max_speed": 0.5, "max_omega": 1.0})
+    env = NavigateEnv(scenario="mitjans_bug", robot={"max_speed": 0.5, "max_omega": 1.0})
     u = env.robot.command(np.array([[1, 1], [-1, -1], [0, 0]]))
     assert u.tolist() == [[0.5, 1.0], [0.0, -1.0], [0.25, 0.0]]
     assert np.allclose(env.robot.action(u), [[1, 1], [-1, -1], [0, 0]])
     with pytest.raises(ParameterError, match="robot.max_speedd"):
-        NavigateEnv(scenario="seed_bug", robot={"max_speedd": 1})
+        NavigateEnv(scenario="mitjans_bug", robot={"max_speedd": 1})
     with pytest.raises(ParameterError, match="sensor.n_beams"):
-        NavigateEnv(scenario="seed_bug", sensor={"n_beams": 0})
+        NavigateEnv(scenario="mitjans_bug", sensor={"n_beams": 0})
 
 
 # ------------------------------------------------------------------------- seeds and worlds
@@ -106,7 +106,7 @@ def test_the_same_seed_gives_the_same_episode():
 
 
 def test_reset_options_switch_the_world():
-    env = NavigateEnv(scenario="seed_bug")
+    env = NavigateEnv(scenario="mitjans_bug")
     _, info = env.reset(seed=0, options={"scenario": "corridor"})
     assert info["scenario"] == "corridor"
     _, info = env.reset(seed=1)
@@ -114,7 +114,7 @@ def test_reset_options_switch_the_world():
     _, info = env.reset(seed=1, options={"forest": 0.2})
     assert info["scenario"] == "forest_d0.2"
     with pytest.raises(ParameterError, match="unknown key 'scenery'"):
-        env.reset(options={"scenery": "seed_bug"})
+        env.reset(options={"scenery": "mitjans_bug"})
     with pytest.raises(ParameterError, match="swap.*4 agents"):
         env.reset(options={"scenario": "swap"})
     assert env.reset(seed=2)[1]["scenario"] == "forest_d0.2"  # a refused switch changes nothing
@@ -151,7 +151,7 @@ def test_a_collision_terminates_and_reports_the_metrics():
 
 
 def test_standing_still_is_truncated_as_stuck():
-    env = NavigateEnv(scenario="seed_bug", sim={"stuck_window": 1.0})
+    env = NavigateEnv(scenario="mitjans_bug", sim={"stuck_window": 1.0})
     env.reset(seed=0)
     for k in range(1000):
         _, r, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
@@ -164,7 +164,7 @@ def test_standing_still_is_truncated_as_stuck():
 
 def test_the_progress_reward_sums_to_the_distance_gained():
     w = {"progress": 2.0, "time": 0.0, "collision": 0.0, "success": 0.0}
-    env = NavigateEnv(scenario="seed_bug", reward=w)
+    env = NavigateEnv(scenario="mitjans_bug", reward=w)
     env.reset(seed=0)
     lane = env.lane
     d0 = float(lane.goal_distance()[0])
@@ -176,7 +176,7 @@ def test_the_progress_reward_sums_to_the_distance_gained():
 
 
 def test_rgb_array_render_draws_the_world():
-    env = NavigateEnv(scenario="seed_bug", render_mode="rgb_array")
+    env = NavigateEnv(scenario="mitjans_bug", render_mode="rgb_array")
     env.reset(seed=0)
     env.step(env.action_space.sample())
     img = env.render()
@@ -185,11 +185,11 @@ def test_rgb_array_render_draws_the_world():
 
 
 # ------------------------------------------------------------------------- the vector env
-@pytest.mark.parametrize("options", [{"forest": 0.3}, {"scenario": "crossing"}, {"scenario": "seed_bug"}])
+@pytest.mark.parametrize("options", [{"forest": 0.3}, {"scenario": "crossing"}, {"scenario": "mitjans_bug"}])
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_steps_the_episodes_of_sync_vector_env(options, mode, monkeypatch):
     n, steps = 4, 120
-    if options.get("scenario") == "seed_bug":
+    if options.get("scenario") == "mitjans_bug":
         monkeypatch.setattr(sidestep.envs.vector, "SLACK", 0.0)  # robots leave their bands
     vec = NavigateVectorEnv(n, autoreset_mode=mode, sim={"stuck_window": 2.0}, **options)
     ref = SyncVectorEnv([lambda: NavigateEnv(sim={"stuck_window": 2.0}, **options) for _ in range(n)],
@@ -217,7 +217,7 @@ def test_vector_env_steps_the_episodes_of_sync_vector_env(options, mode, monkeyp
 
 def test_vector_env_is_made_from_its_id():
     env = gymnasium.make_vec("sidestep/Navigate-v0", num_envs=3, vectorization_mode="vector_entry_point",
-                             scenario="seed_bug")
+                             scenario="mitjans_bug")
     obs, _ = env.reset(seed=0)
     assert isinstance(env.unwrapped, NavigateVectorEnv) and obs.shape == (3, 77)
 
@@ -256,10 +256,10 @@ def _drive(env, policy, seed=0):
             return info
 
 
-def test_global_dwa_through_the_env_matches_sidestep_run_on_seed_bug(capsys):
-    assert main(["run", "seed_bug", "-c", "global_dwa", "--json"]) == 0
+def test_global_dwa_through_the_env_matches_sidestep_run_on_mitjans_bug(capsys):
+    assert main(["run", "mitjans_bug", "-c", "global_dwa", "--json"]) == 0
     ran = json.loads(capsys.readouterr().out)["episodes"][0]  # its metrics, flat
-    env = NavigateEnv(scenario="seed_bug")
+    env = NavigateEnv(scenario="mitjans_bug")
     info = _drive(env, ControllerPolicy(env, "global_dwa"))
     assert info["status"] == ran["status"] == "reached"
     assert info["metrics"]["duration"] == pytest.approx(ran["duration"], abs=0.051)
@@ -278,14 +278,14 @@ def test_vfh_through_the_env_matches_the_barn_run():
 
 
 def test_controller_policy_gives_the_true_observation_and_a_map_when_asked():
-    env = NavigateEnv(scenario="seed_bug")
+    env = NavigateEnv(scenario="mitjans_bug")
     env.reset(seed=0)
     o = env.observation(frozenset({"scan", "proximity"}))
     assert o.pose.tolist() == pytest.approx([-3.0, 0.0, np.radians(-20)])
     assert o.scan is not None and len(o.scan.ranges) == 72 and o.proximity is not None
     with pytest.raises(ParameterError, match="prior_map"):
         env.observation(frozenset({"map"}))
-    env = NavigateEnv(scenario="seed_bug", prior_map="world")
+    env = NavigateEnv(scenario="mitjans_bug", prior_map="world")
     env.reset(seed=0)
     assert env.observation(frozenset({"map"})).map is not None
 

@@ -29,8 +29,8 @@ from sidestep.sensors.range import RangeFinder
 
 
 def _run(controller: str, params: dict, laserscan: bool = True):
-    """seed_bug driven by ``controller``, its scans (with ``laserscan``) what a LaserScan holds."""
-    sim = sidestep.load("seed_bug").simulator(controller, params, 0,
+    """mitjans_bug driven by ``controller``, its scans (with ``laserscan``) what a LaserScan holds."""
+    sim = sidestep.load("mitjans_bug").simulator(controller, params, 0,
                                               {"record_scans": True, "record_info": True})
     if laserscan:
         agent = sim.agents[0]
@@ -248,22 +248,23 @@ def test_an_earlier_foxglove_recording_replays_with_a_note(dwa_run, dwa_mcap, tm
 
 def test_run_and_bench_record(tmp_path, capsys):
     mcap_path, bag = tmp_path / "r.mcap", tmp_path / "r_bag"
-    assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(mcap_path)]) == 0
-    assert main(["run", "seed_bug", "-c", "vfh_plus", "--record", str(bag), "--record-format", "ros2"]) == 0
+    assert main(["run", "mitjans_bug", "-c", "vfh_plus", "--record", str(mcap_path)]) == 0
+    assert main(["run", "mitjans_bug", "-c", "vfh_plus", "--record", str(bag),
+                 "--record-format", "ros2"]) == 0
     assert mcap_path.stat().st_size > 0 and (bag / "metadata.yaml").exists()
     assert len(replay(bag, "vfh_plus").t) > 10
     assert _figures(replay(mcap_path, "vfh_plus")) == _figures(replay(bag, "vfh_plus"))
-    scenario = Path(sidestep.__file__).parent / "scenarios" / "seed_bug.yaml"
+    scenario = Path(sidestep.__file__).parent / "scenarios" / "mitjans_bug.yaml"
     rec = tmp_path / "rec"
     assert main(["bench", str(scenario), "-c", "dwa,goal", "--seeds", "2", "--jobs", "1", "-q", "--no-plots",
                  "--out", str(tmp_path / "b"), "--record", str(rec)]) == 0
     names = sorted(p.name for p in rec.iterdir())
-    assert len(names) == 4 and all(n.startswith("seed_bug-") and n.endswith(".mcap") for n in names)
+    assert len(names) == 4 and all(n.startswith("mitjans_bug-") and n.endswith(".mcap") for n in names)
 
 
 def test_recording_options_are_checked_before_the_run(tmp_path, capsys):
-    assert main(["run", "seed_bug", "--record", str(tmp_path / "no" / "x.mcap")]) == 2
-    assert main(["run", "seed_bug", "--record", str(tmp_path / "x.txt")]) == 2
+    assert main(["run", "mitjans_bug", "--record", str(tmp_path / "no" / "x.mcap")]) == 2
+    assert main(["run", "mitjans_bug", "--record", str(tmp_path / "x.txt")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "does not exist" in err[0] and ".mcap" in err[1]
 
@@ -449,7 +450,8 @@ def test_the_readme_block_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)
-    assert (tmp_path / "seed_bug_dwa.mcap").is_file() and (tmp_path / "seed_bug_bag" / "metadata.yaml").is_file()
+    assert (tmp_path / "mitjans_bug_dwa.mcap").is_file()
+    assert (tmp_path / "mitjans_bug_bag" / "metadata.yaml").is_file()
     assert namespace["result"].summary()["omega_rms_diff"] < 1e-9
 
 

@@ -75,7 +75,7 @@ def test_a_plan_into_an_obstacle_within_the_braking_distance_brakes(backend: str
 
 @pytest.mark.parametrize("horizon", [6])
 def test_the_paper_table_still_holds(horizon: int) -> None:
-    """The seed's result with the new obstacle memory and brake: N = 6 escapes both traps."""
+    """Mitjans 2014's result with the new obstacle memory and brake: N = 6 escapes both traps."""
     pytest.importorskip("casadi")
     for scenario in ("pf_trap_wall", "pf_trap_symmetric"):
         ep = sidestep.load(scenario).run(controller="mpc", params={"horizon": horizon})[0]

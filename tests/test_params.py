@@ -127,7 +127,7 @@ def test_params_file_beside_set(tmp_path, capsys):
     assert main(["run", "pf_trap_wall", "--params", str(tmp_path / "bad.yaml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "k_rep" in err[0]
-    assert main(["run", "seed_bug", "--params", str(tmp_path / "none.yaml")]) == 2
+    assert main(["run", "mitjans_bug", "--params", str(tmp_path / "none.yaml")]) == 2
     assert "none.yaml" in capsys.readouterr().err
 
 

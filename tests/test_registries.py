@@ -333,7 +333,7 @@ SUITE = """
         default_seeds = 2
 
         def plan(self, planner, suite):
-            for name in ("seed_bug", "corridor"):
+            for name in ("mitjans_bug", "corridor"):
                 planner.add(suite, name, name, digest(load(name).source),
                             planner.seeds or self.default_seeds)
 """
@@ -414,11 +414,11 @@ def test_a_users_suite_and_controller_run_from_the_command_line(tmp_path, user_p
     assert len(records) == 2 * 2 * 2
     assert {r["suite"] for r in records} == {"mypkg.suites:Pair"}
     assert {r["controller"] for r in records} == {"goal", "mypkg.ctl:Straight"}
-    assert {r["scenario"] for r in records} == {"seed_bug", "corridor"}
+    assert {r["scenario"] for r in records} == {"mitjans_bug", "corridor"}
     assert all(r["status"] in STATUSES for r in records)
     capsys.readouterr()
-    assert main(["run", "seed_bug", "--controller", "mypkg.ctl:Straight"]) == 0
-    assert "seed_bug" in capsys.readouterr().out
+    assert main(["run", "mitjans_bug", "--controller", "mypkg.ctl:Straight"]) == 0
+    assert "mitjans_bug" in capsys.readouterr().out
 
 
 # ---------------------------------------------------------------------------------- errors
@@ -470,7 +470,7 @@ def test_a_bad_suite_or_controller_path_is_one_line(tmp_path, capsys):
     assert "suite 'nopkg.suites:Pair': cannot import 'nopkg.suites'" in line, line
     line = _refusal(capsys, "bench", "builtin", "-c", "sidestep.sensors:RangeFinder", "--out", out)
     assert "not a Controller class" in line, line
-    line = _refusal(capsys, "run", "seed_bug", "--controller", "nopkg:X")
+    line = _refusal(capsys, "run", "mitjans_bug", "--controller", "nopkg:X")
     assert "controller 'nopkg:X': cannot import" in line, line
 
 

@@ -221,11 +221,11 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
 
 
 @needs_ros
-def test_closed_loop_seed_bug_with_dwa_matches_the_in_process_run(ros):
+def test_closed_loop_mitjans_bug_with_dwa_matches_the_in_process_run(ros):
     import sidestep
 
-    ep, = sidestep.load("seed_bug").run("dwa")
-    out, status = _closed_loop(ros, "seed_bug", ["--controller", "dwa"],
+    ep, = sidestep.load("mitjans_bug").run("dwa")
+    out, status = _closed_loop(ros, "mitjans_bug", ["--controller", "dwa"],
                                ["node.radius=0.15", "node.goal_tolerance=0.1"])
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     # the controller's first tick is one period after the clock starts: a step later at most
@@ -239,8 +239,8 @@ def test_closed_loop_bubble_band_reads_the_map_topic(ros):
     """bubble_band plans on the sim's OccupancyGrid (in process it reads the World itself)."""
     import sidestep
 
-    ep, = sidestep.load("seed_bug").run("bubble_band", {"use_map": True}, prior_map="world")
-    out, status = _closed_loop(ros, "seed_bug", ["--controller", "bubble_band"],
+    ep, = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world")
+    out, status = _closed_loop(ros, "mitjans_bug", ["--controller", "bubble_band"],
                                ["node.radius=0.15", "use_map=true"])
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.5
@@ -296,7 +296,7 @@ def test_watchdog_stops_the_robot_when_the_simulator_stops(ros):
     procs, probe, ns = ros
     cmds = probe.listen(Twist, "cmd_vel")
     common = ["--ros-args", "-r", f"__ns:={ns}"]
-    sim = procs.start("sim", "sim", "seed_bug", "--speed", "1", *common)
+    sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "1", *common)
     procs.start("ctl", "controller", "--controller", "dwa", "--set=node.timeout=0.5", *common,
                 "-p", "use_sim_time:=true")
     assert probe.spin(40, until=lambda: any(c.linear.x > 0.2 for c in cmds)), "the robot never moved"
@@ -534,7 +534,7 @@ def test_sim_says_whom_it_waits_for_and_that_no_command_ever_arrived(ros):
     from geometry_msgs.msg import Twist
 
     procs, probe, ns = ros
-    sim = procs.start("sim", "sim", "seed_bug", "--speed", "1", "--json", "--set", "sim.t_max=2.5",
+    sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "1", "--json", "--set", "sim.t_max=2.5",
                       "--ros-args", "-r", f"__ns:={ns}")
     # no publisher: the run waits for one, and says on which topic
     assert _said(procs, probe, "sim", f"waiting for a publisher on {ns}/cmd_vel", 30), \
@@ -563,7 +563,7 @@ def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
     procs.start("ctl", "controller", "--controller", "dwa", *common)
     assert probe.spin(30, until=lambda: probe.node.count_publishers(f"{ns}/cmd_vel") > 0)
     started = time.monotonic()
-    sim = procs.start("sim", "sim", "seed_bug", "--speed", "4", "--lockstep", "--stamped", "--json",
+    sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "4", "--lockstep", "--stamped", "--json",
                       *common)
     fix = "start the controller with --set node.stamped=true, or run the simulator without --stamped"
     ctl_said = f"{ns}/sidestep_sim (geometry_msgs/msg/TwistStamped) subscribes it"
@@ -591,8 +591,8 @@ def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
 @needs_ros
 def test_speed_above_real_time_without_lockstep_warns_at_the_start(ros):
     procs, probe, ns = ros
-    procs.start("fast", "sim", "seed_bug", "--speed", "4", "--ros-args", "-r", f"__ns:={ns}/fast")
-    procs.start("real", "sim", "seed_bug", "--speed", "1", "--ros-args", "-r", f"__ns:={ns}/real")
+    procs.start("fast", "sim", "mitjans_bug", "--speed", "4", "--ros-args", "-r", f"__ns:={ns}/fast")
+    procs.start("real", "sim", "mitjans_bug", "--speed", "1", "--ros-args", "-r", f"__ns:={ns}/real")
     said = ("--speed 4 without --lockstep: the simulation runs at 4x real time and does not wait "
             "for commands, so a controller that runs in real time sees fewer of its steps")
     assert _said(procs, probe, "fast", said, 30), procs.text("fast", "err")[-2000:]

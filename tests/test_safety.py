@@ -75,7 +75,7 @@ def test_scan_outline_joins_returns_closer_than_the_gap() -> None:
 # ------------------------------------------------------------------------------ the wrapper
 def test_off_by_default_and_the_scan_declared() -> None:
     assert not isinstance(sidestep.make("vfh"), CollisionMonitor)
-    ep = sidestep.load("seed_bug").run(controller="potential_field")[0]
+    ep = sidestep.load("mitjans_bug").run(controller="potential_field")[0]
     assert ep.interventions is None and not any(k.startswith("safety") for k in ep.metrics())
     m = sidestep.make("goal", monitor=True)
     assert isinstance(m, CollisionMonitor) and m.needs == {"scan"} and m.inner.needs == set()
@@ -126,7 +126,7 @@ def test_blind_robot_stops_short_of_a_wall() -> None:
     assert set(on.interventions) <= {"none", "approach", "slow", "stop", "evade"}
 
 
-QUICK = ["goal", "vfh", "vfh_seed", "potential_field", "bug1", "bubble_band", "tangent_bug"]
+QUICK = ["goal", "vfh", "vfh_mitjans", "potential_field", "bug1", "bubble_band", "tangent_bug"]
 SLOW = ["mppi", "mpc", "mpc_constrained", "dwa", "cvm"]
 
 

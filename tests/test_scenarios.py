@@ -12,15 +12,15 @@ from sidestep.scenarios import builtin, load, parse
 
 def test_builtin_scenarios_load_and_describe_themselves():
     items = builtin()
-    for name in ["seed_bug", "seed_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap",
+    for name in ["mitjans_bug", "mitjans_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap",
                  "corridor", "forest", "crossing", "swap"]:
         assert name in items and items[name]
         sc = load(name)
         assert sc.agents and sc.name == name
 
 
-def test_seed_bug_is_the_seed_configuration():
-    sc = load("seed_bug")
+def test_mitjans_bug_is_the_configuration_of_mitjans_2014():
+    sc = load("mitjans_bug")
     a = sc.agents[0]
     assert a.start == pytest.approx([-3.0, 0.0, math.radians(-20)])
     assert a.goal == pytest.approx([3.0, 1.0])
@@ -32,7 +32,7 @@ def test_seed_bug_is_the_seed_configuration():
     assert segment_clearance(a.start[:2], a.goal, geom)[0] == 0.0
 
 
-@pytest.mark.parametrize("name", ["seed_bug", "corridor"])
+@pytest.mark.parametrize("name", ["mitjans_bug", "corridor"])
 def test_potential_field_reaches_the_goal(name):
     ep, = load(name).run("potential_field")
     assert ep.status == "reached", ep.reason
@@ -45,7 +45,7 @@ def test_potential_field_is_stuck_in_the_papers_traps(name):
     ep, = sim.run()
     assert ep.status == "stuck", ep.reason
     assert "local minimum" in ep.reason
-    # the seed's mechanism: the resultant force vanishes (eqs. 6, 7), with the attraction and
+    # Mitjans 2014's mechanism: the resultant force vanishes (eqs. 6, 7), with the attraction and
     # the repulsion parallel and opposite
     last = ep.info[-1]
     f_att, f_rep = last.f_att, last.f_rep

@@ -26,7 +26,7 @@ def test_ranges_in_a_square_room_match_geometry():
     expected = 2.0 / np.maximum(np.abs(np.cos(a)), np.abs(np.sin(a)))
     assert scan.ranges == pytest.approx(expected, abs=1e-9)
     assert scan.hit.all()
-    # seed sonar: 72 beams, every 5 degrees
+    # the sonar of Mitjans 2014: 72 beams, every 5 degrees
     assert np.diff(a) == pytest.approx(np.full(71, np.deg2rad(5)))
 
 

@@ -110,7 +110,7 @@ def test_single_integrator_goal_seeking():
 
 
 def test_episode_serialisation():
-    ep, = sidestep.load("seed_bug").run()
+    ep, = sidestep.load("mitjans_bug").run()
     d = ep.to_dict()
     assert d["status"] == ep.status and len(d["x"]) == len(ep.x)
     rows = ep.rows()

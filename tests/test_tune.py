@@ -152,7 +152,7 @@ def test_best_yaml_is_a_params_file_for_run_and_bench(tuned: Path, tmp_path: Pat
     from sidestep.tune.study import best_trial
 
     assert best.get("potential_field") == {"k_att": 0.1, "k_v": 0.2, **best_trial(study).params}
-    assert main(["run", "seed_bug", "-c", "potential_field", "--params",
+    assert main(["run", "mitjans_bug", "-c", "potential_field", "--params",
                  str(tuned / "best.yaml"), "--json"]) == 0
     capsys.readouterr()
     out = tmp_path / "bench"

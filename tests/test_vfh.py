@@ -1,4 +1,4 @@
-"""The VFH family: VFH, VFH+, VFH* and the seed's VFH."""
+"""The VFH family: VFH, VFH+, VFH* and Mitjans 2014's VFH."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from sidestep.controllers.vfh.histogram import (
     vfh_plus_candidates,
     vfh_steering,
 )
-from sidestep.controllers.vfh.vfh_seed import free_distance
+from sidestep.controllers.vfh.vfh_mitjans import free_distance
 from sidestep.core.errors import ParameterError
 from sidestep.robot.dynamics import Bicycle, RobotModel, Unicycle
 from sidestep.sensors.range import RangeFinder
@@ -26,7 +26,7 @@ from sidestep.sim.loop import Agent, SimConfig, Simulator
 from sidestep.world.geometry import rectangle, wrap_angle
 from sidestep.world.obstacles import Obstacle, World
 
-FAMILY = ["vfh", "vfh_plus", "vfh_star", "vfh_seed"]
+FAMILY = ["vfh", "vfh_plus", "vfh_star", "vfh_mitjans"]
 
 
 def observe(world: World, pose: np.ndarray, goal: np.ndarray, v: float = 0.5,
@@ -112,14 +112,14 @@ def test_chosen_direction_lies_in_a_free_sector(boxes: list, theta: float, goal_
             k = info.chosen_sector
             if k is None:
                 assert len(info.candidates) == 0
-                assert name == "vfh_seed" or info.blocked.all()
+                assert name == "vfh_mitjans" or info.blocked.all()
             else:
                 assert not info.blocked[k], name
                 assert info.chosen == pytest.approx(float(info.sector_angles[k]))
 
 
 # ------------------------------------------------------------------------------ closed loop
-@pytest.mark.parametrize("scenario", ["seed_bug", "seed_multi", "corridor"])
+@pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "corridor"])
 @pytest.mark.parametrize("name", FAMILY)
 def test_reaches_the_goal_without_collision(name: str, scenario: str) -> None:
     ep = sidestep.load(scenario).run(controller=name, seed=0)[0]
@@ -128,7 +128,7 @@ def test_reaches_the_goal_without_collision(name: str, scenario: str) -> None:
 
 
 def test_vfh_plus_never_steers_into_a_masked_sector() -> None:
-    sim = sidestep.load("seed_multi").simulator(controller="vfh_plus", sim={"record_info": True})
+    sim = sidestep.load("mitjans_multi").simulator(controller="vfh_plus", sim={"record_info": True})
     ep = sim.run()[0]
     assert ep.reached
     for x, info in zip(ep.x, ep.info):
@@ -268,7 +268,7 @@ def test_figures_draw_histogram_and_rotational_command(tmp_path) -> None:
     from sidestep.plot.vfh import figure_histogram, plot_omega, plot_polar_histogram
 
     for name in FAMILY:
-        sim = sidestep.load("seed_bug").simulator(controller=name, sim={"record_info": True, "t_max": 3.0})
+        sim = sidestep.load("mitjans_bug").simulator(controller=name, sim={"record_info": True, "t_max": 3.0})
         ep = sim.run()[0]
         fig = figure_histogram(ep, sim.world, at=2.0)
         polar = fig.axes[1]

@@ -1,4 +1,4 @@
-"""The seed VFH's free distance over the (direction, return) pairs that can touch equals the
+"""The VFH of Mitjans 2014: free distance over the (direction, return) pairs that can touch equals the
 dense computation over every pair."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sidestep.controllers.vfh.vfh_seed import free_distance, free_distance_dense
+from sidestep.controllers.vfh.vfh_mitjans import free_distance, free_distance_dense
 
 
 @settings(max_examples=200, deadline=None)
