@@ -11,7 +11,7 @@ import pytest
 from sidestep.cli.app import main, run_overrides
 from sidestep.core.errors import ParameterError
 
-SRC = str(Path(__file__).resolve().parents[1] / "src")
+SRC = str(Path(__file__).resolve().parents[2] / "src")
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

@@ -144,7 +144,7 @@ def test_unknown_backend_is_an_error_naming_it():
 
 
 def _python(code: str, **env: str) -> str:
-    src = os.path.join(os.path.dirname(__file__), "..", "src")
+    src = os.path.join(os.path.dirname(__file__), "..", "..", "src")
     e = {k: v for k, v in os.environ.items() if k != "SIDESTEP_KERNELS"}
     e.update(PYTHONPATH=os.path.abspath(src), **env)
     return subprocess.run([sys.executable, "-c", code], env=e, capture_output=True, text=True,

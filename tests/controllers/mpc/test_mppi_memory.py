@@ -83,7 +83,7 @@ def test_a_wall_that_is_gone_is_cleared_and_a_present_one_kept() -> None:
     assert not cleared & set(map(tuple, wall_now.tolist()))
 
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 BARN = barn_train()
 
 

@@ -26,7 +26,7 @@ from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.scenarios import builtin_names, parse
 from sidestep.sensors.range import RangeFinder, Scan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 BARN = barn_train()
 WALL = """
 name: wall_ahead

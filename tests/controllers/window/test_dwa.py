@@ -299,7 +299,7 @@ def test_example_runs(tmp_path):
     import runpy
     from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "examples" / "05_dynamic_window.py"
+    script = Path(__file__).resolve().parents[3] / "examples" / "05_dynamic_window.py"
     runpy.run_path(str(script), run_name="not_main")["main"](tmp_path)
     assert (tmp_path / "global_dwa_velocity_space.png").is_file()
 

@@ -25,7 +25,7 @@ from sidestep.tune import default_space, split, world_key
 from sidestep.tune.space import _check_value
 from sidestep.tune.study import JOURNAL, with_params
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BARN = barn_train()
 
 # a cheap tune: the potential field on six easy BARN worlds, a 90-beam lidar, 20 s per run

@@ -23,7 +23,7 @@ from sidestep.controllers.base import REGISTRY, Controller, register
 from sidestep.data import barn_train  # noqa: E402
 from sidestep.world.barn import score
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src"
 REAL_BARN = barn_train()
 CONTROLLERS = ["goal", "potential_field"]

@@ -28,7 +28,7 @@ from sidestep.envs import (  # noqa: E402
     RewardWeights,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BARN = barn_train()
 
 

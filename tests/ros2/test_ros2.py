@@ -26,7 +26,7 @@ from sidestep.planning import OccupancyGrid
 from sidestep.ros2 import messages as m
 from sidestep.ros2.env import rclpy_location
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BARN = barn_train()
 needs_ros = pytest.mark.skipif(rclpy_location() is None, reason='rclpy absent: pip install "sidestep[ros]"')
 

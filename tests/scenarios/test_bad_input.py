@@ -31,7 +31,7 @@ from sidestep.cli.app import MAX_MESSAGE, main
 from sidestep.planning import shortest_path
 from sidestep.scenarios import MAX_DISCS, RandomDiscsSpec, _random_discs, load
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(__file__).resolve().parents[2] / "src"
 FILES = sorted((SRC / "sidestep" / "scenarios").glob("*.yaml"))
 SCENARIOS = {p.stem: yaml.safe_load(p.read_text(encoding="utf-8")) for p in FILES}
 SHORT = ["--set", "sim.t_max=1"]

@@ -237,7 +237,7 @@ def test_example_runs_headless(tmp_path) -> None:
     import importlib.util
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "examples" / "07_bug_family.py"
+    path = Path(__file__).resolve().parents[3] / "examples" / "07_bug_family.py"
     spec = importlib.util.spec_from_file_location("bug_family_example", path)
     mod = importlib.util.module_from_spec(spec)
     assert spec.loader is not None

@@ -443,7 +443,7 @@ def test_importing_sidestep_imports_no_log_library():
 def test_the_readme_block_runs(tmp_path, monkeypatch, capsys):
     import re
 
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     start = text.index("\n## Logs: replay")
     code = re.compile(r"^```python\n(.*?)^```", re.M | re.S).search(text, start).group(1)
     monkeypatch.chdir(tmp_path)

@@ -17,7 +17,7 @@ from sidestep.data import barn_train  # noqa: E402
 from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.sensors.range import RangeFinder
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 DEEP = ROOT / "tests" / "data" / "u_trap_deep.yaml"
 BARN = barn_train()
 

@@ -21,7 +21,7 @@ from sidestep.robot.dynamics import RobotModel, SingleIntegrator, Unicycle  # no
 from sidestep.sensors.range import Proximity, ProximitySensor  # noqa: E402
 from sidestep.world.geometry import clearance  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def _obs(world, pose, goal, velocity=(0.0, 0.0)) -> Observation:
