@@ -12,5 +12,5 @@ matplotlib.use("Agg")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 # the MPC's ddp compiles each new problem shape (10-30 s) by default; tests run it interpreted
-# unless they ask for the compiler (tests/test_mpc_jit.py)
+# unless they ask for the compiler (tests/controllers/mpc/test_mpc_jit.py)
 os.environ.setdefault("SIDESTEP_JIT", "0")

@@ -13,7 +13,7 @@ with what costs most batched over the lanes:
 The lanes' true worlds are laid side by side along x as their sensed worlds are for the one
 ray cast (:mod:`sidestep.envs.vector`): a robot's nearest obstacle is then one of its own
 world's, so the batched clearance is the lane's own. A lane whose robot left its band is
-checked alone. ``tests/test_envs.py`` pins this step to :meth:`Simulator.step` (the same
+checked alone. ``tests/envs/test_envs.py`` pins this step to :meth:`Simulator.step` (the same
 observations, rewards and ends for the same actions).
 """
 

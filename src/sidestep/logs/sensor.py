@@ -4,7 +4,7 @@ A real robot's controller reads the driver's ``sensor_msgs/msg/LaserScan``: floa
 float32 ``angle_min`` / ``angle_increment``. :class:`LaserScanRangeFinder` casts its beams as
 :class:`~sidestep.sensors.range.RangeFinder` does and hands the controller the scan that message
 holds (:func:`sidestep.ros2.messages.scan_as_sent`), so a run recorded as a bag and replayed gives
-the controller the very same numbers (the round trip of ``tests/test_logs.py``).
+the controller the very same numbers (the round trip of ``tests/logs/test_logs.py``).
 """
 
 from __future__ import annotations
