@@ -1,7 +1,9 @@
-"""What the robot moves among: shapes and their signed distances (:mod:`.geometry`), exact
-analytic ray casting (:mod:`.raycast`, with its compiled twin), obstacles and their motions
-(:mod:`.obstacles`: the :data:`~.obstacles.MOTIONS` registry over the
-:class:`~.obstacles.MotionModel` protocol), and the BARN worlds as obstacles (:mod:`.barn`).
+"""What the robot moves among: shapes (:mod:`.shapes`), flattened into arrays of primitives
+(:mod:`.primitives`), their signed distances and clearances (:mod:`.clearance`; the three
+gathered, with angle wrapping, in :mod:`.geometry`), exact analytic ray casting
+(:mod:`.raycast`, with its compiled twin), obstacles and their motions (:mod:`.obstacles`: the
+:data:`~.obstacles.MOTIONS` registry over the :class:`~.obstacles.MotionModel` protocol), and
+the BARN worlds as obstacles (:mod:`.barn`).
 
 May import: :mod:`sidestep.core`. Layers above it: robot, sensors, planning, … .
 """

@@ -1,4 +1,4 @@
-"""The compiled form of :func:`sidestep.world.geometry.clearance` (numba, the ``fast`` extra): the
+"""The compiled form of :func:`sidestep.world.clearance.clearance` (numba, the ``fast`` extra): the
 signed distance from each point to the nearest obstacle, by the same formulas in the same
 order as the numpy path, looped in machine code (the simulator asks it for every agent at
 every step, a few points against a few primitives, where numpy's per-call overhead is most
