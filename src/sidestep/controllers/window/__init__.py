@@ -1,7 +1,8 @@
 """The velocity-space (window) family: the dynamic window (:mod:`.dwa`), the global dynamic
-window (:mod:`.global_dwa`) and the curvature-velocity method (:mod:`.cvm`), on the velocity
-window (:mod:`.velocity_window`), the arc geometry (:mod:`.arcs`), the critics
-(:mod:`.critics`) and the moving-obstacle check (:mod:`.moving`)."""
+window (:mod:`.global_dwa`) and the curvature-velocity method (:mod:`.cvm`), on their shared
+parameters and info (:mod:`.params`), the velocity window (:mod:`.velocity_window`), the arc
+geometry (:mod:`.arcs`), the critics (:mod:`.critics`) and the moving-obstacle check
+(:mod:`.moving`)."""
 
 from __future__ import annotations
 

@@ -18,11 +18,11 @@ each term normalised to [0, 1] over the admissible window and σ a Gaussian smoo
 sampled window. heading = π − |∠(θ_end, goal − p_end)| at the pose p_end reached after the
 horizon T on the arc (or where the arc meets an obstacle), velocity = v.
 
-The pieces: the window V_s ∩ V_d (:mod:`.velocity_window`), the exact distance along the arcs
-(:mod:`.arcs`), the sum as a list of small weighted critics (:mod:`.critics`), and the check
-against moving obstacles tracked in the scans (:mod:`.moving`). The global dynamic window
-(:mod:`.global_dwa`) and the curvature-velocity method (:mod:`.cvm`) are this controller with
-other critics and obstacles.
+The pieces: the parameters and ``info`` (:mod:`.params`), the window V_s ∩ V_d
+(:mod:`.velocity_window`), the exact distance along the arcs (:mod:`.arcs`), the sum as a list
+of small weighted critics (:mod:`.critics`), and the check against moving obstacles tracked in
+the scans (:mod:`.moving`). The global dynamic window (:mod:`.global_dwa`) and the
+curvature-velocity method (:mod:`.cvm`) are this controller with other critics and obstacles.
 
 A choice beyond the paper (measured on the 20 ``forest`` scenarios, whose gaps leave the robot
 a few centimetres): dist is capped at ``dist_cap`` = 1 m (Fox's "large constant" for a free
@@ -32,116 +32,19 @@ arc, Simmons' L), so a long free arc does not outweigh the goal.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
-import pydantic
 
 from ...core.errors import ParameterError
-from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles, ObstacleTracker
 from ...planning import NavigationFunction
 from ..base import Controller, Observation, override_params, register
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
-from .critics import (
-    WINDOW_CRITICS,
-    Critic,
-    Weights,
-    WindowContext,
-    check_weights,
-    critic_names,
-    normalised,
-    smooth,
-)
+from .critics import WINDOW_CRITICS, Critic, WindowContext, normalised, smooth
 from .moving import moving_obstacle_check
+from .params import CriticNames, DynamicWindowParams, WindowInfo, WindowParams  # noqa: F401
 from .velocity_window import Window, dynamic_window, limits_of
-
-# --------------------------------------------------------------------------- the params
-CriticNames = critic_names(WINDOW_CRITICS)
-
-
-@params_model
-class WindowParams(Spec):
-    """The sampled velocity space and the admissibility test, shared by the window methods."""
-
-    n_v: int = param(20, "samples of v across the window", gt=0)
-    n_omega: int = param(40, "samples of ω across the window", gt=0)
-    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0,
-                           tune=(0.5, 4.0))
-    sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)",
-                         ge=0)
-    headway: float = param(0.5, "time (s) of travel kept free beyond the braking distance",
-                           ge=0, tune=(0.0, 1.5))
-    safety_margin: float = param(0.02, "added to the robot's radius for collision (m); the "
-                                 "scan already sees obstacles grown by the world's margin",
-                                 ge=0, tune=(0.0, 0.15))
-    dist_cap: float | None = param(
-        1.0, "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
-        "it must exceed the stopping distance at v_max); none: the scan's max range",
-        gt=0, tune=(0.5, 4.0),
-    )
-    track_moving: bool = param(True, "track moving obstacles in the scans and check arcs "
-                               "against their predicted positions (Seder & Petrović 2007)")
-    moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted",
-                                  gt=0)
-    moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
-    moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving",
-                                gt=0)
-    critics: CriticNames = param(
-        ("heading", "dist", "velocity"), "the terms of the objective G, by name (" +
-        ", ".join(WINDOW_CRITICS.names()) + ") or as package.module:Class; a list or "
-        "'a,b,c'")
-    weights: Weights = param({}, "weights of the critics that have no weight parameter of "
-                             "their own (a user's critic), by name: {name: w}; default: the "
-                             "critic's own weight, else 1")
-
-    # critic name -> the parameter that holds its weight (the method's own α, β, γ, …)
-    weight_params: ClassVar[dict[str, str]] = {}
-
-    @pydantic.model_validator(mode="after")
-    def _weights_in_one_place(self) -> WindowParams:
-        check_weights(self.weights, type(self).weight_params)
-        return self
-
-
-@params_model
-class DynamicWindowParams(WindowParams):
-    weight_params: ClassVar[dict[str, str]] = {"heading": "alpha", "nf1": "alpha", "dist": "beta",
-                                               "velocity": "gamma"}
-
-    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0,
-                         tune=(0.05, 5.0), log=True)
-    beta: float = param(1.0, "weight β of the dist term", ge=0, tune=(0.05, 5.0), log=True)
-    gamma: float = param(0.5, "weight γ of the velocity term", ge=0, tune=(0.05, 5.0),
-                         log=True)
-
-
-@dataclass(frozen=True, eq=False, kw_only=True)
-class WindowInfo:
-    """``controller.info`` of a window method at one step: the sampled velocity space, each
-    grid (n_v, n_ω) over its pairs (v, ω) in m/s and rad/s, and the pair chosen.
-    :class:`~.global_dwa.GlobalWindowInfo` and :class:`~.cvm.CurvatureVelocityInfo` add theirs."""
-
-    window: tuple[float, float, float, float]  # the sampled window (v_lo, v_hi, ω_lo, ω_hi)
-    dynamic_window: tuple[float, float, float, float]  # V_d, reachable within one period
-    limits: tuple[float, float, float, float]  # V_s, the robot's limits
-    v: np.ndarray  # (n_v, n_ω) speeds (m/s)
-    w: np.ndarray  # (n_v, n_ω) turn rates (rad/s)
-    dist: np.ndarray  # (n_v, n_ω) dist(v, ω): arc length (m) to the first obstacle, capped
-    admissible: np.ndarray  # (n_v, n_ω) bool: V_a, the robot can stop in time
-    scores: dict[str, np.ndarray]  # each critic's normalised score over the grid
-    weights: dict[str, float]  # each critic's weight
-    objective: np.ndarray  # (n_v, n_ω) G, the smoothed weighted sum
-    choice: tuple[float, float]  # the chosen (v, ω)
-    choice_index: tuple[int, int]  # its index in the grids
-    admissible_found: bool  # some pair was admissible (else: the hardest braking)
-    pose: np.ndarray  # (3,) the pose the arcs start from
-    horizon: float  # T (s)
-    arc_end: np.ndarray  # (n_v, n_ω, 3) poses reached after T or at the obstacle
-    arc: np.ndarray  # (M, 3) poses along the chosen arc
-    points: np.ndarray  # (N, 2) obstacle points (robot frame, m) of the dist test
-    moving: MovingObstacles | None  # the moving obstacles tracked (None when tracking is off)
 
 
 @register
