@@ -6,6 +6,7 @@ counts as much as one that always runs."""
 from __future__ import annotations
 
 import ast
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -109,3 +110,19 @@ def test_no_modules_import_each_other_in_a_circle() -> None:
 def test_each_layer_says_what_it_holds_and_what_it_may_import(layer: str) -> None:
     doc = ast.get_docstring(ast.parse((SRC / "sidestep" / layer / "__init__.py").read_text()))
     assert doc and ("May import" in doc or "may import" in doc), layer
+
+
+def test_the_architecture_page_draws_the_arrows_of_the_code() -> None:
+    """docs/architecture.md's diagram: the layer-to-layer imports, less those that others imply."""
+    edges = {(_layer(a), _layer(b)) for a, targets in _imports().items() for b in targets}
+    edges = {(a, b) for a, b in edges if a != b and a in LAYERS}
+    below: dict[str, set[str]] = {}
+    for layer in LAYERS:  # bottom first, so every layer's are known before those above it
+        below[layer] = set().union(*({b} | below[b] for a, b in edges if a == layer))
+    drawn = {(a, b) for a, b in edges
+             if not any(b in below[c] for x, c in edges if x == a and c != b)}
+    page = (SRC.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+    diagram = page[page.index("```mermaid"):]
+    diagram = diagram[: diagram.index("\n```\n")]
+    arrows = set(re.findall(r"^\s*(\w+) --> (\w+)$", diagram, re.M))
+    assert arrows == drawn, (sorted(drawn - arrows), sorted(arrows - drawn))
