@@ -16,8 +16,8 @@ import math
 import numpy as np
 
 from .clearance import (
-    _inside_polygons,  # noqa: F401  (planning.paths, raycast)
-    _point_segment_sqdist,  # noqa: F401
+    _inside_polygons,  # noqa: F401 - planning.paths imports it from here
+    _point_segment_sqdist,  # noqa: F401 - planning.paths and raycast import it from here
     clearance,
     closest_points,
     disc_clearance,
