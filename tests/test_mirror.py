@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TESTS = ROOT / "tests"
 PACKAGE = ROOT / "src" / "sidestep"
 # the tests of the whole project rather than of one part of the package
-WHOLE = {"test_bare_install.py", "test_examples.py", "test_layers.py", "test_mirror.py",
+WHOLE = {"test_architecture.py", "test_bare_install.py", "test_examples.py", "test_layers.py", "test_mirror.py",
          "test_names.py", "test_perf_table.py", "test_readme.py", "test_registries.py"}
 # folders of tests/ with what the tests share rather than tests of a part
 SHARED = {"data"}
