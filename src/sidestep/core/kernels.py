@@ -7,7 +7,9 @@ the same thing (tests hold them to the same reference, within stated rounding).
 
 The choice: a call's ``backend`` argument where it has one, else the ``SIDESTEP_KERNELS``
 environment variable (read once, at the first call): ``auto`` (the default: numba where it
-imports, numpy otherwise), ``numba`` (an error without it) or ``numpy``.
+imports, numpy otherwise), ``numba`` (an error without it) or ``numpy``. The same switch
+reaches the C that the MPC's ``ddp`` solver compiles (``controllers/mpc/ddp_kernels.c`` and the
+generated passes): ``numpy`` leaves it interpreted.
 """
 
 from __future__ import annotations
@@ -27,6 +29,13 @@ _modules: dict[str, ModuleType | None] = {}
 @lru_cache(maxsize=1)
 def _env_backend() -> str:
     return os.environ.get(ENV, "auto")
+
+
+def env_backend() -> str:
+    """The backend ``$SIDESTEP_KERNELS`` names (read once): ``auto``, ``numba`` or ``numpy``.
+    It reaches the C the MPC's ``ddp`` solver compiles too (:mod:`sidestep.controllers.mpc.codegen`):
+    ``numpy`` leaves every kernel uncompiled."""
+    return _env_backend()
 
 
 def compiled(module: str, backend: str | None = None) -> ModuleType | None:
@@ -54,4 +63,4 @@ def numba_available() -> bool:
     return compiled("sidestep.world._raycast_jit", "auto") is not None
 
 
-__all__ = ["BACKENDS", "ENV", "compiled", "numba_available"]
+__all__ = ["BACKENDS", "ENV", "compiled", "env_backend", "numba_available"]

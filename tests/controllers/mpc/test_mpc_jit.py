@@ -64,6 +64,23 @@ def test_ddp_compiles_by_default_where_a_compiler_is_found(monkeypatch):
     assert make("mpc", solver="ddp", jit=False)._jit() is False
 
 
+def test_the_kernels_switch_reaches_the_ddp_c(monkeypatch):
+    """SIDESTEP_KERNELS=numpy, the switch of every compiled kernel, leaves the C uncompiled."""
+    from sidestep.core import kernels
+
+    monkeypatch.delenv("SIDESTEP_JIT", raising=False)
+    monkeypatch.setenv("SIDESTEP_KERNELS", "numpy")
+    kernels._env_backend.cache_clear()
+    try:
+        assert kernels.env_backend() == "numpy" and not codegen.default_on()
+        assert make("mpc", solver="ddp")._jit() is False
+        assert kernels.compiled("sidestep.world._raycast_jit") is None
+    finally:
+        monkeypatch.delenv("SIDESTEP_KERNELS")
+        kernels._env_backend.cache_clear()
+    assert codegen.default_on() == HAS_CC
+
+
 def test_without_a_compiler_the_default_runs_interpreted_without_a_warning(tmp_path, monkeypatch):
     monkeypatch.delenv("SIDESTEP_JIT", raising=False)
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))

@@ -6,7 +6,10 @@ The library's name is the hash of the generated source, the compiler, its flags 
 version: a second solver of the same problem shape, in this process or any later one, loads
 the library already built (:data:`compiles` counts the compilations of this process). The
 ``ddp`` solver compiles by default wherever :func:`compiler` finds a C compiler, and is
-interpreted by CasADi's virtual machine otherwise (``SIDESTEP_JIT=0`` turns the default off).
+interpreted by CasADi's virtual machine otherwise. ``SIDESTEP_KERNELS=numpy``, the switch of
+every compiled kernel (:mod:`sidestep.core.kernels`), turns the default off; so does
+``SIDESTEP_JIT=0``, which leaves the numba kernels as they are and only this C uncompiled (the
+test suite sets it).
 
 The generated passes are compiled with ``FLAGS`` (−O1: long straight-line code, which higher
 levels compile several times longer for no faster code); hand-written C they call
@@ -40,9 +43,12 @@ def compiler() -> str | None:
 
 
 def default_on() -> bool:
-    """Whether ``ddp`` compiles when ``jit`` is left unset: a compiler is found and
-    ``$SIDESTEP_JIT`` is not 0, false, no or off."""
-    if os.environ.get("SIDESTEP_JIT", "").strip().lower() in ("0", "false", "no", "off"):
+    """Whether ``ddp`` compiles when ``jit`` is left unset: a compiler is found,
+    ``$SIDESTEP_KERNELS`` is not ``numpy`` and ``$SIDESTEP_JIT`` is not 0, false, no or off."""
+    from ...core.kernels import env_backend
+
+    if env_backend() == "numpy" or \
+            os.environ.get("SIDESTEP_JIT", "").strip().lower() in ("0", "false", "no", "off"):
         return False
     return compiler() is not None
 
