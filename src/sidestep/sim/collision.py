@@ -11,7 +11,7 @@ import numpy as np
 
 from ..robot.dynamics import unicycle_step
 from ..world.geometry import Geometry, point_segment_distance, segment_segment_distance
-from ..world.obstacles import World
+from ..world.obstacles import MotionModel, World
 
 if TYPE_CHECKING:
     from .agent import Track
@@ -64,6 +64,12 @@ class SweptCheck:
     Only where more than 64 sub-intervals per pair stay undecided (a body sliding along another
     at exactly the contact distance) are they decided by their lower bounds (conservative),
     with an error of at most δ at that depth.
+
+    Jumps. A key-framed loop that starts again elsewhere (``MotionModel.jump``) is continuous
+    but at one instant τ_j of the step: the pair is not screened, no agent is cleared by its
+    end-of-step clearance, and a sub-interval that holds τ_j is bounded by the nearer of its two
+    pieces' chords, [q(a), q(τ_j⁻)] and [q(τ_j⁺), q(b)], each with the same δ; the teleport
+    itself sweeps nothing (one jump per step: a loop longer than dt).
     """
 
     def __init__(self, world: World) -> None:
@@ -87,6 +93,10 @@ class SweptCheck:
         # bounds on how far an obstacle moves in a unit of time (any kind; waypoint loops only)
         self.max_shift = float(max(np.hypot(*self.vel.T).max(initial=0.0), self.speed.max(initial=0.0)))
         self.max_loop_speed = float(self.speed.max(initial=0.0))
+        self.jumpy = [j for j, m in enumerate(self.motions)  # motions that may jump
+                      if m is not None and type(m).jump is not MotionModel.jump]
+        self.jump_at = np.full(n, np.inf)  # the jump's τ in the current step, per obstacle
+        self.unscreened = np.zeros(n, dtype=bool)  # a jump near the step: not screened
         self._prims: tuple[Geometry, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last: tuple[float, Geometry] | None = None  # the world at the end of the last step
 
@@ -115,6 +125,7 @@ class SweptCheck:
         g0 = self._last[1] if self._last is not None and self._last[0] == t0 else \
             self.world.geometry(t0, inflated=False)
         self._last = (t0 + dt, g1)
+        jumping = self._jumps(t0, dt) if self.jumpy else False
         # an agent whose end clearance exceeds how far anything could have come closer during
         # the step (chord lengths plus deviations, summed over both bodies) touched nothing
         if chord is None and len(active) < 8:
@@ -129,7 +140,8 @@ class SweptCheck:
             acc_max = float(np.abs(vw_a[:, 0] * vw_a[:, 1]).max())
         others = max(step) + self.max_shift * dt if len(tracks) > 1 else self.max_shift * dt
         slack = others + self.max_loop_speed * dt / 2 + 2 * acc_max * dt**2 / 8
-        near = [tr for tr, c, l in zip(active, clear, step) if c - l - slack <= 0]
+        near = active if jumping else [
+            tr for tr, c, l in zip(active, clear, step) if c - l - slack <= 0]
         if not near:
             return {}
         n = len(tracks)
@@ -154,6 +166,20 @@ class SweptCheck:
         tau, which = self._bisect(c, n)
         return self._reasons(c, tau, which, tracks, t0, dt)
 
+    def _jumps(self, t0: float, dt: float) -> bool:
+        """Find the obstacles that jump in the step (``jump_at``: τ_j, else inf) or about its
+        ends (``unscreened``); whether any does."""
+        self.jump_at[:] = np.inf
+        self.unscreened[:] = False
+        for j in self.jumpy:
+            m = self.motions[j]
+            if m.jump(t0 - 1e-9, t0 + dt + 1e-9) is not None:
+                self.unscreened[j] = True
+                tj = m.jump(t0, t0 + dt)
+                if tj is not None:
+                    self.jump_at[j] = min(max(tj - t0, 0.0), dt)
+        return bool(self.unscreened.any())
+
     def _obstacle_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray,
                              acc: np.ndarray, radius: np.ndarray, g0: Geometry, g1: Geometry,
                              dt: float) -> list[dict[str, np.ndarray]]:
@@ -165,13 +191,14 @@ class SweptCheck:
         if self.world.moving:  # each primitive's displacement over the step
             b = b - (self._flatten(g1)[0][:, :2] - seg[:, :2])[None, :, :]
         dev = acc[ia, None] * dt**2 / 8 + self.speed[owner][None, :] * dt / 2
+        dev = np.where(self.unscreened[owner][None, :], np.inf, dev)
         contact = radius[ia, None] + rho[None, :]
         ai, pj = self._screen(p0[ia, None, :], b, seg[None, :, :], contact + dev)
         if not len(ai):
             return []
         o = owner[pj]
         return [dict(agent=ia[ai], seg=seg[pj], contact=contact[ai, pj], kind=self.kind[o],
-                     other=o, acc=acc[ia[ai]], speed=self.speed[o])]
+                     other=o, acc=acc[ia[ai]], speed=self.speed[o], jump=self.jump_at[o])]
 
     def _agent_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray, acc: np.ndarray,
                           radius: np.ndarray, dt: float) -> list[dict[str, np.ndarray]]:
@@ -185,7 +212,8 @@ class SweptCheck:
         if not len(ai):
             return []
         return [dict(agent=ia[ai], seg=pts[k], contact=contact[ai, k], kind=np.full(len(k), 3),
-                     other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)))]
+                     other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)),
+                     jump=np.full(len(k), np.inf))]
 
     def _reasons(self, c: dict[str, np.ndarray], tau: np.ndarray, which: np.ndarray,
                  tracks: list[Track], t0: float, dt: float) -> dict[int, str]:
@@ -228,8 +256,10 @@ class SweptCheck:
         arc = unicycle_step(x0, self.v[idx], w, tau)[:, :2]
         return np.where((w == 0)[:, None], lerp, arc)
 
-    def _relative(self, c: dict[str, np.ndarray], j: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """q(τ) = p(τ) − d(τ) of candidates ``j``: the robot relative to the other's motion."""
+    def _relative(self, c: dict[str, np.ndarray], j: np.ndarray, tau: np.ndarray,
+                  after: bool | None = None) -> np.ndarray:
+        """q(τ) = p(τ) − d(τ) of candidates ``j``: the robot relative to the other's motion
+        (about a jump τ_j, on the piece τ belongs to, or the one ``after`` says)."""
         q = self._positions(c["agent"][j], tau)
         kind, other = c["kind"][j], c["other"][j]
         v = kind == 1
@@ -239,9 +269,15 @@ class SweptCheck:
         if a.any():
             k = other[a]
             q[a] -= self._positions(k, tau[a]) - self.x0[k, :2]
+        jt = c["jump"][j]
         for r in np.flatnonzero(kind == 2):  # waypoint loops: rare, and only near a contact
             m = self.motions[other[r]]
-            q[r] -= m.offset(self.t0 + tau[r]) - m.offset(self.t0)
+            if np.isfinite(jt[r]):
+                tj, side = self.t0 + jt[r], tau[r] >= jt[r] if after is None else after
+                q[r] -= m.offset_side(self.t0 + tau[r], tj, side) - \
+                    m.offset_side(self.t0, tj, False)
+            else:
+                q[r] -= m.offset(self.t0 + tau[r]) - m.offset(self.t0)
         return q
 
     def _bisect(self, c: dict[str, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -279,6 +315,16 @@ class SweptCheck:
             a2, b2 = np.concatenate([a, m]), np.concatenate([m, b])
             qa2, qb2 = np.concatenate([qa, qm]), np.concatenate([qm, qb])
             chord = segment_segment_distance(qa2, qb2, c["seg"][j2]) - c["contact"][j2]
+            jt = c["jump"][j2]
+            across = (a2 < jt) & (jt <= b2)
+            if across.any():  # a jump inside: the nearer of the two pieces' chords
+                r = np.flatnonzero(across)
+                before = self._relative(c, j2[r], jt[r], after=False)
+                after = self._relative(c, j2[r], jt[r], after=True)
+                sr = c["seg"][j2[r]]
+                chord[r] = np.minimum(segment_segment_distance(qa2[r], before, sr),
+                                      segment_segment_distance(after, qb2[r], sr)) - \
+                    c["contact"][j2[r]]
             lower = chord - np.concatenate([dev, dev])
             open_ = lower < 0
             final = np.concatenate([h, h]) < _SWEEP_EPS_T * dt

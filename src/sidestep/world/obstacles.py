@@ -1,8 +1,8 @@
 """World: static obstacles, moving obstacles, bounds, and occupancy-grid import.
 
 How an obstacle moves is an extension point: the :class:`MotionModel` protocol and the
-:data:`MOTIONS` registry (``linear``, ``loop``, and a user's class named
-``package.module:Class`` as a scenario's ``motion: {type: ...}``).
+:data:`MOTIONS` registry (``linear``, ``loop``, ``keyframes`` of :mod:`.keyframes`, and a user's
+class named ``package.module:Class`` as a scenario's ``motion: {type: ...}``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ class MotionModel:
 
     - ``name`` (class attribute): its registered name (a scenario's ``motion: {type: NAME}``);
     - ``offset(t)``: the obstacle's displacement (2,) (m) from its start position at time
-      ``t`` ≥ 0 (s): finite, zero at t = 0, continuous in t;
+      ``t`` ≥ 0 (s): finite, zero at t = 0, continuous in t but at the instants ``jump``
+      reports (where ``offset_side`` gives the two pieces);
     - ``speed``: a bound (m/s) on how fast the offset changes, which the swept collision
       check relies on (an obstacle faster than its ``speed`` can pass through a robot unseen);
     - ``velocity``: its constant velocity (vx, vy) (m/s), or None for any other motion;
@@ -49,6 +50,16 @@ class MotionModel:
 
     def velocity_at(self, t: float, h: float = 1e-4) -> np.ndarray:
         return (self.offset(t + h) - self.offset(t)) / h
+
+    def jump(self, t0: float, t1: float) -> float | None:
+        """The first instant in (t0, t1] at which the offset jumps (a loop that starts again
+        elsewhere, :mod:`.keyframes`), or None: continuous (every motion but those)."""
+        return None
+
+    def offset_side(self, t: float, tj: float, after: bool) -> np.ndarray:
+        """The offset at ``t`` on the continuous piece that ends at the jump ``tj`` (``after``
+        False) or starts at it (True), held beyond it; only called about a jump."""
+        return self.offset(t)
 
     @classmethod
     def example(cls) -> MotionModel:
