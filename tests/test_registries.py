@@ -457,7 +457,7 @@ def test_a_bad_motion_type_names_the_key_and_the_known_motions(tmp_path, capsys)
                             "motion": {"type": "spiral"}}]}
     path = _scenario(tmp_path, {}, world)
     line = _refusal(capsys, "run", str(path))
-    assert f"{path}: world.obstacles[0].motion.type: unknown motion 'spiral' (known: linear, loop" \
+    assert f"{path}: world.obstacles[0].motion.type: unknown motion 'spiral' (known: keyframes, linear, loop" \
         in line, line
     world["obstacles"][0]["motion"] = {"type": "loop", "velocity": [1, 0]}
     path = _scenario(tmp_path, {}, world)

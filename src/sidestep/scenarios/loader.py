@@ -52,6 +52,14 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
     else:
         shape = Circle(spec.circle.center, spec.circle.radius)
     motion = None if spec.motion is None else _motion(spec.motion, f"{path}.motion")
+    origin = getattr(motion, "origin", None)  # a motion in world coordinates (key frames)
+    if origin is not None:
+        centre = np.asarray(shape.center if isinstance(shape, Circle) else
+                            shape.vertices.mean(axis=0), dtype=float)
+        if not np.allclose(centre, origin, rtol=0.0, atol=1e-6):
+            raise Invalid(f"{path}.motion", f"starts at {tuple(np.round(origin, 6).tolist())}, "
+                          f"not at the obstacle's centre {tuple(np.round(centre, 6).tolist())} "
+                          "(its key frames are the centre's positions in the world)")
     return Obstacle(shape, default_margin if spec.margin is None else spec.margin, motion)
 
 
