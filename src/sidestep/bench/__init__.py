@@ -42,7 +42,7 @@ from .suites import (
     parse_worlds,
     plan,
 )
-from .summary import COLUMNS, markdown, summarize, tables, write_csv
+from .summary import COLUMNS, group_tables, markdown, summarize, tables, write_csv
 
 
 def run(
@@ -120,17 +120,21 @@ def report(
     plot_worlds: Sequence[str] | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Write ``summary.csv`` (one row per controller), ``summary_by_suite.csv``,
+    ``summary_by_group.csv`` (where a suite groups its worlds: DynaBARN's levels),
     ``summary.md`` and, with ``plots``, ``success.png``, ``time_to_goal.png`` and
     ``trajectories.png``; return the two tables."""
     out = Path(out)
     overall, per_suite = tables(records, controllers)
+    groups = group_tables(records, controllers)
     write_csv(overall, out / "summary.csv", COLUMNS)
     write_csv(per_suite, out / "summary_by_suite.csv", ["suite", *COLUMNS])
+    if groups:
+        write_csv(groups, out / "summary_by_group.csv", ["suite", "group", *COLUMNS])
     figures: list[str] = []
     if plots and records:
         figures = write_plots(records, p, out, controllers, plot_worlds)
-    (out / "summary.md").write_text(markdown(overall, per_suite, command, p.problems, figures),
-                                    encoding="utf-8")
+    (out / "summary.md").write_text(markdown(overall, per_suite, command, p.problems, figures,
+                                             groups), encoding="utf-8")
     return overall, per_suite
 
 

@@ -65,8 +65,9 @@ class Suite:
     and may define ``world(task)`` (the world of a task's figures), ``robots(task)`` (how many
     records a task gives), ``params(controller, params)`` (the controller parameters its
     worlds call for), ``record(task, episode, metrics)`` (what a record adds: BARN its world id
-    and scores), ``default_seeds``, ``scored`` (its records carry BARN scores) and
-    ``robot_settings`` (it takes ``--set robot.KEY=VALUE``). A suite is made without arguments
+    and scores), ``default_seeds``, ``scored`` (its records carry BARN scores),
+    ``robot_settings`` (it takes ``--set robot.KEY=VALUE``) and ``group_by`` (a key of its
+    records the summary has rows by, e.g. DynaBARN's ``level``). A suite is made without arguments
     in every worker and must be cheap to make. The contract test (``tests/test_registries.py``)
     checks every entry.
     """
@@ -76,6 +77,7 @@ class Suite:
     default_seeds: ClassVar[int] = 1
     scored: ClassVar[bool] = False
     robot_settings: ClassVar[bool] = False
+    group_by: ClassVar[str | None] = None
 
     def plan(self, planner: Planner, suite: str) -> None:
         raise NotImplementedError
@@ -128,6 +130,14 @@ def scored(name: str) -> bool:
         return False
 
 
+def group_by(name: str) -> str | None:
+    """The record key suite ``name``'s summary has rows by (None: none, or no such suite)."""
+    try:
+        return suite_of(name).group_by
+    except SidestepError:
+        return None
+
+
 def digest(path: Path) -> str:
     """What pins a file's content in a task's id."""
     return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]
@@ -150,5 +160,5 @@ class Files(Suite):
         return None
 
 
-__all__ = ["FILES", "SUITES", "Files", "Planner", "Suite", "digest", "is_suite", "load_scenario",
-           "scored", "suite_of"]
+__all__ = ["FILES", "SUITES", "Files", "Planner", "Suite", "digest", "group_by", "is_suite",
+           "load_scenario", "scored", "suite_of"]

@@ -27,6 +27,7 @@ from .builtin import (
     forest_scenario,
     resolve_barn,
 )
+from .dynabarn import DynaBarn  # noqa: F401 - registers the dynabarn suite
 from .registry import FILES, SUITES, Planner, digest, is_suite, load_scenario, suite_of
 from .tasks import MAX_PATH_POINTS, TIMING_KEYS, Plan, Settings, Task
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .registry import scored
+from .registry import group_by, scored
 
 STATUS_COLUMNS = {"success": "reached", "collision": "collided", "stuck": "stuck",
                   "timeout": "timeout", "unreachable": "unreachable", "error": "error"}
@@ -90,6 +90,20 @@ def tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
     return overall, per_suite
 
 
+def group_tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
+                 ) -> list[dict[str, Any]]:
+    """One row per suite, group and controller, for the suites whose worlds fall in groups
+    (``Suite.group_by``, e.g. DynaBARN's ``level``): the row's ``group`` is the record's value
+    of that key, groups in the order the records first show them."""
+    by: dict[tuple[str, str], dict[str, list]] = {}
+    for r in records:
+        key = group_by(r.get("suite", ""))
+        if key is not None and r.get(key) is not None:
+            by.setdefault((r["suite"], str(r[key])), defaultdict(list))[r["controller"]].append(r)
+    return [{"suite": s, "group": g, **summarize(rows[c], c)}
+            for (s, g), rows in by.items() for c in controllers if c in rows]
+
+
 def _cell(v: Any) -> str:
     if isinstance(v, float):
         return "" if not math.isfinite(v) else repr(v)
@@ -119,20 +133,26 @@ def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> st
 
 
 def markdown(overall: Sequence[dict[str, Any]], per_suite: Sequence[dict[str, Any]],
-             command: str, problems: Sequence[tuple[str, str]] = (), figures: Sequence[str] = ()
-             ) -> str:
-    """``summary.md``: the command, the tables, the scenario files that did not load."""
+             command: str, problems: Sequence[tuple[str, str]] = (), figures: Sequence[str] = (),
+             groups: Sequence[dict[str, Any]] = ()) -> str:
+    """``summary.md``: the command, the tables (a suite's ``groups`` rows below its own),
+    the scenario files that did not load."""
     cols = [c for c in SHORT if any(isinstance(r.get(c), (int, str)) or
                                     (isinstance(r.get(c), float) and math.isfinite(r[c]))
                                     for r in overall)]
     parts = ["# Benchmark results", "", f"Command: `{command}`", "",
              ("Rates are fractions of episodes; times in s, lengths in m, compute in ms per step; "
-              "`score_k2`/`score_k4` are BARN Challenge scores (BARN runs only)."), "",
+              "`score_k2`/`score_k4` are BARN Challenge scores (BARN and DynaBARN runs only)."), "",
              "## All suites", "", markdown_table(overall, cols)]
     for suite in dict.fromkeys(r["suite"] for r in per_suite):
         rows = [r for r in per_suite if r["suite"] == suite]
         scols = [c for c in cols if not (c.startswith("score") and not scored(suite))]
         parts += ["", f"## Suite `{suite}`", "", markdown_table(rows, scols)]
+        grouped = [r for r in groups if r["suite"] == suite]
+        if grouped:
+            key = group_by(suite) or "group"
+            parts += ["", f"### By {key}", "",
+                      markdown_table([{key: r["group"], **r} for r in grouped], [key, *scols])]
     if problems:
         parts += ["", "## Scenario files not run", ""]
         parts += [f"- `{name}`: {msg}" for name, msg in problems]

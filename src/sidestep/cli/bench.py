@@ -64,8 +64,11 @@ def add_world_options(b: argparse.ArgumentParser) -> None:
     b.add_argument("--seed-start", type=int, default=0, metavar="S",
                    help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
     b.add_argument("--data", metavar="FILE",
-                   help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped with sidestep)")
-    b.add_argument("--worlds", metavar="IDS", help="BARN world ids to run, e.g. 1,5,10-20 (default all)")
+                   help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped "
+                        "with sidestep); for dynabarn a DynaBARN .json file (default its shipped "
+                        "training split)")
+    b.add_argument("--worlds", metavar="IDS",
+                   help="BARN world ids (DynaBARN indexes) to run, e.g. 1,5,10-20 (default all)")
     b.add_argument("--density", default="0.15",
                    help="forest densities in discs per m², comma-separated (default 0.15)")
 
@@ -171,6 +174,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         cols = [c for c in SHORT if not (c.startswith("score") and not any(
             scored(r["suite"]) for r in per_suite))]
         print(format_table(overall, cols))
-        print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, summary.md"
+        from ..bench.summary import group_tables
+
+        groups = group_tables(records, controllers)
+        if groups:
+            print(format_table(groups, ["suite", "group", *cols]))
+        print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, "
+              + ("summary_by_group.csv, " if groups else "") + "summary.md"
               + (", success.png, time_to_goal.png, trajectories.png" if args.plots else ""))
     return 1 if p.problems else 0
