@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Iterator
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from .errors import ParameterError
 
@@ -84,7 +84,7 @@ class Registry(Generic[T]):
             obj = importlib.import_module(module)
         except ImportError as e:
             raise ParameterError(f"{self.kind} {spec!r}: cannot import {module!r} ({e})") from None
-        cls = obj
+        cls: Any = obj
         for part in attr.split("."):
             cls = getattr(cls, part, None)
             if cls is None:
