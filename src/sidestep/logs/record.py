@@ -83,11 +83,11 @@ class Recorder:
         if self.format == "foxglove":
             self._w.robot(float(robot.radius), self._ns(agent), t)
 
-    def goal(self, t: float, goal: Sequence[float], agent: str = "") -> None:
+    def goal(self, t: float, goal: Sequence[float] | np.ndarray, agent: str = "") -> None:
         self._w.goal(t, np.asarray(goal, dtype=float), self._ns(agent))
 
-    def step(self, t: float, pose: Sequence[float], velocity: Sequence[float],
-             command: Sequence[float] | None, scan: Scan | None = None, info: Any = None,
+    def step(self, t: float, pose: Sequence[float] | np.ndarray, velocity: Sequence[float] | np.ndarray,
+             command: Sequence[float] | np.ndarray | None, scan: Scan | None = None, info: Any = None,
              compute_time: float | None = None, agent: str = "", last: bool = False) -> None:
         """One control step at time ``t`` (s): the pose [x, y, θ] and velocity [v, ω] the
         controller was given, the scan it read, the unicycle command [v, ω] it returned (None

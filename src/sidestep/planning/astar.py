@@ -11,7 +11,7 @@ from ..core import kernels
 from .grids import SQRT2, OccupancyGrid, _nearest_free
 
 
-def astar(grid: OccupancyGrid, start_xy: Sequence[float], goal_xy: Sequence[float],
+def astar(grid: OccupancyGrid, start_xy: Sequence[float] | np.ndarray, goal_xy: Sequence[float] | np.ndarray,
           backend: str | None = None) -> np.ndarray | None:
     """A* (Hart, Nilsson & Raphael 1968) on the 8-connected grid, f = g + h with the octile
     distance as the admissible heuristic h. Returns cell-centre waypoints (K, 2) from start to

@@ -135,7 +135,7 @@ class Costmap:
             return self
         occ = None
         if c.clearing:
-            g = self.grid
+            g = self._live()
             i, j = free_cells(scan, pose, np.array(g.origin), g.resolution, g.occupied.T,
                               protect=c.protect)
             if len(i):
@@ -145,7 +145,7 @@ class Costmap:
         if exclude is not None and len(exclude):
             hits = hits[~np.asarray(exclude, dtype=bool)]
         rr, cc = self._marks(hits)
-        now = self.grid.occupied if occ is None else occ
+        now = self._live().occupied if occ is None else occ
         new = ~now[rr, cc]
         if new.any():
             if occ is None:
@@ -153,7 +153,7 @@ class Costmap:
             occ[rr[new], cc[new]] = True
             self.fresh = np.stack([rr[new], cc[new]], axis=-1)
         if occ is not None:
-            g = self.grid
+            g = self._live()
             self.grid = OccupancyGrid(occ, g.resolution, g.origin)
             self.changed = True
             if c.window == "extend" and len(self.fresh):
@@ -165,15 +165,21 @@ class Costmap:
         (scipy's exact distance transform, ×res), computed once per grid."""
         from scipy import ndimage
 
-        if self._dist_of is not self.grid:
-            self._dist = ndimage.distance_transform_edt(~self.grid.occupied) * self.grid.resolution
-            self._dist_of = self.grid
+        grid = self._live()
+        if self._dist is None or self._dist_of is not grid:
+            self._dist = ndimage.distance_transform_edt(~grid.occupied) * grid.resolution
+            self._dist_of = grid
         return self._dist
+
+    def _live(self) -> OccupancyGrid:
+        """``grid``, which the first :meth:`update` makes."""
+        assert self.grid is not None, "the costmap has no grid before its first update"
+        return self.grid
 
     # ---------------------------------------------------------------------- the layers
     def _marks(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(rows, cols) of the cells the returns ``pts`` (N, 2) mark, inside the grid."""
-        g = self.grid
+        g = self._live()
         if self.config.reach > 0:
             return cells_within(g, pts, self.config.reach)
         rc = g.cell(pts)
@@ -181,8 +187,9 @@ class Costmap:
         return rc[:, 0], rc[:, 1]
 
     def _box(self, pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        m = self.config.margin
-        return np.minimum(pose[:2], self.goal) - m, np.maximum(pose[:2], self.goal) + m
+        m, goal = self.config.margin, self.goal
+        assert goal is not None, "update sets the goal"
+        return np.minimum(pose[:2], goal) - m, np.maximum(pose[:2], goal) + m
 
     def _first_window(self, pose: np.ndarray) -> OccupancyGrid:
         res = self.config.resolution
@@ -207,7 +214,7 @@ class Costmap:
         return OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
 
     def _bounds(self) -> np.ndarray:
-        g = self.grid
+        g = self._live()
         lo = np.array(g.origin)
         return np.concatenate([lo, lo + np.array(g.shape[::-1]) * g.resolution])
 

@@ -29,7 +29,7 @@ class OccupancyGrid:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.occupied.shape  # type: ignore[return-value]
+        return self.occupied.shape
 
     def cell(self, xy: np.ndarray) -> np.ndarray:
         """(row, col) integer indices of world points (…, 2), not clipped."""

@@ -34,7 +34,7 @@ def _moves(connectivity: int) -> int:
     return connectivity
 
 
-def nf1(grid: OccupancyGrid, goal_xy: Sequence[float], connectivity: int = 8,
+def nf1(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray, connectivity: int = 8,
         corner_cutting: bool = True, backend: Backend | None = None) -> np.ndarray:
     """NF1 grassfire navigation function: the wavefront distance (m) from the goal to every free
     cell (inf where occupied or unreachable).
@@ -169,7 +169,7 @@ class IncrementalNF1:
     and gives the same values as :func:`nf1` on the new grid. A grid of another shape or
     origin, a goal cell that became occupied, or the numpy backend start a whole wave."""
 
-    def __init__(self, goal_xy: Sequence[float], connectivity: int = 8,
+    def __init__(self, goal_xy: Sequence[float] | np.ndarray, connectivity: int = 8,
                  corner_cutting: bool = True, backend: Backend | None = None) -> None:
         self.goal_xy = np.asarray(goal_xy, dtype=float)
         self.n_moves = _moves(connectivity)

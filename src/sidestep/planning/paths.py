@@ -38,7 +38,7 @@ def _grid_graph(grid: OccupancyGrid):  # noqa: ANN202 - scipy sparse matrix
                       shape=(h * w, h * w)).tocsr()
 
 
-def geodesic_distance(grid: OccupancyGrid, goal_xy: Sequence[float]) -> np.ndarray:
+def geodesic_distance(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray) -> np.ndarray:
     """Shortest 8-connected path length (m) from every free cell to the goal (Dijkstra)."""
     from scipy.sparse.csgraph import dijkstra
 
@@ -50,7 +50,8 @@ def geodesic_distance(grid: OccupancyGrid, goal_xy: Sequence[float]) -> np.ndarr
     return d.reshape(h, w)
 
 
-def descend(values: np.ndarray, grid: OccupancyGrid, start_xy: Sequence[float], max_steps: int = 100000) -> np.ndarray | None:
+def descend(values: np.ndarray, grid: OccupancyGrid, start_xy: Sequence[float] | np.ndarray,
+            max_steps: int = 100000) -> np.ndarray | None:
     """Follow a navigation function (NF1 or geodesic distance) downhill from ``start_xy`` to the
     goal; the waypoints (K, 2), or None when the start cannot reach the goal."""
     s = _nearest_free(grid, grid.cell(np.asarray(start_xy, dtype=float)))
@@ -115,8 +116,8 @@ SHORTEST_PATH_CELLS = 500_000
 
 def shortest_path(
     world: World,
-    start: Sequence[float],
-    goal: Sequence[float],
+    start: Sequence[float] | np.ndarray,
+    goal: Sequence[float] | np.ndarray,
     radius: float,
     resolution: float = 0.05,
     bounds: Sequence[float] | None = None,

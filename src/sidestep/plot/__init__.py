@@ -10,7 +10,7 @@ Layer: the first adapter, above scenarios. May import: every layer up to scenari
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence, cast
 
 import numpy as np
 
@@ -44,6 +44,16 @@ def _has_display() -> bool:
     import os
 
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _episodes(episodes: "Episode | Sequence[Episode]") -> "list[Episode]":
+    """One episode or several, as a list."""
+    return list(episodes) if isinstance(episodes, (list, tuple)) else [cast("Episode", episodes)]
+
+
+def _xy(p: np.ndarray) -> tuple[float, float]:
+    """A point as the (x, y) pair matplotlib's patches take."""
+    return float(p[0]), float(p[1])
 
 
 def _axes(ax: "Axes | None", figsize: tuple[float, float] = (7, 5)) -> "Axes":
@@ -121,7 +131,7 @@ def plot_episode(
     """
     from matplotlib.patches import Circle as CirclePatch
 
-    eps = [episodes] if not isinstance(episodes, (list, tuple)) else list(episodes)
+    eps = _episodes(episodes)
     ax = _axes(ax)
     if world is not None:
         plot_world(world, ax, t=float(eps[0].t[-1]) if len(eps) == 1 else 0.0)
@@ -138,12 +148,12 @@ def plot_episode(
             mark_interventions(e, ax)
         ax.plot(*e.x[0, :2], "o", color=c, ms=6, mec="k")
         ax.plot(*e.goal, "*", color="gold", ms=14, mec="k")
-        ax.add_patch(CirclePatch(e.goal, e.goal_tolerance, fill=False, ec="goldenrod", ls=":"))
-        ax.add_patch(CirclePatch(e.x[-1, :2], e.radius, fill=False, ec=c, lw=1.2))
+        ax.add_patch(CirclePatch(_xy(e.goal), e.goal_tolerance, fill=False, ec="goldenrod", ls=":"))
+        ax.add_patch(CirclePatch(_xy(e.x[-1]), e.radius, fill=False, ec=c, lw=1.2))
         for ts in rays_at:
             k = int(np.clip(round(ts / e.dt), 0, max(len(e.u) - 1, 0)))
             plot_rays(e, k, ax)
-            ax.add_patch(CirclePatch(e.x[k, :2], e.radius, fill=False, ec="tab:cyan"))
+            ax.add_patch(CirclePatch(_xy(e.x[k]), e.radius, fill=False, ec="tab:cyan"))
     _fit(ax, eps)
     ax.legend(loc="best", fontsize=8)
     if title:
@@ -175,7 +185,7 @@ def figure(episodes: "Episode | Sequence[Episode]", world: "World", rays_at: Seq
            title: str | None = None) -> Any:
     """Trajectory beside the control inputs, as one figure."""
     plt = _plt()
-    eps = [episodes] if not isinstance(episodes, (list, tuple)) else list(episodes)
+    eps = _episodes(episodes)
     fig = plt.figure(figsize=(12, 5))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.4, 1])
     ax = fig.add_subplot(gs[:, 0])
@@ -246,7 +256,7 @@ def animate(
     from matplotlib.patches import Circle as CirclePatch
 
     plt = _plt()
-    eps = [episodes] if not isinstance(episodes, (list, tuple)) else list(episodes)
+    eps = _episodes(episodes)
     n = max(len(e.x) for e in eps)
     frames = np.unique(np.linspace(0, n - 1, min(n, max_frames)).astype(int))
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -259,7 +269,7 @@ def animate(
             j = min(k, len(e.x) - 1)
             c = f"C{i % 10}"
             ax.plot(e.x[: j + 1, 0], e.x[: j + 1, 1], "-", color=c, lw=1.4)
-            ax.add_patch(CirclePatch(e.x[j, :2], e.radius, fill=False, ec=c, lw=1.5))
+            ax.add_patch(CirclePatch(_xy(e.x[j]), e.radius, fill=False, ec=c, lw=1.5))
             th = e.x[j, 2]
             ax.plot([e.x[j, 0], e.x[j, 0] + 1.5 * e.radius * np.cos(th)],
                     [e.x[j, 1], e.x[j, 1] + 1.5 * e.radius * np.sin(th)], color=c)

@@ -13,7 +13,7 @@ The models are a registry (:data:`DYNAMICS`, also ``MODELS``): a scenario's
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from pydantic import model_validator
@@ -48,6 +48,11 @@ class DynamicsModel(Spec):
     name: ClassVar[str] = ""
     n_u: ClassVar[int] = 2
     heading_from_motion: ClassVar[bool] = False
+
+    if TYPE_CHECKING:  # each model has a field or a property of that name
+
+        @property
+        def max_speed(self) -> float: ...
 
     @property
     def u_low(self) -> np.ndarray:
@@ -94,7 +99,8 @@ class _SpeedRange(DynamicsModel):
         return self
 
 
-def unicycle_step(x: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float) -> np.ndarray:
+def unicycle_step(x: np.ndarray, v: float | np.ndarray, w: float | np.ndarray,
+                  dt: float | np.ndarray) -> np.ndarray:
     """Exact integration of ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω for constant (v, ω) over dt.
 
     For ω ≠ 0 the robot moves on an arc of radius v/ω:
@@ -102,7 +108,7 @@ def unicycle_step(x: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float) -> np.
     """
     x = np.asarray(x, dtype=float)
     if x.ndim == 1 and np.ndim(v) == 0 and np.ndim(w) == 0 and np.ndim(dt) == 0:
-        return _unicycle_step_scalar(x, float(v), float(w), dt)
+        return _unicycle_step_scalar(x, float(v), float(w), float(dt))
     th = x[..., 2]
     dth = w * dt
     small = np.abs(dth) < 1e-9

@@ -13,7 +13,12 @@ without them, every step vectorised over bubbles. :class:`ElasticBand` is the pa
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from .bubble_band import BubbleBandParams
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -24,6 +29,20 @@ def _unit(v: np.ndarray) -> np.ndarray:
 class ElasticBand:
     """The band's bubbles ``band`` (N, 2) and radii ``radii`` (N,) and their update; the class
     mixing it in supplies ``params``, ``bubble_radius``, ``_samples`` and ``_robot_heading``."""
+
+    if TYPE_CHECKING:
+        params: BubbleBandParams
+        band: Any  # (N, 2); None in the controller until a path is planned
+        radii: np.ndarray
+        f_c: np.ndarray
+        f_r: np.ndarray
+        deformations: int
+        _deformed: bool
+        _head_fixed: bool
+        _samples: np.ndarray | None
+        _robot_heading: float | None
+
+        def bubble_radius(self, b: np.ndarray, heading: np.ndarray | None = None) -> np.ndarray: ...
 
     def _headings(self, band: np.ndarray) -> np.ndarray | None:
         if self._samples is None:

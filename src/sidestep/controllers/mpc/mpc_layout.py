@@ -3,14 +3,20 @@ inputs of the N stages interleaved, w = (x_0, u_0, x_1, u_1, …, x_N), and its 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .mpc_params import MPCParams
 
 
 class VectorLayout:
     """Packing and unpacking of :class:`~.mpc.MPC`'s decision vector (a part of it: it reads
     the controller's ``params.horizon``)."""
+
+    if TYPE_CHECKING:
+        params: MPCParams
 
     def _pack(self, ocp: Any, xs: np.ndarray, us: np.ndarray) -> np.ndarray:
         """The decision vector (x_0, u_0, x_1, u_1, …, x_N) of states (N+1, 3) and inputs (N, 2)."""

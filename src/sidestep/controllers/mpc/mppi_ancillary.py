@@ -4,12 +4,25 @@ the Gaussian samples by the same softmin (:class:`~.mppi.MPPI`)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from .mppi_params import MPPIParams
 
 
 class Ancillary:
     """The ancillary sequences of :class:`~.mppi.MPPI` (a part of it: it reads the controller's
     parameters, its cost-to-go ``_ctg`` and its grid lookup ``_lookup``)."""
+
+    if TYPE_CHECKING:
+        params: MPPIParams
+        _ctg: np.ndarray | None
+        _descent_field: np.ndarray
+        _descent_of: np.ndarray | None
+
+        def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray: ...
 
     def _descent(self) -> np.ndarray:
         """The direction (rad) of steepest descent of the cost-to-go at every planning cell: the

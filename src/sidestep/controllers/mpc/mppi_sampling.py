@@ -4,14 +4,21 @@ the samples (:class:`~.mppi.MPPI`)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .mppi_params import MPPIParams
 
 
 class Sampling:
     """The noise and the rollouts of :class:`~.mppi.MPPI` (a part of it: it reads the
     controller's parameters and its generator ``rng``)."""
+
+    if TYPE_CHECKING:
+        params: MPPIParams
+        rng: np.random.Generator
 
     def rollout(self, pose: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Positions and headings (K, T+1, 3) of the unicycle under inputs u (K, T, 2)."""

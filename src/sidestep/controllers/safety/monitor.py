@@ -114,13 +114,15 @@ class CollisionMonitor(Wrapper):
 
     def __init__(self, controller: Controller, params: Any = None, **overrides: Any) -> None:
         p = safety_params(True if params is None else params)
+        if p is None:
+            raise ParameterError("collision monitor: safety parameters of a monitor cannot be False")
         if overrides:
             try:
                 p = override(p, overrides, "safety")
             except Invalid as e:
                 raise ParameterError(f"collision monitor: parameter {e}") from None
         super().__init__(controller)
-        self.safety = p
+        self.safety: SafetyParams = p
         self.goal = controller.goal
         self.robot = controller.robot
         self.intervention = "none"
@@ -174,9 +176,10 @@ class CollisionMonitor(Wrapper):
     def _outline_of(self, obs: Observation) -> None:
         """This step's scan outline in the robot frame, once per step."""
         if self._outline is None:
-            p = self.safety
+            p, scan = self.safety, obs.scan
+            assert scan is not None, "the monitor needs the scan"
             R = self.body_radius + p.padding
-            self._outline = scan_outline(obs.scan, p.join_gap or 2 * R, 0.25 * R)
+            self._outline = scan_outline(scan, p.join_gap or 2 * R, 0.25 * R)
 
     def _outline_in(self, heading: float, theta: float) -> np.ndarray:
         """This step's outline turned into the frame of a motion along ``heading``."""
