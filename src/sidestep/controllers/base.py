@@ -89,7 +89,7 @@ class Controller:
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
-    Params: ClassVar[type] = NoParams
+    Params: ClassVar[type[Spec]] = NoParams
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
     arrival: ClassVar[bool] = True  # make() wraps it in the arrival law (wrappers.Arriving)
 

@@ -135,7 +135,7 @@ class Costmap:
             return self
         occ = None
         if c.clearing:
-            g = self._live()
+            g = self.live()
             i, j = free_cells(scan, pose, np.array(g.origin), g.resolution, g.occupied.T,
                               protect=c.protect)
             if len(i):
@@ -145,7 +145,7 @@ class Costmap:
         if exclude is not None and len(exclude):
             hits = hits[~np.asarray(exclude, dtype=bool)]
         rr, cc = self._marks(hits)
-        now = self._live().occupied if occ is None else occ
+        now = self.live().occupied if occ is None else occ
         new = ~now[rr, cc]
         if new.any():
             if occ is None:
@@ -153,7 +153,7 @@ class Costmap:
             occ[rr[new], cc[new]] = True
             self.fresh = np.stack([rr[new], cc[new]], axis=-1)
         if occ is not None:
-            g = self._live()
+            g = self.live()
             self.grid = OccupancyGrid(occ, g.resolution, g.origin)
             self.changed = True
             if c.window == "extend" and len(self.fresh):
@@ -165,13 +165,13 @@ class Costmap:
         (scipy's exact distance transform, ×res), computed once per grid."""
         from scipy import ndimage
 
-        grid = self._live()
+        grid = self.live()
         if self._dist is None or self._dist_of is not grid:
             self._dist = ndimage.distance_transform_edt(~grid.occupied) * grid.resolution
             self._dist_of = grid
         return self._dist
 
-    def _live(self) -> OccupancyGrid:
+    def live(self) -> OccupancyGrid:
         """``grid``, which the first :meth:`update` makes."""
         assert self.grid is not None, "the costmap has no grid before its first update"
         return self.grid
@@ -179,7 +179,7 @@ class Costmap:
     # ---------------------------------------------------------------------- the layers
     def _marks(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(rows, cols) of the cells the returns ``pts`` (N, 2) mark, inside the grid."""
-        g = self._live()
+        g = self.live()
         if self.config.reach > 0:
             return cells_within(g, pts, self.config.reach)
         rc = g.cell(pts)
@@ -214,7 +214,7 @@ class Costmap:
         return OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
 
     def _bounds(self) -> np.ndarray:
-        g = self._live()
+        g = self.live()
         lo = np.array(g.origin)
         return np.concatenate([lo, lo + np.array(g.shape[::-1]) * g.resolution])
 

@@ -95,7 +95,7 @@ def plot_arcs(info: "WindowInfo", ax: "Axes | None" = None, world: "World | None
     if circles is not None:
         from matplotlib.patches import Circle
 
-        for ctr, r in zip(circles, info.circle_radii):
+        for ctr, r in zip(circles, getattr(info, "circle_radii")):
             wc = pose[:2] + np.asarray(ctr) @ np.array([[c, s], [-s, c]])
             ax.add_patch(Circle(wc, r, fill=False, ec="tab:orange", lw=0.8))
     ax.plot(*pose[:2], "o", color="tab:cyan", mec="k")

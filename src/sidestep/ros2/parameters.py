@@ -29,7 +29,7 @@ from rcl_interfaces.msg import (
     ParameterType,
 )
 
-from ..core.params import FieldDoc, fields_of
+from ..core.params import FieldDoc, Spec, fields_of
 
 INT_MIN, INT_MAX = -(2**63), 2**63 - 1
 
@@ -83,7 +83,7 @@ def _kind(tp: Any) -> tuple[int, bool, tuple[Any, ...]]:
     raise TypeError(f"no ROS parameter type for {tp!r}")
 
 
-def ros_fields(cls: type) -> list[RosField]:
+def ros_fields(cls: type[Spec]) -> list[RosField]:
     """Every field of model ``cls`` as a ROS parameter (fields of other types are left out)."""
     out = []
     for doc in fields_of(cls):

@@ -28,7 +28,7 @@ from typing import Annotated, Any, Mapping, Sequence
 import pydantic
 import yaml
 
-from ..controllers.base import controller_class
+from ..controllers.base import Controller, controller_class
 from ..core.errors import ParameterError
 from ..core.params import _message, _numeric, fields_of, load_yaml
 
@@ -83,13 +83,13 @@ def default_space(controller: str) -> list[Dim]:
     return out
 
 
-def _check_value(cls: type, name: str, value: Any, where: str) -> None:
+def _check_value(cls: type[Controller], name: str, value: Any, where: str) -> None:
     """``value`` must be a valid value of field ``name`` alone (its type, bounds, choices)."""
     f = cls.Params.__pydantic_fields__[name]
     if isinstance(value, (bool, str)) and _numeric(f.annotation):  # as Spec refuses them
         raise ParameterError(f"{where}: {value!r} is not a number")
     try:
-        pydantic.TypeAdapter(Annotated[f.annotation, f]).validate_python(value)
+        pydantic.TypeAdapter[Any](Annotated[f.annotation, f]).validate_python(value)
     except pydantic.ValidationError as e:
         err = e.errors(include_url=False)[0]
         bounds = next((d.bounds for d in fields_of(cls.Params) if d.name == name), "")
@@ -182,9 +182,11 @@ def inside(dims: Sequence[Dim], values: Mapping[str, Any]) -> dict[str, Any]:
         if d.kind == "choice":
             ok = v in d.choices
         else:
-            ok = (isinstance(v, (int, float)) and not isinstance(v, bool) and d.low <= v <= d.high
+            low, high = d.low, d.high  # set for numbers
+            ok = (isinstance(v, (int, float)) and not isinstance(v, bool)
+                  and low is not None and high is not None and low <= v <= high
                   and (d.kind == "float" or isinstance(v, int))
-                  and (not d.step or (v - d.low) % d.step == 0))
+                  and (not d.step or (v - low) % d.step == 0))
         if ok:
             out[d.name] = v
     return out

@@ -165,7 +165,9 @@ class BubbleBand(ElasticBand, Controller):
         """Without a prior map, D is made over the costmap's grid of the returns sensed before
         this step (``Costmap.previous``: this step's returns are the live scan's, with their
         sectors and shadows), afresh when that grid changed."""
+        assert self.costmap is not None, "without use_map, reset makes the costmap"
         grid = self.costmap.update(obs).previous
+        assert grid is not None, "an update makes the grid"
         if self.field is None or self.field.grid is not grid:
             self.field = BandField(grid)
 
@@ -173,13 +175,18 @@ class BubbleBand(ElasticBand, Controller):
         """Fold the live scan into D (:meth:`.field.BandField.update_scan`)."""
         p = self.params
         # D is read up to rho_max (bubbles) and 2 rho_min (the planner's free cells) beyond the body
-        self.field.update_scan(obs.scan, obs.pose, p.shadow_depth, max(p.rho_max, 2 * p.rho_min),
+        self._field().update_scan(obs.scan, obs.pose, p.shadow_depth, max(p.rho_max, 2 * p.rho_min),
                                max(self.body_radius, self._sample_slack))
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         """D(p): the conservative signed distance (m) from points (…, 2) to the nearest obstacle
         of the map or the scan."""
-        return self.field.distance(pts)
+        return self._field().distance(pts)
+
+    def _field(self) -> BandField:
+        """D, which the first step makes (from the prior map or the costmap)."""
+        assert self.field is not None, "compute makes the distance field first"
+        return self.field
 
     def bubble_radius(self, b: np.ndarray, heading: np.ndarray | None = None) -> np.ndarray:
         """ρ(b) for centres (N, 2): the free radius of the robot's body placed at each, capped
@@ -198,8 +205,9 @@ class BubbleBand(ElasticBand, Controller):
     def plan(self, start: np.ndarray) -> bool:
         """The global path: A* on the grid of cells where the body's circumscribed disc has a
         bubble of at least 2 ρ_min (map and scan); the band is its cell centres."""
-        g = self.field.grid
-        free = self.field.cells() - self.body_radius > 2 * self.params.rho_min
+        field = self._field()
+        g = field.grid
+        free = field.cells() - self.body_radius > 2 * self.params.rho_min
         path = astar(OccupancyGrid(~free, g.resolution, g.origin), start, self.goal)
         self.replans += 1
         if path is None:
@@ -249,7 +257,7 @@ class BubbleBand(ElasticBand, Controller):
             f_contraction=np.array(self.f_c),
             f_repulsion=np.array(self.f_r),
             path=self.path,
-            unmapped_hits=self.field.hits,
+            unmapped_hits=self._field().hits,
             target=target,
             broken=broken,
             replanned=replanned,

@@ -33,7 +33,7 @@ operations, which the simulator uses for a crowd that shares the parameters.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal, Sequence
+from typing import Any, Literal, Sequence, cast
 
 import numpy as np
 
@@ -176,8 +176,8 @@ class PotentialField(Controller):
                                                p, dyn)
         else:
             u, batch = cls._field_numpy(pose, goal, radius, sc, p, dyn)
-        for k, c in enumerate(controllers):
-            c._info_row = (batch, k)
+        for k, c in enumerate(controllers):  # all of this class (batch_key)
+            cast(PotentialField, c)._info_row = (batch, k)
         return u
 
     @staticmethod

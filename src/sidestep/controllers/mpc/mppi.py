@@ -97,9 +97,13 @@ class MPPI(Ancillary, Sampling, Controller):
 
     def _terms(self) -> tuple[list[tuple[StateCost, float]], list[tuple[MPPICost, float]]]:
         """The weighed terms tabulated on the grid (state) and those computed on the rollouts."""
-        state, rollout = [], []
+        state: list[tuple[StateCost, float]] = []
+        rollout: list[tuple[MPPICost, float]] = []
         for c in self.critics:
-            (state if isinstance(c, StateCost) else rollout).append((c, self.weight(c.name)))
+            if isinstance(c, StateCost):
+                state.append((c, self.weight(c.name)))
+            else:
+                rollout.append((c, self.weight(c.name)))
         return state, rollout
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
@@ -111,7 +115,7 @@ class MPPI(Ancillary, Sampling, Controller):
         self.u_prev = np.zeros(2)  # the last applied (v, ω), for the smoothness term
         self._t = 0.0
         self.costmap = Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap)
-        self._grid: np.ndarray | None = None  # remembered hits, obstacle-distance resolution
+        self._grid = np.zeros((0, 0), dtype=bool)  # remembered hits, obstacle-distance resolution
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
@@ -147,11 +151,13 @@ class MPPI(Ancillary, Sampling, Controller):
         discs' returns left out (:mod:`.mppi_moving`)."""
         exclude = None
         if self.tracker is not None:
+            assert obs.scan is not None, "compute checks for the scan"
             self.moving = self.tracker.update(obs.scan, obs.pose, obs.t)
             exclude = self.moving.moving_hits
         cm = self.costmap.update(obs, exclude)
-        self._grid = cm.grid.occupied.T  # indexed (x, y)
-        self._origin = np.array(cm.grid.origin)
+        grid = cm.live()
+        self._grid = grid.occupied.T  # indexed (x, y)
+        self._origin = np.array(grid.origin)
         self._dirty |= cm.changed
 
     def _refresh(self, replan: bool) -> None:
@@ -172,9 +178,11 @@ class MPPI(Ancillary, Sampling, Controller):
         p = self.params
         if p.goal_cost == "navigation":
             f = max(int(round(p.plan_resolution / p.resolution)), 1)
-            i = np.minimum(np.arange(self._grid.shape[0]) // f, self._ctg.shape[0] - 1)
-            j = np.minimum(np.arange(self._grid.shape[1]) // f, self._ctg.shape[1] - 1)
-            return self._ctg[np.ix_(i, j)]
+            ctg = self._ctg
+            assert ctg is not None, "_refresh makes the cost-to-go first"
+            i = np.minimum(np.arange(self._grid.shape[0]) // f, ctg.shape[0] - 1)
+            j = np.minimum(np.arange(self._grid.shape[1]) // f, ctg.shape[1] - 1)
+            return ctg[np.ix_(i, j)]
         cx = self._origin[0] + (np.arange(self._grid.shape[0]) + 0.5) * p.resolution
         cy = self._origin[1] + (np.arange(self._grid.shape[1]) + 0.5) * p.resolution
         return np.hypot(cx[:, None] - self.goal[0], cy[None, :] - self.goal[1])
@@ -187,7 +195,7 @@ class MPPI(Ancillary, Sampling, Controller):
 
         so that scoring K rollouts of T steps is one gather of K·T cells."""
         D = self._D = self._goal_field()
-        rho = self._dist - self.robot.radius
+        rho = self._distances() - self.robot.radius
         self._stage_field, self._terminal_field = tabulate(self._terms()[0], D, rho, self.params)
 
     def _cost_to_go(self) -> np.ndarray:
@@ -213,9 +221,10 @@ class MPPI(Ancillary, Sampling, Controller):
 
         p = self.params
         f = max(int(round(p.plan_resolution / p.resolution)), 1)
-        nx, ny = -(-self._dist.shape[0] // f), -(-self._dist.shape[1] // f)
+        dist = self._distances()
+        nx, ny = -(-dist.shape[0] // f), -(-dist.shape[1] // f)
         block = np.full((nx * f, ny * f), np.inf)
-        block[: self._dist.shape[0], : self._dist.shape[1]] = self._dist
+        block[: dist.shape[0], : dist.shape[1]] = dist
         d = block.reshape(nx, f, ny, f).min(axis=(1, 3))  # the least clearance in each cell
         res = p.resolution * f
         rho = d - self.robot.radius  # the disc's least clearance in the cell
@@ -252,7 +261,12 @@ class MPPI(Ancillary, Sampling, Controller):
 
     def _clearance(self, xy: np.ndarray) -> np.ndarray:
         """ρ: distance (m) from the robot's boundary to the nearest remembered return."""
-        return self._lookup(self._dist, self.params.resolution, xy) - self.robot.radius
+        return self._lookup(self._distances(), self.params.resolution, xy) - self.robot.radius
+
+    def _distances(self) -> np.ndarray:
+        """The distance (m) to the nearest remembered hit per cell, which :meth:`_refresh` makes."""
+        assert self._dist is not None, "_refresh computes the distances first"
+        return self._dist
 
     # ----------------------------------------------------------------------------- scoring
     def scores(self, traj: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:

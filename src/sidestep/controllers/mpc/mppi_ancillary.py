@@ -28,6 +28,7 @@ class Ancillary:
         """The direction (rad) of steepest descent of the cost-to-go at every planning cell: the
         bearing of its 8-neighbour with the least D (the goal's cell: toward the goal)."""
         D = self._ctg
+        assert D is not None, "called with a cost-to-go"
         nx, ny = D.shape
         pad = np.pad(D, 1, constant_values=np.inf)
         moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]

@@ -202,7 +202,8 @@ def tabulate(terms: list[tuple[StateCost, float]], D: np.ndarray, rho: np.ndarra
         f = c.state(D, rho, w, params)
         k = int(c.terminal)
         out[k] = f if out[k] is None else out[k] + f
-    return tuple(None if f is None else np.asarray(f).astype(np.float32).ravel() for f in out)
+    stage, terminal = (None if f is None else np.asarray(f).astype(np.float32).ravel() for f in out)
+    return stage, terminal
 
 
 __all__ = ["MPPI_COSTS", "CollisionCost", "ControlCost", "EffortCost", "GoalCost", "MPPICost",

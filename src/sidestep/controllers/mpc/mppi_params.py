@@ -4,7 +4,7 @@ the ``info`` it reports at every step (:class:`~.mppi.MPPI`; Williams et al. 201
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
 import pydantic
@@ -13,7 +13,10 @@ from ...core.params import Spec, param, params_model
 from ..window.critics import Weights, check_weights, critic_names
 from .mppi_costs import MPPI_COSTS
 
-CostNames = critic_names(MPPI_COSTS)
+if TYPE_CHECKING:
+    CostNames = tuple[str, ...]
+else:
+    CostNames = critic_names(MPPI_COSTS)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

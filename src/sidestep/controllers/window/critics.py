@@ -74,7 +74,8 @@ class Critic(Protocol):
     ``normalise = False``) and added with its weight. An object's ``weight`` attribute, when it
     has one and it is not None, is the weight it brings to a controller it is added to."""
 
-    name: str
+    @property
+    def name(self) -> str: ...
 
     def score(self, ctx: WindowContext) -> np.ndarray: ...
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import pydantic
@@ -58,7 +58,10 @@ from .moving import moving_obstacle_check
 from .velocity_window import Window, dynamic_window, limits_of
 
 # --------------------------------------------------------------------------- the params
-CriticNames = critic_names(WINDOW_CRITICS)
+if TYPE_CHECKING:
+    CriticNames = tuple[str, ...]
+else:
+    CriticNames = critic_names(WINDOW_CRITICS)
 
 
 @params_model
@@ -150,7 +153,7 @@ class DynamicWindow(Controller):
 
     name = "dwa"
     summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"
-    Params = DynamicWindowParams
+    Params: ClassVar[type[Spec]] = DynamicWindowParams
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})

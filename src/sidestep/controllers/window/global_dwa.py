@@ -130,7 +130,7 @@ class GlobalDynamicWindow(DynamicWindow):
         moving = self._moving  # moving discs would smear over the grid: their returns left out
         cm = self.costmap.update(obs, moving.moving_hits if moving is not None and len(moving)
                                  else None)
-        self.grid = g = cm.grid
+        self.grid = g = cm.live()
         changed = cm.regridded
         if len(cm.fresh):
             self._blocked.append(cm.fresh)
