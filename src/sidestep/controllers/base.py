@@ -224,7 +224,7 @@ class Controller:
         a unicycle-like robot gets ω = k_ω·wrap(heading − θ) (the seed's P law)."""
         if isinstance(self.dynamics, SingleIntegrator):
             return self.dynamics.clip(speed * np.array([np.cos(heading), np.sin(heading)]))
-        err = wrap_angle(heading - obs.pose[2])
+        err = float(wrap_angle(heading - obs.pose[2]))
         return self.drive(obs, speed, k_omega * err)
 
     def __repr__(self) -> str:

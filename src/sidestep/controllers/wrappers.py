@@ -34,7 +34,7 @@ class Wrapper(Controller):
         self.supports = inner.supports  # type: ignore[misc]
 
     @property
-    def params(self) -> Any:  # type: ignore[override]
+    def params(self) -> Any:
         return self.inner.params
 
     @params.setter
@@ -42,7 +42,7 @@ class Wrapper(Controller):
         self.inner.params = value
 
     @property
-    def info(self) -> Any:  # type: ignore[override]
+    def info(self) -> Any:
         return self.inner.info
 
     @info.setter

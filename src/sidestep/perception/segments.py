@@ -49,7 +49,7 @@ def scan_circles(
     group = group.ravel()
     m = group.max() + 1
     count = np.bincount(group, minlength=m)
-    centre = np.stack([np.bincount(group, pts[:, 0], m), np.bincount(group, pts[:, 1], m)], 1)
+    centre: np.ndarray = np.stack([np.bincount(group, pts[:, 0], m), np.bincount(group, pts[:, 1], m)], 1)
     centre /= count[:, None]
     radius = np.zeros(m)
     np.maximum.at(radius, group, np.linalg.norm(pts - centre[group], axis=1))

@@ -55,14 +55,14 @@ def _world() -> Any:
 
 
 def _episode(ctrl: Controller, model: str, seed: int, goal: tuple[float, float],
-             steps: int) -> tuple[Any, list[tuple[np.ndarray, Any]]]:
+             steps: int) -> tuple[Any, list[tuple[np.ndarray, Any, float | None]]]:
     """Run ``ctrl`` for ``steps`` steps; the episode and every raw (command, info) pair."""
     from ..sensors.range import ProximitySensor, RangeFinder
     from .loop import Agent, SimConfig, Simulator
 
     world = _world()
     known = world if "map" in ctrl.needs else None
-    agent = Agent(ctrl, start=START, goal=goal, dynamics=MODELS[model](), radius=0.2,
+    agent = Agent(ctrl, start=np.array(START), goal=np.asarray(goal), dynamics=MODELS[model](), radius=0.2,
                   sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
                            "proximity": ProximitySensor(max_range=3.0)},
                   prior_map=known)
@@ -123,7 +123,7 @@ def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
     for k, (start, goal) in enumerate([(START, GOAL), ((-3.0, 1.5, 0.0), OTHER_GOAL),
                                        ((3.0, -1.0, 3.0), (-3.0, 0.5))]):
         ctrl = build(cls, p)
-        agents.append(Agent(ctrl, start=start, goal=goal, radius=0.2, name=f"r{k}",
+        agents.append(Agent(ctrl, start=np.array(start), goal=np.array(goal), radius=0.2, name=f"r{k}",
                             sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
                                      "proximity": ProximitySensor(max_range=3.0)},
                             prior_map=world if "map" in ctrl.needs else None))

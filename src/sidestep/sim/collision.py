@@ -78,12 +78,13 @@ class SweptCheck:
         index += [i for i, o in enumerate(world.obstacles) if o.motion is not None]
         self.world_index = np.array(index, dtype=np.int64)
         for m, o in enumerate(mv):
-            j = len(st) + m
-            self.motions[j] = o.motion
-            if o.motion.velocity is not None:
-                self.kind[j], self.vel[j] = 1, o.motion.velocity
+            j, motion = len(st) + m, o.motion
+            assert motion is not None, "the world's moving obstacles have motions"
+            self.motions[j] = motion
+            if motion.velocity is not None:
+                self.kind[j], self.vel[j] = 1, motion.velocity
             else:
-                self.kind[j], self.speed[j] = 2, o.motion.speed
+                self.kind[j], self.speed[j] = 2, motion.speed
         # bounds on how far an obstacle moves in a unit of time (any kind; waypoint loops only)
         self.max_shift = float(max(np.hypot(*self.vel.T).max(initial=0.0), self.speed.max(initial=0.0)))
         self.max_loop_speed = float(self.speed.max(initial=0.0))

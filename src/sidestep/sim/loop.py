@@ -114,6 +114,7 @@ class Simulator:
         goal = _stack([tr.agent.goal for tr in self.tracks], 2) if many else None
         readings, casts = self.sensing.sense(plan, active, x, self.t, self.rng)
         for b in plan.batches:
+            assert goal is not None, "a step with batches gathers the goals"
             self._step_batch(b, readings, casts, x[b.index], goal[b.index])
         for tr in plan.singles:
             self._step_alone(tr, readings[tr.index])
@@ -131,6 +132,7 @@ class Simulator:
         scan = None
         if b.scan_key is not None:
             sb = casts[b.cast]
+            assert sb is not None, "a batch's range finder is cast"
             scan = sb if b.rows is None else sb.take(b.rows)
         obs = observe_batch(self.t, x, _stack([tr.vw for tr in trs], 2), goal, cfg.dt, scan,
                             np.array([tr.agent.goal_tolerance for tr in trs], dtype=float))
@@ -139,11 +141,14 @@ class Simulator:
             for tr in trs:
                 r = readings[tr.index]
                 if b.scan_key is not None and b.scan_key not in r:
-                    r[b.scan_key] = casts[b.cast].scan(self._planned.casts[b.cast].rows[tr.index])
+                    sb, planned = casts[b.cast], self._planned
+                    assert sb is not None and planned is not None, "the batch's scans are cast"
+                    r[b.scan_key] = sb.scan(planned.casts[b.cast].rows[tr.index])
                 self._step_alone(tr, r)
             return
-        scans = [readings[tr.index][b.scan_key] for tr in trs] \
-            if cfg.record_scans and scan is not None else None
+        key = b.scan_key
+        scans = [readings[tr.index][key] for tr in trs] \
+            if cfg.record_scans and scan is not None and key is not None else None
         step(trs, u, cfg.dt, x=x, compute_time=elapsed / len(trs), scans=scans,
              record_info=cfg.record_info)
 
@@ -209,7 +214,8 @@ class Simulator:
             a = tr.agent
             n_u = a.dynamics.n_u
             k = len(tr.us)
-            params = asdict(a.controller.params) if is_dataclass(a.controller.params) else {}
+            p = a.controller.params
+            params = asdict(p) if is_dataclass(p) and not isinstance(p, type) else {}
             out.append(
                 Episode(
                     agent=a.name,

@@ -43,7 +43,7 @@ def winding(p: np.ndarray, centre: np.ndarray) -> float:
     if len(p) < 2:
         return 0.0
     a = np.arctan2(p[:, 1] - centre[1], p[:, 0] - centre[0])
-    da = wrap_angle(np.diff(a))
+    da = np.asarray(wrap_angle(np.diff(a)))
     return float(np.sum(da[np.abs(da) < np.pi / 2]))
 
 

@@ -98,9 +98,10 @@ def batch_key(tr: Track) -> tuple | None:
     if k is None or not needs <= {"scan"}:
         return None
     key = scan_key(a) if "scan" in needs else None
-    if "scan" in needs and (key is None or not plain(a.sensors[key])):
+    sensor = None if key is None else a.sensors[key]  # a range finder (scan_key)
+    if "scan" in needs and not (isinstance(sensor, RangeFinder) and plain(sensor)):
         return None
-    return (*k, key, None if key is None else a.sensors[key])
+    return (*k, key, sensor)
 
 
 def make_plan(active: list[Track], config: SimConfig) -> Plan:
@@ -137,7 +138,7 @@ def make_plan(active: list[Track], config: SimConfig) -> Plan:
     casts = [Cast(skey, s, trs, np.array([tr.index for tr in trs], dtype=np.int64),
                   [(tr.index, skey) in lazy for tr in trs], {tr.index: k for k, tr in enumerate(trs)})
              for (skey, s), trs in rf.items()]
-    where = {sk: i for i, sk in enumerate(rf)}
+    where: dict[tuple[str, object], int] = {sk: i for i, sk in enumerate(rf)}
     for b in batches:
         if b.scan_key is not None:
             b.cast = where[b.scan_key, b.sensor]

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.base import ControllerFailure, Observation, ObservationBatch
+from ..controllers.base import Controller, ControllerFailure, Observation, ObservationBatch
 from ..robot.dynamics import Dynamics, Unicycle, unicycle_steps
 from .agent import Track
 
@@ -50,7 +50,7 @@ def command(tr: Track, obs: Observation) -> tuple[np.ndarray | None, float]:
     return u, elapsed
 
 
-def command_batch(cls: type, controllers: Sequence[Any], obs: ObservationBatch,
+def command_batch(cls: type[Controller], controllers: Sequence[Any], obs: ObservationBatch,
                   n_u: int) -> tuple[np.ndarray | None, float]:
     """The commands (N, ``n_u``) of N controllers of class ``cls`` grouped by their batch key,
     by one :meth:`Controller.compute_batch` call, and its time (s); None where the call raises

@@ -89,7 +89,8 @@ def _check_value(cls: type[Controller], name: str, value: Any, where: str) -> No
     if isinstance(value, (bool, str)) and _numeric(f.annotation):  # as Spec refuses them
         raise ParameterError(f"{where}: {value!r} is not a number")
     try:
-        pydantic.TypeAdapter[Any](Annotated[f.annotation, f]).validate_python(value)
+        field_type: Any = Annotated[f.annotation, f]
+        pydantic.TypeAdapter(field_type).validate_python(value)
     except pydantic.ValidationError as e:
         err = e.errors(include_url=False)[0]
         bounds = next((d.bounds for d in fields_of(cls.Params) if d.name == name), "")

@@ -187,7 +187,8 @@ class Geometry:
         agent_of = np.full(n, -1, dtype=np.int64) if circle_agent is None else np.asarray(circle_agent)
         segs, seg_owner, seg_margin = [], [], []
         circs, circ_owner, circ_margin, circ_agent = [], [], [], []
-        ray_segs, ray_circs, ray_circ_agent = [], [], []
+        ray_segs, ray_circs = [], []
+        ray_circ_agent: list[np.ndarray | list[int]] = []
         is_poly = np.zeros(n, dtype=bool)
         for i, (shape, m) in enumerate(zip(shapes, m_arr)):
             if isinstance(shape, Polygon):

@@ -142,11 +142,16 @@ class Motion(MotionModel):
         """Displacement from the initial position at time ``t``."""
         if self.velocity is not None:
             return np.asarray(self.velocity, dtype=float) * t
-        return _loop_offset(self.waypoints, self.speed, t)
+        return _loop_offset(self._loop(), self.speed, t)
 
     @property
     def period(self) -> float | None:
-        return None if self.velocity is not None else _loop_period(self.waypoints, self.speed)
+        return None if self.velocity is not None else _loop_period(self._loop(), self.speed)
+
+    def _loop(self) -> np.ndarray:
+        """The waypoints of a motion without a velocity."""
+        assert self.waypoints is not None, "a motion has a velocity or waypoints"
+        return self.waypoints
 
     @classmethod
     def example(cls) -> Motion:

@@ -125,7 +125,8 @@ def _near_pairs(
     a dense test, or a k-d tree query in large worlds."""
     if index is None:
         d2 = (centres[None, :, 0] - o[:, 0:1]) ** 2 + (centres[None, :, 1] - o[:, 1:2]) ** 2
-        return np.nonzero(d2 <= (reach + extent[None, :]) ** 2)
+        near, prim = np.nonzero(d2 <= (reach + extent[None, :]) ** 2)
+        return near, prim
     lists = index.query_ball_point(o, reach + float(extent.max()))  # type: ignore[attr-defined]
     ai = np.repeat(np.arange(len(o)), [len(x) for x in lists])
     pi = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists]) if len(ai) else np.zeros(0, np.int64)
@@ -304,7 +305,7 @@ def _cast_numpy(
 ) -> np.ndarray:
     """The numpy caster: a dense broadcast for small scans, the interval search otherwise."""
     A, B = len(o), len(beams)
-    out = np.full(A * B, float(max_range))
+    out: np.ndarray = np.full(A * B, float(max_range))
     n_prim = len(geom.ray_segments) + len(geom.ray_circles)
     if A * B * n_prim <= _DENSE_LIMIT:
         return _cast_dense(o, hd, beams, max_range, geom, agent_ids)

@@ -305,8 +305,7 @@ class BugBase(Controller):
         ref = self.last_heading if self.last_heading is not None else float(obs.pose[2])
         c = closest_return(q, pts, self.sigma, ref, r)
         if c is None:  # the boundary is out of sight: turn toward the side it was on
-            heading = float(wrap_angle(ref + self.sigma * 0.5))
-            return self.go(obs, pts, heading, p.follow_speed)
+            return self.go(obs, pts, float(wrap_angle(ref + self.sigma * 0.5)), p.follow_speed)
         closest, dist = c
         n = float(np.arctan2(closest[1] - q[1], closest[0] - q[0]))
         heading = None

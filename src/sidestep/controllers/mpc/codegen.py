@@ -115,7 +115,7 @@ def compiled(ca: Any, funcs: list, extra: str | None = None) -> list:
             gen.add(f)
         gen.generate(tmp + os.sep)
         src = Path(tmp, "ddp.c").read_text()
-    sources = [(src, FLAGS)] + ([(extra, KERNEL_FLAGS)] if extra else [])
+    sources: list[tuple[str, tuple[str, ...]]] = [(src, FLAGS)] + ([(extra, KERNEL_FLAGS)] if extra else [])
     lib = _library("ddp", sources, ca.__version__)
     if lib is None:
         return funcs

@@ -225,12 +225,12 @@ class _Workspace:
         self.alpha, self.Un, self.Jn, self.Xn = z(1), z(2 * N), z(1), z(3 * (N + 1))
         self._fb, self.backward = ddp._direction.buffer()
         for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu)):
-            self._fb.set_arg(i, memoryview(a))
+            self._fb.set_arg(i, a.data)
         for i, a in enumerate((self.J0, self.pg, self.k, self.K, self.X, self.dJ1, self.dJ2,
                                  self.terms, self.curv, self.dirs, self.clearance)):
-            self._fb.set_res(i, memoryview(a))
+            self._fb.set_res(i, a.data)
         self._tb, self.forward = ddp._trial.buffer()
         for i, a in enumerate((self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)):
-            self._tb.set_arg(i, memoryview(a))
+            self._tb.set_arg(i, a.data)
         for i, a in enumerate((self.Un, self.Jn, self.Xn)):
-            self._tb.set_res(i, memoryview(a))
+            self._tb.set_res(i, a.data)

@@ -10,6 +10,7 @@ chord points and the model is exact.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from ..field.potential import repulsive_curvature, repulsive_potential, repulsive_slope
@@ -23,7 +24,7 @@ def _flip(ca: Any, lam: Any, eps: Any) -> Any:
     return ca.if_else(lam < eps, ca.fabs(lam) + eps - lam, 0)
 
 
-def build(ca: Any, shape: OcpShape, kernels: tuple[Any, Any] | None = None) -> tuple[Any, Any]:
+def build(ca: Any, shape: OcpShape, kernels: Sequence[Any] | None = None) -> tuple[Any, Any]:
     """The backward pass ``ddp_backward(U, p, lo, hi, μ)`` and the forward trial
     ``ddp_forward(U, k, K, X̄, p, lo, hi, α)`` of ``shape``; with ``kernels`` (the compiled
     ``point_cost`` and ``point_value`` of :mod:`.ddp_kernels`) the passes call those at the
@@ -48,7 +49,7 @@ def point_functions(ca: Any, shape: OcpShape) -> tuple[Any, Any]:
 class _Passes:
     """The symbols, the model and the stage costs both passes are written with."""
 
-    def __init__(self, ca: Any, s: OcpShape, kernels: tuple[Any, Any] | None = None) -> None:
+    def __init__(self, ca: Any, s: OcpShape, kernels: Sequence[Any] | None = None) -> None:
         self.ca, self.s = ca, s
         xs, us = ca.SX.sym("x", 3), ca.SX.sym("u", 2)
         f_expr = unicycle_step_ca(ca, s, xs, us)

@@ -179,7 +179,7 @@ def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
             # every factorisation) cost about a third of each solve there, and leave the
             # iterations and the plans the same to the solver's tolerance: both off
             opts["ipopt"].update(mumps_permuting_scaling=0, mumps_scaling=0)
-    inner = opts.get(plugin) if plugin in ("ipopt", "fatrop") else opts
+    inner: dict[str, Any] = opts[plugin] if plugin in ("ipopt", "fatrop") else opts
     inner.update(dict(s.options))
     return plugin, opts
 

@@ -172,7 +172,8 @@ class MPC(VectorLayout, Controller):
         p = self.params
         cache = getattr(self, "_ocps", None)
         if cache is None or cache[0] is not p:  # one table per parameter object
-            cache = self._ocps = (p, {})
+            fresh: tuple[Any, dict[Any, Any]] = (p, {})
+            cache = self._ocps = fresh
         key = (n_slots, self.model)
         if key in cache[1]:
             return cache[1][key]
@@ -236,8 +237,9 @@ class MPC(VectorLayout, Controller):
         lam = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
         return SolveResult(ok, status, int(st.get("iter_count", 0)), w, f, lam=lam)
 
-    def _stalled(self, ocp: Any, w: np.ndarray, x_hat: np.ndarray) -> bool:
+    def _stalled(self, ocp: Any, w: np.ndarray | None, x_hat: np.ndarray) -> bool:
         """The plan ends no closer to the goal than ``progress`` times its reach."""
+        assert w is not None, "called for a usable plan, which has a decision vector"
         p = self.params
         x_end = w[ocp.x_index(p.horizon)][:2]
         reach = self.bounds()[1][0] * p.horizon * p.step
@@ -308,6 +310,7 @@ class MPC(VectorLayout, Controller):
         """The plan to follow: the solution, or on a failure the shifted previous plan while it
         lasts, then a stop. States (N+1, 3), inputs (N, 2), the cost terms and the fallback."""
         if r.ok:
+            assert r.w is not None, "a usable plan has a decision vector"
             xs, us = self._unpack(ocp, r.w)
             self._plan_u, self._plan_age = us.copy(), 0.0
             terms = r.terms if r.terms is not None else [float(t) for t in ocp.terms(r.w, par)]

@@ -80,7 +80,7 @@ class OcpParameters:
     def pack(self) -> np.ndarray:
         """p as one float vector."""
         w = self.weights
-        parts = [np.asarray(getattr(self, n)).reshape(-1) for n in _PARAMETER_FIELDS]
+        parts: list[Any] = [np.asarray(getattr(self, n)).reshape(-1) for n in _PARAMETER_FIELDS]
         parts.append([getattr(w, n) for n in _WEIGHT_FIELDS])
         return np.concatenate(parts, dtype=float)
 

@@ -80,7 +80,7 @@ def turning_limits(offsets: np.ndarray, theta: float, r_right: float, r_left: fl
     if len(offsets) == 0:
         return phi_r, phi_l
     s, c = np.sin(theta), np.cos(theta)
-    rel = wrap_angle(np.arctan2(offsets[:, 1], offsets[:, 0]) - theta)
+    rel = np.asarray(wrap_angle(np.arctan2(offsets[:, 1], offsets[:, 0]) - theta))
     d_r = (offsets[:, 0] - r_right * s) ** 2 + (offsets[:, 1] + r_right * c) ** 2
     d_l = (offsets[:, 0] + r_left * s) ** 2 + (offsets[:, 1] - r_left * c) ** 2
     right = (rel < 0) & (d_r < (r_right + r_rs) ** 2)

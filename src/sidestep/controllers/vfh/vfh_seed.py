@@ -141,7 +141,7 @@ class SeedVFH(Controller):
         r_s = self.robot.radius + p.safety
         dist = free_distance(scan.angles, scan.points(), r_s, scan.max_range)
         free = dist >= min(scan.max_range, rho) - 1e-9
-        world = wrap_angle(theta + scan.angles)
+        world = np.asarray(wrap_angle(theta + scan.angles))
         cand = np.flatnonzero(free)
         cost = p.a * np.abs(wrap_angle(world[cand] - alpha_goal)) + p.b * np.abs(scan.angles[cand])
         if self.previous is not None:
