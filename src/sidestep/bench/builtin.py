@@ -96,7 +96,7 @@ def barn_scenario(path: str, index: int, robot: tuple[tuple[str, Any], ...] = ()
 
     bd = _barn(path)
     r = validate(BarnRobot, dict(robot), "robot")
-    data = {
+    data: dict[str, Any] = {
         "name": f"barn_{int(bd.world_id[index]):03d}",
         "description": f"BARN world {int(bd.world_id[index])} of {Path(path).name}",
         "world": {"barn": {"file": str(path), "index": index}},
@@ -120,7 +120,7 @@ def forest_scenario(density: float) -> Any:
     f = ForestSpec(density=density)
     hx, hy = f.length / 2, f.width / 2
     count = round(density * f.length * f.width)
-    data = {
+    data: dict[str, Any] = {
         "name": f"forest_d{density:g}",
         "description": f"{count} random discs in {f.length:g} x {f.width:g} m ({density:g} per m²)",
         "world": {

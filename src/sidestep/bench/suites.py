@@ -153,7 +153,12 @@ def plan(
     ids = [t.id for t in out]
     if len(set(ids)) != len(ids):
         seen: set[str] = set()
-        out = [t for t in out if not (t.id in seen or seen.add(t.id))]
+        unique = []
+        for t in out:
+            if t.id not in seen:
+                seen.add(t.id)
+                unique.append(t)
+        out = unique
     return Plan(out, problems, planner.barn_path)
 
 

@@ -127,7 +127,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     check_overrides(ov, scenario, args.controller)
     sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
            **({"record_scans": True, "record_info": True} if args.record else {}), **ov.get("sim")}
-    params = {}
+    params: dict[str, Any] = {}
     for n in names:
         params |= ov.controller(n)
     safety = ov.get("safety") if args.safety or "safety" in ov.targets() else None

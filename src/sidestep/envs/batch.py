@@ -54,7 +54,7 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
     idx = np.flatnonzero(running)
     if not len(idx):
         return
-    sims = [lanes[i].sim for i in idx]
+    sims = [lanes[int(i)].sim for i in idx]
     tracks = [sim.tracks[0] for sim in sims]
     x = np.array([tr.x for tr in tracks])
     u = np.asarray(commands, dtype=float)[idx]
@@ -85,7 +85,7 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
     else:
         d = clearance(p, true_world)
         edge = np.minimum(p[:, 0] - bands[idx, 0], bands[idx, 1] - p[:, 0])
-        for k in np.flatnonzero(~(d <= edge)):  # the nearest may lie beyond the band: alone
+        for k in np.flatnonzero(~(d <= edge)).tolist():  # the nearest may lie beyond the band: alone
             sim = sims[k]
             d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
     c = d - radius

@@ -48,7 +48,7 @@ class ParallelNavigateEnv(ParallelEnv):
     """Every agent of ``scenario`` (a built-in name, a YAML file or a
     :class:`~sidestep.scenarios.Scenario`; default ``swap``) driven by its own policy."""
 
-    metadata = {"name": "sidestep_navigate_v0", "render_modes": ["rgb_array", "human"],
+    metadata: dict[str, Any] = {"name": "sidestep_navigate_v0", "render_modes": ["rgb_array", "human"],
                 "render_fps": 20}
 
     def __init__(self, scenario: str | Path | Scenario = "swap",
@@ -110,7 +110,8 @@ class ParallelNavigateEnv(ParallelEnv):
         statuses, reasons = lane.statuses(), lane.reasons()
         r = reward(self.weights, progress, statuses, np.array(live), lane.sim.config.dt)
         obs_all = self._observations()
-        obs, rewards, term, trunc, infos = {}, {}, {}, {}, {}
+        infos: dict[str, dict[str, Any]] = {}
+        obs, rewards, term, trunc = {}, {}, {}, {}
         metrics = None
         for i, name in enumerate(self.possible_agents):
             if not live[i]:

@@ -24,7 +24,7 @@ first, and ``infos["final_obs"]`` and ``infos["final_info"]`` hold the last ones
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -130,7 +130,7 @@ class NavigateVectorEnv(VectorEnv):
         n = self.num_envs
         restart = self._ended.copy() if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP \
             else np.zeros(n, dtype=bool)
-        started = {int(i): self._reset_lane(i) for i in np.flatnonzero(restart)}
+        started = {i: self._reset_lane(i) for i in np.flatnonzero(restart).tolist()}
         commands = self.robot.command(a)
         if not np.all(np.isfinite(commands)):
             raise ValueError("actions must be finite")
@@ -183,7 +183,7 @@ class NavigateVectorEnv(VectorEnv):
         self._sense()
         lanes = self.lanes
         tracks = [lane.sim.tracks[0] for lane in lanes]
-        ranges = np.vstack([lane.last_scan for lane in lanes])
+        ranges = np.vstack([cast(np.ndarray, lane.last_scan) for lane in lanes])  # _sense made them
         poses = np.array([tr.x for tr in tracks])
         goals = np.array([tr.agent.goal for tr in tracks])
         vw = np.array([tr.vw for tr in tracks])

@@ -23,7 +23,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping, Sequence, cast
 
 import numpy as np
 
@@ -134,7 +134,7 @@ def replay(bag: str | Path | BagData, controller: str, params: Mapping[str, Any]
     ns = scan.rsplit("/", 1)[0] if scan.count("/") > 1 else ""  # /east/scan: robot 'east'
     data = bag if isinstance(bag, BagData) else read_bag(
         bag, scan, odom, cmd, goal=f"{ns}/goal_pose",
-        scan_offset=None if scan_offset is None else tuple(scan_offset))
+        scan_offset=None if scan_offset is None else cast("tuple[float, float, float]", tuple(scan_offset)))
     ctrl = make(controller, dict(params or {}))
     g = np.asarray(goal, dtype=float)[:2] if goal is not None else data.goal
     if g is None:

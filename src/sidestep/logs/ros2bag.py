@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from ..sensors.range import Scan
 from .bag import META_KEY
 from .fields import ScanFields
 
-BAG_VERSION = 9  # rosbag2 metadata version (Jazzy and later)
+BAG_VERSION: Literal[9] = 9  # rosbag2 metadata version (Jazzy and later)
 
 
 class Ros2BagWriter:

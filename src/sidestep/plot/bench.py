@@ -27,6 +27,14 @@ def _by_controller(records: Sequence[Mapping[str, Any]], controllers: Sequence[s
     return out
 
 
+def _tight(ax: Axes) -> None:
+    """Tight layout of the figure that holds ``ax``."""
+    from matplotlib.figure import Figure
+
+    if isinstance(ax.figure, Figure):
+        ax.figure.tight_layout()
+
+
 def plot_success(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] | None = None,
                  ax: "Axes | None" = None, title: str | None = None) -> "Axes":
     """Stacked bars: the fraction of episodes of each controller ending in each outcome."""
@@ -43,13 +51,13 @@ def plot_success(records: Sequence[Mapping[str, Any]], controllers: Sequence[str
         bottom += frac
     success = [np.mean([r.get("status") == "reached" for r in g]) if g else 0.0 for g in groups.values()]
     for xi, s in zip(x, success):
-        ax.text(xi, 1.01, f"{s:.2f}", ha="center", va="bottom", fontsize=8)
+        ax.text(float(xi), 1.01, f"{s:.2f}", ha="center", va="bottom", fontsize=8)
     ax.set_xticks(x, list(groups), rotation=30, ha="right")
     ax.set_ylim(0, 1.1)
     ax.set_ylabel("fraction of runs")
     ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     ax.set_title(title or "outcome per controller (success rate above each bar)")
-    ax.figure.tight_layout()
+    _tight(ax)
     return ax
 
 
@@ -72,7 +80,7 @@ def plot_times(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] 
     ax.set_xlim(-0.6, len(groups) - 0.4)
     ax.set_ylabel("time to goal (s)")
     ax.set_title(title or "time to goal of the successful runs")
-    ax.figure.tight_layout()
+    _tight(ax)
     return ax
 
 

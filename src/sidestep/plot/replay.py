@@ -20,9 +20,12 @@ def replay_figure(result: Any, scans_at: Sequence[float] | None = None, n_scans:
     bag = result.bag
     ax.plot(bag.odom_pose[:, 0], bag.odom_pose[:, 1], "-", color="0.6", lw=1, label="odometry")
     t = result.t
-    if scans_at is None:
-        scans_at = np.linspace(t[0], t[-1], n_scans + 2)[1:-1] if len(t) else []
-    for i, ts in enumerate(scans_at):
+    at: Sequence[float] | np.ndarray = []
+    if scans_at is not None:
+        at = scans_at
+    elif len(t):
+        at = np.linspace(t[0], t[-1], n_scans + 2)[1:-1]
+    for i, ts in enumerate(at):
         row = int(np.argmin(np.abs(t - ts)))
         pose = result.pose[row]
         s = bag.scans[int(result.index[row])]

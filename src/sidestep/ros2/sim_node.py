@@ -359,11 +359,11 @@ class SimNode(Node):
             before = {i: self.externals[i].received for i in range(n)}
             self.publish()
             if self.opt.lockstep and self.sim.k > 0:  # a controller's first tick is at t_1
-                waiting = set(self._controlled())
+                unanswered = set(self._controlled())
                 until = time.monotonic() + self.opt.reply_timeout
-                while waiting and time.monotonic() < until and not stopping():
+                while unanswered and time.monotonic() < until and not stopping():
                     spin(timeout_sec=0.002)
-                    waiting = {i for i in waiting if not self._answered(i, before[i])}
+                    unanswered = {i for i in unanswered if not self._answered(i, before[i])}
             if self.opt.speed > 0:
                 due = start + (self.sim.t + self.sim.config.dt) / self.opt.speed
                 while time.monotonic() < due and not stopping():

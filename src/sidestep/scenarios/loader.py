@@ -35,9 +35,10 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
     given = [k for k in ("rectangle", "polygon", "circle") if getattr(spec, k) is not None]
     if len(given) != 1:
         raise Invalid(path, "an obstacle needs exactly one of rectangle, polygon, circle")
+    shape: Circle | Polygon
     if spec.rectangle is not None:
         r = spec.rectangle
-        shape: Circle | Polygon = rectangle(r.center, r.size, r.angle)
+        shape = rectangle(r.center, r.size, r.angle)
         problem = polygon_problem(shape.vertices)
         if problem:
             raise Invalid(f"{path}.rectangle.size", problem.replace("polygon", "rectangle"))
@@ -50,6 +51,7 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
         if not (np.hypot(*(np.roll(v, -1, axis=0) - v).T) > 1e-9).all():
             raise Invalid(f"{path}.polygon.vertices", "two consecutive vertices are the same point")
     else:
+        assert spec.circle is not None, "exactly one of the three is given"
         shape = Circle(spec.circle.center, spec.circle.radius)
     motion = None if spec.motion is None else _motion(spec.motion, f"{path}.motion")
     return Obstacle(shape, default_margin if spec.margin is None else spec.margin, motion)

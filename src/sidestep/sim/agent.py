@@ -12,7 +12,8 @@ from ..controllers.base import Controller
 from ..controllers.observation import GOAL_TOLERANCE
 from ..core.errors import ParameterError
 from ..robot.dynamics import Dynamics, RobotModel, Unicycle
-from ..sensors.range import ProximitySensor, RangeFinder, Scan
+from ..sensors.base import SensorModel
+from ..sensors.range import RangeFinder, Scan
 from .config import RUNNING
 
 
@@ -30,7 +31,7 @@ class Agent:
     goal: np.ndarray
     dynamics: Dynamics = field(default_factory=Unicycle)
     radius: float = 0.2
-    sensors: dict[str, RangeFinder | ProximitySensor] = field(default_factory=dict)
+    sensors: dict[str, SensorModel] = field(default_factory=dict)
     goal_tolerance: float = GOAL_TOLERANCE
     name: str = "robot"
     footprint: tuple[tuple[float, float], ...] | None = None

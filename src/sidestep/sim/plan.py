@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..sensors.range import ProximitySensor, RangeFinder
+from ..sensors.base import SensorModel
+from ..sensors.range import RangeFinder
 from .agent import Agent, Track
 from .config import SimConfig
 
@@ -62,7 +63,7 @@ class Plan:
     key: tuple[int, ...]
     batches: list[Batch]
     singles: list[Track]
-    proximity: list[tuple[Track, str, ProximitySensor]]
+    proximity: list[tuple[Track, str, SensorModel]]  # every other sensor, read one by one
     casts: list[Cast]
 
 

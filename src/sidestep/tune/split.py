@@ -73,9 +73,9 @@ def split(tasks: Sequence[Task], holdout: float = DEFAULT_HOLDOUT, chunks: int =
     valid = {k for k, x in u.items() if x < holdout}
     if holdout > 0 and len(u) >= 2:
         if not valid:
-            valid = {min(u, key=u.get)}
+            valid = {min(u, key=lambda k: u[k])}
         elif len(valid) == len(u):
-            valid.discard(max(u, key=u.get))
+            valid.discard(max(u, key=lambda k: u[k]))
     train_worlds = sorted((k for k in u if k not in valid), key=lambda k: -u[k])
     if not train_worlds:
         raise ParameterError("the suites hold no training world: choose more worlds, or a "
@@ -115,15 +115,15 @@ def objective_value(records: Sequence[dict[str, Any]], objective: str) -> float:
 
 def mean_time(records: Sequence[dict[str, Any]]) -> float:
     """Mean time to goal (s) over the successful runs; +inf when none succeeded."""
-    t = [r.get("time_to_goal") for r in records if r.get("status") == "reached"]
-    t = [float(x) for x in t if x is not None and math.isfinite(float(x))]
+    given = [r.get("time_to_goal") for r in records if r.get("status") == "reached"]
+    t = [float(x) for x in given if x is not None and math.isfinite(float(x))]
     return float(np.mean(t)) if t else math.inf
 
 
 def compute_ms(records: Sequence[dict[str, Any]]) -> float:
     """Median over runs of each run's median controller time per step (ms)."""
-    v = [r.get("compute_ms_median") for r in records]
-    v = [float(x) for x in v if x is not None]
+    given = [r.get("compute_ms_median") for r in records]
+    v = [float(x) for x in given if x is not None]
     return float(np.median(v)) if v else math.nan
 
 

@@ -26,6 +26,7 @@ and the median compute time per step) the sampler is NSGA-II and nothing is prun
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -183,10 +184,13 @@ def distributions(dims: Sequence[Dim]) -> dict[str, Any]:
     for d in dims:
         if d.kind == "choice":
             out[d.name] = CategoricalDistribution(list(d.choices))
-        elif d.kind == "int":
-            out[d.name] = IntDistribution(int(d.low), int(d.high), log=d.log, step=int(d.step or 1))
         else:
-            out[d.name] = FloatDistribution(float(d.low), float(d.high), log=d.log, step=d.step)
+            low, high = d.low, d.high
+            assert low is not None and high is not None, "a number's range is set (parse_dim)"
+            if d.kind == "int":
+                out[d.name] = IntDistribution(int(low), int(high), log=d.log, step=int(d.step or 1))
+            else:
+                out[d.name] = FloatDistribution(float(low), float(high), log=d.log, step=d.step)
     return out
 
 
@@ -347,8 +351,7 @@ def optimize(setup: Setup, store: Store) -> Any:
             trial = study.ask(dists)
             trial.set_user_attr("worker", worker)
             try:
-                run_trial(study, trial, setup, store,
-                          lambda i, n=trial.number: bar.show(study, n, i))
+                run_trial(study, trial, setup, store, functools.partial(bar.show, study, trial.number))
             except BaseException:
                 interrupt(study, trial.number, trial.params)
                 raise
