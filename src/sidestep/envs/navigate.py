@@ -97,7 +97,8 @@ class NavigateEnv(gym.Env):
                                  f"got {render_mode!r}")
         if prior_map not in (None, "world", "empty"):
             raise ParameterError(f"prior_map: None, 'world' or 'empty', got {prior_map!r}")
-        self.source: dict[str, Any] = {"scenario": scenario, "barn": barn, "forest": forest, "barn_file": barn_file}
+        self.source: dict[str, Any] = {"scenario": scenario, "barn": barn, "forest": forest,
+                                       "barn_file": barn_file}
         first = self._scenario(np.random.default_rng(0))
         self.robot = robot_of(first, robot, sensor)
         self.weights = validated(RewardWeights, reward, "reward")
