@@ -176,7 +176,7 @@ class BubbleBand(ElasticBand, Controller):
         p = self.params
         # D is read up to rho_max (bubbles) and 2 rho_min (the planner's free cells) beyond the body
         self._field().update_scan(obs.scan, obs.pose, p.shadow_depth, max(p.rho_max, 2 * p.rho_min),
-                               max(self.body_radius, self._sample_slack))
+                                  max(self.body_radius, self._sample_slack))
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         """D(p): the conservative signed distance (m) from points (…, 2) to the nearest obstacle

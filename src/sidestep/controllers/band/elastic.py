@@ -17,9 +17,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .bubble_band import BubbleBandParams
-
 
 def _unit(v: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v, axis=-1, keepdims=True)
@@ -31,7 +28,7 @@ class ElasticBand:
     mixing it in supplies ``params``, ``bubble_radius``, ``_samples`` and ``_robot_heading``."""
 
     if TYPE_CHECKING:
-        params: BubbleBandParams
+        params: Any  # the controller's BubbleBandParams (not imported: bubble_band imports this)
         band: Any  # (N, 2); None in the controller until a path is planned
         radii: np.ndarray
         f_c: np.ndarray
