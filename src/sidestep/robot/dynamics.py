@@ -50,7 +50,6 @@ class DynamicsModel(Spec):
     heading_from_motion: ClassVar[bool] = False
 
     if TYPE_CHECKING:  # each model has a field or a property of that name
-
         @property
         def max_speed(self) -> float: ...
 
