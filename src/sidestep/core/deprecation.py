@@ -18,6 +18,7 @@ import sys
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 _warned: set[tuple[str, str]] = set()
@@ -53,7 +54,8 @@ _PACKAGE = str(Path(__file__).resolve().parents[1]) + os.sep
 def _outside() -> int:
     """The ``stacklevel`` of :func:`warnings.warn` called in :func:`renamed` that names the first
     frame outside the package."""
-    frame, level = sys._getframe(1), 1
+    frame: FrameType | None = sys._getframe(1)
+    level = 1
     while frame is not None and str(Path(frame.f_code.co_filename).resolve()).startswith(_PACKAGE):
         frame, level = frame.f_back, level + 1
     return level

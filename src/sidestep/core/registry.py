@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Iterator, Mapping
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from .deprecation import renamed
 from .errors import ParameterError
@@ -99,7 +99,7 @@ class Registry(Generic[T]):
             obj = importlib.import_module(module)
         except ImportError as e:
             raise ParameterError(f"{self.kind} {spec!r}: cannot import {module!r} ({e})") from None
-        cls = obj
+        cls: Any = obj
         for part in attr.split("."):
             cls = getattr(cls, part, None)
             if cls is None:

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..sensors.range import ProximitySensor, RangeFinder
+from ..sensors.base import SensorModel
+from ..sensors.range import RangeFinder
 from .agent import Agent, Track
 from .config import SimConfig
 
@@ -62,7 +63,7 @@ class Plan:
     key: tuple[int, ...]
     batches: list[Batch]
     singles: list[Track]
-    proximity: list[tuple[Track, str, ProximitySensor]]
+    proximity: list[tuple[Track, str, SensorModel]]  # every other sensor, read one by one
     casts: list[Cast]
 
 
@@ -98,9 +99,10 @@ def batch_key(tr: Track) -> tuple | None:
     if k is None or not needs <= {"scan"}:
         return None
     key = scan_key(a) if "scan" in needs else None
-    if "scan" in needs and (key is None or not plain(a.sensors[key])):
+    sensor = None if key is None else a.sensors[key]  # a range finder (scan_key)
+    if "scan" in needs and not (isinstance(sensor, RangeFinder) and plain(sensor)):
         return None
-    return (*k, key, None if key is None else a.sensors[key])
+    return (*k, key, sensor)
 
 
 def make_plan(active: list[Track], config: SimConfig) -> Plan:
@@ -137,7 +139,7 @@ def make_plan(active: list[Track], config: SimConfig) -> Plan:
     casts = [Cast(skey, s, trs, np.array([tr.index for tr in trs], dtype=np.int64),
                   [(tr.index, skey) in lazy for tr in trs], {tr.index: k for k, tr in enumerate(trs)})
              for (skey, s), trs in rf.items()]
-    where = {sk: i for i, sk in enumerate(rf)}
+    where: dict[tuple[str, object], int] = {sk: i for i, sk in enumerate(rf)}
     for b in batches:
         if b.scan_key is not None:
             b.cast = where[b.scan_key, b.sensor]

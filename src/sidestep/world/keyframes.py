@@ -192,10 +192,10 @@ class Keyframes(Spec, MotionModel):
     def _point(self, tau: float) -> tuple[float, float]:
         k, s = self._locate(tau)
         if k < 0:
-            return tuple(self._table[1][0])  # type: ignore[return-value]
+            return tuple(self._table[1][0])
         rows = self._table[3]
         if k >= len(rows):
-            return tuple(self._table[1][-1])  # type: ignore[return-value]
+            return tuple(self._table[1][-1])
         _, _, ax, ay, bx, by, cx, cy, dx, dy = rows[k]
         return (((ax * s + bx) * s + cx) * s + dx, ((ay * s + by) * s + cy) * s + dy)
 

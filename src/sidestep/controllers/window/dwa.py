@@ -32,11 +32,12 @@ arc, Simmons' L), so a long free arc does not outweigh the goal.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ...core.errors import ParameterError
+from ...core.params import Spec
 from ...perception import MovingObstacles, ObstacleTracker
 from ...planning import NavigationFunction
 from ..base import Controller, Observation, override_params, register
@@ -53,7 +54,7 @@ class DynamicWindow(Controller):
 
     name = "dwa"
     summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"
-    Params = DynamicWindowParams
+    Params: ClassVar[type[Spec]] = DynamicWindowParams
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})

@@ -6,7 +6,7 @@ controller that reads them is :mod:`.dwa`."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 import pydantic
@@ -16,7 +16,10 @@ from ...perception import MovingObstacles
 from .critics import WINDOW_CRITICS, Weights, check_weights, critic_names
 
 # the critics parameter's type: names of WINDOW_CRITICS or package.module:Class, a list or 'a,b'
-CriticNames = critic_names(WINDOW_CRITICS)
+if TYPE_CHECKING:
+    CriticNames = tuple[str, ...]
+else:
+    CriticNames = critic_names(WINDOW_CRITICS)
 
 
 @params_model
