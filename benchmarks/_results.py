@@ -26,20 +26,39 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    libs = {m: getattr(sys.modules[m], "__version__", "?") for m in ("numpy", "numba", "casadi")
-            if m in sys.modules}
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "system": platform.system(), **libs}
+    libs = {
+        m: getattr(sys.modules[m], "__version__", "?")
+        for m in ("numpy", "numba", "casadi")
+        if m in sys.modules
+    }
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "system": platform.system(),
+        **libs,
+    }
 
 
 def row(what: str, figure: str, baseline: str = "", target: str = "", **values: float) -> dict:
     """One line of the README table; ``values`` are the raw numbers the strings were made of."""
-    return {"what": what, "figure": figure, "baseline": baseline, "target": target,
-            "values": values}
+    return {
+        "what": what,
+        "figure": figure,
+        "baseline": baseline,
+        "target": target,
+        "values": values,
+    }
 
 
-def record(name: str, rows: list[dict], command: str, load_start: tuple[float, ...] | None = None,
-           note: str = "", **extra: object) -> Path:
+def record(
+    name: str,
+    rows: list[dict],
+    command: str,
+    load_start: tuple[float, ...] | None = None,
+    note: str = "",
+    **extra: object,
+) -> Path:
     """Write ``results/<name>.json`` (``load_start``: ``os.getloadavg()`` when the run began;
     the load at the end is read now; ``extra``: further keys, e.g. a benchmark's own table)."""
     RESULTS.mkdir(exist_ok=True)

@@ -52,14 +52,20 @@ def summary(records: list[dict], worlds: set[int]) -> dict[str, float]:
     n = len(rs)
     status = [r["status"] for r in rs]
     times = [r["time_to_goal"] for r in rs if r["status"] == "reached"]
-    clear = [r["min_clearance"] for r in rs if r["status"] == "reached" and r["min_clearance"] is not None]
+    clear = [
+        r["min_clearance"]
+        for r in rs
+        if r["status"] == "reached" and r["min_clearance"] is not None
+    ]
     return {
         "runs": n,
         "success": status.count("reached") / n if n else float("nan"),
         "collision": status.count("collided") / n if n else float("nan"),
         "stuck": status.count("stuck") / n if n else float("nan"),
-        "other": (n - status.count("reached") - status.count("collided") - status.count("stuck")) / n
-        if n else float("nan"),
+        "other": (n - status.count("reached") - status.count("collided") - status.count("stuck"))
+        / n
+        if n
+        else float("nan"),
         "score_k4": float(np.mean([r["score_k4"] or 0.0 for r in rs])) if n else float("nan"),
         "score_k2": float(np.mean([r["score_k2"] or 0.0 for r in rs])) if n else float("nan"),
         "mean_time": float(np.mean(times)) if times else float("nan"),
@@ -69,30 +75,55 @@ def summary(records: list[dict], worlds: set[int]) -> dict[str, float]:
 
 
 def describe(s: dict[str, float]) -> str:
-    return (f"success {s['success']:.3f}, collision {s['collision']:.3f}, stuck {s['stuck']:.3f}; "
-            f"score k=4 {s['score_k4']:.4f} (k=2 {s['score_k2']:.3f}); mean time {s['mean_time']:.2f} s; "
-            f"least clearance {s['min_clearance'] * 100:.1f} cm; {s['runs']} worlds")
+    return (
+        f"success {s['success']:.3f}, collision {s['collision']:.3f}, stuck {s['stuck']:.3f}; "
+        f"score k=4 {s['score_k4']:.4f} (k=2 {s['score_k2']:.3f}); mean time {s['mean_time']:.2f} s; "
+        f"least clearance {s['min_clearance'] * 100:.1f} cm; {s['runs']} worlds"
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--controllers", default=DEFAULT,
-                    help="the first is judged against the target, the others are baselines")
+    ap.add_argument(
+        "--controllers",
+        default=DEFAULT,
+        help="the first is judged against the target, the others are baselines",
+    )
     ap.add_argument("--out", default="bench-results/barn-outcomes", help="the bench's records")
     ap.add_argument("--data", default=None, help="BARN .npz file")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--from", dest="src", default=None,
-                    help="read DIR/runs.jsonl (every controller's records) instead of running")
-    ap.add_argument("--write-docs", action="store_true",
-                    help="also put every controller's table in docs/bench.md (between its markers)")
+    ap.add_argument(
+        "--from",
+        dest="src",
+        default=None,
+        help="read DIR/runs.jsonl (every controller's records) instead of running",
+    )
+    ap.add_argument(
+        "--write-docs",
+        action="store_true",
+        help="also put every controller's table in docs/bench.md (between its markers)",
+    )
     a = ap.parse_args()
     load0 = os.getloadavg()
     controllers = [c for c in a.controllers.split(",") if c]
     src = Path(a.src or a.out)
     if a.src is None:
         sets = [s for c in controllers for s in SETTINGS.get(c, [])]
-        cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", ",".join(controllers),
-               "--jobs", str(a.jobs), "--no-plots", "-q", "-o", str(src)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "sidestep",
+            "bench",
+            "barn",
+            "-c",
+            ",".join(controllers),
+            "--jobs",
+            str(a.jobs),
+            "--no-plots",
+            "-q",
+            "-o",
+            str(src),
+        ]
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd + (["--data", a.data] if a.data else []), check=True)
@@ -106,38 +137,64 @@ def main() -> None:
     split = parts(ids)
     rows = []
     first = controllers[0]
-    print(f"BARN outcomes from {src}/runs.jsonl; load {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"{'controller':16s} {'part':10s} {'worlds':>6s} {'success':>7s} {'collide':>7s} {'stuck':>6s} "
-          f"{'k=4':>7s} {'time s':>6s} {'clear cm':>8s} {'cpu s':>6s}")
+    print(
+        f"BARN outcomes from {src}/runs.jsonl; load {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+    )
+    print(
+        f"{'controller':16s} {'part':10s} {'worlds':>6s} {'success':>7s} {'collide':>7s} {'stuck':>6s} "
+        f"{'k=4':>7s} {'time s':>6s} {'clear cm':>8s} {'cpu s':>6s}"
+    )
     table: dict[tuple[str, str], dict[str, float]] = {}
     for c in controllers:
         rs = [r for r in records if r["controller"] == c]
         for part, worlds in split.items():
             s = summary(rs, worlds)
             table[c, part] = s
-            print(f"{c:16s} {part:10s} {s['runs']:6d} {s['success']:7.3f} {s['collision']:7.3f} "
-                  f"{s['stuck']:6.3f} {s['score_k4']:7.4f} {s['mean_time']:6.2f} "
-                  f"{s['min_clearance'] * 100:8.1f} {s['cpu_s']:6.2f}")
+            print(
+                f"{c:16s} {part:10s} {s['runs']:6d} {s['success']:7.3f} {s['collision']:7.3f} "
+                f"{s['stuck']:6.3f} {s['score_k4']:7.4f} {s['mean_time']:6.2f} "
+                f"{s['min_clearance'] * 100:8.1f} {s['cpu_s']:6.2f}"
+            )
     for part in split:
         s = table[first, part]
-        met = (s["success"] >= TARGET["success"] and s["collision"] == 0
-               and s["score_k4"] >= TARGET["score_k4"])
-        base = "; ".join(f"`{c}` success {table[c, part]['success']:.3f}, collision "
-                         f"{table[c, part]['collision']:.3f}, score k=4 {table[c, part]['score_k4']:.4f}"
-                         for c in controllers[1:])
-        what = {"tuning": "the 126 worlds its BARN defaults were chosen on",
-                "reporting": "the 124 held-out worlds (nothing chosen on them)",
-                "all": "all 250 training worlds"}[part]
-        rows.append(row(f"`{first}` on BARN, {what} (defaults, lidar only)", describe(s), base,
-                        f"success >= {TARGET['success']}, no collision, score k=4 >= "
-                        f"{TARGET['score_k4']}: {'met' if met else 'NOT met'}",
-                        **{k: v for k, v in s.items()}))
+        met = (
+            s["success"] >= TARGET["success"]
+            and s["collision"] == 0
+            and s["score_k4"] >= TARGET["score_k4"]
+        )
+        base = "; ".join(
+            f"`{c}` success {table[c, part]['success']:.3f}, collision "
+            f"{table[c, part]['collision']:.3f}, score k=4 {table[c, part]['score_k4']:.4f}"
+            for c in controllers[1:]
+        )
+        what = {
+            "tuning": "the 126 worlds its BARN defaults were chosen on",
+            "reporting": "the 124 held-out worlds (nothing chosen on them)",
+            "all": "all 250 training worlds",
+        }[part]
+        rows.append(
+            row(
+                f"`{first}` on BARN, {what} (defaults, lidar only)",
+                describe(s),
+                base,
+                f"success >= {TARGET['success']}, no collision, score k=4 >= "
+                f"{TARGET['score_k4']}: {'met' if met else 'NOT met'}",
+                **dict(s.items()),
+            )
+        )
     full = [{"controller": c, "part": part, **s} for (c, part), s in table.items()]
     cmd = "python benchmarks/bench_barn_outcomes.py" + (
-        f" --controllers {a.controllers}" if a.controllers != DEFAULT else "")
-    record("barn_outcomes", rows, cmd, load0,
-           note="tuning/reporting worlds: sidestep.tune.split's u(w) >= 0.5 / < 0.5; one run per "
-                "world; every controller's rows: docs/bench.md", table=full)
+        f" --controllers {a.controllers}" if a.controllers != DEFAULT else ""
+    )
+    record(
+        "barn_outcomes",
+        rows,
+        cmd,
+        load0,
+        note="tuning/reporting worlds: sidestep.tune.split's u(w) >= 0.5 / < 0.5; one run per "
+        "world; every controller's rows: docs/bench.md",
+        table=full,
+    )
     if a.write_docs:
         write_docs(full, cmd)
 
@@ -148,15 +205,20 @@ DOCS = Path(__file__).resolve().parents[1] / "docs" / "bench.md"
 
 def render_docs(full: list[dict], command: str) -> str:
     """The table of docs/bench.md: every controller on every part (from the results file)."""
-    lines = [f"Written by `{command}` (`benchmarks/results/barn_outcomes.json`):", "",
-             "| controller | worlds | runs | success | collision | stuck | score k=4 | score k=2 | "
-             "mean time (s) | least clearance (cm) | CPU s per world |",
-             "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    lines = [
+        f"Written by `{command}` (`benchmarks/results/barn_outcomes.json`):",
+        "",
+        "| controller | worlds | runs | success | collision | stuck | score k=4 | score k=2 | "
+        "mean time (s) | least clearance (cm) | CPU s per world |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
     for r in full:
-        lines.append(f"| `{r['controller']}` | {r['part']} | {r['runs']} | {r['success']:.3f} | "
-                     f"{r['collision']:.3f} | {r['stuck']:.3f} | {r['score_k4']:.4f} | "
-                     f"{r['score_k2']:.3f} | {r['mean_time']:.2f} | {r['min_clearance'] * 100:.1f} | "
-                     f"{r['cpu_s']:.2f} |")
+        lines.append(
+            f"| `{r['controller']}` | {r['part']} | {r['runs']} | {r['success']:.3f} | "
+            f"{r['collision']:.3f} | {r['stuck']:.3f} | {r['score_k4']:.4f} | "
+            f"{r['score_k2']:.3f} | {r['mean_time']:.2f} | {r['min_clearance'] * 100:.1f} | "
+            f"{r['cpu_s']:.2f} |"
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -58,8 +58,21 @@ def _rss_mb(pids: list[int]) -> float:
 def bench_once(data: str, jobs: int | None, worlds: str | None) -> tuple[float, float, int, float]:
     """(wall s, peak tree RSS MB, runs, CPU s of the process tree) of one full command."""
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-m", "sidestep.cli", "bench", "barn", "--data", data,
-               "-c", "potential_field", "--out", out, "--no-plots", "-q"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "sidestep.cli",
+            "bench",
+            "barn",
+            "--data",
+            data,
+            "-c",
+            "potential_field",
+            "--out",
+            out,
+            "--no-plots",
+            "-q",
+        ]
         if jobs:
             cmd += ["--jobs", str(jobs)]
         if worlds:
@@ -75,7 +88,8 @@ def bench_once(data: str, jobs: int | None, worlds: str | None) -> tuple[float, 
         cpu = c1.children_user + c1.children_system - c0.children_user - c0.children_system
         if proc.returncode != 0:
             raise SystemExit(f"bench failed with status {proc.returncode}")
-        runs = sum(1 for _ in open(Path(out) / "runs.jsonl"))
+        with open(Path(out) / "runs.jsonl") as f:
+            runs = sum(1 for _ in f)
     return wall, peak, runs, cpu
 
 
@@ -96,32 +110,56 @@ def main() -> None:
         res = [bench_once(data, jobs, args.worlds) for _ in range(args.repeat)]
         walls = sorted(r[0] for r in res)
         cpus = sorted(r[3] for r in res)
-        rows.append((label, walls[len(walls) // 2], max(r[1] for r in res), res[0][2],
-                     cpus[len(cpus) // 2]))
+        rows.append(
+            (label, walls[len(walls) // 2], max(r[1] for r in res), res[0][2], cpus[len(cpus) // 2])
+        )
     base = rows[1][1]
-    print(f"\nBARN throughput, potential_field, {rows[0][3]} runs, {cores} cores, "
-          f"median of {args.repeat}")
-    print(f"{'mode':<30} {'wall (s)':>9} {'CPU (s)':>8} {'runs/s':>8} {'peak RSS (MB)':>14} "
-          f"{'vs baseline':>12}")
+    print(
+        f"\nBARN throughput, potential_field, {rows[0][3]} runs, {cores} cores, "
+        f"median of {args.repeat}"
+    )
+    print(
+        f"{'mode':<30} {'wall (s)':>9} {'CPU (s)':>8} {'runs/s':>8} {'peak RSS (MB)':>14} "
+        f"{'vs baseline':>12}"
+    )
     for label, wall, peak, runs, cpu in rows:
-        print(f"{label:<30} {wall:9.1f} {cpu:8.1f} {runs / wall:8.1f} {peak:14.0f} {base / wall:11.2f}x")
+        print(
+            f"{label:<30} {wall:9.1f} {cpu:8.1f} {runs / wall:8.1f} {peak:14.0f} {base / wall:11.2f}x"
+        )
     wall, peak, cpu = rows[0][1], rows[0][2], rows[0][4]
-    print(f"\ntarget: wall ≤ {TARGET_S:.0f} s: {'met' if wall <= TARGET_S else 'NOT met'} ({wall:.1f} s); "
-          f"peak RSS ≤ {TARGET_MB:.0f} MB: {'met' if peak <= TARGET_MB else 'NOT met'} ({peak:.0f} MB)")
+    print(
+        f"\ntarget: wall ≤ {TARGET_S:.0f} s: {'met' if wall <= TARGET_S else 'NOT met'} ({wall:.1f} s); "
+        f"peak RSS ≤ {TARGET_MB:.0f} MB: {'met' if peak <= TARGET_MB else 'NOT met'} ({peak:.0f} MB)"
+    )
     n = rows[0][3]
     cmd = "python benchmarks/bench_barn_throughput.py" + "".join(
-        f" --{k} {v}" for k, v in (("repeat", args.repeat if args.repeat != 1 else None),
-                                   ("worlds", args.worlds)) if v)
-    record("barn_throughput", [row(
-        f"`sidestep bench barn -c potential_field`, {n} runs (the whole command: planning, "
-        "runs, records, summary)",
-        f"{wall:.1f} s wall clock on {cores} workers ({cpu:.1f} s CPU time of the process tree), "
-        f"{peak:.0f} MB peak",
-        f"one process (`--jobs 1`) {base:.1f} s wall, {rows[1][4]:.1f} s CPU: {base / wall:.2f}x",
-        f"<= {TARGET_S:.0f} s, <= {TARGET_MB / 1024:.0f} GB: {'met' if wall <= TARGET_S else 'NOT met'} "
-        f"on wall clock, {'met' if peak <= TARGET_MB else 'NOT met'} on memory",
-        wall_s=wall, cpu_s=cpu, peak_mb=peak, baseline_wall_s=base, baseline_cpu_s=rows[1][4],
-        ratio=base / wall, runs=float(n))], cmd, load0)
+        f" --{k} {v}"
+        for k, v in (("repeat", args.repeat if args.repeat != 1 else None), ("worlds", args.worlds))
+        if v
+    )
+    record(
+        "barn_throughput",
+        [
+            row(
+                f"`sidestep bench barn -c potential_field`, {n} runs (the whole command: planning, "
+                "runs, records, summary)",
+                f"{wall:.1f} s wall clock on {cores} workers ({cpu:.1f} s CPU time of the process tree), "
+                f"{peak:.0f} MB peak",
+                f"one process (`--jobs 1`) {base:.1f} s wall, {rows[1][4]:.1f} s CPU: {base / wall:.2f}x",
+                f"<= {TARGET_S:.0f} s, <= {TARGET_MB / 1024:.0f} GB: {'met' if wall <= TARGET_S else 'NOT met'} "
+                f"on wall clock, {'met' if peak <= TARGET_MB else 'NOT met'} on memory",
+                wall_s=wall,
+                cpu_s=cpu,
+                peak_mb=peak,
+                baseline_wall_s=base,
+                baseline_cpu_s=rows[1][4],
+                ratio=base / wall,
+                runs=float(n),
+            )
+        ],
+        cmd,
+        load0,
+    )
 
 
 if __name__ == "__main__":

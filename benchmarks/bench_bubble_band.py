@@ -27,8 +27,16 @@ N_BUBBLES, N_BEAMS, REPEAT = 100, 360, 200
 
 
 def setup():
-    known = World(tuple(Obstacle(rectangle(c, s), 0.1) for c, s in
-                        (((-1.5, -1.0), (0.8, 1.0)), ((0.8, 1.1), (0.8, 1.0)), ((2.4, -1.0), (0.6, 1.0)))))
+    known = World(
+        tuple(
+            Obstacle(rectangle(c, s), 0.1)
+            for c, s in (
+                ((-1.5, -1.0), (0.8, 1.0)),
+                ((0.8, 1.1), (0.8, 1.0)),
+                ((2.4, -1.0), (0.6, 1.0)),
+            )
+        )
+    )
     true = World(known.obstacles + (Obstacle(Circle((-3.0, 0.45), 0.25), 0.1),))
     ctrl = make("bubble_band", rho_max=0.1)  # small bubbles keep 100 of them on a 10 m band
     goal = np.array([4.5, 0.0])
@@ -57,8 +65,11 @@ def loop_baseline(ctrl, obs, band, scan) -> float:
     """The relaxation (radii, contraction and repulsion, bubble moves) as Python loops."""
     p = ctrl.params
     pose = obs.pose
-    hits = [(pose[0] + r * math.cos(pose[2] + a), pose[1] + r * math.sin(pose[2] + a))
-            for a, r, h in zip(scan.angles, scan.ranges, scan.hit) if h]
+    hits = [
+        (pose[0] + r * math.cos(pose[2] + a), pose[1] + r * math.sin(pose[2] + a))
+        for a, r, h in zip(scan.angles, scan.ranges, scan.hit)
+        if h
+    ]
     d_map = ctrl.field.map_distance
     t0 = time.perf_counter()
 
@@ -96,14 +107,28 @@ def main() -> None:
     t_fast = [fast(ctrl, obs, band) for _ in range(REPEAT)]
     t_loop = [loop_baseline(ctrl, obs, band, scan) for _ in range(max(3, REPEAT // 40))]
     mf, ml = float(np.median(t_fast)) * 1e3, float(np.median(t_loop)) * 1e3
-    print(f"bubble band update: {N_BUBBLES} bubbles, {N_BEAMS}-beam scan, {int(scan.hit.sum())} returns")
+    print(
+        f"bubble band update: {N_BUBBLES} bubbles, {N_BEAMS}-beam scan, {int(scan.hit.sum())} returns"
+    )
     print(f"{'version':<44}{'median (ms)':>12}{'ratio':>8}")
     print(f"{'vectorised (distance field + numpy)':<44}{mf:>12.3f}{1.0:>8.1f}")
     print(f"{'plain Python loops (relaxation only)':<44}{ml:>12.3f}{ml / mf:>8.1f}")
     print(f"target <= 2 ms: {'met' if mf <= 2.0 else 'NOT met'}")
-    record("bubble_band", [row(f"bubble band update, {N_BUBBLES} bubbles, {N_BEAMS} beams", f"{mf:.2f} ms",
-                               f"{ml / mf:.0f}x plain loops", "<= 2 ms", ms=mf, loop_ms=ml)],
-           "python benchmarks/bench_bubble_band.py", load0)
+    record(
+        "bubble_band",
+        [
+            row(
+                f"bubble band update, {N_BUBBLES} bubbles, {N_BEAMS} beams",
+                f"{mf:.2f} ms",
+                f"{ml / mf:.0f}x plain loops",
+                "<= 2 ms",
+                ms=mf,
+                loop_ms=ml,
+            )
+        ],
+        "python benchmarks/bench_bubble_band.py",
+        load0,
+    )
 
 
 if __name__ == "__main__":

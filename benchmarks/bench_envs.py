@@ -27,15 +27,16 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import gymnasium  # noqa: E402
-from _results import record, row  # noqa: E402
-from _timing import table  # noqa: E402
+import gymnasium
+from _results import record, row
+from _timing import table
 
-import sidestep.envs  # noqa: E402, F401 - registers sidestep/Navigate-v0
+import sidestep.envs
 
 
-def rate(env: gymnasium.vector.VectorEnv, actions: np.ndarray, seed: int
-         ) -> tuple[float, float, np.ndarray]:
+def rate(
+    env: gymnasium.vector.VectorEnv, actions: np.ndarray, seed: int
+) -> tuple[float, float, np.ndarray]:
     """Robot-steps per second of ``env`` over ``actions`` (steps, N, 2) from ``reset(seed)``, of
     wall-clock and of CPU time, and the first observations."""
     obs, _ = env.reset(seed=seed)
@@ -58,7 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     n = a.envs
     vector = sidestep.envs.NavigateVectorEnv(n, forest=a.forest)
     sync = gymnasium.vector.SyncVectorEnv(
-        [lambda: gymnasium.make("sidestep/Navigate-v0", forest=a.forest) for _ in range(n)])
+        [lambda: gymnasium.make("sidestep/Navigate-v0", forest=a.forest) for _ in range(n)]
+    )
     rng = np.random.default_rng(0)
     rv, rs, cv, cs = [], [], [], []
     for k in range(a.rounds):
@@ -73,22 +75,43 @@ def main(argv: list[str] | None = None) -> int:
         cs.append(sc)
     v, s = float(np.median(rv)), float(np.median(rs))
     vc, sc = float(np.median(cv)), float(np.median(cs))
-    print(f"sidestep/Navigate-v0, forest {a.forest:g} discs/m², {n} worlds, {a.steps} steps x "
-          f"{a.rounds} rounds, random actions, autoreset (medians)")
-    print(table([("SyncVectorEnv (baseline)", s, 1.0), ("NavigateVectorEnv", v, v / s)],
-                ("environment", "robot-steps/s", "ratio")))
+    print(
+        f"sidestep/Navigate-v0, forest {a.forest:g} discs/m², {n} worlds, {a.steps} steps x "
+        f"{a.rounds} rounds, random actions, autoreset (medians)"
+    )
+    print(
+        table(
+            [("SyncVectorEnv (baseline)", s, 1.0), ("NavigateVectorEnv", v, v / s)],
+            ("environment", "robot-steps/s", "ratio"),
+        )
+    )
     print(f"ratio {v / s:.2f} (target >= 5); of CPU time {vc:,.0f} vs {sc:,.0f}: {vc / sc:.2f}")
     met = {k: "met" if r >= 5 else "NOT met" for k, r in (("wall", v / s), ("cpu", vc / sc))}
-    args = "".join(f" --{k} {getattr(a, k):g}" for k, d in
-                   (("envs", 32), ("steps", 200), ("rounds", 5), ("forest", 0.15)) if getattr(a, k) != d)
-    record("envs", [row(
-        f"`NavigateVectorEnv`, {n} worlds (forest {a.forest:g}), random actions, autoreset",
-        f"{v:,.0f} robot-steps/s wall clock, {vc:,.0f} of CPU time",
-        f"`SyncVectorEnv` over {n} `gymnasium.make` environments {s:,.0f} wall, {sc:,.0f} CPU: "
-        f"{v / s:.1f}x / {vc / sc:.1f}x",
-        f">= 5x: {met['wall']} on wall clock, {met['cpu']} on CPU time",
-        steps_per_s=v, cpu_steps_per_s=vc, sync_steps_per_s=s, sync_cpu_steps_per_s=sc,
-        ratio=v / s, ratio_cpu=vc / sc)], "python benchmarks/bench_envs.py" + args, load0)
+    args = "".join(
+        f" --{k} {getattr(a, k):g}"
+        for k, d in (("envs", 32), ("steps", 200), ("rounds", 5), ("forest", 0.15))
+        if getattr(a, k) != d
+    )
+    record(
+        "envs",
+        [
+            row(
+                f"`NavigateVectorEnv`, {n} worlds (forest {a.forest:g}), random actions, autoreset",
+                f"{v:,.0f} robot-steps/s wall clock, {vc:,.0f} of CPU time",
+                f"`SyncVectorEnv` over {n} `gymnasium.make` environments {s:,.0f} wall, {sc:,.0f} CPU: "
+                f"{v / s:.1f}x / {vc / sc:.1f}x",
+                f">= 5x: {met['wall']} on wall clock, {met['cpu']} on CPU time",
+                steps_per_s=v,
+                cpu_steps_per_s=vc,
+                sync_steps_per_s=s,
+                sync_cpu_steps_per_s=sc,
+                ratio=v / s,
+                ratio_cpu=vc / sc,
+            )
+        ],
+        "python benchmarks/bench_envs.py" + args,
+        load0,
+    )
     return 0
 
 

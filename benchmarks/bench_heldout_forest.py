@@ -50,7 +50,9 @@ def rates(records: list[dict], controller: str) -> dict[str, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--insample", default="0:20", help="seeds START:STOP the defaults were chosen on")
+    ap.add_argument(
+        "--insample", default="0:20", help="seeds START:STOP the defaults were chosen on"
+    )
     ap.add_argument("--heldout", default="1000:1100", help="seeds START:STOP never used to choose")
     ap.add_argument("-c", "--controllers", default="all")
     ap.add_argument("--out", default="results/heldout_forest", help="records folder")
@@ -70,19 +72,38 @@ def main() -> None:
     rec_in = [r for r in records if r["seed"] in ins]
     rec_out = [r for r in records if r["seed"] in held]
 
-    print(f"forest ({Path(path).name}), default parameters, one run per seed; "
-          f"in-sample seeds {ins.start}–{ins.stop - 1}, held-out seeds {held.start}–{held.stop - 1}")
+    print(
+        f"forest ({Path(path).name}), default parameters, one run per seed; "
+        f"in-sample seeds {ins.start}–{ins.stop - 1}, held-out seeds {held.start}–{held.stop - 1}"
+    )
     print(f"* defaults chosen on the in-sample seeds: {', '.join(TUNED_ON_INSAMPLE)}")
     print()
-    head = ["controller", f"in-sample success (n={len(ins)})", "collision", "stuck", "unreachable",
-            f"held-out success (n={len(held)})", "collision", "stuck", "unreachable"]
+    head = [
+        "controller",
+        f"in-sample success (n={len(ins)})",
+        "collision",
+        "stuck",
+        "unreachable",
+        f"held-out success (n={len(held)})",
+        "collision",
+        "stuck",
+        "unreachable",
+    ]
     print("| " + " | ".join(head) + " |")
     print("| --- |" + " ---: |" * (len(head) - 1))
     for c in controllers:
         i, o = rates(rec_in, c), rates(rec_out, c)
         name = f"`{c}`" + (" *" if c in TUNED_ON_INSAMPLE else "")
-        cells = [i["reached"], i["collided"], i["stuck"], i["unreachable"],
-                 o["reached"], o["collided"], o["stuck"], o["unreachable"]]
+        cells = [
+            i["reached"],
+            i["collided"],
+            i["stuck"],
+            i["unreachable"],
+            o["reached"],
+            o["collided"],
+            o["stuck"],
+            o["unreachable"],
+        ]
         print(f"| {name} | " + " | ".join(f"{x:.2f}" for x in cells) + " |")
     # the rest (timeout, error) is listed run by run
     odd = [r for r in records if r["status"] in ("timeout", "error")]

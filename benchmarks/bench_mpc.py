@@ -38,14 +38,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 if hasattr(os, "sched_setaffinity"):  # one core
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
-import numpy as np  # noqa: E402
-from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
+import numpy as np
+from _results import record, row
 
-import sidestep  # noqa: E402
-from sidestep.controllers import make  # noqa: E402
-from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.controllers.mpc import ipopt  # noqa: E402
-from sidestep.sim.metrics import format_table  # noqa: E402
+import sidestep
+from sidestep.controllers import make
+from sidestep.controllers.base import Observation
+from sidestep.controllers.mpc import ipopt
+from sidestep.sim.metrics import format_table
 
 
 def observations(steps: int) -> tuple[list[Observation], object]:
@@ -57,16 +57,29 @@ def observations(steps: int) -> tuple[list[Observation], object]:
             break
         tr = sim.tracks[0]
         prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
-        obs_list.append(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
-                                    goal=sim.agents[0].goal.copy(), dt=sim.config.dt, proximity=prox))
+        obs_list.append(
+            Observation(
+                t=sim.t,
+                pose=tr.x.copy(),
+                velocity=tr.vw.copy(),
+                goal=sim.agents[0].goal.copy(),
+                dt=sim.config.dt,
+                proximity=prox,
+            )
+        )
         sim.step()
     return obs_list, sim.agents[0].model
 
 
 # the IPOPT options before the warm-start tuning (the baseline of the table)
-PREVIOUS_IPOPT = (("mu_init", 1e-2), ("acceptable_tol", 1e-4), ("acceptable_iter", 15),
-                  ("warm_start_bound_push", 1e-3), ("warm_start_mult_bound_push", 1e-3),
-                  ("warm_start_slack_bound_push", 1e-3))
+PREVIOUS_IPOPT = (
+    ("mu_init", 1e-2),
+    ("acceptable_tol", 1e-4),
+    ("acceptable_iter", 15),
+    ("warm_start_bound_push", 1e-3),
+    ("warm_start_mult_bound_push", 1e-3),
+    ("warm_start_slack_bound_push", 1e-3),
+)
 VARIANTS = (  # name, controller parameters, solver option overrides
     ("ipopt, previous options", {"solver": "ipopt"}, PREVIOUS_IPOPT),
     ("ddp, interpreted", {"solver": "ddp", "jit": False}, ()),
@@ -85,7 +98,9 @@ def measure(obs_list: list[Observation], robot, params: dict, options: tuple, wa
     c = make("mpc", {**params, "restarts": False})
     if options:  # the same problem, the solver's options overridden
         build = c._ocp
-        c._ocp = lambda n_slots=None: ipopt.get(dataclasses.replace(build(n_slots).shape, options=options))
+        c._ocp = lambda n_slots=None: ipopt.get(
+            dataclasses.replace(build(n_slots).shape, options=options)
+        )
     c.reset(obs_list[0].goal, robot)
     for o in obs_list:  # builds the solvers (ddp: one per number of disc slots in use)
         c.compute(o)
@@ -126,7 +141,7 @@ def anatomy(obs_list: list[Observation], robot, n: int, step: float) -> dict:
         ocp = ipopt.get(dataclasses.replace(c._ocp().shape, max_iter=max_iter))
         calls, evals, iters = [], [], []
         for w0, par, lbx, ubx, lam0 in problems[1:]:
-            args = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
+            args = {"x0": w0, "p": par, "lbx": lbx, "ubx": ubx, "lbg": ocp.lbg, "ubg": ocp.ubg}
             if lam0 is not None:
                 args.update(lam_x0=lam0[0], lam_g0=lam0[1])
             t0 = time.perf_counter()
@@ -155,35 +170,53 @@ def write_results(rows: list[dict], argv: str, load0: tuple[float, ...]) -> None
         wall = ip["warm median ms"] / d["warm median ms"]
         cpu = ip["warm cpu median ms"] / d["warm cpu median ms"]
         interp = get.get("ddp, interpreted")
-        goal = (f"<= {target:g} ms: {met(d['warm median ms'] <= target)} on wall clock, "
-                f"{met(d['warm cpu median ms'] <= target)} on CPU time")
+        goal = (
+            f"<= {target:g} ms: {met(d['warm median ms'] <= target)} on wall clock, "
+            f"{met(d['warm cpu median ms'] <= target)} on CPU time"
+        )
         if n == 20:
             goal += f"; >= 20x IPOPT: {met(wall >= 20)} on wall clock, {met(cpu >= 20)} on CPU time"
-        out.append(row(
-            f"`mpc` warm solve, N = {n}, `solver: ddp` ({'compiled' if compiled else 'interpreted'}: "
-            "the defaults), forest seed 0, one core",
-            f"{d['warm median ms']:.2f} ms wall clock, {d['warm cpu median ms']:.2f} ms CPU time "
-            f"(p95 {d['warm p95 ms']:.1f} ms wall; failures warm/cold {d['failures warm/cold']})",
-            f"IPOPT (defaults) {ip['warm median ms']:.1f} ms wall, {ip['warm cpu median ms']:.1f} ms "
-            f"CPU: {wall:.1f}x wall clock, {cpu:.1f}x CPU time"
-            + (f"; ddp interpreted {interp['warm median ms']:.2f} ms wall, "
-               f"{interp['warm cpu median ms']:.2f} ms CPU" if interp else ""),
-            goal, ms=d["warm median ms"], cpu_ms=d["warm cpu median ms"],
-            ipopt_ms=ip["warm median ms"], ipopt_cpu_ms=ip["warm cpu median ms"],
-            ratio=wall, ratio_cpu=cpu, compiled=float(compiled)))
+        out.append(
+            row(
+                f"`mpc` warm solve, N = {n}, `solver: ddp` ({'compiled' if compiled else 'interpreted'}: "
+                "the defaults), forest seed 0, one core",
+                f"{d['warm median ms']:.2f} ms wall clock, {d['warm cpu median ms']:.2f} ms CPU time "
+                f"(p95 {d['warm p95 ms']:.1f} ms wall; failures warm/cold {d['failures warm/cold']})",
+                f"IPOPT (defaults) {ip['warm median ms']:.1f} ms wall, {ip['warm cpu median ms']:.1f} ms "
+                f"CPU: {wall:.1f}x wall clock, {cpu:.1f}x CPU time"
+                + (
+                    f"; ddp interpreted {interp['warm median ms']:.2f} ms wall, "
+                    f"{interp['warm cpu median ms']:.2f} ms CPU"
+                    if interp
+                    else ""
+                ),
+                goal,
+                ms=d["warm median ms"],
+                cpu_ms=d["warm cpu median ms"],
+                ipopt_ms=ip["warm median ms"],
+                ipopt_cpu_ms=ip["warm cpu median ms"],
+                ratio=wall,
+                ratio_cpu=cpu,
+                compiled=float(compiled),
+            )
+        )
     record("mpc", out, "python benchmarks/bench_mpc.py" + argv, load0)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=80)
-    ap.add_argument("--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only")
+    ap.add_argument(
+        "--quick", action="store_true", help="the previous IPOPT options, ddp and IPOPT only"
+    )
     ap.add_argument("--only", nargs="*", default=None, help="these variants only (by name)")
     a = ap.parse_args()
     load0 = os.getloadavg()
     obs_list, robot = observations(a.steps)
     stdout = os.dup(1)
-    os.dup2(os.open(os.devnull, os.O_WRONLY), 1)  # fatrop and qpOASES print from C, whatever their options
+    os.dup2(
+        os.open(os.devnull, os.O_WRONLY), 1
+    )  # fatrop and qpOASES print from C, whatever their options
     rows = []
     variants = VARIANTS[:4] if a.quick else VARIANTS
     if a.only:
@@ -197,14 +230,21 @@ def main() -> None:
             cold, fc, _ = measure(obs_list, robot, prm, options, False)
             base = np.median(warm) if base is None else base
             target = 2.0 if n == 6 else 4.0
-            rows.append({
-                "N": n, "solver": name,
-                "warm median ms": float(np.median(warm)), "warm p95 ms": float(np.percentile(warm, 95)),
-                "warm cpu median ms": float(np.median(cpu)),
-                "cold median ms": float(np.median(cold)), "failures warm/cold": f"{fw}/{fc}",
-                "iterations warm": it, "vs previous": f"{base / np.median(warm):.2f}x",
-                "target ms": target, "meets": bool(np.median(warm) <= target and fw == 0),
-            })
+            rows.append(
+                {
+                    "N": n,
+                    "solver": name,
+                    "warm median ms": float(np.median(warm)),
+                    "warm p95 ms": float(np.percentile(warm, 95)),
+                    "warm cpu median ms": float(np.median(cpu)),
+                    "cold median ms": float(np.median(cold)),
+                    "failures warm/cold": f"{fw}/{fc}",
+                    "iterations warm": it,
+                    "vs previous": f"{base / np.median(warm):.2f}x",
+                    "target ms": target,
+                    "meets": bool(np.median(warm) <= target and fw == 0),
+                }
+            )
         ref = next((r for r in rows if r["N"] == n and r["solver"] == "ipopt"), None)
         for r in rows:
             if r["N"] == n and ref is not None:
@@ -212,20 +252,27 @@ def main() -> None:
                 r["vs ipopt (cpu)"] = f"{ref['warm cpu median ms'] / r['warm cpu median ms']:.1f}x"
     sys.stdout.flush()
     os.dup2(stdout, 1)
-    print(f"potential-field MPC, {len(obs_list)} closed-loop problems of forest seed 0 "
-          "(per call, incl. setup; one core)")
+    print(
+        f"potential-field MPC, {len(obs_list)} closed-loop problems of forest seed 0 "
+        "(per call, incl. setup; one core)"
+    )
     print(format_table(rows))
     ddp20 = next((r for r in rows if r["N"] == 20 and r["solver"] == "ddp"), None)
     ipopt20 = next((r for r in rows if r["N"] == 20 and r["solver"] == "ipopt"), None)
     if ddp20 and ipopt20:
         wall = ipopt20["warm median ms"] / ddp20["warm median ms"]
         cpu = ipopt20["warm cpu median ms"] / ddp20["warm cpu median ms"]
-        print(f"\nN = 20, ddp with the defaults (compiled: {make('mpc', solver='ddp')._jit()}): "
-              f"{ddp20['warm median ms']:.2f} ms vs IPOPT {ipopt20['warm median ms']:.2f} ms, "
-              f"{wall:.1f}x (CPU time {cpu:.1f}x); target >= 20x: {'met' if min(wall, cpu) >= 20 else 'NOT met'}; "
-              f"load average {os.getloadavg()[0]:.2f}")
-        argv = (f" --steps {a.steps}" if a.steps != 80 else "") + (" --quick" if a.quick else "") + (
-            " --only " + " ".join(f"'{v}'" if " " in v else v for v in a.only) if a.only else "")
+        print(
+            f"\nN = 20, ddp with the defaults (compiled: {make('mpc', solver='ddp')._jit()}): "
+            f"{ddp20['warm median ms']:.2f} ms vs IPOPT {ipopt20['warm median ms']:.2f} ms, "
+            f"{wall:.1f}x (CPU time {cpu:.1f}x); target >= 20x: {'met' if min(wall, cpu) >= 20 else 'NOT met'}; "
+            f"load average {os.getloadavg()[0]:.2f}"
+        )
+        argv = (
+            (f" --steps {a.steps}" if a.steps != 80 else "")
+            + (" --quick" if a.quick else "")
+            + (" --only " + " ".join(f"'{v}'" if " " in v else v for v in a.only) if a.only else "")
+        )
         write_results(rows, argv, load0)
     if a.quick or a.only:
         return

@@ -16,20 +16,20 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 if hasattr(os, "sched_setaffinity"):  # one core
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
-import numpy as np  # noqa: E402
-from _results import record, row  # noqa: E402 - benchmarks/_results.py (the script's own folder)
+import numpy as np
+from _results import record, row
 
-import sidestep  # noqa: E402
-from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.sim.metrics import format_table  # noqa: E402
+import sidestep
+from sidestep.controllers.base import Observation
+from sidestep.sim.metrics import format_table
 
 
 def looped_scores(c, pose: np.ndarray, u: np.ndarray, eps: np.ndarray) -> np.ndarray:
     """The baseline: one sample at a time."""
     out = np.empty(len(u))
     for k in range(len(u)):
-        traj = c.rollout(pose, u[k:k + 1])
-        out[k] = c.scores(traj, u[k:k + 1], eps[k:k + 1])[0][0]
+        traj = c.rollout(pose, u[k : k + 1])
+        out[k] = c.scores(traj, u[k : k + 1], eps[k : k + 1])[0][0]
     return out
 
 
@@ -53,7 +53,14 @@ def main() -> None:
     # the baseline on the same state: rollout + scoring of K samples in a loop
     tr = sim.tracks[0]
     scan = sim.agents[0].sensors["scan"].measure(sim.world, tr.x, sim.t)
-    obs = Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(), goal=sim.agents[0].goal, dt=0.05, scan=scan)
+    obs = Observation(
+        t=sim.t,
+        pose=tr.x.copy(),
+        velocity=tr.vw.copy(),
+        goal=sim.agents[0].goal,
+        dt=0.05,
+        scan=scan,
+    )
     p = c.params
     eps = c.rng.standard_normal((p.samples, p.time_steps, 2)) * np.asarray(p.std)
     u = np.clip(c.u_nom + eps, [0, -2], [1, 2])
@@ -72,18 +79,46 @@ def main() -> None:
     # float32 rollouts can put a state into the neighbouring cell of a float64 one: nearly all agree
     assert np.mean(np.isclose(S_vec, S_loop, rtol=1e-3)) > 0.98
     rows = [
-        {"what": "mppi step (K=2000, T=56), median", "ms": float(np.median(step_ms)),
-         "p95 ms": float(np.percentile(step_ms, 95)), "target ms": 15.0, "meets": bool(np.median(step_ms) <= 15)},
-        {"what": "rollout + scoring, vectorised (median of 10)", "ms": vec_ms, "p95 ms": float("nan"), "target ms": float("nan"), "meets": ""},
-        {"what": "rollout + scoring, loop over samples", "ms": loop_ms, "p95 ms": float("nan"),
-         "target ms": float("nan"), "meets": f"ratio {loop_ms / vec_ms:.0f}x"},
+        {
+            "what": "mppi step (K=2000, T=56), median",
+            "ms": float(np.median(step_ms)),
+            "p95 ms": float(np.percentile(step_ms, 95)),
+            "target ms": 15.0,
+            "meets": bool(np.median(step_ms) <= 15),
+        },
+        {
+            "what": "rollout + scoring, vectorised (median of 10)",
+            "ms": vec_ms,
+            "p95 ms": float("nan"),
+            "target ms": float("nan"),
+            "meets": "",
+        },
+        {
+            "what": "rollout + scoring, loop over samples",
+            "ms": loop_ms,
+            "p95 ms": float("nan"),
+            "target ms": float("nan"),
+            "meets": f"ratio {loop_ms / vec_ms:.0f}x",
+        },
     ]
     print(format_table(rows))
     med, p95 = float(np.median(step_ms)), float(np.percentile(step_ms, 95))
-    record("mppi", [row("`mppi` step, K = 2000, T = 56", f"{med:.1f} ms (p95 {p95:.1f})",
-                        f"rollout + scoring {loop_ms / vec_ms:.0f}x a loop over samples", "<= 15 ms",
-                        ms=med, p95_ms=p95, ratio=loop_ms / vec_ms)],
-           "python benchmarks/bench_mppi.py", load0)
+    record(
+        "mppi",
+        [
+            row(
+                "`mppi` step, K = 2000, T = 56",
+                f"{med:.1f} ms (p95 {p95:.1f})",
+                f"rollout + scoring {loop_ms / vec_ms:.0f}x a loop over samples",
+                "<= 15 ms",
+                ms=med,
+                p95_ms=p95,
+                ratio=loop_ms / vec_ms,
+            )
+        ],
+        "python benchmarks/bench_mppi.py",
+        load0,
+    )
 
 
 if __name__ == "__main__":

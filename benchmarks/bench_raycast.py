@@ -29,15 +29,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import shapely  # noqa: E402
-from _results import record, row  # noqa: E402
-from _timing import median_time, table  # noqa: E402
+import shapely
+from _results import record, row
+from _timing import median_time, table
 
-from sidestep.core.kernels import numba_available  # noqa: E402
-from sidestep.data import barn_train  # noqa: E402
-from sidestep.world.barn import load_barn  # noqa: E402
-from sidestep.world.geometry import Circle, Geometry, rectangle  # noqa: E402
-from sidestep.world.raycast import cast_rays, cast_scan  # noqa: E402
+from sidestep.core.kernels import numba_available
+from sidestep.data import barn_train
+from sidestep.world.barn import load_barn
+from sidestep.world.geometry import Circle, Geometry, rectangle
+from sidestep.world.raycast import cast_rays, cast_scan
 
 BACKEND = "numba" if numba_available() else "numpy"
 BARN = Path(os.environ.get("SIDESTEP_BARN") or barn_train())
@@ -71,8 +71,9 @@ def mitjans_march(origin: np.ndarray, angles: np.ndarray, max_range: float, unio
     return out
 
 
-def mitjans_march_per_obstacle(origin: np.ndarray, angles: np.ndarray, max_range: float,
-                               obstacles) -> np.ndarray:
+def mitjans_march_per_obstacle(
+    origin: np.ndarray, angles: np.ndarray, max_range: float, obstacles
+) -> np.ndarray:
     """The same march with Mitjans 2014's test as written: inpolygon of the beam's points against
     each obstacle in turn (MATLAB's inpolygon takes one polygon and many points)."""
     steps = np.arange(0.0, max_range + 1e-9, 0.02)
@@ -89,7 +90,9 @@ def mitjans_march_per_obstacle(origin: np.ndarray, angles: np.ndarray, max_range
     return out
 
 
-def per_beam_loop(origin: np.ndarray, angles: np.ndarray, max_range: float, geom: Geometry) -> np.ndarray:
+def per_beam_loop(
+    origin: np.ndarray, angles: np.ndarray, max_range: float, geom: Geometry
+) -> np.ndarray:
     return np.array([cast_rays(origin[None], np.array([a]), max_range, geom)[0] for a in angles])
 
 
@@ -111,13 +114,19 @@ def main() -> None:
     load0 = os.getloadavg()
     rows, readme = [], []
     shapes, geom = random_world()
-    union = shapely.union_all([
-        shapely.Polygon(s.vertices) if hasattr(s, "vertices") else shapely.Point(s.center).buffer(s.radius, 64)
-        for s in shapes
-    ])
+    union = shapely.union_all(
+        [
+            shapely.Polygon(s.vertices)
+            if hasattr(s, "vertices")
+            else shapely.Point(s.center).buffer(s.radius, 64)
+            for s in shapes
+        ]
+    )
     shapely.prepare(union)
     obstacles = [
-        shapely.Polygon(s.vertices) if hasattr(s, "vertices") else shapely.Point(s.center).buffer(s.radius, 64)
+        shapely.Polygon(s.vertices)
+        if hasattr(s, "vertices")
+        else shapely.Point(s.center).buffer(s.radius, 64)
         for s in shapes
     ]
     for ob in obstacles:
@@ -125,10 +134,17 @@ def main() -> None:
     origin, beams, R = np.zeros(2), np.linspace(-np.pi, np.pi, 360, endpoint=False), 8.0
     t_fast, t_np = both(lambda b: cast_scan(origin[None], np.zeros(1), beams, R, geom, backend=b))
     sub = beams[::12]  # the baselines are slow: time 30 beams and scale per ray
-    t_march = median_time(lambda: mitjans_march(origin, sub, R, union), repeats=5) / len(sub) * len(beams)
-    t_mitjans = median_time(lambda: mitjans_march_per_obstacle(origin, sub, R, obstacles),
-                            repeats=3) / len(sub) * len(beams)
-    t_loop = median_time(lambda: per_beam_loop(origin, sub, R, geom), repeats=5) / len(sub) * len(beams)
+    t_march = (
+        median_time(lambda: mitjans_march(origin, sub, R, union), repeats=5) / len(sub) * len(beams)
+    )
+    t_mitjans = (
+        median_time(lambda: mitjans_march_per_obstacle(origin, sub, R, obstacles), repeats=3)
+        / len(sub)
+        * len(beams)
+    )
+    t_loop = (
+        median_time(lambda: per_beam_loop(origin, sub, R, geom), repeats=5) / len(sub) * len(beams)
+    )
     fast = cast_scan(origin[None], np.zeros(1), beams, R, geom)[0]
     err = np.max(np.abs(mitjans_march(origin, sub, R, union) - fast[::12]))
     n = len(beams)
@@ -139,13 +155,19 @@ def main() -> None:
         ("", "(a') the march, one test on the union", n / t_march, t_march / t_fast),
         ("", "(b) per-beam Python loop", n / t_loop, t_loop / t_fast),
     ]
-    readme.append(row(
-        "ray casting, 360 beams, 200 segments + 50 discs", f"{mrays(n / t_fast)} ({BACKEND})",
-        f"numpy path {mrays(n / t_np)}: {t_np / t_fast:.1f}x; Mitjans 2014's 0.02 m march with "
-        f"`inpolygon` per obstacle {t_mitjans / t_fast:,.0f}x, tested once on the union "
-        f"{t_march / t_fast:,.0f}x; a per-beam loop {t_loop / t_fast:,.0f}x",
-        ">= 8x the numpy path; >= 200x Mitjans 2014's method",
-        rays_per_s=n / t_fast, numpy_rays_per_s=n / t_np, mitjans_ratio=t_mitjans / t_fast))
+    readme.append(
+        row(
+            "ray casting, 360 beams, 200 segments + 50 discs",
+            f"{mrays(n / t_fast)} ({BACKEND})",
+            f"numpy path {mrays(n / t_np)}: {t_np / t_fast:.1f}x; Mitjans 2014's 0.02 m march with "
+            f"`inpolygon` per obstacle {t_mitjans / t_fast:,.0f}x, tested once on the union "
+            f"{t_march / t_fast:,.0f}x; a per-beam loop {t_loop / t_fast:,.0f}x",
+            ">= 8x the numpy path; >= 200x Mitjans 2014's method",
+            rays_per_s=n / t_fast,
+            numpy_rays_per_s=n / t_np,
+            mitjans_ratio=t_mitjans / t_fast,
+        )
+    )
     print(f"the march of Mitjans 2014: range error vs exact {err:.3f} m (its 0.02 m step)")
     if BARN.is_file():
         d = load_barn(BARN)
@@ -155,28 +177,56 @@ def main() -> None:
         rates, np_rates = [], []
         for p in poses:
             t, tn = both(lambda b, p=p: cast_scan(p[None, :2], p[2:3], lidar, 30.0, g, backend=b))
-            tl = median_time(lambda p=p: per_beam_loop(p[:2], p[2] + lidar[::24], 30.0, g), repeats=5) / 30 * 720
+            tl = (
+                median_time(
+                    lambda p=p: per_beam_loop(p[:2], p[2] + lidar[::24], 30.0, g), repeats=5
+                )
+                / 30
+                * 720
+            )
             rates.append(720 / t)
             np_rates.append(720 / tn)
             rows += [
-                (f"BARN world 0 ({len(g.circles)} discs), 720 beams, y={p[1]:g}", f"sidestep cast_scan ({BACKEND})", 720 / t, 1.0),
+                (
+                    f"BARN world 0 ({len(g.circles)} discs), 720 beams, y={p[1]:g}",
+                    f"sidestep cast_scan ({BACKEND})",
+                    720 / t,
+                    1.0,
+                ),
                 ("", "sidestep cast_scan (numpy)", 720 / tn, tn / t),
                 ("", "(b) per-beam Python loop", 720 / tl, tl / t),
             ]
         rate, np_rate = float(np.median(rates)), float(np.median(np_rates))
-        readme.append(row(
-            f"ray casting, BARN world 0 ({len(g.circles)} discs), 720-beam 270° 30 m lidar",
-            f"{mrays(rate)} ({BACKEND})", f"numpy path {mrays(np_rate)}: {rate / np_rate:.1f}x",
-            ">= 8x the numpy path; >= 2 M rays/s", rays_per_s=rate, numpy_rays_per_s=np_rate))
+        readme.append(
+            row(
+                f"ray casting, BARN world 0 ({len(g.circles)} discs), 720-beam 270° 30 m lidar",
+                f"{mrays(rate)} ({BACKEND})",
+                f"numpy path {mrays(np_rate)}: {rate / np_rate:.1f}x",
+                ">= 8x the numpy path; >= 2 M rays/s",
+                rays_per_s=rate,
+                numpy_rays_per_s=np_rate,
+            )
+        )
         # 50 lidars at once, vectorised over sensors
         P = np.column_stack([np.full(50, -2.25), np.linspace(3, 9, 50), np.full(50, np.pi / 2)])
-        t50, t50n = both(lambda b: cast_scan(P[:, :2], P[:, 2], lidar, 30.0, g, backend=b), repeats=7)
-        rows += [("BARN world 0, 50 lidars x 720 beams", f"sidestep cast_scan ({BACKEND}, batched)", 50 * 720 / t50, 1.0),
-                 ("", "sidestep cast_scan (numpy, batched)", 50 * 720 / t50n, t50n / t50)]
+        t50, t50n = both(
+            lambda b: cast_scan(P[:, :2], P[:, 2], lidar, 30.0, g, backend=b), repeats=7
+        )
+        rows += [
+            (
+                "BARN world 0, 50 lidars x 720 beams",
+                f"sidestep cast_scan ({BACKEND}, batched)",
+                50 * 720 / t50,
+                1.0,
+            ),
+            ("", "sidestep cast_scan (numpy, batched)", 50 * 720 / t50n, t50n / t50),
+        ]
     else:
         print(f"(BARN data not found at {BARN}; set SIDESTEP_BARN to include it)")
     print(table(rows, ("world", "method", "rays/s", "time ratio vs sidestep")))
-    print("targets: compiled >= 8x the numpy path; >= 200x faster than (a); >= 2,000,000 rays/s on a BARN world")
+    print(
+        "targets: compiled >= 8x the numpy path; >= 200x faster than (a); >= 2,000,000 rays/s on a BARN world"
+    )
     if BACKEND == "numpy":
         print("numba is not installed: both rows are the numpy path (pip install 'sidestep[fast]')")
     record("raycast", readme, "python benchmarks/bench_raycast.py", load0)

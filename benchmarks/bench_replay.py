@@ -102,8 +102,10 @@ def main() -> None:
         bag = tmp / "bag"
         record_episodes(bag, eps, sim.world, [sim.agents[0].model], "ros2")
         duration = float(ep.t[len(ep.u) - 1])
-        print(f"the bag: {len(ep.u)} scans of {ep.scans[0].ranges.size} beams at {1 / ep.dt:.0f} Hz, "
-              f"{duration:.1f} s of a dwa run ({ep.status})")
+        print(
+            f"the bag: {len(ep.u)} scans of {ep.scans[0].ranges.size} beams at {1 / ep.dt:.0f} Hz, "
+            f"{duration:.1f} s of a dwa run ({ep.status})"
+        )
 
         replay(bag, "dwa")  # warm-up
         t_replay, c_replay, r = _median(lambda: replay(bag, "dwa"), args.repeats)
@@ -111,14 +113,22 @@ def main() -> None:
         t_ctrl = float(r.compute_time.sum())
         print("\n1. replay through dwa (reading the bag included), median of", args.repeats)
         print(f"   baseline, real time:          {duration:8.3f} s")
-        print(f"   replay:                       {t_replay:8.3f} s   = {duration / t_replay:5.1f}× real time "
-              f"(target ≥ 20×); CPU time {c_replay:.3f} s = {duration / c_replay:5.1f}×")
-        print(f"   of which dwa.compute alone:   {t_ctrl:8.3f} s   = {duration / t_ctrl:5.1f}× real time "
-              f"(median {s['compute_ms_median']:.2f} ms, p95 {s['compute_ms_p95']:.2f} ms per scan)")
-        print(f"   commands agree with the recorded ones to {max(s['v_max_diff'], s['omega_max_diff']):.2g}")
+        print(
+            f"   replay:                       {t_replay:8.3f} s   = {duration / t_replay:5.1f}× real time "
+            f"(target ≥ 20×); CPU time {c_replay:.3f} s = {duration / c_replay:5.1f}×"
+        )
+        print(
+            f"   of which dwa.compute alone:   {t_ctrl:8.3f} s   = {duration / t_ctrl:5.1f}× real time "
+            f"(median {s['compute_ms_median']:.2f} ms, p95 {s['compute_ms_p95']:.2f} ms per scan)"
+        )
+        print(
+            f"   commands agree with the recorded ones to {max(s['v_max_diff'], s['omega_max_diff']):.2g}"
+        )
 
-        print("\n2. recording overhead on the same run, baseline and recorded runs alternated, "
-              f"median of {args.repeats}")
+        print(
+            "\n2. recording overhead on the same run, baseline and recorded runs alternated, "
+            f"median of {args.repeats}"
+        )
         samples: dict[str, list] = {"run": [], "foxglove": [], "ros2": []}
         for fmt in ("foxglove", "ros2"):
             recorded(fmt)  # warm-up
@@ -130,43 +140,71 @@ def main() -> None:
                 samples[fmt].append(recorded(fmt))
         t_run, c_run = np.median(samples["run"], axis=0)
         over = {}
-        print(f"   baseline, run (scans kept, as sidestep run): wall {t_run:6.3f} s, CPU {c_run:6.3f} s")
+        print(
+            f"   baseline, run (scans kept, as sidestep run): wall {t_run:6.3f} s, CPU {c_run:6.3f} s"
+        )
         for fmt in ("foxglove", "ros2"):
             total, write, c_total, c_write = np.median(samples[fmt], axis=0)
-            over[fmt] = (100 * (total / t_run - 1), 100 * (c_total / c_run - 1),
-                         100 * write / t_run, 100 * c_write / c_run)
-            print(f"   run + --record-format {fmt:<9}            wall {total:6.3f} s = "
-                  f"{100 * (total / t_run - 1):+5.1f} % (target ≤ 20 %), CPU {c_total:6.3f} s = "
-                  f"{100 * (c_total / c_run - 1):+5.1f} %; the writing alone: wall "
-                  f"{100 * write / t_run:4.1f} %, CPU {100 * c_write / c_run:4.1f} % of the run")
-        print(f"   one-time import of the recording libraries (first run of a process): {t_import:.3f} s")
+            over[fmt] = (
+                100 * (total / t_run - 1),
+                100 * (c_total / c_run - 1),
+                100 * write / t_run,
+                100 * c_write / c_run,
+            )
+            print(
+                f"   run + --record-format {fmt:<9}            wall {total:6.3f} s = "
+                f"{100 * (total / t_run - 1):+5.1f} % (target ≤ 20 %), CPU {c_total:6.3f} s = "
+                f"{100 * (c_total / c_run - 1):+5.1f} %; the writing alone: wall "
+                f"{100 * write / t_run:4.1f} %, CPU {100 * c_write / c_run:4.1f} % of the run"
+            )
+        print(
+            f"   one-time import of the recording libraries (first run of a process): {t_import:.3f} s"
+        )
 
         def met(ok: bool) -> str:
             return "met" if ok else "NOT met"
 
         xw, xc = duration / t_replay, duration / c_replay
         fx, rb = over["foxglove"], over["ros2"]
-        record("replay", [
-            row(f"bag replay through `dwa` (reading the bag included), {ep.scans[0].ranges.size} beams "
-                f"at {1 / ep.dt:.0f} Hz, a {duration:.1f} s bag",
-                f"{xc:.1f}x real time on CPU time ({c_replay:.2f} s), {xw:.1f}x on wall clock "
-                f"({t_replay:.2f} s)",
-                f"the bag's duration {duration:.1f} s (real time); `dwa.compute` alone {t_ctrl:.2f} s "
-                f"wall, {duration / t_ctrl:.1f}x",
-                f">= 20x real time: {met(xc >= 20)} on CPU time, {met(xw >= 20)} on wall clock",
-                cpu_s=c_replay, wall_s=t_replay, bag_s=duration, ratio_cpu=xc, ratio=xw,
-                compute_s=t_ctrl),
-            row("recording a run: Foxglove MCAP / rosbag2 (MCAP storage), 720 beams",
-                f"+{fx[0]:.1f} % / +{rb[0]:.1f} % wall clock, +{fx[1]:.1f} % / +{rb[1]:.1f} % CPU "
-                f"time; the writing alone {fx[3]:.1f} % / {rb[3]:.1f} % of the run's CPU time",
-                f"the same run unrecorded: {t_run:.2f} s wall, {c_run:.2f} s CPU (the libraries' "
-                f"one-time import, {t_import:.2f} s, not in it)",
-                f"<= 20 %: {met(max(fx[0], rb[0]) <= 20)} on wall clock, "
-                f"{met(max(fx[1], rb[1]) <= 20)} on CPU time",
-                foxglove_wall_pct=fx[0], foxglove_cpu_pct=fx[1], ros2_wall_pct=rb[0],
-                ros2_cpu_pct=rb[1], run_wall_s=t_run, run_cpu_s=c_run, import_s=t_import)],
-            "python benchmarks/bench_replay.py" + (
-                f" --repeats {args.repeats}" if args.repeats != 5 else ""), load0)
+        record(
+            "replay",
+            [
+                row(
+                    f"bag replay through `dwa` (reading the bag included), {ep.scans[0].ranges.size} beams "
+                    f"at {1 / ep.dt:.0f} Hz, a {duration:.1f} s bag",
+                    f"{xc:.1f}x real time on CPU time ({c_replay:.2f} s), {xw:.1f}x on wall clock "
+                    f"({t_replay:.2f} s)",
+                    f"the bag's duration {duration:.1f} s (real time); `dwa.compute` alone {t_ctrl:.2f} s "
+                    f"wall, {duration / t_ctrl:.1f}x",
+                    f">= 20x real time: {met(xc >= 20)} on CPU time, {met(xw >= 20)} on wall clock",
+                    cpu_s=c_replay,
+                    wall_s=t_replay,
+                    bag_s=duration,
+                    ratio_cpu=xc,
+                    ratio=xw,
+                    compute_s=t_ctrl,
+                ),
+                row(
+                    "recording a run: Foxglove MCAP / rosbag2 (MCAP storage), 720 beams",
+                    f"+{fx[0]:.1f} % / +{rb[0]:.1f} % wall clock, +{fx[1]:.1f} % / +{rb[1]:.1f} % CPU "
+                    f"time; the writing alone {fx[3]:.1f} % / {rb[3]:.1f} % of the run's CPU time",
+                    f"the same run unrecorded: {t_run:.2f} s wall, {c_run:.2f} s CPU (the libraries' "
+                    f"one-time import, {t_import:.2f} s, not in it)",
+                    f"<= 20 %: {met(max(fx[0], rb[0]) <= 20)} on wall clock, "
+                    f"{met(max(fx[1], rb[1]) <= 20)} on CPU time",
+                    foxglove_wall_pct=fx[0],
+                    foxglove_cpu_pct=fx[1],
+                    ros2_wall_pct=rb[0],
+                    ros2_cpu_pct=rb[1],
+                    run_wall_s=t_run,
+                    run_cpu_s=c_run,
+                    import_s=t_import,
+                ),
+            ],
+            "python benchmarks/bench_replay.py"
+            + (f" --repeats {args.repeats}" if args.repeats != 5 else ""),
+            load0,
+        )
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

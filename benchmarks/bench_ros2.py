@@ -33,11 +33,18 @@ BEAMS = 720
 
 
 def room() -> World:
-    walls = [rectangle((0, 3.1), (8.4, 0.2)), rectangle((0, -3.1), (8.4, 0.2)),
-             rectangle((4.1, 0), (0.2, 6.4)), rectangle((-4.1, 0), (0.2, 6.4))]
+    walls = [
+        rectangle((0, 3.1), (8.4, 0.2)),
+        rectangle((0, -3.1), (8.4, 0.2)),
+        rectangle((4.1, 0), (0.2, 6.4)),
+        rectangle((-4.1, 0), (0.2, 6.4)),
+    ]
     rng = np.random.default_rng(3)
-    discs = [Circle((float(x), float(y)), 0.25) for x, y in rng.uniform([-3, -2.5], [3, 2.5], (15, 2))
-             if np.hypot(x, y) > 0.8]
+    discs = [
+        Circle((float(x), float(y)), 0.25)
+        for x, y in rng.uniform([-3, -2.5], [3, 2.5], (15, 2))
+        if np.hypot(x, y) > 0.8
+    ]
     return World(tuple(Obstacle(s, 0.05) for s in walls + discs))
 
 
@@ -92,16 +99,28 @@ def main() -> None:
         params = {"sensing": "scan"} if name == "potential_field" else {}
         from sidestep.controllers.base import controller_class, validate_params
 
-        node = ControllerNode(name, validate_params(controller_class(name), params), settings,
-                              node_name=f"bench_{name}")
+        node = ControllerNode(
+            name,
+            validate_params(controller_class(name), params),
+            settings,
+            node_name=f"bench_{name}",
+        )
         node._on_goal(goal_msg)
         node._on_odom(odom)
         node._on_scan(scan_msg)
         ctrl = node.controller
-        obs = Observation(t=0.0, pose=pose, velocity=np.array([0.4, 0.0]), goal=goal, dt=0.05,
-                          scan=m.scan_from_laserscan(scan_msg))
+        obs = Observation(
+            t=0.0,
+            pose=pose,
+            velocity=np.array([0.4, 0.0]),
+            goal=goal,
+            dt=0.05,
+            scan=m.scan_from_laserscan(scan_msg),
+        )
         # on the node's clock (one controller alternates between both; dwa tracks obstacles in time)
-        bare, tick = paired(lambda c=ctrl, o=obs, n=node: c.compute(replace(o, t=n._times()[0])), node._tick)
+        bare, tick = paired(
+            lambda c=ctrl, o=obs, n=node: c.compute(replace(o, t=n._times()[0])), node._tick
+        )
         assert node.state == "running", node.reason
         rows.append((name, bare * 1e3, tick * 1e3, (tick - bare) * 1e3))
         node.destroy_node()
@@ -122,27 +141,49 @@ def main() -> None:
     plan = median_time(node._plan)
     node.destroy_node()
     rclpy.shutdown()
-    print(f"one control tick at {BEAMS} beams (ms, medians; the node: conversions both ways, "
-          "the step, cmd_vel, plan and status published)")
+    print(
+        f"one control tick at {BEAMS} beams (ms, medians; the node: conversions both ways, "
+        "the step, cmd_vel, plan and status published)"
+    )
     print(table(rows, ("controller", "bare step", "node tick", "added by the node")))
     print("\nthe node's own work alone (ms, medians):")
-    print(table([("before cmd_vel leaves", "LaserScan → Scan, Odometry → pose, (v, ω) → Twist",
-                  conv * 1e3),
-                 ("", "cmd_vel published", cmd * 1e3),
-                 ("after it", "dwa's plan (20 poses) → nav_msgs/Path, published", plan * 1e3)],
-                ("when", "what", "ms")))
+    print(
+        table(
+            [
+                (
+                    "before cmd_vel leaves",
+                    "LaserScan → Scan, Odometry → pose, (v, ω) → Twist",
+                    conv * 1e3,
+                ),
+                ("", "cmd_vel published", cmd * 1e3),
+                ("after it", "dwa's plan (20 poses) → nav_msgs/Path, published", plan * 1e3),
+            ],
+            ("when", "what", "ms"),
+        )
+    )
     added = (conv + cmd) * 1e3
     print(f"added to the command's latency: {added:.3f} ms (target ≤ 1 ms)")
-    steps = "; ".join(f"`{n}` step {b:.2f} ms bare, {t:.2f} ms as a node tick" for n, b, t, _ in rows)
-    record("ros2", [row(
-        f"ROS 2 controller node, {BEAMS}-beam LaserScan: the node's own work before `cmd_vel` "
-        "leaves (LaserScan → Scan, Odometry → pose, (v, ω) → Twist, published)",
-        f"{added:.3f} ms wall clock (the plan as a nav_msgs/Path after it: {plan * 1e3:.3f} ms)",
-        f"{steps} (paired, wall clock)",
-        f"<= 1 ms: {'met' if added <= 1 else 'NOT met'}",
-        ms=added, plan_ms=plan * 1e3, **{f"{n}_bare_ms": b for n, b, _, _ in rows},
-        **{f"{n}_tick_ms": t for n, _, t, _ in rows})],
-        "python benchmarks/bench_ros2.py", load0)
+    steps = "; ".join(
+        f"`{n}` step {b:.2f} ms bare, {t:.2f} ms as a node tick" for n, b, t, _ in rows
+    )
+    record(
+        "ros2",
+        [
+            row(
+                f"ROS 2 controller node, {BEAMS}-beam LaserScan: the node's own work before `cmd_vel` "
+                "leaves (LaserScan → Scan, Odometry → pose, (v, ω) → Twist, published)",
+                f"{added:.3f} ms wall clock (the plan as a nav_msgs/Path after it: {plan * 1e3:.3f} ms)",
+                f"{steps} (paired, wall clock)",
+                f"<= 1 ms: {'met' if added <= 1 else 'NOT met'}",
+                ms=added,
+                plan_ms=plan * 1e3,
+                **{f"{n}_bare_ms": b for n, b, _, _ in rows},
+                **{f"{n}_tick_ms": t for n, _, t, _ in rows},
+            )
+        ],
+        "python benchmarks/bench_ros2.py",
+        load0,
+    )
 
 
 if __name__ == "__main__":

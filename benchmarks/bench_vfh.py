@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from _results import record, row  # benchmarks/_results.py (the script's own folder)
@@ -81,8 +81,9 @@ def loop_update(grid: HistogramGrid, pose: np.ndarray, scan: Scan) -> None:
         grid.cv[i, k] = min(grid.cv[i, k] + grid.increment, grid.c_max)
 
 
-def loop_histogram(grid: HistogramGrid, xy: np.ndarray, radius: float, n: int, r_rs: float,
-                   a: float, b: float) -> np.ndarray:
+def loop_histogram(
+    grid: HistogramGrid, xy: np.ndarray, radius: float, n: int, r_rs: float, a: float, b: float
+) -> np.ndarray:
     """The enlarged primary histogram, one cell and one sector at a time."""
     h = [0.0] * n
     cs = grid.cell_size
@@ -138,7 +139,9 @@ def main() -> None:
         return loop_histogram(g_loop, obs.pose[:2], p.window_radius, p.sectors, r_rs, a, p.b)
 
     assert np.allclose(fast(), loop()), "the loop baseline disagrees with the vectorised update"
-    rows.append(("histogram update (grid + H^p), 360 beams", median_ms(fast, 300), median_ms(loop, 5), None))
+    rows.append(
+        ("histogram update (grid + H^p), 360 beams", median_ms(fast, 300), median_ms(loop, 5), None)
+    )
 
     print(f"{'case':44s} {'median (ms)':>12s} {'loop (ms)':>10s} {'ratio':>8s} {'target':>8s}")
     for name, t, base, target in rows:
@@ -148,11 +151,22 @@ def main() -> None:
         ok = "" if target is None else ("  ok" if t <= target else "  MISSED")
         print(f"{name:44s} {t:12.3f} {b} {r} {tg:>8s}{ok}")
     (_, t_plus, _, _), (_, t_star, _, _), (_, t_hist, t_loop, _) = rows
-    record("vfh", [row("`vfh_plus` / `vfh_star` (n_g = 3) step, 360 beams",
-                       f"{t_plus:.2f} ms / {t_star:.2f} ms",
-                       f"histogram update {t_loop / t_hist:.0f}x a Python loop", "<= 0.5 / <= 5 ms",
-                       vfh_plus_ms=t_plus, vfh_star_ms=t_star, histogram_ratio=t_loop / t_hist)],
-           "python benchmarks/bench_vfh.py", load0)
+    record(
+        "vfh",
+        [
+            row(
+                "`vfh_plus` / `vfh_star` (n_g = 3) step, 360 beams",
+                f"{t_plus:.2f} ms / {t_star:.2f} ms",
+                f"histogram update {t_loop / t_hist:.0f}x a Python loop",
+                "<= 0.5 / <= 5 ms",
+                vfh_plus_ms=t_plus,
+                vfh_star_ms=t_star,
+                histogram_ratio=t_loop / t_hist,
+            )
+        ],
+        "python benchmarks/bench_vfh.py",
+        load0,
+    )
 
 
 if __name__ == "__main__":

@@ -17,23 +17,46 @@ import time
 
 
 def world_yaml(w: dict) -> dict:
-    robots = [{
-        "kinematics": {"name": "diff"},
-        "shape": {"name": "circle", "radius": a["radius"]},
-        "state": a["start"],
-        "goal": [*a["goal"], 0.0],
-        "behavior": {"name": "dash"},
-        "vel_max": [a["max_speed"], a["max_omega"]],
-        "vel_min": [-a["max_speed"], -a["max_omega"]],
-        "sensors": [{"type": "lidar2d", "range_min": 0, "range_max": w["lidar"]["max_range"],
-                     "angle_range": w["lidar"]["fov"], "number": w["lidar"]["n_beams"]}],
-    } for a in w["agents"]]
-    obstacles = [{"shape": {"name": "polygon", "vertices": p}, "state": [0, 0, 0]} for p in w["polygons"]]
-    obstacles += [{"shape": {"name": "circle", "radius": r}, "state": [x, y, 0]} for x, y, r in w["circles"]]
+    robots = [
+        {
+            "kinematics": {"name": "diff"},
+            "shape": {"name": "circle", "radius": a["radius"]},
+            "state": a["start"],
+            "goal": [*a["goal"], 0.0],
+            "behavior": {"name": "dash"},
+            "vel_max": [a["max_speed"], a["max_omega"]],
+            "vel_min": [-a["max_speed"], -a["max_omega"]],
+            "sensors": [
+                {
+                    "type": "lidar2d",
+                    "range_min": 0,
+                    "range_max": w["lidar"]["max_range"],
+                    "angle_range": w["lidar"]["fov"],
+                    "number": w["lidar"]["n_beams"],
+                }
+            ],
+        }
+        for a in w["agents"]
+    ]
+    obstacles = [
+        {"shape": {"name": "polygon", "vertices": p}, "state": [0, 0, 0]} for p in w["polygons"]
+    ]
+    obstacles += [
+        {"shape": {"name": "circle", "radius": r}, "state": [x, y, 0]} for x, y, r in w["circles"]
+    ]
     half = w["half_size"]
-    return {"world": {"height": 2 * half, "width": 2 * half, "offset": [-half, -half],
-                      "step_time": w["dt"], "sample_time": w["dt"], "collision_mode": "stop"},
-            "robot": robots, "obstacle": obstacles}
+    return {
+        "world": {
+            "height": 2 * half,
+            "width": 2 * half,
+            "offset": [-half, -half],
+            "step_time": w["dt"],
+            "sample_time": w["dt"],
+            "collision_mode": "stop",
+        },
+        "robot": robots,
+        "obstacle": obstacles,
+    }
 
 
 def main() -> None:
@@ -55,8 +78,16 @@ def main() -> None:
     ms = (time.perf_counter() - t0) / steps * 1e3
     cpu_ms = (time.process_time() - c0) / steps * 1e3
     os.unlink(f.name)
-    print(json.dumps({"ms_per_step": ms, "cpu_ms_per_step": cpu_ms,
-                      "version": getattr(irsim, "__version__", "?"), "robots": len(env.robot_list)}))
+    print(
+        json.dumps(
+            {
+                "ms_per_step": ms,
+                "cpu_ms_per_step": cpu_ms,
+                "version": getattr(irsim, "__version__", "?"),
+                "robots": len(env.robot_list),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -18,17 +18,34 @@ HERE = Path(__file__).resolve().parent
 README = HERE.parent / "README.md"
 BEGIN, END = "<!-- perf:begin -->", "<!-- perf:end -->"
 # the order of the table; a results file not listed here comes after these, by name
-ORDER = ("raycast", "sim", "vfh", "dwa", "nf1", "bubble_band", "mppi", "mpc", "barn_throughput",
-         "barn_suite", "replay", "envs", "ros2")
+ORDER = (
+    "raycast",
+    "sim",
+    "vfh",
+    "dwa",
+    "nf1",
+    "bubble_band",
+    "mppi",
+    "mpc",
+    "barn_throughput",
+    "barn_suite",
+    "replay",
+    "envs",
+    "ros2",
+)
 
 
 def load(results: Path = HERE / "results") -> list[dict]:
-    files = {p.stem: json.loads(p.read_text(encoding="utf-8")) for p in sorted(results.glob("*.json"))}
+    files = {
+        p.stem: json.loads(p.read_text(encoding="utf-8")) for p in sorted(results.glob("*.json"))
+    }
     for stem, res in files.items():
         missing = {"benchmark", "command", "date", "rows"} - set(res)
         if missing:
-            raise SystemExit(f"{results / stem}.json: no {', '.join(sorted(missing))} (not written "
-                             "by _results.record: run its benchmark again)")
+            raise SystemExit(
+                f"{results / stem}.json: no {', '.join(sorted(missing))} (not written "
+                "by _results.record: run its benchmark again)"
+            )
     names = [n for n in ORDER if n in files] + sorted(set(files) - set(ORDER))
     return [files[n] for n in names]
 
@@ -47,12 +64,20 @@ def when(res: dict) -> str:
 def render(results: list[dict]) -> str:
     """One line per row: what, figure, baseline, target (with what is met and what is not), the
     run's date and load, and the command that reproduces it; then each file's note."""
-    lines = ["| what | figure | baseline in the same run | target | measured | command |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| what | figure | baseline in the same run | target | measured | command |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for res in results:
         for r in res["rows"]:
-            cells = [r["what"], r["figure"], r.get("baseline", ""), r.get("target", ""), when(res),
-                     f"`{res['command']}`"]
+            cells = [
+                r["what"],
+                r["figure"],
+                r.get("baseline", ""),
+                r.get("target", ""),
+                when(res),
+                f"`{res['command']}`",
+            ]
             lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     notes = [f"{res['benchmark']}: {res['note']}" for res in results if res.get("note")]
     out = "\n".join(lines) + "\n"

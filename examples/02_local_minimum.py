@@ -11,9 +11,11 @@ from sidestep import plot
 
 for name in ("pf_trap_wall", "pf_trap_symmetric"):
     sim = sidestep.load(name).simulator("potential_field", sim={"record_info": True})
-    ep, = sim.run()
+    (ep,) = sim.run()
     last = ep.info[-1]
     print(f"{name}: {ep.status} ({ep.reason})")
-    print(f"  |F_att| = {np.linalg.norm(last.f_att):.3f}, |F_rep| = {np.linalg.norm(last.f_rep):.3f}, "
-          f"|F| = {np.linalg.norm(last.force):.4f}")
+    print(
+        f"  |F_att| = {np.linalg.norm(last.f_att):.3f}, |F_rep| = {np.linalg.norm(last.f_rep):.3f}, "
+        f"|F| = {np.linalg.norm(last.force):.4f}"
+    )
     plot.save(plot.figure(ep, sim.world, title=f"{name}: potential field"), f"out/02_{name}.png")

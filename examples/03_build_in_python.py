@@ -19,6 +19,10 @@ robot = sidestep.Agent(
 sim = sidestep.Simulator(world, [robot], sidestep.SimConfig(dt=0.05, t_max=40), seed=7)
 while not sim.done:  # the closed loop, one step at a time
     sim.step()
-episode, = sim.episodes()
-print(episode.status, f"{episode.metrics()['path_length']:.2f} m", f"min clearance {np.min(episode.clearance):.2f} m")
+(episode,) = sim.episodes()
+print(
+    episode.status,
+    f"{episode.metrics()['path_length']:.2f} m",
+    f"min clearance {np.min(episode.clearance):.2f} m",
+)
 plot.save(plot.figure(episode, world, rays_at=[3.0]), "out/03_python_world.png")

@@ -15,7 +15,11 @@ episodes = sim.run()
 for ep in episodes:
     print(f"{ep.agent:>5}: {ep.status:8} {ep.reason}")
 plot.save(plot.figure(episodes, sim.world, title="swap: ORCA"), "out/04_swap.png")
-plot.animate(episodes, sim.world, "out/04_swap.gif",
-             max_frames=20 if os.environ.get("SIDESTEP_QUICK") else 60)
+plot.animate(
+    episodes,
+    sim.world,
+    "out/04_swap.gif",
+    max_frames=20 if os.environ.get("SIDESTEP_QUICK") else 60,
+)
 if {ep.status for ep in episodes} != {"reached"}:
     raise SystemExit("not every robot traded places")

@@ -12,7 +12,7 @@ from sidestep.plot.band import plot_band_episode
 
 scenario = sidestep.load("mitjans_multi")
 sim = scenario.simulator(controller="bubble_band", prior_map="world", sim={"record_info": True})
-episode, = sim.run()
+(episode,) = sim.run()
 print(episode.status, episode.reason, episode.extra)
 
 ax = plot_band_episode(episode, sim.world, at=(0.0, 3.0, 6.0), title="bubble band on mitjans_multi")

@@ -24,8 +24,10 @@ BUGS = ("bug1", "bug2", "tangent_bug", "bug_mitjans")
 SIM = {"record_info": True}
 
 
-def main(out: Path, scenarios: tuple[str, ...] = ("mitjans_bug", "mitjans_multi", "u_trap", "goal_enclosed"),
-         ) -> list[dict]:
+def main(
+    out: Path,
+    scenarios: tuple[str, ...] = ("mitjans_bug", "mitjans_multi", "u_trap", "goal_enclosed"),
+) -> list[dict]:
     rows = []
     for name in scenarios:
         scenario = sidestep.load(name)
@@ -35,14 +37,23 @@ def main(out: Path, scenarios: tuple[str, ...] = ("mitjans_bug", "mitjans_multi"
             (ep,) = sim.run()
             episodes.append(ep)
             m = ep.metrics()
-            rows.append({"scenario": name, "controller": controller, "status": ep.status,
-                         "path_length": m["path_length"], "ratio": path_length_ratio(ep, sim.world)})
+            rows.append(
+                {
+                    "scenario": name,
+                    "controller": controller,
+                    "status": ep.status,
+                    "path_length": m["path_length"],
+                    "ratio": path_length_ratio(ep, sim.world),
+                }
+            )
         save(plot_bug_family(episodes, sim.world, title=name), out / f"bug_family_{name}.png")
     print(format_table(rows))
     return rows
 
 
 if __name__ == "__main__":
-    quick = ("mitjans_bug",) if os.environ.get("SIDESTEP_QUICK") else None  # the test suite's short run
+    quick = (
+        ("mitjans_bug",) if os.environ.get("SIDESTEP_QUICK") else None
+    )  # the test suite's short run
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out")
     main(out, quick) if quick else main(out)

@@ -25,8 +25,13 @@ import sidestep
 SCENARIOS = ("pf_trap_wall", "pf_trap_symmetric", "u_trap", "forest")
 
 
-def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
-          scenarios: tuple[str, ...] = SCENARIOS, solver: str | None = None) -> list:
+def tasks(
+    horizons: list[int],
+    seeds: int,
+    terminal_weights: list[float],
+    scenarios: tuple[str, ...] = SCENARIOS,
+    solver: str | None = None,
+) -> list:
     """One bench task per (scenario, terminal weight, N, seed); the traps are deterministic
     (seed 0 only), the forest is drawn anew from every seed."""
     from sidestep.bench import Settings, plan
@@ -44,9 +49,15 @@ def tasks(horizons: list[int], seeds: int, terminal_weights: list[float],
     return out
 
 
-def study(horizons: list[int], seeds: int, terminal_weights: list[float],
-          scenarios: tuple[str, ...] = SCENARIOS, out: Path | None = None,
-          jobs: int | None = 1, solver: str | None = None) -> list[dict]:
+def study(
+    horizons: list[int],
+    seeds: int,
+    terminal_weights: list[float],
+    scenarios: tuple[str, ...] = SCENARIOS,
+    out: Path | None = None,
+    jobs: int | None = 1,
+    solver: str | None = None,
+) -> list[dict]:
     """One row per (scenario, terminal weight, N): success rate and median time to goal.
 
     The runs go through the bench runner: each is written to ``out/runs.jsonl`` as it ends,
@@ -62,17 +73,26 @@ def study(horizons: list[int], seeds: int, terminal_weights: list[float],
     for name in scenarios:
         for w_n in terminal_weights:
             for n in horizons:
-                eps = [r for r in records if r["scenario"] == name and r["params"]["horizon"] == n
-                       and r["params"]["terminal_weight"] == w_n]
+                eps = [
+                    r
+                    for r in records
+                    if r["scenario"] == name
+                    and r["params"]["horizon"] == n
+                    and r["params"]["terminal_weight"] == w_n
+                ]
                 times = [r["time_to_goal"] for r in eps if r["reached"]]
-                rows.append({
-                    "scenario": name, "terminal_weight": w_n, "N": n,
-                    "success": float(np.mean([r["reached"] for r in eps])),
-                    "time_to_goal": float(np.median(times)) if times else float("nan"),
-                    "collided": int(sum(r["status"] == "collided" for r in eps)),
-                    "errors": int(sum(r["status"] == "error" for r in eps)),
-                    "runs": len(eps),
-                })
+                rows.append(
+                    {
+                        "scenario": name,
+                        "terminal_weight": w_n,
+                        "N": n,
+                        "success": float(np.mean([r["reached"] for r in eps])),
+                        "time_to_goal": float(np.median(times)) if times else float("nan"),
+                        "collided": int(sum(r["status"] == "collided" for r in eps)),
+                        "errors": int(sum(r["status"] == "error" for r in eps)),
+                        "runs": len(eps),
+                    }
+                )
     return rows
 
 
@@ -88,12 +108,17 @@ def smallest_n(rows: list[dict], threshold: float = 1.0) -> dict[tuple[str, floa
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| scenario | m | N | success | median time to goal (s) | collided | errors | runs |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        "| scenario | m | N | success | median time to goal (s) | collided | errors | runs |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for r in rows:
         m = "0" if r["terminal_weight"] == 0 else f"{r['terminal_weight']:g}‖x_N − x_t‖²"
         t = "–" if np.isnan(r["time_to_goal"]) else f"{r['time_to_goal']:.2f}"
-        lines.append(f"| {r['scenario']} | {m} | {r['N']} | {r['success']:.2f} | {t} | {r['collided']} | {r['errors']} | {r['runs']} |")
+        lines.append(
+            f"| {r['scenario']} | {m} | {r['N']} | {r['success']:.2f} | {t} | {r['collided']} "
+            f"| {r['errors']} | {r['runs']} |"
+        )
     lines += ["", "| scenario | m | smallest N that always succeeds |", "| --- | --- | --- |"]
     for (name, w_n), n in smallest_n(rows).items():
         m = "0" if w_n == 0 else f"{w_n:g}‖x_N − x_t‖²"
@@ -116,7 +141,9 @@ def plot(rows: list[dict], path: Path) -> Path:
         ls = "-" if w_n == 0 else "--"
         label = f"{name}, m = {'0' if w_n == 0 else f'{w_n:g}‖x_N − x_t‖²'}"
         c = f"C{SCENARIOS.index(name) if name in SCENARIOS else i}"
-        axes[0].plot([r["N"] for r in rs], [r["success"] for r in rs], ls, marker="o", color=c, label=label)
+        axes[0].plot(
+            [r["N"] for r in rs], [r["success"] for r in rs], ls, marker="o", color=c, label=label
+        )
         axes[1].plot([r["N"] for r in rs], [r["time_to_goal"] for r in rs], ls, marker="o", color=c)
     axes[0].set_ylabel("success rate")
     axes[1].set_ylabel("median time to goal (s)")
@@ -136,7 +163,9 @@ def main(argv: list[str] | None = None) -> list[dict]:
     ap.add_argument("--terminal-weights", type=float, nargs="*", default=[0.0, 5.0])
     ap.add_argument("--scenarios", nargs="*", default=list(SCENARIOS))
     ap.add_argument("--out", type=Path, default=Path("out/mpc_horizon_study"))
-    ap.add_argument("--jobs", "-j", type=int, default=None, help="worker processes (default: every core)")
+    ap.add_argument(
+        "--jobs", "-j", type=int, default=None, help="worker processes (default: every core)"
+    )
     ap.add_argument("--solver", default=None, help="the mpc's solver (default: its default)")
     a = ap.parse_args(argv)
     horizons, seeds = (list(range(1, 16)), 20) if a.full else (a.horizons, a.seeds)

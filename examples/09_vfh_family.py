@@ -15,9 +15,16 @@ scenario = sidestep.load("vfh_dead_end")
 rows = []
 for name, params in (("vfh_plus", {}), ("vfh_star", {"n_g": 3})):
     sim = scenario.simulator(name, params, sim={"record_info": True})
-    ep, = sim.run()
+    (ep,) = sim.run()
     m = ep.metrics()
-    rows.append({"controller": name, "status": ep.status, "time": m["time_to_goal"],
-                 "path_length": m["path_length"], "compute_ms": m["compute_ms_median"]})
+    rows.append(
+        {
+            "controller": name,
+            "status": ep.status,
+            "time": m["time_to_goal"],
+            "path_length": m["path_length"],
+            "compute_ms": m["compute_ms_median"],
+        }
+    )
     save(figure_histogram(ep, sim.world, at=min(4.0, float(ep.t[-1]))), f"out/09_{name}.png")
 print(format_table(rows))

@@ -32,8 +32,9 @@ def laser(pose: np.ndarray) -> np.ndarray:
 
 # or any other that reads a scan: make("vfh_plus"), make("potential_field", sensing="scan")
 controller = sidestep.make("dwa")
-robot = sidestep.RobotModel(sidestep.Unicycle(max_speed=0.6, max_omega=1.5, max_accel=1.0),
-                            radius=0.2)
+robot = sidestep.RobotModel(
+    sidestep.Unicycle(max_speed=0.6, max_omega=1.5, max_accel=1.0), radius=0.2
+)
 goal = np.array([3.0, 0.0])
 controller.reset(goal, robot)
 
@@ -43,12 +44,15 @@ log = []
 for k in range(300):
     ranges = laser(pose)
     scan = sidestep.Scan(angles=ANGLES, ranges=ranges, max_range=MAX_RANGE, hit=ranges < MAX_RANGE)
-    obs = sidestep.Observation(t=k * DT, pose=pose.copy(), velocity=velocity.copy(), goal=goal,
-                               dt=DT, scan=scan)
+    obs = sidestep.Observation(
+        t=k * DT, pose=pose.copy(), velocity=velocity.copy(), goal=goal, dt=DT, scan=scan
+    )
     v, w = controller.compute(obs)
     if k % 10 == 0:
-        print(f"t = {k * DT:4.1f} s  pose ({pose[0]:5.2f}, {pose[1]:5.2f}, {pose[2]:5.2f})  "
-              f"command v = {v:.2f} m/s, ω = {w:+.2f} rad/s  nearest {ranges.min():.2f} m")
+        print(
+            f"t = {k * DT:4.1f} s  pose ({pose[0]:5.2f}, {pose[1]:5.2f}, {pose[2]:5.2f})  "
+            f"command v = {v:.2f} m/s, ω = {w:+.2f} rad/s  nearest {ranges.min():.2f} m"
+        )
     log.append((k * DT, *pose, v, w))
     # the robot's side: its motors realise (v, ω) for one period (Euler step of the unicycle)
     pose = pose + DT * np.array([v * np.cos(pose[2]), v * np.sin(pose[2]), w])
@@ -62,6 +66,7 @@ else:
     raise SystemExit("did not reach the goal in 30 s")
 
 Path("out").mkdir(exist_ok=True)
-np.savetxt("out/10_commands.csv", log, fmt="%.4f", delimiter=",", header="t,x,y,theta,v,omega",
-           comments="")
+np.savetxt(
+    "out/10_commands.csv", log, fmt="%.4f", delimiter=",", header="t,x,y,theta,v,omega", comments=""
+)
 print("wrote out/10_commands.csv")

@@ -18,8 +18,12 @@ from sidestep.envs import ControllerPolicy
 quick = bool(os.environ.get("SIDESTEP_QUICK"))  # the test suite's short run
 Path("out").mkdir(exist_ok=True)
 
-env = gymnasium.make("sidestep/Navigate-v0", forest=0.15, render_mode="rgb_array",
-                     sim={"t_max": 16.0 if quick else 60.0})
+env = gymnasium.make(
+    "sidestep/Navigate-v0",
+    forest=0.15,
+    render_mode="rgb_array",
+    sim={"t_max": 16.0 if quick else 60.0},
+)
 policy = ControllerPolicy(env, "dwa")
 data: dict[str, list] = {"obs": [], "action": [], "reward": [], "terminated": [], "truncated": []}
 for seed in range(1 if quick else 20):
@@ -32,15 +36,19 @@ for seed in range(1 if quick else 20):
             data[key].append(value)
         obs, done = next_obs, terminated or truncated
     m = info["metrics"]
-    print(f"seed {seed:2d}: {info['status']:8} after {m['duration']:5.2f} s, "
-          f"path {m['path_length']:.2f} m")
+    print(
+        f"seed {seed:2d}: {info['status']:8} after {m['duration']:5.2f} s, "
+        f"path {m['path_length']:.2f} m"
+    )
 
 arrays = {k: np.asarray(v) for k, v in data.items()}
 np.savez_compressed("out/11_demonstrations.npz", **arrays)
-print(f"{len(arrays['obs'])} transitions: observations {arrays['obs'].shape}, "
-      f"actions {arrays['action'].shape} -> out/11_demonstrations.npz")
+print(
+    f"{len(arrays['obs'])} transitions: observations {arrays['obs'].shape}, "
+    f"actions {arrays['action'].shape} -> out/11_demonstrations.npz"
+)
 
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 plt.imsave("out/11_last_frame.png", env.render())
 env.close()

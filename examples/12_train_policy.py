@@ -46,24 +46,28 @@ results["dwa"] = evaluate(lambda obs, e: dwa(obs), env)
 try:
     from stable_baselines3 import PPO
 except ImportError:
-    print("stable-baselines3 is not installed (pip install \"sidestep[rl]\"): "
-          "no policy trained, the baselines alone")
+    print(
+        'stable-baselines3 is not installed (pip install "sidestep[rl]"): '
+        "no policy trained, the baselines alone"
+    )
 else:
     steps = 256 if quick else 200_000
     train = gymnasium.make("sidestep/Navigate-v0", **OPTIONS)
-    model = PPO("MlpPolicy", train, n_steps=128 if quick else 2048, batch_size=64, seed=0,
-                verbose=0)
+    model = PPO(
+        "MlpPolicy", train, n_steps=128 if quick else 2048, batch_size=64, seed=0, verbose=0
+    )
     model.learn(total_timesteps=steps)
     results[f"PPO ({steps:,} steps)"] = evaluate(
-        lambda obs, e: model.predict(obs, deterministic=True)[0], env)
+        lambda obs, e: model.predict(obs, deterministic=True)[0], env
+    )
 
 for name, (success, ret) in results.items():
     print(f"{name:>22}: success {success:4.0%}, mean return {ret:7.2f}")
 
-import matplotlib  # noqa: E402
+import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.5))
 names = list(results)

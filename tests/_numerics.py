@@ -16,8 +16,9 @@ import numpy as np
 MAX_ULP = 4
 
 
-def assert_ulp_close(actual: np.ndarray, desired: np.ndarray, scale: float | np.ndarray = 0.0,
-                     max_ulp: int = MAX_ULP) -> None:
+def assert_ulp_close(
+    actual: np.ndarray, desired: np.ndarray, scale: float | np.ndarray = 0.0, max_ulp: int = MAX_ULP
+) -> None:
     """|actual − desired| ≤ max_ulp · ulp(max(|actual|, |desired|, scale)), element by element,
     with infinities and NaNs in the same places. ``scale`` is the magnitude the errors are
     relative to where a figure is a small difference of larger ones (an arc length (θ − Δ)/κ

@@ -62,10 +62,16 @@ def test_the_page_names_modules_and_tests_that_exist():
     for module in set(re.findall(r"`((?:[a-z0-9_]+/)+[a-z0-9_]+\.(?:py|c))`", text)):
         if module.startswith(("tests/", "my_nav/")):
             continue
-        found = [p for p in (root / "src" / "sidestep").rglob(Path(module).name)
-                 if p.as_posix().endswith(module)]
+        found = [
+            p
+            for p in (root / "src" / "sidestep").rglob(Path(module).name)
+            if p.as_posix().endswith(module)
+        ]
         assert found, module
-    defined = {name for f in (root / "tests").rglob("test_*.py")
-               for name in re.findall(r"^def (test_\w+)", f.read_text(encoding="utf-8"), re.M)}
+    defined = {
+        name
+        for f in (root / "tests").rglob("test_*.py")
+        for name in re.findall(r"^def (test_\w+)", f.read_text(encoding="utf-8"), re.M)
+    }
     for name in set(re.findall(r"`(test_\w+)`", text)):
         assert name in defined, name

@@ -15,8 +15,25 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 # bottom first; a layer may import those before it. The root package (sidestep/__init__, the
 # deprecated aliases) gathers the public names and is imported by nothing inside.
-LAYERS = ["data", "core", "world", "robot", "sensors", "planning", "perception", "controllers",
-          "sim", "scenarios", "plot", "ros2", "logs", "bench", "envs", "tune", "cli"]
+LAYERS = [
+    "data",
+    "core",
+    "world",
+    "robot",
+    "sensors",
+    "planning",
+    "perception",
+    "controllers",
+    "sim",
+    "scenarios",
+    "plot",
+    "ros2",
+    "logs",
+    "bench",
+    "envs",
+    "tune",
+    "cli",
+]
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:
@@ -68,7 +85,8 @@ def test_imports_point_down_the_layers() -> None:
     rank = {name: i for i, name in enumerate(LAYERS)}
     upward = sorted(
         f"{a} imports {b}"
-        for a, targets in _imports().items() for b in targets
+        for a, targets in _imports().items()
+        for b in targets
         if _layer(a) in rank and (_layer(b) == "sidestep" or rank[_layer(b)] > rank[_layer(a)])
     )
     assert not upward, "\n".join(upward)
@@ -119,10 +137,11 @@ def test_the_architecture_page_draws_the_arrows_of_the_code() -> None:
     below: dict[str, set[str]] = {}
     for layer in LAYERS:  # bottom first, so every layer's are known before those above it
         below[layer] = set().union(*({b} | below[b] for a, b in edges if a == layer))
-    drawn = {(a, b) for a, b in edges
-             if not any(b in below[c] for x, c in edges if x == a and c != b)}
+    drawn = {
+        (a, b) for a, b in edges if not any(b in below[c] for x, c in edges if x == a and c != b)
+    }
     page = (SRC.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
-    diagram = page[page.index("```mermaid"):]
+    diagram = page[page.index("```mermaid") :]
     diagram = diagram[: diagram.index("\n```\n")]
     arrows = set(re.findall(r"^\s*(\w+) --> (\w+)$", diagram, re.M))
     assert arrows == drawn, (sorted(drawn - arrows), sorted(arrows - drawn))

@@ -22,14 +22,18 @@ from sidestep.scenarios import builtin_names, load, parse
 
 CONTROLLERS = {"bug_seed": "bug_mitjans", "vfh_seed": "vfh_mitjans"}
 SCENARIOS = {"seed_bug": "mitjans_bug", "seed_multi": "mitjans_multi"}
-MODULES = {"sidestep.controllers.bug.bug_seed": "sidestep.controllers.bug.bug_mitjans",
-           "sidestep.controllers.vfh.vfh_seed": "sidestep.controllers.vfh.vfh_mitjans"}
-CLASSES = {("sidestep.controllers.bug", "BugSeed"): "BugMitjans",
-           ("sidestep.controllers.bug", "BugSeedInfo"): "BugMitjansInfo",
-           ("sidestep.controllers.bug.bug_mitjans", "BugSeedParams"): "BugMitjansParams",
-           ("sidestep.controllers.vfh", "SeedVFH"): "MitjansVFH",
-           ("sidestep.controllers.vfh", "SeedVFHInfo"): "MitjansVFHInfo",
-           ("sidestep.controllers.vfh.vfh_mitjans", "SeedVFHParams"): "MitjansVFHParams"}
+MODULES = {
+    "sidestep.controllers.bug.bug_seed": "sidestep.controllers.bug.bug_mitjans",
+    "sidestep.controllers.vfh.vfh_seed": "sidestep.controllers.vfh.vfh_mitjans",
+}
+CLASSES = {
+    ("sidestep.controllers.bug", "BugSeed"): "BugMitjans",
+    ("sidestep.controllers.bug", "BugSeedInfo"): "BugMitjansInfo",
+    ("sidestep.controllers.bug.bug_mitjans", "BugSeedParams"): "BugMitjansParams",
+    ("sidestep.controllers.vfh", "SeedVFH"): "MitjansVFH",
+    ("sidestep.controllers.vfh", "SeedVFHInfo"): "MitjansVFHInfo",
+    ("sidestep.controllers.vfh.vfh_mitjans", "SeedVFHParams"): "MitjansVFHParams",
+}
 SHORT = ["--set", "sim.t_max=0.5"]
 
 
@@ -40,7 +44,9 @@ def fresh_process(monkeypatch):
 
 
 def _renames(caught, old: str) -> list[warnings.WarningMessage]:
-    return [w for w in caught if issubclass(w.category, FutureWarning) and repr(old) in str(w.message)]
+    return [
+        w for w in caught if issubclass(w.category, FutureWarning) and repr(old) in str(w.message)
+    ]
 
 
 @pytest.fixture
@@ -117,10 +123,15 @@ def test_the_command_line_takes_an_old_controller_name(old, new, caught, capsys)
 
 def test_a_scenario_file_naming_an_old_controller_keeps_its_parameters(caught):
     wall = {"rectangle": {"center": [0.0, 0.0], "size": [0.5, 1.0]}}
-    sc = parse({"name": "old_names", "world": {"obstacles": [wall]},
-                "controller": {"name": "bug_seed", "params": {"k_omega": 7.0}},
-                "agents": [{"start": [-2.0, 0.0], "goal": [2.0, 0.0], "sensors": {"scan": {}}}]},
-               "old_names.yaml")
+    sc = parse(
+        {
+            "name": "old_names",
+            "world": {"obstacles": [wall]},
+            "controller": {"name": "bug_seed", "params": {"k_omega": 7.0}},
+            "agents": [{"start": [-2.0, 0.0], "goal": [2.0, 0.0], "sensors": {"scan": {}}}],
+        },
+        "old_names.yaml",
+    )
     assert sc.agents[0].controller == "bug_mitjans" and sc.agents[0].params.k_omega == 7.0
     sim = sc.simulator(sim={"t_max": 0.5})
     assert sim.agents[0].controller.params.k_omega == 7.0
@@ -195,8 +206,9 @@ def test_an_old_class_name_is_the_new_class(where, old, new, caught):
 
 def test_an_old_class_name_imports_from_its_old_module(caught, monkeypatch):
     monkeypatch.delitem(sys.modules, "sidestep.controllers.bug.bug_seed", raising=False)
-    from sidestep.controllers.bug import BugMitjans
     from sidestep.controllers.bug.bug_seed import BugSeed  # type: ignore[attr-defined]
+
+    from sidestep.controllers.bug import BugMitjans
 
     assert BugSeed is BugMitjans
 
@@ -204,8 +216,11 @@ def test_an_old_class_name_imports_from_its_old_module(caught, monkeypatch):
 # ------------------------------------------------------------------------------ the sources
 SRC = Path(sidestep.__file__).resolve().parent
 OLD = {**CONTROLLERS, **SCENARIOS, "BugSeed": "BugMitjans", "SeedVFH": "MitjansVFH"}
-STUDY = re.compile(r"\b(bug_seed|vfh_seed|seed_bug|seed_multi)\b|BugSeed|SeedVFH|\bthe seed\b|"
-                   r"\bseed's|\bseed (§|eqs?\.|figs?\.|figure)", re.IGNORECASE)
+STUDY = re.compile(
+    r"\b(bug_seed|vfh_seed|seed_bug|seed_multi)\b|BugSeed|SeedVFH|\bthe seed\b|"
+    r"\bseed's|\bseed (§|eqs?\.|figs?\.|figure)",
+    re.IGNORECASE,
+)
 
 
 def _renamed(text: str) -> str:
@@ -224,20 +239,38 @@ def _without_alias_tables(text: str) -> str:
 def test_no_source_file_calls_the_study_seed():
     files = [p for p in SRC.rglob("*") if p.suffix in (".py", ".yaml", ".yml", ".md", ".txt")]
     assert len(files) > 50
-    assert not [p for p in SRC.rglob("*") if "seed" in p.name.lower() and "__pycache__" not in p.parts]
+    assert not [
+        p for p in SRC.rglob("*") if "seed" in p.name.lower() and "__pycache__" not in p.parts
+    ]
     hits = []
     for p in files:
-        for i, line in enumerate(_without_alias_tables(p.read_text(encoding="utf-8")).splitlines(), 1):
+        for i, line in enumerate(
+            _without_alias_tables(p.read_text(encoding="utf-8")).splitlines(), 1
+        ):
             if STUDY.search(line):
                 hits.append(f"{p.relative_to(SRC)}:{i}: {line.strip()}")
     assert not hits, "\n".join(hits)
 
 
 def test_the_grep_sees_the_old_names_and_spares_random_seeds():
-    for line in ('name = "bug_seed"', "load('seed_multi')", "the seed's P law", "(seed §1.2.1)",
-                 "see seed fig. 1.3", "class SeedVFHInfo:", "as the seed writes it"):
+    for line in (
+        'name = "bug_seed"',
+        "load('seed_multi')",
+        "the seed's P law",
+        "(seed §1.2.1)",
+        "see seed fig. 1.3",
+        "class SeedVFHInfo:",
+        "as the seed writes it",
+    ):
         assert STUDY.search(_without_alias_tables(line)), line
-    for line in ('RENAMED = {"bug_seed": "bug_mitjans", "seed_bug": "mitjans_bug"}',
-                 "reset(seed=0)", "the same seed gives the same run", "(seed 11, resp. 13)",
-                 "one world per seed", "(seed {s})", "seeds 0..N-1", "--seed N"):
+    for line in (
+        'RENAMED = {"bug_seed": "bug_mitjans", "seed_bug": "mitjans_bug"}',
+        "reset(seed=0)",
+        "the same seed gives the same run",
+        "(seed 11, resp. 13)",
+        "one world per seed",
+        "(seed {s})",
+        "seeds 0..N-1",
+        "--seed N",
+    ):
         assert not STUDY.search(_without_alias_tables(line)), line

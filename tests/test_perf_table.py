@@ -25,7 +25,8 @@ def test_readme_table_is_rendered_from_the_results():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert table.readme_section(readme) == table.render(table.load()), (
         "README.md's performance table differs from benchmarks/results/*.json: "
-        "run the benchmark, then python benchmarks/table.py --write")
+        "run the benchmark, then python benchmarks/table.py --write"
+    )
 
 
 def test_every_results_file_says_where_and_when_it_comes_from():
@@ -54,7 +55,9 @@ def test_a_hand_typed_figure_is_caught(tmp_path):
 
 
 def test_docs_barn_table_is_rendered_from_the_results():
-    spec = importlib.util.spec_from_file_location("barn_outcomes", ROOT / "benchmarks" / "bench_barn_outcomes.py")
+    spec = importlib.util.spec_from_file_location(
+        "barn_outcomes", ROOT / "benchmarks" / "bench_barn_outcomes.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     import sys
 
@@ -65,8 +68,11 @@ def test_docs_barn_table_is_rendered_from_the_results():
         sys.path.remove(str(ROOT / "benchmarks"))
     import json
 
-    res = json.loads((ROOT / "benchmarks" / "results" / "barn_outcomes.json").read_text(encoding="utf-8"))
+    res = json.loads(
+        (ROOT / "benchmarks" / "results" / "barn_outcomes.json").read_text(encoding="utf-8")
+    )
     docs = (ROOT / "docs" / "bench.md").read_text(encoding="utf-8")
     assert mod.docs_section(docs) == mod.render_docs(res["table"], res["command"]), (
         "docs/bench.md's BARN outcome table differs from benchmarks/results/barn_outcomes.json: "
-        "python benchmarks/bench_barn_outcomes.py --from DIR --write-docs")
+        "python benchmarks/bench_barn_outcomes.py --from DIR --write-docs"
+    )

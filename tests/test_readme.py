@@ -34,12 +34,12 @@ def test_scenario_file_of_the_readme_loads_and_runs(tmp_path, capsys):
     assert len(shapes) == 3 and all(o.margin == 0.1 for o in sim.world.obstacles)
     assert sum(isinstance(s, Circle) for s in shapes) == 1
     assert sum(isinstance(s, Polygon) for s in shapes) == 2  # the rectangle is a polygon too
-    agent, = sim.agents
+    (agent,) = sim.agents
     assert agent.controller.name == "potential_field"
     assert (agent.controller.params.sensing, agent.controller.params.k_rep) == ("scan", 0.4)
     assert agent.dynamics.max_speed == 0.8 and set(agent.sensors) == {"scan"}
 
-    episode, = sim.run()
+    (episode,) = sim.run()
     assert episode.status == "reached", episode.reason
     assert episode.controller == "potential_field" and episode.dt == 0.05
     assert np.min(episode.clearance) > 0

@@ -62,9 +62,13 @@ def check_sensor(sensor: SensorModel) -> None:
     """A sensor's contract: a reading of its declared class and shapes, finite where it saw
     something, the same from the same seed, blind to its own agent's disc, and holding no
     reference to the robot's pose or the world (nor the sensor to them)."""
-    world = World((Obstacle(Circle((1.0, 0.0), 0.3), 0.05),
-                   Obstacle(rectangle((-0.5, 1.2), (1.0, 0.4)), 0.05),
-                   Obstacle(Circle((0.0, -1.0), 0.2), 0.0)))
+    world = World(
+        (
+            Obstacle(Circle((1.0, 0.0), 0.3), 0.05),
+            Obstacle(rectangle((-0.5, 1.2), (1.0, 0.4)), 0.05),
+            Obstacle(Circle((0.0, -1.0), 0.2), 0.0),
+        )
+    )
     pose = np.array([0.1, 0.05, 0.4])
     reading = sensor.measure(world, pose, 0.0, np.random.default_rng(3), -1)
     assert isinstance(reading, type(sensor).reading), type(reading)
@@ -80,8 +84,9 @@ def check_sensor(sensor: SensorModel) -> None:
     for field in shapes:
         np.testing.assert_array_equal(getattr(again, field), getattr(reading, field))
     # its own disc, agent 0 at the pose, is not seen
-    geom = Geometry.concat([world.geometry(0.0), Geometry.discs(pose[None, :2], np.array([0.2]),
-                                                                np.array([0]))])
+    geom = Geometry.concat(
+        [world.geometry(0.0), Geometry.discs(pose[None, :2], np.array([0.2]), np.array([0]))]
+    )
     own = sensor.measure(geom, pose, 0.0, np.random.default_rng(3), 0)
     for field in shapes:
         np.testing.assert_array_equal(getattr(own, field), getattr(reading, field))
@@ -122,11 +127,14 @@ def check_dynamics(model: object) -> None:
         fd = np.array([*(x1[:2] - x[:2]) / h, wrap_angle(x1[2] - x[2]) / h])
         k = 2 if cls.heading_from_motion else 3
         np.testing.assert_allclose(fd[:k], d[:k], atol=1e-4 * (1 + np.abs(d[:k]).max()))
-    np.testing.assert_allclose(model.step(xs, us, 0.3),
-                               np.array([model.step(x, u, 0.3) for x, u in zip(xs, us)]),
-                               atol=1e-12)
-    np.testing.assert_allclose(model.deriv(xs, us),
-                               np.array([model.deriv(x, u) for x, u in zip(xs, us)]), atol=1e-12)
+    np.testing.assert_allclose(
+        model.step(xs, us, 0.3),
+        np.array([model.step(x, u, 0.3) for x, u in zip(xs, us)]),
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        model.deriv(xs, us), np.array([model.deriv(x, u) for x, u in zip(xs, us)]), atol=1e-12
+    )
     v = 0.5 * float(model.max_speed)
     u = np.asarray(model.from_unicycle(x0, v, 0.0))
     np.testing.assert_allclose(model.clip(u), u, atol=1e-12)
@@ -358,8 +366,12 @@ CTL = """
 
 
 def _scenario(tmp_path: Path, agent: dict, world: dict | None = None, name: str = "mine") -> Path:
-    doc = {"name": name, "world": world or {}, "sim": {"dt": 0.1, "t_max": 20.0},
-           "agents": [{"start": [0.0, 0.0, 0.0], "goal": [2.0, 0.0], **agent}]}
+    doc = {
+        "name": name,
+        "world": world or {},
+        "sim": {"dt": 0.1, "t_max": 20.0},
+        "agents": [{"start": [0.0, 0.0, 0.0], "goal": [2.0, 0.0], **agent}],
+    }
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(doc), encoding="utf-8")
     return path
@@ -367,25 +379,37 @@ def _scenario(tmp_path: Path, agent: dict, world: dict | None = None, name: str 
 
 def test_a_users_sensor_loads_by_its_path_and_is_what_the_controller_reads(tmp_path, user_package):
     user_package({"sensors": SONAR})
-    path = _scenario(tmp_path, {"sensors": {"ring": {"type": "mypkg.sensors:Sonar", "max_range": 1.5}},
-                                "controller": {"name": "bug2"}})
+    path = _scenario(
+        tmp_path,
+        {
+            "sensors": {"ring": {"type": "mypkg.sensors:Sonar", "max_range": 1.5}},
+            "controller": {"name": "bug2"},
+        },
+    )
     sc = load(path)
     ring = sc.agents[0].sensors["ring"]
     assert type(ring).__module__ == "mypkg.sensors" and (ring.n_beams, ring.max_range) == (12, 1.5)
     check_sensor(ring)
-    ep, = sc.run()
+    (ep,) = sc.run()
     assert ep.status == "reached" and len(ep.scans[0].ranges) == 12
 
 
-def test_a_users_dynamics_model_and_controller_load_by_their_paths_and_drive(tmp_path, user_package):
+def test_a_users_dynamics_model_and_controller_load_by_their_paths_and_drive(
+    tmp_path, user_package
+):
     user_package({"robots": TANK})
-    path = _scenario(tmp_path, {"dynamics": {"model": "mypkg.robots:Tank", "gauge": 0.5},
-                                "controller": {"name": "mypkg.robots:TankDriver"}})
+    path = _scenario(
+        tmp_path,
+        {
+            "dynamics": {"model": "mypkg.robots:Tank", "gauge": 0.5},
+            "controller": {"name": "mypkg.robots:TankDriver"},
+        },
+    )
     sc = load(path)
     tank = sc.agents[0].dynamics
     assert type(tank).__name__ == "Tank" and tank.gauge == 0.5
     check_dynamics(tank)
-    ep, = sc.run()
+    (ep,) = sc.run()
     assert ep.status == "reached"
     # a built-in controller that does not drive it says so
     with pytest.raises(ParameterError, match="cannot drive a tank robot"):
@@ -394,22 +418,43 @@ def test_a_users_dynamics_model_and_controller_load_by_their_paths_and_drive(tmp
 
 def test_a_users_motion_loads_by_its_path_and_moves_the_obstacle(tmp_path, user_package):
     user_package({"motion": ORBIT})
-    world = {"obstacles": [{"circle": {"center": [1.0, 1.5], "radius": 0.2},
-                            "motion": {"type": "mypkg.motion:Orbit", "radius": 0.4}}]}
+    world = {
+        "obstacles": [
+            {
+                "circle": {"center": [1.0, 1.5], "radius": 0.2},
+                "motion": {"type": "mypkg.motion:Orbit", "radius": 0.4},
+            }
+        ]
+    }
     sc = load(_scenario(tmp_path, {"sensors": {"scan": {}}, "controller": {"name": "bug2"}}, world))
     orbit = sc.world().obstacles[0].motion
     assert type(orbit).__name__ == "Orbit" and orbit.radius == 0.4
     check_motion(orbit)
     assert sc.world().geometry(orbit.period / 2).circles[0, :2] == pytest.approx([0.2, 1.5])
-    ep, = sc.run()
+    (ep,) = sc.run()
     assert ep.status in STATUSES
 
 
 def test_a_users_suite_and_controller_run_from_the_command_line(tmp_path, user_package, capsys):
     user_package({"suites": SUITE, "ctl": CTL})
     out = tmp_path / "out"
-    assert main(["bench", "mypkg.suites:Pair", "-c", "goal,mypkg.ctl:Straight", "--out", str(out),
-                 "-j", "1", "--no-plots", "-q"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "mypkg.suites:Pair",
+                "-c",
+                "goal,mypkg.ctl:Straight",
+                "--out",
+                str(out),
+                "-j",
+                "1",
+                "--no-plots",
+                "-q",
+            ]
+        )
+        == 0
+    )
     records = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
     assert len(records) == 2 * 2 * 2
     assert {r["suite"] for r in records} == {"mypkg.suites:Pair"}
@@ -432,20 +477,42 @@ def _refusal(capsys, *argv: str) -> str:
     return lines[0]
 
 
-@pytest.mark.parametrize("agent, key, says", [
-    ({"sensors": {"ring": {"type": "sonr"}}}, "agents[0].sensors.ring.type",
-     "unknown sensor 'sonr' (known: proximity, scan"),
-    ({"sensors": {"ring": {}}}, "agents[0].sensors.ring", "names start with 'proximity', 'scan'"),
-    ({"sensors": {"ring": {"type": "nopkg.sensors:Sonar"}}}, "agents[0].sensors.ring.type",
-     "cannot import 'nopkg.sensors'"),
-    ({"dynamics": {"model": "tank"}}, "agents[0].dynamics.model",
-     "unknown model 'tank' (known: bicycle, differential_drive, single_integrator, unicycle"),
-    ({"dynamics": {"model": "sidestep.robot.dynamics:Tank"}}, "agents[0].dynamics.model",
-     "has no 'Tank'"),
-    ({"dynamics": {"model": "sidestep.sensors:RangeFinder"}}, "agents[0].dynamics.model",
-     "not a DynamicsModel class"),
-    ({"controller": {"name": "nopkg.ctl:X"}}, "agents[0].controller.name", "cannot import"),
-])
+@pytest.mark.parametrize(
+    "agent, key, says",
+    [
+        (
+            {"sensors": {"ring": {"type": "sonr"}}},
+            "agents[0].sensors.ring.type",
+            "unknown sensor 'sonr' (known: proximity, scan",
+        ),
+        (
+            {"sensors": {"ring": {}}},
+            "agents[0].sensors.ring",
+            "names start with 'proximity', 'scan'",
+        ),
+        (
+            {"sensors": {"ring": {"type": "nopkg.sensors:Sonar"}}},
+            "agents[0].sensors.ring.type",
+            "cannot import 'nopkg.sensors'",
+        ),
+        (
+            {"dynamics": {"model": "tank"}},
+            "agents[0].dynamics.model",
+            "unknown model 'tank' (known: bicycle, differential_drive, single_integrator, unicycle",
+        ),
+        (
+            {"dynamics": {"model": "sidestep.robot.dynamics:Tank"}},
+            "agents[0].dynamics.model",
+            "has no 'Tank'",
+        ),
+        (
+            {"dynamics": {"model": "sidestep.sensors:RangeFinder"}},
+            "agents[0].dynamics.model",
+            "not a DynamicsModel class",
+        ),
+        ({"controller": {"name": "nopkg.ctl:X"}}, "agents[0].controller.name", "cannot import"),
+    ],
+)
 def test_a_bad_entry_name_is_one_line_naming_the_file_and_key(tmp_path, capsys, agent, key, says):
     path = _scenario(tmp_path, agent)
     line = _refusal(capsys, "run", str(path))
@@ -453,12 +520,17 @@ def test_a_bad_entry_name_is_one_line_naming_the_file_and_key(tmp_path, capsys, 
 
 
 def test_a_bad_motion_type_names_the_key_and_the_known_motions(tmp_path, capsys):
-    world = {"obstacles": [{"circle": {"center": [1.0, 1.5], "radius": 0.2},
-                            "motion": {"type": "spiral"}}]}
+    world = {
+        "obstacles": [
+            {"circle": {"center": [1.0, 1.5], "radius": 0.2}, "motion": {"type": "spiral"}}
+        ]
+    }
     path = _scenario(tmp_path, {}, world)
     line = _refusal(capsys, "run", str(path))
-    assert f"{path}: world.obstacles[0].motion.type: unknown motion 'spiral' (known: keyframes, linear, loop" \
-        in line, line
+    assert (
+        f"{path}: world.obstacles[0].motion.type: unknown motion 'spiral' (known: keyframes, linear, loop"
+        in line
+    ), line
     world["obstacles"][0]["motion"] = {"type": "loop", "velocity": [1, 0]}
     path = _scenario(tmp_path, {}, world)
     assert f"{path}: world.obstacles[0].motion" in _refusal(capsys, "run", str(path))
@@ -475,21 +547,48 @@ def test_a_bad_suite_or_controller_path_is_one_line(tmp_path, capsys):
 
 
 def test_without_a_type_a_sensor_key_or_motion_keys_choose_the_built_in():
-    sc = parse({"world": {"obstacles": [
-        {"circle": {"center": [1, 1.5], "radius": 0.2}, "motion": {"velocity": [0, 0.1], "speed": 3}},
-        {"circle": {"center": [-1, 1.5], "radius": 0.2},
-         "motion": {"waypoints": [[0, 1]], "speed": 0.2}},
-        {"circle": {"center": [1, -1.5], "radius": 0.2}, "motion": {"type": "linear"}}]},
-        "agents": [{"start": [0, 0], "goal": [2, 0],
-                    "sensors": {"scan_front": {"fov": 1.0}, "proximity": None,
-                                "far": {"type": "proximity", "max_range": 9}}}]})
+    sc = parse(
+        {
+            "world": {
+                "obstacles": [
+                    {
+                        "circle": {"center": [1, 1.5], "radius": 0.2},
+                        "motion": {"velocity": [0, 0.1], "speed": 3},
+                    },
+                    {
+                        "circle": {"center": [-1, 1.5], "radius": 0.2},
+                        "motion": {"waypoints": [[0, 1]], "speed": 0.2},
+                    },
+                    {"circle": {"center": [1, -1.5], "radius": 0.2}, "motion": {"type": "linear"}},
+                ]
+            },
+            "agents": [
+                {
+                    "start": [0, 0],
+                    "goal": [2, 0],
+                    "sensors": {
+                        "scan_front": {"fov": 1.0},
+                        "proximity": None,
+                        "far": {"type": "proximity", "max_range": 9},
+                    },
+                }
+            ],
+        }
+    )
     kinds = [type(o.motion).__name__ for o in sc.world().obstacles]
     assert kinds == ["Linear", "Loop", "Linear"]
     assert {k: type(s).__name__ for k, s in sc.agents[0].sensors.items()} == {
-        "scan_front": "RangeFinder", "proximity": "ProximitySensor", "far": "ProximitySensor"}
+        "scan_front": "RangeFinder",
+        "proximity": "ProximitySensor",
+        "far": "ProximitySensor",
+    }
     with pytest.raises(ScenarioError, match=r"world.obstacles\[0\].motion: give either velocity"):
-        parse({"world": {"obstacles": [{"circle": {"center": [1, 1]}, "motion": {}}]},
-               "agents": [{"start": [0, 0], "goal": [2, 0]}]})
+        parse(
+            {
+                "world": {"obstacles": [{"circle": {"center": [1, 1]}, "motion": {}}]},
+                "agents": [{"start": [0, 0], "goal": [2, 0]}],
+            }
+        )
 
 
 def test_the_scenario_schema_describes_the_built_ins_and_accepts_a_users_class(capsys):
@@ -518,8 +617,10 @@ def test_the_scenario_schema_describes_the_built_ins_and_accepts_a_users_class(c
     assert ok(sensors={"ring": {"type": "scan", "n_beams": 8}})
 
     def world_ok(motion: dict) -> bool:
-        doc = {"agents": [agent], "world": {"obstacles": [
-            {"circle": {"center": [1, 1]}, "motion": motion}]}}
+        doc = {
+            "agents": [agent],
+            "world": {"obstacles": [{"circle": {"center": [1, 1]}, "motion": motion}]},
+        }
         try:
             jsonschema.validate(doc, schema)
         except jsonschema.ValidationError:

@@ -16,14 +16,33 @@ from launch.substitutions import LaunchConfiguration
 def generate_launch_description() -> LaunchDescription:
     scenario = LaunchConfiguration("scenario")
     controller = LaunchConfiguration("controller")
-    return LaunchDescription([
-        DeclareLaunchArgument("scenario", default_value="mitjans_bug",
-                              description="a built-in scenario or a scenario file"),
-        DeclareLaunchArgument("controller", default_value="dwa",
-                              description="a sidestep controller (sidestep controllers)"),
-        ExecuteProcess(cmd=["sidestep", "ros2", "sim", scenario, "--speed", "1"], output="screen"),
-        ExecuteProcess(
-            cmd=["sidestep", "ros2", "controller", "--controller", controller,
-                 "--ros-args", "-p", "use_sim_time:=true"],
-            output="screen"),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument(
+                "scenario",
+                default_value="mitjans_bug",
+                description="a built-in scenario or a scenario file",
+            ),
+            DeclareLaunchArgument(
+                "controller",
+                default_value="dwa",
+                description="a sidestep controller (sidestep controllers)",
+            ),
+            ExecuteProcess(
+                cmd=["sidestep", "ros2", "sim", scenario, "--speed", "1"], output="screen"
+            ),
+            ExecuteProcess(
+                cmd=[
+                    "sidestep",
+                    "ros2",
+                    "controller",
+                    "--controller",
+                    controller,
+                    "--ros-args",
+                    "-p",
+                    "use_sim_time:=true",
+                ],
+                output="screen",
+            ),
+        ]
+    )

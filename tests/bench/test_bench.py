@@ -20,7 +20,7 @@ from sidestep.bench.runner import Progress
 from sidestep.bench.summary import barn_score, summarize
 from sidestep.cli.app import main
 from sidestep.controllers.base import REGISTRY, Controller, register
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.world.barn import score
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,8 +64,10 @@ agents:
 
 def strip(records: list[dict]) -> dict[tuple, dict]:
     """Records keyed by (run, agent), controller timings removed."""
-    return {(r["id"], r["agent_index"]): {k: v for k, v in r.items() if k not in TIMING_KEYS}
-            for r in records}
+    return {
+        (r["id"], r["agent_index"]): {k: v for k, v in r.items() if k not in TIMING_KEYS}
+        for r in records
+    }
 
 
 @pytest.fixture()
@@ -90,10 +92,16 @@ def tiny_barn(path: Path, time_limit: float = 20.0) -> Path:
     worlds = [np.zeros((0, 2)), row, ring]
     offsets = np.cumsum([0] + [len(w) for w in worlds])
     np.savez(
-        path, world_id=np.array([10, 11, 12], dtype=np.int32),
-        cylinders_xy=np.vstack(worlds), cylinder_offsets=offsets.astype(np.int64),
-        cylinder_radius=0.075, optimal_time_s=np.array([5.0, 5.5, 6.0]),
-        start_pose=start, goal_xy=goal, goal_tolerance=1.0, time_limit_s=time_limit,
+        path,
+        world_id=np.array([10, 11, 12], dtype=np.int32),
+        cylinders_xy=np.vstack(worlds),
+        cylinder_offsets=offsets.astype(np.int64),
+        cylinder_radius=0.075,
+        optimal_time_s=np.array([5.0, 5.5, 6.0]),
+        start_pose=start,
+        goal_xy=goal,
+        goal_tolerance=1.0,
+        time_limit_s=time_limit,
     )
     return path
 
@@ -111,14 +119,27 @@ def test_records_summary_and_files(tmp_path: Path, suite: list[str]) -> None:
     assert all(by[("open", c, s)]["status"] == "reached" for c in CONTROLLERS for s in (0, 1))
     assert by[("wall", "potential_field", 0)]["status"] in ("reached", "stuck")
     r = by[("open", "potential_field", 0)]
-    for key in ("scenario", "controller", "params", "seed", "status", "reason", "time_to_goal",
-                "path_length", "min_clearance", "compute_ms_median", "path"):
+    for key in (
+        "scenario",
+        "controller",
+        "params",
+        "seed",
+        "status",
+        "reason",
+        "time_to_goal",
+        "path_length",
+        "min_clearance",
+        "compute_ms_median",
+        "path",
+    ):
         assert key in r
     assert r["params"]["k_rep"] == 0.5  # the defaults are recorded, not only the overrides
     assert np.hypot(*np.subtract(r["path"][-1], r["goal"])) <= r["goal_tolerance"] + 1e-3
     # the seeds draw different forests
-    assert by[("discs", "goal", 0)]["path"] != by[("discs", "goal", 1)]["path"] or \
-        by[("discs", "goal", 0)]["min_clearance"] != by[("discs", "goal", 1)]["min_clearance"]
+    assert (
+        by[("discs", "goal", 0)]["path"] != by[("discs", "goal", 1)]["path"]
+        or by[("discs", "goal", 0)]["min_clearance"] != by[("discs", "goal", 1)]["min_clearance"]
+    )
 
     # the world a record is drawn in is the one it ran in: its path keeps the recorded clearance
     from sidestep.bench.execute import world_of
@@ -134,19 +155,32 @@ def test_records_summary_and_files(tmp_path: Path, suite: list[str]) -> None:
     drawn, worlds = bench.trajectory_rows(records, p, ["discs", "wall"])
     assert {r["seed"] for r in drawn} == {0} and len(drawn) == 4
     seed0 = next(t for t in p.tasks if t.scenario == "discs" and t.seed == 0)
-    assert [o.shape.center for o in worlds["discs"].obstacles] == \
-        [o.shape.center for o in world_of(seed0).obstacles]
+    assert [o.shape.center for o in worlds["discs"].obstacles] == [
+        o.shape.center for o in world_of(seed0).obstacles
+    ]
 
-    overall, per_suite = report(records, p, tmp_path / "out", CONTROLLERS, plots=True)
+    _overall, _per_suite = report(records, p, tmp_path / "out", CONTROLLERS, plots=True)
     with open(tmp_path / "out" / "summary.csv") as f:
         rows = list(csv.DictReader(f))
     assert [row["controller"] for row in rows] == CONTROLLERS
-    for col in ("controller", "runs", "success", "collision", "stuck", "timeout", "mean_time",
-                "score_k2", "score_k4"):
+    for col in (
+        "controller",
+        "runs",
+        "success",
+        "collision",
+        "stuck",
+        "timeout",
+        "mean_time",
+        "score_k2",
+        "score_k4",
+    ):
         assert col in rows[0]
     for row in rows:
         assert int(row["runs"]) == 6
-        rates = [float(row[c]) for c in ("success", "collision", "stuck", "timeout", "unreachable", "error")]
+        rates = [
+            float(row[c])
+            for c in ("success", "collision", "stuck", "timeout", "unreachable", "error")
+        ]
         assert all(0 <= x <= 1 for x in rates) and sum(rates) == pytest.approx(1.0)
         assert row["score_k2"] == ""  # no BARN run, no score
     goal_row = next(row for row in rows if row["controller"] == "goal")
@@ -181,11 +215,29 @@ def test_resume_skips_finished_runs_and_drops_torn_lines(tmp_path: Path, suite: 
     assert runs.read_text().splitlines() == final  # nothing left to run: nothing written
 
 
-def test_kill_midway_then_resume_loses_and_repeats_nothing(tmp_path: Path, suite: list[str]) -> None:
+def test_kill_midway_then_resume_loses_and_repeats_nothing(
+    tmp_path: Path, suite: list[str]
+) -> None:
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "sidestep.cli", "bench", *suite, "-c", ",".join(CONTROLLERS),
-           "--seeds", "6", "--out", str(out), "--jobs", "1", "--no-plots", "-q",
-           "--set", "sim.dt=0.02"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sidestep.cli",
+        "bench",
+        *suite,
+        "-c",
+        ",".join(CONTROLLERS),
+        "--seeds",
+        "6",
+        "--out",
+        str(out),
+        "--jobs",
+        "1",
+        "--no-plots",
+        "-q",
+        "--set",
+        "sim.dt=0.02",
+    ]
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     runs = out / "runs.jsonl"
@@ -211,9 +263,25 @@ def test_kill_midway_then_resume_loses_and_repeats_nothing(tmp_path: Path, suite
 
 def test_interrupt_with_sigterm_keeps_finished_runs(tmp_path: Path, suite: list[str]) -> None:
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "sidestep.cli", "bench", *suite, "-c", ",".join(CONTROLLERS),
-           "--seeds", "6", "--out", str(out), "--jobs", "2", "--no-plots", "-q",
-           "--set", "sim.dt=0.02"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sidestep.cli",
+        "bench",
+        *suite,
+        "-c",
+        ",".join(CONTROLLERS),
+        "--seeds",
+        "6",
+        "--out",
+        str(out),
+        "--jobs",
+        "2",
+        "--no-plots",
+        "-q",
+        "--set",
+        "sim.dt=0.02",
+    ]
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     runs = out / "runs.jsonl"
@@ -258,7 +326,9 @@ def failing_controllers():
     REGISTRY.pop(_Dies.name, None)
 
 
-def test_a_crashing_run_is_recorded_as_error(tmp_path: Path, suite: list[str], failing_controllers) -> None:
+def test_a_crashing_run_is_recorded_as_error(
+    tmp_path: Path, suite: list[str], failing_controllers
+) -> None:
     p = plan(suite[:2], ["goal", _Raises.name], seeds=1)
     records = run(p, tmp_path / "out", jobs=1, progress=False)
     errors = [r for r in records if r["controller"] == _Raises.name]
@@ -271,20 +341,29 @@ def test_a_crashing_run_is_recorded_as_error(tmp_path: Path, suite: list[str], f
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the test controller reaches workers by fork")
 def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_run(
-        tmp_path: Path, suite: list[str], failing_controllers) -> None:
+    tmp_path: Path, suite: list[str], failing_controllers
+) -> None:
     p = plan(suite, ["goal", _Dies.name], seeds=1)
     records = run(p, tmp_path / "out", jobs=2, progress=False)
     assert len(records) == 6
     dead = [r for r in records if r["controller"] == _Dies.name]
     assert all(r["status"] == "error" and "worker process died" in r["reason"] for r in dead)
-    assert all(r["status"] in ("reached", "collided", "stuck") for r in records if r["controller"] == "goal")
+    assert all(
+        r["status"] in ("reached", "collided", "stuck")
+        for r in records
+        if r["controller"] == "goal"
+    )
 
 
-def test_broken_scenario_file_is_named_and_the_rest_runs(tmp_path: Path, suite: list[str], capsys) -> None:
+def test_broken_scenario_file_is_named_and_the_rest_runs(
+    tmp_path: Path, suite: list[str], capsys
+) -> None:
     bad = tmp_path / "suite" / "broken.yaml"
     bad.write_text(BROKEN)
     out = tmp_path / "out"
-    rc = main(["bench", str(tmp_path / "suite"), "-c", "goal", "--out", str(out), "-j", "1", "--no-plots"])
+    rc = main(
+        ["bench", str(tmp_path / "suite"), "-c", "goal", "--out", str(out), "-j", "1", "--no-plots"]
+    )
     err = capsys.readouterr().err
     assert rc == 1
     assert "broken.yaml" in err and "radius" in err
@@ -308,12 +387,27 @@ def test_the_announced_runs_are_the_runs_of_the_table(tmp_path: Path, capsys) ->
     for name, text in (("open", OPEN), ("pair", PAIR), ("broken", BROKEN)):
         (folder / f"{name}.yaml").write_text(text)
     out = tmp_path / "out"
-    rc = main(["bench", str(folder), "-c", "goal,potential_field", "--seeds", "2", "--out", str(out),
-               "-j", "1", "--no-plots"])
+    rc = main(
+        [
+            "bench",
+            str(folder),
+            "-c",
+            "goal,potential_field",
+            "--seeds",
+            "2",
+            "--out",
+            str(out),
+            "-j",
+            "1",
+            "--no-plots",
+        ]
+    )
     assert rc == 1  # broken.yaml was skipped
     said = capsys.readouterr().out.splitlines()[0]
-    assert said == (f"12 runs in {out}: 2 controllers × 2 scenarios × 2 seeds, one per robot "
-                    "(pair has 2 robots; 8 simulations); 1 scenario file skipped")
+    assert said == (
+        f"12 runs in {out}: 2 controllers × 2 scenarios × 2 seeds, one per robot "
+        "(pair has 2 robots; 8 simulations); 1 scenario file skipped"
+    )
     with open(out / "summary.csv") as f:
         rows = list(csv.DictReader(f))
     assert [int(r["runs"]) for r in rows] == [6, 6]
@@ -321,29 +415,57 @@ def test_the_announced_runs_are_the_runs_of_the_table(tmp_path: Path, capsys) ->
 
 
 def test_an_unknown_key_of_a_params_file_names_the_file_and_the_known_keys(
-        tmp_path: Path, suite: list[str], capsys) -> None:
+    tmp_path: Path, suite: list[str], capsys
+) -> None:
     f = tmp_path / "mine.yaml"
     f.write_text("goal: {k_vv: 1}\n")
     out = tmp_path / "out"
-    assert main(["bench", *suite, "-c", "goal,potential_field", "--params", str(f), "--out", str(out)]) == 2
+    assert (
+        main(["bench", *suite, "-c", "goal,potential_field", "--params", str(f), "--out", str(out)])
+        == 2
+    )
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"sidestep: error: --params {f}: controller 'goal': parameter k_vv: "
-                          "unknown key (known: ") and "k_v" in err.split("(known: ")[1]
+    assert (
+        err.startswith(
+            f"sidestep: error: --params {f}: controller 'goal': parameter k_vv: "
+            "unknown key (known: "
+        )
+        and "k_v" in err.split("(known: ")[1]
+    )
     assert len(err.splitlines()) == 1
-    assert main(["bench", *suite, "-c", "goal,potential_field", "--set", "goal.k_vv=1", "--out", str(out)]) == 2
+    assert (
+        main(
+            [
+                "bench",
+                *suite,
+                "-c",
+                "goal,potential_field",
+                "--set",
+                "goal.k_vv=1",
+                "--out",
+                str(out),
+            ]
+        )
+        == 2
+    )
     assert capsys.readouterr().err.strip() == err.replace(f"--params {f}", "--set")
     assert not (out / "runs.jsonl").exists()
 
 
-@pytest.mark.parametrize("argv, expected", [
-    (["-c", "nope"], "unknown controller 'nope'"),
-    (["-c", "goal", "--set", "goal.k_vv=1"], "k_vv"),
-    (["-c", "goal", "--set", "potential_field.k_rep=1"], "'potential_field' is not one of"),
-    (["-c", "goal", "--set", "goal.k_v=fast"], "k_v"),
-    (["-c", "goal", "--set", "sim.dtt=0.1"], "dtt"),
-    (["-c", "goal,potential_field", "--set", "k_v=1"], "expected CONTROLLER.key=value"),
-])
-def test_bad_command_lines_fail_up_front(tmp_path: Path, suite: list[str], capsys, argv, expected) -> None:
+@pytest.mark.parametrize(
+    "argv, expected",
+    [
+        (["-c", "nope"], "unknown controller 'nope'"),
+        (["-c", "goal", "--set", "goal.k_vv=1"], "k_vv"),
+        (["-c", "goal", "--set", "potential_field.k_rep=1"], "'potential_field' is not one of"),
+        (["-c", "goal", "--set", "goal.k_v=fast"], "k_v"),
+        (["-c", "goal", "--set", "sim.dtt=0.1"], "dtt"),
+        (["-c", "goal,potential_field", "--set", "k_v=1"], "expected CONTROLLER.key=value"),
+    ],
+)
+def test_bad_command_lines_fail_up_front(
+    tmp_path: Path, suite: list[str], capsys, argv, expected
+) -> None:
     out = tmp_path / "out"
     assert main(["bench", *suite, "--out", str(out), *argv]) == 2
     err = capsys.readouterr().err
@@ -352,9 +474,12 @@ def test_bad_command_lines_fail_up_front(tmp_path: Path, suite: list[str], capsy
 
 
 def test_parameters_reach_the_controller(tmp_path: Path, suite: list[str]) -> None:
-    p = plan(suite[:1], ["potential_field"],
-             bench.parse_settings(["potential_field.k_rep=0.8", "sim.t_max=3"], ["potential_field"]))
-    rec, = run(p, tmp_path / "out", jobs=1, progress=False)
+    p = plan(
+        suite[:1],
+        ["potential_field"],
+        bench.parse_settings(["potential_field.k_rep=0.8", "sim.t_max=3"], ["potential_field"]),
+    )
+    (rec,) = run(p, tmp_path / "out", jobs=1, progress=False)
     assert rec["params"]["k_rep"] == 0.8 and rec["duration"] <= 3.0
     other = plan(suite[:1], ["potential_field"])
     assert other.tasks[0].id != p.tasks[0].id  # other parameters: another run, not a resume
@@ -364,13 +489,36 @@ def test_parameters_reach_the_controller(tmp_path: Path, suite: list[str]) -> No
 def test_barn_suite_scores_by_the_challenge_rules(tmp_path: Path) -> None:
     data = tiny_barn(tmp_path / "tiny.npz")
     out = tmp_path / "out"
-    rc = main(["bench", "barn", "--data", str(data), "-c", "goal,potential_field", "--out", str(out),
-               "-j", "1", "-q", "--plot-worlds", "barn_011"])
+    rc = main(
+        [
+            "bench",
+            "barn",
+            "--data",
+            str(data),
+            "-c",
+            "goal,potential_field",
+            "--out",
+            str(out),
+            "-j",
+            "1",
+            "-q",
+            "--plot-worlds",
+            "barn_011",
+        ]
+    )
     assert rc == 0
     recs = {(r["scenario"], r["controller"]): r for r in read_records(out)}
     assert len(recs) == 6
-    empty, row, ring = (recs[("barn_010", "goal")], recs[("barn_011", "goal")], recs[("barn_012", "goal")])
-    assert empty["status"] == "reached" and row["status"] == "collided" and ring["status"] == "collided"
+    empty, row, ring = (
+        recs[("barn_010", "goal")],
+        recs[("barn_011", "goal")],
+        recs[("barn_012", "goal")],
+    )
+    assert (
+        empty["status"] == "reached"
+        and row["status"] == "collided"
+        and ring["status"] == "collided"
+    )
     ot = empty["optimal_time"]
     assert empty["score_k4"] == pytest.approx(score(True, empty["time_to_goal"], ot, 4))
     assert empty["score_k2"] == pytest.approx(ot / np.clip(empty["time_to_goal"], 2 * ot, 8 * ot))
@@ -390,7 +538,10 @@ def test_barn_world_selection_and_missing_file(tmp_path: Path, capsys) -> None:
     p = plan(["barn"], ["goal"], data=str(data), worlds=bench.parse_worlds("10,12"))
     assert [t.scenario for t in p.tasks] == ["barn_010", "barn_012"]
     missing = tmp_path / "nowhere.npz"
-    assert main(["bench", "barn", "--data", str(missing), "-c", "goal", "--out", str(tmp_path / "o")]) == 2
+    assert (
+        main(["bench", "barn", "--data", str(missing), "-c", "goal", "--out", str(tmp_path / "o")])
+        == 2
+    )
     err = capsys.readouterr().err
     assert str(missing) in err and "not found" in err and len(err.strip().splitlines()) == 1
 
@@ -406,15 +557,52 @@ def test_real_barn_worlds(tmp_path: Path) -> None:
 
 def test_summary_rows_and_world_averaged_score() -> None:
     recs = [
-        {"suite": "barn", "scenario": "a", "controller": "c", "status": "reached", "time_to_goal": 10.0,
-         "path_length": 11.0, "min_clearance": 0.2, "score_k2": 0.2, "score_k4": 0.2},
-        {"suite": "barn", "scenario": "a", "controller": "c", "status": "collided", "score_k2": 0.0, "score_k4": 0.0},
-        {"suite": "barn", "scenario": "b", "controller": "c", "status": "reached", "time_to_goal": 6.0,
-         "path_length": 9.0, "min_clearance": 0.4, "score_k2": 0.5, "score_k4": 0.25},
-        {"suite": "barn", "scenario": "b", "controller": "c", "status": "stuck", "score_k2": 0.0, "score_k4": 0.0},
+        {
+            "suite": "barn",
+            "scenario": "a",
+            "controller": "c",
+            "status": "reached",
+            "time_to_goal": 10.0,
+            "path_length": 11.0,
+            "min_clearance": 0.2,
+            "score_k2": 0.2,
+            "score_k4": 0.2,
+        },
+        {
+            "suite": "barn",
+            "scenario": "a",
+            "controller": "c",
+            "status": "collided",
+            "score_k2": 0.0,
+            "score_k4": 0.0,
+        },
+        {
+            "suite": "barn",
+            "scenario": "b",
+            "controller": "c",
+            "status": "reached",
+            "time_to_goal": 6.0,
+            "path_length": 9.0,
+            "min_clearance": 0.4,
+            "score_k2": 0.5,
+            "score_k4": 0.25,
+        },
+        {
+            "suite": "barn",
+            "scenario": "b",
+            "controller": "c",
+            "status": "stuck",
+            "score_k2": 0.0,
+            "score_k4": 0.0,
+        },
     ]
     row = summarize(recs, "c")
-    assert row["runs"] == 4 and row["success"] == 0.5 and row["collision"] == 0.25 and row["stuck"] == 0.25
+    assert (
+        row["runs"] == 4
+        and row["success"] == 0.5
+        and row["collision"] == 0.25
+        and row["stuck"] == 0.25
+    )
     assert row["mean_time"] == 8.0 and row["path_length"] == 10.0
     assert row["score_k4"] == pytest.approx((0.1 + 0.125) / 2)
     assert barn_score(recs[:2], "score_k2") == pytest.approx(0.1)
@@ -437,8 +625,13 @@ def test_dask_cluster_gives_the_local_records(tmp_path: Path, suite: list[str]) 
     old = os.environ.get("PYTHONPATH")
     os.environ["PYTHONPATH"] = str(SRC) + (os.pathsep + old if old else "")
     try:
-        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                      host="127.0.0.1", dashboard_address=None) as cluster:
+        with distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster:
             remote = run(p, tmp_path / "dask", cluster=cluster.scheduler_address, progress=False)
     finally:
         if old is None:
@@ -456,12 +649,30 @@ def test_seed_start_runs_the_seeds_from_there(tmp_path: Path) -> None:
 
     forest = sidestep.load("forest")
     out = tmp_path / "out"
-    rc = main(["bench", forest.source, "-c", "goal", "--seeds", "2", "--seed-start", "1000",
-               "--out", str(out), "-j", "1", "--no-plots", "-q"])
+    rc = main(
+        [
+            "bench",
+            forest.source,
+            "-c",
+            "goal",
+            "--seeds",
+            "2",
+            "--seed-start",
+            "1000",
+            "--out",
+            str(out),
+            "-j",
+            "1",
+            "--no-plots",
+            "-q",
+        ]
+    )
     assert rc == 0
     recs = sorted(read_records(out), key=lambda r: r["seed"])
     assert [r["seed"] for r in recs] == [1000, 1001]
     for r in recs:
-        ep, = forest.run(controller="goal", seed=r["seed"])
+        (ep,) = forest.run(controller="goal", seed=r["seed"])
         assert r["status"] == ep.status and r["steps"] == len(ep.u)
-    assert main(["bench", forest.source, "-c", "goal", "--seed-start", "-1", "--out", str(out)]) == 2
+    assert (
+        main(["bench", forest.source, "-c", "goal", "--seed-start", "-1", "--out", str(out)]) == 2
+    )

@@ -24,8 +24,21 @@ DATA = dynabarn_train()
 
 def test_two_worlds_run_and_the_summary_has_rows_by_level(tmp_path, capsys):
     out = tmp_path / "out"
-    rc = main(["bench", "dynabarn", "-c", "goal", "--worlds", "0,40", "--out", str(out),
-               "-j", "1", "--no-plots"])
+    rc = main(
+        [
+            "bench",
+            "dynabarn",
+            "-c",
+            "goal",
+            "--worlds",
+            "0,40",
+            "--out",
+            str(out),
+            "-j",
+            "1",
+            "--no-plots",
+        ]
+    )
     assert rc == 0
     shown = capsys.readouterr().out
     assert "2 runs in" in shown and "summary_by_group.csv" in shown
@@ -46,7 +59,9 @@ def test_two_worlds_run_and_the_summary_has_rows_by_level(tmp_path, capsys):
     with open(out / "summary_by_group.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert [(r["suite"], r["group"], r["controller"]) for r in rows] == [
-        ("dynabarn", "easy", "goal"), ("dynabarn", "hard", "goal")]
+        ("dynabarn", "easy", "goal"),
+        ("dynabarn", "hard", "goal"),
+    ]
     assert float(rows[0]["success"]) == (easy["status"] == "reached")
 
 
@@ -68,21 +83,35 @@ def test_the_worlds_are_the_challenges_task():
         k = np.array(spec["keyframes"])
         np.testing.assert_allclose(o.motion.positions(k[:-1, 0]), k[:-1, 1:], atol=1e-9)
     box = walls[0].shape.vertices  # back_wall: 0.5 × 20 m at (−10, 0)
-    np.testing.assert_allclose([box[:, 0].min(), box[:, 0].max(), box[:, 1].min(),
-                                box[:, 1].max()], [-10.25, -9.75, -10.0, 10.0])
+    np.testing.assert_allclose(
+        [box[:, 0].min(), box[:, 0].max(), box[:, 1].min(), box[:, 1].max()],
+        [-10.25, -9.75, -10.0, 10.0],
+    )
     assert DynaBarn.group_by == "level"
 
 
 def test_bad_data_is_an_error_naming_the_file(tmp_path, capsys):
     def refused(path: Path, *extra: str) -> str:
-        rc = main(["bench", "dynabarn", "--data", str(path), "-c", "goal", "--out",
-                   str(tmp_path / "o"), *extra])
+        rc = main(
+            [
+                "bench",
+                "dynabarn",
+                "--data",
+                str(path),
+                "-c",
+                "goal",
+                "--out",
+                str(tmp_path / "o"),
+                *extra,
+            ]
+        )
         err = capsys.readouterr().err
         assert rc == 2 and len(err.strip().splitlines()) == 1, err
         return err
 
     assert f"{tmp_path / 'nope.json'}: DynaBARN data file not found" in refused(
-        tmp_path / "nope.json")
+        tmp_path / "nope.json"
+    )
     garbled = tmp_path / "garbled.json"
     garbled.write_text("{not json")
     assert f"{garbled}: not a readable DynaBARN JSON file" in refused(garbled)
@@ -114,8 +143,13 @@ def test_dynabarn_on_dask_gives_the_local_records(tmp_path):
     old = os.environ.get("PYTHONPATH")
     os.environ["PYTHONPATH"] = str(SRC) + (os.pathsep + old if old else "")
     try:
-        with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                      host="127.0.0.1", dashboard_address=None) as cluster:
+        with distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster:
             remote = run(p, tmp_path / "dask", cluster=cluster.scheduler_address, progress=False)
     finally:
         if old is None:

@@ -16,8 +16,14 @@ SRC = str(Path(__file__).resolve().parents[2] / "src")
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=SRC, MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "sidestep", *args], capture_output=True, text=True,
-                          env=env, cwd=cwd, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "sidestep", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=120,
+    )
 
 
 def test_lists(capsys):
@@ -27,6 +33,7 @@ def test_lists(capsys):
     assert main(["controllers"]) == 0
     out = capsys.readouterr().out
     from sidestep.controllers import names
+
     assert len(out.strip().splitlines()) <= len(names()) + 2  # a short table: one line each
     assert all(n in out for n in names()) and "k_rep" not in out
     assert main(["controllers", "potential_field"]) == 0
@@ -44,7 +51,9 @@ def test_run_prints_a_metrics_table_and_writes_a_plot(tmp_path, capsys):
 
 
 def test_run_json_and_set(capsys):
-    assert main(["run", "pf_trap_wall", "--json", "--set", "k_rep=0.5", "--set", "sim.t_max=30"]) == 0
+    assert (
+        main(["run", "pf_trap_wall", "--json", "--set", "k_rep=0.5", "--set", "sim.t_max=30"]) == 0
+    )
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "stuck" and "local minimum" in d["reason"]
     assert d["params"]["k_rep"] == 0.5
@@ -52,10 +61,22 @@ def test_run_json_and_set(capsys):
 
 
 def test_run_overrides_grammar():
-    ov = run_overrides(["k_rep=0.3", "sensing=scan", "sim.dt=2e-2", "controller.k_att=2",
-                        "potential_field.rho_0=1E0"], None)
-    assert ov.controller("potential_field") == {"k_rep": 0.3, "sensing": "scan", "k_att": 2,
-                                                "rho_0": 1.0}
+    ov = run_overrides(
+        [
+            "k_rep=0.3",
+            "sensing=scan",
+            "sim.dt=2e-2",
+            "controller.k_att=2",
+            "potential_field.rho_0=1E0",
+        ],
+        None,
+    )
+    assert ov.controller("potential_field") == {
+        "k_rep": 0.3,
+        "sensing": "scan",
+        "k_att": 2,
+        "rho_0": 1.0,
+    }
     assert ov.get("sim") == {"dt": 0.02}
     assert ov.controller("goal") == {"k_rep": 0.3, "sensing": "scan", "k_att": 2}
     with pytest.raises(ParameterError):
@@ -140,15 +161,22 @@ def test_mp4_without_ffmpeg_fails_before_the_run(tmp_path, capsys, monkeypatch):
 
 # the interpreter of the CLI with CasADi hidden: a None entry in sys.modules makes
 # `import casadi` raise ImportError, as it does where CasADi is not installed
-WITHOUT_CASADI = ("import sys; sys.modules['casadi'] = None; from sidestep.cli.app import main; "
-                  "raise SystemExit(main(sys.argv[1:]))")
+WITHOUT_CASADI = (
+    "import sys; sys.modules['casadi'] = None; from sidestep.cli.app import main; "
+    "raise SystemExit(main(sys.argv[1:]))"
+)
 
 
 @pytest.mark.parametrize("name", ["mpc", "mpc_constrained"])
 def test_mpc_without_casadi_says_what_to_install(name):
     env = dict(os.environ, PYTHONPATH=SRC, MPLBACKEND="Agg")
-    r = subprocess.run([sys.executable, "-c", WITHOUT_CASADI, "run", "pf_trap_wall", "-c", name],
-                       capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-c", WITHOUT_CASADI, "run", "pf_trap_wall", "-c", name],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in r.stderr
@@ -169,17 +197,33 @@ def test_building_mpc_without_casadi_is_a_dependency_error(monkeypatch):
         make("mpc", horizn=3)
 
 
-
-@pytest.mark.parametrize("text, item, key, known", [
-    ("k_rep: 0.8\nk_rp: 1\n", "k_rp=1", "controller 'potential_field': parameter k_rp", "k_rep"),
-    ("potential_field: {k_rp: 1}\n", "potential_field.k_rp=1",
-     "controller 'potential_field': parameter k_rp", "k_rep"),
-    ("sim: {dtt: 0.1}\n", "sim.dtt=0.1", "sim.dtt", "t_max"),
-    ("safety: {stop_margn: 0.1}\n", "safety.stop_margn=0.1",
-     "collision monitor: parameter safety.stop_margn", "stop_margin"),
-])
+@pytest.mark.parametrize(
+    "text, item, key, known",
+    [
+        (
+            "k_rep: 0.8\nk_rp: 1\n",
+            "k_rp=1",
+            "controller 'potential_field': parameter k_rp",
+            "k_rep",
+        ),
+        (
+            "potential_field: {k_rp: 1}\n",
+            "potential_field.k_rp=1",
+            "controller 'potential_field': parameter k_rp",
+            "k_rep",
+        ),
+        ("sim: {dtt: 0.1}\n", "sim.dtt=0.1", "sim.dtt", "t_max"),
+        (
+            "safety: {stop_margn: 0.1}\n",
+            "safety.stop_margn=0.1",
+            "collision monitor: parameter safety.stop_margn",
+            "stop_margin",
+        ),
+    ],
+)
 def test_an_unknown_key_of_a_params_file_names_the_file_the_key_and_the_known_keys(
-        tmp_path, text, item, key, known):
+    tmp_path, text, item, key, known
+):
     f = tmp_path / "mine.yaml"
     f.write_text(text)
     r = run_cli("run", "mitjans_bug", "-c", "potential_field", "--params", str(f))
@@ -197,6 +241,8 @@ def test_an_unknown_key_of_a_params_file_names_the_file_the_key_and_the_known_ke
 def test_a_bad_value_of_a_params_file_names_the_file(tmp_path):
     f = tmp_path / "mine.yaml"
     f.write_text("k_att: 1.0\nsim: {dt: -1}\n")
-    r = run_cli("run", "mitjans_bug", "-c", "potential_field", "--params", str(f), "--set", "k_rep=0.3")
+    r = run_cli(
+        "run", "mitjans_bug", "-c", "potential_field", "--params", str(f), "--set", "k_rep=0.3"
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().startswith(f"sidestep: error: --params {f}: sim.dt: ")

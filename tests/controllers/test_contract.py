@@ -45,23 +45,30 @@ class _Watched(Observation):
         return value
 
 
-@pytest.mark.parametrize("name, params", [(n, {}) for n in names()] + [
-    ("potential_field", {"sensing": "scan"}),
-    ("global_dwa", {"use_map": True}),
-    ("mpc", {"obstacles": "scan"}),
-    ("mpc", {"obstacles": "map"}),
-])
-def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(name, params,
-                                                                              monkeypatch):
+@pytest.mark.parametrize(
+    "name, params",
+    [(n, {}) for n in names()]
+    + [
+        ("potential_field", {"sensing": "scan"}),
+        ("global_dwa", {"use_map": True}),
+        ("mpc", {"obstacles": "scan"}),
+        ("mpc", {"obstacles": "map"}),
+    ],
+)
+def test_needs_is_what_the_controller_reads_and_info_is_its_familys_dataclass(
+    name, params, monkeypatch
+):
     """check_controller hands a controller only what ``needs`` declares (a reading missing from
     it fails the run); here every declared reading must also be read, and every step's info is
     a new instance of a dataclass defined in the controller's family package."""
     ctrl = sidestep.make(name, **params)
     _READ.clear()
-    monkeypatch.setattr(sidestep.controllers.observation, "Observation", _Watched)  # observe() builds it
+    monkeypatch.setattr(
+        sidestep.controllers.observation, "Observation", _Watched
+    )  # observe() builds it
     ep, calls = _episode(ctrl, "unicycle", 1, GOAL, 20)
     assert ep.status != "error", ep.reason
-    assert _READ == ctrl.needs
+    assert ctrl.needs == _READ
     family = type(ctrl).__module__.rsplit(".", 1)[0]
     infos = [c[1] for c in calls]
     assert len({id(i) for i in infos}) == len(infos)
@@ -91,8 +98,12 @@ class _Toward(Controller):
     def compute(self, obs):
         d = self.goal - obs.pose[:2]
         self.info = _TowardInfo(distance=float(np.hypot(*d)))
-        return self.steer(obs, min(0.5, self.params.gain * float(np.hypot(*d))),
-                          float(np.arctan2(d[1], d[0])), 2.0)
+        return self.steer(
+            obs,
+            min(0.5, self.params.gain * float(np.hypot(*d))),
+            float(np.arctan2(d[1], d[0])),
+            2.0,
+        )
 
 
 class _Leaky(_Toward):
@@ -156,18 +167,24 @@ class _ClaimsTooLittle(_Toward):
 def test_a_well_behaved_controller_passes():
     assert set(sidestep.check_controller(_Toward).values()) == {"ok"}
     assert sidestep.check_controller(_UnicycleOnly) == {
-        "unicycle": "ok", "single_integrator": "refused", "differential_drive": "refused",
-        "bicycle": "refused"}
+        "unicycle": "ok",
+        "single_integrator": "refused",
+        "differential_drive": "refused",
+        "bicycle": "refused",
+    }
 
 
-@pytest.mark.parametrize("cls, words", [
-    (_Leaky, "after reset"),
-    (_Peeker, "ended 'error'"),
-    (_Wild, "outside the input bounds"),
-    (_ClaimsTooLittle, "did not refuse"),
-    (_DictInfo, "not a dataclass instance"),
-    (_SameInfo, "object of the previous step"),
-])
+@pytest.mark.parametrize(
+    "cls, words",
+    [
+        (_Leaky, "after reset"),
+        (_Peeker, "ended 'error'"),
+        (_Wild, "outside the input bounds"),
+        (_ClaimsTooLittle, "did not refuse"),
+        (_DictInfo, "not a dataclass instance"),
+        (_SameInfo, "object of the previous step"),
+    ],
+)
 def test_the_checker_catches_each_broken_rule(cls, words):
     with pytest.raises(ContractViolation, match=words):
         sidestep.check_controller(cls)
@@ -193,8 +210,9 @@ def test_a_run_that_lacks_a_reading_is_refused_before_it_starts(capsys):
     with pytest.raises(ParameterError, match="reads scan"):
         Simulator(World(()), [Agent(sidestep.make("vfh"), start=[0, 0, 0], goal=[1, 0])])
     # with the reading given, it runs
-    ep, = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world",
-                                        sim={"t_max": 1.0})
+    (ep,) = sidestep.load("mitjans_bug").run(
+        "bubble_band", {"use_map": True}, prior_map="world", sim={"t_max": 1.0}
+    )
     assert ep.status == "timeout"
 
 

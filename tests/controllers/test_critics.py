@@ -31,23 +31,45 @@ from sidestep.robot.dynamics import RobotModel
 #   ep.u[::5]
 BEFORE = {
     ("dwa", "mitjans_bug"): [
-        [0.1, 0.2], [0.6, 0.31794871794871804], [1.0, 0.3948717948717949],
-        [1.0, 0.31794871794871826], [1.0, 0.25128205128205167], [1.0, 0.19487179487179523],
-        [1.0, 0.1589743589743593], [0.9634349030470915, 0.5025641025641028]],
+        [0.1, 0.2],
+        [0.6, 0.31794871794871804],
+        [1.0, 0.3948717948717949],
+        [1.0, 0.31794871794871826],
+        [1.0, 0.25128205128205167],
+        [1.0, 0.19487179487179523],
+        [1.0, 0.1589743589743593],
+        [0.9634349030470915, 0.5025641025641028],
+    ],
     ("global_dwa", "u_trap"): [
-        [0.1, -0.005128205128205138], [0.6, -8.326672684688674e-17],
-        [1.0, 0.005128205128204971], [1.0, -2.220446049250313e-16],
-        [1.0, -0.005128205128205415], [1.0, -3.608224830031759e-16],
-        [1.0, 0.005128205128204694], [1.0, -4.996003610813204e-16]],
+        [0.1, -0.005128205128205138],
+        [0.6, -8.326672684688674e-17],
+        [1.0, 0.005128205128204971],
+        [1.0, -2.220446049250313e-16],
+        [1.0, -0.005128205128205415],
+        [1.0, -3.608224830031759e-16],
+        [1.0, 0.005128205128204694],
+        [1.0, -4.996003610813204e-16],
+    ],
     ("cvm", "mitjans_bug"): [
-        [0.1, 0.2], [0.6, 0.7589743589743589], [1.0, 0.4666666666666666],
-        [1.0, 0.28717948717948716], [1.0, 0.1794871794871794], [1.0, 0.11282051282051273],
-        [1.0, 0.3025641025641025], [1.0, 0.9743589743589742]],
+        [0.1, 0.2],
+        [0.6, 0.7589743589743589],
+        [1.0, 0.4666666666666666],
+        [1.0, 0.28717948717948716],
+        [1.0, 0.1794871794871794],
+        [1.0, 0.11282051282051273],
+        [1.0, 0.3025641025641025],
+        [1.0, 0.9743589743589742],
+    ],
     ("mppi", "corridor"): [
-        [0.5000000000000001, 1.5707963267948966], [0.999863877693771, 0.4031544141910665],
-        [0.9553733092747948, -0.981518849816308], [0.9827963344928383, -0.12753092853670991],
-        [0.9772170050302742, -0.6158020356025635], [0.99960671973141, 0.0396371391206837],
-        [0.9672345277980395, -0.05187716782290273], [0.9997189512042435, 0.03351938435389175]],
+        [0.5000000000000001, 1.5707963267948966],
+        [0.999863877693771, 0.4031544141910665],
+        [0.9553733092747948, -0.981518849816308],
+        [0.9827963344928383, -0.12753092853670991],
+        [0.9772170050302742, -0.6158020356025635],
+        [0.99960671973141, 0.0396371391206837],
+        [0.9672345277980395, -0.05187716782290273],
+        [0.9997189512042435, 0.03351938435389175],
+    ],
 }
 MPPI_SMALL = {"samples": 200, "time_steps": 20}
 
@@ -57,8 +79,9 @@ def test_the_default_critics_give_the_commands_of_before_bit_for_bit(controller,
     """The default critics and weights drive exactly as the code of main did (the commands in
     BEFORE were recorded from it)."""
     params = MPPI_SMALL if controller == "mppi" else {}
-    ep, = sidestep.load(scenario).run(controller=controller, seed=0, params=params,
-                                      sim={"t_max": 2.0})
+    (ep,) = sidestep.load(scenario).run(
+        controller=controller, seed=0, params=params, sim={"t_max": 2.0}
+    )
     assert ep.u[::5].tolist() == BEFORE[controller, scenario]
 
 
@@ -67,8 +90,14 @@ def _step(scenario="corridor", pose=None, **params):
     sc = sidestep.load(scenario)
     a = sc.agents[0]
     pose = a.start.copy() if pose is None else np.asarray(pose, dtype=float)
-    obs = sidestep.Observation(t=0.0, pose=pose, velocity=np.array([0.5, 0.0]), goal=a.goal,
-                               dt=0.05, scan=a.sensors["scan"].measure(sc.world(), pose))
+    obs = sidestep.Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.array([0.5, 0.0]),
+        goal=a.goal,
+        dt=0.05,
+        scan=a.sensors["scan"].measure(sc.world(), pose),
+    )
     c = make("dwa", **params)
     c.reset(a.goal, RobotModel(a.dynamics, a.radius))
     c.compute(obs)
@@ -115,8 +144,11 @@ def test_critics_and_weights_from_the_command_line_and_a_file(tmp_path):
 
 
 def test_an_unknown_critic_names_the_known_ones_and_a_weight_has_one_place():
-    with pytest.raises(ParameterError, match=r"unknown window critic 'clearance' \(known: dist, "
-                                             r"head, heading, nf1, speed, velocity"):
+    with pytest.raises(
+        ParameterError,
+        match=r"unknown window critic 'clearance' \(known: dist, "
+        r"head, heading, nf1, speed, velocity",
+    ):
         make("dwa", critics=["heading", "clearance"])
     with pytest.raises(ParameterError, match="unknown mppi critic 'obstacles'.*collision"):
         make("mppi", critics="goal,obstacles")
@@ -135,7 +167,8 @@ def test_an_unknown_critic_names_the_known_ones_and_a_weight_has_one_place():
 # -------------------------------------------------------------------------- a user's critic
 @pytest.fixture
 def user_module(tmp_path, monkeypatch):
-    (tmp_path / "my_critics.py").write_text(textwrap.dedent('''
+    (tmp_path / "my_critics.py").write_text(
+        textwrap.dedent('''
         import numpy as np
         from sidestep.controllers.window.critics import WindowCritic
         from sidestep.controllers.mpc.mppi_costs import MPPICost
@@ -155,7 +188,8 @@ def user_module(tmp_path, monkeypatch):
 
         class NotACritic:
             name = "nope"
-    '''))
+    ''')
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     yield "my_critics"
     sys.modules.pop("my_critics", None)
@@ -166,8 +200,9 @@ def test_a_users_critic_loads_by_module_and_class(user_module):
     assert [k.name for k in c.critics][-1] == "turn_right"
     assert c.weights()["turn_right"] == 10.0  # the class's own weight, kept in the parameters
     assert c.info.choice[1] == pytest.approx(c.info.window[2])  # turns right, hardest
-    c2, _, _ = _step(critics=f"heading,dist,velocity,{user_module}:TurnRight",
-                     weights={"turn_right": 0.0})
+    c2, _, _ = _step(
+        critics=f"heading,dist,velocity,{user_module}:TurnRight", weights={"turn_right": 0.0}
+    )
     plain, _, _ = _step()
     assert c2.info.choice == plain.info.choice
     with pytest.raises(ParameterError, match="not a WindowCritic class"):
@@ -180,12 +215,22 @@ def test_a_users_mppi_cost_is_weighed_from_weights(user_module):
     sc = sidestep.load("corridor")
     goal = sc.agents[0].goal
     pose = np.array([-4.0, 0.0, 0.0])
-    obs = sidestep.Observation(t=0.0, pose=pose, velocity=np.zeros(2), goal=goal, dt=0.05,
-                               scan=sc.agents[0].sensors["scan"].measure(sc.world(), pose))
+    obs = sidestep.Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.zeros(2),
+        goal=goal,
+        dt=0.05,
+        scan=sc.agents[0].sensors["scan"].measure(sc.world(), pose),
+    )
     v = {}
     for w in (0.0, 50.0):
-        c = make("mppi", **MPPI_SMALL, critics=f"goal,terminal,obstacle,collision,{user_module}:Slow",
-                 weights={"slow": w})
+        c = make(
+            "mppi",
+            **MPPI_SMALL,
+            critics=f"goal,terminal,obstacle,collision,{user_module}:Slow",
+            weights={"slow": w},
+        )
         c.reset(goal, RobotModel(sc.agents[0].dynamics, sc.agents[0].radius))
         v[w] = c.compute(obs)[0]
         assert "slow" in c.info.cost
@@ -196,9 +241,14 @@ def test_a_users_mppi_cost_is_weighed_from_weights(user_module):
 def _window_context(controller="dwa", scenario="mitjans_bug"):
     sc = sidestep.load(scenario)
     a = sc.agents[0]
-    obs = sidestep.Observation(t=0.0, pose=a.start.copy(), velocity=np.array([0.4, 0.1]),
-                               goal=a.goal, dt=0.05,
-                               scan=a.sensors["scan"].measure(sc.world(), a.start))
+    obs = sidestep.Observation(
+        t=0.0,
+        pose=a.start.copy(),
+        velocity=np.array([0.4, 0.1]),
+        goal=a.goal,
+        dt=0.05,
+        scan=a.sensors["scan"].measure(sc.world(), a.start),
+    )
     c = make(controller)
     c.reset(a.goal, RobotModel(a.dynamics, a.radius))
     return c.context(obs)
@@ -217,9 +267,9 @@ def test_every_window_critic_keeps_its_contract(name):
     from sidestep.controllers.window.critics import normalised
 
     n = normalised(s, ctx.admissible, critic.span(ctx))
-    assert np.all((0 <= n) & (n <= 1))
+    assert np.all((n >= 0) & (n <= 1))
     if not critic.normalise:  # already on its scale: Simmons' terms lie in [0, 1]
-        assert np.all((0 <= s[ctx.admissible]) & (s[ctx.admissible] <= 1 + 1e-12))
+        assert np.all((s[ctx.admissible] >= 0) & (s[ctx.admissible] <= 1 + 1e-12))
 
 
 def _rollout_context(K=64, T=20, seed=0):
@@ -240,11 +290,22 @@ def _rollout_context(K=64, T=20, seed=0):
         j = np.clip(((py - lo) / res).astype(int), 0, n - 1)
         return i * n + j
 
-    moving = MovingObstacles(np.array([[1.0, 1.0]]), np.array([0.3]), np.array([[0.0, -0.5]]),
-                             np.zeros(0, bool))
-    ctx = RolloutContext(x, y, u, eps, np.array([0.4, 0.0]), rng.normal(0, 0.3, (T, 2)), p, 0.15,
-                         moving, goal_cost_at=lambda px, py: D.ravel()[cell(px, py)],
-                         clearance_at=lambda px, py: rho.ravel()[cell(px, py)])
+    moving = MovingObstacles(
+        np.array([[1.0, 1.0]]), np.array([0.3]), np.array([[0.0, -0.5]]), np.zeros(0, bool)
+    )
+    ctx = RolloutContext(
+        x,
+        y,
+        u,
+        eps,
+        np.array([0.4, 0.0]),
+        rng.normal(0, 0.3, (T, 2)),
+        p,
+        0.15,
+        moving,
+        goal_cost_at=lambda px, py: D.ravel()[cell(px, py)],
+        clearance_at=lambda px, py: rho.ravel()[cell(px, py)],
+    )
     return ctx, D, rho, cell
 
 
@@ -261,14 +322,27 @@ def test_every_mppi_cost_keeps_its_contract(name):
     assert np.all(term.cost(ctx, 0.0) == 0)
     assert np.allclose(term.cost(ctx, 4.0), 2 * c)
     sub = slice(3, 17)
-    part = RolloutContext(ctx.x[sub], ctx.y[sub], ctx.u[:, sub], ctx.eps[:, sub], ctx.u_prev,
-                          ctx.u_nom, ctx.params, ctx.radius, ctx.moving, ctx.goal_cost_at,
-                          ctx.clearance_at)
+    part = RolloutContext(
+        ctx.x[sub],
+        ctx.y[sub],
+        ctx.u[:, sub],
+        ctx.eps[:, sub],
+        ctx.u_prev,
+        ctx.u_nom,
+        ctx.params,
+        ctx.radius,
+        ctx.moving,
+        ctx.goal_cost_at,
+        ctx.clearance_at,
+    )
     assert np.allclose(term.cost(part, 2.0), c[sub])
     if isinstance(term, StateCost):
         stage, terminal = tabulate([(term, 2.0)], D, rho, ctx.params)
         field = terminal if term.terminal else stage
         cells = cell(ctx.x, ctx.y)
-        gathered = field.take(cells[:, -1]) if term.terminal else field.take(cells).sum(
-            axis=1, dtype=np.float64)
+        gathered = (
+            field.take(cells[:, -1])
+            if term.terminal
+            else field.take(cells).sum(axis=1, dtype=np.float64)
+        )
         assert np.allclose(gathered, c, rtol=1e-5, atol=1e-4)

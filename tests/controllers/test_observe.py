@@ -71,18 +71,40 @@ def _ros(obs: Observation) -> Observation:
     x, y, th = obs.pose
     qx, qy, qz, qw = m.quaternion_from_yaw(th)
     odom = SimpleNamespace(
-        pose=SimpleNamespace(pose=SimpleNamespace(position=SimpleNamespace(x=x, y=y, z=0.0),
-                                                  orientation=SimpleNamespace(x=qx, y=qy, z=qz, w=qw))),
-        twist=SimpleNamespace(twist=SimpleNamespace(linear=SimpleNamespace(x=obs.velocity[0]),
-                                                    angular=SimpleNamespace(z=obs.velocity[1]))))
-    goal = SimpleNamespace(pose=SimpleNamespace(position=SimpleNamespace(x=obs.goal[0], y=obs.goal[1])))
+        pose=SimpleNamespace(
+            pose=SimpleNamespace(
+                position=SimpleNamespace(x=x, y=y, z=0.0),
+                orientation=SimpleNamespace(x=qx, y=qy, z=qz, w=qw),
+            )
+        ),
+        twist=SimpleNamespace(
+            twist=SimpleNamespace(
+                linear=SimpleNamespace(x=obs.velocity[0]),
+                angular=SimpleNamespace(z=obs.velocity[1]),
+            )
+        ),
+    )
+    goal = SimpleNamespace(
+        pose=SimpleNamespace(position=SimpleNamespace(x=obs.goal[0], y=obs.goal[1]))
+    )
     s = obs.scan
-    laser = SimpleNamespace(angle_min=s.angles[0], angle_max=s.angles[-1],
-                            angle_increment=s.angles[1] - s.angles[0], range_min=0.0,
-                            range_max=s.max_range, ranges=np.where(s.hit, s.ranges, np.inf))
+    laser = SimpleNamespace(
+        angle_min=s.angles[0],
+        angle_max=s.angles[-1],
+        angle_increment=s.angles[1] - s.angles[0],
+        range_min=0.0,
+        range_max=s.max_range,
+        ranges=np.where(s.hit, s.ranges, np.inf),
+    )
     settings = NodeSettings(goal_tolerance=TOLERANCE, control_rate=1.0 / obs.dt)
-    return m.observation_from(obs.t, m.pose_from_odometry(odom), m.goal_from_pose(goal), laser,
-                              settings, frozenset({"scan"}))
+    return m.observation_from(
+        obs.t,
+        m.pose_from_odometry(odom),
+        m.goal_from_pose(goal),
+        laser,
+        settings,
+        frozenset({"scan"}),
+    )
 
 
 def _replayed(obs: Observation, monkeypatch) -> Observation:
@@ -90,10 +112,18 @@ def _replayed(obs: Observation, monkeypatch) -> Observation:
     rec = Recording()
     monkeypatch.setattr(replay_module, "make", lambda name, params=None: rec)
     ns = np.array([round(obs.t * 1e9), round((obs.t + obs.dt) * 1e9)], dtype=np.int64)
-    data = BagData(path="memory", topics={}, scan_ns=ns, scans=[obs.scan, obs.scan], odom_ns=ns,
-                   odom_pose=np.array([obs.pose, obs.pose]),
-                   odom_twist=np.array([obs.velocity, obs.velocity]),
-                   cmd_ns=np.zeros(0, dtype=np.int64), cmd=np.zeros((0, 2)), goal=obs.goal.copy())
+    data = BagData(
+        path="memory",
+        topics={},
+        scan_ns=ns,
+        scans=[obs.scan, obs.scan],
+        odom_ns=ns,
+        odom_pose=np.array([obs.pose, obs.pose]),
+        odom_twist=np.array([obs.velocity, obs.velocity]),
+        cmd_ns=np.zeros(0, dtype=np.int64),
+        cmd=np.zeros((0, 2)),
+        goal=obs.goal.copy(),
+    )
     replay_module.replay(data, "recording", goal_tolerance=TOLERANCE)
     return rec.seen[0]
 
@@ -133,8 +163,12 @@ def test_every_producer_defaults_to_one_goal_tolerance():
     assert NodeSettings().goal_tolerance == GOAL_TOLERANCE
     assert Agent(Recording(), [0, 0, 0], [1, 0]).goal_tolerance == GOAL_TOLERANCE
     assert observe(0.0, np.zeros(3), np.zeros(2), np.ones(2), 0.1).goal_tolerance == GOAL_TOLERANCE
-    assert observe_batch(0.0, np.zeros((2, 3)), np.zeros((2, 2)), np.ones((2, 2)), 0.1) \
-        .observation(1).goal_tolerance == GOAL_TOLERANCE
+    assert (
+        observe_batch(0.0, np.zeros((2, 3)), np.zeros((2, 2)), np.ones((2, 2)), 0.1)
+        .observation(1)
+        .goal_tolerance
+        == GOAL_TOLERANCE
+    )
 
 
 def _scan(n: int, r: float) -> Scan:
@@ -164,7 +198,11 @@ def test_a_batch_row_is_the_observation_of_that_robot():
     for i in range(3):
         row = batch.observation(i)
         one = observe(2.0, pose[i], vel[i], goal[i], 0.1, [sb.scan(i)], goal_tolerance=tol[i])
-        assert (row.t, row.dt, row.goal_tolerance) == (one.t, one.dt, one.goal_tolerance) == (2.0, 0.1, tol[i])
+        assert (
+            (row.t, row.dt, row.goal_tolerance)
+            == (one.t, one.dt, one.goal_tolerance)
+            == (2.0, 0.1, tol[i])
+        )
         for f in ("pose", "velocity", "goal"):
             assert getattr(row, f).tolist() == getattr(one, f).tolist()
         assert row.scan.ranges.tolist() == one.scan.ranges.tolist() == sb.ranges[i].tolist()

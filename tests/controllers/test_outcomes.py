@@ -19,9 +19,18 @@ OPEN_GOAL = np.array([3.0, 1.0])
 
 def _open_run(name: str):
     world = World()
-    sensors = {"scan": sidestep.RangeFinder(n_beams=72, max_range=2.0), "proximity": sidestep.ProximitySensor()}
-    agent = Agent(controller=sidestep.make(name), start=np.array([0.0, 0.0, 0.0]), goal=OPEN_GOAL,
-                  radius=0.2, sensors=sensors, prior_map=world)
+    sensors = {
+        "scan": sidestep.RangeFinder(n_beams=72, max_range=2.0),
+        "proximity": sidestep.ProximitySensor(),
+    }
+    agent = Agent(
+        controller=sidestep.make(name),
+        start=np.array([0.0, 0.0, 0.0]),
+        goal=OPEN_GOAL,
+        radius=0.2,
+        sensors=sensors,
+        prior_map=world,
+    )
     sim = Simulator(world, [agent], SimConfig(dt=0.1, t_max=40.0, record_scans=False), seed=0)
     (ep,) = sim.run()
     return ep, agent, world
@@ -42,8 +51,17 @@ def test_every_controller_slows_to_its_goal_and_stops_inside_the_tolerance(name:
     for k in range(30):
         scan = agent.sensors["scan"].measure(world, x, 0.0, rng)
         prox = agent.sensors["proximity"].measure(world, x)
-        obs = Observation(t=ep.t[-1] + 0.1 * k, pose=x.copy(), velocity=vw, goal=agent.goal, dt=0.1,
-                          scan=scan, proximity=prox, map=world, goal_tolerance=agent.goal_tolerance)
+        obs = Observation(
+            t=ep.t[-1] + 0.1 * k,
+            pose=x.copy(),
+            velocity=vw,
+            goal=agent.goal,
+            dt=0.1,
+            scan=scan,
+            proximity=prox,
+            map=world,
+            goal_tolerance=agent.goal_tolerance,
+        )
         u = dyn.clip(np.asarray(ctrl.compute(obs), dtype=float))
         vw = np.array(dyn.to_unicycle(x, u))
         x = dyn.step(x, u, 0.1)
@@ -61,7 +79,9 @@ def test_the_arrival_law_takes_a_fast_unicycle_onto_the_arc_through_the_goal() -
     assert w == pytest.approx(2 * v * np.sin(np.arctan2(0.1, 0.3)) / d)
     # a slow command is the controller's own; the goal behind: turn toward it on the spot
     assert np.array_equal(arrive(dyn, pose, goal, 0.1, np.array([0.05, -2.0])), [0.05, -2.0])
-    assert np.allclose(arrive(dyn, pose, np.array([-0.3, 0.1]), 0.1, np.array([1.0, 0.0])), [0.0, 2.0])
+    assert np.allclose(
+        arrive(dyn, pose, np.array([-0.3, 0.1]), 0.1, np.array([1.0, 0.0])), [0.0, 2.0]
+    )
     # inside half the tolerance it stops
     assert np.allclose(arrive(dyn, pose, np.array([0.04, 0.0]), 0.1, np.array([1.0, 1.0])), 0.0)
 

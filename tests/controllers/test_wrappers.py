@@ -30,8 +30,9 @@ def test_the_bare_law_does_not_arrive_and_the_wrapped_one_does():
         c.reset(goal)
     angles = np.linspace(-np.pi, np.pi, 36, endpoint=False)
     empty = Scan(angles, np.full(36, 3.0), 3.0, np.zeros(36, dtype=bool))
-    inside = observe(0.0, np.array([0.95, 0.0, 0.0]), np.zeros(2), goal, 0.1, {"scan": empty},
-                     goal_tolerance=0.1)
+    inside = observe(
+        0.0, np.array([0.95, 0.0, 0.0]), np.zeros(2), goal, 0.1, {"scan": empty}, goal_tolerance=0.1
+    )
     assert np.allclose(wrapped.compute(inside), 0.0)
     assert bare.compute(inside)[0] > 0.0
 

@@ -65,8 +65,10 @@ def test_overrides_are_validated_again_and_leave_the_original():
 
 
 def test_a_shape_written_as_a_bare_list_names_its_keys():
-    data = {"world": {"obstacles": [{"polygon": [[0, 0], [1, 0], [0, 1]]}]},
-            "agents": [{"start": [-3, 0], "goal": [3, 0]}]}
+    data = {
+        "world": {"obstacles": [{"polygon": [[0, 0], [1, 0], [0, 1]]}]},
+        "agents": [{"start": [-3, 0], "goal": [3, 0]}],
+    }
     with pytest.raises(ScenarioError) as e:
         parse(data, "mine.yaml")
     assert e.value.key == "world.obstacles[0].polygon"
@@ -80,8 +82,11 @@ def test_dynamics_limits_are_checked():
         Unicycle(min_speed=2.0, max_speed=1.0)
     with pytest.raises(ValueError, match="max_steer"):
         Bicycle(max_steer=2.0)
-    data = {"agents": [{"start": [0, 0], "goal": [1, 0],
-                        "dynamics": {"model": "unicycle", "max_speed": -1}}]}
+    data = {
+        "agents": [
+            {"start": [0, 0], "goal": [1, 0], "dynamics": {"model": "unicycle", "max_speed": -1}}
+        ]
+    }
     with pytest.raises(ScenarioError) as e:
         parse(data, "mine.yaml")
     assert e.value.key == "agents[0].dynamics.max_speed"
@@ -94,17 +99,35 @@ def test_sim_settings_are_consistent():
         SimConfig(dt=1e-9, t_max=60.0)
 
 
-@pytest.mark.parametrize("text, value", [("1e-3", 1e-3), ("1.0e+3", 1000.0), ("2E5", 2e5),
-                                         ("-.5", -0.5), ("3", 3), (".inf", float("inf")),
-                                         ("1_000.5", 1000.5), ("true", True), ("1e3x", "1e3x")])
+@pytest.mark.parametrize(
+    "text, value",
+    [
+        ("1e-3", 1e-3),
+        ("1.0e+3", 1000.0),
+        ("2E5", 2e5),
+        ("-.5", -0.5),
+        ("3", 3),
+        (".inf", float("inf")),
+        ("1_000.5", 1000.5),
+        ("true", True),
+        ("1e3x", "1e3x"),
+    ],
+)
 def test_yaml_numbers_as_users_write_them(text, value):
     assert load_yaml(f"v: {text}")["v"] == value
     assert parse_overrides([f"k={text}"]).get(None)["k"] == value
 
 
 def test_the_override_grammar():
-    ov = parse_overrides(["k_rep=0.3", "sim.dt=0.05", "potential_field.rho_0=2", "robot.radius=0.3",
-                          "input_weight=[0.1, 0.2]"])
+    ov = parse_overrides(
+        [
+            "k_rep=0.3",
+            "sim.dt=0.05",
+            "potential_field.rho_0=2",
+            "robot.radius=0.3",
+            "input_weight=[0.1, 0.2]",
+        ]
+    )
     assert ov.get(None) == {"k_rep": 0.3, "input_weight": [0.1, 0.2]}
     assert ov.get("sim") == {"dt": 0.05} and ov.get("robot") == {"radius": 0.3}
     assert ov.controller("potential_field")["rho_0"] == 2
@@ -133,9 +156,11 @@ def test_params_file_beside_set(tmp_path, capsys):
 
 def test_scientific_numbers_in_a_scenario_file(tmp_path):
     p = tmp_path / "s.yaml"
-    p.write_text("agents: [{start: [-3, 0], goal: [3, 0]}]\n"
-                 "controller: {name: potential_field, params: {k_rep: 5e-1}}\n"
-                 "sim: {dt: 1e-1, t_max: 2E1}\n")
+    p.write_text(
+        "agents: [{start: [-3, 0], goal: [3, 0]}]\n"
+        "controller: {name: potential_field, params: {k_rep: 5e-1}}\n"
+        "sim: {dt: 1e-1, t_max: 2E1}\n"
+    )
     sc = sidestep.load(p)
     assert sc.agents[0].params.k_rep == 0.5 and sc.sim.t_max == 20.0
 
@@ -169,7 +194,6 @@ def test_the_scenario_schema_accepts_every_builtin_file_and_refuses_a_typo(capsy
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate({"agents": [{"start": [0, 0], "goal": [1, 0], "radus": 1}]}, schema)
     assert json_schema(ScenarioFile)["properties"]["sim"]
-
 
 
 def test_bench_reads_the_same_grammar_and_files(tmp_path):

@@ -38,7 +38,9 @@ def test_unknown_names_and_foreign_classes_are_errors_that_say_what_is_known() -
 
 def test_a_taken_name_is_refused_and_the_built_ins_load_on_first_use() -> None:
     loaded = []
-    parts: Registry[Part] = Registry("part", Part, load=lambda: loaded.append(parts.register(Wheel)))
+    parts: Registry[Part] = Registry(
+        "part", Part, load=lambda: loaded.append(parts.register(Wheel))
+    )
     assert not loaded
     assert parts.names() == ["wheel"] and len(loaded) == 1
 
@@ -66,8 +68,10 @@ def test_the_controllers_registry_keeps_its_mapping_and_functions() -> None:
 
     assert names() == REGISTRY.names() and "potential_field" in REGISTRY
     assert controller_class("potential_field") is REGISTRY["potential_field"]
-    assert controller_class("sidestep.controllers.field.potential_field:PotentialField") \
+    assert (
+        controller_class("sidestep.controllers.field.potential_field:PotentialField")
         is REGISTRY["potential_field"]
+    )
 
     class Spin(Controller):
         name = "spin_for_test"

@@ -53,17 +53,27 @@ def test_navigate_passes_gymnasiums_env_checker(options):
 def test_registered_id_makes_the_environment():
     env = gymnasium.make("sidestep/Navigate-v0", scenario="mitjans_bug")
     assert isinstance(env.unwrapped, NavigateEnv)
-    code = ("import gymnasium; e = gymnasium.make('sidestep.envs:sidestep/Navigate-v0'); "
-            "print(type(e.unwrapped).__name__)")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       env={"PYTHONPATH": str(ROOT / "src")})
+    code = (
+        "import gymnasium; e = gymnasium.make('sidestep.envs:sidestep/Navigate-v0'); "
+        "print(type(e.unwrapped).__name__)"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={"PYTHONPATH": str(ROOT / "src")},
+    )
     assert r.stdout.strip() == "NavigateEnv", r.stderr
 
 
 def test_core_import_does_not_import_gymnasium():
     code = "import sidestep, sidestep.cli.app, sys; print('gymnasium' in sys.modules)"
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       env={"PYTHONPATH": str(ROOT / "src")})
+    r = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={"PYTHONPATH": str(ROOT / "src")},
+    )
     assert r.stdout.strip() == "False", r.stderr
 
 
@@ -136,10 +146,10 @@ def test_barn_worlds_by_index_and_at_random():
 # ------------------------------------------------------------------------- ends and rewards
 def test_a_collision_terminates_and_reports_the_metrics():
     env = NavigateEnv(scenario="pf_trap_wall")
-    obs, _ = env.reset(seed=0)
+    _obs, _ = env.reset(seed=0)
     steps = 0
     while True:
-        obs, r, terminated, truncated, info = env.step(np.array([1.0, 0.0], np.float32))
+        _obs, r, terminated, truncated, info = env.step(np.array([1.0, 0.0], np.float32))
         steps += 1
         if terminated or truncated:
             break
@@ -153,7 +163,7 @@ def test_a_collision_terminates_and_reports_the_metrics():
 def test_standing_still_is_truncated_as_stuck():
     env = NavigateEnv(scenario="mitjans_bug", sim={"stuck_window": 1.0})
     env.reset(seed=0)
-    for k in range(1000):
+    for k in range(1000):  # noqa: B007 - the steps are counted below
         _, r, terminated, truncated, info = env.step(np.array([-1.0, 0.0], np.float32))
         if terminated or truncated:
             break
@@ -185,15 +195,19 @@ def test_rgb_array_render_draws_the_world():
 
 
 # ------------------------------------------------------------------------- the vector env
-@pytest.mark.parametrize("options", [{"forest": 0.3}, {"scenario": "crossing"}, {"scenario": "mitjans_bug"}])
+@pytest.mark.parametrize(
+    "options", [{"forest": 0.3}, {"scenario": "crossing"}, {"scenario": "mitjans_bug"}]
+)
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_steps_the_episodes_of_sync_vector_env(options, mode, monkeypatch):
     n, steps = 4, 120
     if options.get("scenario") == "mitjans_bug":
         monkeypatch.setattr(sidestep.envs.vector, "SLACK", 0.0)  # robots leave their bands
     vec = NavigateVectorEnv(n, autoreset_mode=mode, sim={"stuck_window": 2.0}, **options)
-    ref = SyncVectorEnv([lambda: NavigateEnv(sim={"stuck_window": 2.0}, **options) for _ in range(n)],
-                        autoreset_mode=mode)
+    ref = SyncVectorEnv(
+        [lambda: NavigateEnv(sim={"stuck_window": 2.0}, **options) for _ in range(n)],
+        autoreset_mode=mode,
+    )
     assert vec.metadata["autoreset_mode"] is mode
     actions = np.random.default_rng(1).uniform(-1, 1, (steps, n, 2)).astype(np.float32)
     actions[:, :, 0] = np.abs(actions[:, :, 0])  # drive forward: collisions and resets happen
@@ -216,8 +230,12 @@ def test_vector_env_steps_the_episodes_of_sync_vector_env(options, mode, monkeyp
 
 
 def test_vector_env_is_made_from_its_id():
-    env = gymnasium.make_vec("sidestep/Navigate-v0", num_envs=3, vectorization_mode="vector_entry_point",
-                             scenario="mitjans_bug")
+    env = gymnasium.make_vec(
+        "sidestep/Navigate-v0",
+        num_envs=3,
+        vectorization_mode="vector_entry_point",
+        scenario="mitjans_bug",
+    )
     obs, _ = env.reset(seed=0)
     assert isinstance(env.unwrapped, NavigateVectorEnv) and obs.shape == (3, 77)
 
@@ -227,8 +245,9 @@ def test_vector_env_is_made_from_its_id():
 def test_parallel_env_passes_pettingzoos_api_test(scenario):
     from pettingzoo.test import parallel_api_test
 
-    parallel_api_test(sidestep.envs.ParallelNavigateEnv(scenario=scenario, sim={"t_max": 3.0}),
-                      num_cycles=100)
+    parallel_api_test(
+        sidestep.envs.ParallelNavigateEnv(scenario=scenario, sim={"t_max": 3.0}), num_cycles=100
+    )
 
 
 def test_agents_are_obstacles_to_each_other():
@@ -238,8 +257,11 @@ def test_agents_are_obstacles_to_each_other():
     assert max(ahead) == 1.0  # 6 m apart: beyond the 1.5 m sonar
     infos = {}
     for _ in range(200):  # east and west drive head on; north and south wait
-        act = {a: np.array([1.0 if a in ("east", "west") else -1.0, 0.0], np.float32) for a in env.agents}
-        _, _, term, _, inf = env.step(act)
+        act = {
+            a: np.array([1.0 if a in ("east", "west") else -1.0, 0.0], np.float32)
+            for a in env.agents
+        }
+        _, _, _term, _, inf = env.step(act)
         infos.update(inf)
         if "east" not in env.agents:
             break
@@ -270,7 +292,7 @@ def test_vfh_through_the_env_matches_the_barn_run():
     from sidestep.bench.suites import barn_params, barn_scenario
 
     params = barn_params("vfh", {})
-    ran, = barn_scenario(str(BARN.resolve()), 0).run("vfh", params)
+    (ran,) = barn_scenario(str(BARN.resolve()), 0).run("vfh", params)
     env = NavigateEnv(barn=0, barn_file=BARN)
     info = _drive(env, ControllerPolicy(env, "vfh", params))
     assert info["status"] == ran.status

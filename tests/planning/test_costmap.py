@@ -22,8 +22,9 @@ def scan(angles, ranges, max_range=5.0, hit=None) -> Scan:
 
 
 def obs(t, pose, s, goal=(2.0, 0.0), map=None) -> Observation:
-    return Observation(t, np.asarray(pose, float), np.zeros(2), np.asarray(goal, float), 0.1, s,
-                       map=map)
+    return Observation(
+        t, np.asarray(pose, float), np.zeros(2), np.asarray(goal, float), 0.1, s, map=map
+    )
 
 
 def cells(cm: Costmap) -> set[tuple[int, int]]:
@@ -47,7 +48,9 @@ def test_a_marked_cell_the_scan_sees_through_is_cleared():
     cfg = CostmapConfig(0.5, "fixed", 1.0, clearing=True, protect=0.1)
     cm = Costmap(cfg, goal=(2.0, 0.0))
     cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
-    assert cells(cm) == {(2, 4)}  # centre (1.25, 0.25): ‖c‖ = 1.2748, its corners' bearings 0 … 0.4636
+    assert cells(cm) == {
+        (2, 4)
+    }  # centre (1.25, 0.25): ‖c‖ = 1.2748, its corners' bearings 0 … 0.4636
     # a beam at 0.2 rad crosses it; farthest corner + two cells: 1.2748 + 0.5(√2/2 + 2) = 2.628
     short = Costmap(cfg, goal=(2.0, 0.0))
     short.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
@@ -93,8 +96,9 @@ def test_the_extended_window_grows_by_whole_cells_as_the_robot_moves():
 def test_the_regridded_window_follows_the_sensor_reach_and_keeps_its_cells():
     cm = Costmap(CostmapConfig(0.5, "regrid", 1.0), goal=(1.0, 0.0))
     # edge = 1 + max_range = 2: the box (-1, -1) – (2, 1) ∪ the robot ± 2
-    cm.update(obs(0.0, (0, 0, 0), scan([np.arctan2(0.1, 0.6)], [np.hypot(0.6, 0.1)], 1.0),
-                  goal=(1, 0)))
+    cm.update(
+        obs(0.0, (0, 0, 0), scan([np.arctan2(0.1, 0.6)], [np.hypot(0.6, 0.1)], 1.0), goal=(1, 0))
+    )
     assert cm.regridded and cm.grid.origin == (-2.0, -2.0) and cm.grid.shape == (8, 8)
     assert cells(cm) == {(4, 5)}  # (0.6, 0.1): row ⌊2.1/.5⌋, col ⌊2.6/.5⌋
     cm.update(obs(0.1, (0, 0, 0), scan([0.0], [1.0], 1.0, hit=[False]), goal=(1, 0)))

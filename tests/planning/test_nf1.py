@@ -40,13 +40,16 @@ def grids(draw: st.DrawFn) -> tuple[OccupancyGrid, np.ndarray]:
 def test_the_compiled_wavefront_gives_the_numpy_values(case, moves):
     grid, goal = case
     connectivity, corner_cutting = moves
-    assert np.array_equal(nf1(grid, goal, connectivity, corner_cutting, "numba"),
-                          nf1(grid, goal, connectivity, corner_cutting, "numpy"))
+    assert np.array_equal(
+        nf1(grid, goal, connectivity, corner_cutting, "numba"),
+        nf1(grid, goal, connectivity, corner_cutting, "numpy"),
+    )
 
 
 @settings(max_examples=150, deadline=None)
-@given(grids(), MOVES, st.integers(0, 2**32 - 1), st.lists(st.floats(0.0, 0.3), min_size=1,
-                                                           max_size=4))
+@given(
+    grids(), MOVES, st.integers(0, 2**32 - 1), st.lists(st.floats(0.0, 0.3), min_size=1, max_size=4)
+)
 def test_a_repaired_function_equals_a_whole_wavefront_on_the_new_grid(case, moves, seed, adds):
     """Cells are marked occupied in a few rounds (the goal cell among them at times, which
     starts a whole wave): after each, the repaired values equal the numpy wavefront's."""
@@ -96,15 +99,20 @@ def test_the_last_function_is_kept_as_it_was_after_a_repair():
 def test_cells_within_are_the_cells_configuration_space_marks(seed):
     rng = np.random.default_rng(seed)
     h, w = rng.integers(1, 40, 2)
-    grid = OccupancyGrid(np.zeros((h, w), bool), float(rng.uniform(0.02, 0.2)),
-                         tuple(rng.uniform(-2, 2, 2)))
+    grid = OccupancyGrid(
+        np.zeros((h, w), bool), float(rng.uniform(0.02, 0.2)), tuple(rng.uniform(-2, 2, 2))
+    )
     pts = rng.uniform(-3, 6, (int(rng.integers(0, 30)), 2))
     reach = float(rng.uniform(0, 0.5))
     rr, cc = cells_within(grid, pts, reach)
     marked = np.zeros(grid.shape, bool)
     marked[rr, cc] = True
     centres = grid.cell_centres()
-    d2 = ((centres[..., None, :] - pts) ** 2).sum(-1) if len(pts) else np.full(grid.shape + (1,), np.inf)
+    d2 = (
+        ((centres[..., None, :] - pts) ** 2).sum(-1)
+        if len(pts)
+        else np.full(grid.shape + (1,), np.inf)
+    )
     assert np.array_equal(marked, (d2 <= reach * reach).any(-1))
     assert np.array_equal(configuration_space(grid, pts, reach).occupied, marked)
 

@@ -6,7 +6,7 @@ from sidestep import plot
 
 def test_trajectory_and_controls_figure(tmp_path):
     sim = sidestep.load("mitjans_multi").simulator("potential_field")
-    ep, = sim.run()
+    (ep,) = sim.run()
     fig = plot.figure(ep, sim.world, rays_at=[1.0, 3.0], title="mitjans_multi")
     out = plot.save(fig, tmp_path / "f.png")
     assert out.stat().st_size > 20_000
@@ -31,7 +31,7 @@ def test_animation_writes_the_format_named_or_refuses(tmp_path, monkeypatch):
     from sidestep.core.errors import SidestepError
 
     sim = sidestep.load("mitjans_bug").simulator(sim={"t_max": 0.5})
-    ep, = sim.run()
+    (ep,) = sim.run()
     with pytest.raises(SidestepError, match="unknown animation format '.xyz'"):
         plot.animate(ep, sim.world, tmp_path / "a.xyz", max_frames=3)
     if animation.writers.is_available("ffmpeg"):

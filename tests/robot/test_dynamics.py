@@ -20,7 +20,10 @@ def test_unicycle_matches_closed_form_arc():
     for _ in range(300):
         x = uni.step(x, np.array([v, w]), T / 300)
     th = x0[2] + w * T
-    exp = [x0[0] + v / w * (np.sin(th) - np.sin(x0[2])), x0[1] - v / w * (np.cos(th) - np.cos(x0[2]))]
+    exp = [
+        x0[0] + v / w * (np.sin(th) - np.sin(x0[2])),
+        x0[1] - v / w * (np.cos(th) - np.cos(x0[2])),
+    ]
     assert x[:2] == pytest.approx(exp, abs=1e-12)
     # one exact step over T gives the same point: no integration error
     assert uni.step(x0, np.array([v, w]), T)[:2] == pytest.approx(exp, abs=1e-12)
@@ -68,13 +71,15 @@ def test_differential_drive_is_the_unicycle_of_its_wheels():
     v, w = dd.to_unicycle(np.zeros(3), u)
     assert (v, w) == pytest.approx((0.5, 1.0))
     x0 = np.array([0.0, 0.0, 0.1])
-    assert dd.step(x0, u, 1.0) == pytest.approx(Unicycle(max_omega=5).step(x0, np.array([0.5, 1.0]), 1.0))
+    assert dd.step(x0, u, 1.0) == pytest.approx(
+        Unicycle(max_omega=5).step(x0, np.array([0.5, 1.0]), 1.0)
+    )
 
 
 def test_bicycle_turning_radius():
     bi = Bicycle(wheelbase=0.5, max_steer=0.5, max_speed=1.0)
     R = bi.min_turning_radius
-    assert R == pytest.approx(0.5 / np.tan(0.5))
+    assert pytest.approx(0.5 / np.tan(0.5)) == R
     # a full circle at full steering returns to the start, with radius R
     x = np.zeros(3)
     T = 2 * np.pi * R / 1.0

@@ -20,8 +20,13 @@ from sidestep.world.obstacles import Obstacle, World
 
 
 def _laserscan(ranges, angle_min=-1.0, inc=0.5, rmin=0.1, rmax=10.0):
-    return NS(ranges=list(ranges), angle_min=angle_min, angle_increment=inc, range_min=rmin,
-              range_max=rmax)
+    return NS(
+        ranges=list(ranges),
+        angle_min=angle_min,
+        angle_increment=inc,
+        range_min=rmin,
+        range_max=rmax,
+    )
 
 
 def test_inf_and_nan_are_no_return_and_minus_inf_is_too_close():
@@ -53,9 +58,9 @@ def test_the_simulators_scan_round_trips_through_laserscan_fields():
     assert (back.hit == scan.hit).all() and scan.hit.any() and not scan.hit.all()
 
 
-@pytest.mark.parametrize("bad", [dict(ranges=[]), dict(inc=np.nan), dict(rmin=5.0, rmax=1.0)])
+@pytest.mark.parametrize("bad", [{"ranges": []}, {"inc": np.nan}, {"rmin": 5.0, "rmax": 1.0}])
 def test_scans_that_place_no_beams_are_named(bad):
-    kw = dict(ranges=[1.0, 2.0])
+    kw = {"ranges": [1.0, 2.0]}
     kw.update(bad)
     with pytest.raises(MessageError, match="scan"):
         scan_from_laserscan(_laserscan(**kw))
@@ -64,8 +69,10 @@ def test_scans_that_place_no_beams_are_named(bad):
 def test_odometry_and_goal():
     x, y, z, w = quaternion_from_yaw(2.5)
     assert yaw_from_quaternion(NS(x=x, y=y, z=z, w=w)) == pytest.approx(2.5)
-    odom = NS(pose=NS(pose=NS(position=NS(x=1.0, y=2.0, z=0.0), orientation=NS(x=x, y=y, z=z, w=w))),
-              twist=NS(twist=NS(linear=NS(x=0.4, y=0, z=0), angular=NS(x=0, y=0, z=-0.2))))
+    odom = NS(
+        pose=NS(pose=NS(position=NS(x=1.0, y=2.0, z=0.0), orientation=NS(x=x, y=y, z=z, w=w))),
+        twist=NS(twist=NS(linear=NS(x=0.4, y=0, z=0), angular=NS(x=0, y=0, z=-0.2))),
+    )
     pose, vel = pose_from_odometry(odom)
     np.testing.assert_allclose(pose, [1.0, 2.0, 2.5])
     np.testing.assert_allclose(vel, [0.4, -0.2])

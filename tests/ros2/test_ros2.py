@@ -21,14 +21,16 @@ import pytest
 import yaml
 
 from sidestep.cli.app import main
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.planning import OccupancyGrid
 from sidestep.ros2 import messages as m
 from sidestep.ros2.env import rclpy_location
 
 ROOT = Path(__file__).resolve().parents[2]
 BARN = barn_train()
-needs_ros = pytest.mark.skipif(rclpy_location() is None, reason='rclpy absent: pip install "sidestep[ros]"')
+needs_ros = pytest.mark.skipif(
+    rclpy_location() is None, reason='rclpy absent: pip install "sidestep[ros]"'
+)
 
 
 # ------------------------------------------------------------------------ without ROS at all
@@ -37,11 +39,19 @@ def test_occupancy_grid_both_ways():
     occ[0, 1] = occ[2, 3] = True
     g = OccupancyGrid(occ, 0.5, (-1.0, 2.0))
     f = m.occupancy_fields(g)
-    info = NS(width=f["width"], height=f["height"], resolution=f["resolution"],
-              origin=NS(position=NS(x=f["origin"][0], y=f["origin"][1]),
-                        orientation=NS(x=0.0, y=0.0, z=0.0, w=1.0)))
+    info = NS(
+        width=f["width"],
+        height=f["height"],
+        resolution=f["resolution"],
+        origin=NS(
+            position=NS(x=f["origin"][0], y=f["origin"][1]),
+            orientation=NS(x=0.0, y=0.0, z=0.0, w=1.0),
+        ),
+    )
     back = m.grid_from_occupancy(NS(info=info, data=f["data"]))
-    assert np.array_equal(back.occupied, occ) and back.resolution == 0.5 and back.origin == (-1.0, 2.0)
+    assert (
+        np.array_equal(back.occupied, occ) and back.resolution == 0.5 and back.origin == (-1.0, 2.0)
+    )
     # the cell of world point (−0.25, 2.2) is row 0, column 1: the occupied one
     assert back.occupied[tuple(back.cell(np.array([-0.25, 2.2])))]
     unknown = NS(info=info, data=[-1] * 12)
@@ -52,8 +62,14 @@ def test_occupancy_grid_both_ways():
 
 
 def test_scan_whose_ranges_do_not_match_its_angles_is_refused():
-    msg = NS(ranges=[1.0] * 10, angle_min=-1.0, angle_max=1.0, angle_increment=2.0 / 9,
-             range_min=0.1, range_max=5.0)
+    msg = NS(
+        ranges=[1.0] * 10,
+        angle_min=-1.0,
+        angle_max=1.0,
+        angle_increment=2.0 / 9,
+        range_min=0.1,
+        range_max=5.0,
+    )
     assert m.scan_from_laserscan(msg).ranges.size == 10
     msg.ranges = [1.0] * 7
     with pytest.raises(m.MessageError, match="7 ranges"):
@@ -92,8 +108,13 @@ class Procs:
         out = open(self.tmp / f"{name}.out", "w")  # noqa: SIM115 - closed in close()
         err = open(self.tmp / f"{name}.err", "w")  # noqa: SIM115
         self.files += [out, err]
-        p = subprocess.Popen([sys.executable, "-m", "sidestep", "ros2", *args], stdout=out,
-                             stderr=err, env=_env(self.domain), cwd=self.tmp)
+        p = subprocess.Popen(
+            [sys.executable, "-m", "sidestep", "ros2", *args],
+            stdout=out,
+            stderr=err,
+            env=_env(self.domain),
+            cwd=self.tmp,
+        )
         p.name = name  # type: ignore[attr-defined]
         self.procs.append(p)
         return p
@@ -202,14 +223,33 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
     status = probe.listen(String, "status", LATCHED)
     plans = probe.listen(__import__("nav_msgs.msg", fromlist=["Path"]).Path, "plan")
     common = ["--ros-args", "-r", f"__ns:={ns}"]
-    ctl = procs.start("ctl", "controller", *controller, *[f"--set={s}" for s in sets],
-                      "--set=node.stamped=true", *common, "-p", "use_sim_time:=true")
+    ctl = procs.start(
+        "ctl",
+        "controller",
+        *controller,
+        *[f"--set={s}" for s in sets],
+        "--set=node.stamped=true",
+        *common,
+        "-p",
+        "use_sim_time:=true",
+    )
     # the probe hears the controller's plan only once DDS has matched the two; on a busy
     # machine that can take longer than a lockstep run lasts, so the sim starts after it
     plan_topic = f"{ns}/plan"
     assert probe.spin(30, until=lambda: probe.node.count_publishers(plan_topic) > 0)
-    sim = procs.start("sim", "sim", scenario, "--speed", "0", "--lockstep", "--stamped", "--json",
-                      "--reply-timeout", "2", *common)
+    sim = procs.start(
+        "sim",
+        "sim",
+        scenario,
+        "--speed",
+        "0",
+        "--lockstep",
+        "--stamped",
+        "--json",
+        "--reply-timeout",
+        "2",
+        *common,
+    )
     yield_time = time.monotonic() + 90
     while sim.poll() is None and time.monotonic() < yield_time:
         probe.spin(0.2)
@@ -224,9 +264,10 @@ def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> 
 def test_closed_loop_mitjans_bug_with_dwa_matches_the_in_process_run(ros):
     import sidestep
 
-    ep, = sidestep.load("mitjans_bug").run("dwa")
-    out, status = _closed_loop(ros, "mitjans_bug", ["--controller", "dwa"],
-                               ["node.radius=0.15", "node.goal_tolerance=0.1"])
+    (ep,) = sidestep.load("mitjans_bug").run("dwa")
+    out, status = _closed_loop(
+        ros, "mitjans_bug", ["--controller", "dwa"], ["node.radius=0.15", "node.goal_tolerance=0.1"]
+    )
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     # the controller's first tick is one period after the clock starts: a step later at most
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 0.3
@@ -239,9 +280,10 @@ def test_closed_loop_bubble_band_reads_the_map_topic(ros):
     """bubble_band plans on the sim's OccupancyGrid (in process it reads the World itself)."""
     import sidestep
 
-    ep, = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world")
-    out, status = _closed_loop(ros, "mitjans_bug", ["--controller", "bubble_band"],
-                               ["node.radius=0.15", "use_map=true"])
+    (ep,) = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world")
+    out, status = _closed_loop(
+        ros, "mitjans_bug", ["--controller", "bubble_band"], ["node.radius=0.15", "use_map=true"]
+    )
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.5
     assert status[-1]["state"] == "reached"
@@ -253,13 +295,22 @@ def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
     sc = barn_scenario(str(BARN.resolve()), index)
     a, r = sc.agents[0], BarnRobot()
     data = {
-        "name": sc.name, "world": {"barn": {"file": str(BARN.resolve()), "index": index}},
-        "agents": [{
-            "start": [float(v) for v in a.start], "goal": [float(v) for v in a.goal],
-            "radius": r.radius, "goal_tolerance": float(a.goal_tolerance),
-            "dynamics": {"model": "unicycle", "max_speed": r.max_speed, "max_omega": r.max_omega},
-            "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
-        }],
+        "name": sc.name,
+        "world": {"barn": {"file": str(BARN.resolve()), "index": index}},
+        "agents": [
+            {
+                "start": [float(v) for v in a.start],
+                "goal": [float(v) for v in a.goal],
+                "radius": r.radius,
+                "goal_tolerance": float(a.goal_tolerance),
+                "dynamics": {
+                    "model": "unicycle",
+                    "max_speed": r.max_speed,
+                    "max_omega": r.max_omega,
+                },
+                "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
+            }
+        ],
         "sim": {"dt": sc.sim.dt, "t_max": sc.sim.t_max},
     }
     path = tmp / f"{sc.name}.yaml"
@@ -268,21 +319,28 @@ def _barn_file(tmp: Path, index: int) -> tuple[Path, object]:
 
 
 @needs_ros
-@pytest.mark.parametrize("controller, params", [
-    ("dwa", {}),
-    # a coarser NF1 grid than the default keeps it to half a minute (python -m pytest -m slow)
-    pytest.param("global_dwa", {"resolution": 0.1, "nf1_period": 1.0}, marks=pytest.mark.slow),
-])
+@pytest.mark.parametrize(
+    "controller, params",
+    [
+        ("dwa", {}),
+        # a coarser NF1 grid than the default keeps it to half a minute (python -m pytest -m slow)
+        pytest.param("global_dwa", {"resolution": 0.1, "nf1_period": 1.0}, marks=pytest.mark.slow),
+    ],
+)
 def test_closed_loop_barn_world(ros, tmp_path, controller, params):
     from sidestep.bench.suites import BarnRobot, barn_params
 
     path, sc = _barn_file(tmp_path, 1)
     params = barn_params(controller, params)
-    ep, = sc.run(controller, params)
+    (ep,) = sc.run(controller, params)
     r, a = BarnRobot(), sc.agents[0]
     sets = [f"{k}={v}" for k, v in params.items()] + [
-        f"node.radius={r.radius}", f"node.max_speed={r.max_speed}", f"node.max_omega={r.max_omega}",
-        f"node.goal_tolerance={a.goal_tolerance}", f"node.control_rate={1 / sc.sim.dt:g}"]
+        f"node.radius={r.radius}",
+        f"node.max_speed={r.max_speed}",
+        f"node.max_omega={r.max_omega}",
+        f"node.goal_tolerance={a.goal_tolerance}",
+        f"node.control_rate={1 / sc.sim.dt:g}",
+    ]
     out, status = _closed_loop(ros, str(path), ["--controller", controller], sets)
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.0
@@ -297,14 +355,25 @@ def test_watchdog_stops_the_robot_when_the_simulator_stops(ros):
     cmds = probe.listen(Twist, "cmd_vel")
     common = ["--ros-args", "-r", f"__ns:={ns}"]
     sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "1", *common)
-    procs.start("ctl", "controller", "--controller", "dwa", "--set=node.timeout=0.5", *common,
-                "-p", "use_sim_time:=true")
-    assert probe.spin(40, until=lambda: any(c.linear.x > 0.2 for c in cmds)), "the robot never moved"
+    procs.start(
+        "ctl",
+        "controller",
+        "--controller",
+        "dwa",
+        "--set=node.timeout=0.5",
+        *common,
+        "-p",
+        "use_sim_time:=true",
+    )
+    assert probe.spin(40, until=lambda: any(c.linear.x > 0.2 for c in cmds)), (
+        "the robot never moved"
+    )
     procs.end(sim)
     stopped = time.monotonic()
     n = len(cmds)
-    assert probe.spin(3.0, until=lambda: any(c.linear.x == 0.0 and c.angular.z == 0.0
-                                              for c in cmds[n:]))
+    assert probe.spin(
+        3.0, until=lambda: any(c.linear.x == 0.0 and c.angular.z == 0.0 for c in cmds[n:])
+    )
     # within the timeout and a control period or two (the sim's frozen clock stops the node's
     # timer: the steady-clock watchdog is what stops the robot)
     assert time.monotonic() - stopped < 0.5 + 1.0
@@ -371,19 +440,29 @@ def test_bad_messages_give_a_zero_command_and_a_warning_never_a_crash(ros):
         return bool(cmds) and cmds[-1].linear.x > 0.05
 
     def stopped_for(word):
-        return (bool(cmds) and cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0
-                and bool(status) and word in status[-1].data)
+        return (
+            bool(cmds)
+            and cmds[-1].linear.x == 0.0
+            and cmds[-1].angular.z == 0.0
+            and bool(status)
+            and word in status[-1].data
+        )
 
     goal_pub.publish(_goal())
     assert probe.spin(30, until=moving, each=each), procs.text("ctl", "err")[-2000:]
-    bad = [("scan", _scan(0), "no ranges"),  # an empty scan
-           ("scan", _scan(72, angle_max=0.5), "72 ranges"),  # ranges that do not match the angles
-           ("odom", _odom(x=float("nan")), "non-finite"),
-           ("odom", _odom(x=25.0), "jumped")]
+    bad = [
+        ("scan", _scan(0), "no ranges"),  # an empty scan
+        ("scan", _scan(72, angle_max=0.5), "72 ranges"),  # ranges that do not match the angles
+        ("odom", _odom(x=float("nan")), "non-finite"),
+        ("odom", _odom(x=25.0), "jumped"),
+    ]
     for key, msg, word in bad:
         good = feed[key]
         feed[key] = msg
-        assert probe.spin(3, until=lambda w=word: stopped_for(w), each=each), (word, status[-1].data)
+        assert probe.spin(3, until=lambda w=word: stopped_for(w), each=each), (
+            word,
+            status[-1].data,
+        )
         feed[key] = good if word != "jumped" else msg  # after a jump the new pose is the pose
         assert probe.spin(3, until=moving, each=each), (word, status[-1].data)
     # NaN and ±inf are no return (REP 117), not a fault: the robot keeps going, finitely
@@ -415,23 +494,41 @@ def test_parameters_through_the_ros_services_validated_by_the_model(ros):
     from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
 
     procs, probe, ns = ros
-    procs.start("ctl", "controller", "--controller", "dwa", "--set", "horizon=2.0",
-                "--ros-args", "-r", f"__ns:={ns}", "-p", "dwa.alpha:=0.7")
+    procs.start(
+        "ctl",
+        "controller",
+        "--controller",
+        "dwa",
+        "--set",
+        "horizon=2.0",
+        "--ros-args",
+        "-r",
+        f"__ns:={ns}",
+        "-p",
+        "dwa.alpha:=0.7",
+    )
     node = f"{ns}/sidestep_controller"
 
     def get(*names):
-        r = probe.call(GetParameters, f"{node}/get_parameters", GetParameters.Request(names=list(names)))
+        r = probe.call(
+            GetParameters, f"{node}/get_parameters", GetParameters.Request(names=list(names))
+        )
         return [v.double_value for v in r.values]
 
     def set_double(name, value):
-        p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                      double_value=value))
-        return probe.call(SetParameters, f"{node}/set_parameters",
-                          SetParameters.Request(parameters=[p])).results[0]
+        p = Parameter(
+            name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+        )
+        return probe.call(
+            SetParameters, f"{node}/set_parameters", SetParameters.Request(parameters=[p])
+        ).results[0]
 
     assert get("dwa.horizon", "dwa.alpha", "control_rate") == [2.0, 0.7, 20.0]
-    d, = probe.call(DescribeParameters, f"{node}/describe_parameters",
-                    DescribeParameters.Request(names=["dwa.horizon"])).descriptors
+    (d,) = probe.call(
+        DescribeParameters,
+        f"{node}/describe_parameters",
+        DescribeParameters.Request(names=["dwa.horizon"]),
+    ).descriptors
     assert "prediction horizon" in d.description and d.floating_point_range[0].from_value == 0.0
     assert set_double("dwa.horizon", 1.0).successful and get("dwa.horizon") == [1.0]
     # inside ROS's closed range [0, inf], refused by the model's strict bound (> 0)
@@ -461,15 +558,25 @@ def test_multi_agent_sim_has_one_namespace_per_agent(ros):
     pubs = [probe.node.create_publisher(Twist, f"{n}/cmd_vel", 10) for n in names]
     forward = Twist()
     forward.linear.x = 0.5
-    sim = procs.start("sim", "sim", "swap", "--speed", "5", "--json", "--ros-args", "-r", f"__ns:={ns}")
+    sim = procs.start(
+        "sim", "sim", "swap", "--speed", "5", "--json", "--ros-args", "-r", f"__ns:={ns}"
+    )
 
     def moved(a, name):
         o = odoms[name]
-        return bool(o) and np.hypot(o[-1].pose.pose.position.x - a.start[0],
-                                    o[-1].pose.pose.position.y - a.start[1]) > 0.2
+        return (
+            bool(o)
+            and np.hypot(
+                o[-1].pose.pose.position.x - a.start[0], o[-1].pose.pose.position.y - a.start[1]
+            )
+            > 0.2
+        )
 
-    assert probe.spin(30, until=lambda: all(moved(a, a.name) for a in agents),
-                      each=lambda: [p.publish(forward) for p in pubs]), procs.text("sim", "err")[-2000:]
+    assert probe.spin(
+        30,
+        until=lambda: all(moved(a, a.name) for a in agents),
+        each=lambda: [p.publish(forward) for p in pubs],
+    ), procs.text("sim", "err")[-2000:]
     for a in agents:
         g = goals[a.name][-1]
         assert (g.header.frame_id, g.pose.position.x, g.pose.position.y) == ("odom", *a.goal)
@@ -499,8 +606,17 @@ def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
     map_pub = node.create_publisher(GridMsg, "map", LATCHED)
     cmds = probe.listen(Twist, "cmd_vel")
     status = probe.listen(String, "status", LATCHED)
-    procs.start("ctl", "controller", "--controller", "bubble_band", "--set", "use_map=true",
-                "--ros-args", "-r", f"__ns:={ns}")
+    procs.start(
+        "ctl",
+        "controller",
+        "--controller",
+        "bubble_band",
+        "--set",
+        "use_map=true",
+        "--ros-args",
+        "-r",
+        f"__ns:={ns}",
+    )
 
     def each():
         scan_pub.publish(_scan())
@@ -508,12 +624,18 @@ def test_a_controller_that_raises_stops_the_robot_until_it_can_go_on(ros):
 
     goal_pub.publish(_goal())
     assert probe.spin(30, each=each, until=lambda: bool(status) and "raised" in status[-1].data)
-    assert "needs a prior map" in status[-1].data and json.loads(status[-1].data)["state"] == "unsafe"
+    assert (
+        "needs a prior map" in status[-1].data and json.loads(status[-1].data)["state"] == "unsafe"
+    )
     assert cmds and cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0
     f = m.occupancy_fields(OccupancyGrid(np.zeros((80, 160), dtype=bool), 0.05, (-2.0, -2.0)))
     grid = GridMsg()
     grid.header.frame_id = "odom"
-    grid.info.width, grid.info.height, grid.info.resolution = f["width"], f["height"], f["resolution"]
+    grid.info.width, grid.info.height, grid.info.resolution = (
+        f["width"],
+        f["height"],
+        f["resolution"],
+    )
     grid.info.origin.position.x, grid.info.origin.position.y = f["origin"]
     grid.info.origin.orientation.w = 1.0
     grid.data = f["data"].tolist()
@@ -534,11 +656,23 @@ def test_sim_says_whom_it_waits_for_and_that_no_command_ever_arrived(ros):
     from geometry_msgs.msg import Twist
 
     procs, probe, ns = ros
-    sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "1", "--json", "--set", "sim.t_max=2.5",
-                      "--ros-args", "-r", f"__ns:={ns}")
+    sim = procs.start(
+        "sim",
+        "sim",
+        "mitjans_bug",
+        "--speed",
+        "1",
+        "--json",
+        "--set",
+        "sim.t_max=2.5",
+        "--ros-args",
+        "-r",
+        f"__ns:={ns}",
+    )
     # no publisher: the run waits for one, and says on which topic
-    assert _said(procs, probe, "sim", f"waiting for a publisher on {ns}/cmd_vel", 30), \
-        procs.text("sim", "err")[-2000:]
+    assert _said(procs, probe, "sim", f"waiting for a publisher on {ns}/cmd_vel", 30), procs.text(
+        "sim", "err"
+    )[-2000:]
     probe.node.create_publisher(Twist, "cmd_vel", 10)  # of the right type, and silent
     end = time.monotonic() + 30
     while sim.poll() is None and time.monotonic() < end:
@@ -550,7 +684,9 @@ def test_sim_says_whom_it_waits_for_and_that_no_command_ever_arrived(ros):
     assert err.count("no command yet") == 1  # once for the one silence
     out = _outcome(procs, "sim")
     assert out["status"] == "timeout"
-    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 2.50 s ("), out["reason"]
+    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 2.50 s ("), out[
+        "reason"
+    ]
 
 
 @needs_ros
@@ -563,14 +699,21 @@ def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
     procs.start("ctl", "controller", "--controller", "dwa", *common)
     assert probe.spin(30, until=lambda: probe.node.count_publishers(f"{ns}/cmd_vel") > 0)
     started = time.monotonic()
-    sim = procs.start("sim", "sim", "mitjans_bug", "--speed", "4", "--lockstep", "--stamped", "--json",
-                      *common)
-    fix = "start the controller with --set node.stamped=true, or run the simulator without --stamped"
+    sim = procs.start(
+        "sim", "sim", "mitjans_bug", "--speed", "4", "--lockstep", "--stamped", "--json", *common
+    )
+    fix = (
+        "start the controller with --set node.stamped=true, or run the simulator without --stamped"
+    )
     ctl_said = f"{ns}/sidestep_sim (geometry_msgs/msg/TwistStamped) subscribes it"
     assert _said(procs, probe, "ctl", ctl_said, 30), procs.text("ctl", "err")[-2000:]
     ctl_err = procs.text("ctl", "err")
-    assert f"cmd_vel type mismatch on {ns}/cmd_vel: this node publishes geometry_msgs/msg/Twist " \
-           "(node.stamped=false)" in ctl_err and fix in ctl_err
+    assert (
+        f"cmd_vel type mismatch on {ns}/cmd_vel: this node publishes geometry_msgs/msg/Twist "
+        "(node.stamped=false)"
+        in ctl_err
+        and fix in ctl_err
+    )
     end = time.monotonic() + 30
     while sim.poll() is None and time.monotonic() < end:
         probe.spin(0.1)
@@ -578,25 +721,37 @@ def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
     # 10 s of sim time to 'stuck' at 4x, not 0.5 s of --reply-timeout for each of 100 steps
     assert time.monotonic() - started < 25
     err = procs.text("sim", "err")
-    mismatch = (f"the simulator subscribes geometry_msgs/msg/TwistStamped (--stamped), "
-                f"{ns}/sidestep_controller (geometry_msgs/msg/Twist) publishes it")
+    mismatch = (
+        f"the simulator subscribes geometry_msgs/msg/TwistStamped (--stamped), "
+        f"{ns}/sidestep_controller (geometry_msgs/msg/Twist) publishes it"
+    )
     assert f"cmd_vel type mismatch on {ns}/cmd_vel (agent robot): {mismatch}" in err, err[-2000:]
     assert f"no command yet on {ns}/cmd_vel (agent robot)" in err
     out = _outcome(procs, "sim")
     assert out["status"] == "stuck" and "local minimum" not in out["reason"]
-    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 10.00 s ("), out["reason"]
+    assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 10.00 s ("), out[
+        "reason"
+    ]
     assert mismatch in out["reason"] and fix in out["reason"]
 
 
 @needs_ros
 def test_speed_above_real_time_without_lockstep_warns_at_the_start(ros):
     procs, probe, ns = ros
-    procs.start("fast", "sim", "mitjans_bug", "--speed", "4", "--ros-args", "-r", f"__ns:={ns}/fast")
-    procs.start("real", "sim", "mitjans_bug", "--speed", "1", "--ros-args", "-r", f"__ns:={ns}/real")
-    said = ("--speed 4 without --lockstep: the simulation runs at 4x real time and does not wait "
-            "for commands, so a controller that runs in real time sees fewer of its steps")
+    procs.start(
+        "fast", "sim", "mitjans_bug", "--speed", "4", "--ros-args", "-r", f"__ns:={ns}/fast"
+    )
+    procs.start(
+        "real", "sim", "mitjans_bug", "--speed", "1", "--ros-args", "-r", f"__ns:={ns}/real"
+    )
+    said = (
+        "--speed 4 without --lockstep: the simulation runs at 4x real time and does not wait "
+        "for commands, so a controller that runs in real time sees fewer of its steps"
+    )
     assert _said(procs, probe, "fast", said, 30), procs.text("fast", "err")[-2000:]
     assert "add --lockstep" in procs.text("fast", "err")
     # at real time there is nothing to say: its first warning is that no controller is there
-    assert _said(procs, probe, "real", "waiting for a publisher", 30), procs.text("real", "err")[-2000:]
+    assert _said(procs, probe, "real", "waiting for a publisher", 30), procs.text("real", "err")[
+        -2000:
+    ]
     assert "--lockstep" not in procs.text("real", "err")

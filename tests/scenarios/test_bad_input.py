@@ -38,8 +38,24 @@ SHORT = ["--set", "sim.t_max=1"]
 # the longest line an error may print: "sidestep: error: " and the cut message
 LONGEST = len("sidestep: error: ") + MAX_MESSAGE
 
-NUMBERS = [math.nan, math.inf, -math.inf, 1e308, -1e308, 1e12, 10**30, -(10**30), 10**400,
-           -1, -0.5, 0, 0.0, 1e-9, 1e-300, 5e-324]
+NUMBERS = [
+    math.nan,
+    math.inf,
+    -math.inf,
+    1e308,
+    -1e308,
+    1e12,
+    10**30,
+    -(10**30),
+    10**400,
+    -1,
+    -0.5,
+    0,
+    0.0,
+    1e-9,
+    1e-300,
+    5e-324,
+]
 OTHERS = [None, True, "text", "", [], {}, [1, 2], [[0, 0]], {"a": 1}, 3, 0.7]
 
 
@@ -109,8 +125,11 @@ def run_in_process(capsys: Any, path: Path, *extra: str) -> tuple[int, str]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
         rc = main(["run", str(path), *SHORT, *extra])
-    numeric = [f"{w.filename}:{w.lineno}: {w.message}\n" for w in caught
-               if issubclass(w.category, RuntimeWarning)]
+    numeric = [
+        f"{w.filename}:{w.lineno}: {w.message}\n"
+        for w in caught
+        if issubclass(w.category, RuntimeWarning)
+    ]
     return rc, capsys.readouterr().err + "".join(numeric)
 
 
@@ -136,8 +155,14 @@ def assert_runs_or_one_line(rc: int, err: str, path: Path) -> None:
 
 # no deadline: an example's first run may compile kernels (numba) for seconds; the test is
 # about the outcome, and speed is measured in benchmarks/
-SETTINGS = dict(deadline=None, suppress_health_check=[
-    HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large])
+SETTINGS = {
+    "deadline": None,
+    "suppress_health_check": [
+        HealthCheck.function_scoped_fixture,
+        HealthCheck.too_slow,
+        HealthCheck.data_too_large,
+    ],
+}
 
 
 @settings(max_examples=800, **SETTINGS)
@@ -207,7 +232,9 @@ def test_bench_out_naming_a_file(tmp_path, capsys):
     assert "--out" in line and str(out) in line
     assert out.read_text() == "keep me"
     sub = str(out / "sub")  # a folder inside a file: the OSError names the path
-    assert str(out) in refused(capsys, "bench", "builtin", "-c", "goal", "--out", sub, "-j", "1", "-q")
+    assert str(out) in refused(
+        capsys, "bench", "builtin", "-c", "goal", "--out", sub, "-j", "1", "-q"
+    )
 
 
 def test_an_unwritable_plot_names_the_file(tmp_path, capsys):
@@ -251,20 +278,37 @@ def old_random_discs(rd: Any, rng: Any, keep: list, margin: float) -> list:
     return out
 
 
-@pytest.mark.parametrize("spec", [
-    dict(count=18, radius=(0.15, 0.3), region=(-2.5, -2.0, 2.5, 2.0), clearance=0.4, min_gap=0.5),
-    dict(count=40, radius=(0.3, 0.1), region=(-4, -3, 4, 3)),
-    dict(count=60, radius=(0.2, 0.2), region=(-2, -2, 2, 2)),  # more than fit
-])
+@pytest.mark.parametrize(
+    "spec",
+    [
+        {
+            "count": 18,
+            "radius": (0.15, 0.3),
+            "region": (-2.5, -2.0, 2.5, 2.0),
+            "clearance": 0.4,
+            "min_gap": 0.5,
+        },
+        {"count": 40, "radius": (0.3, 0.1), "region": (-4, -3, 4, 3)},
+        {"count": 60, "radius": (0.2, 0.2), "region": (-2, -2, 2, 2)},  # more than fit
+    ],
+)
 def test_the_batched_placement_places_the_discs_of_one_by_one(spec):
     rd = RandomDiscsSpec(**spec)
-    keep = [(np.array([-4.0, 0.0]), 0.15), (np.array([4.0, 0.0]), 0.15), (np.array([0.0, 0.3]), 0.3)]
+    keep = [
+        (np.array([-4.0, 0.0]), 0.15),
+        (np.array([4.0, 0.0]), 0.15),
+        (np.array([0.0, 0.3]), 0.3),
+    ]
     for seed in range(3):
         old = old_random_discs(rd, np.random.default_rng(seed), keep, 0.05)
-        new = [(*o.shape.center, o.shape.radius)
-               for o in _random_discs(rd, np.random.default_rng(seed), keep, 0.05)]
+        new = [
+            (*o.shape.center, o.shape.radius)
+            for o in _random_discs(rd, np.random.default_rng(seed), keep, 0.05)
+        ]
         assert new[: len(old)] == old  # the same discs, bit for bit
-        assert len(old) < rd.count or len(new) == len(old)  # more candidates only add to a short one
+        assert len(old) < rd.count or len(new) == len(
+            old
+        )  # more candidates only add to a short one
 
 
 def test_the_built_in_forest_places_all_its_discs():
@@ -282,15 +326,25 @@ def test_a_bad_start_item_is_named(tmp_path, capsys, bad):
         assert "finite" in line
 
 
-@pytest.mark.parametrize("at, value, key", [
-    (("sim", "dt"), 1e-9, "sim"),
-    (("agents", 0, "sensors", "scan", "n_beams"), 10**12, "agents[0].sensors.scan.n_beams"),
-    (("world", "obstacles", 0, "rectangle", "center", 0), 1e308,
-     "world.obstacles[0].rectangle.center[0]"),
-    (("agents", 0, "start", 0), 10**400, "agents[0].start[0]"),
-    (("agents", 0, "goal_tolerance"), 1e12, "agents[0].goal_tolerance"),
-    (("world", "obstacles", 0, "rectangle", "size", 0), 1e-300, "world.obstacles[0].rectangle.size"),
-])
+@pytest.mark.parametrize(
+    "at, value, key",
+    [
+        (("sim", "dt"), 1e-9, "sim"),
+        (("agents", 0, "sensors", "scan", "n_beams"), 10**12, "agents[0].sensors.scan.n_beams"),
+        (
+            ("world", "obstacles", 0, "rectangle", "center", 0),
+            1e308,
+            "world.obstacles[0].rectangle.center[0]",
+        ),
+        (("agents", 0, "start", 0), 10**400, "agents[0].start[0]"),
+        (("agents", 0, "goal_tolerance"), 1e12, "agents[0].goal_tolerance"),
+        (
+            ("world", "obstacles", 0, "rectangle", "size", 0),
+            1e-300,
+            "world.obstacles[0].rectangle.size",
+        ),
+    ],
+)
 def test_legal_looking_but_absurd_numbers_are_bounded(tmp_path, capsys, at, value, key):
     path = scenario_file(tmp_path, "mitjans_bug", at, value)
     assert f"{path}: {key}" in refused(capsys, "run", str(path))
@@ -339,13 +393,18 @@ def test_yaml_alias_bombs_and_cycles_are_refused_at_once(tmp_path, capsys):
         assert time.perf_counter() - t < 10
 
 
-@pytest.mark.parametrize("text", ["k_rep: 2020-13-01\n", "k_rep: " + "9" * 5000 + "\n",
-                                  "[" * 5000 + "]" * 5000 + "\n"])
+@pytest.mark.parametrize(
+    "text", ["k_rep: 2020-13-01\n", "k_rep: " + "9" * 5000 + "\n", "[" * 5000 + "]" * 5000 + "\n"]
+)
 def test_yaml_that_python_cannot_hold_is_one_line(tmp_path, capsys, text):
-    path = tmp_path / "odd.yaml"  # a date that is none, 5000 digits, nesting past the recursion limit
+    path = (
+        tmp_path / "odd.yaml"
+    )  # a date that is none, 5000 digits, nesting past the recursion limit
     path.write_text(text)
     assert str(path) in refused(capsys, "run", str(path))
-    assert f"--params {path}" in refused(capsys, "run", "mitjans_bug", *SHORT, "--params", str(path))
+    assert f"--params {path}" in refused(
+        capsys, "run", "mitjans_bug", *SHORT, "--params", str(path)
+    )
     assert "k_rep" in refused(capsys, "run", "mitjans_bug", *SHORT, "--set", "k_rep=2020-13-01")
 
 
@@ -355,6 +414,7 @@ def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
     def raises(exc: BaseException) -> Any:
         def load(name: str) -> Any:
             raise exc
+
         return load
 
     monkeypatch.setattr(sidestep.scenarios, "load", raises(yaml.YAMLError("tab in line 3")))
@@ -369,16 +429,26 @@ def test_main_reports_yaml_and_os_errors_but_not_bugs(monkeypatch, capsys):
         main(["run", "x"])
 
 
-@pytest.mark.parametrize("args", [
-    ["run", "{junk}"], ["run", "{dir}"], ["run", "mitjans_bug", "--seed", "-1"],
-    ["bench", "builtin", "-c", "goal", "--out", "{junk}"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["run", "{junk}"],
+        ["run", "{dir}"],
+        ["run", "mitjans_bug", "--seed", "-1"],
+        ["bench", "builtin", "-c", "goal", "--out", "{junk}"],
+    ],
+)
 def test_in_a_real_process_no_traceback(tmp_path, args):
     junk = tmp_path / "junk.yaml"
     junk.write_bytes(bytes(range(256)) * 4)
     args = [a.format(junk=junk, dir=tmp_path) for a in args]
     env = dict(os.environ, PYTHONPATH=str(SRC), MPLBACKEND="Agg")
-    r = subprocess.run([sys.executable, "-m", "sidestep", *args], capture_output=True, text=True,
-                       env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "sidestep", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     one_line(r.returncode, r.stderr)
     assert r.stdout == ""

@@ -12,9 +12,18 @@ from sidestep.scenarios import builtin, load, parse
 
 def test_builtin_scenarios_load_and_describe_themselves():
     items = builtin()
-    for name in ["mitjans_bug", "mitjans_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap",
-                 "corridor", "forest", "crossing", "swap"]:
-        assert name in items and items[name]
+    for name in [
+        "mitjans_bug",
+        "mitjans_multi",
+        "pf_trap_wall",
+        "pf_trap_symmetric",
+        "u_trap",
+        "corridor",
+        "forest",
+        "crossing",
+        "swap",
+    ]:
+        assert items.get(name)
         sc = load(name)
         assert sc.agents and sc.name == name
 
@@ -34,7 +43,7 @@ def test_mitjans_bug_is_the_configuration_of_mitjans_2014():
 
 @pytest.mark.parametrize("name", ["mitjans_bug", "corridor"])
 def test_potential_field_reaches_the_goal(name):
-    ep, = load(name).run("potential_field")
+    (ep,) = load(name).run("potential_field")
     assert ep.status == "reached", ep.reason
     assert ep.metrics()["min_clearance"] > 0
 
@@ -42,7 +51,7 @@ def test_potential_field_reaches_the_goal(name):
 @pytest.mark.parametrize("name", ["pf_trap_wall", "pf_trap_symmetric"])
 def test_potential_field_is_stuck_in_the_papers_traps(name):
     sim = load(name).simulator("potential_field", sim={"record_info": True})
-    ep, = sim.run()
+    (ep,) = sim.run()
     assert ep.status == "stuck", ep.reason
     assert "local minimum" in ep.reason
     # Mitjans 2014's mechanism: the resultant force vanishes (eqs. 6, 7), with the attraction and
@@ -83,18 +92,44 @@ def bad(mutate):
         (lambda d: d["agents"][0].update(radus=0.3), "agents[0].radus", "unknown key"),
         (lambda d: d["agents"][0].update(radius="big"), "agents[0].radius", "number"),
         (lambda d: d["agents"][0].update(goal=[float("nan"), 0]), "agents[0].goal[0]", "finite"),
-        (lambda d: d["world"]["obstacles"].append({"polygon": {"vertices": [[0, 0], [1, 1], [1, 0], [0, 1]]}}),
-         "world.obstacles[1].polygon.vertices", "self-intersecting"),
-        (lambda d: d["agents"][0].update(sensors={"scan": {"max_range": -1}}), "agents[0].sensors.scan.max_range", "greater than 0"),
+        (
+            lambda d: d["world"]["obstacles"].append(
+                {"polygon": {"vertices": [[0, 0], [1, 1], [1, 0], [0, 1]]}}
+            ),
+            "world.obstacles[1].polygon.vertices",
+            "self-intersecting",
+        ),
+        (
+            lambda d: d["agents"][0].update(sensors={"scan": {"max_range": -1}}),
+            "agents[0].sensors.scan.max_range",
+            "greater than 0",
+        ),
         (lambda d: d["agents"][0].update(start=[0, 0, 0]), "agents[0].start", "inside an obstacle"),
         (lambda d: d["agents"][0].update(goal=[0.3, 0.2]), "agents[0].goal", "inside an obstacle"),
         (lambda d: d.update(controller={"name": "nope"}), "controller.name", "unknown controller"),
-        (lambda d: d.update(controller={"name": "potential_field", "params": {"k_rp": 1}}), "controller.params", "k_rp"),
-        (lambda d: d["agents"][0].update(dynamics={"model": "tank"}), "agents[0].dynamics.model", "unknown model"),
-        (lambda d: d["agents"][0].update(dynamics={"model": "unicycle", "max_sped": 1}), "agents[0].dynamics.max_sped", "unknown key"),
+        (
+            lambda d: d.update(controller={"name": "potential_field", "params": {"k_rp": 1}}),
+            "controller.params",
+            "k_rp",
+        ),
+        (
+            lambda d: d["agents"][0].update(dynamics={"model": "tank"}),
+            "agents[0].dynamics.model",
+            "unknown model",
+        ),
+        (
+            lambda d: d["agents"][0].update(dynamics={"model": "unicycle", "max_sped": 1}),
+            "agents[0].dynamics.max_sped",
+            "unknown key",
+        ),
         (lambda d: d.update(sim={"dt": 0}), "sim.dt", "greater than 0"),
-        (lambda d: d["world"]["obstacles"].append({"circle": {"center": [5, 5], "radius": 1}, "rectangle": {"center": [0, 0]}}),
-         "world.obstacles[1]", "exactly one"),
+        (
+            lambda d: d["world"]["obstacles"].append(
+                {"circle": {"center": [5, 5], "radius": 1}, "rectangle": {"center": [0, 0]}}
+            ),
+            "world.obstacles[1]",
+            "exactly one",
+        ),
         (lambda d: d.pop("agents"), "agents", "missing"),
     ],
 )
@@ -125,6 +160,6 @@ def test_a_scenario_file_round_trip(tmp_path):
     data = BASE | {"controller": {"name": "potential_field", "params": {"k_rep": 0.4}}}
     data["agents"] = [{**data["agents"][0], "sensors": {"proximity": {}}}]
     p.write_text(yaml.safe_dump(data))
-    ep, = load(p).run()
+    (ep,) = load(p).run()
     assert ep.controller == "potential_field" and ep.params["k_rep"] == 0.4
     assert ep.status in ("reached", "stuck")

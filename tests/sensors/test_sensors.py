@@ -42,7 +42,9 @@ def test_heading_rotates_the_scan():
 
 def test_limited_field_of_view():
     rf = RangeFinder(n_beams=721, fov=1.5 * np.pi, max_range=30.0)
-    assert rf.angles[0] == pytest.approx(-0.75 * np.pi) and rf.angles[-1] == pytest.approx(0.75 * np.pi)
+    assert rf.angles[0] == pytest.approx(-0.75 * np.pi) and rf.angles[-1] == pytest.approx(
+        0.75 * np.pi
+    )
     w = World.from_shapes([Circle((-3.0, 0.0), 0.5)])  # behind the robot: outside the FOV
     assert not rf.measure(w, np.zeros(3)).hit.any()
 
@@ -75,7 +77,9 @@ def test_sensor_parameters_are_checked():
 
 
 def test_proximity_sensor_closest_points():
-    w = World((Obstacle(rectangle((2.0, 0.0), (1.0, 1.0))), Obstacle(Circle((0.0, 3.0), 0.5), margin=0.1)))
+    w = World(
+        (Obstacle(rectangle((2.0, 0.0), (1.0, 1.0))), Obstacle(Circle((0.0, 3.0), 0.5), margin=0.1))
+    )
     p = ProximitySensor().measure(w, np.array([0.0, 0.0, 0.0]))
     assert list(p.ids) == [0, 1]
     assert p.distances == pytest.approx([1.5, 2.4])

@@ -30,7 +30,7 @@ class Failing(Controller):
 
 def test_goal_controller_reaches_goal_in_empty_world():
     a = Agent(sidestep.make("goal"), start=[0, 0, 0], goal=[3, 2])
-    ep, = Simulator(World(), [a], SimConfig(dt=0.05)).run()
+    (ep,) = Simulator(World(), [a], SimConfig(dt=0.05)).run()
     assert ep.status == "reached"
     assert np.hypot(*(ep.x[-1, :2] - [3, 2])) <= 0.1
     m = ep.metrics()
@@ -41,7 +41,7 @@ def test_goal_controller_reaches_goal_in_empty_world():
 def test_goal_controller_collides_with_a_wall():
     w = World.from_shapes([rectangle((1.5, 0), (0.2, 2.0))])
     a = Agent(sidestep.make("goal"), start=[0, 0, 0], goal=[3, 0])
-    ep, = Simulator(w, [a]).run()
+    (ep,) = Simulator(w, [a]).run()
     assert ep.status == "collided"
     assert ep.clearance[-1] < 0 and "collision" in ep.reason
 
@@ -49,7 +49,7 @@ def test_goal_controller_collides_with_a_wall():
 @pytest.mark.parametrize("nan", [False, True])
 def test_failing_controller_ends_with_error_and_keeps_the_log(nan):
     a = Agent(Failing(10, nan), start=[0, 0, 0], goal=[5, 0])
-    ep, = Simulator(World(), [a], SimConfig(dt=0.1)).run()
+    (ep,) = Simulator(World(), [a], SimConfig(dt=0.1)).run()
     assert ep.status == "error"
     assert ("boom" in ep.reason) != nan
     assert len(ep.u) == 10 and len(ep.x) == 11 and len(ep.clearance) == 11
@@ -58,11 +58,11 @@ def test_failing_controller_ends_with_error_and_keeps_the_log(nan):
 
 def test_timeout_and_stuck():
     a = Agent(sidestep.make("goal", k_v=0.01), start=[0, 0, 0], goal=[50, 0])
-    ep, = Simulator(World(), [a], SimConfig(t_max=3.0, stuck_window=100)).run()
+    (ep,) = Simulator(World(), [a], SimConfig(t_max=3.0, stuck_window=100)).run()
     assert ep.status == "timeout" and ep.t[-1] == pytest.approx(3.0)
     # a robot that does not move is stuck after the window
     b = Agent(Failing(10**9), start=[0, 0, 0], goal=[-5, 0])
-    ep, = Simulator(World(), [b], SimConfig(stuck_window=2.0)).run()
+    (ep,) = Simulator(World(), [b], SimConfig(stuck_window=2.0)).run()
     assert ep.status == "stuck" and ep.t[-1] == pytest.approx(2.0, abs=0.11)
 
 
@@ -90,8 +90,12 @@ def test_agents_see_and_hit_each_other():
     assert [e.status for e in eps] == ["collided", "collided"]
     # and their range finders see each other as discs
     sensors = {"scan": RangeFinder(n_beams=4, max_range=5.0)}
-    a = Agent(sidestep.make("goal"), start=[-2, 0, 0], goal=[2, 0], sensors=dict(sensors), radius=0.3)
-    b = Agent(sidestep.make("goal"), start=[2, 0, np.pi], goal=[-2, 0], sensors=dict(sensors), radius=0.3)
+    a = Agent(
+        sidestep.make("goal"), start=[-2, 0, 0], goal=[2, 0], sensors=dict(sensors), radius=0.3
+    )
+    b = Agent(
+        sidestep.make("goal"), start=[2, 0, np.pi], goal=[-2, 0], sensors=dict(sensors), radius=0.3
+    )
     sim = Simulator(World(), [a, b])
     sim.step()
     ea, eb = sim.episodes()
@@ -101,7 +105,7 @@ def test_agents_see_and_hit_each_other():
 
 def test_single_integrator_goal_seeking():
     a = Agent(sidestep.make("goal"), start=[0, 0, 0], goal=[-2, 1], dynamics=SingleIntegrator())
-    ep, = Simulator(World(), [a]).run()
+    (ep,) = Simulator(World(), [a]).run()
     assert ep.status == "reached"
     # holonomic: a straight line to the goal
     u = np.array([-2, 1]) / np.sqrt(5)
@@ -110,7 +114,7 @@ def test_single_integrator_goal_seeking():
 
 
 def test_episode_serialisation():
-    ep, = sidestep.load("mitjans_bug").run()
+    (ep,) = sidestep.load("mitjans_bug").run()
     d = ep.to_dict()
     assert d["status"] == ep.status and len(d["x"]) == len(ep.x)
     rows = ep.rows()
@@ -133,14 +137,24 @@ class Constant(Controller):
 
 
 def _fast(u=(2.0, 0.0), radius=0.2, start=(0.0, 0.0, 0.0), goal=(3.0, 0.0), name="robot"):
-    return Agent(Constant(u), start=list(start), goal=list(goal), radius=radius, name=name,
-                 dynamics=Unicycle(max_speed=2.0, max_omega=4.0))
+    return Agent(
+        Constant(u),
+        start=list(start),
+        goal=list(goal),
+        radius=radius,
+        name=name,
+        dynamics=Unicycle(max_speed=2.0, max_omega=4.0),
+    )
 
 
 def _pose_clearances(ep, world, radius):
     """The end-of-step check: each recorded pose against the world at its own time."""
-    return np.array([clearance(x[None, :2], world.geometry(t, inflated=False))[0] - radius
-                     for t, x in zip(ep.t, ep.x)])
+    return np.array(
+        [
+            clearance(x[None, :2], world.geometry(t, inflated=False))[0] - radius
+            for t, x in zip(ep.t, ep.x)
+        ]
+    )
 
 
 def _diamond(apex_y):
@@ -153,7 +167,7 @@ def test_cutting_a_corner_between_two_steps_is_a_collision():
     # 2 m/s, dt = 0.1: poses at x = 1.0 and 1.2 are 0.21 m from the corner at (1.1, 0.185), but
     # the 0.2 m disc passes 0.185 m from it in between: 1.5 cm of overlap no pose shows
     w = World.from_shapes([_diamond(0.185)])
-    ep, = Simulator(w, [_fast()], SimConfig(dt=0.1)).run()
+    (ep,) = Simulator(w, [_fast()], SimConfig(dt=0.1)).run()
     ends = _pose_clearances(ep, w, 0.2)
     assert ends.min() > 0.01 and np.allclose(ends, ep.clearance)  # end-of-step: never a contact
     assert ep.status == "collided"
@@ -164,7 +178,7 @@ def test_cutting_a_corner_between_two_steps_is_a_collision():
 
 def test_passing_a_corner_close_but_clear_is_not_a_collision():
     w = World.from_shapes([_diamond(0.2005)])  # 0.5 mm clear at the closest instant
-    ep, = Simulator(w, [_fast()], SimConfig(dt=0.1)).run()
+    (ep,) = Simulator(w, [_fast()], SimConfig(dt=0.1)).run()
     assert ep.status == "reached"
 
 
@@ -173,12 +187,12 @@ def test_a_fast_disc_sweeping_through_the_path_between_steps_is_a_collision():
     # 0.6 s the two are 0.18 m apart, more than 0.1 + 0.05
     disc = Obstacle(Circle((1.1, 1.65), 0.05), 0.0, Motion(velocity=(0.0, -3.0)))
     w = World((disc,))
-    ep, = Simulator(w, [_fast(radius=0.1)], SimConfig(dt=0.1)).run()
+    (ep,) = Simulator(w, [_fast(radius=0.1)], SimConfig(dt=0.1)).run()
     assert _pose_clearances(ep, w, 0.1).min() > 0.02
     assert ep.status == "collided" and "t=0.5" in ep.reason and "obstacle 0" in ep.reason
     # half a second later the same disc passes behind the robot: clear
     late = Obstacle(Circle((1.1, 1.65 + 0.3), 0.05), 0.0, Motion(velocity=(0.0, -3.0)))
-    ep, = Simulator(World((late,)), [_fast(radius=0.1)], SimConfig(dt=0.1)).run()
+    (ep,) = Simulator(World((late,)), [_fast(radius=0.1)], SimConfig(dt=0.1)).run()
     assert ep.status == "reached"
 
 
@@ -205,7 +219,7 @@ def test_the_arc_not_its_chord_is_checked(outside):
     w = World.from_shapes([Circle(tuple(centre), rho)])
     sim = Simulator(w, [_fast(u=(1.0, 1.0), radius=r, goal=(9.0, 9.0))], SimConfig(dt=0.5))
     sim.step()
-    ep, = sim.episodes()
+    (ep,) = sim.episodes()
     chord = np.array([ep.x[0, :2], ep.x[1, :2]])
     to_chord = point_segment_distance(centre, chord.ravel()) - r - rho
     assert (to_chord > 0) == outside  # a test of the chord would get both cases wrong
@@ -245,15 +259,18 @@ def test_the_swept_check_agrees_with_dense_sampling(seed):
                 mot = None
                 if vel.any():  # a constant velocity, or there and back (a turn within the step)
                     out_and_back = vel[None] * dt * rng.uniform(0.2, 0.8)
-                    mot = (Motion(velocity=tuple(vel)) if rng.random() < 0.5 else
-                           Motion(waypoints=out_and_back, speed=float(np.hypot(*vel))))
+                    mot = (
+                        Motion(velocity=tuple(vel))
+                        if rng.random() < 0.5
+                        else Motion(waypoints=out_and_back, speed=float(np.hypot(*vel)))
+                    )
                 obstacles.append(Obstacle(Circle(tuple(c), size), 0.0, mot))
         w = World(tuple(obstacles))
         sim = Simulator(w, [agent], SimConfig(dt=dt))
         if sim.tracks[0].clear[0] <= 0:
             continue
         sim.step()
-        ep, = sim.episodes()
+        (ep,) = sim.episodes()
         fixed = World(tuple(o for o in obstacles if o.motion is None))
         dense = clearance(xs[:, :2], fixed.geometry(inflated=False))
         for o in w.moving:  # the moving discs, each at its own place at every sample

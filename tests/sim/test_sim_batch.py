@@ -21,25 +21,42 @@ from sidestep.world.obstacles import World
 
 
 def _world() -> World:
-    shapes = [rectangle((0.0, 0.0), (1.0, 1.0), 0.3), rectangle((-1.3, 1.6), (0.6, 1.0), 0.4),
-              Circle((2.0, -2.0), 0.4), Circle((-2.0, -1.5), 0.3)]
+    shapes = [
+        rectangle((0.0, 0.0), (1.0, 1.0), 0.3),
+        rectangle((-1.3, 1.6), (0.6, 1.0), 0.4),
+        Circle((2.0, -2.0), 0.4),
+        Circle((-2.0, -1.5), 0.3),
+    ]
     return World.from_shapes(shapes, margin=0.05)
 
 
-def _crowd(batch: bool, record_scans: bool = False, params: list[dict] | None = None,
-           steps: int = 240, n: int = 8) -> Simulator:
+def _crowd(
+    batch: bool,
+    record_scans: bool = False,
+    params: list[dict] | None = None,
+    steps: int = 240,
+    n: int = 8,
+) -> Simulator:
     rng = np.random.default_rng(3)
     agents = []
     for i in range(n):
         a = 2 * np.pi * i / n
         start = np.array([3.5 * np.cos(a), 3.5 * np.sin(a)])
         p = {"sensing": "scan", **(params[i] if params else {})}
-        agents.append(Agent(sidestep.make("potential_field", **p), start=[*start, rng.uniform(-3, 3)],
-                            goal=-start + rng.normal(0, 0.3, 2), radius=0.2, name=f"a{i}",
-                            goal_tolerance=0.3,
-                            sensors={"scan": RangeFinder(n_beams=90, max_range=3.0, noise_std=0.01)}))
-    cfg = SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=record_scans, record_info=True,
-                    batch=batch)
+        agents.append(
+            Agent(
+                sidestep.make("potential_field", **p),
+                start=[*start, rng.uniform(-3, 3)],
+                goal=-start + rng.normal(0, 0.3, 2),
+                radius=0.2,
+                name=f"a{i}",
+                goal_tolerance=0.3,
+                sensors={"scan": RangeFinder(n_beams=90, max_range=3.0, noise_std=0.01)},
+            )
+        )
+    cfg = SimConfig(
+        dt=0.05, t_max=steps * 0.05, record_scans=record_scans, record_info=True, batch=batch
+    )
     return Simulator(_world(), agents, cfg, seed=4)
 
 
@@ -67,8 +84,9 @@ def test_batched_crowd_follows_the_same_trajectories():
         for ia, ib in zip(ea.info[::17], eb.info[::17]):
             assert type(ia) is type(ib)
             for f in fields(ia):
-                np.testing.assert_allclose(getattr(ia, f.name), getattr(ib, f.name), rtol=1e-9,
-                                           atol=1e-9)
+                np.testing.assert_allclose(
+                    getattr(ia, f.name), getattr(ib, f.name), rtol=1e-9, atol=1e-9
+                )
 
 
 def test_the_crowd_is_computed_in_one_batch(monkeypatch):
@@ -169,8 +187,15 @@ def _observations(rng: np.random.Generator, n: int, beams: int = 36):
     angles = np.linspace(-np.pi, np.pi, beams, endpoint=False)
     vel = rng.uniform(-1, 1, (n, 2))
     tol = rng.uniform(0.05, 0.3, n)
-    return ObservationBatch(t=1.0, pose=pose, velocity=vel, goal=goal, dt=0.05,
-                            scan=ScanBatch(angles, ranges, 2.0, hit), goal_tolerance=tol)
+    return ObservationBatch(
+        t=1.0,
+        pose=pose,
+        velocity=vel,
+        goal=goal,
+        dt=0.05,
+        scan=ScanBatch(angles, ranges, 2.0, hit),
+        goal_tolerance=tol,
+    )
 
 
 @pytest.mark.parametrize("backend", ["numpy", "auto"])
@@ -192,8 +217,9 @@ def test_compute_batch_rows_are_compute(params, backend, monkeypatch):
         ui = c.compute(obs.observation(i))
         np.testing.assert_allclose(u[i], ui, rtol=0, atol=1e-12)
         for f in fields(c.info):
-            np.testing.assert_allclose(getattr(infos[i], f.name), getattr(c.info, f.name),
-                                       rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(
+                getattr(infos[i], f.name), getattr(c.info, f.name), rtol=1e-12, atol=1e-12
+            )
     assert u[0, 0] == 0.0  # arrived: the arrival law stops it
     assert infos[2].obstacle_points.shape == (0, 2) and infos[2].u_rep == 0.0
     assert infos[3].obstacle_points.shape == (1, 2)
@@ -202,7 +228,9 @@ def test_compute_batch_rows_are_compute(params, backend, monkeypatch):
 def test_compute_batch_of_mixed_controllers_is_one_by_one():
     rng = np.random.default_rng(1)
     obs = _observations(rng, 6)
-    ctrls = [sidestep.make("potential_field", sensing="scan", k_att=1.0 + (i % 2)) for i in range(6)]
+    ctrls = [
+        sidestep.make("potential_field", sensing="scan", k_att=1.0 + (i % 2)) for i in range(6)
+    ]
     for i, c in enumerate(ctrls):
         c.reset(obs.goal[i], RobotModel(Unicycle(), radius=0.2))
     assert PotentialField.batch_key(ctrls[0]) != PotentialField.batch_key(ctrls[1])
@@ -274,8 +302,9 @@ def test_compiled_field_is_the_numpy_field():
         np.testing.assert_allclose(u_jit, u_np, rtol=0, atol=1e-12)
         for a, c in zip(info_np, ctrls):
             for f in fields(a):
-                np.testing.assert_allclose(getattr(c.info, f.name), getattr(a, f.name),
-                                           rtol=1e-12, atol=1e-12)
+                np.testing.assert_allclose(
+                    getattr(c.info, f.name), getattr(a, f.name), rtol=1e-12, atol=1e-12
+                )
 
 
 @pytest.mark.parametrize("backend", ["numpy", "auto"])
@@ -302,14 +331,17 @@ def test_clearance_skipping_far_polygons_changes_nothing():
     from sidestep.world.geometry import clearance
 
     rng = np.random.default_rng(8)
-    shapes = [rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 1.5, 2), float(rng.uniform(0, 3)))
-              for _ in range(15)] + [Circle((1.0, 1.0), 0.5)]
+    shapes = [
+        rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 1.5, 2), float(rng.uniform(0, 3)))
+        for _ in range(15)
+    ] + [Circle((1.0, 1.0), 0.5)]
     for margin in (0.0, 0.1):
         g = World.from_shapes(shapes, margin=margin).geometry(inflated=True)
         p = rng.uniform(-6, 6, (3000, 2))
         with_boxes = clearance(p, g, backend="numba")
-        without = clearance_jit.clearance_compiled(p, g.segments, g.seg_margin, g.seg_groups[0],
-                                                   g.circles, g.circle_margin)
+        without = clearance_jit.clearance_compiled(
+            p, g.segments, g.seg_margin, g.seg_groups[0], g.circles, g.circle_margin
+        )
         np.testing.assert_array_equal(with_boxes, without)
         np.testing.assert_allclose(with_boxes, clearance(p, g, backend="numpy"), rtol=0, atol=1e-12)
         assert (with_boxes < 0).sum() > 100  # points inside polygons were tested
@@ -323,7 +355,9 @@ def test_unicycle_steps_are_unicycle_step_row_by_row(backend):
     n = 300
     x = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
     x[0, 2] = np.pi  # on the seam
-    u = np.column_stack([rng.uniform(-1, 1, n), rng.choice([0.0, 1e-12, 1.0], n) * rng.uniform(-3, 3, n)])
+    u = np.column_stack(
+        [rng.uniform(-1, 1, n), rng.choice([0.0, 1e-12, 1.0], n) * rng.uniform(-3, 3, n)]
+    )
     out = unicycle_steps(x, u, 0.1, backend=backend)
     ref = np.array([Unicycle().step(x[i], u[i], 0.1) for i in range(n)])
     np.testing.assert_allclose(out[:, :2], ref[:, :2], rtol=0, atol=1e-12)
@@ -355,8 +389,10 @@ class _Rounding(RangeFinder):
     def measure_batch(self, geom, poses, rng=None, agent_ids=None):
         from sidestep.sensors.range import Scan
 
-        return [Scan(s.angles, np.round(s.ranges, 2), s.max_range, s.hit)
-                for s in super().measure_batch(geom, poses, rng, agent_ids)]
+        return [
+            Scan(s.angles, np.round(s.ranges, 2), s.max_range, s.hit)
+            for s in super().measure_batch(geom, poses, rng, agent_ids)
+        ]
 
 
 def test_a_range_finder_with_its_own_measure_batch_is_asked_for_its_scans():

@@ -20,7 +20,7 @@ from sidestep.cli.app import main
 from sidestep.controllers import controller_class, describe, names
 from sidestep.core.errors import ParameterError
 from sidestep.core.params import read_overrides
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.tune import default_space, split, world_key
 from sidestep.tune.space import _check_value
 from sidestep.tune.study import JOURNAL, with_params
@@ -29,15 +29,38 @@ ROOT = Path(__file__).resolve().parents[2]
 BARN = barn_train()
 
 # a cheap tune: the potential field on six easy BARN worlds, a 90-beam lidar, 20 s per run
-CHEAP = ["--worlds", "1-5,7", "--holdout", "0.5", "--jobs", "1", "--set", "robot.n_beams=90",
-         "--set", "sim.t_max=20", "--seed", "1"]
+CHEAP = [
+    "--worlds",
+    "1-5,7",
+    "--holdout",
+    "0.5",
+    "--jobs",
+    "1",
+    "--set",
+    "robot.n_beams=90",
+    "--set",
+    "sim.t_max=20",
+    "--seed",
+    "1",
+]
 # a deliberately bad start: so weak an attraction and speed gain that no run arrives in time
 BAD = ["--set", "k_att=0.1", "--set", "k_v=0.2"]
 
 
 def tune_args(out: Path, trials: int, *extra: str) -> list[str]:
-    return ["tune", "potential_field", "barn", "--data", str(BARN), "--trials", str(trials),
-            "--out", str(out), *CHEAP, *extra]
+    return [
+        "tune",
+        "potential_field",
+        "barn",
+        "--data",
+        str(BARN),
+        "--trials",
+        str(trials),
+        "--out",
+        str(out),
+        *CHEAP,
+        *extra,
+    ]
 
 
 def study_of(out: Path) -> optuna.Study:
@@ -72,24 +95,39 @@ def test_tunable_ranges_lie_inside_the_bounds_of_their_parameters() -> None:
     assert schema["x-tune"] == {"low": 0.05, "high": 5.0, "log": True}
 
 
-@pytest.mark.parametrize("text, words", [
-    ("alpha: [-1.0, 2.0]\n", ["alpha", "-1.0", "≥ 0"]),
-    ("horizon: [0.0, 2.0]\n", ["horizon.low", "> 0"]),
-    ("alpha: [0.1, 2.0]\nnot_a_parameter: [1, 2]\n", ["not_a_parameter", "no parameter"]),
-    ("alpha: [low, 2.0]\n", ["alpha.low", "finite number"]),
-    ("n_v: [10.5, 20]\n", ["n_v.low", "integer"]),
-    ("alpha: {low: 0.0, high: 1.0, log: true}\n", ["alpha", "log range"]),
-    ("alpha: [2.0, 1.0]\n", ["alpha", "below high"]),
-    ("track_moving: {choices: [true, 3]}\n", ["track_moving", "3"]),
-    ("alpha: {low: 0.1, high: 1.0, scale: 2}\n", ["alpha", "unknown key 'scale'"]),
-    ("[alpha, beta]\n", ["mapping"]),
-])
-def test_a_bad_space_file_is_one_line_and_status_2(tmp_path: Path, capsys, text: str,
-                                                   words: list[str]) -> None:
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("alpha: [-1.0, 2.0]\n", ["alpha", "-1.0", "≥ 0"]),
+        ("horizon: [0.0, 2.0]\n", ["horizon.low", "> 0"]),
+        ("alpha: [0.1, 2.0]\nnot_a_parameter: [1, 2]\n", ["not_a_parameter", "no parameter"]),
+        ("alpha: [low, 2.0]\n", ["alpha.low", "finite number"]),
+        ("n_v: [10.5, 20]\n", ["n_v.low", "integer"]),
+        ("alpha: {low: 0.0, high: 1.0, log: true}\n", ["alpha", "log range"]),
+        ("alpha: [2.0, 1.0]\n", ["alpha", "below high"]),
+        ("track_moving: {choices: [true, 3]}\n", ["track_moving", "3"]),
+        ("alpha: {low: 0.1, high: 1.0, scale: 2}\n", ["alpha", "unknown key 'scale'"]),
+        ("[alpha, beta]\n", ["mapping"]),
+    ],
+)
+def test_a_bad_space_file_is_one_line_and_status_2(
+    tmp_path: Path, capsys, text: str, words: list[str]
+) -> None:
     space = tmp_path / "space.yaml"
     space.write_text(text)
-    rc = main(["tune", "dwa", "builtin", "--space", str(space), "--out", str(tmp_path / "o"),
-               "--objective", "success"])
+    rc = main(
+        [
+            "tune",
+            "dwa",
+            "builtin",
+            "--space",
+            str(space),
+            "--out",
+            str(tmp_path / "o"),
+            "--objective",
+            "success",
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1, err
     assert err.startswith("sidestep: error: --space ") and str(space) in err
@@ -152,24 +190,62 @@ def test_best_yaml_is_a_params_file_for_run_and_bench(tuned: Path, tmp_path: Pat
     from sidestep.tune.study import best_trial
 
     assert best.get("potential_field") == {"k_att": 0.1, "k_v": 0.2, **best_trial(study).params}
-    assert main(["run", "mitjans_bug", "-c", "potential_field", "--params",
-                 str(tuned / "best.yaml"), "--json"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "mitjans_bug",
+                "-c",
+                "potential_field",
+                "--params",
+                str(tuned / "best.yaml"),
+                "--json",
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     out = tmp_path / "bench"
-    assert main(["bench", "barn", "--data", str(BARN), "-c", "potential_field", "--worlds", "7",
-                 "--params", str(tuned / "best.yaml"), "--set", "robot.n_beams=90",
-                 "--set", "sim.t_max=20", "-j", "1", "-q", "--no-plots", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "barn",
+                "--data",
+                str(BARN),
+                "-c",
+                "potential_field",
+                "--worlds",
+                "7",
+                "--params",
+                str(tuned / "best.yaml"),
+                "--set",
+                "robot.n_beams=90",
+                "--set",
+                "sim.t_max=20",
+                "-j",
+                "1",
+                "-q",
+                "--no-plots",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     # the very run of the tune: the same id, the same outcome
     (rec,) = [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines()]
-    tuned_runs = {json.loads(x)["id"]: json.loads(x)
-                  for x in (tuned / "runs.jsonl").read_text().splitlines()}
+    tuned_runs = {
+        json.loads(x)["id"]: json.loads(x) for x in (tuned / "runs.jsonl").read_text().splitlines()
+    }
     assert rec["id"] in tuned_runs and tuned_runs[rec["id"]]["status"] == rec["status"]
 
 
 # ------------------------------------------------------------------------------ resuming
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_a_killed_tune_resumes_losing_and_repeating_no_finished_trial(tmp_path: Path,
-                                                                      sig: int) -> None:
+def test_a_killed_tune_resumes_losing_and_repeating_no_finished_trial(
+    tmp_path: Path, sig: int
+) -> None:
     out = tmp_path / "t"
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     cmd = [sys.executable, "-m", "sidestep", *tune_args(out, 7, "-q", "--no-plots")]

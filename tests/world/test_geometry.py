@@ -85,7 +85,9 @@ def star_polygon(draw):
     n = draw(st.integers(3, 9))
     cx = draw(st.floats(-3, 3))
     cy = draw(st.floats(-3, 3))
-    angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * np.pi), min_size=n, max_size=n, unique=True))))
+    angles = np.sort(
+        np.array(draw(st.lists(st.floats(0, 2 * np.pi), min_size=n, max_size=n, unique=True)))
+    )
     if np.min(np.diff(np.concatenate([angles, [angles[0] + 2 * np.pi]]))) < 0.05:
         angles = np.linspace(0, 2 * np.pi, n, endpoint=False)
     radii = np.array(draw(st.lists(st.floats(0.3, 2.0), min_size=n, max_size=n)))
@@ -140,7 +142,10 @@ def test_clearance_matches_shapely_buffer(poly, margin, px, py):
 def test_fast_scan_equals_brute_force(seed):
     rng = np.random.default_rng(seed)
     shapes = [Circle(tuple(rng.uniform(-5, 5, 2)), float(rng.uniform(0.1, 0.8))) for _ in range(8)]
-    shapes += [rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 2, 2), float(rng.uniform(0, 3))) for _ in range(5)]
+    shapes += [
+        rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.2, 2, 2), float(rng.uniform(0, 3)))
+        for _ in range(5)
+    ]
     g = Geometry.build(shapes, margins=rng.uniform(0, 0.3, len(shapes)))
     origins = rng.uniform(-6, 6, (4, 2))
     headings = rng.uniform(-np.pi, np.pi, 4)
@@ -174,7 +179,10 @@ def _shapely_segment(a, b):
 
 
 @settings(max_examples=200, deadline=None)
-@given(pts=st.lists(coord, min_size=8, max_size=8), degenerate=st.sampled_from(["none", "first", "second"]))
+@given(
+    pts=st.lists(coord, min_size=8, max_size=8),
+    degenerate=st.sampled_from(["none", "first", "second"]),
+)
 def test_segment_segment_distance_matches_shapely(pts, degenerate):
     p, q, a, b = np.array(pts).reshape(4, 2)
     if degenerate == "first":
@@ -186,7 +194,10 @@ def test_segment_segment_distance_matches_shapely(pts, degenerate):
     assert got == pytest.approx(expected, abs=1e-9)
     # symmetric, and broadcast over a batch as it is over one pair
     assert segment_segment_distance(a, b, np.r_[p, q]) == pytest.approx(expected, abs=1e-9)
-    batch = segment_segment_distance(np.stack([p, a]), np.stack([q, b]), np.stack([np.r_[a, b], np.r_[p, q]]))
+    batch = segment_segment_distance(
+        np.stack([p, a]), np.stack([q, b]), np.stack([np.r_[a, b], np.r_[p, q]])
+    )
     assert batch == pytest.approx([expected, expected], abs=1e-9)
     assert point_segment_distance(p, np.r_[a, b]) == pytest.approx(
-        shapely.Point(p).distance(_shapely_segment(a, b)), abs=1e-9)
+        shapely.Point(p).distance(_shapely_segment(a, b)), abs=1e-9
+    )

@@ -42,8 +42,9 @@ def test_a_hand_computed_hermite_point_of_a_four_frame_open_loop():
     m = Keyframes(keyframes=OPEN, period=4.0)
     # open spline: m0 = (p1 - p0)/2 = (1, 0), m1 = (p2 - p0)/2 = (1, 1),
     # m2 = (p3 - p1)/2 = (-1, 1), m3 = (p3 - p2)/2 = (-1, 0)
-    np.testing.assert_allclose(catmull_rom_tangents(np.array(OPEN)[:, 1:]),
-                               [[1, 0], [1, 1], [-1, 1], [-1, 0]])
+    np.testing.assert_allclose(
+        catmull_rom_tangents(np.array(OPEN)[:, 1:]), [[1, 0], [1, 1], [-1, 1], [-1, 0]]
+    )
     # t = 0.5, segment 0, s = 1/2: h = (1/2, 1/2, 1/8, -1/8):
     # (0, 0)/2 + (2, 0)/2 + (1, 0)/8 - (1, 1)/8 = (1, -1/8)
     np.testing.assert_allclose(m.position(0.5), [1.0, -0.125], atol=1e-12)
@@ -59,8 +60,9 @@ def test_a_hand_computed_hermite_point_of_a_four_frame_open_loop():
 def test_a_closed_loop_takes_its_end_tangents_across_the_seam():
     m = Keyframes(keyframes=SQUARE, period=4.0)
     # closed: m0 = m4 = (p1 - p3)/2 = (1/2, -1/2), m1 = (p2 - p0)/2 = (1/2, 1/2)
-    np.testing.assert_allclose(m.position(0.5), hermite((0, 0), (1, 0), (0.5, -0.5),
-                                                         (0.5, 0.5), 0.5), atol=1e-12)
+    np.testing.assert_allclose(
+        m.position(0.5), hermite((0, 0), (1, 0), (0.5, -0.5), (0.5, 0.5), 0.5), atol=1e-12
+    )
     np.testing.assert_allclose(m.position(0.5), [0.5, -0.125], atol=1e-12)
     # smooth across the seam: the same velocity just before and at the period
     np.testing.assert_allclose(m.velocity_at(4.0 - 1e-12), m.velocity_at(0.0), atol=1e-9)
@@ -94,8 +96,9 @@ def test_the_jump_at_the_period_and_the_holds():
     assert m.jump(7.95, 8.05) == pytest.approx(8.0)
     np.testing.assert_allclose(m.offset_side(4.0, 4.0, after=False), [0.0, 2.0])
     np.testing.assert_allclose(m.offset_side(4.0, 4.0, after=True), [0.0, 0.0])
-    late = Keyframes(keyframes=((1.0, 3.0, 0.0), (2.0, 4.0, 0.0)), period=2.0,
-                     interpolation="linear")
+    late = Keyframes(
+        keyframes=((1.0, 3.0, 0.0), (2.0, 4.0, 0.0)), period=2.0, interpolation="linear"
+    )
     np.testing.assert_allclose(late.position(0.5), [3.0, 0.0])  # waits for its first frame
     np.testing.assert_allclose(late.offset(1.5), [0.5, 0.0])
 
@@ -144,14 +147,16 @@ def test_speed_is_the_exact_maximum_along_the_path():
     assert np.allclose(m.positions(ts[::997]), [m.position(t) for t in ts[::997]])
 
 
-@pytest.mark.parametrize("frames, period, key, words", [
-    ([[0, 0, 0], [2, 1, 0], [1, 2, 0]], 3, "keyframes", "times must increase: key frame 2"),
-    ([[0, 0, 0]], 3, "keyframes", "at least 2"),
-    ([[0, 0, 0], [2, 1, 0]], 1.5, "period", "at least the last key frame's time (2 s)"),
-    ([[-1, 0, 0], [2, 1, 0]], 3, "keyframes", "≥ 0"),
-])
-def test_a_bad_key_frame_is_one_line_naming_the_file_and_key(tmp_path, frames, period, key,
-                                                              words):
+@pytest.mark.parametrize(
+    "frames, period, key, words",
+    [
+        ([[0, 0, 0], [2, 1, 0], [1, 2, 0]], 3, "keyframes", "times must increase: key frame 2"),
+        ([[0, 0, 0]], 3, "keyframes", "at least 2"),
+        ([[0, 0, 0], [2, 1, 0]], 1.5, "period", "at least the last key frame's time (2 s)"),
+        ([[-1, 0, 0], [2, 1, 0]], 3, "keyframes", "≥ 0"),
+    ],
+)
+def test_a_bad_key_frame_is_one_line_naming_the_file_and_key(tmp_path, frames, period, key, words):
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump(scenario(frames, period)))
     with pytest.raises(ScenarioError) as e:
@@ -172,11 +177,23 @@ def test_a_shape_away_from_its_first_frame_is_refused(tmp_path):
 
 def scenario(frames, period, kind="spline"):
     x0, y0 = frames[0][1:]
-    return {"world": {"obstacles": [{
-        "circle": {"center": [x0, y0], "radius": 0.3},
-        "motion": {"type": "keyframes", "period": period, "keyframes": frames,
-                   "interpolation": kind}}]},
-        "agents": [{"start": [-3, -2, 0], "goal": [3, -2]}], "sim": {"dt": 0.1, "t_max": 5}}
+    return {
+        "world": {
+            "obstacles": [
+                {
+                    "circle": {"center": [x0, y0], "radius": 0.3},
+                    "motion": {
+                        "type": "keyframes",
+                        "period": period,
+                        "keyframes": frames,
+                        "interpolation": kind,
+                    },
+                }
+            ]
+        },
+        "agents": [{"start": [-3, -2, 0], "goal": [3, -2]}],
+        "sim": {"dt": 0.1, "t_max": 5},
+    }
 
 
 def test_a_yaml_scenario_loads_validates_against_the_schema_and_runs(tmp_path, capsys):
@@ -202,8 +219,9 @@ def test_a_yaml_scenario_loads_validates_against_the_schema_and_runs(tmp_path, c
 # ------------------------------------------------------------------ the jump, swept
 def stationary(frames, period, start, kind="spline"):
     data = scenario(frames, period, kind)
-    data["agents"] = [{"start": [*start, 0.0], "goal": [start[0], start[1] - 5],
-                       "dynamics": {"max_speed": 0.001}}]
+    data["agents"] = [
+        {"start": [*start, 0.0], "goal": [start[0], start[1] - 5], "dynamics": {"max_speed": 0.001}}
+    ]
     return data
 
 
@@ -230,6 +248,7 @@ def test_a_contact_just_before_the_jump_is_found(tmp_path):
 
 def test_validation_errors_are_invalid_with_the_key():
     with pytest.raises(Invalid) as e:
-        validate(Keyframes, {"keyframes": [[0, 0, 0], [1, 1, 1]], "period": 2,
-                             "interpolation": "cubic"})
+        validate(
+            Keyframes, {"keyframes": [[0, 0, 0], [1, 1, 1]], "period": 2, "interpolation": "cubic"}
+        )
     assert e.value.path == "interpolation"

@@ -18,8 +18,15 @@ from sidestep.core.kernels import numba_available
 from sidestep.world.geometry import Circle, Geometry, Polygon, rectangle
 from sidestep.world.raycast import cast_rays, cast_scan
 
-BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(
-    not numba_available(), reason="numba is not installed (the fast extra)"))]
+BACKENDS = [
+    "numpy",
+    pytest.param(
+        "numba",
+        marks=pytest.mark.skipif(
+            not numba_available(), reason="numba is not installed (the fast extra)"
+        ),
+    ),
+]
 
 
 def brute(origins, headings, beams, max_range, geom, agent_ids=None) -> np.ndarray:
@@ -27,20 +34,32 @@ def brute(origins, headings, beams, max_range, geom, agent_ids=None) -> np.ndarr
     out = []
     for i, (o, h) in enumerate(zip(origins, headings)):
         ray_agent = None if agent_ids is None else np.full(len(beams), agent_ids[i])
-        out.append(cast_rays(np.repeat(o[None], len(beams), 0), h + beams, max_range, geom, ray_agent))
+        out.append(
+            cast_rays(np.repeat(o[None], len(beams), 0), h + beams, max_range, geom, ray_agent)
+        )
     return np.array(out)
 
 
 def world(rng: np.random.Generator, n_agents: int = 0) -> tuple[Geometry, np.ndarray]:
     """Discs and boxes (inflated by random margins) and ``n_agents`` agent discs."""
-    shapes = [Circle(tuple(rng.uniform(-5, 5, 2)), float(rng.uniform(0.05, 0.8))) for _ in range(10)]
-    shapes += [rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.05, 2, 2), float(rng.uniform(0, 3)))
-               for _ in range(6)]
-    shapes.append(Polygon(np.array([[0, 0], [2, 0], [2, 2], [1, 0.8], [0, 2]]) + rng.uniform(-4, 4, 2)))
-    g = Geometry.build(shapes, margins=rng.uniform(0, 0.3, len(shapes)) * (rng.random(len(shapes)) < 0.5))
+    shapes = [
+        Circle(tuple(rng.uniform(-5, 5, 2)), float(rng.uniform(0.05, 0.8))) for _ in range(10)
+    ]
+    shapes += [
+        rectangle(rng.uniform(-5, 5, 2), rng.uniform(0.05, 2, 2), float(rng.uniform(0, 3)))
+        for _ in range(6)
+    ]
+    shapes.append(
+        Polygon(np.array([[0, 0], [2, 0], [2, 2], [1, 0.8], [0, 2]]) + rng.uniform(-4, 4, 2))
+    )
+    g = Geometry.build(
+        shapes, margins=rng.uniform(0, 0.3, len(shapes)) * (rng.random(len(shapes)) < 0.5)
+    )
     pos = rng.uniform(-6, 6, (n_agents, 2))
     if n_agents:
-        g = Geometry.concat([g, Geometry.discs(pos, rng.uniform(0.1, 0.4, n_agents), np.arange(n_agents))])
+        g = Geometry.concat(
+            [g, Geometry.discs(pos, rng.uniform(0.1, 0.4, n_agents), np.arange(n_agents))]
+        )
     return g, pos
 
 
@@ -75,18 +94,33 @@ def test_cast_scan_equals_brute_force(backend, seed, kind, n_agents):
     max_range = float(rng.uniform(0.5, 12))
     ours = cast_scan(origins, headings, beams, max_range, g, ids, backend=backend)
     assert ours.shape == (5, len(beams))
-    np.testing.assert_allclose(ours, brute(origins, headings, beams, max_range, g, ids), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        ours, brute(origins, headings, beams, max_range, g, ids), rtol=0, atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_awkward_sensors(backend):
     """Inside a disc (every beam 0), on a segment's line just off it (a span of nearly π), at a
     segment's end, on a vertex of the beams' seam at ±π, and level with a disc's tangent."""
-    g = Geometry.build([Circle((3.0, 0.0), 1.0), Polygon(np.array([[-2, -1], [2, -1], [2, -3], [-2, -3]])),
-                        Circle((-3.0, 2.0), 0.5)])
+    g = Geometry.build(
+        [
+            Circle((3.0, 0.0), 1.0),
+            Polygon(np.array([[-2, -1], [2, -1], [2, -3], [-2, -3]])),
+            Circle((-3.0, 2.0), 0.5),
+        ]
+    )
     beams = np.linspace(-np.pi, np.pi, 360, endpoint=False)
-    origins = np.array([[3.2, 0.1], [0.3, -1 + 1e-13], [2.0, -1.0], [-6.0, 2.0], [0.0, 1.0 - 1e-12],
-                        [0.7, -1 - 1e-14]])
+    origins = np.array(
+        [
+            [3.2, 0.1],
+            [0.3, -1 + 1e-13],
+            [2.0, -1.0],
+            [-6.0, 2.0],
+            [0.0, 1.0 - 1e-12],
+            [0.7, -1 - 1e-14],
+        ]
+    )
     headings = np.array([0.3, 0.0, np.pi, -np.pi, 0.0, np.pi / 2])
     ours = cast_scan(origins, headings, beams, 8.0, g, backend=backend)
     assert np.all(ours[0] == 0.0)
@@ -113,14 +147,20 @@ def test_order_of_the_beams_is_kept_and_an_array_changed_in_place_is_seen():
     perm = rng.permutation(50)
     np.testing.assert_array_equal(cast_scan(o, h, beams[perm], 9.0, g), first[:, perm])
     beams[:] = beams[::-1] + 0.1  # the same array object, new values
-    np.testing.assert_allclose(cast_scan(o, h, beams, 9.0, g), brute(o, h, beams, 9.0, g), atol=1e-9)
+    np.testing.assert_allclose(
+        cast_scan(o, h, beams, 9.0, g), brute(o, h, beams, 9.0, g), atol=1e-9
+    )
 
 
 @pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
 def test_both_backends_agree_on_a_barn_like_forest():
     rng = np.random.default_rng(11)
-    g = Geometry.build([Circle(tuple(c), float(r)) for c, r in
-                        zip(rng.uniform(-2.25, 2.25, (240, 2)), rng.uniform(0.05, 0.15, 240))])
+    g = Geometry.build(
+        [
+            Circle(tuple(c), float(r))
+            for c, r in zip(rng.uniform(-2.25, 2.25, (240, 2)), rng.uniform(0.05, 0.15, 240))
+        ]
+    )
     poses = rng.uniform(-2.25, 2.25, (20, 3))
     lidar = np.linspace(-0.75 * np.pi, 0.75 * np.pi, 720)
     a = cast_scan(poses[:, :2], poses[:, 2], lidar, 30.0, g, backend="numba")
@@ -147,18 +187,24 @@ def _python(code: str, **env: str) -> str:
     src = os.path.join(os.path.dirname(__file__), "..", "..", "src")
     e = {k: v for k, v in os.environ.items() if k != "SIDESTEP_KERNELS"}
     e.update(PYTHONPATH=os.path.abspath(src), **env)
-    return subprocess.run([sys.executable, "-c", code], env=e, capture_output=True, text=True,
-                          check=True).stdout.strip()
+    return subprocess.run(
+        [sys.executable, "-c", code], env=e, capture_output=True, text=True, check=True
+    ).stdout.strip()
 
 
-CAST = ("import sys, numpy as np\nfrom sidestep.world.geometry import Circle, Geometry\nfrom sidestep.world.raycast import cast_scan\n"
-        "g = Geometry.build([Circle((1.0, 0.0), 0.2)])\n"
-        "r = cast_scan([[0, 0]], [0.0], np.linspace(-1, 1, 9), 5.0, g)\n")
+CAST = (
+    "import sys, numpy as np\nfrom sidestep.world.geometry import Circle, Geometry\n"
+    "from sidestep.world.raycast import cast_scan\n"
+    "g = Geometry.build([Circle((1.0, 0.0), 0.2)])\n"
+    "r = cast_scan([[0, 0]], [0.0], np.linspace(-1, 1, 9), 5.0, g)\n"
+)
 
 
 def test_import_sidestep_and_the_numpy_path_do_not_import_numba():
     assert _python("import sys, sidestep; print('numba' in sys.modules)") == "False"
-    out = _python(CAST + "print('numba' in sys.modules, round(float(r[0, 4]), 9))", SIDESTEP_KERNELS="numpy")
+    out = _python(
+        CAST + "print('numba' in sys.modules, round(float(r[0, 4]), 9))", SIDESTEP_KERNELS="numpy"
+    )
     assert out == "False 0.8"
 
 
@@ -168,6 +214,9 @@ def test_auto_uses_the_compiled_kernel():
 
 
 def test_bad_environment_variable_is_named():
-    out = _python(CAST.replace("r = cast_scan", "try:\n    cast_scan") +
-                  "except Exception as e:\n    print(e)\n", SIDESTEP_KERNELS="fortran")
+    out = _python(
+        CAST.replace("r = cast_scan", "try:\n    cast_scan")
+        + "except Exception as e:\n    print(e)\n",
+        SIDESTEP_KERNELS="fortran",
+    )
     assert out.startswith("environment variable SIDESTEP_KERNELS: unknown kernel backend 'fortran'")

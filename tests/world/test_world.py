@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sidestep.core.errors import SidestepError
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.world.barn import load_barn, score
 from sidestep.world.geometry import Circle, clearance
 from sidestep.world.obstacles import Motion, Obstacle, World

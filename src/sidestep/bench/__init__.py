@@ -133,13 +133,15 @@ def report(
     figures: list[str] = []
     if plots and records:
         figures = write_plots(records, p, out, controllers, plot_worlds)
-    (out / "summary.md").write_text(markdown(overall, per_suite, command, p.problems, figures,
-                                             groups), encoding="utf-8")
+    (out / "summary.md").write_text(
+        markdown(overall, per_suite, command, p.problems, figures, groups), encoding="utf-8"
+    )
     return overall, per_suite
 
 
-def trajectory_rows(records: Sequence[dict[str, Any]], p: Plan, names: Sequence[str]
-                    ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+def trajectory_rows(
+    records: Sequence[dict[str, Any]], p: Plan, names: Sequence[str]
+) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """The records and worlds of a trajectory grid: per scenario, the world of its lowest seed
     and the runs made in it."""
     from ..core.errors import SidestepError
@@ -151,12 +153,19 @@ def trajectory_rows(records: Sequence[dict[str, Any]], p: Plan, names: Sequence[
     for n in names:
         if n not in first:
             raise SidestepError(f"--plot-worlds: {n!r} is not a scenario of this bench")
-    drawn = [r for r in records if r["scenario"] in names and r["seed"] == first[r["scenario"]].seed]
+    drawn = [
+        r for r in records if r["scenario"] in names and r["seed"] == first[r["scenario"]].seed
+    ]
     return drawn, {n: world_of(first[n]) for n in names}
 
 
-def write_plots(records: Sequence[dict[str, Any]], p: Plan, out: Path, controllers: Sequence[str],
-                plot_worlds: Sequence[str] | None = None) -> list[str]:
+def write_plots(
+    records: Sequence[dict[str, Any]],
+    p: Plan,
+    out: Path,
+    controllers: Sequence[str],
+    plot_worlds: Sequence[str] | None = None,
+) -> list[str]:
     from .. import plot
     from ..plot.bench import plot_success, plot_times, plot_trajectory_grid
 

@@ -100,12 +100,20 @@ def barn_scenario(path: str, index: int, robot: tuple[tuple[str, Any], ...] = ()
         "name": f"barn_{int(bd.world_id[index]):03d}",
         "description": f"BARN world {int(bd.world_id[index])} of {Path(path).name}",
         "world": {"barn": {"file": str(path), "index": index}},
-        "agents": [{
-            "start": [float(v) for v in bd.start_pose], "goal": [float(v) for v in bd.goal_xy],
-            "radius": r.radius, "goal_tolerance": float(bd.goal_tolerance),
-            "dynamics": {"model": "unicycle", "max_speed": r.max_speed, "max_omega": r.max_omega},
-            "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
-        }],
+        "agents": [
+            {
+                "start": [float(v) for v in bd.start_pose],
+                "goal": [float(v) for v in bd.goal_xy],
+                "radius": r.radius,
+                "goal_tolerance": float(bd.goal_tolerance),
+                "dynamics": {
+                    "model": "unicycle",
+                    "max_speed": r.max_speed,
+                    "max_omega": r.max_omega,
+                },
+                "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
+            }
+        ],
         "sim": {"dt": 0.1, "t_max": float(bd.time_limit_s), "record_scans": False},
     }
     return parse(data, data["name"])
@@ -126,14 +134,27 @@ def forest_scenario(density: float) -> Any:
         "world": {
             "margin": 0.05,
             "bounds": [-hx - 3, -hy - 1, hx + 3, hy + 1],
-            "random_discs": [{"count": count, "radius": list(f.radius),
-                              "region": [-hx, -hy, hx, hy], "clearance": 0.4}],
+            "random_discs": [
+                {
+                    "count": count,
+                    "radius": list(f.radius),
+                    "region": [-hx, -hy, hx, hy],
+                    "clearance": 0.4,
+                }
+            ],
         },
-        "agents": [{
-            "start": [-hx - 2, 0.0, 0.0], "goal": [hx + 2, 0.0], "radius": 0.2,
-            "goal_tolerance": 0.2,
-            "sensors": {"scan": {"n_beams": 90, "max_range": 3.0}, "proximity": {"max_range": 3.0}},
-        }],
+        "agents": [
+            {
+                "start": [-hx - 2, 0.0, 0.0],
+                "goal": [hx + 2, 0.0],
+                "radius": 0.2,
+                "goal_tolerance": 0.2,
+                "sensors": {
+                    "scan": {"n_beams": 90, "max_range": 3.0},
+                    "proximity": {"max_range": 3.0},
+                },
+            }
+        ],
         "sim": {"dt": 0.05, "t_max": 60.0},
     }
     return parse(data, data["name"])
@@ -168,8 +189,9 @@ class Forest(Suite):
                 spec = ForestSpec(density=d)
             except Exception as e:  # pydantic's ValidationError
                 raise ParameterError(f"--density {d!r}: must be a positive number") from e
-            planner.add(suite, f"forest_d{d:g}", repr(spec.density), "",
-                        planner.seeds or self.default_seeds)
+            planner.add(
+                suite, f"forest_d{d:g}", repr(spec.density), "", planner.seeds or self.default_seeds
+            )
 
     def scenario(self, task: Task) -> Any:
         return forest_scenario(float(task.source))
@@ -198,8 +220,15 @@ class Barn(Suite):
                 raise SidestepError(f"{path}: no BARN world with id {missing[0]}")
         for k, wid in enumerate(ids):
             if planner.worlds is None or wid in planner.worlds:
-                planner.add(suite, f"barn_{wid:03d}", str(path), pin,
-                            planner.seeds or self.default_seeds, k, robot=planner.settings.robot)
+                planner.add(
+                    suite,
+                    f"barn_{wid:03d}",
+                    str(path),
+                    pin,
+                    planner.seeds or self.default_seeds,
+                    k,
+                    robot=planner.settings.robot,
+                )
         planner.barn_path = str(path)
 
     def scenario(self, task: Task) -> Any:
@@ -219,10 +248,23 @@ class Barn(Suite):
 
         bd = _barn(task.source)
         ot = float(bd.optimal_time_s[task.index])
-        return {"world_id": int(bd.world_id[task.index]), "optimal_time": ot,
-                "score_k2": score(episode.reached, metrics["time_to_goal"], ot, 2),
-                "score_k4": score(episode.reached, metrics["time_to_goal"], ot, 4)}
+        return {
+            "world_id": int(bd.world_id[task.index]),
+            "optimal_time": ot,
+            "score_k2": score(episode.reached, metrics["time_to_goal"], ot, 2),
+            "score_k4": score(episode.reached, metrics["time_to_goal"], ot, 4),
+        }
 
 
-__all__ = ["BARN_ENV", "Barn", "BarnRobot", "Builtin", "Forest", "ForestSpec", "barn_params",
-           "barn_scenario", "forest_scenario", "resolve_barn"]
+__all__ = [
+    "BARN_ENV",
+    "Barn",
+    "BarnRobot",
+    "Builtin",
+    "Forest",
+    "ForestSpec",
+    "barn_params",
+    "barn_scenario",
+    "forest_scenario",
+    "resolve_barn",
+]

@@ -60,10 +60,13 @@ def _check_world(path: Path, key: str, w: Any) -> None:
     if not isinstance(w, Mapping):
         raise _bad(path, key, "must be a mapping with level, obstacles and walls")
     if w.get("level") not in LEVELS:
-        raise _bad(path, f"{key}.level", f"must be one of {', '.join(LEVELS)}, "
-                   f"got {w.get('level')!r}")
-    for name, need in (("obstacles", ("radius", "period", "keyframes")),
-                       ("walls", ("pose", "size"))):
+        raise _bad(
+            path, f"{key}.level", f"must be one of {', '.join(LEVELS)}, got {w.get('level')!r}"
+        )
+    for name, need in (
+        ("obstacles", ("radius", "period", "keyframes")),
+        ("walls", ("pose", "size")),
+    ):
         items = w.get(name)
         if not isinstance(items, list):
             raise _bad(path, f"{key}.{name}", "must be a list")
@@ -114,28 +117,50 @@ def world_data(path: str, index: int, robot: Mapping[str, Any] | None = None) ->
     the walls first, then the cylinders."""
     w = load_dynabarn(path).worlds[index]
     r = validate(BarnRobot, dict(robot or {}), "robot")
-    walls = [{"rectangle": {"center": [float(x) for x in wall["pose"][:2]],
-                            "size": [float(s) for s in wall["size"][:2]],
-                            "angle": float(wall["pose"][5]) if len(wall["pose"]) > 5 else 0.0}}
-             for wall in w["walls"]]
-    cylinders = [{"circle": {"center": [float(v) for v in o["keyframes"][0][1:3]],
-                             "radius": float(o["radius"])},
-                  "motion": {"type": "keyframes", "period": float(o["period"]),
-                             "keyframes": [[float(v) for v in k] for k in o["keyframes"]]}}
-                 for o in w["obstacles"]]
+    walls = [
+        {
+            "rectangle": {
+                "center": [float(x) for x in wall["pose"][:2]],
+                "size": [float(s) for s in wall["size"][:2]],
+                "angle": float(wall["pose"][5]) if len(wall["pose"]) > 5 else 0.0,
+            }
+        }
+        for wall in w["walls"]
+    ]
+    cylinders = [
+        {
+            "circle": {
+                "center": [float(v) for v in o["keyframes"][0][1:3]],
+                "radius": float(o["radius"]),
+            },
+            "motion": {
+                "type": "keyframes",
+                "period": float(o["period"]),
+                "keyframes": [[float(v) for v in k] for k in o["keyframes"]],
+            },
+        }
+        for o in w["obstacles"]
+    ]
     return {
         "name": f"dynabarn_{index:02d}",
         "description": f"DynaBARN world {index} ({w['level']}, {len(cylinders)} cylinders) of "
-                       f"{Path(path).name}",
+        f"{Path(path).name}",
         "world": {"bounds": list(BOUNDS), "obstacles": walls + cylinders},
-        "agents": [{
-            "start": list(START), "goal": list(GOAL), "radius": r.radius,
-            "goal_tolerance": GOAL_TOLERANCE,
-            "dynamics": {"model": "unicycle", "max_speed": r.max_speed, "max_omega": r.max_omega},
-            "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
-        }],
-        "sim": {"dt": 0.1, "t_max": TIME_LIMIT, "stuck_window": TIME_LIMIT,
-                "record_scans": False},
+        "agents": [
+            {
+                "start": list(START),
+                "goal": list(GOAL),
+                "radius": r.radius,
+                "goal_tolerance": GOAL_TOLERANCE,
+                "dynamics": {
+                    "model": "unicycle",
+                    "max_speed": r.max_speed,
+                    "max_omega": r.max_omega,
+                },
+                "sensors": {"scan": {"n_beams": r.n_beams, "fov": r.fov, "max_range": r.max_range}},
+            }
+        ],
+        "sim": {"dt": 0.1, "t_max": TIME_LIMIT, "stuck_window": TIME_LIMIT, "record_scans": False},
     }
 
 
@@ -174,15 +199,23 @@ class DynaBarn(Suite):
         if planner.worlds is not None:
             missing = sorted(planner.worlds - set(db.worlds))
             if missing:
-                raise SidestepError(f"{path}: no DynaBARN world with index {missing[0]} (it "
-                                    f"holds {', '.join(map(str, db.worlds))})")
+                raise SidestepError(
+                    f"{path}: no DynaBARN world with index {missing[0]} (it "
+                    f"holds {', '.join(map(str, db.worlds))})"
+                )
         pin = digest(path)
         for index in db.worlds:
             if planner.worlds is None or index in planner.worlds:
                 dynabarn_scenario(str(path), index, tuple(sorted(planner.settings.robot.items())))
-                planner.add(suite, f"dynabarn_{index:02d}", str(path), pin,
-                            planner.seeds or self.default_seeds, index,
-                            robot=planner.settings.robot)
+                planner.add(
+                    suite,
+                    f"dynabarn_{index:02d}",
+                    str(path),
+                    pin,
+                    planner.seeds or self.default_seeds,
+                    index,
+                    robot=planner.settings.robot,
+                )
 
     def scenario(self, task: Task) -> Any:
         return dynabarn_scenario(task.source, task.index, tuple(sorted(dict(task.robot).items())))
@@ -201,10 +234,24 @@ class DynaBarn(Suite):
 
         level = load_dynabarn(task.source).worlds[task.index]["level"]
         t = metrics["time_to_goal"]
-        return {"world_id": task.index, "level": level, "optimal_time": OPTIMAL_TIME,
-                "score_k2": score(episode.reached, t, OPTIMAL_TIME, 2),
-                "score_k4": score(episode.reached, t, OPTIMAL_TIME, 4)}
+        return {
+            "world_id": task.index,
+            "level": level,
+            "optimal_time": OPTIMAL_TIME,
+            "score_k2": score(episode.reached, t, OPTIMAL_TIME, 2),
+            "score_k4": score(episode.reached, t, OPTIMAL_TIME, 4),
+        }
 
 
-__all__ = ["GOAL", "LEVELS", "OPTIMAL_TIME", "START", "DynaBarn", "DynaBarnData",
-           "dynabarn_scenario", "load_dynabarn", "resolve_dynabarn", "world_data"]
+__all__ = [
+    "GOAL",
+    "LEVELS",
+    "OPTIMAL_TIME",
+    "START",
+    "DynaBarn",
+    "DynaBarnData",
+    "dynabarn_scenario",
+    "load_dynabarn",
+    "resolve_dynabarn",
+    "world_data",
+]

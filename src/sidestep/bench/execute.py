@@ -29,8 +29,9 @@ def simulator(task: Task) -> tuple[Any, Any]:
         sim |= {"record_scans": True, "record_info": True}
     # in a benchmark no controller knows the obstacles in advance (unless the scenario gives a
     # map): one that plans on a map starts from an empty one and maps them with its scan
-    return sc.simulator(task.controller, task.params, task.seed, sim, prior_map="empty",
-                        safety=task.safety), suite
+    return sc.simulator(
+        task.controller, task.params, task.seed, sim, prior_map="empty", safety=task.safety
+    ), suite
 
 
 def world_of(task: Task) -> Any:
@@ -65,8 +66,11 @@ def _path(x: np.ndarray) -> list[list[float]]:
 
 def _base(task: Task) -> dict[str, Any]:
     return {
-        "id": task.id, "suite": task.suite, "scenario": task.scenario,
-        "controller": task.controller, "seed": task.seed,
+        "id": task.id,
+        "suite": task.suite,
+        "scenario": task.scenario,
+        "controller": task.controller,
+        "seed": task.seed,
     }
 
 
@@ -80,19 +84,35 @@ def execute(task: Task) -> list[dict[str, Any]]:
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         metrics = [ep.metrics() for ep in episodes]
         extras = [suite.record(task, ep, m) for ep, m in zip(episodes, metrics)]
-    except Exception as e:  # noqa: BLE001 - any failure of one run is recorded, not raised
+    except Exception as e:
         tb = traceback.extract_tb(e.__traceback__)
         where = f" ({Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
-        return [{
-            **_base(task), "agent": "", "agent_index": 0, "n_agents": 1,
-            "params": as_dict(task.params), "status": "error",
-            "reason": f"{type(e).__name__}: {e}{where}", "reached": False,
-        }]
+        return [
+            {
+                **_base(task),
+                "agent": "",
+                "agent_index": 0,
+                "n_agents": 1,
+                "params": as_dict(task.params),
+                "status": "error",
+                "reason": f"{type(e).__name__}: {e}{where}",
+                "reached": False,
+            }
+        ]
     out = []
     for i, (ep, m, extra) in enumerate(zip(episodes, metrics, extras)):
-        rec = {**_base(task), "agent": ep.agent, "agent_index": i, "n_agents": len(episodes),
-               "params": ep.params, **m, "goal": ep.goal, "goal_tolerance": ep.goal_tolerance,
-               "wall_s": wall, "cpu_s": cpu}
+        rec = {
+            **_base(task),
+            "agent": ep.agent,
+            "agent_index": i,
+            "n_agents": len(episodes),
+            "params": ep.params,
+            **m,
+            "goal": ep.goal,
+            "goal_tolerance": ep.goal_tolerance,
+            "wall_s": wall,
+            "cpu_s": cpu,
+        }
         rec.update(extra)
         rec["path"] = _path(ep.x)
         out.append(_finite(rec))
@@ -107,8 +127,16 @@ def execute(task: Task) -> list[dict[str, Any]]:
 
 def error_record(task: Task, reason: str) -> dict[str, Any]:
     """The record of a run whose worker died."""
-    return {**_base(task), "agent": "", "agent_index": 0, "n_agents": 1,
-            "params": as_dict(task.params), "status": "error", "reason": reason, "reached": False}
+    return {
+        **_base(task),
+        "agent": "",
+        "agent_index": 0,
+        "n_agents": 1,
+        "params": as_dict(task.params),
+        "status": "error",
+        "reason": reason,
+        "reached": False,
+    }
 
 
 __all__ = ["error_record", "execute", "simulator", "world_of"]

@@ -28,16 +28,30 @@ class Planner:
     the suite's default), BARN ``data`` and ``worlds``, forest ``densities``; and
     :meth:`add`, which adds a scenario's runs, one per controller and seed."""
 
-    def __init__(self, controllers: Sequence[str], settings: Settings, seeds: int | None = None,
-                 data: str | None = None, worlds: set[int] | None = None,
-                 densities: Sequence[float] = (0.15,)) -> None:
+    def __init__(
+        self,
+        controllers: Sequence[str],
+        settings: Settings,
+        seeds: int | None = None,
+        data: str | None = None,
+        worlds: set[int] | None = None,
+        densities: Sequence[float] = (0.15,),
+    ) -> None:
         self.controllers, self.settings = list(controllers), settings
         self.seeds, self.data, self.worlds, self.densities = seeds, data, worlds, densities
         self.tasks: list[Task] = []
         self.barn_path: str | None = None
 
-    def add(self, suite: str, scenario: str, source: str, digest: str, n_seeds: int,
-            index: int = -1, robot: Mapping[str, Any] | None = None) -> None:
+    def add(
+        self,
+        suite: str,
+        scenario: str,
+        source: str,
+        digest: str,
+        n_seeds: int,
+        index: int = -1,
+        robot: Mapping[str, Any] | None = None,
+    ) -> None:
         """The runs of scenario ``scenario`` of ``suite`` (its name as the command gave it):
         every controller, ``n_seeds`` seeds."""
         s = suite_of(suite)
@@ -45,9 +59,21 @@ class Planner:
             user = dict(self.settings.params.get(c, {}))
             p = validate_params(controller_class(c), s.params(c, user))
             for seed in range(n_seeds):
-                self.tasks.append(Task(suite, scenario, source, digest, c, p, seed, index,
-                                       dict(self.settings.sim), dict(robot or {}),
-                                       safety=self.settings.safety))
+                self.tasks.append(
+                    Task(
+                        suite,
+                        scenario,
+                        source,
+                        digest,
+                        c,
+                        p,
+                        seed,
+                        index,
+                        dict(self.settings.sim),
+                        dict(robot or {}),
+                        safety=self.settings.safety,
+                    )
+                )
 
 
 class Suite:
@@ -160,5 +186,16 @@ class Files(Suite):
         return None
 
 
-__all__ = ["FILES", "SUITES", "Files", "Planner", "Suite", "digest", "group_by", "is_suite",
-           "load_scenario", "scored", "suite_of"]
+__all__ = [
+    "FILES",
+    "SUITES",
+    "Files",
+    "Planner",
+    "Suite",
+    "digest",
+    "group_by",
+    "is_suite",
+    "load_scenario",
+    "scored",
+    "suite_of",
+]

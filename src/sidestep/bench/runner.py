@@ -15,9 +15,10 @@ import sys
 import threading
 import time
 from collections import Counter, deque
+from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from .execute import error_record, execute
 from .suites import Task
@@ -100,7 +101,9 @@ def run_dask(tasks: Sequence[Task], on_result: OnResult, address: str) -> None:
     except ImportError:
         from ..core.errors import SidestepError
 
-        raise SidestepError("--cluster needs dask.distributed: pip install 'sidestep[bench]'") from None
+        raise SidestepError(
+            "--cluster needs dask.distributed: pip install 'sidestep[bench]'"
+        ) from None
     try:
         client = Client(address, timeout=30, set_as_default=False)
     except (OSError, TimeoutError) as e:
@@ -108,12 +111,14 @@ def run_dask(tasks: Sequence[Task], on_result: OnResult, address: str) -> None:
 
         raise SidestepError(f"--cluster {address}: cannot connect ({e})") from None
     try:
-        futures = {client.submit(execute, t, pure=False, key=f"sidestep-run-{t.id}"): t for t in tasks}
+        futures = {
+            client.submit(execute, t, pure=False, key=f"sidestep-run-{t.id}"): t for t in tasks
+        }
         for f in as_completed(futures, loop=client.loop):
             t = futures[f]
             try:
                 recs = f.result()
-            except Exception as e:  # noqa: BLE001 - e.g. KilledWorker: the run is recorded
+            except Exception as e:
                 recs = [error_record(t, f"{DIED} ({type(e).__name__}: {e})")]
             on_result(t, recs)
             f.release()
@@ -124,7 +129,9 @@ def run_dask(tasks: Sequence[Task], on_result: OnResult, address: str) -> None:
 class Progress:
     """A one-line progress bar on stderr: runs done of total, outcomes so far, time left."""
 
-    def __init__(self, total: int, skipped: int = 0, enabled: bool | None = None, width: int = 24) -> None:
+    def __init__(
+        self, total: int, skipped: int = 0, enabled: bool | None = None, width: int = 24
+    ) -> None:
         self.total, self.done, self.width = total, skipped, width
         self.skipped = skipped
         self.enabled = sys.stderr.isatty() if enabled is None else enabled
@@ -147,8 +154,10 @@ class Progress:
         eta = elapsed / ran * (self.total - self.done) if ran else float("nan")
         outcomes = " ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         eta_s = f", {eta:.0f} s left" if ran and self.done < self.total else ""
-        return (f"bench [{bar}] {self.done}/{self.total} {100 * frac:3.0f}%  {outcomes}  "
-                f"{elapsed:.0f} s{eta_s}")
+        return (
+            f"bench [{bar}] {self.done}/{self.total} {100 * frac:3.0f}%  {outcomes}  "
+            f"{elapsed:.0f} s{eta_s}"
+        )
 
     def draw(self, force: bool = False) -> None:
         now = time.monotonic()

@@ -12,8 +12,9 @@ from __future__ import annotations
 import json
 import os
 from collections import defaultdict
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 RUNS_FILE = "runs.jsonl"
 
@@ -102,7 +103,7 @@ class Store:
             os.close(self._fd)
             self._fd = -1
 
-    def __enter__(self) -> "Store":
+    def __enter__(self) -> Store:
         return self
 
     def __exit__(self, *exc: object) -> None:

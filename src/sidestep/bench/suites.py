@@ -52,8 +52,12 @@ def parse_controllers(text: str) -> list[str]:
     return chosen
 
 
-def parse_settings(items: Sequence[str], controllers: Sequence[str],
-                   params_file: str | None = None, monitor: bool = False) -> Settings:
+def parse_settings(
+    items: Sequence[str],
+    controllers: Sequence[str],
+    params_file: str | None = None,
+    monitor: bool = False,
+) -> Settings:
     """``--params FILE`` and ``--set`` items in the one override grammar
     (:func:`sidestep.core.params.parse_overrides`): ``CONTROLLER.key=value`` (one of
     ``controllers``; a bare ``key=value`` when only one is benchmarked), ``sim.key=value`` or
@@ -65,24 +69,35 @@ def parse_settings(items: Sequence[str], controllers: Sequence[str],
     allowed = ["sim", "robot", "safety", *controllers] + ([None, "controller"] if one else [])
     for t in ov.targets():
         if t not in allowed:
-            what = ("a bare key needs a target: expected CONTROLLER.key=value, sim.key=value or "
-                    "robot.key=value") if t is None else (
-                f"{t!r} is not one of the benchmarked controllers ({', '.join(controllers)}) "
-                "nor 'sim' or 'robot'")
+            what = (
+                (
+                    "a bare key needs a target: expected CONTROLLER.key=value, sim.key=value or "
+                    "robot.key=value"
+                )
+                if t is None
+                else (
+                    f"{t!r} is not one of the benchmarked controllers ({', '.join(controllers)}) "
+                    "nor 'sim' or 'robot'"
+                )
+            )
             raise ParameterError(f"{ov.origin(t)}: {what}")
     params = {c: ov.controller(c) if one else ov.get(c) for c in controllers}
     for c in controllers:
         cls = controller_class(c)
-        ov.validated(cls.Params(), [None, "controller", c] if one else [c],
-                     what=f"controller {c!r}: parameter ")
+        ov.validated(
+            cls.Params(),
+            [None, "controller", c] if one else [c],
+            what=f"controller {c!r}: parameter ",
+        )
     ov.validated(SimConfig(), ["sim"], "sim")
     ov.validated(BarnRobot(), ["robot"], "robot")
     safety = None
     if "safety" in ov.targets() or monitor:
         from ..controllers.safety import SafetyParams
 
-        safety = as_dict(ov.validated(SafetyParams(), ["safety"], "safety",
-                                      "collision monitor: parameter "))
+        safety = as_dict(
+            ov.validated(SafetyParams(), ["safety"], "safety", "collision monitor: parameter ")
+        )
     return Settings(params, ov.get("sim"), ov.get("robot"), safety)
 
 
@@ -169,7 +184,23 @@ def robots(task: Task) -> int:
     return suite_of(task.suite).robots(task)
 
 
-__all__ = ["BARN_ENV", "MAX_PATH_POINTS", "SUITES", "TIMING_KEYS", "BarnRobot", "ForestSpec",
-           "Plan", "Settings", "Task", "barn_params", "barn_scenario", "forest_scenario",
-           "parse_controllers", "parse_settings", "parse_worlds", "plan", "resolve_barn",
-           "robots"]
+__all__ = [
+    "BARN_ENV",
+    "MAX_PATH_POINTS",
+    "SUITES",
+    "TIMING_KEYS",
+    "BarnRobot",
+    "ForestSpec",
+    "Plan",
+    "Settings",
+    "Task",
+    "barn_params",
+    "barn_scenario",
+    "forest_scenario",
+    "parse_controllers",
+    "parse_settings",
+    "parse_worlds",
+    "plan",
+    "resolve_barn",
+    "robots",
+]

@@ -25,13 +25,43 @@ import numpy as np
 
 from .registry import group_by, scored
 
-STATUS_COLUMNS = {"success": "reached", "collision": "collided", "stuck": "stuck",
-                  "timeout": "timeout", "unreachable": "unreachable", "error": "error"}
-COLUMNS = ["controller", "runs", *STATUS_COLUMNS, "mean_time", "median_time", "path_length",
-           "min_clearance", "compute_ms_median", "compute_ms_p95", "score_k2", "score_k4"]
-SHORT = ["controller", "runs", "success", "collision", "stuck", "timeout", "error", "mean_time",
-         "path_length", "min_clearance", "compute_ms_median", "compute_ms_p95", "score_k2",
-         "score_k4"]
+STATUS_COLUMNS = {
+    "success": "reached",
+    "collision": "collided",
+    "stuck": "stuck",
+    "timeout": "timeout",
+    "unreachable": "unreachable",
+    "error": "error",
+}
+COLUMNS = [
+    "controller",
+    "runs",
+    *STATUS_COLUMNS,
+    "mean_time",
+    "median_time",
+    "path_length",
+    "min_clearance",
+    "compute_ms_median",
+    "compute_ms_p95",
+    "score_k2",
+    "score_k4",
+]
+SHORT = [
+    "controller",
+    "runs",
+    "success",
+    "collision",
+    "stuck",
+    "timeout",
+    "error",
+    "mean_time",
+    "path_length",
+    "min_clearance",
+    "compute_ms_median",
+    "compute_ms_p95",
+    "score_k2",
+    "score_k4",
+]
 
 
 def _num(records: Iterable[dict[str, Any]], key: str) -> np.ndarray:
@@ -69,14 +99,17 @@ def summarize(records: Sequence[dict[str, Any]], controller: str) -> dict[str, A
     row["path_length"] = _nan_stat(np.mean, _num(ok, "path_length"))
     row["min_clearance"] = _nan_stat(np.mean, _num(ok, "min_clearance"))
     row["compute_ms_median"] = _nan_stat(np.median, _num(records, "compute_ms_median"))
-    row["compute_ms_p95"] = _nan_stat(lambda a: np.percentile(a, 95), _num(records, "compute_ms_p95"))
+    row["compute_ms_p95"] = _nan_stat(
+        lambda a: np.percentile(a, 95), _num(records, "compute_ms_p95")
+    )
     row["score_k2"] = barn_score(records, "score_k2")
     row["score_k4"] = barn_score(records, "score_k4")
     return row
 
 
-def tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
-           ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+def tables(
+    records: Sequence[dict[str, Any]], controllers: Sequence[str]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """(one row per controller over every suite, one row per suite and controller)."""
     by_ctrl: dict[str, list] = defaultdict(list)
     by_suite: dict[tuple[str, str], list] = defaultdict(list)
@@ -85,13 +118,18 @@ def tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
         by_suite[(r["suite"], r["controller"])].append(r)
     overall = [summarize(by_ctrl[c], c) for c in controllers if c in by_ctrl]
     suites = sorted({s for s, _ in by_suite}, key=lambda s: (not scored(s), s))
-    per_suite = [{"suite": s, **summarize(by_suite[(s, c)], c)}
-                 for s in suites for c in controllers if (s, c) in by_suite]
+    per_suite = [
+        {"suite": s, **summarize(by_suite[(s, c)], c)}
+        for s in suites
+        for c in controllers
+        if (s, c) in by_suite
+    ]
     return overall, per_suite
 
 
-def group_tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
-                 ) -> list[dict[str, Any]]:
+def group_tables(
+    records: Sequence[dict[str, Any]], controllers: Sequence[str]
+) -> list[dict[str, Any]]:
     """One row per suite, group and controller, for the suites whose worlds fall in groups
     (``Suite.group_by``, e.g. DynaBARN's ``level``): the row's ``group`` is the record's value
     of that key, groups in the order the records first show them."""
@@ -100,8 +138,12 @@ def group_tables(records: Sequence[dict[str, Any]], controllers: Sequence[str]
         key = group_by(r.get("suite", ""))
         if key is not None and r.get(key) is not None:
             by.setdefault((r["suite"], str(r[key])), defaultdict(list))[r["controller"]].append(r)
-    return [{"suite": s, "group": g, **summarize(rows[c], c)}
-            for (s, g), rows in by.items() for c in controllers if c in rows]
+    return [
+        {"suite": s, "group": g, **summarize(rows[c], c)}
+        for (s, g), rows in by.items()
+        for c in controllers
+        if c in rows
+    ]
 
 
 def _cell(v: Any) -> str:
@@ -127,23 +169,46 @@ def _md_cell(v: Any) -> str:
 
 def markdown_table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> str:
     head = "| " + " | ".join(columns) + " |"
-    sep = "| " + " | ".join("---" if c in ("controller", "suite") else "---:" for c in columns) + " |"
+    sep = (
+        "| " + " | ".join("---" if c in ("controller", "suite") else "---:" for c in columns) + " |"
+    )
     body = ["| " + " | ".join(_md_cell(r.get(c, "")) for c in columns) + " |" for r in rows]
     return "\n".join([head, sep, *body])
 
 
-def markdown(overall: Sequence[dict[str, Any]], per_suite: Sequence[dict[str, Any]],
-             command: str, problems: Sequence[tuple[str, str]] = (), figures: Sequence[str] = (),
-             groups: Sequence[dict[str, Any]] = ()) -> str:
+def markdown(
+    overall: Sequence[dict[str, Any]],
+    per_suite: Sequence[dict[str, Any]],
+    command: str,
+    problems: Sequence[tuple[str, str]] = (),
+    figures: Sequence[str] = (),
+    groups: Sequence[dict[str, Any]] = (),
+) -> str:
     """``summary.md``: the command, the tables (a suite's ``groups`` rows below its own),
     the scenario files that did not load."""
-    cols = [c for c in SHORT if any(isinstance(r.get(c), (int, str)) or
-                                    (isinstance(r.get(c), float) and math.isfinite(r[c]))
-                                    for r in overall)]
-    parts = ["# Benchmark results", "", f"Command: `{command}`", "",
-             ("Rates are fractions of episodes; times in s, lengths in m, compute in ms per step; "
-              "`score_k2`/`score_k4` are BARN Challenge scores (BARN and DynaBARN runs only)."), "",
-             "## All suites", "", markdown_table(overall, cols)]
+    cols = [
+        c
+        for c in SHORT
+        if any(
+            isinstance(r.get(c), (int, str))
+            or (isinstance(r.get(c), float) and math.isfinite(r[c]))
+            for r in overall
+        )
+    ]
+    parts = [
+        "# Benchmark results",
+        "",
+        f"Command: `{command}`",
+        "",
+        (
+            "Rates are fractions of episodes; times in s, lengths in m, compute in ms per step; "
+            "`score_k2`/`score_k4` are BARN Challenge scores (BARN and DynaBARN runs only)."
+        ),
+        "",
+        "## All suites",
+        "",
+        markdown_table(overall, cols),
+    ]
     for suite in dict.fromkeys(r["suite"] for r in per_suite):
         rows = [r for r in per_suite if r["suite"] == suite]
         scols = [c for c in cols if not (c.startswith("score") and not scored(suite))]
@@ -151,8 +216,12 @@ def markdown(overall: Sequence[dict[str, Any]], per_suite: Sequence[dict[str, An
         grouped = [r for r in groups if r["suite"] == suite]
         if grouped:
             key = group_by(suite) or "group"
-            parts += ["", f"### By {key}", "",
-                      markdown_table([{key: r["group"], **r} for r in grouped], [key, *scols])]
+            parts += [
+                "",
+                f"### By {key}",
+                "",
+                markdown_table([{key: r["group"], **r} for r in grouped], [key, *scols]),
+            ]
     if problems:
         parts += ["", "## Scenario files not run", ""]
         parts += [f"- `{name}`: {msg}" for name, msg in problems]

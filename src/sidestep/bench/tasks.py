@@ -50,9 +50,15 @@ class Task:
     @property
     def id(self) -> str:
         key = {
-            "suite": self.suite, "scenario": self.scenario, "digest": self.digest,
-            "index": self.index, "controller": self.controller, "params": as_dict(self.params),
-            "seed": self.seed, "sim": dict(self.sim), "robot": dict(self.robot),
+            "suite": self.suite,
+            "scenario": self.scenario,
+            "digest": self.digest,
+            "index": self.index,
+            "controller": self.controller,
+            "params": as_dict(self.params),
+            "seed": self.seed,
+            "sim": dict(self.sim),
+            "robot": dict(self.robot),
         }
         if self.safety is not None:  # runs without a monitor keep the ids they had
             key["safety"] = dict(self.safety)

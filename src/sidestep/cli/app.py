@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from ..core.errors import ParameterError, SidestepError
 from .report import report
@@ -41,7 +42,9 @@ def check_overrides(ov: Any, scenario: Any, controller: str | None) -> None:
     for a in scenario.agents:
         cls = controller_class(controller or a.controller)
         base = a.params if cls.name == a.controller else cls.Params()
-        ov.validated(base, [None, "controller", *names], what=f"controller {cls.name!r}: parameter ")
+        ov.validated(
+            base, [None, "controller", *names], what=f"controller {cls.name!r}: parameter "
+        )
     ov.validated(scenario.sim, ["sim"], "sim")
     ov.validated(SafetyParams(), ["safety"], "safety", "collision monitor: parameter ")
 
@@ -62,7 +65,9 @@ def cmd_controllers(args: argparse.Namespace) -> int:
 
     if args.json:
         if not args.name:
-            raise ParameterError("controllers --json: name one controller (sidestep controllers NAME --json)")
+            raise ParameterError(
+                "controllers --json: name one controller (sidestep controllers NAME --json)"
+            )
         print(dumps_schema(controller_class(args.name).Params))
         return 0
     if not args.name:
@@ -102,8 +107,6 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     from ..scenarios import load
 
@@ -125,14 +128,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     names = {args.controller or a.controller for a in scenario.agents}
     ov.check([None, "sim", "controller", "safety", *names])
     check_overrides(ov, scenario, args.controller)
-    sim = {"path_ratio": True, **({"record_scans": True} if args.plot or args.animate else {}),
-           **({"record_scans": True, "record_info": True} if args.record else {}), **ov.get("sim")}
+    sim = {
+        "path_ratio": True,
+        **({"record_scans": True} if args.plot or args.animate else {}),
+        **({"record_scans": True, "record_info": True} if args.record else {}),
+        **ov.get("sim"),
+    }
     params: dict[str, Any] = {}
     for n in names:
         params |= ov.controller(n)
     safety = ov.get("safety") if args.safety or "safety" in ov.targets() else None
-    simulator = scenario.simulator(args.controller, params, args.seed, sim, prior_map=args.map,
-                                   safety=safety)
+    simulator = scenario.simulator(
+        args.controller, params, args.seed, sim, prior_map=args.map, safety=safety
+    )
     episodes = simulator.run()
     report(args, scenario, episodes)
     _figures(args, scenario, simulator, episodes)
@@ -152,8 +160,9 @@ def _figures(args: argparse.Namespace, scenario: Any, simulator: Any, episodes: 
 
         eps = episodes if len(episodes) > 1 else episodes[0]
         mid = [float(episodes[0].t[-1]) / 2] if args.rays else []
-        fig = plot.figure(eps, simulator.world, rays_at=mid,
-                          title=f"{scenario.name}: {episodes[0].controller}")
+        fig = plot.figure(
+            eps, simulator.world, rays_at=mid, title=f"{scenario.name}: {episodes[0].controller}"
+        )
         path = plot.save(fig, args.plot)
         if not args.json:
             print(f"plot written to {path}")
@@ -166,38 +175,67 @@ def _figures(args: argparse.Namespace, scenario: Any, simulator: Any, episodes: 
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sidestep", description="Collision avoidance for mobile robots.")
+    p = argparse.ArgumentParser(
+        prog="sidestep", description="Collision avoidance for mobile robots."
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
 
     c = sub.add_parser("controllers", help="list controllers; with NAME its parameters")
-    c.add_argument("name", nargs="?", help="one controller: its parameters, defaults, bounds, units")
+    c.add_argument(
+        "name", nargs="?", help="one controller: its parameters, defaults, bounds, units"
+    )
     c.add_argument("--json", action="store_true", help="the JSON Schema of NAME's parameters")
     c.set_defaults(func=cmd_controllers)
 
     sc = sub.add_parser("schema", help="print a JSON Schema (for editors and tools)")
-    sc.add_argument("what", metavar="scenario|sim|CONTROLLER",
-                    help="'scenario' (a scenario file), 'sim' (simulation settings) or a controller")
+    sc.add_argument(
+        "what",
+        metavar="scenario|sim|CONTROLLER",
+        help="'scenario' (a scenario file), 'sim' (simulation settings) or a controller",
+    )
     sc.set_defaults(func=cmd_schema)
 
     r = sub.add_parser("run", help="run a scenario and print its metrics")
     r.add_argument("scenario", help="a built-in scenario name or a YAML file")
-    r.add_argument("--controller", "-c", help="controller for every agent (default: the scenario's)")
-    r.add_argument("--set", "-s", action="append", metavar="[TARGET.]KEY=VALUE",
-                   help="a controller parameter (KEY, controller.KEY or NAME.KEY), or sim.KEY for a "
-                        "simulation setting (repeatable; over --params)")
-    r.add_argument("--params", "-p", metavar="FILE",
-                   help="a YAML file of overrides: KEY: VALUE for the controller, sim: {KEY: VALUE}")
+    r.add_argument(
+        "--controller", "-c", help="controller for every agent (default: the scenario's)"
+    )
+    r.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        metavar="[TARGET.]KEY=VALUE",
+        help="a controller parameter (KEY, controller.KEY or NAME.KEY), or sim.KEY for a "
+        "simulation setting (repeatable; over --params)",
+    )
+    r.add_argument(
+        "--params",
+        "-p",
+        metavar="FILE",
+        help="a YAML file of overrides: KEY: VALUE for the controller, sim: {KEY: VALUE}",
+    )
     r.add_argument("--seed", type=int, default=0, help="random seed of the run (default 0)")
-    r.add_argument("--plot", metavar="FILE", help="write the trajectory and inputs to FILE (png, pdf, svg)")
+    r.add_argument(
+        "--plot", metavar="FILE", help="write the trajectory and inputs to FILE (png, pdf, svg)"
+    )
     r.add_argument("--no-rays", dest="rays", action="store_false", help="do not draw sensor rays")
-    r.add_argument("--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)")
-    r.add_argument("--map", choices=["world"], default=None,
-                   help="give every agent the static world as its prior map (bubble_band, map-based mpc)")
-    r.add_argument("--safety", action="store_true",
-                   help="a collision monitor over the controller (keys: --set safety.KEY=VALUE)")
+    r.add_argument(
+        "--animate", metavar="FILE", help="write an animation (.gif, or .mp4 with ffmpeg)"
+    )
+    r.add_argument(
+        "--map",
+        choices=["world"],
+        default=None,
+        help="give every agent the static world as its prior map (bubble_band, map-based mpc)",
+    )
+    r.add_argument(
+        "--safety",
+        action="store_true",
+        help="a collision monitor over the controller (keys: --set safety.KEY=VALUE)",
+    )
     r.add_argument("--json", action="store_true", help="print JSON instead of a table")
     r.set_defaults(func=cmd_run)
     from .logs import add_parser as add_replay

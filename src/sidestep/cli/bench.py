@@ -30,26 +30,59 @@ def add_parser(sub: Any) -> None:
             "summary.md and plots."
         ),
     )
-    b.add_argument("suites", nargs="+", metavar="SUITE",
-                   help=f"{_suites()}, package.module:Class, or scenario files / folders of them")
-    b.add_argument("--controllers", "-c", default="all",
-                   help="comma-separated controller names, or 'all' (default)")
-    b.add_argument("--set", "-s", action="append", default=[], metavar="CTRL.KEY=VALUE",
-                   help="a controller parameter (potential_field.k_rep=0.8), a simulation setting "
-                        "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable")
-    b.add_argument("--params", "-p", metavar="FILE",
-                   help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}")
-    b.add_argument("--safety", action="store_true",
-                   help="a collision monitor over every controller (its keys: --set safety.KEY=VALUE)")
+    b.add_argument(
+        "suites",
+        nargs="+",
+        metavar="SUITE",
+        help=f"{_suites()}, package.module:Class, or scenario files / folders of them",
+    )
+    b.add_argument(
+        "--controllers",
+        "-c",
+        default="all",
+        help="comma-separated controller names, or 'all' (default)",
+    )
+    b.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        default=[],
+        metavar="CTRL.KEY=VALUE",
+        help="a controller parameter (potential_field.k_rep=0.8), a simulation setting "
+        "(sim.dt=0.05) or a BARN robot setting (robot.max_omega=3); repeatable",
+    )
+    b.add_argument(
+        "--params",
+        "-p",
+        metavar="FILE",
+        help="a YAML file of overrides: CONTROLLER: {KEY: VALUE}, sim: {...}, robot: {...}",
+    )
+    b.add_argument(
+        "--safety",
+        action="store_true",
+        help="a collision monitor over every controller (its keys: --set safety.KEY=VALUE)",
+    )
     add_world_options(b)
-    b.add_argument("--out", "-o", default="bench-results", help="results folder (default bench-results)")
-    b.add_argument("--jobs", "-j", type=int, help="worker processes (default: every core; 1: in this process)")
-    b.add_argument("--cluster", metavar="ADDRESS",
-                   help="run on the Dask distributed scheduler at ADDRESS (e.g. tcp://10.0.0.5:8786)")
-    b.add_argument("--retry-errors", action="store_true", help="re-run the runs recorded as 'error'")
-    b.add_argument("--plot-worlds", metavar="NAMES",
-                   help="scenarios of the trajectory grid, comma-separated (default: the 4 where "
-                        "outcomes differ most)")
+    b.add_argument(
+        "--out", "-o", default="bench-results", help="results folder (default bench-results)"
+    )
+    b.add_argument(
+        "--jobs", "-j", type=int, help="worker processes (default: every core; 1: in this process)"
+    )
+    b.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="run on the Dask distributed scheduler at ADDRESS (e.g. tcp://10.0.0.5:8786)",
+    )
+    b.add_argument(
+        "--retry-errors", action="store_true", help="re-run the runs recorded as 'error'"
+    )
+    b.add_argument(
+        "--plot-worlds",
+        metavar="NAMES",
+        help="scenarios of the trajectory grid, comma-separated (default: the 4 where "
+        "outcomes differ most)",
+    )
     b.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no table")
     from .logs import add_record_options
@@ -60,17 +93,33 @@ def add_parser(sub: Any) -> None:
 
 def add_world_options(b: argparse.ArgumentParser) -> None:
     """The options that choose worlds and seeds (``sidestep bench`` and ``sidestep tune``)."""
-    b.add_argument("--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)")
-    b.add_argument("--seed-start", type=int, default=0, metavar="S",
-                   help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning")
-    b.add_argument("--data", metavar="FILE",
-                   help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped "
-                        "with sidestep); for dynabarn a DynaBARN .json file (default its shipped "
-                        "training split)")
-    b.add_argument("--worlds", metavar="IDS",
-                   help="BARN world ids (DynaBARN indexes) to run, e.g. 1,5,10-20 (default all)")
-    b.add_argument("--density", default="0.15",
-                   help="forest densities in discs per m², comma-separated (default 0.15)")
+    b.add_argument(
+        "--seeds", type=int, help="seeds 0..N-1 per scenario (default 10 on forest, else 1)"
+    )
+    b.add_argument(
+        "--seed-start",
+        type=int,
+        default=0,
+        metavar="S",
+        help="first seed: the seeds are S..S+N-1 (default 0), e.g. seeds held out from tuning",
+    )
+    b.add_argument(
+        "--data",
+        metavar="FILE",
+        help="BARN .npz file (default $SIDESTEP_BARN, else the training split shipped "
+        "with sidestep); for dynabarn a DynaBARN .json file (default its shipped "
+        "training split)",
+    )
+    b.add_argument(
+        "--worlds",
+        metavar="IDS",
+        help="BARN world ids (DynaBARN indexes) to run, e.g. 1,5,10-20 (default all)",
+    )
+    b.add_argument(
+        "--density",
+        default="0.15",
+        help="forest densities in discs per m², comma-separated (default 0.15)",
+    )
 
 
 def plan_worlds(args: argparse.Namespace, controllers: list[str], settings: Any) -> Any:
@@ -81,8 +130,15 @@ def plan_worlds(args: argparse.Namespace, controllers: list[str], settings: Any)
         raise ParameterError("--seeds must be at least 1")
     if args.seed_start < 0:
         raise ParameterError("--seed-start must be at least 0")
-    p = plan(args.suites, controllers, settings, args.seeds, args.data,
-             parse_worlds(args.worlds), _densities(args.density))
+    p = plan(
+        args.suites,
+        controllers,
+        settings,
+        args.seeds,
+        args.data,
+        parse_worlds(args.worlds),
+        _densities(args.density),
+    )
     if args.seed_start:
         p.tasks = [dataclasses.replace(t, seed=t.seed + args.seed_start) for t in p.tasks]
     for name, msg in p.problems:
@@ -122,12 +178,16 @@ def announce(p: Any, out: str) -> str:
     per = Counter(len(s) for s in seeds.values())
     k = per.most_common(1)[0][0]
     odd = [f"{sc}: {len(s)}" for (_, sc), s in seeds.items() if len(s) != k]
-    text = (f"{_count(runs, 'run')} in {out}: {_count(n_ctrl, 'controller')} × "
-            f"{_count(len(seeds), 'scenario')} × {_count(k, 'seed')}"
-            + (f" ({', '.join(odd)})" if odd else ""))
+    text = (
+        f"{_count(runs, 'run')} in {out}: {_count(n_ctrl, 'controller')} × "
+        f"{_count(len(seeds), 'scenario')} × {_count(k, 'seed')}"
+        + (f" ({', '.join(odd)})" if odd else "")
+    )
     if crowds:
-        names = [f"{sc} has {n} robots" if i == 0 else f"{sc} {n}"
-                 for i, (sc, n) in enumerate(crowds.items())]
+        names = [
+            f"{sc} has {n} robots" if i == 0 else f"{sc} {n}"
+            for i, (sc, n) in enumerate(crowds.items())
+        ]
         text += f", one per robot ({', '.join(names)}; {len(p.tasks)} simulations)"
     if p.problems:
         text += f"; {_count(len(p.problems), 'scenario file')} skipped"
@@ -152,34 +212,50 @@ def cmd_bench(args: argparse.Namespace) -> int:
     settings = parse_settings(args.set, controllers, args.params, args.safety)
     if settings.robot and not any(is_suite(s) and suite_of(s).robot_settings for s in args.suites):
         takes = [n for n in SUITES if suite_of(n).robot_settings]
-        raise ParameterError(f"--set robot.*: the robot settings apply to the {', '.join(takes)} "
-                             f"suite{'s' if len(takes) > 1 else ''} only")
+        raise ParameterError(
+            f"--set robot.*: the robot settings apply to the {', '.join(takes)} "
+            f"suite{'s' if len(takes) > 1 else ''} only"
+        )
     p = plan_worlds(args, controllers, settings)
     if args.record:
         os.makedirs(args.record, exist_ok=True)
-        p.tasks = [dataclasses.replace(t, record=os.path.abspath(args.record),
-                                       record_format=args.record_format) for t in p.tasks]
+        p.tasks = [
+            dataclasses.replace(
+                t, record=os.path.abspath(args.record), record_format=args.record_format
+            )
+            for t in p.tasks
+        ]
     worlds = [w.strip() for w in args.plot_worlds.split(",")] if args.plot_worlds else None
     unknown = sorted(set(worlds or ()) - {t.scenario for t in p.tasks})
     if unknown:
         raise ParameterError(f"--plot-worlds: {unknown[0]!r} is not a scenario of this bench")
     if not args.quiet:
         print(announce(p, args.out), flush=True)
-    records = run(p, args.out, args.jobs, args.cluster, False if args.quiet else None,
-                  args.retry_errors)
-    command = "sidestep bench " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
-        if len(sys.argv) > 1 and sys.argv[1] == "bench" else "sidestep bench"
+    records = run(
+        p, args.out, args.jobs, args.cluster, False if args.quiet else None, args.retry_errors
+    )
+    command = (
+        "sidestep bench " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        if len(sys.argv) > 1 and sys.argv[1] == "bench"
+        else "sidestep bench"
+    )
     overall, per_suite = report(records, p, args.out, controllers, command, args.plots, worlds)
     if not args.quiet:
-        cols = [c for c in SHORT if not (c.startswith("score") and not any(
-            scored(r["suite"]) for r in per_suite))]
+        cols = [
+            c
+            for c in SHORT
+            if not (c.startswith("score") and not any(scored(r["suite"]) for r in per_suite))
+        ]
         print(format_table(overall, cols))
         from ..bench.summary import group_tables
 
         groups = group_tables(records, controllers)
         if groups:
             print(format_table(groups, ["suite", "group", *cols]))
-        print(f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, "
-              + ("summary_by_group.csv, " if groups else "") + "summary.md"
-              + (", success.png, time_to_goal.png, trajectories.png" if args.plots else ""))
+        print(
+            f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, "
+            + ("summary_by_group.csv, " if groups else "")
+            + "summary.md"
+            + (", success.png, time_to_goal.png, trajectories.png" if args.plots else "")
+        )
     return 1 if p.problems else 0

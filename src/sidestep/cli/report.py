@@ -10,9 +10,19 @@ from typing import Any
 
 from ..sim.metrics import format_table
 
-METRIC_COLUMNS = ["agent", "controller", "status", "time_to_goal", "path_length",
-                  "path_length_ratio", "min_clearance", "control_effort", "smoothness", "compute_ms_median",
-                  "compute_ms_p95"]
+METRIC_COLUMNS = [
+    "agent",
+    "controller",
+    "status",
+    "time_to_goal",
+    "path_length",
+    "path_length_ratio",
+    "min_clearance",
+    "control_effort",
+    "smoothness",
+    "compute_ms_median",
+    "compute_ms_p95",
+]
 
 
 def jsonable(v: Any) -> Any:

@@ -23,34 +23,79 @@ from ..core.errors import ParameterError
 
 def add_parser(sub: Any) -> None:
     """Add ``ros2 controller`` and ``ros2 sim`` to the ``sidestep`` sub-commands."""
-    r = sub.add_parser("ros2", help="a controller as a ROS 2 node, or the simulator as a ROS 2 robot")
+    r = sub.add_parser(
+        "ros2", help="a controller as a ROS 2 node, or the simulator as a ROS 2 robot"
+    )
     rs = r.add_subparsers(dest="ros2_command", required=True)
-    c = rs.add_parser("controller", help="run a controller as a ROS 2 node (scan, odom, goal_pose → cmd_vel)")
-    c.add_argument("--controller", "-c", required=True, help="a registered controller (sidestep controllers)")
-    c.add_argument("--set", "-s", action="append", metavar="[TARGET.]KEY=VALUE",
-                   help="a controller parameter (KEY, controller.KEY or NAME.KEY) or node.KEY for "
-                        "the node's settings (control_rate, timeout, radius, ...); repeatable")
+    c = rs.add_parser(
+        "controller", help="run a controller as a ROS 2 node (scan, odom, goal_pose → cmd_vel)"
+    )
+    c.add_argument(
+        "--controller", "-c", required=True, help="a registered controller (sidestep controllers)"
+    )
+    c.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        metavar="[TARGET.]KEY=VALUE",
+        help="a controller parameter (KEY, controller.KEY or NAME.KEY) or node.KEY for "
+        "the node's settings (control_rate, timeout, radius, ...); repeatable",
+    )
     c.add_argument("--params", "-p", metavar="FILE", help="a YAML file of the same overrides")
-    c.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, default=None,
-                   help="ROS arguments: remappings, -p name:=value, a namespace")
+    c.add_argument(
+        "--ros-args",
+        dest="ros_args",
+        nargs=argparse.REMAINDER,
+        default=None,
+        help="ROS arguments: remappings, -p name:=value, a namespace",
+    )
     c.set_defaults(func=cmd_controller)
-    s = rs.add_parser("sim", help="run a scenario as a ROS 2 robot (cmd_vel → scan, odom, tf, clock)")
+    s = rs.add_parser(
+        "sim", help="run a scenario as a ROS 2 robot (cmd_vel → scan, odom, tf, clock)"
+    )
     s.add_argument("scenario", help="a built-in scenario name or a YAML file")
-    s.add_argument("--speed", type=float, default=1.0,
-                   help="real-time factor (default 1; 0: as fast as the loop goes)")
-    s.add_argument("--lockstep", action="store_true",
-                   help="wait for each agent's command after every step (at most --reply-timeout)")
-    s.add_argument("--reply-timeout", type=float, default=0.5, metavar="S",
-                   help="seconds to wait for a command in lockstep (default 0.5)")
+    s.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="real-time factor (default 1; 0: as fast as the loop goes)",
+    )
+    s.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="wait for each agent's command after every step (at most --reply-timeout)",
+    )
+    s.add_argument(
+        "--reply-timeout",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="seconds to wait for a command in lockstep (default 0.5)",
+    )
     s.add_argument("--stamped", action="store_true", help="cmd_vel is geometry_msgs/TwistStamped")
-    s.add_argument("--map-resolution", type=float, default=0.05, metavar="M",
-                   help="cell size (m) of the published map (default 0.05)")
-    s.add_argument("--set", "-s", action="append", metavar="sim.KEY=VALUE",
-                   help="a simulation setting (sim.t_max=30, ...); repeatable")
+    s.add_argument(
+        "--map-resolution",
+        type=float,
+        default=0.05,
+        metavar="M",
+        help="cell size (m) of the published map (default 0.05)",
+    )
+    s.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        metavar="sim.KEY=VALUE",
+        help="a simulation setting (sim.t_max=30, ...); repeatable",
+    )
     s.add_argument("--seed", type=int, default=0, help="random seed of the run (default 0)")
     s.add_argument("--json", action="store_true", help="print the outcome as JSON")
-    s.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, default=None,
-                   help="ROS arguments: remappings, parameters, a namespace")
+    s.add_argument(
+        "--ros-args",
+        dest="ros_args",
+        nargs=argparse.REMAINDER,
+        default=None,
+        help="ROS arguments: remappings, parameters, a namespace",
+    )
     s.set_defaults(func=cmd_sim)
 
 
@@ -63,8 +108,9 @@ def _controller_setup(args: argparse.Namespace) -> tuple[Any, Any]:
     cls = controller_class(name)
     ov = overrides_from(args.set, args.params)
     ov.check([None, "controller", name, "node"])
-    params = ov.validated(cls.Params(), [None, "controller", name],
-                          what=f"controller {name!r}: parameter ")
+    params = ov.validated(
+        cls.Params(), [None, "controller", name], what=f"controller {name!r}: parameter "
+    )
     settings = ov.validated(NodeSettings(), ["node"], "node")
     return params, settings
 
@@ -87,8 +133,13 @@ def _sim_setup(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     ov.check(["sim"])
     sim = {**ov.get("sim"), "record_scans": False, "record_info": False}
     simulator = scenario.simulator("goal", None, args.seed, sim)  # controllers replaced by cmd_vel
-    opts = SimOptions(speed=args.speed, lockstep=args.lockstep, reply_timeout=args.reply_timeout,
-                      stamped=args.stamped, map_resolution=args.map_resolution)
+    opts = SimOptions(
+        speed=args.speed,
+        lockstep=args.lockstep,
+        reply_timeout=args.reply_timeout,
+        stamped=args.stamped,
+        map_resolution=args.map_resolution,
+    )
     return scenario, simulator, opts
 
 
@@ -120,8 +171,11 @@ def _with_ros(args: argparse.Namespace, body: Callable[[Any, Any, _Stop], int]) 
 
     ros_args = ["--ros-args", *args.ros_args] if args.ros_args else []
     context = rclpy.Context()
-    rclpy.init(args=["sidestep", *ros_args], context=context,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=["sidestep", *ros_args],
+        context=context,
+        signal_handler_options=SignalHandlerOptions.NO,
+    )
     stop = _Stop()
     executor = SingleThreadedExecutor(context=context)
     try:

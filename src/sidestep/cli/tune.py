@@ -26,38 +26,75 @@ def add_parser(sub: Any) -> None:
             "the suites' worlds; report the starting point and the best trial on the training "
             "and the validation part (never seen by the tuner). Writes OUT/best.yaml (for "
             "--params), OUT/summary.md, history.png, importance.png; re-running the same command "
-            "resumes a stopped tune."),
+            "resumes a stopped tune."
+        ),
     )
     t.add_argument("controller", metavar="CONTROLLER", help="the controller to tune")
-    t.add_argument("suites", nargs="+", metavar="SUITE",
-                   help="builtin, forest, barn, or scenario files / folders of them")
+    t.add_argument(
+        "suites",
+        nargs="+",
+        metavar="SUITE",
+        help="builtin, forest, barn, or scenario files / folders of them",
+    )
     t.add_argument("--trials", type=int, default=30, help="finished trials to reach (default 30)")
-    t.add_argument("--space", metavar="FILE",
-                   help="YAML search space (parameter: [low, high] | {low, high, log, step} | "
-                        "{choices: [...]}); default: the parameters the controller marks tunable")
-    t.add_argument("--objective", default="score_k4", choices=OBJECTIVES,
-                   help="maximised over the training worlds: the BARN score (k = 4 or 2) or the "
-                        "success rate (default score_k4; ties broken by time to goal)")
-    t.add_argument("--pareto", action="store_true",
-                   help="two objectives, the objective and the compute time per step (NSGA-II; "
-                        "no pruning)")
-    t.add_argument("--out", "-o", default="tune-results", help="results folder (default tune-results)")
+    t.add_argument(
+        "--space",
+        metavar="FILE",
+        help="YAML search space (parameter: [low, high] | {low, high, log, step} | "
+        "{choices: [...]}); default: the parameters the controller marks tunable",
+    )
+    t.add_argument(
+        "--objective",
+        default="score_k4",
+        choices=OBJECTIVES,
+        help="maximised over the training worlds: the BARN score (k = 4 or 2) or the "
+        "success rate (default score_k4; ties broken by time to goal)",
+    )
+    t.add_argument(
+        "--pareto",
+        action="store_true",
+        help="two objectives, the objective and the compute time per step (NSGA-II; no pruning)",
+    )
+    t.add_argument(
+        "--out", "-o", default="tune-results", help="results folder (default tune-results)"
+    )
     where = t.add_mutually_exclusive_group()
-    where.add_argument("--jobs", "-j", type=int,
-                       help="worker processes for a trial's runs (default: every core; 1: here)")
+    where.add_argument(
+        "--jobs",
+        "-j",
+        type=int,
+        help="worker processes for a trial's runs (default: every core; 1: here)",
+    )
     where.add_argument("--cluster", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS")
-    t.add_argument("--storage", metavar="URL",
-                   help="Optuna storage: a database URL (sqlite:///x.db, postgresql://...) shared "
-                        "by many machines, or a journal file (default OUT/study.journal)")
+    t.add_argument(
+        "--storage",
+        metavar="URL",
+        help="Optuna storage: a database URL (sqlite:///x.db, postgresql://...) shared "
+        "by many machines, or a journal file (default OUT/study.journal)",
+    )
     t.add_argument("--seed", type=int, default=0, help="seed of the sampler (default 0)")
-    t.add_argument("--holdout", type=float, default=DEFAULT_HOLDOUT,
-                   help=f"fraction of the worlds held out for validation (default {DEFAULT_HOLDOUT})")
-    t.add_argument("--chunks", type=int, default=4,
-                   help="chunks of training worlds, the steps of pruning (default 4)")
+    t.add_argument(
+        "--holdout",
+        type=float,
+        default=DEFAULT_HOLDOUT,
+        help=f"fraction of the worlds held out for validation (default {DEFAULT_HOLDOUT})",
+    )
+    t.add_argument(
+        "--chunks",
+        type=int,
+        default=4,
+        help="chunks of training worlds, the steps of pruning (default 4)",
+    )
     t.add_argument("--pruner", default="median", choices=PRUNERS, help="pruner (default median)")
-    t.add_argument("--set", "-s", action="append", default=[], metavar="[TARGET.]KEY=VALUE",
-                   help="the starting point: a controller parameter (KEY), sim.KEY or robot.KEY "
-                        "(repeatable; over --params)")
+    t.add_argument(
+        "--set",
+        "-s",
+        action="append",
+        default=[],
+        metavar="[TARGET.]KEY=VALUE",
+        help="the starting point: a controller parameter (KEY), sim.KEY or robot.KEY "
+        "(repeatable; over --params)",
+    )
     t.add_argument("--params", "-p", metavar="FILE", help="the starting point as a YAML file")
     add_world_options(t)
     t.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
@@ -74,8 +111,12 @@ def setup_of(args: argparse.Namespace) -> Any:
     from ..tune.study import Setup
     from .bench import plan_worlds
 
-    for opt, v, least in (("--trials", args.trials, 1), ("--jobs", args.jobs, 1),
-                          ("--chunks", args.chunks, 1), ("--seed", args.seed, 0)):
+    for opt, v, least in (
+        ("--trials", args.trials, 1),
+        ("--jobs", args.jobs, 1),
+        ("--chunks", args.chunks, 1),
+        ("--seed", args.seed, 0),
+    ):
         if v is not None and v < least:
             raise ParameterError(f"{opt} must be at least {least}")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
@@ -91,10 +132,24 @@ def setup_of(args: argparse.Namespace) -> Any:
     argv = sys.argv[2:] if len(sys.argv) > 1 and sys.argv[1] == "tune" else None
     command = "sidestep tune " + " ".join(shlex.quote(a) for a in argv) if argv else "sidestep tune"
     extra = {k: dict(v) for k, v in (("sim", settings.sim), ("robot", settings.robot)) if v}
-    return Setup(args.controller, parts, space, dict(settings.params[args.controller]),
-                 args.objective, args.trials, Path(args.out), args.storage, args.seed, args.jobs,
-                 args.cluster, args.pruner, args.pareto, False if args.quiet else None, command,
-                 extra)
+    return Setup(
+        args.controller,
+        parts,
+        space,
+        dict(settings.params[args.controller]),
+        args.objective,
+        args.trials,
+        Path(args.out),
+        args.storage,
+        args.seed,
+        args.jobs,
+        args.cluster,
+        args.pruner,
+        args.pareto,
+        False if args.quiet else None,
+        command,
+        extra,
+    )
 
 
 def _interrupt(signum: int, frame: Any) -> None:
@@ -117,10 +172,14 @@ def cmd_tune(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
     if not args.quiet:
         n_train, n_valid = len(setup.split.worlds("train")), len(setup.split.worlds("valid"))
-        print(f"{args.controller}: {setup.trials} trials on {n_train} training worlds; "
-              f"{n_valid} validation worlds held out, in {setup.out}")
+        print(
+            f"{args.controller}: {setup.trials} trials on {n_train} training worlds; "
+            f"{n_valid} validation worlds held out, in {setup.out}"
+        )
         print(format_table(rows, report.COLUMNS))
-        print(f"written: {setup.out}/best.yaml, summary.md"
-              + (", history.png, importance.png" if args.plots else "")
-              + (", pareto.png" if args.plots and args.pareto else ""))
+        print(
+            f"written: {setup.out}/best.yaml, summary.md"
+            + (", history.png, importance.png" if args.plots else "")
+            + (", pareto.png" if args.plots and args.pareto else "")
+        )
     return 0

@@ -21,9 +21,19 @@ TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def _arrive(pose: np.ndarray, goal: np.ndarray, tol: np.ndarray, u: np.ndarray, a: float,
-            gain: float, v_lo: float, v_hi: float, w_hi: float, check: bool,
-            out: np.ndarray) -> None:  # pragma: no cover - compiled
+def _arrive(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    tol: np.ndarray,
+    u: np.ndarray,
+    a: float,
+    gain: float,
+    v_lo: float,
+    v_hi: float,
+    w_hi: float,
+    check: bool,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     for k in range(pose.shape[0]):
         v, w = u[k, 0], u[k, 1]
         out[k, 0], out[k, 1] = v, w
@@ -50,15 +60,32 @@ def _arrive(pose: np.ndarray, goal: np.ndarray, tol: np.ndarray, u: np.ndarray, 
         out[k, 1] = min(max(w, -w_hi), w_hi)
 
 
-def arrive_compiled(pose: np.ndarray, goal: np.ndarray, tol: np.ndarray, u: np.ndarray,
-                    decel: float, gain: float, dyn, check: bool) -> np.ndarray:
+def arrive_compiled(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    tol: np.ndarray,
+    u: np.ndarray,
+    decel: float,
+    gain: float,
+    dyn,
+    check: bool,
+) -> np.ndarray:
     """The law for N unicycles (``dyn``): braking deceleration ``decel``, gain ``gain``;
     ``check``: rows not finite or outside the bounds pass unchanged."""
     out = np.empty((len(u), 2))
-    _arrive(np.ascontiguousarray(pose, dtype=float), np.ascontiguousarray(goal, dtype=float),
-            np.ascontiguousarray(tol, dtype=float), np.ascontiguousarray(u, dtype=float),
-            float(decel), float(gain), float(dyn.min_speed), float(dyn.max_speed),
-            float(dyn.max_omega), bool(check), out)
+    _arrive(
+        np.ascontiguousarray(pose, dtype=float),
+        np.ascontiguousarray(goal, dtype=float),
+        np.ascontiguousarray(tol, dtype=float),
+        np.ascontiguousarray(u, dtype=float),
+        float(decel),
+        float(gain),
+        float(dyn.min_speed),
+        float(dyn.max_speed),
+        float(dyn.max_omega),
+        bool(check),
+        out,
+    )
     return out
 
 

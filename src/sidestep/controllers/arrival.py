@@ -45,8 +45,9 @@ def arrival_speed(d: float, tolerance: float, max_accel: float) -> float:
     return float(min(np.sqrt(2 * a * x), ARRIVAL_GAIN * x))
 
 
-def arrive(dynamics: Any, pose: np.ndarray, goal: np.ndarray, tolerance: float,
-           u: np.ndarray) -> np.ndarray:
+def arrive(
+    dynamics: Any, pose: np.ndarray, goal: np.ndarray, tolerance: float, u: np.ndarray
+) -> np.ndarray:
     """The command ``u`` of a robot with ``dynamics`` at ``pose``, capped by the arrival law."""
     delta = np.asarray(goal, dtype=float)[:2] - pose[:2]
     d = float(np.hypot(*delta))
@@ -61,7 +62,9 @@ def arrive(dynamics: Any, pose: np.ndarray, goal: np.ndarray, tolerance: float,
     if cap == 0.0:
         return np.asarray(dynamics.from_unicycle(pose, 0.0, 0.0), dtype=float)
     alpha = float(wrap_angle(np.arctan2(delta[1], delta[0]) - pose[2]))
-    if abs(alpha) > np.pi / 2 and not hasattr(dynamics, "max_steer"):  # a car cannot turn on the spot
+    if abs(alpha) > np.pi / 2 and not hasattr(
+        dynamics, "max_steer"
+    ):  # a car cannot turn on the spot
         v, w = 0.0, float(np.sign(alpha)) * float(dynamics.max_omega)
     else:
         v, w = cap, 2.0 * cap * np.sin(alpha) / d
@@ -76,9 +79,16 @@ def arrival_speeds(d: np.ndarray, tolerance: np.ndarray, max_accel: float) -> np
     return np.where(x <= 0, 0.0, np.minimum(np.sqrt(2 * a * xp), ARRIVAL_GAIN * xp))
 
 
-def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
-                 tolerance: np.ndarray, u: np.ndarray, *, checked: bool = False,
-                 backend: str | None = None) -> np.ndarray:
+def arrive_batch(
+    dynamics: Unicycle,
+    pose: np.ndarray,
+    goal: np.ndarray,
+    tolerance: np.ndarray,
+    u: np.ndarray,
+    *,
+    checked: bool = False,
+    backend: str | None = None,
+) -> np.ndarray:
     """:func:`arrive` for N unicycles sharing ``dynamics``: poses (N, 3), goals (N, 2),
     tolerances (N,) and commands u = [v, ω] (N, 2); a new (N, 2) array. Row by row the law of
     :func:`arrive`: where |v| ≤ v_arrive(d) the command stands; else v = 0 = ω at d ≤ d₀, the
@@ -91,8 +101,11 @@ def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
         raise TypeError(f"arrive_batch drives unicycles, not {type(dynamics).__name__}")
     jit = kernels.compiled("sidestep.controllers._arrival_jit", backend)
     if jit is not None:
-        a = min(float(dynamics.max_accel), ARRIVAL_DECEL) if np.isfinite(dynamics.max_accel) \
+        a = (
+            min(float(dynamics.max_accel), ARRIVAL_DECEL)
+            if np.isfinite(dynamics.max_accel)
             else ARRIVAL_DECEL
+        )
         return jit.arrive_compiled(pose, goal, tolerance, u, a, ARRIVAL_GAIN, dynamics, checked)
     if checked:
         u = np.asarray(u, dtype=float)
@@ -101,8 +114,9 @@ def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
             out = u.copy()
             if ok.any():
                 i = np.flatnonzero(ok)
-                out[i] = arrive_batch(dynamics, pose[i], goal[i], tolerance[i], u[i],
-                                      backend="numpy")
+                out[i] = arrive_batch(
+                    dynamics, pose[i], goal[i], tolerance[i], u[i], backend="numpy"
+                )
             return out
     delta = np.asarray(goal, dtype=float)[:, :2] - pose[:, :2]
     d = np.hypot(delta[:, 0], delta[:, 1])
@@ -125,4 +139,11 @@ def arrive_batch(dynamics: Unicycle, pose: np.ndarray, goal: np.ndarray,
     return u
 
 
-__all__ = ["arrive", "arrive_batch", "arrival_speed", "arrival_speeds", "ARRIVAL_DECEL", "ARRIVAL_GAIN"]
+__all__ = [
+    "ARRIVAL_DECEL",
+    "ARRIVAL_GAIN",
+    "arrival_speed",
+    "arrival_speeds",
+    "arrive",
+    "arrive_batch",
+]

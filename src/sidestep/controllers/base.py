@@ -113,7 +113,8 @@ class Controller:
         if robot is not None and model_name(robot.dynamics) not in self.supports:
             raise UnsupportedRobot(
                 f"controller {self.name!r} cannot drive a {model_name(robot.dynamics)} robot "
-                f"(it drives: {', '.join(sorted(self.supports))})")
+                f"(it drives: {', '.join(sorted(self.supports))})"
+            )
         self.goal = np.asarray(goal, dtype=float)[:2].copy()
         if robot is not None:
             self.robot = robot
@@ -144,8 +145,9 @@ class Controller:
         raise NotImplementedError
 
     @classmethod
-    def vectorised_compute(cls, controllers: Sequence[Controller],
-                           obs: ObservationBatch) -> np.ndarray | None:
+    def vectorised_compute(
+        cls, controllers: Sequence[Controller], obs: ObservationBatch
+    ) -> np.ndarray | None:
         """The commands (N, n_u) of :meth:`compute` for N controllers of this class at once,
         or None where this class's law is not vectorised (the base).
 
@@ -164,8 +166,12 @@ class Controller:
         (the class has no :meth:`vectorised_compute` of the law its :meth:`compute` follows,
         this instance's ``compute`` was replaced, or the dynamics is not a unicycle)."""
         own = _definer(cls, "vectorised_compute")
-        if own is Controller or not issubclass(own, _definer(cls, "compute")) \
-                or "compute" in vars(ctrl) or type(ctrl.robot.dynamics) is not Unicycle:
+        if (
+            own is Controller
+            or not issubclass(own, _definer(cls, "compute"))
+            or "compute" in vars(ctrl)
+            or type(ctrl.robot.dynamics) is not Unicycle
+        ):
             return None
         try:
             return (cls, hash(ctrl.params), ctrl.params, ctrl.robot.dynamics)
@@ -173,8 +179,9 @@ class Controller:
             return None
 
     @classmethod
-    def compute_batch(cls, controllers: Sequence[Controller], obs: ObservationBatch, *,
-                      grouped: bool = False) -> np.ndarray:
+    def compute_batch(
+        cls, controllers: Sequence[Controller], obs: ObservationBatch, *, grouped: bool = False
+    ) -> np.ndarray:
         """The commands (N, n_u) of N controllers for the N observations ``obs``: row i is
         ``controllers[i].compute(obs.observation(i))``, to rounding.
 
@@ -188,8 +195,12 @@ class Controller:
         if ctrls and type(ctrls[0]) is cls and (grouped or _one_key(ctrls)):
             u = cls.vectorised_compute(ctrls, obs)
         if u is None:
-            return np.array([np.asarray(c.compute(obs.observation(i)), dtype=float)
-                             for i, c in enumerate(ctrls)])
+            return np.array(
+                [
+                    np.asarray(c.compute(obs.observation(i)), dtype=float)
+                    for i, c in enumerate(ctrls)
+                ]
+            )
         return np.asarray(u, dtype=float)
 
     def progress(self) -> float | None:
@@ -238,8 +249,11 @@ def _definer(cls: type, name: str) -> type:
 
 def _one_key(ctrls: Sequence[Controller]) -> bool:
     keys = [type(c).batch_key(c) for c in ctrls]
-    return keys[0] is not None and all(k == keys[0] for k in keys[1:]) \
+    return (
+        keys[0] is not None
+        and all(k == keys[0] for k in keys[1:])
         and all(type(c) is type(ctrls[0]) for c in ctrls)
+    )
 
 
 # ------------------------------------------------------------------------------ the registry
@@ -252,7 +266,9 @@ def _load_all() -> None:
     """
     for m in pkgutil.walk_packages([str(Path(__file__).parent)], f"{__package__}."):
         if not m.name.rsplit(".", 1)[-1].startswith("_") and m.name not in (
-                f"{__package__}.base", f"{__package__}.build"):
+            f"{__package__}.base",
+            f"{__package__}.build",
+        ):
             importlib.import_module(m.name)
 
 
@@ -301,8 +317,9 @@ def validate_params(cls: type[Controller], values: Any, where: str = "") -> Any:
         raise ParameterError(f"{prefix}controller {cls.name!r}: parameter {e}") from None
 
 
-def override_params(cls: type[Controller], params: Any, changes: Mapping[str, Any],
-                    where: str = "") -> Any:
+def override_params(
+    cls: type[Controller], params: Any, changes: Mapping[str, Any], where: str = ""
+) -> Any:
     """``params`` with ``changes`` applied and validated again."""
     try:
         return override(validate(cls.Params, params), changes)

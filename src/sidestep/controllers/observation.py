@@ -73,13 +73,24 @@ class ObservationBatch:
     @property
     def tolerances(self) -> np.ndarray:
         """Each row's goal tolerance (N,) (m): :data:`GOAL_TOLERANCE` where none was given."""
-        return np.full(len(self), GOAL_TOLERANCE) if self.goal_tolerance is None else self.goal_tolerance
+        return (
+            np.full(len(self), GOAL_TOLERANCE)
+            if self.goal_tolerance is None
+            else self.goal_tolerance
+        )
 
     def observation(self, i: int) -> Observation:
         """Robot ``i``'s observation (copies of its rows), as :func:`observe` builds it."""
         scan = None if self.scan is None else {"scan": self.scan.scan(i)}
-        return observe(self.t, self.pose[i], self.velocity[i], self.goal[i], self.dt, scan,
-                       goal_tolerance=float(self.tolerances[i]))
+        return observe(
+            self.t,
+            self.pose[i],
+            self.velocity[i],
+            self.goal[i],
+            self.dt,
+            scan,
+            goal_tolerance=float(self.tolerances[i]),
+        )
 
 
 def _values(readings: Mapping[str, Any] | Iterable[Any] | None) -> Iterable[Any]:
@@ -102,10 +113,18 @@ def proximity_of(readings: Mapping[str, Any] | Iterable[Any] | None) -> Proximit
     return next((v for v in _values(readings) if isinstance(v, Proximity)), None)
 
 
-def observe(t: float, pose: Any, velocity: Any, goal: Any, dt: float,
-            readings: Mapping[str, Any] | Iterable[Any] | None = None, *,
-            needs: Iterable[str] | None = None, goal_tolerance: float = GOAL_TOLERANCE,
-            map: Any = None) -> Observation:
+def observe(
+    t: float,
+    pose: Any,
+    velocity: Any,
+    goal: Any,
+    dt: float,
+    readings: Mapping[str, Any] | Iterable[Any] | None = None,
+    *,
+    needs: Iterable[str] | None = None,
+    goal_tolerance: float = GOAL_TOLERANCE,
+    map: Any = None,
+) -> Observation:
     """The :class:`Observation` at time ``t`` (s) of a robot at ``pose`` [x, y, θ] moving at
     ``velocity`` [v, ω] toward ``goal`` [x, y], stepped every ``dt`` s (float copies of the
     arrays: the observation is the producer's no more).
@@ -121,23 +140,45 @@ def observe(t: float, pose: Any, velocity: Any, goal: Any, dt: float,
         scan = scan if "scan" in needs else None
         prox = prox if "proximity" in needs else None
         map = map if "map" in needs else None
-    return Observation(t=t, pose=np.array(pose, dtype=float), velocity=np.array(velocity, dtype=float),
-                       goal=np.array(goal, dtype=float), dt=dt, scan=scan, proximity=prox, map=map,
-                       goal_tolerance=float(goal_tolerance))
+    return Observation(
+        t=t,
+        pose=np.array(pose, dtype=float),
+        velocity=np.array(velocity, dtype=float),
+        goal=np.array(goal, dtype=float),
+        dt=dt,
+        scan=scan,
+        proximity=prox,
+        map=map,
+        goal_tolerance=float(goal_tolerance),
+    )
 
 
-def observe_batch(t: float, pose: np.ndarray, velocity: np.ndarray, goal: np.ndarray, dt: float,
-                  scan: ScanBatch | None = None,
-                  goal_tolerance: float | np.ndarray = GOAL_TOLERANCE) -> ObservationBatch:
+def observe_batch(
+    t: float,
+    pose: np.ndarray,
+    velocity: np.ndarray,
+    goal: np.ndarray,
+    dt: float,
+    scan: ScanBatch | None = None,
+    goal_tolerance: float | np.ndarray = GOAL_TOLERANCE,
+) -> ObservationBatch:
     """The :class:`ObservationBatch` of N robots at time ``t`` (s): ``pose`` (N, 3),
     ``velocity`` (N, 2), ``goal`` (N, 2), their one range finder's ``scan`` (or None) and each
     one's ``goal_tolerance`` (m; one number for all, or (N,)). Row i equals :func:`observe` of
     robot i's values."""
     n = len(pose)
     tol = np.broadcast_to(np.asarray(goal_tolerance, dtype=float), (n,)).copy()
-    return ObservationBatch(t=t, pose=pose, velocity=velocity, goal=goal, dt=dt, scan=scan,
-                            goal_tolerance=tol)
+    return ObservationBatch(
+        t=t, pose=pose, velocity=velocity, goal=goal, dt=dt, scan=scan, goal_tolerance=tol
+    )
 
 
-__all__ = ["GOAL_TOLERANCE", "Observation", "ObservationBatch", "observe", "observe_batch", "proximity_of",
-           "scan_of"]
+__all__ = [
+    "GOAL_TOLERANCE",
+    "Observation",
+    "ObservationBatch",
+    "observe",
+    "observe_batch",
+    "proximity_of",
+    "scan_of",
+]

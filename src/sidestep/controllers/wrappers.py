@@ -14,7 +14,8 @@ returns (:func:`sidestep.controllers.make`).
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -27,7 +28,7 @@ class Wrapper(Controller):
     internals, progress and counters are the inner controller's, and so are its goal, robot and
     every attribute the wrapper does not have itself (a plot reads ``ctrl.grid`` through it)."""
 
-    def __init__(self, inner: Controller) -> None:  # noqa: D107 - Controller.__init__ not called
+    def __init__(self, inner: Controller) -> None:
         self.inner = inner
         self.name = inner.name  # type: ignore[misc]
         self.summary = inner.summary  # type: ignore[misc]
@@ -86,8 +87,12 @@ class Arriving(Wrapper):
         """The law has no state of its own: an attribute of the inner controller's (its state,
         a solver a test replaces) is set on it; those of the wrapper's class stay its own."""
         inner = self.__dict__.get("inner")
-        if inner is not None and name not in self.__dict__ and not hasattr(type(self), name) \
-                and hasattr(inner, name):
+        if (
+            inner is not None
+            and name not in self.__dict__
+            and not hasattr(type(self), name)
+            and hasattr(inner, name)
+        ):
             setattr(inner, name, value)
         else:
             object.__setattr__(self, name, value)
@@ -96,8 +101,11 @@ class Arriving(Wrapper):
         u = np.asarray(self.inner.compute(obs), dtype=float)
         dyn = self.inner.dynamics
         # within the bounds: |clip(u) − u| ≤ 1e-9 (np.allclose(rtol=0) on a finite u, fewer calls)
-        if u.shape != (dyn.n_u,) or not np.isfinite(u).all() \
-                or not (np.abs(dyn.clip(u) - u) <= 1e-9).all():
+        if (
+            u.shape != (dyn.n_u,)
+            or not np.isfinite(u).all()
+            or not (np.abs(dyn.clip(u) - u) <= 1e-9).all()
+        ):
             return u
         return arrive(dyn, np.asarray(obs.pose, dtype=float), obs.goal, obs.goal_tolerance, u)
 
@@ -110,16 +118,21 @@ class Arriving(Wrapper):
         return None if key is None else (cls, *key)
 
     @classmethod
-    def compute_batch(cls, controllers: Sequence[Controller], obs: ObservationBatch, *,
-                      grouped: bool = False) -> np.ndarray:
+    def compute_batch(
+        cls, controllers: Sequence[Controller], obs: ObservationBatch, *, grouped: bool = False
+    ) -> np.ndarray:
         ctrls = list(controllers)
         inners = [c.inner for c in ctrls if isinstance(c, Arriving)]
         u = None
         if inners and len(inners) == len(ctrls) and (grouped or _one_key(ctrls)):
             u = type(inners[0]).vectorised_compute(inners, obs)
         if u is None:  # each alone, as compute
-            return np.array([np.asarray(c.compute(obs.observation(i)), dtype=float)
-                             for i, c in enumerate(ctrls)])
+            return np.array(
+                [
+                    np.asarray(c.compute(obs.observation(i)), dtype=float)
+                    for i, c in enumerate(ctrls)
+                ]
+            )
         u = np.asarray(u, dtype=float)
         dyn = inners[0].dynamics
         if u.shape != (len(ctrls), dyn.n_u):

@@ -30,13 +30,17 @@ def renamed(kind: str, old: str, new: str) -> str:
     warns, at the first line outside sidestep that led here."""
     if (kind, old) not in _warned:
         _warned.add((kind, old))
-        warnings.warn(f"{kind} {old!r} is deprecated: use {new!r} (the old name goes in the next "
-                      "release)", FutureWarning, stacklevel=_outside())
+        warnings.warn(
+            f"{kind} {old!r} is deprecated: use {new!r} (the old name goes in the next release)",
+            FutureWarning,
+            stacklevel=_outside(),
+        )
     return new
 
 
-def renamed_attributes(module: str, names: Mapping[str, str], namespace: Mapping[str, Any],
-                       kind: str = "class") -> Callable[[str], Any]:
+def renamed_attributes(
+    module: str, names: Mapping[str, str], namespace: Mapping[str, Any], kind: str = "class"
+) -> Callable[[str], Any]:
     """A module ``__getattr__`` that gives ``namespace[new]`` for every old attribute name of
     ``names`` (old → new), warning once per old name."""
 

@@ -32,5 +32,7 @@ def require(module: str, extra: str, what: str) -> None:
     try:
         importlib.import_module(module)
     except ImportError as e:
-        raise DependencyError(f"{what} needs {module}, which cannot be imported ({e}): "
-                              f'pip install "sidestep[{extra}]"') from None
+        raise DependencyError(
+            f"{what} needs {module}, which cannot be imported ({e}): "
+            f'pip install "sidestep[{extra}]"'
+        ) from None

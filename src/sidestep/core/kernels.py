@@ -46,7 +46,9 @@ def compiled(module: str, backend: str | None = None) -> ModuleType | None:
         return None
     if name not in ("auto", "numba"):
         where = f"environment variable {ENV}" if backend is None else "backend"
-        raise ParameterError(f"{where}: unknown kernel backend {name!r}; one of {', '.join(BACKENDS)}")
+        raise ParameterError(
+            f"{where}: unknown kernel backend {name!r}; one of {', '.join(BACKENDS)}"
+        )
     if module not in _modules:
         try:
             _modules[module] = importlib.import_module(module)

@@ -43,7 +43,7 @@ def load_yaml(text: str) -> Any:
     that Python cannot hold (the date 2020-13-01, an integer of 5000 digits) or nesting deeper
     than the recursion limit is a ``yaml.YAMLError`` like any other malformed YAML."""
     try:
-        return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+        return yaml.load(text, Loader=_Loader)
     except ValueError as e:
         raise yaml.constructor.ConstructorError(None, None, str(e)) from None
     except RecursionError:
@@ -107,8 +107,9 @@ class Overrides:
                 where = self.origin(t) if t in self.origins else option
                 raise ParameterError(f"{where}: {what} is not allowed here (targets: {names})")
 
-    def validated(self, base: _M, targets: Sequence[str | None], path: str = "",
-                  what: str = "") -> _M:
+    def validated(
+        self, base: _M, targets: Sequence[str | None], path: str = "", what: str = ""
+    ) -> _M:
         """Model instance ``base`` with the settings of ``targets`` (later ones over earlier)
         applied and validated again (:func:`override`). A :class:`ParameterError` names where
         the failing key was given, ``what`` it sets, the key below ``path`` and, for an
@@ -177,4 +178,11 @@ def overrides_from(sets: Sequence[str] | None, params_file: str | None) -> Overr
     return base.merged(parse_overrides(sets or []))
 
 
-__all__ = ["Overrides", "load_yaml", "overrides_from", "parse_overrides", "parse_value", "read_overrides"]
+__all__ = [
+    "Overrides",
+    "load_yaml",
+    "overrides_from",
+    "parse_overrides",
+    "parse_value",
+    "read_overrides",
+]

@@ -36,11 +36,17 @@ from .overrides import (
     read_overrides,
 )
 from .schema import FieldDoc, dumps_schema, fields_of, json_schema, tune_range
-from .spec import CONFIG, TUNE_KEY, Spec, param, params_model
-from .spec import _numeric  # noqa: F401 - read by sidestep.tune.space
-from .validation import _message  # noqa: F401 - read by sidestep.tune.space
+from .spec import (
+    CONFIG,
+    TUNE_KEY,
+    Spec,
+    _numeric,  # noqa: F401 - read by sidestep.tune.space
+    param,
+    params_model,
+)
 from .validation import (
     Invalid,
+    _message,  # noqa: F401 - read by sidestep.tune.space
     as_dict,
     fields_names,
     invalid_from,
@@ -50,8 +56,27 @@ from .validation import (
 )
 
 __all__ = [
-    "CONFIG", "FieldDoc", "TUNE_KEY", "Invalid", "Overrides", "Spec", "as_dict", "dumps_schema", "fields_of",
-    "fields_names", "invalid_from", "json_schema", "load_yaml", "override", "unknown_key", "param",
-    "params_model", "parse_overrides", "parse_value", "read_overrides", "overrides_from", "tune_range",
+    "CONFIG",
+    "TUNE_KEY",
+    "FieldDoc",
+    "Invalid",
+    "Overrides",
+    "Spec",
+    "as_dict",
+    "dumps_schema",
+    "fields_names",
+    "fields_of",
+    "invalid_from",
+    "json_schema",
+    "load_yaml",
+    "override",
+    "overrides_from",
+    "param",
+    "params_model",
+    "parse_overrides",
+    "parse_value",
+    "read_overrides",
+    "tune_range",
+    "unknown_key",
     "validate",
 ]

@@ -38,8 +38,13 @@ class Registry(Generic[T]):
     so that importing the registry stays light; ``aliases`` maps deprecated old names to the new
     ones (:meth:`get` takes both)."""
 
-    def __init__(self, kind: str, base: type[T], load: Callable[[], None] | None = None,
-                 aliases: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        base: type[T],
+        load: Callable[[], None] | None = None,
+        aliases: Mapping[str, str] | None = None,
+    ) -> None:
         self.kind = kind
         self.base = base
         self._load = load
@@ -53,8 +58,12 @@ class Registry(Generic[T]):
             assert self._load is not None
             self._load()
 
-    def register(self, cls: type[T] | None = None, *, name: str | None = None,
-                 ) -> type[T] | Callable[[type[T]], type[T]]:
+    def register(
+        self,
+        cls: type[T] | None = None,
+        *,
+        name: str | None = None,
+    ) -> type[T] | Callable[[type[T]], type[T]]:
         """Register ``cls`` under ``name`` (default: its ``name`` attribute); usable as
         ``@registry.register`` or ``@registry.register(name="x")``. The same class defined again
         (its module reloaded) replaces itself; another class may not take a taken name."""
@@ -66,9 +75,14 @@ class Registry(Generic[T]):
             if not key:
                 raise TypeError(f"{c.__qualname__}: a {self.kind} needs a name")
             old = self._entries.get(key)
-            if old is not None and (old.__module__, old.__qualname__) != (c.__module__, c.__qualname__):
-                raise TypeError(f"{self.kind} name {key!r} is already registered by "
-                                f"{old.__module__}.{old.__qualname__}")
+            if old is not None and (old.__module__, old.__qualname__) != (
+                c.__module__,
+                c.__qualname__,
+            ):
+                raise TypeError(
+                    f"{self.kind} name {key!r} is already registered by "
+                    f"{old.__module__}.{old.__qualname__}"
+                )
             self._entries[key] = c
             return c
 
@@ -89,8 +103,10 @@ class Registry(Generic[T]):
         name = self.resolve(name)
         self._ensure()
         if name not in self._entries:
-            raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(self.names())}; "
-                                 f"or a class as package.module:Class)")
+            raise ParameterError(
+                f"unknown {self.kind} {name!r} (known: {', '.join(self.names())}; "
+                f"or a class as package.module:Class)"
+            )
         return self._entries[name]
 
     def _import(self, spec: str) -> type[T]:

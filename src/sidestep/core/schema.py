@@ -45,7 +45,7 @@ def _type_text(tp: Any) -> str:
 def fields_of(cls: type) -> list[FieldDoc]:
     """Every field of model ``cls`` with its doc, default and bounds."""
     out = []
-    fields: dict[str, FieldInfo] = getattr(cls, "__pydantic_fields__")  # set by pydantic
+    fields: dict[str, FieldInfo] = getattr(cls, "__pydantic_fields__")  # noqa: B009 - set by pydantic
     for name, f in fields.items():
         if f.default is not PydanticUndefined:
             default = f.default
@@ -59,8 +59,16 @@ def fields_of(cls: type) -> list[FieldDoc]:
                 v = getattr(m, op, None)
                 if v is not None:
                     bounds.append(f"{sym} {v:g}" if isinstance(v, (int, float)) else f"{sym} {v}")
-        out.append(FieldDoc(name, _type_text(f.annotation), default, f.description or "",
-                            ", ".join(bounds), *tune_range(f)))
+        out.append(
+            FieldDoc(
+                name,
+                _type_text(f.annotation),
+                default,
+                f.description or "",
+                ", ".join(bounds),
+                *tune_range(f),
+            )
+        )
     return out
 
 

@@ -22,8 +22,9 @@ if TYPE_CHECKING:
 
 # Unknown keys are errors; NaN and ±inf are rejected unless a field allows them; values are
 # checked again on assignment (the models are frozen, so only replace() re-builds them).
-CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False, validate_default=True,
-                    arbitrary_types_allowed=True)
+CONFIG = ConfigDict(
+    extra="forbid", allow_inf_nan=False, validate_default=True, arbitrary_types_allowed=True
+)
 
 TUNE_KEY = "x-tune"
 """The JSON Schema key of a tunable parameter's search range (``{low, high, log}``)."""
@@ -69,7 +70,9 @@ class Spec:
         f = cls.__pydantic_fields__.get(info.field_name)
         kind = _numeric(f.annotation) if f is not None and isinstance(value, (bool, str)) else None
         if kind:
-            raise ValueError(f"must be {'an integer' if kind == 'int' else 'a number'}, got {value!r}")
+            raise ValueError(
+                f"must be {'an integer' if kind == 'int' else 'a number'}, got {value!r}"
+            )
         return value
 
 
@@ -87,23 +90,56 @@ def _numeric(tp: Any) -> str | None:
 
 
 @overload
-def param(default: types.EllipsisType, doc: str, *, gt: float | None = None, ge: float | None = None,
-          lt: float | None = None, le: float | None = None, min_length: int | None = None,
-          max_length: int | None = None, allow_inf: bool = False,
-          tune: tuple[float, float] | None = None, log: bool = False, **extra: Any) -> Any: ...
+def param(
+    default: types.EllipsisType,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    min_length: int | None = None,
+    max_length: int | None = None,
+    allow_inf: bool = False,
+    tune: tuple[float, float] | None = None,
+    log: bool = False,
+    **extra: Any,
+) -> Any: ...
 
 
 @overload
-def param(default: _T, doc: str, *, gt: float | None = None, ge: float | None = None,
-          lt: float | None = None, le: float | None = None, min_length: int | None = None,
-          max_length: int | None = None, allow_inf: bool = False,
-          tune: tuple[float, float] | None = None, log: bool = False, **extra: Any) -> _T: ...
+def param(
+    default: _T,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    min_length: int | None = None,
+    max_length: int | None = None,
+    allow_inf: bool = False,
+    tune: tuple[float, float] | None = None,
+    log: bool = False,
+    **extra: Any,
+) -> _T: ...
 
 
-def param(default: Any, doc: str, *, gt: float | None = None, ge: float | None = None,
-          lt: float | None = None, le: float | None = None, min_length: int | None = None,
-          max_length: int | None = None, allow_inf: bool = False,
-          tune: tuple[float, float] | None = None, log: bool = False, **extra: Any) -> Any:
+def param(
+    default: Any,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    min_length: int | None = None,
+    max_length: int | None = None,
+    allow_inf: bool = False,
+    tune: tuple[float, float] | None = None,
+    log: bool = False,
+    **extra: Any,
+) -> Any:
     """A field with a one-line ``doc`` (unit included, e.g. "distance of influence ρ_0 (m)"),
     its bounds, and whether ±inf is allowed; ``...`` as ``default`` makes it required.
 
@@ -122,8 +158,14 @@ def param(default: Any, doc: str, *, gt: float | None = None, ge: float | None =
         kw["default_factory"] = lambda d=default: type(d)(d)
     else:
         kw["default"] = default
-    for k, v in (("gt", gt), ("ge", ge), ("lt", lt), ("le", le), ("min_length", min_length),
-                 ("max_length", max_length)):
+    for k, v in (
+        ("gt", gt),
+        ("ge", ge),
+        ("lt", lt),
+        ("le", le),
+        ("min_length", min_length),
+        ("max_length", max_length),
+    ):
         if v is not None:
             kw[k] = v
     if allow_inf:

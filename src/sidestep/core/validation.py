@@ -91,7 +91,9 @@ def _model_in(tp: Any) -> Any:
 
 def unknown_key(cls: type, key: str, path: str = "") -> Invalid:
     """Key ``key`` is not a field of model ``cls``: the error names it and the known keys."""
-    return Invalid(_path([key], path), f"unknown key (known: {', '.join(sorted(fields_names(cls)))})")
+    return Invalid(
+        _path([key], path), f"unknown key (known: {', '.join(sorted(fields_names(cls)))})"
+    )
 
 
 def invalid_from(e: ValidationError, base: str = "", cls: type | None = None) -> Invalid:
@@ -106,7 +108,7 @@ def invalid_from(e: ValidationError, base: str = "", cls: type | None = None) ->
     return Invalid(_path(loc, base), _message(err))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _adapter(cls: type) -> pydantic.TypeAdapter[Any]:
     return pydantic.TypeAdapter(cls)
 
@@ -155,4 +157,12 @@ def fields_names(cls: Any) -> list[str]:
     return [f.name for f in dataclasses.fields(cls) if f.init]
 
 
-__all__ = ["Invalid", "as_dict", "fields_names", "invalid_from", "override", "unknown_key", "validate"]
+__all__ = [
+    "Invalid",
+    "as_dict",
+    "fields_names",
+    "invalid_from",
+    "override",
+    "unknown_key",
+    "validate",
+]

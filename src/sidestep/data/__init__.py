@@ -28,8 +28,10 @@ def path(name: str) -> Path:
     """The file ``name`` of this folder (``BARN_TRAIN``, ``DYNABARN_TRAIN``) on disk."""
     p = HERE / name
     if not p.is_file():
-        raise FileNotFoundError(f"{p}: not among sidestep's data files ({BARN_TRAIN}, "
-                                f"{DYNABARN_TRAIN}); reinstall the package")
+        raise FileNotFoundError(
+            f"{p}: not among sidestep's data files ({BARN_TRAIN}, "
+            f"{DYNABARN_TRAIN}); reinstall the package"
+        )
     return p
 
 

@@ -28,8 +28,11 @@ from .vector import NavigateVectorEnv
 ENV_ID = "sidestep/Navigate-v0"
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="sidestep.envs.navigate:NavigateEnv",
-                       vector_entry_point="sidestep.envs.vector:NavigateVectorEnv")
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="sidestep.envs.navigate:NavigateEnv",
+        vector_entry_point="sidestep.envs.vector:NavigateVectorEnv",
+    )
 
 
 def __getattr__(name: str) -> Any:
@@ -40,5 +43,12 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["ENV_ID", "NavigateEnv", "NavigateVectorEnv", "ParallelNavigateEnv", "ControllerPolicy",
-           "RewardWeights", "ObservationScale"]
+__all__ = [
+    "ENV_ID",
+    "ControllerPolicy",
+    "NavigateEnv",
+    "NavigateVectorEnv",
+    "ObservationScale",
+    "ParallelNavigateEnv",
+    "RewardWeights",
+]

@@ -44,8 +44,9 @@ class Layout:
     circle_lane: np.ndarray
 
 
-def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
-               layout: Layout) -> None:
+def step_lanes(
+    lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray, layout: Layout
+) -> None:
     """Advance every lane with ``running`` true by one step of its ``dt`` under ``commands``
     (N, n_u). The end clearances come from ``layout.true``: in a world of discs each robot
     against its own lane's; otherwise against all, which is lane i's own where it does not
@@ -79,13 +80,20 @@ def step_lanes(lanes: Sequence[Lane], commands: np.ndarray, running: np.ndarray,
         lane = layout.circle_lane
         q = np.zeros((len(lanes), 2))
         q[idx] = p
-        np.minimum.at(d, lane, np.hypot(q[lane, 0] - c[:, 0], q[lane, 1] - c[:, 1]) - c[:, 2]
-                      - true_world.circle_margin)
+        np.minimum.at(
+            d,
+            lane,
+            np.hypot(q[lane, 0] - c[:, 0], q[lane, 1] - c[:, 1])
+            - c[:, 2]
+            - true_world.circle_margin,
+        )
         d = d[idx]
     else:
         d = clearance(p, true_world)
         edge = np.minimum(p[:, 0] - bands[idx, 0], bands[idx, 1] - p[:, 0])
-        for k in np.flatnonzero(~(d <= edge)).tolist():  # the nearest may lie beyond the band: alone
+        for k in np.flatnonzero(
+            ~(d <= edge)
+        ).tolist():  # the nearest may lie beyond the band: alone
             sim = sims[k]
             d[k] = clearance(x1[k, :2], sim.world.geometry(sim.t, inflated=False))[0]
     c = d - radius

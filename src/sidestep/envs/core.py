@@ -34,9 +34,10 @@ w_progress times the distance gained, whatever the path.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -133,15 +134,21 @@ class Robot:
         return np.array([float(d.max_speed), float(getattr(d, "max_omega", 1.0))])
 
 
-def scenario_of(scenario: str | Path | Scenario | None = None, barn: int | str | None = None,
-                forest: float | None = None, barn_file: str | Path | None = None,
-                rng: np.random.Generator | None = None) -> Scenario:
+def scenario_of(
+    scenario: str | Path | Scenario | None = None,
+    barn: int | str | None = None,
+    forest: float | None = None,
+    barn_file: str | Path | None = None,
+    rng: np.random.Generator | None = None,
+) -> Scenario:
     """The scenario one of the options names: ``scenario`` (a built-in name, a YAML file or a
     :class:`~sidestep.scenarios.Scenario`), ``barn`` (a world's index in ``barn_file``, or
     ``"random"``: one drawn from ``rng``) or ``forest`` (a density, discs per m²)."""
     from ..bench.suites import barn_scenario, forest_scenario, resolve_barn
 
-    given = [k for k, v in (("scenario", scenario), ("barn", barn), ("forest", forest)) if v is not None]
+    given = [
+        k for k, v in (("scenario", scenario), ("barn", barn), ("forest", forest)) if v is not None
+    ]
     if len(given) > 1:
         raise ParameterError(f"give one of scenario, barn, forest (got {', '.join(given)})")
     if isinstance(scenario, Scenario):
@@ -166,8 +173,11 @@ def scenario_of(scenario: str | Path | Scenario | None = None, barn: int | str |
     return forest_scenario(float(density))
 
 
-def robot_of(scenario: Scenario, robot: Mapping[str, Any] | Dynamics | None = None,
-             sensor: Mapping[str, Any] | RangeFinder | None = None) -> Robot:
+def robot_of(
+    scenario: Scenario,
+    robot: Mapping[str, Any] | Dynamics | None = None,
+    sensor: Mapping[str, Any] | RangeFinder | None = None,
+) -> Robot:
     """The robot: ``robot`` (a dynamics model, or a mapping of ``model``, its parameters and
     ``radius``) and ``sensor`` (a :class:`RangeFinder` or a mapping of its fields) over the
     first agent of ``scenario``."""
@@ -184,7 +194,9 @@ def robot_of(scenario: Scenario, robot: Mapping[str, Any] | Dynamics | None = No
                 dyn = override(dyn, d, "robot")
             elif model is not None:
                 if model not in MODELS:
-                    raise Invalid("robot.model", f"unknown model {model!r} (known: {', '.join(MODELS)})")
+                    raise Invalid(
+                        "robot.model", f"unknown model {model!r} (known: {', '.join(MODELS)})"
+                    )
                 dyn = validate(MODELS[model], d, "robot")
         elif robot is not None:
             dyn = robot
@@ -210,8 +222,14 @@ class Lane:
     ``prior_map`` (``"world"``, ``"empty"`` or None) is the agents' map as in
     :meth:`Scenario.simulator`; ``sim`` overrides the scenario's settings."""
 
-    def __init__(self, scenario: Scenario, robot: Robot, seed: int, sim: Mapping[str, Any] | None = None,
-                 prior_map: str | None = None) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        robot: Robot,
+        seed: int,
+        sim: Mapping[str, Any] | None = None,
+        prior_map: str | None = None,
+    ) -> None:
         self.scenario, self.robot, self.seed = scenario, robot, seed
         self.serial = next(_SERIAL)  # tells one episode from the next
         try:
@@ -224,12 +242,26 @@ class Lane:
         for a, c in zip(scenario.agents, self.controllers):
             sensors = {k: s for k, s in a.sensors.items() if not isinstance(s, RangeFinder)}
             choice = a.map or prior_map
-            known = (World(world.static, world.bounds) if choice == "world"
-                     else World((), world.extent()) if choice == "empty" else None)
-            agents.append(Agent(controller=Arriving(c), start=a.start.copy(), goal=a.goal.copy(),
-                                dynamics=robot.dynamics, radius=robot.radius,
-                                sensors={"scan": robot.sensor, **sensors},
-                                goal_tolerance=a.goal_tolerance, name=a.name, prior_map=known))
+            known = (
+                World(world.static, world.bounds)
+                if choice == "world"
+                else World((), world.extent())
+                if choice == "empty"
+                else None
+            )
+            agents.append(
+                Agent(
+                    controller=Arriving(c),
+                    start=a.start.copy(),
+                    goal=a.goal.copy(),
+                    dynamics=robot.dynamics,
+                    radius=robot.radius,
+                    sensors={"scan": robot.sensor, **sensors},
+                    goal_tolerance=a.goal_tolerance,
+                    name=a.name,
+                    prior_map=known,
+                )
+            )
         self.sim = Simulator(world, agents, cfg, seed, scenario=scenario.name)
         self.moving = bool(world.moving)
         self.span: tuple[float, float] | None = None  # x extent of world, start, goal (m)
@@ -270,10 +302,14 @@ class Lane:
         g = self.world.geometry(self.t, inflated=True)
         if self.n < 2:
             return g
-        discs = Geometry.discs(self.poses()[:, :2], np.full(self.n, self.robot.radius), np.arange(self.n))
+        discs = Geometry.discs(
+            self.poses()[:, :2], np.full(self.n, self.robot.radius), np.arange(self.n)
+        )
         return Geometry.concat([g, discs])
 
-    def sense(self, geometry: Geometry | None = None, offset: np.ndarray | None = None) -> np.ndarray:
+    def sense(
+        self, geometry: Geometry | None = None, offset: np.ndarray | None = None
+    ) -> np.ndarray:
         """(n, B) ranges from the agents' poses; ``geometry`` (the lane's, or lanes merged
         with this one moved by ``offset``) defaults to :meth:`sensed_geometry`."""
         poses = self.poses()
@@ -304,8 +340,15 @@ class Lane:
         return [e.metrics() for e in self.sim.episodes()]
 
 
-def observation_rows(ranges: np.ndarray, max_range: float, poses: np.ndarray, goals: np.ndarray,
-            velocities: np.ndarray, scales: np.ndarray, goal_range: float) -> np.ndarray:
+def observation_rows(
+    ranges: np.ndarray,
+    max_range: float,
+    poses: np.ndarray,
+    goals: np.ndarray,
+    velocities: np.ndarray,
+    scales: np.ndarray,
+    goal_range: float,
+) -> np.ndarray:
     """Observation rows (see the module's table) of robots at ``poses`` (N, 3)."""
     dx, dy = goals[:, 0] - poses[:, 0], goals[:, 1] - poses[:, 1]
     bearing = np.arctan2(dy, dx) - poses[:, 2]
@@ -318,11 +361,17 @@ def observation_rows(ranges: np.ndarray, max_range: float, poses: np.ndarray, go
     return out
 
 
-def reward(w: RewardWeights, progress: np.ndarray, statuses: list[str], ran: np.ndarray,
-           dt: float) -> np.ndarray:
+def reward(
+    w: RewardWeights, progress: np.ndarray, statuses: list[str], ran: np.ndarray, dt: float
+) -> np.ndarray:
     """The reward of each robot for one step (see the module's formula); 0 where it did not run."""
     s = np.array(statuses)
-    r = w.progress * progress - w.time * dt + w.success * (s == "reached") - w.collision * (s == "collided")
+    r = (
+        w.progress * progress
+        - w.time * dt
+        + w.success * (s == "reached")
+        - w.collision * (s == "collided")
+    )
     return np.where(ran, r, 0.0)
 
 
@@ -334,9 +383,22 @@ def options_scenario(options: Mapping[str, Any] | None) -> dict[str, Any] | None
     known = {"scenario", "barn", "forest", "barn_file"}
     bad = sorted(set(options) - known)
     if bad:
-        raise ParameterError(f"reset options: unknown key {bad[0]!r} (known: {', '.join(sorted(known))})")
+        raise ParameterError(
+            f"reset options: unknown key {bad[0]!r} (known: {', '.join(sorted(known))})"
+        )
     return {k: options[k] for k in known if k in options}
 
 
-__all__ = ["RewardWeights", "ObservationScale", "ActionController", "Robot", "Lane", "observation_rows",
-           "reward", "scenario_of", "robot_of", "TERMINATED", "TRUNCATED"]
+__all__ = [
+    "TERMINATED",
+    "TRUNCATED",
+    "ActionController",
+    "Lane",
+    "ObservationScale",
+    "RewardWeights",
+    "Robot",
+    "observation_rows",
+    "reward",
+    "robot_of",
+    "scenario_of",
+]

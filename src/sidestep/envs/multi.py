@@ -20,8 +20,9 @@ agent.
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 from pettingzoo import ParallelEnv
@@ -48,15 +49,22 @@ class ParallelNavigateEnv(ParallelEnv):
     """Every agent of ``scenario`` (a built-in name, a YAML file or a
     :class:`~sidestep.scenarios.Scenario`; default ``swap``) driven by its own policy."""
 
-    metadata: dict[str, Any] = {"name": "sidestep_navigate_v0", "render_modes": ["rgb_array", "human"],
-                "render_fps": 20}
+    metadata: dict[str, Any] = {  # noqa: RUF012 - PettingZoo reads it from the class
+        "name": "sidestep_navigate_v0",
+        "render_modes": ["rgb_array", "human"],
+        "render_fps": 20,
+    }
 
-    def __init__(self, scenario: str | Path | Scenario = "swap",
-                 robot: Mapping[str, Any] | Dynamics | None = None,
-                 sensor: Mapping[str, Any] | RangeFinder | None = None,
-                 reward: Mapping[str, Any] | RewardWeights | None = None,
-                 scale: Mapping[str, Any] | ObservationScale | None = None,
-                 sim: Mapping[str, Any] | None = None, render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        scenario: str | Path | Scenario = "swap",
+        robot: Mapping[str, Any] | Dynamics | None = None,
+        sensor: Mapping[str, Any] | RangeFinder | None = None,
+        reward: Mapping[str, Any] | RewardWeights | None = None,
+        scale: Mapping[str, Any] | ObservationScale | None = None,
+        sim: Mapping[str, Any] | None = None,
+        render_mode: str | None = None,
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(f"render_mode: one of rgb_array, human, got {render_mode!r}")
         self.scenario = scenario_of(scenario)
@@ -74,16 +82,17 @@ class ParallelNavigateEnv(ParallelEnv):
         self._rng = np.random.default_rng()
         self._figure: Any = None
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019 - one space object per agent, as PettingZoo asks
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
     def observation_space(self, agent: str) -> Any:
         return self._spaces[0]
 
-    @functools.lru_cache(maxsize=None)  # noqa: B019
+    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> Any:
         return self._spaces[1]
 
-    def reset(self, seed: int | None = None, options: dict | None = None
-              ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+    def reset(
+        self, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         episode_seed = int(seed) if seed is not None else int(self._rng.integers(2**31))
@@ -130,8 +139,15 @@ class ParallelNavigateEnv(ParallelEnv):
     def _observations(self) -> dict[str, np.ndarray]:
         lane = self.lane
         assert lane is not None and lane.last_scan is not None
-        rows = observation_rows(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
-                       lane.velocities(), self.robot.scales, self.scale.goal_range)
+        rows = observation_rows(
+            lane.last_scan,
+            self.robot.sensor.max_range,
+            lane.poses(),
+            lane.goals,
+            lane.velocities(),
+            self.robot.scales,
+            self.scale.goal_range,
+        )
         return {name: rows[i] for i, name in enumerate(self.possible_agents) if name in self.agents}
 
     def render(self) -> np.ndarray | None:

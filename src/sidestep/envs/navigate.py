@@ -21,8 +21,9 @@ step — pose, velocity, goal and the readings it declares — is :meth:`Navigat
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -82,23 +83,35 @@ class NavigateEnv(gym.Env):
     world is known, for controllers that read a map) complete it.
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 20}  # noqa: RUF012 - Gymnasium's
 
-    def __init__(self, scenario: str | Path | Scenario | None = None, barn: int | str | None = None,
-                 forest: float | None = None, barn_file: str | Path | None = None,
-                 robot: Mapping[str, Any] | Dynamics | None = None,
-                 sensor: Mapping[str, Any] | RangeFinder | None = None,
-                 reward: Mapping[str, Any] | RewardWeights | None = None,
-                 scale: Mapping[str, Any] | ObservationScale | None = None,
-                 sim: Mapping[str, Any] | None = None, prior_map: str | None = None,
-                 render_mode: str | None = None) -> None:
+    def __init__(
+        self,
+        scenario: str | Path | Scenario | None = None,
+        barn: int | str | None = None,
+        forest: float | None = None,
+        barn_file: str | Path | None = None,
+        robot: Mapping[str, Any] | Dynamics | None = None,
+        sensor: Mapping[str, Any] | RangeFinder | None = None,
+        reward: Mapping[str, Any] | RewardWeights | None = None,
+        scale: Mapping[str, Any] | ObservationScale | None = None,
+        sim: Mapping[str, Any] | None = None,
+        prior_map: str | None = None,
+        render_mode: str | None = None,
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ParameterError(f"render_mode: one of {', '.join(self.metadata['render_modes'])}, "
-                                 f"got {render_mode!r}")
+            raise ParameterError(
+                f"render_mode: one of {', '.join(self.metadata['render_modes'])}, "
+                f"got {render_mode!r}"
+            )
         if prior_map not in (None, "world", "empty"):
             raise ParameterError(f"prior_map: None, 'world' or 'empty', got {prior_map!r}")
-        self.source: dict[str, Any] = {"scenario": scenario, "barn": barn, "forest": forest,
-                                       "barn_file": barn_file}
+        self.source: dict[str, Any] = {
+            "scenario": scenario,
+            "barn": barn,
+            "forest": forest,
+            "barn_file": barn_file,
+        }
         first = self._scenario(np.random.default_rng(0))
         self.robot = robot_of(first, robot, sensor)
         self.weights = validated(RewardWeights, reward, "reward")
@@ -112,17 +125,22 @@ class NavigateEnv(gym.Env):
         self._figure: Any = None
 
     # ------------------------------------------------------------------------------ worlds
-    def _scenario(self, rng: np.random.Generator, source: Mapping[str, Any] | None = None) -> Scenario:
+    def _scenario(
+        self, rng: np.random.Generator, source: Mapping[str, Any] | None = None
+    ) -> Scenario:
         s = self.source if source is None else source
         sc = scenario_of(s["scenario"], s["barn"], s["forest"], s["barn_file"], rng)
         if len(sc.agents) != 1:
-            raise ParameterError(f"scenario {sc.name!r} has {len(sc.agents)} agents; NavigateEnv "
-                                 "drives one (sidestep.envs.ParallelNavigateEnv drives several)")
+            raise ParameterError(
+                f"scenario {sc.name!r} has {len(sc.agents)} agents; NavigateEnv "
+                "drives one (sidestep.envs.ParallelNavigateEnv drives several)"
+            )
         return sc
 
     # ------------------------------------------------------------------------------ the API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
-              ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         info = self._start(seed, options)
         self.lane.sense()  # type: ignore[union-attr]
@@ -133,12 +151,21 @@ class NavigateEnv(gym.Env):
         """A new episode (the generator already seeded); its first info. No scan yet."""
         switch = options_scenario(options)
         if switch is not None:  # checked before it replaces the world
-            source = {"scenario": None, "barn": None, "forest": None,
-                      "barn_file": self.source["barn_file"], **switch}
+            source = {
+                "scenario": None,
+                "barn": None,
+                "forest": None,
+                "barn_file": self.source["barn_file"],
+                **switch,
+            }
             fixed = self._scenario(np.random.default_rng(0), source)
             self.source, self._fixed = source, None if switch.get("barn") == "random" else fixed
         episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31))
-        sc = self._fixed if self._fixed is not None else self._scenario(np.random.default_rng(episode_seed))
+        sc = (
+            self._fixed
+            if self._fixed is not None
+            else self._scenario(np.random.default_rng(episode_seed))
+        )
         self.lane = Lane(sc, self.robot, episode_seed, self.sim_overrides, self.prior_map)
         return {"status": "running", "reason": "", "scenario": sc.name, "seed": episode_seed}
 
@@ -162,8 +189,15 @@ class NavigateEnv(gym.Env):
     def _obs(self) -> np.ndarray:
         lane = self.lane
         assert lane is not None and lane.last_scan is not None
-        return observation_rows(lane.last_scan, self.robot.sensor.max_range, lane.poses(), lane.goals,
-                       lane.velocities(), self.robot.scales, self.scale.goal_range)[0]
+        return observation_rows(
+            lane.last_scan,
+            self.robot.sensor.max_range,
+            lane.poses(),
+            lane.goals,
+            lane.velocities(),
+            self.robot.scales,
+            self.scale.goal_range,
+        )[0]
 
     def observation(self, needs: frozenset[str] = frozenset({"scan"})) -> Observation:
         """The :class:`~sidestep.controllers.Observation` of the current step, with the
@@ -177,15 +211,27 @@ class NavigateEnv(gym.Env):
         agent = tr.agent
         prox = None
         if "proximity" in needs:
-            sensor = next((s for s in agent.sensors.values() if isinstance(s, ProximitySensor)),
-                          ProximitySensor())
+            sensor = next(
+                (s for s in agent.sensors.values() if isinstance(s, ProximitySensor)),
+                ProximitySensor(),
+            )
             prox = sensor.measure(lane.sensed_geometry(), tr.x, lane.t, lane.sim.rng, 0)
         if "map" in needs and agent.prior_map is None:
-            raise ParameterError("the controller reads a map: make the environment with "
-                                 "prior_map='world' (or 'empty')")
-        return observe(lane.t, tr.x, tr.vw, agent.goal, lane.sim.config.dt,
-                       {"scan": lane.last_scans[0], "proximity": prox}, needs=needs,
-                       goal_tolerance=agent.goal_tolerance, map=agent.prior_map)
+            raise ParameterError(
+                "the controller reads a map: make the environment with "
+                "prior_map='world' (or 'empty')"
+            )
+        return observe(
+            lane.t,
+            tr.x,
+            tr.vw,
+            agent.goal,
+            lane.sim.config.dt,
+            {"scan": lane.last_scans[0], "proximity": prox},
+            needs=needs,
+            goal_tolerance=agent.goal_tolerance,
+            map=agent.prior_map,
+        )
 
     # ------------------------------------------------------------------------------ render
     def render(self) -> np.ndarray | None:

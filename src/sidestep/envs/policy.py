@@ -15,7 +15,8 @@ environment maps onto the same command. A new episode (a reset) resets the contr
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 

@@ -50,6 +50,7 @@ SLACK = 20.0  # m a robot may wander off its world's extent and still be cast wi
 
 def shifted(g: Geometry, dx: float) -> Geometry:
     """``g`` moved by ``dx`` m along x (every coordinate column of its primitives)."""
+
     def seg(a: np.ndarray) -> np.ndarray:
         out = a.copy()
         out[:, [0, 2]] += dx
@@ -60,20 +61,33 @@ def shifted(g: Geometry, dx: float) -> Geometry:
         out[:, 0] += dx
         return out
 
-    return Geometry(segments=seg(g.segments), seg_owner=g.seg_owner, seg_margin=g.seg_margin,
-                    circles=circ(g.circles), circle_owner=g.circle_owner,
-                    circle_margin=g.circle_margin, ray_segments=seg(g.ray_segments),
-                    ray_circles=circ(g.ray_circles), ray_circle_agent=g.ray_circle_agent,
-                    circle_agent=g.circle_agent, n_owners=g.n_owners,
-                    is_polygon_owner=g.is_polygon_owner)
+    return Geometry(
+        segments=seg(g.segments),
+        seg_owner=g.seg_owner,
+        seg_margin=g.seg_margin,
+        circles=circ(g.circles),
+        circle_owner=g.circle_owner,
+        circle_margin=g.circle_margin,
+        ray_segments=seg(g.ray_segments),
+        ray_circles=circ(g.ray_circles),
+        ray_circle_agent=g.ray_circle_agent,
+        circle_agent=g.circle_agent,
+        n_owners=g.n_owners,
+        is_polygon_owner=g.is_polygon_owner,
+    )
 
 
 class NavigateVectorEnv(VectorEnv):
     """``num_envs`` lanes of :class:`~sidestep.envs.NavigateEnv` (the same keyword options),
     stepped together; ``autoreset_mode`` ``NEXT_STEP`` (default) or ``SAME_STEP``."""
 
-    def __init__(self, num_envs: int = 8, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 render_mode: str | None = None, **options: Any) -> None:
+    def __init__(
+        self,
+        num_envs: int = 8,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_mode: str | None = None,
+        **options: Any,
+    ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ParameterError(f"num_envs: an integer ≥ 1, got {num_envs!r}")
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
@@ -87,7 +101,10 @@ class NavigateVectorEnv(VectorEnv):
         self.render_mode = None
         e = self.envs[0]
         self.robot = e.robot
-        self.single_observation_space, self.single_action_space = e.observation_space, e.action_space
+        self.single_observation_space, self.single_action_space = (
+            e.observation_space,
+            e.action_space,
+        )
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._ended = np.zeros(num_envs, dtype=bool)
@@ -98,8 +115,9 @@ class NavigateVectorEnv(VectorEnv):
         return [e.lane for e in self.envs]  # type: ignore[misc]
 
     # ---------------------------------------------------------------------------- resets
-    def reset(self, *, seed: int | list[int | None] | None = None,
-              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         if seed is None or isinstance(seed, int):
             seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
         else:
@@ -110,26 +128,31 @@ class NavigateVectorEnv(VectorEnv):
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seeds[0])
         infos: dict[str, Any] = {}
-        for i, (env, s) in enumerate(zip(self.envs, seeds)):
+        for i, (_env, s) in enumerate(zip(self.envs, seeds)):
             info = self._reset_lane(i, s, options)
             infos = self._add_info(infos, info, i)
         self._ended[:] = False
         return self._observe(), infos
 
-    def _reset_lane(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None
-                    ) -> dict[str, Any]:
+    def _reset_lane(
+        self, i: int, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> dict[str, Any]:
         """Reset lane i without sensing (the batched cast follows)."""
         env = self.envs[i]
         gym.Env.reset(env, seed=seed)
         return env._start(seed, options)
 
     # ---------------------------------------------------------------------------- steps
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                                 dict[str, Any]]:
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         a = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)
         n = self.num_envs
-        restart = self._ended.copy() if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP \
+        restart = (
+            self._ended.copy()
+            if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
             else np.zeros(n, dtype=bool)
+        )
         started = {i: self._reset_lane(i) for i in np.flatnonzero(restart).tolist()}
         commands = self.robot.command(a)
         if not np.all(np.isfinite(commands)):
@@ -155,18 +178,24 @@ class NavigateVectorEnv(VectorEnv):
         ended = terminated | truncated
         # the infos SyncVectorEnv gathers: each lane's step info, or its reset info where the
         # lane was reset (the step info then moves to final_info in SAME_STEP mode)
-        infos: dict[str, Any] = {"status": status, "_status": np.ones(n, dtype=bool),
-                                 "reason": reasons, "_reason": np.ones(n, dtype=bool)}
+        infos: dict[str, Any] = {
+            "status": status,
+            "_status": np.ones(n, dtype=bool),
+            "reason": reasons,
+            "_reason": np.ones(n, dtype=bool),
+        }
         metrics = {int(i): lanes[i].metrics()[0] for i in np.flatnonzero(ended)}
         if self.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP and ended.any():
             final_obs = self._observe()
-            infos["final_obs"] = np.array([final_obs[i] if e else None for i, e in enumerate(ended)],
-                                          dtype=object)
+            infos["final_obs"] = np.array(
+                [final_obs[i] if e else None for i, e in enumerate(ended)], dtype=object
+            )
             infos["_final_obs"] = ended.copy()
             final_info: dict[str, Any] = {}
             for i, m in metrics.items():
-                final_info = self._add_info(final_info, {"status": status[i], "reason": reasons[i],
-                                                         "metrics": m}, i)
+                final_info = self._add_info(
+                    final_info, {"status": status[i], "reason": reasons[i], "metrics": m}, i
+                )
                 started[i] = self._reset_lane(i)
             infos["final_info"], infos["_final_info"] = final_info, ended.copy()
             self._ended[:] = False
@@ -187,8 +216,15 @@ class NavigateVectorEnv(VectorEnv):
         poses = np.array([tr.x for tr in tracks])
         goals = np.array([tr.agent.goal for tr in tracks])
         vw = np.array([tr.vw for tr in tracks])
-        return observation_rows(ranges, self.robot.sensor.max_range, poses, goals, vw, self.robot.scales,
-                       self.envs[0].scale.goal_range)
+        return observation_rows(
+            ranges,
+            self.robot.sensor.max_range,
+            poses,
+            goals,
+            vw,
+            self.robot.scales,
+            self.envs[0].scale.goal_range,
+        )
 
     def _sense(self) -> None:
         """Every lane's scan: one cast over the lanes side by side (see the module)."""
@@ -236,9 +272,11 @@ class NavigateVectorEnv(VectorEnv):
             t = round((lane.sim.k + 1) * lane.sim.config.dt, 12) if end_of_step else lane.t
             cached = lane.shifted
             if lane.moving or cached is None or cached[0] != offsets[i]:
-                cached = lane.shifted = (offsets[i],
-                                         shifted(lane.world.geometry(t, inflated=True), offsets[i]),
-                                         shifted(lane.world.geometry(t, inflated=False), offsets[i]))
+                cached = lane.shifted = (
+                    offsets[i],
+                    shifted(lane.world.geometry(t, inflated=True), offsets[i]),
+                    shifted(lane.world.geometry(t, inflated=False), offsets[i]),
+                )
             sensed.append(cached[1])
             true.append(cached[2])
         # which lane each true circle belongs to: clearances in disc worlds lane by lane
@@ -252,4 +290,4 @@ class NavigateVectorEnv(VectorEnv):
             e.close()
 
 
-__all__ = ["NavigateVectorEnv", "shifted", "SLACK"]
+__all__ = ["SLACK", "NavigateVectorEnv", "shifted"]

@@ -22,5 +22,16 @@ from .record import FORMATS, Recorder, record_episodes
 from .replay import ReplayResult, replay, write_outputs
 from .sensor import LaserScanRangeFinder
 
-__all__ = ["BagData", "BagError", "FORMATS", "LaserScanRangeFinder", "Recorder", "ReplayResult",
-           "interpolate_odometry", "read_bag", "record_episodes", "replay", "write_outputs"]
+__all__ = [
+    "FORMATS",
+    "BagData",
+    "BagError",
+    "LaserScanRangeFinder",
+    "Recorder",
+    "ReplayResult",
+    "interpolate_odometry",
+    "read_bag",
+    "record_episodes",
+    "replay",
+    "write_outputs",
+]

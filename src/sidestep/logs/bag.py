@@ -17,8 +17,9 @@ and the message. Times are the messages' header stamps (the bag's receive time f
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
@@ -54,7 +55,7 @@ def bag_source(path: Path) -> Path:
     try:
         info = YAML(typ="safe").load(meta.read_text())["rosbag2_bagfile_information"]
         files = {Path(str(f)).name for f in info["relative_file_paths"]}
-    except Exception:  # noqa: BLE001 - a damaged metadata.yaml: the folder's reader names it
+    except Exception:
         return path.parent
     return path.parent if path.name in files else path
 
@@ -84,8 +85,9 @@ def _messages(reader: Any, conns: list[Any]) -> Iterator[tuple[str, int, Any]]:
         yield conn.topic, int(t), reader.deserialize(raw, conn.msgtype)
 
 
-def _connection(reader: Any, path: str, topic: str, types: tuple[str, ...], option: str,
-                required: bool = True) -> Any:
+def _connection(
+    reader: Any, path: str, topic: str, types: tuple[str, ...], option: str, required: bool = True
+) -> Any:
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
         if not required:
@@ -110,8 +112,14 @@ def _meta(reader: Any) -> dict[str, Any]:
     return {}
 
 
-def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: str = "/cmd_vel",
-             goal: str = "/goal_pose", scan_offset: tuple[float, float, float] | None = None) -> BagData:
+def read_bag(
+    path: str | Path,
+    scan: str = "/scan",
+    odom: str = "/odom",
+    cmd: str = "/cmd_vel",
+    goal: str = "/goal_pose",
+    scan_offset: tuple[float, float, float] | None = None,
+) -> BagData:
     """The scans, odometry, commands and goal of the bag at ``path``: a rosbag2 folder or a
     storage file inside it (read as the folder), a ROS 1 ``.bag`` file, or a sidestep
     Foxglove MCAP (:func:`~.foxglove_read.read_foxglove`). ``cmd`` and ``goal`` may be absent
@@ -133,7 +141,7 @@ def read_bag(path: str | Path, scan: str = "/scan", odom: str = "/odom", cmd: st
         return _read(source, str(path), scan, odom, cmd, goal, scan_offset)
     except (BagError, SidestepError):
         raise
-    except Exception as e:  # noqa: BLE001 - a reader's failure on a damaged file, named
+    except Exception as e:
         text = " ".join(str(e).split()) or type(e).__name__
         raise BagError(f"{path}: not a readable bag, truncated or corrupt ({text})") from None
 
@@ -148,8 +156,9 @@ def _static_transforms(msgs: list[Any]) -> dict[tuple[str, str], tuple[float, fl
     return out
 
 
-def _scan_offset(scan_msgs: list[Any], base: str, tf_static: list[Any],
-                 given: tuple[float, float, float] | None) -> tuple[tuple[float, float, float], str]:
+def _scan_offset(
+    scan_msgs: list[Any], base: str, tf_static: list[Any], given: tuple[float, float, float] | None
+) -> tuple[tuple[float, float, float], str]:
     if given is not None:
         return tuple(float(v) for v in given), ""  # type: ignore[return-value]
     frame = str(scan_msgs[0].header.frame_id).lstrip("/")
@@ -158,18 +167,31 @@ def _scan_offset(scan_msgs: list[Any], base: str, tf_static: list[Any],
     found = _static_transforms(tf_static).get((base, frame))
     if found is not None:
         return found, f"scan frame {frame!r} placed in {base!r} by /tf_static"
-    return (0.0, 0.0, 0.0), (f"scan frame {frame!r} is not the base frame {base!r} and /tf_static "
-                             "has no transform between them: taken as the base frame (--scan-offset)")
+    return (0.0, 0.0, 0.0), (
+        f"scan frame {frame!r} is not the base frame {base!r} and /tf_static "
+        "has no transform between them: taken as the base frame (--scan-offset)"
+    )
 
 
-def _read(source: Path, name: str, scan_topic: str, odom_topic: str, cmd_topic: str, goal_topic: str,
-          scan_offset: tuple[float, float, float] | None = None) -> BagData:
+def _read(
+    source: Path,
+    name: str,
+    scan_topic: str,
+    odom_topic: str,
+    cmd_topic: str,
+    goal_topic: str,
+    scan_offset: tuple[float, float, float] | None = None,
+) -> BagData:
     reader = _open(source)
     with reader:
         c_scan = _connection(reader, name, scan_topic, SCAN_TYPES, "--scan")
         c_odom = _connection(reader, name, odom_topic, ODOM_TYPES, "--odom")
-        c_cmd = _connection(reader, name, cmd_topic, CMD_TYPES, "--cmd", False) if cmd_topic else None
-        c_goal = _connection(reader, name, goal_topic, GOAL_TYPES, "", False) if goal_topic else None
+        c_cmd = (
+            _connection(reader, name, cmd_topic, CMD_TYPES, "--cmd", False) if cmd_topic else None
+        )
+        c_goal = (
+            _connection(reader, name, goal_topic, GOAL_TYPES, "", False) if goal_topic else None
+        )
         c_tf = _connection(reader, name, "/tf_static", TF_TYPES, "", False)
         conns = [c for c in (c_scan, c_odom, c_cmd, c_goal, c_tf) if c is not None]
         scan_ns: list[int] = []
@@ -182,9 +204,14 @@ def _read(source: Path, name: str, scan_topic: str, odom_topic: str, cmd_topic: 
             where = f"{name}: {topic}"
             try:
                 if topic == scan_topic:
-                    n, n0 = len(msg.ranges), len(scan_msgs[0].ranges) if scan_msgs else len(msg.ranges)
+                    n, n0 = (
+                        len(msg.ranges),
+                        len(scan_msgs[0].ranges) if scan_msgs else len(msg.ranges),
+                    )
                     if n != n0:
-                        raise BagError(f"{where}: scan {len(scan_msgs)} has {n} beams, the first has {n0}")
+                        raise BagError(
+                            f"{where}: scan {len(scan_msgs)} has {n} beams, the first has {n0}"
+                        )
                     scan_ns.append(stamp_nanoseconds(msg.header.stamp))
                     scan_msgs.append(msg)
                 elif topic == "/tf_static":
@@ -197,19 +224,25 @@ def _read(source: Path, name: str, scan_topic: str, odom_topic: str, cmd_topic: 
                     twists.append(v)
                 elif topic == cmd_topic:
                     tw = msg.twist if hasattr(msg, "twist") else msg
-                    cmd_ns.append(stamp_nanoseconds(msg.header.stamp) if hasattr(msg, "header") else t)
+                    cmd_ns.append(
+                        stamp_nanoseconds(msg.header.stamp) if hasattr(msg, "header") else t
+                    )
                     cmds.append((float(tw.linear.x), float(tw.angular.z)))
                 elif topic == goal_topic:
                     goal = goal_from_pose(msg)  # the latest goal of the bag
             except MessageError as e:
-                raise BagError(f"{where}: message {len(odom_ns) if topic == odom_topic else 0}: {e}") from None
+                raise BagError(
+                    f"{where}: message {len(odom_ns) if topic == odom_topic else 0}: {e}"
+                ) from None
         meta = _meta(reader)
     lone = source.is_file() and source.suffix in STORAGE_SUFFIXES  # without its metadata.yaml
     if not scan_msgs:
         raise BagError(f"{name}: topic {scan_topic!r} holds no message")
     offset, note = _scan_offset(scan_msgs, base, tf_static, scan_offset)
     if lone:
-        alone = "a rosbag2 storage file without its metadata.yaml: no recorded robot model (robot.*)"
+        alone = (
+            "a rosbag2 storage file without its metadata.yaml: no recorded robot model (robot.*)"
+        )
         note = f"{note}; {alone}" if note else alone
     scans: list[Scan] = []
     for k, msg in enumerate(scan_msgs):
@@ -221,8 +254,12 @@ def _read(source: Path, name: str, scan_topic: str, odom_topic: str, cmd_topic: 
         raise BagError(f"{name}: topic {odom_topic!r} holds no message")
     return BagData(
         path=name,
-        topics={"scan": scan_topic, "odom": odom_topic, "cmd": cmd_topic if c_cmd else "",
-                "goal": goal_topic if c_goal else ""},
+        topics={
+            "scan": scan_topic,
+            "odom": odom_topic,
+            "cmd": cmd_topic if c_cmd else "",
+            "goal": goal_topic if c_goal else "",
+        },
         scan_ns=_increasing(scan_ns, f"{name}: {scan_topic}"),
         scans=scans,
         odom_ns=_increasing(odom_ns, f"{name}: {odom_topic}"),

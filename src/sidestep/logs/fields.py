@@ -25,9 +25,14 @@ class ScanFields:
         from ..ros2.messages import laserscan_fields
 
         a = scan.angles
-        if self._angles is not None and (a is self._angles or (
-                a.shape == self._angles.shape and np.array_equal(a, self._angles))) \
-                and self._header["range_max"] == np.float32(scan.max_range):
+        if (
+            self._angles is not None
+            and (
+                a is self._angles
+                or (a.shape == self._angles.shape and np.array_equal(a, self._angles))
+            )
+            and self._header["range_max"] == np.float32(scan.max_range)
+        ):
             ranges = np.where(scan.hit, scan.ranges, np.inf).astype(np.float32)
             return {**self._header, "ranges": ranges}
         f = laserscan_fields(scan, float32=True)

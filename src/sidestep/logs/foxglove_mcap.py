@@ -29,6 +29,7 @@ renamed when closed, or removed when writing fails. ``sidestep replay`` reads th
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -43,13 +44,25 @@ from ..world.geometry import Circle
 from .fields import ScanFields
 
 PATH_PERIOD = 1.0  # s between /path messages
-COMMAND_SCHEMA = {"type": "object", "title": "sidestep.Command", "properties": {
-    "v": {"type": "number"}, "omega": {"type": "number"}, "compute_time": {"type": "number"}}}
-VELOCITY_SCHEMA = {"type": "object", "title": "sidestep.Velocity", "properties": {
-    "v": {"type": "number"}, "omega": {"type": "number"}}}
-JSON_SCHEMAS = {"cmd": ("sidestep.Command", COMMAND_SCHEMA),  # a JSON topic's last name: schema
-                "velocity": ("sidestep.Velocity", VELOCITY_SCHEMA),
-                "info": ("sidestep.ControllerInfo", {"type": "object"})}
+COMMAND_SCHEMA = {
+    "type": "object",
+    "title": "sidestep.Command",
+    "properties": {
+        "v": {"type": "number"},
+        "omega": {"type": "number"},
+        "compute_time": {"type": "number"},
+    },
+}
+VELOCITY_SCHEMA = {
+    "type": "object",
+    "title": "sidestep.Velocity",
+    "properties": {"v": {"type": "number"}, "omega": {"type": "number"}},
+}
+JSON_SCHEMAS = {
+    "cmd": ("sidestep.Command", COMMAND_SCHEMA),  # a JSON topic's last name: schema
+    "velocity": ("sidestep.Velocity", VELOCITY_SCHEMA),
+    "info": ("sidestep.ControllerInfo", {"type": "object"}),
+}
 
 
 class FoxgloveWriter:
@@ -81,8 +94,12 @@ class FoxgloveWriter:
         if ch is None:
             if kind == "json":
                 name, body = JSON_SCHEMAS[topic.rsplit("/", 1)[-1]]
-                schema = self.fg.Schema(name=name, encoding="jsonschema", data=json.dumps(body).encode())
-                ch = self.fg.Channel(topic, schema=schema, message_encoding="json", context=self.ctx)
+                schema = self.fg.Schema(
+                    name=name, encoding="jsonschema", data=json.dumps(body).encode()
+                )
+                ch = self.fg.Channel(
+                    topic, schema=schema, message_encoding="json", context=self.ctx
+                )
             else:
                 from foxglove import channels
 
@@ -97,33 +114,61 @@ class FoxgloveWriter:
     def _pose(self, x: float, y: float, yaw: float = 0.0, z: float = 0.0) -> Any:
         qx, qy, qz, qw = quaternion_from_yaw(yaw)
         m = self.m
-        return m.Pose(position=m.Vector3(x=float(x), y=float(y), z=z),
-                      orientation=m.Quaternion(x=qx, y=qy, z=qz, w=qw))
+        return m.Pose(
+            position=m.Vector3(x=float(x), y=float(y), z=z),
+            orientation=m.Quaternion(x=qx, y=qy, z=qz, w=qw),
+        )
 
-    def _line(self, xy: np.ndarray, rgba: tuple, width: float = 0.02, kind: str = "LineStrip",
-              indices: list[int] | None = None) -> Any:
+    def _line(
+        self,
+        xy: np.ndarray,
+        rgba: tuple,
+        width: float = 0.02,
+        kind: str = "LineStrip",
+        indices: list[int] | None = None,
+    ) -> Any:
         m, P = self.m, self.m.Point3
         return m.LinePrimitive(
-            type=getattr(m.LinePrimitiveLineType, kind), pose=self._pose(0, 0), thickness=width,
+            type=getattr(m.LinePrimitiveLineType, kind),
+            pose=self._pose(0, 0),
+            thickness=width,
             points=[P(x=x, y=y, z=0.01) for x, y in np.asarray(xy, dtype=float)[:, :2].tolist()],
-            color=self._color(rgba), indices=indices)
+            color=self._color(rgba),
+            indices=indices,
+        )
 
     def _color(self, rgba: tuple) -> Any:
         return self.m.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
 
     def _disc(self, x: float, y: float, r: float, rgba: tuple, h: float = 0.05) -> Any:
-        return self.m.CylinderPrimitive(pose=self._pose(x, y, z=h / 2), bottom_scale=1.0, top_scale=1.0,
-                                        size=self.m.Vector3(x=2 * r, y=2 * r, z=h), color=self._color(rgba))
+        return self.m.CylinderPrimitive(
+            pose=self._pose(x, y, z=h / 2),
+            bottom_scale=1.0,
+            top_scale=1.0,
+            size=self.m.Vector3(x=2 * r, y=2 * r, z=h),
+            color=self._color(rgba),
+        )
 
     # ------------------------------------------------------------------------ once
     def robot(self, radius: float, ns: str = "", t: float = 0.0) -> None:
         m = self.m
         ts, stamp = self._ts(t)
-        arrow = m.ArrowPrimitive(pose=self._pose(0, 0, z=0.06), shaft_length=radius, shaft_diameter=radius / 5,
-                                 head_length=radius / 2, head_diameter=radius / 2.5,
-                                 color=self._color((1, 1, 1, 1)))
-        ent = m.SceneEntity(timestamp=ts, frame_id=self._base(ns), id="body", frame_locked=True,
-                            cylinders=[self._disc(0, 0, radius, (0.2, 0.4, 0.9, 0.8))], arrows=[arrow])
+        arrow = m.ArrowPrimitive(
+            pose=self._pose(0, 0, z=0.06),
+            shaft_length=radius,
+            shaft_diameter=radius / 5,
+            head_length=radius / 2,
+            head_diameter=radius / 2.5,
+            color=self._color((1, 1, 1, 1)),
+        )
+        ent = m.SceneEntity(
+            timestamp=ts,
+            frame_id=self._base(ns),
+            id="body",
+            frame_locked=True,
+            cylinders=[self._disc(0, 0, radius, (0.2, 0.4, 0.9, 0.8))],
+            arrows=[arrow],
+        )
         self._ch(f"{ns}/robot", "SceneUpdate").log(m.SceneUpdate(entities=[ent]), log_time=stamp)
 
     def world(self, world: Any, t: float = 0.0) -> None:
@@ -139,7 +184,9 @@ class FoxgloveWriter:
             if isinstance(shp, Circle):
                 discs.append(self._disc(*shp.center, shp.radius, (0.35, 0.35, 0.35, 1.0), h=0.3))
             else:
-                lines.append(self._line(np.asarray(shp.vertices), (0.2, 0.2, 0.2, 1.0), 0.04, "LineLoop"))
+                lines.append(
+                    self._line(np.asarray(shp.vertices), (0.2, 0.2, 0.2, 1.0), 0.04, "LineLoop")
+                )
         ent = m.SceneEntity(timestamp=ts, frame_id="map", id=name, lines=lines, cylinders=discs)
         self._ch("/obstacles", "SceneUpdate").log(m.SceneUpdate(entities=[ent]), log_time=stamp)
 
@@ -152,49 +199,81 @@ class FoxgloveWriter:
         return f"{ns.strip('/')}/base_link" if ns else "base_link"
 
     # ------------------------------------------------------------------------ per step
-    def step(self, t: float, pose: np.ndarray, velocity: np.ndarray, command: np.ndarray | None,
-             scan: Scan | None, ns: str = "", info: Any = None, compute_time: float | None = None,
-             last: bool = False) -> None:
+    def step(
+        self,
+        t: float,
+        pose: np.ndarray,
+        velocity: np.ndarray,
+        command: np.ndarray | None,
+        scan: Scan | None,
+        ns: str = "",
+        info: Any = None,
+        compute_time: float | None = None,
+        last: bool = False,
+    ) -> None:
         m = self.m
         ts, stamp = self._ts(t)
         x, y, yaw = (float(v) for v in pose)
         qx, qy, qz, qw = quaternion_from_yaw(yaw)
-        tf = m.FrameTransform(timestamp=ts, parent_frame_id="map", child_frame_id=self._base(ns),
-                              translation=m.Vector3(x=x, y=y, z=0.0),
-                              rotation=m.Quaternion(x=qx, y=qy, z=qz, w=qw))
-        self._ch(f"{ns}/tf", "FrameTransforms").log(m.FrameTransforms(transforms=[tf]), log_time=stamp)
+        tf = m.FrameTransform(
+            timestamp=ts,
+            parent_frame_id="map",
+            child_frame_id=self._base(ns),
+            translation=m.Vector3(x=x, y=y, z=0.0),
+            rotation=m.Quaternion(x=qx, y=qy, z=qz, w=qw),
+        )
+        self._ch(f"{ns}/tf", "FrameTransforms").log(
+            m.FrameTransforms(transforms=[tf]), log_time=stamp
+        )
         p = self._pose(x, y, yaw)
-        self._ch(f"{ns}/pose", "PoseInFrame").log(m.PoseInFrame(timestamp=ts, frame_id="map", pose=p),
-                                                  log_time=stamp)
+        self._ch(f"{ns}/pose", "PoseInFrame").log(
+            m.PoseInFrame(timestamp=ts, frame_id="map", pose=p), log_time=stamp
+        )
         path = self.paths.setdefault(ns, [])
         path.append(p)
         if last or t - self.last_path.get(ns, -math.inf) >= PATH_PERIOD - 1e-9:
             self.last_path[ns] = t
             self._ch(f"{ns}/path", "PosesInFrame").log(
-                m.PosesInFrame(timestamp=ts, frame_id="map", poses=list(path)), log_time=stamp)
+                m.PosesInFrame(timestamp=ts, frame_id="map", poses=list(path)), log_time=stamp
+            )
         if scan is not None:
             f = self.scan_fields(scan)
             limits = {k: repr(float(f[k])) for k in ("range_min", "range_max")}
-            self._ch(f"{ns}/scan", "LaserScan", limits).log(m.LaserScan(
-                timestamp=ts, frame_id=self._base(ns), pose=self._pose(0, 0),
-                start_angle=f["angle_min"], end_angle=f["angle_max"], ranges=f["ranges"].tolist()),
-                log_time=stamp)
-        self._ch(f"{ns}/velocity", "json").log({"v": float(velocity[0]), "omega": float(velocity[1])},
-                                               log_time=stamp)
+            self._ch(f"{ns}/scan", "LaserScan", limits).log(
+                m.LaserScan(
+                    timestamp=ts,
+                    frame_id=self._base(ns),
+                    pose=self._pose(0, 0),
+                    start_angle=f["angle_min"],
+                    end_angle=f["angle_max"],
+                    ranges=f["ranges"].tolist(),
+                ),
+                log_time=stamp,
+            )
+        self._ch(f"{ns}/velocity", "json").log(
+            {"v": float(velocity[0]), "omega": float(velocity[1])}, log_time=stamp
+        )
         if command is not None:
             self._ch(f"{ns}/cmd", "json").log(
-                {"v": float(command[0]), "omega": float(command[1]),
-                 "compute_time": float(compute_time) if compute_time is not None else None},
-                log_time=stamp)
+                {
+                    "v": float(command[0]),
+                    "omega": float(command[1]),
+                    "compute_time": float(compute_time) if compute_time is not None else None,
+                },
+                log_time=stamp,
+            )
         if self.world_moving and t != self._moving_t:  # once per instant, however many robots
             self._moving_t = t
             self._obstacles(self.world_moving, "moving", t)
         if info is not None:
             from .scene import info_primitives, info_scalars
 
-            ent = m.SceneEntity(timestamp=ts, frame_id="map", id="controller",
-                                **info_primitives(self, info, pose))
-            self._ch(f"{ns}/controller", "SceneUpdate").log(m.SceneUpdate(entities=[ent]), log_time=stamp)
+            ent = m.SceneEntity(
+                timestamp=ts, frame_id="map", id="controller", **info_primitives(self, info, pose)
+            )
+            self._ch(f"{ns}/controller", "SceneUpdate").log(
+                m.SceneUpdate(entities=[ent]), log_time=stamp
+            )
             self._ch(f"{ns}/controller/info", "json").log(info_scalars(info), log_time=stamp)
 
     def close(self) -> None:
@@ -202,10 +281,8 @@ class FoxgloveWriter:
         os.replace(self.tmp, self.path)
 
     def abort(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # the file is dropped anyway
             self.writer.close()
-        except Exception:  # noqa: BLE001 - the partial file is removed whatever state it is in
-            pass
         self.tmp.unlink(missing_ok=True)
 
 

@@ -63,19 +63,31 @@ class _Scan:
         n = self.ranges.size
         self.angle_min, self.angle_max = float(msg.start_angle), float(msg.end_angle)
         # the recorder writes a LaserScan's float32 fields; the increment is one of them too
-        self.angle_increment = (float(np.float32((self.angle_max - self.angle_min) / (n - 1)))
-                                if n > 1 else 0.0)
+        self.angle_increment = (
+            float(np.float32((self.angle_max - self.angle_min) / (n - 1))) if n > 1 else 0.0
+        )
         self.range_min, self.range_max = range_min, range_max
 
 
-def read_foxglove(path: Path, name: str, scan: str, odom: str, cmd: str, goal: str,
-                  scan_offset: tuple[float, float, float] | None) -> BagData:
+def read_foxglove(
+    path: Path,
+    name: str,
+    scan: str,
+    odom: str,
+    cmd: str,
+    goal: str,
+    scan_offset: tuple[float, float, float] | None,
+) -> BagData:
     """The scans, poses, velocities, commands and goal of a sidestep Foxglove MCAP at
     ``path`` (``name``: how errors call it); the topics as :func:`~.bag.read_bag` takes them."""
     from mcap.reader import make_reader
 
-    topics = {"scan": foxglove_topic(scan), "odom": foxglove_topic(odom),
-              "cmd": foxglove_topic(cmd) if cmd else "", "goal": foxglove_topic(goal) if goal else ""}
+    topics = {
+        "scan": foxglove_topic(scan),
+        "odom": foxglove_topic(odom),
+        "cmd": foxglove_topic(cmd) if cmd else "",
+        "goal": foxglove_topic(goal) if goal else "",
+    }
     ns = topics["odom"].rpartition("/")[0]
     topics["velocity"] = f"{ns}/velocity"
     with open(path, "rb") as f:
@@ -84,22 +96,32 @@ def read_foxglove(path: Path, name: str, scan: str, odom: str, cmd: str, goal: s
         if summary is None:
             raise BagError(f"{name}: not a readable bag, truncated or corrupt (no MCAP summary)")
         channels = {c.topic: c for c in summary.channels.values()}
-        schema_of = {t: summary.schemas[c.schema_id].name if c.schema_id in summary.schemas else ""
-                     for t, c in channels.items()}
-        expected = {"scan": (SCAN_SCHEMA, "--scan"), "odom": (POSE_SCHEMA, "--odom"),
-                    "cmd": (COMMAND_SCHEMA, "--cmd"), "goal": (POSE_SCHEMA, ""),
-                    "velocity": (VELOCITY_SCHEMA, "")}
+        schema_of = {
+            t: summary.schemas[c.schema_id].name if c.schema_id in summary.schemas else ""
+            for t, c in channels.items()
+        }
+        expected = {
+            "scan": (SCAN_SCHEMA, "--scan"),
+            "odom": (POSE_SCHEMA, "--odom"),
+            "cmd": (COMMAND_SCHEMA, "--cmd"),
+            "goal": (POSE_SCHEMA, ""),
+            "velocity": (VELOCITY_SCHEMA, ""),
+        }
         for key, (schema, option) in expected.items():
             topic = topics[key]
             if topic not in channels:
                 if key in ("scan", "odom"):
                     have = ", ".join(sorted(channels)) or "none"
                     asked = scan if key == "scan" else odom
-                    raise BagError(f"{name}: no topic {topic!r} ({option} {asked}; the recording has: {have})")
+                    raise BagError(
+                        f"{name}: no topic {topic!r} ({option} {asked}; the recording has: {have})"
+                    )
                 topics[key] = ""
             elif schema_of[topic] != schema:
-                raise BagError(f"{name}: topic {topic!r} holds {schema_of[topic] or 'no schema'}, "
-                               f"expected {schema}")
+                raise BagError(
+                    f"{name}: topic {topic!r} holds {schema_of[topic] or 'no schema'}, "
+                    f"expected {schema}"
+                )
         meta = {m.name: m.metadata for m in reader.iter_metadata()}.get(META_NAME, {})
         scan_meta = channels[topics["scan"]].metadata
         wanted = [t for t in topics.values() if t]
@@ -111,9 +133,14 @@ def read_foxglove(path: Path, name: str, scan: str, odom: str, cmd: str, goal: s
     return _bag_data(name, topics, got, scan_meta, meta, scan_offset)
 
 
-def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, Any]]],
-              scan_meta: dict[str, str], meta: dict[str, str],
-              scan_offset: tuple[float, float, float] | None) -> BagData:
+def _bag_data(
+    name: str,
+    topics: dict[str, str],
+    got: dict[str, list[tuple[int, Any]]],
+    scan_meta: dict[str, str],
+    meta: dict[str, str],
+    scan_offset: tuple[float, float, float] | None,
+) -> BagData:
     notes = []
     scans = got[topics["scan"]]
     if not scans:
@@ -122,14 +149,18 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
     n0 = ranges[0].size
     for k, r in enumerate(ranges):
         if r.size != n0:
-            raise BagError(f"{name}: {topics['scan']}: scan {k} has {r.size} beams, the first has {n0}")
+            raise BagError(
+                f"{name}: {topics['scan']}: scan {k} has {r.size} beams, the first has {n0}"
+            )
     if "range_max" in scan_meta:
         r_min, r_max = float(scan_meta.get("range_min", 0.0)), float(scan_meta["range_max"])
     else:
         finite = [v for r in ranges for v in r[np.isfinite(r)]]
         r_min, r_max = 0.0, float(np.nextafter(max(finite), np.inf)) if finite else 1.0
-        notes.append(f"the recording keeps no range limit of its scans: taken as {r_max:.3f} m, "
-                     "the farthest return")
+        notes.append(
+            f"the recording keeps no range limit of its scans: taken as {r_max:.3f} m, "
+            "the farthest return"
+        )
     if scan_offset is None:  # the scan's own pose in its frame (the recorder writes none)
         p = scans[0][1].pose
         scan_offset = (float(p.position.x), float(p.position.y), yaw_from_quaternion(p.orientation))
@@ -143,11 +174,18 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
     if not poses:
         raise BagError(f"{name}: topic {topics['odom']!r} holds no message")
     odom_ns = increasing([t for t, _ in poses], f"{name}: {topics['odom']}")
-    pose = np.array([[m.pose.position.x, m.pose.position.y, yaw_from_quaternion(m.pose.orientation)]
-                     for _, m in poses], dtype=float)
+    pose = np.array(
+        [
+            [m.pose.position.x, m.pose.position.y, yaw_from_quaternion(m.pose.orientation)]
+            for _, m in poses
+        ],
+        dtype=float,
+    )
     cmds = got.get(topics["cmd"], []) if topics["cmd"] else []
     cmd_ns = np.array([t for t, _ in cmds], dtype=np.int64)
-    cmd = np.array([(float(m["v"]), float(m["omega"])) for _, m in cmds], dtype=float).reshape(-1, 2)
+    cmd = np.array([(float(m["v"]), float(m["omega"])) for _, m in cmds], dtype=float).reshape(
+        -1, 2
+    )
     if topics["velocity"]:
         vel = got[topics["velocity"]]
         v_ns = increasing([t for t, _ in vel], f"{name}: {topics['velocity']}")
@@ -155,17 +193,23 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
         missing = v_ns[i] != odom_ns if len(v_ns) else np.ones(len(odom_ns), bool)
         if missing.any():
             k = int(np.argmax(missing))
-            raise BagError(f"{name}: {topics['velocity']}: no velocity at pose {k} "
-                           f"(t={odom_ns[k] / 1e9:.9f} s)")
-        twist = np.array([(float(vel[j][1]["v"]), float(vel[j][1]["omega"])) for j in i], dtype=float)
+            raise BagError(
+                f"{name}: {topics['velocity']}: no velocity at pose {k} "
+                f"(t={odom_ns[k] / 1e9:.9f} s)"
+            )
+        twist = np.array(
+            [(float(vel[j][1]["v"]), float(vel[j][1]["omega"])) for j in i], dtype=float
+        )
     else:  # the velocity a step was given is the command of the step before
         order = np.argsort(cmd_ns, kind="stable")
         j = np.searchsorted(cmd_ns[order], odom_ns, side="left") - 1
         twist = np.zeros((len(odom_ns), 2))
         twist[j >= 0] = cmd[order][j[j >= 0]]
         velocity = topics["odom"].rpartition("/")[0] + "/velocity"
-        notes.append(f"the recording keeps no {velocity}: each pose's velocity taken as the command "
-                     "before it")
+        notes.append(
+            f"the recording keeps no {velocity}: each pose's velocity taken as the command "
+            "before it"
+        )
     if not (np.isfinite(pose).all() and np.isfinite(twist).all()):
         raise BagError(f"{name}: {topics['odom']}: a non-finite pose or velocity")
     goals = got.get(topics["goal"], []) if topics["goal"] else []
@@ -178,12 +222,25 @@ def _bag_data(name: str, topics: dict[str, str], got: dict[str, list[tuple[int, 
     except ValueError:
         run = {}
     return BagData(
-        path=name, topics={"scan": topics["scan"], "odom": topics["odom"], "cmd": topics["cmd"],
-                           "goal": topics["goal"]},
-        scan_ns=increasing([t for t, _ in scans], f"{name}: {topics['scan']}"), scans=out,
-        odom_ns=odom_ns, odom_pose=pose, odom_twist=twist, cmd_ns=cmd_ns, cmd=cmd, goal=g,
-        meta=run, scan_offset=tuple(float(v) for v in scan_offset),  # type: ignore[arg-type]
-        note="; ".join(notes))
+        path=name,
+        topics={
+            "scan": topics["scan"],
+            "odom": topics["odom"],
+            "cmd": topics["cmd"],
+            "goal": topics["goal"],
+        },
+        scan_ns=increasing([t for t, _ in scans], f"{name}: {topics['scan']}"),
+        scans=out,
+        odom_ns=odom_ns,
+        odom_pose=pose,
+        odom_twist=twist,
+        cmd_ns=cmd_ns,
+        cmd=cmd,
+        goal=g,
+        meta=run,
+        scan_offset=tuple(float(v) for v in scan_offset),  # type: ignore[arg-type]
+        note="; ".join(notes),
+    )
 
 
 __all__ = ["foxglove_topic", "read_foxglove"]

@@ -20,8 +20,9 @@ appears only whole: it is written under a temporary name and renamed on :meth:`c
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 
@@ -37,9 +38,12 @@ def robot_meta(robot: Any) -> dict[str, Any]:
     """The JSON of a :class:`~sidestep.robot.dynamics.RobotModel` that replay rebuilds it from."""
     from ..controllers.base import model_name
 
-    return {"model": model_name(robot.dynamics), "dynamics": as_dict(robot.dynamics),
-            "radius": float(robot.radius),
-            "footprint": [list(p) for p in robot.footprint] if robot.footprint else None}
+    return {
+        "model": model_name(robot.dynamics),
+        "dynamics": as_dict(robot.dynamics),
+        "radius": float(robot.radius),
+        "footprint": [list(p) for p in robot.footprint] if robot.footprint else None,
+    }
 
 
 class Recorder:
@@ -49,8 +53,9 @@ class Recorder:
     its parameters); the ROS 2 bag keeps it in ``metadata.yaml`` for replay. Each robot of a file
     has its topics under ``/<agent>`` when ``agent`` is given."""
 
-    def __init__(self, path: str | Path, format: Format = "foxglove",
-                 meta: dict[str, Any] | None = None) -> None:
+    def __init__(
+        self, path: str | Path, format: Format = "foxglove", meta: dict[str, Any] | None = None
+    ) -> None:
         if format not in FORMATS:
             raise ParameterError(f"record format {format!r}: expected one of {', '.join(FORMATS)}")
         path = Path(path)
@@ -86,9 +91,18 @@ class Recorder:
     def goal(self, t: float, goal: Sequence[float] | np.ndarray, agent: str = "") -> None:
         self._w.goal(t, np.asarray(goal, dtype=float), self._ns(agent))
 
-    def step(self, t: float, pose: Sequence[float] | np.ndarray, velocity: Sequence[float] | np.ndarray,
-             command: Sequence[float] | np.ndarray | None, scan: Scan | None = None, info: Any = None,
-             compute_time: float | None = None, agent: str = "", last: bool = False) -> None:
+    def step(
+        self,
+        t: float,
+        pose: Sequence[float] | np.ndarray,
+        velocity: Sequence[float] | np.ndarray,
+        command: Sequence[float] | np.ndarray | None,
+        scan: Scan | None = None,
+        info: Any = None,
+        compute_time: float | None = None,
+        agent: str = "",
+        last: bool = False,
+    ) -> None:
         """One control step at time ``t`` (s): the pose [x, y, θ] and velocity [v, ω] the
         controller was given, the scan it read, the unicycle command [v, ω] it returned (None
         for the final pose of a run) and its ``info``."""
@@ -118,18 +132,33 @@ class Recorder:
 
 
 def episode_meta(episode: Any, robot: Any) -> dict[str, Any]:
-    return {"robot": robot_meta(robot), "controller": episode.controller, "params": episode.params,
-            "scenario": episode.scenario, "seed": episode.seed, "dt": episode.dt, "agent": episode.agent}
+    return {
+        "robot": robot_meta(robot),
+        "controller": episode.controller,
+        "params": episode.params,
+        "scenario": episode.scenario,
+        "seed": episode.seed,
+        "dt": episode.dt,
+        "agent": episode.agent,
+    }
 
 
-def record_episodes(path: str | Path, episodes: Sequence[Any], world: Any, robots: Sequence[Any],
-                    format: Format = "foxglove") -> Path:
+def record_episodes(
+    path: str | Path,
+    episodes: Sequence[Any],
+    world: Any,
+    robots: Sequence[Any],
+    format: Format = "foxglove",
+) -> Path:
     """Write the run of ``episodes`` (with their scans and, for Foxglove, their ``info``) in
     ``world`` to ``path``; ``robots``: each episode's :class:`~sidestep.robot.dynamics.RobotModel`.
     Steps of every robot are interleaved in time; one robot's topics are at the root."""
     several = len(episodes) > 1
-    meta = episode_meta(episodes[0], robots[0]) if len(episodes) == 1 else {
-        "agents": [episode_meta(e, r) for e, r in zip(episodes, robots)]}
+    meta = (
+        episode_meta(episodes[0], robots[0])
+        if len(episodes) == 1
+        else {"agents": [episode_meta(e, r) for e, r in zip(episodes, robots)]}
+    )
     with Recorder(path, format, meta) as rec:
         rec.world(world)
         for e, r in zip(episodes, robots):
@@ -142,14 +171,18 @@ def record_episodes(path: str | Path, episodes: Sequence[Any], world: Any, robot
                     continue
                 K = len(e.u)
                 vel = e.vw[k - 1] if k > 0 else np.zeros(2)
-                rec.step(float(e.t[k]), e.x[k], vel, e.vw[k] if k < K else None,
-                         scan=e.scans[k] if e.scans and k < len(e.scans) else None,
-                         info=e.info[k] if e.info and k < len(e.info) else None,
-                         compute_time=float(e.compute_time[k]) if k < K else None,
-                         agent=e.agent if several else "", last=k == len(e.t) - 1)
+                rec.step(
+                    float(e.t[k]),
+                    e.x[k],
+                    vel,
+                    e.vw[k] if k < K else None,
+                    scan=e.scans[k] if e.scans and k < len(e.scans) else None,
+                    info=e.info[k] if e.info and k < len(e.info) else None,
+                    compute_time=float(e.compute_time[k]) if k < K else None,
+                    agent=e.agent if several else "",
+                    last=k == len(e.t) - 1,
+                )
     return Path(path)
-
-
 
 
 def record_task(task: Any, simulator: Any, episodes: Sequence[Any]) -> str:
@@ -158,12 +191,15 @@ def record_task(task: Any, simulator: Any, episodes: Sequence[Any]) -> str:
     ``ros2``); the path, or why it could not be written (the run's record keeps either)."""
     import re
 
-    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{task.scenario}-{task.controller}-seed{task.seed}-{task.id[:8]}")
+    name = re.sub(
+        r"[^A-Za-z0-9_.-]+", "_", f"{task.scenario}-{task.controller}-seed{task.seed}-{task.id[:8]}"
+    )
     path = Path(task.record) / (name + (".mcap" if task.record_format == "foxglove" else ""))
     try:
-        record_episodes(path, episodes, simulator.world, [a.model for a in simulator.agents],
-                        task.record_format)
-    except Exception as e:  # noqa: BLE001 - a failed recording leaves the run's record intact
+        record_episodes(
+            path, episodes, simulator.world, [a.model for a in simulator.agents], task.record_format
+        )
+    except Exception as e:
         return f"not written: {type(e).__name__}: {e}"
     return str(path)
 

@@ -18,6 +18,7 @@ when closed, or removed when writing fails.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 from pathlib import Path
@@ -47,7 +48,9 @@ class Ros2BagWriter:
             shutil.rmtree(self.tmp)
         self.tmp.mkdir(parents=True)
         self.ts = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(self.tmp / self.path.name, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self.writer = Writer(
+            self.tmp / self.path.name, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP
+        )
         if meta:
             self.writer.set_custom_data(META_KEY, json.dumps(meta))
         self.writer.open()
@@ -70,55 +73,83 @@ class Ros2BagWriter:
 
     def _header(self, t: float, frame: str) -> tuple[Any, int]:
         sec, nsec = seconds_stamp(t)
-        return self.Header(stamp=self.Time(sec=sec, nanosec=nsec), frame_id=frame), sec * 10**9 + nsec
+        return self.Header(
+            stamp=self.Time(sec=sec, nanosec=nsec), frame_id=frame
+        ), sec * 10**9 + nsec
 
     def _pose(self, x: float, y: float, yaw: float) -> Any:
         qx, qy, qz, qw = quaternion_from_yaw(yaw)
         M = self.M
         return M["geometry_msgs/msg/Pose"](
             position=M["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
-            orientation=M["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))
+            orientation=M["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+        )
 
     # ------------------------------------------------------------------------- per step
     def goal(self, t: float, goal: np.ndarray, ns: str = "") -> None:
         h, stamp = self._header(t, "odom")
-        msg = self.M["geometry_msgs/msg/PoseStamped"](header=h, pose=self._pose(goal[0], goal[1], 0.0))
+        msg = self.M["geometry_msgs/msg/PoseStamped"](
+            header=h, pose=self._pose(goal[0], goal[1], 0.0)
+        )
         self._write(f"{ns}/goal_pose", "geometry_msgs/msg/PoseStamped", msg, stamp)
 
-    def step(self, t: float, pose: np.ndarray, velocity: np.ndarray, command: np.ndarray | None,
-             scan: Scan | None, ns: str = "") -> None:
+    def step(
+        self,
+        t: float,
+        pose: np.ndarray,
+        velocity: np.ndarray,
+        command: np.ndarray | None,
+        scan: Scan | None,
+        ns: str = "",
+    ) -> None:
         M = self.M
         base = f"{ns.strip('/')}/base_link" if ns else "base_link"
         h, stamp = self._header(t, "odom")
         cov = np.zeros(36)
         twist = M["geometry_msgs/msg/Twist"](
             linear=self.V3(x=float(velocity[0]), y=0.0, z=0.0),
-            angular=self.V3(x=0.0, y=0.0, z=float(velocity[1])))
+            angular=self.V3(x=0.0, y=0.0, z=float(velocity[1])),
+        )
         odom = M["nav_msgs/msg/Odometry"](
-            header=h, child_frame_id=base,
+            header=h,
+            child_frame_id=base,
             pose=M["geometry_msgs/msg/PoseWithCovariance"](pose=self._pose(*pose), covariance=cov),
-            twist=M["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=cov))
+            twist=M["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=cov),
+        )
         self._write(f"{ns}/odom", "nav_msgs/msg/Odometry", odom, stamp)
         qx, qy, qz, qw = quaternion_from_yaw(float(pose[2]))
         tf = M["geometry_msgs/msg/TransformStamped"](
-            header=h, child_frame_id=base,
+            header=h,
+            child_frame_id=base,
             transform=M["geometry_msgs/msg/Transform"](
                 translation=self.V3(x=float(pose[0]), y=float(pose[1]), z=0.0),
-                rotation=M["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw)))
-        self._write("/tf", "tf2_msgs/msg/TFMessage", M["tf2_msgs/msg/TFMessage"](transforms=[tf]), stamp)
+                rotation=M["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+            ),
+        )
+        self._write(
+            "/tf", "tf2_msgs/msg/TFMessage", M["tf2_msgs/msg/TFMessage"](transforms=[tf]), stamp
+        )
         if scan is not None:
             f = self.scan_fields(scan)
             hs, _ = self._header(t, base)
             msg = M["sensor_msgs/msg/LaserScan"](
-                header=hs, angle_min=f["angle_min"], angle_max=f["angle_max"],
-                angle_increment=f["angle_increment"], time_increment=0.0, scan_time=0.0,
-                range_min=f["range_min"], range_max=f["range_max"], ranges=f["ranges"],
-                intensities=np.zeros(0, dtype=np.float32))
+                header=hs,
+                angle_min=f["angle_min"],
+                angle_max=f["angle_max"],
+                angle_increment=f["angle_increment"],
+                time_increment=0.0,
+                scan_time=0.0,
+                range_min=f["range_min"],
+                range_max=f["range_max"],
+                ranges=f["ranges"],
+                intensities=np.zeros(0, dtype=np.float32),
+            )
             self._write(f"{ns}/scan", "sensor_msgs/msg/LaserScan", msg, stamp)
         if command is not None:
             cmd = M["geometry_msgs/msg/Twist"](
                 linear=self.V3(x=float(command[0]), y=0.0, z=0.0),
-                angular=self.V3(x=0.0, y=0.0, z=float(command[1])))
+                angular=self.V3(x=0.0, y=0.0, z=float(command[1])),
+            )
             self._write(f"{ns}/cmd_vel", "geometry_msgs/msg/Twist", cmd, stamp)
 
     def close(self) -> None:
@@ -129,10 +160,8 @@ class Ros2BagWriter:
         self.tmp.rmdir()
 
     def abort(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # the file is dropped anyway
             self.writer.close()
-        except Exception:  # noqa: BLE001 - the partial bag is removed whatever state it is in
-            pass
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 

@@ -19,8 +19,13 @@ import numpy as np
 
 from ..robot.dynamics import unicycle_step
 
-GREY, RED, GREEN, ORANGE, BLUE = ((0.6, 0.6, 0.6, 0.5), (0.9, 0.2, 0.2, 0.6), (0.1, 0.8, 0.2, 1.0),
-                                  (1.0, 0.6, 0.0, 0.9), (0.2, 0.5, 1.0, 0.6))
+GREY, RED, GREEN, ORANGE, BLUE = (
+    (0.6, 0.6, 0.6, 0.5),
+    (0.9, 0.2, 0.2, 0.6),
+    (0.1, 0.8, 0.2, 1.0),
+    (1.0, 0.6, 0.0, 0.9),
+    (0.2, 0.5, 1.0, 0.6),
+)
 
 
 def _arr(info: Any, name: str) -> np.ndarray | None:
@@ -49,8 +54,9 @@ def _arcs(w: Any, info: Any, out: dict[str, list]) -> None:
         sel = adm == ok
         if sel.any():  # each arc's points once; the segments as index pairs (a line list)
             n = int(sel.sum())
-            out["lines"].append(w._line(pts[sel].reshape(-1, 2), col, 0.01, "LineList",
-                                        _segments(ARC_POINTS, n)))
+            out["lines"].append(
+                w._line(pts[sel].reshape(-1, 2), col, 0.01, "LineList", _segments(ARC_POINTS, n))
+            )
     arc = getattr(info, "arc", None)
     if arc is not None and len(arc) > 1:
         out["lines"].append(w._line(arc, GREEN, 0.04))
@@ -77,13 +83,22 @@ def _histogram(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> Non
     for b, col in ((False, GREEN[:3] + (0.5,)), (True, RED)):
         sel = blocked == b
         if sel.any():
-            seg = np.stack([np.broadcast_to([x, y], ends[sel].shape), ends[sel]], axis=1).reshape(-1, 2)
+            seg = np.stack([np.broadcast_to([x, y], ends[sel].shape), ends[sel]], axis=1).reshape(
+                -1, 2
+            )
             out["lines"].append(w._line(seg, col, 0.015, "LineList"))
     chosen = getattr(info, "chosen", None)
     if chosen is not None and math.isfinite(chosen):
-        out["arrows"].append(w.m.ArrowPrimitive(pose=w._pose(x, y, float(chosen), z=0.05), shaft_length=0.6,
-                                                shaft_diameter=0.03, head_length=0.15, head_diameter=0.08,
-                                                color=w._color(GREEN)))
+        out["arrows"].append(
+            w.m.ArrowPrimitive(
+                pose=w._pose(x, y, float(chosen), z=0.05),
+                shaft_length=0.6,
+                shaft_diameter=0.03,
+                head_length=0.15,
+                head_diameter=0.08,
+                color=w._color(GREEN),
+            )
+        )
 
 
 def _forces(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
@@ -93,9 +108,16 @@ def _forces(w: Any, info: Any, pose: np.ndarray, out: dict[str, list]) -> None:
             continue
         n = float(np.hypot(*f))
         if n > 1e-9:
-            out["arrows"].append(w.m.ArrowPrimitive(
-                pose=w._pose(pose[0], pose[1], math.atan2(f[1], f[0]), z=0.05), shaft_length=min(n, 2.0) * 0.5,
-                shaft_diameter=0.02, head_length=0.08, head_diameter=0.06, color=w._color(col)))
+            out["arrows"].append(
+                w.m.ArrowPrimitive(
+                    pose=w._pose(pose[0], pose[1], math.atan2(f[1], f[0]), z=0.05),
+                    shaft_length=min(n, 2.0) * 0.5,
+                    shaft_diameter=0.02,
+                    head_length=0.08,
+                    head_diameter=0.06,
+                    color=w._color(col),
+                )
+            )
 
 
 MAX_ROLLOUTS = 8  # of MPPI's sampled rollouts drawn
@@ -116,25 +138,38 @@ def info_primitives(w: Any, info: Any, pose: np.ndarray) -> dict[str, list]:
         _arcs(w, info, out)
     if hasattr(info, "sector_angles"):
         _histogram(w, info, pose, out)
-    for name, col, width in (("samples", GREY, 0.005), ("best", ORANGE, 0.02), ("predicted", BLUE, 0.04),
-                             ("path", GREY, 0.01), ("band", GREEN, 0.03)):
+    for name, col, width in (
+        ("samples", GREY, 0.005),
+        ("best", ORANGE, 0.02),
+        ("predicted", BLUE, 0.04),
+        ("path", GREY, 0.01),
+        ("band", GREEN, 0.03),
+    ):
         p = getattr(info, name, None)
         if p is None:
             continue
         p = np.asarray(p, dtype=float)
-        for q in (p[:MAX_ROLLOUTS] if p.ndim == 3 else [p]):
+        for q in p[:MAX_ROLLOUTS] if p.ndim == 3 else [p]:
             if len(q) > 1 and q.shape[-1] >= 2:
                 out["lines"].append(w._line(_thin(q), col, width))
     band, radii = _arr(info, "band"), _arr(info, "radii")
     if band is not None and radii is not None and len(band) == len(radii):
-        out["cylinders"] += [w._disc(x, y, r, BLUE[:3] + (0.15,), 0.01) for (x, y), r in
-                             zip(band[:, :2].tolist(), radii.tolist()) if r > 0]
+        out["cylinders"] += [
+            w._disc(x, y, r, BLUE[:3] + (0.15,), 0.01)
+            for (x, y), r in zip(band[:, :2].tolist(), radii.tolist())
+            if r > 0
+        ]
     if hasattr(info, "f_att"):
         _forces(w, info, pose, out)
     for name, col in (("hit_points", RED), ("leave_points", GREEN)):
         for x, y in getattr(info, name, ()) or ():
-            out["spheres"].append(w.m.SpherePrimitive(pose=w._pose(x, y, z=0.05),
-                                                      size=w.m.Vector3(x=0.1, y=0.1, z=0.1), color=w._color(col)))
+            out["spheres"].append(
+                w.m.SpherePrimitive(
+                    pose=w._pose(x, y, z=0.05),
+                    size=w.m.Vector3(x=0.1, y=0.1, z=0.1),
+                    color=w._color(col),
+                )
+            )
     return {k: v for k, v in out.items() if v}
 
 

@@ -12,5 +12,13 @@ from .circles import fit_circles
 from .segments import scan_circles, scan_clusters
 from .tracks import MovingObstacles, ObstacleTracker, Tracks, contact_time, slope
 
-__all__ = ["MovingObstacles", "ObstacleTracker", "Tracks", "contact_time", "fit_circles",
-           "scan_circles", "scan_clusters", "slope"]
+__all__ = [
+    "MovingObstacles",
+    "ObstacleTracker",
+    "Tracks",
+    "contact_time",
+    "fit_circles",
+    "scan_circles",
+    "scan_clusters",
+    "slope",
+]

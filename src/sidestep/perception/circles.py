@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def fit_circles(points: np.ndarray, label: np.ndarray, min_points: int = 4, tol: float = 0.01
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def fit_circles(
+    points: np.ndarray, label: np.ndarray, min_points: int = 4, tol: float = 0.01
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Kåsa circles of every cluster: centres (M, 2), radii (M,) and a ``valid`` mask (M,):
     false where a cluster has fewer than ``min_points`` hits, its points are collinear, or
     they lie farther than ``tol`` (m, RMS) from the circle (a corner, a wall's bend)."""
@@ -29,9 +30,14 @@ def fit_circles(points: np.ndarray, label: np.ndarray, min_points: int = 4, tol:
     def s(a: np.ndarray) -> np.ndarray:
         return np.bincount(label, a, m)
 
-    a = np.stack([np.stack([s(u * u), s(u * w), s(u)], -1),
-                  np.stack([s(u * w), s(w * w), s(w)], -1),
-                  np.stack([s(u), s(w), n], -1)], -2)
+    a = np.stack(
+        [
+            np.stack([s(u * u), s(u * w), s(u)], -1),
+            np.stack([s(u * w), s(w * w), s(w)], -1),
+            np.stack([s(u), s(w), n], -1),
+        ],
+        -2,
+    )
     b = -np.stack([s(u * z), s(w * z), s(z)], -1)
     det = np.linalg.det(a)
     ok = (n >= min_points) & (np.abs(det) > 1e-12 * np.maximum(n, 1.0) ** 3)

@@ -9,7 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def _breaks(points: np.ndarray, beams: np.ndarray, split_gap: float) -> tuple[np.ndarray, np.ndarray]:
+def _breaks(
+    points: np.ndarray, beams: np.ndarray, split_gap: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The distances between consecutive hits (N − 1,) and where a new run starts (N − 1,)."""
     step = np.linalg.norm(np.diff(points, axis=0), axis=1)
     return step, (np.diff(beams) != 1) | (step > split_gap)
@@ -25,7 +27,10 @@ def scan_clusters(points: np.ndarray, beams: np.ndarray, split_gap: float) -> np
 
 
 def scan_circles(
-    points: np.ndarray, beams: np.ndarray, split_gap: float, max_radius: float,
+    points: np.ndarray,
+    beams: np.ndarray,
+    split_gap: float,
+    max_radius: float,
     reach: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Circles (centres (M, 2), radii (M,)) covering robot-frame scan hits ``points`` (N, 2)
@@ -49,11 +54,13 @@ def scan_circles(
     group = group.ravel()
     m = group.max() + 1
     count = np.bincount(group, minlength=m)
-    centre: np.ndarray = np.stack([np.bincount(group, pts[:, 0], m), np.bincount(group, pts[:, 1], m)], 1)
+    centre: np.ndarray = np.stack(
+        [np.bincount(group, pts[:, 0], m), np.bincount(group, pts[:, 1], m)], 1
+    )
     centre /= count[:, None]
     radius = np.zeros(m)
     np.maximum.at(radius, group, np.linalg.norm(pts - centre[group], axis=1))
     return centre, radius
 
 
-__all__ = ["scan_clusters", "scan_circles"]
+__all__ = ["scan_circles", "scan_clusters"]

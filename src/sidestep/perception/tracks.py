@@ -71,8 +71,15 @@ class MovingObstacles:
 class ObstacleTracker:
     """Clusters, circle fits, association and velocity estimates over successive scans."""
 
-    def __init__(self, split_gap: float = 0.25, max_radius: float = 0.6, gate: float = 0.3,
-                 history: int = 10, forget: float = 0.5, min_speed: float = 0.1) -> None:
+    def __init__(
+        self,
+        split_gap: float = 0.25,
+        max_radius: float = 0.6,
+        gate: float = 0.3,
+        history: int = 10,
+        forget: float = 0.5,
+        min_speed: float = 0.1,
+    ) -> None:
         self.split_gap, self.max_radius, self.gate = split_gap, max_radius, gate
         self.forget, self.min_speed = forget, min_speed
         self.tracks = Tracks(history)
@@ -108,7 +115,9 @@ class ObstacleTracker:
         out = np.full(n, -1, dtype=int)
         if len(tr) and n:
             pred = tr.centre + tr.velocity * (t - tr.seen)[:, None]
-            d = np.hypot(centre[:, None, 0] - pred[None, :, 0], centre[:, None, 1] - pred[None, :, 1])
+            d = np.hypot(
+                centre[:, None, 0] - pred[None, :, 0], centre[:, None, 1] - pred[None, :, 1]
+            )
             d = np.where(np.abs(radius[:, None] - tr.radius[None]) <= self.gate, d, np.inf)
             j = np.argmin(d, axis=1)
             i = np.argmin(d, axis=0)
@@ -165,4 +174,4 @@ def contact_time(
     return np.where(touch.any(axis=-1), times[first], float(never))
 
 
-__all__ = ["ObstacleTracker", "MovingObstacles", "Tracks", "slope", "contact_time"]
+__all__ = ["MovingObstacles", "ObstacleTracker", "Tracks", "contact_time", "slope"]

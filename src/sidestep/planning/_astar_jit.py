@@ -28,7 +28,9 @@ def _less(f: np.ndarray, g: np.ndarray, k: np.ndarray, i: int, j: int) -> bool:
 
 
 @njit(cache=True)
-def _push(f: np.ndarray, g: np.ndarray, k: np.ndarray, n: int, fv: float, gv: float, kv: int) -> int:
+def _push(
+    f: np.ndarray, g: np.ndarray, k: np.ndarray, n: int, fv: float, gv: float, kv: int
+) -> int:
     f[n], g[n], k[n] = fv, gv, kv
     i = n
     while i > 0:

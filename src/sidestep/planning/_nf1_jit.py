@@ -21,7 +21,8 @@ changed, in the manner of Ramalingam & Reps' dynamic shortest paths (1996):
 
 The result equals a full wavefront on the new grid cell for cell (the tests compare them on
 random grids). The kernels work on grids padded by one occupied cell on every side, flattened,
-so that a move is one index offset and no move needs a bounds test: :func:`padded` makes them. Imported only when a navigation function is computed with the compiled backend
+so that a move is one index offset and no move needs a bounds test: :func:`padded` makes them.
+Imported only when a navigation function is computed with the compiled backend
 (``import sidestep`` does not import numba); the kernels are cached on disk (``cache=True``).
 """
 
@@ -50,8 +51,15 @@ def _offsets(w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, inline="always")
-def _move_ok(free: np.ndarray, k: int, m: int, move: np.ndarray, side_r: np.ndarray,
-             side_c: np.ndarray, corner_cutting: bool) -> bool:
+def _move_ok(
+    free: np.ndarray,
+    k: int,
+    m: int,
+    move: np.ndarray,
+    side_r: np.ndarray,
+    side_c: np.ndarray,
+    corner_cutting: bool,
+) -> bool:
     """Whether move ``m`` from flat cell ``k`` lands on a free cell (and, diagonally without
     corner cutting, passes no occupied cell at its side)."""
     if not free[k + move[m]]:
@@ -62,8 +70,18 @@ def _move_ok(free: np.ndarray, k: int, m: int, move: np.ndarray, side_r: np.ndar
 
 
 @njit(cache=True)
-def _spread(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, res: float, w: int,
-            queue: np.ndarray, head: int, tail: int, n_moves: int, corner_cutting: bool) -> int:
+def _spread(
+    free: np.ndarray,
+    waves: np.ndarray,
+    dist: np.ndarray,
+    res: float,
+    w: int,
+    queue: np.ndarray,
+    head: int,
+    tail: int,
+    n_moves: int,
+    corner_cutting: bool,
+) -> int:
     """Breadth-first search from the cells queue[head:tail] (counts set, in order): every
     free cell of count −1 that a move reaches gets its parent's count + 1. Returns the
     queue's end."""
@@ -86,8 +104,9 @@ def _spread(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, res: float, w
 
 
 @njit(cache=True)
-def wavefront(free: np.ndarray, goal: int, n_moves: int, corner_cutting: bool, w: int,
-              res: float) -> tuple[np.ndarray, np.ndarray]:
+def wavefront(
+    free: np.ndarray, goal: int, n_moves: int, corner_cutting: bool, w: int, res: float
+) -> tuple[np.ndarray, np.ndarray]:
     """NF1 wave counts (−1 where occupied or unreached) from the flat goal cell, which is free,
     over the flat padded grid ``free`` of width ``w``, and the distances count · ``res`` (inf
     where the count is −1)."""
@@ -103,23 +122,43 @@ def wavefront(free: np.ndarray, goal: int, n_moves: int, corner_cutting: bool, w
 
 
 @njit(cache=True)
-def _supported(free: np.ndarray, waves: np.ndarray, bad: np.ndarray, k: int, move: np.ndarray,
-               side_r: np.ndarray, side_c: np.ndarray, n_moves: int, corner_cutting: bool) -> bool:
+def _supported(
+    free: np.ndarray,
+    waves: np.ndarray,
+    bad: np.ndarray,
+    k: int,
+    move: np.ndarray,
+    side_r: np.ndarray,
+    side_c: np.ndarray,
+    n_moves: int,
+    corner_cutting: bool,
+) -> bool:
     """Whether cell ``k`` still has a sound parent: a neighbour of count one less, not
     affected, that can move into it on the new grid (a move and its reverse pass the same side
     cells, so the reverse move is tested from ``k``)."""
     want = waves[k] - 1
     for m in range(n_moves):
         j = k + move[m]
-        if waves[j] == want and not bad[j] and _move_ok(free, k, m, move, side_r, side_c,
-                                                       corner_cutting):
+        if (
+            waves[j] == want
+            and not bad[j]
+            and _move_ok(free, k, m, move, side_r, side_c, corner_cutting)
+        ):
             return True
     return False
 
 
 @njit(cache=True)
-def repair(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, blocked: np.ndarray,
-           n_moves: int, corner_cutting: bool, w: int, res: float) -> int:
+def repair(
+    free: np.ndarray,
+    waves: np.ndarray,
+    dist: np.ndarray,
+    blocked: np.ndarray,
+    n_moves: int,
+    corner_cutting: bool,
+    w: int,
+    res: float,
+) -> int:
     """Update ``waves`` and ``dist`` (flat, padded: the NF1 counts and distances of the grid
     before the flat ``blocked`` cells became occupied; ``free`` is the new grid) in place to
     those of the new grid. Returns the number of cells whose count was re-derived."""
@@ -169,8 +208,9 @@ def repair(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, blocked: np.nd
         for i in range(n_level):
             k = level[i]
             mark[k] = False
-            if bad[k] or _supported(free, waves, bad, k, move, side_r, side_c, n_moves,
-                                    corner_cutting):
+            if bad[k] or _supported(
+                free, waves, bad, k, move, side_r, side_c, n_moves, corner_cutting
+            ):
                 continue
             bad[k] = True
             affected[n_aff] = k
@@ -218,8 +258,11 @@ def repair(free: np.ndarray, waves: np.ndarray, dist: np.ndarray, blocked: np.nd
         nxt = waves[k] + 1
         for m in range(n_moves):
             j = k + move[m]
-            if waves[j] == -1 and bad[j] and _move_ok(free, k, m, move, side_r, side_c,
-                                                     corner_cutting):
+            if (
+                waves[j] == -1
+                and bad[j]
+                and _move_ok(free, k, m, move, side_r, side_c, corner_cutting)
+            ):
                 waves[j] = nxt
                 dist[j] = nxt * res
                 pending[tail] = j

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import heapq
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -11,8 +11,12 @@ from ..core import kernels
 from .grids import SQRT2, OccupancyGrid, _nearest_free
 
 
-def astar(grid: OccupancyGrid, start_xy: Sequence[float] | np.ndarray, goal_xy: Sequence[float] | np.ndarray,
-          backend: str | None = None) -> np.ndarray | None:
+def astar(
+    grid: OccupancyGrid,
+    start_xy: Sequence[float] | np.ndarray,
+    goal_xy: Sequence[float] | np.ndarray,
+    backend: str | None = None,
+) -> np.ndarray | None:
     """A* (Hart, Nilsson & Raphael 1968) on the 8-connected grid, f = g + h with the octile
     distance as the admissible heuristic h. Returns cell-centre waypoints (K, 2) from start to
     goal, or None when no path exists. ``backend``: ``numba`` (:mod:`._astar_jit`, the same
@@ -23,13 +27,23 @@ def astar(grid: OccupancyGrid, start_xy: Sequence[float] | np.ndarray, goal_xy: 
     if s is None or g is None:
         return None
     occ = grid.occupied
-    jit = kernels.compiled("sidestep.planning._astar_jit", "numpy" if backend == "python" else backend)
+    jit = kernels.compiled(
+        "sidestep.planning._astar_jit", "numpy" if backend == "python" else backend
+    )
     if jit is not None:
         cells = jit.search(np.ascontiguousarray(occ), s[0], s[1], g[0], g[1])
         return grid.center(cells) if len(cells) else None
     h, w = grid.shape
-    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
-             (-1, -1, SQRT2), (-1, 1, SQRT2), (1, -1, SQRT2), (1, 1, SQRT2)]
+    moves = [
+        (-1, 0, 1.0),
+        (1, 0, 1.0),
+        (0, -1, 1.0),
+        (0, 1, 1.0),
+        (-1, -1, SQRT2),
+        (-1, 1, SQRT2),
+        (1, -1, SQRT2),
+        (1, 1, SQRT2),
+    ]
 
     def octile(r: int, c: int) -> float:
         dr, dc = abs(r - g[0]), abs(c - g[1])

@@ -101,8 +101,9 @@ class Costmap:
         if shared is None:
             return cls(config, goal)
         if shared.config != config:
-            raise ValueError(f"the shared costmap computes {shared.config}, this controller "
-                             f"needs {config}")
+            raise ValueError(
+                f"the shared costmap computes {shared.config}, this controller needs {config}"
+            )
         shared.reset(goal)
         return shared
 
@@ -136,8 +137,9 @@ class Costmap:
         occ = None
         if c.clearing:
             g = self.live()
-            i, j = free_cells(scan, pose, np.array(g.origin), g.resolution, g.occupied.T,
-                              protect=c.protect)
+            i, j = free_cells(
+                scan, pose, np.array(g.origin), g.resolution, g.occupied.T, protect=c.protect
+            )
             if len(i):
                 occ = g.occupied.copy()
                 occ[j, i] = False
@@ -206,8 +208,12 @@ class Costmap:
         h, w = occ.shape
         x0, y0, x1, y1 = origin[0], origin[1], origin[0] + w * res, origin[1] + h * res
         pts = np.array([pose[:2], self.goal])
-        k0 = np.ceil(np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res).astype(int)
-        k1 = np.ceil(np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res).astype(int)
+        k0 = np.ceil(
+            np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res
+        ).astype(int)
+        k1 = np.ceil(
+            np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res
+        ).astype(int)
         if not (k0.any() or k1.any()):
             return grid
         occ = np.pad(occ, ((k0[1], k1[1]), (k0[0], k1[0])))
@@ -236,8 +242,9 @@ class Costmap:
             lo, hi = np.minimum(lo, b[:2]), np.maximum(hi, b[2:])
         grid = OccupancyGrid.empty((lo[0], lo[1], hi[0], hi[1]), c.resolution)
         if isinstance(prior, World):
-            prior = OccupancyGrid.from_world(prior, c.resolution, (lo[0], lo[1], hi[0], hi[1]),
-                                             inflate=c.prior_reach)
+            prior = OccupancyGrid.from_world(
+                prior, c.resolution, (lo[0], lo[1], hi[0], hi[1]), inflate=c.prior_reach
+            )
         for known in (self.grid, prior if isinstance(prior, OccupancyGrid) else None):
             if known is not None and known.occupied.any():
                 rc = grid.cell(known.center(np.argwhere(known.occupied)))
@@ -246,8 +253,9 @@ class Costmap:
         return grid
 
 
-def inflation_cost(clearance: np.ndarray, radius: float, weight: float,
-                   lethal: float) -> np.ndarray:
+def inflation_cost(
+    clearance: np.ndarray, radius: float, weight: float, lethal: float
+) -> np.ndarray:
     """costmap_2d's inflation read as a cost per metre travelled: 1 + w·max(0, 1 − ρ/ρ_inf)
     where the clearance ρ > 0 (falling linearly to the free cost 1 at ρ_inf = ``radius``), and
     ``lethal`` where ρ ≤ 0 (the robot would touch a marked cell)."""
@@ -255,8 +263,14 @@ def inflation_cost(clearance: np.ndarray, radius: float, weight: float,
     return np.where(clearance > 0, cost, lethal)
 
 
-def free_cells(scan: Any, pose: np.ndarray, origin: np.ndarray, res: float,
-               occupied: np.ndarray, protect: float) -> tuple[np.ndarray, np.ndarray]:
+def free_cells(
+    scan: Any,
+    pose: np.ndarray,
+    origin: np.ndarray,
+    res: float,
+    occupied: np.ndarray,
+    protect: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """Indices (i, j) of the remembered cells (``occupied``, a boolean grid indexed (x, y) of cell
     size ``res`` from ``origin``) that a beam of ``scan`` passes through at least two cells short
     of its return, and whose centre lies farther than ``protect`` (m) from every current return.
@@ -283,8 +297,9 @@ def free_cells(scan: Any, pose: np.ndarray, origin: np.ndarray, res: float,
     beta = (beta + np.pi) % (2 * np.pi) - np.pi
     # the corners' bearings relative to the centre's: the interval [β + δ_min, β + δ_max]
     half = 0.5 * res
-    delta = np.stack([np.arctan2(cy + sy * half, cx + sx * half)
-                      for sx in (-1, 1) for sy in (-1, 1)]) - np.arctan2(cy, cx)
+    delta = np.stack(
+        [np.arctan2(cy + sy * half, cx + sx * half) for sx in (-1, 1) for sy in (-1, 1)]
+    ) - np.arctan2(cy, cx)
     delta = (delta + np.pi) % (2 * np.pi) - np.pi
     ok = dist > res * np.sqrt(2.0)  # a cell under the sensor is not crossed by a beam
     # the beams sorted by angle, and copied one turn either way so that an interval across ±π

@@ -5,15 +5,15 @@ Grid rows are y and columns x: cell (r, c) spans x ∈ x0 + [c, c+1)·res, y ∈
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
-MAX_CELLS = 25_000_000  # 5000 x 5000: 25 MB of booleans, far more than any local map needs
-
 from ..world.geometry import Geometry, clearance
 from ..world.obstacles import World
+
+MAX_CELLS = 25_000_000  # 5000 x 5000: 25 MB of booleans, far more than any local map needs
 
 SQRT2 = float(np.sqrt(2.0))
 
@@ -42,8 +42,10 @@ class OccupancyGrid:
         """World (x, y) of cell centres for (…, 2) (row, col) indices."""
         rc = np.asarray(rc)
         return np.stack(
-            [self.origin[0] + (rc[..., 1] + 0.5) * self.resolution,
-             self.origin[1] + (rc[..., 0] + 0.5) * self.resolution],
+            [
+                self.origin[0] + (rc[..., 1] + 0.5) * self.resolution,
+                self.origin[1] + (rc[..., 0] + 0.5) * self.resolution,
+            ],
             axis=-1,
         )
 
@@ -58,15 +60,19 @@ class OccupancyGrid:
         return self.center(np.stack([rr, cc], axis=-1))
 
     @staticmethod
-    def empty(bounds: Sequence[float], resolution: float) -> "OccupancyGrid":
+    def empty(bounds: Sequence[float], resolution: float) -> OccupancyGrid:
         x0, y0, x1, y1 = bounds
         w = max(1, int(np.ceil((x1 - x0) / resolution)))
         h = max(1, int(np.ceil((y1 - y0) / resolution)))
         if w * h > MAX_CELLS:
-            raise ValueError(f"a {w} x {h} grid of {resolution:g} m cells over {x1 - x0:.4g} x "
-                             f"{y1 - y0:.4g} m exceeds {MAX_CELLS:,} cells: a coarser resolution "
-                             "or a smaller world")
-        return OccupancyGrid(np.zeros((h, w), dtype=bool), float(resolution), (float(x0), float(y0)))
+            raise ValueError(
+                f"a {w} x {h} grid of {resolution:g} m cells over {x1 - x0:.4g} x "
+                f"{y1 - y0:.4g} m exceeds {MAX_CELLS:,} cells: a coarser resolution "
+                "or a smaller world"
+            )
+        return OccupancyGrid(
+            np.zeros((h, w), dtype=bool), float(resolution), (float(x0), float(y0))
+        )
 
     @staticmethod
     def from_world(
@@ -75,7 +81,7 @@ class OccupancyGrid:
         bounds: Sequence[float] | None = None,
         inflate: float = 0.0,
         t: float = 0.0,
-    ) -> "OccupancyGrid":
+    ) -> OccupancyGrid:
         """Rasterise a world: a cell is occupied when its centre is within ``inflate`` m of an
         (inflated) obstacle — the configuration space of a disc of radius ``inflate``."""
         if isinstance(world, World):
@@ -91,7 +97,7 @@ class OccupancyGrid:
         occ = (d <= inflate).reshape(grid.shape)
         return OccupancyGrid(occ, grid.resolution, grid.origin)
 
-    def with_points(self, points: np.ndarray, inflate: float = 0.0) -> "OccupancyGrid":
+    def with_points(self, points: np.ndarray, inflate: float = 0.0) -> OccupancyGrid:
         """A copy with every cell within ``inflate`` m of the given points marked occupied."""
         occ = self.occupied.copy()
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -154,7 +160,9 @@ def configuration_space(grid: OccupancyGrid, points: np.ndarray, reach: float) -
     return OccupancyGrid(occ, grid.resolution, grid.origin)
 
 
-def cells_within(grid: OccupancyGrid, points: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+def cells_within(
+    grid: OccupancyGrid, points: np.ndarray, reach: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The (rows, cols) of the grid's cells whose centre lies within ``reach`` (m) of one of
     ``points`` (N, 2, world frame), a cell once per point it is near: the cells
     :func:`configuration_space` marks."""
@@ -173,5 +181,7 @@ def cells_within(grid: OccupancyGrid, points: np.ndarray, reach: float) -> tuple
     near = ex[:, None, :] + ey[:, :, None] <= reach * reach
     near &= ((rows >= 0) & (rows < h))[:, :, None] & ((cols >= 0) & (cols < w))[:, None, :]
     shape = near.shape
-    return (np.broadcast_to(rows[:, :, None], shape)[near],
-            np.broadcast_to(cols[:, None, :], shape)[near])
+    return (
+        np.broadcast_to(rows[:, :, None], shape)[near],
+        np.broadcast_to(cols[:, None, :], shape)[near],
+    )

@@ -10,9 +10,10 @@ Two backends give the same counts: ``numpy`` (whole waves as array operations) a
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 
@@ -34,8 +35,13 @@ def _moves(connectivity: int) -> int:
     return connectivity
 
 
-def nf1(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray, connectivity: int = 8,
-        corner_cutting: bool = True, backend: Backend | None = None) -> np.ndarray:
+def nf1(
+    grid: OccupancyGrid,
+    goal_xy: Sequence[float] | np.ndarray,
+    connectivity: int = 8,
+    corner_cutting: bool = True,
+    backend: Backend | None = None,
+) -> np.ndarray:
     """NF1 grassfire navigation function: the wavefront distance (m) from the goal to every free
     cell (inf where occupied or unreachable).
 
@@ -58,8 +64,14 @@ def nf1(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray, connectivity
     jit = _kernels(backend)
     if jit is not None:
         free = jit.padded(grid.occupied)
-        _, flat = jit.wavefront(free.ravel(), (g[0] + 1) * (w + 2) + g[1] + 1, n_moves,
-                                corner_cutting, w + 2, grid.resolution)
+        _, flat = jit.wavefront(
+            free.ravel(),
+            (g[0] + 1) * (w + 2) + g[1] + 1,
+            n_moves,
+            corner_cutting,
+            w + 2,
+            grid.resolution,
+        )
         return flat.reshape(h + 2, w + 2)[1:-1, 1:-1].copy()
     h, w = grid.shape
     # padded by one cell so the shifted views never leave the array
@@ -169,8 +181,13 @@ class IncrementalNF1:
     and gives the same values as :func:`nf1` on the new grid. A grid of another shape or
     origin, a goal cell that became occupied, or the numpy backend start a whole wave."""
 
-    def __init__(self, goal_xy: Sequence[float] | np.ndarray, connectivity: int = 8,
-                 corner_cutting: bool = True, backend: Backend | None = None) -> None:
+    def __init__(
+        self,
+        goal_xy: Sequence[float] | np.ndarray,
+        connectivity: int = 8,
+        corner_cutting: bool = True,
+        backend: Backend | None = None,
+    ) -> None:
         self.goal_xy = np.asarray(goal_xy, dtype=float)
         self.n_moves = _moves(connectivity)
         self.corner_cutting = corner_cutting
@@ -187,13 +204,15 @@ class IncrementalNF1:
         g = _nearest_free(grid, grid.cell(self.goal_xy))
         self._goal = g
         if self.jit is None or g is None:
-            self.nav = NavigationFunction(grid, nf1(grid, self.goal_xy, self.n_moves,
-                                                    self.corner_cutting, "numpy"))
+            self.nav = NavigationFunction(
+                grid, nf1(grid, self.goal_xy, self.n_moves, self.corner_cutting, "numpy")
+            )
             return self.nav
         w = grid.shape[1]
         self._free = self.jit.padded(grid.occupied).ravel()
-        self._waves, dist = self.jit.wavefront(self._free, self._flat(*g), self.n_moves,
-                                               self.corner_cutting, w + 2, grid.resolution)
+        self._waves, dist = self.jit.wavefront(
+            self._free, self._flat(*g), self.n_moves, self.corner_cutting, w + 2, grid.resolution
+        )
         return self._publish(dist)
 
     def _flat(self, r: Any, c: Any) -> Any:
@@ -214,9 +233,15 @@ class IncrementalNF1:
         occupied since the last update, when the caller knows them (else found by comparing the
         grids); every other cell must be as it was."""
         old = self.grid
-        if (old is None or self.jit is None or old.shape != grid.shape
-                or old.origin != grid.origin or old.resolution != grid.resolution
-                or self._goal is None or grid.occupied[self._goal]):
+        if (
+            old is None
+            or self.jit is None
+            or old.shape != grid.shape
+            or old.origin != grid.origin
+            or old.resolution != grid.resolution
+            or self._goal is None
+            or grid.occupied[self._goal]
+        ):
             return self._whole(grid)
         if blocked is None:
             blocked = np.argwhere(grid.occupied & ~old.occupied)
@@ -227,8 +252,16 @@ class IncrementalNF1:
         flat = np.ascontiguousarray(self._flat(blocked[:, 0], blocked[:, 1]), dtype=np.int32)
         self._free[flat] = False
         dist = self._dist.copy()  # the last function is kept as it was
-        self.repaired += self.jit.repair(self._free, self._waves, dist, flat, self.n_moves,
-                                         self.corner_cutting, grid.shape[1] + 2, grid.resolution)
+        self.repaired += self.jit.repair(
+            self._free,
+            self._waves,
+            dist,
+            flat,
+            self.n_moves,
+            self.corner_cutting,
+            grid.shape[1] + 2,
+            grid.resolution,
+        )
         return self._publish(dist)
 
 

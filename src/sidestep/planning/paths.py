@@ -5,7 +5,7 @@ ratios), checked exactly against the world's shapes.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from ..world.obstacles import World
 from .grids import SQRT2, OccupancyGrid, _nearest_free
 
 
-def _grid_graph(grid: OccupancyGrid):  # noqa: ANN202 - scipy sparse matrix
+def _grid_graph(grid: OccupancyGrid):
     """The 8-connected graph of free cells with edge lengths in m (diagonals √2·res)."""
     from scipy.sparse import coo_matrix
 
@@ -34,8 +34,10 @@ def _grid_graph(grid: OccupancyGrid):  # noqa: ANN202 - scipy sparse matrix
         cols.append(b[ok])
         vals.append(np.full(int(ok.sum()), cost * grid.resolution))
     r, c, v = (np.concatenate(x) for x in (rows, cols, vals))
-    return coo_matrix((np.concatenate([v, v]), (np.concatenate([r, c]), np.concatenate([c, r]))),
-                      shape=(h * w, h * w)).tocsr()
+    return coo_matrix(
+        (np.concatenate([v, v]), (np.concatenate([r, c]), np.concatenate([c, r]))),
+        shape=(h * w, h * w),
+    ).tocsr()
 
 
 def geodesic_distance(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -50,8 +52,12 @@ def geodesic_distance(grid: OccupancyGrid, goal_xy: Sequence[float] | np.ndarray
     return d.reshape(h, w)
 
 
-def descend(values: np.ndarray, grid: OccupancyGrid, start_xy: Sequence[float] | np.ndarray,
-            max_steps: int = 100000) -> np.ndarray | None:
+def descend(
+    values: np.ndarray,
+    grid: OccupancyGrid,
+    start_xy: Sequence[float] | np.ndarray,
+    max_steps: int = 100000,
+) -> np.ndarray | None:
     """Follow a navigation function (NF1 or geodesic distance) downhill from ``start_xy`` to the
     goal; the waypoints (K, 2), or None when the start cannot reach the goal."""
     s = _nearest_free(grid, grid.cell(np.asarray(start_xy, dtype=float)))
@@ -89,12 +95,14 @@ def segment_clearance(p: np.ndarray, q: np.ndarray, geom: Geometry) -> np.ndarra
     seg = np.concatenate([p, q], axis=1)
     if len(geom.segments):
         e = geom.segments
-        d = np.minimum.reduce([
-            _point_segment_sqdist(p[:, 0:1], p[:, 1:2], e[None]),
-            _point_segment_sqdist(q[:, 0:1], q[:, 1:2], e[None]),
-            _point_segment_sqdist(e[None, :, 0], e[None, :, 1], seg[:, None]),
-            _point_segment_sqdist(e[None, :, 2], e[None, :, 3], seg[:, None]),
-        ])
+        d = np.minimum.reduce(
+            [
+                _point_segment_sqdist(p[:, 0:1], p[:, 1:2], e[None]),
+                _point_segment_sqdist(q[:, 0:1], q[:, 1:2], e[None]),
+                _point_segment_sqdist(e[None, :, 0], e[None, :, 1], seg[:, None]),
+                _point_segment_sqdist(e[None, :, 2], e[None, :, 3], seg[:, None]),
+            ]
+        )
         d = np.sqrt(d)
         L = np.linalg.norm(q - p, axis=1, keepdims=True)
         u = (q - p) / np.where(L > 0, L, 1.0)
@@ -105,7 +113,11 @@ def segment_clearance(p: np.ndarray, q: np.ndarray, geom: Geometry) -> np.ndarra
         best = np.where(inside, 0.0, best)
     if len(geom.circles):
         c = geom.circles
-        d = np.sqrt(_point_segment_sqdist(c[None, :, 0], c[None, :, 1], seg[:, None])) - c[:, 2] - geom.circle_margin
+        d = (
+            np.sqrt(_point_segment_sqdist(c[None, :, 0], c[None, :, 1], seg[:, None]))
+            - c[:, 2]
+            - geom.circle_margin
+        )
         best = np.minimum(best, d.min(axis=1))
     return np.maximum(best, 0.0) if np.all(np.isfinite(best)) else best
 
@@ -130,9 +142,15 @@ def shortest_path(
     start, goal = np.asarray(start, dtype=float)[:2], np.asarray(goal, dtype=float)[:2]
     b = bounds or world.extent(pad=1.5)
     x0, y0, x1, y1 = b
-    b = (min(x0, start[0], goal[0]) - 1, min(y0, start[1], goal[1]) - 1,
-         max(x1, start[0], goal[0]) + 1, max(y1, start[1], goal[1]) + 1)
-    resolution = max(resolution, float(np.sqrt((b[2] - b[0]) * (b[3] - b[1]) / SHORTEST_PATH_CELLS)))
+    b = (
+        min(x0, start[0], goal[0]) - 1,
+        min(y0, start[1], goal[1]) - 1,
+        max(x1, start[0], goal[0]) + 1,
+        max(y1, start[1], goal[1]) + 1,
+    )
+    resolution = max(
+        resolution, float(np.sqrt((b[2] - b[0]) * (b[3] - b[1]) / SHORTEST_PATH_CELLS))
+    )
     grid = OccupancyGrid.from_world(world, resolution, b, inflate=radius)
     dist = geodesic_distance(grid, goal)
     raw = descend(dist, grid, start)

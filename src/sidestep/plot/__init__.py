@@ -9,8 +9,9 @@ Layer: the first adapter, above scenarios. May import: every layer up to scenari
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -33,7 +34,10 @@ STATUS_COLOURS = {
 def _plt() -> Any:
     import matplotlib
 
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo") and not _has_display():
+    if (
+        matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo")
+        and not _has_display()
+    ):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -46,7 +50,7 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def _episodes(episodes: "Episode | Sequence[Episode]") -> "list[Episode]":
+def _episodes(episodes: Episode | Sequence[Episode]) -> list[Episode]:
     """One episode or several, as a list."""
     return list(episodes) if isinstance(episodes, (list, tuple)) else [cast("Episode", episodes)]
 
@@ -56,7 +60,7 @@ def _xy(p: np.ndarray) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
-def _axes(ax: "Axes | None", figsize: tuple[float, float] = (7, 5)) -> "Axes":
+def _axes(ax: Axes | None, figsize: tuple[float, float] = (7, 5)) -> Axes:
     if ax is not None:
         return ax
     plt = _plt()
@@ -64,7 +68,7 @@ def _axes(ax: "Axes | None", figsize: tuple[float, float] = (7, 5)) -> "Axes":
     return ax
 
 
-def plot_world(world: "World", ax: "Axes | None" = None, t: float = 0.0, inflated: bool = True) -> "Axes":
+def plot_world(world: World, ax: Axes | None = None, t: float = 0.0, inflated: bool = True) -> Axes:
     """Obstacles at time ``t`` (filled), their inflated safety contours (dashed)."""
     import shapely
     from matplotlib.patches import Circle as CirclePatch
@@ -79,7 +83,11 @@ def plot_world(world: "World", ax: "Axes | None" = None, t: float = 0.0, inflate
         if isinstance(s, Circle):
             ax.add_patch(CirclePatch(s.center, s.radius, color=colour, alpha=0.8, lw=0))
             if inflated and o.margin > 0:
-                ax.add_patch(CirclePatch(s.center, s.radius + o.margin, fill=False, ls="--", ec=colour, lw=0.8))
+                ax.add_patch(
+                    CirclePatch(
+                        s.center, s.radius + o.margin, fill=False, ls="--", ec=colour, lw=0.8
+                    )
+                )
         else:
             ax.add_patch(PolygonPatch(s.vertices, closed=True, color=colour, alpha=0.8, lw=0))
             if inflated and o.margin > 0:
@@ -94,7 +102,7 @@ def plot_world(world: "World", ax: "Axes | None" = None, t: float = 0.0, inflate
     return ax
 
 
-def _fit(ax: "Axes", episodes: Sequence["Episode"], pad: float = 0.7) -> None:
+def _fit(ax: Axes, episodes: Sequence[Episode], pad: float = 0.7) -> None:
     pts = np.vstack([e.x[:, :2] for e in episodes] + [e.goal[None] for e in episodes])
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
@@ -102,7 +110,7 @@ def _fit(ax: "Axes", episodes: Sequence["Episode"], pad: float = 0.7) -> None:
     ax.set_ylim(min(y0, pts[:, 1].min() - pad), max(y1, pts[:, 1].max() + pad))
 
 
-def plot_rays(episode: "Episode", k: int, ax: "Axes", colour: str = "tab:cyan") -> None:
+def plot_rays(episode: Episode, k: int, ax: Axes, colour: str = "tab:cyan") -> None:
     """The range-finder beams of step ``k``: hits drawn to the hit point, misses faintly."""
     if not episode.scans or k >= len(episode.scans):
         return
@@ -111,18 +119,20 @@ def plot_rays(episode: "Episode", k: int, ax: "Axes", colour: str = "tab:cyan") 
     a = pose[2] + scan.angles
     ends = pose[:2] + scan.ranges[:, None] * np.stack([np.cos(a), np.sin(a)], axis=1)
     for end, hit in zip(ends, scan.hit):
-        ax.plot([pose[0], end[0]], [pose[1], end[1]], color=colour, lw=0.5, alpha=0.6 if hit else 0.15)
+        ax.plot(
+            [pose[0], end[0]], [pose[1], end[1]], color=colour, lw=0.5, alpha=0.6 if hit else 0.15
+        )
     ax.plot(*ends[scan.hit].T, ".", color="tab:red", ms=2)
 
 
 def plot_episode(
-    episodes: "Episode | Sequence[Episode]",
-    world: "World | None" = None,
-    ax: "Axes | None" = None,
+    episodes: Episode | Sequence[Episode],
+    world: World | None = None,
+    ax: Axes | None = None,
     rays_at: Sequence[float] = (),
     title: str | None = None,
     segments: Sequence[tuple[np.ndarray, str, str]] = (),
-) -> "Axes":
+) -> Axes:
     """Trajectories over the world: start, goal (with tolerance), the path coloured by status,
     the robot's body at the end, and sensor rays at the chosen instants ``rays_at`` (s).
 
@@ -161,7 +171,7 @@ def plot_episode(
     return ax
 
 
-def plot_controls(episode: "Episode", axes: Sequence["Axes"] | None = None) -> Sequence["Axes"]:
+def plot_controls(episode: Episode, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """The control inputs v (m/s) and ω (rad/s) against time (Mitjans 2014's figs. 2.4, 2.6, 2.9)."""
     if axes is None:
         plt = _plt()
@@ -181,8 +191,12 @@ def plot_controls(episode: "Episode", axes: Sequence["Axes"] | None = None) -> S
     return axes
 
 
-def figure(episodes: "Episode | Sequence[Episode]", world: "World", rays_at: Sequence[float] = (),
-           title: str | None = None) -> Any:
+def figure(
+    episodes: Episode | Sequence[Episode],
+    world: World,
+    rays_at: Sequence[float] = (),
+    title: str | None = None,
+) -> Any:
     """Trajectory beside the control inputs, as one figure."""
     plt = _plt()
     eps = _episodes(episodes)
@@ -229,8 +243,10 @@ def check_animation_path(path: str | Path, option: str = "animation") -> Path:
         from matplotlib import animation
 
         if not animation.writers.is_available("ffmpeg"):
-            raise SidestepError(f"{option} {str(path)!r}: writing .mp4 needs ffmpeg, which was not "
-                                "found (install it, or write a .gif)")
+            raise SidestepError(
+                f"{option} {str(path)!r}: writing .mp4 needs ffmpeg, which was not "
+                "found (install it, or write a .gif)"
+            )
     return p
 
 
@@ -243,8 +259,8 @@ def save(fig: Any, path: str | Path) -> Path:
 
 
 def animate(
-    episodes: "Episode | Sequence[Episode]",
-    world: "World",
+    episodes: Episode | Sequence[Episode],
+    world: World,
     path: str | Path,
     fps: int = 20,
     max_frames: int = 200,
@@ -271,8 +287,11 @@ def animate(
             ax.plot(e.x[: j + 1, 0], e.x[: j + 1, 1], "-", color=c, lw=1.4)
             ax.add_patch(CirclePatch(_xy(e.x[j]), e.radius, fill=False, ec=c, lw=1.5))
             th = e.x[j, 2]
-            ax.plot([e.x[j, 0], e.x[j, 0] + 1.5 * e.radius * np.cos(th)],
-                    [e.x[j, 1], e.x[j, 1] + 1.5 * e.radius * np.sin(th)], color=c)
+            ax.plot(
+                [e.x[j, 0], e.x[j, 0] + 1.5 * e.radius * np.cos(th)],
+                [e.x[j, 1], e.x[j, 1] + 1.5 * e.radius * np.sin(th)],
+                color=c,
+            )
             ax.plot(*e.goal, "*", color="gold", ms=12, mec="k")
             if e.scans and j < len(e.scans):
                 plot_rays(e, j, ax)
@@ -290,5 +309,14 @@ def animate(
     return p
 
 
-__all__ = ["plot_world", "plot_episode", "plot_controls", "plot_rays", "figure", "save", "animate",
-           "check_figure_path", "check_animation_path"]
+__all__ = [
+    "animate",
+    "check_animation_path",
+    "check_figure_path",
+    "figure",
+    "plot_controls",
+    "plot_episode",
+    "plot_rays",
+    "plot_world",
+    "save",
+]

@@ -3,7 +3,8 @@ distributions, and a grid of trajectories (scenarios × controllers)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,9 +18,12 @@ if TYPE_CHECKING:
 OUTCOMES = ("reached", "collided", "stuck", "timeout", "unreachable", "error")
 
 
-def _by_controller(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] | None
-                   ) -> dict[str, list[Mapping[str, Any]]]:
-    names = list(controllers) if controllers else list(dict.fromkeys(r["controller"] for r in records))
+def _by_controller(
+    records: Sequence[Mapping[str, Any]], controllers: Sequence[str] | None
+) -> dict[str, list[Mapping[str, Any]]]:
+    names = (
+        list(controllers) if controllers else list(dict.fromkeys(r["controller"] for r in records))
+    )
     out: dict[str, list[Mapping[str, Any]]] = {c: [] for c in names}
     for r in records:
         if r["controller"] in out:
@@ -35,21 +39,28 @@ def _tight(ax: Axes) -> None:
         ax.figure.tight_layout()
 
 
-def plot_success(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] | None = None,
-                 ax: "Axes | None" = None, title: str | None = None) -> "Axes":
+def plot_success(
+    records: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str] | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
     """Stacked bars: the fraction of episodes of each controller ending in each outcome."""
     ax = _axes(ax, (max(5.0, 1.1 * len(controllers or []) + 3), 4))
     groups = _by_controller(records, controllers)
     x = np.arange(len(groups))
     bottom = np.zeros(len(groups))
     for st in OUTCOMES:
-        frac = np.array([np.mean([r.get("status") == st for r in g]) if g else 0.0
-                         for g in groups.values()])
+        frac = np.array(
+            [np.mean([r.get("status") == st for r in g]) if g else 0.0 for g in groups.values()]
+        )
         if not frac.any():
             continue
         ax.bar(x, frac, bottom=bottom, color=STATUS_COLOURS.get(st, "0.5"), label=st, width=0.7)
         bottom += frac
-    success = [np.mean([r.get("status") == "reached" for r in g]) if g else 0.0 for g in groups.values()]
+    success = [
+        np.mean([r.get("status") == "reached" for r in g]) if g else 0.0 for g in groups.values()
+    ]
     for xi, s in zip(x, success):
         ax.text(float(xi), 1.01, f"{s:.2f}", ha="center", va="bottom", fontsize=8)
     ax.set_xticks(x, list(groups), rotation=30, ha="right")
@@ -61,14 +72,26 @@ def plot_success(records: Sequence[Mapping[str, Any]], controllers: Sequence[str
     return ax
 
 
-def plot_times(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] | None = None,
-               ax: "Axes | None" = None, title: str | None = None) -> "Axes":
+def plot_times(
+    records: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str] | None = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
     """Time to goal (s) of the successful runs of each controller: box plots over the points."""
     ax = _axes(ax, (max(5.0, 1.1 * len(controllers or []) + 3), 4))
     groups = _by_controller(records, controllers)
-    data = [np.array([r["time_to_goal"] for r in g if r.get("status") == "reached"
-                      and r.get("time_to_goal") is not None], dtype=float)
-            for g in groups.values()]
+    data = [
+        np.array(
+            [
+                r["time_to_goal"]
+                for r in g
+                if r.get("status") == "reached" and r.get("time_to_goal") is not None
+            ],
+            dtype=float,
+        )
+        for g in groups.values()
+    ]
     pos = np.arange(len(groups))
     filled = [i for i, d in enumerate(data) if len(d)]
     if filled:
@@ -84,8 +107,12 @@ def plot_times(records: Sequence[Mapping[str, Any]], controllers: Sequence[str] 
     return ax
 
 
-def plot_trajectory_grid(records: Sequence[Mapping[str, Any]], worlds: Mapping[str, "World"],
-                         controllers: Sequence[str] | None = None, fig: Any = None) -> Any:
+def plot_trajectory_grid(
+    records: Sequence[Mapping[str, Any]],
+    worlds: Mapping[str, World],
+    controllers: Sequence[str] | None = None,
+    fig: Any = None,
+) -> Any:
     """One row per scenario of ``worlds``, one column per controller: the world and the
     recorded path (``record['path']``) coloured by outcome, the goal and its tolerance."""
     from matplotlib.patches import Circle as CirclePatch
@@ -110,11 +137,22 @@ def plot_trajectory_grid(records: Sequence[Mapping[str, Any]], worlds: Mapping[s
                     ax.plot(*path[0], "o", color=c, ms=4, mec="k")
                 if r.get("goal") is not None:
                     ax.plot(*r["goal"], "*", color="gold", ms=10, mec="k")
-                ax.text(0.02, 0.98, r.get("status", ""), transform=ax.transAxes, va="top",
-                        fontsize=8, color=c, bbox={"fc": "white", "alpha": 0.7, "lw": 0})
+                ax.text(
+                    0.02,
+                    0.98,
+                    r.get("status", ""),
+                    transform=ax.transAxes,
+                    va="top",
+                    fontsize=8,
+                    color=c,
+                    bbox={"fc": "white", "alpha": 0.7, "lw": 0},
+                )
                 if r.get("goal") is not None and r.get("goal_tolerance"):
-                    ax.add_patch(CirclePatch(r["goal"], r["goal_tolerance"], fill=False,
-                                             ec="goldenrod", ls=":"))
+                    ax.add_patch(
+                        CirclePatch(
+                            r["goal"], r["goal_tolerance"], fill=False, ec="goldenrod", ls=":"
+                        )
+                    )
             ax.set_xlabel("")
             ax.set_ylabel(name if j == 0 else "")
             ax.tick_params(labelsize=6)

@@ -7,7 +7,8 @@ Needs an episode run with ``sim={"record_info": True}`` so that the mode of ever
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ MODE_COLOURS = {
 }
 
 
-def mode_masks(episode: "Episode") -> list[tuple[np.ndarray, str, str]]:
+def mode_masks(episode: Episode) -> list[tuple[np.ndarray, str, str]]:
     """(mask over the positions x, colour, mode) for every mode the controller went through: a
     position belongs to a mode when the step leaving it or the step reaching it was in it."""
     if not episode.info:
@@ -46,12 +47,12 @@ def mode_masks(episode: "Episode") -> list[tuple[np.ndarray, str, str]]:
 
 
 def plot_bug(
-    episode: "Episode",
-    world: "World | None" = None,
-    ax: "Axes | None" = None,
+    episode: Episode,
+    world: World | None = None,
+    ax: Axes | None = None,
     title: str | None = None,
     rays_at: Sequence[float] = (),
-) -> "Axes":
+) -> Axes:
     """The trajectory coloured by mode, hit points (×) and leave points (◆) marked."""
     ax = _axes(ax)
     plot_episode(episode, world, ax, rays_at=rays_at, title=title, segments=mode_masks(episode))
@@ -71,7 +72,7 @@ def plot_bug(
 
 
 def plot_bug_family(
-    episodes: Sequence["Episode"], world: "World | None" = None, title: str | None = None
+    episodes: Sequence[Episode], world: World | None = None, title: str | None = None
 ) -> Any:
     """One panel per episode (e.g. the four Bugs on one scenario), side by side."""
     from . import _plt
@@ -82,7 +83,12 @@ def plot_bug_family(
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 4.5 * rows), squeeze=False)
     for ax, ep in zip(axes.ravel(), episodes):
-        plot_bug(ep, world, ax, title=f"{ep.controller}: {ep.status}, {ep.metrics()['path_length']:.1f} m")
+        plot_bug(
+            ep,
+            world,
+            ax,
+            title=f"{ep.controller}: {ep.status}, {ep.metrics()['path_length']:.1f} m",
+        )
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
     if title:
@@ -91,4 +97,4 @@ def plot_bug_family(
     return fig
 
 
-__all__ = ["plot_bug", "plot_bug_family", "mode_masks", "MODE_COLOURS"]
+__all__ = ["MODE_COLOURS", "mode_masks", "plot_bug", "plot_bug_family"]

@@ -7,7 +7,8 @@ Reads ``Episode.info`` (recorded with ``sim={"record_info": True}``): ``predicte
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,13 +22,13 @@ if TYPE_CHECKING:
 
 
 def plot_horizons(
-    episode: "Episode",
-    world: "World | None" = None,
+    episode: Episode,
+    world: World | None = None,
     at: Sequence[float] = (0.0,),
-    ax: "Axes | None" = None,
+    ax: Axes | None = None,
     samples: bool = True,
     title: str | None = None,
-) -> "Axes":
+) -> Axes:
     """The trajectory with the predicted horizon drawn at the instants ``at`` (s): the planned
     states as dots joined by a line, and for MPPI a few sampled rollouts, faintly."""
     if not episode.info:
@@ -41,7 +42,15 @@ def plot_horizons(
             for s in info.samples:
                 ax.plot(s[:, 0], s[:, 1], "-", color=c, lw=0.4, alpha=0.15)
         pred = info.predicted
-        ax.plot(pred[:, 0], pred[:, 1], ".-", color=c, lw=1.2, ms=5, label=f"horizon at {k * episode.dt:.1f} s")
+        ax.plot(
+            pred[:, 0],
+            pred[:, 1],
+            ".-",
+            color=c,
+            lw=1.2,
+            ms=5,
+            label=f"horizon at {k * episode.dt:.1f} s",
+        )
         pts = getattr(info, "obstacle_points", None)  # mpc's
         if pts is not None and len(pts):
             ax.plot(pts[:, 0], pts[:, 1], "x", color=c, ms=5)
@@ -49,7 +58,7 @@ def plot_horizons(
     return ax
 
 
-def plot_cost_terms(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
+def plot_cost_terms(episode: Episode, ax: Axes | None = None) -> Axes:
     """The cost terms of the optimal plan against time (log scale), failed solves marked."""
     if not episode.info:
         raise ValueError("the episode has no recorded info: run with sim={'record_info': True}")
@@ -70,4 +79,4 @@ def plot_cost_terms(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
     return ax
 
 
-__all__ = ["plot_horizons", "plot_cost_terms"]
+__all__ = ["plot_cost_terms", "plot_horizons"]

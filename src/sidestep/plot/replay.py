@@ -3,7 +3,8 @@ with the scans drawn at chosen instants (reads a :class:`~sidestep.logs.replay.R
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,9 @@ def replay_figure(result: Any, scans_at: Sequence[float] | None = None, n_scans:
         c = f"C{i % 10}"
         ax.plot(*pts[s.hit].T, ".", ms=2.5, color=c, label=f"scan at t={t[row]:.1f} s")
         ax.plot(*pose[:2], "o", color=c, mec="k", ms=6)
-        ax.arrow(pose[0], pose[1], 0.3 * np.cos(pose[2]), 0.3 * np.sin(pose[2]), color=c, width=0.01)
+        ax.arrow(
+            pose[0], pose[1], 0.3 * np.cos(pose[2]), 0.3 * np.sin(pose[2]), color=c, width=0.01
+        )
     ax.plot(*result.goal, "*", color="gold", ms=14, mec="k", label="goal")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
@@ -45,8 +48,14 @@ def replay_figure(result: Any, scans_at: Sequence[float] | None = None, n_scans:
     a2 = fig.add_subplot(gs[1, 1], sharex=a1)
     for j, (axj, unit) in enumerate(((a1, "v (m/s)"), (a2, "ω (rad/s)"))):
         axj.plot(t, result.recorded[:, j], "-", color="0.3", lw=2.2, alpha=0.6, label="recorded")
-        axj.plot(t, result.computed[:, j], "--", color="tab:red" if j else "tab:blue", lw=1.1,
-                 label=f"{result.controller} (replay)")
+        axj.plot(
+            t,
+            result.computed[:, j],
+            "--",
+            color="tab:red" if j else "tab:blue",
+            lw=1.1,
+            label=f"{result.controller} (replay)",
+        )
         axj.set_ylabel(unit)
         axj.grid(alpha=0.3)
     a1.legend(loc="best", fontsize=8)

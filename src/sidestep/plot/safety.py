@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 ZONE_COLOURS = {"approach": "gold", "slow": "darkorange", "stop": "red", "evade": "magenta"}
 
 
-def mark_interventions(episode: "Episode", ax: "Axes") -> None:
+def mark_interventions(episode: Episode, ax: Axes) -> None:
     """Dots on the path at every step where the monitor changed the command, by zone."""
     acts = episode.interventions
     if acts is None:
@@ -28,11 +28,18 @@ def mark_interventions(episode: "Episode", ax: "Axes") -> None:
     for zone, colour in ZONE_COLOURS.items():
         k = np.flatnonzero(acts == zone)
         if len(k):
-            ax.plot(episode.x[k, 0], episode.x[k, 1], "o", color=colour, ms=3.5, mec="none",
-                    label=f"monitor: {zone} ({len(k) * episode.dt:.1f} s)")
+            ax.plot(
+                episode.x[k, 0],
+                episode.x[k, 1],
+                "o",
+                color=colour,
+                ms=3.5,
+                mec="none",
+                label=f"monitor: {zone} ({len(k) * episode.dt:.1f} s)",
+            )
 
 
-def shade_interventions(episode: "Episode", axes: "list[Axes]") -> None:
+def shade_interventions(episode: Episode, axes: list[Axes]) -> None:
     """Spans over the time axes where the monitor changed the command, by zone."""
     acts = episode.interventions
     if acts is None:

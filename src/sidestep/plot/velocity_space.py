@@ -19,15 +19,14 @@ if TYPE_CHECKING:
     from ..world.obstacles import World
 
 
-def _rect(ax: "Axes", bounds: tuple[float, float, float, float], **kw: Any) -> None:
+def _rect(ax: Axes, bounds: tuple[float, float, float, float], **kw: Any) -> None:
     from matplotlib.patches import Rectangle
 
     v0, v1, w0, w1 = bounds
     ax.add_patch(Rectangle((w0, v0), w1 - w0, v1 - v0, fill=False, **kw))
 
 
-def plot_velocity_space(info: "WindowInfo", ax: "Axes | None" = None,
-                        show: str = "objective") -> "Axes":
+def plot_velocity_space(info: WindowInfo, ax: Axes | None = None, show: str = "objective") -> Axes:
     """The window at one instant: the robot's limits V_s, the dynamic window V_d, each sampled
     pair coloured by the objective (or by critic ``show``), inadmissible pairs crossed out, and
     the chosen pair starred; for cvm, the lines v = ω / c of each obstacle's c_min and c_max."""
@@ -59,8 +58,13 @@ def plot_velocity_space(info: "WindowInfo", ax: "Axes | None" = None,
     return ax
 
 
-def plot_arcs(info: "WindowInfo", ax: "Axes | None" = None, world: "World | None" = None,
-              t: float = 0.0, every: int = 2) -> "Axes":
+def plot_arcs(
+    info: WindowInfo,
+    ax: Axes | None = None,
+    world: World | None = None,
+    t: float = 0.0,
+    every: int = 2,
+) -> Axes:
     """The predicted arcs of the window from the robot's pose (every ``every``-th pair),
     admissible ones coloured by the objective, the others red, the chosen arc bold, over the
     sensed points (and the world, when given)."""
@@ -95,7 +99,7 @@ def plot_arcs(info: "WindowInfo", ax: "Axes | None" = None, world: "World | None
     if circles is not None:
         from matplotlib.patches import Circle
 
-        for ctr, r in zip(circles, getattr(info, "circle_radii")):
+        for ctr, r in zip(circles, getattr(info, "circle_radii")):  # noqa: B009 - cvm's
             wc = pose[:2] + np.asarray(ctr) @ np.array([[c, s], [-s, c]])
             ax.add_patch(Circle(wc, r, fill=False, ec="tab:orange", lw=0.8))
     ax.plot(*pose[:2], "o", color="tab:cyan", mec="k")
@@ -108,7 +112,7 @@ def plot_arcs(info: "WindowInfo", ax: "Axes | None" = None, world: "World | None
     return ax
 
 
-def figure(episode: "Episode", k: int, world: "World | None" = None) -> Any:
+def figure(episode: Episode, k: int, world: World | None = None) -> Any:
     """Velocity space and predicted arcs of step ``k`` of a recorded episode, side by side."""
     from . import _plt
 
@@ -125,4 +129,4 @@ def figure(episode: "Episode", k: int, world: "World | None" = None) -> Any:
     return fig
 
 
-__all__ = ["plot_velocity_space", "plot_arcs", "figure"]
+__all__ = ["figure", "plot_arcs", "plot_velocity_space"]

@@ -21,8 +21,9 @@ if TYPE_CHECKING:
     from ..world.obstacles import World
 
 
-def plot_polar_histogram(info: "HistogramInfo", ax: "Axes | None" = None,
-                         heading: float | None = None) -> "Axes":
+def plot_polar_histogram(
+    info: HistogramInfo, ax: Axes | None = None, heading: float | None = None
+) -> Axes:
     """The polar histogram of one step (bars; blocked sectors red, free grey), its threshold
     (dashed ring), the candidate directions (blue) and the chosen one (green), in world angles."""
     if ax is None:
@@ -36,11 +37,15 @@ def plot_polar_histogram(info: "HistogramInfo", ax: "Axes | None" = None,
     top = max(float(h.max()) if len(h) else 1.0, float(info.threshold)) * 1.15 or 1.0
     ring = np.linspace(0, 2 * np.pi, 181)
     # VFH+ and VFH* have two thresholds (hysteresis), VFH and Mitjans 2014's VFH one
-    levels = ((("tau_low", ":"), ("tau_high", "--")) if hasattr(info, "tau_low")
-              else (("threshold", "--"),))
+    levels = (
+        (("tau_low", ":"), ("tau_high", "--"))
+        if hasattr(info, "tau_low")
+        else (("threshold", "--"),)
+    )
     for key, style in levels:
-        ax.plot(ring, np.full_like(ring, float(getattr(info, key))), style, color="k", lw=0.9,
-                label=key)
+        ax.plot(
+            ring, np.full_like(ring, float(getattr(info, key))), style, color="k", lw=0.9, label=key
+        )
     for c in np.asarray(info.candidates, dtype=int):
         ax.plot([ang[c], ang[c]], [0, top], color="tab:blue", lw=1.0, alpha=0.7)
     if info.chosen is not None:
@@ -54,7 +59,7 @@ def plot_polar_histogram(info: "HistogramInfo", ax: "Axes | None" = None,
     return ax
 
 
-def plot_tree(info: "HistogramInfo", ax: "Axes") -> "Axes":
+def plot_tree(info: HistogramInfo, ax: Axes) -> Axes:
     """VFH*'s searched look-ahead tree: every projected node, and the chosen branch thick (the
     other members have no tree: nothing is drawn)."""
     tree = getattr(info, "tree", None)
@@ -70,7 +75,7 @@ def plot_tree(info: "HistogramInfo", ax: "Axes") -> "Axes":
     return ax
 
 
-def plot_omega(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
+def plot_omega(episode: Episode, ax: Axes | None = None) -> Axes:
     """The rotational command ω (rad/s) against time (Mitjans 2014's figure 2.6)."""
     ax = _axes(ax, (7, 3))
     t = episode.t[: len(episode.vw)]
@@ -82,11 +87,13 @@ def plot_omega(episode: "Episode", ax: "Axes | None" = None) -> "Axes":
     return ax
 
 
-def figure_histogram(episode: "Episode", world: "World", at: float) -> Any:
+def figure_histogram(episode: Episode, world: World, at: float) -> Any:
     """The trajectory (with the robot, its rays and VFH*'s tree at time ``at`` s) beside the
     polar histogram of that instant: Mitjans 2014's figure 1.3. Needs ``record_info``."""
     if not episode.info:
-        raise ValueError("the episode has no controller info: run it with sim={'record_info': True}")
+        raise ValueError(
+            "the episode has no controller info: run it with sim={'record_info': True}"
+        )
     k = int(np.clip(round(at / episode.dt), 0, len(episode.info) - 1))
     info = episode.info[k]
     plt = _plt()
@@ -96,8 +103,12 @@ def figure_histogram(episode: "Episode", world: "World", at: float) -> Any:
     plot_tree(info, ax)
     if info.chosen is not None:
         p = episode.x[k]
-        ax.annotate("", xy=p[:2] + 0.8 * np.array([np.cos(info.chosen), np.sin(info.chosen)]),
-                    xytext=p[:2], arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 2})
+        ax.annotate(
+            "",
+            xy=p[:2] + 0.8 * np.array([np.cos(info.chosen), np.sin(info.chosen)]),
+            xytext=p[:2],
+            arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 2},
+        )
     ax.set_title(f"{episode.controller}: {episode.status}, histogram at t = {k * episode.dt:.2f} s")
     pax = fig.add_subplot(1, 2, 2, projection="polar")
     plot_polar_histogram(info, pax, heading=float(episode.x[k, 2]))
@@ -105,4 +116,4 @@ def figure_histogram(episode: "Episode", world: "World", at: float) -> Any:
     return fig
 
 
-__all__ = ["plot_polar_histogram", "plot_tree", "plot_omega", "figure_histogram"]
+__all__ = ["figure_histogram", "plot_omega", "plot_polar_histogram", "plot_tree"]

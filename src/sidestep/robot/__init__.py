@@ -20,5 +20,14 @@ from .dynamics import (
     Unicycle,
 )
 
-__all__ = ["DYNAMICS", "MODELS", "Bicycle", "DifferentialDrive", "Dynamics", "DynamicsModel", "RobotModel",
-           "SingleIntegrator", "Unicycle"]
+__all__ = [
+    "DYNAMICS",
+    "MODELS",
+    "Bicycle",
+    "DifferentialDrive",
+    "Dynamics",
+    "DynamicsModel",
+    "RobotModel",
+    "SingleIntegrator",
+    "Unicycle",
+]

@@ -39,7 +39,9 @@ def _step(x: np.ndarray, u: np.ndarray, dt: float, out: np.ndarray) -> None:  # 
 def unicycle_steps_compiled(x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
     """States (N, 3) after one step of ``dt`` under inputs u = [v, ω] (N, 2)."""
     out = np.empty((len(x), 3))
-    _step(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(u, dtype=float), float(dt), out)
+    _step(
+        np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(u, dtype=float), float(dt), out
+    )
     return out
 
 

@@ -50,6 +50,7 @@ class DynamicsModel(Spec):
     heading_from_motion: ClassVar[bool] = False
 
     if TYPE_CHECKING:  # each model has a field or a property of that name
+
         @property
         def max_speed(self) -> float: ...
 
@@ -98,8 +99,9 @@ class _SpeedRange(DynamicsModel):
         return self
 
 
-def unicycle_step(x: np.ndarray, v: float | np.ndarray, w: float | np.ndarray,
-                  dt: float | np.ndarray) -> np.ndarray:
+def unicycle_step(
+    x: np.ndarray, v: float | np.ndarray, w: float | np.ndarray, dt: float | np.ndarray
+) -> np.ndarray:
     """Exact integration of ẋ = v cos θ, ẏ = v sin θ, θ̇ = ω for constant (v, ω) over dt.
 
     For ω ≠ 0 the robot moves on an arc of radius v/ω:
@@ -124,8 +126,9 @@ def unicycle_step(x: np.ndarray, v: float | np.ndarray, w: float | np.ndarray,
     return out
 
 
-def unicycle_steps(x: np.ndarray, u: np.ndarray, dt: float, backend: str | None = None
-                   ) -> np.ndarray:
+def unicycle_steps(
+    x: np.ndarray, u: np.ndarray, dt: float, backend: str | None = None
+) -> np.ndarray:
     """N unicycles' states (N, 3) after one step under u = [v, ω] (N, 2): row by row the
     one-robot formulas of :func:`unicycle_step` (:mod:`sidestep.robot._dynamics_jit`, compiled), or
     its array path (``backend="numpy"``, equal to rounding). None: as :mod:`sidestep.core.kernels`
@@ -166,10 +169,12 @@ class Unicycle(_SpeedRange):
     max_speed: float = param(1.0, "top speed v_max (m/s)", gt=0)
     min_speed: float = param(0.0, "lowest speed v_min (m/s); negative: it may reverse")
     max_omega: float = param(2.0, "top turn rate ω_max (rad/s)", gt=0)
-    max_accel: float = param(2.0, "acceleration limit (m/s²) for velocity-space controllers",
-                             gt=0, allow_inf=True)
-    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
-                                     allow_inf=True)
+    max_accel: float = param(
+        2.0, "acceleration limit (m/s²) for velocity-space controllers", gt=0, allow_inf=True
+    )
+    max_angular_accel: float = param(
+        4.0, "angular acceleration limit (rad/s²)", gt=0, allow_inf=True
+    )
 
     name: ClassVar[str] = "unicycle"
     n_u: ClassVar[int] = 2
@@ -189,8 +194,12 @@ class Unicycle(_SpeedRange):
     def clip(self, u: np.ndarray) -> np.ndarray:
         u = np.asarray(u, dtype=float)
         if u.shape == (2,):
-            return np.array([min(max(u[0], self.min_speed), self.max_speed),
-                             min(max(u[1], -self.max_omega), self.max_omega)])
+            return np.array(
+                [
+                    min(max(u[0], self.min_speed), self.max_speed),
+                    min(max(u[1], -self.max_omega), self.max_omega),
+                ]
+            )
         return np.clip(u, self.u_low, self.u_high)
 
     def deriv(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -272,8 +281,9 @@ class DifferentialDrive(DynamicsModel):
     wheel_base: float = param(0.3, "distance b between the wheels (m)", gt=0)
     max_wheel_speed: float = param(20.0, "top wheel speed (rad/s)", gt=0)
     max_accel: float = param(2.0, "acceleration limit (m/s²)", gt=0, allow_inf=True)
-    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
-                                     allow_inf=True)
+    max_angular_accel: float = param(
+        4.0, "angular acceleration limit (rad/s²)", gt=0, allow_inf=True
+    )
 
     name: ClassVar[str] = "differential_drive"
     n_u: ClassVar[int] = 2
@@ -338,8 +348,9 @@ class Bicycle(_SpeedRange):
     min_speed: float = param(0.0, "lowest speed (m/s); negative: it may reverse")
     max_steer: float = param(0.5, "steering limit δ_max (rad)", gt=0, lt=math.pi / 2)
     max_accel: float = param(2.0, "acceleration limit (m/s²)", gt=0, allow_inf=True)
-    max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0,
-                                     allow_inf=True)
+    max_angular_accel: float = param(
+        4.0, "angular acceleration limit (rad/s²)", gt=0, allow_inf=True
+    )
 
     name: ClassVar[str] = "bicycle"
     n_u: ClassVar[int] = 2
@@ -397,4 +408,5 @@ class RobotModel(Spec):
     dynamics: Dynamics
     radius: float = param(0.2, "body radius (m)", gt=0)
     footprint: tuple[tuple[float, float], ...] | None = param(
-        None, "polygonal footprint (robot-frame vertices, m); none: the disc", min_length=3)
+        None, "polygonal footprint (robot-frame vertices, m); none: the disc", min_length=3
+    )

@@ -57,21 +57,30 @@ from . import messages as m
 from .parameters import descriptor, model_value, ros_fields, ros_value
 from .settings import NodeSettings
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 
 class ControllerNode(Node):
     """``controller`` (a registered name) with validated ``params`` (None: its defaults) and
     node ``settings``; ``node_kw`` go to ``rclpy.node.Node`` (``context=``, ``namespace=``)."""
 
-    def __init__(self, controller: str, params: Any, settings: NodeSettings,
-                 node_name: str = "sidestep_controller", **node_kw: Any) -> None:
+    def __init__(
+        self,
+        controller: str,
+        params: Any,
+        settings: NodeSettings,
+        node_name: str = "sidestep_controller",
+        **node_kw: Any,
+    ) -> None:
         super().__init__(node_name, **node_kw)
         self.cls = controller_class(controller)
         params = self.cls.Params() if params is None else params
         self.prefix = f"{controller}."
-        self._fields = {self.prefix + f.doc.name: ("controller", f) for f in ros_fields(self.cls.Params)}
+        self._fields = {
+            self.prefix + f.doc.name: ("controller", f) for f in ros_fields(self.cls.Params)
+        }
         self._fields |= {f.doc.name: ("node", f) for f in ros_fields(NodeSettings)}
         params, settings = self._declare(params, settings)
         self.settings = settings
@@ -91,8 +100,9 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, "odom", self._on_odom, sensor)
         self.create_subscription(PoseStamped, "goal_pose", self._on_goal, LATCHED)
         self.create_subscription(OccupancyGrid, "map", self._on_map, LATCHED)
-        self.cmd_pub = self.create_publisher(TwistStamped if settings.stamped else Twist,
-                                             "cmd_vel", 10)
+        self.cmd_pub = self.create_publisher(
+            TwistStamped if settings.stamped else Twist, "cmd_vel", 10
+        )
         self.plan_pub = self.create_publisher(Path, "plan", 10)
         self.status_pub = self.create_publisher(String, "status", LATCHED)
         self._start_timers()
@@ -115,8 +125,10 @@ class ControllerNode(Node):
             value = self.declare_parameter(name, default, desc).value
             if value != default:
                 changes[target][f.doc.name] = model_value(f, value)
-        return (override_params(self.cls, params, changes["controller"]),
-                _override_settings(settings, changes["node"]))
+        return (
+            override_params(self.cls, params, changes["controller"]),
+            _override_settings(settings, changes["node"]),
+        )
 
     def _on_set(self, parameters: list[Any]) -> SetParametersResult:
         """Validate a change with the models before it is applied; refuse it with the reason."""
@@ -144,16 +156,21 @@ class ControllerNode(Node):
         for t in getattr(self, "_timer_list", []):
             self.destroy_timer(t)
         period = 1.0 / self.settings.control_rate
-        self._timer_list = [self.create_timer(period, self._tick),
-                            self.create_timer(period, self._watchdog, clock=self.steady)]
+        self._timer_list = [
+            self.create_timer(period, self._tick),
+            self.create_timer(period, self._watchdog, clock=self.steady),
+        ]
 
     def _check_subscribers(self) -> None:
         """Warn once of each node that subscribes cmd_vel with a type other than the one this
         node publishes: DDS delivers it nothing."""
         mine = graph.cmd_type(self.settings.stamped)
         topic = self.cmd_pub.topic_name
-        others = [e for e in self.get_subscriptions_info_by_topic(topic)
-                  if e.topic_type != mine and (graph.node_name(e), e.topic_type) not in self._mismatched]
+        others = [
+            e
+            for e in self.get_subscriptions_info_by_topic(topic)
+            if e.topic_type != mine and (graph.node_name(e), e.topic_type) not in self._mismatched
+        ]
         if not others:
             return
         self._mismatched |= {(graph.node_name(e), e.topic_type) for e in others}
@@ -163,12 +180,12 @@ class ControllerNode(Node):
             f"cmd_vel type mismatch on {topic}: this node publishes {mine} (node.stamped="
             f"{str(self.settings.stamped).lower()}), {graph.endpoints(others)} "
             f"subscribe{'s' if len(others) == 1 else ''} it, and DDS delivers no message "
-            f"across types, so none of this node's commands arrive there: {fix}")
+            f"across types, so none of this node's commands arrive there: {fix}"
+        )
 
     # -------------------------------------------------------------------------- callbacks
     def _times(self) -> tuple[float, float]:
-        return (self.get_clock().now().nanoseconds * 1e-9,
-                self.steady.now().nanoseconds * 1e-9)
+        return (self.get_clock().now().nanoseconds * 1e-9, self.steady.now().nanoseconds * 1e-9)
 
     def _on_scan(self, msg: LaserScan) -> None:
         self.scan_msg, self.scan_at = msg, self._times()
@@ -182,16 +199,19 @@ class ControllerNode(Node):
             return
         if msg.header.frame_id not in ("", self.settings.odom_frame):
             self.odom = None
-            self.problem = (f"odometry in frame {msg.header.frame_id!r}, not the odom frame "
-                            f"{self.settings.odom_frame!r}")
+            self.problem = (
+                f"odometry in frame {msg.header.frame_id!r}, not the odom frame "
+                f"{self.settings.odom_frame!r}"
+            )
             return
         if self.odom is not None:
             s = self.settings
             dt = max(0.0, at[0] - self.odom_at[0])
             moved = float(np.hypot(*(pose[:2] - self.odom[0][:2])))
             if moved > s.max_odom_jump + s.max_speed * dt:
-                self.problem = (f"odometry jumped {moved:.2f} m in {dt:.2f} s; the controller "
-                                "starts afresh")
+                self.problem = (
+                    f"odometry jumped {moved:.2f} m in {dt:.2f} s; the controller starts afresh"
+                )
                 if self.goal is not None:
                     self.controller.reset(self.goal, s.robot)
                 self.odom, self.odom_at = (pose, vel), at
@@ -204,8 +224,10 @@ class ControllerNode(Node):
         try:
             goal = m.goal_from_pose(msg)
             if msg.header.frame_id not in ("", self.settings.odom_frame):
-                raise m.MessageError(f"goal in frame {msg.header.frame_id!r}, not the odom frame "
-                                     f"{self.settings.odom_frame!r} (no transform is looked up)")
+                raise m.MessageError(
+                    f"goal in frame {msg.header.frame_id!r}, not the odom frame "
+                    f"{self.settings.odom_frame!r} (no transform is looked up)"
+                )
         except m.MessageError as e:
             self.goal = None
             self._stop("refused", str(e))
@@ -236,7 +258,11 @@ class ControllerNode(Node):
             if what == "scan" and "scan" not in self.controller.needs:
                 continue
             if now - at[index] > self.settings.timeout:
-                age = "never received" if not math.isfinite(at[index]) else f"{now - at[index]:.2f} s old"
+                age = (
+                    "never received"
+                    if not math.isfinite(at[index])
+                    else f"{now - at[index]:.2f} s old"
+                )
                 return f"{what} {age} (timeout {self.settings.timeout:g} s)"
         return ""
 
@@ -265,8 +291,15 @@ class ControllerNode(Node):
         s = self.settings
         try:
             needs = self.controller.needs
-            obs = m.observation_from(self._times()[0], self.odom, self.goal, self.scan_msg, s,
-                                     needs, map=self._grid() if "map" in needs else None)
+            obs = m.observation_from(
+                self._times()[0],
+                self.odom,
+                self.goal,
+                self.scan_msg,
+                s,
+                needs,
+                map=self._grid() if "map" in needs else None,
+            )
         except m.MessageError as e:
             self._stop("unsafe", str(e))
             return
@@ -275,7 +308,7 @@ class ControllerNode(Node):
         except ControllerFailure as e:
             self._stop("failed", f"{type(e).__name__}: {e}")
             return
-        except Exception as e:  # noqa: BLE001 - any failure of the controller stops the robot
+        except Exception as e:
             self._stop("unsafe", f"controller raised {type(e).__name__}: {e}")
             return
         robot = self.controller.robot
@@ -308,8 +341,12 @@ class ControllerNode(Node):
         path.header.stamp = self.get_clock().now().to_msg()
         path.header.frame_id = self.settings.odom_frame
         yaw = points[:, 2] if points.shape[1] > 2 else np.zeros(len(points))
-        rows = zip(points[:, 0].tolist(), points[:, 1].tolist(), np.sin(yaw / 2).tolist(),
-                   np.cos(yaw / 2).tolist())
+        rows = zip(
+            points[:, 0].tolist(),
+            points[:, 1].tolist(),
+            np.sin(yaw / 2).tolist(),
+            np.cos(yaw / 2).tolist(),
+        )
         for x, y, qz, qw in rows:
             ps = PoseStamped()
             ps.header = path.header
@@ -340,11 +377,16 @@ class ControllerNode(Node):
             self.get_logger().info(f"{state}: {reason}")
         pose = self.odom[0] if self.odom is not None else None
         status = {
-            "state": state, "reason": reason, "controller": self.cls.name,
+            "state": state,
+            "reason": reason,
+            "controller": self.cls.name,
             "t": round(self._times()[0], 6),
             "goal": None if self.goal is None else [float(v) for v in self.goal],
-            "distance": (None if pose is None or self.goal is None
-                         else round(float(np.hypot(*(self.goal - pose[:2]))), 4)),
+            "distance": (
+                None
+                if pose is None or self.goal is None
+                else round(float(np.hypot(*(self.goal - pose[:2]))), 4)
+            ),
         }
         self.status_pub.publish(String(data=json.dumps(status)))
 
@@ -358,10 +400,18 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
         c.reset(np.array([1.0, 0.0]), settings.robot)
         angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
         scan = m.Scan(angles, np.full(360, 5.0), 5.0, np.zeros(360, dtype=bool))
-        c.compute(observe(0.0, np.zeros(3), np.zeros(2), np.array([1.0, 0.0]),
-                          1.0 / settings.control_rate, {"scan": scan},
-                          goal_tolerance=settings.goal_tolerance))
-    except Exception:  # noqa: BLE001, S110 - only a warm-up; the real steps report their failures
+        c.compute(
+            observe(
+                0.0,
+                np.zeros(3),
+                np.zeros(2),
+                np.array([1.0, 0.0]),
+                1.0 / settings.control_rate,
+                {"scan": scan},
+                goal_tolerance=settings.goal_tolerance,
+            )
+        )
+    except Exception:
         pass
     return build(cls, params)
 

@@ -54,8 +54,10 @@ def environment(base: dict[str, str] | None = None) -> dict[str, str]:
     env = dict(os.environ if base is None else base)
     where = rclpy_location()
     if where is None:
-        raise DependencyError(f"sidestep ros2 needs rclpy, the ROS 2 Python client: {INSTALL} "
-                              "(or source a ROS 2 distribution's setup.bash)")
+        raise DependencyError(
+            f"sidestep ros2 needs rclpy, the ROS 2 Python client: {INSTALL} "
+            "(or source a ROS 2 distribution's setup.bash)"
+        )
     for k, v in DEFAULTS.items():
         env.setdefault(k, v)
     have = [p for p in env.get("LD_LIBRARY_PATH", "").split(os.pathsep) if p]

@@ -109,8 +109,10 @@ def scan_from_laserscan(
         # angle_max is the last beam's angle: (angle_max − angle_min)/angle_increment + 1 beams
         expected = (float(a1) - a0) / da + 1.0
         if not (math.isfinite(expected) and abs(expected - n) <= 1.0):
-            raise MessageError(f"scan: {n} ranges, but angle_min {a0:.6g}, angle_max {float(a1):.6g} "
-                               f"and angle_increment {da:.6g} place {expected:.1f} beams")
+            raise MessageError(
+                f"scan: {n} ranges, but angle_min {a0:.6g}, angle_max {float(a1):.6g} "
+                f"and angle_increment {da:.6g} place {expected:.1f} beams"
+            )
     if not (math.isfinite(r_max) and r_max > 0 and math.isfinite(r_min) and 0 <= r_min < r_max):
         raise MessageError(f"scan: range_min {r_min} and range_max {r_max} are not a range")
     cap = r_max if max_range is None else min(r_max, float(max_range))
@@ -135,9 +137,15 @@ def scan_from_laserscan(
     return Scan(angles=angles, ranges=r, max_range=cap, hit=hit)
 
 
-def observation_from(t: float, odometry: tuple[np.ndarray, np.ndarray], goal: np.ndarray,
-                     scan: Any, settings: NodeSettings, needs: frozenset[str],
-                     map: Any = None) -> Observation:
+def observation_from(
+    t: float,
+    odometry: tuple[np.ndarray, np.ndarray],
+    goal: np.ndarray,
+    scan: Any,
+    settings: NodeSettings,
+    needs: frozenset[str],
+    map: Any = None,
+) -> Observation:
     """The controller node's :class:`~sidestep.controllers.Observation` at time ``t`` (s):
     ``odometry`` the (pose, velocity) :func:`pose_from_odometry` read, ``goal`` [x, y] of the
     goal pose, ``scan`` a LaserScan (converted by :func:`scan_from_laserscan` with the
@@ -145,11 +153,23 @@ def observation_from(t: float, odometry: tuple[np.ndarray, np.ndarray], goal: np
     the converted grid; ``dt`` = 1 / ``control_rate`` and the settings' ``goal_tolerance``.
     Built by :func:`~sidestep.controllers.observation.observe`, as the simulator builds its
     own. Raises :class:`MessageError` for a scan that cannot be read."""
-    readings = ({"scan": scan_from_laserscan(scan, settings.max_range, settings.scan_offset)}
-                if "scan" in needs else None)
+    readings = (
+        {"scan": scan_from_laserscan(scan, settings.max_range, settings.scan_offset)}
+        if "scan" in needs
+        else None
+    )
     pose, velocity = odometry
-    return observe(t, pose, velocity, goal, 1.0 / settings.control_rate, readings, needs=needs,
-                   goal_tolerance=settings.goal_tolerance, map=map)
+    return observe(
+        t,
+        pose,
+        velocity,
+        goal,
+        1.0 / settings.control_rate,
+        readings,
+        needs=needs,
+        goal_tolerance=settings.goal_tolerance,
+        map=map,
+    )
 
 
 def _float32(v: float, toward_zero: bool = False) -> float:
@@ -196,7 +216,11 @@ def scan_as_sent(scan: Scan) -> Scan:
     from types import SimpleNamespace
 
     return scan_from_laserscan(SimpleNamespace(**laserscan_fields(scan, float32=True)))
-def grid_from_occupancy(msg: Any, threshold: int = 65, unknown_occupied: bool = False) -> OccupancyGrid:
+
+
+def grid_from_occupancy(
+    msg: Any, threshold: int = 65, unknown_occupied: bool = False
+) -> OccupancyGrid:
     """An :class:`~sidestep.planning.OccupancyGrid` of a nav_msgs/msg/OccupancyGrid: cells of
     occupancy ≥ ``threshold`` (0…100) are occupied; unknown cells (−1) are occupied when
     ``unknown_occupied``. The map's origin must not be rotated (a yaw other than 0 is refused)."""

@@ -96,16 +96,21 @@ def ros_fields(cls: type[Spec]) -> list[RosField]:
         low = high = None
         low_strict = high_strict = False
         for m in f.metadata:
-            for op, is_low, strict in (("gt", True, True), ("ge", True, False),
-                                       ("lt", False, True), ("le", False, False)):
+            for op, is_low, strict in (
+                ("gt", True, True),
+                ("ge", True, False),
+                ("lt", False, True),
+                ("le", False, False),
+            ):
                 v = getattr(m, op, None)
                 if isinstance(v, (int, float)):
                     if is_low:
                         low, low_strict = float(v), strict
                     else:
                         high, high_strict = float(v), strict
-        out.append(RosField(doc, ros_type, optional, pairs, choices, low, low_strict, high,
-                            high_strict))
+        out.append(
+            RosField(doc, ros_type, optional, pairs, choices, low, low_strict, high, high_strict)
+        )
     return out
 
 
@@ -113,22 +118,38 @@ def descriptor(field: RosField, name: str) -> ParameterDescriptor:
     """The descriptor of ``field`` declared as ``name``."""
     d = field.doc
     text = d.doc + (f" [{d.bounds}]" if d.bounds else "")
-    desc = ParameterDescriptor(name=name, type=field.ros_type, description=text,
-                               dynamic_typing=field.optional)
+    desc = ParameterDescriptor(
+        name=name, type=field.ros_type, description=text, dynamic_typing=field.optional
+    )
     if field.choices:
         desc.additional_constraints = "one of: " + ", ".join(str(c) for c in field.choices)
     if field.optional:
         desc.type = ParameterType.PARAMETER_NOT_SET
     elif field.low is not None or field.high is not None:
         if field.ros_type == ParameterType.PARAMETER_DOUBLE:
-            desc.floating_point_range = [FloatingPointRange(
-                from_value=-math.inf if field.low is None else field.low,
-                to_value=math.inf if field.high is None else field.high, step=0.0)]
+            desc.floating_point_range = [
+                FloatingPointRange(
+                    from_value=-math.inf if field.low is None else field.low,
+                    to_value=math.inf if field.high is None else field.high,
+                    step=0.0,
+                )
+            ]
         elif field.ros_type == ParameterType.PARAMETER_INTEGER:
-            lo = INT_MIN if field.low is None else math.floor(field.low) + (1 if field.low_strict else 0)
-            hi = INT_MAX if field.high is None else math.ceil(field.high) - (1 if field.high_strict else 0)
-            desc.integer_range = [IntegerRange(from_value=int(max(lo, INT_MIN)),
-                                               to_value=int(min(hi, INT_MAX)), step=1)]
+            lo = (
+                INT_MIN
+                if field.low is None
+                else math.floor(field.low) + (1 if field.low_strict else 0)
+            )
+            hi = (
+                INT_MAX
+                if field.high is None
+                else math.ceil(field.high) - (1 if field.high_strict else 0)
+            )
+            desc.integer_range = [
+                IntegerRange(
+                    from_value=int(max(lo, INT_MIN)), to_value=int(min(hi, INT_MAX)), step=1
+                )
+            ]
     return desc
 
 

@@ -14,15 +14,19 @@ from ..robot.dynamics import RobotModel, Unicycle
 class NodeSettings(Spec):
     """How ``sidestep ros2 controller`` meets the robot: rates, frames, the body, the scan mount."""
 
-    control_rate: float = param(20.0, "control rate (Hz): a command is published this often",
-                                gt=0, le=1000)
+    control_rate: float = param(
+        20.0, "control rate (Hz): a command is published this often", gt=0, le=1000
+    )
     timeout: float = param(0.5, "scan or odometry older than this (s) stops the robot", gt=0)
     stamped: bool = param(False, "publish cmd_vel as geometry_msgs/TwistStamped, not Twist")
     odom_frame: str = param("odom", "frame of the odometry pose, the goal and the map")
     base_frame: str = param("base_link", "the robot's frame (the TwistStamped header)")
     radius: float = param(0.2, "robot body radius (m)", gt=0)
-    goal_tolerance: float = param(GOAL_TOLERANCE, "the goal is reached within this distance (m); "
-                                  "the controller's observation carries it", gt=0)
+    goal_tolerance: float = param(
+        GOAL_TOLERANCE,
+        "the goal is reached within this distance (m); the controller's observation carries it",
+        gt=0,
+    )
     max_speed: float = param(1.0, "top speed v_max (m/s)", gt=0)
     min_speed: float = param(0.0, "lowest speed (m/s); negative: it may reverse", le=0)
     max_omega: float = param(2.0, "top turn rate ω_max (rad/s)", gt=0)
@@ -30,22 +34,36 @@ class NodeSettings(Spec):
     max_angular_accel: float = param(4.0, "angular acceleration limit (rad/s²)", gt=0)
     scan_x: float = param(0.0, "scan frame's x in the base frame (m)")
     scan_y: float = param(0.0, "scan frame's y in the base frame (m)")
-    scan_yaw: float = param(0.0, "scan frame's yaw in the base frame (rad)", ge=-math.pi,
-                            le=math.pi)
-    max_range: float | None = param(None, "use the scan up to this range (m); none: its "
-                                    "range_max", gt=0)
-    max_odom_jump: float = param(0.5, "odometry that moves this much (m) further than the "
-                                 "top speed allows is a jump: stop, and start the controller "
-                                 "afresh", gt=0)
-    map_threshold: int = param(65, "map cells of occupancy ≥ this (0…100) are obstacles", ge=0,
-                               le=100)
+    scan_yaw: float = param(
+        0.0, "scan frame's yaw in the base frame (rad)", ge=-math.pi, le=math.pi
+    )
+    max_range: float | None = param(
+        None, "use the scan up to this range (m); none: its range_max", gt=0
+    )
+    max_odom_jump: float = param(
+        0.5,
+        "odometry that moves this much (m) further than the "
+        "top speed allows is a jump: stop, and start the controller "
+        "afresh",
+        gt=0,
+    )
+    map_threshold: int = param(
+        65, "map cells of occupancy ≥ this (0…100) are obstacles", ge=0, le=100
+    )
     unknown_occupied: bool = param(False, "map cells of unknown occupancy (−1) are obstacles")
 
     @property
     def robot(self) -> RobotModel:
-        return RobotModel(Unicycle(max_speed=self.max_speed, min_speed=self.min_speed,
-                                   max_omega=self.max_omega, max_accel=self.max_accel,
-                                   max_angular_accel=self.max_angular_accel), self.radius)
+        return RobotModel(
+            Unicycle(
+                max_speed=self.max_speed,
+                min_speed=self.min_speed,
+                max_omega=self.max_omega,
+                max_accel=self.max_accel,
+                max_angular_accel=self.max_angular_accel,
+            ),
+            self.radius,
+        )
 
     @property
     def scan_offset(self) -> tuple[float, float, float]:

@@ -58,8 +58,9 @@ from ..world.obstacles import World
 from . import messages as m
 from .graph import cmd_type, endpoints, node_name, type_fix
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 try:  # /tf needs tf2_msgs, which ROS distributions have and the registry's wheels lack
     from tf2_msgs.msg import TFMessage
@@ -119,15 +120,22 @@ class SimNode(Node):
         self.cmd_type = cmd_type(options.stamped)
         self.pubs, self.cmd_subs = [], []
         for i, ns in enumerate(self.ns):
-            self.pubs.append({
-                "scan": self.create_publisher(LaserScan, ns + "scan", 10),
-                "odom": self.create_publisher(Odometry, ns + "odom", 10),
-                "map": self.create_publisher(OccupancyGrid, ns + "map", LATCHED),
-                "goal": self.create_publisher(PoseStamped, ns + "goal_pose", LATCHED),
-            })
-            self.cmd_subs.append(self.create_subscription(
-                TwistStamped if options.stamped else Twist, ns + "cmd_vel",
-                lambda msg, i=i: self._on_cmd(i, msg), 10))
+            self.pubs.append(
+                {
+                    "scan": self.create_publisher(LaserScan, ns + "scan", 10),
+                    "odom": self.create_publisher(Odometry, ns + "odom", 10),
+                    "map": self.create_publisher(OccupancyGrid, ns + "map", LATCHED),
+                    "goal": self.create_publisher(PoseStamped, ns + "goal_pose", LATCHED),
+                }
+            )
+            self.cmd_subs.append(
+                self.create_subscription(
+                    TwistStamped if options.stamped else Twist,
+                    ns + "cmd_vel",
+                    lambda msg, i=i: self._on_cmd(i, msg),
+                    10,
+                )
+            )
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
         self.tf_pub = self.create_publisher(TFMessage, "/tf", 10) if TFMessage else None
         self.status_pub = self.create_publisher(String, "sim_status", LATCHED)
@@ -142,7 +150,8 @@ class SimNode(Node):
             f"--speed {options.speed:g} without --lockstep: the simulation runs {pace} and does "
             "not wait for commands, so a controller that runs in real time sees fewer of its "
             "steps and answers each late; add --lockstep to wait for every agent's command "
-            "after each step")
+            "after each step"
+        )
 
     # ----------------------------------------------------------------------------- inputs
     def _on_cmd(self, i: int, msg: Any) -> None:
@@ -182,7 +191,11 @@ class SimNode(Node):
         for i, a in enumerate(self.sim.agents):
             msg = OccupancyGrid()
             self._stamp(msg.header, self.opt.frame)
-            msg.info.width, msg.info.height, msg.info.resolution = f["width"], f["height"], f["resolution"]
+            msg.info.width, msg.info.height, msg.info.resolution = (
+                f["width"],
+                f["height"],
+                f["resolution"],
+            )
             msg.info.origin.position.x, msg.info.origin.position.y = f["origin"]
             msg.info.origin.orientation.w = 1.0
             msg.data = f["data"].tolist()
@@ -251,8 +264,16 @@ class SimNode(Node):
         self.clock_pub.publish(clock)
 
     def report(self, episodes: list[Episode], final: bool) -> None:
-        out = [{"agent": e.agent, "status": e.status, "reason": e.reason,
-                "t": float(e.t[-1]), "final": final} for e in episodes]
+        out = [
+            {
+                "agent": e.agent,
+                "status": e.status,
+                "reason": e.reason,
+                "t": float(e.t[-1]),
+                "final": final,
+            }
+            for e in episodes
+        ]
         self.status_pub.publish(String(data=json.dumps(out)))
 
     def episodes(self) -> list[Episode]:
@@ -262,8 +283,11 @@ class SimNode(Node):
         out = self.sim.episodes()
         for i, e in enumerate(out):
             if e.status in ("stuck", "timeout") and self.externals[i].received == 0:
-                out[i] = replace(e, reason=f"no command ever arrived on {self.cmd_topic(i)} in "
-                                           f"{float(e.t[-1]):.2f} s ({self._senders(i)})")
+                out[i] = replace(
+                    e,
+                    reason=f"no command ever arrived on {self.cmd_topic(i)} in "
+                    f"{float(e.t[-1]):.2f} s ({self._senders(i)})",
+                )
         return out
 
     # -------------------------------------------------------------------------- the graph
@@ -274,14 +298,18 @@ class SimNode(Node):
     def _cmd_publishers(self, i: int) -> tuple[list[Any], list[Any]]:
         """The publishers of agent ``i``'s cmd_vel: those of the subscribed type, the others."""
         infos = self.get_publishers_info_by_topic(self.cmd_topic(i))
-        return ([e for e in infos if e.topic_type == self.cmd_type],
-                [e for e in infos if e.topic_type != self.cmd_type])
+        return (
+            [e for e in infos if e.topic_type == self.cmd_type],
+            [e for e in infos if e.topic_type != self.cmd_type],
+        )
 
     def _mismatch(self, others: list[Any]) -> str:
         flag = "--stamped" if self.opt.stamped else "no --stamped"
-        return (f"the simulator subscribes {self.cmd_type} ({flag}), {endpoints(others)} "
-                f"publish{'es' if len(others) == 1 else ''} it, and DDS delivers no message "
-                f"across types: {type_fix(self.cmd_type, others[0].topic_type)}")
+        return (
+            f"the simulator subscribes {self.cmd_type} ({flag}), {endpoints(others)} "
+            f"publish{'es' if len(others) == 1 else ''} it, and DDS delivers no message "
+            f"across types: {type_fix(self.cmd_type, others[0].topic_type)}"
+        )
 
     def _senders(self, i: int) -> str:
         """Who publishes agent ``i``'s cmd_vel, as a phrase: nobody, the publishers of another
@@ -306,32 +334,45 @@ class SimNode(Node):
             if tr.status != "running":
                 continue
             i, c = tr.index, self.externals[tr.index]
-            others = [e for e in self._cmd_publishers(i)[1]
-                      if (i, node_name(e), e.topic_type) not in self._mismatched]
+            others = [
+                e
+                for e in self._cmd_publishers(i)[1]
+                if (i, node_name(e), e.topic_type) not in self._mismatched
+            ]
             if others:
                 self._mismatched |= {(i, node_name(e), e.topic_type) for e in others}
-                log.warning(f"cmd_vel type mismatch on {self.cmd_topic(i)} (agent "
-                            f"{tr.agent.name}): {self._mismatch(others)}")
+                log.warning(
+                    f"cmd_vel type mismatch on {self.cmd_topic(i)} (agent "
+                    f"{tr.agent.name}): {self._mismatch(others)}"
+                )
             quiet = now - max(c.heard, self._started)
             if quiet >= self.opt.silence and self._hushed[i] != c.heard:
                 self._hushed[i] = c.heard
                 never = "no command yet" if c.received == 0 else "no command"
-                log.warning(f"{never} on {self.cmd_topic(i)} (agent {tr.agent.name}) for "
-                            f"{quiet:.1f} s, at t = {self.sim.t:.2f} s: {self._senders(i)}")
+                log.warning(
+                    f"{never} on {self.cmd_topic(i)} (agent {tr.agent.name}) for "
+                    f"{quiet:.1f} s, at t = {self.sim.t:.2f} s: {self._senders(i)}"
+                )
 
     # ------------------------------------------------------------------------------- loop
     def _controlled(self) -> list[int]:
         """The running agents whose cmd_vel has a publisher of the type subscribed (lockstep
         waits for those only: a command of another type never arrives)."""
-        return [tr.index for tr in self.sim.tracks
-                if tr.status == "running" and self._cmd_publishers(tr.index)[0]]
+        return [
+            tr.index
+            for tr in self.sim.tracks
+            if tr.status == "running" and self._cmd_publishers(tr.index)[0]
+        ]
 
     def _published(self) -> list[int]:
         """The agents whose cmd_vel has a publisher, of any type."""
-        return [i for i in range(len(self.sim.agents)) if self.count_publishers(self.cmd_topic(i)) > 0]
+        return [
+            i for i in range(len(self.sim.agents)) if self.count_publishers(self.cmd_topic(i)) > 0
+        ]
 
-    def run(self, executor: Any, stopping: Any, settle: float = 0.5,
-            linger: float = 0.5) -> list[Episode]:
+    def run(
+        self, executor: Any, stopping: Any, settle: float = 0.5, linger: float = 0.5
+    ) -> list[Episode]:
         """Publish the first readings until every agent's cmd_vel has had a publisher for
         ``settle`` s (discovery completes both ways; a wait longer than ``silence`` s is said,
         with the topics that have none), step to the end, publish the last readings and keep
@@ -353,7 +394,8 @@ class SimNode(Node):
                 self.get_logger().warning(
                     f"waiting for a publisher on {', '.join(silent)}: no node publishes on {them} "
                     "yet, and the run starts when every agent's cmd_vel has one (start the "
-                    f"controller, or remap its cmd_vel to {them})")
+                    f"controller, or remap its cmd_vel to {them})"
+                )
         start = self._started = time.monotonic()
         while not stopping() and not self.sim.done:
             before = {i: self.externals[i].received for i in range(n)}

@@ -67,5 +67,13 @@ from .schema import (  # noqa: F401 - the schema is part of this package's API
     WorldSpec,
 )
 
-__all__ = ["MAX_NUMBER", "MAX_VALUES", "AgentSpec", "Scenario", "builtin", "builtin_names", "load",
-           "parse"]
+__all__ = [
+    "MAX_NUMBER",
+    "MAX_VALUES",
+    "AgentSpec",
+    "Scenario",
+    "builtin",
+    "builtin_names",
+    "load",
+    "parse",
+]

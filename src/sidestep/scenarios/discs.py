@@ -16,8 +16,10 @@ def discs_problem(rd: RandomDiscsSpec) -> tuple[str, str] | None:
     radii and seed are bounded by the schema)."""
     x0, y0, x1, y1 = rd.region
     if not (x0 < x1 and y0 < y1) or not np.isfinite([x1 - x0, y1 - y0]).all():
-        return "region", ("must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax, "
-                          f"got {list(rd.region)}")
+        return "region", (
+            "must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax, "
+            f"got {list(rd.region)}"
+        )
     return None
 
 
@@ -41,19 +43,30 @@ def random_discs(
     while len(got) < rd.count and budget > 0:
         n = min(budget, 1024)
         budget -= n
-        c = low + (high - low) * rng.random((n, 3))  # what rng.uniform draws, candidate by candidate
-        c = c[~(np.hypot(c[:, None, 0] - kp[:, 0], c[:, None, 1] - kp[:, 1])
-                < c[:, None, 2] + kr + margin + rd.clearance).any(axis=1)]
+        c = low + (high - low) * rng.random(
+            (n, 3)
+        )  # what rng.uniform draws, candidate by candidate
+        c = c[
+            ~(
+                np.hypot(c[:, None, 0] - kp[:, 0], c[:, None, 1] - kp[:, 1])
+                < c[:, None, 2] + kr + margin + rd.clearance
+            ).any(axis=1)
+        ]
         if len(got) and len(c):
             i, j = _near(cKDTree(c[:, :2]), cKDTree(got[:, :2]), reach)
-            hit = np.hypot(c[i, 0] - got[j, 0], c[i, 1] - got[j, 1]) < c[i, 2] + got[j, 2] + rd.min_gap
+            hit = (
+                np.hypot(c[i, 0] - got[j, 0], c[i, 1] - got[j, 1])
+                < c[i, 2] + got[j, 2] + rd.min_gap
+            )
             c = np.delete(c, i[hit], axis=0)
         # the survivors clear the discs kept before; now each other, in order
         clash = np.zeros((len(c), len(c)), dtype=bool)
         if len(c) > 1:
             i, j = _near(cKDTree(c[:, :2]), cKDTree(c[:, :2]), reach)
             i, j = i[j < i], j[j < i]
-            clash[i, j] = np.hypot(c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]) < c[i, 2] + c[j, 2] + rd.min_gap
+            clash[i, j] = (
+                np.hypot(c[i, 0] - c[j, 0], c[i, 1] - c[j, 1]) < c[i, 2] + c[j, 2] + rd.min_gap
+            )
         kept = np.zeros(len(c), dtype=bool)
         room = rd.count - len(got)
         for k in range(len(c)):

@@ -57,12 +57,16 @@ def _obstacle(spec: ObstacleSpec, default_margin: float, path: str) -> Obstacle:
     motion = None if spec.motion is None else _motion(spec.motion, f"{path}.motion")
     origin = getattr(motion, "origin", None)  # a motion in world coordinates (key frames)
     if origin is not None:
-        centre = np.asarray(shape.center if isinstance(shape, Circle) else
-                            shape.vertices.mean(axis=0), dtype=float)
+        centre = np.asarray(
+            shape.center if isinstance(shape, Circle) else shape.vertices.mean(axis=0), dtype=float
+        )
         if not np.allclose(centre, origin, rtol=0.0, atol=1e-6):
-            raise Invalid(f"{path}.motion", f"starts at {tuple(np.round(origin, 6).tolist())}, "
-                          f"not at the obstacle's centre {tuple(np.round(centre, 6).tolist())} "
-                          "(its key frames are the centre's positions in the world)")
+            raise Invalid(
+                f"{path}.motion",
+                f"starts at {tuple(np.round(origin, 6).tolist())}, "
+                f"not at the obstacle's centre {tuple(np.round(centre, 6).tolist())} "
+                "(its key frames are the centre's positions in the world)",
+            )
     return Obstacle(shape, default_margin if spec.margin is None else spec.margin, motion)
 
 
@@ -79,8 +83,11 @@ def _built(cls: type, d: Mapping[str, Any], path: str, kind: str) -> Any:
     """``cls`` validated from ``d`` at ``path``; a class that is not a parameter model (so
     cannot be read from a file) is an error naming it."""
     if not hasattr(cls, "__pydantic_fields__"):
-        raise Invalid(path, f"{kind} {cls.__module__}.{cls.__qualname__} is not a parameter "
-                      "model (decorate it with sidestep.core.params.params_model)")
+        raise Invalid(
+            path,
+            f"{kind} {cls.__module__}.{cls.__qualname__} is not a parameter "
+            "model (decorate it with sidestep.core.params.params_model)",
+        )
     return validate(cls, d, path)
 
 
@@ -108,8 +115,10 @@ def _dynamics(d: Mapping[str, Any], path: str) -> Dynamics:
         raise Invalid(f"{path}.model", f"must be a model name, got {model!r}")
     if ":" not in model and model not in DYNAMICS:
         known = ", ".join(DYNAMICS.names())
-        raise Invalid(f"{path}.model", f"unknown model {model!r} (known: {known}; or a class as "
-                      "package.module:Class)")
+        raise Invalid(
+            f"{path}.model",
+            f"unknown model {model!r} (known: {known}; or a class as package.module:Class)",
+        )
     cls = _entry(DYNAMICS, model, f"{path}.model")
     return _built(cls, d, path, "dynamics model")
 
@@ -129,8 +138,11 @@ def _sensors(d: Mapping[str, Mapping[str, Any] | None], path: str) -> dict[str, 
             cls = sensor_for_key(key)
             if cls is None:
                 names = ", ".join(f"'{n}'" for n in SENSORS.names())
-                raise Invalid(f"{path}.{key}", f"unknown sensor (names start with {names}, or "
-                              "give its type: a registered name or package.module:Class)")
+                raise Invalid(
+                    f"{path}.{key}",
+                    f"unknown sensor (names start with {names}, or "
+                    "give its type: a registered name or package.module:Class)",
+                )
         out[key] = _built(cls, spec, f"{path}.{key}", "sensor")
     return out
 
@@ -187,9 +199,7 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
         bounds = w.bounds
         if w.barn is not None:
             bw = _resolve_barn(w.barn, base_dir, "world.barn")
-            obstacles = obstacles + tuple(
-                Obstacle(o.shape, w.margin) for o in bw.obstacles
-            )
+            obstacles = obstacles + tuple(Obstacle(o.shape, w.margin) for o in bw.obstacles)
             bounds = bounds or bw.bounds
         world = World(obstacles, bounds)
         for i, rd in enumerate(w.random_discs):
@@ -205,8 +215,11 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             goal = np.array(a.goal, dtype=float)
             for key, pt in (("start", start[:2]), ("goal", goal)):
                 if float(clearance(pt, true_geom)[0]) < a.radius:
-                    raise Invalid(f"{p}.{key}", f"{tuple(pt.tolist())} lies inside an obstacle "
-                                  f"(the robot's radius {a.radius} m included)")
+                    raise Invalid(
+                        f"{p}.{key}",
+                        f"{tuple(pt.tolist())} lies inside an obstacle "
+                        f"(the robot's radius {a.radius} m included)",
+                    )
             dyn = _dynamics(a.dynamics, f"{p}.dynamics")
             sensors = _sensors(a.sensors, f"{p}.sensors")
             cs = a.controller or spec.controller
@@ -220,12 +233,33 @@ def parse(data: Any, source: str = "<scenario>", base_dir: str = ".") -> Scenari
             except ParameterError as e:
                 raise Invalid(f"{where}.params", str(e)) from None
             name = a.name or ("robot" if len(spec.agents) == 1 else f"robot{i}")
-            agents.append(AgentSpec(name, start, goal, a.radius, a.goal_tolerance, dyn, sensors,
-                                    current_name(cs.name), params, a.map))
+            agents.append(
+                AgentSpec(
+                    name,
+                    start,
+                    goal,
+                    a.radius,
+                    a.goal_tolerance,
+                    dyn,
+                    sensors,
+                    current_name(cs.name),
+                    params,
+                    a.map,
+                )
+            )
     except Invalid as e:
         raise ScenarioError(source, e.path, e.message) from None
-    return Scenario(spec.name or Path(source).stem, spec.description, source, tuple(agents), sim,
-                    spec.world, base_dir, world, spec.safety)
+    return Scenario(
+        spec.name or Path(source).stem,
+        spec.description,
+        source,
+        tuple(agents),
+        sim,
+        spec.world,
+        base_dir,
+        world,
+        spec.safety,
+    )
 
 
 RENAMED = {"seed_bug": "mitjans_bug", "seed_multi": "mitjans_multi"}
@@ -247,7 +281,9 @@ def load(name_or_path: str | Path) -> Scenario:
             raise ScenarioError(s, "", "is a directory, not a scenario file")
         if not path.is_file():
             known = ", ".join(builtin_names())
-            raise ScenarioError(s, "", f"no such scenario file or built-in scenario (built-in: {known})")
+            raise ScenarioError(
+                s, "", f"no such scenario file or built-in scenario (built-in: {known})"
+            )
     try:
         raw = path.read_bytes()
     except OSError as e:
@@ -268,8 +304,12 @@ def load(name_or_path: str | Path) -> Scenario:
     if data is None:
         raise ScenarioError(str(path), "", "empty file")
     if _expanded_size(data, {}) > MAX_VALUES:
-        raise ScenarioError(str(path), "", f"more than {MAX_VALUES} values once its YAML aliases "
-                            "are expanded, or an alias inside itself")
+        raise ScenarioError(
+            str(path),
+            "",
+            f"more than {MAX_VALUES} values once its YAML aliases "
+            "are expanded, or an alias inside itself",
+        )
     return parse(data, str(path), str(path.parent))
 
 
@@ -282,8 +322,13 @@ def _expanded_size(data: Any, sizes: dict[int, int]) -> int:
     once per use, measured once; a node that holds itself counts as too many)."""
     if id(data) not in sizes:
         sizes[id(data)] = MAX_VALUES + 1  # until measured: a cycle back to it is endless
-        items = list(data.keys()) + list(data.values()) if isinstance(data, Mapping) else \
-            data if isinstance(data, list) else ()
+        items = (
+            list(data.keys()) + list(data.values())
+            if isinstance(data, Mapping)
+            else data
+            if isinstance(data, list)
+            else ()
+        )
         sizes[id(data)] = 1 + sum(_expanded_size(v, sizes) for v in items)
     return sizes[id(data)]
 

@@ -55,7 +55,9 @@ class Scenario:
         """The world, with random discs drawn from ``seed`` when their own seed is unset."""
         if not self.world_spec.random_discs:
             return self._fixed_world
-        keep = [(a.start[:2], a.radius) for a in self.agents] + [(a.goal, a.radius) for a in self.agents]
+        keep = [(a.start[:2], a.radius) for a in self.agents] + [
+            (a.goal, a.radius) for a in self.agents
+        ]
         extra: list[Obstacle] = []
         for i, rd in enumerate(self.world_spec.random_discs):
             key = f"world.random_discs[{i}]"
@@ -65,9 +67,14 @@ class Scenario:
             s = rd.seed if rd.seed is not None else (0 if seed is None else seed) * 1000 + i
             discs = random_discs(rd, np.random.default_rng(s), keep, self.world_spec.margin)
             if len(discs) < rd.count:
-                raise ScenarioError(self.source, f"{key}.count", (
-                    f"only {len(discs)} of {rd.count} discs fit in the region (seed {s}): ask for "
-                    "fewer, or make the region larger, the discs smaller, or min_gap or clearance less"))
+                raise ScenarioError(
+                    self.source,
+                    f"{key}.count",
+                    (
+                        f"only {len(discs)} of {rd.count} discs fit in the region (seed {s}): ask for "
+                        "fewer, or make the region larger, the discs smaller, or min_gap or clearance less"
+                    ),
+                )
             extra += discs
         return World(self._fixed_world.obstacles + tuple(extra), self._fixed_world.bounds)
 
@@ -110,15 +117,27 @@ class Scenario:
         except ParameterError as e:  # a controller that reads what its agent lacks: which file
             raise ParameterError(f"{self.source}: {e}") from None
 
-    def run(self, controller: str | None = None, params: Mapping[str, Any] | None = None,
-            seed: int | None = 0, sim: Mapping[str, Any] | None = None,
-            prior_map: Literal["world", "empty"] | None = None, safety: Any = None) -> list:
+    def run(
+        self,
+        controller: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        seed: int | None = 0,
+        sim: Mapping[str, Any] | None = None,
+        prior_map: Literal["world", "empty"] | None = None,
+        safety: Any = None,
+    ) -> list:
         """Run to the end; the list of episodes, one per agent."""
         return self.simulator(controller, params, seed, sim, prior_map, safety).run()
 
 
-def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
-           prior_map: str | None, safety: Any = None) -> Agent:
+def _agent(
+    a: AgentSpec,
+    world: World,
+    controller: str | None,
+    params: Any,
+    prior_map: str | None,
+    safety: Any = None,
+) -> Agent:
     """A fresh agent of ``a`` (see :meth:`Scenario.simulator` for the arguments)."""
     name = current_name(controller) if controller else a.controller
     cls = controller_class(name)
@@ -134,9 +153,17 @@ def _agent(a: AgentSpec, world: World, controller: str | None, params: Any,
         known = World(world.static, world.bounds)
     elif choice == "empty" and "map" in ctrl.needs:
         known = World((), world.extent())
-    return Agent(controller=ctrl, start=a.start.copy(), goal=a.goal.copy(), dynamics=a.dynamics,
-                 radius=a.radius, sensors=dict(a.sensors), goal_tolerance=a.goal_tolerance,
-                 name=a.name, prior_map=known)
+    return Agent(
+        controller=ctrl,
+        start=a.start.copy(),
+        goal=a.goal.copy(),
+        dynamics=a.dynamics,
+        radius=a.radius,
+        sensors=dict(a.sensors),
+        goal_tolerance=a.goal_tolerance,
+        name=a.name,
+        prior_map=known,
+    )
 
 
 __all__ = ["AgentSpec", "Scenario"]

@@ -29,13 +29,17 @@ CLASS_PATTERN = r"^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_.]*$"
 """A user's class, ``package.module:Class``."""
 
 
-def _entry_schema(cls: type, key: str, name: str, required: bool = False,
-                  extra: dict[str, Any] | None = None) -> dict[str, Any]:
+def _entry_schema(
+    cls: type, key: str, name: str, required: bool = False, extra: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """The JSON Schema of registry entry ``cls`` named by ``key: name`` (required or not)."""
     sch = json_schema(cls)
-    out = {"type": "object", "description": sch.get("description", ""),
-           "properties": {key: {"const": name}, **(extra or {}), **sch.get("properties", {})},
-           "additionalProperties": False}
+    out = {
+        "type": "object",
+        "description": sch.get("description", ""),
+        "properties": {key: {"const": name}, **(extra or {}), **sch.get("properties", {})},
+        "additionalProperties": False,
+    }
     req = ([key] if required else []) + list(sch.get("required", []))
     if req:
         out["required"] = req
@@ -43,24 +47,36 @@ def _entry_schema(cls: type, key: str, name: str, required: bool = False,
 
 
 def _user_schema(key: str, what: str) -> dict[str, Any]:
-    return {"type": "object", "description": f"a user's {what}: package.module:Class, its keys",
-            "properties": {key: {"type": "string", "pattern": CLASS_PATTERN}},
-            "required": [key], "additionalProperties": True}
+    return {
+        "type": "object",
+        "description": f"a user's {what}: package.module:Class, its keys",
+        "properties": {key: {"type": "string", "pattern": CLASS_PATTERN}},
+        "required": [key],
+        "additionalProperties": True,
+    }
 
 
-def _registry_schema(registry: Any, key: str, what: str, default: str | None = None,
-                     ) -> dict[str, Any]:
+def _registry_schema(
+    registry: Any,
+    key: str,
+    what: str,
+    default: str | None = None,
+) -> dict[str, Any]:
     """Every registered entry (``key`` required but for ``default``'s) or a user's class."""
-    return {"anyOf": [_entry_schema(cls, key, n, n != default) for n, cls in registry.items()]
-            + [_user_schema(key, what)]}
+    return {
+        "anyOf": [_entry_schema(cls, key, n, n != default) for n, cls in registry.items()]
+        + [_user_schema(key, what)]
+    }
 
 
 def _motion_schema() -> dict[str, Any]:
     """A registered motion by ``type``; without it, ``velocity`` (linear) or ``waypoints``
     (a loop, with ``speed``)."""
     typed = [_entry_schema(cls, "type", n, True) for n, cls in MOTIONS.items()]
-    plain = [{**_entry_schema(MOTIONS.get(n), "type", n), "required": [need]}
-             for n, need in (("linear", "velocity"), ("loop", "waypoints"))]
+    plain = [
+        {**_entry_schema(MOTIONS.get(n), "type", n), "required": [need]}
+        for n, need in (("linear", "velocity"), ("loop", "waypoints"))
+    ]
     return {"anyOf": [*plain, *typed, _user_schema("type", "motion")]}
 
 
@@ -68,10 +84,15 @@ def _sensors_schema() -> dict[str, Any]:
     """Sensors by key: one whose key starts with a registered name may omit ``type``."""
     typed = [_entry_schema(cls, "type", n, True) for n, cls in SENSORS.items()]
     user = _user_schema("type", "sensor")
-    by_key = {f"^{n}": {"anyOf": [{"type": "null"}, _entry_schema(cls, "type", n), *typed, user]}
-              for n, cls in SENSORS.items()}
-    return {"type": "object", "patternProperties": by_key,
-            "additionalProperties": {"anyOf": [*typed, user]}}
+    by_key = {
+        f"^{n}": {"anyOf": [{"type": "null"}, _entry_schema(cls, "type", n), *typed, user]}
+        for n, cls in SENSORS.items()
+    }
+    return {
+        "type": "object",
+        "patternProperties": by_key,
+        "additionalProperties": {"anyOf": [*typed, user]},
+    }
 
 
 # --------------------------------------------------------------------------------- schema
@@ -84,7 +105,9 @@ class RectangleSpec(Spec):
 
 @params_model
 class PolygonSpec(Spec):
-    vertices: tuple[Vec2, ...] = param(..., "vertices [[x, y], ...] (m), convex or not", min_length=3)
+    vertices: tuple[Vec2, ...] = param(
+        ..., "vertices [[x, y], ...] (m), convex or not", min_length=3
+    )
 
 
 @params_model
@@ -96,8 +119,9 @@ class CircleSpec(Spec):
 @params_model
 class MotionSpec(Spec):  # the built-in motions' keys, kept as a name (the loader reads MOTIONS)
     velocity: Vec2 | None = param(None, "constant velocity (m/s)")
-    waypoints: tuple[Vec2, ...] | None = param(None, "a loop of offsets from the start (m)",
-                                               min_length=1)
+    waypoints: tuple[Vec2, ...] | None = param(
+        None, "a loop of offsets from the start (m)", min_length=1
+    )
     speed: float = param(0.0, "speed along the waypoint loop (m/s)", ge=0)
 
 
@@ -108,8 +132,10 @@ class ObstacleSpec(Spec):
     circle: CircleSpec | None = param(None, "a circle")
     margin: float | None = param(None, "safety margin (m); none: the world's", ge=0)
     motion: Annotated[dict[str, Any], pydantic.WithJsonSchema(_motion_schema())] | None = param(
-        None, "how it moves: {velocity}, {waypoints, speed}, or {type: a registered motion or "
-        "package.module:Class, its keys}; none: static")
+        None,
+        "how it moves: {velocity}, {waypoints, speed}, or {type: a registered motion or "
+        "package.module:Class, its keys}; none: static",
+    )
 
 
 @params_model
@@ -145,19 +171,24 @@ class ControllerSpec(Spec):
 
 @params_model
 class AgentFileSpec(Spec):
-    start: tuple[float, ...] = param(..., "[x, y] or [x, y, θ] (m, rad)", min_length=2,
-                                     max_length=3)
+    start: tuple[float, ...] = param(
+        ..., "[x, y] or [x, y, θ] (m, rad)", min_length=2, max_length=3
+    )
     goal: Vec2 = param(..., "[x, y] (m)")
     name: str = param("", "agent name; default robot, robot0, robot1, ...")
     radius: float = param(0.2, "body radius (m)", gt=0)
     goal_tolerance: float = param(0.1, "goal reached within this distance (m)", gt=0)
-    dynamics: Annotated[dict[str, Any], pydantic.WithJsonSchema(
-        _registry_schema(DYNAMICS, "model", "dynamics model", "unicycle"))] = param(
-        {}, f"model: {' | '.join(DYNAMICS.names())} or package.module:Class, and its limits")
-    sensors: Annotated[dict[str, dict[str, Any] | None], pydantic.WithJsonSchema(
-        _sensors_schema())] = param(
-        {}, "scan*: a RangeFinder, proximity*: a ProximitySensor, or any key with type: a "
-        "registered sensor or package.module:Class")
+    dynamics: Annotated[
+        dict[str, Any],
+        pydantic.WithJsonSchema(_registry_schema(DYNAMICS, "model", "dynamics model", "unicycle")),
+    ] = param({}, f"model: {' | '.join(DYNAMICS.names())} or package.module:Class, and its limits")
+    sensors: Annotated[
+        dict[str, dict[str, Any] | None], pydantic.WithJsonSchema(_sensors_schema())
+    ] = param(
+        {},
+        "scan*: a RangeFinder, proximity*: a ProximitySensor, or any key with type: a "
+        "registered sensor or package.module:Class",
+    )
     controller: ControllerSpec | None = param(None, "this agent's controller; none: the file's")
     map: Literal["world"] | None = param(
         None, "'world': the static obstacles are known in advance and given as Observation.map"
@@ -173,5 +204,7 @@ class ScenarioFile(Spec):
     controller: ControllerSpec = param(ControllerSpec(), "default controller of every agent")
     sim: SimConfig = param(SimConfig(), "simulation settings")
     safety: SafetyParams | None = param(
-        None, "a collision monitor over every agent's controller ({} for its defaults; "
-        "sidestep schema scenario lists its keys); none: off")
+        None,
+        "a collision monitor over every agent's controller ({} for its defaults; "
+        "sidestep schema scenario lists its keys); none: off",
+    )

@@ -11,5 +11,14 @@ from __future__ import annotations
 from .base import SENSORS, SensorModel, sensor_for_key
 from .range import Proximity, ProximitySensor, RangeFinder, Scan, ScanBatch, Sensor
 
-__all__ = ["SENSORS", "Proximity", "ProximitySensor", "RangeFinder", "Scan", "ScanBatch", "Sensor",
-           "SensorModel", "sensor_for_key"]
+__all__ = [
+    "SENSORS",
+    "Proximity",
+    "ProximitySensor",
+    "RangeFinder",
+    "Scan",
+    "ScanBatch",
+    "Sensor",
+    "SensorModel",
+    "sensor_for_key",
+]

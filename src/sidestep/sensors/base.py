@@ -46,8 +46,14 @@ class SensorModel(Spec):
     name: ClassVar[str] = ""
     reading: ClassVar[type] = object
 
-    def measure(self, world: Any, pose: np.ndarray, t: float = 0.0,
-                rng: np.random.Generator | None = None, agent_id: int = -1) -> Any:
+    def measure(
+        self,
+        world: Any,
+        pose: np.ndarray,
+        t: float = 0.0,
+        rng: np.random.Generator | None = None,
+        agent_id: int = -1,
+    ) -> Any:
         raise NotImplementedError
 
     def shape(self) -> dict[str, tuple[int | None, ...]]:

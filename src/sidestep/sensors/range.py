@@ -91,8 +91,12 @@ class RangeFinder(SensorModel):
     """
 
     n_beams: int = param(72, "number of beams", ge=1, le=100_000)
-    fov: float = param(2 * np.pi, "field of view centred on the heading (rad), at most 2π", gt=0,
-                       le=2 * np.pi + 1e-12)
+    fov: float = param(
+        2 * np.pi,
+        "field of view centred on the heading (rad), at most 2π",
+        gt=0,
+        le=2 * np.pi + 1e-12,
+    )
     max_range: float = param(1.5, "range (m): a beam that hits nothing reads this", gt=0)
     noise_std: float = param(0.0, "standard deviation of Gaussian range noise (m)", ge=0)
     dropout: float = param(0.0, "probability that a beam returns nothing", ge=0, le=1)

@@ -44,20 +44,25 @@ class Agent:
     def readings(self) -> frozenset[str]:
         """What this agent can give its controller: ``scan`` (a RangeFinder), ``proximity``
         (a ProximitySensor), ``map`` (a prior map)."""
-        kinds = {"scan" if isinstance(s, RangeFinder) else "proximity" for s in self.sensors.values()}
+        kinds = {
+            "scan" if isinstance(s, RangeFinder) else "proximity" for s in self.sensors.values()
+        }
         return frozenset(kinds | ({"map"} if self.prior_map is not None else set()))
 
     def check_readings(self) -> None:
         """Refuse a controller that needs a reading this agent lacks (before any run)."""
         missing = sorted(self.controller.needs - self.readings())
         if missing:
-            how = {"scan": "a RangeFinder in sensors (scenario: sensors: {scan: {}})",
-                   "proximity": "a ProximitySensor in sensors (scenario: sensors: {proximity: {}})",
-                   "map": "a prior map (prior_map=, scenario agent key map: world, or --map world)"}
+            how = {
+                "scan": "a RangeFinder in sensors (scenario: sensors: {scan: {}})",
+                "proximity": "a ProximitySensor in sensors (scenario: sensors: {proximity: {}})",
+                "map": "a prior map (prior_map=, scenario agent key map: world, or --map world)",
+            }
             raise ParameterError(
                 f"agent {self.name!r}: controller {self.controller.name!r} with these parameters "
                 f"reads {', '.join(missing)}, which the agent lacks; give it "
-                + "; ".join(how[m] for m in missing))
+                + "; ".join(how[m] for m in missing)
+            )
 
     @property
     def model(self) -> RobotModel:

@@ -54,18 +54,27 @@ def _world() -> Any:
     return World((Obstacle(rectangle((0.0, 0.5), (1.0, 2.0))),), (-5.0, -4.0, 5.0, 4.0))
 
 
-def _episode(ctrl: Controller, model: str, seed: int, goal: tuple[float, float],
-             steps: int) -> tuple[Any, list[tuple[np.ndarray, Any, float | None]]]:
+def _episode(
+    ctrl: Controller, model: str, seed: int, goal: tuple[float, float], steps: int
+) -> tuple[Any, list[tuple[np.ndarray, Any, float | None]]]:
     """Run ``ctrl`` for ``steps`` steps; the episode and every raw (command, info) pair."""
     from ..sensors.range import ProximitySensor, RangeFinder
     from .loop import Agent, SimConfig, Simulator
 
     world = _world()
     known = world if "map" in ctrl.needs else None
-    agent = Agent(ctrl, start=np.array(START), goal=np.asarray(goal), dynamics=MODELS[model](), radius=0.2,
-                  sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
-                           "proximity": ProximitySensor(max_range=3.0)},
-                  prior_map=known)
+    agent = Agent(
+        ctrl,
+        start=np.array(START),
+        goal=np.asarray(goal),
+        dynamics=MODELS[model](),
+        radius=0.2,
+        sensors={
+            "scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
+            "proximity": ProximitySensor(max_range=3.0),
+        },
+        prior_map=known,
+    )
     calls: list[tuple[np.ndarray, Any, float | None]] = []
     compute = type(ctrl).compute
 
@@ -76,9 +85,10 @@ def _episode(ctrl: Controller, model: str, seed: int, goal: tuple[float, float],
 
     ctrl.compute = recording  # type: ignore[method-assign]  # this instance only, undone below
     try:
-        sim = Simulator(world, [agent], SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False),
-                        seed=seed)
-        ep, = sim.run()
+        sim = Simulator(
+            world, [agent], SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False), seed=seed
+        )
+        (ep,) = sim.run()
     finally:
         del ctrl.compute
     return ep, calls
@@ -94,23 +104,34 @@ def _check_commands(name: str, model: str, ep: Any, calls: list, n_u: int, dyn: 
         if u.shape != (n_u,) or not np.all(np.isfinite(u)):
             raise ContractViolation(f"{where}: command {u!r} is not {n_u} finite values")
         if not np.allclose(dyn.clip(u), u, atol=1e-9):
-            raise ContractViolation(f"{where}: command {u} lies outside the input bounds "
-                                    f"[{dyn.u_low}, {dyn.u_high}]")
+            raise ContractViolation(
+                f"{where}: command {u} lies outside the input bounds [{dyn.u_low}, {dyn.u_high}]"
+            )
         if info is None or not is_dataclass(info) or isinstance(info, type):
-            raise ContractViolation(f"{where}: controller.info is {type(info).__name__}, not a "
-                                    "dataclass instance, after compute")
+            raise ContractViolation(
+                f"{where}: controller.info is {type(info).__name__}, not a "
+                "dataclass instance, after compute"
+            )
         if k and info is calls[k - 1][1]:
-            raise ContractViolation(f"{where}: controller.info is the object of the previous "
-                                    "step: compute must make a new one")
+            raise ContractViolation(
+                f"{where}: controller.info is the object of the previous "
+                "step: compute must make a new one"
+            )
         before = calls[k - 1][2] if k else None
         if prog is not None and (not np.isfinite(prog) or (before is not None and prog < before)):
-            raise ContractViolation(f"{where}: progress() is {prog!r} after {before!r}: it must "
-                                    "be finite and never decrease")
+            raise ContractViolation(
+                f"{where}: progress() is {prog!r} after {before!r}: it must "
+                "be finite and never decrease"
+            )
 
 
 def _same(a: Any, b: Any) -> bool:
-    return (a.x.shape == b.x.shape and np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
-            and a.status == b.status)
+    return (
+        a.x.shape == b.x.shape
+        and np.array_equal(a.x, b.x)
+        and np.array_equal(a.u, b.u)
+        and a.status == b.status
+    )
 
 
 def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
@@ -120,32 +141,55 @@ def _crowd(cls: type[Controller], p: Any, batch: bool, steps: int) -> list[Any]:
 
     world = _world()
     agents = []
-    for k, (start, goal) in enumerate([(START, GOAL), ((-3.0, 1.5, 0.0), OTHER_GOAL),
-                                       ((3.0, -1.0, 3.0), (-3.0, 0.5))]):
+    for k, (start, goal) in enumerate(
+        [(START, GOAL), ((-3.0, 1.5, 0.0), OTHER_GOAL), ((3.0, -1.0, 3.0), (-3.0, 0.5))]
+    ):
         ctrl = build(cls, p)
-        agents.append(Agent(ctrl, start=np.array(start), goal=np.array(goal), radius=0.2, name=f"r{k}",
-                            sensors={"scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
-                                     "proximity": ProximitySensor(max_range=3.0)},
-                            prior_map=world if "map" in ctrl.needs else None))
-    sim = Simulator(world, agents, SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False,
-                                             record_info=True, batch=batch), seed=3)
+        agents.append(
+            Agent(
+                ctrl,
+                start=np.array(start),
+                goal=np.array(goal),
+                radius=0.2,
+                name=f"r{k}",
+                sensors={
+                    "scan": RangeFinder(n_beams=72, max_range=1.5, noise_std=0.01),
+                    "proximity": ProximitySensor(max_range=3.0),
+                },
+                prior_map=world if "map" in ctrl.needs else None,
+            )
+        )
+    sim = Simulator(
+        world,
+        agents,
+        SimConfig(dt=0.05, t_max=steps * 0.05, record_scans=False, record_info=True, batch=batch),
+        seed=3,
+    )
     return sim.run()
 
 
 def _check_batch(name: str, cls: type[Controller], p: Any, steps: int) -> None:
     together, alone = _crowd(cls, p, True, steps), _crowd(cls, p, False, steps)
     for a, b in zip(together, alone):
-        if a.x.shape != b.x.shape or not np.allclose(a.x, b.x, rtol=0.0, atol=1e-9) \
-                or a.status != b.status:
-            raise ContractViolation(f"{name}: robot {a.agent} computed with others by "
-                                    "compute_batch does not follow its path computed alone")
+        if (
+            a.x.shape != b.x.shape
+            or not np.allclose(a.x, b.x, rtol=0.0, atol=1e-9)
+            or a.status != b.status
+        ):
+            raise ContractViolation(
+                f"{name}: robot {a.agent} computed with others by "
+                "compute_batch does not follow its path computed alone"
+            )
         if a.info and type(a.info[-1]) is not type(b.info[-1]):
-            raise ContractViolation(f"{name}: controller.info after compute_batch is "
-                                    f"{type(a.info[-1]).__name__}, not {type(b.info[-1]).__name__}")
+            raise ContractViolation(
+                f"{name}: controller.info after compute_batch is "
+                f"{type(a.info[-1]).__name__}, not {type(b.info[-1]).__name__}"
+            )
 
 
-def check_controller(name_or_class: str | type[Controller], params: Any = None,
-                     steps: int = 40) -> dict[str, str]:
+def check_controller(
+    name_or_class: str | type[Controller], params: Any = None, steps: int = 40
+) -> dict[str, str]:
     """Check the contract of a controller (a registered name or a class) built with
     ``params`` (default: its defaults); ``{model: 'ok' | 'refused'}`` for every dynamics
     model, or :class:`ContractViolation` at the first broken rule."""
@@ -174,8 +218,10 @@ def check_controller(name_or_class: str | type[Controller], params: Any = None,
         _episode(ctrl, model, 2, OTHER_GOAL, steps)
         after, _ = _episode(ctrl, model, 1, GOAL, steps)
         if not _same(first, after):
-            raise ContractViolation(f"{name} on a {model}: after reset the same object does not "
-                                    "repeat its first run (state is left from a previous run)")
+            raise ContractViolation(
+                f"{name} on a {model}: after reset the same object does not "
+                "repeat its first run (state is left from a previous run)"
+            )
         out[model] = "ok"
     probe = build(cls, p)
     probe.reset(np.asarray(GOAL), None)

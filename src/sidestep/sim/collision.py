@@ -92,10 +92,15 @@ class SweptCheck:
             else:
                 self.kind[j], self.speed[j] = 2, motion.speed
         # bounds on how far an obstacle moves in a unit of time (any kind; waypoint loops only)
-        self.max_shift = float(max(np.hypot(*self.vel.T).max(initial=0.0), self.speed.max(initial=0.0)))
+        self.max_shift = float(
+            max(np.hypot(*self.vel.T).max(initial=0.0), self.speed.max(initial=0.0))
+        )
         self.max_loop_speed = float(self.speed.max(initial=0.0))
-        self.jumpy = [j for j, m in enumerate(self.motions)  # motions that may jump
-                      if m is not None and type(m).jump is not MotionModel.jump]
+        self.jumpy = [
+            j
+            for j, m in enumerate(self.motions)  # motions that may jump
+            if m is not None and type(m).jump is not MotionModel.jump
+        ]
         self.jump_at = np.full(n, np.inf)  # the jump's τ in the current step, per obstacle
         self.unscreened = np.zeros(n, dtype=bool)  # a jump near the step: not screened
         self._prims: tuple[Geometry, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -116,15 +121,25 @@ class SweptCheck:
             self._prims = (geom, *self._flatten(geom))
         return self._prims[1:]
 
-    def contacts(self, tracks: list[Track], active: list[Track], t0: float, dt: float,
-                 g1: Geometry, clear: np.ndarray, chord: np.ndarray | None = None
-                 ) -> dict[int, str]:
+    def contacts(
+        self,
+        tracks: list[Track],
+        active: list[Track],
+        t0: float,
+        dt: float,
+        g1: Geometry,
+        clear: np.ndarray,
+        chord: np.ndarray | None = None,
+    ) -> dict[int, str]:
         """The reason of every agent of ``active`` whose disc overlapped an obstacle or another
         agent during the step from ``t0`` to ``t0 + dt`` (``g1``: the true world at its end,
         ``clear``: the end-of-step clearance of each agent of ``active``, ``chord``: the
         distance each moved in the step, computed here where None)."""
-        g0 = self._last[1] if self._last is not None and self._last[0] == t0 else \
-            self.world.geometry(t0, inflated=False)
+        g0 = (
+            self._last[1]
+            if self._last is not None and self._last[0] == t0
+            else self.world.geometry(t0, inflated=False)
+        )
         self._last = (t0 + dt, g1)
         jumping = self._jumps(t0, dt) if self.jumpy else False
         # an agent whose end clearance exceeds how far anything could have come closer during
@@ -141,8 +156,11 @@ class SweptCheck:
             acc_max = float(np.abs(vw_a[:, 0] * vw_a[:, 1]).max())
         others = max(step) + self.max_shift * dt if len(tracks) > 1 else self.max_shift * dt
         slack = others + self.max_loop_speed * dt / 2 + 2 * acc_max * dt**2 / 8
-        near = active if jumping else [
-            tr for tr, c, l in zip(active, clear, step) if c - l - slack <= 0]
+        near = (
+            active
+            if jumping
+            else [tr for tr, c, l in zip(active, clear, step) if c - l - slack <= 0]
+        )
         if not near:
             return {}
         n = len(tracks)
@@ -181,9 +199,17 @@ class SweptCheck:
                     self.jump_at[j] = min(max(tj - t0, 0.0), dt)
         return bool(self.unscreened.any())
 
-    def _obstacle_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray,
-                             acc: np.ndarray, radius: np.ndarray, g0: Geometry, g1: Geometry,
-                             dt: float) -> list[dict[str, np.ndarray]]:
+    def _obstacle_candidates(
+        self,
+        ia: np.ndarray,
+        p0: np.ndarray,
+        p1: np.ndarray,
+        acc: np.ndarray,
+        radius: np.ndarray,
+        g0: Geometry,
+        g1: Geometry,
+        dt: float,
+    ) -> list[dict[str, np.ndarray]]:
         """The (agent, obstacle primitive) pairs the whole-step screen cannot clear."""
         seg, rho, owner = self._primitives(g0)
         if not len(seg):
@@ -198,11 +224,28 @@ class SweptCheck:
         if not len(ai):
             return []
         o = owner[pj]
-        return [dict(agent=ia[ai], seg=seg[pj], contact=contact[ai, pj], kind=self.kind[o],
-                     other=o, acc=acc[ia[ai]], speed=self.speed[o], jump=self.jump_at[o])]
+        return [
+            {
+                "agent": ia[ai],
+                "seg": seg[pj],
+                "contact": contact[ai, pj],
+                "kind": self.kind[o],
+                "other": o,
+                "acc": acc[ia[ai]],
+                "speed": self.speed[o],
+                "jump": self.jump_at[o],
+            }
+        ]
 
-    def _agent_candidates(self, ia: np.ndarray, p0: np.ndarray, p1: np.ndarray, acc: np.ndarray,
-                          radius: np.ndarray, dt: float) -> list[dict[str, np.ndarray]]:
+    def _agent_candidates(
+        self,
+        ia: np.ndarray,
+        p0: np.ndarray,
+        p1: np.ndarray,
+        acc: np.ndarray,
+        radius: np.ndarray,
+        dt: float,
+    ) -> list[dict[str, np.ndarray]]:
         """The (agent, other agent) pairs the whole-step screen cannot clear (relative motion)."""
         b = p1[ia, None, :] - (p1 - p0)[None, :, :]
         pts = np.hstack([p0, p0])
@@ -212,12 +255,28 @@ class SweptCheck:
         ai, k = self._screen(p0[ia, None, :], b, pts[None, :, :], reach)
         if not len(ai):
             return []
-        return [dict(agent=ia[ai], seg=pts[k], contact=contact[ai, k], kind=np.full(len(k), 3),
-                     other=k, acc=acc[ia[ai]] + acc[k], speed=np.zeros(len(k)),
-                     jump=np.full(len(k), np.inf))]
+        return [
+            {
+                "agent": ia[ai],
+                "seg": pts[k],
+                "contact": contact[ai, k],
+                "kind": np.full(len(k), 3),
+                "other": k,
+                "acc": acc[ia[ai]] + acc[k],
+                "speed": np.zeros(len(k)),
+                "jump": np.full(len(k), np.inf),
+            }
+        ]
 
-    def _reasons(self, c: dict[str, np.ndarray], tau: np.ndarray, which: np.ndarray,
-                 tracks: list[Track], t0: float, dt: float) -> dict[int, str]:
+    def _reasons(
+        self,
+        c: dict[str, np.ndarray],
+        tau: np.ndarray,
+        which: np.ndarray,
+        tracks: list[Track],
+        t0: float,
+        dt: float,
+    ) -> dict[int, str]:
         """The collision reason of every agent with a first contact time ``tau``."""
         out: dict[int, str] = {}
         for i in np.flatnonzero(np.isfinite(tau)):
@@ -227,14 +286,17 @@ class SweptCheck:
                 what = f"agent {tracks[int(c['other'][j])].agent.name!r}"
             else:
                 what = f"obstacle {int(self.world_index[c['other'][j]])}"
-            out[int(i)] = (f"collision at t={t0 + tau[i]:.3f} s, x=({pos[0]:.2f}, {pos[1]:.2f}), "
-                           f"with {what} (swept between the poses of t={t0:.2f} and "
-                           f"t={t0 + dt:.2f} s)")
+            out[int(i)] = (
+                f"collision at t={t0 + tau[i]:.3f} s, x=({pos[0]:.2f}, {pos[1]:.2f}), "
+                f"with {what} (swept between the poses of t={t0:.2f} and "
+                f"t={t0 + dt:.2f} s)"
+            )
         return out
 
     @staticmethod
-    def _screen(a: np.ndarray, b: np.ndarray, seg: np.ndarray, reach: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray]:
+    def _screen(
+        a: np.ndarray, b: np.ndarray, seg: np.ndarray, reach: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Index pairs (row, column) of the chords [a, b] that come closer than ``reach`` to
         ``seg`` (all broadcast to the shape of ``reach``): a cheap test from the chord's
         midpoint first (dist(mid) − half its length), the exact distance for those it keeps."""
@@ -257,8 +319,9 @@ class SweptCheck:
         arc = unicycle_step(x0, self.v[idx], w, tau)[:, :2]
         return np.where((w == 0)[:, None], lerp, arc)
 
-    def _relative(self, c: dict[str, np.ndarray], j: np.ndarray, tau: np.ndarray,
-                  after: bool | None = None) -> np.ndarray:
+    def _relative(
+        self, c: dict[str, np.ndarray], j: np.ndarray, tau: np.ndarray, after: bool | None = None
+    ) -> np.ndarray:
         """q(τ) = p(τ) − d(τ) of candidates ``j``: the robot relative to the other's motion
         (about a jump τ_j, on the piece τ belongs to, or the one ``after`` says)."""
         q = self._positions(c["agent"][j], tau)
@@ -275,8 +338,9 @@ class SweptCheck:
             m = self.motions[other[r]]
             if np.isfinite(jt[r]):
                 tj, side = self.t0 + jt[r], tau[r] >= jt[r] if after is None else after
-                q[r] -= m.offset_side(self.t0 + tau[r], tj, side) - \
-                    m.offset_side(self.t0, tj, False)
+                q[r] -= m.offset_side(self.t0 + tau[r], tj, side) - m.offset_side(
+                    self.t0, tj, False
+                )
             else:
                 q[r] -= m.offset(self.t0 + tau[r]) - m.offset(self.t0)
         return q
@@ -323,9 +387,13 @@ class SweptCheck:
                 before = self._relative(c, j2[r], jt[r], after=False)
                 after = self._relative(c, j2[r], jt[r], after=True)
                 sr = c["seg"][j2[r]]
-                chord[r] = np.minimum(segment_segment_distance(qa2[r], before, sr),
-                                      segment_segment_distance(after, qb2[r], sr)) - \
-                    c["contact"][j2[r]]
+                chord[r] = (
+                    np.minimum(
+                        segment_segment_distance(qa2[r], before, sr),
+                        segment_segment_distance(after, qb2[r], sr),
+                    )
+                    - c["contact"][j2[r]]
+                )
             lower = chord - np.concatenate([dev, dev])
             open_ = lower < 0
             final = np.concatenate([h, h]) < _SWEEP_EPS_T * dt
@@ -340,8 +408,9 @@ class SweptCheck:
         return best, which
 
     @staticmethod
-    def _record(best: np.ndarray, which: np.ndarray, ag: np.ndarray, tau: np.ndarray,
-                j: np.ndarray) -> None:
+    def _record(
+        best: np.ndarray, which: np.ndarray, ag: np.ndarray, tau: np.ndarray, j: np.ndarray
+    ) -> None:
         for i, t, k in zip(ag, tau, j):
             if t < best[i]:
                 best[i], which[i] = t, k

@@ -94,7 +94,6 @@ class Episode:
         ]
 
 
-
 def path_length_ratio(ep: Episode, world: World) -> float:
     """Path length over the shortest collision-free path from the episode's start to its goal in
     the inflated ``world`` (1 is optimal); NaN when the goal was not reached or has no path."""

@@ -121,8 +121,14 @@ class Simulator:
         self.tick()
         self._check(active, x if many else None, goal)
 
-    def _step_batch(self, b: Batch, readings: dict[int, dict[str, Any]],
-                    casts: list[ScanBatch | None], x: np.ndarray, goal: np.ndarray) -> None:
+    def _step_batch(
+        self,
+        b: Batch,
+        readings: dict[int, dict[str, Any]],
+        casts: list[ScanBatch | None],
+        x: np.ndarray,
+        goal: np.ndarray,
+    ) -> None:
         """One step of a batch: its observations side by side, its commands by one
         compute_batch call, then :func:`.step.step` over the batch; where the call fails each
         track is computed alone (its controller's own error ends its own run). ``x``,
@@ -134,8 +140,15 @@ class Simulator:
             sb = casts[b.cast]
             assert sb is not None, "a batch's range finder is cast"
             scan = sb if b.rows is None else sb.take(b.rows)
-        obs = observe_batch(self.t, x, _stack([tr.vw for tr in trs], 2), goal, cfg.dt, scan,
-                            np.array([tr.agent.goal_tolerance for tr in trs], dtype=float))
+        obs = observe_batch(
+            self.t,
+            x,
+            _stack([tr.vw for tr in trs], 2),
+            goal,
+            cfg.dt,
+            scan,
+            np.array([tr.agent.goal_tolerance for tr in trs], dtype=float),
+        )
         u, elapsed = command_batch(b.cls, b.controllers, obs, b.dynamics.n_u)
         if u is None:
             for tr in trs:
@@ -147,26 +160,46 @@ class Simulator:
                 self._step_alone(tr, r)
             return
         key = b.scan_key
-        scans = [readings[tr.index][key] for tr in trs] \
-            if cfg.record_scans and scan is not None and key is not None else None
-        step(trs, u, cfg.dt, x=x, compute_time=elapsed / len(trs), scans=scans,
-             record_info=cfg.record_info)
+        scans = (
+            [readings[tr.index][key] for tr in trs]
+            if cfg.record_scans and scan is not None and key is not None
+            else None
+        )
+        step(
+            trs,
+            u,
+            cfg.dt,
+            x=x,
+            compute_time=elapsed / len(trs),
+            scans=scans,
+            record_info=cfg.record_info,
+        )
 
     def _step_alone(self, tr: Track, r: dict[str, Any]) -> None:
         """One step of a track computed alone: its observation (what its controller declares
         it reads), its controller's command, then :func:`.step.step`."""
         cfg = self.config
         a = tr.agent
-        obs = observe(self.t, tr.x, tr.vw, a.goal, cfg.dt, r, needs=a.controller.needs,
-                      goal_tolerance=a.goal_tolerance, map=a.prior_map)
+        obs = observe(
+            self.t,
+            tr.x,
+            tr.vw,
+            a.goal,
+            cfg.dt,
+            r,
+            needs=a.controller.needs,
+            goal_tolerance=a.goal_tolerance,
+            map=a.prior_map,
+        )
         u, elapsed = command(tr, obs)
         if u is None:
             return
         scan = scan_of(r) if cfg.record_scans else None
         step([tr], u[None], cfg.dt, compute_time=elapsed, scans=[scan], record_info=cfg.record_info)
 
-    def _check(self, active: list[Track], x0: np.ndarray | None = None,
-               goal: np.ndarray | None = None) -> None:
+    def _check(
+        self, active: list[Track], x0: np.ndarray | None = None, goal: np.ndarray | None = None
+    ) -> None:
         """The end-of-step checks (:mod:`.outcomes`) of the tracks of ``active`` still running
         (``x0``, ``goal``: every track's state at the start of the step and its goal; None:
         the swept check and the outcome rule read them from the tracks)."""

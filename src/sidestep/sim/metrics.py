@@ -11,7 +11,9 @@ import numpy as np
 if TYPE_CHECKING:
     from ..world.obstacles import World
 
-_SHORTEST: "weakref.WeakKeyDictionary[World, dict[tuple[float, ...], float]]" = weakref.WeakKeyDictionary()
+_SHORTEST: weakref.WeakKeyDictionary[World, dict[tuple[float, ...], float]] = (
+    weakref.WeakKeyDictionary()
+)
 
 
 def path_length(x: np.ndarray) -> float:
@@ -19,15 +21,18 @@ def path_length(x: np.ndarray) -> float:
     return float(np.sum(np.hypot(*np.diff(x[:, :2], axis=0).T))) if len(x) > 1 else 0.0
 
 
-def shortest_path_length(world: "World", start: np.ndarray, goal: np.ndarray, radius: float) -> float:
+def shortest_path_length(world: World, start: np.ndarray, goal: np.ndarray, radius: float) -> float:
     """Length (m) of the shortest collision-free path of a disc of ``radius`` m among the static
     inflated obstacles (:func:`sidestep.planning.shortest_path`); inf when there is none.
     Computed once per (world, start, goal, radius) and cached for as long as the world lives."""
     from ..planning import shortest_path
     from ..world.obstacles import World
 
-    key = (*np.round(np.asarray(start, dtype=float)[:2], 9), *np.round(np.asarray(goal, dtype=float)[:2], 9),
-           round(float(radius), 9))
+    key = (
+        *np.round(np.asarray(start, dtype=float)[:2], 9),
+        *np.round(np.asarray(goal, dtype=float)[:2], 9),
+        round(float(radius), 9),
+    )
     cache = _SHORTEST.setdefault(world, {})
     if key not in cache:
         static = world if not world.moving else World(world.static, world.bounds)

@@ -55,25 +55,33 @@ def stuck_reason(p: np.ndarray, goal: np.ndarray, rest_radius: float = REST_RADI
     d = np.hypot(p[:, 0] - g[0], p[:, 1] - g[1])
     turns = winding(p, g) / (2 * np.pi)
     if abs(turns) >= 1.0:
-        return (f"circling the goal ({abs(turns):.1f} turns, {d.min():.2f}-{d.max():.2f} m "
-                f"from it)")
+        return f"circling the goal ({abs(turns):.1f} turns, {d.min():.2f}-{d.max():.2f} m from it)"
     c = p.mean(axis=0)
     spread = float(np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]).max())
     loops = winding(p, c) / (2 * np.pi)
     if abs(loops) >= 1.0 and spread > rest_radius:
         return f"repeating a loop ({abs(loops):.1f} loops round ({c[0]:.2f}, {c[1]:.2f}))"
     if spread <= rest_radius:
-        return (f"a local minimum: held within {spread:.2f} m of ({c[0]:.2f}, {c[1]:.2f}), "
-                f"{d[-1]:.2f} m from the goal")
+        return (
+            f"a local minimum: held within {spread:.2f} m of ({c[0]:.2f}, {c[1]:.2f}), "
+            f"{d[-1]:.2f} m from the goal"
+        )
     travelled = float(np.sum(np.hypot(*np.diff(p, axis=0).T)))
     if travelled >= 3 * 2 * spread:
-        return (f"oscillating: {travelled:.1f} m travelled within {spread:.2f} m of "
-                f"({c[0]:.2f}, {c[1]:.2f})")
+        return (
+            f"oscillating: {travelled:.1f} m travelled within {spread:.2f} m of "
+            f"({c[0]:.2f}, {c[1]:.2f})"
+        )
     return f"wandering: {travelled:.1f} m travelled, none of it toward the goal"
 
 
-def clearances(tracks: Sequence[Track], radii: np.ndarray, true_geom: Geometry,
-               pos: np.ndarray | None = None, every: np.ndarray | None = None) -> np.ndarray:
+def clearances(
+    tracks: Sequence[Track],
+    radii: np.ndarray,
+    true_geom: Geometry,
+    pos: np.ndarray | None = None,
+    every: np.ndarray | None = None,
+) -> np.ndarray:
     """c_i (see the module) of each of ``tracks`` among all the run's agents, of ``radii``
     (N,) (m): ``pos`` their positions (gathered from the tracks where None), ``every`` all
     agents' (N, 2) (None: ``tracks`` are all the agents)."""
@@ -89,8 +97,9 @@ def clearances(tracks: Sequence[Track], radii: np.ndarray, true_geom: Geometry,
     return c
 
 
-def judge(tr: Track, c: float, contact: str | None, t: float, config: SimConfig,
-          d: float | None = None) -> None:
+def judge(
+    tr: Track, c: float, contact: str | None, t: float, config: SimConfig, d: float | None = None
+) -> None:
     """The end-of-step outcome of one running track at time ``t`` (s): its clearance ``c`` (m)
     at the end of the step and the swept check's ``contact`` (its reason, or None); see the
     module. ``d``: its distance to the goal (m), computed here where None."""
@@ -112,7 +121,7 @@ def judge(tr: Track, c: float, contact: str | None, t: float, config: SimConfig,
     if vouched is not None and vouched >= tr.vouched + config.stuck_progress:
         tr.vouched, tr.best_t = vouched, t
     if t - tr.best_t >= config.stuck_window:
-        window = np.array(tr.xs[-(round(config.stuck_window / config.dt) + 1):])
+        window = np.array(tr.xs[-(round(config.stuck_window / config.dt) + 1) :])
         tr.end(
             "stuck",
             f"no progress toward the goal for {config.stuck_window:g} s "

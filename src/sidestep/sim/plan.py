@@ -122,8 +122,11 @@ def make_plan(active: list[Track], config: SimConfig) -> Plan:
         else:
             batches.append(Batch(trs, k[-2]))
     singles.sort(key=lambda tr: tr.index)
-    lazy = set() if config.record_scans else \
-        {(tr.index, b.scan_key) for b in batches if b.scan_key is not None for tr in b.tracks}
+    lazy = (
+        set()
+        if config.record_scans
+        else {(tr.index, b.scan_key) for b in batches if b.scan_key is not None for tr in b.tracks}
+    )
     rf: dict[tuple[str, RangeFinder], list[Track]] = {}
     proximity = []
     for tr in active:
@@ -136,9 +139,17 @@ def make_plan(active: list[Track], config: SimConfig) -> Plan:
                 rf.setdefault((skey, s), []).append(tr)
             else:
                 proximity.append((tr, skey, s))
-    casts = [Cast(skey, s, trs, np.array([tr.index for tr in trs], dtype=np.int64),
-                  [(tr.index, skey) in lazy for tr in trs], {tr.index: k for k, tr in enumerate(trs)})
-             for (skey, s), trs in rf.items()]
+    casts = [
+        Cast(
+            skey,
+            s,
+            trs,
+            np.array([tr.index for tr in trs], dtype=np.int64),
+            [(tr.index, skey) in lazy for tr in trs],
+            {tr.index: k for k, tr in enumerate(trs)},
+        )
+        for (skey, s), trs in rf.items()
+    ]
     where: dict[tuple[str, object], int] = {sk: i for i, sk in enumerate(rf)}
     for b in batches:
         if b.scan_key is not None:

@@ -46,11 +46,15 @@ class Sensing:
             self._last = (world, geom)
             return geom
         circ = np.column_stack([pos, self.radii])
-        return replace(last[1], circles=np.concatenate([world.circles, circ]),
-                       ray_circles=np.concatenate([world.ray_circles, circ]))
+        return replace(
+            last[1],
+            circles=np.concatenate([world.circles, circ]),
+            ray_circles=np.concatenate([world.ray_circles, circ]),
+        )
 
-    def sense(self, plan: Plan, active: list[Track], x: np.ndarray, t: float,
-              rng: np.random.Generator) -> tuple[dict[int, dict[str, Any]], list[ScanBatch | None]]:
+    def sense(
+        self, plan: Plan, active: list[Track], x: np.ndarray, t: float, rng: np.random.Generator
+    ) -> tuple[dict[int, dict[str, Any]], list[ScanBatch | None]]:
         """Every running agent's readings (by track index, then sensor name) and the scans of
         each cast of ``plan`` as one :class:`ScanBatch` (None for a range finder with its own
         ``measure_batch``, whose scans are in the readings). ``x``: every track's state (N, 3)."""

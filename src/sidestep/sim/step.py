@@ -40,7 +40,7 @@ def command(tr: Track, obs: Observation) -> tuple[np.ndarray | None, float]:
     except ControllerFailure as e:
         tr.end(e.status, f"{type(e).__name__}: {e}")
         return None, 0.0
-    except Exception as e:  # noqa: BLE001 - a failing controller ends its episode only
+    except Exception as e:
         tr.end("error", f"controller raised {type(e).__name__}: {e}")
         return None, 0.0
     elapsed = time.perf_counter() - t0
@@ -50,15 +50,16 @@ def command(tr: Track, obs: Observation) -> tuple[np.ndarray | None, float]:
     return u, elapsed
 
 
-def command_batch(cls: type[Controller], controllers: Sequence[Any], obs: ObservationBatch,
-                  n_u: int) -> tuple[np.ndarray | None, float]:
+def command_batch(
+    cls: type[Controller], controllers: Sequence[Any], obs: ObservationBatch, n_u: int
+) -> tuple[np.ndarray | None, float]:
     """The commands (N, ``n_u``) of N controllers of class ``cls`` grouped by their batch key,
     by one :meth:`Controller.compute_batch` call, and its time (s); None where the call raises
     or returns no (N, n_u) array (each is then computed alone, where errors are judged)."""
     t0 = time.perf_counter()
     try:
         u = np.asarray(cls.compute_batch(controllers, obs, grouped=True), dtype=float)
-    except Exception:  # noqa: BLE001 - computed again one by one
+    except Exception:
         return None, 0.0
     elapsed = time.perf_counter() - t0
     if u.shape != (len(controllers), n_u):
@@ -77,9 +78,16 @@ def integrate(dynamics: Dynamics, x: np.ndarray, u: np.ndarray, dt: float) -> np
     return dynamics.step(x, u, dt)
 
 
-def step(tracks: Sequence[Track], u: np.ndarray, dt: float, *,
-         x: np.ndarray | None = None, compute_time: float | np.ndarray = 0.0,
-         scans: Sequence[Any] | None = None, record_info: bool = False) -> None:
+def step(
+    tracks: Sequence[Track],
+    u: np.ndarray,
+    dt: float,
+    *,
+    x: np.ndarray | None = None,
+    compute_time: float | np.ndarray = 0.0,
+    scans: Sequence[Any] | None = None,
+    record_info: bool = False,
+) -> None:
     """Move ``tracks`` (their robots share one dynamics model) one step of ``dt`` s under
     their controllers' commands ``u`` (N, n_u), saturated (see the module), and append it to
     their records: the input, the velocity (v, ω), ``compute_time`` (s; one for all, or (N,)),
@@ -97,8 +105,11 @@ def step(tracks: Sequence[Track], u: np.ndarray, dt: float, *,
         vw = np.array(dyn.to_unicycle(x[0], uc[0]))[None]
     else:
         uc = dyn.clip(u)
-        vw = uc.copy() if type(dyn) is Unicycle else \
-            np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
+        vw = (
+            uc.copy()
+            if type(dyn) is Unicycle
+            else np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
+        )
     x1 = integrate(dyn, x, uc, dt)
     ct = np.broadcast_to(np.asarray(compute_time, dtype=float), (len(tracks),)).tolist()
     for k, tr in enumerate(tracks):

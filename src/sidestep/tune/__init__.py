@@ -22,5 +22,13 @@ from __future__ import annotations
 from .space import Dim, default_space, read_space
 from .split import OBJECTIVES, Split, split, world_key, world_u
 
-__all__ = ["OBJECTIVES", "Dim", "Split", "default_space", "read_space", "split",
-           "world_key", "world_u"]
+__all__ = [
+    "OBJECTIVES",
+    "Dim",
+    "Split",
+    "default_space",
+    "read_space",
+    "split",
+    "world_key",
+    "world_u",
+]

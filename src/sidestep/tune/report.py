@@ -29,14 +29,27 @@ from ..core.params import read_overrides
 from .split import objective_value
 from .study import Setup, _defaults, best_trial, finished, run_tasks, with_params
 
-COLUMNS = ["parameters", "part", "worlds", "runs", "objective", "success", "collision", "stuck",
-           "timeout", "mean_time", "compute_ms_median"]
+COLUMNS = [
+    "parameters",
+    "part",
+    "worlds",
+    "runs",
+    "objective",
+    "success",
+    "collision",
+    "stuck",
+    "timeout",
+    "mean_time",
+    "compute_ms_median",
+]
 
 
 def evaluate(setup: Setup, store: Store, params: dict[str, Any]) -> dict[str, list[dict]]:
     """The records of the parameter set ``params`` (over the starting point) on both parts."""
-    return {part: run_tasks(with_params(tasks, params, "best"), store, setup.jobs, setup.cluster)
-            for part, tasks in (("train", setup.split.train), ("valid", setup.split.valid))}
+    return {
+        part: run_tasks(with_params(tasks, params, "best"), store, setup.jobs, setup.cluster)
+        for part, tasks in (("train", setup.split.train), ("valid", setup.split.valid))
+    }
 
 
 def table(setup: Setup, results: dict[str, dict[str, list[dict]]]) -> list[dict[str, Any]]:
@@ -45,8 +58,15 @@ def table(setup: Setup, results: dict[str, dict[str, list[dict]]]) -> list[dict[
         for part, recs in parts.items():
             row = summarize(recs, setup.controller)
             worlds = len({world_key_of(r) for r in recs})
-            rows.append({**row, "parameters": who, "part": part, "worlds": worlds,
-                         "objective": objective_value(recs, setup.objective)})
+            rows.append(
+                {
+                    **row,
+                    "parameters": who,
+                    "part": part,
+                    "worlds": worlds,
+                    "objective": objective_value(recs, setup.objective),
+                }
+            )
     return rows
 
 
@@ -85,12 +105,22 @@ def figures(study: Any, setup: Setup, out: Path) -> tuple[list[str], list[str]]:
     target = (lambda t: t.values[0]) if multi else None
     name = setup.objective
     jobs: list[tuple[str, Any]] = [
-        ("history.png", lambda: vm.plot_optimization_history(study, target=target, target_name=name)),
-        ("importance.png", lambda: vm.plot_param_importances(study, target=target, target_name=name)),
+        (
+            "history.png",
+            lambda: vm.plot_optimization_history(study, target=target, target_name=name),
+        ),
+        (
+            "importance.png",
+            lambda: vm.plot_param_importances(study, target=target, target_name=name),
+        ),
     ]
     if multi:
-        jobs.append(("pareto.png", lambda: vm.plot_pareto_front(
-            study, target_names=[name, "compute ms per step"])))
+        jobs.append(
+            (
+                "pareto.png",
+                lambda: vm.plot_pareto_front(study, target_names=[name, "compute ms per step"]),
+            )
+        )
     written, notes = [], []
     for fname, draw in jobs:
         try:
@@ -101,7 +131,7 @@ def figures(study: Any, setup: Setup, out: Path) -> tuple[list[str], list[str]]:
             fig.set_size_inches(7, 4.5)
             fig.tight_layout()
             written.append(str(plot.save(fig, out / fname)))
-        except Exception as e:  # noqa: BLE001 - e.g. too few complete trials for importances
+        except Exception as e:
             notes.append(f"{fname}: not drawn ({type(e).__name__}: {e})")
     return written, notes
 
@@ -119,8 +149,15 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def markdown(setup: Setup, study: Any, best: Any, rows: list[dict[str, Any]],
-             start_name: str, figs: list[str], notes: list[str]) -> str:
+def markdown(
+    setup: Setup,
+    study: Any,
+    best: Any,
+    rows: list[dict[str, Any]],
+    start_name: str,
+    figs: list[str],
+    notes: list[str],
+) -> str:
     from collections import Counter
 
     trials = study.get_trials(deepcopy=False)
@@ -128,33 +165,60 @@ def markdown(setup: Setup, study: Any, best: Any, rows: list[dict[str, Any]],
     lost = sum(1 for t in trials if not finished(t) and t.state.name == "FAIL")
     start = {**_defaults(setup.controller), **setup.start}
     params = ["| parameter | searched | " + start_name + " | best |", "| --- | --- | ---: | ---: |"]
-    params += [f"| `{d.name}` | {d.text()} | {_fmt(start.get(d.name))} | "
-               f"{_fmt(best.params.get(d.name))} |" for d in setup.space]
+    params += [
+        f"| `{d.name}` | {d.text()} | {_fmt(start.get(d.name))} | {_fmt(best.params.get(d.name))} |"
+        for d in setup.space
+    ]
     train, valid = setup.split.worlds("train"), setup.split.worlds("valid")
     parts = [
-        f"# sidestep tune: `{setup.controller}`", "", f"Command: `{setup.command}`", "",
+        f"# sidestep tune: `{setup.controller}`",
+        "",
+        f"Command: `{setup.command}`",
+        "",
         f"Objective: `{setup.objective}` over the training worlds (higher is better; ties broken "
-        "by the mean time to goal)" + (", with the median compute time per step as a second "
-        "objective (NSGA-II)" if setup.pareto else "") + ". "
+        "by the mean time to goal)"
+        + (
+            ", with the median compute time per step as a second objective (NSGA-II)"
+            if setup.pareto
+            else ""
+        )
+        + ". "
         f"Trials: {sum(states.values())} finished "
         f"({', '.join(f'{v} {k}' for k, v in sorted(states.items()))})"
         + (f", {lost} interrupted and asked again" if lost else "")
-        + f"; the best is trial {best.number}.", "",
+        + f"; the best is trial {best.number}.",
+        "",
         f"Worlds: {len(train)} training (tuned on, in {len(setup.split.chunks)} chunks for "
         f"pruning), {len(valid)} validation (never seen by the tuner), split by the fixed rule "
-        "of `sidestep.tune.split` (SHA-1 of the world's name).", "",
+        "of `sidestep.tune.split` (SHA-1 of the world's name).",
+        "",
         "Rates are fractions of runs, `mean_time` the mean time to goal (s) of the successful "
-        "runs, `compute_ms_median` the median controller time per step (ms).", "",
-        _table(rows), "", "## Parameters", "", *params, "",
+        "runs, `compute_ms_median` the median controller time per step (ms).",
+        "",
+        _table(rows),
+        "",
+        "## Parameters",
+        "",
+        *params,
+        "",
         "The best set is `best.yaml`: `sidestep bench SUITE -c "
-        f"{setup.controller} --params best.yaml`.", "",
-        "## Worlds", "", "Training: " + ", ".join(k.split(":", 1)[1] for k in train), "",
+        f"{setup.controller} --params best.yaml`.",
+        "",
+        "## Worlds",
+        "",
+        "Training: " + ", ".join(k.split(":", 1)[1] for k in train),
+        "",
         "Validation: " + (", ".join(k.split(":", 1)[1] for k in valid) or "none"),
     ]
     if setup.pareto:
         front = sorted(study.best_trials, key=lambda t: -t.values[0])
-        parts += ["", "## Pareto front (training worlds)", "",
-                  f"| trial | {setup.objective} | compute ms per step |", "| ---: | ---: | ---: |"]
+        parts += [
+            "",
+            "## Pareto front (training worlds)",
+            "",
+            f"| trial | {setup.objective} | compute ms per step |",
+            "| ---: | ---: | ---: |",
+        ]
         parts += [f"| {t.number} | {t.values[0]:.4f} | {t.values[1]:.4g} |" for t in front]
     if figs or notes:
         parts += ["", "## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figs]
@@ -168,7 +232,9 @@ def write(study: Any, setup: Setup, store: Store, plots: bool = True) -> list[di
     if best is None:
         from ..core.errors import SidestepError
 
-        raise SidestepError(f"no trial of the tune completed (see {setup.out}/summary of the study)")
+        raise SidestepError(
+            f"no trial of the tune completed (see {setup.out}/summary of the study)"
+        )
     start_name = "start" if setup.start else "defaults"
     results = {start_name: evaluate(setup, store, {}), "best": evaluate(setup, store, best.params)}
     rows = table(setup, results)

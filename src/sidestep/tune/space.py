@@ -21,9 +21,10 @@ breaks one is a failed trial.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Mapping, Sequence
+from typing import Annotated, Any
 
 import pydantic
 import yaml
@@ -74,12 +75,20 @@ def default_space(controller: str) -> list[Dim]:
             continue
         kind = "int" if _is_int_field(fields[d.name]) else "float"
         low, high = d.tune
-        out.append(Dim(d.name, kind, int(low) if kind == "int" else float(low),
-                       int(high) if kind == "int" else float(high), d.log))
+        out.append(
+            Dim(
+                d.name,
+                kind,
+                int(low) if kind == "int" else float(low),
+                int(high) if kind == "int" else float(high),
+                d.log,
+            )
+        )
     if not out:
         raise ParameterError(
             f"controller {controller!r} marks no parameter tunable: give a search space with "
-            "--space FILE")
+            "--space FILE"
+        )
     return out
 
 
@@ -95,8 +104,9 @@ def _check_value(cls: type[Controller], name: str, value: Any, where: str) -> No
         err = e.errors(include_url=False)[0]
         bounds = next((d.bounds for d in fields_of(cls.Params) if d.name == name), "")
         hint = f" (the parameter's bounds: {bounds})" if bounds else ""
-        raise ParameterError(f"{where}: {value!r} is refused by the parameter: "
-                             f"{_message(err)}{hint}") from None
+        raise ParameterError(
+            f"{where}: {value!r} is refused by the parameter: {_message(err)}{hint}"
+        ) from None
 
 
 def _number(v: Any, where: str, integer: bool) -> float | int:
@@ -113,16 +123,18 @@ def parse_dim(controller: str, name: str, spec: Any, where: str) -> Dim:
     fields = cls.Params.__pydantic_fields__
     if name not in fields:
         known = ", ".join(sorted(fields))
-        raise ParameterError(f"{where}: controller {controller!r} has no parameter {name!r} "
-                             f"(known: {known})")
+        raise ParameterError(
+            f"{where}: controller {controller!r} has no parameter {name!r} (known: {known})"
+        )
     here = f"{where}: {name}"
     if isinstance(spec, (list, tuple)):
         if len(spec) != 2:
             raise ParameterError(f"{here}: a range is [low, high], got {spec!r}")
         spec = {"low": spec[0], "high": spec[1]}
     if not isinstance(spec, Mapping):
-        raise ParameterError(f"{here}: expected [low, high], {{low, high, log}} or {{choices}}, "
-                             f"got {spec!r}")
+        raise ParameterError(
+            f"{here}: expected [low, high], {{low, high, log}} or {{choices}}, got {spec!r}"
+        )
     if "choices" in spec:
         extra = set(spec) - {"choices"}
         choices = spec["choices"]
@@ -162,7 +174,9 @@ def read_space(path: str | Path, controller: str) -> list[Dim]:
     try:
         data = load_yaml(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as e:
-        raise ParameterError(f"{where}: cannot read ({getattr(e, 'strerror', None) or e})") from None
+        raise ParameterError(
+            f"{where}: cannot read ({getattr(e, 'strerror', None) or e})"
+        ) from None
     except yaml.YAMLError as e:
         raise ParameterError(f"{where}: not valid YAML ({getattr(e, 'problem', e)})") from None
     if not isinstance(data, Mapping) or not data:
@@ -184,10 +198,15 @@ def inside(dims: Sequence[Dim], values: Mapping[str, Any]) -> dict[str, Any]:
             ok = v in d.choices
         else:
             low, high = d.low, d.high  # set for numbers
-            ok = (isinstance(v, (int, float)) and not isinstance(v, bool)
-                  and low is not None and high is not None and low <= v <= high
-                  and (d.kind == "float" or isinstance(v, int))
-                  and (not d.step or (v - low) % d.step == 0))
+            ok = (
+                isinstance(v, (int, float))
+                and not isinstance(v, bool)
+                and low is not None
+                and high is not None
+                and low <= v <= high
+                and (d.kind == "float" or isinstance(v, int))
+                and (not d.step or (v - low) % d.step == 0)
+            )
         if ok:
             out[d.name] = v
     return out

@@ -23,8 +23,9 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +47,7 @@ def world_key(task: Task) -> str:
 def world_u(key: str) -> float:
     """u(w) ∈ [0, 1): the fixed number that places world ``key`` (see the module's docstring)."""
     h = hashlib.sha1(f"sidestep.tune/{key}".encode()).hexdigest()[:8]
-    return int(h, 16) / 16 ** 8
+    return int(h, 16) / 16**8
 
 
 @dataclass(frozen=True)
@@ -78,8 +79,9 @@ def split(tasks: Sequence[Task], holdout: float = DEFAULT_HOLDOUT, chunks: int =
             valid.discard(max(u, key=lambda k: u[k]))
     train_worlds = sorted((k for k in u if k not in valid), key=lambda k: -u[k])
     if not train_worlds:
-        raise ParameterError("the suites hold no training world: choose more worlds, or a "
-                             "smaller --holdout")
+        raise ParameterError(
+            "the suites hold no training world: choose more worlds, or a smaller --holdout"
+        )
     n = min(chunks, len(train_worlds))
     cuts = np.array_split(np.arange(len(train_worlds)), n)
     chunk_of = {train_worlds[i]: c for c, idx in enumerate(cuts) for i in idx}
@@ -101,7 +103,8 @@ def check_objective(objective: str, tasks: Sequence[Task]) -> None:
         if other:
             raise ParameterError(
                 f"--objective {objective}: the BARN score exists on BARN worlds only, and the "
-                f"suites include {other[0]!r} worlds; use --objective success")
+                f"suites include {other[0]!r} worlds; use --objective success"
+            )
 
 
 def objective_value(records: Sequence[dict[str, Any]], objective: str) -> float:
@@ -127,5 +130,15 @@ def compute_ms(records: Sequence[dict[str, Any]]) -> float:
     return float(np.median(v)) if v else math.nan
 
 
-__all__ = ["DEFAULT_HOLDOUT", "OBJECTIVES", "Split", "check_objective", "compute_ms", "mean_time",
-           "objective_value", "split", "world_key", "world_u"]
+__all__ = [
+    "DEFAULT_HOLDOUT",
+    "OBJECTIVES",
+    "Split",
+    "check_objective",
+    "compute_ms",
+    "mean_time",
+    "objective_value",
+    "split",
+    "world_key",
+    "world_u",
+]

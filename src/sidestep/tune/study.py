@@ -33,9 +33,10 @@ import math
 import os
 import socket
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 from ..bench.store import Store
 from ..bench.suites import Task
@@ -71,9 +72,13 @@ class Setup:
 
     def fingerprint(self) -> str:
         """A hash of what defines the study: two commands that differ in it are two studies."""
-        key = {"controller": self.controller, "objective": self.objective, "pareto": self.pareto,
-               "space": [(d.name, d.as_dict()) for d in self.space],
-               "chunks": [[t.id for t in c] for c in self.split.chunks]}
+        key = {
+            "controller": self.controller,
+            "objective": self.objective,
+            "pareto": self.pareto,
+            "space": [(d.name, d.as_dict()) for d in self.space],
+            "chunks": [[t.id for t in c] for c in self.split.chunks],
+        }
         return hashlib.sha1(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
@@ -93,8 +98,9 @@ def with_params(tasks: Sequence[Task], values: dict[str, Any], where: str = "tri
     return out
 
 
-def run_tasks(tasks: Sequence[Task], store: Store, jobs: int | None, cluster: str | None
-              ) -> list[dict[str, Any]]:
+def run_tasks(
+    tasks: Sequence[Task], store: Store, jobs: int | None, cluster: str | None
+) -> list[dict[str, Any]]:
     """The records of ``tasks``: the bench runner runs those not in ``store`` yet."""
     from ..bench.runner import run_dask, run_pool, run_serial
 
@@ -149,7 +155,8 @@ def open_study(setup: Setup) -> Any:
         if others:
             raise ParameterError(
                 f"--out {setup.out}: holds the tune {others[0]!r} of another controller, space, "
-                "objective or set of worlds; give another --out to start a new one")
+                "objective or set of worlds; give another --out to start a new one"
+            )
     # a resumed tune must not draw again the numbers its first process drew: the sampler's
     # seed moves on with the trials already made (a fresh tune uses --seed as it is)
     made = sum(s.n_trials for s in summaries if s.study_name == name)
@@ -161,11 +168,14 @@ def open_study(setup: Setup) -> Any:
     else:
         sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=5)
         kw = {"direction": "maximize"}
-        pruner = {"median": optuna.pruners.MedianPruner(n_startup_trials=4),
-                  "halving": optuna.pruners.SuccessiveHalvingPruner(),
-                  "none": optuna.pruners.NopPruner()}[setup.pruner]
-    study = optuna.create_study(storage=storage, sampler=sampler, pruner=pruner,
-                                study_name=name, load_if_exists=True, **kw)
+        pruner = {
+            "median": optuna.pruners.MedianPruner(n_startup_trials=4),
+            "halving": optuna.pruners.SuccessiveHalvingPruner(),
+            "none": optuna.pruners.NopPruner(),
+        }[setup.pruner]
+    study = optuna.create_study(
+        storage=storage, sampler=sampler, pruner=pruner, study_name=name, load_if_exists=True, **kw
+    )
     if not study.user_attrs:
         study.set_user_attr("controller", setup.controller)
         study.set_user_attr("objective", setup.objective)
@@ -199,7 +209,8 @@ def finished(t: Any) -> bool:
     from optuna.trial import TrialState
 
     return t.state in (TrialState.COMPLETE, TrialState.PRUNED) or (
-        t.state == TrialState.FAIL and "invalid" in t.user_attrs)
+        t.state == TrialState.FAIL and "invalid" in t.user_attrs
+    )
 
 
 def _alive(pid: int) -> bool:
@@ -239,8 +250,13 @@ def interrupt(study: Any, number: int, params: dict[str, Any]) -> None:
 
 
 # --------------------------------------------------------------------------- one trial
-def run_trial(study: Any, trial: Any, setup: Setup, store: Store,
-              on_chunk: Callable[[int], None] = lambda i: None) -> None:
+def run_trial(
+    study: Any,
+    trial: Any,
+    setup: Setup,
+    store: Store,
+    on_chunk: Callable[[int], None] = lambda i: None,
+) -> None:
     """Run ``trial`` chunk by chunk, report, maybe prune, and tell the study its end."""
     from optuna.trial import TrialState
 
@@ -280,8 +296,11 @@ def best_trial(study: Any) -> Any | None:
     (then the earlier trial); with two objectives, chosen so on the Pareto front."""
     from optuna.trial import TrialState
 
-    pool = (study.best_trials if len(study.directions) > 1 else
-            study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+    pool = (
+        study.best_trials
+        if len(study.directions) > 1
+        else study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    )
     if not pool:
         return None
 
@@ -313,11 +332,16 @@ class Progress:
         states = Counter(t.state.name.lower() for t in trials if finished(t))
         best = best_trial(study)
         best_s = f"best {best.values[0]:.4f} (trial {best.number})" if best else "best –"
-        now = (f"  trial {trial} chunk {chunk + 1}/{len(self.setup.split.chunks)}"
-               if trial is not None and chunk is not None else "")
+        now = (
+            f"  trial {trial} chunk {chunk + 1}/{len(self.setup.split.chunks)}"
+            if trial is not None and chunk is not None
+            else ""
+        )
         counts = " ".join(f"{k} {v}" for k, v in sorted(states.items()))
-        return (f"tune {self.setup.controller} [{'#' * fill}{'.' * (width - fill)}] {done}/{n}"
-                f" ({counts}){now}  {best_s}  {time.monotonic() - self.t0:.0f} s")
+        return (
+            f"tune {self.setup.controller} [{'#' * fill}{'.' * (width - fill)}] {done}/{n}"
+            f" ({counts}){now}  {best_s}  {time.monotonic() - self.t0:.0f} s"
+        )
 
     def show(self, study: Any, trial: int | None = None, chunk: int | None = None) -> None:
         if not self.enabled:
@@ -351,7 +375,9 @@ def optimize(setup: Setup, store: Store) -> Any:
             trial = study.ask(dists)
             trial.set_user_attr("worker", worker)
             try:
-                run_trial(study, trial, setup, store, functools.partial(bar.show, study, trial.number))
+                run_trial(
+                    study, trial, setup, store, functools.partial(bar.show, study, trial.number)
+                )
             except BaseException:
                 interrupt(study, trial.number, trial.params)
                 raise
@@ -367,6 +393,20 @@ def _defaults(controller: str) -> dict[str, Any]:
     return as_dict(controller_class(controller).Params())
 
 
-__all__ = ["JOURNAL", "PRUNERS", "Progress", "Setup", "best_trial", "distributions", "finished",
-           "interrupt", "open_study", "optimize", "recover", "run_tasks", "run_trial",
-           "storage_of", "with_params"]
+__all__ = [
+    "JOURNAL",
+    "PRUNERS",
+    "Progress",
+    "Setup",
+    "best_trial",
+    "distributions",
+    "finished",
+    "interrupt",
+    "open_study",
+    "optimize",
+    "recover",
+    "run_tasks",
+    "run_trial",
+    "storage_of",
+    "with_params",
+]

@@ -15,5 +15,20 @@ from .keyframes import Keyframes
 from .obstacles import MOTIONS, Linear, Loop, Motion, MotionModel, Obstacle, World
 from .raycast import cast_rays, cast_scan
 
-__all__ = ["MOTIONS", "Circle", "Geometry", "Keyframes", "Linear", "Loop", "Motion", "MotionModel",
-           "Obstacle", "Polygon", "World", "cast_rays", "cast_scan", "rectangle", "wrap_angle"]
+__all__ = [
+    "MOTIONS",
+    "Circle",
+    "Geometry",
+    "Keyframes",
+    "Linear",
+    "Loop",
+    "Motion",
+    "MotionModel",
+    "Obstacle",
+    "Polygon",
+    "World",
+    "cast_rays",
+    "cast_scan",
+    "rectangle",
+    "wrap_angle",
+]

@@ -25,9 +25,16 @@ from numba import njit
 
 
 @njit(cache=True)
-def _clearance(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray, starts: np.ndarray,
-               circles: np.ndarray, circle_margin: np.ndarray, boxes: np.ndarray,
-               out: np.ndarray) -> None:  # pragma: no cover - compiled
+def _clearance(
+    p: np.ndarray,
+    segs: np.ndarray,
+    seg_margin: np.ndarray,
+    starts: np.ndarray,
+    circles: np.ndarray,
+    circle_margin: np.ndarray,
+    boxes: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """``starts`` (G + 1,): the first edge of each polygon (its edges are contiguous), then M;
     ``boxes`` (G, 5): each polygon's bounding box and largest margin (none skipped if empty)."""
     ng = starts.shape[0] - 1
@@ -65,14 +72,24 @@ def _clearance(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray, starts: 
         if inside:
             best = -depth
         for c in range(circles.shape[0]):
-            best = min(best, math.hypot(px - circles[c, 0], py - circles[c, 1]) - circles[c, 2]
-                       - circle_margin[c])
+            best = min(
+                best,
+                math.hypot(px - circles[c, 0], py - circles[c, 1])
+                - circles[c, 2]
+                - circle_margin[c],
+            )
         out[k] = best
 
 
-def clearance_compiled(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray,
-                       starts: np.ndarray, circles: np.ndarray, circle_margin: np.ndarray,
-                       boxes: np.ndarray | None = None) -> np.ndarray:
+def clearance_compiled(
+    p: np.ndarray,
+    segs: np.ndarray,
+    seg_margin: np.ndarray,
+    starts: np.ndarray,
+    circles: np.ndarray,
+    circle_margin: np.ndarray,
+    boxes: np.ndarray | None = None,
+) -> np.ndarray:
     """Clearance (K,) of the points ``p`` (K, 2): polygon edges ``segs`` (M, 4) with margins
     (M,), grouped by polygon from ``starts`` (G,) (first edge of each), circles (C, 3) with
     margins (C,); ``boxes`` (G, 5): the polygons' bounding boxes and largest margins
@@ -80,35 +97,53 @@ def clearance_compiled(p: np.ndarray, segs: np.ndarray, seg_margin: np.ndarray,
     out = np.empty(len(p))
     bounds = np.empty(len(starts) + 1, dtype=np.int64)
     bounds[:-1], bounds[-1] = starts, len(segs)
-    _clearance(np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(segs, dtype=float),
-               np.ascontiguousarray(seg_margin, dtype=float), bounds,
-               np.ascontiguousarray(circles, dtype=float),
-               np.ascontiguousarray(circle_margin, dtype=float),
-               np.zeros((0, 5)) if boxes is None else np.ascontiguousarray(boxes, dtype=float), out)
+    _clearance(
+        np.ascontiguousarray(p, dtype=float),
+        np.ascontiguousarray(segs, dtype=float),
+        np.ascontiguousarray(seg_margin, dtype=float),
+        bounds,
+        np.ascontiguousarray(circles, dtype=float),
+        np.ascontiguousarray(circle_margin, dtype=float),
+        np.zeros((0, 5)) if boxes is None else np.ascontiguousarray(boxes, dtype=float),
+        out,
+    )
     return out
 
 
 @njit(cache=True)
-def _disc_clearance(p: np.ndarray, radius: np.ndarray, own: np.ndarray, c: np.ndarray,
-                    c_radius: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - compiled
+def _disc_clearance(
+    p: np.ndarray,
+    radius: np.ndarray,
+    own: np.ndarray,
+    c: np.ndarray,
+    c_radius: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     for k in range(p.shape[0]):
         best = math.inf
         for j in range(c.shape[0]):
             if j != own[k]:
-                best = min(best, math.hypot(p[k, 0] - c[j, 0], p[k, 1] - c[j, 1]) - c_radius[j]
-                           - radius[k])
+                best = min(
+                    best, math.hypot(p[k, 0] - c[j, 0], p[k, 1] - c[j, 1]) - c_radius[j] - radius[k]
+                )
         out[k] = best
 
 
-def disc_clearance_compiled(p: np.ndarray, radius: np.ndarray, own: np.ndarray, c: np.ndarray,
-                            c_radius: np.ndarray) -> np.ndarray:
+def disc_clearance_compiled(
+    p: np.ndarray, radius: np.ndarray, own: np.ndarray, c: np.ndarray, c_radius: np.ndarray
+) -> np.ndarray:
     """Clearance (K,) between discs at ``p`` (K, 2) of ``radius`` (K,) and the discs ``c``
     (C, 2) of ``c_radius`` (C,), disc ``own[k]`` of ``c`` left out for disc k:
     min_j ‖p_k − c_j‖ − r_j − r_k."""
     out = np.empty(len(p))
-    _disc_clearance(np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(radius, dtype=float),
-                    np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
-                    np.ascontiguousarray(c_radius, dtype=float), out)
+    _disc_clearance(
+        np.ascontiguousarray(p, dtype=float),
+        np.ascontiguousarray(radius, dtype=float),
+        np.ascontiguousarray(own, dtype=np.int64),
+        np.ascontiguousarray(c, dtype=float),
+        np.ascontiguousarray(c_radius, dtype=float),
+        out,
+    )
     return out
 
 

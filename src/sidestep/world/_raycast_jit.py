@@ -63,8 +63,9 @@ def _bisect_right(a: np.ndarray, x: float) -> int:
 
 
 @njit(cache=True, inline="always")
-def _ray_circle(ox: float, oy: float, dx: float, dy: float, cx: float, cy: float,
-                r: float) -> float:
+def _ray_circle(
+    ox: float, oy: float, dx: float, dy: float, cx: float, cy: float, r: float
+) -> float:
     """First crossing of the unit ray o + t·d with the circle (sensor outside it); inf: none."""
     fx, fy = ox - cx, oy - cy
     b = fx * dx + fy * dy
@@ -76,8 +77,9 @@ def _ray_circle(ox: float, oy: float, dx: float, dy: float, cx: float, cy: float
 
 
 @njit(cache=True, inline="always")
-def _ray_segment(ox: float, oy: float, dx: float, dy: float, ax: float, ay: float,
-                 bx: float, by: float) -> float:
+def _ray_segment(
+    ox: float, oy: float, dx: float, dy: float, ax: float, ay: float, bx: float, by: float
+) -> float:
     """t of o + t·d = a + s·(b − a) with t ≥ 0, 0 ≤ s ≤ 1; inf: a miss or parallel."""
     ex, ey = bx - ax, by - ay
     wx, wy = ax - ox, ay - oy
@@ -116,10 +118,19 @@ def _span(psi0: float, lx: float, ly: float, hx: float, hy: float) -> tuple[floa
 
 
 @njit(cache=True)
-def _scan(o: np.ndarray, hd: np.ndarray, ext: np.ndarray, cb: np.ndarray,
-          sb: np.ndarray, max_range: float, segs: np.ndarray, circs: np.ndarray,
-          circ_agent: np.ndarray, agent_ids: np.ndarray, out: np.ndarray
-          ) -> None:  # pragma: no cover - compiled
+def _scan(
+    o: np.ndarray,
+    hd: np.ndarray,
+    ext: np.ndarray,
+    cb: np.ndarray,
+    sb: np.ndarray,
+    max_range: float,
+    segs: np.ndarray,
+    circs: np.ndarray,
+    circ_agent: np.ndarray,
+    agent_ids: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """Fill ``out`` (A, B) with the ranges from sensors at ``o`` (A, 2) with headings ``hd``
     (A,); ``cb``/``sb`` (B,) are those of the sorted beams and
     ``ext`` (2B,) their pseudo-angles unrolled twice round the circle; ``agent_ids`` (A,) each
@@ -156,8 +167,9 @@ def _scan(o: np.ndarray, hd: np.ndarray, ext: np.ndarray, cb: np.ndarray,
             else:  # the two tangents, rotated into the robot frame
                 ca = math.sqrt(ca2)
                 vx, vy = wx * c + wy * s, wy * c - wx * s
-                lo[n], hi[n] = _span(psi0, vx * ca + vy * sa, vy * ca - vx * sa,
-                                     vx * ca - vy * sa, vy * ca + vx * sa)
+                lo[n], hi[n] = _span(
+                    psi0, vx * ca + vy * sa, vy * ca - vx * sa, vx * ca - vy * sa, vy * ca + vx * sa
+                )
             n += 1
         if inside:
             row[:] = 0.0
@@ -181,8 +193,9 @@ def _scan(o: np.ndarray, hd: np.ndarray, ext: np.ndarray, cb: np.ndarray,
             else:
                 if cross < 0.0:
                     ax, ay, bx, by = bx, by, ax, ay
-                lo[n], hi[n] = _span(psi0, ax * c + ay * s, ay * c - ax * s,
-                                     bx * c + by * s, by * c - bx * s)
+                lo[n], hi[n] = _span(
+                    psi0, ax * c + ay * s, ay * c - ax * s, bx * c + by * s, by * c - bx * s
+                )
             n += 1
         for q in range(B):  # the beams' world-frame directions
             dx[q], dy[q] = cb[q] * c - sb[q] * s, sb[q] * c + cb[q] * s
@@ -200,8 +213,9 @@ def _scan(o: np.ndarray, hd: np.ndarray, ext: np.ndarray, cb: np.ndarray,
                     t = _ray_circle(ox, oy, dx[b], dy[b], circs[j, 0], circs[j, 1], circs[j, 2])
                 else:
                     g = j - nc
-                    t = _ray_segment(ox, oy, dx[b], dy[b], segs[g, 0], segs[g, 1], segs[g, 2],
-                                     segs[g, 3])
+                    t = _ray_segment(
+                        ox, oy, dx[b], dy[b], segs[g, 0], segs[g, 1], segs[g, 2], segs[g, 3]
+                    )
                 row[b] = min(row[b], t)
 
 
@@ -224,19 +238,35 @@ def beam_table(beams: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.concatenate([psi, psi + 4.0]), cb, sb
 
 
-def cast_scan_compiled(o: np.ndarray, hd: np.ndarray, table: tuple[np.ndarray, ...],
-                       max_range: float, segs: np.ndarray, circs: np.ndarray,
-                       circ_agent: np.ndarray, agent_ids: np.ndarray | None) -> np.ndarray:
+def cast_scan_compiled(
+    o: np.ndarray,
+    hd: np.ndarray,
+    table: tuple[np.ndarray, ...],
+    max_range: float,
+    segs: np.ndarray,
+    circs: np.ndarray,
+    circ_agent: np.ndarray,
+    agent_ids: np.ndarray | None,
+) -> np.ndarray:
     """Ranges (A, B) from sensors at ``o`` (A, 2) with headings ``hd`` (A,) along the beams of
     ``table`` (:func:`beam_table`), against ray segments (M, 4) and circles (C, 3) whose
     owners are ``circ_agent`` (C,)."""
     ext, cb, sb = table
     ids = _NO_AGENTS if agent_ids is None else np.ascontiguousarray(agent_ids, dtype=np.int64)
     out = np.empty((len(o), len(cb)))
-    _scan(np.ascontiguousarray(o, dtype=float), np.ascontiguousarray(hd, dtype=float), ext, cb, sb,
-          float(max_range), np.ascontiguousarray(segs, dtype=float),
-          np.ascontiguousarray(circs, dtype=float),
-          np.ascontiguousarray(circ_agent, dtype=np.int64), ids, out)
+    _scan(
+        np.ascontiguousarray(o, dtype=float),
+        np.ascontiguousarray(hd, dtype=float),
+        ext,
+        cb,
+        sb,
+        float(max_range),
+        np.ascontiguousarray(segs, dtype=float),
+        np.ascontiguousarray(circs, dtype=float),
+        np.ascontiguousarray(circ_agent, dtype=np.int64),
+        ids,
+        out,
+    )
     return out
 
 

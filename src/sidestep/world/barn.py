@@ -17,8 +17,15 @@ from .geometry import Circle
 from .obstacles import Obstacle, World
 
 REQUIRED = (
-    "world_id", "cylinders_xy", "cylinder_offsets", "cylinder_radius", "optimal_time_s",
-    "start_pose", "goal_xy", "goal_tolerance", "time_limit_s",
+    "world_id",
+    "cylinders_xy",
+    "cylinder_offsets",
+    "cylinder_radius",
+    "optimal_time_s",
+    "start_pose",
+    "goal_xy",
+    "goal_tolerance",
+    "time_limit_s",
 )
 
 
@@ -74,11 +81,13 @@ def load_barn(path: str | Path) -> BarnData:
         raise SidestepError(f"{p}: BARN data file not found")
     try:
         d = np.load(p, allow_pickle=False)
-    except Exception as e:  # noqa: BLE001 - any unreadable file is reported the same way
+    except Exception as e:
         raise SidestepError(f"{p}: not a readable .npz file ({e})") from None
     missing = [k for k in REQUIRED if k not in d.files]
     if missing:
-        raise SidestepError(f"{p}: missing key {missing[0]!r} (BARN format needs {', '.join(REQUIRED)})")
+        raise SidestepError(
+            f"{p}: missing key {missing[0]!r} (BARN format needs {', '.join(REQUIRED)})"
+        )
     return BarnData(
         path=str(p),
         world_id=d["world_id"],

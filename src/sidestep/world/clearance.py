@@ -113,8 +113,15 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
         return np.full(len(p), np.inf)
     jit = kernels.compiled("sidestep.world._clearance_jit", backend)
     if jit is not None:
-        return jit.clearance_compiled(p, geom.segments, geom.seg_margin, geom.seg_groups[0],
-                                      geom.circles, geom.circle_margin, geom.seg_boxes)
+        return jit.clearance_compiled(
+            p,
+            geom.segments,
+            geom.seg_margin,
+            geom.seg_groups[0],
+            geom.circles,
+            geom.circle_margin,
+            geom.seg_boxes,
+        )
     best = np.full(len(p), np.inf)
     px, py = p[:, 0:1], p[:, 1:2]
     if len(geom.segments):
@@ -133,8 +140,14 @@ def clearance(points: np.ndarray, geom: Geometry, backend: str | None = None) ->
     return best
 
 
-def disc_clearance(points: np.ndarray, radii: np.ndarray, own: np.ndarray, centres: np.ndarray,
-                   centre_radii: np.ndarray, backend: str | None = None) -> np.ndarray:
+def disc_clearance(
+    points: np.ndarray,
+    radii: np.ndarray,
+    own: np.ndarray,
+    centres: np.ndarray,
+    centre_radii: np.ndarray,
+    backend: str | None = None,
+) -> np.ndarray:
     """The clearance between discs: for each disc k at ``points[k]`` of radius ``radii[k]``,
     min over the discs j ≠ ``own[k]`` of ``centres`` (radii ``centre_radii``) of
     ‖p_k − c_j‖ − r_j − r_k (inf where there is none); own[k] = −1 leaves none out.
@@ -179,13 +192,18 @@ def segment_segment_distance(p: np.ndarray, q: np.ndarray, seg: np.ndarray) -> n
     )
 
     def cross(o: np.ndarray, u: np.ndarray, w: np.ndarray) -> np.ndarray:
-        return ((u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1])
-                - (u[..., 1] - o[..., 1]) * (w[..., 0] - o[..., 0]))
+        return (u[..., 0] - o[..., 0]) * (w[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (
+            w[..., 0] - o[..., 0]
+        )
 
     crosses = (cross(p, q, a) * cross(p, q, b) < 0) & (cross(a, b, p) * cross(a, b, q) < 0)
     return np.where(crosses, 0.0, d)
 
 
-
-__all__ = ["clearance", "closest_points", "disc_clearance", "point_segment_distance",
-           "segment_segment_distance"]
+__all__ = [
+    "clearance",
+    "closest_points",
+    "disc_clearance",
+    "point_segment_distance",
+    "segment_segment_distance",
+]

@@ -39,7 +39,6 @@ def wrap_angle(a: np.ndarray | float) -> np.ndarray | float:
     return float(w) if np.ndim(w) == 0 else w
 
 
-
 __all__ = [
     "EMPTY",
     "TWO_PI",

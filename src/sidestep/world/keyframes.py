@@ -95,26 +95,35 @@ class Keyframes(Spec, MotionModel):
     obstacle's shape must lie at its first key frame."""
 
     keyframes: tuple[tuple[float, float, float], ...] = param(
-        ..., "key frames [[t, x, y], ...]: the centre (m, world frame) at time t (s), t ≥ 0 "
-        "increasing", min_length=2)
-    period: float = param(..., "the animation's length (s), at least the last key frame's t: "
-                          "at every multiple of it the obstacle is back at its first key frame",
-                          gt=0)
+        ...,
+        "key frames [[t, x, y], ...]: the centre (m, world frame) at time t (s), t ≥ 0 increasing",
+        min_length=2,
+    )
+    period: float = param(
+        ...,
+        "the animation's length (s), at least the last key frame's t: "
+        "at every multiple of it the obstacle is back at its first key frame",
+        gt=0,
+    )
     interpolation: Literal["spline", "linear"] = param(
-        "spline", "between key frames: Gazebo's Catmull-Rom spline, or straight segments")
+        "spline", "between key frames: Gazebo's Catmull-Rom spline, or straight segments"
+    )
 
     name: ClassVar[str] = "keyframes"
 
     @field_validator("keyframes")
     @classmethod
-    def _times_increase(cls, v: tuple[tuple[float, float, float], ...]
-                        ) -> tuple[tuple[float, float, float], ...]:
+    def _times_increase(
+        cls, v: tuple[tuple[float, float, float], ...]
+    ) -> tuple[tuple[float, float, float], ...]:
         if v and v[0][0] < 0:
             raise ValueError(f"the first key frame's time must be ≥ 0, got {v[0][0]:g}")
         for i in range(1, len(v)):
             if not v[i][0] > v[i - 1][0]:
-                raise ValueError(f"times must increase: key frame {i} (t = {v[i][0]:g} s) is not "
-                                 f"after key frame {i - 1} (t = {v[i - 1][0]:g} s)")
+                raise ValueError(
+                    f"times must increase: key frame {i} (t = {v[i][0]:g} s) is not "
+                    f"after key frame {i - 1} (t = {v[i - 1][0]:g} s)"
+                )
         return v
 
     @field_validator("period")
@@ -122,8 +131,9 @@ class Keyframes(Spec, MotionModel):
     def _period_covers_frames(cls, v: float, info: object) -> float:
         frames = getattr(info, "data", {}).get("keyframes")
         if frames and v < frames[-1][0]:
-            raise ValueError(f"must be at least the last key frame's time ({frames[-1][0]:g} s), "
-                             f"got {v:g}")
+            raise ValueError(
+                f"must be at least the last key frame's time ({frames[-1][0]:g} s), got {v:g}"
+            )
         return v
 
     # ------------------------------------------------------------------------- the tables
@@ -138,8 +148,10 @@ class Keyframes(Spec, MotionModel):
         else:
             zero = np.zeros((len(pts) - 1, 2))
             coef = np.stack([zero, zero, pts[1:] - pts[:-1], pts[:-1]], axis=1)
-        rows = [(float(times[i]), float(times[i + 1] - times[i]), *coef[i].ravel().tolist())
-                for i in range(len(coef))]
+        rows = [
+            (float(times[i]), float(times[i + 1] - times[i]), *coef[i].ravel().tolist())
+            for i in range(len(coef))
+        ]
         return times.tolist(), pts, coef, rows
 
     @property
@@ -262,8 +274,16 @@ class Keyframes(Spec, MotionModel):
     @classmethod
     def example(cls) -> Keyframes:
         """A closed loop of four frames (continuous: the contract's test)."""
-        return cls(keyframes=((0.0, 0.0, 0.0), (2.0, 1.0, 0.0), (4.0, 1.0, 1.0),
-                              (6.0, 0.0, 1.0), (8.0, 0.0, 0.0)), period=8.0)
+        return cls(
+            keyframes=(
+                (0.0, 0.0, 0.0),
+                (2.0, 1.0, 0.0),
+                (4.0, 1.0, 1.0),
+                (6.0, 0.0, 1.0),
+                (8.0, 0.0, 0.0),
+            ),
+            period=8.0,
+        )
 
 
 __all__ = ["CLOSED_TOL", "Keyframes", "catmull_rom_tangents", "hermite_coefficients"]

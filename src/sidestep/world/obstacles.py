@@ -122,7 +122,8 @@ class Loop(Spec, MotionModel):
     travelled at ``speed`` (m/s), again and again."""
 
     waypoints: tuple[tuple[float, float], ...] = param(
-        ..., "a loop of offsets from the start (m)", min_length=1)
+        ..., "a loop of offsets from the start (m)", min_length=1
+    )
     speed: float = param(0.0, "speed along the waypoint loop (m/s)", ge=0)
 
     name: ClassVar[str] = "loop"
@@ -290,4 +291,15 @@ class World:
         )
 
 
-__all__ = ["MOTIONS", "Circle", "Linear", "Loop", "Motion", "MotionModel", "Obstacle", "Polygon", "World", "rectangle"]
+__all__ = [
+    "MOTIONS",
+    "Circle",
+    "Linear",
+    "Loop",
+    "Motion",
+    "MotionModel",
+    "Obstacle",
+    "Polygon",
+    "World",
+    "rectangle",
+]

@@ -10,9 +10,9 @@ get a k-d tree of them (:attr:`Geometry.circle_index`, :attr:`Geometry.segment_i
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Sequence
 
 import numpy as np
 
@@ -71,8 +71,13 @@ class Geometry:
         s, m = self.segments, self.seg_margin
         lo = np.minimum(s[:, :2], s[:, 2:])
         hi = np.maximum(s[:, :2], s[:, 2:])
-        return np.column_stack([np.minimum.reduceat(lo, starts), np.maximum.reduceat(hi, starts),
-                                np.maximum.reduceat(m, starts)])
+        return np.column_stack(
+            [
+                np.minimum.reduceat(lo, starts),
+                np.maximum.reduceat(hi, starts),
+                np.maximum.reduceat(m, starts),
+            ]
+        )
 
     @cached_property
     def segment_spans(self) -> tuple[np.ndarray, np.ndarray]:
@@ -94,11 +99,13 @@ class Geometry:
         shapes: Sequence[Shape],
         margins: Sequence[float] | float = 0.0,
         circle_agent: Sequence[int] | None = None,
-    ) -> "Geometry":
+    ) -> Geometry:
         """Flatten ``shapes`` (inflated by ``margins``) into primitive arrays."""
         n = len(shapes)
         m_arr = np.broadcast_to(np.asarray(margins, dtype=float), (n,))
-        agent_of = np.full(n, -1, dtype=np.int64) if circle_agent is None else np.asarray(circle_agent)
+        agent_of = (
+            np.full(n, -1, dtype=np.int64) if circle_agent is None else np.asarray(circle_agent)
+        )
         segs, seg_owner, seg_margin = [], [], []
         circs, circ_owner, circ_margin, circ_agent = [], [], [], []
         ray_segs, ray_circs = [], []
@@ -151,22 +158,36 @@ class Geometry:
         )
 
     @staticmethod
-    def discs(centres: np.ndarray, radii: np.ndarray, agent_ids: np.ndarray | None = None) -> "Geometry":
+    def discs(
+        centres: np.ndarray, radii: np.ndarray, agent_ids: np.ndarray | None = None
+    ) -> Geometry:
         """Uninflated discs straight from arrays (no shape objects): the agents' bodies."""
         c = np.asarray(centres, dtype=float).reshape(-1, 2)
         n = len(c)
         circ = np.column_stack([c, np.broadcast_to(np.asarray(radii, dtype=float), (n,))])
-        agent = np.full(n, -1, dtype=np.int64) if agent_ids is None else np.asarray(agent_ids, dtype=np.int64)
+        agent = (
+            np.full(n, -1, dtype=np.int64)
+            if agent_ids is None
+            else np.asarray(agent_ids, dtype=np.int64)
+        )
         owner = np.arange(n, dtype=np.int64)
         return Geometry(
-            segments=np.zeros((0, 4)), seg_owner=np.zeros(0, np.int64), seg_margin=np.zeros(0),
-            circles=circ, circle_owner=owner, circle_margin=np.zeros(n),
-            ray_segments=np.zeros((0, 4)), ray_circles=circ.copy(), ray_circle_agent=agent,
-            circle_agent=agent.copy(), n_owners=n, is_polygon_owner=np.zeros(n, dtype=bool),
+            segments=np.zeros((0, 4)),
+            seg_owner=np.zeros(0, np.int64),
+            seg_margin=np.zeros(0),
+            circles=circ,
+            circle_owner=owner,
+            circle_margin=np.zeros(n),
+            ray_segments=np.zeros((0, 4)),
+            ray_circles=circ.copy(),
+            ray_circle_agent=agent,
+            circle_agent=agent.copy(),
+            n_owners=n,
+            is_polygon_owner=np.zeros(n, dtype=bool),
         )
 
     @staticmethod
-    def concat(parts: Sequence["Geometry"]) -> "Geometry":
+    def concat(parts: Sequence[Geometry]) -> Geometry:
         """Join geometries; owners of later parts are renumbered after earlier ones."""
         parts = [p for p in parts if p is not None]
         if len(parts) == 1:

@@ -74,7 +74,9 @@ def cast_rays(
     dx, dy = np.cos(a)[:, None], np.sin(a)[:, None]
     best = np.full(len(a), float(max_range))
     if len(geom.ray_segments):
-        best = np.minimum(best, ray_segment_distance(ox, oy, dx, dy, geom.ray_segments[None]).min(1))
+        best = np.minimum(
+            best, ray_segment_distance(ox, oy, dx, dy, geom.ray_segments[None]).min(1)
+        )
     if len(geom.ray_circles):
         t = ray_circle_distance(ox, oy, dx, dy, geom.ray_circles[None])
         if ray_agent is not None:
@@ -85,7 +87,11 @@ def cast_rays(
 
 
 def _cast_dense(
-    o: np.ndarray, hd: np.ndarray, beams: np.ndarray, max_range: float, geom: Geometry,
+    o: np.ndarray,
+    hd: np.ndarray,
+    beams: np.ndarray,
+    max_range: float,
+    geom: Geometry,
     agent_ids: np.ndarray | None,
 ) -> np.ndarray:
     """Small scans: every beam against every primitive within reach of some sensor."""
@@ -94,14 +100,22 @@ def _cast_dense(
     lo, hi = o.min(axis=0) - max_range, o.max(axis=0) + max_range
     c = geom.ray_circles
     if len(c):
-        near = ((c[:, 0] + c[:, 2] >= lo[0]) & (c[:, 0] - c[:, 2] <= hi[0])
-                & (c[:, 1] + c[:, 2] >= lo[1]) & (c[:, 1] - c[:, 2] <= hi[1]))
+        near = (
+            (c[:, 0] + c[:, 2] >= lo[0])
+            & (c[:, 0] - c[:, 2] <= hi[0])
+            & (c[:, 1] + c[:, 2] >= lo[1])
+            & (c[:, 1] - c[:, 2] <= hi[1])
+        )
         c = c[near]
         c_agent = geom.ray_circle_agent[near]
     sg = geom.ray_segments
     if len(sg):
-        sg = sg[(np.maximum(sg[:, 0], sg[:, 2]) >= lo[0]) & (np.minimum(sg[:, 0], sg[:, 2]) <= hi[0])
-                & (np.maximum(sg[:, 1], sg[:, 3]) >= lo[1]) & (np.minimum(sg[:, 1], sg[:, 3]) <= hi[1])]
+        sg = sg[
+            (np.maximum(sg[:, 0], sg[:, 2]) >= lo[0])
+            & (np.minimum(sg[:, 0], sg[:, 2]) <= hi[0])
+            & (np.maximum(sg[:, 1], sg[:, 3]) >= lo[1])
+            & (np.minimum(sg[:, 1], sg[:, 3]) <= hi[1])
+        ]
     if not len(c) and not len(sg):
         return out.reshape(A, B)
     ang = (hd[:, None] + beams[None, :]).ravel()
@@ -113,7 +127,9 @@ def _cast_dense(
         t = ray_circle_distance(ox, oy, dx, dy, c[None])
         if agent_ids is not None and np.any(c_agent >= 0):
             ray_agent = np.repeat(np.asarray(agent_ids), B)
-            t = np.where((c_agent[None, :] >= 0) & (c_agent[None, :] == ray_agent[:, None]), np.inf, t)
+            t = np.where(
+                (c_agent[None, :] >= 0) & (c_agent[None, :] == ray_agent[:, None]), np.inf, t
+            )
         out = np.minimum(out, t.min(axis=1))
     return out.reshape(A, B)
 
@@ -129,13 +145,22 @@ def _near_pairs(
         return near, prim
     lists = index.query_ball_point(o, reach + float(extent.max()))  # type: ignore[attr-defined]
     ai = np.repeat(np.arange(len(o)), [len(x) for x in lists])
-    pi = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists]) if len(ai) else np.zeros(0, np.int64)
+    pi = (
+        np.concatenate([np.asarray(x, dtype=np.int64) for x in lists])
+        if len(ai)
+        else np.zeros(0, np.int64)
+    )
     return ai, pi
 
 
 def _circle_spans(
-    o: np.ndarray, hd: np.ndarray, max_range: float, geom: Geometry,
-    agent_ids: np.ndarray | None, inside_rows: np.ndarray, pad: float,
+    o: np.ndarray,
+    hd: np.ndarray,
+    max_range: float,
+    geom: Geometry,
+    agent_ids: np.ndarray | None,
+    inside_rows: np.ndarray,
+    pad: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The robot-frame bearing span [lo, lo + width] each circle within reach covers from each
     sensor: (lo, width, sensor, circle). A sensor inside a circle (not its own body) is marked
@@ -160,7 +185,11 @@ def _circle_spans(
 
 
 def _segment_spans(
-    o: np.ndarray, hd: np.ndarray, max_range: float, geom: Geometry, pad: float,
+    o: np.ndarray,
+    hd: np.ndarray,
+    max_range: float,
+    geom: Geometry,
+    pad: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The robot-frame bearing span [lo, lo + width] each segment within reach covers from
     each sensor: (lo, width, sensor, segment)."""
@@ -177,14 +206,23 @@ def _segment_spans(
     # a segment through the sensor (or all but: the side it passes is lost in rounding, or an
     # end on it) may be hit at 0 by beams on either side: every beam is cast against it
     through = (ax * bx + ay * by <= 0) & (
-        np.abs(ax * by - ay * bx) <= 1e-12 * np.sqrt((ax * ax + ay * ay) * (bx * bx + by * by)))
+        np.abs(ax * by - ay * bx) <= 1e-12 * np.sqrt((ax * ax + ay * ay) * (bx * bx + by * by))
+    )
     width[through] = TWO_PI
     return np.where(delta >= 0, pa, pb) - pad, width, ai, si
 
 
 def _cast_spans(
-    out: np.ndarray, o: np.ndarray, hd: np.ndarray, beams: np.ndarray, geom: Geometry,
-    lo: np.ndarray, width: np.ndarray, agent: np.ndarray, kind: np.ndarray, prim: np.ndarray,
+    out: np.ndarray,
+    o: np.ndarray,
+    hd: np.ndarray,
+    beams: np.ndarray,
+    geom: Geometry,
+    lo: np.ndarray,
+    width: np.ndarray,
+    agent: np.ndarray,
+    kind: np.ndarray,
+    prim: np.ndarray,
 ) -> None:
     """Cast exactly the beams that fall in each span (bisection in the sorted beams, unrolled
     once round the circle) against its primitive (``kind`` 1: a circle, 0: a segment), keeping
@@ -253,8 +291,16 @@ def cast_scan(
     if compiled is not None:
         if plan.table is None:
             plan.table = compiled.beam_table(plan.beams)
-        out = compiled.cast_scan_compiled(o, hd, plan.table, max_range, geom.ray_segments,
-                                          geom.ray_circles, geom.ray_circle_agent, agent_ids)
+        out = compiled.cast_scan_compiled(
+            o,
+            hd,
+            plan.table,
+            max_range,
+            geom.ray_segments,
+            geom.ray_circles,
+            geom.ray_circle_agent,
+            agent_ids,
+        )
     else:
         out = _cast_numpy(o, hd, plan.beams, max_range, geom, agent_ids)
     return out if plan.inverse is None else out[:, plan.inverse]
@@ -285,8 +331,11 @@ _PLANS_KEPT = 32
 
 
 def _beam_plan(beam_angles: np.ndarray) -> _BeamPlan:
-    if not (isinstance(beam_angles, np.ndarray) and beam_angles.dtype == np.float64
-            and beam_angles.ndim == 1):
+    if not (
+        isinstance(beam_angles, np.ndarray)
+        and beam_angles.dtype == np.float64
+        and beam_angles.ndim == 1
+    ):
         return _BeamPlan(np.asarray(beam_angles, dtype=float).reshape(-1))
     raw = beam_angles.tobytes()
     hit = _PLANS.get(id(beam_angles))
@@ -300,7 +349,11 @@ def _beam_plan(beam_angles: np.ndarray) -> _BeamPlan:
 
 
 def _cast_numpy(
-    o: np.ndarray, hd: np.ndarray, beams: np.ndarray, max_range: float, geom: Geometry,
+    o: np.ndarray,
+    hd: np.ndarray,
+    beams: np.ndarray,
+    max_range: float,
+    geom: Geometry,
     agent_ids: np.ndarray | None,
 ) -> np.ndarray:
     """The numpy caster: a dense broadcast for small scans, the interval search otherwise."""

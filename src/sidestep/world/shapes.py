@@ -3,8 +3,8 @@ polygons, and the polygon checks a scenario file's obstacles go through."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -16,7 +16,7 @@ class Circle:
     center: tuple[float, float]
     radius: float
 
-    def translated(self, dxy: np.ndarray) -> "Circle":
+    def translated(self, dxy: np.ndarray) -> Circle:
         return Circle((self.center[0] + float(dxy[0]), self.center[1] + float(dxy[1])), self.radius)
 
 
@@ -36,7 +36,7 @@ class Polygon:
         v.setflags(write=False)
         object.__setattr__(self, "vertices", v)
 
-    def translated(self, dxy: np.ndarray) -> "Polygon":
+    def translated(self, dxy: np.ndarray) -> Polygon:
         return Polygon(self.vertices + np.asarray(dxy, dtype=float))
 
     @property
@@ -76,7 +76,6 @@ def polygon_problem(vertices: np.ndarray) -> str | None:
     if abs(signed_area(v)) < 1e-12:
         return "polygon has zero area"
     return None
-
 
 
 __all__ = ["Circle", "Polygon", "Shape", "polygon_problem", "rectangle", "signed_area"]

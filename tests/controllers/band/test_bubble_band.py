@@ -21,14 +21,19 @@ SCENARIOS = ["mitjans_bug", "mitjans_multi", "u_trap", "corridor", "crossing"]
 
 def run_builtin(name: str, params: dict | None = None):
     sc = sidestep.load(name)
-    sim = sc.simulator(controller="bubble_band", params={"use_map": True} | (params or {}), prior_map="world",
-                       sim={"record_info": True})
-    ep, = sim.run()
+    sim = sc.simulator(
+        controller="bubble_band",
+        params={"use_map": True} | (params or {}),
+        prior_map="world",
+        sim={"record_info": True},
+    )
+    (ep,) = sim.run()
     return sc, sim, ep
 
 
-def assert_band_free_and_connected(ep, world: World, max_range: float,
-                                   known: World | None = None) -> None:
+def assert_band_free_and_connected(
+    ep, world: World, max_range: float, known: World | None = None
+) -> None:
     """After every update: each bubble lies in free space (its disc, grown by the robot's
     radius, clears every obstacle of ``world``, the world the robot runs in) and consecutive
     bubbles overlap. The obstacles of the prior map ``known`` (by default the static ones) are
@@ -61,7 +66,7 @@ def test_reaches_goal_with_a_free_connected_band(name: str) -> None:
 
 
 def test_band_bends_around_moving_obstacles_on_crossing() -> None:
-    _, sim, ep = run_builtin("crossing")
+    _, _sim, ep = run_builtin("crossing")
     assert ep.reached
     # the initial band is straight (nothing moving is in the map); later bands leave the line
     assert np.abs(ep.info[0].band[:, 1]).max() < 0.1
@@ -82,9 +87,16 @@ def _dropped(walls: list, drop: Circle):
     known = World(tuple(Obstacle(w, 0.1) for w in walls), (-5, -4, 5, 4))
     true = World(known.obstacles + (Obstacle(drop, 0.1),), known.bounds)
     ctrl = make("bubble_band", use_map=True)
-    agent = Agent(ctrl, start=[-3, 0, 0], goal=[3, 0], dynamics=Unicycle(max_speed=1.0, max_omega=2.0), radius=0.15,
-                  sensors={"scan": RangeFinder(72, max_range=1.5)}, prior_map=known)
-    ep, = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
+    agent = Agent(
+        ctrl,
+        start=[-3, 0, 0],
+        goal=[3, 0],
+        dynamics=Unicycle(max_speed=1.0, max_omega=2.0),
+        radius=0.15,
+        sensors={"scan": RangeFinder(72, max_range=1.5)},
+        prior_map=known,
+    )
+    (ep,) = Simulator(true, [agent], SimConfig(dt=0.05, t_max=40, record_info=True), 0).run()
     return ep, true, known
 
 
@@ -101,8 +113,11 @@ def test_dropped_obstacle_with_room_deforms_the_band_without_replanning() -> Non
 
 
 def test_dropped_obstacle_without_room_replans_through_the_other_gap() -> None:
-    walls = [rectangle((0, 1.2), (0.2, 1.2)), rectangle((0, -2.3), (0.2, 3.4)),
-             rectangle((0, 3.4), (0.2, 1.2))]
+    walls = [
+        rectangle((0, 1.2), (0.2, 1.2)),
+        rectangle((0, -2.3), (0.2, 3.4)),
+        rectangle((0, 3.4), (0.2, 1.2)),
+    ]
     ep, world, known = _dropped(walls, Circle((0.0, 0.0), 0.45))  # plugs the middle gap
     assert ep.reached and ep.clearance.min() > 0
     assert ep.extra["replans"] >= 2
@@ -117,11 +132,15 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
     sc = sidestep.load("corridor")
     means = {}
     for key, params in (("footprint", {"footprint": fp}), ("disc", {})):
-        sim = sc.simulator(controller="bubble_band", params={"use_map": True} | params, prior_map="world",
-                           sim={"record_info": True})
+        sim = sc.simulator(
+            controller="bubble_band",
+            params={"use_map": True} | params,
+            prior_map="world",
+            sim={"record_info": True},
+        )
         sim.agents[0].radius = circum  # the disc around the footprint, for collisions
         sim.reset()
-        ep, = sim.run()
+        (ep,) = sim.run()
         assert ep.reached
         geom = sim.world.geometry(0.0, inflated=True)
         means[key] = np.mean([info.radii.mean() for info in ep.info])
@@ -130,9 +149,12 @@ def test_polygonal_footprint_is_checked_along_the_band() -> None:
             for info in ep.info:
                 b, rho, th = info.band, info.radii, info.headings
                 c, s = np.cos(th)[:, None], np.sin(th)[:, None]
-                corners = b[:, None] + np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], -1)
-                edges_cl = segment_clearance(corners.reshape(-1, 2),
-                                             np.roll(corners, -1, axis=1).reshape(-1, 2), geom)
+                corners = b[:, None] + np.stack(
+                    [c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], -1
+                )
+                edges_cl = segment_clearance(
+                    corners.reshape(-1, 2), np.roll(corners, -1, axis=1).reshape(-1, 2), geom
+                )
                 # the footprint at every bubble, moved by less than its radius, stays free
                 assert np.all(edges_cl.reshape(len(b), -1).min(axis=1) >= rho - 1e-9)
     # the true shape leaves more room than its circumscribed disc along the corridor
@@ -152,8 +174,16 @@ def test_without_a_map_it_plans_on_what_it_has_sensed_on_every_scenario(name: st
     eps = sidestep.load(name).run("bubble_band", sim={"record_scans": False, "record_info": True})
     for ep in eps:
         assert ep.status != "error", ep.reason
-        if name in ("mitjans_bug", "mitjans_multi", "u_trap", "pf_trap_wall", "pf_trap_symmetric",
-                    "corridor", "forest", "vfh_dead_end"):
+        if name in (
+            "mitjans_bug",
+            "mitjans_multi",
+            "u_trap",
+            "pf_trap_wall",
+            "pf_trap_symmetric",
+            "corridor",
+            "forest",
+            "vfh_dead_end",
+        ):
             assert ep.status == "reached", ep.reason
     # the sensed grid holds the returns seen so far, and the band's bubbles are free of them
     if name == "u_trap":

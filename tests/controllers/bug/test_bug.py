@@ -6,7 +6,7 @@ scenarios' own simulation settings: a Bug vouches for the arc it follows round a
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -22,11 +22,20 @@ from sidestep.sim.metrics import shortest_path_length
 
 BUGS = ("bug1", "bug2", "tangent_bug", "bug_mitjans")
 SIM = {"record_info": True, "record_scans": False}
-SOLVABLE = ("mitjans_bug", "mitjans_multi", "pf_trap_wall", "pf_trap_symmetric", "u_trap", "corridor",
-            "forest")
+SOLVABLE = (
+    "mitjans_bug",
+    "mitjans_multi",
+    "pf_trap_wall",
+    "pf_trap_symmetric",
+    "u_trap",
+    "corridor",
+    "forest",
+)
 
 
-def _scenario(name: str, dynamics: str = "unicycle", scan: RangeFinder | None = None) -> sidestep.Scenario:
+def _scenario(
+    name: str, dynamics: str = "unicycle", scan: RangeFinder | None = None
+) -> sidestep.Scenario:
     sc = sidestep.load(name)
     agents = []
     for a in sc.agents:
@@ -38,11 +47,12 @@ def _scenario(name: str, dynamics: str = "unicycle", scan: RangeFinder | None = 
     return dataclasses.replace(sc, agents=tuple(agents))
 
 
-@lru_cache(maxsize=None)
+@cache
 def run(name: str, controller: str, dynamics: str = "unicycle", seed: int = 0, t_max: float = 0.0):
     """(episodes, world) of one run, shared between tests; ``t_max`` > 0 replaces the file's."""
     sim = _scenario(name, dynamics).simulator(
-        controller, seed=seed, sim=SIM | ({"t_max": t_max} if t_max else {}))
+        controller, seed=seed, sim=SIM | ({"t_max": t_max} if t_max else {})
+    )
     return sim.run(), sim.world
 
 
@@ -55,7 +65,9 @@ def _obstacle_met(world: sidestep.World, point: tuple[float, float]) -> int:
 # ---------------------------------------------------------------------------- single integrator
 @pytest.mark.parametrize("scenario", SOLVABLE)
 @pytest.mark.parametrize("controller", ["bug1", "bug2"])
-def test_bug1_bug2_reach_every_solvable_scenario_on_a_single_integrator(controller: str, scenario: str) -> None:
+def test_bug1_bug2_reach_every_solvable_scenario_on_a_single_integrator(
+    controller: str, scenario: str
+) -> None:
     # Bug1 goes once round the whole cluster of the forest's discs: longer than its 60 s
     t_max = 120.0 if (controller, scenario) == ("bug1", "forest") else 0.0
     (ep,), _ = run(scenario, controller, "single_integrator", t_max=t_max)
@@ -64,7 +76,9 @@ def test_bug1_bug2_reach_every_solvable_scenario_on_a_single_integrator(controll
 
 @pytest.mark.parametrize("dynamics", ["single_integrator", "unicycle"])
 @pytest.mark.parametrize("controller", ["bug1", "bug2", "tangent_bug"])
-def test_an_enclosed_goal_is_reported_unreachable_after_one_loop(controller: str, dynamics: str) -> None:
+def test_an_enclosed_goal_is_reported_unreachable_after_one_loop(
+    controller: str, dynamics: str
+) -> None:
     (ep,), world = run("goal_enclosed", controller, dynamics)
     assert ep.status == "unreachable", ep.reason
     assert "GoalUnreachable" in ep.reason
@@ -82,8 +96,13 @@ def test_all_four_reach_the_goal_on_the_unicycle(controller: str, scenario: str)
     assert ep.status == "reached", ep.reason
 
 
-@pytest.mark.parametrize("scenario", sorted(set(sidestep.scenarios.builtin_names())
-                                            - {"mitjans_bug", "mitjans_multi", "u_trap", "corridor"}))
+@pytest.mark.parametrize(
+    "scenario",
+    sorted(
+        set(sidestep.scenarios.builtin_names())
+        - {"mitjans_bug", "mitjans_multi", "u_trap", "corridor"}
+    ),
+)
 @pytest.mark.parametrize("controller", BUGS)
 def test_no_bug_collides_on_the_built_in_scenarios(controller: str, scenario: str) -> None:
     eps, _ = run(scenario, controller)
@@ -147,7 +166,9 @@ def test_bug2_leaves_only_on_the_m_line(scenario: str, dynamics: str) -> None:
 
 @pytest.mark.parametrize("dynamics", ["single_integrator", "unicycle"])
 @pytest.mark.parametrize("scenario", ["mitjans_bug", "mitjans_multi", "u_trap", "pf_trap_wall"])
-def test_bug1_path_is_at_least_one_perimeter_of_each_obstacle_it_meets(scenario: str, dynamics: str) -> None:
+def test_bug1_path_is_at_least_one_perimeter_of_each_obstacle_it_meets(
+    scenario: str, dynamics: str
+) -> None:
     (ep,), world = run(scenario, "bug1", dynamics)
     assert ep.reached
     info = ep.info[-1]
@@ -170,7 +191,9 @@ def test_tangent_bug_is_shorter_than_bug2_on_mitjans_multi() -> None:
 
 def test_the_literal_rule_of_mitjans_2014_loops_in_the_u_trap() -> None:
     """Leaving at every passed edge (Mitjans 2014's §2.1.2 rule) sends the robot back into the U."""
-    (ep,) = _scenario("u_trap").run("bug_mitjans", {"leave_closer": False}, sim={"record_scans": False})
+    (ep,) = _scenario("u_trap").run(
+        "bug_mitjans", {"leave_closer": False}, sim={"record_scans": False}
+    )
     assert ep.status == "stuck", ep.reason
 
 
@@ -184,9 +207,13 @@ def test_bug_mitjans_follows_the_side_with_fewer_obstructed_beams() -> None:
 # ---------------------------------------------------------------------------- sensing
 @pytest.mark.parametrize("controller", BUGS)
 def test_noise_and_dropouts_do_not_make_any_bug_collide_on_mitjans_bug(controller: str) -> None:
-    sc = _scenario("mitjans_bug", scan=RangeFinder(n_beams=72, max_range=1.5, noise_std=0.02, dropout=0.1))
+    sc = _scenario(
+        "mitjans_bug", scan=RangeFinder(n_beams=72, max_range=1.5, noise_std=0.02, dropout=0.1)
+    )
     for seed in range(20):
-        (ep,) = sc.run(controller, seed=seed, sim={"record_scans": False, "t_max": 40.0, "stuck_window": 40.0})
+        (ep,) = sc.run(
+            controller, seed=seed, sim={"record_scans": False, "t_max": 40.0, "stuck_window": 40.0}
+        )
         assert ep.status != "collided", f"seed {seed}: {ep.reason}"
         assert ep.status != "error", f"seed {seed}: {ep.reason}"
 

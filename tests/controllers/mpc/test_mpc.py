@@ -13,22 +13,28 @@ import pytest
 
 pytest.importorskip("casadi")
 
-import sidestep  # noqa: E402
-from sidestep.controllers import make  # noqa: E402
-from sidestep.controllers.base import Observation  # noqa: E402
-from sidestep.core.errors import ParameterError  # noqa: E402
-from sidestep.robot.dynamics import RobotModel, SingleIntegrator, Unicycle  # noqa: E402
-from sidestep.sensors.range import Proximity, ProximitySensor  # noqa: E402
-from sidestep.world.geometry import clearance  # noqa: E402
+import sidestep
+from sidestep.controllers import make
+from sidestep.controllers.base import Observation
+from sidestep.core.errors import ParameterError
+from sidestep.robot.dynamics import RobotModel, SingleIntegrator, Unicycle
+from sidestep.sensors.range import Proximity, ProximitySensor
+from sidestep.world.geometry import clearance
 
 ROOT = Path(__file__).resolve().parents[3]
 
 
 def _obs(world, pose, goal, velocity=(0.0, 0.0)) -> Observation:
     pose = np.asarray(pose, dtype=float)
-    return Observation(t=0.0, pose=pose, velocity=np.asarray(velocity, dtype=float),
-                       goal=np.asarray(goal, dtype=float), dt=0.05,
-                       proximity=ProximitySensor().measure(world, pose), map=world)
+    return Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.asarray(velocity, dtype=float),
+        goal=np.asarray(goal, dtype=float),
+        dt=0.05,
+        proximity=ProximitySensor().measure(world, pose),
+        map=world,
+    )
 
 
 @pytest.mark.parametrize("scenario", ["pf_trap_wall", "pf_trap_symmetric"])
@@ -40,8 +46,19 @@ def test_horizon_one_is_the_potential_field(scenario: str, obstacles: str) -> No
     robot = RobotModel(SingleIntegrator(max_speed=1.0), radius=0.15)
     k_att, k_rep, rho_0 = 1.0, 0.5, 1.0
     pf = make("potential_field", k_att=k_att, k_rep=k_rep, rho_0=rho_0)
-    mpc = make("mpc", horizon=1, step=1e-3, goal_weight=k_att / 2, beta=1.0, k_rep=k_rep, rho_0=rho_0,
-               input_weight=[1e-9, 1e-9], rate_weight=[0.0, 0.0], restarts=False, obstacles=obstacles)
+    mpc = make(
+        "mpc",
+        horizon=1,
+        step=1e-3,
+        goal_weight=k_att / 2,
+        beta=1.0,
+        k_rep=k_rep,
+        rho_0=rho_0,
+        input_weight=[1e-9, 1e-9],
+        rate_weight=[0.0, 0.0],
+        restarts=False,
+        obstacles=obstacles,
+    )
     rng = np.random.default_rng(1)
     x0, y0, x1, y1 = world.extent()
     cosines = []
@@ -116,7 +133,9 @@ def test_solver_failure_falls_back_to_the_shifted_plan_then_stops(solver: str) -
         u = c.compute(obs)
     assert c.info.fallback == "stop" and np.allclose(u, 0.0)
     s = c.stats()
-    assert s["mpc_failures"] == 61 and s["mpc_fallback_shifted"] >= 40 and s["mpc_fallback_stop"] >= 1
+    assert (
+        s["mpc_failures"] == 61 and s["mpc_fallback_shifted"] >= 40 and s["mpc_fallback_stop"] >= 1
+    )
 
 
 @pytest.mark.parametrize("solver", ["ipopt", "ddp"])
@@ -124,8 +143,14 @@ def test_nan_obstacles_never_crash(solver: str) -> None:
     c = make("mpc", horizon=4, restarts=False, solver=solver)
     c.reset(np.array([3.0, 0.0]), RobotModel(Unicycle(), radius=0.15))
     prox = Proximity(np.array([[np.nan, 0.0]]), np.array([1.0]), np.array([0]))
-    obs = Observation(t=0.0, pose=np.zeros(3), velocity=np.zeros(2), goal=np.array([3.0, 0.0]),
-                      dt=0.05, proximity=prox)
+    obs = Observation(
+        t=0.0,
+        pose=np.zeros(3),
+        velocity=np.zeros(2),
+        goal=np.array([3.0, 0.0]),
+        dt=0.05,
+        proximity=prox,
+    )
     u = c.compute(obs)
     assert np.all(np.isfinite(u)) and np.allclose(u, 0.0)
     assert c.info.fallback == "stop" and c.stats()["mpc_failures"] == 1
@@ -133,8 +158,11 @@ def test_nan_obstacles_never_crash(solver: str) -> None:
 
 def test_other_obstacle_sources_and_constrained_formulation() -> None:
     """The known map, discs at range returns, and clearance as constraints all drive the robot."""
-    runs = [("corridor", "mpc", {"obstacles": "map"}), ("corridor", "mpc", {"obstacles": "scan"}),
-            ("pf_trap_wall", "mpc_constrained", {})]
+    runs = [
+        ("corridor", "mpc", {"obstacles": "map"}),
+        ("corridor", "mpc", {"obstacles": "scan"}),
+        ("pf_trap_wall", "mpc_constrained", {}),
+    ]
     for scenario, name, params in runs:
         known = "world" if params.get("obstacles") == "map" else None
         ep = sidestep.load(scenario).run(controller=name, params=params, prior_map=known)[0]
@@ -157,14 +185,17 @@ def test_the_constrained_solves_without_mumps_scaling_give_the_scaled_plans() ->
 
     def both(ocp, x_hat, u_guess, par, lo, hi, lam0):
         r = solve(ocp, x_hat, u_guess, par, lo, hi, lam0)
-        scaled = ipopt.get(dataclasses.replace(ocp.shape, options=(
-            ("mumps_permuting_scaling", 7), ("mumps_scaling", 77))))
+        scaled = ipopt.get(
+            dataclasses.replace(
+                ocp.shape, options=(("mumps_permuting_scaling", 7), ("mumps_scaling", 77))
+            )
+        )
         calls.append((r, solve(scaled, x_hat, u_guess, par, lo, hi, lam0)))
         return r
 
     c._solve = both
     pose = np.array([*sc.agents[0].start[:2], 0.0])
-    for k in range(15):
+    for _ in range(15):
         c.compute(_obs(world, pose, goal, (0.5, 0.0)))
         pose = pose + [0.1, 0.0, 0.0]
     assert "mumps_permuting_scaling" in dict(ipopt._options(c._ocp().shape, [], [])[1]["ipopt"])
@@ -187,8 +218,13 @@ def test_parameters_are_validated() -> None:
 
 def test_import_stays_light() -> None:
     code = "import sys, sidestep; sidestep.controllers.names(); print('casadi' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={"PYTHONPATH": str(ROOT / "src")}, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={"PYTHONPATH": str(ROOT / "src")},
+        check=True,
+    )
     assert out.stdout.strip() == "False"
 
 
@@ -197,8 +233,21 @@ def test_horizon_study_example(tmp_path: Path) -> None:
     import importlib
 
     study = importlib.import_module("08_mpc_horizon_study")
-    rows = study.main(["--horizons", "1", "6", "--seeds", "1", "--scenarios", "pf_trap_symmetric",
-                       "--terminal-weights", "0", "--out", str(tmp_path)])
+    rows = study.main(
+        [
+            "--horizons",
+            "1",
+            "6",
+            "--seeds",
+            "1",
+            "--scenarios",
+            "pf_trap_symmetric",
+            "--terminal-weights",
+            "0",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     assert [r["success"] for r in rows] == [0.0, 1.0]
     assert study.smallest_n(rows) == {("pf_trap_symmetric", 0.0): 6}
     assert (tmp_path / "table.md").read_text().count("pf_trap_symmetric") == 3

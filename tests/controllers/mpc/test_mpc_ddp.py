@@ -30,8 +30,16 @@ def forest_problems():
         tr = sim.tracks[0]
         if i % 4 == 0:
             prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
-            out.append(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
-                                   goal=sim.agents[0].goal.copy(), dt=sim.config.dt, proximity=prox))
+            out.append(
+                Observation(
+                    t=sim.t,
+                    pose=tr.x.copy(),
+                    velocity=tr.vw.copy(),
+                    goal=sim.agents[0].goal.copy(),
+                    dt=sim.config.dt,
+                    proximity=prox,
+                )
+            )
         sim.step()
     return out, sim.agents[0].model
 
@@ -58,8 +66,16 @@ def _exact_reduced(ddp, n_par):
     N = ddp.shape.horizon
     U = ca.SX.sym("U", 2, N)
     P = ca.SX.sym("par", n_par)
-    J = ddp._trial(U, ca.DM.zeros(2, N), ca.DM.zeros(2, 5 * N), ca.DM.zeros(3, N + 1), P,
-                   [-1e9, -1e9], [1e9, 1e9], 0)[1]
+    J = ddp._trial(
+        U,
+        ca.DM.zeros(2, N),
+        ca.DM.zeros(2, 5 * N),
+        ca.DM.zeros(3, N + 1),
+        P,
+        [-1e9, -1e9],
+        [1e9, 1e9],
+        0,
+    )[1]
     u = ca.vec(U)
     return ca.Function("V", [U, P], [J, ca.gradient(J, u), ca.hessian(J, u)[0]])
 
@@ -129,7 +145,10 @@ def test_the_step_is_the_projected_newton_step(forest_problems, horizon: int, st
             held = (np.abs(step_dir) < 1e-9) & ((u <= lov + 1e-9) | (u >= hiv - 1e-9))
             if np.any(held != active):
                 continue  # the stage-wise box QP holds another set of inputs at their bounds
-            assert np.allclose(step_dir, newton, atol=1e-4 * (1 + np.abs(newton).max())), (step_dir, newton)
+            assert np.allclose(step_dir, newton, atol=1e-4 * (1 + np.abs(newton).max())), (
+                step_dir,
+                newton,
+            )
             compared += 1
     assert n_points == 5 * len(obs_list)
     assert defined >= n_points / 3, (defined, n_points)
@@ -156,11 +175,11 @@ def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
         xs = np.array([w[ddp.x_index(k)][:2] for k in range(7)])
         t = np.arange(1, S + 1)[:, None, None] / S
         pts = (xs[:-1] + t * (xs[1:] - xs[:-1])).reshape(-1, 2)
-        q, r = par[7:7 + 2 * M].reshape(M, 2), par[7 + 2 * M:7 + 3 * M]
+        q, r = par[7 : 7 + 2 * M].reshape(M, 2), par[7 + 2 * M : 7 + 3 * M]
         gap = np.sqrt(((pts[:, None, :] - q[None]) ** 2).sum(axis=2) + 1e-9) - r
         assert rho == pytest.approx(gap.min(), abs=1e-12)
         U = np.array([w[ddp.u_index(k)] for k in range(6)])
-        assert np.all(U >= lo - 1e-12) and np.all(U <= hi + 1e-12)
+        assert np.all(lo - 1e-12 <= U) and np.all(hi + 1e-12 >= U)
         ocp_ip = ip._ocp()
         par_ip = _widen(par, ddp.shape.n_obstacles, ocp_ip.shape.n_obstacles)
         r = ip._solve(ocp_ip, par[:3], U0, par_ip, lo, hi, None)
@@ -173,7 +192,12 @@ def test_it_reaches_the_optimum_ipopt_reaches(forest_problems) -> None:
 
 def _widen(par: np.ndarray, m_from: int, m_to: int) -> np.ndarray:
     """The parameter vector of m_from disc slots as one of m_to slots (the extra ones far away)."""
-    head, q, r, rest = par[:7], par[7:7 + 2 * m_from], par[7 + 2 * m_from:7 + 3 * m_from], par[7 + 3 * m_from:]
+    head, q, r, rest = (
+        par[:7],
+        par[7 : 7 + 2 * m_from],
+        par[7 + 2 * m_from : 7 + 3 * m_from],
+        par[7 + 3 * m_from :],
+    )
     far = par[:2] + 1e4
     q2 = np.concatenate([q, np.tile(far, m_to - m_from)])
     r2 = np.concatenate([r, np.full(m_to - m_from, r[-1] if len(r) else 0.15)])
@@ -209,8 +233,9 @@ def test_a_saddle_point_is_left() -> None:
     goal = np.array([4.0, 0.0])
     c.reset(goal, RobotModel(Unicycle(), radius=0.15))
     prox = Proximity(np.array([[1.2, 0.0]]), np.array([1.2]), np.array([0]))
-    obs = Observation(t=0.0, pose=np.zeros(3), velocity=np.array([0.5, 0.0]), goal=goal, dt=0.05,
-                      proximity=prox)
+    obs = Observation(
+        t=0.0, pose=np.zeros(3), velocity=np.array([0.5, 0.0]), goal=goal, dt=0.05, proximity=prox
+    )
     c.compute(obs)
     assert c.info.success and c.info.status == "success"
     w = c.info.inputs[:, 1]
@@ -234,14 +259,24 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
     shape = _mpc_ocp.OcpShape(3, 0.4, 8, "unicycle", "exact", "cost", "ddp", 100, 1e-6, 3, 0, 8)
     rng = np.random.default_rng(3)
-    par = np.concatenate([[0, 0, 0.2], [3, 0.4], [0.5, 0], rng.uniform(0.5, 2.5, 16), np.full(8, 0.2),
-                          [0.5, 1, 0.5, 1, 0.01, 0.01, 0.05, 0.02, 0, 0, 0, 1]])
+    par = np.concatenate(
+        [
+            [0, 0, 0.2],
+            [3, 0.4],
+            [0.5, 0],
+            rng.uniform(0.5, 2.5, 16),
+            np.full(8, 0.2),
+            [0.5, 1, 0.5, 1, 0.01, 0.01, 0.05, 0.02, 0, 0, 0, 1],
+        ]
+    )
     lo, hi, U0 = np.array([0.0, -2.0]), np.array([1.0, 2.0]), np.tile([0.5, 0.0], (3, 1))
     vm = _mpc_ddp.Ddp(shape).solve(U0, par, lo, hi, 100, 1e-9)
     if shutil.which("cc") or shutil.which("gcc"):
         jit_shape = dataclasses.replace(shape, jit=True)
         compiled = _mpc_ddp.Ddp(jit_shape)
-        assert "external" in compiled._direction.class_name().lower() or list(tmp_path.glob("ddp_*.so"))
+        assert "external" in compiled._direction.class_name().lower() or list(
+            tmp_path.glob("ddp_*.so")
+        )
         r = compiled.solve(U0, par, lo, hi, 100, 1e-9)
         assert r.status == vm.status and np.allclose(r.w, vm.w, atol=1e-12)
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
@@ -251,14 +286,22 @@ def test_jit_compiles_the_same_functions(tmp_path, monkeypatch) -> None:
     assert np.allclose(fallback.solve(U0, par, lo, hi, 100, 1e-9).w, vm.w, atol=1e-12)
 
 
-@pytest.mark.parametrize("scenario, obstacles", [("corridor", "map"), ("corridor", "scan"),
-                                                 ("crossing", "proximity"), ("pf_trap_wall", "proximity")])
+@pytest.mark.parametrize(
+    "scenario, obstacles",
+    [
+        ("corridor", "map"),
+        ("corridor", "scan"),
+        ("crossing", "proximity"),
+        ("pf_trap_wall", "proximity"),
+    ],
+)
 def test_ddp_drives_the_robot_with_every_obstacle_source(scenario: str, obstacles: str) -> None:
     """Known polygons and circles, discs at range returns, closest points: reached, no contact,
     no solver failure."""
     known = "world" if obstacles == "map" else None
-    ep = sidestep.load(scenario).run(controller="mpc", params={"solver": "ddp", "obstacles": obstacles},
-                                     prior_map=known)[0]
+    ep = sidestep.load(scenario).run(
+        controller="mpc", params={"solver": "ddp", "obstacles": obstacles}, prior_map=known
+    )[0]
     m = ep.metrics()
     assert ep.status == "reached", ep.reason
     assert m["min_clearance"] > 0 and m["mpc_failures"] == 0

@@ -26,8 +26,16 @@ HAS_CC = bool(shutil.which("cc") or shutil.which("gcc"))
 
 def _problem() -> tuple[np.ndarray, ...]:
     rng = np.random.default_rng(3)
-    par = np.concatenate([[0, 0, 0.2], [3, 0.4], [0.5, 0], rng.uniform(0.5, 2.5, 16), np.full(8, 0.2),
-                          [0.5, 1, 0.5, 1, 0.01, 0.01, 0.05, 0.02, 0, 0, 0, 1]])
+    par = np.concatenate(
+        [
+            [0, 0, 0.2],
+            [3, 0.4],
+            [0.5, 0],
+            rng.uniform(0.5, 2.5, 16),
+            np.full(8, 0.2),
+            [0.5, 1, 0.5, 1, 0.01, 0.01, 0.05, 0.02, 0, 0, 0, 1],
+        ]
+    )
     return par, np.array([0.0, -2.0]), np.array([1.0, 2.0]), np.tile([0.5, 0.0], (3, 1))
 
 
@@ -89,8 +97,9 @@ def test_without_a_compiler_the_default_runs_interpreted_without_a_warning(tmp_p
     sc = sidestep.load("crossing")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no "compiling failed" warning: nothing was tried
-        ep, = sc.run(controller="mpc", params={"solver": "ddp", "horizon": 3}, seed=0,
-                     sim={"t_max": 1.0})
+        (ep,) = sc.run(
+            controller="mpc", params={"solver": "ddp", "horizon": 3}, seed=0, sim={"t_max": 1.0}
+        )
     assert ep.status in ("running", "timeout", "reached") and not (tmp_path / "cache").exists()
 
 
@@ -100,8 +109,14 @@ def test_the_fatrop_variant_solves_its_first_problem():
     sim = sc.simulator(controller="mpc", params={"solver": "fatrop", "restarts": False}, seed=0)
     a = sim.agents[0]
     pose = sim.tracks[0].x.copy()
-    obs = Observation(t=0.0, pose=pose, velocity=np.zeros(2), goal=a.goal.copy(), dt=sim.config.dt,
-                      proximity=a.sensors["proximity"].measure(sim.world, pose, 0.0))
+    obs = Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.zeros(2),
+        goal=a.goal.copy(),
+        dt=sim.config.dt,
+        proximity=a.sensors["proximity"].measure(sim.world, pose, 0.0),
+    )
     a.controller.compute(obs)
     assert a.controller.info.success, a.controller.info.status
 
@@ -118,8 +133,9 @@ def test_the_point_kernels_give_the_expressions_values(tmp_path, monkeypatch):
     monkeypatch.setenv("SIDESTEP_CACHE", str(tmp_path))
     shape = dataclasses.replace(SHAPE, n_obstacles=8, substeps=3)
     par = _problem()[0]
-    kc, kv = codegen.kernels(ca, ddp_kernels.source(shape, ddp_passes.n_par(ca, shape)),
-                             ddp_kernels.names(shape))
+    kc, kv = codegen.kernels(
+        ca, ddp_kernels.source(shape, ddp_passes.n_par(ca, shape)), ddp_kernels.names(shape)
+    )
     fc, fv = ddp_passes.point_functions(ca, shape)
     rng = np.random.default_rng(0)
     centres, radii = par[7:23].reshape(8, 2), par[23:31]
@@ -131,7 +147,9 @@ def test_the_point_kernels_give_the_expressions_values(tmp_path, monkeypatch):
         floors += bool(rho.min() < 0.005)
         for a, b in zip(fc(p, par), kc(p, par)):
             np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(np.array(kv(p, par)), np.array(fv(p, par)), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            np.array(kv(p, par)), np.array(fv(p, par)), rtol=1e-12, atol=1e-12
+        )
     assert floors > 20  # the continuation below the floor was exercised
     with pytest.raises(ValueError, match="disc obstacles"):
         ddp_kernels.source(dataclasses.replace(shape, n_polygons=2), 0)
@@ -154,12 +172,21 @@ def test_the_compiled_solver_gives_the_interpreted_solution(tmp_path, monkeypatc
         tr = sim.tracks[0]
         if i % 5 == 0:
             prox = sim.agents[0].sensors["proximity"].measure(sim.world, tr.x, sim.t)
-            observations.append(Observation(t=sim.t, pose=tr.x.copy(), velocity=tr.vw.copy(),
-                                            goal=sim.agents[0].goal.copy(), dt=sim.config.dt,
-                                            proximity=prox))
+            observations.append(
+                Observation(
+                    t=sim.t,
+                    pose=tr.x.copy(),
+                    velocity=tr.vw.copy(),
+                    goal=sim.agents[0].goal.copy(),
+                    dt=sim.config.dt,
+                    proximity=prox,
+                )
+            )
         sim.step()
     calls = _recorded_solves(c, observations)
-    slots = max({o.shape.n_obstacles for o, *_ in calls}, key=[o.shape.n_obstacles for o, *_ in calls].count)
+    slots = max(
+        {o.shape.n_obstacles for o, *_ in calls}, key=[o.shape.n_obstacles for o, *_ in calls].count
+    )
     same = [cl for cl in calls if cl[0].shape.n_obstacles == slots]
     compiled = ddp.Ddp(dataclasses.replace(same[0][0].shape, jit=True))
     assert _compiled(compiled)
@@ -168,5 +195,7 @@ def test_the_compiled_solver_gives_the_interpreted_solution(tmp_path, monkeypatc
         b = compiled.solve(u0, par, lo, hi, 100, 1e-9)
         assert a.ok and b.ok and a.status == b.status and a.iterations == b.iterations
         np.testing.assert_allclose(b.w, a.w, rtol=0, atol=1e-10)
-        assert b.cost == pytest.approx(a.cost, rel=1e-12) and b.clearance == pytest.approx(a.clearance, abs=1e-12)
+        assert b.cost == pytest.approx(a.cost, rel=1e-12) and b.clearance == pytest.approx(
+            a.clearance, abs=1e-12
+        )
     assert len(same) >= 4

@@ -10,7 +10,9 @@ from sidestep.controllers.mpc.obstacles import PointMemory
 from sidestep.controllers.mpc.plans import enters_within
 from sidestep.core.kernels import numba_available
 
-needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
+needs_numba = pytest.mark.skipif(
+    not numba_available(), reason="numba is not installed (the fast extra)"
+)
 
 
 def _readings(seed: int, n: int):

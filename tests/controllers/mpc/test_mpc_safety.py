@@ -13,7 +13,7 @@ import pytest
 import sidestep
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.sensors.range import RangeFinder
 
@@ -42,8 +42,14 @@ def test_mppi_brakes_when_every_sample_collides() -> None:
     ctrl = make("mppi", samples=200, time_steps=20, ancillary=False)  # Gaussian samples only
     ctrl.reset(np.array([10.0, 0.0]), RobotModel(Unicycle(), radius=0.15))
     pose = np.array([0.0, 0.3, np.pi / 2])  # facing the corridor's wall, about 0.3 m away
-    obs = Observation(t=0.0, pose=pose, velocity=np.array([1.0, 0.0]), goal=np.array([10.0, 0.0]),
-                      dt=0.05, scan=RangeFinder(max_range=3.0).measure(world, pose))
+    obs = Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.array([1.0, 0.0]),
+        goal=np.array([10.0, 0.0]),
+        dt=0.05,
+        scan=RangeFinder(max_range=3.0).measure(world, pose),
+    )
     ctrl.u_nom[:] = [1.0, 0.0]  # heading into the wall at full speed
     ctrl.params = type(ctrl.params)(**{**ctrl.params.__dict__, "std": (1e-3, 1e-3)})
     v, _ = ctrl.compute(obs)
@@ -95,6 +101,10 @@ def test_mpc_on_barn_worlds_where_it_collided(name: str) -> None:
     from sidestep.bench.execute import execute
 
     sets = [f"{name}.obstacles=scan"] + ([f"{name}.solver=ddp"] if name == "mpc" else [])
-    p = plan(["barn"], [name], parse_settings(sets, [name]), data=str(BARN), worlds=set(BARN_WORLDS))
+    p = plan(
+        ["barn"], [name], parse_settings(sets, [name]), data=str(BARN), worlds=set(BARN_WORLDS)
+    )
     recs = [execute(t)[0] for t in p.tasks]
-    assert all(r["status"] != "collided" for r in recs), [(r["scenario"], r["reason"]) for r in recs]
+    assert all(r["status"] != "collided" for r in recs), [
+        (r["scenario"], r["reason"]) for r in recs
+    ]

@@ -35,8 +35,14 @@ def test_forest_twenty_seeds() -> None:
 
 def _obs(world, pose, goal) -> Observation:
     pose = np.asarray(pose, dtype=float)
-    return Observation(t=0.0, pose=pose, velocity=np.zeros(2), goal=np.asarray(goal, dtype=float),
-                       dt=0.05, scan=RangeFinder().measure(world, pose))
+    return Observation(
+        t=0.0,
+        pose=pose,
+        velocity=np.zeros(2),
+        goal=np.asarray(goal, dtype=float),
+        dt=0.05,
+        scan=RangeFinder().measure(world, pose),
+    )
 
 
 def test_seeded_and_vectorised_rollouts() -> None:

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sidestep.controllers.mpc.mppi_moving import free_cells
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.sensors.range import Scan
 
 
@@ -45,7 +45,9 @@ def _brute(scan: Scan, pose, origin, res, occupied, protect):
     return out
 
 
-@pytest.mark.parametrize("fov, n_beams, seed", [(1.5 * np.pi, 90, 0), (2 * np.pi, 120, 1), (0.5, 7, 2)])
+@pytest.mark.parametrize(
+    "fov, n_beams, seed", [(1.5 * np.pi, 90, 0), (2 * np.pi, 120, 1), (0.5, 7, 2)]
+)
 def test_free_cells_is_the_interval_test(fov: float, n_beams: int, seed: int) -> None:
     rng = np.random.default_rng(seed)
     res = 0.1
@@ -69,7 +71,7 @@ def test_a_wall_that_is_gone_is_cleared_and_a_present_one_kept() -> None:
     res = 0.05
     origin = np.array([-2.0, -2.0])
     occupied = np.zeros((80, 80), bool)
-    gone = (np.full(21, 60), np.arange(30, 51))     # x = 1.0 m .. 1.05 m, |y| < 0.5: no return now
+    gone = (np.full(21, 60), np.arange(30, 51))  # x = 1.0 m .. 1.05 m, |y| < 0.5: no return now
     occupied[gone] = True
     angles = np.linspace(-0.6, 0.6, 200)
     # the scan sees a wall at x = 1.6 m now (and nothing at x = 1 m)
@@ -96,7 +98,11 @@ def test_mppi_crosses_barn_worlds_where_it_stalled() -> None:
     from sidestep.bench import parse_settings, plan
     from sidestep.bench.execute import execute
 
-    p = plan(["barn"], ["mppi"], parse_settings([], ["mppi"]), data=str(BARN), worlds={242, 272, 285})
+    p = plan(
+        ["barn"], ["mppi"], parse_settings([], ["mppi"]), data=str(BARN), worlds={242, 272, 285}
+    )
     recs = [execute(t)[0] for t in p.tasks]
-    assert [r["status"] for r in recs] == ["reached"] * 3, [(r["scenario"], r["reason"]) for r in recs]
+    assert [r["status"] for r in recs] == ["reached"] * 3, [
+        (r["scenario"], r["reason"]) for r in recs
+    ]
     assert all(r["min_clearance"] > 0 and r["score_k4"] == pytest.approx(0.25) for r in recs)

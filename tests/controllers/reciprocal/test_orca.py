@@ -4,7 +4,7 @@ and ``swap`` and ``crowd_crossing`` for the controllers that track moving obstac
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -19,7 +19,11 @@ def _configurations(n: int, seed: int = 1):
     rng = np.random.default_rng(seed)
     for _ in range(n):
         k = int(rng.integers(2, 8))
-        yield (rng.uniform(-2, 2, (k, 2)), rng.uniform(-1, 1, (k, 2)), rng.uniform(-1.5, 1.5, (k, 2)))
+        yield (
+            rng.uniform(-2, 2, (k, 2)),
+            rng.uniform(-1, 1, (k, 2)),
+            rng.uniform(-1.5, 1.5, (k, 2)),
+        )
 
 
 def _ours(pos, vel, pref, r, v_max, tau, dt, backend=None):
@@ -27,15 +31,24 @@ def _ours(pos, vel, pref, r, v_max, tau, dt, backend=None):
     for i in range(len(pos)):
         o = np.arange(len(pos)) != i
         order = np.argsort(np.hypot(*(pos[o] - pos[i]).T), kind="stable")
-        P, D = orca_lines(pos[i], vel[i], r, pos[o][order], vel[o][order], np.full(o.sum(), r), tau, dt, 0.5)
+        P, D = orca_lines(
+            pos[i], vel[i], r, pos[o][order], vel[o][order], np.full(o.sum(), r), tau, dt, 0.5
+        )
         v, ok = orca_program(P, D, 0, v_max, pref[i], backend=backend)
         out.append(v)
         feasible.append(ok)
     return np.array(out), np.array(feasible)
 
 
-BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(
-    not numba_available(), reason="numba is not installed (the fast extra)"))]
+BACKENDS = [
+    "numpy",
+    pytest.param(
+        "numba",
+        marks=pytest.mark.skipif(
+            not numba_available(), reason="numba is not installed (the fast extra)"
+        ),
+    ),
+]
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -74,8 +87,9 @@ def test_the_linear_program_finds_the_closest_permitted_velocity(backend: str) -
     v, ok = orca_program(P2, D2, 0, 1.0, np.array([1.0, 0.0]), backend=backend)
     assert not ok and v[0] == pytest.approx(0.6)
     # no lines: the preferred velocity, saturated by the disc
-    v, ok = orca_program(np.zeros((0, 2)), np.zeros((0, 2)), 0, 1.0, np.array([3.0, 4.0]),
-                         backend=backend)
+    v, ok = orca_program(
+        np.zeros((0, 2)), np.zeros((0, 2)), 0, 1.0, np.array([3.0, 4.0]), backend=backend
+    )
     assert ok and np.allclose(v, [0.6, 0.8])
 
 
@@ -89,8 +103,17 @@ def _scan_programs(n: int, seed: int = 2):
         pts = rng.uniform(-1.5, 1.5, (m, 2)) * rng.uniform(0.3, 1.5)
         P, D = orca_lines(np.zeros(2), v, 0.37, pts, np.zeros((m, 2)), np.zeros(m), 1.0, 0.1, 1.0)
         k = int(rng.integers(0, 5))
-        Pm, Dm = orca_lines(np.zeros(2), v, 0.37, rng.uniform(-3, 3, (k, 2)),
-                            rng.uniform(-1, 1, (k, 2)), np.full(k, 0.3), 2.0, 0.1, 0.5)
+        Pm, Dm = orca_lines(
+            np.zeros(2),
+            v,
+            0.37,
+            rng.uniform(-3, 3, (k, 2)),
+            rng.uniform(-1, 1, (k, 2)),
+            np.full(k, 0.3),
+            2.0,
+            0.1,
+            0.5,
+        )
         a = rng.uniform(-np.pi, np.pi)
         yield np.concatenate([P, Pm]), np.concatenate([D, Dm]), m, np.array([np.cos(a), np.sin(a)])
 
@@ -126,14 +149,16 @@ def test_two_robots_head_on_pass_each_other_with_half_the_avoidance_each() -> No
 TRACKERS = ("dwa", "cvm", "mppi", "orca")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _run(scenario: str, controller: str):
     return tuple(sidestep.load(scenario).run(controller, sim={"record_scans": False}))
 
 
 @pytest.mark.parametrize("scenario", ["swap", "crowd_crossing"])
 @pytest.mark.parametrize("controller", TRACKERS)
-def test_robots_that_track_moving_obstacles_reach_among_robots(controller: str, scenario: str) -> None:
+def test_robots_that_track_moving_obstacles_reach_among_robots(
+    controller: str, scenario: str
+) -> None:
     for ep in _run(scenario, controller):
         assert ep.status == "reached", f"{ep.agent}: {ep.reason}"
         assert ep.metrics()["min_clearance"] > 0

@@ -21,7 +21,7 @@ from sidestep.controllers.safety import (
     scan_outline,
 )
 from sidestep.core.errors import ParameterError
-from sidestep.data import barn_train  # noqa: E402
+from sidestep.data import barn_train
 from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.scenarios import builtin_names, parse
 from sidestep.sensors.range import RangeFinder, Scan
@@ -58,7 +58,8 @@ def test_free_arc_length_straight_and_on_an_arc() -> None:
     assert s == pytest.approx(rho * (math.pi / 2 - delta))
     # the arc tends to the straight line as κ → 0
     assert free_arc_length(np.array([[2.0, 0.1]]), 0.2, 1e-4, 10.0) == pytest.approx(
-        2.0 - math.sqrt(0.03), abs=1e-3)
+        2.0 - math.sqrt(0.03), abs=1e-3
+    )
 
 
 def test_scan_outline_joins_returns_closer_than_the_gap() -> None:
@@ -91,23 +92,46 @@ def test_parameters_are_validated() -> None:
         sidestep.make("goal", monitor={"time_to_colision": 1.0})
     with pytest.raises(ParameterError, match="slow_ratio"):
         CollisionMonitor(sidestep.make("goal"), slow_ratio=0.0)
-    assert CollisionMonitor(sidestep.make("goal"), {"padding": 0.05}).safety == SafetyParams(padding=0.05)
+    assert CollisionMonitor(sidestep.make("goal"), {"padding": 0.05}).safety == SafetyParams(
+        padding=0.05
+    )
 
 
 def test_stop_zone_from_the_braking_distance() -> None:
     """Straight at a wall: the command passes while the free distance exceeds the braking
     distance v·dt + v²/(2a) plus the margins, and is stopped once it does not."""
-    ctrl = CollisionMonitor(sidestep.make("goal"), time_to_collision=0.0, slow_ratio=1.0,
-                            predict_moving=False, padding=0.0, stop_margin=0.05)
-    ctrl.reset(np.array([10.0, 0.0]), RobotModel(Unicycle(max_speed=2.0, max_accel=1.0), radius=0.2))
-    world = parse({"agents": [{"start": [0, 0], "goal": [1, 0]}],
-                   "world": {"obstacles": [{"rectangle": {"center": [3.0, 0], "size": [0.2, 4]}}]}}).world()
+    ctrl = CollisionMonitor(
+        sidestep.make("goal"),
+        time_to_collision=0.0,
+        slow_ratio=1.0,
+        predict_moving=False,
+        padding=0.0,
+        stop_margin=0.05,
+    )
+    ctrl.reset(
+        np.array([10.0, 0.0]), RobotModel(Unicycle(max_speed=2.0, max_accel=1.0), radius=0.2)
+    )
+    world = parse(
+        {
+            "agents": [{"start": [0, 0], "goal": [1, 0]}],
+            "world": {"obstacles": [{"rectangle": {"center": [3.0, 0], "size": [0.2, 4]}}]},
+        }
+    ).world()
     d_b = 2.0 * 0.1 + 2.0**2 / 2  # 2.2 m at 2 m/s, a = 1 m/s², dt = 0.1 s
-    for x, stopped in ((2.9 - 0.2 - d_b - 0.05 - 0.02, False), (2.9 - 0.2 - d_b - 0.05 + 0.02, True)):
+    for x, stopped in (
+        (2.9 - 0.2 - d_b - 0.05 - 0.02, False),
+        (2.9 - 0.2 - d_b - 0.05 + 0.02, True),
+    ):
         pose = np.array([x, 0.0, 0.0])
         scan = RangeFinder(n_beams=721, max_range=6.0).measure(world, pose)
-        obs = sidestep.Observation(t=0.0, pose=pose, velocity=np.array([2.0, 0.0]),
-                                   goal=np.array([10.0, 0.0]), dt=0.1, scan=scan)
+        obs = sidestep.Observation(
+            t=0.0,
+            pose=pose,
+            velocity=np.array([2.0, 0.0]),
+            goal=np.array([10.0, 0.0]),
+            dt=0.1,
+            scan=scan,
+        )
         v = ctrl.compute(obs)[0]
         assert (v == 0.0) == stopped, (x, v, ctrl.decision)
         assert ctrl.intervention == ("stop" if stopped else "none")
@@ -163,13 +187,16 @@ def test_no_collision_on_barn_worlds_where_it_collided(name: str) -> None:
 
     worlds = set(BARN_COLLISIONS[name])
     off = plan(["barn"], [name], parse_settings([], [name]), data=str(BARN), worlds=worlds)
-    on = plan(["barn"], [name], parse_settings([], [name], monitor=True), data=str(BARN), worlds=worlds)
+    on = plan(
+        ["barn"], [name], parse_settings([], [name], monitor=True), data=str(BARN), worlds=worlds
+    )
     assert {t.id for t in off.tasks}.isdisjoint(t.id for t in on.tasks)
     before = [execute(t)[0]["status"] for t in off.tasks]
     after = [execute(t)[0] for t in on.tasks]
     assert before == ["collided"] * len(worlds)
-    assert all(r["status"] in ("reached", "stuck", "timeout") for r in after), \
-        [(r["scenario"], r["status"], r["reason"]) for r in after]
+    assert all(r["status"] in ("reached", "stuck", "timeout") for r in after), [
+        (r["scenario"], r["status"], r["reason"]) for r in after
+    ]
 
 
 # ------------------------------------------------------------------ scenario key, CLI, plots
@@ -182,8 +209,9 @@ def test_scenario_key_and_command_line(capsys: pytest.CaptureFixture[str], tmp_p
     sim = sc.simulator(controller="goal")
     c = sim.agents[0].controller
     assert isinstance(c, CollisionMonitor) and c.safety.time_to_collision == 0.5
-    assert not isinstance(sc.simulator(controller="goal", safety=False).agents[0].controller,
-                          CollisionMonitor)
+    assert not isinstance(
+        sc.simulator(controller="goal", safety=False).agents[0].controller, CollisionMonitor
+    )
     data["safety"] = {"time_to_colision": 0.5}
     with pytest.raises(sidestep.ScenarioError, match=r"safety\.time_to_colision"):
         parse(data, "wall.yaml")
@@ -204,6 +232,8 @@ def test_plots_draw_the_interventions() -> None:
     sc = parse(__import__("yaml").safe_load(WALL))
     ep = sc.run(controller="goal", safety=True)[0]
     fig = plot.figure(ep, sc.world())
-    labels = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    labels = [
+        t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()
+    ]
     assert any(lab.startswith("monitor: stop") for lab in labels)
     assert any(len(ax.patches) for ax in fig.axes[1:])  # the shaded spans over the inputs

@@ -29,11 +29,14 @@ from sidestep.world.obstacles import Obstacle, World
 FAMILY = ["vfh", "vfh_plus", "vfh_star", "vfh_mitjans"]
 
 
-def observe(world: World, pose: np.ndarray, goal: np.ndarray, v: float = 0.5,
-            max_range: float = 2.0) -> Observation:
+def observe(
+    world: World, pose: np.ndarray, goal: np.ndarray, v: float = 0.5, max_range: float = 2.0
+) -> Observation:
     # agent_id 0: a standalone scan (agent −1 would also skip the world's circles)
     scan = RangeFinder(72, max_range=max_range).measure(world, pose, agent_id=0)
-    return Observation(0.0, np.asarray(pose, float), np.array([v, 0.0]), np.asarray(goal, float), 0.05, scan)
+    return Observation(
+        0.0, np.asarray(pose, float), np.array([v, 0.0]), np.asarray(goal, float), 0.05, scan
+    )
 
 
 # ------------------------------------------------------------------------------ the pieces
@@ -92,14 +95,26 @@ def test_free_distance_of_inflated_returns() -> None:
 # ------------------------------------------------------------------------------ free choice
 @settings(max_examples=25, deadline=None)
 @given(
-    st.lists(st.tuples(st.floats(-2.5, 2.5), st.floats(-2.5, 2.5), st.floats(0.1, 0.8),
-                       st.floats(0.1, 0.8)), min_size=1, max_size=6),
+    st.lists(
+        st.tuples(
+            st.floats(-2.5, 2.5), st.floats(-2.5, 2.5), st.floats(0.1, 0.8), st.floats(0.1, 0.8)
+        ),
+        min_size=1,
+        max_size=6,
+    ),
     st.floats(-np.pi, np.pi),
     st.floats(-np.pi, np.pi),
 )
-def test_chosen_direction_lies_in_a_free_sector(boxes: list, theta: float, goal_angle: float) -> None:
-    world = World(tuple(Obstacle(rectangle((x, y), (w, h))) for x, y, w, h in boxes
-                        if abs(x) > w / 2 + 0.3 or abs(y) > h / 2 + 0.3))
+def test_chosen_direction_lies_in_a_free_sector(
+    boxes: list, theta: float, goal_angle: float
+) -> None:
+    world = World(
+        tuple(
+            Obstacle(rectangle((x, y), (w, h)))
+            for x, y, w, h in boxes
+            if abs(x) > w / 2 + 0.3 or abs(y) > h / 2 + 0.3
+        )
+    )
     pose = np.array([0.0, 0.0, theta])
     goal = 3.0 * np.array([np.cos(goal_angle), np.sin(goal_angle)])
     obs = observe(world, pose, goal)
@@ -144,8 +159,11 @@ def test_bicycle_turning_radius_masks_what_vfh_takes() -> None:
     obs = observe(world, pose, goal, v=0.5)
     bicycle = RobotModel(Bicycle(wheelbase=0.5, max_steer=0.5), radius=0.15)
     chosen = {}
-    for name, robot in [("vfh", bicycle), ("vfh_plus", bicycle),
-                        ("vfh_plus_unicycle", RobotModel(Unicycle(), radius=0.15))]:
+    for name, robot in [
+        ("vfh", bicycle),
+        ("vfh_plus", bicycle),
+        ("vfh_plus_unicycle", RobotModel(Unicycle(), radius=0.15)),
+    ]:
         c = make(name.removesuffix("_unicycle"))
         c.reset(goal, robot)
         for _ in range(6):
@@ -154,7 +172,9 @@ def test_bicycle_turning_radius_masks_what_vfh_takes() -> None:
     k_vfh = chosen["vfh"].chosen_sector
     assert k_vfh == sector_of(np.pi / 2, 72)  # plain VFH heads for the goal, 90° to the left
     plus = chosen["vfh_plus"]
-    assert plus.turning_radius == pytest.approx(Bicycle(wheelbase=0.5, max_steer=0.5).min_turning_radius)
+    assert plus.turning_radius == pytest.approx(
+        Bicycle(wheelbase=0.5, max_steer=0.5).min_turning_radius
+    )
     assert not plus.binary[k_vfh]  # no obstacle there...
     assert plus.masked[k_vfh]  # ...but the Ackermann steering cannot turn into it
     assert not plus.masked[plus.chosen_sector]
@@ -179,7 +199,9 @@ def test_vfh_star_escapes_the_dead_end_that_traps_vfh_plus(n_g: int) -> None:
 
 
 def test_vfh_star_tree_starts_with_the_chosen_direction() -> None:
-    sim = sidestep.load("vfh_dead_end").simulator(controller="vfh_star", sim={"record_info": True, "t_max": 3.0})
+    sim = sidestep.load("vfh_dead_end").simulator(
+        controller="vfh_star", sim={"record_info": True, "t_max": 3.0}
+    )
     ep = sim.run()[0]
     for info in ep.info:
         tree = info.tree
@@ -200,7 +222,7 @@ def test_grid_remembers_and_scrolls_with_the_robot() -> None:
     assert grid.active_cells(np.zeros(2), 1.5)[1].max() == 3.0
     pose2 = np.array([0.9, 0.0, np.pi])  # scrolled, the cell is still remembered
     grid.update(pose2, RangeFinder(1, fov=0.1, max_range=0.2).measure(World(), pose2))
-    off, cv = grid.active_cells(np.zeros(2), 1.5)
+    off, _cv = grid.active_cells(np.zeros(2), 1.5)
     assert np.any(np.hypot(*(off - [0.9, 0.0]).T) < 0.15)
     far = np.array([10.0, 0.0, 0.0])
     grid.update(far, RangeFinder(72, max_range=1.5).measure(World(), far))
@@ -250,9 +272,17 @@ def test_grid_update_stops_sampling_where_no_beam_or_cell_is_left() -> None:
 
 @pytest.mark.parametrize("name", ["vfh", "vfh_star"])
 def test_memory_stays_bounded_over_a_long_run(name: str) -> None:
-    posts = tuple(Obstacle(rectangle((x, 0.9 * (-1) ** i), (0.3, 0.3))) for i, x in enumerate(range(-10, 11, 2)))
-    agent = Agent(make(name), start=[-14.0, 0.0, 0.0], goal=[14.0, 0.0], radius=0.15,
-                  sensors={"scan": RangeFinder(72, max_range=2.0)})
+    posts = tuple(
+        Obstacle(rectangle((x, 0.9 * (-1) ** i), (0.3, 0.3)))
+        for i, x in enumerate(range(-10, 11, 2))
+    )
+    agent = Agent(
+        make(name),
+        start=[-14.0, 0.0, 0.0],
+        goal=[14.0, 0.0],
+        radius=0.15,
+        sensors={"scan": RangeFinder(72, max_range=2.0)},
+    )
     sim = Simulator(World(posts), [agent], SimConfig(dt=0.05, t_max=60.0, record_info=True))
     ep = sim.run()[0]
     assert ep.reached
@@ -268,7 +298,9 @@ def test_figures_draw_histogram_and_rotational_command(tmp_path) -> None:
     from sidestep.plot.vfh import figure_histogram, plot_omega, plot_polar_histogram
 
     for name in FAMILY:
-        sim = sidestep.load("mitjans_bug").simulator(controller=name, sim={"record_info": True, "t_max": 3.0})
+        sim = sidestep.load("mitjans_bug").simulator(
+            controller=name, sim={"record_info": True, "t_max": 3.0}
+        )
         ep = sim.run()[0]
         fig = figure_histogram(ep, sim.world, at=2.0)
         polar = fig.axes[1]

@@ -11,8 +11,13 @@ from sidestep.controllers.vfh.vfh_mitjans import free_distance, free_distance_de
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.integers(1, 300), st.integers(0, 200),
-       st.floats(0.05, 1.0), st.booleans())
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 300),
+    st.integers(0, 200),
+    st.floats(0.05, 1.0),
+    st.booleans(),
+)
 def test_the_pruned_free_distance_equals_the_dense_one(seed, n, m, r_s, full_turn):
     rng = np.random.default_rng(seed)
     if full_turn:  # beams all the way round: intervals cross the ±π seam

@@ -24,7 +24,9 @@ from sidestep.core.kernels import numba_available
 from sidestep.perception import scan_circles
 from sidestep.robot.dynamics import unicycle_step
 
-needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not installed (the fast extra)")
+needs_numba = pytest.mark.skipif(
+    not numba_available(), reason="numba is not installed (the fast extra)"
+)
 BACKENDS = ["numpy", pytest.param("numba", marks=needs_numba)]
 
 
@@ -62,8 +64,7 @@ def test_a_point_already_inside_the_disc_blocks_only_the_arcs_that_approach_it(b
     # ahead of the robot, inside the disc: every forward arc approaches it at once
     assert np.all(arc_distance(kappa, np.array([[0.1, 0.17]]), 0.2, 3.0, backend) < 1e-3)
     # at the robot's centre: every arc that moves is blocked, turning on the spot is not
-    d0 = arc_distance(curvature(np.r_[v, 0.0], np.r_[w, 1.0]), np.zeros((1, 2)), 0.2, 3.0,
-                      backend)
+    d0 = arc_distance(curvature(np.r_[v, 0.0], np.r_[w, 1.0]), np.zeros((1, 2)), 0.2, 3.0, backend)
     assert np.all(d0[:5] == 0) and d0[5] == 3.0
 
 
@@ -135,18 +136,22 @@ def test_tangent_curvatures_bound_the_arcs_that_meet_a_circle():
 
 def test_scan_circles_cover_every_hit():
     scan = sidestep.RangeFinder(n_beams=72, max_range=3.0).measure(
-        sidestep.load("mitjans_bug").world(), np.array([-1.0, 0.0, 0.0]))
+        sidestep.load("mitjans_bug").world(), np.array([-1.0, 0.0, 0.0])
+    )
     pts = scan.points()
     c, r = scan_circles(pts, np.flatnonzero(scan.hit), 0.25, 0.3)
     d = np.hypot(pts[:, None, 0] - c[None, :, 0], pts[:, None, 1] - c[None, :, 1]) - r[None]
     assert len(c) >= 2 and np.all(d.min(axis=1) <= 1e-9) and np.all(r <= 0.6 + 1e-9)
 
 
-@pytest.mark.parametrize("name,scenario", [
-    (n, s) for n in ("dwa", "global_dwa", "cvm") for s in ("mitjans_bug", "crossing")
-])
+@pytest.mark.parametrize(
+    "name,scenario",
+    [(n, s) for n in ("dwa", "global_dwa", "cvm") for s in ("mitjans_bug", "crossing")],
+)
 def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scenario):
-    ep, = sidestep.load(scenario).run(controller=name, seed=0, sim={"record_info": True, "t_max": 6})
+    (ep,) = sidestep.load(scenario).run(
+        controller=name, seed=0, sim={"record_info": True, "t_max": 6}
+    )
     for u, info in zip(ep.vw, ep.info):
         v0, v1, w0, w1 = info.window
         l0, l1, m0, m1 = info.limits
@@ -157,18 +162,23 @@ def test_commands_lie_in_the_window_and_the_limits_and_are_admissible(name, scen
         assert d0 - 1e-12 <= u[0] <= d1 + 1e-12 and e0 - 1e-12 <= u[1] <= e1 + 1e-12
 
 
-@pytest.mark.parametrize("name,scenario", [
-    (n, s) for n in ("dwa", "global_dwa", "cvm")
-    for s in ("mitjans_bug", "mitjans_multi", "corridor", "crossing")
-] + [("global_dwa", "u_trap")])
+@pytest.mark.parametrize(
+    "name,scenario",
+    [
+        (n, s)
+        for n in ("dwa", "global_dwa", "cvm")
+        for s in ("mitjans_bug", "mitjans_multi", "corridor", "crossing")
+    ]
+    + [("global_dwa", "u_trap")],
+)
 def test_reaches_the_goal_without_collision(name, scenario):
-    ep, = sidestep.load(scenario).run(controller=name, seed=0)
+    (ep,) = sidestep.load(scenario).run(controller=name, seed=0)
     assert ep.status == "reached", ep.reason
     assert ep.clearance.min() >= 0
 
 
 def test_plain_window_is_stuck_in_the_u_trap():
-    ep, = sidestep.load("u_trap").run(controller="dwa", seed=0)
+    (ep,) = sidestep.load("u_trap").run(controller="dwa", seed=0)
     assert ep.status == "stuck", ep.reason
 
 
@@ -195,7 +205,9 @@ def test_the_moving_discs_velocity_is_estimated():
     from sidestep.sensors.range import RangeFinder
     from sidestep.world.obstacles import Motion, Obstacle, World
 
-    disc = Obstacle(sidestep.Circle((1.5, -1.0), 0.3), 0.05, Motion(waypoints=np.array([[0.0, 2.0]]), speed=0.4))
+    disc = Obstacle(
+        sidestep.Circle((1.5, -1.0), 0.3), 0.05, Motion(waypoints=np.array([[0.0, 2.0]]), speed=0.4)
+    )
     world = World((disc,))
     sensor = RangeFinder(n_beams=72, max_range=3.0)
     tracker = ObstacleTracker()
@@ -222,8 +234,9 @@ def _observation(scenario: str = "corridor") -> tuple[sidestep.Observation, side
     sc = sidestep.load(scenario)
     a = sc.agents[0]
     scan = a.sensors["scan"].measure(sc.world(), a.start)
-    obs = sidestep.Observation(t=0.0, pose=a.start.copy(), velocity=np.array([0.5, 0.0]),
-                               goal=a.goal, dt=0.05, scan=scan)
+    obs = sidestep.Observation(
+        t=0.0, pose=a.start.copy(), velocity=np.array([0.5, 0.0]), goal=a.goal, dt=0.05, scan=scan
+    )
     return obs, sc
 
 
@@ -260,8 +273,9 @@ def test_critics_can_be_given_at_construction_and_params_are_validated():
 
 
 def test_global_window_builds_its_grid_from_what_it_senses():
-    ep, = sidestep.load("u_trap").run(controller="global_dwa", seed=0,
-                                      sim={"record_info": True, "t_max": 3})
+    (ep,) = sidestep.load("u_trap").run(
+        controller="global_dwa", seed=0, sim={"record_info": True, "t_max": 3}
+    )
     nav = ep.info[-1].nf1
     occupied = nav.grid.cell_centres()[nav.grid.occupied]
     seen = np.vstack([s.points(x) for s, x in zip(ep.scans, ep.x)])
@@ -275,19 +289,25 @@ def test_global_window_reads_the_prior_map_only_with_use_map():
     sc = sidestep.load("u_trap")
     first = {}
     for use_map in (False, True):
-        sim = sc.simulator("global_dwa", {"use_map": use_map}, prior_map="world",
-                           sim={"record_info": True, "t_max": 0.1})
-        ep, = sim.run()
+        sim = sc.simulator(
+            "global_dwa",
+            {"use_map": use_map},
+            prior_map="world",
+            sim={"record_info": True, "t_max": 0.1},
+        )
+        (ep,) = sim.run()
         first[use_map] = int(ep.info[0].nf1.grid.occupied.sum())
     assert first[True] > first[False]  # the U is in the grid before the scan reaches it
-    ep, = sc.run("global_dwa", {"use_map": True}, prior_map="world")
+    (ep,) = sc.run("global_dwa", {"use_map": True}, prior_map="world")
     assert ep.status == "reached", ep.reason
 
 
 def test_velocity_space_plots():
     from sidestep.plot import velocity_space
 
-    ep, = sidestep.load("mitjans_bug").run(controller="cvm", seed=0, sim={"record_info": True, "t_max": 3})
+    (ep,) = sidestep.load("mitjans_bug").run(
+        controller="cvm", seed=0, sim={"record_info": True, "t_max": 3}
+    )
     fig = velocity_space.figure(ep, 40, sidestep.load("mitjans_bug").world())
     ax = fig.axes[0]
     star = [ln for ln in ax.lines if ln.get_marker() == "*"]
@@ -304,8 +324,13 @@ def test_example_runs(tmp_path):
     assert (tmp_path / "global_dwa_velocity_space.png").is_file()
 
 
-def bfs_nf1(occ: np.ndarray, goal: tuple[int, int], res: float, connectivity: int,
-            corner_cutting: bool = True) -> np.ndarray:
+def bfs_nf1(
+    occ: np.ndarray,
+    goal: tuple[int, int],
+    res: float,
+    connectivity: int,
+    corner_cutting: bool = True,
+) -> np.ndarray:
     """A plain breadth-first wavefront, one cell at a time (the reference)."""
     from collections import deque
 
@@ -341,9 +366,10 @@ def test_nf1_is_the_breadth_first_wave_count(connectivity, corner_cutting, densi
         occ[goal] = False
         grid = OccupancyGrid(occ.copy(), 0.1, (-2.0, -1.0))
         xy = grid.center(np.array(goal))
-        assert np.array_equal(nf1(grid, xy, connectivity, corner_cutting),
-                              bfs_nf1(occ, goal, 0.1, connectivity, corner_cutting))
-
+        assert np.array_equal(
+            nf1(grid, xy, connectivity, corner_cutting),
+            bfs_nf1(occ, goal, 0.1, connectivity, corner_cutting),
+        )
 
 
 @pytest.mark.slow
@@ -353,7 +379,7 @@ def test_every_forest_is_crossed_without_collision(name):
     robot never touches a disc."""
     failed = []
     for s in range(20):
-        ep, = sidestep.load("forest").run(controller=name, seed=s)
+        (ep,) = sidestep.load("forest").run(controller=name, seed=s)
         assert ep.clearance.min() >= 0, (s, ep.reason)
         if ep.status != "reached":
             failed.append((s, ep.status))
@@ -364,7 +390,7 @@ def test_every_forest_is_crossed_without_collision(name):
 def test_the_first_forests_are_crossed_without_collision(name):
     """The quick suite's share of the sweep above: the first five forests."""
     for s in range(5):
-        ep, = sidestep.load("forest").run(controller=name, seed=s)
+        (ep,) = sidestep.load("forest").run(controller=name, seed=s)
         assert ep.clearance.min() >= 0, (s, ep.reason)
         assert ep.status == "reached", (s, ep.status, ep.reason)
 

@@ -75,27 +75,46 @@ class BandInfo:
 
 @params_model
 class BubbleBandParams(Spec):
-    resolution: float = param(0.05, "cell size of the distance field and the planning grid (m)", gt=0)
-    rho_min: float = param(0.02, "smallest bubble radius ρ_min: below it the band is broken (m)", gt=0)
+    resolution: float = param(
+        0.05, "cell size of the distance field and the planning grid (m)", gt=0
+    )
+    rho_min: float = param(
+        0.02, "smallest bubble radius ρ_min: below it the band is broken (m)", gt=0
+    )
     rho_max: float = param(0.75, "largest bubble radius (m): keeps the band's bubbles local", gt=0)
-    rho_0: float = param(0.3, "distance of influence ρ_0 of the repulsion f_r (m of bubble radius)", gt=0)
+    rho_0: float = param(
+        0.3, "distance of influence ρ_0 of the repulsion f_r (m of bubble radius)", gt=0
+    )
     k_c: float = param(1.0, "contraction gain k_c (dimensionless force)", ge=0)
     k_r: float = param(4.0, "repulsion gain k_r (1/m)", ge=0)
     alpha: float = param(0.4, "relaxation step α: a bubble moves α ρ_i f_i per iteration", gt=0)
     iterations: int = param(3, "relaxation iterations per control step", gt=0)
-    insert_overlap: float = param(0.8, "λ_ins: insert a bubble when ‖b_i − b_i+1‖ > λ_ins (ρ_i + ρ_i+1)", gt=0)
-    delete_overlap: float = param(0.5, "λ_del: delete b_i when ‖b_i−1 − b_i+1‖ < λ_del (ρ_i−1 + ρ_i+1)", gt=0)
-    max_deformation: float = param(0.8, "largest sideways push of a colliding bubble before re-planning (m)", gt=0)
-    shadow_depth: float = param(0.5, "depth of the unknown region assumed occupied behind an unmapped return (m)", ge=0)
+    insert_overlap: float = param(
+        0.8, "λ_ins: insert a bubble when ‖b_i − b_i+1‖ > λ_ins (ρ_i + ρ_i+1)", gt=0
+    )
+    delete_overlap: float = param(
+        0.5, "λ_del: delete b_i when ‖b_i−1 − b_i+1‖ < λ_del (ρ_i−1 + ρ_i+1)", gt=0
+    )
+    max_deformation: float = param(
+        0.8, "largest sideways push of a colliding bubble before re-planning (m)", gt=0
+    )
+    shadow_depth: float = param(
+        0.5, "depth of the unknown region assumed occupied behind an unmapped return (m)", ge=0
+    )
     lookahead: float = param(0.4, "look-ahead arc length L along the band (m)", gt=0)
     max_speed: float = param(1.0, "v_max (m/s)", gt=0)
     k_omega: float = param(3.0, "heading gain k_ω (1/s)", gt=0)
-    slow_radius: float = param(0.5, "v is scaled down linearly within this distance of the goal (m)", gt=0)
+    slow_radius: float = param(
+        0.5, "v is scaled down linearly within this distance of the goal (m)", gt=0
+    )
     use_map: bool = param(
-        False, "read the prior map (Observation.map, a World or an OccupancyGrid) and plan on it "
-        "and the live scan; off: plan on the grid of what the scan has sensed so far")
+        False,
+        "read the prior map (Observation.map, a World or an OccupancyGrid) and plan on it "
+        "and the live scan; off: plan on the grid of what the scan has sensed so far",
+    )
     footprint: tuple[tuple[float, float], ...] | None = param(
-        None, "polygonal footprint (robot frame vertices, m); default the robot's own, else its disc",
+        None,
+        "polygonal footprint (robot frame vertices, m); default the robot's own, else its disc",
         min_length=3,
     )
 
@@ -130,7 +149,9 @@ class BubbleBand(ElasticBand, Controller):
         if fp is not None:
             v = np.asarray(fp, dtype=float)
             edges = np.roll(v, -1, axis=0) - v
-            n = np.maximum(1, np.ceil(np.linalg.norm(edges, axis=1) / self.params.resolution)).astype(int)
+            n = np.maximum(
+                1, np.ceil(np.linalg.norm(edges, axis=1) / self.params.resolution)
+            ).astype(int)
             t = np.concatenate([np.arange(k) / k for k in n])
             e = np.repeat(np.arange(len(v)), n)
             self._samples = v[e] + t[:, None] * edges[e]
@@ -140,8 +161,11 @@ class BubbleBand(ElasticBand, Controller):
             self._samples = None
             self._sample_slack = 0.0
             self.body_radius = float(self.robot.radius)
-        self.costmap = (None if self.params.use_map else
-                        Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap))
+        self.costmap = (
+            None
+            if self.params.use_map
+            else Costmap.for_reader(self.costmap_config(), self.goal, self.shared_costmap)
+        )
 
     def stats(self) -> dict[str, float]:
         return {"replans": float(self.replans), "deformations": float(self.deformations)}
@@ -175,8 +199,13 @@ class BubbleBand(ElasticBand, Controller):
         """Fold the live scan into D (:meth:`.field.BandField.update_scan`)."""
         p = self.params
         # D is read up to rho_max (bubbles) and 2 rho_min (the planner's free cells) beyond the body
-        self._field().update_scan(obs.scan, obs.pose, p.shadow_depth, max(p.rho_max, 2 * p.rho_min),
-                                  max(self.body_radius, self._sample_slack))
+        self._field().update_scan(
+            obs.scan,
+            obs.pose,
+            p.shadow_depth,
+            max(p.rho_max, 2 * p.rho_min),
+            max(self.body_radius, self._sample_slack),
+        )
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         """D(p): the conservative signed distance (m) from points (…, 2) to the nearest obstacle
@@ -197,7 +226,9 @@ class BubbleBand(ElasticBand, Controller):
             th = np.zeros(len(b)) if heading is None else heading
             c, s = np.cos(th)[:, None], np.sin(th)[:, None]
             f = self._samples
-            world = b[:, None, :] + np.stack([c * f[:, 0] - s * f[:, 1], s * f[:, 0] + c * f[:, 1]], axis=-1)
+            world = b[:, None, :] + np.stack(
+                [c * f[:, 0] - s * f[:, 1], s * f[:, 0] + c * f[:, 1]], axis=-1
+            )
             rho = self.distance(world).min(axis=1) - self._sample_slack
         return np.minimum(rho, self.params.rho_max)
 
@@ -226,9 +257,11 @@ class BubbleBand(ElasticBand, Controller):
     def compute(self, obs: Observation) -> np.ndarray:
         prm = self.params
         if prm.use_map and obs.map is None:
-            raise ValueError("bubble_band with use_map needs a prior map: Observation.map is None "
-                             "(give the agent a prior_map, the scenario agent key 'map: world', or "
-                             "'sidestep run --map world')")
+            raise ValueError(
+                "bubble_band with use_map needs a prior map: Observation.map is None "
+                "(give the agent a prior_map, the scenario agent key 'map: world', or "
+                "'sidestep run --map world')"
+            )
         if obs.scan is None:
             raise ValueError("bubble_band needs a RangeFinder scan")
         if prm.use_map and obs.map is not self._map_of:
@@ -279,7 +312,11 @@ class BubbleBand(ElasticBand, Controller):
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         s = np.concatenate([[0.0], np.cumsum(seg)])
         L = min(self.params.lookahead, float(s[-1]))
-        k = int(np.clip(np.searchsorted(s, L, side="right") - 1, 0, len(seg) - 1)) if len(seg) else 0
+        k = (
+            int(np.clip(np.searchsorted(s, L, side="right") - 1, 0, len(seg) - 1))
+            if len(seg)
+            else 0
+        )
         if not len(seg):
             return pts[0], 0.0
         u = (L - s[k]) / seg[k] if seg[k] > 0 else 0.0

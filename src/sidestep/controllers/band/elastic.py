@@ -67,7 +67,7 @@ class ElasticBand:
         band, rho = self.band, self.radii
         inside = np.flatnonzero(np.linalg.norm(band - p, axis=1) < rho)
         if len(inside):
-            band, rho = band[inside[-1]:], rho[inside[-1]:]
+            band, rho = band[inside[-1] :], rho[inside[-1] :]
         hd = None if self._robot_heading is None else np.array([self._robot_heading])
         rp = self.bubble_radius(p[None], hd)[0]
         if rp > self.params.rho_min and len(band) > 1:
@@ -92,7 +92,10 @@ class ElasticBand:
         n = np.stack([-t[:, 1], t[:, 0]], axis=1)
         k = np.arange(1, int(np.ceil(p.max_deformation / p.resolution)) + 1) * p.resolution
         sides = np.array([1.0, -1.0])
-        cand = band[idx][:, None, None, :] + sides[None, :, None, None] * k[None, None, :, None] * n[:, None, None, :]
+        cand = (
+            band[idx][:, None, None, :]
+            + sides[None, :, None, None] * k[None, None, :, None] * n[:, None, None, :]
+        )
         hd = None if self._samples is None else np.repeat(np.arctan2(t[:, 1], t[:, 0]), 2 * len(k))
         r = self.bubble_radius(cand.reshape(-1, 2), hd).reshape(len(idx), 2, len(k))
         ok = r > 2 * p.rho_min
@@ -152,7 +155,9 @@ class ElasticBand:
         p = self.params
         for _ in range(6):
             band, rho = self.band, self.radii
-            gap = np.linalg.norm(np.diff(band, axis=0), axis=1) > p.insert_overlap * (rho[:-1] + rho[1:])
+            gap = np.linalg.norm(np.diff(band, axis=0), axis=1) > p.insert_overlap * (
+                rho[:-1] + rho[1:]
+            )
             if not gap.any():
                 return True
             j = np.flatnonzero(gap)
@@ -179,7 +184,9 @@ class ElasticBand:
                 return
             i = np.arange(1, len(band) - 1)
             i = i[i % 2 == parity]
-            red = np.linalg.norm(band[i + 1] - band[i - 1], axis=1) < p.delete_overlap * (rho[i - 1] + rho[i + 1])
+            red = np.linalg.norm(band[i + 1] - band[i - 1], axis=1) < p.delete_overlap * (
+                rho[i - 1] + rho[i + 1]
+            )
             if red.any():
                 keep = np.ones(len(band), dtype=bool)
                 keep[i[red]] = False
@@ -190,7 +197,10 @@ class ElasticBand:
         band, rho = self.band, self.radii
         if band is None or len(band) == 0:
             return False
-        return bool(np.all(rho > 0) and np.all(np.linalg.norm(np.diff(band, axis=0), axis=1) < rho[:-1] + rho[1:]))
+        return bool(
+            np.all(rho > 0)
+            and np.all(np.linalg.norm(np.diff(band, axis=0), axis=1) < rho[:-1] + rho[1:])
+        )
 
     def update(self, p: np.ndarray) -> bool:
         """One band update: attach the robot, deform out of new obstacles, relax, insert and
@@ -212,7 +222,6 @@ class ElasticBand:
             self.f_c = np.zeros_like(self.band)
             self.f_r = np.zeros_like(self.band)
         return self.valid()
-
 
 
 __all__ = ["ElasticBand"]

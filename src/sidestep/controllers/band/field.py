@@ -36,27 +36,45 @@ class BandField:
         if isinstance(prior, OccupancyGrid):
             occ, origin = prior.occupied, prior.origin
             if not np.isclose(prior.resolution, res):
-                raise ValueError(f"bubble_band: the map's resolution {prior.resolution} m differs "
-                                 f"from the parameter resolution {res} m")
+                raise ValueError(
+                    f"bubble_band: the map's resolution {prior.resolution} m differs "
+                    f"from the parameter resolution {res} m"
+                )
             h, w = occ.shape
             x0, y0, x1, y1 = origin[0], origin[1], origin[0] + w * res, origin[1] + h * res
             pts = np.array([pose[:2], goal])
-            k0 = np.ceil(np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res).astype(int)
-            k1 = np.ceil(np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res).astype(int)
+            k0 = np.ceil(
+                np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res
+            ).astype(int)
+            k1 = np.ceil(
+                np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res
+            ).astype(int)
             occ = np.pad(occ, ((k0[1], k1[1]), (k0[0], k1[0])))
             grid = OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
         elif isinstance(prior, World):
             x0, y0, x1, y1 = prior.extent()
             pts = np.array([pose[:2], goal])
-            bounds = (min(x0, pts[:, 0].min()) - pad, min(y0, pts[:, 1].min()) - pad,
-                      max(x1, pts[:, 0].max()) + pad, max(y1, pts[:, 1].max()) + pad)
+            bounds = (
+                min(x0, pts[:, 0].min()) - pad,
+                min(y0, pts[:, 1].min()) - pad,
+                max(x1, pts[:, 0].max()) + pad,
+                max(y1, pts[:, 1].max()) + pad,
+            )
             grid = OccupancyGrid.from_world(prior, res, bounds, inflate=res * SQRT2 / 2)
         else:
-            raise TypeError(f"bubble_band: Observation.map must be a World or an OccupancyGrid, got {type(prior).__name__}")
+            raise TypeError(
+                f"bubble_band: Observation.map must be a World or an OccupancyGrid, got {type(prior).__name__}"
+            )
         return BandField(grid)
 
-    def update_scan(self, scan: Scan | None, pose: np.ndarray, shadow_depth: float, rho_max: float,
-                    body_radius: float) -> None:
+    def update_scan(
+        self,
+        scan: Scan | None,
+        pose: np.ndarray,
+        shadow_depth: float,
+        rho_max: float,
+        body_radius: float,
+    ) -> None:
         """Rasterise the scan returns that the map does not explain — each spread over its beam's
         sector, with the shadow behind it — into a window around them, wide enough for a bubble
         of ``rho_max`` around a body of ``body_radius`` beyond them, and take its signed distance
@@ -83,7 +101,11 @@ class BandField:
         depth = np.arange(0.0, shadow_depth + 1e-9, step)
         a_s = a[unmapped][:, None, None] + lat[None, :, None]
         r_s = scan.ranges[unmapped][:, None, None] + depth[None, None, :]
-        parts = [np.stack([pose[0] + r_s * np.cos(a_s), pose[1] + r_s * np.sin(a_s)], axis=-1).reshape(-1, 2)]
+        parts = [
+            np.stack([pose[0] + r_s * np.cos(a_s), pose[1] + r_s * np.sin(a_s)], axis=-1).reshape(
+                -1, 2
+            )
+        ]
         cells = grid.cell(np.concatenate(parts))
         half = int(np.ceil((scan.max_range + shadow_depth + rho_max + body_radius + 2 * res) / res))
         rc = grid.cell(pose[:2])

@@ -11,6 +11,23 @@ from .tangent_bug import TangentBug, TangentBugInfo, TangentBugParams
 
 __getattr__ = renamed_attributes(__name__, _RENAMED, globals())  # the old class names, deprecated
 
-__all__ = ["BoundaryOdometer", "Bug1", "Bug1Info", "Bug1Params", "Bug2", "Bug2Info", "Bug2Params", "BugBase",
-           "BugInfo", "BugParams", "BugMitjans", "BugMitjansInfo", "BugMitjansParams", "FollowParams",
-           "TangentBug", "TangentBugInfo", "TangentBugParams", "mline_offset"]
+__all__ = [
+    "BoundaryOdometer",
+    "Bug1",
+    "Bug1Info",
+    "Bug1Params",
+    "Bug2",
+    "Bug2Info",
+    "Bug2Params",
+    "BugBase",
+    "BugInfo",
+    "BugMitjans",
+    "BugMitjansInfo",
+    "BugMitjansParams",
+    "BugParams",
+    "FollowParams",
+    "TangentBug",
+    "TangentBugInfo",
+    "TangentBugParams",
+    "mline_offset",
+]

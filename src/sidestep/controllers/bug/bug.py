@@ -63,7 +63,8 @@ class BugParams(FollowParams):
         0.35, "clearance (m) at which an obstacle across the goal direction is hit", gt=0
     )
     turn: Literal["left", "right", "auto"] = param(
-        "auto", "which way to turn at a hit point ('left' keeps the obstacle on the right; 'auto' "
+        "auto",
+        "which way to turn at a hit point ('left' keeps the obstacle on the right; 'auto' "
         "turns toward the half of the scan with fewer returns, Mitjans 2014's rule)",
     )
 
@@ -126,8 +127,10 @@ class Bug2(BugBase):
         return self.follow(obs, pts)
 
     def extra(self) -> dict[str, Any]:
-        return {"m_line": (tuple(self.start) if self.start is not None else None, tuple(self.goal)),
-                "d_hit": self.d_hit}
+        return {
+            "m_line": (tuple(self.start) if self.start is not None else None, tuple(self.goal)),
+            "d_hit": self.d_hit,
+        }
 
 
 @register
@@ -176,7 +179,9 @@ class Bug1(BugBase):
         self.returned += float(np.hypot(*(q - self.last)))
         self.last = q.copy()
         to_L = float(np.hypot(*(q - self.L)))
-        near = to_L < p.leave_tolerance or (to_L > self.prev_to_L and self.prev_to_L < 3 * p.leave_tolerance)
+        near = to_L < p.leave_tolerance or (
+            to_L > self.prev_to_L and self.prev_to_L < 3 * p.leave_tolerance
+        )
         self.prev_to_L = to_L
         if self.returned >= 0.5 * self.remaining and near:
             if self.facing_boundary(q, pts):
@@ -193,4 +198,4 @@ class Bug1(BugBase):
         return {"L": tuple(self.L), "d_L": self.d_L, "perimeters": tuple(self.perimeters)}
 
 
-__all__ = ["Bug1", "Bug2", "BugParams", "Bug1Params", "Bug2Params", "Bug1Info", "Bug2Info"]
+__all__ = ["Bug1", "Bug1Info", "Bug1Params", "Bug2", "Bug2Info", "Bug2Params", "BugParams"]

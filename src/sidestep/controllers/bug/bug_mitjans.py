@@ -48,13 +48,15 @@ class BugMitjansParams(FollowParams):
         0.5, "clearance (m) at which an obstacle in front starts the following", gt=0
     )
     edge_angle: float = param(
-        0.5, "how far (rad) behind the beam the closest return must fall to pass the edge",
+        0.5,
+        "how far (rad) behind the beam the closest return must fall to pass the edge",
         gt=0,
     )
     k_away: float = param(4.0, "gain k_away (rad/m) of the turn away when closer than d_f", gt=0)
     gamma_max: float = param(0.4, "largest turn away γ_max (rad)", gt=0)
     leave_closer: bool = param(
-        True, "leave at a passed edge only if closer to the goal than at the hit point (Bug2's "
+        True,
+        "leave at a passed edge only if closer to the goal than at the hit point (Bug2's "
         "condition; false: Mitjans 2014's literal rule, which loops in a U-shaped trap)",
     )
 
@@ -102,8 +104,9 @@ class BugMitjans(BugBase):
         nearest = float(dist.min()) if len(dist) else float("inf")
         moving = float(obs.pose[2])
         if self.mode == GOAL_TRACKING:
-            ahead = corridor_distance(q, pts, moving if not self.holonomic else to_goal,
-                                      r + 0.5 * p.follow_distance)
+            ahead = corridor_distance(
+                q, pts, moving if not self.holonomic else to_goal, r + 0.5 * p.follow_distance
+            )
             if ahead - r < p.detect_distance and d > nearest:
                 self.sigma = self.choose_side(obs)
                 self.hit(q)
@@ -134,14 +137,26 @@ class BugMitjans(BugBase):
         self.now.update(closest=pts[k], bearing=phi, boundary_clearance=rho)
         return self.go(obs, pts, self.heading_ref, p.follow_speed)
 
-    def _track(self, q: np.ndarray, obs: Observation, pts: np.ndarray, to_goal: float, d: float) -> np.ndarray:
+    def _track(
+        self, q: np.ndarray, obs: Observation, pts: np.ndarray, to_goal: float, d: float
+    ) -> np.ndarray:
         self.leave(q)
         self.mode = GOAL_TRACKING
         return self.go(obs, pts, to_goal, min(self.params.speed, d))
 
 
-_RENAMED = {"BugSeed": "BugMitjans", "BugSeedInfo": "BugMitjansInfo", "BugSeedParams": "BugMitjansParams"}
+_RENAMED = {
+    "BugSeed": "BugMitjans",
+    "BugSeedInfo": "BugMitjansInfo",
+    "BugSeedParams": "BugMitjansParams",
+}
 """The classes' old names (deprecated for one release)."""
 __getattr__ = renamed_attributes(__name__, _RENAMED, globals())
 
-__all__ = ["BugMitjans", "BugMitjansInfo", "BugMitjansParams", "GOAL_TRACKING", "OBSTACLE_FOLLOWING"]
+__all__ = [
+    "GOAL_TRACKING",
+    "OBSTACLE_FOLLOWING",
+    "BugMitjans",
+    "BugMitjansInfo",
+    "BugMitjansParams",
+]

@@ -80,7 +80,12 @@ def closest_return(
 
 
 def free_heading(
-    q: np.ndarray, pts: np.ndarray, n: float, sigma: int, half_width: float, lookahead: float,
+    q: np.ndarray,
+    pts: np.ndarray,
+    n: float,
+    sigma: int,
+    half_width: float,
+    lookahead: float,
     step: float = np.pi / 36,
 ) -> float | None:
     """ψ = n − σ·j·Δψ for the least j whose band of ``half_width`` m is free for ``lookahead`` m
@@ -92,7 +97,7 @@ def free_heading(
     # a return blocks a band only within lookahead + half_width of q: the others are left out
     d = d[np.hypot(d[:, 0], d[:, 1]) < lookahead + half_width + 1e-6]
     c, s = np.cos(psi), np.sin(psi)
-    along = d[:, :1] * c + d[:, 1:] * s                      # (P, K)
+    along = d[:, :1] * c + d[:, 1:] * s  # (P, K)
     across = d[:, :1] * s - d[:, 1:] * c
     blocked = ((along > 0) & (along < lookahead) & (np.abs(across) < half_width)).any(axis=0)
     free = np.flatnonzero(~blocked)
@@ -169,7 +174,9 @@ class BoundaryOdometer:
             return False
         c = np.asarray(self.crumbs)
         gap = 4 * self.tolerance
-        near = (np.hypot(c[:, 0] - q[0], c[:, 1] - q[1]) < self.tolerance) & (c[:, 2] < self.arc - gap)
+        near = (np.hypot(c[:, 0] - q[0], c[:, 1] - q[1]) < self.tolerance) & (
+            c[:, 2] < self.arc - gap
+        )
         if not near.any():
             return False
         arcs = c[near, 2]  # increasing: the crumbs are in the order they were dropped
@@ -209,7 +216,8 @@ class FollowParams(Spec):
     speed: float = param(1.0, "speed toward the goal (m/s), saturated by the robot", gt=0)
     follow_speed: float = param(0.6, "speed while following a boundary (m/s)", gt=0)
     follow_distance: float = param(
-        0.25, "clearance d_f kept from the sensed (inflated) boundary to the robot's body (m)",
+        0.25,
+        "clearance d_f kept from the sensed (inflated) boundary to the robot's body (m)",
         gt=0,
     )
     lookahead: float = param(
@@ -269,7 +277,9 @@ class BugBase(Controller):
         p, r = self.params, self.robot.radius
         delta = self.goal - q
         dist = float(np.hypot(*delta))
-        ahead = corridor_distance(q, pts, float(np.arctan2(delta[1], delta[0])), r + 0.5 * p.follow_distance)
+        ahead = corridor_distance(
+            q, pts, float(np.arctan2(delta[1], delta[0])), r + 0.5 * p.follow_distance
+        )
         return ahead - r < within and ahead < dist
 
     def facing_boundary(self, q: np.ndarray, pts: np.ndarray) -> bool:
@@ -287,7 +297,9 @@ class BugBase(Controller):
         q = obs.pose[:2]
         moving = heading if self.holonomic else float(obs.pose[2])
         ahead = corridor_distance(q, pts, moving, r + 0.02) - r
-        speed *= float(np.clip((ahead - p.stop_distance) / (p.slow_distance - p.stop_distance), 0.0, 1.0))
+        speed *= float(
+            np.clip((ahead - p.stop_distance) / (p.slow_distance - p.stop_distance), 0.0, 1.0)
+        )
         if not self.holonomic:
             speed *= max(0.0, float(np.cos(heading - obs.pose[2])))
         self.last_heading = heading
@@ -309,7 +321,11 @@ class BugBase(Controller):
         closest, dist = c
         n = float(np.arctan2(closest[1] - q[1], closest[0] - q[0]))
         heading = None
-        for clear in (p.follow_distance, 0.5 * p.follow_distance, 0.02):  # narrower bands if boxed in
+        for clear in (
+            p.follow_distance,
+            0.5 * p.follow_distance,
+            0.02,
+        ):  # narrower bands if boxed in
             heading = free_heading(q, pts, n, self.sigma, r + clear, p.lookahead)
             if heading is not None:
                 break
@@ -325,7 +341,9 @@ class BugBase(Controller):
         the obstacle is kept on the side with more."""
         scan = obs.scan
         assert scan is not None
-        a = wrap_angle(scan.angles + obs.pose[2] - float(np.arctan2(*(self.goal - obs.pose[:2])[::-1])))
+        a = wrap_angle(
+            scan.angles + obs.pose[2] - float(np.arctan2(*(self.goal - obs.pose[:2])[::-1]))
+        )
         left = int(np.count_nonzero(scan.hit & (a > 0)))
         right = int(np.count_nonzero(scan.hit & (a < 0)))
         return 1 if left > right else -1
@@ -376,7 +394,17 @@ class BugBase(Controller):
 
 
 __all__ = [
-    "BugBase", "BugInfo", "BoundaryOdometer", "FollowParams", "LoopWatch", "corridor_distance", "closest_return",
+    "BOUNDARY_FOLLOWING",
+    "MOTION_TO_GOAL",
+    "RETURNING",
+    "BoundaryOdometer",
+    "BugBase",
+    "BugInfo",
+    "FollowParams",
+    "LoopWatch",
+    "closest_return",
+    "corridor_distance",
     "free_heading",
-    "mline_offset", "scan_points", "MOTION_TO_GOAL", "BOUNDARY_FOLLOWING", "RETURNING",
+    "mline_offset",
+    "scan_points",
 ]

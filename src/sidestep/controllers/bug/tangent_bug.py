@@ -61,14 +61,20 @@ def segment_labels(ranges: np.ndarray, hit: np.ndarray, jump: float, rel_jump: f
     """Label each beam of a 360° scan with its continuous stretch of boundary: neighbours that
     both hit without a range jump share a label."""
     nxt = np.roll(np.arange(len(ranges)), -1)
-    joined = hit & hit[nxt] & ~(np.abs(ranges - ranges[nxt]) > jump + rel_jump * np.minimum(ranges, ranges[nxt]))
+    joined = (
+        hit
+        & hit[nxt]
+        & ~(np.abs(ranges - ranges[nxt]) > jump + rel_jump * np.minimum(ranges, ranges[nxt]))
+    )
     lab = np.concatenate([[0], np.cumsum(~joined[:-1])])
     if joined[-1]:
         lab[lab == lab[-1]] = 0
     return lab
 
 
-def band_free(q: np.ndarray, pts: np.ndarray, psi: np.ndarray, length: np.ndarray, half_width: float) -> np.ndarray:
+def band_free(
+    q: np.ndarray, pts: np.ndarray, psi: np.ndarray, length: np.ndarray, half_width: float
+) -> np.ndarray:
     """For each heading ψ_k, is the band of ``half_width`` free for ``length``_k m? (vectorised)"""
     if len(pts) == 0:
         return np.ones(len(psi), dtype=bool)
@@ -81,8 +87,12 @@ def band_free(q: np.ndarray, pts: np.ndarray, psi: np.ndarray, length: np.ndarra
 
 @params_model
 class TangentBugParams(FollowParams):
-    jump: float = param(0.25, "range jump (m) between neighbouring beams that makes an endpoint", gt=0)
-    rel_jump: float = param(0.3, "extra jump per metre of range (the grazing-angle allowance)", gt=0)
+    jump: float = param(
+        0.25, "range jump (m) between neighbouring beams that makes an endpoint", gt=0
+    )
+    rel_jump: float = param(
+        0.3, "extra jump per metre of range (the grazing-angle allowance)", gt=0
+    )
     h_tolerance: float = param(
         0.1, "rise (m) of the heuristic distance over its best that marks a local minimum", gt=0
     )
@@ -108,7 +118,9 @@ class TangentBug(BugBase):
     """TangentBug: the local tangent graph of the scan, boundary following at local minima."""
 
     name = "tangent_bug"
-    summary = "TangentBug (Kamon, Rivlin & Rimon 1998): tangent graph of the scan, d_reach < d_followed"
+    summary = (
+        "TangentBug (Kamon, Rivlin & Rimon 1998): tangent graph of the scan, d_reach < d_followed"
+    )
     Params = TangentBugParams
     Info = TangentBugInfo
 
@@ -119,7 +131,9 @@ class TangentBug(BugBase):
         self.d_leave = float("inf")
         self.tangent: dict[str, Any] = {}
 
-    def subgoals(self, obs: Observation, q: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def subgoals(
+        self, obs: Observation, q: np.ndarray, pts: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Subgoals O'_i (K, 2), their free sides and heuristic distances h_i."""
         p, r = self.params, self.robot.radius
         scan = obs.scan
@@ -154,7 +168,9 @@ class TangentBug(BugBase):
                 lab = segment_labels(scan.ranges, scan.hit, p.jump, p.rel_jump)[scan.hit]
                 k = int(np.argmin(np.hypot(*(pts - self.now["closest"]).T)))
                 followed = pts[lab == lab[k]]
-                self.d_followed = min(self.d_followed, float(np.min(np.hypot(*(followed - self.goal).T))))
+                self.d_followed = min(
+                    self.d_followed, float(np.min(np.hypot(*(followed - self.goal).T)))
+                )
             self.tangent = {"d_reach": d_reach, "d_followed": self.d_followed}
             if d_reach >= min(self.d_followed, self.d_leave) - p.leave_tolerance:
                 if self.watch.update(q):
@@ -194,5 +210,11 @@ class TangentBug(BugBase):
         return dict(self.tangent)
 
 
-__all__ = ["TangentBug", "TangentBugInfo", "TangentBugParams", "endpoints", "segment_labels",
-           "band_free"]
+__all__ = [
+    "TangentBug",
+    "TangentBugInfo",
+    "TangentBugParams",
+    "band_free",
+    "endpoints",
+    "segment_labels",
+]

@@ -6,5 +6,11 @@ from __future__ import annotations
 from .goal import GoalInfo, GoalParams, GoalSeeker
 from .potential_field import PotentialField, PotentialFieldInfo, PotentialFieldParams
 
-__all__ = ["GoalInfo", "GoalParams", "GoalSeeker", "PotentialField", "PotentialFieldInfo",
-           "PotentialFieldParams"]
+__all__ = [
+    "GoalInfo",
+    "GoalParams",
+    "GoalSeeker",
+    "PotentialField",
+    "PotentialFieldInfo",
+    "PotentialFieldParams",
+]

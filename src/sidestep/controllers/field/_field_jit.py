@@ -28,12 +28,32 @@ TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def _field(pose: np.ndarray, goal: np.ndarray, radius: np.ndarray, ranges: np.ndarray,
-           hit: np.ndarray, angles: np.ndarray, k_att: float, k_rep: float, rho_0: float,
-           k_v: float, k_omega: float, gate: bool, v_lo: float, v_hi: float, w_hi: float,
-           u: np.ndarray, f_att: np.ndarray, f_rep: np.ndarray, force: np.ndarray,
-           heading: np.ndarray, u_att: np.ndarray, u_rep: np.ndarray, q_i: np.ndarray,
-           n_hit: np.ndarray) -> None:  # pragma: no cover - compiled
+def _field(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    radius: np.ndarray,
+    ranges: np.ndarray,
+    hit: np.ndarray,
+    angles: np.ndarray,
+    k_att: float,
+    k_rep: float,
+    rho_0: float,
+    k_v: float,
+    k_omega: float,
+    gate: bool,
+    v_lo: float,
+    v_hi: float,
+    w_hi: float,
+    u: np.ndarray,
+    f_att: np.ndarray,
+    f_rep: np.ndarray,
+    force: np.ndarray,
+    heading: np.ndarray,
+    u_att: np.ndarray,
+    u_rep: np.ndarray,
+    q_i: np.ndarray,
+    n_hit: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     floor_slope = -k_rep * max(0.0, 1.0 / RHO_FLOOR - 1.0 / rho_0) / RHO_FLOOR**2
     for k in range(pose.shape[0]):
         qx, qy, th = pose[k, 0], pose[k, 1], pose[k, 2]
@@ -76,24 +96,57 @@ def _field(pose: np.ndarray, goal: np.ndarray, radius: np.ndarray, ranges: np.nd
         n_hit[k] = 1 if found else 0
 
 
-def field_scan_compiled(pose: np.ndarray, goal: np.ndarray, radius: np.ndarray,
-                        ranges: np.ndarray, hit: np.ndarray, angles: np.ndarray, p, dyn
-                        ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def field_scan_compiled(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    radius: np.ndarray,
+    ranges: np.ndarray,
+    hit: np.ndarray,
+    angles: np.ndarray,
+    p,
+    dyn,
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The commands (N, 2) of N unicycles (``dyn``) under the field's parameters ``p``, and the
     internals of each row (``f_att``, ``f_rep``, ``force``, ``heading``, ``u_att``,
     ``u_rep``, ``q_i``, ``n``: 1 where the scan has a hit)."""
     n = len(pose)
     u = np.empty((n, 2))
-    out = {"f_att": np.empty((n, 2)), "f_rep": np.empty((n, 2)), "force": np.empty((n, 2)),
-           "heading": np.empty(n), "u_att": np.empty(n), "u_rep": np.empty(n),
-           "q_i": np.empty((n, 2)), "n": np.empty(n, dtype=np.int64)}
-    _field(np.ascontiguousarray(pose, dtype=float), np.ascontiguousarray(goal, dtype=float),
-           np.ascontiguousarray(radius, dtype=float), np.ascontiguousarray(ranges, dtype=float),
-           np.ascontiguousarray(hit, dtype=np.bool_), np.ascontiguousarray(angles, dtype=float),
-           float(p.k_att), float(p.k_rep), float(p.rho_0), float(p.k_v), float(p.k_omega),
-           bool(p.heading_gate), float(dyn.min_speed), float(dyn.max_speed),
-           float(dyn.max_omega), u, out["f_att"], out["f_rep"], out["force"], out["heading"],
-           out["u_att"], out["u_rep"], out["q_i"], out["n"])
+    out = {
+        "f_att": np.empty((n, 2)),
+        "f_rep": np.empty((n, 2)),
+        "force": np.empty((n, 2)),
+        "heading": np.empty(n),
+        "u_att": np.empty(n),
+        "u_rep": np.empty(n),
+        "q_i": np.empty((n, 2)),
+        "n": np.empty(n, dtype=np.int64),
+    }
+    _field(
+        np.ascontiguousarray(pose, dtype=float),
+        np.ascontiguousarray(goal, dtype=float),
+        np.ascontiguousarray(radius, dtype=float),
+        np.ascontiguousarray(ranges, dtype=float),
+        np.ascontiguousarray(hit, dtype=np.bool_),
+        np.ascontiguousarray(angles, dtype=float),
+        float(p.k_att),
+        float(p.k_rep),
+        float(p.rho_0),
+        float(p.k_v),
+        float(p.k_omega),
+        bool(p.heading_gate),
+        float(dyn.min_speed),
+        float(dyn.max_speed),
+        float(dyn.max_omega),
+        u,
+        out["f_att"],
+        out["f_rep"],
+        out["force"],
+        out["heading"],
+        out["u_att"],
+        out["u_rep"],
+        out["q_i"],
+        out["n"],
+    )
     return u, out
 
 

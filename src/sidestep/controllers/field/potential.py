@@ -30,7 +30,8 @@ argument is a CasADi object, numpy's otherwise, and the expression is the same.
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -85,8 +86,9 @@ def repulsive_curvature(rho: Any, k_rep: Any, rho_0: Any) -> Any:
     return m.where(rho < RHO_FLOOR, 0, (t > 0) * k_rep / rc**4 + 2 * k_rep * t / rc**3)
 
 
-def repulsive_force(q: np.ndarray, q_i: np.ndarray, rho_i: np.ndarray, k_rep: float,
-                    rho_0: float) -> np.ndarray:
+def repulsive_force(
+    q: np.ndarray, q_i: np.ndarray, rho_i: np.ndarray, k_rep: float, rho_0: float
+) -> np.ndarray:
     """F_rep = −∇_q Σ_i U_rep(ρ_i) = Σ_i −U'_rep(ρ_i) (q − q_i)/‖q − q_i‖ (Mitjans 2014 eq. 2.5) at the
     point ``q`` (2,), for closest obstacle points ``q_i`` (K, 2) at clearances ``rho_i`` (K,)."""
     q_i = np.atleast_2d(q_i)
@@ -100,5 +102,10 @@ def repulsive_force(q: np.ndarray, q_i: np.ndarray, rho_i: np.ndarray, k_rep: fl
     return (mag[:, None] * unit).sum(axis=0)
 
 
-__all__ = ["RHO_FLOOR", "repulsive_potential", "repulsive_slope", "repulsive_curvature",
-           "repulsive_force"]
+__all__ = [
+    "RHO_FLOOR",
+    "repulsive_curvature",
+    "repulsive_force",
+    "repulsive_potential",
+    "repulsive_slope",
+]

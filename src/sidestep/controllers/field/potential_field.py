@@ -32,8 +32,9 @@ operations, which the simulator uses for a crowd that shares the parameters.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, Sequence, cast
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -66,14 +67,17 @@ class PotentialFieldInfo:
 
 @params_model
 class PotentialFieldParams(Spec):
-    k_att: float = param(1.0, "attractive gain k_att (1/s²·unit mass)", gt=0,
-                         tune=(0.1, 5.0), log=True)
+    k_att: float = param(
+        1.0, "attractive gain k_att (1/s²·unit mass)", gt=0, tune=(0.1, 5.0), log=True
+    )
     k_rep: float = param(0.5, "repulsive gain k_rep (m³/s²)", gt=0, tune=(0.02, 5.0), log=True)
     rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0, tune=(0.3, 3.0))
-    k_v: float = param(1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", gt=0, tune=(0.2, 5.0),
-                       log=True)
-    k_omega: float = param(2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", gt=0,
-                           tune=(0.5, 8.0), log=True)
+    k_v: float = param(
+        1.0, "speed gain k of eq. 25 (s): v = k·‖F‖", gt=0, tune=(0.2, 5.0), log=True
+    )
+    k_omega: float = param(
+        2.0, "heading gain k_ω (1/s): ω = k_ω·∠(θ, −∇U)", gt=0, tune=(0.5, 8.0), log=True
+    )
     heading_gate: bool = param(
         True,
         "scale v by max(0, cos θ_err) so a unicycle never drives away from −∇U while it turns "
@@ -89,7 +93,9 @@ class PotentialField(Controller):
     """Khatib's potential field with the paper's unicycle law (eq. 25)."""
 
     name = "potential_field"
-    summary = "Khatib potential field; stops in local minima (Mitjans 2014 §2.3, paper eqs. 3-5, 25)"
+    summary = (
+        "Khatib potential field; stops in local minima (Mitjans 2014 §2.3, paper eqs. 3-5, 25)"
+    )
     Params = PotentialFieldParams
 
     # info is a property: after a batched compute it is built from the batch's row on first read
@@ -102,9 +108,14 @@ class PotentialField(Controller):
             b, i = self._info_row
             n = b["n"][i]
             self._info = PotentialFieldInfo(
-                f_att=b["f_att"][i], f_rep=b["f_rep"][i], force=b["force"][i],
-                heading=float(b["heading"][i]), u_att=float(b["u_att"][i]),
-                u_rep=float(b["u_rep"][i]), obstacle_points=b["q_i"][i:i + 1, :][:n])
+                f_att=b["f_att"][i],
+                f_rep=b["f_rep"][i],
+                force=b["force"][i],
+                heading=float(b["heading"][i]),
+                u_att=float(b["u_att"][i]),
+                u_rep=float(b["u_rep"][i]),
+                obstacle_points=b["q_i"][i : i + 1, :][:n],
+            )
             self._info_row = None
         return self._info
 
@@ -142,7 +153,10 @@ class PotentialField(Controller):
         force = f_att + f_rep
         heading = float(np.arctan2(force[1], force[0]))
         self.info = PotentialFieldInfo(
-            f_att=f_att, f_rep=f_rep, force=force, heading=heading,
+            f_att=f_att,
+            f_rep=f_rep,
+            force=force,
+            heading=heading,
             u_att=0.5 * p.k_att * float(np.sum((q - self.goal) ** 2)),
             u_rep=float(np.sum(repulsive_potential(rho_i, p.k_rep, p.rho_0))),
             obstacle_points=q_i,
@@ -153,8 +167,9 @@ class PotentialField(Controller):
         return self.steer(obs, speed, heading, p.k_omega)
 
     @classmethod
-    def vectorised_compute(cls, controllers: Sequence[Controller], obs: ObservationBatch,
-                           backend: str | None = None) -> np.ndarray | None:
+    def vectorised_compute(
+        cls, controllers: Sequence[Controller], obs: ObservationBatch, backend: str | None = None
+    ) -> np.ndarray | None:
         """:meth:`compute` of N unicycles with scan sensing at once (None otherwise): per row
         the closest return i* = argmin over hits of r_i, q_i = q + r_i* (cos, sin)(θ + φ_i*),
         ρ = r_i* − radius, F_att = −k_att (q − q_t), F_rep = −U'_rep(ρ) (q − q_i)/‖q − q_i‖
@@ -172,8 +187,9 @@ class PotentialField(Controller):
         sc = obs.scan
         jit = kernels.compiled("sidestep.controllers.field._field_jit", backend)
         if jit is not None:
-            u, batch = jit.field_scan_compiled(pose, goal, radius, sc.ranges, sc.hit, sc.angles,
-                                               p, dyn)
+            u, batch = jit.field_scan_compiled(
+                pose, goal, radius, sc.ranges, sc.hit, sc.angles, p, dyn
+            )
         else:
             u, batch = cls._field_numpy(pose, goal, radius, sc, p, dyn)
         for k, c in enumerate(controllers):  # all of this class (batch_key)
@@ -181,8 +197,9 @@ class PotentialField(Controller):
         return u
 
     @staticmethod
-    def _field_numpy(pose: np.ndarray, goal: np.ndarray, radius: np.ndarray, sc: Any, p: Any,
-                     dyn: Unicycle) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def _field_numpy(
+        pose: np.ndarray, goal: np.ndarray, radius: np.ndarray, sc: Any, p: Any, dyn: Unicycle
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """The numpy path of :meth:`vectorised_compute`: the commands and each row's internals."""
         n = len(pose)
         q, th = pose[:, :2], pose[:, 2]
@@ -209,6 +226,14 @@ class PotentialField(Controller):
             speed = speed * np.maximum(0.0, np.cos(heading - th))
         err = wrap_angle(heading - th)
         u = dyn.clip(np.column_stack([speed, p.k_omega * err]))
-        batch = {"f_att": f_att, "f_rep": f_rep, "force": force, "heading": heading,
-                 "u_att": u_att, "u_rep": u_rep, "q_i": q_i, "n": any_hit.astype(np.int64)}
+        batch = {
+            "f_att": f_att,
+            "f_rep": f_rep,
+            "force": force,
+            "heading": heading,
+            "u_att": u_att,
+            "u_rep": u_rep,
+            "q_i": q_i,
+            "n": any_hit.astype(np.int64),
+        }
         return u, batch

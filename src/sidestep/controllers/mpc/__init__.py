@@ -8,5 +8,13 @@ from __future__ import annotations
 from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCInfo, MPCParams
 from .mppi import MPPI, MPPIInfo, MPPIParams
 
-__all__ = ["MPC", "MPCConstrained", "MPCConstrainedParams", "MPCInfo", "MPCParams", "MPPI",
-           "MPPIInfo", "MPPIParams"]
+__all__ = [
+    "MPC",
+    "MPPI",
+    "MPCConstrained",
+    "MPCConstrainedParams",
+    "MPCInfo",
+    "MPCParams",
+    "MPPIInfo",
+    "MPPIParams",
+]

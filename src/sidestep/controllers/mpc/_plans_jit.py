@@ -28,8 +28,16 @@ from numba import njit
 
 
 @njit(cache=True)
-def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q: np.ndarray,
-                  r: np.ndarray, radius: float, distance: float) -> bool:  # pragma: no cover - compiled
+def enters_within(
+    pose: np.ndarray,
+    us: np.ndarray,
+    h: float,
+    holonomic: bool,
+    q: np.ndarray,
+    r: np.ndarray,
+    radius: float,
+    distance: float,
+) -> bool:  # pragma: no cover - compiled
     """:func:`.plans.enters_within` (the non-finite discs left out)."""
     J = q.shape[0]
     if holonomic:
@@ -107,9 +115,16 @@ def latest_per_cell(P: np.ndarray, resolution: float) -> np.ndarray:  # pragma: 
 
 
 @njit(cache=True)
-def remember(points: np.ndarray, radii: np.ndarray, times: np.ndarray, q: np.ndarray,
-             r: np.ndarray, t: float, memory: float, resolution: float
-             ) -> tuple:  # pragma: no cover - compiled
+def remember(
+    points: np.ndarray,
+    radii: np.ndarray,
+    times: np.ndarray,
+    q: np.ndarray,
+    r: np.ndarray,
+    t: float,
+    memory: float,
+    resolution: float,
+) -> tuple:  # pragma: no cover - compiled
     """:meth:`.obstacles.PointMemory.update` on finite points: the remembered points seen at
     ``times`` ≥ t − memory and this reading's (seen at t), the last of each cell kept."""
     K0 = 0
@@ -133,7 +148,9 @@ def remember(points: np.ndarray, radii: np.ndarray, times: np.ndarray, q: np.nda
 
 
 @njit(cache=True)
-def sector_pick(rho: np.ndarray, sector: np.ndarray, M: int) -> np.ndarray:  # pragma: no cover - compiled
+def sector_pick(
+    rho: np.ndarray, sector: np.ndarray, M: int
+) -> np.ndarray:  # pragma: no cover - compiled
     """The selection of :func:`.obstacles.sectors` from the clearances and sector indices: the
     closest disc of each sector, then the closest of the rest, at most M, closest first (ties
     by index: stable sorts throughout)."""
@@ -152,13 +169,14 @@ def sector_pick(rho: np.ndarray, sector: np.ndarray, M: int) -> np.ndarray:  # p
         if not taken[by_rho[t]]:
             chosen[n] = by_rho[t]
             n += 1
-    pick = chosen[:min(M, K)]
+    pick = chosen[: min(M, K)]
     return pick[np.argsort(rho[pick], kind="mergesort")]
 
 
 @njit(cache=True)
-def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
-            ) -> np.ndarray:  # pragma: no cover - compiled
+def sectors(
+    pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int
+) -> np.ndarray:  # pragma: no cover - compiled
     """:func:`.obstacles.sectors` of finite discs, more than M: the clearance ρ_i = ‖q_i − x‖ − r_i
     − radius and the sector ⌊(atan2(d_y, d_x) + π) / 2π · M⌋ mod M of each disc, then
     :func:`sector_pick`."""

@@ -47,8 +47,12 @@ def default_on() -> bool:
     ``$SIDESTEP_KERNELS`` is not ``numpy`` and ``$SIDESTEP_JIT`` is not 0, false, no or off."""
     from ...core.kernels import env_backend
 
-    if env_backend() == "numpy" or \
-            os.environ.get("SIDESTEP_JIT", "").strip().lower() in ("0", "false", "no", "off"):
+    if env_backend() == "numpy" or os.environ.get("SIDESTEP_JIT", "").strip().lower() in (
+        "0",
+        "false",
+        "no",
+        "off",
+    ):
         return False
     return compiler() is not None
 
@@ -63,7 +67,9 @@ KERNEL_FLAGS = ("-O3", "-fno-math-errno", "-fno-trapping-math", "-fPIC")  # hand
 # vectorised (:mod:`.ddp_kernels`); neither option changes a value
 
 
-def _library(prefix: str, sources: list[tuple[str, tuple[str, ...]]], ca_version: str) -> Path | None:
+def _library(
+    prefix: str, sources: list[tuple[str, tuple[str, ...]]], ca_version: str
+) -> Path | None:
     """The shared library of the C ``sources`` (text, flags), each compiled with its own flags
     and linked, cached as ``prefix_<hash>.so`` by the hash of the sources, the compiler, the
     flags and CasADi's version; None, with a warning, where no compiler is found or the
@@ -86,18 +92,29 @@ def _library(prefix: str, sources: list[tuple[str, tuple[str, ...]]], ca_version
             for i, (text, flags) in enumerate(sources):
                 c_file, obj = Path(tmp, f"{prefix}{i}.c"), Path(tmp, f"{prefix}{i}.o")
                 c_file.write_text(text)
-                subprocess.run([cc, *flags, "-c", str(c_file), "-o", str(obj)], check=True,
-                               capture_output=True, text=True)
+                subprocess.run(
+                    [cc, *flags, "-c", str(c_file), "-o", str(obj)],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
                 objs.append(str(obj))
             so = Path(tmp, f"{prefix}.so")
-            subprocess.run([cc, "-shared", *objs, "-o", str(so), "-lm"], check=True,
-                           capture_output=True, text=True)
+            subprocess.run(
+                [cc, "-shared", *objs, "-o", str(so), "-lm"],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
             os.replace(so, lib)  # atomic: a concurrent process loads a whole library
         compiles += 1
     except (OSError, subprocess.CalledProcessError) as e:
         detail = getattr(e, "stderr", "") or str(e)
-        warnings.warn(f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs "
-                      "interpreted", RuntimeWarning, stacklevel=4)
+        warnings.warn(
+            f"mpc jit: compiling failed ({detail.strip()[:200]}); the solver runs interpreted",
+            RuntimeWarning,
+            stacklevel=4,
+        )
         return None
     return lib
 
@@ -121,12 +138,22 @@ def compiled(ca: Any, funcs: list, extra: str | None = None) -> list:
             gen.add(f)
         gen.generate(tmp + os.sep)
         src = Path(tmp, "ddp.c").read_text()
-    sources: list[tuple[str, tuple[str, ...]]] = [(src, FLAGS)] + ([(extra, KERNEL_FLAGS)] if extra else [])
+    sources: list[tuple[str, tuple[str, ...]]] = [(src, FLAGS)] + (
+        [(extra, KERNEL_FLAGS)] if extra else []
+    )
     lib = _library("ddp", sources, ca.__version__)
     if lib is None:
         return funcs
     return [ca.external(f.name(), str(lib)) for f in funcs]
 
 
-__all__ = ["FLAGS", "KERNEL_FLAGS", "cache_dir", "compiled", "compiler", "compiles",
-           "default_on", "kernels"]
+__all__ = [
+    "FLAGS",
+    "KERNEL_FLAGS",
+    "cache_dir",
+    "compiled",
+    "compiler",
+    "compiles",
+    "default_on",
+    "kernels",
+]

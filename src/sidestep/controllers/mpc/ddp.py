@@ -48,13 +48,13 @@ import numpy as np
 from . import codegen, ddp_kernels, ddp_passes
 from .problem import OcpShape, SolveResult
 
-_CACHE: dict[OcpShape, "Ddp"] = {}
+_CACHE: dict[OcpShape, Ddp] = {}
 _ALPHAS = tuple(0.5**i for i in range(11))  # 1 … ~1e-3
 _SADDLE_STEPS = tuple(0.5**i for i in range(15))  # of half the input range: 1 … ~6e-5
 _ACCEPTABLE = 1e-3  # a stalled line search still counts as a solution below this gradient
 
 
-def get(shape: OcpShape) -> "Ddp":
+def get(shape: OcpShape) -> Ddp:
     if shape not in _CACHE:
         _CACHE[shape] = Ddp(shape)
     return _CACHE[shape]
@@ -98,14 +98,21 @@ class Ddp:
         return w.ravel()[: self.n_w]
 
     # ------------------------------------------------------------------------------ solve
-    def _workspace(self) -> "_Workspace":
+    def _workspace(self) -> _Workspace:
         ws = getattr(self._local, "ws", None)
         if ws is None:
             ws = self._local.ws = _Workspace(self)
         return ws
 
-    def solve(self, U0: np.ndarray, par: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-              max_iter: int, tol: float) -> SolveResult:
+    def solve(
+        self,
+        U0: np.ndarray,
+        par: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        max_iter: int,
+        tol: float,
+    ) -> SolveResult:
         """Projected Newton iterations from the inputs U0 (N, 2) with the parameter vector
         ``par``; the result holds the decision vector (x_0, u_0, …, x_N), the cost, its terms
         and the least clearance ρ of its chord points. Never raises."""
@@ -119,7 +126,9 @@ class Ddp:
             ws.backward()
             J, pg = ws.J0.item(0), ws.pg.item(0)  # Python floats: the same doubles, less overhead
             if not (math.isfinite(J) and math.isfinite(pg)):
-                return SolveResult(False, "non-finite cost or gradient", it, None, np.inf, clearance=np.nan)
+                return SolveResult(
+                    False, "non-finite cost or gradient", it, None, np.inf, clearance=np.nan
+                )
             if it >= max_iter:
                 break
             if pg <= tol:
@@ -149,11 +158,18 @@ class Ddp:
             return SolveResult(False, "non-finite plan", it, None, np.inf, clearance=np.nan)
         # the terms are those of the plan returned: the last backward pass was at U
         ok = status in ("success", "acceptable", "saddle point")
-        return SolveResult(ok, status, it, self.pack(X.T, U.T), float(J), terms=ws.terms.tolist(),
-                           clearance=ws.clearance.item(0))
+        return SolveResult(
+            ok,
+            status,
+            it,
+            self.pack(X.T, U.T),
+            float(J),
+            terms=ws.terms.tolist(),
+            clearance=ws.clearance.item(0),
+        )
 
     @staticmethod
-    def _line_search(ws: "_Workspace", J: float) -> float | None:
+    def _line_search(ws: _Workspace, J: float) -> float | None:
         """Backtrack on α from the last backward pass until the cost falls by Armijo's rule on
         the predicted decrease α Σ kᵀq_u + ½α² Σ kᵀQ_uu k; take that step (and relax μ) and
         return the decrease, or None when no step length lowers the cost."""
@@ -170,16 +186,16 @@ class Ddp:
                 return J - Jn
         return None
 
-    def _stationary(self, ws: "_Workspace") -> str:
+    def _stationary(self, ws: _Workspace) -> str:
         """The status of a stationary point: a minimum, or a saddle point where the model has
         negative curvature in the free inputs."""
         return "success" if ws.curv.min() >= self._neg_curv(ws) else "saddle point"
 
     @staticmethod
-    def _neg_curv(ws: "_Workspace") -> float:
+    def _neg_curv(ws: _Workspace) -> float:
         return -1e-6 * (1 + abs(ws.J0.item(0)))
 
-    def _leave_saddle(self, ws: "_Workspace", J: float) -> bool:
+    def _leave_saddle(self, ws: _Workspace, J: float) -> bool:
         """At a stationary point with negative curvature (a symmetric plan into an obstacle,
         say), step along the direction of least curvature of the last stage whose Q_uu has a
         negative eigenvalue, the stages after it following the Riccati feedback — unmodified
@@ -190,13 +206,13 @@ class Ddp:
             return False
         j = int(neg[-1])
         k_saved = ws.k.copy()
-        d = ws.dirs[2 * j:2 * j + 2] * 0.5 * (ws.hi - ws.lo)
+        d = ws.dirs[2 * j : 2 * j + 2] * 0.5 * (ws.hi - ws.lo)
         ws.alpha[0] = 1.0
         best, best_u = J, None
         for tau in _SADDLE_STEPS:
             for sign in (1.0, -1.0):
                 ws.k[:] = 0.0
-                ws.k[2 * j:2 * j + 2] = sign * tau * d
+                ws.k[2 * j : 2 * j + 2] = sign * tau * d
                 ws.forward()
                 if ws.Jn[0] < best:
                     best, best_u = ws.Jn[0], ws.Un.copy()
@@ -226,11 +242,26 @@ class _Workspace:
         self._fb, self.backward = ddp._direction.buffer()
         for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu)):
             self._fb.set_arg(i, a.data)
-        for i, a in enumerate((self.J0, self.pg, self.k, self.K, self.X, self.dJ1, self.dJ2,
-                                 self.terms, self.curv, self.dirs, self.clearance)):
+        for i, a in enumerate(
+            (
+                self.J0,
+                self.pg,
+                self.k,
+                self.K,
+                self.X,
+                self.dJ1,
+                self.dJ2,
+                self.terms,
+                self.curv,
+                self.dirs,
+                self.clearance,
+            )
+        ):
             self._fb.set_res(i, a.data)
         self._tb, self.forward = ddp._trial.buffer()
-        for i, a in enumerate((self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)):
+        for i, a in enumerate(
+            (self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)
+        ):
             self._tb.set_arg(i, a.data)
         for i, a in enumerate((self.Un, self.Jn, self.Xn)):
             self._tb.set_res(i, a.data)

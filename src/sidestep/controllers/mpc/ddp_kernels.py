@@ -55,12 +55,22 @@ def source(shape: OcpShape, n_par: int) -> str:
     M, S = shape.n_obstacles, shape.substeps
     w0 = 7 + 3 * M
     if n_par != w0 + len(fields(OcpWeights)):
-        raise ValueError(f"parameter vector of {n_par} entries, expected {w0 + len(fields(OcpWeights))}")
+        raise ValueError(
+            f"parameter vector of {n_par} entries, expected {w0 + len(fields(OcpWeights))}"
+        )
     cost, value = names(shape)
     defines = {
-        "SIDESTEP_COST": cost, "SIDESTEP_VALUE": value, "M_": M, "S_": f"{S}.0", "Q0_": 7,
-        "R0_": 7 + 2 * M, "W0_": w0, "NPAR_": n_par, "PAR_ROWS_": ", ".join(map(str, range(n_par))),
-        "RF_": repr(float(RHO_FLOOR)), "RF2_": repr(float(RHO_FLOOR) ** 2),
+        "SIDESTEP_COST": cost,
+        "SIDESTEP_VALUE": value,
+        "M_": M,
+        "S_": f"{S}.0",
+        "Q0_": 7,
+        "R0_": 7 + 2 * M,
+        "W0_": w0,
+        "NPAR_": n_par,
+        "PAR_ROWS_": ", ".join(map(str, range(n_par))),
+        "RF_": repr(float(RHO_FLOOR)),
+        "RF2_": repr(float(RHO_FLOOR) ** 2),
         "INV_RF_": repr(1 / float(RHO_FLOOR)),
     }
     return "".join(f"#define {k} {v}\n" for k, v in defines.items()) + C_SOURCE.read_text()

@@ -68,12 +68,16 @@ class _Passes:
             poly_rho = polygon_clearance_ca(ca, ps, self.sym.seg, self.sym.r_poly, s.n_edges)
             poly_c = ca.sum1(repulsive_potential(poly_rho, W.k_rep, W.rho_0))
             poly_g, poly_H = ca.gradient(poly_c, ps), ca.hessian(poly_c, ps)[0]
-            self.Fpoly = ca.Function("Fpoly", [ps, self.par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho)])
+            self.Fpoly = ca.Function(
+                "Fpoly", [ps, self.par], [poly_c, poly_g, poly_H, ca.mmin(poly_rho)]
+            )
         # the chord points' terms as functions, called rather than inlined on long horizons:
         # the generated code then stays small enough to remain in cache
         call = {"never_inline": s.jit or s.horizon * s.substeps > 30}
         self.Fpt = ca.Function("point_cost", [ps, self.par], list(self._point_cost(ps, True)), call)
-        self.Fpv = ca.Function("point_value", [ps, self.par], [self._point_cost(ps, False)[0]], call)
+        self.Fpv = ca.Function(
+            "point_value", [ps, self.par], [self._point_cost(ps, False)[0]], call
+        )
         if kernels is not None:  # the same terms, hand-written C (:mod:`.ddp_kernels`)
             self.Fpt, self.Fpv = kernels
         self.U = ca.SX.sym("U", 2, s.horizon)
@@ -182,8 +186,12 @@ class _Passes:
         lam = ca.vertcat(2 * w_T * eN, 0)  # λ_N = m_x
         m_xx = ca.diagcat(2 * w_T * ca.SX.eye(2), ca.SX.zeros(1, 1))
         # the cost-to-go (P, s) over z = (x, up), λ, and ∂ℓ_{k+1}/∂u_k through the rate term
-        state = (ca.diagcat(m_xx, ca.SX.zeros(2, 2)), ca.vertcat(lam, ca.SX.zeros(2)), lam,
-                 ca.SX.zeros(2))
+        state = (
+            ca.diagcat(m_xx, ca.SX.zeros(2, 2)),
+            ca.vertcat(lam, ca.SX.zeros(2)),
+            lam,
+            ca.SX.zeros(2),
+        )
         kff, Kfb, grads, curv, dirs = [None] * N, [None] * N, [None] * N, [None] * N, [None] * N
         dJ1 = dJ2 = 0
         for k in reversed(range(N)):
@@ -194,10 +202,24 @@ class _Passes:
         G = ca.horzcat(*grads)
         lo, hi = self.lo, self.hi
         pg = ca.mmax(ca.fabs(ca.fmin(ca.repmat(hi, 1, N), ca.fmax(ca.repmat(lo, 1, N), U - G)) - U))
-        return ca.Function("ddp_backward", [U, self.par, lo, hi, self.mu],
-                           [ca.sum1(terms), pg, ca.horzcat(*kff), ca.horzcat(*Kfb), ca.horzcat(*X),
-                            dJ1, dJ2, terms, ca.vertcat(*curv), ca.horzcat(*dirs),
-                            ca.mmin(ca.vertcat(*rho_stages))], {"cse": True})
+        return ca.Function(
+            "ddp_backward",
+            [U, self.par, lo, hi, self.mu],
+            [
+                ca.sum1(terms),
+                pg,
+                ca.horzcat(*kff),
+                ca.horzcat(*Kfb),
+                ca.horzcat(*X),
+                dJ1,
+                dJ2,
+                terms,
+                ca.vertcat(*curv),
+                ca.horzcat(*dirs),
+                ca.mmin(ca.vertcat(*rho_stages)),
+            ],
+            {"cse": True},
+        )
 
     def _riccati_step(self, k: int, xk: Any, data: tuple, state: tuple) -> tuple[tuple, tuple]:
         """Stage k of the backward recursion: from the cost-to-go (P, s), the costate λ and
@@ -315,15 +337,19 @@ class _Passes:
         Unew = []
         for k in range(N):
             dz = ca.vertcat(x - Xin[:, k], up_new - up_old)
-            u = U[:, k] + alpha * kin[:, k] + ca.mtimes(Kin[:, 5 * k:5 * k + 5], dz)
+            u = U[:, k] + alpha * kin[:, k] + ca.mtimes(Kin[:, 5 * k : 5 * k + 5], dz)
             u = ca.fmin(hi, ca.fmax(lo, u))
             Unew.append(u)
             x = self.F(x, u)
             up_new, up_old = u, U[:, k]
         Unew = ca.horzcat(*Unew)
         Jn, Xn = self.rollout_cost(Unew)
-        return ca.Function("ddp_forward", [U, kin, Kin, Xin, self.par, lo, hi, alpha],
-                           [Unew, Jn, Xn], {"cse": True})
+        return ca.Function(
+            "ddp_forward",
+            [U, kin, Kin, Xin, self.par, lo, hi, alpha],
+            [Unew, Jn, Xn],
+            {"cse": True},
+        )
 
 
 __all__ = ["build"]

@@ -20,7 +20,7 @@ import numpy as np
 from ..field.potential import repulsive_potential
 from .problem import OcpParameters, OcpShape, polygon_clearance_ca, unicycle_step_ca
 
-_CACHE: dict[OcpShape, "Ocp"] = {}
+_CACHE: dict[OcpShape, Ocp] = {}
 
 
 @dataclass
@@ -58,8 +58,9 @@ class _Nlp:
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
-    J: dict = field(default_factory=lambda: dict.fromkeys(
-        ("goal", "rep", "input", "rate", "term", "slack"), 0))
+    J: dict = field(
+        default_factory=lambda: dict.fromkeys(("goal", "rep", "input", "rate", "term", "slack"), 0)
+    )
 
     def constrain(self, expr: Any, lo: float, hi: float, n: int) -> None:
         self.g.append(expr)
@@ -87,7 +88,9 @@ def _clearance(ca: Any, s: OcpShape, sym: OcpParameters, xk: Any) -> Any:
     return ca.vertcat(rho, polygon_clearance_ca(ca, xk[:2], sym.seg, sym.r_poly, s.n_edges))
 
 
-def _shooting(ca: Any, s: OcpShape, sym: OcpParameters, X: list, U: list, F: Any, nlp: _Nlp) -> None:
+def _shooting(
+    ca: Any, s: OcpShape, sym: OcpParameters, X: list, U: list, F: Any, nlp: _Nlp
+) -> None:
     """x_0 = x̂, the gap-closing constraints, ‖u‖ ≤ v_max (holonomic), the input and rate costs."""
     W, n_x = sym.weights, X[0].shape[0]
     for k in range(s.horizon):
@@ -123,8 +126,12 @@ def _chord_costs(ca: Any, s: OcpShape, sym: OcpParameters, X: list, U: list, nlp
             nlp.J["slack"] += W.slack_weight * (U[k - 1][2] + 10 * U[k - 1][2] ** 2)
             for j in range(1, S + 1):
                 xk = X[k - 1][:2] + (j / S) * (X[k][:2] - X[k - 1][:2])
-                nlp.constrain(_clearance(ca, s, sym, xk) + U[k - 1][2] - W.safety_distance, 0.0,
-                              np.inf, s.n_obstacles + s.n_polygons)
+                nlp.constrain(
+                    _clearance(ca, s, sym, xk) + U[k - 1][2] - W.safety_distance,
+                    0.0,
+                    np.inf,
+                    s.n_obstacles + s.n_polygons,
+                )
     nlp.J["term"] = W.terminal_weight * ca.sumsqr(X[N][:2] - sym.goal)
 
 
@@ -136,15 +143,27 @@ def _sqp_options(s: OcpShape) -> dict[str, Any]:
     if qp == "qrqp":
         qp_opts.update(print_iter=False, print_header=False, print_info=False)
     elif qp == "osqp":
-        qp_opts.update(warm_start_primal=True, warm_start_dual=True,
-                       osqp={"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7, "polish": True})
+        qp_opts.update(
+            warm_start_primal=True,
+            warm_start_dual=True,
+            osqp={"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7, "polish": True},
+        )
     elif qp == "qpoases":
         qp_opts.update(printLevel="none", sparse=True)
-    return {"qpsol": qp, "qpsol_options": qp_opts, "max_iter": s.max_iter,
-            "tol_pr": s.tol, "tol_du": s.tol, "min_step_size": 1e-12,
-            "convexify_strategy": "regularize", "convexify_margin": 1e-6,
-            "print_header": False, "print_iteration": False, "print_status": False,
-            "error_on_fail": False}
+    return {
+        "qpsol": qp,
+        "qpsol_options": qp_opts,
+        "max_iter": s.max_iter,
+        "tol_pr": s.tol,
+        "tol_du": s.tol,
+        "min_step_size": 1e-12,
+        "convexify_strategy": "regularize",
+        "convexify_margin": 1e-6,
+        "print_header": False,
+        "print_iteration": False,
+        "print_status": False,
+        "error_on_fail": False,
+    }
 
 
 def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
@@ -153,7 +172,9 @@ def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
     if s.solver == "fatrop":
         plugin = "fatrop"
         opts: dict[str, Any] = {
-            **common, "structure_detection": "auto", "debug": False,
+            **common,
+            "structure_detection": "auto",
+            "debug": False,
             "equality": [bool(lo == hi) for lo, hi in zip(lbg, ubg)],
             # the options fatrop's C interface knows (CasADi 3.8 rejects any other, e.g.
             # IPOPT's warm_start_init_point): it starts from the given primal guess as it is
@@ -167,11 +188,21 @@ def _options(s: OcpShape, lbg: list, ubg: list) -> tuple[str, dict[str, Any]]:
         # keep the primal guess (small bound pushes) and the multipliers
         opts = {
             **common,
-            "ipopt": {"print_level": 0, "sb": "yes", "max_iter": s.max_iter, "tol": s.tol,
-                      "acceptable_tol": 1e-3, "acceptable_iter": 3, "warm_start_init_point": "yes",
-                      "mu_init": 1e-3, "warm_start_bound_push": 1e-6, "warm_start_mult_bound_push": 1e-6,
-                      "warm_start_slack_bound_push": 1e-6, "hessian_approximation": "exact",
-                      "linear_solver": "mumps"},
+            "ipopt": {
+                "print_level": 0,
+                "sb": "yes",
+                "max_iter": s.max_iter,
+                "tol": s.tol,
+                "acceptable_tol": 1e-3,
+                "acceptable_iter": 3,
+                "warm_start_init_point": "yes",
+                "mu_init": 1e-3,
+                "warm_start_bound_push": 1e-6,
+                "warm_start_mult_bound_push": 1e-6,
+                "warm_start_slack_bound_push": 1e-6,
+                "hessian_approximation": "exact",
+                "linear_solver": "mumps",
+            },
         }
         if s.formulation == "constraint":
             # the clearance constraints make the KKT system mostly inequality rows (M·N·S of
@@ -201,8 +232,9 @@ def _build(s: OcpShape) -> Ocp:
     wv, gv = ca.vertcat(*nlp.w), ca.vertcat(*nlp.g)
     plugin, opts = _options(s, nlp.lbg, nlp.ubg)
     solver = ca.nlpsol(f"pfmpc_{s.solver}", plugin, {"x": wv, "p": p, "f": cost, "g": gv}, opts)
-    terms = ca.Function("terms", [wv, p], [J["goal"], J["rep"], J["input"], J["rate"], J["term"],
-                                          J["slack"]])
+    terms = ca.Function(
+        "terms", [wv, p], [J["goal"], J["rep"], J["input"], J["rate"], J["term"], J["slack"]]
+    )
     return Ocp(s, solver, n_x, n_u, int(wv.shape[0]), np.array(nlp.lbg), np.array(nlp.ubg), terms)
 
 

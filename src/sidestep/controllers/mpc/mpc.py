@@ -89,8 +89,14 @@ class MPC(VectorLayout, Controller):
         self._plan_u: np.ndarray | None = None  # (N, n_u) last accepted input sequence
         self._plan_age = 0.0  # s since that plan was computed
         self._lam: tuple[np.ndarray, np.ndarray] | None = None
-        self._counts = {"solves": 0, "failures": 0, "fallback_shifted": 0, "fallback_stop": 0,
-                        "restarts": 0, "brakes": 0}
+        self._counts = {
+            "solves": 0,
+            "failures": 0,
+            "fallback_shifted": 0,
+            "fallback_stop": 0,
+            "restarts": 0,
+            "brakes": 0,
+        }
         self._iters = 0
         self._solve_s: list[float] = []
         self._memory = PointMemory(self.params.memory)
@@ -107,7 +113,9 @@ class MPC(VectorLayout, Controller):
             "mpc_restarts": c["restarts"],
             "mpc_brakes": c["brakes"],
             "mpc_mean_iterations": self._iters / n,
-            "mpc_solve_ms_median": float(np.median(self._solve_s) * 1e3) if self._solve_s else float("nan"),
+            "mpc_solve_ms_median": float(np.median(self._solve_s) * 1e3)
+            if self._solve_s
+            else float("nan"),
         }
 
     # ------------------------------------------------------------------------------ model
@@ -156,8 +164,9 @@ class MPC(VectorLayout, Controller):
         a = float(getattr(self.dynamics, "max_accel", np.inf))
         d_b = v * obs.dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
         q, r = self._points
-        return plans.enters_within(obs.pose, us, self.params.step, holonomic, q, r,
-                                   self.robot.radius, d_b)
+        return plans.enters_within(
+            obs.pose, us, self.params.step, holonomic, q, r, self.robot.radius, d_b
+        )
 
     def obstacle_polygons(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Polygon obstacles of the known map: edges (P, E, 4) as (a_x, a_y, b_x, b_y) and
@@ -181,9 +190,21 @@ class MPC(VectorLayout, Controller):
         if solver == "ddp" and self.model != "unicycle":
             solver = "ipopt"  # the holonomic model's ‖u‖ ≤ v_max is not a box
         M = p.max_obstacles if n_slots is None or solver != "ddp" else n_slots
-        shape = OcpShape(p.horizon, p.step, M, self.model, p.integrator, self.formulation, solver,
-                         p.max_iter, p.tol, p.substeps, p.max_polygons if p.obstacles == "map" else 0,
-                         p.max_edges, jit=solver == "ddp" and self._jit())
+        shape = OcpShape(
+            p.horizon,
+            p.step,
+            M,
+            self.model,
+            p.integrator,
+            self.formulation,
+            solver,
+            p.max_iter,
+            p.tol,
+            p.substeps,
+            p.max_polygons if p.obstacles == "map" else 0,
+            p.max_edges,
+            jit=solver == "ddp" and self._jit(),
+        )
         ocp = cache[1][key] = ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
         return ocp
 
@@ -202,18 +223,32 @@ class MPC(VectorLayout, Controller):
         if cached is not None and cached[0] is p and cached[1] == v_max:
             return cached[2]
         w = OcpWeights(
-            goal_weight=p.goal_weight, beta=p.beta, k_rep=p.k_rep, rho_0=p.rho_0,
-            input_weight_v=p.input_weight[0], input_weight_w=p.input_weight[1],
-            rate_weight_v=p.rate_weight[0], rate_weight_w=p.rate_weight[1],
-            terminal_weight=p.terminal_weight, safety_distance=getattr(p, "safety_distance", 0.0),
-            slack_weight=getattr(p, "slack_weight", 0.0), v_max=v_max,
+            goal_weight=p.goal_weight,
+            beta=p.beta,
+            k_rep=p.k_rep,
+            rho_0=p.rho_0,
+            input_weight_v=p.input_weight[0],
+            input_weight_w=p.input_weight[1],
+            rate_weight_v=p.rate_weight[0],
+            rate_weight_w=p.rate_weight[1],
+            terminal_weight=p.terminal_weight,
+            safety_distance=getattr(p, "safety_distance", 0.0),
+            slack_weight=getattr(p, "slack_weight", 0.0),
+            v_max=v_max,
         )
         self._weights_of = (p, v_max, w)
         return w
 
-    def _solve(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray, par: np.ndarray,
-               lo: np.ndarray, hi: np.ndarray, lam0: tuple[np.ndarray, np.ndarray] | None
-               ) -> SolveResult:
+    def _solve(
+        self,
+        ocp: Any,
+        x_hat: np.ndarray,
+        u_guess: np.ndarray,
+        par: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        lam0: tuple[np.ndarray, np.ndarray] | None,
+    ) -> SolveResult:
         """One solve from the inputs u_guess (N, 2) with the parameter vector ``par`` (and, for
         the interior point, the multipliers ``lam0``); never raises."""
         p = self.params
@@ -221,7 +256,14 @@ class MPC(VectorLayout, Controller):
             return ocp.solve(u_guess, par, lo, hi, p.max_iter, p.tol)
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
         lbx, ubx = self._box(ocp, lo, hi)
-        args: dict[str, Any] = dict(x0=w0, p=par, lbx=lbx, ubx=ubx, lbg=ocp.lbg, ubg=ocp.ubg)
+        args: dict[str, Any] = {
+            "x0": w0,
+            "p": par,
+            "lbx": lbx,
+            "ubx": ubx,
+            "lbg": ocp.lbg,
+            "ubg": ocp.ubg,
+        }
         if lam0 is not None:
             args.update(lam_x0=lam0[0], lam_g0=lam0[1])
         try:
@@ -246,8 +288,9 @@ class MPC(VectorLayout, Controller):
         gain = np.linalg.norm(x_hat[:2] - self.goal) - np.linalg.norm(x_end - self.goal)
         return bool(gain < p.progress * reach)
 
-    def _slots_needed(self, q: np.ndarray, r_disc: np.ndarray, pose: np.ndarray,
-                      lo: np.ndarray, hi: np.ndarray) -> int:
+    def _slots_needed(
+        self, q: np.ndarray, r_disc: np.ndarray, pose: np.ndarray, lo: np.ndarray, hi: np.ndarray
+    ) -> int:
         """Disc slots that can matter over the horizon, in steps of 8 (at most ``max_obstacles``).
         Every predicted point lies within the reach N·h·max|v| of the pose, so a disc whose
         clearance from the pose exceeds ρ_0 + reach adds nothing to the cost nor to its
@@ -258,13 +301,30 @@ class MPC(VectorLayout, Controller):
         n = int(np.count_nonzero(~(rho >= p.rho_0 + reach)))  # NaN counts as relevant
         return int(min(p.max_obstacles, 8 * max(1, -(-n // 8))))
 
-    def _parameters(self, obs: Observation, ocp: Any, q: np.ndarray, r_disc: np.ndarray,
-                    segs: np.ndarray, margins: np.ndarray, v_max: float) -> OcpParameters:
+    def _parameters(
+        self,
+        obs: Observation,
+        ocp: Any,
+        q: np.ndarray,
+        r_disc: np.ndarray,
+        segs: np.ndarray,
+        margins: np.ndarray,
+        v_max: float,
+    ) -> OcpParameters:
         """The problem's parameters for this call: the pose, the goal, the previous input, the
         obstacles in the problem's slots and the weights."""
         s = ocp.shape
-        q_s, r_s, seg_s, rp_s = slots(obs.pose, self.robot.radius, q, r_disc, segs, margins,
-                                      s.n_obstacles, s.n_polygons, self.params.max_edges)
+        q_s, r_s, seg_s, rp_s = slots(
+            obs.pose,
+            self.robot.radius,
+            q,
+            r_disc,
+            segs,
+            margins,
+            s.n_obstacles,
+            s.n_polygons,
+            self.params.max_edges,
+        )
         u_prev = np.asarray(obs.velocity, dtype=float)[:2]
         if self.model == "single_integrator":
             u_prev = np.zeros(2) if self._plan_u is None else self._plan_u[0]
@@ -276,10 +336,16 @@ class MPC(VectorLayout, Controller):
         """The plan enters an obstacle: a cost point at clearance ρ < 0 (where the solver says)."""
         return bool(r.ok and r.clearance is not None and r.clearance < 0)
 
-    def _solve_with_restarts(self, ocp: Any, x_hat: np.ndarray, u_guess: np.ndarray,
-                             par: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                             lam0: tuple[np.ndarray, np.ndarray] | None
-                             ) -> tuple[SolveResult, int, int]:
+    def _solve_with_restarts(
+        self,
+        ocp: Any,
+        x_hat: np.ndarray,
+        u_guess: np.ndarray,
+        par: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        lam0: tuple[np.ndarray, np.ndarray] | None,
+    ) -> tuple[SolveResult, int, int]:
         """The warm-started solve and, where it stalls, fails, enters an obstacle or is a saddle
         point, the detour guesses too; the best result, the iterations of all and the number of
         restarts."""
@@ -288,14 +354,25 @@ class MPC(VectorLayout, Controller):
         # ddp, a Newton method, stops at the stationary point nearest its start: there a plan
         # that enters an obstacle or is a saddle point also calls for the restarts
         hits = self._enters(best)
-        if self.params.restarts and (not best.ok or best.status == "saddle point" or hits
-                                     or self._stalled(ocp, best.w, x_hat)):
+        if self.params.restarts and (
+            not best.ok
+            or best.status == "saddle point"
+            or hits
+            or self._stalled(ocp, best.w, x_hat)
+        ):
             # a symmetric, stalled or colliding plan is a local minimum: try turning guesses
             # as well; a plan that stays out of the obstacles beats one that does not, then
             # the cheaper one wins
             p = self.params
-            for guess in plans.detours(x_hat, self.goal, p.horizon, lo, hi,
-                                       self.model == "single_integrator", p.solver == "ddp"):
+            for guess in plans.detours(
+                x_hat,
+                self.goal,
+                p.horizon,
+                lo,
+                hi,
+                self.model == "single_integrator",
+                p.solver == "ddp",
+            ):
                 r = self._solve(ocp, x_hat, guess, par, lo, hi, None)
                 restarts += 1
                 if r.ok:
@@ -305,8 +382,15 @@ class MPC(VectorLayout, Controller):
                 iters += r.iterations
         return best, iters, restarts
 
-    def _plan(self, obs: Observation, ocp: Any, r: SolveResult, par: np.ndarray,
-              shifted: np.ndarray | None, x_hat: np.ndarray) -> tuple:
+    def _plan(
+        self,
+        obs: Observation,
+        ocp: Any,
+        r: SolveResult,
+        par: np.ndarray,
+        shifted: np.ndarray | None,
+        x_hat: np.ndarray,
+    ) -> tuple:
         """The plan to follow: the solution, or on a failure the shifted previous plan while it
         lasts, then a stop. States (N+1, 3), inputs (N, 2), the cost terms and the fallback."""
         if r.ok:
@@ -340,8 +424,13 @@ class MPC(VectorLayout, Controller):
 
         p = self.params
         shifted = plans.shifted(self._plan_u, self._plan_age + obs.dt, p.horizon, p.step)
-        guess = shifted if shifted is not None else plans.cold_start(
-            obs.pose, self.goal, p.horizon, p.step, lo, hi, self.model == "single_integrator")
+        guess = (
+            shifted
+            if shifted is not None
+            else plans.cold_start(
+                obs.pose, self.goal, p.horizon, p.step, lo, hi, self.model == "single_integrator"
+            )
+        )
         u_guess = np.clip(guess, lo, hi)
 
         t0 = time.perf_counter()
@@ -363,9 +452,18 @@ class MPC(VectorLayout, Controller):
             self._counts["brakes"] += 1
         names = ("goal", "repulsion", "input", "rate", "terminal", "slack")
         self.info = MPCInfo(
-            predicted=xs, inputs=us, cost=dict(zip(names, terms)), status=r.status, success=r.ok,
-            fallback=fallback, iterations=iters, restarts=restarts, solve_time=solve_s,
-            obstacle_points=q, obstacle_radii=r_disc, obstacle_edges=segs,
+            predicted=xs,
+            inputs=us,
+            cost=dict(zip(names, terms)),
+            status=r.status,
+            success=r.ok,
+            fallback=fallback,
+            iterations=iters,
+            restarts=restarts,
+            solve_time=solve_s,
+            obstacle_points=q,
+            obstacle_radii=r_disc,
+            obstacle_edges=segs,
         )
         u0 = us[0]
         if self.model == "single_integrator":

@@ -23,7 +23,7 @@ class VectorLayout:
         N = self.params.horizon
         w = np.zeros((N + 1, ocp.n_x + ocp.n_u))
         w[:, : ocp.n_x] = xs[:, : ocp.n_x]
-        w[:N, ocp.n_x: ocp.n_x + 2] = us
+        w[:N, ocp.n_x : ocp.n_x + 2] = us
         return w.ravel()[: ocp.n_w]
 
     def _unpack(self, ocp: Any, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -32,13 +32,13 @@ class VectorLayout:
         xs = stages[:, : ocp.n_x]
         if ocp.n_x == 2:
             xs = np.column_stack([xs, np.zeros(N + 1)])
-        return xs.copy(), stages[:N, ocp.n_x: ocp.n_x + 2].copy()
+        return xs.copy(), stages[:N, ocp.n_x : ocp.n_x + 2].copy()
 
     def _box(self, ocp: Any, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         N = self.params.horizon
         lb = np.full((N + 1, ocp.n_x + ocp.n_u), -np.inf)
         ub = np.full((N + 1, ocp.n_x + ocp.n_u), np.inf)
-        lb[:N, ocp.n_x: ocp.n_x + 2], ub[:N, ocp.n_x: ocp.n_x + 2] = lo, hi
+        lb[:N, ocp.n_x : ocp.n_x + 2], ub[:N, ocp.n_x : ocp.n_x + 2] = lo, hi
         if ocp.n_u == 3:
             lb[:N, ocp.n_x + 2] = 0.0
         return lb.ravel()[: ocp.n_w].copy(), ub.ravel()[: ocp.n_w].copy()

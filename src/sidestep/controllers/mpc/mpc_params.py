@@ -35,19 +35,33 @@ class MPCInfo:
 class MPCParams(Spec):
     horizon: int = param(6, "horizon length N (steps)", ge=1, le=100)
     step: float = param(0.4, "prediction step h (s), independent of the simulator's dt", gt=0)
-    goal_weight: float = param(0.5, "w_g of the stage cost w_g‖x_i − x_t‖² (1/m²·cost); k_att/2 of the potential field", ge=0)
+    goal_weight: float = param(
+        0.5,
+        "w_g of the stage cost w_g‖x_i − x_t‖² (1/m²·cost); k_att/2 of the potential field",
+        ge=0,
+    )
     beta: float = param(1.0, "weight β of the repulsive soft constraint (eq. 19)", ge=0)
     k_rep: float = param(0.5, "repulsive gain k_rep of U_rep (m²·cost)", gt=0)
     rho_0: float = param(1.0, "distance of influence ρ_0 (m)", gt=0)
-    input_weight: tuple[float, float] = param((0.01, 0.01), "R: weights of v² and ω² (s²/m², s²/rad²)")
-    rate_weight: tuple[float, float] = param((0.05, 0.02), "S: weights of Δv² and Δω² between steps")
-    substeps: int = param(3, "points along each step at which the stage cost is averaged "
-                          "(1: at x_i only, as eq. 21; more: a long step cannot jump an obstacle)",
-                          gt=0)
-    terminal_weight: float = param(0.0, "w_N of m(x_N) = w_N‖x_N − x_t‖² (0: the paper's m = 0)", ge=0)
+    input_weight: tuple[float, float] = param(
+        (0.01, 0.01), "R: weights of v² and ω² (s²/m², s²/rad²)"
+    )
+    rate_weight: tuple[float, float] = param(
+        (0.05, 0.02), "S: weights of Δv² and Δω² between steps"
+    )
+    substeps: int = param(
+        3,
+        "points along each step at which the stage cost is averaged "
+        "(1: at x_i only, as eq. 21; more: a long step cannot jump an obstacle)",
+        gt=0,
+    )
+    terminal_weight: float = param(
+        0.0, "w_N of m(x_N) = w_N‖x_N − x_t‖² (0: the paper's m = 0)", ge=0
+    )
     obstacles: Literal["map", "proximity", "scan"] = param(
-        "proximity", "'map': the known obstacles (circles and polygons, as in the paper's simulations); "
-        "'proximity': a disc at the closest point of every obstacle; 'scan': a disc at every range return"
+        "proximity",
+        "'map': the known obstacles (circles and polygons, as in the paper's simulations); "
+        "'proximity': a disc at the closest point of every obstacle; 'scan': a disc at every range return",
     )
     disc_radius: float = param(0.0, "radius (m) of the disc placed at every obstacle point", ge=0)
     max_obstacles: int = param(24, "disc slots of the problem; the closest discs are kept", gt=0)
@@ -56,34 +70,56 @@ class MPCParams(Spec):
     v_max: float | None = param(None, "speed bound (m/s); None: the robot's", allow_inf=False)
     v_min: float | None = param(None, "lowest speed (m/s); None: the robot's")
     omega_max: float | None = param(None, "turn-rate bound (rad/s); None: the robot's")
-    integrator: Literal["exact", "rk4"] = param("exact", "unicycle discretisation: exact arcs or RK4")
+    integrator: Literal["exact", "rk4"] = param(
+        "exact", "unicycle discretisation: exact arcs or RK4"
+    )
     solver: Literal["ipopt", "ddp", "fatrop", "sqp_qrqp", "sqp_osqp", "sqp_qpoases"] = param(
-        "ipopt", "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
+        "ipopt",
+        "'ddp': Newton's method by a Riccati recursion with control limits (unicycle, "
         "repulsion as a cost; otherwise IPOPT); 'ipopt', 'fatrop' (structure-exploiting "
-        "interior point) or CasADi's sqpmethod on the named QP solver")
+        "interior point) or CasADi's sqpmethod on the named QP solver",
+    )
     restarts: bool = param(
-        True, "when the warm-started plan stalls (see progress) — with ddp also when it enters an "
+        True,
+        "when the warm-started plan stalls (see progress) — with ddp also when it enters an "
         "obstacle or is a saddle point — also solve from left- and right-turning guesses (ddp: "
-        "and turns on the spot) and keep the best: breaks symmetric local minima")
-    progress: float = param(0.1, "a plan stalls when it gains less than this fraction of its reach "
-                            "N·h·v_max toward the goal", ge=0)
+        "and turns on the spot) and keep the best: breaks symmetric local minima",
+    )
+    progress: float = param(
+        0.1,
+        "a plan stalls when it gains less than this fraction of its reach "
+        "N·h·v_max toward the goal",
+        ge=0,
+    )
     max_iter: int = param(100, "solver iteration limit", gt=0)
     tol: float = param(1e-6, "solver tolerance", gt=0)
-    memory: float = param(5.0, "obstacle points ('proximity', 'scan') are remembered this long "
-                          "(s) and the slots filled by direction; 0: the latest reading alone, "
-                          "closest first", ge=0)
-    brake_margin: float = param(0.1, "the robot stops when its plan enters an obstacle disc "
-                                "within its braking distance plus this (m)", ge=0)
+    memory: float = param(
+        5.0,
+        "obstacle points ('proximity', 'scan') are remembered this long "
+        "(s) and the slots filled by direction; 0: the latest reading alone, "
+        "closest first",
+        ge=0,
+    )
+    brake_margin: float = param(
+        0.1,
+        "the robot stops when its plan enters an obstacle disc "
+        "within its braking distance plus this (m)",
+        ge=0,
+    )
     jit: bool | None = param(
-        None, "ddp: compile its generated functions with the C compiler ($CC, cc or gcc, -O1), "
+        None,
+        "ddp: compile its generated functions with the C compiler ($CC, cc or gcc, -O1), "
         "once per problem shape, cached in ~/.cache/sidestep (10-30 s the first time, several "
         "times faster solves after); None: wherever a compiler is found (SIDESTEP_JIT=0: never), "
-        "interpreted otherwise; true: compile, warn where it cannot; false: interpreted")
+        "interpreted otherwise; true: compile, warn where it cannot; false: interpreted",
+    )
 
 
 @params_model
 class MPCConstrainedParams(MPCParams):
-    safety_distance: float = param(0.25, "clearance d_safe (m) the predicted states must keep", ge=0)
+    safety_distance: float = param(
+        0.25, "clearance d_safe (m) the predicted states must keep", ge=0
+    )
     slack_weight: float = param(100.0, "exact-penalty weight w_s of the clearance slack", gt=0)
 
 

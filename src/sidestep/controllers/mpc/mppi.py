@@ -13,7 +13,8 @@ rolled out on the unicycle over T steps of ``model_dt``, and scored
 
 with D the goal cost (the Euclidean distance, or the cost-to-go on the occupancy memory — the
 returns marked in the shared rolling costmap, :mod:`sidestep.planning.costmap` — which plays
-the part of Navigation2's planner and path critics: Dijkstra over a costmap whose cells cost 1 in the clear, more within ``inflation_radius`` of a return, and
+the part of Navigation2's planner and path critics: Dijkstra over a costmap whose cells cost 1 in
+the clear, more within ``inflation_radius`` of a return, and
 ``lethal_cost`` where the disc would touch one), U_rep the potential
 field of eq. 5 (the potential field's own, :mod:`sidestep.controllers.field.potential`) on ρ,
 the distance from the robot's boundary to the nearest remembered range return, and the
@@ -32,7 +33,8 @@ with temperature λ; ū_0 is applied and ū is shifted by one step. Beside the K
 samples, the sequences of an ancillary controller are weighted by the same softmin (Biased-MPPI,
 Trevisan & Alonso-Mora 2024): a follower of the cost-to-go's steepest descent at three speeds,
 which proposes what the cloud round ū cannot reach (turning round, slowing into a gap); it is
-left out while moving obstacles are tracked, whose motion the static cost-to-go does not know. When the averaged sequence
+left out while moving obstacles are tracked, whose motion the static cost-to-go does not know. When
+the averaged sequence
 would collide while the best sample does not, the best sample becomes the nominal sequence.
 When the sequence followed still brings the robot onto a return of the current scan within the
 braking distance of its first speed v, d_b = v·dt + v²/(2a) + ``brake_margin`` (a: the robot's
@@ -80,8 +82,10 @@ class MPPI(Ancillary, Sampling, Controller):
         names = [c.name for c in self.critics]
         for name in self.params.weights:
             if name not in names:
-                raise ParameterError(f"controller {self.name!r}: parameter weights: no cost "
-                                     f"term {name!r} among the critics ({', '.join(names)})")
+                raise ParameterError(
+                    f"controller {self.name!r}: parameter weights: no cost "
+                    f"term {name!r} among the critics ({', '.join(names)})"
+                )
 
     def weight(self, name: str) -> float:
         """The weight of cost term ``name``: its own parameter (``goal_weight``, …), else
@@ -130,11 +134,16 @@ class MPPI(Ancillary, Sampling, Controller):
         self._tracker = ObstacleTracker()  # the brake's, to tell moving returns (track_moving off)
         self._refreshed_at = -np.inf
         self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
-        self.moving = MovingObstacles(np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool))
+        self.moving = MovingObstacles(
+            np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool)
+        )
 
     def stats(self) -> dict[str, float]:
-        return {"mppi_replans": self._replans, "mppi_best_sample_used": self._fallbacks,
-                "mppi_brakes": self._brakes}
+        return {
+            "mppi_replans": self._replans,
+            "mppi_best_sample_used": self._fallbacks,
+            "mppi_brakes": self._brakes,
+        }
 
     # ---------------------------------------------------------------------------- memory
     def costmap_config(self) -> CostmapConfig:
@@ -142,8 +151,9 @@ class MPPI(Ancillary, Sampling, Controller):
         each return's own cell on ``resolution`` cells over the start–goal box grown by
         ``extent`` (fixed), cleared along the beams when tracking moving obstacles."""
         p = self.params
-        return CostmapConfig(p.resolution, "fixed", p.extent, clearing=p.track_moving,
-                             protect=2 * p.resolution)
+        return CostmapConfig(
+            p.resolution, "fixed", p.extent, clearing=p.track_moving, protect=2 * p.resolution
+        )
 
     def remember(self, obs: Observation) -> None:
         """Fold the scan into the costmap (built once per step, :meth:`Costmap.update`): when
@@ -233,8 +243,10 @@ class MPPI(Ancillary, Sampling, Controller):
         ids = np.arange(nx * ny).reshape(nx, ny)
         rows, cols, wts = [], [], []
         for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
-            a = ids[max(0, -dx):nx - max(0, dx), max(0, -dy):ny - max(0, dy)].ravel()
-            b = ids[max(0, dx):nx + min(0, dx) or None, max(0, dy):ny + min(0, dy) or None].ravel()
+            a = ids[max(0, -dx) : nx - max(0, dx), max(0, -dy) : ny - max(0, dy)].ravel()
+            b = ids[
+                max(0, dx) : nx + min(0, dx) or None, max(0, dy) : ny + min(0, dy) or None
+            ].ravel()
             rows.append(a)
             cols.append(b)
             wts.append(res * np.hypot(dx, dy) * 0.5 * (cost[a] + cost[b]))
@@ -269,17 +281,31 @@ class MPPI(Ancillary, Sampling, Controller):
         return self._dist
 
     # ----------------------------------------------------------------------------- scoring
-    def scores(self, traj: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def scores(
+        self, traj: np.ndarray, u: np.ndarray, eps: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """S^k of every rollout (K,) from its states (K, T+1, ≥2), inputs and noise (K, T, 2),
         and its terms: the state costs sampled from the cost fields, effort, smoothness, control."""
-        return self._scores(traj[:, 1:, 0], traj[:, 1:, 1], np.moveaxis(u, -1, 0), np.moveaxis(eps, -1, 0))
+        return self._scores(
+            traj[:, 1:, 0], traj[:, 1:, 1], np.moveaxis(u, -1, 0), np.moveaxis(eps, -1, 0)
+        )
 
-    def _context(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray
-                 ) -> RolloutContext:
+    def _context(
+        self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray
+    ) -> RolloutContext:
         return RolloutContext(
-            x, y, u, eps, self.u_prev, self.u_nom, self.params, self.robot.radius, self.moving,
+            x,
+            y,
+            u,
+            eps,
+            self.u_prev,
+            self.u_nom,
+            self.params,
+            self.robot.radius,
+            self.moving,
             goal_cost_at=lambda px, py: self._D.ravel()[self._cells(px, py)],
-            clearance_at=lambda px, py: self._clearance(np.stack([px, py], axis=-1)))
+            clearance_at=lambda px, py: self._clearance(np.stack([px, py], axis=-1)),
+        )
 
     def _scores(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple:
         """The same from positions (K, T) and channel-first inputs and noise (2, K, T): the
@@ -301,8 +327,9 @@ class MPPI(Ancillary, Sampling, Controller):
     def cost_terms(self, traj: np.ndarray, u: np.ndarray) -> dict[str, float]:
         """The cost of one rollout (T+1, 3) under inputs u (T, 2) by term, each term at the
         rollout's points (the state terms read D and ρ directly; for ``info``)."""
-        ctx = self._context(traj[None, 1:, 0], traj[None, 1:, 1], u.T[:, None, :],
-                            np.zeros((2, 1, len(u))))
+        ctx = self._context(
+            traj[None, 1:, 0], traj[None, 1:, 1], u.T[:, None, :], np.zeros((2, 1, len(u)))
+        )
         return {c.name: float(c.cost(ctx, self.weight(c.name))[0]) for c in self.critics}
 
     def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
@@ -311,7 +338,8 @@ class MPPI(Ancillary, Sampling, Controller):
         ``brake_margin`` of its speed v (a: the robot's ``max_accel``): a plan that cannot stay
         clear brakes. The current scan, not the memory, which keeps the trail of a moving
         obstacle, and its static returns only (those of tracked moving obstacles left out:
-        stopping in their path does not keep them away); later contacts are left to the next replanning, which starts from a state
+        stopping in their path does not keep them away); later contacts are left to the next
+        replanning, which starts from a state
         where braking is still possible."""
         if not len(hits) or v <= 0:
             return False
@@ -344,7 +372,7 @@ class MPPI(Ancillary, Sampling, Controller):
             np.clip(u[c], lo[c], hi[c], out=u[c])
         eps = u - u_nom  # the noise actually applied, after saturation
         x, y, _ = self._positions(obs.pose, u[0], u[1])
-        S, terms = self._scores(x, y, u, eps)
+        S, _terms = self._scores(x, y, u, eps)
         w = np.exp(-(S - S.min()) / p.temperature)
         w /= w.sum()
         self.u_nom = np.clip(self.u_nom + np.einsum("k,ckt->tc", w, eps), lo, hi)
@@ -363,10 +391,17 @@ class MPPI(Ancillary, Sampling, Controller):
         hits = obs.scan.points(obs.pose)
         # the returns of tracked moving obstacles: from this step's tracks where the memory
         # already tracks them (remember), else from the brake's own tracker
-        moving = (self.moving if self.tracker is not None
-                  else self._tracker.update(obs.scan, obs.pose, obs.t)).moving_hits
-        braked = self._must_brake(nominal[0], hits[~moving] if len(moving) == len(hits) else hits,
-                                  abs(float(self.u_nom[0, 0])), obs.dt)
+        moving = (
+            self.moving
+            if self.tracker is not None
+            else self._tracker.update(obs.scan, obs.pose, obs.t)
+        ).moving_hits
+        braked = self._must_brake(
+            nominal[0],
+            hits[~moving] if len(moving) == len(hits) else hits,
+            abs(float(self.u_nom[0, 0])),
+            obs.dt,
+        )
         if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
             self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
             nominal = self.rollout(obs.pose, self.u_nom[None])

@@ -32,7 +32,7 @@ class Ancillary:
         nx, ny = D.shape
         pad = np.pad(D, 1, constant_values=np.inf)
         moves = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
-        nb = np.stack([pad[1 + dx:nx + 1 + dx, 1 + dy:ny + 1 + dy] for dx, dy in moves])
+        nb = np.stack([pad[1 + dx : nx + 1 + dx, 1 + dy : ny + 1 + dy] for dx, dy in moves])
         nb = (nb - D[None]) / np.hypot(*np.array(moves).T)[:, None, None]  # slope of each move
         k = np.argmin(nb, axis=0)
         ang = np.arctan2(np.array(moves)[:, 1], np.array(moves)[:, 0])
@@ -74,10 +74,19 @@ class Ancillary:
                 th = th + w[:, t] * h
             seqs.append(np.stack([v, w]))
         if p.ancillary_arcs:
-            vg, wg = np.meshgrid([lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
-                                 [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]], indexing="ij")
-            seqs.append(np.stack([np.repeat(vg.ravel()[:, None], T, axis=1),
-                                  np.repeat(wg.ravel()[:, None], T, axis=1)]))  # (2, 15, T)
+            vg, wg = np.meshgrid(
+                [lo[0], 0.5 * (lo[0] + hi[0]), hi[0]],
+                [lo[1], 0.5 * lo[1], 0.0, 0.5 * hi[1], hi[1]],
+                indexing="ij",
+            )
+            seqs.append(
+                np.stack(
+                    [
+                        np.repeat(vg.ravel()[:, None], T, axis=1),
+                        np.repeat(wg.ravel()[:, None], T, axis=1),
+                    ]
+                )
+            )  # (2, 15, T)
         return np.concatenate(seqs, axis=1) if seqs else np.zeros((2, 0, T))
 
 

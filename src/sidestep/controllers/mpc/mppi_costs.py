@@ -91,8 +91,9 @@ class StateCost(MPPICost):
         raise NotImplementedError
 
     def cost(self, ctx: RolloutContext, weight: float) -> np.ndarray:
-        c = self.state(ctx.goal_cost_at(ctx.x, ctx.y), ctx.clearance_at(ctx.x, ctx.y), weight,
-                       ctx.params)
+        c = self.state(
+            ctx.goal_cost_at(ctx.x, ctx.y), ctx.clearance_at(ctx.x, ctx.y), weight, ctx.params
+        )
         c = np.broadcast_to(c, ctx.x.shape)
         return np.asarray(c[:, -1] if self.terminal else c.sum(axis=1), dtype=np.float64)
 
@@ -188,12 +189,22 @@ class MovingCost(MPPICost):
 
     def cost(self, ctx: RolloutContext, weight: float) -> np.ndarray:
         p = ctx.params
-        return weight * moving_cost(ctx.x, ctx.y, p.model_dt, ctx.moving, ctx.radius, p.k_rep,
-                                    p.rho_0, p.obstacle_weight, p.collision_cost)
+        return weight * moving_cost(
+            ctx.x,
+            ctx.y,
+            p.model_dt,
+            ctx.moving,
+            ctx.radius,
+            p.k_rep,
+            p.rho_0,
+            p.obstacle_weight,
+            p.collision_cost,
+        )
 
 
-def tabulate(terms: list[tuple[StateCost, float]], D: np.ndarray, rho: np.ndarray, params: Any
-             ) -> tuple[np.ndarray | None, np.ndarray | None]:
+def tabulate(
+    terms: list[tuple[StateCost, float]], D: np.ndarray, rho: np.ndarray, params: Any
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The per-cell fields (flattened, float32) of the state terms: the stage cost
     c(x) = Σ_stage f(D, ρ) and the terminal cost c_T(x) = Σ_terminal f(D, ρ), summed in the
     order of ``terms``; None where there is no such term."""
@@ -206,6 +217,18 @@ def tabulate(terms: list[tuple[StateCost, float]], D: np.ndarray, rho: np.ndarra
     return stage, terminal
 
 
-__all__ = ["MPPI_COSTS", "CollisionCost", "ControlCost", "EffortCost", "GoalCost", "MPPICost",
-           "MovingCost", "ObstacleCost", "RolloutContext", "SmoothCost", "StateCost",
-           "TerminalCost", "tabulate"]
+__all__ = [
+    "MPPI_COSTS",
+    "CollisionCost",
+    "ControlCost",
+    "EffortCost",
+    "GoalCost",
+    "MPPICost",
+    "MovingCost",
+    "ObstacleCost",
+    "RolloutContext",
+    "SmoothCost",
+    "StateCost",
+    "TerminalCost",
+    "tabulate",
+]

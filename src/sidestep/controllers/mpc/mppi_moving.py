@@ -26,8 +26,17 @@ from ...planning.costmap import free_cells
 from ..field.potential import repulsive_potential
 
 
-def moving_cost(x: np.ndarray, y: np.ndarray, dt: float, moving: MovingObstacles, radius: float,
-                k_rep: float, rho_0: float, w_o: float, w_c: float) -> np.ndarray:
+def moving_cost(
+    x: np.ndarray,
+    y: np.ndarray,
+    dt: float,
+    moving: MovingObstacles,
+    radius: float,
+    k_rep: float,
+    rho_0: float,
+    w_o: float,
+    w_c: float,
+) -> np.ndarray:
     """Σ_t Σ_j [w_o U_rep(ρ_j(x_t)) + w_c 1{ρ_j < 0}(1 − ρ_j/5 cm)] of every rollout, from its
     positions ``x``, ``y`` (K, T) at t = dt, 2dt, … against the predicted discs (K,)."""
     K, T = x.shape

@@ -37,61 +37,100 @@ class MPPIParams(Spec):
     samples: int = param(2000, "K: sampled input sequences per step", gt=0)
     time_steps: int = param(56, "T: steps of each rollout", gt=0)
     model_dt: float = param(0.05, "rollout step (s)", gt=0)
-    temperature: float = param(0.3, "λ of the softmin weights", gt=0, tune=(0.05, 2.0),
-                               log=True)
+    temperature: float = param(0.3, "λ of the softmin weights", gt=0, tune=(0.05, 2.0), log=True)
     gamma: float = param(0.015, "γ: weight of the path-integral control cost ūᵀΣ⁻¹ε", ge=0)
     std: tuple[float, float] = param((0.2, 0.4), "σ_v (m/s), σ_ω (rad/s) of the sampling noise")
-    goal_weight: float = param(40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0,
-                               tune=(5.0, 150.0), log=True)
-    terminal_weight: float = param(40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0,
-                                   tune=(5.0, 150.0), log=True)
-    goal_cost: Literal["navigation", "euclidean"] = param(
-        "navigation", "'navigation': cost-to-go (m) on the remembered occupancy grid; 'euclidean': ‖x − x_t‖"
+    goal_weight: float = param(
+        40.0, "w_g: mean goal cost along the rollout (1/m)", ge=0, tune=(5.0, 150.0), log=True
     )
-    obstacle_weight: float = param(1.0, "w_o of the repulsive potential", ge=0,
-                                   tune=(0.1, 10.0), log=True)
-    k_rep: float = param(0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0,
-                         tune=(0.01, 0.5), log=True)
+    terminal_weight: float = param(
+        40.0, "w_T: goal cost at the rollout's end (1/m)", ge=0, tune=(5.0, 150.0), log=True
+    )
+    goal_cost: Literal["navigation", "euclidean"] = param(
+        "navigation",
+        "'navigation': cost-to-go (m) on the remembered occupancy grid; 'euclidean': ‖x − x_t‖",
+    )
+    obstacle_weight: float = param(
+        1.0, "w_o of the repulsive potential", ge=0, tune=(0.1, 10.0), log=True
+    )
+    k_rep: float = param(
+        0.05, "k_rep of U_rep = ½k_rep(1/ρ − 1/ρ_0)² (m²)", gt=0, tune=(0.01, 0.5), log=True
+    )
     rho_0: float = param(0.4, "distance of influence ρ_0 (m)", gt=0, tune=(0.2, 1.0))
-    collision_cost: float = param(1000.0, "w_c: cost of every rollout step inside an obstacle", ge=0)
+    collision_cost: float = param(
+        1000.0, "w_c: cost of every rollout step inside an obstacle", ge=0
+    )
     effort_weight: float = param(0.01, "w_e of ‖u‖²", ge=0)
-    smooth_weight: float = param(0.02, "w_s of ‖Δu‖² between rollout steps", ge=0,
-                                 tune=(0.001, 0.2), log=True)
+    smooth_weight: float = param(
+        0.02, "w_s of ‖Δu‖² between rollout steps", ge=0, tune=(0.001, 0.2), log=True
+    )
     resolution: float = param(0.05, "cell size (m) of the obstacle-distance grid", gt=0)
     plan_resolution: float = param(0.1, "cell size (m) of the cost-to-go grid", gt=0)
-    lethal_cost: float = param(50.0, "cost per metre of the cost-to-go through a cell where the "
-                               "disc would touch a remembered return (free cells: 1)", ge=1)
-    replan_period: float = param(0.5, "the cost-to-go is recomputed from new returns at most "
-                                 "this often (s); obstacle distances at every new return", ge=0)
+    lethal_cost: float = param(
+        50.0,
+        "cost per metre of the cost-to-go through a cell where the "
+        "disc would touch a remembered return (free cells: 1)",
+        ge=1,
+    )
+    replan_period: float = param(
+        0.5,
+        "the cost-to-go is recomputed from new returns at most "
+        "this often (s); obstacle distances at every new return",
+        ge=0,
+    )
     extent: float = param(4.0, "the grids cover the box of start and goal grown by this (m)", gt=0)
     track_moving: bool = param(
-        True, "predict the discs tracked moving in the scans instead of remembering them, and "
-        "clear remembered cells the scan sees through (mppi_moving)")
-    moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving",
-                                ge=0)
-    inflation_radius: float = param(0.3, "ρ_inf: the cost-to-go's cells within this clearance "
-                                    "(m) of a remembered return cost more", gt=0)
-    inflation_weight: float = param(2.0, "w_inf: extra cost per metre of the cost-to-go at zero "
-                                    "clearance, falling linearly to 0 at ρ_inf", ge=0)
-    ancillary: bool = param(True, "add the sequences of ancillary controllers to the samples "
-                            "(Biased-MPPI): following the cost-to-go at three speeds")
+        True,
+        "predict the discs tracked moving in the scans instead of remembering them, and "
+        "clear remembered cells the scan sees through (mppi_moving)",
+    )
+    moving_speed: float = param(0.1, "speed (m/s) from which a tracked disc counts as moving", ge=0)
+    inflation_radius: float = param(
+        0.3,
+        "ρ_inf: the cost-to-go's cells within this clearance (m) of a remembered return cost more",
+        gt=0,
+    )
+    inflation_weight: float = param(
+        2.0,
+        "w_inf: extra cost per metre of the cost-to-go at zero "
+        "clearance, falling linearly to 0 at ρ_inf",
+        ge=0,
+    )
+    ancillary: bool = param(
+        True,
+        "add the sequences of ancillary controllers to the samples "
+        "(Biased-MPPI): following the cost-to-go at three speeds",
+    )
     ancillary_arcs: bool = param(False, "with ``ancillary``, also the 15 constant arcs")
-    brake_margin: float = param(0.1, "the robot stops when the plan enters an obstacle within "
-                                "its braking distance plus this (m)", ge=0)
+    brake_margin: float = param(
+        0.1,
+        "the robot stops when the plan enters an obstacle within "
+        "its braking distance plus this (m)",
+        ge=0,
+    )
     seed: int = param(0, "seed of the sampling noise")
     critics: CostNames = param(
         ("goal", "terminal", "obstacle", "collision", "effort", "smooth", "control", "moving"),
         "the cost terms of S, by name (" + ", ".join(MPPI_COSTS.names()) + ") or as "
-        "package.module:Class; a list or 'a,b,c'")
-    weights: Weights = param({}, "weights of the cost terms that have no weight parameter of "
-                             "their own (moving, a user's), by name: {name: w}; default: the "
-                             "term's own weight, else 1")
+        "package.module:Class; a list or 'a,b,c'",
+    )
+    weights: Weights = param(
+        {},
+        "weights of the cost terms that have no weight parameter of "
+        "their own (moving, a user's), by name: {name: w}; default: the "
+        "term's own weight, else 1",
+    )
 
     # cost term -> the parameter that holds its weight
     weight_params: ClassVar[dict[str, str]] = {
-        "goal": "goal_weight", "terminal": "terminal_weight", "obstacle": "obstacle_weight",
-        "collision": "collision_cost", "effort": "effort_weight", "smooth": "smooth_weight",
-        "control": "gamma"}
+        "goal": "goal_weight",
+        "terminal": "terminal_weight",
+        "obstacle": "obstacle_weight",
+        "collision": "collision_cost",
+        "effort": "effort_weight",
+        "smooth": "smooth_weight",
+        "control": "gamma",
+    }
 
     @pydantic.model_validator(mode="after")
     def _weights_in_one_place(self) -> MPPIParams:

@@ -24,10 +24,18 @@ class Sampling:
         """Positions and headings (K, T+1, 3) of the unicycle under inputs u (K, T, 2)."""
         x, y, th = self._positions(pose, u[..., 0], u[..., 1], np.float64)
         z = np.zeros(u.shape[:1] + (1,))
-        return np.stack([np.concatenate([z + pose[0], x], axis=1), np.concatenate([z + pose[1], y], axis=1),
-                         np.concatenate([z + pose[2], th], axis=1)], axis=-1)
+        return np.stack(
+            [
+                np.concatenate([z + pose[0], x], axis=1),
+                np.concatenate([z + pose[1], y], axis=1),
+                np.concatenate([z + pose[2], th], axis=1),
+            ],
+            axis=-1,
+        )
 
-    def _positions(self, pose: np.ndarray, v: np.ndarray, w: np.ndarray, dtype: Any = np.float32) -> tuple:
+    def _positions(
+        self, pose: np.ndarray, v: np.ndarray, w: np.ndarray, dtype: Any = np.float32
+    ) -> tuple:
         """x_t, y_t, θ_t for t = 1 … T (each (K, T)) under speeds v and turn rates ω (K, T):
         θ_t = θ_0 + Σ_{s<t} ω_s h,  p_t = p_0 + Σ_{s<t} v_s h (cos θ_s, sin θ_s)  (h = ``model_dt``)."""
         dt = self.params.model_dt

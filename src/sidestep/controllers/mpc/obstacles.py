@@ -15,12 +15,15 @@ def _segment_distance(q: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Distance from point q to every segment e (K, 4)."""
     a, b = e[:, :2], e[:, 2:]
     ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
+    t = np.clip(
+        np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1
+    )
     return np.linalg.norm(q - a - t[:, None] * ab, axis=1)
 
 
-def disc_obstacles(obs: Observation, source: str, disc_radius: float, max_obstacles: int
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def disc_obstacles(
+    obs: Observation, source: str, disc_radius: float, max_obstacles: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Disc obstacles from ``source`` ("map", "proximity" or "scan"): centres q_j (J, 2, world
     frame) and radii (m), closest first, at most ``max_obstacles`` (the robot's radius not
     included)."""
@@ -49,8 +52,9 @@ def disc_obstacles(obs: Observation, source: str, disc_radius: float, max_obstac
     return q_arr[order], r_arr[order]
 
 
-def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edges: int
-                      ) -> tuple[np.ndarray, np.ndarray]:
+def polygon_obstacles(
+    obs: Observation, source: str, max_polygons: int, max_edges: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Polygon obstacles of the known map (``source`` "map"; none otherwise): edges (P, E, 4) as
     (a_x, a_y, b_x, b_y) and margins (P,), the closest ``max_polygons`` polygons and of each its
     closest ``max_edges`` edges."""
@@ -67,7 +71,9 @@ def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edge
         d = _segment_distance(obs.pose[:2], e)
         keep = np.argsort(d)[:E]
         e = e[np.sort(keep)]
-        e = np.vstack([e, np.repeat(e[:1], E - len(e), axis=0)])  # pad: repeats do not change the min
+        e = np.vstack(
+            [e, np.repeat(e[:1], E - len(e), axis=0)]
+        )  # pad: repeats do not change the min
         polys.append(e)
         margins.append(o.margin)
         dists.append(float(d.min()))
@@ -77,9 +83,17 @@ def polygon_obstacles(obs: Observation, source: str, max_polygons: int, max_edge
     return np.array(polys)[order], np.array(margins)[order]
 
 
-def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, segs: np.ndarray,
-          margins: np.ndarray, M: int, P: int, E: int
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def slots(
+    pose: np.ndarray,
+    radius: float,
+    q: np.ndarray,
+    r_disc: np.ndarray,
+    segs: np.ndarray,
+    margins: np.ndarray,
+    M: int,
+    P: int,
+    E: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The obstacles in the problem's slots: M disc centres (M, 2) and radii (the robot's
     ``radius`` + the disc's), P·E polygon edges (P·E, 4) and P offsets (the robot's radius + the
     margin); the unused slots lie far from ``pose``, where they add nothing."""
@@ -98,8 +112,6 @@ def slots(pose: np.ndarray, radius: float, q: np.ndarray, r_disc: np.ndarray, se
     return q_slots, r_slots, seg_slots, rp_slots
 
 
-
-
 class PointMemory:
     """Obstacle points seen over the last ``memory`` s, one per ``resolution`` m cell (the
     latest sighting kept), in the world frame.
@@ -111,7 +123,11 @@ class PointMemory:
     long trails."""
 
     def __init__(self, memory: float, resolution: float = 0.05, backend: str | None = None) -> None:
-        self.memory, self.resolution, self.backend = memory, resolution, backend  # backend: :mod:`sidestep.core.kernels`
+        self.memory, self.resolution, self.backend = (
+            memory,
+            resolution,
+            backend,
+        )  # backend: :mod:`sidestep.core.kernels`
         self.points = np.zeros((0, 2))
         self.radii = np.zeros(0)
         self.times = np.zeros(0)
@@ -129,9 +145,15 @@ class PointMemory:
         jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", self.backend)
         if jit is not None:
             self.points, self.radii, self.times = jit.remember(
-                self.points, self.radii, self.times, np.ascontiguousarray(q, dtype=float),
-                np.ascontiguousarray(r, dtype=float), float(t), float(self.memory),
-                float(self.resolution))
+                self.points,
+                self.radii,
+                self.times,
+                np.ascontiguousarray(q, dtype=float),
+                np.ascontiguousarray(r, dtype=float),
+                float(t),
+                float(self.memory),
+                float(self.resolution),
+            )
         else:
             keep = self.times >= t - self.memory
             P = np.vstack([self.points[keep], q])
@@ -151,8 +173,14 @@ class PointMemory:
         return np.vstack([self.points, bad_q]), np.concatenate([self.radii, bad_r])
 
 
-def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: int,
-            backend: str | None = None) -> np.ndarray:
+def sectors(
+    pose: np.ndarray,
+    q: np.ndarray,
+    r: np.ndarray,
+    radius: float,
+    M: int,
+    backend: str | None = None,
+) -> np.ndarray:
     """Indices of at most ``M`` of the discs (q, r), closest first: the closest in each of M
     equal sectors of direction around the robot, then the closest of the rest — every side of
     the robot is represented before a near wall takes every slot (ties in clearance by index).
@@ -163,8 +191,13 @@ def sectors(pose: np.ndarray, q: np.ndarray, r: np.ndarray, radius: float, M: in
         return np.argsort(rho)[:M]
     jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", backend)
     if jit is not None:
-        return jit.sectors(np.asarray(pose, dtype=float), np.ascontiguousarray(q, dtype=float),
-                           np.ascontiguousarray(r, dtype=float), float(radius), int(M))
+        return jit.sectors(
+            np.asarray(pose, dtype=float),
+            np.ascontiguousarray(q, dtype=float),
+            np.ascontiguousarray(r, dtype=float),
+            float(radius),
+            int(M),
+        )
     d = q - pose[:2]
     rho = np.hypot(d[:, 0], d[:, 1]) - r - radius
     sector = np.floor((np.arctan2(d[:, 1], d[:, 0]) + np.pi) / (2 * np.pi) * M).astype(np.int64) % M

@@ -52,8 +52,15 @@ def shifted(plan_u: np.ndarray | None, age: float, N: int, h: float) -> np.ndarr
     return plan_u[idx]
 
 
-def cold_start(pose: np.ndarray, goal: np.ndarray, N: int, h: float, lo: np.ndarray,
-               hi: np.ndarray, holonomic: bool) -> np.ndarray:
+def cold_start(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    N: int,
+    h: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    holonomic: bool,
+) -> np.ndarray:
     """A cold start: head for the goal at half speed (the unicycle turning toward it)."""
     to_goal = goal - pose[:2]
     if holonomic:
@@ -66,8 +73,15 @@ def cold_start(pose: np.ndarray, goal: np.ndarray, N: int, h: float, lo: np.ndar
     return np.tile([np.clip(0.5 * hi[0], lo[0], hi[0]), w], (N, 1))
 
 
-def detours(pose: np.ndarray, goal: np.ndarray, N: int, lo: np.ndarray, hi: np.ndarray,
-            holonomic: bool, on_the_spot: bool) -> list[np.ndarray]:
+def detours(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    N: int,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    holonomic: bool,
+    on_the_spot: bool,
+) -> list[np.ndarray]:
     """Arcs turning left and right (holonomic: sideways moves), at half the bounds, and with
     ``on_the_spot`` turns on the spot, for when every moving guess leads back into the same
     basin."""
@@ -84,17 +98,35 @@ def detours(pose: np.ndarray, goal: np.ndarray, N: int, lo: np.ndarray, hi: np.n
     return guesses
 
 
-def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q: np.ndarray,
-                  r: np.ndarray, radius: float, distance: float, backend: str | None = None) -> bool:
+def enters_within(
+    pose: np.ndarray,
+    us: np.ndarray,
+    h: float,
+    holonomic: bool,
+    q: np.ndarray,
+    r: np.ndarray,
+    radius: float,
+    distance: float,
+    backend: str | None = None,
+) -> bool:
     """The disc of ``radius`` following the inputs ``us`` (N, 2) from ``pose`` overlaps one of
     the discs (q (J, 2), r (J,)) before it has travelled ``distance`` m (its path sampled every
     2 cm; non-finite discs are left out). ``backend``: :mod:`sidestep.core.kernels` (numba's
     :mod:`._plans_jit` where installed, these array operations otherwise)."""
     jit = kernels.compiled("sidestep.controllers.mpc._plans_jit", backend)
     if jit is not None:
-        return bool(jit.enters_within(np.asarray(pose, dtype=float), np.asarray(us, dtype=float),
-                                      float(h), bool(holonomic), np.asarray(q, dtype=float),
-                                      np.asarray(r, dtype=float), float(radius), float(distance)))
+        return bool(
+            jit.enters_within(
+                np.asarray(pose, dtype=float),
+                np.asarray(us, dtype=float),
+                float(h),
+                bool(holonomic),
+                np.asarray(q, dtype=float),
+                np.asarray(r, dtype=float),
+                float(radius),
+                float(distance),
+            )
+        )
     ok = np.all(np.isfinite(q), axis=1) & np.isfinite(r)
     q, r = q[ok], r[ok]
     v = float(np.hypot(*us[0])) if holonomic else abs(float(us[0, 0]))
@@ -105,7 +137,9 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
     # every point of the path lies within its length L from the pose: a disc farther than
     # radius + L cannot be met
     speeds = np.hypot(us[:k, 0], us[:k, 1]) if holonomic else np.abs(us[:k, 0])
-    if not np.any(np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r < radius + h * speeds.sum() + 1e-9):
+    if not np.any(
+        np.hypot(q[:, 0] - pose[0], q[:, 1] - pose[1]) - r < radius + h * speeds.sum() + 1e-9
+    ):
         return False
     fine = rollout(pose, np.repeat(us[:k], n, axis=0), h / n, holonomic)
     upto = int(np.searchsorted(np.cumsum(np.hypot(*np.diff(fine[:, :2], axis=0).T)), distance)) + 2
@@ -121,4 +155,4 @@ def enters_within(pose: np.ndarray, us: np.ndarray, h: float, holonomic: bool, q
     return bool(gap.min() < radius)
 
 
-__all__ = ["rollout", "shifted", "cold_start", "detours", "enters_within"]
+__all__ = ["cold_start", "detours", "enters_within", "rollout", "shifted"]

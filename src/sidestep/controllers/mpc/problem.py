@@ -85,18 +85,23 @@ class OcpParameters:
         return np.concatenate(parts, dtype=float)
 
     @staticmethod
-    def symbols(ca: Any, shape: OcpShape) -> tuple["OcpParameters", Any]:
+    def symbols(ca: Any, shape: OcpShape) -> tuple[OcpParameters, Any]:
         """The parameters as CasADi symbols for ``shape``, and the vector p they make."""
         M, P, E = shape.n_obstacles, shape.n_polygons, shape.n_edges
         wts = ca.SX.sym("w", len(fields(OcpWeights)))
         sym = OcpParameters(
-            ca.SX.sym("x_hat", 3), ca.SX.sym("goal", 2), ca.SX.sym("u_prev", 2),
-            ca.SX.sym("q_obs", 2, M), ca.SX.sym("r_obs", M),
-            ca.SX.sym("seg", 4, P * E), ca.SX.sym("r_poly", P),
+            ca.SX.sym("x_hat", 3),
+            ca.SX.sym("goal", 2),
+            ca.SX.sym("u_prev", 2),
+            ca.SX.sym("q_obs", 2, M),
+            ca.SX.sym("r_obs", M),
+            ca.SX.sym("seg", 4, P * E),
+            ca.SX.sym("r_poly", P),
             OcpWeights(*ca.vertsplit(wts)),
         )
-        vector = ca.vertcat(*(ca.vec(getattr(sym, f.name)) for f in fields(sym) if f.name != "weights"),
-                            wts)
+        vector = ca.vertcat(
+            *(ca.vec(getattr(sym, f.name)) for f in fields(sym) if f.name != "weights"), wts
+        )
         return sym, vector
 
 
@@ -163,9 +168,15 @@ def polygon_clearance_ca(ca: Any, p: Any, seg: Any, r_poly: Any, n_edges: int) -
     c = ax - ca.repmat(t, 2, 1) * ab
     d_edge = ca.sqrt(ca.sum1(c**2) + 1e-9)  # (1, P·E)
     E = n_edges
-    d_poly = [ca.mmin(d_edge[0, i * E:(i + 1) * E]) for i in range(seg.shape[1] // E)]
+    d_poly = [ca.mmin(d_edge[0, i * E : (i + 1) * E]) for i in range(seg.shape[1] // E)]
     return ca.vertcat(*d_poly) - r_poly
 
 
-__all__ = ["OcpShape", "OcpWeights", "OcpParameters", "SolveResult", "unicycle_step_ca",
-           "polygon_clearance_ca"]
+__all__ = [
+    "OcpParameters",
+    "OcpShape",
+    "OcpWeights",
+    "SolveResult",
+    "polygon_clearance_ca",
+    "unicycle_step_ca",
+]

@@ -36,8 +36,16 @@ def _det(ax: float, ay: float, bx: float, by: float) -> float:  # pragma: no cov
 
 
 @njit(cache=True)
-def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, ox: float, oy: float,
-             direction: bool, out: np.ndarray) -> bool:  # pragma: no cover - compiled
+def _on_line(
+    P: np.ndarray,
+    D: np.ndarray,
+    i: int,
+    R: float,
+    ox: float,
+    oy: float,
+    direction: bool,
+    out: np.ndarray,
+) -> bool:  # pragma: no cover - compiled
     """The optimum on line i subject to lines 0..i−1 and the disc, written to ``out``; False
     where none is left. ``direction``: optimise along (ox, oy) instead of toward it."""
     px, py = P[i, 0], P[i, 1]
@@ -77,8 +85,9 @@ def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, ox: float, oy: floa
 
 
 @njit(cache=True)
-def _solve(P: np.ndarray, D: np.ndarray, R: float, ox: float, oy: float, direction: bool,
-           v: np.ndarray) -> int:  # pragma: no cover - compiled
+def _solve(
+    P: np.ndarray, D: np.ndarray, R: float, ox: float, oy: float, direction: bool, v: np.ndarray
+) -> int:  # pragma: no cover - compiled
     """The program of eq. 9 into ``v``; the number of lines satisfied before the first that
     cannot be (``len(P)`` when feasible)."""
     if direction:
@@ -100,8 +109,9 @@ def _solve(P: np.ndarray, D: np.ndarray, R: float, ox: float, oy: float, directi
 
 
 @njit(cache=True)
-def _least_violation(P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: float,
-                     v: np.ndarray) -> None:  # pragma: no cover - compiled
+def _least_violation(
+    P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: float, v: np.ndarray
+) -> None:  # pragma: no cover - compiled
     """From line ``begin`` on, move v (in place) so that the largest violation of lines
     hard.. is least, lines 0..hard−1 kept as they are."""
     worst = 0.0
@@ -137,8 +147,9 @@ def _least_violation(P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: flo
 
 
 @njit(cache=True)
-def _program(P: np.ndarray, D: np.ndarray, hard: int, R: float, ox: float, oy: float,
-             v: np.ndarray) -> bool:  # pragma: no cover - compiled
+def _program(
+    P: np.ndarray, D: np.ndarray, hard: int, R: float, ox: float, oy: float, v: np.ndarray
+) -> bool:  # pragma: no cover - compiled
     k = _solve(P, D, R, ox, oy, False, v)
     if k == P.shape[0]:
         return True
@@ -146,8 +157,9 @@ def _program(P: np.ndarray, D: np.ndarray, hard: int, R: float, ox: float, oy: f
     return False
 
 
-def solve_compiled(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool
-                   ) -> tuple[np.ndarray, int]:
+def solve_compiled(
+    P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool
+) -> tuple[np.ndarray, int]:
     """:func:`.lp.solve`, compiled."""
     v = np.empty(2)
     P = np.ascontiguousarray(P, dtype=float).reshape(-1, 2)
@@ -156,8 +168,9 @@ def solve_compiled(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, dire
     return v, int(k)
 
 
-def orca_program_compiled(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.ndarray
-                          ) -> tuple[np.ndarray, bool]:
+def orca_program_compiled(
+    P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.ndarray
+) -> tuple[np.ndarray, bool]:
     """:func:`.lp.orca_program`, compiled."""
     v = np.empty(2)
     P = np.ascontiguousarray(P, dtype=float).reshape(-1, 2)
@@ -166,4 +179,4 @@ def orca_program_compiled(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_p
     return v, bool(ok)
 
 
-__all__ = ["solve_compiled", "orca_program_compiled"]
+__all__ = ["orca_program_compiled", "solve_compiled"]

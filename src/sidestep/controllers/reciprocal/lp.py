@@ -36,8 +36,9 @@ def _det(ax: float, ay: float, bx: float, by: float) -> float:
     return ax * by - ay * bx
 
 
-def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, opt: np.ndarray, direction: bool
-             ) -> np.ndarray | None:
+def _on_line(
+    P: np.ndarray, D: np.ndarray, i: int, R: float, opt: np.ndarray, direction: bool
+) -> np.ndarray | None:
     """The optimum on line i subject to lines 0..i−1 and the disc, or None when none is left.
     ``direction``: optimise along the unit direction ``opt`` instead of toward the point."""
     px, py = P[i]
@@ -90,8 +91,14 @@ def _on_line(P: np.ndarray, D: np.ndarray, i: int, R: float, opt: np.ndarray, di
     return np.array([px + t * dx, py + t * dy])
 
 
-def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False,
-          backend: str | None = None) -> tuple[np.ndarray, int]:
+def solve(
+    P: np.ndarray,
+    D: np.ndarray,
+    R: float,
+    opt: np.ndarray,
+    direction: bool = False,
+    backend: str | None = None,
+) -> tuple[np.ndarray, int]:
     """(the velocity of the disc ‖v‖ ≤ R and the half-planes closest to ``opt``, the number of
     lines it satisfies before the first it cannot: ``len(P)`` when the program is feasible).
     ``backend``: ``"numba"`` (:mod:`._lp_jit`), ``"numpy"`` or ``"auto"``; None: as
@@ -102,8 +109,9 @@ def solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bo
     return _solve(P, D, R, opt, direction)
 
 
-def _solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False
-           ) -> tuple[np.ndarray, int]:
+def _solve(
+    P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: bool = False
+) -> tuple[np.ndarray, int]:
     opt = np.asarray(opt, dtype=float)
     if direction:
         v = opt * R
@@ -120,8 +128,9 @@ def _solve(P: np.ndarray, D: np.ndarray, R: float, opt: np.ndarray, direction: b
     return v, len(P)
 
 
-def _least_violation(P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: float,
-                     v: np.ndarray) -> np.ndarray:
+def _least_violation(
+    P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: float, v: np.ndarray
+) -> np.ndarray:
     """From line ``begin`` on, move v so that the largest violation of lines hard.. is least,
     lines 0..hard−1 kept as they are."""
     worst = 0.0
@@ -148,8 +157,14 @@ def _least_violation(P: np.ndarray, D: np.ndarray, hard: int, begin: int, R: flo
     return v
 
 
-def orca_program(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.ndarray,
-                 backend: str | None = None) -> tuple[np.ndarray, bool]:
+def orca_program(
+    P: np.ndarray,
+    D: np.ndarray,
+    hard: int,
+    R: float,
+    v_pref: np.ndarray,
+    backend: str | None = None,
+) -> tuple[np.ndarray, bool]:
     """(the new velocity, whether every half-plane holds): the program of eq. 9, and where it
     is infeasible the least-violation fallback with the first ``hard`` lines kept.
     ``backend``: as :func:`solve`."""
@@ -162,4 +177,4 @@ def orca_program(P: np.ndarray, D: np.ndarray, hard: int, R: float, v_pref: np.n
     return _least_violation(P, D, hard, k, R, v), False
 
 
-__all__ = ["solve", "orca_program"]
+__all__ = ["orca_program", "solve"]

@@ -14,7 +14,8 @@ other half. Overlapping robots use the cut-off circle of horizon dt, the step, i
 The new velocity is the one closest to the preferred velocity v_pref (toward the goal at
 ``max_speed``, turned right by ``keep_right``: robots meeting head-on in perfect symmetry stand
 still otherwise, which the paper's implementation breaks with a small random perturbation of
-v_pref; a common turn to the right does it deterministically, as a roundabout does) in the speed disc ‖v‖ ≤ v_max and every half-plane (eq. 9), a 2-D linear program
+v_pref; a common turn to the right does it deterministically, as a roundabout does) in the speed
+disc ‖v‖ ≤ v_max and every half-plane (eq. 9), a 2-D linear program
 (:mod:`.lp`); where the half-planes leave nothing, the velocity that violates them least.
 
 What a robot has here, and what it assumes:
@@ -48,8 +49,17 @@ from ..base import Controller, Observation, register
 from .lp import orca_program
 
 
-def orca_lines(p: np.ndarray, v: np.ndarray, r: float, pos: np.ndarray, vel: np.ndarray,
-               rad: np.ndarray, tau: float, dt: float, share: float) -> tuple[np.ndarray, np.ndarray]:
+def orca_lines(
+    p: np.ndarray,
+    v: np.ndarray,
+    r: float,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    rad: np.ndarray,
+    tau: float,
+    dt: float,
+    share: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """The half-planes ORCA^τ_{A|B} (eq. 6) of robot A (p, v, r) against neighbours B at
     ``pos`` (K, 2) moving at ``vel`` (K, 2) with radii ``rad`` (K,): their points (K, 2) and
     unit directions (K, 2), the permitted side on the left. ``share`` is A's part of u."""
@@ -84,25 +94,38 @@ def orca_lines(p: np.ndarray, v: np.ndarray, r: float, pos: np.ndarray, vel: np.
 
 @params_model
 class ORCAParams(Spec):
-    max_speed: float = param(1.0, "preferred speed toward the goal (m/s), saturated by the robot",
-                             gt=0)
+    max_speed: float = param(
+        1.0, "preferred speed toward the goal (m/s), saturated by the robot", gt=0
+    )
     time_horizon: float = param(2.0, "τ (s): horizon of the velocity obstacles of neighbours", gt=0)
     time_horizon_obst: float = param(
-        1.0, "horizon (s) of the velocity obstacles of the static scan returns", gt=0)
+        1.0, "horizon (s) of the velocity obstacles of the static scan returns", gt=0
+    )
     neighbour_distance: float = param(3.0, "range (m) within which tracked neighbours count", gt=0)
     max_neighbours: int = param(10, "the nearest this many tracked neighbours are used", ge=0)
     responsibility: float = param(
-        0.5, "share of the avoidance A takes against a neighbour (½: reciprocal, 1: alone)",
-        gt=0, le=1)
+        0.5,
+        "share of the avoidance A takes against a neighbour (½: reciprocal, 1: alone)",
+        gt=0,
+        le=1,
+    )
     safety_margin: float = param(
-        0.1, "added to the robot's radius in every obstacle (m): room for a unicycle's lag in "
-        "tracking v* (as NH-ORCA grows the radius by its tracking error)", ge=0)
+        0.1,
+        "added to the robot's radius in every obstacle (m): room for a unicycle's lag in "
+        "tracking v* (as NH-ORCA grows the radius by its tracking error)",
+        ge=0,
+    )
     max_neighbour_radius: float = param(
-        0.6, "largest fitted circle (m) tracked as a neighbour; wider is a wall", gt=0)
+        0.6, "largest fitted circle (m) tracked as a neighbour; wider is a wall", gt=0
+    )
     k_omega: float = param(3.0, "heading gain k_ω (1/s) of a unicycle tracking v*", gt=0)
     keep_right: float = param(
-        0.1, "turn (rad) of the preferred velocity to the right, which breaks the deadlocks of "
-        "a perfectly symmetric meeting (0: none)", ge=0, le=0.5)
+        0.1,
+        "turn (rad) of the preferred velocity to the right, which breaks the deadlocks of "
+        "a perfectly symmetric meeting (0: none)",
+        ge=0,
+        le=0.5,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,8 +147,10 @@ class ORCA(Controller):
     """ORCA: the velocity nearest the preferred one outside every reciprocal velocity obstacle."""
 
     name = "orca"
-    summary = ("ORCA (van den Berg et al. 2011): half-planes of reciprocal velocity obstacles, "
-               "a 2-D linear program; neighbours from scan tracks")
+    summary = (
+        "ORCA (van den Berg et al. 2011): half-planes of reciprocal velocity obstacles, "
+        "a 2-D linear program; neighbours from scan tracks"
+    )
     Params = ORCAParams
 
     @property
@@ -140,7 +165,9 @@ class ORCA(Controller):
     def stats(self) -> dict[str, float]:
         return {"orca_infeasible": float(getattr(self, "infeasible", 0))}
 
-    def neighbours(self, q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def neighbours(
+        self, q: np.ndarray, t: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The discs tracked in this scan nearest the robot within ``neighbour_distance``:
         centres (K, 2), radii (K,), velocities (K, 2) (zero until three sightings) and whether
         each moves (≥ the tracker's ``min_speed``)."""
@@ -166,12 +193,23 @@ class ORCA(Controller):
         centre, rad, vel, moves = self.neighbours(q, obs.t)
         pts = obs.scan.points(obs.pose).reshape(-1, 2)
         if len(centre):  # the returns of a neighbour's disc are that neighbour, not walls
-            gap = np.hypot(pts[:, None, 0] - centre[None, :, 0], pts[:, None, 1] - centre[None, :, 1])
+            gap = np.hypot(
+                pts[:, None, 0] - centre[None, :, 0], pts[:, None, 1] - centre[None, :, 1]
+            )
             pts = pts[(gap > rad[None] + 0.05).all(axis=1)]
         reach = r + p.time_horizon_obst * v_max
         static = pts[np.hypot(*(pts - q).T) <= reach]
-        Ps, Ds = orca_lines(q, v_now, r, static, np.zeros_like(static), np.zeros(len(static)),
-                            p.time_horizon_obst, obs.dt, 1.0)
+        Ps, Ds = orca_lines(
+            q,
+            v_now,
+            r,
+            static,
+            np.zeros_like(static),
+            np.zeros(len(static)),
+            p.time_horizon_obst,
+            obs.dt,
+            1.0,
+        )
         # a neighbour that moves shares the avoidance; one standing still is avoided alone
         share = np.where(moves, p.responsibility, 1.0)[:, None]
         Pm, Dn = orca_lines(q, v_now, r, centre, vel, rad, p.time_horizon, obs.dt, 1.0)

@@ -5,13 +5,21 @@ from __future__ import annotations
 
 from .arcs import free_arc_length, scan_outline
 from .monitor import (
-           ACTIONS,
-           CollisionMonitor,
-           SafetyDecision,
-           SafetyParams,
-           monitored,
-           safety_params,
+    ACTIONS,
+    CollisionMonitor,
+    SafetyDecision,
+    SafetyParams,
+    monitored,
+    safety_params,
 )
 
-__all__ = ["ACTIONS", "CollisionMonitor", "SafetyDecision", "SafetyParams", "free_arc_length",
-           "monitored", "safety_params", "scan_outline"]
+__all__ = [
+    "ACTIONS",
+    "CollisionMonitor",
+    "SafetyDecision",
+    "SafetyParams",
+    "free_arc_length",
+    "monitored",
+    "safety_params",
+    "scan_outline",
+]

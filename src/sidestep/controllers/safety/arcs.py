@@ -15,8 +15,9 @@ from ...sensors.range import Scan
 _STRAIGHT = 1e-6  # |κ|·L below this: the arc is taken as its chord (sagitta < L·1e-6 / 8)
 
 
-def free_arc_length(points: np.ndarray, reach: np.ndarray | float, kappa: float,
-                    length: float) -> float:
+def free_arc_length(
+    points: np.ndarray, reach: np.ndarray | float, kappa: float, length: float
+) -> float:
     """The arc length s* ∈ [0, ``length``] the centre travels along the arc of curvature
     ``kappa`` (1/m) before it first comes within ``reach`` (m, per point: the robot's radius
     plus the point's own) of one of ``points`` (N, 2, robot frame, x ahead).
@@ -62,7 +63,9 @@ def scan_outline(scan: Scan, max_gap: float, spacing: float) -> np.ndarray:
     there, so joining them hides no way through; it closes the gaps between beams through which
     a disc tested against points alone would seem to slip (a point set with spacing σ misses a
     segment by at most σ²/(8R) for a disc of radius R)."""
-    pts_all = np.stack([scan.ranges * np.cos(scan.angles), scan.ranges * np.sin(scan.angles)], axis=1)
+    pts_all = np.stack(
+        [scan.ranges * np.cos(scan.angles), scan.ranges * np.sin(scan.angles)], axis=1
+    )
     hit = np.asarray(scan.hit, dtype=bool)
     n = len(hit)
     if n < 2 or spacing <= 0:

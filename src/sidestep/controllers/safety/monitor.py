@@ -55,25 +55,44 @@ class SafetyParams(Spec):
     """The collision monitor's zones (``sidestep.CollisionMonitor``, scenario key ``safety``,
     ``--safety`` and ``--set safety.KEY=VALUE`` on the command line)."""
 
-    padding: float = param(0.02, "added to the robot's radius for the swept disc (m): "
-                           "covers the angular gaps between beams", ge=0)
-    stop_margin: float = param(0.05, "free arc length (m) kept beyond the braking distance: "
-                               "closer, the robot stops", ge=0)
-    slow_margin: float = param(0.3, "free arc length (m) beyond the stop zone where the speed "
-                               "is scaled by slow_ratio", ge=0)
+    padding: float = param(
+        0.02,
+        "added to the robot's radius for the swept disc (m): covers the angular gaps between beams",
+        ge=0,
+    )
+    stop_margin: float = param(
+        0.05, "free arc length (m) kept beyond the braking distance: closer, the robot stops", ge=0
+    )
+    slow_margin: float = param(
+        0.3,
+        "free arc length (m) beyond the stop zone where the speed is scaled by slow_ratio",
+        ge=0,
+    )
     slow_ratio: float = param(0.5, "speed fraction in the slow zone", gt=0, le=1)
-    time_to_collision: float = param(1.0, "approach: least time (s) to collision along the "
-                                     "commanded arc; 0 turns the approach zone off", ge=0)
-    deceleration: float | None = param(None, "braking deceleration a (m/s²); None: the "
-                                       "robot's max_accel", gt=0)
-    rotate_in_place: bool = param(True, "on a stop keep ω (a disc turning on the spot sweeps "
-                                  "nothing)")
-    predict_moving: bool = param(True, "track moving obstacles in the scans and choose the "
-                                 "speed that meets their predicted positions last")
-    prediction_time: float = param(2.0, "how far ahead (s) moving obstacles are predicted",
-                                   ge=0)
-    join_gap: float | None = param(None, "neighbouring returns closer than this are joined "
-                                   "into a wall (m); None: the robot's diameter", gt=0)
+    time_to_collision: float = param(
+        1.0,
+        "approach: least time (s) to collision along the "
+        "commanded arc; 0 turns the approach zone off",
+        ge=0,
+    )
+    deceleration: float | None = param(
+        None, "braking deceleration a (m/s²); None: the robot's max_accel", gt=0
+    )
+    rotate_in_place: bool = param(
+        True, "on a stop keep ω (a disc turning on the spot sweeps nothing)"
+    )
+    predict_moving: bool = param(
+        True,
+        "track moving obstacles in the scans and choose the "
+        "speed that meets their predicted positions last",
+    )
+    prediction_time: float = param(2.0, "how far ahead (s) moving obstacles are predicted", ge=0)
+    join_gap: float | None = param(
+        None,
+        "neighbouring returns closer than this are joined "
+        "into a wall (m); None: the robot's diameter",
+        gt=0,
+    )
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -115,7 +134,9 @@ class CollisionMonitor(Wrapper):
     def __init__(self, controller: Controller, params: Any = None, **overrides: Any) -> None:
         p = safety_params(True if params is None else params)
         if p is None:
-            raise ParameterError("collision monitor: safety parameters of a monitor cannot be False")
+            raise ParameterError(
+                "collision monitor: safety parameters of a monitor cannot be False"
+            )
         if overrides:
             try:
                 p = override(p, overrides, "safety")
@@ -149,8 +170,8 @@ class CollisionMonitor(Wrapper):
             self._tracker = ObstacleTracker()
 
     def _reset_counts(self) -> None:
-        self._count = {a: 0 for a in ACTIONS[1:]}
-        self._time = {a: 0.0 for a in ACTIONS[1:]}
+        self._count = dict.fromkeys(ACTIONS[1:], 0)
+        self._time = dict.fromkeys(ACTIONS[1:], 0.0)
 
     def stats(self) -> dict[str, float]:
         out = dict(self.inner.stats())
@@ -195,14 +216,16 @@ class CollisionMonitor(Wrapper):
         m, p = self._moving, self.safety
         c, s = math.cos(heading), math.sin(heading)
         rot = np.array([[c, -s], [s, c]])
-        rel = MovingObstacles((m.centre - obs.pose[:2]) @ rot, m.radius, m.velocity @ rot,
-                              m.moving_hits)
+        rel = MovingObstacles(
+            (m.centre - obs.pose[:2]) @ rot, m.radius, m.velocity @ rot, m.moving_hits
+        )
         tau = np.arange(0, int(np.ceil(p.prediction_time / 0.05)) + 1) * 0.05
         xy = unicycle_step(np.zeros((len(tau), 3)), v, w, tau)[:, :2]
         return float(contact_time(xy[None], tau, rel, self.body_radius + p.padding, math.inf)[0])
 
-    def _evade(self, obs: Observation, v: float, w: float, heading: float, scale: float
-               ) -> tuple[str, float, float, float]:
+    def _evade(
+        self, obs: Observation, v: float, w: float, heading: float, scale: float
+    ) -> tuple[str, float, float, float]:
         """Against the predicted moving obstacles: (action, v, ω, heading) of the command
         that meets them last, of the zones' command (v, ω scaled by ``scale``), the same arc
         at half that speed, a stop, and — when all of those are met within
@@ -210,9 +233,11 @@ class CollisionMonitor(Wrapper):
         each one kept only if the static zones let it through unchanged. Stopping in an
         obstacle's path does not keep it from arriving."""
         holo = isinstance(self.dynamics, SingleIntegrator)
-        cands = [(scale * v, 0.0 if holo else scale * w, heading, "keep"),
-                 (0.5 * scale * v, 0.0 if holo else 0.5 * scale * w, heading, "slow"),
-                 (0.0, w, heading, "stop")]
+        cands = [
+            (scale * v, 0.0 if holo else scale * w, heading, "keep"),
+            (0.5 * scale * v, 0.0 if holo else 0.5 * scale * w, heading, "slow"),
+            (0.0, w, heading, "stop"),
+        ]
         best, t_best = cands[0], -1.0
         for cand in cands:
             t_c = self._contact(obs, cand[2], cand[0], cand[1])
@@ -223,8 +248,11 @@ class CollisionMonitor(Wrapper):
         top = float(getattr(self.dynamics, "max_speed", 1.0))
         w_top = 0.0 if holo else float(getattr(self.dynamics, "max_omega", 1.0))
         th = float(obs.pose[2])
-        turns = [(0.0, th + a) for a in np.linspace(-np.pi, np.pi, 12, endpoint=False)] if holo \
+        turns = (
+            [(0.0, th + a) for a in np.linspace(-np.pi, np.pi, 12, endpoint=False)]
+            if holo
             else [(k * w_top, th) for k in (-1.0, -0.5, 0.0, 0.5, 1.0)]
+        )
         for ww, hd in turns:
             pts = self._outline_in(hd, th)
             if self._check(obs, pts, top, ww)[0] != "none":
@@ -271,36 +299,51 @@ class CollisionMonitor(Wrapper):
             out = u
         elif evade is not None:
             ve, we, he = evade
-            out = self.dynamics.clip(ve * np.array([math.cos(he), math.sin(he)])) if holonomic \
+            out = (
+                self.dynamics.clip(ve * np.array([math.cos(he), math.sin(he)]))
+                if holonomic
                 else self.dynamics.from_unicycle(obs.pose, ve, we)
+            )
         elif holonomic:
             out = self.dynamics.clip(scale * u)
         elif action == "stop":
             keep = self.safety.rotate_in_place and not self.robot.footprint
             out = self.dynamics.from_unicycle(obs.pose, 0.0, w if keep else 0.0)
         else:
-            out = self.dynamics.from_unicycle(obs.pose, scale * v, self._turn(obs, scale * v, w, scale))
+            out = self.dynamics.from_unicycle(
+                obs.pose, scale * v, self._turn(obs, scale * v, w, scale)
+            )
         if action != "none":
             if action != self.intervention:
                 self._count[action] += 1
             self._time[action] += obs.dt
         self.intervention = action
-        self.decision = SafetyDecision(action=action, scale=scale, free_distance=s_free,
-                                       command=u.copy(), output=np.asarray(out, dtype=float).copy())
+        self.decision = SafetyDecision(
+            action=action,
+            scale=scale,
+            free_distance=s_free,
+            command=u.copy(),
+            output=np.asarray(out, dtype=float).copy(),
+        )
         return out
 
     def _turn(self, obs: Observation, v: float, w: float, scale: float) -> float:
         """ω for the slowed speed ``v``: the controller's own when the tighter arc of (v, ω)
         passes the zones at that speed (so a slowed robot can still steer away), else the
         scaled one, which keeps the controller's arc."""
-        if not np.isfinite(w) or w == 0.0 or self._last is None \
-                or float(getattr(self.dynamics, "min_turning_radius", 0.0)) > 0:  # arcs clipped
+        if (
+            not np.isfinite(w)
+            or w == 0.0
+            or self._last is None
+            or float(getattr(self.dynamics, "min_turning_radius", 0.0)) > 0
+        ):  # arcs clipped
             return scale * w
-        action, f, _ = self._check(obs, self._last, v, w)
+        _action, f, _ = self._check(obs, self._last, v, w)
         return w if f >= 1.0 else scale * w
 
-    def _zones(self, obs: Observation, v: float, w: float, heading: float
-               ) -> tuple[str, float, float]:
+    def _zones(
+        self, obs: Observation, v: float, w: float, heading: float
+    ) -> tuple[str, float, float]:
         """(action, scale of (v, ω), s*) for the command (v, ω) moving along ``heading``."""
         self._last = None
         if abs(v) < 1e-9:
@@ -309,16 +352,22 @@ class CollisionMonitor(Wrapper):
         self._last = pts
         return self._check(obs, pts, v, w)
 
-    def _check(self, obs: Observation, pts: np.ndarray, v: float, w: float
-               ) -> tuple[str, float, float]:
+    def _check(
+        self, obs: Observation, pts: np.ndarray, v: float, w: float
+    ) -> tuple[str, float, float]:
         """The zones for the command (v, ω) against obstacle points in the motion's frame."""
         p = self.safety
         R = self.body_radius + p.padding
         if v < 0:
             pts = pts * np.array([-1.0, 1.0])  # reversing: the same arc, mirrored
         speed = abs(v)
-        reach = speed * max(p.time_to_collision, obs.dt) + self.braking_distance(speed, obs.dt) \
-            + p.stop_margin + p.slow_margin + R
+        reach = (
+            speed * max(p.time_to_collision, obs.dt)
+            + self.braking_distance(speed, obs.dt)
+            + p.stop_margin
+            + p.slow_margin
+            + R
+        )
         s = free_arc_length(pts, R, w / v, reach)
         action, f = "none", 1.0
         if p.time_to_collision > 0 and s < speed * p.time_to_collision:
@@ -339,5 +388,11 @@ def monitored(controller: Controller, safety: Any) -> Controller:
     return controller if p is None else CollisionMonitor(controller, p)
 
 
-__all__ = ["ACTIONS", "CollisionMonitor", "SafetyDecision", "SafetyParams", "monitored",
-           "safety_params"]
+__all__ = [
+    "ACTIONS",
+    "CollisionMonitor",
+    "SafetyDecision",
+    "SafetyParams",
+    "monitored",
+    "safety_params",
+]

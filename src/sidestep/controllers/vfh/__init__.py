@@ -7,20 +7,35 @@ from __future__ import annotations
 from ...core.deprecation import renamed_attributes
 from .grid import HistogramGrid
 from .vfh import (
-                  VFH,
-                  GridHistogramInfo,
-                  HistogramInfo,
-                  VFHInfo,
-                  VFHParams,
-                  VFHPlus,
-                  VFHPlusInfo,
-                  VFHPlusParams,
+    VFH,
+    GridHistogramInfo,
+    HistogramInfo,
+    VFHInfo,
+    VFHParams,
+    VFHPlus,
+    VFHPlusInfo,
+    VFHPlusParams,
 )
 from .vfh_mitjans import _RENAMED, MitjansVFH, MitjansVFHInfo, MitjansVFHParams
 from .vfh_star import LookAheadTree, VFHStar, VFHStarInfo, VFHStarParams
 
 __getattr__ = renamed_attributes(__name__, _RENAMED, globals())  # the old class names, deprecated
 
-__all__ = ["GridHistogramInfo", "HistogramGrid", "HistogramInfo", "LookAheadTree", "MitjansVFH",
-           "MitjansVFHInfo", "MitjansVFHParams", "VFH", "VFHInfo", "VFHParams", "VFHPlus", "VFHPlusInfo",
-           "VFHPlusParams", "VFHStar", "VFHStarInfo", "VFHStarParams"]
+__all__ = [
+    "VFH",
+    "GridHistogramInfo",
+    "HistogramGrid",
+    "HistogramInfo",
+    "LookAheadTree",
+    "MitjansVFH",
+    "MitjansVFHInfo",
+    "MitjansVFHParams",
+    "VFHInfo",
+    "VFHParams",
+    "VFHPlus",
+    "VFHPlusInfo",
+    "VFHPlusParams",
+    "VFHStar",
+    "VFHStarInfo",
+    "VFHStarParams",
+]

@@ -14,8 +14,15 @@ class HistogramGrid:
     values in [0, c_max]. It scrolls with the robot by whole cells (what falls off is forgotten),
     so the memory is fixed whatever the distance travelled."""
 
-    def __init__(self, cell_size: float, size: int, increment: float, decrement: float,
-                 c_max: float, recentre_distance: float) -> None:
+    def __init__(
+        self,
+        cell_size: float,
+        size: int,
+        increment: float,
+        decrement: float,
+        c_max: float,
+        recentre_distance: float,
+    ) -> None:
         self.cell_size = cell_size
         self.size = size
         self.increment, self.decrement, self.c_max = increment, decrement, c_max

@@ -24,7 +24,9 @@ def sector_distance(c1: np.ndarray | int, c2: np.ndarray | int, n: int) -> np.nd
     return np.minimum(d, n - d)
 
 
-def polar_histogram(offsets: np.ndarray, certainty: np.ndarray, n: int, a: float, b: float) -> np.ndarray:
+def polar_histogram(
+    offsets: np.ndarray, certainty: np.ndarray, n: int, a: float, b: float
+) -> np.ndarray:
     """VFH's H: h_k = Σ (c*_ij)²·(a − b·d_ij) over the cells whose direction falls in sector k."""
     d = np.hypot(offsets[:, 0], offsets[:, 1])
     beta = np.arctan2(offsets[:, 1], offsets[:, 0])
@@ -41,8 +43,9 @@ def smooth(h: np.ndarray, l: int) -> np.ndarray:
     return np.convolve(padded, w, mode="valid")
 
 
-def enlarged_histogram(offsets: np.ndarray, certainty: np.ndarray, n: int, r_rs: float,
-                       a: float, b: float) -> np.ndarray:
+def enlarged_histogram(
+    offsets: np.ndarray, certainty: np.ndarray, n: int, r_rs: float, a: float, b: float
+) -> np.ndarray:
     """VFH+'s primary histogram: H^p_k = Σ m_ij over the cells whose enlarged arc
     [β_ij − γ_ij, β_ij + γ_ij], γ_ij = arcsin(r_{r+s}/d_ij), holds the sector centre kα."""
     if len(certainty) == 0:
@@ -60,20 +63,24 @@ def enlarged_histogram(offsets: np.ndarray, certainty: np.ndarray, n: int, r_rs:
     end = lo + length  # exclusive, on the unwrapped circle [0, 2n)
     wraps = end > n
     # a difference array: +m where the arc starts, −m after it ends (split when it wraps)
-    idx = np.concatenate([lo, np.where(wraps, n, end), np.zeros(int(wraps.sum()), int), end[wraps] - n])
+    idx = np.concatenate(
+        [lo, np.where(wraps, n, end), np.zeros(int(wraps.sum()), int), end[wraps] - n]
+    )
     w = np.concatenate([m, -m, m[wraps], -m[wraps]])
     return np.cumsum(np.bincount(idx, weights=w, minlength=n + 1)[:n])
 
 
-def binary_histogram(h_p: np.ndarray, tau_low: float, tau_high: float,
-                     previous: np.ndarray | None) -> np.ndarray:
+def binary_histogram(
+    h_p: np.ndarray, tau_low: float, tau_high: float, previous: np.ndarray | None
+) -> np.ndarray:
     """H^b_k = 1 above τ_high, 0 below τ_low, else its previous value (hysteresis)."""
     prev = np.zeros(len(h_p), bool) if previous is None else previous
     return np.where(h_p > tau_high, True, np.where(h_p < tau_low, False, prev))
 
 
-def turning_limits(offsets: np.ndarray, theta: float, r_right: float, r_left: float,
-                   r_rs: float) -> tuple[float, float]:
+def turning_limits(
+    offsets: np.ndarray, theta: float, r_right: float, r_left: float, r_rs: float
+) -> tuple[float, float]:
     """VFH+'s φ_r ≤ 0 ≤ φ_l (relative to θ): the right- and left-most directions the robot can
     still turn into on its trajectory circles past the obstacle cells ``offsets``."""
     phi_r, phi_l = -np.pi, np.pi
@@ -159,8 +166,14 @@ def vfh_plus_candidates(blocked: np.ndarray, k_t: int, s_max: int) -> np.ndarray
     return np.unique(np.concatenate(out) % n)
 
 
-def direction_cost(c: np.ndarray, k_t: int, k_theta: int, k_prev: int | None, n: int,
-                   mu: tuple[float, float, float]) -> np.ndarray:
+def direction_cost(
+    c: np.ndarray,
+    k_t: int,
+    k_theta: int,
+    k_prev: int | None,
+    n: int,
+    mu: tuple[float, float, float],
+) -> np.ndarray:
     """Mitjans 2014's eq. 1.1: g = μ1·Δ(c, k_t) + μ2·Δ(c, θ/α) + μ3·Δ(c, k_{d,n−1})."""
     g = mu[0] * sector_distance(c, k_t, n) + mu[1] * sector_distance(c, k_theta, n)
     if k_prev is not None:
@@ -175,8 +188,9 @@ def turning_radius(robot_dynamics: Any, v: float) -> float:
     return max(r_min, abs(v) / w_max if w_max > 0 else np.inf)
 
 
-def density_speed(v_max: float, v_min: float, h_c: float, h_m: float, omega: float,
-                  omega_max: float) -> float:
+def density_speed(
+    v_max: float, v_min: float, h_c: float, h_m: float, omega: float, omega_max: float
+) -> float:
     """V = V_max·(1 − min(h_c, h_m)/h_m)·(1 − |Ω|/Ω_max) + V_min."""
     v = v_max * (1.0 - min(h_c, h_m) / h_m)
     turn = 1.0 - min(abs(omega), omega_max) / omega_max if omega_max > 0 else 1.0
@@ -184,7 +198,19 @@ def density_speed(v_max: float, v_min: float, h_c: float, h_m: float, omega: flo
 
 
 __all__ = [
-    "TWO_PI", "polar_histogram", "smooth", "enlarged_histogram", "binary_histogram",
-    "turning_limits", "masked_histogram", "valleys", "vfh_steering", "vfh_plus_candidates",
-    "direction_cost", "sector_of", "sector_distance", "turning_radius", "density_speed",
+    "TWO_PI",
+    "binary_histogram",
+    "density_speed",
+    "direction_cost",
+    "enlarged_histogram",
+    "masked_histogram",
+    "polar_histogram",
+    "sector_distance",
+    "sector_of",
+    "smooth",
+    "turning_limits",
+    "turning_radius",
+    "valleys",
+    "vfh_plus_candidates",
+    "vfh_steering",
 ]

@@ -69,21 +69,24 @@ from .histogram import (
 @params_model
 class GridParams(Spec):
     cell_size: float = param(0.1, "histogram-grid cell size (m)", gt=0)
-    grid_size: int = param(101, "histogram grid side (cells); fixed, it scrolls with the robot",
-                           ge=1)
+    grid_size: int = param(
+        101, "histogram grid side (cells); fixed, it scrolls with the robot", ge=1
+    )
     increment: float = param(3.0, "certainty added to the cell of a return", gt=0)
     decrement: float = param(1.0, "certainty removed from the cells a beam crosses", ge=0)
     c_max: float = param(15.0, "maximum certainty value of a cell", gt=0)
-    window_radius: float = param(1.5, "radius d_max of the active window (m)", gt=0,
-                                 tune=(0.8, 3.0))
+    window_radius: float = param(
+        1.5, "radius d_max of the active window (m)", gt=0, tune=(0.8, 3.0)
+    )
     sectors: int = param(72, "number n of polar-histogram sectors (α = 360°/n)", ge=1)
     s_max: int = param(18, "sectors above which a valley is wide", ge=1)
-    max_speed: float = param(1.0, "V_max (m/s), also capped by the robot's limit", gt=0,
-                             tune=(0.3, 2.0))
-    min_speed: float = param(0.05, "V_min (m/s) added after the density and turn reductions",
-                             ge=0)
-    k_omega: float = param(3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", gt=0,
-                           tune=(1.0, 8.0), log=True)
+    max_speed: float = param(
+        1.0, "V_max (m/s), also capped by the robot's limit", gt=0, tune=(0.3, 2.0)
+    )
+    min_speed: float = param(0.05, "V_min (m/s) added after the density and turn reductions", ge=0)
+    k_omega: float = param(
+        3.0, "heading gain k_ω (1/s): Ω = k_ω·wrap(θ* − θ)", gt=0, tune=(1.0, 8.0), log=True
+    )
 
 
 @params_model
@@ -152,8 +155,14 @@ class _GridController(Controller):
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)
         p = self.params
-        self.grid = HistogramGrid(p.cell_size, p.grid_size, p.increment, p.decrement, p.c_max,
-                                  recentre_distance=max(p.cell_size, 0.1 * p.grid_size * p.cell_size))
+        self.grid = HistogramGrid(
+            p.cell_size,
+            p.grid_size,
+            p.increment,
+            p.decrement,
+            p.c_max,
+            recentre_distance=max(p.cell_size, 0.1 * p.grid_size * p.cell_size),
+        )
         self.k_prev: int | None = None
 
     def sense(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
@@ -166,8 +175,9 @@ class _GridController(Controller):
         d = self.goal - obs.pose[:2]
         return int(sector_of(np.arctan2(d[1], d[0]), self.params.sectors))
 
-    def command(self, obs: Observation, k: int | None, h_ahead: float, h_m: float
-                ) -> tuple[np.ndarray, float]:
+    def command(
+        self, obs: Observation, k: int | None, h_ahead: float, h_m: float
+    ) -> tuple[np.ndarray, float]:
         """Steer toward sector k at the density-reduced speed; turn in place without one. The
         input and the speed (m/s)."""
         p = self.params
@@ -208,10 +218,18 @@ class VFH(_GridController):
         k_c = int(sector_of(obs.pose[2], p.sectors))
         u, v = self.command(obs, k, float(h_s[k_c]), p.h_m)
         self.info = VFHInfo(
-            sector_angles=sectors, histogram=h, smoothed=h_s, threshold=p.threshold,
-            blocked=blocked, target_sector=k_t, candidates=np.array([] if k is None else [k], int),
-            chosen_sector=k, chosen=None if k is None else float(sectors[k]), speed=v,
-            grid_shape=self.grid.cv.shape, grid_origin=self.grid.origin.copy(),
+            sector_angles=sectors,
+            histogram=h,
+            smoothed=h_s,
+            threshold=p.threshold,
+            blocked=blocked,
+            target_sector=k_t,
+            candidates=np.array([] if k is None else [k], int),
+            chosen_sector=k,
+            chosen=None if k is None else float(sectors[k]),
+            speed=v,
+            grid_shape=self.grid.cv.shape,
+            grid_origin=self.grid.origin.copy(),
         )
         return u
 
@@ -219,20 +237,27 @@ class VFH(_GridController):
 # ---------------------------------------------------------------------------------- VFH+
 @params_model
 class VFHPlusParams(GridParams):
-    safety: float = param(0.1, "safety distance d_s added to the robot radius (m)", ge=0,
-                          tune=(0.0, 0.3))
-    b: float = param(1.0, "magnitude constant b of m = c²(a − b·d²) (1/m²); a = 1 + b·d_max²",
-                     ge=0)
-    tau_low: float = param(200.0, "lower threshold τ_low of the binary histogram", gt=0,
-                           tune=(50.0, 400.0), log=True)
-    tau_high: float = param(400.0, "upper threshold τ_high of the binary histogram", gt=0,
-                            tune=(400.0, 2000.0), log=True)
-    mu1: float = param(5.0, "weight μ1 of the deviation from the goal direction", ge=0,
-                       tune=(1.0, 10.0))
-    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", ge=0,
-                       tune=(0.0, 5.0))
-    mu3: float = param(2.0, "weight μ3 of the deviation from the previous choice", ge=0,
-                       tune=(0.0, 5.0))
+    safety: float = param(
+        0.1, "safety distance d_s added to the robot radius (m)", ge=0, tune=(0.0, 0.3)
+    )
+    b: float = param(1.0, "magnitude constant b of m = c²(a − b·d²) (1/m²); a = 1 + b·d_max²", ge=0)
+    tau_low: float = param(
+        200.0, "lower threshold τ_low of the binary histogram", gt=0, tune=(50.0, 400.0), log=True
+    )
+    tau_high: float = param(
+        400.0,
+        "upper threshold τ_high of the binary histogram",
+        gt=0,
+        tune=(400.0, 2000.0),
+        log=True,
+    )
+    mu1: float = param(
+        5.0, "weight μ1 of the deviation from the goal direction", ge=0, tune=(1.0, 10.0)
+    )
+    mu2: float = param(2.0, "weight μ2 of the deviation from the heading", ge=0, tune=(0.0, 5.0))
+    mu3: float = param(
+        2.0, "weight μ3 of the deviation from the previous choice", ge=0, tune=(0.0, 5.0)
+    )
     h_m: float = param(1500.0, "primary density h_m at which the speed drops to V_min", gt=0)
 
     def __post_init__(self) -> None:
@@ -263,8 +288,14 @@ class _VFHPlusBase(_GridController):
     def r_rs(self) -> float:
         return self.robot.radius + self.params.safety
 
-    def histograms(self, offsets: np.ndarray, cv: np.ndarray, theta: float, v: float,
-                   previous: np.ndarray | None) -> MaskedHistogram:
+    def histograms(
+        self,
+        offsets: np.ndarray,
+        cv: np.ndarray,
+        theta: float,
+        v: float,
+        previous: np.ndarray | None,
+    ) -> MaskedHistogram:
         """Primary, binary and masked histograms at a pose, the cells given as offsets."""
         p = self.params
         a = 1.0 + p.b * p.window_radius**2
@@ -272,10 +303,13 @@ class _VFHPlusBase(_GridController):
         h_b = binary_histogram(h_p, p.tau_low, p.tau_high, previous)
         r = turning_radius(self.dynamics, v)
         phi_r, phi_l = turning_limits(offsets, theta, r, r, self.r_rs)
-        return MaskedHistogram(h_p, h_b, masked_histogram(h_b, theta, phi_r, phi_l), phi_r, phi_l, r)
+        return MaskedHistogram(
+            h_p, h_b, masked_histogram(h_b, theta, phi_r, phi_l), phi_r, phi_l, r
+        )
 
-    def choose(self, blocked: np.ndarray, k_t: int, k_theta: int, k_prev: int | None
-               ) -> tuple[np.ndarray, np.ndarray]:
+    def choose(
+        self, blocked: np.ndarray, k_t: int, k_theta: int, k_prev: int | None
+    ) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
         cand = vfh_plus_candidates(blocked, k_t, p.s_max)
         cost = direction_cost(cand, k_t, k_theta, k_prev, p.sectors, (p.mu1, p.mu2, p.mu3))
@@ -322,11 +356,26 @@ class VFHPlus(_VFHPlusBase):
         self.k_prev = k
         u, v = self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
         self.info = VFHPlusInfo(
-            **self.stage_info(hm), target_sector=k_t, candidates=cand, costs=cost,
-            chosen_sector=k, chosen=None if k is None else float(k * TWO_PI / p.sectors), speed=v,
+            **self.stage_info(hm),
+            target_sector=k_t,
+            candidates=cand,
+            costs=cost,
+            chosen_sector=k,
+            chosen=None if k is None else float(k * TWO_PI / p.sectors),
+            speed=v,
         )
         return u
 
 
-__all__ = ["VFH", "VFHPlus", "VFHParams", "VFHPlusParams", "GridParams", "MaskedHistogram",
-           "HistogramInfo", "GridHistogramInfo", "VFHInfo", "VFHPlusInfo"]
+__all__ = [
+    "VFH",
+    "GridHistogramInfo",
+    "GridParams",
+    "HistogramInfo",
+    "MaskedHistogram",
+    "VFHInfo",
+    "VFHParams",
+    "VFHPlus",
+    "VFHPlusInfo",
+    "VFHPlusParams",
+]

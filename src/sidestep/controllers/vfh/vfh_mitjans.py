@@ -32,7 +32,9 @@ from ..base import Controller, Observation, register
 from .vfh import HistogramInfo
 
 
-def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float) -> np.ndarray:
+def free_distance(
+    angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float
+) -> np.ndarray:
     """D(α_i): distance along each direction ``angles`` (robot frame) to the first return of
     ``points`` (M, 2, robot frame) inflated to discs of radius ``r_s``, capped at ``max_range``.
 
@@ -79,8 +81,9 @@ def free_distance(angles: np.ndarray, points: np.ndarray, r_s: float, max_range:
     return out
 
 
-def free_distance_dense(angles: np.ndarray, points: np.ndarray, r_s: float,
-                        max_range: float) -> np.ndarray:
+def free_distance_dense(
+    angles: np.ndarray, points: np.ndarray, r_s: float, max_range: float
+) -> np.ndarray:
     """:func:`free_distance` over every (direction, return) pair (the reference)."""
     u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     if len(points) == 0:
@@ -104,12 +107,12 @@ class MitjansVFHInfo(HistogramInfo):
 
 @params_model
 class MitjansVFHParams(Spec):
-    safety: float = param(0.1, "safety contour added to the robot radius around every return (m)",
-                          ge=0)
+    safety: float = param(
+        0.1, "safety contour added to the robot radius around every return (m)", ge=0
+    )
     a: float = param(5.0, "weight a of the deviation from the goal direction (eq. 1.1)", ge=0)
     b: float = param(2.0, "weight b of the deviation from the heading (eq. 1.1)", ge=0)
-    c: float = param(2.0, "weight c of the deviation from the previous direction (eq. 1.1)",
-                     ge=0)
+    c: float = param(2.0, "weight c of the deviation from the previous direction (eq. 1.1)", ge=0)
     k_v: float = param(1.0, "speed gain k_v (1/s): v = k_v·distance to goal", gt=0)
     k_omega: float = param(3.0, "heading gain k_ω (1/s): ω = k_ω·(α* − θ)", gt=0)
     heading_gate: bool = param(True, "scale v by max(0, cos(α* − θ)) while turning")
@@ -120,8 +123,11 @@ class MitjansVFH(Controller):
     """Mitjans 2014's VFH: free sensed directions, eq. 1.1, the P law."""
 
     name = "vfh_mitjans"
-    summary = "Mitjans 2014's VFH: free sensed angles with a safety contour, cost eq. 1.1, P law (§2.2)"
+    summary = (
+        "Mitjans 2014's VFH: free sensed angles with a safety contour, cost eq. 1.1, P law (§2.2)"
+    )
     Params = MitjansVFHParams
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
@@ -147,16 +153,22 @@ class MitjansVFH(Controller):
         cost = p.a * np.abs(wrap_angle(world[cand] - alpha_goal)) + p.b * np.abs(scan.angles[cand])
         if self.previous is not None:
             cost = cost + p.c * np.abs(wrap_angle(world[cand] - self.previous))
-        fields = dict(
-            sector_angles=world, histogram=scan.ranges.copy(), free_distance=dist,
-            threshold=min(scan.max_range, rho), blocked=~free,
-            target_sector=int(np.argmin(np.abs(wrap_angle(world - alpha_goal)))),
-            candidates=cand, costs=cost,
-        )
+        fields = {
+            "sector_angles": world,
+            "histogram": scan.ranges.copy(),
+            "free_distance": dist,
+            "threshold": min(scan.max_range, rho),
+            "blocked": ~free,
+            "target_sector": int(np.argmin(np.abs(wrap_angle(world - alpha_goal)))),
+            "candidates": cand,
+            "costs": cost,
+        }
         if len(cand) == 0:  # nothing free: stop and turn toward the longest free distance
             i = int(np.argmax(dist))
             self.info = MitjansVFHInfo(**fields, chosen_sector=None, chosen=None, speed=0.0)
-            w = float(np.sign(scan.angles[i]) or 1.0) * float(getattr(self.dynamics, "max_omega", 2.0))
+            w = float(np.sign(scan.angles[i]) or 1.0) * float(
+                getattr(self.dynamics, "max_omega", 2.0)
+            )
             return self.drive(obs, 0.0, w)
         i = int(cand[np.argmin(cost)])
         chosen = float(world[i])
@@ -167,7 +179,11 @@ class MitjansVFH(Controller):
         return self.steer(obs, v, chosen, p.k_omega)
 
 
-_RENAMED = {"SeedVFH": "MitjansVFH", "SeedVFHInfo": "MitjansVFHInfo", "SeedVFHParams": "MitjansVFHParams"}
+_RENAMED = {
+    "SeedVFH": "MitjansVFH",
+    "SeedVFHInfo": "MitjansVFHInfo",
+    "SeedVFHParams": "MitjansVFHParams",
+}
 """The classes' old names (deprecated for one release)."""
 __getattr__ = renamed_attributes(__name__, _RENAMED, globals())
 

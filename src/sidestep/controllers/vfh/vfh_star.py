@@ -67,8 +67,10 @@ class VFHStarParams(VFHPlusParams):
     step: float = param(0.5, "projected step d_s (m); look-ahead d_t = n_g·d_s", gt=0)
     discount: float = param(0.8, "discount factor λ of deeper costs", gt=0)
     projected_speed: float = param(
-        -1.0, "speed (m/s) of the projected robot, which sets its turning radius in the "
-        "projected masks; negative: the robot's present speed")
+        -1.0,
+        "speed (m/s) of the projected robot, which sets its turning radius in the "
+        "projected masks; negative: the robot's present speed",
+    )
     max_expansions: int = param(200, "A* expansions per step before falling back", ge=1)
 
 
@@ -96,8 +98,14 @@ class VFHStar(_VFHPlusBase):
         self.k_prev = k
         u, speed = self.command(obs, k, float(hm.primary[k_theta]), p.h_m)
         self.info = VFHStarInfo(
-            **self.stage_info(hm), target_sector=k_t, candidates=cand, costs=cost, chosen_sector=k,
-            chosen=None if k is None else float(k * TWO_PI / n), speed=speed, tree=tree,
+            **self.stage_info(hm),
+            target_sector=k_t,
+            candidates=cand,
+            costs=cost,
+            chosen_sector=k,
+            chosen=None if k is None else float(k * TWO_PI / n),
+            speed=speed,
+            tree=tree,
         )
         return u
 
@@ -121,7 +129,7 @@ class VFHStar(_VFHPlusBase):
             self._expand(tree, i, v_proj)
         return self._branch(tree, goal_node)
 
-    def _add(self, tree: "_Tree", par: int, c: np.ndarray, step_cost: np.ndarray) -> None:
+    def _add(self, tree: _Tree, par: int, c: np.ndarray, step_cost: np.ndarray) -> None:
         """The children of node ``par`` in the directions ``c`` (sectors), a step d_s away, at
         the cost g of their parent plus ``step_cost``, and with their heuristic h."""
         p = self.params
@@ -133,7 +141,9 @@ class VFHStar(_VFHPlusBase):
         to_goal = self.goal - new
         k_goal = sector_of(np.arctan2(to_goal[:, 1], to_goal[:, 0]), n)
         near = np.hypot(to_goal[:, 0], to_goal[:, 1]) <= p.step
-        hh = np.where((d >= p.n_g) | near, 0.0, p.discount**d * mu_h * sector_distance(k_goal, c, n))
+        hh = np.where(
+            (d >= p.n_g) | near, 0.0, p.discount**d * mu_h * sector_distance(k_goal, c, n)
+        )
         for j in range(len(c)):
             i = len(tree.pos)
             tree.pos.append(new[j])
@@ -145,7 +155,7 @@ class VFHStar(_VFHPlusBase):
             tree.expanded.append(False)
             heapq.heappush(tree.heap, (tree.g[i] + tree.h[i], i))
 
-    def _expand(self, tree: "_Tree", i: int, v_proj: float) -> None:
+    def _expand(self, tree: _Tree, i: int, v_proj: float) -> None:
         """Node i's projected candidates from the masked histogram at its position (the robot's
         grid, no past: the conservative side of the hysteresis), added as its children; a
         verified leaf goes back on the heap, where popping it ends the search."""
@@ -168,7 +178,7 @@ class VFHStar(_VFHPlusBase):
         )
         self._add(tree, i, c, step_cost)
 
-    def _branch(self, tree: "_Tree", goal_node: int) -> LookAheadTree:
+    def _branch(self, tree: _Tree, goal_node: int) -> LookAheadTree:
         """The tree's arrays and the branch to ``goal_node`` (when no branch reached n_g: the
         deepest, cheapest node found)."""
         p = self.params
@@ -212,4 +222,4 @@ class _Tree:
         self.heap: list[tuple[float, int]] = []
 
 
-__all__ = ["VFHStar", "VFHStarInfo", "VFHStarParams", "LookAheadTree"]
+__all__ = ["LookAheadTree", "VFHStar", "VFHStarInfo", "VFHStarParams"]

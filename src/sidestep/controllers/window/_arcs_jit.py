@@ -45,9 +45,16 @@ def _mod(a: float, b: float) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def arc_min(kappa: np.ndarray, order: np.ndarray, x: np.ndarray, y: np.ndarray,
-            a: np.ndarray, r: np.ndarray, rho2: np.ndarray, out: np.ndarray
-            ) -> None:  # pragma: no cover - compiled
+def arc_min(
+    kappa: np.ndarray,
+    order: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    a: np.ndarray,
+    r: np.ndarray,
+    rho2: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """out[i] = min(out[i], s(κ_i, p_j)) over the pairs (i, j) of the annulus test; ``order``
     sorts ``kappa`` (stable)."""
     ks = kappa[order]

@@ -31,7 +31,10 @@ def curvature(v: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 
 def arc_distance(
-    kappa: np.ndarray, points: np.ndarray, radius: float | np.ndarray, cap: float,
+    kappa: np.ndarray,
+    points: np.ndarray,
+    radius: float | np.ndarray,
+    cap: float,
     backend: str | None = None,
 ) -> np.ndarray:
     """Arc length (m) from the robot (origin, heading +x) along each curvature ``kappa`` (P,)
@@ -70,8 +73,16 @@ def arc_distance(
     jit = kernels.compiled("sidestep.controllers.window._arcs_jit", backend)
     if jit is not None:
         near_first = np.argsort(np.sqrt(rho2) - r, kind="stable")  # nearest first
-        jit.arc_min(kappa, np.argsort(kappa, kind="stable"), x[near_first], y[near_first],
-                    a[near_first], r[near_first], rho2[near_first], out)
+        jit.arc_min(
+            kappa,
+            np.argsort(kappa, kind="stable"),
+            x[near_first],
+            y[near_first],
+            a[near_first],
+            r[near_first],
+            rho2[near_first],
+            out,
+        )
         return out
     i, j = annulus_pairs(kappa, a, y, r)
     if not len(i):
@@ -145,4 +156,4 @@ def arc_points(pose: np.ndarray, v: float, w: float, t: float, n: int = 20) -> n
     return arc_pose(np.asarray(pose, dtype=float), np.full(n, v), np.full(n, w), ts)
 
 
-__all__ = ["curvature", "arc_distance", "annulus_pairs", "ray_distance", "arc_pose", "arc_points"]
+__all__ = ["annulus_pairs", "arc_distance", "arc_points", "arc_pose", "curvature", "ray_distance"]

@@ -242,8 +242,9 @@ def critic_names(registry: Registry[Any]) -> Any:
             seen.add(cls.name)
         return names
 
-    return Annotated[tuple[str, ...], pydantic.BeforeValidator(split),
-                     pydantic.AfterValidator(known)]
+    return Annotated[
+        tuple[str, ...], pydantic.BeforeValidator(split), pydantic.AfterValidator(known)
+    ]
 
 
 Weights = dict[str, Annotated[float, pydantic.Strict(), pydantic.Field(ge=0)]]
@@ -255,8 +256,10 @@ def check_weights(weights: Mapping[str, float], own: Mapping[str, str]) -> None:
     weighed in ``weights`` as well: each weight has one place."""
     for name in weights:
         if name in own:
-            raise ValueError(f"weights: the weight of critic {name!r} is the parameter "
-                             f"{own[name]!r}; set {own[name]} instead")
+            raise ValueError(
+                f"weights: the weight of critic {name!r} is the parameter "
+                f"{own[name]!r}; set {own[name]} instead"
+            )
 
 
 def normalised(score: np.ndarray, admissible: np.ndarray, span: float = 0.0) -> np.ndarray:

@@ -76,23 +76,28 @@ class CurvatureVelocityInfo(WindowInfo):
 
 @params_model
 class CurvatureVelocityParams(WindowParams):
-    weight_params: ClassVar[dict[str, str]] = {"speed": "alpha_speed", "dist": "alpha_dist",
-                                               "head": "alpha_head"}
+    weight_params: ClassVar[dict[str, str]] = {
+        "speed": "alpha_speed",
+        "dist": "alpha_dist",
+        "head": "alpha_head",
+    }
 
     critics: CriticNames = param(
-        ("speed", "dist", "head"), "the terms of f(v, ω), by name (dist as D_lim/L, not "
-        "renormalised) or as package.module:Class")
+        ("speed", "dist", "head"),
+        "the terms of f(v, ω), by name (dist as D_lim/L, not "
+        "renormalised) or as package.module:Class",
+    )
     alpha_speed: float = param(0.3, "weight α₁ of speed(v)", ge=0)
     alpha_dist: float = param(1.0, "weight α₂ of dist(v, ω)", ge=0)
     alpha_head: float = param(0.3, "weight α₃ of head(ω)", ge=0)
     t_c: float = param(0.5, "time constant T_c (s) of the heading term", gt=0)
     max_circle_radius: float = param(
-        0.3, "scan runs are cut every 2× this path length (m), so no circle's radius exceeds 2× it",
-        gt=0)
-    split_gap: float = param(0.25, "scan hits farther apart start a new obstacle (m)",
-                             gt=0)
-    sigma: float = param(0.0, "smoothing of the objective (window samples; 0: none)",
-                         ge=0)
+        0.3,
+        "scan runs are cut every 2× this path length (m), so no circle's radius exceeds 2× it",
+        gt=0,
+    )
+    split_gap: float = param(0.25, "scan hits farther apart start a new obstacle (m)", gt=0)
+    sigma: float = param(0.0, "smoothing of the objective (window samples; 0: none)", ge=0)
 
 
 @register
@@ -115,8 +120,9 @@ class CurvatureVelocity(DynamicWindow):
         super().reset(goal, robot)
         self._circles = (np.zeros((0, 2)), np.zeros(0))  # the last scan's circles (robot frame)
 
-    def obstacles(self, obs: Observation, static: np.ndarray | None = None
-                  ) -> tuple[np.ndarray, np.ndarray]:
+    def obstacles(
+        self, obs: Observation, static: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Scan hits as circles, grown by the robot's radius and the margin (the robot's
         configuration space). No grown circle may hold the robot: a circle is shrunk to keep
         clear of it, and the hits themselves stay obstacles too, so nothing goes uncovered."""
@@ -133,8 +139,9 @@ class CurvatureVelocity(DynamicWindow):
         self._circles = (centres, radii)
         return np.vstack([centres, pts]), np.concatenate([radii, np.zeros(len(pts))]) + reach
 
-    def safety_obstacles(self, obs: Observation, static: np.ndarray | None = None
-                         ) -> tuple[np.ndarray, float]:
+    def safety_obstacles(
+        self, obs: Observation, static: np.ndarray | None = None
+    ) -> tuple[np.ndarray, float]:
         """The admissibility test uses the hits themselves: circles cut afresh every scan can
         jump by up to their radius between scans and leave no pair that stops in time."""
         return DynamicWindow.obstacles(self, obs, static)  # type: ignore[return-value]
@@ -144,8 +151,14 @@ class CurvatureVelocity(DynamicWindow):
         grown = radii + self.robot.radius + self.params.safety_margin
         c_min, c_max = tangent_curvatures(centres, grown)
         return CurvatureVelocityInfo(
-            **fields, circles=centres, circle_radii=radii, grown_radii=grown, c_min=c_min,
-            c_max=c_max, curvature=ctx.w / np.where(ctx.v > 0, ctx.v, np.nan))
+            **fields,
+            circles=centres,
+            circle_radii=radii,
+            grown_radii=grown,
+            c_min=c_min,
+            c_max=c_max,
+            curvature=ctx.w / np.where(ctx.v > 0, ctx.v, np.nan),
+        )
 
 
 __all__ = [

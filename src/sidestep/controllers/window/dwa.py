@@ -55,12 +55,14 @@ class DynamicWindow(Controller):
     name = "dwa"
     summary = "dynamic window: admissible (v, ω) arcs scored by heading, dist, velocity (Fox 1997)"
     Params: ClassVar[type[Spec]] = DynamicWindowParams
+
     @property
     def needs(self) -> frozenset[str]:
         return frozenset({"scan"})
 
-    def __init__(self, params: Any = None, *, critics: Sequence[Critic] | None = None,
-                 **overrides: Any) -> None:
+    def __init__(
+        self, params: Any = None, *, critics: Sequence[Critic] | None = None, **overrides: Any
+    ) -> None:
         """The critics are made from the ``critics`` parameter, or ``critics`` are given as
         objects; either way every weight is kept in the parameters (:meth:`weight`)."""
         super().__init__(params, **overrides)
@@ -80,8 +82,10 @@ class DynamicWindow(Controller):
         names = [c.name for c in self.critics]
         for name in self.params.weights:
             if name not in names:
-                raise ParameterError(f"controller {self.name!r}: parameter weights: no critic "
-                                     f"{name!r} among the critics ({', '.join(names)})")
+                raise ParameterError(
+                    f"controller {self.name!r}: parameter weights: no critic "
+                    f"{name!r} among the critics ({', '.join(names)})"
+                )
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         """Start a run: a new moving-obstacle tracker (when tracking), nothing tracked yet."""
@@ -166,8 +170,9 @@ class DynamicWindow(Controller):
         """The navigation function for the critics (none for the plain window)."""
         return None
 
-    def obstacles(self, obs: Observation, static: np.ndarray | None = None
-                  ) -> tuple[np.ndarray, np.ndarray | float]:
+    def obstacles(
+        self, obs: Observation, static: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray | float]:
         """Obstacle points in the robot frame (N, 2) and the radius (m) at which the robot's
         centre touches them: the scan hits (those marked ``static``, a mask over the hits),
         grown by the robot's radius and the margin."""
@@ -176,8 +181,9 @@ class DynamicWindow(Controller):
         pts = obs.scan.points()
         return (pts if static is None else pts[static]), self.collision_radius
 
-    def safety_obstacles(self, obs: Observation, static: np.ndarray | None = None
-                         ) -> tuple[np.ndarray, np.ndarray | float] | None:
+    def safety_obstacles(
+        self, obs: Observation, static: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray | float] | None:
         """The obstacles of the admissibility test when they differ from :meth:`obstacles`'
         (none: the same)."""
         return None
@@ -226,22 +232,45 @@ class DynamicWindow(Controller):
         with np.errstate(divide="ignore", invalid="ignore"):
             t_end = np.where(win.v > 0, np.minimum(p.horizon, dist / win.v), p.horizon)
         end = arc_pose(obs.pose, win.v, win.w, t_end)
-        return WindowContext(obs, self.goal, win, kappa, dist, admissible, end, t_end, p.horizon,
-                             radius, cap, points, self.navigation(obs))
+        return WindowContext(
+            obs,
+            self.goal,
+            win,
+            kappa,
+            dist,
+            admissible,
+            end,
+            t_end,
+            p.horizon,
+            radius,
+            cap,
+            points,
+            self.navigation(obs),
+        )
 
-    def moving_check(self, obs: Observation, win: Window, moving: MovingObstacles,
-                     dist: np.ndarray, acc: float) -> tuple[np.ndarray, np.ndarray]:
+    def moving_check(
+        self, obs: Observation, win: Window, moving: MovingObstacles, dist: np.ndarray, acc: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Seder & Petrović's test of each arc against the moving obstacles' predicted discs
         (:func:`.moving.moving_obstacle_check`): dist(v, ω) becomes v·τ_c when the robot,
         staying on the arc, meets one at τ_c; a pair is safe when the robot, keeping it for
         Δt + headway and then braking at v̇ along the arc, meets none within ``moving_horizon``."""
         p = self.params
-        return moving_obstacle_check(obs.pose, win, moving, dist, self.collision_radius,
-                                     t0=obs.dt + p.headway, acc=acc, horizon=p.moving_horizon,
-                                     step=p.moving_step)
+        return moving_obstacle_check(
+            obs.pose,
+            win,
+            moving,
+            dist,
+            self.collision_radius,
+            t0=obs.dt + p.headway,
+            acc=acc,
+            horizon=p.moving_horizon,
+            step=p.moving_step,
+        )
 
-    def evaluate(self, ctx: WindowContext, weights: dict[str, float] | None = None
-                 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    def evaluate(
+        self, ctx: WindowContext, weights: dict[str, float] | None = None
+    ) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """Every critic's normalised score and the smoothed objective over the window,
 
             G(v, ω) = σ(Σ_c w_c · ŝ_c(v, ω)),   ŝ_c = the critic's score normalised over V_r
@@ -290,8 +319,9 @@ class DynamicWindow(Controller):
             pose=obs.pose.copy(),
             horizon=ctx.horizon,
             arc_end=ctx.end,
-            arc=arc_points(obs.pose, v, w, float(min(ctx.horizon, ctx.dist[k] / v)) if v > 0
-                           else ctx.horizon),
+            arc=arc_points(
+                obs.pose, v, w, float(min(ctx.horizon, ctx.dist[k] / v)) if v > 0 else ctx.horizon
+            ),
             points=ctx.points,
             moving=self._moving,
         )

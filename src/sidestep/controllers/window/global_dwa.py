@@ -52,24 +52,39 @@ class GlobalWindowInfo(WindowInfo):
 @params_model
 class GlobalDynamicWindowParams(DynamicWindowParams):
     critics: CriticNames = param(
-        ("nf1", "dist", "velocity"), "the terms of the objective G, by name (nf1 replaces "
-        "heading; velocity spans the whole speed range) or as package.module:Class")
+        ("nf1", "dist", "velocity"),
+        "the terms of the objective G, by name (nf1 replaces "
+        "heading; velocity spans the whole speed range) or as package.module:Class",
+    )
     resolution: float = param(0.05, "NF1 grid cell size (m)", gt=0)
-    grid_margin: float = param(3.0, "the grid spans the start–goal box grown by this (m)",
-                               gt=0)
-    inflate: float = param(0.0, "cells whose centre lies within the robot's radius + this (m) "
-                           "of a scan hit are occupied (the hits already lie on obstacles "
-                           "grown by the world's margin)", ge=0, tune=(0.0, 0.2))
-    connectivity: Literal[4, 8] = param(8, "NF1 wavefront neighbourhood (4 or 8; 8 never cuts a corner "
-                              "between two occupied cells)")
-    nf1_period: float = param(0.25, "the NF1 wavefront is redone at most this often (s) when "
-                              "new cells were marked (the scan still decides admissibility)",
-                              ge=0)
+    grid_margin: float = param(3.0, "the grid spans the start–goal box grown by this (m)", gt=0)
+    inflate: float = param(
+        0.0,
+        "cells whose centre lies within the robot's radius + this (m) "
+        "of a scan hit are occupied (the hits already lie on obstacles "
+        "grown by the world's margin)",
+        ge=0,
+        tune=(0.0, 0.2),
+    )
+    connectivity: Literal[4, 8] = param(
+        8, "NF1 wavefront neighbourhood (4 or 8; 8 never cuts a corner between two occupied cells)"
+    )
+    nf1_period: float = param(
+        0.25,
+        "the NF1 wavefront is redone at most this often (s) when "
+        "new cells were marked (the scan still decides admissibility)",
+        ge=0,
+    )
     nf1_update: Literal["incremental", "full"] = param(
-        "incremental", "incremental: repair the NF1 behind newly marked cells (same values, "
-        "compiled where numba is installed); full: spread the whole numpy wavefront each time")
-    use_map: bool = param(False, "also read Observation.map (a World or an OccupancyGrid) and "
-                          "mark its obstacles in the grid before they are sensed")
+        "incremental",
+        "incremental: repair the NF1 behind newly marked cells (same values, "
+        "compiled where numba is installed); full: spread the whole numpy wavefront each time",
+    )
+    use_map: bool = param(
+        False,
+        "also read Observation.map (a World or an OccupancyGrid) and "
+        "mark its obstacles in the grid before they are sensed",
+    )
 
 
 @register
@@ -97,8 +112,12 @@ class GlobalDynamicWindow(DynamicWindow):
         self.grid: OccupancyGrid | None = None  # this step's grid of the costmap
         self.nav: NavigationFunction | None = None
         p = self.params
-        self.planner = IncrementalNF1(self.goal, p.connectivity, corner_cutting=False,
-                                      backend="auto" if p.nf1_update == "incremental" else "numpy")
+        self.planner = IncrementalNF1(
+            self.goal,
+            p.connectivity,
+            corner_cutting=False,
+            backend="auto" if p.nf1_update == "incremental" else "numpy",
+        )
         self._blocked: list[np.ndarray] = []  # cells marked since the last NF1 update
         self.updates = 0
         self._stale = False
@@ -119,8 +138,9 @@ class GlobalDynamicWindow(DynamicWindow):
         reach, regridded as the robot nears the border; never cleared."""
         p = self.params
         reach = self.robot.radius + p.inflate
-        return CostmapConfig(p.resolution, "regrid", p.grid_margin, reach=reach,
-                             prior=p.use_map, prior_reach=reach)
+        return CostmapConfig(
+            p.resolution, "regrid", p.grid_margin, reach=reach, prior=p.use_map, prior_reach=reach
+        )
 
     def navigation(self, obs: Observation) -> NavigationFunction:
         """Read this step's costmap (the new scan hits marked, :meth:`Costmap.update`) and, when
@@ -128,8 +148,9 @@ class GlobalDynamicWindow(DynamicWindow):
         behind the cells marked since the last update."""
         p = self.params
         moving = self._moving  # moving discs would smear over the grid: their returns left out
-        cm = self.costmap.update(obs, moving.moving_hits if moving is not None and len(moving)
-                                 else None)
+        cm = self.costmap.update(
+            obs, moving.moving_hits if moving is not None and len(moving) else None
+        )
         self.grid = g = cm.live()
         changed = cm.regridded
         if len(cm.fresh):

@@ -13,9 +13,18 @@ from .arcs import arc_pose
 from .velocity_window import Window
 
 
-def moving_obstacle_check(pose: np.ndarray, win: Window, moving: MovingObstacles, dist: np.ndarray,
-                          radius: float, *, t0: float, acc: float, horizon: float, step: float
-                          ) -> tuple[np.ndarray, np.ndarray]:
+def moving_obstacle_check(
+    pose: np.ndarray,
+    win: Window,
+    moving: MovingObstacles,
+    dist: np.ndarray,
+    radius: float,
+    *,
+    t0: float,
+    acc: float,
+    horizon: float,
+    step: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """dist(v, ω) and the safe pairs of the window ``win`` from ``pose``: dist becomes v·τ_c
     when the robot, staying on the arc, meets a moving obstacle's predicted disc (grown by the
     collision ``radius``) at τ_c; a pair is safe when the robot, keeping it for ``t0`` s and then

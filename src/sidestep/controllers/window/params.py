@@ -28,34 +28,46 @@ class WindowParams(Spec):
 
     n_v: int = param(20, "samples of v across the window", gt=0)
     n_omega: int = param(40, "samples of ω across the window", gt=0)
-    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0,
-                           tune=(0.5, 4.0))
-    sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)",
-                         ge=0)
-    headway: float = param(0.5, "time (s) of travel kept free beyond the braking distance",
-                           ge=0, tune=(0.0, 1.5))
-    safety_margin: float = param(0.02, "added to the robot's radius for collision (m); the "
-                                 "scan already sees obstacles grown by the world's margin",
-                                 ge=0, tune=(0.0, 0.15))
-    dist_cap: float | None = param(
-        1.0, "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
-        "it must exceed the stopping distance at v_max); none: the scan's max range",
-        gt=0, tune=(0.5, 4.0),
+    horizon: float = param(1.5, "prediction horizon T (s) along each arc", gt=0, tune=(0.5, 4.0))
+    sigma: float = param(1.0, "smoothing σ of the objective (window samples; 0: none)", ge=0)
+    headway: float = param(
+        0.5, "time (s) of travel kept free beyond the braking distance", ge=0, tune=(0.0, 1.5)
     )
-    track_moving: bool = param(True, "track moving obstacles in the scans and check arcs "
-                               "against their predicted positions (Seder & Petrović 2007)")
-    moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted",
-                                  gt=0)
+    safety_margin: float = param(
+        0.02,
+        "added to the robot's radius for collision (m); the "
+        "scan already sees obstacles grown by the world's margin",
+        ge=0,
+        tune=(0.0, 0.15),
+    )
+    dist_cap: float | None = param(
+        1.0,
+        "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
+        "it must exceed the stopping distance at v_max); none: the scan's max range",
+        gt=0,
+        tune=(0.5, 4.0),
+    )
+    track_moving: bool = param(
+        True,
+        "track moving obstacles in the scans and check arcs "
+        "against their predicted positions (Seder & Petrović 2007)",
+    )
+    moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted", gt=0)
     moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
-    moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving",
-                                gt=0)
+    moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving", gt=0)
     critics: CriticNames = param(
-        ("heading", "dist", "velocity"), "the terms of the objective G, by name (" +
-        ", ".join(WINDOW_CRITICS.names()) + ") or as package.module:Class; a list or "
-        "'a,b,c'")
-    weights: Weights = param({}, "weights of the critics that have no weight parameter of "
-                             "their own (a user's critic), by name: {name: w}; default: the "
-                             "critic's own weight, else 1")
+        ("heading", "dist", "velocity"),
+        "the terms of the objective G, by name ("
+        + ", ".join(WINDOW_CRITICS.names())
+        + ") or as package.module:Class; a list or "
+        "'a,b,c'",
+    )
+    weights: Weights = param(
+        {},
+        "weights of the critics that have no weight parameter of "
+        "their own (a user's critic), by name: {name: w}; default: the "
+        "critic's own weight, else 1",
+    )
 
     # critic name -> the parameter that holds its weight (the method's own α, β, γ, …)
     weight_params: ClassVar[dict[str, str]] = {}
@@ -68,14 +80,18 @@ class WindowParams(Spec):
 
 @params_model
 class DynamicWindowParams(WindowParams):
-    weight_params: ClassVar[dict[str, str]] = {"heading": "alpha", "nf1": "alpha", "dist": "beta",
-                                               "velocity": "gamma"}
+    weight_params: ClassVar[dict[str, str]] = {
+        "heading": "alpha",
+        "nf1": "alpha",
+        "dist": "beta",
+        "velocity": "gamma",
+    }
 
-    alpha: float = param(0.5, "weight α of the heading (or nf1) term", ge=0,
-                         tune=(0.05, 5.0), log=True)
+    alpha: float = param(
+        0.5, "weight α of the heading (or nf1) term", ge=0, tune=(0.05, 5.0), log=True
+    )
     beta: float = param(1.0, "weight β of the dist term", ge=0, tune=(0.05, 5.0), log=True)
-    gamma: float = param(0.5, "weight γ of the velocity term", ge=0, tune=(0.05, 5.0),
-                         log=True)
+    gamma: float = param(0.5, "weight γ of the velocity term", ge=0, tune=(0.05, 5.0), log=True)
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -103,7 +119,6 @@ class WindowInfo:
     arc: np.ndarray  # (M, 3) poses along the chosen arc
     points: np.ndarray  # (N, 2) obstacle points (robot frame, m) of the dist test
     moving: MovingObstacles | None  # the moving obstacles tracked (None when tracking is off)
-
 
 
 __all__ = ["CriticNames", "DynamicWindowParams", "WindowInfo", "WindowParams"]
