@@ -36,8 +36,8 @@ from .follow import (
     BugBase,
     BugInfo,
     FollowParams,
-    mline_offset,
 )
+from .geometry import mline_offset
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

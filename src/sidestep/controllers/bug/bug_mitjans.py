@@ -35,7 +35,8 @@ from ...core.deprecation import renamed_attributes
 from ...core.params import param, params_model
 from ...world.geometry import wrap_angle
 from ..base import Observation, register
-from .follow import BugBase, BugInfo, FollowParams, corridor_distance
+from .follow import BugBase, BugInfo, FollowParams
+from .geometry import corridor_distance
 
 GOAL_TRACKING = "goal_tracking"
 OBSTACLE_FOLLOWING = "obstacle_following"

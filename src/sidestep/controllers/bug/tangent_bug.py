@@ -30,13 +30,8 @@ import numpy as np
 
 from ...core.params import param, params_model
 from ..base import GoalUnreachable, Observation, register
-from .follow import (
-    BOUNDARY_FOLLOWING,
-    BugBase,
-    BugInfo,
-    FollowParams,
-    corridor_distance,
-)
+from .follow import BOUNDARY_FOLLOWING, BugBase, BugInfo, FollowParams
+from .geometry import corridor_distance
 
 
 def endpoints(
