@@ -6,7 +6,8 @@
 - :mod:`.sense` — the sensed world and every agent's readings;
 - :mod:`.step` — the controller's command and the one plant step, x⁺ = f(x, clip(u), dt),
   that the simulator, its batches and the vector environment's lanes all take;
-- :mod:`.collision` — the swept (continuous) collision check;
+- :mod:`.collision` — the swept (continuous) collision check, over the pairs that
+  :mod:`.screen` cannot clear for the whole step;
 - :mod:`.outcomes` — the end-of-step checks and the outcome rule (collided, reached, stuck,
   timeout) and why a run was stuck;
 - :mod:`.loop` — the :class:`Simulator`: plan, sense, step, check, until every agent ends;

@@ -1,6 +1,7 @@
 """The continuous collision check of a simulator step: every robot's disc swept along its
 exact path against the obstacles and the other agents swept along theirs (see
-:class:`SweptCheck`)."""
+:class:`SweptCheck`). The whole-step screen of the pairs, disc against world and disc against
+disc, is :mod:`.screen`; the bisection in time, with the jumps of key-framed obstacles, is here."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 from ..robot.dynamics import unicycle_step
 from ..world.geometry import Geometry, point_segment_distance, segment_segment_distance
 from ..world.obstacles import MotionModel, World
+from .screen import agent_pairs, flatten, obstacle_pairs
 
 if TYPE_CHECKING:
     from .agent import Track
@@ -51,9 +53,9 @@ class SweptCheck:
     nothing and is not tested further (most steps). For the others the whole step is screened
     against every primitive and agent at once, from the chord's midpoint (its distance less half
     the chord) and then with the exact segment-segment distance of the chord; pairs whose lower
-    bound is at least r + ρ are clear. The
-    rest are bisected: the exact distance at each midpoint either confirms an overlap or the two
-    halves are bounded again, δ shrinking as h² (as h at a waypoint corner). Once an overlap is
+    bound is at least r + ρ are clear (:mod:`.screen`). The rest are bisected: the exact
+    distance at each midpoint either confirms an overlap or the two halves are bounded again,
+    δ shrinking as h² (as h at a waypoint corner). Once an overlap is
     confirmed only earlier sub-intervals are pursued, down to dt/4096, so the instant reported is
     the first at which the disc touches (or comes within δ(dt/4096) of touching) to dt/4096.
 
@@ -106,19 +108,9 @@ class SweptCheck:
         self._prims: tuple[Geometry, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._last: tuple[float, Geometry] | None = None  # the world at the end of the last step
 
-    @staticmethod
-    def _flatten(geom: Geometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every edge and circle as a segment (K, 4) (a circle: its centre twice) with a radius
-        (K,) and an owner (K,)."""
-        c = geom.circles
-        seg = np.vstack([geom.segments, np.column_stack([c[:, :2], c[:, :2]])])
-        rho = np.concatenate([np.zeros(len(geom.segments)), c[:, 2]])
-        owner = np.concatenate([geom.seg_owner, geom.circle_owner]).astype(np.int64)
-        return seg, rho, owner
-
     def _primitives(self, geom: Geometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self._prims is None or self._prims[0] is not geom:  # the static world is one object
-            self._prims = (geom, *self._flatten(geom))
+            self._prims = (geom, *flatten(geom))
         return self._prims[1:]
 
     def contacts(
@@ -175,9 +167,14 @@ class SweptCheck:
         ia = np.array([tr.index for tr in near], dtype=np.int64)
         p0 = x0[:, :2]
 
-        cands = self._obstacle_candidates(ia, p0, p1, acc, radius, g0, g1, dt)
+        prims = self._primitives(g0)
+        shift = (  # each primitive's displacement over the step
+            flatten(g1)[0][:, :2] - prims[0][:, :2] if self.world.moving and len(prims[0]) else None
+        )
+        obstacles = (self.kind, self.speed, self.jump_at, self.unscreened)
+        cands = obstacle_pairs(ia, p0, p1, acc, radius, prims, shift, dt, obstacles)
         if n > 1:
-            cands += self._agent_candidates(ia, p0, p1, acc, radius, dt)
+            cands += agent_pairs(ia, p0, p1, acc, radius, dt)
         if not cands:
             return {}
         c = {key: np.concatenate([d[key] for d in cands]) for key in cands[0]}
@@ -198,75 +195,6 @@ class SweptCheck:
                 if tj is not None:
                     self.jump_at[j] = min(max(tj - t0, 0.0), dt)
         return bool(self.unscreened.any())
-
-    def _obstacle_candidates(
-        self,
-        ia: np.ndarray,
-        p0: np.ndarray,
-        p1: np.ndarray,
-        acc: np.ndarray,
-        radius: np.ndarray,
-        g0: Geometry,
-        g1: Geometry,
-        dt: float,
-    ) -> list[dict[str, np.ndarray]]:
-        """The (agent, obstacle primitive) pairs the whole-step screen cannot clear."""
-        seg, rho, owner = self._primitives(g0)
-        if not len(seg):
-            return []
-        b = p1[ia, None, :]
-        if self.world.moving:  # each primitive's displacement over the step
-            b = b - (self._flatten(g1)[0][:, :2] - seg[:, :2])[None, :, :]
-        dev = acc[ia, None] * dt**2 / 8 + self.speed[owner][None, :] * dt / 2
-        dev = np.where(self.unscreened[owner][None, :], np.inf, dev)
-        contact = radius[ia, None] + rho[None, :]
-        ai, pj = self._screen(p0[ia, None, :], b, seg[None, :, :], contact + dev)
-        if not len(ai):
-            return []
-        o = owner[pj]
-        return [
-            {
-                "agent": ia[ai],
-                "seg": seg[pj],
-                "contact": contact[ai, pj],
-                "kind": self.kind[o],
-                "other": o,
-                "acc": acc[ia[ai]],
-                "speed": self.speed[o],
-                "jump": self.jump_at[o],
-            }
-        ]
-
-    def _agent_candidates(
-        self,
-        ia: np.ndarray,
-        p0: np.ndarray,
-        p1: np.ndarray,
-        acc: np.ndarray,
-        radius: np.ndarray,
-        dt: float,
-    ) -> list[dict[str, np.ndarray]]:
-        """The (agent, other agent) pairs the whole-step screen cannot clear (relative motion)."""
-        b = p1[ia, None, :] - (p1 - p0)[None, :, :]
-        pts = np.hstack([p0, p0])
-        contact = radius[ia, None] + radius[None, :]
-        reach = contact + (acc[ia, None] + acc[None, :]) * dt**2 / 8
-        reach[np.arange(len(ia)), ia] = -np.inf  # not against itself
-        ai, k = self._screen(p0[ia, None, :], b, pts[None, :, :], reach)
-        if not len(ai):
-            return []
-        return [
-            {
-                "agent": ia[ai],
-                "seg": pts[k],
-                "contact": contact[ai, k],
-                "kind": np.full(len(k), 3),
-                "other": k,
-                "acc": acc[ia[ai]] + acc[k],
-                "speed": np.zeros(len(k)),
-                "jump": np.full(len(k), np.inf),
-            }
-        ]
 
     def _reasons(
         self,
@@ -292,23 +220,6 @@ class SweptCheck:
                 f"t={t0 + dt:.2f} s)"
             )
         return out
-
-    @staticmethod
-    def _screen(
-        a: np.ndarray, b: np.ndarray, seg: np.ndarray, reach: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Index pairs (row, column) of the chords [a, b] that come closer than ``reach`` to
-        ``seg`` (all broadcast to the shape of ``reach``): a cheap test from the chord's
-        midpoint first (dist(mid) − half its length), the exact distance for those it keeps."""
-        mid, half = 0.5 * (a + b), 0.5 * np.hypot(*np.moveaxis(b - a, -1, 0))
-        ai, pj = np.nonzero(point_segment_distance(mid, seg) - half < reach)
-        if not len(ai):
-            return ai, pj
-        shape = reach.shape
-        a_, b_ = np.broadcast_to(a, shape + (2,))[ai, pj], np.broadcast_to(b, shape + (2,))[ai, pj]
-        s_ = np.broadcast_to(seg, shape + (4,))[ai, pj]
-        keep = segment_segment_distance(a_, b_, s_) < reach[ai, pj]
-        return ai[keep], pj[keep]
 
     def _positions(self, idx: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Centres of the agents ``idx`` at times ``tau`` into the step, on their exact paths."""
