@@ -1,6 +1,6 @@
 """MPPI among moving obstacles: what its occupancy memory forgets and what it predicts.
 
-MPPI remembers every range return (:class:`~.mppi.MPPI`), which suits a static world; a robot
+MPPI remembers every range return (:mod:`.mppi_memory`), which suits a static world; a robot
 or person walking past would leave a trail of remembered hits that the rollouts then avoid for
 ever. Two things keep the memory to what is there now:
 
