@@ -5,7 +5,8 @@ callbacks only keep the latest message, and one timer at ``control_rate`` (on th
 so sim time when ``use_sim_time`` is set) builds the :class:`~sidestep.controllers.Observation`
 (:func:`sidestep.ros2.messages.observation_from`: the messages converted, then the simulator's
 own builder, with the node's ``goal_tolerance``), calls ``controller.compute`` and publishes
-the command. Topics (relative, so that a namespace or ``-r old:=new`` remaps them):
+the command (:mod:`.outputs` builds the messages out). Topics (relative, so that a namespace
+or ``-r old:=new`` remaps them):
 
     in   scan (sensor_msgs/LaserScan, sensor-data QoS)   odom (nav_msgs/Odometry, sensor-data QoS)
          goal_pose (geometry_msgs/PoseStamped, transient local)
@@ -28,7 +29,6 @@ the ROS graph is read once a second and each such subscriber is warned of once, 
 
 from __future__ import annotations
 
-import json
 import math
 from typing import Any
 
@@ -38,28 +38,20 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import (
-    DurabilityPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-    qos_profile_sensor_data,
-)
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 
 from ..controllers.base import ControllerFailure, controller_class, override_params
 from ..controllers.build import build
 from ..controllers.observation import observe
 from ..core.errors import ParameterError
-from ..core.params import Invalid, override, validate
 from . import graph
 from . import messages as m
+from . import outputs as out
+from .outputs import LATCHED
 from .parameters import descriptor, model_value, ros_fields, ros_value
-from .settings import NodeSettings
-
-LATCHED = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
+from .settings import NodeSettings, overridden
 
 
 class ControllerNode(Node):
@@ -127,7 +119,7 @@ class ControllerNode(Node):
                 changes[target][f.doc.name] = model_value(f, value)
         return (
             override_params(self.cls, params, changes["controller"]),
-            _override_settings(settings, changes["node"]),
+            overridden(settings, changes["node"]),
         )
 
     def _on_set(self, parameters: list[Any]) -> SetParametersResult:
@@ -139,7 +131,7 @@ class ControllerNode(Node):
                     target, f = self._fields[p.name]
                     changes[target][f.doc.name] = model_value(f, p.value)
             params = override_params(self.cls, self.controller.params, changes["controller"])
-            settings = _override_settings(self.settings, changes["node"])
+            settings = overridden(self.settings, changes["node"])
             controller = build(self.cls, params) if changes["controller"] else self.controller
         except (ParameterError, ValueError, TypeError) as e:
             self.get_logger().warning(f"parameter change refused: {e}")
@@ -174,14 +166,7 @@ class ControllerNode(Node):
         if not others:
             return
         self._mismatched |= {(graph.node_name(e), e.topic_type) for e in others}
-        twists = {mine, others[0].topic_type} == {graph.TWIST, graph.TWIST_STAMPED}
-        fix = graph.cmd_fix(not self.settings.stamped) if twists else f"subscribe {mine} there"
-        self.get_logger().warning(
-            f"cmd_vel type mismatch on {topic}: this node publishes {mine} (node.stamped="
-            f"{str(self.settings.stamped).lower()}), {graph.endpoints(others)} "
-            f"subscribe{'s' if len(others) == 1 else ''} it, and DDS delivers no message "
-            f"across types, so none of this node's commands arrive there: {fix}"
-        )
+        self.get_logger().warning(graph.subscriber_mismatch(topic, self.settings.stamped, others))
 
     # -------------------------------------------------------------------------- callbacks
     def _times(self) -> tuple[float, float]:
@@ -321,39 +306,18 @@ class ControllerNode(Node):
         self._set_state("running", f"{distance:.2f} m to the goal")
 
     # ------------------------------------------------------------------------------ outputs
+    def _header(self, frame: str) -> Header:
+        """A header stamped now on the node's clock."""
+        return Header(stamp=self.get_clock().now().to_msg(), frame_id=frame)
+
     def _command(self, v: float, w: float) -> None:
-        t = Twist()
-        t.linear.x, t.angular.z = float(v), float(w)
-        if self.settings.stamped:
-            msg = TwistStamped()
-            msg.header.stamp = self.get_clock().now().to_msg()
-            msg.header.frame_id = self.settings.base_frame
-            msg.twist = t
-            self.cmd_pub.publish(msg)
-        else:
-            self.cmd_pub.publish(t)
+        header = self._header(self.settings.base_frame) if self.settings.stamped else None
+        self.cmd_pub.publish(out.command(v, w, header))
 
     def _plan(self) -> None:
         points = m.plan_of(self.controller.info)
-        if points is None:
-            return
-        path = Path()
-        path.header.stamp = self.get_clock().now().to_msg()
-        path.header.frame_id = self.settings.odom_frame
-        yaw = points[:, 2] if points.shape[1] > 2 else np.zeros(len(points))
-        rows = zip(
-            points[:, 0].tolist(),
-            points[:, 1].tolist(),
-            np.sin(yaw / 2).tolist(),
-            np.cos(yaw / 2).tolist(),
-        )
-        for x, y, qz, qw in rows:
-            ps = PoseStamped()
-            ps.header = path.header
-            p, o = ps.pose.position, ps.pose.orientation
-            p.x, p.y, o.z, o.w = x, y, qz, qw
-            path.poses.append(ps)
-        self.plan_pub.publish(path)
+        if points is not None:
+            self.plan_pub.publish(out.path(points, self._header(self.settings.odom_frame)))
 
     def _stop(self, state: str, reason: str) -> None:
         self._command(0.0, 0.0)
@@ -376,19 +340,10 @@ class ControllerNode(Node):
         else:
             self.get_logger().info(f"{state}: {reason}")
         pose = self.odom[0] if self.odom is not None else None
-        status = {
-            "state": state,
-            "reason": reason,
-            "controller": self.cls.name,
-            "t": round(self._times()[0], 6),
-            "goal": None if self.goal is None else [float(v) for v in self.goal],
-            "distance": (
-                None
-                if pose is None or self.goal is None
-                else round(float(np.hypot(*(self.goal - pose[:2]))), 4)
-            ),
-        }
-        self.status_pub.publish(String(data=json.dumps(status)))
+        t = self._times()[0]
+        self.status_pub.publish(
+            out.controller_status(state, reason, self.cls.name, t, self.goal, pose)
+        )
 
 
 def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
@@ -414,13 +369,6 @@ def _warmed(cls: type, params: Any, settings: NodeSettings) -> Any:
     except Exception:
         pass
     return build(cls, params)
-
-
-def _override_settings(settings: NodeSettings, changes: dict[str, Any]) -> NodeSettings:
-    try:
-        return override(validate(NodeSettings, settings), changes)
-    except Invalid as e:
-        raise ParameterError(f"node setting {e}") from None
 
 
 __all__ = ["ControllerNode", "NodeSettings"]

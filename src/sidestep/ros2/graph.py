@@ -5,13 +5,13 @@ A publisher and a subscriber of the same topic name but different types never ma
 no message passes and neither side is told. The simulator (``--stamped`` or not) and the
 controller node (``node.stamped``) each compare the other side's type with their own
 (``Node.get_publishers_info_by_topic``, ``get_subscriptions_info_by_topic``) and say it, with
-the fix, in the same words. No rclpy import: the functions read the endpoint records rclpy
-returns.
+the fix, in the same words (:func:`publisher_mismatch`, :func:`subscriber_mismatch`). No rclpy
+import: the functions read the endpoint records rclpy returns.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 TWIST = "geometry_msgs/msg/Twist"
@@ -50,4 +50,40 @@ def type_fix(expected: str, found: str) -> str:
     return f"publish {expected} on it"
 
 
-__all__ = ["TWIST", "TWIST_STAMPED", "cmd_fix", "cmd_type", "endpoints", "node_name", "type_fix"]
+def publisher_mismatch(stamped: bool, others: Sequence[Any]) -> str:
+    """The simulator's side: it subscribes cmd_vel stamped (or not) and ``others`` (endpoint
+    records) publish it with another type."""
+    expected = cmd_type(stamped)
+    flag = "--stamped" if stamped else "no --stamped"
+    return (
+        f"the simulator subscribes {expected} ({flag}), {endpoints(others)} "
+        f"publish{'es' if len(others) == 1 else ''} it, and DDS delivers no message "
+        f"across types: {type_fix(expected, others[0].topic_type)}"
+    )
+
+
+def subscriber_mismatch(topic: str, stamped: bool, others: Sequence[Any]) -> str:
+    """The controller's side: it publishes ``topic`` stamped (or not) and ``others`` (endpoint
+    records) subscribe it with another type."""
+    mine = cmd_type(stamped)
+    twists = {mine, others[0].topic_type} == {TWIST, TWIST_STAMPED}
+    fix = cmd_fix(not stamped) if twists else f"subscribe {mine} there"
+    return (
+        f"cmd_vel type mismatch on {topic}: this node publishes {mine} (node.stamped="
+        f"{str(stamped).lower()}), {endpoints(others)} "
+        f"subscribe{'s' if len(others) == 1 else ''} it, and DDS delivers no message "
+        f"across types, so none of this node's commands arrive there: {fix}"
+    )
+
+
+__all__ = [
+    "TWIST",
+    "TWIST_STAMPED",
+    "cmd_fix",
+    "cmd_type",
+    "endpoints",
+    "node_name",
+    "publisher_mismatch",
+    "subscriber_mismatch",
+    "type_fix",
+]

@@ -1,12 +1,15 @@
 """The controller node's own settings (beside the controller's parameters), in the parameter
-model so that they are ROS parameters with descriptions and ranges like the controller's."""
+model so that they are ROS parameters with descriptions and ranges like the controller's, and
+changed through it (:func:`overridden`)."""
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from ..controllers.observation import GOAL_TOLERANCE
-from ..core.params import Spec, param, params_model
+from ..core.errors import ParameterError
+from ..core.params import Invalid, Spec, override, param, params_model, validate
 from ..robot.dynamics import RobotModel, Unicycle
 
 
@@ -70,4 +73,12 @@ class NodeSettings(Spec):
         return self.scan_x, self.scan_y, self.scan_yaw
 
 
-__all__ = ["NodeSettings"]
+def overridden(settings: NodeSettings, changes: dict[str, Any]) -> NodeSettings:
+    """``settings`` with ``changes`` (field → value) applied and validated again."""
+    try:
+        return override(validate(NodeSettings, settings), changes)
+    except Invalid as e:
+        raise ParameterError(f"node setting {e}") from None
+
+
+__all__ = ["NodeSettings", "overridden"]

@@ -9,8 +9,9 @@ Per agent (in a namespace of the agent's name when the scenario has several):
     in   cmd_vel (geometry_msgs/Twist, or TwistStamped with ``--stamped``)
 
 and for all: ``/clock`` (rosgraph_msgs/Clock, the simulation time) and, where tf2_msgs is
-installed, ``/tf`` (odom → base_link). The world frame is the odometry frame ``odom``; each
-agent's base frame is ``base_link`` (``<agent>/base_link`` with several agents).
+installed, ``/tf`` (odom → base_link); :mod:`.outputs` builds the messages. The world frame
+is the odometry frame ``odom``; each agent's base frame is ``base_link`` (``<agent>/base_link``
+with several agents).
 
 Each step of ``dt`` (the scenario's): the sensors are read at time t_k, the scans and
 odometry are published stamped t_k, then the clock t_k; the agents apply the latest command
@@ -32,7 +33,6 @@ timeout) with that as its reason.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, replace
 from typing import Any
@@ -41,7 +41,6 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
@@ -56,16 +55,9 @@ from ..sim.loop import Simulator
 from ..world.geometry import Geometry
 from ..world.obstacles import World
 from . import messages as m
-from .graph import cmd_type, endpoints, node_name, type_fix
-
-LATCHED = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
-
-try:  # /tf needs tf2_msgs, which ROS distributions have and the registry's wheels lack
-    from tf2_msgs.msg import TFMessage
-except ImportError:  # pragma: no cover - depends on the installation
-    TFMessage = None
+from . import outputs as out
+from .graph import cmd_type, endpoints, node_name, publisher_mismatch
+from .outputs import LATCHED, TFMessage
 
 
 class External(Controller):
@@ -177,9 +169,8 @@ class SimNode(Node):
         return c.received > received
 
     # ---------------------------------------------------------------------------- outputs
-    def _stamp(self, header: Any, frame: str) -> None:
-        header.stamp.sec, header.stamp.nanosec = m.seconds_stamp(self.sim.t)
-        header.frame_id = frame
+    def _header(self, frame: str) -> Any:
+        return out.sim_header(self.sim.t, frame)
 
     def _latched(self) -> None:
         """The map of the static obstacles (as sensed: grown by their margins) and each goal."""
@@ -187,24 +178,9 @@ class SimNode(Node):
         static = World(w.static, w.bounds)
         lo = np.array(static.extent(), dtype=float)
         grid = Grid.from_world(static, self.opt.map_resolution, tuple(lo))
-        f = m.occupancy_fields(grid)
         for i, a in enumerate(self.sim.agents):
-            msg = OccupancyGrid()
-            self._stamp(msg.header, self.opt.frame)
-            msg.info.width, msg.info.height, msg.info.resolution = (
-                f["width"],
-                f["height"],
-                f["resolution"],
-            )
-            msg.info.origin.position.x, msg.info.origin.position.y = f["origin"]
-            msg.info.origin.orientation.w = 1.0
-            msg.data = f["data"].tolist()
-            self.pubs[i]["map"].publish(msg)
-            goal = PoseStamped()
-            self._stamp(goal.header, self.opt.frame)
-            goal.pose.position.x, goal.pose.position.y = float(a.goal[0]), float(a.goal[1])
-            goal.pose.orientation.w = 1.0
-            self.pubs[i]["goal"].publish(goal)
+            self.pubs[i]["map"].publish(out.occupancy_grid(grid, self._header(self.opt.frame)))
+            self.pubs[i]["goal"].publish(out.goal_pose(a.goal, self._header(self.opt.frame)))
 
     def _scans(self) -> dict[int, Scan]:
         """Every running agent's range finder at time t (other agents are discs to it)."""
@@ -215,56 +191,34 @@ class SimNode(Node):
             pos = np.array([tr.x[:2] for tr in tracks])
             radii = np.array([tr.agent.radius for tr in tracks])
             geom = Geometry.concat([geom, Geometry.discs(pos, radii, np.arange(len(tracks)))])
-        out = {}
+        scans = {}
         for tr in tracks:
             if tr.status != "running":
                 continue
             rf = next((s for s in tr.agent.sensors.values() if isinstance(s, RangeFinder)), None)
             if rf is not None:
-                out[tr.index] = rf.measure_batch(geom, tr.x[None], sim.rng, [tr.index])[0]
-        return out
+                scans[tr.index] = rf.measure_batch(geom, tr.x[None], sim.rng, [tr.index])[0]
+        return scans
 
     def publish(self) -> None:
         """Scans, odometry and tf of every agent at the present time, then the clock."""
         scans = self._scans()
         transforms = []
         for tr in self.sim.tracks:
-            i, x, vw = tr.index, tr.x, tr.vw
+            i = tr.index
             if i in scans:
-                msg = LaserScan()
-                self._stamp(msg.header, self.base[i])
-                f = m.laserscan_fields(scans[i])
-                for k in ("angle_min", "angle_max", "angle_increment", "range_min", "range_max"):
-                    setattr(msg, k, f[k])
-                msg.scan_time = float(self.sim.config.dt)
-                msg.ranges = f["ranges"]
-                self.pubs[i]["scan"].publish(msg)
-            odom = Odometry()
-            self._stamp(odom.header, self.opt.frame)
-            odom.child_frame_id = self.base[i]
-            p = odom.pose.pose
-            p.position.x, p.position.y = float(x[0]), float(x[1])
-            q = m.quaternion_from_yaw(float(x[2]))
-            p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w = q
-            odom.twist.twist.linear.x, odom.twist.twist.angular.z = float(vw[0]), float(vw[1])
+                scan = out.laser_scan(scans[i], self._header(self.base[i]), self.sim.config.dt)
+                self.pubs[i]["scan"].publish(scan)
+            odom = out.odometry(tr.x, tr.vw, self._header(self.opt.frame), self.base[i])
             self.pubs[i]["odom"].publish(odom)
             if self.tf_pub is not None:
-                from geometry_msgs.msg import TransformStamped
-
-                tf = TransformStamped()
-                tf.header, tf.child_frame_id = odom.header, self.base[i]
-                tr_ = tf.transform
-                tr_.translation.x, tr_.translation.y = p.position.x, p.position.y
-                tr_.rotation = p.orientation
-                transforms.append(tf)
+                transforms.append(out.transform(odom))
         if self.tf_pub is not None and transforms:
             self.tf_pub.publish(TFMessage(transforms=transforms))
-        clock = Clock()
-        clock.clock.sec, clock.clock.nanosec = m.seconds_stamp(self.sim.t)
-        self.clock_pub.publish(clock)
+        self.clock_pub.publish(out.clock(self.sim.t))
 
     def report(self, episodes: list[Episode], final: bool) -> None:
-        out = [
+        said = [
             {
                 "agent": e.agent,
                 "status": e.status,
@@ -274,21 +228,21 @@ class SimNode(Node):
             }
             for e in episodes
         ]
-        self.status_pub.publish(String(data=json.dumps(out)))
+        self.status_pub.publish(out.status(said))
 
     def episodes(self) -> list[Episode]:
         """The simulator's episodes, except that an agent that never got a command and ended
         ``stuck`` or ``timeout`` (standing where it started) has that for its reason, with who
         publishes on its cmd_vel — not a local minimum."""
-        out = self.sim.episodes()
-        for i, e in enumerate(out):
+        episodes = self.sim.episodes()
+        for i, e in enumerate(episodes):
             if e.status in ("stuck", "timeout") and self.externals[i].received == 0:
-                out[i] = replace(
+                episodes[i] = replace(
                     e,
                     reason=f"no command ever arrived on {self.cmd_topic(i)} in "
                     f"{float(e.t[-1]):.2f} s ({self._senders(i)})",
                 )
-        return out
+        return episodes
 
     # -------------------------------------------------------------------------- the graph
     def cmd_topic(self, i: int) -> str:
@@ -304,12 +258,7 @@ class SimNode(Node):
         )
 
     def _mismatch(self, others: list[Any]) -> str:
-        flag = "--stamped" if self.opt.stamped else "no --stamped"
-        return (
-            f"the simulator subscribes {self.cmd_type} ({flag}), {endpoints(others)} "
-            f"publish{'es' if len(others) == 1 else ''} it, and DDS delivers no message "
-            f"across types: {type_fix(self.cmd_type, others[0].topic_type)}"
-        )
+        return publisher_mismatch(self.opt.stamped, others)
 
     def _senders(self, i: int) -> str:
         """Who publishes agent ``i``'s cmd_vel, as a phrase: nobody, the publishers of another
