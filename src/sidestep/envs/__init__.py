@@ -9,7 +9,8 @@ so import it first, or name it in the id: ``gymnasium.make("sidestep.envs:sidest
 - :class:`ParallelNavigateEnv` — a PettingZoo ``ParallelEnv`` of a multi-agent scenario;
 - :class:`ControllerPolicy` — a registered controller as a policy of these environments.
 
-Observation, action and reward: :mod:`sidestep.envs.core`.
+Observation, action and reward: :mod:`sidestep.envs.spaces`; the worlds, the robot and the
+lanes the environments share: :mod:`sidestep.envs.core`.
 
 Layer: an adapter above bench. May import: every layer up to bench.
 """
@@ -20,9 +21,9 @@ from typing import Any
 
 import gymnasium
 
-from .core import ObservationScale, RewardWeights
 from .navigate import NavigateEnv
 from .policy import ControllerPolicy
+from .spaces import ObservationScale, RewardWeights
 from .vector import NavigateVectorEnv
 
 ENV_ID = "sidestep/Navigate-v0"

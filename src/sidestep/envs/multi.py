@@ -9,7 +9,7 @@ rule for agents).
 ...     actions = {a: env.action_space(a).sample() for a in env.agents}
 ...     observations, rewards, terminations, truncations, infos = env.step(actions)
 
-Per agent: the observation, action and reward of :mod:`sidestep.envs.core` (the agents share
+Per agent: the observation, action and reward of :mod:`sidestep.envs.spaces` (the agents share
 the robot: ``robot`` and ``sensor`` as in :class:`~sidestep.envs.NavigateEnv`), terminated on
 reached or collided, truncated on stuck or timeout; an agent that ended leaves ``agents`` and
 stays where it stopped, an obstacle to the others. ``infos[agent]`` holds its ``status`` and
@@ -31,18 +31,9 @@ from ..core.errors import ParameterError
 from ..robot.dynamics import Dynamics
 from ..scenarios import Scenario
 from ..sensors.range import RangeFinder
-from .core import (
-    TERMINATED,
-    TRUNCATED,
-    Lane,
-    ObservationScale,
-    RewardWeights,
-    observation_rows,
-    reward,
-    robot_of,
-    scenario_of,
-)
-from .navigate import spaces_of, validated
+from .core import TERMINATED, TRUNCATED, Lane, robot_of, scenario_of
+from .navigate import validated
+from .spaces import ObservationScale, RewardWeights, observation_rows, reward, spaces_of
 
 
 class ParallelNavigateEnv(ParallelEnv):

@@ -5,7 +5,7 @@
 >>> obs, info = env.reset(seed=0)
 >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
-The observation, action and reward are those of :mod:`sidestep.envs.core`. ``terminated`` is
+The observation, action and reward are those of :mod:`sidestep.envs.spaces`. ``terminated`` is
 true when the robot reached its goal or collided, ``truncated`` when the simulator ended the
 run ``stuck`` (no progress for its stuck window) or at its time limit; ``info`` holds the
 ``status`` and ``reason`` of the simulator at every step, and the episode's ``metrics``
@@ -34,27 +34,8 @@ from ..core.params import Invalid, validate
 from ..robot.dynamics import Dynamics
 from ..scenarios import Scenario
 from ..sensors.range import ProximitySensor, RangeFinder
-from .core import (
-    TERMINATED,
-    TRUNCATED,
-    Lane,
-    ObservationScale,
-    RewardWeights,
-    observation_rows,
-    options_scenario,
-    reward,
-    robot_of,
-    scenario_of,
-)
-
-
-def spaces_of(robot: Any) -> tuple[gym.spaces.Box, gym.spaces.Box]:
-    """(observation space, action space) of one robot (see :mod:`sidestep.envs.core`)."""
-    b = robot.sensor.n_beams
-    low = np.concatenate([np.zeros(b + 1), -np.ones(4)]).astype(np.float32)
-    obs = gym.spaces.Box(low, np.ones(b + 5, dtype=np.float32), dtype=np.float32)
-    act = gym.spaces.Box(-1.0, 1.0, (robot.dynamics.n_u,), dtype=np.float32)
-    return obs, act
+from .core import TERMINATED, TRUNCATED, Lane, options_scenario, robot_of, scenario_of
+from .spaces import ObservationScale, RewardWeights, observation_rows, reward, spaces_of
 
 
 def validated(cls: type, value: Any, name: str) -> Any:

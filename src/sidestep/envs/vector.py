@@ -35,15 +35,9 @@ from gymnasium.vector.utils import batch_space
 from ..core.errors import ParameterError
 from ..world.geometry import Geometry
 from .batch import Layout, step_lanes
-from .core import (
-    TERMINATED,
-    TRUNCATED,
-    Lane,
-    observation_rows,
-    options_scenario,
-    reward,
-)
+from .core import TERMINATED, TRUNCATED, Lane, options_scenario
 from .navigate import NavigateEnv
+from .spaces import observation_rows, reward
 
 SLACK = 20.0  # m a robot may wander off its world's extent and still be cast with the others
 
