@@ -6,9 +6,10 @@ judged on validation worlds the tuner never saw.
 The search space is what the controller's parameter model marks tunable (:mod:`.space`), the
 worlds are split by a fixed rule and the objective is the BARN score or the success rate
 (:mod:`.split`), the trials are asked and told one at a time and their runs go through the
-benchmark's runner (:mod:`.study`), and OUT receives ``best.yaml``, ``summary.md`` and Optuna's
-figures (:mod:`.report`). Optuna is imported by :mod:`.study` and :mod:`.report` only, when a
-tune runs (``pip install 'sidestep[tune]'``).
+benchmark's runner (:mod:`.study`; its progress line and best trial: :mod:`.progress`), and OUT
+receives ``best.yaml``, ``summary.md`` and Optuna's figures (:mod:`.report`). Optuna is imported
+by :mod:`.study`, :mod:`.progress` and :mod:`.report` only, when a tune runs (``pip install
+'sidestep[tune]'``).
 
 >>> from sidestep.tune import default_space
 >>> [d.name for d in default_space("potential_field")]

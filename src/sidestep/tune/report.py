@@ -26,8 +26,9 @@ import yaml
 from ..bench.store import Store
 from ..bench.summary import markdown_table, summarize
 from ..core.params import read_overrides
+from .progress import best_trial, finished
 from .split import objective_value
-from .study import Setup, _defaults, best_trial, finished, run_tasks, with_params
+from .study import Setup, _defaults, run_tasks, with_params
 
 COLUMNS = [
     "parameters",
