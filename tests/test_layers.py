@@ -145,3 +145,13 @@ def test_the_architecture_page_draws_the_arrows_of_the_code() -> None:
     diagram = diagram[: diagram.index("\n```\n")]
     arrows = set(re.findall(r"^\s*(\w+) --> (\w+)$", diagram, re.M))
     assert arrows == drawn, (sorted(drawn - arrows), sorted(arrows - drawn))
+
+
+def test_no_module_is_over_400_lines() -> None:
+    """A module holds one idea: none is over 400 lines (split by idea, not by line count)."""
+    long = {
+        str(p.relative_to(SRC)): n
+        for p in (SRC / "sidestep").rglob("*.py")
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > 400
+    }
+    assert not long, long
