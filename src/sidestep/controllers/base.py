@@ -92,6 +92,7 @@ class Controller:
     Params: ClassVar[type[Spec]] = NoParams
     supports: ClassVar[frozenset[str]] = frozenset(MODELS)
     arrival: ClassVar[bool] = True  # make() wraps it in the arrival law (wrappers.Arriving)
+    intervention: str | None = None  # a collision monitor's action at the last step, else None
 
     def __init__(self, params: Any = None, **overrides: Any) -> None:
         if params is None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -93,16 +93,21 @@ class ObservationBatch:
         )
 
 
+def _is_mapping(readings: Any) -> TypeGuard[Mapping[str, Any]]:
+    # a dict (what the simulator hands) without the ABC's slower isinstance check
+    return type(readings) is dict or isinstance(readings, Mapping)
+
+
 def _values(readings: Mapping[str, Any] | Iterable[Any] | None) -> Iterable[Any]:
     if readings is None:
         return ()
-    return readings.values() if isinstance(readings, Mapping) else readings
+    return readings.values() if _is_mapping(readings) else readings
 
 
 def scan_of(readings: Mapping[str, Any] | Iterable[Any] | None) -> Scan | None:
     """The scan a controller reads among a robot's ``readings`` (by sensor name, or a
     sequence): the one named ``scan``, else the first :class:`~sidestep.sensors.range.Scan`."""
-    scan = readings.get("scan") if isinstance(readings, Mapping) else None
+    scan = readings.get("scan") if _is_mapping(readings) else None
     if scan is None:
         scan = next((v for v in _values(readings) if isinstance(v, Scan)), None)
     return scan

@@ -97,6 +97,10 @@ class Arriving(Wrapper):
         else:
             object.__setattr__(self, name, value)
 
+    @property
+    def intervention(self) -> str | None:  # type: ignore[override]
+        return self.inner.intervention
+
     def compute(self, obs: Observation) -> np.ndarray:
         u = np.asarray(self.inner.compute(obs), dtype=float)
         dyn = self.inner.dynamics

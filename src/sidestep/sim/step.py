@@ -111,7 +111,10 @@ def step(
             else np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
         )
     x1 = integrate(dyn, x, uc, dt)
-    ct = np.broadcast_to(np.asarray(compute_time, dtype=float), (len(tracks),)).tolist()
+    if np.ndim(compute_time) == 0:
+        ct = [float(compute_time)] * len(tracks)
+    else:
+        ct = np.asarray(compute_time, dtype=float).tolist()
     for k, tr in enumerate(tracks):
         if bad[k]:
             tr.end("error", f"controller returned a non-finite or ill-shaped command {u[k]!r}")
