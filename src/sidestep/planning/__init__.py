@@ -1,7 +1,9 @@
 """Grid planning: occupancy grids and the configuration space of a disc robot (:mod:`.grids`),
 the NF1 grassfire navigation function and its incremental form (:mod:`.nf1`), A* (:mod:`.astar`), and geodesic distances
 and the shortest collision-free path of a disc robot (:mod:`.paths`), and the rolling costmap of
-sensed returns every grid-reading controller shares (:mod:`.costmap`).
+sensed returns every grid-reading controller shares (:mod:`.costmap`); an omniscient oracle, the
+earliest arrival through a world whose obstacles' future it knows (:mod:`.oracle`, over the
+space-time checks of :mod:`.spacetime`).
 
 Layer: above sensors. May import: core, world.
 """
