@@ -84,6 +84,12 @@ def add_parser(sub: Any) -> None:
         "outcomes differ most)",
     )
     b.add_argument("--no-plots", dest="plots", action="store_false", help="write no figures")
+    b.add_argument(
+        "--oracle",
+        action="store_true",
+        help="dynabarn: the omniscient oracle's earliest arrival per world (cached in "
+        "OUT/oracle.jsonl) and each controller beside it (OUT/summary_oracle.csv)",
+    )
     b.add_argument("--quiet", "-q", action="store_true", help="no progress bar and no table")
     from .logs import add_record_options
 
@@ -216,6 +222,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             f"--set robot.*: the robot settings apply to the {', '.join(takes)} "
             f"suite{'s' if len(takes) > 1 else ''} only"
         )
+    if args.oracle and "dynabarn" not in args.suites:
+        raise ParameterError("--oracle: the oracle is of the dynabarn suite only")
     p = plan_worlds(args, controllers, settings)
     if args.record:
         os.makedirs(args.record, exist_ok=True)
@@ -240,6 +248,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         else "sidestep bench"
     )
     overall, per_suite = report(records, p, args.out, controllers, command, args.plots, worlds)
+    oracle = _oracle(records, p, args, controllers) if args.oracle else None
     if not args.quiet:
         cols = [
             c
@@ -252,10 +261,33 @@ def cmd_bench(args: argparse.Namespace) -> int:
         groups = group_tables(records, controllers)
         if groups:
             print(format_table(groups, ["suite", "group", *cols]))
+        if oracle:
+            from ..bench.oracle import COLUMNS as ORACLE_COLUMNS
+
+            print(format_table(oracle, ORACLE_COLUMNS))
         print(
             f"written: {args.out}/runs.jsonl, summary.csv, summary_by_suite.csv, "
             + ("summary_by_group.csv, " if groups else "")
+            + ("oracle.jsonl, summary_oracle.csv, " if oracle else "")
             + "summary.md"
             + (", success.png, time_to_goal.png, trajectories.png" if args.plots else "")
         )
     return 1 if p.problems else 0
+
+
+def _oracle(
+    records: Any, p: Any, args: argparse.Namespace, controllers: list[str]
+) -> list[dict[str, Any]]:
+    """``--oracle``: the oracle's answers (cached), its table written beside the summary."""
+    from pathlib import Path
+
+    from ..bench.oracle import COLUMNS, oracle_answers, oracle_markdown, oracle_rows
+    from ..bench.summary import write_csv
+
+    out = Path(args.out)
+    answers = oracle_answers(p.tasks, out, args.jobs or os.cpu_count())
+    rows = oracle_rows(records, answers, controllers)
+    write_csv(rows, out / "summary_oracle.csv", COLUMNS)
+    md = out / "summary.md"
+    md.write_text(md.read_text(encoding="utf-8") + "\n" + oracle_markdown(rows), encoding="utf-8")
+    return rows
