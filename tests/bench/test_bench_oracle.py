@@ -6,10 +6,12 @@ from __future__ import annotations
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from sidestep.bench.oracle import oracle_rows
 from sidestep.cli.app import main
+from sidestep.data import dynabarn_train
 
 
 def _bench(out, *extra: str) -> int:
@@ -115,3 +117,44 @@ def test_rows_count_success_on_the_solvable_worlds_only():
     assert everything["success_of_solvable"] == 1.0
     assert everything["time_ratio"] == pytest.approx(1.2)
     assert everything["oracle_time"] == 10.0
+
+
+def _replayed(index: int) -> tuple[float, float, float]:
+    """World ``index``'s oracle path every 0.5 ms (its controls integrated exactly): its least
+    clearance of the walls and of each cylinder at its exact position then, its end's distance
+    to the goal, and the arrival time."""
+    from sidestep.bench.dynabarn import GOAL, START, dynabarn_scenario
+    from sidestep.planning.oracle import oracle
+    from sidestep.world.clearance import clearance
+    from sidestep.world.obstacles import World
+
+    world = dynabarn_scenario(str(dynabarn_train()), index).world(0)
+    a = oracle(
+        world,
+        START,
+        GOAL,
+        radius=0.27,
+        max_speed=2.0,
+        max_omega=2.0,
+        goal_tolerance=1.0,
+        t_max=100.0,
+    )
+    assert a.status == "solved", a.reason
+    t, p = a.trajectory(5e-4)
+    worst = float((clearance(p, World(world.static).geometry(inflated=False)) - 0.27).min())
+    for o in world.moving:
+        c = np.asarray(o.shape.center) + np.array([o.motion.offset(s) for s in t])
+        worst = min(worst, float((np.hypot(*(p - c).T) - 0.27 - o.shape.radius).min()))
+    return worst, float(np.hypot(*(p[-1] - np.asarray(GOAL)))), float(a.arrival_time)
+
+
+def test_an_oracle_path_touches_nothing_when_replayed_finely():
+    worst, miss, t = _replayed(4)  # a world where the straight line is blocked
+    assert worst > 0 and miss <= 1.0 + 1e-9 and t > 9.5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index", range(0, 60, 2))
+def test_every_training_world_is_solved_and_its_path_is_clear(index):
+    worst, miss, t = _replayed(index)
+    assert worst > 0 and miss <= 1.0 + 1e-9 and 9.5 <= t < 100

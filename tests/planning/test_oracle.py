@@ -9,7 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from sidestep.planning.oracle import OracleSettings, n_headings, oracle
+from sidestep.planning.motions import n_headings
+from sidestep.planning.oracle import OracleSettings, oracle
 from sidestep.planning.spacetime import MovingDiscs
 from sidestep.world.clearance import clearance
 from sidestep.world.keyframes import Keyframes
@@ -37,25 +38,10 @@ def door(t_open: float, x: float = 5.0, speed: float = 20.0) -> Obstacle:
     return Obstacle(Circle((x, 0.0), 0.5), motion=motion)
 
 
-def replay(answer, world: World, start, dt: float = 5e-4) -> tuple[float, np.ndarray]:  # type: ignore[no-untyped-def]
-    """The path of the answer's controls integrated exactly from ``start`` and sampled every
-    ``dt`` up to its arrival: its least clearance of every obstacle (each moving one at its
-    exact position then) and its end."""
-    x, y, th = (float(v) for v in start)
-    pts, ts, t = [], [], 0.0
-    s = np.arange(1, round(TAU / dt) + 1) * dt
-    for v, w in answer.controls:
-        if abs(w) < 1e-12:
-            px, py = x + v * s * math.cos(th), y + v * s * math.sin(th)
-        else:
-            px = x + v / w * (np.sin(th + w * s) - math.sin(th))
-            py = y - v / w * (np.cos(th + w * s) - math.cos(th))
-        pts.append(np.c_[px, py])
-        ts.append(t + s)
-        x, y, th, t = float(px[-1]), float(py[-1]), th + w * TAU, t + TAU
-    p, tt = np.concatenate(pts), np.concatenate(ts)
-    keep = tt <= answer.arrival_time + 1e-9
-    p, tt = p[keep], tt[keep]
+def replay(answer, world: World) -> tuple[float, np.ndarray]:  # type: ignore[no-untyped-def]
+    """The answer's path every 0.5 ms to its arrival (its controls integrated exactly): its
+    least clearance of every obstacle (each moving one at its exact position then), its end."""
+    tt, p = answer.trajectory(5e-4)
     worst = np.inf
     if world.static:
         geom = World(world.static, world.bounds).geometry(inflated=False)
@@ -77,6 +63,9 @@ def test_empty_world_facing_the_goal_is_the_distance_at_full_speed() -> None:
     assert 9.0 / V <= a.arrival_time <= 9.0 / V + H  # (10 − 1) m at 2 m/s
     assert a.path[0].tolist() == [0.0, 0.0, 0.0, 0.0]
     assert np.allclose(a.controls[:, 0], V)
+    t, p = a.trajectory(0.01)
+    assert t[-1] == pytest.approx(a.arrival_time) and np.allclose(p[:, 1], 0.0)
+    assert p[-1, 0] == pytest.approx(V * a.arrival_time)
 
 
 def test_empty_world_facing_away_adds_at_most_the_turn() -> None:
@@ -99,7 +88,7 @@ def test_a_door_makes_the_robot_wait_until_it_passes_then_drive() -> None:
     exact = 3.0 + (9.5 - (5.0 - 0.77)) / V
     assert a.status == "solved"
     assert exact <= a.arrival_time <= exact + TAU + H
-    worst, end = replay(a, world, (0, 0, 0))
+    worst, end = replay(a, world)
     assert worst > 0 and math.hypot(end[0] - 10, end[1]) <= 0.5 + 1e-9
 
 

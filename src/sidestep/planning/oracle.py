@@ -60,6 +60,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..world.obstacles import World
+from .motions import Primitives, n_headings, sample_controls
 from .spacetime import SpaceTime
 
 
@@ -96,6 +97,15 @@ class OracleAnswer:
         """True (solved), False (unsolvable) or None (unknown)."""
         return {"solved": True, "unsolvable": False}.get(self.status)
 
+    def trajectory(self, dt: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+        """The path's times (k,) and positions (k, 2) every ``dt`` (s) up to the arrival: its
+        controls integrated exactly from its start, each held over a step."""
+        if not len(self.path):
+            return np.zeros(0), np.zeros((0, 2))
+        t_end = self.arrival_time if self.arrival_time is not None else self.path[-1, 0]
+        step = float(self.path[1, 0]) if len(self.path) > 1 else 0.0
+        return sample_controls(self.path[0, 1:], self.controls, step, dt, t_end)
+
     def as_dict(self) -> dict[str, object]:
         return {
             "status": self.status,
@@ -105,50 +115,6 @@ class OracleAnswer:
             "seconds": round(self.seconds, 2),
             "reason": self.reason,
         }
-
-
-def n_headings(max_omega: float, step: float) -> int:
-    """The least number of headings n with 2π / n ≤ ω_max·τ."""
-    return max(4, math.ceil(2 * math.pi / (max_omega * step) - 1e-9))
-
-
-@dataclass(frozen=True, eq=False)
-class Primitives:
-    """The primitives from each of the n headings θ_0 + kΔθ: ``mid`` (n, a, substeps, 2) the
-    displacement at the bins' middles, ``end`` (n, a, substeps, 2) at their ends, ``turn``
-    (a,) the heading steps, ``controls`` (a, 2) the (v, ω) and ``slack`` (a,) v·h/2."""
-
-    mid: np.ndarray
-    end: np.ndarray
-    turn: np.ndarray
-    controls: np.ndarray
-    slack: np.ndarray
-
-    @classmethod
-    def build(
-        cls, theta0: float, n: int, v_max: float, speeds: Sequence[float], step: float, sub: int
-    ) -> Primitives:
-        dth = 2 * math.pi / n
-        acts = [(f * v_max, k) for f in speeds for k in (-1, 0, 1)]
-        h = step / sub
-        s_mid = (np.arange(sub) + 0.5) * h
-        s_end = (np.arange(sub) + 1.0) * h
-        th = theta0 + dth * np.arange(n)
-        mid = np.zeros((n, len(acts), sub, 2))
-        end = np.zeros((n, len(acts), sub, 2))
-        for a, (v, k) in enumerate(acts):
-            w = k * dth / step
-            for out, s in ((mid, s_mid), (end, s_end)):
-                t0, t1 = th[:, None], th[:, None] + w * s[None, :]
-                if k == 0:
-                    out[:, a, :, 0] = v * s[None, :] * np.cos(t0)
-                    out[:, a, :, 1] = v * s[None, :] * np.sin(t0)
-                else:
-                    out[:, a, :, 0] = v / w * (np.sin(t1) - np.sin(t0))
-                    out[:, a, :, 1] = -v / w * (np.cos(t1) - np.cos(t0))
-        controls = np.array([(v, k * dth / step) for v, k in acts])
-        turn = np.array([k for _, k in acts])
-        return cls(mid, end, turn, controls, controls[:, 0] * h / 2)
 
 
 def _reachable(
@@ -355,4 +321,4 @@ def _path(
     return np.array(rows)
 
 
-__all__ = ["OracleAnswer", "OracleSettings", "Primitives", "n_headings", "oracle"]
+__all__ = ["OracleAnswer", "OracleSettings", "oracle"]
