@@ -12,7 +12,7 @@ compared too: the same status and steps on both sides.
     python benchmarks/bench_revisions.py --base fbb5ef5          # the layout's parent
     python benchmarks/bench_revisions.py --base fbb5ef5 --rounds 5 --reps 3
 
-Target: no ratio above 1.05. Writes ``results/revisions.json``.
+Target: no ratio above 1.05. Writes ``results/revisions.json`` (``--only`` runs write nothing).
 """
 
 from __future__ import annotations
@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _results import record, row
 
 CASES = [  # (controller, scenario, extra parameters)
     ("potential_field", "crossing", {}),
@@ -88,6 +91,7 @@ def main() -> None:
     ap.add_argument("--only", default="", help="comma-separated controllers to time")
     args = ap.parse_args()
     cases = [c for c in CASES if not args.only or c[0] in args.only.split(",")]
+    load_start = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         old = Path(tmp) / "old"
         subprocess.run(
@@ -127,24 +131,34 @@ def main() -> None:
             subprocess.run(
                 ["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)], check=False
             )
-    worst = max(r["ratio"] for r in rows)
+    worst = max(rows, key=lambda r: r["ratio"])
+    alike = all(r["same_outcome"] for r in rows)
     print(
-        f"largest ratio new/old: {worst:.3f} (target <= 1.05); base {args.base}, "
+        f"largest ratio new/old: {worst['ratio']:.3f} (target <= 1.05); base {args.base}, "
         f"{args.rounds} rounds x {args.reps} episodes, medians"
     )
-    out = ROOT / "benchmarks" / "results" / "revisions.json"
-    out.write_text(
-        json.dumps(
-            {
-                "base": args.base,
-                "rounds": args.rounds,
-                "reps": args.reps,
-                "rows": rows,
-                "largest_ratio": worst,
-            },
-            indent=1,
-        )
-        + "\n"
+    command = (
+        f"python benchmarks/bench_revisions.py --base {args.base} --rounds {args.rounds} "
+        f"--reps {args.reps}"
+    )
+    if args.only:
+        return
+    record(
+        "revisions",
+        [
+            row(
+                f"the layers against {args.base}: {len(rows)} controllers' episodes",
+                f"slowest {worst['ratio']:.3f}x ({worst['controller']})",
+                f"{args.base} in the same run",
+                "<= 1.05x, the same outcomes" + ("" if alike else " (outcomes differ)"),
+                largest_ratio=worst["ratio"],
+            )
+        ],
+        command,
+        load_start,
+        note="medians over alternating rounds; a ratio is new/old",
+        base=args.base,
+        episodes=rows,
     )
 
 

@@ -95,21 +95,38 @@ def step(
     ``record_info``, and a collision monitor's zone where the controller has one. A track
     whose command is not finite ends ``error`` and does not move. ``x``: the tracks' states
     (N, 3), gathered here where None."""
+    if len(tracks) == 1 and x is None:  # one robot: its model's one-robot paths, no stacking
+        tr = tracks[0]
+        u1 = np.asarray(u, dtype=float)[0]
+        if not np.isfinite(u1).all():
+            tr.end("error", f"controller returned a non-finite or ill-shaped command {u1!r}")
+            return
+        dyn = tr.agent.dynamics
+        uc1 = dyn.clip(u1)
+        ct1 = (
+            float(compute_time) if np.ndim(compute_time) == 0 else float(np.ravel(compute_time)[0])
+        )
+        _record(
+            tr,
+            uc1,
+            np.array(dyn.to_unicycle(tr.x, uc1)),
+            ct1,
+            dyn.step(tr.x, uc1, dt),
+            None if scans is None else scans[0],
+            record_info,
+        )
+        return
     dyn = tracks[0].agent.dynamics
     u = np.asarray(u, dtype=float)
     bad = ~np.isfinite(u).all(axis=1)
     if x is None:
-        x = np.array([tr.x for tr in tracks]) if len(tracks) > 1 else tracks[0].x[None]
-    if len(tracks) == 1:  # the one-robot paths of clip and to_unicycle
-        uc = dyn.clip(u[0])[None]
-        vw = np.array(dyn.to_unicycle(x[0], uc[0]))[None]
-    else:
-        uc = dyn.clip(u)
-        vw = (
-            uc.copy()
-            if type(dyn) is Unicycle
-            else np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
-        )
+        x = np.array([tr.x for tr in tracks])
+    uc = dyn.clip(u)
+    vw = (
+        uc.copy()
+        if type(dyn) is Unicycle
+        else np.array([dyn.to_unicycle(xk, uk) for xk, uk in zip(x, uc)]).reshape(-1, 2)
+    )
     x1 = integrate(dyn, x, uc, dt)
     if np.ndim(compute_time) == 0:
         ct = [float(compute_time)] * len(tracks)
@@ -119,21 +136,36 @@ def step(
         if bad[k]:
             tr.end("error", f"controller returned a non-finite or ill-shaped command {u[k]!r}")
             continue
-        c = tr.agent.controller
-        tr.us.append(uc[k])
-        tr.vw = vw[k]
-        tr.vws.append(tr.vw)
-        tr.ct.append(ct[k])
-        if scans is not None and scans[k] is not None:
-            tr.scans.append(scans[k])
-        if record_info:
-            tr.infos.append(c.info)  # made afresh by each compute: no copy
-        act = getattr(c, "intervention", None)
-        if act is not None:
-            tr.interventions.append(act)
-        tr.x_before = tr.x
-        tr.x = x1[k]
-        tr.xs.append(tr.x)
+        _record(tr, uc[k], vw[k], ct[k], x1[k], None if scans is None else scans[k], record_info)
+
+
+def _record(
+    tr: Track,
+    uc: np.ndarray,
+    vw: np.ndarray,
+    ct: float,
+    x1: np.ndarray,
+    scan: Any,
+    record_info: bool,
+) -> None:
+    """Append one step to ``tr``'s records: the saturated input ``uc``, the velocity ``vw``,
+    the compute time ``ct``, the scan where given, the controller's info and a collision
+    monitor's action; then the new state ``x1``."""
+    c = tr.agent.controller
+    tr.us.append(uc)
+    tr.vw = vw
+    tr.vws.append(vw)
+    tr.ct.append(ct)
+    if scan is not None:
+        tr.scans.append(scan)
+    if record_info:
+        tr.infos.append(c.info)  # made afresh by each compute: no copy
+    act = getattr(c, "intervention", None)  # a class attribute of every Controller
+    if act is not None:
+        tr.interventions.append(act)
+    tr.x_before = tr.x
+    tr.x = x1
+    tr.xs.append(x1)
 
 
 __all__ = ["command", "command_batch", "integrate", "step"]
