@@ -618,26 +618,12 @@ def test_progress_line(capsys) -> None:
 
 
 # ---------------------------------------------------------------------------------- Dask
-def test_dask_cluster_gives_the_local_records(tmp_path: Path, suite: list[str]) -> None:
-    distributed = pytest.importorskip("dask.distributed")
+def test_dask_cluster_gives_the_local_records(
+    tmp_path: Path, suite: list[str], dask_scheduler
+) -> None:
     p = plan(suite, CONTROLLERS, seeds=2)
     local = run(p, tmp_path / "local", jobs=1, progress=False)
-    old = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = str(SRC) + (os.pathsep + old if old else "")
-    try:
-        with distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster:
-            remote = run(p, tmp_path / "dask", cluster=cluster.scheduler_address, progress=False)
-    finally:
-        if old is None:
-            os.environ.pop("PYTHONPATH")
-        else:
-            os.environ["PYTHONPATH"] = old
+    remote = run(p, tmp_path / "dask", cluster=dask_scheduler(2), progress=False)
     assert strip(remote) == strip(local)
     assert len(read_records(tmp_path / "dask")) == len(p.tasks)
 

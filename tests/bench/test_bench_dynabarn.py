@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -136,26 +135,10 @@ def test_bad_data_is_an_error_naming_the_file(tmp_path, capsys):
     assert [t.scenario for t in p.tasks] == ["dynabarn_00", "dynabarn_02"]
 
 
-def test_dynabarn_on_dask_gives_the_local_records(tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
+def test_dynabarn_on_dask_gives_the_local_records(tmp_path, dask_scheduler):
     p = plan(["dynabarn"], ["goal"], worlds={2})
     local = run(p, tmp_path / "local", jobs=1, progress=False)
-    old = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = str(SRC) + (os.pathsep + old if old else "")
-    try:
-        with distributed.LocalCluster(
-            n_workers=1,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster:
-            remote = run(p, tmp_path / "dask", cluster=cluster.scheduler_address, progress=False)
-    finally:
-        if old is None:
-            os.environ.pop("PYTHONPATH")
-        else:
-            os.environ["PYTHONPATH"] = old
+    remote = run(p, tmp_path / "dask", cluster=dask_scheduler(1), progress=False)
 
     def strip(records):
         return [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in records]
