@@ -204,20 +204,7 @@ class Costmap:
     def _extend(self, grid: OccupancyGrid, pose: np.ndarray) -> OccupancyGrid:
         """``grid`` grown by whole free cells so that the robot and the goal lie ``margin`` m
         inside it (the lattice kept: the old cells keep their centres)."""
-        occ, origin, res, pad = grid.occupied, grid.origin, grid.resolution, self.config.margin
-        h, w = occ.shape
-        x0, y0, x1, y1 = origin[0], origin[1], origin[0] + w * res, origin[1] + h * res
-        pts = np.array([pose[:2], self.goal])
-        k0 = np.ceil(
-            np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res
-        ).astype(int)
-        k1 = np.ceil(
-            np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res
-        ).astype(int)
-        if not (k0.any() or k1.any()):
-            return grid
-        occ = np.pad(occ, ((k0[1], k1[1]), (k0[0], k1[0])))
-        return OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
+        return grid.grown(np.array([pose[:2], self.goal]), self.config.margin)
 
     def _bounds(self) -> np.ndarray:
         g = self.live()

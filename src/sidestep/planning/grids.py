@@ -97,6 +97,24 @@ class OccupancyGrid:
         occ = (d <= inflate).reshape(grid.shape)
         return OccupancyGrid(occ, grid.resolution, grid.origin)
 
+    def grown(self, points: np.ndarray, margin: float) -> OccupancyGrid:
+        """This grid grown by whole free cells so that every point of ``points`` (K, 2) lies
+        ``margin`` m inside it; the lattice is kept (the old cells keep their centres), and the
+        grid itself is returned when it already covers them."""
+        res, (x0, y0) = self.resolution, self.origin
+        h, w = self.occupied.shape
+        pts = np.asarray(points, dtype=float)
+        lo = np.maximum(0.0, [x0 - pts[:, 0].min() + margin, y0 - pts[:, 1].min() + margin])
+        hi = np.maximum(
+            0.0,
+            [pts[:, 0].max() + margin - (x0 + w * res), pts[:, 1].max() + margin - (y0 + h * res)],
+        )
+        k0, k1 = np.ceil(lo / res).astype(int), np.ceil(hi / res).astype(int)
+        if not (k0.any() or k1.any()):
+            return self
+        occ = np.pad(self.occupied, ((k0[1], k1[1]), (k0[0], k1[0])))
+        return OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
+
     def with_points(self, points: np.ndarray, inflate: float = 0.0) -> OccupancyGrid:
         """A copy with every cell within ``inflate`` m of the given points marked occupied."""
         occ = self.occupied.copy()

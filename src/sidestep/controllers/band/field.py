@@ -34,23 +34,12 @@ class BandField:
         robot and the goal grown by ``pad``: a cell is occupied when its centre lies within
         res·√2/2 of an obstacle, so D(p) ≥ true distance − res·(√2 + ¼) for every p."""
         if isinstance(prior, OccupancyGrid):
-            occ, origin = prior.occupied, prior.origin
             if not np.isclose(prior.resolution, res):
                 raise ValueError(
                     f"bubble_band: the map's resolution {prior.resolution} m differs "
                     f"from the parameter resolution {res} m"
                 )
-            h, w = occ.shape
-            x0, y0, x1, y1 = origin[0], origin[1], origin[0] + w * res, origin[1] + h * res
-            pts = np.array([pose[:2], goal])
-            k0 = np.ceil(
-                np.maximum(0.0, [x0 - pts[:, 0].min() + pad, y0 - pts[:, 1].min() + pad]) / res
-            ).astype(int)
-            k1 = np.ceil(
-                np.maximum(0.0, [pts[:, 0].max() + pad - x1, pts[:, 1].max() + pad - y1]) / res
-            ).astype(int)
-            occ = np.pad(occ, ((k0[1], k1[1]), (k0[0], k1[0])))
-            grid = OccupancyGrid(occ, res, (x0 - k0[0] * res, y0 - k0[1] * res))
+            grid = prior.grown(np.array([pose[:2], goal]), pad)
         elif isinstance(prior, World):
             x0, y0, x1, y1 = prior.extent()
             pts = np.array([pose[:2], goal])
