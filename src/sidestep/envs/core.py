@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Controller
-from ..controllers.wrappers import Arriving
 from ..core.errors import ParameterError
 from ..core.params import Invalid, Spec, override, validate
 from ..robot.dynamics import MODELS, Dynamics
@@ -215,7 +214,7 @@ class Lane:
             )
             agents.append(
                 Agent(
-                    controller=Arriving(c),
+                    controller=c,  # bare: the policy's action moves the robot (arrival False)
                     start=a.start.copy(),
                     goal=a.goal.copy(),
                     dynamics=robot.dynamics,
@@ -235,6 +234,20 @@ class Lane:
         self.distance = self.goal_distance()
         self.last_scan: np.ndarray | None = None  # (n, B) ranges of the latest scans
         self.last_scans: list = []  # the latest Scan of each agent
+
+    def observations(self, goal_range: float) -> np.ndarray:
+        """The observation rows (n, ·) of the lane's robots from their latest scans
+        (:func:`.spaces.observation_rows`; ``goal_range``: the goal distance scaled to 1)."""
+        assert self.last_scan is not None, "observations before the first sense()"
+        return observation_rows(
+            self.last_scan,
+            self.robot.sensor.max_range,
+            self.poses(),
+            self.goals,
+            self.velocities(),
+            self.robot.scales,
+            goal_range,
+        )
 
     @property
     def world(self) -> World:

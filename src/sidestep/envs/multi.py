@@ -33,7 +33,7 @@ from ..scenarios import Scenario
 from ..sensors.range import RangeFinder
 from .core import TERMINATED, TRUNCATED, Lane, robot_of, scenario_of
 from .navigate import validated
-from .spaces import ObservationScale, RewardWeights, observation_rows, reward, spaces_of
+from .spaces import ObservationScale, RewardWeights, reward, spaces_of
 
 
 class ParallelNavigateEnv(ParallelEnv):
@@ -128,17 +128,8 @@ class ParallelNavigateEnv(ParallelEnv):
         return obs, rewards, term, trunc, infos
 
     def _observations(self) -> dict[str, np.ndarray]:
-        lane = self.lane
-        assert lane is not None and lane.last_scan is not None
-        rows = observation_rows(
-            lane.last_scan,
-            self.robot.sensor.max_range,
-            lane.poses(),
-            lane.goals,
-            lane.velocities(),
-            self.robot.scales,
-            self.scale.goal_range,
-        )
+        assert self.lane is not None
+        rows = self.lane.observations(self.scale.goal_range)
         return {name: rows[i] for i, name in enumerate(self.possible_agents) if name in self.agents}
 
     def render(self) -> np.ndarray | None:

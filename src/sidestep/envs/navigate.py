@@ -35,7 +35,7 @@ from ..robot.dynamics import Dynamics
 from ..scenarios import Scenario
 from ..sensors.range import ProximitySensor, RangeFinder
 from .core import TERMINATED, TRUNCATED, Lane, options_scenario, robot_of, scenario_of
-from .spaces import ObservationScale, RewardWeights, observation_rows, reward, spaces_of
+from .spaces import ObservationScale, RewardWeights, reward, spaces_of
 
 
 def validated(cls: type, value: Any, name: str) -> Any:
@@ -168,17 +168,8 @@ class NavigateEnv(gym.Env):
         return self._obs(), r, terminated, truncated, info
 
     def _obs(self) -> np.ndarray:
-        lane = self.lane
-        assert lane is not None and lane.last_scan is not None
-        return observation_rows(
-            lane.last_scan,
-            self.robot.sensor.max_range,
-            lane.poses(),
-            lane.goals,
-            lane.velocities(),
-            self.robot.scales,
-            self.scale.goal_range,
-        )[0]
+        assert self.lane is not None
+        return self.lane.observations(self.scale.goal_range)[0]
 
     def observation(self, needs: frozenset[str] = frozenset({"scan"})) -> Observation:
         """The :class:`~sidestep.controllers.Observation` of the current step, with the
