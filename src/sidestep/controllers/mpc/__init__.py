@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from .mpc import MPC, MPCConstrained, MPCConstrainedParams, MPCInfo, MPCParams
 from .mppi import MPPI, MPPIInfo, MPPIParams
+from .space_time import SpaceTime, SpaceTimeInfo, SpaceTimeParams
 
 __all__ = [
     "MPC",
@@ -17,4 +18,7 @@ __all__ = [
     "MPCParams",
     "MPPIInfo",
     "MPPIParams",
+    "SpaceTime",
+    "SpaceTimeInfo",
+    "SpaceTimeParams",
 ]

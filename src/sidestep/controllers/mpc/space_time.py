@@ -1,0 +1,158 @@
+"""``spacetime``: a receding-horizon space-time planner among moving obstacles.
+
+At every control step the robot searches the unicycle's motion primitives over a horizon of H
+s from its current pose against the moving discs predicted ahead and the static returns it
+remembers, and applies the first primitive's command (:mod:`.space_time_search`: the lattice of
+the oracle's hybrid A* in space-time, time-expanded as in Phillips & Likhachev's SIPP, ICRA
+2011; each predicted disc grown with the look-ahead, a velocity obstacle for an uncertain
+velocity after Fiorini & Shiller, IJRR 1998). What it knows is MPPI's (:class:`~.mppi.MPPI`,
+whose memory it shares): the scans folded into the rolling costmap, cleared along the beams;
+the discs tracked moving in the scans (``perception``: ``tracks``, ``kalman``, or the
+simulator's ``ground_truth`` as a comparison point) predicted, their returns left out of the
+memory; the cost-to-go D to the goal over the remembered returns (Dijkstra on the inflated
+costmap, the navigation function NF1 of Latombe 1991), read at the horizon's end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...core.params import param, params_model
+from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
+from ..base import Observation, register
+from .mppi import MPPI
+from .mppi_params import MPPIParams
+from .space_time_search import Discs, Plan, SearchSettings, search
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SpaceTimeInfo:
+    """``controller.info`` of :class:`SpaceTime` at one step."""
+
+    predicted: np.ndarray  # (n + 1, 3) the chosen path's poses at its primitives' ends
+    controls: np.ndarray  # (n, 2) its (v, ω)
+    arrives: bool  # the path reaches the goal within the horizon
+    survived: int  # its primitives found free (fewer than n: no free path to the horizon)
+    expanded: int  # nodes expanded
+    moving: MovingObstacles | None = None  # the discs predicted
+
+
+@params_model
+class SpaceTimeParams(MPPIParams):
+    horizon: float = param(3.0, "H: the search's horizon (s)", gt=0, tune=(1.5, 5.0))
+    step: float = param(0.2, "τ: each motion primitive's duration (s)", gt=0)
+    substeps: int = param(4, "collision bins per primitive", gt=0)
+    beam: int = param(120, "B: nodes kept per time step of the search", gt=0, tune=(30, 300))
+    cell: float = param(0.25, "nodes in one cell (m), heading and time step are merged", gt=0)
+    margin: float = param(
+        0.05, "m_0: each predicted disc grows by this (m)", ge=0, tune=(0.0, 0.3)
+    )
+    growth: float = param(
+        0.1,
+        "α: each predicted disc grows by α·speed·t at t s ahead (a velocity off by this "
+        "fraction of the disc's speed)",
+        ge=0,
+        tune=(0.0, 0.5),
+    )
+    static_clearance: float = param(
+        0.05, "c_s: the least clearance (m) kept from remembered static returns", ge=0
+    )
+    moving_weight: float = param(5.0, "w_m: weight of the proximity cost to predicted discs", ge=0)
+    moving_band: float = param(
+        0.4, "d_m: the proximity cost to predicted discs starts this far (m) outside them", gt=0
+    )
+    static_weight: float = param(5.0, "w_s: weight of the proximity cost to static returns", ge=0)
+    static_band: float = param(
+        0.2, "d_s: the proximity cost to static returns starts this far (m) from the limit", gt=0
+    )
+    turn_weight: float = param(0.02, "w_t: cost (s⁻¹) of turning, per primitive second", ge=0)
+    track_history: int = param(
+        10,
+        "the tracker's centres per disc for its velocity; a disc counts as moving from half "
+        "of them (at least 3)",
+        ge=2,
+    )
+
+
+@register
+class SpaceTime(MPPI):
+    """A receding-horizon space-time search over motion primitives among predicted discs."""
+
+    name = "spacetime"
+    summary = "receding-horizon space-time lattice search among predicted moving discs"
+    Params = SpaceTimeParams
+
+    def reset(self, goal: np.ndarray, robot: Any = None) -> None:
+        super().reset(goal, robot)
+        p = self.params
+        if p.track_moving and p.perception == "tracks":
+            self.tracker = ObstacleTracker(min_speed=p.moving_speed, history=p.track_history)
+        elif p.track_moving and p.perception == "kalman":
+            self.tracker = KalmanTracker(min_speed=p.moving_speed)
+        self.settings = SearchSettings(
+            step=p.step,
+            substeps=p.substeps,
+            horizon=p.horizon,
+            beam=p.beam,
+            cell=p.cell,
+            margin=p.margin,
+            growth=p.growth,
+            static_clearance=p.static_clearance,
+            moving_weight=p.moving_weight,
+            moving_band=p.moving_band,
+            static_weight=p.static_weight,
+            static_band=p.static_band,
+            turn_weight=p.turn_weight,
+        )
+
+    def stats(self) -> dict[str, float]:
+        return {"spacetime_replans": self._replans}
+
+    def plan(self, obs: Observation) -> Plan:
+        """The search from the observation's pose (after :meth:`remember` and the fields)."""
+        d = self.dynamics
+        m = self.moving
+        discs = Discs(m.centre, m.velocity, m.radius)
+
+        def ctg(xy: np.ndarray) -> np.ndarray:
+            return self._D.ravel()[self._cells(xy[:, 0], xy[:, 1])]
+
+        return search(
+            np.asarray(obs.pose, dtype=float),
+            self.goal,
+            float(obs.goal_tolerance),
+            float(getattr(d, "max_speed", 1.0)),
+            float(getattr(d, "max_omega", 2.0)),
+            float(self.robot.radius),
+            discs,
+            self._clearance,
+            ctg,
+            self.settings,
+        )
+
+    def compute(self, obs: Observation) -> np.ndarray:
+        if obs.scan is None:
+            raise ValueError("spacetime needs a RangeFinder scan")
+        p = self.params
+        self.u_prev = np.asarray(obs.velocity, dtype=float)[:2]
+        self._t = obs.t
+        self.remember(obs)
+        if self._dist is None or self._dirty:
+            self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
+        plan = self.plan(obs)
+        self.info = SpaceTimeInfo(
+            predicted=plan.path,
+            controls=plan.controls,
+            arrives=plan.arrives,
+            survived=plan.survived,
+            expanded=plan.expanded,
+            moving=self.moving if self.tracker is not None else None,
+        )
+        v, w = plan.controls[0]
+        return self.drive(obs, float(v), float(w))
+
+
+__all__ = ["SpaceTime", "SpaceTimeInfo", "SpaceTimeParams"]

@@ -1,0 +1,243 @@
+"""A receding-horizon search in space-time over the unicycle's motion primitives, against moving
+discs predicted ahead and the static obstacles remembered: the planner of
+:class:`~.space_time.SpaceTime`.
+
+**The lattice** is the oracle's (:mod:`sidestep.planning.oracle`, a hybrid A* in space-time;
+Dolgov, Thrun, Montemerlo & Diebel 2010 for the hybrid A*'s continuous poses merged by cell):
+primitives of τ s at a constant command (v, ω), v ∈ {0, v_max/2, v_max}, ω ∈ {−ω_p, 0, ω_p}
+with ω_p = Δθ/τ, so that the headings are θ_0 + kΔθ — waiting in place, turning in place (to
+back away: the robot does not reverse), driving straight or on an arc
+(:class:`sidestep.planning.motions.Primitives`). Time is part of the state, as in the
+time-expanded searches of safe-interval path planning (Phillips & Likhachev, "SIPP: Safe
+interval path planning for dynamic environments", ICRA 2011): waiting is a move, and a pose is
+free or not at a time.
+
+**The predicted discs.** Disc j, seen now at c_j with velocity u_j and radius ρ_j, is predicted
+at constant velocity, c_j(t) = c_j + u_j t, and the robot's centre must keep out of
+
+    R_j(t) = ρ_j + r + m_0 + α |u_j| t                                           (1)
+
+(:func:`reach`): the robot's radius r, a fixed margin m_0 and a margin growing with the
+look-ahead t by the fraction α of the disc's speed — the turn or change of speed the
+constant-velocity model does not know, as a velocity obstacle grown for an uncertain velocity
+(Fiorini & Shiller, "Motion planning in dynamic environments using velocity obstacles", IJRR
+1998: the robot's velocities that reach the disc's Minkowski sum with the robot within the
+horizon are refused; here the sum is refused along each primitive, bin by bin).
+
+**The check.** Each primitive is checked in ``substeps`` bins of h = τ/substeps at the bins'
+middles, the robot within s = v h/2 of there over the bin: a bin at t is free when
+
+    |p − c_j(t)| > R_j(t) + s   for every disc j,   ρ_s(p) > c_s + s,
+
+ρ_s(p) the distance from the robot's boundary to the nearest remembered static return and c_s
+the static clearance. A primitive is kept when every bin is free.
+
+**The search** is a beam search over the time-expanded lattice (a breadth-first A* whose
+open list keeps the best B nodes of each time step; Lowerre's beam search, 1976): from the
+current pose, every node of step d is expanded by every primitive; the free children are
+scored
+
+    f = Σ_bins h [w_m φ(δ_m / d_m) + w_s φ(δ_s / d_s)] + w_t |ω|/ω_p τ + D(p_end) / v_max,
+
+with δ_m = min_j(|p − c_j(t)| − R_j(t)), δ_s = ρ_s(p) − c_s the margins left, φ(z) =
+max(0, 1 − z)² a proximity cost within d_m, d_s of the limits, w_t a small cost of turning,
+and D the cost-to-go to the goal (m) at the primitive's end; children that share a cell, a
+heading and the time step are merged (the lowest f kept) and the B lowest go on. All nodes of
+a step share its time, so the arrival (a bin's end within the goal's tolerance) at the
+earliest step wins, else the lowest f at the horizon. Where nothing survives to the horizon,
+the nodes that survived longest are taken (the latest collision, the most time to replan); where
+no primitive is free even now, the one free for the most bins. The first primitive of the
+chosen path is the command.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...planning.motions import Primitives
+
+
+@dataclass(frozen=True)
+class Discs:
+    """Moving discs as seen now: centres (M, 2), velocities (M, 2) (m/s), radii (M,)."""
+
+    centre: np.ndarray
+    velocity: np.ndarray
+    radius: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        """Centres (len(t), M, 2) predicted at the times ``t`` (s ahead): c_j + u_j t."""
+        t = np.asarray(t, dtype=float)
+        return self.centre[None] + t[:, None, None] * self.velocity[None]
+
+
+def reach(discs: Discs, t: np.ndarray, robot_radius: float, margin: float, growth: float):
+    """R_j(t) (len(t), M) of eq. (1): ρ_j + r + m_0 + α |u_j| t, the distance the robot's
+    centre keeps from disc j's predicted centre at the times ``t`` (s ahead)."""
+    t = np.asarray(t, dtype=float)
+    speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
+    return discs.radius[None] + robot_radius + margin + growth * speed[None] * t[:, None]
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """The lattice and the beam (see the module's docstring)."""
+
+    step: float = 0.2  # τ (s)
+    substeps: int = 4  # bins per primitive
+    horizon: float = 3.0  # s
+    beam: int = 120  # B: nodes kept per time step
+    cell: float = 0.25  # m: children in one cell, heading and step are merged
+    speeds: tuple[float, ...] = (0.0, 0.5, 1.0)  # fractions of v_max
+    margin: float = 0.05  # m_0 (m)
+    growth: float = 0.1  # α: the margin grows by α·|u_j|·t
+    static_clearance: float = 0.05  # c_s (m)
+    moving_weight: float = 5.0  # w_m
+    moving_band: float = 0.4  # d_m (m)
+    static_weight: float = 5.0  # w_s
+    static_band: float = 0.2  # d_s (m)
+    turn_weight: float = 0.02  # w_t
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The search's answer: ``controls`` (n, 2) the (v, ω) of the chosen path's primitives,
+    ``path`` (n + 1, 3) the poses at their ends from the start, ``arrives`` whether it reaches
+    the goal, ``survived`` the primitives of it found free (n where all are), ``expanded``
+    nodes."""
+
+    controls: np.ndarray
+    path: np.ndarray
+    arrives: bool
+    survived: int
+    expanded: int
+
+
+def search(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    tolerance: float,
+    v_max: float,
+    w_max: float,
+    robot_radius: float,
+    discs: Discs,
+    static_margin: Callable[[np.ndarray], np.ndarray],
+    cost_to_go: Callable[[np.ndarray], np.ndarray],
+    cfg: SearchSettings,
+) -> Plan:
+    """The path of primitives from ``pose`` (x, y, θ) of the module's docstring;
+    ``static_margin(points (k, 2)) -> (k,)`` is ρ_s, the distance from the robot's boundary to
+    the nearest static return, ``cost_to_go(points) -> (k,)`` is D (m)."""
+    tau, sub = cfg.step, cfg.substeps
+    h = tau / sub
+    n_th = max(4, int(np.ceil(2 * np.pi / (w_max * tau) - 1e-9)))
+    prim = Primitives.build(float(pose[2]), n_th, v_max, cfg.speeds, tau, sub)
+    n_act = len(prim.controls)
+    depth = max(1, int(round(cfg.horizon / tau)))
+    slack = prim.slack  # (A,)
+    turn_cost = cfg.turn_weight * np.abs(prim.turn) * tau
+    bins = (np.arange(sub) + 0.5) * h
+    px, py = np.array([pose[0]], float), np.array([pose[1]], float)
+    k = np.zeros(1, dtype=int)
+    g = np.zeros(1)
+    f_now = np.zeros(1)
+    parents: list[np.ndarray] = []
+    actions: list[np.ndarray] = []
+    expanded = 0
+    arrival: tuple[int, int] | None = None  # (step, node) of the chosen arrival
+    first_fallback = -1
+    for d in range(depth):
+        n = len(px)
+        expanded += n
+        mid = prim.mid[k]  # (N, A, sub, 2)
+        mx, my = px[:, None, None] + mid[..., 0], py[:, None, None] + mid[..., 1]
+        end = prim.end[k]
+        ex, ey = px[:, None, None] + end[..., 0], py[:, None, None] + end[..., 1]
+        t = d * tau + bins
+        sl = slack[None, :, None]
+        if len(discs):
+            c = discs.at(t)  # (sub, M, 2)
+            R = reach(discs, t, robot_radius, cfg.margin, cfg.growth)  # (sub, M)
+            dm = np.hypot(mx[..., None] - c[None, None, :, :, 0], my[..., None] - c[..., 1])
+            dm = (dm - R).min(axis=-1) - sl  # (N, A, sub)
+        else:
+            dm = np.full(mx.shape, np.inf)
+        pts = np.stack([mx.ravel(), my.ravel()], axis=1)
+        ds = static_margin(pts).reshape(mx.shape) - cfg.static_clearance - sl
+        free = (dm > 0) & (ds > 0)
+        ok = free.all(axis=2)  # (N, A)
+        pen = h * (
+            cfg.moving_weight * np.maximum(0.0, 1.0 - dm / cfg.moving_band) ** 2
+            + cfg.static_weight * np.maximum(0.0, 1.0 - ds / cfg.static_band) ** 2
+        ).sum(axis=2)
+        gc = g[:, None] + pen + turn_cost[None]
+        near = np.hypot(ex - goal[0], ey - goal[1]) <= tolerance  # (N, A, sub)
+        prefix = np.cumprod(free, axis=2).astype(bool)
+        arrive = (prefix & near).any(axis=2)
+        if arrive.any():
+            i, a = np.nonzero(arrive)
+            j = int(np.argmin(gc[i, a]))
+            arrival = (d, int(i[j]))
+            parents.append(np.array([i[j]]))
+            actions.append(np.array([a[j]]))
+            break
+        if not ok.any():
+            if d == 0:  # nothing is free even now: the primitive free for the most bins
+                lasting = prefix.sum(axis=2)[0] + 1e-3 * np.clip(dm.min(axis=2)[0], -1, 1)
+                first_fallback = int(np.argmax(lasting))
+            break
+        i, a = np.nonzero(ok)
+        qx, qy = ex[i, a, -1], ey[i, a, -1]
+        kk = (k[i] + prim.turn[a]) % n_th
+        gg = gc[i, a]
+        f = gg + cost_to_go(np.stack([qx, qy], axis=1)) / v_max
+        inv = 1.0 / cfg.cell
+        key = (np.round(qx * inv).astype(np.int64) * 100003 + np.round(qy * inv).astype(np.int64)) * (
+            64
+        ) + kk
+        order = np.lexsort((f, key))
+        first = np.ones(len(order), bool)
+        first[1:] = key[order][1:] != key[order][:-1]
+        keep = order[first]
+        keep = keep[np.argsort(f[keep], kind="stable")[: cfg.beam]]
+        parents.append(i[keep])
+        actions.append(a[keep])
+        px, py, k, g, f_now = qx[keep], qy[keep], kk[keep], gg[keep], f[keep]
+    if first_fallback >= 0:
+        chain = [first_fallback]
+    elif not actions:
+        chain = [0]  # unreachable: the first step always has a fallback or a child
+    else:
+        node = 0 if arrival is not None else int(np.argmin(f_now))
+        chain = []
+        for par, act in zip(reversed(parents), reversed(actions)):
+            chain.append(int(act[node]))
+            node = int(par[node])
+        chain.reverse()
+    controls = prim.controls[chain]
+    path = _poses(pose, controls, tau)
+    survived = 0 if first_fallback >= 0 else len(chain)
+    return Plan(controls, path, arrival is not None, survived, expanded)
+
+
+def _poses(pose: np.ndarray, controls: np.ndarray, tau: float) -> np.ndarray:
+    """Poses (n + 1, 3) at the ends of the primitives ``controls`` from ``pose``."""
+    out = [np.asarray(pose[:3], dtype=float)]
+    for v, w in controls:
+        x, y, th = out[-1]
+        if abs(w) < 1e-12:
+            nxt = (x + v * tau * np.cos(th), y + v * tau * np.sin(th), th)
+        else:
+            t1 = th + w * tau
+            nxt = (x + v / w * (np.sin(t1) - np.sin(th)), y - v / w * (np.cos(t1) - np.cos(th)), t1)
+        out.append(np.array(nxt))
+    return np.array(out)
+
+
+__all__ = ["Discs", "Plan", "SearchSettings", "reach", "search"]
