@@ -47,9 +47,7 @@ class SpaceTimeParams(MPPIParams):
     substeps: int = param(4, "collision bins per primitive", gt=0)
     beam: int = param(120, "B: nodes kept per time step of the search", gt=0, tune=(30, 300))
     cell: float = param(0.25, "nodes in one cell (m), heading and time step are merged", gt=0)
-    margin: float = param(
-        0.05, "m_0: each predicted disc grows by this (m)", ge=0, tune=(0.0, 0.3)
-    )
+    margin: float = param(0.05, "m_0: each predicted disc grows by this (m)", ge=0, tune=(0.0, 0.3))
     growth: float = param(
         0.1,
         "α: each predicted disc grows by α·speed·t at t s ahead (a velocity off by this "
@@ -84,6 +82,7 @@ class SpaceTime(MPPI):
     name = "spacetime"
     summary = "receding-horizon space-time lattice search among predicted moving discs"
     Params = SpaceTimeParams
+    params: SpaceTimeParams
 
     def reset(self, goal: np.ndarray, robot: Any = None) -> None:
         super().reset(goal, robot)

@@ -54,9 +54,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from ...core.kernels import compiled
 from ...planning.motions import Primitives
 
 
@@ -83,6 +85,34 @@ def reach(discs: Discs, t: np.ndarray, robot_radius: float, margin: float, growt
     t = np.asarray(t, dtype=float)
     speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
     return discs.radius[None] + robot_radius + margin + growth * speed[None] * t[:, None]
+
+
+def disc_margins(
+    mx: np.ndarray, my: np.ndarray, t: np.ndarray, discs: Discs, robot_radius: float, cfg: Any
+) -> np.ndarray:
+    """δ_m (N, A, S): min_j (|p − c_j(t)| − R_j(t)) at the points ``mx``, ``my`` (N, A, S) at
+    the times ``t`` (S,) ahead (inf without discs); compiled where numba is (:mod:`._space_time_jit`)."""
+    if not len(discs):
+        return np.full(mx.shape, np.inf)
+    jit = compiled("sidestep.controllers.mpc._space_time_jit")
+    if jit is not None:
+        speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
+        out = np.empty(mx.shape)
+        jit.disc_margins(
+            np.ascontiguousarray(mx, dtype=float),
+            np.ascontiguousarray(my, dtype=float),
+            np.asarray(t, dtype=float),
+            np.ascontiguousarray(discs.centre, dtype=float),
+            np.ascontiguousarray(discs.velocity, dtype=float),
+            discs.radius + robot_radius + cfg.margin,
+            cfg.growth * speed,
+            out,
+        )
+        return out
+    c = discs.at(t)  # (S, M, 2)
+    R = reach(discs, t, robot_radius, cfg.margin, cfg.growth)  # (S, M)
+    d = np.hypot(mx[..., None] - c[..., 0], my[..., None] - c[..., 1])
+    return (d - R).min(axis=-1)
 
 
 @dataclass(frozen=True)
@@ -138,11 +168,15 @@ def search(
     h = tau / sub
     n_th = max(4, int(np.ceil(2 * np.pi / (w_max * tau) - 1e-9)))
     prim = Primitives.build(float(pose[2]), n_th, v_max, cfg.speeds, tau, sub)
-    n_act = len(prim.controls)
     depth = max(1, int(round(cfg.horizon / tau)))
     slack = prim.slack  # (A,)
     turn_cost = cfg.turn_weight * np.abs(prim.turn) * tau
     bins = (np.arange(sub) + 0.5) * h
+    # only the discs that could come within reach of the robot over the horizon
+    speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
+    span = (v_max + speed * (1 + cfg.growth)) * cfg.horizon + discs.radius + robot_radius + 1.0
+    close = np.hypot(discs.centre[:, 0] - pose[0], discs.centre[:, 1] - pose[1]) <= span
+    near_discs = Discs(discs.centre[close], discs.velocity[close], discs.radius[close])
     px, py = np.array([pose[0]], float), np.array([pose[1]], float)
     k = np.zeros(1, dtype=int)
     g = np.zeros(1)
@@ -161,13 +195,7 @@ def search(
         ex, ey = px[:, None, None] + end[..., 0], py[:, None, None] + end[..., 1]
         t = d * tau + bins
         sl = slack[None, :, None]
-        if len(discs):
-            c = discs.at(t)  # (sub, M, 2)
-            R = reach(discs, t, robot_radius, cfg.margin, cfg.growth)  # (sub, M)
-            dm = np.hypot(mx[..., None] - c[None, None, :, :, 0], my[..., None] - c[..., 1])
-            dm = (dm - R).min(axis=-1) - sl  # (N, A, sub)
-        else:
-            dm = np.full(mx.shape, np.inf)
+        dm = disc_margins(mx, my, t, near_discs, robot_radius, cfg) - sl  # (N, A, sub)
         pts = np.stack([mx.ravel(), my.ravel()], axis=1)
         ds = static_margin(pts).reshape(mx.shape) - cfg.static_clearance - sl
         free = (dm > 0) & (ds > 0)
@@ -198,9 +226,9 @@ def search(
         gg = gc[i, a]
         f = gg + cost_to_go(np.stack([qx, qy], axis=1)) / v_max
         inv = 1.0 / cfg.cell
-        key = (np.round(qx * inv).astype(np.int64) * 100003 + np.round(qy * inv).astype(np.int64)) * (
-            64
-        ) + kk
+        key = (
+            np.round(qx * inv).astype(np.int64) * 100003 + np.round(qy * inv).astype(np.int64)
+        ) * (64) + kk
         order = np.lexsort((f, key))
         first = np.ones(len(order), bool)
         first[1:] = key[order][1:] != key[order][:-1]

@@ -1,0 +1,96 @@
+"""The space-time search's prediction and margins against hand-worked values, its compiled
+margin against numpy's, and its plans: it waits or swerves for a disc crossing the straight
+line, and drives straight to a goal in the clear."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sidestep.controllers.mpc.space_time_search import (
+    Discs,
+    SearchSettings,
+    disc_margins,
+    reach,
+    search,
+)
+from sidestep.core.kernels import numba_available
+
+
+def _disc(c, u, r=0.5) -> Discs:
+    return Discs(np.array([c], float), np.array([u], float), np.array([r]))
+
+
+def test_discs_are_predicted_at_constant_velocity():
+    d = _disc((1.0, 2.0), (0.5, -1.0))
+    np.testing.assert_allclose(d.at(np.array([0.0, 2.0]))[:, 0], [[1.0, 2.0], [2.0, 0.0]])
+
+
+def test_the_reach_grows_with_the_look_ahead_by_the_fraction_of_the_speed():
+    # a disc of 0.5 m at 3-4-5 speed (5 m/s): R(t) = 0.5 + 0.27 + 0.1 + 0.2 * 5 * t
+    d = _disc((0.0, 0.0), (3.0, 4.0))
+    R = reach(d, np.array([0.0, 1.0, 2.5]), 0.27, 0.1, 0.2)
+    np.testing.assert_allclose(R[:, 0], [0.87, 1.87, 3.37])
+
+
+def test_the_margin_is_the_distance_to_the_grown_disc():
+    # at t = 1 the disc is at (2, 0), its reach 0.5 + 0.25 + 0 + 0.1 * 2 * 1 = 0.95
+    d = _disc((0.0, 0.0), (2.0, 0.0))
+    cfg = SearchSettings(margin=0.0, growth=0.1)
+    mx, my = np.array([2.0, 5.0]).reshape(2, 1, 1), np.zeros((2, 1, 1))
+    out = disc_margins(mx, my, np.array([1.0]), d, 0.25, cfg)
+    np.testing.assert_allclose(out.ravel(), [-0.95, 2.05])
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_the_compiled_margin_is_numpys(monkeypatch):
+    rng = np.random.default_rng(3)
+    mx, my = rng.normal(size=(2, 20, 9, 4)) * 3
+    d = Discs(rng.normal(size=(6, 2)) * 3, rng.normal(size=(6, 2)), np.full(6, 0.5))
+    t = np.arange(4) * 0.05 + 0.4
+    fast = disc_margins(mx, my, t, d, 0.27, SearchSettings())
+    monkeypatch.setenv("SIDESTEP_KERNELS", "numpy")
+    slow = disc_margins(mx, my, t, d, 0.27, SearchSettings())
+    np.testing.assert_allclose(fast, slow, atol=1e-12)
+
+
+def _plan(discs: Discs, goal=(8.0, 0.0)):
+    return search(
+        np.zeros(3),
+        np.array(goal),
+        0.5,
+        2.0,
+        2.0,
+        0.27,
+        discs,
+        lambda p: np.full(len(p), 10.0),  # no static obstacle
+        lambda p: np.hypot(p[:, 0] - goal[0], p[:, 1] - goal[1]),
+        SearchSettings(),
+    )
+
+
+def test_in_the_clear_the_plan_drives_straight_at_full_speed():
+    plan = _plan(Discs(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0)))
+    np.testing.assert_allclose(plan.controls[:, 1], 0.0)
+    np.testing.assert_allclose(plan.controls[:, 0], 2.0)
+    assert plan.survived == len(plan.controls) == 15 and not plan.arrives
+
+
+def test_the_plan_arrives_where_the_goal_is_within_the_horizon():
+    plan = _plan(Discs(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0)), goal=(3.0, 0.0))
+    assert plan.arrives
+    assert np.hypot(*(plan.path[-1, :2] - [3.0, 0.0])) <= 0.5 + 1e-9
+
+
+def test_a_disc_crossing_the_straight_line_is_let_pass_or_swerved_round():
+    # the disc crosses x = 4 downwards at 2 m/s, at y = 0 when the straight run gets there
+    disc = _disc((4.0, 4.0), (0.0, -2.0))
+    straight = np.c_[np.arange(1, 16) * 0.4, np.zeros(15)]  # the straight run's ends, 0.2 s apart
+    gap = np.hypot(*(straight - disc.at(np.arange(1, 16) * 0.2)[:, 0]).T)
+    assert gap.min() < 0.5 + 0.27  # driving straight collides
+    plan = _plan(disc)
+    assert plan.survived == len(plan.controls)
+    ts = np.arange(len(plan.path)) * 0.2
+    clear = np.hypot(*(plan.path[:, :2] - disc.at(ts)[:, 0]).T)
+    assert clear.min() > 0.5 + 0.27
+    assert not np.allclose(plan.controls, [2.0, 0.0])  # it slowed down or turned
