@@ -9,12 +9,15 @@ import pytest
 
 from sidestep.controllers.mpc.space_time_search import (
     Discs,
+    Fields,
     SearchSettings,
     disc_margins,
+    expand,
     reach,
     search,
 )
 from sidestep.core.kernels import numba_available
+from sidestep.planning.motions import Primitives
 
 
 def _disc(c, u, r=0.5) -> Discs:
@@ -54,19 +57,43 @@ def test_the_compiled_margin_is_numpys(monkeypatch):
     np.testing.assert_allclose(fast, slow, atol=1e-12)
 
 
+def _fields(goal, walls=()) -> Fields:
+    """A grid of 0.05 m cells over [−5, 15] × [−10, 10]: the distance to the static points
+    ``walls`` (10 m without), the Euclidean cost-to-go to ``goal``."""
+    res = 0.05
+    xs = -5.0 + (np.arange(400) + 0.5) * res
+    ys = -10.0 + (np.arange(400) + 0.5) * res
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    dist = np.full(gx.shape, 10.0)
+    for wx, wy in walls:
+        dist = np.minimum(dist, np.hypot(gx - wx, gy - wy))
+    D = np.hypot(gx - goal[0], gy - goal[1])
+    return Fields(dist, D, np.array([-5.0, -10.0]), res)
+
+
 def _plan(discs: Discs, goal=(8.0, 0.0)):
     return search(
-        np.zeros(3),
-        np.array(goal),
-        0.5,
-        2.0,
-        2.0,
-        0.27,
-        discs,
-        lambda p: np.full(len(p), 10.0),  # no static obstacle
-        lambda p: np.hypot(p[:, 0] - goal[0], p[:, 1] - goal[1]),
-        SearchSettings(),
+        np.zeros(3), np.array(goal), 0.5, 2.0, 2.0, 0.27, discs, _fields(goal), SearchSettings()
     )
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_the_compiled_expansion_is_numpys(monkeypatch):
+    rng = np.random.default_rng(5)
+    prim = Primitives.build(0.3, 16, 2.0, (0.0, 0.5, 1.0), 0.2, 4)
+    px, py = rng.uniform(-1, 3, size=(2, 30))
+    k = rng.integers(0, 16, size=30)
+    discs = Discs(rng.uniform(-1, 3, size=(5, 2)), rng.normal(size=(5, 2)), np.full(5, 0.5))
+    walls = rng.uniform(-1, 3, size=(20, 2))
+    args = (px, py, k, prim, 0.4 + (np.arange(4) + 0.5) * 0.05, discs, _fields((2.5, 1.0), walls))
+    fast = expand(*args, np.array([2.5, 1.0]), 0.5, 0.27, SearchSettings())
+    monkeypatch.setenv("SIDESTEP_KERNELS", "numpy")
+    slow = expand(*args, np.array([2.5, 1.0]), 0.5, 0.27, SearchSettings())
+    for name in ("ok", "arrive"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name))
+    for name in ("penalty", "lasting", "qx", "qy"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), atol=1e-9)
+    assert slow.ok.any() and not slow.ok.all()
 
 
 def test_in_the_clear_the_plan_drives_straight_at_full_speed():

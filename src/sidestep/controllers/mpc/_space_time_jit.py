@@ -43,3 +43,96 @@ def disc_margins(
                     if d < best:
                         best = d
                 out[n, a, s] = best
+
+
+@njit(cache=True)
+def expand(
+    px: np.ndarray,
+    py: np.ndarray,
+    k: np.ndarray,
+    mid: np.ndarray,
+    end: np.ndarray,
+    slack: np.ndarray,
+    t: np.ndarray,
+    h: float,
+    centre: np.ndarray,
+    velocity: np.ndarray,
+    r0: np.ndarray,
+    g: np.ndarray,
+    dist: np.ndarray,
+    ox: float,
+    oy: float,
+    res: float,
+    keep: float,
+    gx: float,
+    gy: float,
+    tol: float,
+    wm: float,
+    bm: float,
+    ws: float,
+    bs: float,
+    ok: np.ndarray,
+    pen: np.ndarray,
+    arrive: np.ndarray,
+    lasting: np.ndarray,
+    qx: np.ndarray,
+    qy: np.ndarray,
+) -> None:
+    """The outputs ``ok``, ``pen``, ``arrive``, ``lasting``, ``qx``, ``qy`` (N, A) of
+    :func:`sidestep.controllers.mpc.space_time_search.expand` for the nodes (``px``, ``py``,
+    ``k`` (N,)) and the primitives' displacements ``mid``, ``end`` (n_θ, A, S, 2); ``keep`` is
+    r + c_s, ``dist`` (nx, ny) the static distance grid from (``ox``, ``oy``) in ``res`` cells."""
+    N = len(px)
+    A, S = mid.shape[1], mid.shape[2]
+    M = len(r0)
+    nx, ny = dist.shape
+    for n in range(N):
+        kn = k[n]
+        for a in range(A):
+            free_all = True
+            counting = True
+            prefix = 0
+            p = 0.0
+            arr = False
+            least = np.inf
+            for s in range(S):
+                x = px[n] + mid[kn, a, s, 0]
+                y = py[n] + mid[kn, a, s, 1]
+                ts = t[s]
+                best = np.inf
+                for j in range(M):
+                    dx = x - (centre[j, 0] + velocity[j, 0] * ts)
+                    dy = y - (centre[j, 1] + velocity[j, 1] * ts)
+                    dd = np.sqrt(dx * dx + dy * dy) - (r0[j] + g[j] * ts)
+                    if dd < best:
+                        best = dd
+                dm = best - slack[a]
+                i = int(np.floor((x - ox) / res))
+                jj = int(np.floor((y - oy) / res))
+                i = min(max(i, 0), nx - 1)
+                jj = min(max(jj, 0), ny - 1)
+                ds = dist[i, jj] - keep - slack[a]
+                free = dm > 0 and ds > 0
+                if dm < least:
+                    least = dm
+                zm = 1.0 - dm / bm
+                if zm > 0:
+                    p += wm * zm * zm
+                zs = 1.0 - ds / bs
+                if zs > 0:
+                    p += ws * zs * zs
+                if not free:
+                    free_all = False
+                    counting = False
+                if counting:
+                    prefix += 1
+                    ex = px[n] + end[kn, a, s, 0] - gx
+                    ey = py[n] + end[kn, a, s, 1] - gy
+                    if np.sqrt(ex * ex + ey * ey) <= tol:
+                        arr = True
+            ok[n, a] = free_all
+            pen[n, a] = h * p
+            arrive[n, a] = arr
+            lasting[n, a] = prefix + 1e-3 * min(max(least, -1.0), 1.0)
+            qx[n, a] = px[n] + end[kn, a, S - 1, 0]
+            qy[n, a] = py[n] + end[kn, a, S - 1, 1]

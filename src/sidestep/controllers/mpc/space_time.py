@@ -25,7 +25,7 @@ from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
 from ..base import Observation, register
 from .mppi import MPPI
 from .mppi_params import MPPIParams
-from .space_time_search import Discs, Plan, SearchSettings, search
+from .space_time_search import Discs, Fields, Plan, SearchSettings, search
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -67,6 +67,11 @@ class SpaceTimeParams(MPPIParams):
         0.2, "d_s: the proximity cost to static returns starts this far (m) from the limit", gt=0
     )
     turn_weight: float = param(0.02, "w_t: cost (s⁻¹) of turning, per primitive second", ge=0)
+    young_tracks: bool = param(
+        True,
+        "with perception=tracks, also predict the tracks seen twice or more but not yet "
+        "often enough to count as moving, at their slope's velocity",
+    )
     track_history: int = param(
         10,
         "the tracker's centres per disc for its velocity; a disc counts as moving from half "
@@ -110,15 +115,42 @@ class SpaceTime(MPPI):
     def stats(self) -> dict[str, float]:
         return {"spacetime_replans": self._replans}
 
+    def _fields(self) -> None:
+        """Only the cost-to-go D per cell: the search reads D and the obstacle distances, not
+        MPPI's tabulated state costs."""
+        self._D = self._goal_field()
+        self._stage_field = self._terminal_field = None
+
+    def discs(self, t: float) -> Discs:
+        """The discs predicted: the moving ones, and with ``young_tracks`` the tracks seen now
+        with at least two but fewer centres than a track needs to count as moving, at the
+        velocity of their least-squares slope (:mod:`sidestep.perception.tracks`) where it is
+        above ``moving_speed`` — a disc that starts to be tracked as it closes in is avoided
+        from its second sighting, not its fifth."""
+        m = self.moving
+        discs = Discs(m.centre, m.velocity, m.radius)
+        tracker = self.tracker
+        if not (self.params.young_tracks and isinstance(tracker, ObstacleTracker)):
+            return discs
+        tr = tracker.tracks
+        n = tr.samples()
+        speed = np.hypot(tr.velocity[:, 0], tr.velocity[:, 1])
+        young = (tr.seen == t) & (n >= 2) & (n < max(3, tr.history // 2))
+        young &= speed >= self.params.moving_speed
+        if not young.any():
+            return discs
+        return Discs(
+            np.vstack([discs.centre, tr.centre[young]]),
+            np.vstack([discs.velocity, tr.velocity[young]]),
+            np.concatenate([discs.radius, tr.radius[young]]),
+        )
+
     def plan(self, obs: Observation) -> Plan:
         """The search from the observation's pose (after :meth:`remember` and the fields)."""
         d = self.dynamics
-        m = self.moving
-        discs = Discs(m.centre, m.velocity, m.radius)
+        discs = self.discs(obs.t)
 
-        def ctg(xy: np.ndarray) -> np.ndarray:
-            return self._D.ravel()[self._cells(xy[:, 0], xy[:, 1])]
-
+        fields = Fields(self._distances(), self._D, self._origin, float(self.params.resolution))
         return search(
             np.asarray(obs.pose, dtype=float),
             self.goal,
@@ -127,8 +159,7 @@ class SpaceTime(MPPI):
             float(getattr(d, "max_omega", 2.0)),
             float(self.robot.radius),
             discs,
-            self._clearance,
-            ctg,
+            fields,
             self.settings,
         )
 

@@ -52,7 +52,6 @@ chosen path is the command.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,6 +148,101 @@ class Plan:
     expanded: int
 
 
+@dataclass(frozen=True, eq=False)
+class Fields:
+    """What the search reads of the static world, on one grid of ``resolution`` m cells from
+    ``origin`` (m), indexed (x, y): ``distance`` (nx, ny) from each cell to the nearest
+    remembered static return (m) and ``cost_to_go`` D (nx, ny) to the goal (m); a point reads
+    the cell ⌊(p − origin)/resolution⌋, clipped to the grid."""
+
+    distance: np.ndarray
+    cost_to_go: np.ndarray
+    origin: np.ndarray
+    resolution: float
+
+    def cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nx, ny = self.distance.shape
+        i = np.floor((x - self.origin[0]) / self.resolution).astype(np.intp)
+        j = np.floor((y - self.origin[1]) / self.resolution).astype(np.intp)
+        return np.clip(i, 0, nx - 1), np.clip(j, 0, ny - 1)
+
+
+@dataclass(frozen=True, eq=False)
+class Expansion:
+    """Every primitive a from every node n of a time step: ``ok`` (N, A) free in every bin,
+    ``penalty`` (N, A) the proximity cost, ``arrive`` (N, A) within the goal's tolerance at a
+    bin's end before any bad bin, ``lasting`` (N, A) the free bins before the first bad one plus
+    10⁻³ × the least disc margin (clipped to ±1 m), ``qx``, ``qy`` (N, A) its end."""
+
+    ok: np.ndarray
+    penalty: np.ndarray
+    arrive: np.ndarray
+    lasting: np.ndarray
+    qx: np.ndarray
+    qy: np.ndarray
+
+
+def expand(
+    px: np.ndarray,
+    py: np.ndarray,
+    k: np.ndarray,
+    prim: Primitives,
+    t: np.ndarray,
+    discs: Discs,
+    fields: Fields,
+    goal: np.ndarray,
+    tolerance: float,
+    robot_radius: float,
+    cfg: SearchSettings,
+) -> Expansion:
+    """The primitives from the nodes at (``px``, ``py``) (N,) of heading indexes ``k`` over the
+    bins at times ``t`` (S,) (the module's docstring); compiled where numba is
+    (:mod:`._space_time_jit`)."""
+    h = cfg.step / cfg.substeps
+    jit = compiled("sidestep.controllers.mpc._space_time_jit")
+    if jit is not None:
+        N, A = len(px), len(prim.controls)
+        speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
+        ok = np.empty((N, A), dtype=np.bool_)
+        arrive = np.empty((N, A), dtype=np.bool_)
+        pen, lasting, qx, qy = (np.empty((N, A)) for _ in range(4))
+        jit.expand(
+            np.ascontiguousarray(px, dtype=float), np.ascontiguousarray(py, dtype=float),
+            np.ascontiguousarray(k, dtype=np.int64), prim.mid, prim.end,
+            np.ascontiguousarray(prim.slack, dtype=float), np.asarray(t, dtype=float), h,
+            np.ascontiguousarray(discs.centre, dtype=float),
+            np.ascontiguousarray(discs.velocity, dtype=float),
+            np.ascontiguousarray(discs.radius + robot_radius + cfg.margin, dtype=float),
+            np.ascontiguousarray(cfg.growth * speed, dtype=float),
+            np.ascontiguousarray(fields.distance, dtype=float),
+            float(fields.origin[0]), float(fields.origin[1]), float(fields.resolution),
+            robot_radius + cfg.static_clearance, float(goal[0]), float(goal[1]), tolerance,
+            cfg.moving_weight, cfg.moving_band, cfg.static_weight, cfg.static_band,
+            ok, pen, arrive, lasting, qx, qy,
+        )  # fmt: skip
+        return Expansion(ok, pen, arrive, lasting, qx, qy)
+    mid = prim.mid[k]  # (N, A, S, 2)
+    mx, my = px[:, None, None] + mid[..., 0], py[:, None, None] + mid[..., 1]
+    end = prim.end[k]
+    ex, ey = px[:, None, None] + end[..., 0], py[:, None, None] + end[..., 1]
+    sl = prim.slack[None, :, None]
+    dm = disc_margins(mx, my, t, discs, robot_radius, cfg) - sl  # (N, A, S)
+    i, j = fields.cells(mx, my)
+    ds = fields.distance[i, j] - robot_radius - cfg.static_clearance - sl
+    free = (dm > 0) & (ds > 0)
+    with np.errstate(invalid="ignore"):
+        pen = h * (
+            cfg.moving_weight * np.maximum(0.0, 1.0 - dm / cfg.moving_band) ** 2
+            + cfg.static_weight * np.maximum(0.0, 1.0 - ds / cfg.static_band) ** 2
+        ).sum(axis=2)
+    near = np.hypot(ex - goal[0], ey - goal[1]) <= tolerance  # (N, A, S)
+    prefix = np.cumprod(free, axis=2).astype(bool)
+    lasting = prefix.sum(axis=2) + 1e-3 * np.clip(dm.min(axis=2), -1.0, 1.0)
+    return Expansion(
+        free.all(axis=2), pen, (prefix & near).any(axis=2), lasting, ex[..., -1], ey[..., -1]
+    )
+
+
 def search(
     pose: np.ndarray,
     goal: np.ndarray,
@@ -157,19 +251,16 @@ def search(
     w_max: float,
     robot_radius: float,
     discs: Discs,
-    static_margin: Callable[[np.ndarray], np.ndarray],
-    cost_to_go: Callable[[np.ndarray], np.ndarray],
+    fields: Fields,
     cfg: SearchSettings,
 ) -> Plan:
-    """The path of primitives from ``pose`` (x, y, θ) of the module's docstring;
-    ``static_margin(points (k, 2)) -> (k,)`` is ρ_s, the distance from the robot's boundary to
-    the nearest static return, ``cost_to_go(points) -> (k,)`` is D (m)."""
+    """The path of primitives from ``pose`` (x, y, θ) of the module's docstring, on the
+    static obstacles' distances and the cost-to-go of ``fields``."""
     tau, sub = cfg.step, cfg.substeps
     h = tau / sub
     n_th = max(4, int(np.ceil(2 * np.pi / (w_max * tau) - 1e-9)))
     prim = Primitives.build(float(pose[2]), n_th, v_max, cfg.speeds, tau, sub)
     depth = max(1, int(round(cfg.horizon / tau)))
-    slack = prim.slack  # (A,)
     turn_cost = cfg.turn_weight * np.abs(prim.turn) * tau
     bins = (np.arange(sub) + 0.5) * h
     # only the discs that could come within reach of the robot over the horizon
@@ -178,7 +269,7 @@ def search(
     close = np.hypot(discs.centre[:, 0] - pose[0], discs.centre[:, 1] - pose[1]) <= span
     near_discs = Discs(discs.centre[close], discs.velocity[close], discs.radius[close])
     px, py = np.array([pose[0]], float), np.array([pose[1]], float)
-    k = np.zeros(1, dtype=int)
+    k = np.zeros(1, dtype=np.int64)
     g = np.zeros(1)
     f_now = np.zeros(1)
     parents: list[np.ndarray] = []
@@ -187,27 +278,13 @@ def search(
     arrival: tuple[int, int] | None = None  # (step, node) of the chosen arrival
     first_fallback = -1
     for d in range(depth):
-        n = len(px)
-        expanded += n
-        mid = prim.mid[k]  # (N, A, sub, 2)
-        mx, my = px[:, None, None] + mid[..., 0], py[:, None, None] + mid[..., 1]
-        end = prim.end[k]
-        ex, ey = px[:, None, None] + end[..., 0], py[:, None, None] + end[..., 1]
-        t = d * tau + bins
-        sl = slack[None, :, None]
-        dm = disc_margins(mx, my, t, near_discs, robot_radius, cfg) - sl  # (N, A, sub)
-        pts = np.stack([mx.ravel(), my.ravel()], axis=1)
-        ds = static_margin(pts).reshape(mx.shape) - cfg.static_clearance - sl
-        free = (dm > 0) & (ds > 0)
-        ok = free.all(axis=2)  # (N, A)
-        pen = h * (
-            cfg.moving_weight * np.maximum(0.0, 1.0 - dm / cfg.moving_band) ** 2
-            + cfg.static_weight * np.maximum(0.0, 1.0 - ds / cfg.static_band) ** 2
-        ).sum(axis=2)
-        gc = g[:, None] + pen + turn_cost[None]
-        near = np.hypot(ex - goal[0], ey - goal[1]) <= tolerance  # (N, A, sub)
-        prefix = np.cumprod(free, axis=2).astype(bool)
-        arrive = (prefix & near).any(axis=2)
+        expanded += len(px)
+        e = expand(
+            px, py, k, prim, d * tau + bins, near_discs, fields, goal, tolerance,
+            robot_radius, cfg,
+        )  # fmt: skip
+        ok, arrive = e.ok, e.arrive
+        gc = g[:, None] + e.penalty + turn_cost[None]
         if arrive.any():
             i, a = np.nonzero(arrive)
             j = int(np.argmin(gc[i, a]))
@@ -217,14 +294,13 @@ def search(
             break
         if not ok.any():
             if d == 0:  # nothing is free even now: the primitive free for the most bins
-                lasting = prefix.sum(axis=2)[0] + 1e-3 * np.clip(dm.min(axis=2)[0], -1, 1)
-                first_fallback = int(np.argmax(lasting))
+                first_fallback = int(np.argmax(e.lasting[0]))
             break
         i, a = np.nonzero(ok)
-        qx, qy = ex[i, a, -1], ey[i, a, -1]
+        qx, qy = e.qx[i, a], e.qy[i, a]
         kk = (k[i] + prim.turn[a]) % n_th
         gg = gc[i, a]
-        f = gg + cost_to_go(np.stack([qx, qy], axis=1)) / v_max
+        f = gg + fields.cost_to_go[fields.cells(qx, qy)] / v_max
         inv = 1.0 / cfg.cell
         key = (
             np.round(qx * inv).astype(np.int64) * 100003 + np.round(qy * inv).astype(np.int64)
@@ -268,4 +344,4 @@ def _poses(pose: np.ndarray, controls: np.ndarray, tau: float) -> np.ndarray:
     return np.array(out)
 
 
-__all__ = ["Discs", "Plan", "SearchSettings", "reach", "search"]
+__all__ = ["Discs", "Expansion", "Fields", "Plan", "SearchSettings", "expand", "reach", "search"]
