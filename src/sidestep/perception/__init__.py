@@ -12,7 +12,15 @@ from __future__ import annotations
 from .circles import fit_circles
 from .kalman import KalmanTracker
 from .segments import scan_circles, scan_clusters
-from .tracks import MovingObstacles, ObstacleTracker, Tracks, contact_time, slope, with_hits
+from .tracks import (
+    MovingObstacles,
+    ObstacleTracker,
+    Tracks,
+    contact_time,
+    poly_velocity,
+    slope,
+    with_hits,
+)
 
 __all__ = [
     "KalmanTracker",
@@ -21,6 +29,7 @@ __all__ = [
     "Tracks",
     "contact_time",
     "fit_circles",
+    "poly_velocity",
     "scan_circles",
     "scan_clusters",
     "slope",

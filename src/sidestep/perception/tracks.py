@@ -194,6 +194,31 @@ def slope(times: np.ndarray, xy: np.ndarray) -> np.ndarray:
     return np.where((n >= 2)[:, None] & (var > 0)[:, None], v, 0.0)
 
 
+def poly_velocity(times: np.ndarray, xy: np.ndarray, degree: int = 2) -> np.ndarray:
+    """Velocity (K, 2) of K tracks at their latest sample: the derivative at that time of the
+    least-squares polynomial of ``degree`` through the samples ``xy`` (K, H, 2) at ``times``
+    (K, H) (NaN samples ignored) — the smoothing differentiator of Savitzky & Golay
+    (Anal. Chem. 1964) at the window's end. With degree 2 a centre accelerating or turning
+    at a constant rate is differentiated without the lag of the straight line's slope
+    (:func:`slope`, degree 1, which gives the velocity at the samples' mean time). Tracks with
+    no more than ``degree`` samples get :func:`slope`'s velocity."""
+    ok = np.isfinite(times)
+    n = ok.sum(axis=1)
+    last = np.nanmax(np.where(ok, times, -np.inf), axis=1) if times.size else np.zeros(0)
+    s = np.where(ok, times - last[:, None], 0.0)
+    V = s[..., None] ** np.arange(degree + 1)  # (K, H, d + 1)
+    V = V * ok[..., None]
+    A = np.einsum("khi,khj->kij", V, V)
+    b = np.einsum("khi,khc->kic", V, np.where(ok[..., None], xy, 0.0))
+    out = slope(times, xy)
+    fit = n > degree
+    if fit.any():
+        A_f = A[fit] + 1e-12 * np.eye(degree + 1)
+        coef = np.linalg.solve(A_f, b[fit])  # (k, d + 1, 2)
+        out[fit] = coef[:, 1]
+    return out
+
+
 def contact_time(
     poses: np.ndarray, times: np.ndarray, moving: MovingObstacles, radius: float, never: float
 ) -> np.ndarray:
@@ -212,4 +237,12 @@ def contact_time(
     return np.where(touch.any(axis=-1), times[first], float(never))
 
 
-__all__ = ["MovingObstacles", "ObstacleTracker", "Tracks", "contact_time", "slope", "with_hits"]
+__all__ = [
+    "MovingObstacles",
+    "ObstacleTracker",
+    "Tracks",
+    "contact_time",
+    "poly_velocity",
+    "slope",
+    "with_hits",
+]

@@ -16,12 +16,12 @@ costmap, the navigation function NF1 of Latombe 1991), read at the horizon's end
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from ...core.params import param, params_model
-from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
+from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker, poly_velocity
 from ..base import Observation, register
 from .mppi import MPPI
 from .mppi_params import MPPIParams
@@ -71,6 +71,16 @@ class SpaceTimeParams(MPPIParams):
         True,
         "with perception=tracks, also predict the tracks seen twice or more but not yet "
         "often enough to count as moving, at their slope's velocity",
+    )
+    coast: bool = param(
+        True,
+        "with perception=tracks, also predict the moving tracks not seen in this scan "
+        "(occluded) from their last sighting, for as long as the tracker keeps them",
+    )
+    velocity_fit: Literal["slope", "quadratic"] = param(
+        "quadratic",
+        "with perception=tracks, each disc's velocity: the least-squares slope of its "
+        "centres, or the derivative of their least-squares quadratic at the last sighting",
     )
     track_history: int = param(
         10,
@@ -122,28 +132,37 @@ class SpaceTime(MPPI):
         self._stage_field = self._terminal_field = None
 
     def discs(self, t: float) -> Discs:
-        """The discs predicted: the moving ones, and with ``young_tracks`` the tracks seen now
-        with at least two but fewer centres than a track needs to count as moving, at the
-        velocity of their least-squares slope (:mod:`sidestep.perception.tracks`) where it is
-        above ``moving_speed`` — a disc that starts to be tracked as it closes in is avoided
-        from its second sighting, not its fifth."""
+        """The discs predicted. From the tracker's tracks (``perception: tracks``): those seen
+        now that count as moving; with ``young_tracks`` also those seen now with at least two
+        but fewer centres than a track needs to count as moving (a disc that starts to be
+        tracked as it closes in is avoided from its second sighting, not its fifth); with
+        ``coast``, the moving tracks not seen now (occluded, or merged into another cluster)
+        but within the tracker's memory (``forget``, 0.5 s), predicted on from their last
+        sighting, c_j + u_j (t − t_j). Each at the velocity of ``velocity_fit``: the
+        least-squares slope of its centres (``slope``) or the derivative of their quadratic
+        fit at the last sighting (``quadratic``, :func:`sidestep.perception.poly_velocity`),
+        where its speed is at least ``moving_speed``. Otherwise the discs of ``perception``."""
         m = self.moving
-        discs = Discs(m.centre, m.velocity, m.radius)
-        tracker = self.tracker
-        if not (self.params.young_tracks and isinstance(tracker, ObstacleTracker)):
-            return discs
+        tracker, p = self.tracker, self.params
+        if p.perception != "tracks" or not isinstance(tracker, ObstacleTracker):
+            return Discs(m.centre, m.velocity, m.radius)
         tr = tracker.tracks
         n = tr.samples()
-        speed = np.hypot(tr.velocity[:, 0], tr.velocity[:, 1])
-        young = (tr.seen == t) & (n >= 2) & (n < max(3, tr.history // 2))
-        young &= speed >= self.params.moving_speed
-        if not young.any():
-            return discs
-        return Discs(
-            np.vstack([discs.centre, tr.centre[young]]),
-            np.vstack([discs.velocity, tr.velocity[young]]),
-            np.concatenate([discs.radius, tr.radius[young]]),
-        )
+        if p.velocity_fit == "quadratic":
+            vel = poly_velocity(tr.times, tr.past, 2)
+        else:
+            vel = tr.velocity
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        need = max(3, tr.history // 2)
+        fast = speed >= p.moving_speed
+        now = tr.seen == t
+        pick = now & (n >= need) & fast
+        if p.young_tracks:
+            pick |= now & (n >= 2) & (n < need) & fast
+        if p.coast:
+            pick |= ~now & (n >= need) & fast
+        ahead = (t - tr.seen[pick])[:, None]
+        return Discs(tr.centre[pick] + vel[pick] * ahead, vel[pick], tr.radius[pick])
 
     def plan(self, obs: Observation) -> Plan:
         """The search from the observation's pose (after :meth:`remember` and the fields)."""
