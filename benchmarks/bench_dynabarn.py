@@ -8,7 +8,7 @@ mean score at least 0.8 of the oracle's).
 
 Runs ``sidestep bench dynabarn --oracle`` (default parameters, the challenge robot, the lidar
 only) into ``--out`` (resumable: a rerun runs only what is missing); ``mppi@gt`` is ``mppi``
-with ``perception=ground_truth`` (the simulator's own states of the moving cylinders: what
+with ``perception=ground_truth``, and so is any ``NAME@gt`` (the simulator's own states of the moving cylinders: what
 planning loses without what tracking loses). Every controller is scored on three sets of
 worlds, and on each level within them:
 
@@ -38,7 +38,14 @@ import numpy as np
 from _results import record, row  # benchmarks/_results.py (the script's own folder)
 
 DEFAULT = "mppi,mppi@gt,dwa"
-SETTINGS = {"mppi@gt": ["mppi@gt.perception=ground_truth"]}
+
+
+def settings(controller: str) -> list[str]:
+    """The ``--set`` options of a controller's label: ``NAME@gt`` is NAME with
+    ``perception=ground_truth``."""
+    return [f"{controller}.perception=ground_truth"] if controller.endswith("@gt") else []
+
+
 LEVELS = ("easy", "medium", "hard")
 OT = 10.0  # the optimal time of the DynaBARN score (s): the straight 20 m at 2 m/s
 
@@ -121,7 +128,7 @@ def main() -> None:
     if a.src is None:
         cmd = [sys.executable, "-m", "sidestep", "bench", "dynabarn", "--oracle"]
         cmd += ["-c", ",".join(controllers), "--jobs", str(a.jobs), "--no-plots", "-q"]
-        for s in (s for c in controllers for s in SETTINGS.get(c, [])):
+        for s in (s for c in controllers for s in settings(c)):
             cmd += ["--set", s]
         subprocess.run(cmd + ["-o", str(src)], check=True)
     from sidestep.bench import read_records
@@ -184,7 +191,7 @@ def main() -> None:
         cmd,
         load0,
         note="tuning/reporting worlds: sidestep.tune.split.world_u('dynabarn:<index>') >= 0.5 / "
-        "< 0.5; one run per world; mppi@gt: mppi with perception=ground_truth"
+        "< 0.5; one run per world; NAME@gt: NAME with perception=ground_truth"
         + (f"; {a.note}" if a.note else ""),
         table=full,
     )

@@ -77,6 +77,12 @@ class SpaceTimeParams(MPPIParams):
         "with perception=tracks, also predict the moving tracks not seen in this scan "
         "(occluded) from their last sighting, for as long as the tracker keeps them",
     )
+    track_forget: float = param(
+        1.5,
+        "with perception=tracks, a track unseen this long (s) is dropped; until then it "
+        "coasts (coast)",
+        gt=0,
+    )
     velocity_fit: Literal["slope", "quadratic"] = param(
         "quadratic",
         "with perception=tracks, each disc's velocity: the least-squares slope of its "
@@ -103,7 +109,9 @@ class SpaceTime(MPPI):
         super().reset(goal, robot)
         p = self.params
         if p.track_moving and p.perception == "tracks":
-            self.tracker = ObstacleTracker(min_speed=p.moving_speed, history=p.track_history)
+            self.tracker = ObstacleTracker(
+                min_speed=p.moving_speed, history=p.track_history, forget=p.track_forget
+            )
         elif p.track_moving and p.perception == "kalman":
             self.tracker = KalmanTracker(min_speed=p.moving_speed)
         self.settings = SearchSettings(
@@ -137,7 +145,7 @@ class SpaceTime(MPPI):
         but fewer centres than a track needs to count as moving (a disc that starts to be
         tracked as it closes in is avoided from its second sighting, not its fifth); with
         ``coast``, the moving tracks not seen now (occluded, or merged into another cluster)
-        but within the tracker's memory (``forget``, 0.5 s), predicted on from their last
+        but within the tracker's memory (``track_forget``), predicted on from their last
         sighting, c_j + u_j (t − t_j). Each at the velocity of ``velocity_fit``: the
         least-squares slope of its centres (``slope``) or the derivative of their quadratic
         fit at the last sighting (``quadratic``, :func:`sidestep.perception.poly_velocity`),
