@@ -67,3 +67,49 @@ def test_spacetime_reaches_a_goal_behind_a_wall():
     wall = {"rectangle": {"center": [4.0, 0.0], "size": [0.4, 4.0]}}
     (ep,) = _scenario([wall]).run("spacetime")
     assert ep.status == "reached", ep.reason
+
+
+def _tracked(times, xs, ys, **params: Any) -> Any:
+    """A ``spacetime`` controller whose tracker holds one track of radius 0.5 m sighted at
+    ``times`` at (``xs``, ``ys``)."""
+    import numpy as np
+
+    from sidestep.controllers import make
+    from sidestep.robot.dynamics import RobotModel, Unicycle
+
+    c = make("spacetime", **params)
+    c.reset(np.array([9.0, 0.0]), RobotModel(Unicycle(max_speed=2.0), radius=0.27))
+    tr = c.tracker.tracks
+    h = tr.history
+    t = np.full((1, h), np.nan)
+    xy = np.full((1, h, 2), np.nan)
+    t[0, h - len(times) :] = times
+    xy[0, h - len(times) :, 0], xy[0, h - len(times) :, 1] = xs, ys
+    tr.times, tr.past = t, xy
+    tr.centre, tr.radius = xy[:, -1].copy(), np.array([0.5])
+    tr.seen, tr.velocity = np.array([times[-1]]), np.zeros((1, 2))
+    return c
+
+
+def test_an_occluded_track_coasts_at_its_quadratic_velocity():
+    import numpy as np
+
+    # x = 1 + t², sighted at 0, 0.1, …, 0.9 s; unseen since: at 1.3 s it is predicted at
+    # x(0.9) + x'(0.9)·0.4 = 1.81 + 1.8·0.4 = 2.53, moving at 1.8 m/s
+    t = np.arange(10) * 0.1
+    c = _tracked(t, 1 + t**2, np.zeros(10))
+    d = c.discs(1.3)
+    np.testing.assert_allclose(d.centre, [[2.53, 0.0]], atol=1e-9)
+    np.testing.assert_allclose(d.velocity, [[1.8, 0.0]], atol=1e-9)
+
+
+def test_a_young_track_is_predicted_from_its_second_sighting():
+    import numpy as np
+
+    c = _tracked(np.array([0.0, 0.1]), np.array([4.0, 3.9]), np.array([0.0, 0.0]))
+    d = c.discs(0.1)
+    np.testing.assert_allclose(d.velocity, [[-1.0, 0.0]], atol=1e-9)
+    off = _tracked(
+        np.array([0.0, 0.1]), np.array([4.0, 3.9]), np.array([0.0, 0.0]), young_tracks=False
+    )
+    assert len(off.discs(0.1)) == 0
