@@ -121,3 +121,22 @@ def test_a_disc_crossing_the_straight_line_is_let_pass_or_swerved_round():
     clear = np.hypot(*(plan.path[:, :2] - disc.at(ts)[:, 0]).T)
     assert clear.min() > 0.5 + 0.27
     assert not np.allclose(plan.controls, [2.0, 0.0])  # it slowed down or turned
+
+
+def test_nothing_off_the_memorys_grid_is_free():
+    # a grid over [−1, 3] × [−2, 2] only, the goal beyond it: the plan stays on the grid
+    res = 0.05
+    f = Fields(np.full((80, 80), 10.0), np.zeros((80, 80)), np.array([-1.0, -2.0]), res)
+    plan = search(
+        np.zeros(3),
+        np.array([8.0, 0.0]),
+        0.5,
+        2.0,
+        2.0,
+        0.27,
+        Discs(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0)),
+        f,
+        SearchSettings(),
+    )
+    assert plan.path[:, 0].max() < 3.0
+    assert np.all(np.abs(plan.path[:, 1]) < 2.0)

@@ -81,7 +81,8 @@ def expand(
     """The outputs ``ok``, ``pen``, ``arrive``, ``lasting``, ``qx``, ``qy`` (N, A) of
     :func:`sidestep.controllers.mpc.space_time_search.expand` for the nodes (``px``, ``py``,
     ``k`` (N,)) and the primitives' displacements ``mid``, ``end`` (n_θ, A, S, 2); ``keep`` is
-    r + c_s, ``dist`` (nx, ny) the static distance grid from (``ox``, ``oy``) in ``res`` cells."""
+    r + c_s, ``dist`` (nx, ny) the static distance grid from (``ox``, ``oy``) in ``res`` cells
+    (a point off it is not free: δ_s = −1 m)."""
     N = len(px)
     A, S = mid.shape[1], mid.shape[2]
     M = len(r0)
@@ -109,9 +110,10 @@ def expand(
                 dm = best - slack[a]
                 i = int(np.floor((x - ox) / res))
                 jj = int(np.floor((y - oy) / res))
-                i = min(max(i, 0), nx - 1)
-                jj = min(max(jj, 0), ny - 1)
-                ds = dist[i, jj] - keep - slack[a]
+                if 0 <= i < nx and 0 <= jj < ny:
+                    ds = dist[i, jj] - keep - slack[a]
+                else:  # off the grid: nothing is known there, nothing is free
+                    ds = -1.0
                 free = dm > 0 and ds > 0
                 if dm < least:
                     least = dm

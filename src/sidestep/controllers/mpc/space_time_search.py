@@ -30,7 +30,7 @@ middles, the robot within s = v h/2 of there over the bin: a bin at t is free wh
     |p − c_j(t)| > R_j(t) + s   for every disc j,   ρ_s(p) > c_s + s,
 
 ρ_s(p) the distance from the robot's boundary to the nearest remembered static return and c_s
-the static clearance. A primitive is kept when every bin is free.
+the static clearance; a point off the memory's grid is not free (nothing is known there). A primitive is kept when every bin is free.
 
 **The search** is a beam search over the time-expanded lattice (a breadth-first A* whose
 open list keeps the best B nodes of each time step; Lowerre's beam search, 1976): from the
@@ -160,6 +160,13 @@ class Fields:
     origin: np.ndarray
     resolution: float
 
+    def inside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether each point lies on the grid (off it the search takes nothing as free)."""
+        nx, ny = self.distance.shape
+        i = np.floor((x - self.origin[0]) / self.resolution)
+        j = np.floor((y - self.origin[1]) / self.resolution)
+        return (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+
     def cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         nx, ny = self.distance.shape
         i = np.floor((x - self.origin[0]) / self.resolution).astype(np.intp)
@@ -229,6 +236,7 @@ def expand(
     dm = disc_margins(mx, my, t, discs, robot_radius, cfg) - sl  # (N, A, S)
     i, j = fields.cells(mx, my)
     ds = fields.distance[i, j] - robot_radius - cfg.static_clearance - sl
+    ds = np.where(fields.inside(mx, my), ds, -1.0)  # off the grid nothing is known: not free
     free = (dm > 0) & (ds > 0)
     with np.errstate(invalid="ignore"):
         pen = h * (
