@@ -30,7 +30,8 @@ middles, the robot within s = v h/2 of there over the bin: a bin at t is free wh
     |p − c_j(t)| > R_j(t) + s   for every disc j,   ρ_s(p) > c_s + s,
 
 ρ_s(p) the distance from the robot's boundary to the nearest remembered static return and c_s
-the static clearance; a point off the memory's grid is not free (nothing is known there). A primitive is kept when every bin is free.
+the static clearance; a point off the memory's grid is not free (nothing is known there). A
+primitive is kept when every bin is free.
 
 **The search** is a beam search over the time-expanded lattice (a breadth-first A* whose
 open list keeps the best B nodes of each time step; Lowerre's beam search, 1976): from the
