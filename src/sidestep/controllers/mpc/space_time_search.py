@@ -91,10 +91,10 @@ def disc_margins(
     mx: np.ndarray, my: np.ndarray, t: np.ndarray, discs: Discs, robot_radius: float, cfg: Any
 ) -> np.ndarray:
     """δ_m (N, A, S): min_j (|p − c_j(t)| − R_j(t)) at the points ``mx``, ``my`` (N, A, S) at
-    the times ``t`` (S,) ahead (inf without discs); compiled where numba is (:mod:`._space_time_jit`)."""
+    the times ``t`` (S,) ahead (inf without discs); compiled where numba is (:mod:`._space_time_search_jit`)."""
     if not len(discs):
         return np.full(mx.shape, np.inf)
-    jit = compiled("sidestep.controllers.mpc._space_time_jit")
+    jit = compiled("sidestep.controllers.mpc._space_time_search_jit")
     if jit is not None:
         speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
         out = np.empty(mx.shape)
@@ -205,9 +205,9 @@ def expand(
 ) -> Expansion:
     """The primitives from the nodes at (``px``, ``py``) (N,) of heading indexes ``k`` over the
     bins at times ``t`` (S,) (the module's docstring); compiled where numba is
-    (:mod:`._space_time_jit`)."""
+    (:mod:`._space_time_search_jit`)."""
     h = cfg.step / cfg.substeps
-    jit = compiled("sidestep.controllers.mpc._space_time_jit")
+    jit = compiled("sidestep.controllers.mpc._space_time_search_jit")
     if jit is not None:
         N, A = len(px), len(prim.controls)
         speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
