@@ -15,8 +15,9 @@ only by the compiled backend (:mod:`sidestep.core.kernels`); cached on disk.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True)
@@ -84,3 +85,147 @@ def field_sums(
         if terminal.size:
             c = _cell(x[k, T - 1], y[k, T - 1], ox, oy, inv, nx, ny)
             t_out[k] = np.float64(terminal[c])
+
+
+POOL = int(numba.get_num_threads())  # the threads numba has (NUMBA_NUM_THREADS)
+
+# the rollout terms :func:`sampled_inputs` sums (the rows of its ``parts``)
+EFFORT, SMOOTH, CONTROL = 0, 1, 2
+
+
+@njit(cache=True, parallel=True)
+def sampled_inputs(
+    u_nom: np.ndarray,
+    noise: np.ndarray,
+    anc: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    dt: float,
+    th0: float,
+    u_prev: np.ndarray,
+    ctrl: np.ndarray,
+    u: np.ndarray,
+    eps: np.ndarray,
+    heading: np.ndarray,
+    step: np.ndarray,
+    parts: np.ndarray,
+) -> None:
+    """The first pass of a step, one sample per iteration, the samples split over the threads
+    (``prange``; each writes its own sample only, so the result does not depend on how they
+    are split): for the K Gaussian samples u_t = clip(ū_t + ε_t) (``noise`` (2, K, T)
+    float32, ``u_nom`` (T, 2)), for the A ancillary ones u_t = clip(``anc``), within [``lo``,
+    ``hi``]; ``u`` and ``eps`` = u − ū (2, K + A, T) float64; the unicycle's heading at the
+    start of each step θ_{t−1} = θ_0 + Σ_{s<t} ω_s h and its step v_t h (``heading``, ``step``
+    (K + A, T) float32, summed as :func:`positions`); and ``parts`` (3, K + A) float64 ←
+    Σ_t ‖u_t‖² (:data:`EFFORT`), Σ_t ‖u_t − u_{t−1}‖² with u_{−1} = ``u_prev``
+    (:data:`SMOOTH`), Σ_t ε_t · ``ctrl``_t (:data:`CONTROL`, ``ctrl`` (2, T) = γ Σ⁻¹ū)."""
+    K, T = noise.shape[1], noise.shape[2]
+    A = anc.shape[1]
+    h = np.float32(dt)
+    t0 = np.float32(th0)
+    for k in prange(K + A):
+        sth = np.float32(0.0)
+        effort = 0.0
+        smooth = 0.0
+        control = 0.0
+        pv, pw = u_prev[0], u_prev[1]
+        for t in range(T):
+            if k < K:
+                v = u_nom[t, 0] + np.float64(noise[0, k, t])
+                w = u_nom[t, 1] + np.float64(noise[1, k, t])
+            else:
+                v = anc[0, k - K, t]
+                w = anc[1, k - K, t]
+            v = min(max(v, lo[0]), hi[0])
+            w = min(max(w, lo[1]), hi[1])
+            ev = v - u_nom[t, 0]
+            ew = w - u_nom[t, 1]
+            u[0, k, t] = v
+            u[1, k, t] = w
+            eps[0, k, t] = ev
+            eps[1, k, t] = ew
+            effort += v * v + w * w
+            smooth += (v - pv) * (v - pv) + (w - pw) * (w - pw)
+            pv, pw = v, w
+            control += ev * ctrl[0, t] + ew * ctrl[1, t]
+            wdt = np.float32(w) * h
+            sth += wdt
+            heading[k, t] = (sth + t0) - wdt
+            step[k, t] = np.float32(v) * h
+        parts[EFFORT, k] = effort
+        parts[SMOOTH, k] = smooth
+        parts[CONTROL, k] = control
+
+
+@njit(cache=True, parallel=True)
+def rolled_scores(
+    step: np.ndarray,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    x0: float,
+    y0: float,
+    ox: float,
+    oy: float,
+    inv: float,
+    nx: int,
+    ny: int,
+    stage: np.ndarray,
+    terminal: np.ndarray,
+    order: np.ndarray,
+    weights: np.ndarray,
+    parts: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    S: np.ndarray,
+) -> None:
+    """The second pass, a sample per iteration as :func:`sampled_inputs`: the positions
+    p_t = p_0 + Σ_{s≤t} v_s h (cos θ_{s−1}, sin θ_{s−1}) (``x``, ``y`` (K, T) float32 from
+    ``step`` and the ``cos`` and ``sin`` of the headings, summed as :func:`positions`), and
+    ``S`` (K,) ← Σ_t stage[cell(x_t)] + terminal[cell(x_T)] (an empty field: no term) plus
+    the rows ``order`` of ``parts`` times ``weights``, added in that order, as
+    :meth:`.mppi_scoring.Scoring._scores` adds its terms."""
+    K, T = step.shape
+    xs, ys = np.float32(x0), np.float32(y0)
+    for k in prange(K):
+        sx = np.float32(0.0)
+        sy = np.float32(0.0)
+        acc = 0.0
+        for t in range(T):
+            sx += step[k, t] * cos[k, t]
+            sy += step[k, t] * sin[k, t]
+            px = sx + xs
+            py = sy + ys
+            x[k, t] = px
+            y[k, t] = py
+            if stage.size:
+                acc += np.float64(stage[_cell(px, py, ox, oy, inv, nx, ny)])
+        if terminal.size:
+            acc += np.float64(terminal[_cell(x[k, T - 1], y[k, T - 1], ox, oy, inv, nx, ny)])
+        for i in range(order.size):
+            acc += weights[i] * parts[order[i], k]
+        S[k] = acc
+
+
+@njit(cache=True, parallel=True)
+def weighted_noise(w: np.ndarray, eps: np.ndarray, out: np.ndarray) -> None:
+    """``out`` (T, 2) ← Σ_k w_k ε^k_t, the path-integral update's average of the noise
+    ``eps`` (2, K, T) under the weights ``w`` (K,): a channel per thread, the samples summed
+    in their order (the same sum whatever the number of threads)."""
+    K, T = eps.shape[1], eps.shape[2]
+    for c in prange(2):
+        acc = np.zeros(T)
+        for k in range(K):
+            wk = w[k]
+            for t in range(T):
+                acc[t] += wk * eps[c, k, t]
+        for t in range(T):
+            out[t, c] = acc[t]
+
+
+def set_threads(n: int) -> int:
+    """Let the parallel passes called from this thread run on ``n`` threads (0: numba's
+    whole pool, ``NUMBA_NUM_THREADS``, by default the cores; capped at it): the number it
+    was before."""
+    before = int(numba.get_num_threads())
+    numba.set_num_threads(POOL if n == 0 else min(n, POOL))
+    return before

@@ -69,19 +69,19 @@ from typing import Any
 import numpy as np
 
 from ...core.errors import ParameterError
-from ...core.kernels import compiled
 from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
 from ...planning.costmap import Costmap
 from ..base import Controller, Observation, register
 from .mppi_ancillary import Ancillary
-from .mppi_costs import MPPI_COSTS, MPPICost, RolloutContext, StateCost
+from .mppi_costs import MPPI_COSTS, MPPICost, StateCost
 from .mppi_memory import Memory
 from .mppi_params import MPPIInfo, MPPIParams
 from .mppi_sampling import Sampling
+from .mppi_scoring import Scoring
 
 
 @register
-class MPPI(Memory, Ancillary, Sampling, Controller):
+class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
     """Model predictive path integral control on the unicycle, scored on the range scan."""
 
     name = "mppi"
@@ -171,113 +171,6 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
             {"mppi_samples_scored": self._evaluated / self._budgeted} if self._budgeted else {}
         )
 
-    # ----------------------------------------------------------------------------- scoring
-    def scores(
-        self, traj: np.ndarray, u: np.ndarray, eps: np.ndarray
-    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """S^k of every rollout (K,) from its states (K, T+1, ≥2), inputs and noise (K, T, 2),
-        and its terms: the state costs sampled from the cost fields, effort, smoothness, control."""
-        return self._scores(
-            traj[:, 1:, 0], traj[:, 1:, 1], np.moveaxis(u, -1, 0), np.moveaxis(eps, -1, 0)
-        )
-
-    def _context(
-        self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray
-    ) -> RolloutContext:
-        return RolloutContext(
-            x,
-            y,
-            u,
-            eps,
-            self.u_prev,
-            self.u_nom,
-            self.params,
-            self.robot.radius,
-            self.moving,
-            goal_cost_at=lambda px, py: self._D.ravel()[self._cells(px, py)],
-            clearance_at=lambda px, py: self._clearance(np.stack([px, py], axis=-1)),
-        )
-
-    def _scores(self, x: np.ndarray, y: np.ndarray, u: np.ndarray, eps: np.ndarray) -> tuple:
-        """The same from positions (K, T) and channel-first inputs and noise (2, K, T): the
-        tabulated state terms by one gather ("state", "terminal"), then every other term."""
-        terms: dict[str, np.ndarray] = {}
-        stage, terminal = self._stage_field, self._terminal_field
-        jit = compiled("sidestep.controllers.mpc._mppi_jit")
-        if jit is not None and x.dtype == np.float32 and y.dtype == np.float32:
-            s_sum, t_end = np.zeros(len(x)), np.zeros(len(x))
-            none = np.zeros(0, dtype=np.float32)
-            nx, ny = self._grid.shape
-            jit.field_sums(
-                x, y, float(self._origin[0]), float(self._origin[1]),
-                1.0 / self.params.resolution, nx, ny,
-                none if stage is None else stage, none if terminal is None else terminal,
-                s_sum, t_end,
-            )  # fmt: skip
-            if stage is not None:
-                terms["state"] = s_sum
-            if terminal is not None:
-                terms["terminal"] = t_end
-        elif stage is not None or terminal is not None:
-            cells = self._cells(x, y)
-            if stage is not None:
-                terms["state"] = stage.take(cells).sum(axis=1, dtype=np.float64)
-            if terminal is not None:
-                terms["terminal"] = terminal.take(cells[:, -1]).astype(np.float64)
-        rollout = self._terms()[1]
-        if rollout:
-            ctx = self._context(x, y, u, eps)
-            for c, w in rollout:
-                terms[c.name] = c.cost(ctx, w)
-        S = sum(terms.values()) if terms else np.zeros(len(x))
-        return S, terms
-
-    def _within_budget(
-        self,
-        pose: np.ndarray,
-        u_nom: np.ndarray,
-        anc: np.ndarray | None,
-        lo: np.ndarray,
-        hi: np.ndarray,
-        t0: float,
-        budget: float,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The sequences round ``u_nom`` (2, 1, T) sampled, rolled out and scored an eighth of
-        K at a time (the ancillary ones ``anc`` with the first) while the compute begun at
-        ``t0`` (perf_counter s) has time for the next within ``budget`` s, its time taken as
-        the last one's: the inputs and noise (2, k, T) of those scored and their S (k,)."""
-        p = self.params
-        chunk = max(-(-p.samples // 8), 1)
-        us: list[np.ndarray] = []
-        es: list[np.ndarray] = []
-        ss: list[np.ndarray] = []
-        k = 0
-        while k < p.samples:
-            ts = time.perf_counter()
-            u = u_nom + self.noise(min(chunk, p.samples - k), p.time_steps)
-            k += u.shape[1]
-            if anc is not None and not us:
-                u = np.concatenate([anc.astype(u.dtype), u], axis=1)
-            for c in range(2):
-                np.clip(u[c], lo[c], hi[c], out=u[c])
-            eps = u - u_nom
-            x, y, _ = self._positions(pose, u[0], u[1])
-            us.append(u)
-            es.append(eps)
-            ss.append(self._scores(x, y, u, eps)[0])
-            now = time.perf_counter()
-            if now - t0 + (now - ts) > budget:
-                break
-        return np.concatenate(us, axis=1), np.concatenate(es, axis=1), np.concatenate(ss)
-
-    def cost_terms(self, traj: np.ndarray, u: np.ndarray) -> dict[str, float]:
-        """The cost of one rollout (T+1, 3) under inputs u (T, 2) by term, each term at the
-        rollout's points (the state terms read D and ρ directly; for ``info``)."""
-        ctx = self._context(
-            traj[None, 1:, 0], traj[None, 1:, 1], u.T[:, None, :], np.zeros((2, 1, len(u)))
-        )
-        return {c.name: float(c.cost(ctx, self.weight(c.name))[0]) for c in self.critics}
-
     def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
         """The rollout (states (T+1, ≥2)) brings the robot's disc onto a return of the current
         scan (``hits`` (N, 2), world frame) within the braking distance d_b = v·dt + v²/(2a) +
@@ -310,29 +203,20 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         if self._dist is None or self._dirty:
             self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
 
-        K, T = p.samples, p.time_steps
-        u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
+        K = p.samples
         anc = None
         if p.ancillary and not len(self.moving):
             anc = self.ancillary(obs.pose, lo, hi)
         if p.time_budget is None:
-            u = self.perturbed(K, T, lo, hi)  # clip(ū + ε), (2, K, T), channel first
-            if anc is not None:
-                extra = anc.astype(u.dtype)
-                for c in range(2):
-                    np.clip(extra[c], lo[c], hi[c], out=extra[c])
-                u = np.concatenate([u, extra], axis=1)
-            # the noise actually applied, after saturation
-            eps = np.subtract(u, u_nom, out=self.workspace("eps", u.shape))
-            x, y, _ = self._positions(obs.pose, u[0], u[1])
-            S, _terms = self._scores(x, y, u, eps)
+            u, eps, S = self.sampled(obs.pose, lo, hi, anc)  # (2, K + A, T), channel first
         else:
+            u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
             u, eps, S = self._within_budget(obs.pose, u_nom, anc, lo, hi, t0, p.time_budget)
             self._evaluated += u.shape[1]
             self._budgeted += 1
         w = np.exp(-(S - S.min()) / p.temperature)
         w /= w.sum()
-        self.u_nom = np.clip(self.u_nom + np.einsum("k,ckt->tc", w, eps), lo, hi)
+        self.u_nom = np.clip(self.u_nom + self.weighted_noise(w, eps), lo, hi)
         best = int(np.argmin(S))
         u_best = u[:, best].T.copy()  # (T, 2)
         best_traj = self.rollout(obs.pose, u_best[None])[0]

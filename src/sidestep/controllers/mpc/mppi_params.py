@@ -146,6 +146,12 @@ class MPPIParams(Spec):
         "none: all K",
         gt=0,
     )
+    threads: int = param(
+        1,
+        "threads the compiled passes over the samples run on (numba, SIDESTEP_KERNELS; "
+        "0: numba's own, every core); the same result on any number",
+        ge=0,
+    )
     critics: CostNames = param(
         ("goal", "terminal", "obstacle", "collision", "effort", "smooth", "control", "moving"),
         "the cost terms of S, by name (" + ", ".join(MPPI_COSTS.names()) + ") or as "
