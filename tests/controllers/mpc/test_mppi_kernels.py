@@ -1,6 +1,8 @@
 """MPPI's compiled rollouts and cost-field gather (``controllers/mpc/_mppi_jit.py``) against
 the numpy path they replace: the same positions and cell sums to float32 rounding, the same
-saturated samples, and the same closed-loop outcome."""
+saturated samples, the step's compiled passes (sampling, rollouts, scoring, the update's
+average) the numpy path's, the same on one thread and on every core, and the same closed-loop
+outcome."""
 
 from __future__ import annotations
 
@@ -9,19 +11,21 @@ import pytest
 
 import sidestep
 from sidestep.controllers import make
+from sidestep.controllers.mpc.mppi_costs import EffortCost
 from sidestep.core import kernels
 
 pytest.importorskip("numba")
+from sidestep.controllers.mpc import _mppi_jit
 
 
 def _with(monkeypatch, backend: str):
     monkeypatch.setattr(kernels, "_env_backend", lambda: backend)
 
 
-def _controller_after_steps(monkeypatch, backend: str, steps: int = 8):
+def _controller_after_steps(monkeypatch, backend: str, steps: int = 8, **params):
     _with(monkeypatch, backend)
     sim = sidestep.load("forest").simulator(
-        controller="mppi", params={"samples": 300, "time_steps": 30}, seed=3
+        controller="mppi", params={"samples": 300, "time_steps": 30, **params}, seed=3
     )
     for _ in range(steps):
         sim.step()
@@ -84,3 +88,84 @@ def test_make_with_compiled_kernels_keeps_the_bounds(monkeypatch):
     c.reset(np.array([1.0, 0.0]))
     u = c.perturbed(50, 10, np.array([0.0, -2.0]), np.array([1.0, 2.0]))
     assert np.all((u[0] >= 0) & (u[0] <= 1)) and np.all(np.abs(u[1]) <= 2)
+
+
+LO, HI = np.array([0.0, -2.0]), np.array([1.0, 2.0])
+POSE = np.array([-3.1, 0.2, 0.3])
+
+
+def _sampled(c, method: str = "sampled"):
+    """One step's samples from a fixed generator and nominal sequence, with the ancillary
+    sequences: copies of (u, eps, S)."""
+    c.rng = np.random.default_rng(11)
+    c.u_nom = np.stack([np.linspace(0.2, 0.95, 30), np.linspace(-1.9, 1.9, 30)], axis=1)
+    anc = c.ancillary(POSE, LO, HI)
+    return tuple(a.copy() for a in getattr(c, method)(POSE, LO, HI, anc))
+
+
+class EffortAgain(EffortCost):
+    """A user's term (not one the compiled pass knows): scored on the rollouts afterwards."""
+
+    name = "effort_again"
+    weight = 0.5
+
+
+@pytest.mark.parametrize("user_term", [False, True])
+def test_the_compiled_step_samples_and_scores_as_numpy(monkeypatch, user_term):
+    out = {}
+    for backend, method in (
+        ("numpy", "sampled"),
+        ("numba", "_sampled_numpy"),
+        ("numba", "sampled"),
+    ):
+        _, c = _controller_after_steps(monkeypatch, backend)
+        if user_term:
+            c.critics.append(EffortAgain())
+        out[backend, method] = _sampled(c, method)
+    K = 300
+    ref = out["numpy", "sampled"]
+    u, eps, S = out["numba", "sampled"]
+    assert u.shape[1] > K  # the ancillary sequences are among them
+    for other in (ref, out["numba", "_sampled_numpy"]):
+        np.testing.assert_array_equal(u, other[0])  # the same draws, clipped alike
+        np.testing.assert_array_equal(eps, other[1])
+        # a rollout may round its last bit otherwise and fall in the neighbouring cell
+        assert np.mean(np.isclose(S, other[2], rtol=1e-9, atol=0)) > 0.98
+    assert S.max() > 2 * S.min()  # the samples really are told apart
+    np.testing.assert_array_equal(u[:, K:], np.clip(u[:, K:], LO[:, None, None], HI[:, None, None]))
+    if user_term:  # the user's term is in S: half the effort more than without it
+        _, c = _controller_after_steps(monkeypatch, "numba")
+        S0 = _sampled(c)[2]
+        np.testing.assert_allclose(S - S0, 0.5 * np.einsum("ckt,ckt->k", u, u), rtol=1e-9)
+
+
+def test_the_update_averages_the_noise_as_numpy(monkeypatch):
+    _, c = _controller_after_steps(monkeypatch, "numba")
+    _, eps, S = _sampled(c)
+    w = np.exp(-(S - S.min()) / c.params.temperature)
+    w /= w.sum()
+    np.testing.assert_allclose(c.weighted_noise(w, eps), np.einsum("k,ckt->tc", w, eps), 1e-12)
+
+
+def test_threads_do_not_change_the_result(monkeypatch):
+    if _mppi_jit.POOL < 2:
+        pytest.skip("numba has one thread here")
+    res = {}
+    for threads in (1, 0, 0):
+        _, c = _controller_after_steps(monkeypatch, "numba", threads=threads)
+        u, eps, S = _sampled(c)
+        w = np.exp(-(S - S.min()) / c.params.temperature)
+        res.setdefault(threads, []).append((u, eps, S, c.weighted_noise(w / w.sum(), eps)))
+    one, (every, again) = res[1][0], res[0]
+    for a, b, c_ in zip(one, every, again):
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(b, c_)
+    # and closed loop: the same run, bit for bit, on one thread and on every core
+    runs = []
+    for threads in (1, 0):
+        _with(monkeypatch, "numba")
+        params = {"samples": 300, "time_steps": 30, "threads": threads}
+        ep = sidestep.load("forest").run(controller="mppi", params=params, seed=1)[0]
+        runs.append(ep)
+    assert runs[0].status == "reached"
+    np.testing.assert_array_equal(runs[0].x, runs[1].x)
