@@ -21,10 +21,12 @@ each drives the robot to the goal on the small scene below when iterated, and th
 step of each at Navigation2's example configuration (K = 2000, T = 56) and at K = 500, both on
 the same states: sidestep's whole ``compute(obs)`` (its memory of the scan, sampling, rollouts,
 scoring, update, fallback and brake checks, ``info``) against pytorch-mppi's ``command(state)``
-(sampling, rollouts, scoring, update), pytorch-mppi with one thread (in turn with sidestep, step
-by step) and with as many threads as the machine has cores (``torch.set_num_threads``, over the
-same states afterwards). Medians and p95 over the steps after a warm-up, and the ratio to the
-faster of pytorch-mppi's two, which is the figure the target is judged on.
+(sampling, rollouts, scoring, update), each with one thread (in turn, step by step) and with as
+many threads as the machine has cores (pytorch-mppi by ``torch.set_num_threads`` over the same
+states afterwards, then sidestep by its ``threads = 0``, the compiled passes over the samples on
+every core, over the same closed loop again: its result does not depend on the threads).
+Medians and p95 over the steps after a warm-up, and the ratio of the faster of pytorch-mppi's
+two to the faster of sidestep's two, which is the figure the target is judged on.
 
 Install (CPU only; an unpinned ``torch`` brings a CUDA build of several GB)::
 
@@ -201,21 +203,23 @@ def torch_drive(torch: Any, mppi_cls: Any, fields: Any, sim: Any, K: int, T: int
 
 
 def lockstep(torch: Any, mppi_cls: Any, K: int, T: int, steps: int, warm: int) -> dict:
-    """sidestep's controller in the simulator's closed loop and, at each state it saw, one step
-    of pytorch-mppi with one thread on the same cost fields, in turn; then pytorch-mppi with
-    every core over the same states and fields (after, so that its pool of threads does not
-    share the cores with the other two). Times in ms, the warm-up steps left out."""
-    sc = parse(SCENE)
-    sim = sc.simulator(controller="mppi", params=sidestep_params(K, T), seed=0)
-    c = sim.agents[0].controller.inner
+    """sidestep's controller on one thread in the simulator's closed loop and, at each state it
+    saw, one step of pytorch-mppi with one thread on the same cost fields, in turn; then
+    pytorch-mppi with every core over the same states and fields, and last sidestep with every
+    core (``threads = 0``) over the same closed loop again (the same states: the result does not
+    depend on the threads), each after the other so that one's pool of threads does not share
+    the cores with the others. Times in ms, the warm-up steps left out."""
     cores = os.cpu_count() or 1
     tp = TorchProblem(torch, torch.float32)
     one, many = f"torch {1} thread", f"torch {cores} threads"
-    ms: dict[str, list[float]] = {"sidestep": [], one: [], many: []}
+    side_one, side_many = "sidestep 1 thread", f"sidestep {cores} threads"
+    ms: dict[str, list[float]] = {side_one: [], one: [], many: [], side_many: []}
     seen = []
     torch.manual_seed(0)
     torch.set_num_threads(1)
     m = tp.mppi(mppi_cls, K, T)
+    sim = parse(SCENE).simulator(controller="mppi", params=sidestep_params(K, T), seed=0)
+    c = sim.agents[0].controller.inner
     for k in range(warm + steps):
         if sim.done:
             break
@@ -228,7 +232,7 @@ def lockstep(torch: Any, mppi_cls: Any, K: int, T: int, steps: int, warm: int) -
         m.command(x)
         dt = time.perf_counter() - t0
         if k >= warm:
-            ms["sidestep"].append(sim.tracks[0].ct[-1] * 1e3)
+            ms[side_one].append(sim.tracks[0].ct[-1] * 1e3)
             ms[one].append(dt * 1e3)
     torch.set_num_threads(cores)
     m = tp.mppi(mppi_cls, K, T)
@@ -239,6 +243,15 @@ def lockstep(torch: Any, mppi_cls: Any, K: int, T: int, steps: int, warm: int) -
         if k >= warm:
             ms[many].append((time.perf_counter() - t0) * 1e3)
     torch.set_num_threads(1)
+    sim = parse(SCENE).simulator(
+        controller="mppi", params=sidestep_params(K, T) | {"threads": 0}, seed=0
+    )
+    for k in range(len(seen)):
+        if sim.done:
+            break
+        sim.step()
+        if k >= warm:
+            ms[side_many].append(sim.tracks[0].ct[-1] * 1e3)
     return {name: np.array(v) for name, v in ms.items()}
 
 
@@ -285,8 +298,10 @@ def main() -> None:
     rows, out = [], []
     for K, T in ((2000, 56), (500, 56)):
         ms = lockstep(torch, TorchMPPI, K, T, a.steps, a.warm)
-        side = float(np.median(ms["sidestep"]))
-        best_torch = min(float(np.median(v)) for n_, v in ms.items() if n_ != "sidestep")
+        sides = [n_ for n_ in ms if n_.startswith("sidestep")]
+        side_name = min(sides, key=lambda n_: float(np.median(ms[n_])))
+        side = float(np.median(ms[side_name]))
+        best_torch = min(float(np.median(v)) for n_, v in ms.items() if n_.startswith("torch"))
         for name, v in ms.items():
             med = float(np.median(v))
             rows.append(
@@ -303,16 +318,17 @@ def main() -> None:
         out.append(
             row(
                 f"`mppi` step beside pytorch-mppi, K = {K}, T = {T}",
-                f"{side:.1f} ms (p95 {np.percentile(ms['sidestep'], 95):.1f})",
+                f"{side:.1f} ms (p95 {np.percentile(ms[side_name], 95):.1f}; {side_name[9:]})",
                 f"pytorch-mppi {best_torch:.1f} ms (its faster thread count): {ratio:.1f}x",
                 ">= 3x faster",
                 ms=side,
                 torch_ms=best_torch,
                 ratio=ratio,
+                sidestep_threads=int(side_name.split()[1]),
             )
         )
     print(format_table(rows))
-    print(f"torch threads: {cores} (this machine's cores) and 1; sidestep: one thread, {kernels}")
+    print(f"threads: {cores} (this machine's cores) and 1, each; sidestep with {kernels}")
     for r in out:
         print(f"{r['what']}: sidestep {r['figure']}; {r['baseline']} (target {r['target']})")
     print("\nNavigation2's MPPI controller, published by Navigation2, not measured here:")
@@ -329,7 +345,8 @@ def main() -> None:
             "pytorch-mppi on the same problem (unicycle, K, T, σ, λ, bounds, cost fields) and the "
             "same states, CPU; sidestep with "
             + kernels
-            + ", one thread; the faster of pytorch-mppi on 1 thread and on every core; "
+            + "; the faster of each on 1 thread and on every core (sidestep's threads, "
+            "pytorch-mppi's torch.set_num_threads); "
             "Navigation2 publishes 50+ Hz (its README) and 100+ Hz (docs.nav2.org) on a 4th-gen "
             "i5 for its own controller, not measured here"
         ),
