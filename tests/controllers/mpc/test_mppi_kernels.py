@@ -169,3 +169,20 @@ def test_threads_do_not_change_the_result(monkeypatch):
         runs.append(ep)
     assert runs[0].status == "reached"
     np.testing.assert_array_equal(runs[0].x, runs[1].x)
+
+
+@pytest.mark.parametrize("odd_first", [False, True])
+def test_the_uniforms_are_the_generators_own(monkeypatch, odd_first):
+    _with(monkeypatch, "numba")
+    c = make("mppi", samples=50, time_steps=10)
+    c.reset(np.array([1.0, 0.0]))
+    c.rng, ref = np.random.default_rng(4), np.random.default_rng(4)
+    if odd_first:  # a 32-bit half left over in the generator: numpy's own draw is taken
+        c.rng.random(1, dtype=np.float32)
+        ref.random(1, dtype=np.float32)
+    out = np.empty((2, 1001), dtype=np.float32)
+    c._uniforms(out)
+    np.testing.assert_array_equal(out, ref.random((2, 1001), dtype=np.float32))
+    assert out.min() >= 0.0 and out.max() < 1.0 and out.std() > 0.25
+    # the generator is left where numpy's draw leaves it
+    np.testing.assert_array_equal(c.rng.random(7), ref.random(7))

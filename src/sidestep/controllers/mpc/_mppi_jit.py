@@ -87,6 +87,20 @@ def field_sums(
             t_out[k] = np.float64(terminal[c])
 
 
+@njit(cache=True)
+def uniforms(raw: np.ndarray, out: np.ndarray) -> None:
+    """``out`` (2n,) float32 ← the uniforms on [0, 1) numpy's ``Generator.random(…,
+    dtype=float32)`` makes of PCG64's n 64-bit outputs ``raw``: each output gives two 32-bit
+    draws, its low half first (PCG64's ``next32``), and each draw its upper 24 bits times
+    2⁻²⁴; the same numbers bit for bit, from half the generator's calls."""
+    scale = np.float32(1.0 / 16777216.0)
+    low, shift = np.uint64(0xFFFFFFFF), np.uint64(8)
+    for i in range(raw.size):
+        r = raw[i]
+        out[2 * i] = np.float32((r & low) >> shift) * scale
+        out[2 * i + 1] = np.float32(r >> np.uint64(40)) * scale
+
+
 POOL = int(numba.get_num_threads())  # the threads numba has (NUMBA_NUM_THREADS)
 
 # the rollout terms :func:`sampled_inputs` sums (the rows of its ``parts``)

@@ -1,8 +1,9 @@
 """MPPI's samples and rollouts (Williams et al. 2017): the Gaussian noise ε ~ N(0, Σ) by the
 Box–Muller transform, and the unicycle rolled out over T steps of ``model_dt``, vectorised over
 the samples (:class:`~.mppi.MPPI`). With numba (``SIDESTEP_KERNELS``, :mod:`sidestep.core.kernels`)
-the float32 rollouts are one compiled pass (:mod:`._mppi_jit`); the noise stays numpy's
-(its vectorised float32 logarithm, sine and cosine are faster than numba's scalar ones)."""
+the float32 rollouts are one compiled pass (:mod:`._mppi_jit`) and the uniforms are made from
+the generator's 64-bit outputs (the same numbers); the transform stays numpy's (its vectorised
+float32 logarithm, sine and cosine are faster than numba's scalar ones)."""
 
 from __future__ import annotations
 
@@ -88,11 +89,29 @@ class Sampling:
         r = √(−2 ln(1 − a)), (r cos 2πb, r sin 2πb) (float32)."""
         return self._noise(K, T, np.empty((2, K * T), dtype=np.float32))
 
+    def _uniforms(self, out: np.ndarray) -> None:
+        """``out`` (float32) ← the generator's next uniforms on [0, 1), as
+        ``rng.random(out.shape, dtype=np.float32, out=out)`` draws them; compiled, from the
+        64-bit outputs of its PCG64 (:func:`._mppi_jit.uniforms`): the same numbers and the
+        generator left in the same state."""
+        jit = compiled("sidestep.controllers.mpc._mppi_jit")
+        bits = self.rng.bit_generator
+        if (
+            jit is not None
+            and isinstance(bits, np.random.PCG64)
+            and out.size % 2 == 0
+            and out.flags.c_contiguous
+            and not bits.state["has_uint32"]  # no 32-bit half left over from an odd draw
+        ):
+            jit.uniforms(bits.random_raw(out.size // 2), out.reshape(-1))
+        else:
+            self.rng.random(out.shape, dtype=np.float32, out=out)
+
     def _noise(self, K: int, T: int, out: np.ndarray) -> np.ndarray:
         """:meth:`noise` into ``out`` (2, K·T) float32, the intermediate arrays in the
         workspace; the same draws and arithmetic."""
         ab = self.workspace("uniform", (2, K * T), np.float32)
-        self.rng.random((2, K * T), dtype=np.float32, out=ab)
+        self._uniforms(ab)
         a, b = ab
         r = self.workspace("radius", (K * T,), np.float32)
         np.negative(a, out=r)
