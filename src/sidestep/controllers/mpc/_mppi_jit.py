@@ -1,16 +1,24 @@
-"""The compiled form of MPPI's rollouts and cost-field gather (numba, the ``fast`` extra;
-:mod:`.mppi_sampling`, :meth:`.mppi.MPPI._scores`): the same arithmetic in the same order and
-precision as the numpy path, one pass over the K·T elements instead of a temporary array per
+"""The compiled form of MPPI's sampling, rollouts and scoring (numba, the ``fast`` extra;
+:mod:`.mppi_sampling`, :mod:`.mppi_scoring`): the same arithmetic in the same order and
+precision as the numpy path, a pass over the K·T elements instead of a temporary array per
 operation.
 
 - :func:`positions`: θ_t = θ_0 + Σ_{s≤t} ω_s h, p_t = p_0 + Σ_{s≤t} v_s h (cos θ_{s−1}, sin θ_{s−1})
   (explicit Euler), float32, accumulated in the same order as numpy's cumulative sums;
 - :func:`field_sums`: Σ_t c(x_t) and c_T(x_T) read from the flat cost fields at the cell of
-  each point (clipped to the grid), summed in float64.
+  each point (clipped to the grid), summed in float64;
+- :func:`uniforms`: the float32 uniforms of numpy's ``Generator.random`` from PCG64's 64-bit
+  outputs;
+- a step's two passes over the samples, :func:`sampled_inputs` (u = clip(ū + ε), ε, the
+  headings, the rollout terms) and :func:`rolled_scores` (the positions from numpy's sine and
+  cosine of the headings, the cost-field sums, S), and the update's Σ_k w^k ε^k
+  (:func:`weighted_noise`): parallel over the samples (``prange``; :func:`set_threads`), each
+  iteration writing its own sample's outputs only, so that no sum depends on the threads.
 
-The numpy path and this one agree to float32 rounding (numpy's vectorised sine and cosine
-may round the last bit otherwise; ``tests/controllers/mpc/test_mppi_kernels.py``). Imported
-only by the compiled backend (:mod:`sidestep.core.kernels`); cached on disk.
+The numpy path and this one agree to float32 rounding (numba's scalar sine and cosine in
+:func:`positions` may round the last bit otherwise than numpy's vectorised ones;
+``tests/controllers/mpc/test_mppi_kernels.py``). Imported only by the compiled backend
+(:mod:`sidestep.core.kernels`); cached on disk.
 """
 
 from __future__ import annotations

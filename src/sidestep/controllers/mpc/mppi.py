@@ -46,8 +46,10 @@ turning on the spot sweeps nothing), and the next samples start from standstill 
 sample enters the obstacle, their average does too, and it would otherwise be followed.
 Everything is vectorised over samples and steps (float32 rollouts, channel-first (2, K, T)
 inputs); the noise is the Box–Muller transform of uniforms from a generator seeded by ``seed``.
-With numba the rollouts and the gather from the cost fields are compiled passes
-(:mod:`._mppi_jit`, the ``SIDESTEP_KERNELS`` switch), the same arithmetic to float32 rounding.
+With numba the saturation, the rollouts, the gather from the cost fields and the rollout terms
+are two compiled passes over the samples round numpy's sine and cosine (:mod:`._mppi_jit`, the
+``SIDESTEP_KERNELS`` switch; on ``threads`` threads), the same arithmetic to float32 rounding
+and the same result on any number of threads.
 
 With a ``time_budget`` (s) the K sequences are sampled, rolled out and scored an eighth at a
 time until the next eighth would overrun the budget (the first always is, the ancillary
@@ -56,9 +58,9 @@ answers within its step's time (``MPPIInfo.evaluated``), as a robot whose comput
 (docs/plant.md) needs.
 
 The memory, the cost-to-go and the tabulated cost fields are :mod:`.mppi_memory`, the noise and
-the rollouts :mod:`.mppi_sampling`, the ancillary sequences :mod:`.mppi_ancillary`, the cost
-terms :mod:`.mppi_costs`, the moving obstacles :mod:`.mppi_moving`, the parameters
-:mod:`.mppi_params`; the scoring, the update and the braking are here.
+the rollouts :mod:`.mppi_sampling`, the scoring :mod:`.mppi_scoring`, the ancillary sequences
+:mod:`.mppi_ancillary`, the cost terms :mod:`.mppi_costs`, the moving obstacles
+:mod:`.mppi_moving`, the parameters :mod:`.mppi_params`; the update and the braking are here.
 """
 
 from __future__ import annotations
