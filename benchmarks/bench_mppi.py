@@ -8,8 +8,9 @@ of ``bench_barn_outcomes.parts``; the challenge robot, lidar only, as ``sidestep
 runs it) split into its parts (issue 28): the cost-to-go (the replan, ``_cost_to_go``), the
 obstacle-distance grid (``Costmap.distance``, the EDT), the moving-obstacle tracks (the
 trackers' ``update``: perception), the costmap's marking (``Costmap.update``), the cost fields
-(``_fields``), the rollouts and their costs (noise, rollouts, scoring, the ancillary sequences,
-``info``'s cost terms), and the rest of ``compute``; each part's own time (a part called inside
+(``_fields``), the rollouts and their costs (the step's sampling, rollouts and scoring, the
+update's average, the ancillary sequences, ``info``'s rollouts and cost terms), and the rest of
+``compute``; each part's own time (a part called inside
 another is not counted twice), median and p95 over the steps (0 where a part did not run), and
 the steps it ran in. Target: the whole step's p95 ≤ 50 ms (half the 100 ms control period).
 
@@ -50,7 +51,17 @@ PARTS = {
     "costmap marking": [("costmap", "update")],
     "cost fields": [("", "_fields")],
     "rollouts and costs": [
-        ("", n) for n in ("noise", "_positions", "_scores", "rollout", "ancillary", "cost_terms")
+        ("", n)
+        for n in (
+            "sampled",  # the step's sampling, rollouts and scoring (the noise within)
+            "noise",
+            "_positions",
+            "_scores",
+            "weighted_noise",
+            "rollout",
+            "ancillary",
+            "cost_terms",
+        )
     ],
 }
 BUDGET_MS = 50.0
