@@ -33,6 +33,7 @@ Install (CPU only; an unpinned ``torch`` brings a CUDA build of several GB)::
     pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu
     pip install -e ".[compare]"            # pytorch-mppi (and the pinned torch range)
     PYTHONPATH=src python benchmarks/bench_mppi_torch.py [--steps 60]
+    PYTHONPATH=src python benchmarks/bench_mppi_torch.py --alone   # sidestep's step only
 """
 
 from __future__ import annotations
@@ -255,11 +256,50 @@ def lockstep(torch: Any, mppi_cls: Any, K: int, T: int, steps: int, warm: int) -
     return {name: np.array(v) for name, v in ms.items()}
 
 
+def alone(K: int, T: int, steps: int, warm: int) -> tuple[np.ndarray, np.ndarray]:
+    """sidestep's step alone in the same closed loop (no pytorch-mppi, the controller's default
+    threads): the wall time (the simulator's) and the process's CPU time per step (ms), the
+    warm-up steps left out; to compare one version of sidestep with another in one window."""
+    sim = parse(SCENE).simulator(controller="mppi", params=sidestep_params(K, T), seed=0)
+    law = sim.agents[0].controller.inner
+    inner = law.compute
+    cpu: list[float] = []
+
+    def timed(obs: Any) -> Any:
+        c0 = time.process_time()
+        out = inner(obs)
+        cpu.append((time.process_time() - c0) * 1e3)
+        return out
+
+    law.compute = timed
+    wall = []
+    for _ in range(warm + steps):
+        if sim.done:
+            break
+        sim.step()
+        wall.append(sim.tracks[0].ct[-1] * 1e3)
+    return np.array(wall[warm:]), np.array(cpu[warm:])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=60, help="timed steps per configuration")
     ap.add_argument("--warm", type=int, default=5, help="steps left out first (warm-up)")
+    ap.add_argument(
+        "--alone",
+        action="store_true",
+        help="time sidestep's step alone (no pytorch-mppi, nothing recorded)",
+    )
     a = ap.parse_args()
+    if a.alone:
+        for K, T in ((2000, 56), (500, 56)):
+            wall, cpu = alone(K, T, a.steps, a.warm)
+            print(
+                f"sidestep alone, K = {K}, T = {T}: wall median {np.median(wall):.2f} ms "
+                f"(p95 {np.percentile(wall, 95):.2f}), CPU median {np.median(cpu):.2f} ms, "
+                f"{len(wall)} steps, load {os.getloadavg()[0]:.1f}"
+            )
+        return
     import torch
     from pytorch_mppi import MPPI as TorchMPPI
 
