@@ -23,6 +23,8 @@ The numpy path and this one agree to float32 rounding (numba's scalar sine and c
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 from numba import njit, prange
@@ -109,10 +111,63 @@ def uniforms(raw: np.ndarray, out: np.ndarray) -> None:
         out[2 * i + 1] = np.float32(r >> np.uint64(40)) * scale
 
 
-POOL = int(numba.get_num_threads())  # the threads numba has (NUMBA_NUM_THREADS)
+POOL = int(vars(numba.config)["NUMBA_NUM_THREADS"])  # the threads numba's pool has
 
 # the rollout terms :func:`sampled_inputs` sums (the rows of its ``parts``)
 EFFORT, SMOOTH, CONTROL = 0, 1, 2
+
+
+@njit(cache=True)
+def _inputs_of(
+    k: int,
+    u_nom: np.ndarray,
+    noise: np.ndarray,
+    anc: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    h: np.float32,
+    t0: np.float32,
+    u_prev: np.ndarray,
+    ctrl: np.ndarray,
+    u: np.ndarray,
+    eps: np.ndarray,
+    heading: np.ndarray,
+    step: np.ndarray,
+    parts: np.ndarray,
+) -> None:
+    """Sample k of :func:`sampled_inputs`."""
+    K, T = noise.shape[1], noise.shape[2]
+    sth = np.float32(0.0)
+    effort = 0.0
+    smooth = 0.0
+    control = 0.0
+    pv, pw = u_prev[0], u_prev[1]
+    for t in range(T):
+        if k < K:
+            v = u_nom[t, 0] + np.float64(noise[0, k, t])
+            w = u_nom[t, 1] + np.float64(noise[1, k, t])
+        else:
+            v = anc[0, k - K, t]
+            w = anc[1, k - K, t]
+        v = min(max(v, lo[0]), hi[0])
+        w = min(max(w, lo[1]), hi[1])
+        ev = v - u_nom[t, 0]
+        ew = w - u_nom[t, 1]
+        u[0, k, t] = v
+        u[1, k, t] = w
+        eps[0, k, t] = ev
+        eps[1, k, t] = ew
+        effort += v * v + w * w
+        smooth += (v - pv) * (v - pv) + (w - pw) * (w - pw)
+        pv, pw = v, w
+        control += ev * ctrl[0, t] + ew * ctrl[1, t]
+        wdt = np.float32(w) * h
+        sth += wdt
+        heading[k, t] = (sth + t0) - wdt
+        step[k, t] = np.float32(v) * h
+    parts[EFFORT, k] = effort
+    parts[SMOOTH, k] = smooth
+    parts[CONTROL, k] = control
 
 
 @njit(cache=True, parallel=True)
@@ -141,42 +196,75 @@ def sampled_inputs(
     (K + A, T) float32, summed as :func:`positions`); and ``parts`` (3, K + A) float64 ←
     Σ_t ‖u_t‖² (:data:`EFFORT`), Σ_t ‖u_t − u_{t−1}‖² with u_{−1} = ``u_prev``
     (:data:`SMOOTH`), Σ_t ε_t · ``ctrl``_t (:data:`CONTROL`, ``ctrl`` (2, T) = γ Σ⁻¹ū)."""
-    K, T = noise.shape[1], noise.shape[2]
-    A = anc.shape[1]
-    h = np.float32(dt)
-    t0 = np.float32(th0)
-    for k in prange(K + A):
-        sth = np.float32(0.0)
-        effort = 0.0
-        smooth = 0.0
-        control = 0.0
-        pv, pw = u_prev[0], u_prev[1]
-        for t in range(T):
-            if k < K:
-                v = u_nom[t, 0] + np.float64(noise[0, k, t])
-                w = u_nom[t, 1] + np.float64(noise[1, k, t])
-            else:
-                v = anc[0, k - K, t]
-                w = anc[1, k - K, t]
-            v = min(max(v, lo[0]), hi[0])
-            w = min(max(w, lo[1]), hi[1])
-            ev = v - u_nom[t, 0]
-            ew = w - u_nom[t, 1]
-            u[0, k, t] = v
-            u[1, k, t] = w
-            eps[0, k, t] = ev
-            eps[1, k, t] = ew
-            effort += v * v + w * w
-            smooth += (v - pv) * (v - pv) + (w - pw) * (w - pw)
-            pv, pw = v, w
-            control += ev * ctrl[0, t] + ew * ctrl[1, t]
-            wdt = np.float32(w) * h
-            sth += wdt
-            heading[k, t] = (sth + t0) - wdt
-            step[k, t] = np.float32(v) * h
-        parts[EFFORT, k] = effort
-        parts[SMOOTH, k] = smooth
-        parts[CONTROL, k] = control
+    h, t0 = np.float32(dt), np.float32(th0)
+    for k in prange(noise.shape[1] + anc.shape[1]):
+        _inputs_of(k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, u, eps, heading, step, parts)
+
+
+@njit(cache=True)
+def sampled_inputs_serial(
+    u_nom: np.ndarray,
+    noise: np.ndarray,
+    anc: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    dt: float,
+    th0: float,
+    u_prev: np.ndarray,
+    ctrl: np.ndarray,
+    u: np.ndarray,
+    eps: np.ndarray,
+    heading: np.ndarray,
+    step: np.ndarray,
+    parts: np.ndarray,
+) -> None:
+    """:func:`sampled_inputs` on the calling thread alone."""
+    h, t0 = np.float32(dt), np.float32(th0)
+    for k in range(noise.shape[1] + anc.shape[1]):
+        _inputs_of(k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, u, eps, heading, step, parts)
+
+
+@njit(cache=True)
+def _scores_of(
+    k: int,
+    step: np.ndarray,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    xs: np.float32,
+    ys: np.float32,
+    ox: float,
+    oy: float,
+    inv: float,
+    nx: int,
+    ny: int,
+    stage: np.ndarray,
+    terminal: np.ndarray,
+    order: np.ndarray,
+    weights: np.ndarray,
+    parts: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    S: np.ndarray,
+) -> None:
+    """Sample k of :func:`rolled_scores`."""
+    T = step.shape[1]
+    sx = np.float32(0.0)
+    sy = np.float32(0.0)
+    acc = 0.0
+    for t in range(T):
+        sx += step[k, t] * cos[k, t]
+        sy += step[k, t] * sin[k, t]
+        px = sx + xs
+        py = sy + ys
+        x[k, t] = px
+        y[k, t] = py
+        if stage.size:
+            acc += np.float64(stage[_cell(px, py, ox, oy, inv, nx, ny)])
+    if terminal.size:
+        acc += np.float64(terminal[_cell(x[k, T - 1], y[k, T - 1], ox, oy, inv, nx, ny)])
+    for i in range(order.size):
+        acc += weights[i] * parts[order[i], k]
+    S[k] = acc
 
 
 @njit(cache=True, parallel=True)
@@ -206,26 +294,55 @@ def rolled_scores(
     ``S`` (K,) ← Σ_t stage[cell(x_t)] + terminal[cell(x_T)] (an empty field: no term) plus
     the rows ``order`` of ``parts`` times ``weights``, added in that order, as
     :meth:`.mppi_scoring.Scoring._scores` adds its terms."""
-    K, T = step.shape
     xs, ys = np.float32(x0), np.float32(y0)
-    for k in prange(K):
-        sx = np.float32(0.0)
-        sy = np.float32(0.0)
-        acc = 0.0
+    for k in prange(step.shape[0]):
+        _scores_of(
+            k, step, cos, sin, xs, ys, ox, oy, inv, nx, ny,
+            stage, terminal, order, weights, parts, x, y, S,
+        )  # fmt: skip
+
+
+@njit(cache=True)
+def rolled_scores_serial(
+    step: np.ndarray,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    x0: float,
+    y0: float,
+    ox: float,
+    oy: float,
+    inv: float,
+    nx: int,
+    ny: int,
+    stage: np.ndarray,
+    terminal: np.ndarray,
+    order: np.ndarray,
+    weights: np.ndarray,
+    parts: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    S: np.ndarray,
+) -> None:
+    """:func:`rolled_scores` on the calling thread alone."""
+    xs, ys = np.float32(x0), np.float32(y0)
+    for k in range(step.shape[0]):
+        _scores_of(
+            k, step, cos, sin, xs, ys, ox, oy, inv, nx, ny,
+            stage, terminal, order, weights, parts, x, y, S,
+        )  # fmt: skip
+
+
+@njit(cache=True)
+def _average_of(c: int, w: np.ndarray, eps: np.ndarray, out: np.ndarray) -> None:
+    """Channel c of :func:`weighted_noise`."""
+    K, T = eps.shape[1], eps.shape[2]
+    acc = np.zeros(T)
+    for k in range(K):
+        wk = w[k]
         for t in range(T):
-            sx += step[k, t] * cos[k, t]
-            sy += step[k, t] * sin[k, t]
-            px = sx + xs
-            py = sy + ys
-            x[k, t] = px
-            y[k, t] = py
-            if stage.size:
-                acc += np.float64(stage[_cell(px, py, ox, oy, inv, nx, ny)])
-        if terminal.size:
-            acc += np.float64(terminal[_cell(x[k, T - 1], y[k, T - 1], ox, oy, inv, nx, ny)])
-        for i in range(order.size):
-            acc += weights[i] * parts[order[i], k]
-        S[k] = acc
+            acc[t] += wk * eps[c, k, t]
+    for t in range(T):
+        out[t, c] = acc[t]
 
 
 @njit(cache=True, parallel=True)
@@ -233,21 +350,34 @@ def weighted_noise(w: np.ndarray, eps: np.ndarray, out: np.ndarray) -> None:
     """``out`` (T, 2) ← Σ_k w_k ε^k_t, the path-integral update's average of the noise
     ``eps`` (2, K, T) under the weights ``w`` (K,): a channel per thread, the samples summed
     in their order (the same sum whatever the number of threads)."""
-    K, T = eps.shape[1], eps.shape[2]
     for c in prange(2):
-        acc = np.zeros(T)
-        for k in range(K):
-            wk = w[k]
-            for t in range(T):
-                acc[t] += wk * eps[c, k, t]
-        for t in range(T):
-            out[t, c] = acc[t]
+        _average_of(c, w, eps, out)
+
+
+@njit(cache=True)
+def weighted_noise_serial(w: np.ndarray, eps: np.ndarray, out: np.ndarray) -> None:
+    """:func:`weighted_noise` on the calling thread alone."""
+    for c in range(2):
+        _average_of(c, w, eps, out)
+
+
+def passes(threads: int) -> tuple[Any, Any, Any]:
+    """:func:`sampled_inputs`, :func:`rolled_scores` and :func:`weighted_noise` for ``threads``
+    threads (0: numba's pool): on one, their serial twins, which launch no parallel region
+    (none of numba's threading layers is then involved; the workqueue one cannot take launches
+    from two threads at once), the same arithmetic."""
+    if threads == 1 or POOL == 1:
+        return sampled_inputs_serial, rolled_scores_serial, weighted_noise_serial
+    return sampled_inputs, rolled_scores, weighted_noise
 
 
 def set_threads(n: int) -> int:
     """Let the parallel passes called from this thread run on ``n`` threads (0: numba's
     whole pool, ``NUMBA_NUM_THREADS``, by default the cores; capped at it): the number it
-    was before."""
+    was before. One thread runs the serial passes (:func:`passes`): numba's pool is left
+    alone (not even started)."""
+    if n == 1 or POOL == 1:
+        return 1
     before = int(numba.get_num_threads())
     numba.set_num_threads(POOL if n == 0 else min(n, POOL))
     return before

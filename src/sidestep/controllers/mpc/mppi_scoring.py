@@ -108,9 +108,10 @@ class Scoring:
             if row == jit.CONTROL:  # as ControlCost.cost: γ Σ⁻¹ū_t, the weight inside
                 sig_inv = 1.0 / np.square(np.asarray(p.std, dtype=float))
                 ctrl = np.ascontiguousarray(w * u_nom.T * sig_inv[:, None])
+        inputs, scored, _ = jit.passes(p.threads)
         before = jit.set_threads(p.threads)
         pose = np.asarray(pose, dtype=float)
-        jit.sampled_inputs(
+        inputs(
             u_nom, noise, extra, np.asarray(lo, dtype=float), np.asarray(hi, dtype=float),
             p.model_dt, float(pose[2]), np.asarray(self.u_prev, dtype=float), ctrl,
             u, eps, heading, step, parts,
@@ -122,7 +123,7 @@ class Scoring:
         none = np.zeros(0, dtype=np.float32)
         stage, terminal = self._stage_field, self._terminal_field
         nx, ny = self._grid.shape
-        jit.rolled_scores(
+        scored(
             step, cos, sin, float(pose[0]), float(pose[1]),
             float(self._origin[0]), float(self._origin[1]), 1.0 / p.resolution, nx, ny,
             none if stage is None else stage, none if terminal is None else terminal,
@@ -158,8 +159,9 @@ class Scoring:
         if jit is None or eps.dtype != np.float64 or not eps.flags.c_contiguous:
             return np.einsum("k,ckt->tc", w, eps)
         out = np.empty((eps.shape[2], 2))
+        average = jit.passes(self.params.threads)[2]
         before = jit.set_threads(self.params.threads)
-        jit.weighted_noise(np.ascontiguousarray(w, dtype=float), eps, out)
+        average(np.ascontiguousarray(w, dtype=float), eps, out)
         jit.set_threads(before)
         return out
 
