@@ -116,7 +116,7 @@ class Scoring:
             p.model_dt, float(pose[2]), np.asarray(self.u_prev, dtype=float), ctrl,
             u, eps, heading, step, parts,
         )  # fmt: skip
-        # numpy's vectorised sine and cosine (the numpy path's own), over the cores' passes
+        # the headings' sine and cosine by numpy's vectorised functions (the numpy path's own)
         cos, sin = x, y  # the positions overwrite them, element by element after reading
         np.cos(heading, out=cos)
         np.sin(heading, out=sin)
