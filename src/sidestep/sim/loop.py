@@ -34,7 +34,7 @@ from .config import MAX_STEPS, RUNNING, TERMINAL, SimConfig  # noqa: F401 - impo
 from .episode import Episode  # the closed loop's result, importable from here
 from .outcomes import clearances, judge
 from .plan import Batch, Plan, make_plan
-from .real import PlantState, step_real, timed, with_plant_scans
+from .real import PlantState, step_physics, step_real, timed, with_plant_scans
 from .sense import Sensing, moving_states
 from .step import command, command_batch, step
 
@@ -42,6 +42,28 @@ from .step import command, command_batch, step
 def _stack(rows: list[np.ndarray], width: int) -> np.ndarray:
     """Equal-length 1-D arrays as the rows of one (N, width) array."""
     return np.concatenate(rows).reshape(-1, width) if rows else np.zeros((0, width))
+
+
+def physics(world: World, tracks: list[Track], cfg: SimConfig) -> Any:
+    """The MuJoCo plant of a run whose plant's ``engine`` is ``mujoco`` (None otherwise): its
+    robots differential drives at their tracks' start poses (:mod:`.mujoco_plant`)."""
+    if cfg.plant.engine != "mujoco":
+        return None
+    from ..core.errors import ParameterError
+    from ..robot.dynamics import DifferentialDrive, Unicycle
+    from .mujoco_model import RobotBody
+    from .mujoco_plant import MujocoPlant, check_engine
+
+    for tr in tracks:
+        a = tr.agent
+        if not isinstance(a.dynamics, Unicycle | DifferentialDrive):
+            raise ParameterError(
+                f"plant engine mujoco: agent {a.name!r} is a {a.dynamics.name}; the MuJoCo "
+                "robot is a differential drive (dynamics unicycle or differential_drive)"
+            )
+        check_engine(cfg.dt, cfg.plant, list(a.sensors.values()))
+    robots = [RobotBody(tr.agent.radius, (tr.x[0], tr.x[1], tr.x[2])) for tr in tracks]
+    return MujocoPlant(world, robots, cfg.plant)
 
 
 class Simulator:
@@ -84,6 +106,7 @@ class Simulator:
             a.controller.reset(a.goal, a.model)
         self.sweep = SweptCheck(self.world)
         self.plants = [PlantState(tr, self.config.plant) for tr in self.tracks] if self.real else []
+        self.physics = physics(self.world, self.tracks, self.config) if self.real else None
         c0 = clearances(self.tracks, self.radii, self.world.geometry(0.0, inflated=False))
         for tr, c in zip(self.tracks, c0):
             tr.clear.append(float(c))
@@ -117,7 +140,18 @@ class Simulator:
         if self.real:
             x = _stack([tr.x for tr in self.tracks], 3)
             geom = self.sensing.geometry(self.t, x[:, :2])
-            for tr in active:
+            if self.physics is not None:
+                step_physics(
+                    self.tracks,
+                    active,
+                    self.plants,
+                    self.physics,
+                    geom,
+                    self.t,
+                    self.config,
+                    self.rng,
+                )
+            for tr in active if self.physics is None else ():
                 step_real(tr, self.plants[tr.index], geom, self.t, self.config, self.rng)
             self.tick()
             self._check(active, x)

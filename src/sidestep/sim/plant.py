@@ -20,7 +20,7 @@ import dataclasses
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from ..core.errors import ParameterError
 from ..core.overrides import load_yaml
@@ -82,6 +82,27 @@ class PlantConfig(Spec):
         False,
         "a command applies only after the controller's measured compute time, rounded up to "
         "the next step, and the controller computes again only then",
+    )
+
+    engine: Literal["kinematic", "mujoco"] = param(
+        "kinematic",
+        "what moves the robot: kinematic (its dynamics model, exactly) or mujoco (a "
+        "differential drive on MuJoCo's physics, sidestep.sim.mujoco_plant; the mujoco extra)",
+    )
+    # the MuJoCo engine's robot; the defaults are the Clearpath Jackal's (presets/mujoco.yaml)
+    mass: float = param(17.0, "the robot's mass (kg; mujoco engine)", gt=0)
+    wheel_radius: float = param(0.098, "drive wheel radius r (m; mujoco engine)", gt=0)
+    track: float = param(0.37559, "distance b between the drive wheels (m; mujoco engine)", gt=0)
+    friction: float = param(
+        1.0, "sliding friction coefficient of the wheels on the floor (mujoco engine)", gt=0
+    )
+    timestep: float = param(
+        0.002, "the physics step (s; mujoco engine): dt must be a multiple of it", gt=0
+    )
+    motor_gain: float = param(
+        5.0,
+        "k_v of the wheels' velocity actuators, torque = k_v (ω_cmd − ω) (N·m·s/rad; mujoco engine)",
+        gt=0,
     )
 
     @property

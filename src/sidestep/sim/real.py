@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +37,9 @@ from .agent import Track
 from .config import SimConfig
 from .plant import PlantConfig
 from .step import _record, command
+
+if TYPE_CHECKING:
+    from .mujoco_plant import MujocoPlant
 
 HISTORY = 1.0  # s of fine trajectory kept for the sweeps (beyond the slowest scan period)
 
@@ -74,6 +78,8 @@ class PlantState:
             plant.pose_delay,
         )
         self.busy_until = 0.0
+        self.elapsed = float("nan")  # this step's compute time (NaN: none computed)
+        self.readings: dict[str, Any] = {}
         self.scans: dict[str, Scan] = {}
         self.times = [0.0]
         self.states = [tr.x.copy()]
@@ -120,16 +126,19 @@ class PlantState:
         return x, self.actuator.u.copy()
 
 
-def step_real(
+def decide(
     tr: Track,
     ps: PlantState,
     geom: Geometry,
     t: float,
     cfg: SimConfig,
     rng: np.random.Generator,
-) -> None:
-    """One step of track ``tr`` through its plant ``ps`` (see the module); ``geom``: the
-    sensed world at ``t`` (the other agents as discs)."""
+    physics: MujocoPlant | None = None,
+) -> bool:
+    """The first half of a step of track ``tr`` through its plant ``ps``: its readings, its
+    controller's command (when it is not busy) into the actuators' FIFO; False where the run
+    ended. ``geom``: the sensed world at ``t`` (the other agents as discs); ``physics``: the
+    MuJoCo plant, whose rays cast the scans."""
     a = tr.agent
     c = a.controller
     dyn = a.dynamics
@@ -139,11 +148,18 @@ def step_real(
         kind = "scan" if isinstance(s, RangeFinder) else "proximity"
         if kind not in c.needs and not (kind == "scan" and cfg.record_scans):
             continue
-        if isinstance(s, RangeFinder) and s.timed:
+        if isinstance(s, RangeFinder) and physics is not None:
+            stamp = latest_sweep(s.rate, t) if s.rate is not None else None
+            pose = tr.x
+            if stamp is not None:
+                pose = poses_at(np.array(ps.times), np.array(ps.states), np.array([stamp]))[0]
+            readings[key] = physics.scan(tr.index, s, pose, rng, stamp)
+        elif isinstance(s, RangeFinder) and s.timed:
             readings[key] = ps.scan(key, s, geom, t, rng, tr.index)
         else:
             readings[key] = s.measure(geom, tr.x, t, rng, tr.index)
-    elapsed = float("nan")  # no computation this step: the controller is still busy
+    ps.elapsed = float("nan")  # no computation this step: the controller is still busy
+    ps.readings = readings
     if t + 1e-9 >= ps.busy_until:
         pose = tr.x if ps.localiser.exact else ps.localiser.estimate(t)
         obs = observe(
@@ -159,10 +175,11 @@ def step_real(
         )
         u, elapsed = command(tr, obs)
         if u is None:
-            return
+            return False
         if not np.isfinite(u).all():
             tr.end("error", f"controller returned a non-finite or ill-shaped command {u!r}")
-            return
+            return False
+        ps.elapsed = elapsed
         delay = plant.latency
         if plant.jitter > 0:
             delay += float(rng.uniform(0.0, plant.jitter))
@@ -171,12 +188,108 @@ def step_real(
             delay += ticks * cfg.dt
             ps.busy_until = round(t + ticks * cfg.dt, 12)
         ps.actuator.push(t + delay, dyn.clip(u))
-    x1, u1 = ps.advance(tr.x, t, cfg.dt, dyn)
+    return True
+
+
+def finish(
+    tr: Track,
+    ps: PlantState,
+    x1: np.ndarray,
+    u1: np.ndarray,
+    vw: np.ndarray,
+    t: float,
+    cfg: SimConfig,
+    rng: np.random.Generator,
+) -> None:
+    """The second half of a step: the localiser's update and the step's record (the state
+    ``x1``, the input ``u1`` and the velocity ``vw`` the robot has at its end)."""
     if not ps.localiser.exact:
         ps.localiser.update(round(t + cfg.dt, 12), tr.x, x1, rng)
-    scan = scan_of(readings) if cfg.record_scans else None
-    vw = np.array(dyn.to_unicycle(x1, u1), dtype=float)
-    _record(tr, u1, vw, elapsed, x1, scan, cfg.record_info)
+    scan = scan_of(ps.readings) if cfg.record_scans else None
+    _record(tr, u1, vw, ps.elapsed, x1, scan, cfg.record_info)
 
 
-__all__ = ["PlantState", "step_real", "timed", "with_plant_scans"]
+def step_real(
+    tr: Track,
+    ps: PlantState,
+    geom: Geometry,
+    t: float,
+    cfg: SimConfig,
+    rng: np.random.Generator,
+) -> None:
+    """One step of track ``tr`` through its plant ``ps`` (see the module); ``geom``: the
+    sensed world at ``t`` (the other agents as discs)."""
+    if not decide(tr, ps, geom, t, cfg, rng):
+        return
+    dyn = tr.agent.dynamics
+    x1, u1 = ps.advance(tr.x, t, cfg.dt, dyn)
+    finish(tr, ps, x1, u1, np.array(dyn.to_unicycle(x1, u1), dtype=float), t, cfg, rng)
+
+
+def step_physics(
+    tracks: Sequence[Track],
+    active: Sequence[Track],
+    plants: Sequence[PlantState],
+    physics: MujocoPlant,
+    geom: Geometry,
+    t: float,
+    cfg: SimConfig,
+    rng: np.random.Generator,
+) -> None:
+    """One step of every track of ``active`` on the MuJoCo plant ``physics``: each decides,
+    then the physics runs the period [t, t + dt) in segments (each track's actuator
+    boundaries and every ``substep``, on the physics step's grid), each robot's wheels set to
+    its actuators' input over each segment (a robot whose run ended stands), and each track
+    records the pose and the encoders' velocity the physics reached."""
+    going = [tr for tr in active if decide(tr, plants[tr.index], geom, t, cfg, rng, physics)]
+    h = physics.timestep
+    n = round(cfg.dt / h)
+    cuts = set(range(0, n, max(round(cfg.plant.substep / h), 1)))
+    for tr in going:
+        bs = plants[tr.index].actuator.boundaries(t, cfg.dt, cfg.plant.substep)
+        cuts |= {min(round(b / h), n - 1) for b in bs[:-1]}
+    edges = [*sorted(cuts), n]
+    moving = {tr.index for tr in going}
+    for tr in tracks:
+        if tr.index not in moving:
+            physics.drive(tr.index, 0.0, 0.0)
+    for k0, k1 in itertools.pairwise(edges):
+        for tr in going:
+            dyn = tr.agent.dynamics
+            u = dyn.clip(plants[tr.index].actuator.segment(t + k0 * h, (k1 - k0) * h))
+            physics.drive(tr.index, *dyn.to_unicycle(tr.x, u))
+        physics.move_obstacles(t + k0 * h)
+        physics.step(k1 - k0)
+        for tr in going:
+            ps = plants[tr.index]
+            ps.times.append(t + k1 * h)
+            ps.states.append(physics.pose(tr.index))
+    physics.move_obstacles(round(t + cfg.dt, 12))
+    physics.mj.mj_kinematics(physics.model, physics.data)
+    for tr in going:
+        ps = plants[tr.index]
+        dyn = tr.agent.dynamics
+        ps.actuator.u = dyn.clip(ps.actuator.u)
+        while len(ps.times) > 2 and ps.times[1] < t + cfg.dt - HISTORY:
+            del ps.times[0], ps.states[0]
+        finish(
+            tr,
+            ps,
+            physics.pose(tr.index),
+            ps.actuator.u.copy(),
+            physics.velocity(tr.index),
+            t,
+            cfg,
+            rng,
+        )
+
+
+__all__ = [
+    "PlantState",
+    "decide",
+    "finish",
+    "step_physics",
+    "step_real",
+    "timed",
+    "with_plant_scans",
+]
