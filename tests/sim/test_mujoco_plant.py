@@ -45,7 +45,7 @@ def test_a_straight_command_drives_v_times_t():
     v, t = 1.0, 3.0
     ep = drive([v, 0.0], t)
     assert ep.status == "timeout"
-    # the wheels spin up in a few tens of ms, then the robot runs at v: x = v (t − lag)
+    # the robot spins up within its tyres' grip (about 0.1 s), then runs at v: x = v t − lag
     lag = v * t - ep.x[-1, 0]
     assert 0.0 < lag < 0.1
     speed = np.diff(ep.x[10:, 0]) / 0.1

@@ -42,9 +42,9 @@ HEIGHT = 1.0  # m: every obstacle's height
 LIDAR_Z = 0.2  # m above the floor: where the rays are cast
 CHASSIS = (0.05, 0.35)  # m: the chassis cylinder's bottom and top above the floor
 CASTER_RADIUS = 0.04  # m, assumed
-WHEEL_MASS = 0.477  # kg each: jackal_description's wheel link mass
+WHEEL_MASS = 0.477  # kg each, assumed: the figure Jackal-derived wheel URDFs carry
 # the Jackal's chassis inertia about its centre (kg·m²) for its 16.523 kg (jackal_description's
-# base_link), scaled to the chassis mass of the model
+# base_link: ixx, iyy, izz), scaled to the chassis mass of the model
 JACKAL_INERTIA = (0.3136, 0.3922, 0.4485, 16.523)
 OBSTACLE_BITS = 'contype="4" conaffinity="0"'
 ENVELOPE_BITS = 'contype="0" conaffinity="0" group="1"'
