@@ -81,6 +81,7 @@ class MujocoPlant:
         self.chassis_body = [m.body(f"r{i}").id for i in range(len(robots))]
         self.movers = [o for o in world.obstacles if o.motion is not None]
         self.mocap = [int(m.body_mocapid[m.body(f"mover{k}").id]) for k in range(len(self.movers))]
+        self._normals = True  # mj_multiRay takes a normals output (4.2 does; older may not)
         for i, r in enumerate(robots):
             self.data.qpos[self.qpos[i]] = r.start
         self.move_obstacles(0.0)
@@ -128,9 +129,14 @@ class MujocoPlant:
         geom = np.empty(n, dtype=np.int32)
         pnt = np.array([pose[0], pose[1], LIDAR_Z])
         body = self.chassis_body[i]
-        self.mj.mj_multiRay(
-            self.model, self.data, pnt, vec, CAST_GROUPS, 1, body, geom, dist, None, n, max_range
-        )
+        args = (self.model, self.data, pnt, vec, CAST_GROUPS, 1, body, geom, dist)
+        if self._normals:
+            try:
+                self.mj.mj_multiRay(*args, None, n, max_range)
+            except TypeError:  # a MuJoCo whose mj_multiRay has no normals argument
+                self._normals = False
+        if not self._normals:
+            self.mj.mj_multiRay(*args, n, max_range)
         return np.where((geom < 0) | (dist < 0) | (dist > max_range), max_range, dist)
 
     def scan(
