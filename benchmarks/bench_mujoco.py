@@ -66,16 +66,18 @@ def summary(rs: list[dict]) -> dict[str, float]:
     }
 
 
-def paired_time(ideal: list[dict], mj: list[dict]) -> float:
-    """The median ratio of MuJoCo's time to the goal over the ideal loop's, on the worlds
-    both reached."""
+def paired_time(ideal: list[dict], mj: list[dict]) -> tuple[float, float, float]:
+    """The median, least and greatest ratio of MuJoCo's time to the goal over the ideal
+    loop's, on the worlds both reached."""
     t0 = {r["scenario"]: r["time_to_goal"] for r in ideal if r["status"] == "reached"}
     ratios = [
         r["time_to_goal"] / t0[r["scenario"]]
         for r in mj
         if r["status"] == "reached" and r["scenario"] in t0
     ]
-    return statistics.median(ratios) if ratios else float("nan")
+    if not ratios:
+        return (float("nan"),) * 3
+    return statistics.median(ratios), min(ratios), max(ratios)
 
 
 def main() -> None:
@@ -100,7 +102,7 @@ def main() -> None:
     rows, full = [], []
     for c in a.controllers.split(","):
         s = {p: summary([r for r in rs if r["controller"] == c]) for p, rs in runs.items()}
-        ratio = paired_time(
+        ratio, lo, hi = paired_time(
             [r for r in runs["ideal"] if r["controller"] == c],
             [r for r in runs["mujoco"] if r["controller"] == c],
         )
@@ -112,7 +114,10 @@ def main() -> None:
                 f"{v['time_median']:8.1f} {v['clearance_median']:9.3f} "
                 f"{v['clearance_least']:6.3f} {v['wall_median']:10.2f}"
             )
-        print(f"{c:10s} mujoco/ideal: time to goal ×{ratio:.3f} (paired), wall ×{wall_ratio:.2f}")
+        print(
+            f"{c:10s} mujoco/ideal: time to goal ×{ratio:.3f} (paired; ×{lo:.2f}–×{hi:.2f} "
+            f"by world), wall ×{wall_ratio:.2f}"
+        )
         m, i = s["mujoco"], s["ideal"]
         rows.append(
             row(
@@ -126,6 +131,8 @@ def main() -> None:
                 **{f"mujoco_{k}": v for k, v in m.items()},
                 **{f"ideal_{k}": v for k, v in i.items()},
                 time_ratio=ratio,
+                time_ratio_least=lo,
+                time_ratio_greatest=hi,
                 wall_ratio=wall_ratio,
             )
         )
