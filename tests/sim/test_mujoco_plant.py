@@ -37,6 +37,7 @@ def drive(u, t_max, world=None, sensors=None, plant=MUJOCO, dt=0.1, start=(0.0, 
 def test_the_mujoco_preset_is_the_jackal_on_the_physics_engine():
     assert MUJOCO.engine == "mujoco" and not MUJOCO.ideal
     assert (MUJOCO.mass, MUJOCO.wheel_radius, MUJOCO.track) == (17.0, 0.098, 0.37559)
+    assert make_plant("ideal", {"mass": 20.0}).ideal  # a physics key alone keeps the ideal loop
     s = parse_settings(["plant.mass=20"], ["dwa"], plant="mujoco")
     assert s.sim["plant"]["engine"] == "mujoco" and s.sim["plant"]["mass"] == 20.0
 

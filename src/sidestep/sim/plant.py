@@ -27,6 +27,8 @@ from ..core.overrides import load_yaml
 from ..core.params import Spec, param, params_model, validate
 
 INF = float("inf")
+# the keys only the mujoco engine reads
+PHYSICS = {"mass", "wheel_radius", "track", "friction", "timestep", "motor_gain"}
 
 
 @params_model
@@ -107,12 +109,14 @@ class PlantConfig(Spec):
 
     @property
     def ideal(self) -> bool:
-        """Whether this is the ideal loop (every figure at its default)."""
+        """Whether this is the ideal loop (every figure at its default; the physics engine's
+        figures count only on that engine)."""
         base = PlantConfig()
+        skip = {"name", "substep"} | (PHYSICS if self.engine == "kinematic" else set())
         return all(
             getattr(self, f.name) == getattr(base, f.name)
             for f in dataclasses.fields(self)
-            if f.name not in ("name", "substep")
+            if f.name not in skip
         )
 
     def scan_keys(self) -> dict[str, Any]:

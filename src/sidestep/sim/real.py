@@ -10,6 +10,8 @@ every box a robot has.
     u, τ_c   = controller.compute(obs)          skipped while a charged computation runs
     FIFO    ← (t + latency + U(0, jitter) + ⌈τ_c/dt⌉·dt [charged], clip(u))
     x⁺       = the actuators' response integrated over the step   (:mod:`sidestep.robot.actuators`)
+               or, on the ``mujoco`` engine, MuJoCo's physics of every robot together under
+               its actuators' input (:func:`step_physics`, :mod:`.mujoco_plant`)
 
 The checks (collision, goal, stuck) and the metrics read the true state, as in the ideal step;
 the episode records the input the robot had at the end of each step (``u``, ``vw``). Each agent
