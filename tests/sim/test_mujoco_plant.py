@@ -4,6 +4,8 @@ reads, a wall stops it, and a controller reaches its goal on it."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,7 +14,9 @@ pytest.importorskip("mujoco")
 from _controllers import Constant
 
 import sidestep
+from sidestep.bench import read_records
 from sidestep.bench.suites import parse_settings
+from sidestep.cli.app import main
 from sidestep.core.errors import ParameterError
 from sidestep.robot.dynamics import Bicycle
 from sidestep.sensors.range import RangeFinder
@@ -117,6 +121,21 @@ def test_dwa_reaches_the_goal_of_a_scenario_on_the_mujoco_plant():
     (ep,) = sidestep.load("corridor").run(controller="dwa", sim={"plant": MUJOCO})
     assert ep.status == "reached" and ep.extra["plant"] == "mujoco"
     assert ep.metrics()["min_clearance"] > 0
+
+
+def test_the_bench_and_a_scenario_file_name_the_mujoco_plant(tmp_path):
+    out = tmp_path / "b"
+    args = ["bench", "barn", "-c", "dwa", "--plant", "mujoco", "--set", "plant.mass=20"]
+    main([*args, "--worlds", "2", "--out", str(out), "-j", "1", "--no-plots", "-q"])
+    (rec,) = read_records(out)
+    assert rec["status"] == "reached" and rec["plant"] == "mujoco"
+    src = Path(sidestep.load("corridor").source).read_text(encoding="utf-8")
+    f = tmp_path / "corridor_mujoco.yaml"
+    f.write_text(src + "\nplant: {preset: mujoco, friction: 0.8}\n", encoding="utf-8")
+    sc = sidestep.load(str(f))
+    assert (sc.sim.plant.engine, sc.sim.plant.friction) == ("mujoco", 0.8)
+    (ep,) = sc.run(controller="dwa")
+    assert ep.status == "reached" and ep.extra["plant"] == "mujoco"
 
 
 def test_what_the_mujoco_engine_cannot_run_is_named():
