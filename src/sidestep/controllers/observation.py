@@ -9,7 +9,9 @@ produced them:
                 scan      = the reading named ``scan``, else the first range scan   if needed
                 proximity = the first proximity reading                             if needed
                 map       = the prior map                                           if needed
-                obstacles = the moving obstacles' true states (ground truth)         if needed)
+                obstacles = the moving obstacles' true states (ground truth)         if needed,
+                plant     = what the robot's plant declares of itself (:class:`PlantModel`),
+                pose_stamp = the time of the pose estimate)
 
 "if needed": a controller sees only what its :attr:`Controller.needs
 <sidestep.controllers.base.Controller.needs>` declares. ``goal_tolerance`` defaults to
@@ -18,6 +20,10 @@ argument gives its own). ``obstacles`` is the simulator's own knowledge, not a s
 centres, radii and velocities of the moving discs (:func:`sidestep.sim.sense.moving_states`),
 for a controller asked to plan on ground truth — the comparison point that separates what
 tracking loses from what planning loses; no robot has it, and other producers leave it None.
+``plant`` is what a robot's description tells its controller (as Navigation2's controllers are
+given their robot's parameters): the command latency and the actuators' limits; the ideal loop
+gives none. ``pose_stamp`` is the estimate's own time (a ROS pose's header stamp): the
+estimate is ``t − pose_stamp`` s old (None: it is of ``t``).
 """
 
 from __future__ import annotations
@@ -32,6 +38,36 @@ from ..perception import MovingObstacles
 from ..sensors.range import Proximity, Scan, ScanBatch
 
 GOAL_TOLERANCE = 0.1  # m: the goal counts as reached within this distance, unless told otherwise
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class PlantModel:
+    """What a robot's plant declares to its controller: a command computed at t applies at
+    t + ``latency`` (s), one control period later still where ``charged`` (the computation's
+    own time is paid, at least one step); the pose estimate is ``pose_delay`` s old; the
+    velocity follows the command through a first-order lag ``time_constant`` (s) within the
+    acceleration limits ``max_accel`` (m/s²), ``max_angular_accel`` (rad/s²) and the jerk
+    limits, integrated in steps of ``substep`` (s) (:mod:`sidestep.robot.actuators`)."""
+
+    latency: float = 0.0
+    pose_delay: float = 0.0
+    charged: bool = False
+    time_constant: float = 0.0
+    max_accel: float = INF
+    max_angular_accel: float = INF
+    max_jerk: float = INF
+    max_angular_jerk: float = INF
+    substep: float = 0.01
+
+    def command_delay(self, dt: float) -> float:
+        """When a command computed now applies (s from now), at a control period ``dt``."""
+        return self.latency + (dt if self.charged else 0.0)
+
+    @property
+    def late(self) -> bool:
+        """Whether the plant declares any delay (the command's or the pose's)."""
+        return self.latency > 0 or self.pose_delay > 0 or self.charged
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +92,8 @@ class Observation:
     map: Any = None
     goal_tolerance: float = GOAL_TOLERANCE
     obstacles: MovingObstacles | None = None
+    plant: PlantModel | None = None
+    pose_stamp: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +175,8 @@ def observe(
     goal_tolerance: float = GOAL_TOLERANCE,
     map: Any = None,
     obstacles: MovingObstacles | None = None,
+    plant: PlantModel | None = None,
+    pose_stamp: float | None = None,
 ) -> Observation:
     """The :class:`Observation` at time ``t`` (s) of a robot at ``pose`` [x, y, θ] moving at
     ``velocity`` [v, ω] toward ``goal`` [x, y], stepped every ``dt`` s (float copies of the
@@ -146,7 +186,9 @@ def observe(
     scan is the one named ``scan``, else the first :class:`~sidestep.sensors.range.Scan`; the
     proximity reading the first :class:`~sidestep.sensors.range.Proximity`. ``needs``: what
     the controller declares it reads (``scan``, ``proximity``, ``map``, ``obstacles``); the
-    observation holds only those (None: whatever is given)."""
+    observation holds only those (None: whatever is given). ``plant``: what the robot's plant
+    declares (:class:`PlantModel`; None: the ideal loop); ``pose_stamp``: the time (s) of the
+    pose estimate (None: ``t``)."""
     scan, prox = scan_of(readings), proximity_of(readings)
     if needs is not None:
         needs = frozenset(needs)
@@ -165,6 +207,8 @@ def observe(
         map=map,
         goal_tolerance=float(goal_tolerance),
         obstacles=obstacles,
+        plant=plant,
+        pose_stamp=pose_stamp,
     )
 
 
@@ -192,6 +236,7 @@ __all__ = [
     "GOAL_TOLERANCE",
     "Observation",
     "ObservationBatch",
+    "PlantModel",
     "observe",
     "observe_batch",
     "proximity_of",

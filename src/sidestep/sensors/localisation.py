@@ -94,5 +94,15 @@ class Localiser:
             best = e
         return best.copy()
 
+    def stamp(self, t: float) -> float:
+        """The time (s) of the estimate the controller has at ``t`` (:meth:`estimate`'s)."""
+        due = t - self.delay + 1e-9
+        best = self.history[0][0]
+        for s, _ in self.history:
+            if s > due:
+                break
+            best = s
+        return best
+
 
 __all__ = ["Localiser", "compose", "relative"]

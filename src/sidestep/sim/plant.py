@@ -22,6 +22,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..controllers.observation import PlantModel
 from ..core.errors import ParameterError
 from ..core.overrides import load_yaml
 from ..core.params import Spec, param, params_model, validate
@@ -92,6 +93,23 @@ class PlantConfig(Spec):
             getattr(self, f.name) == getattr(base, f.name)
             for f in dataclasses.fields(self)
             if f.name not in ("name", "substep")
+        )
+
+    def model(self) -> PlantModel | None:
+        """What this plant declares to its controller (the observation's ``plant``): its
+        latency, pose delay, charging, time constant and limits; None for the ideal loop."""
+        if self.ideal:
+            return None
+        return PlantModel(
+            latency=self.latency,
+            pose_delay=self.pose_delay,
+            charged=self.charge_compute,
+            time_constant=self.time_constant,
+            max_accel=self.max_accel,
+            max_angular_accel=self.max_angular_accel,
+            max_jerk=self.max_jerk,
+            max_angular_jerk=self.max_angular_jerk,
+            substep=self.substep,
         )
 
     def scan_keys(self) -> dict[str, Any]:

@@ -64,6 +64,7 @@ class PlantState:
         rate[:2] = plant.max_accel, plant.max_angular_accel
         jerk[:2] = plant.max_jerk, plant.max_angular_jerk
         self.plant = plant
+        self.model = plant.model()
         self.actuator = Actuator(n_u, plant.time_constant, rate, jerk)
         self.localiser = Localiser(
             tr.x,
@@ -145,7 +146,8 @@ def step_real(
             readings[key] = s.measure(geom, tr.x, t, rng, tr.index)
     elapsed = float("nan")  # no computation this step: the controller is still busy
     if t + 1e-9 >= ps.busy_until:
-        pose = tr.x if ps.localiser.exact else ps.localiser.estimate(t)
+        exact = ps.localiser.exact
+        pose = tr.x if exact else ps.localiser.estimate(t)
         obs = observe(
             t,
             pose,
@@ -156,6 +158,8 @@ def step_real(
             needs=c.needs,
             goal_tolerance=a.goal_tolerance,
             map=a.prior_map,
+            plant=ps.model,
+            pose_stamp=t if exact else ps.localiser.stamp(t),
         )
         u, elapsed = command(tr, obs)
         if u is None:

@@ -42,6 +42,7 @@ from ...core.params import Spec
 from ...perception import MovingObstacles, ObstacleTracker
 from ...planning import NavigationFunction
 from ..base import Controller, Observation, override_params, register
+from ..latency import Compensation
 from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import WINDOW_CRITICS, Critic, WindowContext, normalised, smooth
 from .moving import moving_obstacle_check
@@ -94,6 +95,7 @@ class DynamicWindow(Controller):
         p = self.params
         self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
         self._moving: MovingObstacles | None = None
+        self.compensation = Compensation(p.latency_compensation)
 
     # ------------------------------------------------------------------------- critics
     def make_critic(self, spec: str) -> Critic:
@@ -207,7 +209,7 @@ class DynamicWindow(Controller):
     def context(self, obs: Observation) -> WindowContext:
         """The window, dist(v, ω), V_a and the predicted poses for one observation."""
         p = self.params
-        win = dynamic_window(obs.velocity, self.dynamics, obs.dt, p.n_v, p.n_omega)
+        win = dynamic_window(obs.velocity, self.dynamics, obs.dt, p.n_v, p.n_omega, obs.plant)
         moving = self.moving(obs)
         points, radius = self.obstacles(obs, None if moving is None else ~moving.moving_hits)
         kappa = curvature(win.v, win.w)
@@ -216,7 +218,7 @@ class DynamicWindow(Controller):
         spin = win.v <= 0
         if spin.any():  # a turn on the spot sweeps nothing: score the way it opens instead
             dist[spin] = ray_distance(win.w[spin] * p.horizon, points, radius, cap)
-        acc = limits_of(self.dynamics)[4]
+        acc = limits_of(self.dynamics, obs.plant)[4]
         brake = win.v**2 / (2.0 * acc) if np.isfinite(acc) else np.zeros_like(win.v)
         # the headway is kept beyond the braking distance except on the hardest braking row
         headway = np.where(win.v <= win.bounds[0], 0.0, p.headway)
@@ -292,6 +294,10 @@ class DynamicWindow(Controller):
         return scores, g
 
     def compute(self, obs: Observation) -> np.ndarray:
+        """The chosen pair for the state the command will act on: ``obs`` predicted over the
+        plant's declared latency (:mod:`..latency`; ``obs`` itself in the ideal loop)."""
+        seen = obs
+        obs = self.compensation.predict(obs, self.dynamics)
         ctx = self.context(obs)
         weights = self.weights()
         scores, g = self.evaluate(ctx, weights)
@@ -326,7 +332,9 @@ class DynamicWindow(Controller):
             points=ctx.points,
             moving=self._moving,
         )
-        return self.drive(obs, v, w)
+        u = self.drive(obs, v, w)
+        self.compensation.record(seen, u)
+        return u
 
     def step_info(self, ctx: WindowContext, **fields: Any) -> WindowInfo:
         """This step's info from the fields every window method has (a member that reports

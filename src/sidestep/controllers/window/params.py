@@ -13,6 +13,7 @@ import pydantic
 
 from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles
+from ..latency import Setting
 from .critics import WINDOW_CRITICS, Weights, check_weights, critic_names
 
 # the critics parameter's type: names of WINDOW_CRITICS or package.module:Class, a list or 'a,b'
@@ -55,6 +56,12 @@ class WindowParams(Spec):
     moving_horizon: float = param(3.0, "how far ahead (s) moving obstacles are predicted", gt=0)
     moving_step: float = param(0.1, "time step (s) of the moving-obstacle check", gt=0)
     moving_speed: float = param(0.1, "a tracked obstacle faster than this (m/s) is moving", gt=0)
+    latency_compensation: Setting = param(
+        "auto",
+        "plan from the state the command will act on: the pose and velocity predicted over "
+        "the plant's declared latency from the commands sent (controllers/latency.py); auto: "
+        "where the plant declares a delay, true: wherever it declares itself, false: never",
+    )
     critics: CriticNames = param(
         ("heading", "dist", "velocity"),
         "the terms of the objective G, by name ("

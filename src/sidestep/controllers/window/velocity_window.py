@@ -14,6 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from ..latency import accel_limits
+from ..observation import PlantModel
+
 
 @dataclass(frozen=True, eq=False)
 class Window:
@@ -27,22 +30,30 @@ class Window:
     w: np.ndarray
 
 
-def limits_of(dynamics: Any) -> tuple[float, float, float, float, float, float]:
-    """(v_min, v_max, ω_min, ω_max, v̇, ω̇) of a dynamics model; missing accelerations are unbounded.
-    Only forward arcs are searched, so v_min is at least 0."""
+def limits_of(
+    dynamics: Any, plant: PlantModel | None = None
+) -> tuple[float, float, float, float, float, float]:
+    """(v_min, v_max, ω_min, ω_max, v̇, ω̇) of a dynamics model; missing accelerations are unbounded,
+    and a ``plant`` that declares tighter ones than the robot's lowers them. Only forward arcs
+    are searched, so v_min is at least 0."""
     v_max = float(dynamics.max_speed)
     v_min = max(0.0, float(getattr(dynamics, "min_speed", 0.0)))
     w_max = float(getattr(dynamics, "max_omega", np.pi))
-    acc = float(getattr(dynamics, "max_accel", np.inf))
-    w_acc = float(getattr(dynamics, "max_angular_accel", np.inf))
+    acc, w_acc = accel_limits(dynamics, plant)
     return v_min, v_max, -w_max, w_max, acc, w_acc
 
 
 def dynamic_window(
-    velocity: np.ndarray, dynamics: Any, period: float, n_v: int, n_w: int
+    velocity: np.ndarray,
+    dynamics: Any,
+    period: float,
+    n_v: int,
+    n_w: int,
+    plant: PlantModel | None = None,
 ) -> Window:
-    """V_s ∩ V_d around the current ``velocity`` (v_a, ω_a), sampled on an n_v × n_ω grid."""
-    v_min, v_max, w_min, w_max, acc, w_acc = limits_of(dynamics)
+    """V_s ∩ V_d around the current ``velocity`` (v_a, ω_a), sampled on an n_v × n_ω grid
+    (the accelerations the plant declares where tighter than the robot's)."""
+    v_min, v_max, w_min, w_max, acc, w_acc = limits_of(dynamics, plant)
     va = float(np.clip(velocity[0], v_min, v_max))
     wa = float(np.clip(velocity[1], w_min, w_max))
     dyn = (va - acc * period, va + acc * period, wa - w_acc * period, wa + w_acc * period)

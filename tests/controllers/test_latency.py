@@ -1,0 +1,117 @@
+"""Latency compensation (sidestep.controllers.latency): the pose a command will act on,
+predicted from the controller's own commands, is the pose the plant brings the robot to; the
+ideal loop predicts nothing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sidestep.controllers.base import Controller, Observation
+from sidestep.controllers.latency import Compensation, reframe
+from sidestep.controllers.observation import PlantModel, observe
+from sidestep.robot.dynamics import Unicycle
+from sidestep.sensors.range import Scan
+from sidestep.sim.loop import Agent, SimConfig, Simulator
+from sidestep.sim.plant import PlantConfig, make_plant
+from sidestep.world.obstacles import World
+
+
+class Scripted(Controller):
+    """Drives a fixed script of (v, ω) by time and predicts, at every step, the pose its
+    command will find (kept with the time it applies)."""
+
+    name = "scripted_latency_test"
+    arrival = False
+
+    def __init__(self, script) -> None:
+        super().__init__()
+        self.script = script
+        self.predicted: list[tuple[float, np.ndarray, np.ndarray]] = []
+
+    def reset(self, goal, robot=None):
+        super().reset(goal, robot)
+        self.compensation = Compensation("auto")
+        self.predicted = []
+
+    def compute(self, obs: Observation) -> np.ndarray:
+        ahead = self.compensation.predict(obs, self.dynamics)
+        self.predicted.append((obs.t + self.compensation.delay, ahead.pose, ahead.velocity))
+        v, w = next(u for t_end, u in self.script if obs.t < t_end - 1e-9)
+        u = self.drive(obs, v, w)
+        self.compensation.record(obs, u)
+        return u
+
+
+SCRIPT = [(0.6, (1.0, 0.0)), (1.5, (1.6, 0.9)), (2.2, (0.4, -1.5)), (9.0, (1.2, 0.3))]
+
+
+def exact_jackal(**keys):
+    """The jackal_late plant without its random parts (pose noise, jitter)."""
+    quiet = {"pose_noise_xy": 0.0, "pose_noise_theta": 0.0, "jitter": 0.0}
+    return make_plant("jackal_late", {**quiet, **keys})
+
+
+def run(ctrl, plant, t_max=3.0):
+    fast = Unicycle(max_speed=2.0, max_omega=2.0)
+    a = Agent(ctrl, start=[0.0, 0.0, 0.3], goal=[50.0, 0.0], dynamics=fast)
+    sim = Simulator(World(), [a], SimConfig(dt=0.1, t_max=t_max, plant=plant), seed=1)
+    (ep,) = sim.run()
+    return ep
+
+
+@pytest.mark.parametrize(
+    "keys",
+    [
+        {},  # jackal_late: 0.1 s latency, a 25 ms old pose, τ = 50 ms, the Jackal's limits
+        {"latency": 0.2, "pose_delay": 0.0},
+        {"latency": 0.1, "max_accel": 1.5, "max_angular_accel": 3.0, "time_constant": 0.0},
+        {"latency": 0.0, "charge_compute": True},  # the command one period late
+    ],
+)
+def test_the_predicted_pose_is_the_pose_the_plant_reaches(keys):
+    ctrl = Scripted(SCRIPT)
+    ep = run(ctrl, exact_jackal(**keys))
+    times = {round(float(t), 6): i for i, t in enumerate(ep.t)}
+    checked = 0
+    for t_apply, pose, vel in ctrl.predicted:
+        i = times.get(round(t_apply, 6))
+        if i is None or i >= len(ep.x):
+            continue
+        np.testing.assert_allclose(pose, ep.x[i], atol=1e-9)
+        np.testing.assert_allclose(vel, ep.vw[i - 1], atol=1e-9)
+        checked += 1
+    assert checked >= 20  # straight, the arcs and the turns of the script
+    # the prediction is not the observed pose: the robot moves ~0.1–0.3 m over the delay
+    gaps = [
+        np.hypot(*(p[:2] - ep.x[i][:2])) for (t, p, _), i in zip(ctrl.predicted, times.values())
+    ]
+    assert max(gaps) > 0.1
+
+
+def test_the_ideal_loop_is_not_predicted():
+    ctrl = Scripted(SCRIPT)
+    ep = run(ctrl, PlantConfig(), t_max=1.0)
+    assert ctrl.compensation.delay == 0.0
+    for (t, pose, _), x in zip(ctrl.predicted, ep.x):
+        assert t == pytest.approx(t)  # the time observed, no delay added
+        np.testing.assert_array_equal(pose, x)
+
+
+def test_compensation_off_returns_the_observation_itself():
+    obs = observe(1.0, [0, 0, 0], [1.0, 0.0], [5, 0], 0.1, plant=PlantModel(latency=0.1))
+    assert Compensation(False).predict(obs) is obs
+    assert Compensation("auto").predict(obs) is not obs
+    still = observe(1.0, [0, 0, 0], [1.0, 0.0], [5, 0], 0.1, plant=PlantModel(max_accel=2.0))
+    assert Compensation("auto").predict(still) is still  # a plant without delay
+    assert Compensation(True).predict(still) is not still
+
+
+def test_a_reframed_scan_has_the_same_points_in_the_world():
+    angles = np.linspace(-2.0, 2.0, 31)
+    ranges = np.linspace(0.5, 3.0, 31)
+    scan = Scan(angles, ranges, 4.0, ranges < 2.5)
+    pose, to = np.array([1.0, -2.0, 0.4]), np.array([1.3, -1.8, 0.9])
+    moved = reframe(scan, pose, to)
+    np.testing.assert_allclose(moved.points(to), scan.points(pose), atol=1e-12)
+    np.testing.assert_array_equal(moved.hit, scan.hit)
