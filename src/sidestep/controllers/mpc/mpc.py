@@ -62,6 +62,7 @@ import numpy as np
 from ...core.errors import require
 from ...robot.dynamics import SingleIntegrator
 from ..base import Controller, Observation, register
+from ..latency import Compensation
 from . import plans
 from .mpc_layout import VectorLayout
 from .mpc_params import MPCConstrainedParams, MPCInfo, MPCParams
@@ -110,6 +111,7 @@ class MPC(Solving, VectorLayout, Controller):
         self._solve_s: list[float] = []
         self._memory = PointMemory(self.params.memory)
         self._points = (np.zeros((0, 2)), np.zeros(0))  # every obstacle disc of this call
+        self.compensation = Compensation(self.params.latency_compensation)
 
     def stats(self) -> dict[str, float]:
         c = self._counts
@@ -236,6 +238,11 @@ class MPC(Solving, VectorLayout, Controller):
         return OcpParameters(x_hat, self.goal, u_prev, q_s, r_s, seg_s, rp_s, self._weights(v_max))
 
     def compute(self, obs: Observation) -> np.ndarray:
+        """The first input of the plan from the state the command will act on (``obs``
+        predicted over the plant's declared latency, :mod:`..latency`; a unicycle's)."""
+        seen = obs
+        if self.model == "unicycle":
+            obs = self.compensation.predict(obs, self.dynamics)
         budget = self.params.time_budget
         self._deadline = None if budget is None else time.perf_counter() + budget
         lo, hi = self.bounds()
@@ -291,7 +298,9 @@ class MPC(Solving, VectorLayout, Controller):
         u0 = us[0]
         if self.model == "single_integrator":
             return self.dynamics.clip(u0)
-        return self.drive(obs, float(u0[0]), float(u0[1]))
+        cmd = self.drive(obs, float(u0[0]), float(u0[1]))
+        self.compensation.record(seen, cmd)
+        return cmd
 
 
 @register

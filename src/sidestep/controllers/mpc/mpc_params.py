@@ -10,6 +10,7 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from ...core.params import Spec, param, params_model
+from ..latency import Setting
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
@@ -93,6 +94,13 @@ class MPCParams(Spec):
     )
     max_iter: int = param(100, "solver iteration limit", gt=0)
     tol: float = param(1e-6, "solver tolerance", gt=0)
+    latency_compensation: Setting = param(
+        "auto",
+        "solve from the state the command will act on: the pose and velocity predicted over "
+        "the plant's declared latency from the commands sent (controllers/latency.py; the "
+        "unicycle model); auto: where the plant declares a delay, true: wherever it declares "
+        "itself, false: never",
+    )
     time_budget: float | None = param(
         None,
         "compute time per step (s): ddp stops at it with its best iterate (its iterations only "

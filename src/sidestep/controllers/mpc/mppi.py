@@ -73,6 +73,7 @@ from ...core.kernels import compiled
 from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
 from ...planning.costmap import Costmap
 from ..base import Controller, Observation, register
+from ..latency import Compensation
 from .mppi_ancillary import Ancillary
 from .mppi_costs import MPPI_COSTS, MPPICost, RolloutContext, StateCost
 from .mppi_memory import Memory
@@ -161,6 +162,7 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         self.moving = MovingObstacles(
             np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool)
         )
+        self.compensation = Compensation(p.latency_compensation)
 
     def stats(self) -> dict[str, float]:
         return {
@@ -304,7 +306,12 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         d = self.dynamics
         lo = np.array([float(getattr(d, "min_speed", 0.0)), -float(getattr(d, "max_omega", 2.0))])
         hi = np.array([float(getattr(d, "max_speed", 1.0)), float(getattr(d, "max_omega", 2.0))])
-        self.u_prev = np.asarray(obs.velocity, dtype=float)[:2]
+        # the rollouts start from the state the command will act on (..latency: predicted over
+        # the plant's declared latency; the observation's own in the ideal loop); the memory
+        # and the brake read the scan as it was taken
+        start = self.compensation.predict(obs, d)
+        pose = start.pose
+        self.u_prev = np.asarray(start.velocity, dtype=float)[:2]
         self._t = obs.t
         self.remember(obs)
         if self._dist is None or self._dirty:
@@ -314,7 +321,7 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
         anc = None
         if p.ancillary and not len(self.moving):
-            anc = self.ancillary(obs.pose, lo, hi)
+            anc = self.ancillary(pose, lo, hi)
         if p.time_budget is None:
             u = self.perturbed(K, T, lo, hi)  # clip(ū + ε), (2, K, T), channel first
             if anc is not None:
@@ -324,10 +331,10 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
                 u = np.concatenate([u, extra], axis=1)
             # the noise actually applied, after saturation
             eps = np.subtract(u, u_nom, out=self.workspace("eps", u.shape))
-            x, y, _ = self._positions(obs.pose, u[0], u[1])
+            x, y, _ = self._positions(pose, u[0], u[1])
             S, _terms = self._scores(x, y, u, eps)
         else:
-            u, eps, S = self._within_budget(obs.pose, u_nom, anc, lo, hi, t0, p.time_budget)
+            u, eps, S = self._within_budget(pose, u_nom, anc, lo, hi, t0, p.time_budget)
             self._evaluated += u.shape[1]
             self._budgeted += 1
         w = np.exp(-(S - S.min()) / p.temperature)
@@ -335,8 +342,8 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         self.u_nom = np.clip(self.u_nom + np.einsum("k,ckt->tc", w, eps), lo, hi)
         best = int(np.argmin(S))
         u_best = u[:, best].T.copy()  # (T, 2)
-        best_traj = self.rollout(obs.pose, u_best[None])[0]
-        nominal = self.rollout(obs.pose, self.u_nom[None])
+        best_traj = self.rollout(pose, u_best[None])[0]
+        nominal = self.rollout(pose, self.u_nom[None])
         rho_nom = self._clearance(nominal[0, 1:, :2])
         rho_best = self._clearance(best_traj[1:, :2])
         margin = p.clearance  # "would collide": the disc comes within the clearance of a return
@@ -362,7 +369,7 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         )
         if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
             self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
-            nominal = self.rollout(obs.pose, self.u_nom[None])
+            nominal = self.rollout(pose, self.u_nom[None])
             self._brakes += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
@@ -371,14 +378,16 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
             best_sample_used=fell_back,
             braked=braked,
             best=best_traj,
-            samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
+            samples=self.rollout(pose, np.moveaxis(u[:, sub], 0, -1)),
             weights_ess=float(1.0 / np.sum(w**2)),
             cost=self.cost_terms(nominal[0], self.u_nom),
             moving=self.moving if self.tracker is not None else None,
             evaluated=u.shape[1],
         )
         self.u_nom = np.vstack([self.u_nom[1:], self.u_nom[-1:]])
-        return self.drive(obs, float(u0[0]), float(u0[1]))
+        cmd = self.drive(obs, float(u0[0]), float(u0[1]))
+        self.compensation.record(obs, cmd)
+        return cmd
 
 
 __all__ = ["MPPI", "MPPIInfo", "MPPIParams"]

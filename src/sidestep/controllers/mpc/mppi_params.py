@@ -11,6 +11,7 @@ import pydantic
 
 from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles
+from ..latency import Setting
 from ..window.critics import Weights, check_weights, critic_names
 from .mppi_costs import MPPI_COSTS
 
@@ -145,6 +146,13 @@ class MPPIParams(Spec):
         "the next would overrun it, and the update uses those scored (at least one eighth); "
         "none: all K",
         gt=0,
+    )
+    latency_compensation: Setting = param(
+        "auto",
+        "roll the samples out from the state the command will act on: the pose and velocity "
+        "predicted over the plant's declared latency from the commands sent "
+        "(controllers/latency.py); auto: where the plant declares a delay, true: wherever it "
+        "declares itself, false: never",
     )
     critics: CostNames = param(
         ("goal", "terminal", "obstacle", "collision", "effort", "smooth", "control", "moving"),
