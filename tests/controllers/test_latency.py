@@ -7,9 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import sidestep
 from sidestep.controllers.base import Controller, Observation
 from sidestep.controllers.latency import Compensation, reframe
 from sidestep.controllers.observation import PlantModel, observe
+from sidestep.controllers.window.dwa import DynamicWindow
 from sidestep.robot.dynamics import Unicycle
 from sidestep.sensors.range import Scan
 from sidestep.sim.loop import Agent, SimConfig, Simulator
@@ -93,9 +95,10 @@ def test_the_ideal_loop_is_not_predicted():
     ctrl = Scripted(SCRIPT)
     ep = run(ctrl, PlantConfig(), t_max=1.0)
     assert ctrl.compensation.delay == 0.0
-    for (t, pose, _), x in zip(ctrl.predicted, ep.x):
-        assert t == pytest.approx(t)  # the time observed, no delay added
-        np.testing.assert_array_equal(pose, x)
+    assert len(ctrl.predicted) >= 9
+    for (t, pose, _), t_obs, x in zip(ctrl.predicted, ep.t, ep.x, strict=False):
+        assert t == pytest.approx(float(t_obs))  # the time observed, no delay added
+        np.testing.assert_array_equal(pose, x)  # the pose observed, as it is
 
 
 def test_compensation_off_returns_the_observation_itself():
@@ -115,3 +118,32 @@ def test_a_reframed_scan_has_the_same_points_in_the_world():
     moved = reframe(scan, pose, to)
     np.testing.assert_allclose(moved.points(to), scan.points(pose), atol=1e-12)
     np.testing.assert_array_equal(moved.hit, scan.hit)
+
+
+def forest_run(compensate: bool):
+    """``dwa`` through the forest scenario at 10 Hz under jackal_late without its random
+    parts: one period of command latency, a stale pose, τ = 50 ms."""
+    sc = sidestep.load("forest")
+    sim = {"dt": 0.1, "plant": exact_jackal()}
+    (ep,) = sc.run("dwa", params={"latency_compensation": compensate}, sim=sim)
+    return ep
+
+
+def test_dwa_with_compensation_clears_the_forest_where_the_late_window_is_stuck():
+    ideal = sidestep.load("forest").run("dwa", sim={"dt": 0.1})[0]
+    assert ideal.status == "reached"  # the ideal loop's
+    late = forest_run(compensate=False)
+    assert late.status == "stuck"  # planning from where the robot was, 0.1–0.2 s ago
+    ahead = forest_run(compensate=True)
+    assert ahead.status == "reached"
+
+
+def test_the_dynamic_window_reads_the_plants_tighter_acceleration():
+    ctrl = DynamicWindow()
+    ctrl.reset(np.array([5.0, 0.0]))
+    scan = Scan(np.linspace(-1.5, 1.5, 31), np.full(31, 4.0), 4.0, np.zeros(31, bool))
+    for plant, width in ((None, 2 * 2.0 * 0.1), (PlantModel(max_accel=0.5), 2 * 0.5 * 0.1)):
+        obs = observe(0.0, [0, 0, 0], [0.5, 0.0], [5, 0], 0.1, {"scan": scan}, plant=plant)
+        ctrl.compute(obs)
+        lo, hi = ctrl.info.dynamic_window[:2]
+        assert hi - lo == pytest.approx(width)
