@@ -55,6 +55,11 @@ sequences with it), and the update is the softmin over those scored: an anytime 
 answers within its step's time (``MPPIInfo.evaluated``), as a robot whose compute is charged
 (docs/plant.md) needs.
 
+Under a plant that declares a latency (``latency_compensation``, :mod:`..latency`), the samples
+are rolled out from the state the command will act on — the pose and velocity predicted over
+the delay from the commands already sent — while the memory and the brake read the scan where
+it was taken.
+
 The memory, the cost-to-go and the tabulated cost fields are :mod:`.mppi_memory`, the noise and
 the rollouts :mod:`.mppi_sampling`, the ancillary sequences :mod:`.mppi_ancillary`, the cost
 terms :mod:`.mppi_costs`, the moving obstacles :mod:`.mppi_moving`, the parameters
