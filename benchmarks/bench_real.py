@@ -74,7 +74,9 @@ def bench(out: Path, runs: list[tuple[str, str]], extra: list[str], a: argparse.
     for controllers, worlds in runs if not a.no_run else ():
         cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", controllers]
         cmd += ["--worlds", worlds, "-j", str(a.jobs), "--no-plots", "-q", "--out", str(out)]
-        cmd += ["--set", "mpc.solver=ddp", *extra] + (["--data", a.data] if a.data else [])
+        if controllers == "all" or "mpc" in controllers.split(","):
+            cmd += ["--set", "mpc.solver=ddp"]
+        cmd += extra + (["--data", a.data] if a.data else [])
         subprocess.run(cmd, check=True)
     from sidestep.bench import read_records
 
