@@ -13,9 +13,10 @@ from sidestep.controllers.latency import Compensation, reframe
 from sidestep.controllers.observation import PlantModel, observe
 from sidestep.controllers.window.dwa import DynamicWindow
 from sidestep.robot.dynamics import Unicycle
-from sidestep.sensors.range import Scan
+from sidestep.sensors.range import RangeFinder, Scan
 from sidestep.sim.loop import Agent, SimConfig, Simulator
 from sidestep.sim.plant import PlantConfig, make_plant
+from sidestep.world.geometry import rectangle
 from sidestep.world.obstacles import World
 
 
@@ -35,9 +36,12 @@ class Scripted(Controller):
         super().reset(goal, robot)
         self.compensation = Compensation("auto")
         self.predicted = []
+        self.scans: list[tuple[float, np.ndarray]] = []
 
     def compute(self, obs: Observation) -> np.ndarray:
         ahead = self.compensation.predict(obs, self.dynamics)
+        if obs.scan is not None:
+            self.scans.append((obs.t, ahead.scan.points(ahead.pose)))
         self.predicted.append((obs.t + self.compensation.delay, ahead.pose, ahead.velocity))
         v, w = next(u for t_end, u in self.script if obs.t < t_end - 1e-9)
         u = self.drive(obs, v, w)
@@ -89,6 +93,35 @@ def test_the_predicted_pose_is_the_pose_the_plant_reaches(keys):
         np.hypot(*(p[:2] - ep.x[i][:2])) for (t, p, _), i in zip(ctrl.predicted, times.values())
     ]
     assert max(gaps) > 0.1
+
+
+class ScriptedScanning(Scripted):
+    name = "scripted_scanning_latency_test"
+    needs = frozenset({"scan"})
+
+
+def test_the_scan_seen_from_the_predicted_pose_keeps_its_returns_where_they_are():
+    """The scan is taken at t (a 40 Hz lidar, no sweep) while the pose estimate is of an
+    earlier step: the returns, re-expressed from the pose predicted at t + L, lie where the
+    true pose at t puts them."""
+    world = World.from_shapes(
+        [rectangle((2.5, 0.0), (0.4, 3.0)), rectangle((1.0, 1.5), (3.0, 0.3))]
+    )
+    ctrl = ScriptedScanning(SCRIPT)
+    scan = RangeFinder(n_beams=90, max_range=4.0)
+    a = Agent(ctrl, start=[0.0, 0.0, 0.3], goal=[50.0, 0.0], sensors={"scan": scan})
+    a.dynamics = Unicycle(max_speed=2.0, max_omega=2.0)
+    plant = exact_jackal(scan_sweep=False, scan_noise=0.0)
+    (ep,) = Simulator(world, [a], SimConfig(dt=0.1, t_max=1.5, plant=plant), seed=1).run()
+    truth = {round(float(t), 6): x for t, x in zip(ep.t, ep.x, strict=False)}
+    checked = 0
+    for t, pts in ctrl.scans[1:]:
+        seen = ep.scans[int(round(t / 0.1))] if ep.scans is not None else None
+        if seen is None or not len(pts):
+            continue
+        np.testing.assert_allclose(pts, seen.points(truth[round(t, 6)]), atol=1e-9)
+        checked += 1
+    assert checked >= 5
 
 
 def test_the_ideal_loop_is_not_predicted():

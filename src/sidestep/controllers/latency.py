@@ -15,8 +15,9 @@ with the time it applies, t_i + L, and rolls the known plant forward from the es
            substep at its mean input                                  (:func:`unicycle_step`)
 
 over [s, t + L]; at t the velocity is reset to the one observed (the wheel encoders'). The
-controller then plans from x(t + L), u(t + L) — on the scan re-expressed in the predicted frame
-(the same world points) — and its command acts where it was planned. The roll is the plant's
+scan was taken from x(stamp of the scan) (a sweep completed between s and t), so the controller
+plans from x(t + L), u(t + L) on the scan re-expressed from x(stamp) into the predicted frame,
+and its command acts where it was planned. The roll is the plant's
 own step, so on a plant without noise or jitter the predicted pose is the pose the robot
 reaches (``tests/controllers/test_latency.py``).
 
@@ -75,6 +76,7 @@ class Compensation:
         self.sent: deque[tuple[float, np.ndarray]] = deque()
         self._last: tuple[float, np.ndarray, np.ndarray] | None = None  # (t, u, u̇) observed
         self.delay = 0.0  # s: the command delay L of the last prediction (0: none made)
+        self.scan_pose = np.zeros(3)  # the pose the last predicted observation's scan was taken
 
     def active(self, obs: Observation) -> bool:
         """Whether this observation is predicted forward."""
@@ -120,13 +122,25 @@ class Compensation:
         clip = (lambda u: dynamics.clip(u)[:2]) if dynamics is not None else (lambda u: u)
         x = np.asarray(obs.pose, dtype=float)[:3].copy()
         self._roll(act, x.copy(), start, stamp, dt, m.substep, clip)  # the inputs alone
-        x = self._roll(act, x, stamp, t, dt, m.substep, clip)
+        # the scan was taken from the pose of its own stamp (a sweep's completion), between
+        # the estimate's time and now
+        taken = t if obs.scan is None or obs.scan.stamp is None else float(obs.scan.stamp)
+        taken = min(max(taken, stamp), t)
+        x = self._roll(act, x, stamp, taken, dt, m.substep, clip)
+        self.scan_pose = x.copy()
+        x = self._roll(act, x, taken, t, dt, m.substep, clip)
         act.u = vel.copy()
         self._last = (t, act.u.copy(), act.rate.copy())
         x = self._roll(act, x, t, t + L, dt, m.substep, clip)
         self.delay = L
-        scan = None if obs.scan is None else reframe(obs.scan, obs.pose, x)
+        scan = None if obs.scan is None else reframe(obs.scan, self.scan_pose, x)
         return replace(obs, pose=x, velocity=act.u.copy(), scan=scan)
+
+    def as_scanned(self, obs: Observation) -> Observation:
+        """``obs`` with the pose its scan was taken from (predicted from the estimate by the
+        last :meth:`predict` of it): the frame in which its beams start, for a memory of the
+        returns. ``obs`` itself where nothing was predicted."""
+        return replace(obs, pose=self.scan_pose.copy()) if self.active(obs) else obs
 
     def _prune(self, start: float) -> None:
         """Keep the commands applied after ``start`` and the last one applied by then."""

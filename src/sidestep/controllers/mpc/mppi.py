@@ -318,7 +318,8 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         pose = start.pose
         self.u_prev = np.asarray(start.velocity, dtype=float)[:2]
         self._t = obs.t
-        self.remember(obs)
+        seen = self.compensation.as_scanned(obs)  # the pose the scan was taken from
+        self.remember(seen)
         if self._dist is None or self._dirty:
             self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
 
@@ -358,13 +359,13 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
             nominal = best_traj[None]
             rho_nom = rho_best
             self._fallbacks += 1
-        hits = obs.scan.points(obs.pose)
+        hits = obs.scan.points(seen.pose)
         # the returns of tracked moving obstacles: from this step's tracks where the memory
         # already tracks them (remember), else from the brake's own tracker
         moving = (
             self.moving
             if self.tracker is not None
-            else self._tracker.update(obs.scan, obs.pose, obs.t)
+            else self._tracker.update(obs.scan, seen.pose, obs.t)
         ).moving_hits
         braked = self._must_brake(
             nominal[0],
