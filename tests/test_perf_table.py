@@ -76,3 +76,24 @@ def test_docs_barn_table_is_rendered_from_the_results():
         "docs/bench.md's BARN outcome table differs from benchmarks/results/barn_outcomes.json: "
         "python benchmarks/bench_barn_outcomes.py --from DIR --write-docs"
     )
+
+
+def test_docs_plant_table_is_rendered_from_the_results():
+    import json
+    import sys
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_real", ROOT / "benchmarks" / "bench_real.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    res = json.loads((ROOT / "benchmarks" / "results" / "real.json").read_text(encoding="utf-8"))
+    docs = (ROOT / "docs" / "plant.md").read_text(encoding="utf-8")
+    assert mod.docs_section(docs) == mod.render_docs(res["table"], res["command"], res["best"]), (
+        "docs/plant.md's ideal-against-real table differs from benchmarks/results/real.json: "
+        "python benchmarks/bench_real.py --write-docs"
+    )

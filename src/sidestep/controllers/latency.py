@@ -19,7 +19,7 @@ scan was taken from x(stamp of the scan) (a sweep completed between s and t), so
 plans from x(t + L), u(t + L) on the scan re-expressed from x(stamp) into the predicted frame,
 and its command acts where it was planned. The roll is the plant's
 own step, so on a plant without noise or jitter the predicted pose is the pose the robot
-reaches (``tests/controllers/test_latency.py``).
+reaches (``tests/controllers/test_latency_compensation.py``).
 
 A plant declares its latency and limits (:class:`~.observation.PlantModel` in the observation);
 the ideal loop declares none, and nothing is predicted there.
