@@ -13,11 +13,13 @@ it is for ``dwa`` and ``mppi``, and so is ``jackal_late`` with their latency com
 (what the prediction buys).
 
 Every controller runs with its defaults (the MPC with ``solver: ddp``, as
-benchmarks/bench_barn_outcomes.py) on 40 worlds: 20 tuning worlds (``sidestep.tune.split.
-world_u(f"barn:barn_{id:03d}") >= 0.5``, every sixth) and 20 reporting worlds (u < 0.5, every
-sixth; nothing is chosen on them); ``dwa`` and ``mppi`` on 84 (42 of each part, every third,
-and those 40). One run per world and condition; each condition is ``sidestep bench barn`` runs
-into ``--out``/NAME (resumable). ``--data`` runs the same comparison on other BARN worlds (a
+benchmarks/bench_barn_outcomes.py) in the ideal loop on 40 worlds (``W40``): 20 tuning worlds
+(``sidestep.tune.split.world_u(f"barn:barn_{id:03d}") >= 0.5``, every sixth) and 20 reporting
+worlds (u < 0.5, every sixth; nothing is chosen on them); under the plant on 20 of them
+(``W20``, 10 of each part: the plant's runs cost several times the ideal loop's CPU), ``dwa``
+and ``mppi`` on the 40. One run per world and condition, each compared with the ideal run on
+the same world; each condition is ``sidestep bench barn`` runs into ``--out``/NAME
+(resumable). ``--data`` runs the same comparison on other BARN worlds (a
 file of the same form; its worlds are split by the same rule).
 
 Targets (issue 27): the best controller (the highest ideal-loop success on the tuning worlds)
@@ -45,21 +47,12 @@ W40 = (
     "1,2,13,19,27,34,43,46,52,63,73,74,82,94,97,106,113,119,130,131,141,152,153,163,173,175,"
     "188,189,199,207,214,221,229,236,241,250,255,267,269,280"
 )
-W84 = (
-    "1,2,7,11,13,19,20,23,27,32,34,38,43,46,49,52,56,62,63,68,73,74,77,82,87,88,94,97,100,104,"
-    "106,111,113,119,121,124,130,131,137,141,142,146,152,153,158,163,164,170,173,175,181,182,"
-    "188,189,195,199,200,206,207,211,214,220,221,227,229,235,236,241,243,249,250,255,260,261,"
-    "267,269,273,275,280,284,289,290,296,299"
-)
 OFF = ["--set", "dwa.latency_compensation=false", "--set", "mppi.latency_compensation=false"]
 # condition -> its plant options and the (controllers, worlds) it runs
 CONDITIONS: dict[str, tuple[list[str], list[tuple[str, str]]]] = {
-    "ideal": ([], [("all", W40), ("dwa,mppi", W84)]),
-    CONDITION: (["--plant", CONDITION], [("dwa,mppi", W40), ("all", W20), ("dwa,mppi", W84)]),
-    f"{CONDITION}, no compensation": (
-        ["--plant", CONDITION, *OFF],
-        [("dwa,mppi", W40), ("dwa,mppi", W84)],
-    ),
+    "ideal": ([], [("all", W40)]),
+    CONDITION: (["--plant", CONDITION], [("dwa,mppi", W40), ("all", W20)]),
+    f"{CONDITION}, no compensation": (["--plant", CONDITION, *OFF], [("dwa,mppi", W40)]),
     "jackal (as shipped)": (["--plant", "jackal"], [("dwa,mppi", W20)]),
 }
 FOLDERS = {
