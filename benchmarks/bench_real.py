@@ -10,7 +10,8 @@ delay (25 ms), jitter and 40 Hz sweeping lidar, with one control period of comma
 (0.1 s) and compute not charged — charged compute on a shared machine measures the machine's
 load, not the method. The shipped ``jackal`` preset (10 ms latency, compute charged) is run as
 it is for ``dwa`` and ``mppi``, and so is ``jackal_late`` with their latency compensation off
-(what the prediction buys).
+(what the prediction buys); ``dwa`` also under ``jackal_late`` with a lidar without range
+noise (what the noise costs it).
 
 Every controller runs with its defaults (the MPC with ``solver: ddp``, as
 benchmarks/bench_barn_outcomes.py) in the ideal loop on 40 worlds (``W40``): 20 tuning worlds
@@ -54,12 +55,18 @@ CONDITIONS: dict[str, tuple[list[str], list[tuple[str, str]]]] = {
     CONDITION: (["--plant", CONDITION], [("dwa,mppi", W40), ("all", W20)]),
     f"{CONDITION}, no compensation": (["--plant", CONDITION, *OFF], [("dwa,mppi", W40)]),
     "jackal (as shipped)": (["--plant", "jackal"], [("dwa,mppi", W20)]),
+    # what costs dwa most: the lidar's range noise (σ 15 mm), not the latency
+    f"{CONDITION}, no range noise": (
+        ["--plant", CONDITION, "--set", "plant.scan_noise=0"],
+        [("dwa", W20)],
+    ),
 }
 FOLDERS = {
     "ideal": "ideal",
     CONDITION: CONDITION,
     f"{CONDITION}, no compensation": f"{CONDITION}_off",
     "jackal (as shipped)": "jackal",
+    f"{CONDITION}, no range noise": f"{CONDITION}_exact_ranges",
 }
 
 
