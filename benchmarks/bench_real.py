@@ -23,7 +23,8 @@ the same world; each condition is ``sidestep bench barn`` runs into ``--out``/NA
 (resumable). ``--data`` runs the same comparison on other BARN worlds (a
 file of the same form; its worlds are split by the same rule).
 
-Targets (issue 27): the best controller (the highest ideal-loop success on the tuning worlds)
+Targets (issue 27): the best controller (the highest ideal-loop success on the tuning worlds of
+``W40``, ties broken by fewer collisions, then the mean BARN score with k = 4)
 loses at most 0.02 success and has no collision under the condition; ``dwa`` loses at most
 0.05. The rows go to ``benchmarks/results/real.json`` and the README's performance table
 (``python benchmarks/table.py --write``); ``--write-docs`` puts every controller's row in
@@ -146,9 +147,11 @@ def main() -> None:
 
     w40 = {int(w) for w in W40.split(",")} & split["tuning"]
 
-    def ideal_on_tuning(c: str) -> tuple[float, float]:
-        s = summary([r for r in records["ideal"] if r["controller"] == c and r["world_id"] in w40])
-        return s["success"], -s["collision"]
+    def ideal_on_tuning(c: str) -> tuple[float, float, float]:
+        rs = [r for r in records["ideal"] if r["controller"] == c and r["world_id"] in w40]
+        s = summary(rs)
+        score = float(np.mean([r.get("score_k4") or 0.0 for r in rs])) if rs else 0.0
+        return s["success"], -s["collision"], score  # ties: the BARN score (k = 4)
 
     best = max(controllers, key=ideal_on_tuning)
     print(
