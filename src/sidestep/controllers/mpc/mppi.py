@@ -57,6 +57,11 @@ sequences with it), and the update is the softmin over those scored: an anytime 
 answers within its step's time (``MPPIInfo.evaluated``), as a robot whose compute is charged
 (docs/plant.md) needs.
 
+Under a plant that declares a latency (``latency_compensation``, :mod:`..latency`), the samples
+are rolled out from the state the command will act on — the pose and velocity predicted over
+the delay from the commands already sent — while the memory and the brake read the scan where
+it was taken.
+
 The memory, the cost-to-go and the tabulated cost fields are :mod:`.mppi_memory`, the noise and
 the rollouts :mod:`.mppi_sampling`, the scoring :mod:`.mppi_scoring`, the ancillary sequences
 :mod:`.mppi_ancillary`, the cost terms :mod:`.mppi_costs`, the moving obstacles
@@ -74,6 +79,7 @@ from ...core.errors import ParameterError
 from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
 from ...planning.costmap import Costmap
 from ..base import Controller, Observation, register
+from ..latency import Compensation
 from .mppi_ancillary import Ancillary
 from .mppi_costs import MPPI_COSTS, MPPICost, StateCost
 from .mppi_memory import Memory
@@ -163,6 +169,7 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         self.moving = MovingObstacles(
             np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool)
         )
+        self.compensation = Compensation(p.latency_compensation)
 
     def stats(self) -> dict[str, float]:
         return {
@@ -199,21 +206,27 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         d = self.dynamics
         lo = np.array([float(getattr(d, "min_speed", 0.0)), -float(getattr(d, "max_omega", 2.0))])
         hi = np.array([float(getattr(d, "max_speed", 1.0)), float(getattr(d, "max_omega", 2.0))])
-        self.u_prev = np.asarray(obs.velocity, dtype=float)[:2]
+        # the rollouts start from the state the command will act on (..latency: predicted over
+        # the plant's declared latency; the observation's own in the ideal loop); the memory
+        # and the brake read the scan as it was taken
+        start = self.compensation.predict(obs, d)
+        pose = start.pose
+        self.u_prev = np.asarray(start.velocity, dtype=float)[:2]
         self._t = obs.t
-        self.remember(obs)
+        seen = self.compensation.as_scanned(obs)  # the pose the scan was taken from
+        self.remember(seen)
         if self._dist is None or self._dirty:
             self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
 
         K = p.samples
         anc = None
         if p.ancillary and not len(self.moving):
-            anc = self.ancillary(obs.pose, lo, hi)
+            anc = self.ancillary(pose, lo, hi)
         if p.time_budget is None:
-            u, eps, S = self.sampled(obs.pose, lo, hi, anc)  # (2, K + A, T), channel first
+            u, eps, S = self.sampled(pose, lo, hi, anc)  # (2, K + A, T), channel first
         else:
             u_nom = self.u_nom.T[:, None, :]  # (2, 1, T)
-            u, eps, S = self._within_budget(obs.pose, u_nom, anc, lo, hi, t0, p.time_budget)
+            u, eps, S = self._within_budget(pose, u_nom, anc, lo, hi, t0, p.time_budget)
             self._evaluated += u.shape[1]
             self._budgeted += 1
         w = np.exp(-(S - S.min()) / p.temperature)
@@ -221,8 +234,8 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         self.u_nom = np.clip(self.u_nom + self.weighted_noise(w, eps), lo, hi)
         best = int(np.argmin(S))
         u_best = u[:, best].T.copy()  # (T, 2)
-        best_traj = self.rollout(obs.pose, u_best[None])[0]
-        nominal = self.rollout(obs.pose, self.u_nom[None])
+        best_traj = self.rollout(pose, u_best[None])[0]
+        nominal = self.rollout(pose, self.u_nom[None])
         rho_nom = self._clearance(nominal[0, 1:, :2])
         rho_best = self._clearance(best_traj[1:, :2])
         margin = p.clearance  # "would collide": the disc comes within the clearance of a return
@@ -232,13 +245,13 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
             nominal = best_traj[None]
             rho_nom = rho_best
             self._fallbacks += 1
-        hits = obs.scan.points(obs.pose)
+        hits = obs.scan.points(seen.pose)
         # the returns of tracked moving obstacles: from this step's tracks where the memory
         # already tracks them (remember), else from the brake's own tracker
         moving = (
             self.moving
             if self.tracker is not None
-            else self._tracker.update(obs.scan, obs.pose, obs.t)
+            else self._tracker.update(obs.scan, seen.pose, obs.t)
         ).moving_hits
         braked = self._must_brake(
             nominal[0],
@@ -248,7 +261,7 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         )
         if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
             self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
-            nominal = self.rollout(obs.pose, self.u_nom[None])
+            nominal = self.rollout(pose, self.u_nom[None])
             self._brakes += 1
         u0 = self.u_nom[0].copy()
         sub = slice(None, None, max(K // 50, 1))
@@ -257,14 +270,16 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
             best_sample_used=fell_back,
             braked=braked,
             best=best_traj,
-            samples=self.rollout(obs.pose, np.moveaxis(u[:, sub], 0, -1)),
+            samples=self.rollout(pose, np.moveaxis(u[:, sub], 0, -1)),
             weights_ess=float(1.0 / np.sum(w**2)),
             cost=self.cost_terms(nominal[0], self.u_nom),
             moving=self.moving if self.tracker is not None else None,
             evaluated=u.shape[1],
         )
         self.u_nom = np.vstack([self.u_nom[1:], self.u_nom[-1:]])
-        return self.drive(obs, float(u0[0]), float(u0[1]))
+        cmd = self.drive(obs, float(u0[0]), float(u0[1]))
+        self.compensation.record(obs, cmd)
+        return cmd
 
 
 __all__ = ["MPPI", "MPPIInfo", "MPPIParams"]

@@ -11,6 +11,7 @@ import pydantic
 
 from ...core.params import Spec, param, params_model
 from ...perception import MovingObstacles
+from ..latency import Setting
 from ..window.critics import Weights, check_weights, critic_names
 from .mppi_costs import MPPI_COSTS
 
@@ -151,6 +152,13 @@ class MPPIParams(Spec):
         "threads the compiled passes over the samples run on (numba, SIDESTEP_KERNELS; "
         "0: numba's own, every core); the same result on any number",
         ge=0,
+    )
+    latency_compensation: Setting = param(
+        "auto",
+        "roll the samples out from the state the command will act on: the pose and velocity "
+        "predicted over the plant's declared latency from the commands sent "
+        "(controllers/latency.py); auto: where the plant declares a delay, true: wherever it "
+        "declares itself, false: never",
     )
     critics: CostNames = param(
         ("goal", "terminal", "obstacle", "collision", "effort", "smooth", "control", "moving"),
