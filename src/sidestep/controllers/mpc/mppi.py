@@ -8,7 +8,7 @@ Around the nominal input sequence ū = (ū_0 … ū_{T−1}), K sequences are sa
 
 rolled out on the unicycle over T steps of ``model_dt``, and scored
 
-    S^k = Σ_t [ w_g D(x^k_t)/T + w_o U_rep(ρ(x^k_t)) + w_c 1{ρ < c}(1 − (ρ − c)/5 cm)
+    S^k = Σ_t [ w_g D(x^k_t)/T + w_o U_rep(ρ(x^k_t)) + w_c 1{ρ < c}(1 + (c − ρ)/δ)
                 + w_e ‖u^k_t‖² + w_s ‖u^k_t − u^k_{t−1}‖² + γ ū_tᵀ Σ⁻¹ ε^k_t ] + w_T D(x^k_T),
 
 with D the goal cost (the Euclidean distance, or the cost-to-go on the occupancy memory — the
@@ -23,7 +23,7 @@ the margin a real robot's noise and latency eat into is paid for as a collision.
 terms depend on x only, so they are tabulated on the memory's grid at every step that adds
 returns,
 
-    c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < c}(1 − (ρ − c)/5 cm),   c_T(x) = w_T D(x),
+    c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < c}(1 + (c − ρ)/δ),   c_T(x) = w_T D(x),
 
 with ρ from a Euclidean distance transform of the occupancy grid: scoring K rollouts of T
 steps is one gather of K·T cells, whatever the number of remembered returns. The update is

@@ -9,7 +9,7 @@ each term with its weight w_c where its equation puts it. The default terms are
     goal       Σ_t w_g D(x_t)/T           (D: cost-to-go or Euclidean distance to the goal, m)
     terminal   w_T D(x_T)
     obstacle   Σ_t w_o U_rep(ρ(x_t))       (U_rep = ½k_rep(1/ρ − 1/ρ_0)², ρ the clearance)
-    collision  Σ_t w_c 1{ρ < c}(1 − (ρ − c)/5 cm)   (c: ``clearance``, the margin kept)
+    collision  Σ_t w_c 1{ρ < c}(1 + (c − ρ)/δ)   (c: ``clearance``, the margin kept)
     effort     Σ_t w_e ‖u_t‖²
     smooth     Σ_t w_s ‖u_t − u_{t−1}‖²    (u_{−1}: the velocity applied last)
     control    Σ_t γ ū_tᵀ Σ⁻¹ ε_t           (the path-integral control cost)
@@ -41,10 +41,10 @@ from ..field.potential import repulsive_potential
 from .mppi_moving import moving_cost
 
 
-def _collision(rho: np.ndarray) -> np.ndarray:
-    """1{ρ < 0}(1 − ρ/5 cm): every step inside an obstacle, deeper is worse (a sample can
-    still climb out)."""
-    return np.where(rho < 0, 1.0 - rho / 0.05, 0.0)
+def _collision(rho: np.ndarray, ramp: float) -> np.ndarray:
+    """1{ρ < 0}(1 − ρ/δ): every step inside an obstacle, deeper is worse (a sample can still
+    climb out), by one more unit for every δ (``ramp``, m) deeper."""
+    return np.where(rho < 0, 1.0 - rho / ramp, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,13 +137,14 @@ class ObstacleCost(StateCost):
 
 @MPPI_COSTS.register
 class CollisionCost(StateCost):
-    """collision: w_c 1{ρ < c}(1 − (ρ − c)/5 cm) at every step whose disc comes within the
+    """collision: w_c 1{ρ < c}(1 + (c − ρ)/δ) at every step whose disc comes within the
     clearance c (``clearance``) of an obstacle: a step inside the grown obstacle collides."""
 
     name = "collision"
 
     def state(self, D: np.ndarray, rho: np.ndarray, weight: float, params: Any) -> np.ndarray:
-        return weight * _collision(rho - float(getattr(params, "clearance", 0.0)))
+        ramp = float(getattr(params, "collision_ramp", 0.05))
+        return weight * _collision(rho - float(getattr(params, "clearance", 0.0)), ramp)
 
 
 @MPPI_COSTS.register
@@ -183,7 +184,7 @@ class ControlCost(MPPICost):
 
 @MPPI_COSTS.register
 class MovingCost(MPPICost):
-    """moving: Σ_t Σ_j [w_o U_rep(ρ_j(x_t)) + w_c 1{ρ_j < c}(1 − (ρ_j − c)/5 cm)] on the
+    """moving: Σ_t Σ_j [w_o U_rep(ρ_j(x_t)) + w_c 1{ρ_j < c}(1 + (c − ρ_j)/δ)] on the
     predicted discs c_j + u_j t tracked moving (c: ``clearance``;
     :func:`.mppi_moving.moving_cost`), times its weight."""
 
@@ -205,6 +206,7 @@ class MovingCost(MPPICost):
             p.moving_margin,
             p.moving_speed_std,
             float(getattr(p, "clearance", 0.0)),
+            float(getattr(p, "collision_ramp", 0.05)),
         )
 
 

@@ -129,7 +129,7 @@ class Memory:
         """The state cost of a rollout step and of its end, per cell (flattened, float32), from
         the state terms (:func:`.mppi_costs.tabulate`), by default
 
-            c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < c}(1 − (ρ − c)/5 cm),
+            c(x) = w_g D(x)/T + w_o U_rep(ρ(x)) + w_c 1{ρ < c}(1 + (c − ρ)/δ),
             c_T(x) = w_T D(x),
 
         so that scoring K rollouts of T steps is one gather of K·T cells."""

@@ -46,12 +46,13 @@ def moving_cost(
     margin: float = 0.0,
     speed_std: float = 0.0,
     clearance: float = 0.0,
+    ramp: float = 0.05,
 ) -> np.ndarray:
-    """Σ_t Σ_j [w_o U_rep(ρ_j(x_t)) + w_c 1{ρ_j < c}(1 − (ρ_j − c)/5 cm)] of every rollout, from its
+    """Σ_t Σ_j [w_o U_rep(ρ_j(x_t)) + w_c 1{ρ_j < c}(1 + (c − ρ_j)/δ)] of every rollout, from its
     positions ``x``, ``y`` (K, T) at t = dt, 2dt, … against the predicted discs (K,), each
     grown by m_0 + κ σ_j(t) (``margin``, ``kappa``; σ_j the predicted centre's standard
     deviation, :meth:`MovingObstacles.spread` with α = ``speed_std``); c = ``clearance``, the
-    margin the static collision term keeps too."""
+    margin the static collision term keeps too, δ = ``ramp`` (its ``collision_ramp``)."""
     K, T = x.shape
     out = np.zeros(K)
     if not len(moving):
@@ -66,7 +67,7 @@ def moving_cost(
         r = np.hypot(x - cx[None], y - cy[None]) - reach[None]
         cost = w_o * repulsive_potential(r, k_rep, rho_0)
         rc = r - clearance
-        cost += w_c * np.where(rc < 0, 1.0 - rc / 0.05, 0.0)
+        cost += w_c * np.where(rc < 0, 1.0 - rc / ramp, 0.0)
         out += cost.sum(axis=1, dtype=np.float64)
     return out
 

@@ -65,6 +65,12 @@ class MPPIParams(Spec):
         "w_c: cost of every rollout step inside an obstacle grown by ``clearance``",
         ge=0,
     )
+    collision_ramp: float = param(
+        0.05,
+        "δ: the collision cost of a step grows by w_c for every δ (m) its disc reaches past "
+        "the clearance into the grown obstacle",
+        gt=0,
+    )
     effort_weight: float = param(0.01, "w_e of ‖u‖²", ge=0)
     smooth_weight: float = param(
         0.02, "w_s of ‖Δu‖² between rollout steps", ge=0, tune=(0.001, 0.2), log=True
