@@ -71,8 +71,9 @@ BEFORE = {
         [0.9997189512042435, 0.03351938435389175],
     ],
 }
-# the margin of before (none): ``clearance`` came later, with a default of its own
-MPPI_SMALL = {"samples": 200, "time_steps": 20, "clearance": 0.0}
+# the margin of before (none) and its cost's ramp (5 cm): ``clearance`` and ``collision_ramp``
+# came later, with defaults of their own
+MPPI_SMALL = {"samples": 200, "time_steps": 20, "clearance": 0.0, "collision_ramp": 0.05}
 
 
 @pytest.mark.parametrize("controller, scenario", list(BEFORE))
