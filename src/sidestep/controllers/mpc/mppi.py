@@ -18,8 +18,10 @@ the clear, more within ``inflation_radius`` of the lethal cells, and
 ``lethal_cost`` where the disc would come within ``clearance`` c of one), U_rep the potential
 field of eq. 5 (the potential field's own, :mod:`sidestep.controllers.field.potential`) on ρ,
 the distance from the robot's boundary to the nearest remembered range return, and the
-collision indicator of a disc that comes within the clearance c (``clearance``) of a return:
-the margin a real robot's noise and latency eat into is paid for as a collision. The state
+collision indicator of a disc that comes within the clearance c (``clearance``) of a return,
+one more w_c for every δ (``collision_ramp``) deeper: the margin a real robot's noise and
+latency eat into is paid for as a collision, and a steep δ keeps the cheapest rollout from
+cutting quickly through it rather than keeping to it. The state
 terms depend on x only, so they are tabulated on the memory's grid at every step that adds
 returns,
 

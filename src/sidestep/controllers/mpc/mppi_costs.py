@@ -9,7 +9,8 @@ each term with its weight w_c where its equation puts it. The default terms are
     goal       Σ_t w_g D(x_t)/T           (D: cost-to-go or Euclidean distance to the goal, m)
     terminal   w_T D(x_T)
     obstacle   Σ_t w_o U_rep(ρ(x_t))       (U_rep = ½k_rep(1/ρ − 1/ρ_0)², ρ the clearance)
-    collision  Σ_t w_c 1{ρ < c}(1 + (c − ρ)/δ)   (c: ``clearance``, the margin kept)
+    collision  Σ_t w_c 1{ρ < c}(1 + (c − ρ)/δ)   (c: ``clearance``, the margin kept;
+                                                   δ: ``collision_ramp``)
     effort     Σ_t w_e ‖u_t‖²
     smooth     Σ_t w_s ‖u_t − u_{t−1}‖²    (u_{−1}: the velocity applied last)
     control    Σ_t γ ū_tᵀ Σ⁻¹ ε_t           (the path-integral control cost)
