@@ -23,7 +23,7 @@ def test_the_collision_term_grows_by_its_weight_for_every_ramp_inside_the_margin
 
 def test_the_margin_is_kept_through_barn_181s_narrowest_gap() -> None:
     """BARN world 181 (a tuning world): its narrowest passage leaves the disc 10.5 cm a side,
-    and the defaults pass it at least 5.5 cm from every cylinder (5.9 cm). With the collision
+    and the defaults pass it at least 5.5 cm from every cylinder (5.7 cm). With the collision
     cost's earlier 5 cm ramp the cheapest rollout cut through the margin there, the depth
     costing little beside the steps spent in it: 4.1 cm, below the 5 cm asked."""
     from sidestep.bench import parse_settings, plan

@@ -66,7 +66,7 @@ class MPPIParams(Spec):
         ge=0,
     )
     collision_ramp: float = param(
-        0.01,
+        0.02,
         "δ: the collision cost of a step grows by w_c for every δ (m) its disc reaches past "
         "the clearance into the grown obstacle",
         gt=0,
