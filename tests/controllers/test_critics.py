@@ -71,19 +71,25 @@ BEFORE = {
         [0.9997189512042435, 0.03351938435389175],
     ],
 }
-# the margin of before (none): ``clearance`` came later, with a default of its own
-MPPI_SMALL = {"samples": 200, "time_steps": 20, "clearance": 0.0}
+# the margin of before (none) and its cost's ramp (5 cm): ``clearance`` and ``collision_ramp``
+# came later, with defaults of their own
+MPPI_SMALL = {"samples": 200, "time_steps": 20, "clearance": 0.0, "collision_ramp": 0.05}
 
 
 @pytest.mark.parametrize("controller, scenario", list(BEFORE))
-def test_the_default_critics_give_the_commands_of_before_bit_for_bit(controller, scenario):
+def test_the_default_critics_give_the_commands_of_before(controller, scenario):
     """The default critics and weights drive exactly as the code of main did (the commands in
     BEFORE were recorded from it)."""
     params = MPPI_SMALL if controller == "mppi" else {}
     (ep,) = sidestep.load(scenario).run(
         controller=controller, seed=0, params=params, sim={"t_max": 2.0}
     )
-    assert ep.u[::5].tolist() == BEFORE[controller, scenario]
+    if controller == "mppi":
+        # mppi's compiled passes sum a rollout's terms in another order than numpy's einsum:
+        # the same commands to float64 rounding, not to the last bit
+        np.testing.assert_allclose(ep.u[::5], BEFORE[controller, scenario], rtol=0, atol=1e-12)
+    else:
+        assert ep.u[::5].tolist() == BEFORE[controller, scenario]
 
 
 # ---------------------------------------------------------------------- a constructed case
