@@ -9,7 +9,7 @@ Layer: above sensors and planning. May import: core, world, robot, sensors, plan
 
 from __future__ import annotations
 
-from .circles import fit_circles
+from .circles import fit_circles, split_pairs
 from .kalman import KalmanTracker
 from .segments import scan_circles, scan_clusters
 from .tracks import (
@@ -33,5 +33,6 @@ __all__ = [
     "scan_circles",
     "scan_clusters",
     "slope",
+    "split_pairs",
     "with_hits",
 ]

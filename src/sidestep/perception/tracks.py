@@ -11,7 +11,9 @@ from the robot's own scans (the controller never sees the world):
 2. **Fit.** Each cluster of at least four hits gets the algebraic (Kåsa) least-squares circle
    (:func:`.circles.fit_circles`); clusters that fit no circle within ``tol`` RMS, or only one
    wider than ``max_radius`` (walls, corners), are not tracked and stay static. A disc's fitted
-   centre does not move when the robot does, unlike the centroid of its visible side.
+   centre does not move when the robot does, unlike the centroid of its visible side. With
+   ``split``, a cluster that fits no circle is first tried as two discs seen as one run (two
+   cylinders overlapping in the scan, :func:`.circles.split_pairs`), each piece then fitted.
 3. **Associate.** Circles are matched to the tracks' predicted centres c + u Δt by mutual
    nearest neighbours within ``gate``; unmatched circles start tracks, tracks unseen for
    ``forget`` s are dropped.
@@ -30,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..sensors.range import Scan
-from .circles import fit_circles
+from .circles import fit_circles, split_pairs
 from .segments import scan_clusters
 
 
@@ -101,8 +103,10 @@ class ObstacleTracker:
         history: int = 10,
         forget: float = 0.5,
         min_speed: float = 0.1,
+        split: bool = False,
     ) -> None:
         self.split_gap, self.max_radius, self.gate = split_gap, max_radius, gate
+        self.split = split
         self.forget, self.min_speed = forget, min_speed
         self.tracks = Tracks(history)
 
@@ -112,6 +116,10 @@ class ObstacleTracker:
         pts = scan.points(pose)
         label = scan_clusters(pts, beams, self.split_gap)
         centre, radius, ok = fit_circles(pts, label)
+        if self.split and len(ok) and not ok.all():
+            label = split_pairs(pts, label, ~ok, self.max_radius)
+            if label.max() + 1 > len(ok):
+                centre, radius, ok = fit_circles(pts, label)
         ok &= radius <= self.max_radius
         idx = np.flatnonzero(ok)
         track_of = self._associate(centre[idx], radius[idx], t)

@@ -88,6 +88,11 @@ class SpaceTimeParams(MPPIParams):
         "with perception=tracks, each disc's velocity: the least-squares slope of its "
         "centres, or the derivative of their least-squares quadratic at the last sighting",
     )
+    split_merged: bool = param(
+        True,
+        "with perception=tracks, a scan cluster that fits no one circle is tried as two discs "
+        "seen as one (cylinders overlapping in the scan), cut where both pieces fit circles",
+    )
     track_history: int = param(
         10,
         "the tracker's centres per disc for its velocity; a disc counts as moving from half "
@@ -110,7 +115,10 @@ class SpaceTime(MPPI):
         p = self.params
         if p.track_moving and p.perception == "tracks":
             self.tracker = ObstacleTracker(
-                min_speed=p.moving_speed, history=p.track_history, forget=p.track_forget
+                min_speed=p.moving_speed,
+                history=p.track_history,
+                forget=p.track_forget,
+                split=p.split_merged,
             )
         elif p.track_moving and p.perception == "kalman":
             self.tracker = KalmanTracker(min_speed=p.moving_speed)
