@@ -142,6 +142,7 @@ class MPPI(Memory, Ancillary, Sampling, Controller):
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
+        self._lattice = None  # the cost-to-go's graph, built on the first (mppi_memory.GridGraph)
         self._D = np.zeros(0)  # the goal cost D per cell
         self._stage_field: np.ndarray | None = None  # the tabulated state costs (None: no term)
         self._terminal_field: np.ndarray | None = None

@@ -8,10 +8,11 @@ the lookups of points in those grids."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...core.kernels import compiled
 from ...perception import with_hits
 from ...planning.costmap import Costmap, CostmapConfig
 from .mppi_costs import tabulate
@@ -38,6 +39,41 @@ class CostFields:
     resolution: float
 
 
+class GridGraph:
+    """The 8-connected graph of an (nx, ny) grid of ``res`` m cells in both directions, as a
+    compressed sparse row matrix whose structure is built once: a step from a to b weighs
+    |b − a| · ½(c(a) + c(b)), and :meth:`graph` fills only the weights from the cell costs c.
+    The same graph :func:`scipy.sparse.csgraph.dijkstra` would symmetrise from the edges each
+    way once (``directed=False``), without rebuilding and symmetrising it at every call."""
+
+    def __init__(self, nx: int, ny: int, res: float) -> None:
+        self.shape, self.res = (nx, ny), res
+        ids = np.arange(nx * ny).reshape(nx, ny)
+        src, dst, scale = [], [], []
+        for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
+            a = ids[max(0, -dx) : nx - max(0, dx), max(0, -dy) : ny - max(0, dy)].ravel()
+            b = ids[
+                max(0, dx) : nx + min(0, dx) or None, max(0, dy) : ny + min(0, dy) or None
+            ].ravel()
+            k = np.full(len(a), res * np.hypot(dx, dy) * 0.5)
+            src += [a, b]
+            dst += [b, a]
+            scale += [k, k]
+        a, b, k = np.concatenate(src), np.concatenate(dst), np.concatenate(scale)
+        order = np.lexsort((b, a))  # by row, then column: the CSR layout
+        self._a, self._b, self._scale = a[order], b[order], k[order]
+        self._indices = self._b.astype(np.int32)
+        self._indptr = np.searchsorted(self._a, np.arange(nx * ny + 1)).astype(np.int32)
+
+    def graph(self, cost: np.ndarray) -> Any:
+        """The graph weighted by the cell costs ``cost`` (nx·ny,), flat in row-major order."""
+        from scipy.sparse import csr_matrix
+
+        w = self._scale * (cost[self._a] + cost[self._b])
+        n = self.shape[0] * self.shape[1]
+        return csr_matrix((w, self._indices, self._indptr), shape=(n, n))
+
+
 class Memory:
     """The memory, cost-to-go and cost fields of :class:`~.mppi.MPPI` (a part of it: it reads
     the controller's parameters, goal, robot, moving-obstacle tracker and weighed terms, and
@@ -61,6 +97,7 @@ class Memory:
         _dirty: bool
         _replans: int
         _refreshed_at: float
+        _lattice: GridGraph | None
 
         def _terms(
             self,
@@ -167,7 +204,6 @@ class Memory:
         that the coarse grid closes but the disc fits through, or returns remembered round it) is
         led out along the cheapest way to the goal instead of sliding down a straight-line
         fallback, and D stays finite and sloped everywhere."""
-        from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import dijkstra
 
         p = self.params
@@ -176,25 +212,24 @@ class Memory:
         nx, ny = -(-dist.shape[0] // f), -(-dist.shape[1] // f)
         block = np.full((nx * f, ny * f), np.inf)
         block[: dist.shape[0], : dist.shape[1]] = dist
-        d = block.reshape(nx, f, ny, f).min(axis=(1, 3))  # the least clearance in each cell
+        d = block[::f, ::f].copy()  # the least clearance in each cell, over its f × f cells
+        for di in range(f):
+            for dj in range(f):
+                np.minimum(d, block[di::f, dj::f], out=d)
         res = p.resolution * f
         rho = d - self.robot.radius - p.clearance  # the grown disc's least clearance in the cell
         cost = 1.0 + p.inflation_weight * np.clip(1.0 - rho / p.inflation_radius, 0.0, 1.0)
         cost = np.where(rho > 0, cost, p.lethal_cost).ravel()
-        ids = np.arange(nx * ny).reshape(nx, ny)
-        rows, cols, wts = [], [], []
-        for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
-            a = ids[max(0, -dx) : nx - max(0, dx), max(0, -dy) : ny - max(0, dy)].ravel()
-            b = ids[
-                max(0, dx) : nx + min(0, dx) or None, max(0, dy) : ny + min(0, dy) or None
-            ].ravel()
-            rows.append(a)
-            cols.append(b)
-            wts.append(res * np.hypot(dx, dy) * 0.5 * (cost[a] + cost[b]))
-        r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(wts)
-        g = coo_matrix((w, (r, c)), shape=(nx * ny, nx * ny)).tocsr()
         gi = np.clip(np.floor((self.goal - self._origin) / res).astype(int), 0, [nx - 1, ny - 1])
-        return dijkstra(g, directed=False, indices=int(ids[gi[0], gi[1]])).reshape(nx, ny)
+        goal = int(gi[0] * ny + gi[1])
+        jit = compiled("sidestep.controllers.mpc._mppi_memory_jit")
+        if jit is not None:
+            half = np.array([res * np.hypot(1, 0) * 0.5, res * np.hypot(1, 1) * 0.5])
+            return jit.cost_to_go(cost.reshape(nx, ny), goal, half)
+        lattice = self._lattice
+        if lattice is None or lattice.shape != (nx, ny) or lattice.res != res:
+            lattice = self._lattice = GridGraph(nx, ny, res)
+        return dijkstra(lattice.graph(cost), directed=True, indices=goal).reshape(nx, ny)
 
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
         idx = np.floor((xy - self._origin) / res).astype(np.intp)
@@ -222,4 +257,4 @@ class Memory:
         return self._dist
 
 
-__all__ = ["CostFields", "Memory"]
+__all__ = ["CostFields", "GridGraph", "Memory"]
