@@ -82,51 +82,84 @@ def split_pairs(
     """Labels (N,) with each cluster of ``bad`` (M,) that is two discs cut in two: the hits of
     cluster c in scan order (``label`` runs of ``points`` (N, 2)) are split at the k that
     minimises the summed squared residual of the two pieces' circles (k = ``min_points`` …
-    n − ``min_points``; every ⌈n/32⌉-th first, then every k around the best), and the cut is
+    n − ``min_points``; every ⌈n/16⌉-th first, then every k around the best), and the cut is
     kept where both circles fit within ``tol`` (m, RMS) with radii at most ``max_radius``: the
     later piece takes a new label M, M + 1, …. Only runs of at least 2 ``min_points`` hits
-    whose ends lie within 4 ``max_radius`` of each other (two discs' span) are tried."""
-    out = np.asarray(label).copy()
+    whose ends lie within 4 ``max_radius`` of each other (two discs' span) are tried, all of
+    them in one batch of fits per stage."""
+    label = np.asarray(label)
+    out = label.copy()
     m = int(out.max()) + 1 if len(out) else 0
+    count = np.bincount(label, minlength=m) if m else np.zeros(0, dtype=int)
+    order = np.argsort(label, kind="stable")
+    start = np.concatenate([[0], np.cumsum(count)[:-1]]) if m else count
+    runs = []
     for c in np.flatnonzero(bad):
-        at = np.flatnonzero(label == c)
-        n = len(at)
-        if n < 2 * min_points:
-            continue
-        p = points[at]
-        if np.hypot(*(p[-1] - p[0])) > 4 * max_radius:
-            continue
-        stride = max(1, -(-n // 32))
-        ks = np.arange(min_points, n - min_points + 1, stride)
-        best = _best_cut(p, ks, min_points, max_radius, tol)
-        if best is not None and stride > 1:
-            k0 = int(ks[best[0]])
-            near = np.arange(max(min_points, k0 - stride), min(n - min_points, k0 + stride) + 1)
-            best = _best_cut(p, near, min_points, max_radius, tol)
-            ks = near
-        if best is not None and best[1]:
-            out[at[int(ks[best[0]]) :]] = m
+        n = int(count[c])
+        at = order[start[c] : start[c] + n]
+        if n >= 2 * min_points and np.hypot(*(points[at[-1]] - points[at[0]])) <= 4 * max_radius:
+            runs.append(at)
+    if not runs:
+        return out
+    stride = [max(1, -(-len(at) // 16)) for at in runs]
+    ks = [np.arange(min_points, len(at) - min_points + 1, s) for at, s in zip(runs, stride)]
+    best = _best_cuts(points, runs, ks, min_points, max_radius, tol)
+    again = [i for i, (k, _) in enumerate(best) if k is not None and stride[i] > 1]
+    if again:
+        near = []
+        for i in again:
+            k0, s, n = best[i][0], stride[i], len(runs[i])
+            assert k0 is not None
+            near.append(np.arange(max(min_points, k0 - s), min(n - min_points, k0 + s) + 1))
+        for i, cut in zip(
+            again, _best_cuts(points, [runs[i] for i in again], near, min_points, max_radius, tol)
+        ):
+            best[i] = cut
+    for at, (k, fits) in zip(runs, best):
+        if k is not None and fits:
+            out[at[k:]] = m
             m += 1
     return out
 
 
-def _best_cut(
-    p: np.ndarray, ks: np.ndarray, min_points: int, max_radius: float, tol: float
-) -> tuple[int, bool] | None:
-    """Of the cuts ``ks`` of the run ``p`` (n, 2) in two: the index of the one of least summed
-    squared residual, and whether both of its pieces fit (None without a solvable cut)."""
-    n, c = len(p), len(ks)
-    lab = (np.arange(n)[None] >= ks[:, None]).astype(int) + 2 * np.arange(c)[:, None]
-    _, radius, ok, rms = _kasa(np.tile(p, (c, 1)), lab.ravel(), 2 * c, min_points)
-    count = np.stack([ks, n - ks], 1).ravel()
+def _best_cuts(
+    points: np.ndarray,
+    runs: list[np.ndarray],
+    ks: list[np.ndarray],
+    min_points: int,
+    max_radius: float,
+    tol: float,
+) -> list[tuple[int | None, bool]]:
+    """For each run (hit indices in scan order) and its candidate cuts: the cut of least summed
+    squared residual of the two pieces' circles and whether both fit (None: no solvable cut),
+    every candidate of every run fitted in one call."""
+    idx, lab, counts, first = [], [], [], 0
+    for at, k in zip(runs, ks):
+        n, c = len(at), len(k)
+        idx.append(np.tile(at, c))
+        piece = (np.arange(n)[None] >= k[:, None]).astype(int)
+        lab.append((piece + 2 * (first + np.arange(c))[:, None]).ravel())
+        counts.append(np.stack([k, n - k], 1))
+        first += c
+    _, radius, ok, rms = _kasa(
+        points[np.concatenate(idx)], np.concatenate(lab), 2 * first, min_points
+    )
+    count = np.concatenate(counts).ravel()
     with np.errstate(invalid="ignore"):
-        sse = (rms * rms * count).reshape(c, 2).sum(axis=1)
-    sse = np.where(ok.reshape(c, 2).all(axis=1) & np.isfinite(sse), sse, np.inf)
-    i = int(np.argmin(sse))
-    if not np.isfinite(sse[i]):
-        return None
-    fits = (rms.reshape(c, 2)[i] <= tol).all() & (radius.reshape(c, 2)[i] <= max_radius).all()
-    return i, bool(fits)
+        sse = (rms * rms * count).reshape(first, 2).sum(axis=1)
+    sse = np.where(ok.reshape(first, 2).all(axis=1) & np.isfinite(sse), sse, np.inf)
+    fits = ((rms <= tol) & (radius <= max_radius)).reshape(first, 2).all(axis=1)
+    out: list[tuple[int | None, bool]] = []
+    first = 0
+    for k in ks:
+        part = sse[first : first + len(k)]
+        i = int(np.argmin(part)) if len(k) else 0
+        if len(k) and np.isfinite(part[i]):
+            out.append((int(k[i]), bool(fits[first + i])))
+        else:
+            out.append((None, False))
+        first += len(k)
+    return out
 
 
 __all__ = ["fit_circles", "split_pairs"]
