@@ -148,7 +148,7 @@ def _best_cuts(
     with np.errstate(invalid="ignore"):
         sse = (rms * rms * count).reshape(first, 2).sum(axis=1)
     sse = np.where(ok.reshape(first, 2).all(axis=1) & np.isfinite(sse), sse, np.inf)
-    fits: np.ndarray = ((rms <= tol) & (radius <= max_radius)).reshape(first, 2).all(axis=1)
+    fits = np.asarray((rms <= tol) & (radius <= max_radius)).reshape(first, 2).min(axis=1)
     out: list[tuple[int | None, bool]] = []
     first = 0
     for k in ks:
