@@ -53,3 +53,16 @@ def test_tracker_with_split_tracks_both_of_two_overlapping_cylinders() -> None:
             order = np.argsort(tr.centre[:, 1])
             np.testing.assert_allclose(tr.centre[order], [[2.0, -0.45], [2.0, 0.3]], atol=0.02)
             np.testing.assert_allclose(tr.radius, 0.5, atol=0.02)
+
+
+def test_pieces_narrower_than_the_least_radius_are_not_cut_apart() -> None:
+    # the two overlapping discs of the first test at a fifth of the size: a cut fits, but its
+    # pieces (radius 0.1) are narrower than min_radius = 0.3, as the corners of a block's outline
+    first = arc(0.0, 0.0, 0.1, np.radians(-150), np.arctan2(-0.06, 0.08), 30)
+    second = arc(0.16, 0.0, 0.1, np.arctan2(-0.06, -0.08), np.radians(-30), 30)
+    pts = np.vstack([first, second[1:]])
+    label = np.zeros(len(pts), dtype=int)
+    _, _, ok = fit_circles(pts, label)
+    assert set(split_pairs(pts, label, ~ok, max_radius=0.6)) == {0, 1}
+    cut = split_pairs(pts, label, ~ok, max_radius=0.6, min_radius=0.3)
+    np.testing.assert_array_equal(cut, label)

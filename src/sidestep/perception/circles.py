@@ -78,12 +78,14 @@ def split_pairs(
     max_radius: float,
     min_points: int = 4,
     tol: float = 0.01,
+    min_radius: float = 0.0,
 ) -> np.ndarray:
     """Labels (N,) with each cluster of ``bad`` (M,) that is two discs cut in two: the hits of
     cluster c in scan order (``label`` runs of ``points`` (N, 2)) are split at the k that
     minimises the summed squared residual of the two pieces' circles (k = ``min_points`` …
     n − ``min_points``; every ⌈n/16⌉-th first, then every k around the best), and the cut is
-    kept where both circles fit within ``tol`` (m, RMS) with radii at most ``max_radius``: the
+    kept where both circles fit within ``tol`` (m, RMS) with radii between ``min_radius`` and
+    ``max_radius`` (cylinders of a known size, not the corners of a block's outline): the
     later piece takes a new label M, M + 1, …. Only runs of at least 2 ``min_points`` hits
     whose ends lie within 4 ``max_radius`` of each other (two discs' span) are tried, all of
     them in one batch of fits per stage."""
@@ -103,7 +105,7 @@ def split_pairs(
         return out
     stride = [max(1, -(-len(at) // 16)) for at in runs]
     ks = [np.arange(min_points, len(at) - min_points + 1, s) for at, s in zip(runs, stride)]
-    best = _best_cuts(points, runs, ks, min_points, max_radius, tol)
+    best = _best_cuts(points, runs, ks, min_points, (min_radius, max_radius), tol)
     again = [i for i, (k, _) in enumerate(best) if k is not None and stride[i] > 1]
     if again:
         near = []
@@ -112,7 +114,10 @@ def split_pairs(
             assert k0 is not None
             near.append(np.arange(max(min_points, k0 - s), min(n - min_points, k0 + s) + 1))
         for i, cut in zip(
-            again, _best_cuts(points, [runs[i] for i in again], near, min_points, max_radius, tol)
+            again,
+            _best_cuts(
+                points, [runs[i] for i in again], near, min_points, (min_radius, max_radius), tol
+            ),
         ):
             best[i] = cut
     for at, (k, fits) in zip(runs, best):
@@ -127,12 +132,13 @@ def _best_cuts(
     runs: list[np.ndarray],
     ks: list[np.ndarray],
     min_points: int,
-    max_radius: float,
+    radii: tuple[float, float],
     tol: float,
 ) -> list[tuple[int | None, bool]]:
     """For each run (hit indices in scan order) and its candidate cuts: the cut of least summed
-    squared residual of the two pieces' circles and whether both fit (None: no solvable cut),
-    every candidate of every run fitted in one call."""
+    squared residual of the two pieces' circles among those whose radii lie in ``radii`` (lo,
+    hi), and whether both fit within ``tol`` (None: no such cut), every candidate of every run
+    fitted in one call."""
     idx, lab, counts, first = [], [], [], 0
     for at, k in zip(runs, ks):
         n, c = len(at), len(k)
@@ -147,8 +153,10 @@ def _best_cuts(
     count = np.concatenate(counts).ravel()
     with np.errstate(invalid="ignore"):
         sse = (rms * rms * count).reshape(first, 2).sum(axis=1)
-    sse = np.where(ok.reshape(first, 2).all(axis=1) & np.isfinite(sse), sse, np.inf)
-    fits = np.asarray((rms <= tol) & (radius <= max_radius)).reshape(first, 2).min(axis=1)
+    with np.errstate(invalid="ignore"):
+        sized = (radius >= radii[0]) & (radius <= radii[1])
+    sse = np.where((ok & sized).reshape(first, 2).all(axis=1) & np.isfinite(sse), sse, np.inf)
+    fits = np.asarray(rms <= tol).reshape(first, 2).min(axis=1)
     out: list[tuple[int | None, bool]] = []
     first = 0
     for k in ks:

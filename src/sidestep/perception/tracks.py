@@ -13,7 +13,9 @@ from the robot's own scans (the controller never sees the world):
    wider than ``max_radius`` (walls, corners), are not tracked and stay static. A disc's fitted
    centre does not move when the robot does, unlike the centroid of its visible side. With
    ``split``, a cluster that fits no circle is first tried as two discs seen as one run (two
-   cylinders overlapping in the scan, :func:`.circles.split_pairs`), each piece then fitted.
+   cylinders overlapping in the scan, :func:`.circles.split_pairs`), each piece then fitted;
+   a cut is kept only where both pieces are discs of at least ``split_radius`` (cylinders,
+   not the corners of a block).
 3. **Associate.** Circles are matched to the tracks' predicted centres c + u Δt by mutual
    nearest neighbours within ``gate``; unmatched circles start tracks, tracks unseen for
    ``forget`` s are dropped.
@@ -104,9 +106,10 @@ class ObstacleTracker:
         forget: float = 0.5,
         min_speed: float = 0.1,
         split: bool = False,
+        split_radius: float = 0.3,
     ) -> None:
         self.split_gap, self.max_radius, self.gate = split_gap, max_radius, gate
-        self.split = split
+        self.split, self.split_radius = split, split_radius
         self.forget, self.min_speed = forget, min_speed
         self.tracks = Tracks(history)
 
@@ -117,7 +120,7 @@ class ObstacleTracker:
         label = scan_clusters(pts, beams, self.split_gap)
         centre, radius, ok = fit_circles(pts, label)
         if self.split and len(ok) and not ok.all():
-            label = split_pairs(pts, label, ~ok, self.max_radius)
+            label = split_pairs(pts, label, ~ok, self.max_radius, min_radius=self.split_radius)
             if label.max() + 1 > len(ok):
                 centre, radius, ok = fit_circles(pts, label)
         ok &= radius <= self.max_radius

@@ -93,6 +93,12 @@ class SpaceTimeParams(MPPIParams):
         "with perception=tracks, a scan cluster that fits no one circle is tried as two discs "
         "seen as one (cylinders overlapping in the scan), cut where both pieces fit circles",
     )
+    split_radius: float = param(
+        0.3,
+        "with split_merged, a cut is kept only where both pieces are discs at least this wide "
+        "(m): DynaBARN's cylinders are 0.5 m, the pieces of BARN's blocks' outlines under 0.2 m",
+        gt=0,
+    )
     track_history: int = param(
         10,
         "the tracker's centres per disc for its velocity; a disc counts as moving from half "
@@ -119,6 +125,7 @@ class SpaceTime(MPPI):
                 history=p.track_history,
                 forget=p.track_forget,
                 split=p.split_merged,
+                split_radius=p.split_radius,
             )
         elif p.track_moving and p.perception == "kalman":
             self.tracker = KalmanTracker(min_speed=p.moving_speed)
