@@ -1,6 +1,6 @@
 """The ``spacetime`` controller in the simulator: it lets a cylinder crossing its path pass (or
-swerves round it) where driving straight collides, on its tracks and on the true states, and it
-reaches a goal behind a wall."""
+swerves round it) where driving straight collides, on its tracks and on the true states, it
+reaches a goal behind a wall, and it tracks two cylinders that the scan sees as one."""
 
 from __future__ import annotations
 
@@ -113,3 +113,14 @@ def test_a_young_track_is_predicted_from_its_second_sighting():
         np.array([0.0, 0.1]), np.array([4.0, 3.9]), np.array([0.0, 0.0]), young_tracks=False
     )
     assert len(off.discs(0.1)) == 0
+
+
+def test_two_cylinders_seen_as_one_are_tracked_apart() -> None:
+    # DynaBARN world 46: from 10.4 s cylinders 20 and 23 overlap in the scan (one run of hits
+    # that no circle fits); untracked (split_merged=false), 23 struck the robot at 11.0 s
+    from sidestep.cli.scenario import run_scenario
+
+    sim = run_scenario("dynabarn:46").simulator(controller="spacetime")
+    while not sim.done:
+        sim.step()
+    assert str(sim.tracks[0].status) == "reached"
