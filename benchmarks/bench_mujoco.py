@@ -19,11 +19,10 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import subprocess
-import sys
 from pathlib import Path
 
 from _results import record, row  # benchmarks/_results.py (the script's own folder)
+from bench_plant import bench  # one `sidestep bench barn` run into a folder, its records
 
 
 def tuning_worlds(every: int) -> list[int]:
@@ -36,15 +35,6 @@ def tuning_worlds(every: int) -> list[int]:
     data = load_barn(str(resources.files("sidestep.data").joinpath("barn_train.npz")))
     ids = [int(w) for w in data.world_id if world_u(f"barn:barn_{int(w):03d}") >= 0.5]
     return ids[::every]
-
-
-def bench(out: Path, controllers: str, worlds: str, jobs: int, extra: list[str]) -> list[dict]:
-    cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", controllers]
-    cmd += ["--worlds", worlds, "-j", str(jobs), "--no-plots", "-q", "--out", str(out), *extra]
-    subprocess.run(cmd, check=True)
-    from sidestep.bench import read_records
-
-    return list({r["id"]: r for r in read_records(out)}.values())
 
 
 def summary(rs: list[dict]) -> dict[str, float]:
