@@ -54,23 +54,32 @@ def test_a_hand_typed_figure_is_caught(tmp_path):
     assert table.readme_section((tmp_path / "README.md").read_text(encoding="utf-8")) == section
 
 
-def test_docs_barn_table_is_rendered_from_the_results():
-    spec = importlib.util.spec_from_file_location(
-        "barn_outcomes", ROOT / "benchmarks" / "bench_barn_outcomes.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
+def _bench(name: str):
+    """The script ``benchmarks/NAME.py`` as a module (its own folder on the path while it loads,
+    for its ``_results`` import)."""
     import sys
 
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
     sys.path.insert(0, str(ROOT / "benchmarks"))
     try:
         spec.loader.exec_module(mod)
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
+    return mod
+
+
+def _results(name: str) -> dict:
     import json
 
-    res = json.loads(
-        (ROOT / "benchmarks" / "results" / "barn_outcomes.json").read_text(encoding="utf-8")
+    return json.loads(
+        (ROOT / "benchmarks" / "results" / f"{name}.json").read_text(encoding="utf-8")
     )
+
+
+def test_docs_barn_table_is_rendered_from_the_results():
+    mod = _bench("bench_barn_outcomes")
+    res = _results("barn_outcomes")
     docs = (ROOT / "docs" / "bench.md").read_text(encoding="utf-8")
     assert mod.docs_section(docs) == mod.render_docs(res["table"], res["command"]), (
         "docs/bench.md's BARN outcome table differs from benchmarks/results/barn_outcomes.json: "
@@ -79,19 +88,8 @@ def test_docs_barn_table_is_rendered_from_the_results():
 
 
 def test_docs_plant_table_is_rendered_from_the_results():
-    import json
-    import sys
-
-    spec = importlib.util.spec_from_file_location(
-        "bench_real", ROOT / "benchmarks" / "bench_real.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
-    res = json.loads((ROOT / "benchmarks" / "results" / "real.json").read_text(encoding="utf-8"))
+    mod = _bench("bench_real")
+    res = _results("real")
     docs = (ROOT / "docs" / "plant.md").read_text(encoding="utf-8")
     assert mod.docs_section(docs) == mod.render_docs(res["table"], res["command"], res["best"]), (
         "docs/plant.md's ideal-against-real table differs from benchmarks/results/real.json: "
