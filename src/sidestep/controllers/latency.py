@@ -46,10 +46,8 @@ Setting = bool | Literal["auto"]
 def reframe(scan: Scan, pose: np.ndarray, to: np.ndarray) -> Scan:
     """``scan``, taken at ``pose``, re-expressed from ``to``: each beam's end point (the misses'
     at their range too) in ``to``'s frame, so that ``points(to)`` are ``points(pose)``."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    px = pose[0] + scan.ranges * np.cos(scan.angles) * c - scan.ranges * np.sin(scan.angles) * s
-    py = pose[1] + scan.ranges * np.cos(scan.angles) * s + scan.ranges * np.sin(scan.angles) * c
-    dx, dy = px - to[0], py - to[1]
+    end = scan.points(pose, hits_only=False)  # (n, 2), world frame
+    dx, dy = end[:, 0] - to[0], end[:, 1] - to[1]
     ranges = np.hypot(dx, dy)
     angles = np.arctan2(dy, dx) - to[2]
     angles = np.arctan2(np.sin(angles), np.cos(angles))
