@@ -20,6 +20,7 @@ from sidestep.cli.app import main
 from sidestep.core.errors import ParameterError
 from sidestep.robot.dynamics import Bicycle
 from sidestep.sensors.range import RangeFinder
+from sidestep.sensors.sweep import beam_times, cast_sweep, poses_at
 from sidestep.sim.loop import Agent, SimConfig, Simulator
 from sidestep.sim.mujoco_model import RobotBody
 from sidestep.sim.mujoco_plant import MujocoPlant
@@ -146,9 +147,27 @@ def test_what_the_mujoco_engine_cannot_run_is_named():
     car = Agent(Constant([1.0, 0.0]), start=[0.0, 0.0, 0.0], goal=[5.0, 0.0], dynamics=Bicycle())
     with pytest.raises(ParameterError, match="bicycle.*differential drive"):
         Simulator(World(), [car], SimConfig(plant=MUJOCO))
-    sweep = make_plant("mujoco", {"scan_rate": 10.0, "scan_sweep": True})
-    lidar = Agent(
-        Constant([1.0, 0.0]), [0.0, 0.0, 0.0], [5.0, 0.0], sensors={"scan": RangeFinder()}
+
+
+def test_a_sweeping_lidar_on_mujoco_casts_each_beam_from_its_own_pose():
+    # a robot driving at 1 m/s and turning at 2 rad/s through a 10 Hz sweep completed at 1.0 s:
+    # beam k, fired at t_k = 1 − (a_last − a_k)/(2π·10), is cast from the pose it had then
+    world = World((Obstacle(rectangle((3.0, 0.0), (0.4, 8.0))), Obstacle(Circle((0.0, 2.5), 0.5))))
+    s = RangeFinder(n_beams=90, fov=1.5 * np.pi, max_range=8.0, rate=10.0, sweep=True)
+    poses = poses_at(
+        np.array([0.8, 1.0]), np.array([[-0.2, 0.0, -0.4], [0.0, 0.0, 0.0]]), beam_times(s, 1.0)
     )
-    with pytest.raises(ParameterError, match="sweep"):
-        Simulator(World(), [lidar], SimConfig(plant=sweep))
+    m = MujocoPlant(world, [RobotBody(0.2, (0.0, 0.0, 0.0))], MUJOCO)
+    got = m.sweep(0, s, poses, None, 1.0)
+    want = cast_sweep(s, world.geometry(0.0), poses, 1.0)
+    assert got.stamp == 1.0 and got.hit.sum() > 40
+    np.testing.assert_array_equal(got.hit, want.hit)
+    np.testing.assert_allclose(got.ranges, want.ranges, atol=1e-3)
+    # the distortion is real: the one-pose scan at the stamp reads otherwise
+    assert np.abs(m.scan(0, s, poses[-1], None).ranges - got.ranges).max() > 0.1
+
+
+def test_a_controller_reaches_with_the_jackals_sweeping_lidar_on_mujoco():
+    plant = make_plant("mujoco", {"scan_rate": 40.0, "scan_sweep": True, "scan_noise": 0.015})
+    (ep,) = sidestep.load("corridor").run(controller="dwa", sim={"plant": plant})
+    assert ep.status == "reached" and ep.metrics()["min_clearance"] > 0

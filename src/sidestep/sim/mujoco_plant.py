@@ -13,9 +13,10 @@ friction on the floor and the contacts with the obstacles. The pose is read from
 joints; the velocity the controller is told is its wheel encoders', v = r (ω_R + ω_L)/2,
 ω = r (ω_R − ω_L)/b. A scan is cast by MuJoCo's own ray casting (``mj_multiRay``) from the
 robot's pose at the lidar's height, over the obstacles, their margins' envelopes and the other
-robots' chassis, never the robot's own. Collisions are judged as on every plant, by the 2D
-check of the robot's disc on its true pose (MuJoCo's contacts push the robot back, and a
-contact shows there as a clearance below zero).
+robots' chassis, never the robot's own; a sweeping range finder (:mod:`sidestep.sensors.sweep`)
+casts each beam by ``mj_ray`` from the pose the robot had when the beam was fired. Collisions
+are judged as on every plant, by the 2D check of the robot's disc on its true pose (MuJoCo's
+contacts push the robot back, and a contact shows there as a clearance below zero).
 """
 
 from __future__ import annotations
@@ -151,19 +152,48 @@ class MujocoPlant:
         r, hit = s.degrade(self.ranges(i, pose, s.angles, s.max_range)[None], rng)
         return Scan(s.angles, r[0], s.max_range, hit[0], stamp)
 
+    def swept_ranges(
+        self, i: int, poses: np.ndarray, angles: np.ndarray, max_range: float
+    ) -> np.ndarray:
+        """The exact ranges of beams at robot-frame ``angles``, beam k cast from ``poses[k]``
+        (the pose at its firing time; B × 3), robot ``i``'s own geoms excluded."""
+        poses = np.asarray(poses, dtype=float)
+        a = poses[:, 2] + np.asarray(angles, dtype=float)
+        out = np.full(len(a), float(max_range))
+        pnt, vec = np.zeros(3), np.zeros(3)
+        pnt[2] = LIDAR_Z
+        geom = np.zeros(1, dtype=np.int32)
+        body = self.chassis_body[i]
+        for k in range(len(a)):
+            pnt[0], pnt[1] = poses[k, 0], poses[k, 1]
+            vec[0], vec[1] = math.cos(a[k]), math.sin(a[k])
+            d = self.mj.mj_ray(self.model, self.data, pnt, vec, CAST_GROUPS, 1, body, geom)
+            if geom[0] >= 0 and 0 <= d <= max_range:
+                out[k] = d
+        return out
+
+    def sweep(
+        self,
+        i: int,
+        s: RangeFinder,
+        poses: np.ndarray,
+        rng: np.random.Generator | None,
+        stamp: float,
+    ) -> Scan:
+        """The sweep of range finder ``s`` of robot ``i`` completed at ``stamp``, each beam cast
+        from its own pose ``poses`` (B × 3, :func:`sidestep.sensors.sweep.beam_times`), with
+        its noise and dropouts."""
+        r, hit = s.degrade(self.swept_ranges(i, poses, s.angles, s.max_range)[None], rng)
+        return Scan(s.angles, r[0], s.max_range, hit[0], stamp)
+
 
 def check_engine(dt: float, plant: PlantConfig, sensors: Sequence[Any]) -> None:
     """A one-line error where a run cannot use the MuJoCo engine: dt not a multiple of the
-    physics step, or a range finder that sweeps (MuJoCo casts a scan from one point)."""
+    physics step."""
     n = dt / plant.timestep
     if abs(n - round(n)) > 1e-6 or round(n) < 1:
         raise ParameterError(
             f"plant.timestep ({plant.timestep:g} s) must divide dt ({dt:g} s) on the mujoco engine"
-        )
-    if any(isinstance(s, RangeFinder) and s.sweep for s in sensors):
-        raise ParameterError(
-            "plant engine mujoco: a sweeping range finder (sweep / plant.scan_sweep) is not "
-            "supported; MuJoCo casts each scan from one pose"
         )
 
 

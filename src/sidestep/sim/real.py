@@ -129,6 +129,33 @@ class PlantState:
         return x, self.actuator.u.copy()
 
 
+def physical_scan(
+    ps: PlantState,
+    key: str,
+    s: RangeFinder,
+    physics: MujocoPlant,
+    tr: Track,
+    t: float,
+    rng: np.random.Generator,
+) -> Scan:
+    """Scanner ``key``'s reading on the MuJoCo plant at ``t``: cast from the true pose, or,
+    with a ``rate``, its latest sweep (cast once, when it is completed), from the pose at its
+    stamp or, sweeping, each beam from the pose at its firing time."""
+    if s.rate is None:
+        return physics.scan(tr.index, s, tr.x, rng, None)
+    stamp = latest_sweep(s.rate, t)
+    last = ps.scans.get(key)
+    if last is not None and last.stamp == stamp:
+        return last
+    times, states = np.array(ps.times), np.array(ps.states)
+    if s.sweep:
+        out = physics.sweep(tr.index, s, poses_at(times, states, beam_times(s, stamp)), rng, stamp)
+    else:
+        out = physics.scan(tr.index, s, poses_at(times, states, np.array([stamp]))[0], rng, stamp)
+    ps.scans[key] = out
+    return out
+
+
 def decide(
     tr: Track,
     ps: PlantState,
@@ -152,11 +179,7 @@ def decide(
         if kind not in c.needs and not (kind == "scan" and cfg.record_scans):
             continue
         if isinstance(s, RangeFinder) and physics is not None:
-            stamp = latest_sweep(s.rate, t) if s.rate is not None else None
-            pose = tr.x
-            if stamp is not None:
-                pose = poses_at(np.array(ps.times), np.array(ps.states), np.array([stamp]))[0]
-            readings[key] = physics.scan(tr.index, s, pose, rng, stamp)
+            readings[key] = physical_scan(ps, key, s, physics, tr, t, rng)
         elif isinstance(s, RangeFinder) and s.timed:
             readings[key] = ps.scan(key, s, geom, t, rng, tr.index)
         else:
