@@ -63,6 +63,24 @@ def accel_limits(dynamics: Any, plant: PlantModel | None) -> tuple[float, float]
     return acc, w_acc
 
 
+def held_accel(
+    dynamics: Any, plant: PlantModel | None, setting: Setting = "auto"
+) -> tuple[float, float] | None:
+    """The acceleration limits (v̇, ω̇) a controller holds its planned inputs to, or None (no
+    limit): :func:`accel_limits`, the tighter of the robot's and the plant's. ``setting``:
+    ``auto`` holds them where the plant declares a finite one (the ideal loop, which enforces
+    none, is left as it is), true wherever they are finite (the robot model's own in the ideal
+    loop too), false never."""
+    if setting is False:
+        return None
+    if setting == "auto" and (
+        plant is None or not (np.isfinite(plant.max_accel) or np.isfinite(plant.max_angular_accel))
+    ):
+        return None
+    acc, w_acc = accel_limits(dynamics, plant)
+    return (acc, w_acc) if np.isfinite(acc) or np.isfinite(w_acc) else None
+
+
 class Compensation:
     """The queue of one controller's own commands (unicycle (v, ω), with the times they
     apply) and the prediction of the state they leave the robot in (see the module).
@@ -169,4 +187,4 @@ class Compensation:
         return x
 
 
-__all__ = ["Compensation", "Setting", "accel_limits", "reframe"]
+__all__ = ["Compensation", "Setting", "accel_limits", "held_accel", "reframe"]

@@ -186,3 +186,38 @@ def test_the_uniforms_are_the_generators_own(monkeypatch, odd_first):
     assert out.min() >= 0.0 and out.max() < 1.0 and out.std() > 0.25
     # the generator is left where numpy's draw leaves it
     np.testing.assert_array_equal(c.rng.random(7), ref.random(7))
+
+
+def test_the_rate_limited_samples_are_the_numpy_ones(monkeypatch):
+    # the robot's own limits, 2 m/s² and 4 rad/s², at a 0.1 s period and 0.05 s rollout steps
+    rate = np.array([[0.2, 0.4], [0.1, 0.2]])
+    u_prev = np.array([0.35, -0.6])
+    out = {}
+    for backend, method in (
+        ("numpy", "sampled"),
+        ("numba", "_sampled_numpy"),
+        ("numba", "sampled"),
+    ):
+        _, c = _controller_after_steps(monkeypatch, backend)
+        c.rate, c.u_prev = rate, u_prev
+        out[backend, method] = _sampled(c, method)
+    u, eps, S = out["numba", "sampled"]
+    for other in (out["numpy", "sampled"], out["numba", "_sampled_numpy"]):
+        np.testing.assert_array_equal(u, other[0])  # rate-limited alike, to the last bit
+        np.testing.assert_array_equal(eps, other[1])
+        assert np.mean(np.isclose(S, other[2], rtol=1e-9, atol=0)) > 0.98
+    # every sequence, the ancillary ones too, changes by at most a·Δt a step, and the limit
+    # binds: the unlimited samples jump further (σ 0.2 m/s, 0.4 rad/s; ū spans its bounds)
+    first = np.abs(u[:, :, 0] - u_prev[:, None])
+    later = np.abs(np.diff(u, axis=2))
+    for ch in range(2):
+        assert first[ch].max() <= rate[0, ch] + 1e-12
+        assert later[ch].max() <= rate[1, ch] + 1e-12
+        assert later[ch].max() > 0.99 * rate[1, ch]
+        assert u[ch].min() >= LO[ch] and u[ch].max() <= HI[ch]
+    # the noise is the one applied: ū + ε is the limited input
+    np.testing.assert_allclose(u - eps, np.broadcast_to(c.u_nom.T[:, None, :], u.shape), atol=1e-12)
+    # without the limit the same draws jump several times further in a step
+    _, c = _controller_after_steps(monkeypatch, "numba")
+    free = _sampled(c)[0]
+    assert np.abs(np.diff(free, axis=2)).max() > 3 * rate[1].max()

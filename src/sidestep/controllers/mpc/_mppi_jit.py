@@ -9,9 +9,10 @@ operation.
   each point (clipped to the grid), summed in float64;
 - :func:`uniforms`: the float32 uniforms of numpy's ``Generator.random`` from PCG64's 64-bit
   outputs;
-- a step's two passes over the samples, :func:`sampled_inputs` (u = clip(ū + ε), ε, the
-  headings, the rollout terms) and :func:`rolled_scores` (the positions from numpy's sine and
-  cosine of the headings, the cost-field sums, S), and the update's Σ_k w^k ε^k
+- a step's two passes over the samples, :func:`sampled_inputs` (u = clip(ū + ε), rate-limited
+  where the acceleration limits are held, ε, the headings, the rollout terms) and
+  :func:`rolled_scores` (the positions from numpy's sine and cosine of the headings, the
+  cost-field sums, S), and the update's Σ_k w^k ε^k
   (:func:`weighted_noise`): parallel over the samples (``prange``; :func:`set_threads`), each
   iteration writing its own sample's outputs only, so that no sum depends on the threads.
 
@@ -129,6 +130,7 @@ def _inputs_of(
     t0: np.float32,
     u_prev: np.ndarray,
     ctrl: np.ndarray,
+    rate: np.ndarray,
     u: np.ndarray,
     eps: np.ndarray,
     heading: np.ndarray,
@@ -151,6 +153,11 @@ def _inputs_of(
             w = anc[1, k - K, t]
         v = min(max(v, lo[0]), hi[0])
         w = min(max(w, lo[1]), hi[1])
+        r = 0 if t == 0 else 1
+        if rate[r, 0] < np.inf:  # u_t = clip(u_{t−1} + clip(u_t − u_{t−1}, ±r_t))
+            v = min(max(pv + min(max(v - pv, -rate[r, 0]), rate[r, 0]), lo[0]), hi[0])
+        if rate[r, 1] < np.inf:
+            w = min(max(pw + min(max(w - pw, -rate[r, 1]), rate[r, 1]), lo[1]), hi[1])
         ev = v - u_nom[t, 0]
         ew = w - u_nom[t, 1]
         u[0, k, t] = v
@@ -181,6 +188,7 @@ def sampled_inputs(
     th0: float,
     u_prev: np.ndarray,
     ctrl: np.ndarray,
+    rate: np.ndarray,
     u: np.ndarray,
     eps: np.ndarray,
     heading: np.ndarray,
@@ -191,14 +199,19 @@ def sampled_inputs(
     (``prange``; each writes its own sample only, so the result does not depend on how they
     are split): for the K Gaussian samples u_t = clip(ū_t + ε_t) (``noise`` (2, K, T)
     float32, ``u_nom`` (T, 2)), for the A ancillary ones u_t = clip(``anc``), within [``lo``,
-    ``hi``]; ``u`` and ``eps`` = u − ū (2, K + A, T) float64; the unicycle's heading at the
+    ``hi``], rate-limited from u_{−1} = ``u_prev`` where ``rate`` (2, 2) is finite:
+    u_t ← clip(u_{t−1} + clip(u_t − u_{t−1}, ±r_t)), r_0 = ``rate[0]``, r_t = ``rate[1]`` after
+    it (:meth:`.mppi_sampling.Sampling.rate_limit`'s arithmetic); ``u`` and ``eps`` = u − ū
+    (2, K + A, T) float64; the unicycle's heading at the
     start of each step θ_{t−1} = θ_0 + Σ_{s<t} ω_s h and its step v_t h (``heading``, ``step``
     (K + A, T) float32, summed as :func:`positions`); and ``parts`` (3, K + A) float64 ←
     Σ_t ‖u_t‖² (:data:`EFFORT`), Σ_t ‖u_t − u_{t−1}‖² with u_{−1} = ``u_prev``
     (:data:`SMOOTH`), Σ_t ε_t · ``ctrl``_t (:data:`CONTROL`, ``ctrl`` (2, T) = γ Σ⁻¹ū)."""
     h, t0 = np.float32(dt), np.float32(th0)
     for k in prange(noise.shape[1] + anc.shape[1]):
-        _inputs_of(k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, u, eps, heading, step, parts)
+        _inputs_of(
+            k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, rate, u, eps, heading, step, parts
+        )
 
 
 @njit(cache=True)
@@ -212,6 +225,7 @@ def sampled_inputs_serial(
     th0: float,
     u_prev: np.ndarray,
     ctrl: np.ndarray,
+    rate: np.ndarray,
     u: np.ndarray,
     eps: np.ndarray,
     heading: np.ndarray,
@@ -221,7 +235,9 @@ def sampled_inputs_serial(
     """:func:`sampled_inputs` on the calling thread alone."""
     h, t0 = np.float32(dt), np.float32(th0)
     for k in range(noise.shape[1] + anc.shape[1]):
-        _inputs_of(k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, u, eps, heading, step, parts)
+        _inputs_of(
+            k, u_nom, noise, anc, lo, hi, h, t0, u_prev, ctrl, rate, u, eps, heading, step, parts
+        )
 
 
 @njit(cache=True)

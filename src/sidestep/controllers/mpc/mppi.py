@@ -59,6 +59,19 @@ sequences with it), and the update is the softmin over those scored: an anytime 
 answers within its step's time (``MPPIInfo.evaluated``), as a robot whose compute is charged
 (docs/plant.md) needs.
 
+Where the robot's acceleration limits are held (``respect_accel``; by default where the plant
+declares limits, as the dynamic window reads them), every sampled sequence is rate-limited
+from the current velocity u_{−1} (the observed one, or the one predicted over the latency),
+
+    u^k_t ← clip(u^k_{t−1} + clip(u^k_t − u^k_{t−1}, −a Δt_t, a Δt_t)),
+
+a = (v̇_max, ω̇_max) the tighter of the robot model's ``max_accel``, ``max_angular_accel`` and
+the plant's, Δt_0 the control period (the first input is the command, reached within one
+period) and Δt_t = ``model_dt`` after it; ε^k = u^k − ū is the noise so applied. The rollouts
+scored are then ones the robot can fly, the softmin average of such sequences is one too (the
+constraint set is convex), and so is the command sent, the first of them; the brake decelerates
+at a rather than stopping at once.
+
 Under a plant that declares a latency (``latency_compensation``, :mod:`..latency`), the samples
 are rolled out from the state the command will act on — the pose and velocity predicted over
 the delay from the commands already sent — while the memory and the brake read the scan where
@@ -81,7 +94,7 @@ from ...core.errors import ParameterError
 from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
 from ...planning.costmap import Costmap
 from ..base import Controller, Observation, register
-from ..latency import Compensation
+from ..latency import Compensation, accel_limits, held_accel
 from .mppi_ancillary import Ancillary
 from .mppi_costs import MPPI_COSTS, MPPICost, StateCost
 from .mppi_memory import Memory
@@ -173,6 +186,7 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
             np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0, bool)
         )
         self.compensation = Compensation(p.latency_compensation)
+        self.rate = np.full((2, 2), np.inf)  # the inputs' rate limit (respect_accel)
 
     def stats(self) -> dict[str, float]:
         return {
@@ -183,10 +197,13 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
             {"mppi_samples_scored": self._evaluated / self._budgeted} if self._budgeted else {}
         )
 
-    def _must_brake(self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float) -> bool:
+    def _must_brake(
+        self, traj: np.ndarray, hits: np.ndarray, v: float, dt: float, a: float
+    ) -> bool:
         """The rollout (states (T+1, ≥2)) brings the robot's disc onto a return of the current
         scan (``hits`` (N, 2), world frame) within the braking distance d_b = v·dt + v²/(2a) +
-        ``brake_margin`` of its speed v (a: the robot's ``max_accel``): a plan that cannot stay
+        ``brake_margin`` of its speed v (a: the robot's ``max_accel``, the plant's where
+        tighter): a plan that cannot stay
         clear brakes. The current scan, not the memory, which keeps the trail of a moving
         obstacle, and its static returns only (those of tracked moving obstacles left out:
         stopping in their path does not keep them away); later contacts are left to the next
@@ -194,7 +211,6 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         where braking is still possible."""
         if not len(hits) or v <= 0:
             return False
-        a = float(getattr(self.dynamics, "max_accel", np.inf))
         d_b = v * dt + (v * v / (2 * a) if np.isfinite(a) else 0.0) + self.params.brake_margin
         steps = int(np.ceil(d_b / max(v * self.params.model_dt, 1e-9))) + 1
         xy = traj[: steps + 1, :2]
@@ -215,6 +231,9 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         start = self.compensation.predict(obs, d)
         pose = start.pose
         self.u_prev = np.asarray(start.velocity, dtype=float)[:2]
+        held = held_accel(d, obs.plant, p.respect_accel)
+        a = np.full(2, np.inf) if held is None else np.array(held)
+        self.rate = np.stack([a * obs.dt, a * p.model_dt])  # the first input's, the later ones'
         self._t = obs.t
         seen = self.compensation.as_scanned(obs)  # the pose the scan was taken from
         self.remember(seen)
@@ -235,6 +254,8 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         w = np.exp(-(S - S.min()) / p.temperature)
         w /= w.sum()
         self.u_nom = np.clip(self.u_nom + self.weighted_noise(w, eps), lo, hi)
+        if held is not None:  # an average of flyable sequences is one: this only rounds
+            self.rate_limit(self.u_nom.T[:, None, :], lo, hi)
         best = int(np.argmin(S))
         u_best = u[:, best].T.copy()  # (T, 2)
         best_traj = self.rollout(pose, u_best[None])[0]
@@ -261,9 +282,12 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
             hits[~moving] if len(moving) == len(hits) else hits,
             abs(float(self.u_nom[0, 0])),
             obs.dt,
+            accel_limits(d, obs.plant)[0],
         )
         if braked:  # the plan enters an obstacle before the robot could stop: stop, turn on
             self.u_nom[:, 0] = 0.0  # the spot as planned, and sample again from standstill
+            if held is not None:  # as fast as the limit lets it
+                self.rate_limit(self.u_nom.T[:, None, :], lo, hi)
             nominal = self.rollout(pose, self.u_nom[None])
             self._brakes += 1
         u0 = self.u_nom[0].copy()

@@ -3,7 +3,9 @@ Box–Muller transform, and the unicycle rolled out over T steps of ``model_dt``
 the samples (:class:`~.mppi.MPPI`). With numba (``SIDESTEP_KERNELS``, :mod:`sidestep.core.kernels`)
 the float32 rollouts are one compiled pass (:mod:`._mppi_jit`) and the uniforms are made from
 the generator's 64-bit outputs (the same numbers); the transform stays numpy's (its vectorised
-float32 logarithm, sine and cosine are faster than numba's scalar ones)."""
+float32 logarithm, sine and cosine are faster than numba's scalar ones). Where the robot's
+acceleration limits are held (``respect_accel``), each sequence is rate-limited from the
+current velocity before it is rolled out (:meth:`Sampling.rate_limit`)."""
 
 from __future__ import annotations
 
@@ -25,6 +27,34 @@ class Sampling:
         params: MPPIParams
         rng: np.random.Generator
         u_nom: np.ndarray
+        u_prev: np.ndarray
+
+    # the input's largest change (2 steps, 2 channels): row 0 the first input's from the
+    # current velocity, a·dt over the control period; row 1 every later one's, a·model_dt
+    # (inf: no limit; :meth:`rate_limit`)
+    rate: np.ndarray = np.full((2, 2), np.inf)
+
+    def rate_limit(self, u: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """``u`` (2, K, T), in place and returned: each sequence rate-limited from the current
+        velocity u_{−1} = ``u_prev``,
+
+            u_t ← clip(u_{t−1} + clip(u_t − u_{t−1}, −r_t, r_t), lo, hi),
+
+        r_0 = ``rate[0]``, r_t = ``rate[1]`` after it, a step at a time over the K samples (the
+        compiled pass does the same per sample, :func:`._mppi_jit.sampled_inputs`); a channel
+        whose rate is infinite is left as it is."""
+        for c in range(2):
+            if not np.isfinite(self.rate[1, c]):
+                continue
+            prev: Any = float(self.u_prev[c])
+            for t in range(u.shape[2]):
+                r = self.rate[0 if t == 0 else 1, c]
+                d = u[c, :, t] - prev
+                np.clip(d, -r, r, out=d)
+                d = prev + d
+                np.clip(d, lo[c], hi[c], out=u[c, :, t])
+                prev = u[c, :, t]
+        return u
 
     def rollout(self, pose: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Positions and headings (K, T+1, 3) of the unicycle under inputs u (K, T, 2)."""

@@ -72,6 +72,10 @@ class Scoring:
             self, name: str, shape: tuple[int, ...], dtype: Any = np.float64
         ) -> np.ndarray: ...
         def perturbed(self, K: int, T: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray: ...
+        def rate_limit(self, u: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray: ...
+
+        rate: np.ndarray
+
         def noise(self, K: int, T: int) -> np.ndarray: ...
         def _noise(self, K: int, T: int, out: np.ndarray) -> np.ndarray: ...
 
@@ -79,7 +83,8 @@ class Scoring:
         self, pose: np.ndarray, lo: np.ndarray, hi: np.ndarray, anc: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The step's K sequences u = clip(ū + ε) within [lo, hi] (and the ancillary ones
-        ``anc`` (2, A, T), clipped, after them) rolled out from ``pose`` and scored: u, the
+        ``anc`` (2, A, T), clipped, after them), rate-limited where ``rate`` is finite
+        (:meth:`~.mppi_sampling.Sampling.rate_limit`), rolled out from ``pose`` and scored: u, the
         noise actually applied ε = u − ū (both (2, K + A, T), the controller's workspace,
         overwritten at the next step) and S (K + A,)."""
         p = self.params
@@ -114,7 +119,7 @@ class Scoring:
         inputs(
             u_nom, noise, extra, np.asarray(lo, dtype=float), np.asarray(hi, dtype=float),
             p.model_dt, float(pose[2]), np.asarray(self.u_prev, dtype=float), ctrl,
-            u, eps, heading, step, parts,
+            np.ascontiguousarray(self.rate, dtype=float), u, eps, heading, step, parts,
         )  # fmt: skip
         # the headings' sine and cosine by numpy's vectorised functions (the numpy path's own)
         cos, sin = x, y  # the positions overwrite them, element by element after reading
@@ -148,7 +153,8 @@ class Scoring:
             for c in range(2):
                 np.clip(extra[c], lo[c], hi[c], out=extra[c])
             u = np.concatenate([u, extra], axis=1)
-        # the noise actually applied, after saturation
+        self.rate_limit(u, lo, hi)
+        # the noise actually applied, after saturation and the rate limit
         eps = np.subtract(u, u_nom, out=self.workspace("eps", u.shape))
         x, y, _ = self._positions(pose, u[0], u[1])
         return u, eps, self._scores(x, y, u, eps)[0]
@@ -253,6 +259,7 @@ class Scoring:
                 u = np.concatenate([anc.astype(u.dtype), u], axis=1)
             for c in range(2):
                 np.clip(u[c], lo[c], hi[c], out=u[c])
+            self.rate_limit(u, lo, hi)
             eps = u - u_nom
             x, y, _ = self._positions(pose, u[0], u[1])
             us.append(u)
