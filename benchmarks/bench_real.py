@@ -3,6 +3,7 @@ BARN (issue 27, part 3): the loss of success from the ideal loop to the named co
 part of the worlds, and the verdict on the targets.
 
     python benchmarks/bench_real.py [--out DIR] [--jobs 1] [--data FILE] [--no-run] [--write-docs]
+                                    [--only CONDITION[;CONDITION]]
 
 The condition is the preset ``jackal_late`` (src/sidestep/sim/presets/jackal_late.yaml): the
 ``jackal`` preset's actuators (τ = 50 ms, 20 m/s², 25 rad/s²), pose noise (2 cm, 1°) and pose
@@ -11,7 +12,12 @@ delay (25 ms), jitter and 40 Hz sweeping lidar, with one control period of comma
 load, not the method. The shipped ``jackal`` preset (10 ms latency, compute charged) is run as
 it is for ``dwa`` and ``mppi``, and so is ``jackal_late`` with their latency compensation off
 (what the prediction buys); ``dwa`` also under ``jackal_late`` with a lidar without range
-noise (what the noise costs it).
+noise (what the noise costs it). The plant's actuators at the bench robot's own limits (2 m/s²,
+4 rad/s², robot/dynamics.py's ``max_accel``, ``max_angular_accel``; the issue's measurement)
+instead of the Jackal's 20 m/s², 25 rad/s²: ``dwa`` and ``mppi``, and ``mppi`` with its
+acceleration limits off (``respect_accel: false``, the limit-blind sampling of before), and the
+same off under ``jackal_late`` itself (where mppi holds the robot's 2 m/s², 4 rad/s² though the
+plant allows more).
 
 Every controller runs with its defaults (the MPC with ``solver: ddp``, as
 benchmarks/bench_barn_outcomes.py) in the ideal loop on 40 worlds (``W40``): 20 tuning worlds
@@ -50,6 +56,9 @@ W40 = (
     "188,189,199,207,214,221,229,236,241,250,255,267,269,280"
 )
 OFF = ["--set", "dwa.latency_compensation=false", "--set", "mppi.latency_compensation=false"]
+# the bench robot's own acceleration limits (robot/dynamics.py), enforced by the plant
+OWN = ["--set", "plant.max_accel=2", "--set", "plant.max_angular_accel=4"]
+BLIND = ["--set", "mppi.respect_accel=false"]  # mppi's samples not rate-limited
 # condition -> its plant options and the (controllers, worlds) it runs
 CONDITIONS: dict[str, tuple[list[str], list[tuple[str, str]]]] = {
     "ideal": ([], [("all", W40)]),
@@ -61,6 +70,13 @@ CONDITIONS: dict[str, tuple[list[str], list[tuple[str, str]]]] = {
         ["--plant", CONDITION, "--set", "plant.scan_noise=0"],
         [("dwa", W20)],
     ),
+    # issue 27's measurement: the plant holds the robot's own limits; mppi with and without them
+    f"{CONDITION}, own limits": (["--plant", CONDITION, *OWN], [("dwa,mppi", W20)]),
+    f"{CONDITION}, own limits, limit-blind": (
+        ["--plant", CONDITION, *OWN, *BLIND],
+        [("mppi", W20)],
+    ),
+    f"{CONDITION}, limit-blind": (["--plant", CONDITION, *BLIND], [("mppi", W20)]),
 }
 FOLDERS = {
     "ideal": "ideal",
@@ -68,11 +84,16 @@ FOLDERS = {
     f"{CONDITION}, no compensation": f"{CONDITION}_off",
     "jackal (as shipped)": "jackal",
     f"{CONDITION}, no range noise": f"{CONDITION}_exact_ranges",
+    f"{CONDITION}, own limits": f"{CONDITION}_own_limits",
+    f"{CONDITION}, own limits, limit-blind": f"{CONDITION}_own_limits_blind",
+    f"{CONDITION}, limit-blind": f"{CONDITION}_blind",
 }
 
 
-def bench(out: Path, runs: list[tuple[str, str]], extra: list[str], a: argparse.Namespace) -> list:
-    for controllers, worlds in runs if not a.no_run else ():
+def bench(
+    out: Path, runs: list[tuple[str, str]], extra: list[str], a: argparse.Namespace, go: bool
+) -> list:
+    for controllers, worlds in runs if go else ():
         cmd = [sys.executable, "-m", "sidestep", "bench", "barn", "-c", controllers]
         cmd += ["--worlds", worlds, "-j", str(a.jobs), "--no-plots", "-q", "--out", str(out)]
         if controllers == "all" or "mpc" in controllers.split(","):
@@ -112,11 +133,23 @@ def main() -> None:
         "--no-run", action="store_true", help="read the folders as they are (a run under way)"
     )
     ap.add_argument("--write-docs", action="store_true", help="also write docs/plant.md's table")
+    ap.add_argument(
+        "--only",
+        default=None,
+        help="run only these conditions (names separated by ';'); the others' folders are read "
+        "as they are",
+    )
     a = ap.parse_args()
+    only = None if a.only is None else {c.strip() for c in a.only.split(";")}
+    unknown = (only or set()) - set(CONDITIONS)
+    if unknown:
+        ap.error(f"--only: no condition {', '.join(sorted(unknown))} ({'; '.join(CONDITIONS)})")
     load0 = os.getloadavg()
     out = Path(a.out)
     records = {
-        name: bench(out / FOLDERS[name], runs, extra, a)
+        name: bench(
+            out / FOLDERS[name], runs, extra, a, not a.no_run and (only is None or name in only)
+        )
         for name, (extra, runs) in CONDITIONS.items()
     }
     from bench_barn_outcomes import parts  # the tuner's split of the worlds
