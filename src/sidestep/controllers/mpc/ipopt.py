@@ -33,6 +33,18 @@ class Ocp:
     lbg: np.ndarray
     ubg: np.ndarray
     terms: Any  # casadi Function (w, p) -> the cost terms
+    rate_rows: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # (N,)
+
+    def rate_bounds(self, bound: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """(lbg, ubg) with the input-rate rows of step i bounded by ±``bound`` [i] (N, 2) (None:
+        unbounded)."""
+        if not self.rate_rows.size:
+            return self.lbg, self.ubg
+        lbg, ubg = self.lbg.copy(), self.ubg.copy()
+        b = np.full((len(self.rate_rows), 2), np.inf) if bound is None else bound
+        for i, row in enumerate(self.rate_rows):
+            lbg[row : row + 2], ubg[row : row + 2] = -b[i], b[i]
+        return lbg, ubg
 
     def x_index(self, k: int) -> slice:
         s = k * (self.n_x + self.n_u)
@@ -58,6 +70,7 @@ class _Nlp:
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
+    rate_rows: list = field(default_factory=list)  # the first row of each step's u_i − u_{i−1}
     J: dict = field(
         default_factory=lambda: dict.fromkeys(("goal", "rep", "input", "rate", "term", "slack"), 0)
     )
@@ -91,7 +104,9 @@ def _clearance(ca: Any, s: OcpShape, sym: OcpParameters, xk: Any) -> Any:
 def _shooting(
     ca: Any, s: OcpShape, sym: OcpParameters, X: list, U: list, F: Any, nlp: _Nlp
 ) -> None:
-    """x_0 = x̂, the gap-closing constraints, ‖u‖ ≤ v_max (holonomic), the input and rate costs."""
+    """x_0 = x̂, the gap-closing constraints, ‖u‖ ≤ v_max (holonomic), the input and rate costs,
+    and where the shape is ``rate_limited`` the rows u_i − u_{i−1} (u_{−1} the previous input),
+    bounded at each solve by ±a Δt_i (:meth:`Ocp.rate_bounds`)."""
     W, n_x = sym.weights, X[0].shape[0]
     for k in range(s.horizon):
         nlp.w += [X[k], U[k]]
@@ -101,6 +116,9 @@ def _shooting(
         nlp.J["input"] += W.input_weight_v * uk[0] ** 2 + W.input_weight_w * uk[1] ** 2
         du = uk - (sym.u_prev if k == 0 else U[k - 1][:2])
         nlp.J["rate"] += W.rate_weight_v * du[0] ** 2 + W.rate_weight_w * du[1] ** 2
+        if s.rate_limited:
+            nlp.rate_rows.append(len(nlp.lbg))
+            nlp.constrain(du, -np.inf, np.inf, 2)
         if s.model == "single_integrator":  # ‖u‖ ≤ v_max keeps the direction when saturated
             nlp.constrain(ca.sumsqr(uk) - W.v_max**2, -np.inf, 0.0, 1)
         nlp.constrain(X[k + 1] - F(X[k], uk), 0.0, 0.0, n_x)
@@ -235,7 +253,9 @@ def _build(s: OcpShape) -> Ocp:
     terms = ca.Function(
         "terms", [wv, p], [J["goal"], J["rep"], J["input"], J["rate"], J["term"], J["slack"]]
     )
-    return Ocp(s, solver, n_x, n_u, int(wv.shape[0]), np.array(nlp.lbg), np.array(nlp.ubg), terms)
+    lbg, ubg = np.array(nlp.lbg), np.array(nlp.ubg)
+    rows = np.array(nlp.rate_rows, dtype=int)
+    return Ocp(s, solver, n_x, n_u, int(wv.shape[0]), lbg, ubg, terms, rows)
 
 
 __all__ = ["Ocp", "get"]

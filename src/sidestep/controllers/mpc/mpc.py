@@ -62,7 +62,7 @@ import numpy as np
 from ...core.errors import require
 from ...robot.dynamics import SingleIntegrator
 from ..base import Controller, Observation, register
-from ..latency import Compensation
+from ..latency import Compensation, held_accel
 from . import plans
 from .mpc_layout import VectorLayout
 from .mpc_params import MPCConstrainedParams, MPCInfo, MPCParams
@@ -246,13 +246,18 @@ class MPC(Solving, VectorLayout, Controller):
         budget = self.params.time_budget
         self._deadline = None if budget is None else time.perf_counter() + budget
         lo, hi = self.bounds()
+        p = self.params
+        held = held_accel(self.dynamics, obs.plant, p.respect_accel)
+        self._rate_bound: np.ndarray | None = None
+        if held is not None and self.model == "unicycle":  # a Δt_0 = dt, then the step h
+            dts = np.r_[obs.dt, np.full(p.horizon - 1, p.step)]
+            self._rate_bound = dts[:, None] * np.array(held)[None, :]
         q, r_disc = self.obstacle_points(obs)
         ocp = self._ocp(self._slots_needed(q, r_disc, obs.pose, lo, hi))
         segs, margins = self.obstacle_polygons(obs)
         params = self._parameters(obs, ocp, q, r_disc, segs, margins, hi[0])
         x_hat, par = params.x_hat, params.pack()
 
-        p = self.params
         shifted = plans.shifted(self._plan_u, self._plan_age + obs.dt, p.horizon, p.step)
         guess = (
             shifted

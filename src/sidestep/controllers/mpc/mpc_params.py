@@ -101,6 +101,14 @@ class MPCParams(Spec):
         "unicycle model); auto: where the plant declares a delay, true: wherever it declares "
         "itself, false: never",
     )
+    respect_accel: Setting = param(
+        "auto",
+        "bound the plan's input rate by the tighter of the robot's and the plant's acceleration "
+        "limits: |u_0 − u_prev| ≤ a·dt, |u_i − u_{i−1}| ≤ a·h, hard constraints of the NLP "
+        "(ipopt, the sqp solvers; not ddp, whose box is one for every step, nor fatrop); "
+        "auto: where the plant declares a limit, true: wherever the robot's are finite, "
+        "false: never",
+    )
     time_budget: float | None = param(
         None,
         "compute time per step (s): ddp stops at it with its best iterate (its iterations only "

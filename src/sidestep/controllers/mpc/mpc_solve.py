@@ -61,7 +61,8 @@ class Solving:
         if cache is None or cache[0] is not p:  # one table per parameter object
             fresh: tuple[Any, dict[Any, Any]] = (p, {})
             cache = self._ocps = fresh
-        key = (n_slots, self.model)
+        rated = getattr(self, "_rate_bound", None) is not None
+        key = (n_slots, self.model, rated)
         if key in cache[1]:
             return cache[1][key]
         solver = p.solver if self.formulation == "cost" else "ipopt"
@@ -86,6 +87,9 @@ class Solving:
             if p.time_budget is not None and solver == "ipopt"
             else (),
             jit=solver == "ddp" and self._jit(),
+            # the input-rate bounds as constraints: the solvers of the whole NLP (ddp's box is
+            # one for every step; fatrop's stages cannot couple u_i to u_{i−1})
+            rate_limited=rated and solver not in ("ddp", "fatrop"),
         )
         ocp = cache[1][key] = ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
         return ocp
@@ -141,13 +145,14 @@ class Solving:
             )
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
         lbx, ubx = self._box(ocp, lo, hi)
+        lbg, ubg = ocp.rate_bounds(getattr(self, "_rate_bound", None))
         args: dict[str, Any] = {
             "x0": w0,
             "p": par,
             "lbx": lbx,
             "ubx": ubx,
-            "lbg": ocp.lbg,
-            "ubg": ocp.ubg,
+            "lbg": lbg,
+            "ubg": ubg,
         }
         if lam0 is not None:
             args.update(lam_x0=lam0[0], lam_g0=lam0[1])

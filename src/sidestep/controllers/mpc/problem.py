@@ -37,6 +37,7 @@ class OcpShape:
     n_edges: int = 8
     options: tuple = ()  # (name, value) pairs overriding the solver's options (benchmarks)
     jit: bool = False  # ddp: its functions compiled to machine code
+    rate_limited: bool = False  # |u_i − u_{i−1}| ≤ a Δt_i as constraints (IPOPT, SQP)
 
 
 @dataclass(frozen=True)
