@@ -1,7 +1,8 @@
 """The MPC's input-rate bounds (``respect_accel``, issue 27): under a plant that declares the
 robot's acceleration limits, the NLP's plan changes its input by at most a·dt from the current
-velocity and a·h from step to step (hard constraints, the constrained and the IPOPT-solved cost
-formulation alike); off, the first input jumps; the ideal loop is left as it was."""
+velocity and a·h from step to step (hard constraints of the NLP in the constrained formulation
+and the IPOPT-solved cost formulation; ddp's box of each input around the one before it); off,
+the first input jumps; the ideal loop is left as it was."""
 
 from __future__ import annotations
 
@@ -17,12 +18,12 @@ A = np.array([2.0, 4.0])  # the robot's own max_accel (m/s²), max_angular_accel
 
 
 def _run(controller: str, respect: object, t_max: float = 3.0, plant: bool = True):
+    name, _, solver = controller.partition(":")
+    params = {"respect_accel": respect} | ({"solver": solver} if solver else {})
     sim: dict = {"t_max": t_max, "record_info": True}
     if plant:
         sim["plant"] = make_plant("ideal", {"max_accel": A[0], "max_angular_accel": A[1]})
-    return sidestep.load("corridor").run(
-        controller=controller, params={"respect_accel": respect}, sim=sim
-    )[0]
+    return sidestep.load("corridor").run(controller=name, params=params, sim=sim)[0]
 
 
 def _largest_changes(ep) -> tuple[np.ndarray, np.ndarray]:
@@ -36,7 +37,7 @@ def _largest_changes(ep) -> tuple[np.ndarray, np.ndarray]:
     return first, step
 
 
-@pytest.mark.parametrize("controller", ["mpc_constrained", "mpc"])
+@pytest.mark.parametrize("controller", ["mpc_constrained", "mpc", "mpc:ddp"])
 def test_the_plan_holds_the_plants_acceleration_limits(controller):
     held, blind = _run(controller, "auto"), _run(controller, False)
     dt, h = held.dt, 0.4  # the control period, the MPC's prediction step (s)
@@ -50,8 +51,9 @@ def test_the_plan_holds_the_plants_acceleration_limits(controller):
     assert held.x[-1, 0] > held.x[0, 0] + 1.0
 
 
-def test_the_ideal_loop_is_unchanged_bit_for_bit():
-    base = _run("mpc_constrained", False, t_max=1.5, plant=False)
-    ep = _run("mpc_constrained", "auto", t_max=1.5, plant=False)
+@pytest.mark.parametrize("controller", ["mpc_constrained", "mpc:ddp"])
+def test_the_ideal_loop_is_unchanged_bit_for_bit(controller):
+    base = _run(controller, False, t_max=1.5, plant=False)
+    ep = _run(controller, "auto", t_max=1.5, plant=False)
     np.testing.assert_array_equal(ep.x, base.x)
     np.testing.assert_array_equal(ep.u, base.u)

@@ -75,6 +75,7 @@ def _exact_reduced(ddp, n_par):
         [-1e9, -1e9],
         [1e9, 1e9],
         0,
+        ca.DM.inf(2, N),  # no bound on the input rate
     )[1]
     u = ca.vec(U)
     return ca.Function("V", [U, P], [J, ca.gradient(J, u), ca.hessian(J, u)[0]])

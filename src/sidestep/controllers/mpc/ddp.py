@@ -28,6 +28,10 @@ Control limits as in control-limited DDP (Tassa, Mansard & Todorov, ICRA 2014): 
 point or the best of the four edges), and the rows of K_k of the inputs it clamps are zero. The
 forward pass rolls the nonlinear model out with u_k = clip(ū_k + α k_k + K_k (z_k − z̄_k)) and
 backtracks on α until the cost falls (Armijo on the predicted decrease α Σ kᵀq_u + ½α² Σ kᵀQ_uu k).
+Where the input rate is bounded too (``respect_accel``), the box of u_k is the input box within
+±r_k of u_{k−1}, [max(u_lo, u_{k−1} − r_k), min(u_hi, u_{k−1} + r_k)] (u_{−1} the previous
+input): around the current plan's u_{k−1} in the backward pass, around the trial's own in the
+forward pass, so every iterate holds it; the limit a state-dependent box, held by projection.
 It stops when the projected gradient ‖clip(u − ∇_u V) − u‖_∞ is below the tolerance.
 
 Each iteration is two CasADi SX functions generated once per problem shape (:mod:`.ddp_passes`):
@@ -114,14 +118,26 @@ class Ddp:
         max_iter: int,
         tol: float,
         deadline: float | None = None,
+        rate: np.ndarray | None = None,
     ) -> SolveResult:
         """Projected Newton iterations from the inputs U0 (N, 2) with the parameter vector
         ``par``; the result holds the decision vector (x_0, u_0, …, x_N), the cost, its terms
         and the least clearance ρ of its chord points. Never raises. ``deadline``
         (``time.perf_counter()`` s): no iteration begins after it, and the iterate reached —
-        the best, since every accepted step decreases the cost — is returned ("time budget")."""
+        the best, since every accepted step decreases the cost — is returned ("time budget").
+        ``rate`` (N, 2): u_k within ±rate_k of u_{k−1} too (u_{−1} the parameters' previous
+        input; None: no such bound)."""
         ws = self._workspace()
-        ws.U[:] = np.clip(np.asarray(U0, dtype=float), lo, hi).ravel()
+        U = np.clip(np.asarray(U0, dtype=float), lo, hi)
+        if rate is None:
+            ws.rate[:] = np.inf
+        else:
+            ws.rate[:] = np.asarray(rate, dtype=float).ravel()  # (2, N) column-major, as U
+            before = par[5:7]  # OcpParameters' u_prev, after x̂ (3) and the goal (2)
+            for k, r in enumerate(rate):  # the guess within the bounds
+                U[k] = np.clip(U[k], np.maximum(lo, before - r), np.minimum(hi, before + r))
+                before = U[k]
+        ws.U[:] = U.ravel()
         ws.par[:] = par
         ws.lo[:], ws.hi[:] = lo, hi
         ws.mu[0] = 0.0
@@ -242,12 +258,13 @@ class _Workspace:
         N, n_par = s.horizon, ddp._direction.nnz_in(1)
         z = np.zeros
         self.U, self.par, self.lo, self.hi, self.mu = z(2 * N), z(n_par), z(2), z(2), z(1)
+        self.rate = np.full(2 * N, np.inf)  # (2, N) column-major, as U
         self.J0, self.pg, self.k, self.K, self.X = z(1), z(1), z(2 * N), z(10 * N), z(3 * (N + 1))
         self.dJ1, self.dJ2, self.terms, self.curv, self.dirs = z(1), z(1), z(6), z(N), z(2 * N)
         self.clearance = z(1)
         self.alpha, self.Un, self.Jn, self.Xn = z(1), z(2 * N), z(1), z(3 * (N + 1))
         self._fb, self.backward = ddp._direction.buffer()
-        for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu)):
+        for i, a in enumerate((self.U, self.par, self.lo, self.hi, self.mu, self.rate)):
             self._fb.set_arg(i, a.data)
         for i, a in enumerate(
             (
@@ -267,7 +284,7 @@ class _Workspace:
             self._fb.set_res(i, a.data)
         self._tb, self.forward = ddp._trial.buffer()
         for i, a in enumerate(
-            (self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha)
+            (self.U, self.k, self.K, self.X, self.par, self.lo, self.hi, self.alpha, self.rate)
         ):
             self._tb.set_arg(i, a.data)
         for i, a in enumerate((self.Un, self.Jn, self.Xn)):

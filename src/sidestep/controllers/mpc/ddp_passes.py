@@ -25,8 +25,9 @@ def _flip(ca: Any, lam: Any, eps: Any) -> Any:
 
 
 def build(ca: Any, shape: OcpShape, kernels: Sequence[Any] | None = None) -> tuple[Any, Any]:
-    """The backward pass ``ddp_backward(U, p, lo, hi, μ)`` and the forward trial
-    ``ddp_forward(U, k, K, X̄, p, lo, hi, α)`` of ``shape``; with ``kernels`` (the compiled
+    """The backward pass ``ddp_backward(U, p, lo, hi, μ, r)`` and the forward trial
+    ``ddp_forward(U, k, K, X̄, p, lo, hi, α, r)`` of ``shape`` (r (2, N): each input's largest
+    change from the one before it, inf: none; :meth:`_Passes.box`); with ``kernels`` (the compiled
     ``point_cost`` and ``point_value`` of :mod:`.ddp_kernels`) the passes call those at the
     chord points instead of the expressions of :meth:`_Passes._point_cost`."""
     passes = _Passes(ca, shape, kernels)
@@ -82,6 +83,13 @@ class _Passes:
             self.Fpt, self.Fpv = kernels
         self.U = ca.SX.sym("U", 2, s.horizon)
         self.mu = ca.SX.sym("mu")
+        self.rate = ca.SX.sym("rate", 2, s.horizon)
+
+    def box(self, k: int, before: Any) -> tuple[Any, Any]:
+        """The bounds of u_k: the input box [lo, hi] within ±r_k of the input ``before`` it,
+        [max(lo, u_{k−1} − r_k), min(hi, u_{k−1} + r_k)] (r_k = inf: the box itself, exactly)."""
+        ca, r = self.ca, self.rate[:, k]
+        return ca.fmax(self.lo, before - r), ca.fmin(self.hi, before + r)
 
     # ------------------------------------------------------------------------ stage costs
     def _point_cost(self, p: Any, grad: bool) -> tuple:
@@ -201,10 +209,13 @@ class _Passes:
             dJ2 += d2
         G = ca.horzcat(*grads)
         lo, hi = self.lo, self.hi
-        pg = ca.mmax(ca.fabs(ca.fmin(ca.repmat(hi, 1, N), ca.fmax(ca.repmat(lo, 1, N), U - G)) - U))
+        # each input's bounds around the input before it in the plan (u_{−1}: the previous)
+        boxes = [self.box(k, sym.u_prev if k == 0 else U[:, k - 1]) for k in range(N)]
+        lo_k, hi_k = ca.horzcat(*(b[0] for b in boxes)), ca.horzcat(*(b[1] for b in boxes))
+        pg = ca.mmax(ca.fabs(ca.fmin(hi_k, ca.fmax(lo_k, U - G)) - U))
         return ca.Function(
             "ddp_backward",
-            [U, self.par, lo, hi, self.mu],
+            [U, self.par, lo, hi, self.mu, self.rate],
             [
                 ca.sum1(terms),
                 pg,
@@ -261,8 +272,9 @@ class _Passes:
         point, else the best of the four edges). The step (d1, d2), the interior point (e1, e2),
         its determinant, whether it is inside, and the bounds (l1, u1, l2, u2)."""
         ca, U = self.ca, self.U
-        l1, u1 = self.lo[0] - U[0, k], self.hi[0] - U[0, k]
-        l2, u2 = self.lo[1] - U[1, k], self.hi[1] - U[1, k]
+        lo, hi = self.box(k, self.sym.u_prev if k == 0 else U[:, k - 1])
+        l1, u1 = lo[0] - U[0, k], hi[0] - U[0, k]
+        l2, u2 = lo[1] - U[1, k], hi[1] - U[1, k]
         q1, q2 = q_u[0], q_u[1]
 
         def val(d1: Any, d2: Any) -> Any:
@@ -326,8 +338,8 @@ class _Passes:
 
     # ----------------------------------------------------------------------- forward trial
     def forward(self) -> Any:
-        """The rollout at step length α: u_k = clip(ū_k + α k_k + K_k (z_k − z̄_k)), its cost
-        and states."""
+        """The rollout at step length α: u_k = clip(ū_k + α k_k + K_k (z_k − z̄_k)) within the
+        box around the trial's own u_{k−1} (:meth:`box`), its cost and states."""
         ca, sym, N, U = self.ca, self.sym, self.s.horizon, self.U
         lo, hi = self.lo, self.hi
         alpha = ca.SX.sym("alpha")
@@ -338,7 +350,8 @@ class _Passes:
         for k in range(N):
             dz = ca.vertcat(x - Xin[:, k], up_new - up_old)
             u = U[:, k] + alpha * kin[:, k] + ca.mtimes(Kin[:, 5 * k : 5 * k + 5], dz)
-            u = ca.fmin(hi, ca.fmax(lo, u))
+            lo_k, hi_k = self.box(k, up_new)
+            u = ca.fmin(hi_k, ca.fmax(lo_k, u))
             Unew.append(u)
             x = self.F(x, u)
             up_new, up_old = u, U[:, k]
@@ -346,7 +359,7 @@ class _Passes:
         Jn, Xn = self.rollout_cost(Unew)
         return ca.Function(
             "ddp_forward",
-            [U, kin, Kin, Xin, self.par, lo, hi, alpha],
+            [U, kin, Kin, Xin, self.par, lo, hi, alpha, self.rate],
             [Unew, Jn, Xn],
             {"cse": True},
         )

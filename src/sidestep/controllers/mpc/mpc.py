@@ -41,6 +41,17 @@ obstacle: when it does within the braking distance d_b = v·dt + v²/(2a) + ``br
 first speed v (a: the robot's ``max_accel``), checked against every obstacle disc, the robot
 brakes (v = 0, the planned turn kept: a disc turns on the spot without sweeping anything).
 
+Where the robot's acceleration limits are held (``respect_accel``; by default where the plant
+declares limits), the plan's input rate is bounded by a = (v̇_max, ω̇_max), the tighter of the
+robot model's ``max_accel``, ``max_angular_accel`` and the plant's,
+
+    |u_0 − u_prev| ≤ a·dt  (the command, reached within the control period),
+    |u_i − u_{i−1}| ≤ a·h  (i ≥ 1),
+
+hard constraints of the NLP for IPOPT and the SQP solvers (whatever the formulation), the box of
+each input around the one before it for ``ddp`` (:mod:`.ddp`); fatrop's stage structure cannot
+couple u_i to u_{i−1} and holds none. The rate weight S stays the cost it was.
+
 With a ``time_budget`` (s) the solve is anytime: ``ddp`` begins no iteration past the deadline
 and returns the iterate reached (its accepted steps only decrease the cost, so it is the best
 so far), IPOPT stops at its ``max_wall_time`` (the iterate kept in the cost formulation, whose

@@ -105,7 +105,8 @@ class MPCParams(Spec):
         "auto",
         "bound the plan's input rate by the tighter of the robot's and the plant's acceleration "
         "limits: |u_0 − u_prev| ≤ a·dt, |u_i − u_{i−1}| ≤ a·h, hard constraints of the NLP "
-        "(ipopt, the sqp solvers; not ddp, whose box is one for every step, nor fatrop); "
+        "(ipopt, the sqp solvers), each input's box around the one before it (ddp); not "
+        "fatrop; "
         "auto: where the plant declares a limit, true: wherever the robot's are finite, "
         "false: never",
     )

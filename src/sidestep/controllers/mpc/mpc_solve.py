@@ -87,8 +87,8 @@ class Solving:
             if p.time_budget is not None and solver == "ipopt"
             else (),
             jit=solver == "ddp" and self._jit(),
-            # the input-rate bounds as constraints: the solvers of the whole NLP (ddp's box is
-            # one for every step; fatrop's stages cannot couple u_i to u_{i−1})
+            # the input-rate bounds as constraints of the NLP (ddp bounds each input around the
+            # one before it itself; fatrop's stages cannot couple u_i to u_{i−1})
             rate_limited=rated and solver not in ("ddp", "fatrop"),
         )
         ocp = cache[1][key] = ddp.get(shape) if solver == "ddp" else ipopt.get(shape)
@@ -141,7 +141,14 @@ class Solving:
         p = self.params
         if isinstance(ocp, ddp.Ddp):  # the Riccati-Newton solver: the inputs only, no multipliers
             return ocp.solve(
-                u_guess, par, lo, hi, p.max_iter, p.tol, getattr(self, "_deadline", None)
+                u_guess,
+                par,
+                lo,
+                hi,
+                p.max_iter,
+                p.tol,
+                getattr(self, "_deadline", None),
+                getattr(self, "_rate_bound", None),
             )
         w0 = self._pack(ocp, self.predict(x_hat, u_guess), u_guess)
         lbx, ubx = self._box(ocp, lo, hi)
