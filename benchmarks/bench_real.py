@@ -16,8 +16,7 @@ noise (what the noise costs it). The plant's actuators at the bench robot's own 
 4 rad/s², robot/dynamics.py's ``max_accel``, ``max_angular_accel``; the issue's measurement)
 instead of the Jackal's 20 m/s², 25 rad/s²: ``dwa`` and ``mppi``, and ``mppi`` with its
 acceleration limits off (``respect_accel: false``, the limit-blind sampling of before), and the
-same off under ``jackal_late`` itself (where mppi holds the robot's 2 m/s², 4 rad/s² though the
-plant allows more).
+same off under ``jackal_late`` itself (whose 20 m/s², 25 rad/s² mppi holds by default).
 
 Every controller runs with its defaults (the MPC with ``solver: ddp``, as
 benchmarks/bench_barn_outcomes.py) in the ideal loop on 40 worlds (``W40``): 20 tuning worlds

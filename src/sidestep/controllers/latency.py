@@ -67,17 +67,19 @@ def held_accel(
     dynamics: Any, plant: PlantModel | None, setting: Setting = "auto"
 ) -> tuple[float, float] | None:
     """The acceleration limits (v̇, ω̇) a controller holds its planned inputs to, or None (no
-    limit): :func:`accel_limits`, the tighter of the robot's and the plant's. ``setting``:
-    ``auto`` holds them where the plant declares a finite one (the ideal loop, which enforces
-    none, is left as it is), true wherever they are finite (the robot model's own in the ideal
-    loop too), false never."""
+    limit). ``setting``: ``auto`` holds what the plant declares it enforces, where it declares
+    a finite limit (the ideal loop, which enforces none, is left as it is; a plant looser than
+    the robot model's own limits, as the Jackal's 20 m/s² against the bench robot's 2, is held
+    at its own); true holds :func:`accel_limits`, the tighter of the robot's and the plant's,
+    wherever they are finite (the ideal loop too); false never."""
     if setting is False:
         return None
-    if setting == "auto" and (
-        plant is None or not (np.isfinite(plant.max_accel) or np.isfinite(plant.max_angular_accel))
-    ):
-        return None
-    acc, w_acc = accel_limits(dynamics, plant)
+    if setting == "auto":
+        if plant is None:
+            return None
+        acc, w_acc = plant.max_accel, plant.max_angular_accel
+    else:
+        acc, w_acc = accel_limits(dynamics, plant)
     return (acc, w_acc) if np.isfinite(acc) or np.isfinite(w_acc) else None
 
 

@@ -39,13 +39,15 @@ def _speeds(traj: np.ndarray) -> np.ndarray:
     return np.stack([np.hypot(d[:, 0], d[:, 1]) / H, d[:, 2] / H], axis=1)
 
 
-def test_the_held_limits_are_the_tighter_of_the_robots_and_the_plants():
+def test_auto_holds_the_plants_limits_and_true_the_tighter_of_the_robots_and_the_plants():
     robot = Unicycle()  # 2 m/s², 4 rad/s²
+    jackal = PlantModel(max_accel=20.0, max_angular_accel=25.0)
     assert held_accel(robot, None) is None  # auto: the ideal loop declares none
     assert held_accel(robot, PlantModel(latency=0.1)) is None  # a plant without limits
-    assert held_accel(robot, PlantModel(max_accel=20.0, max_angular_accel=25.0)) == (2.0, 4.0)
-    assert held_accel(robot, PlantModel(max_accel=1.0)) == (1.0, 4.0)
-    assert held_accel(robot, None, True) == (2.0, 4.0)  # true: the robot's own, ideal loop too
+    assert held_accel(robot, jackal) == (20.0, 25.0)  # what the plant enforces
+    assert held_accel(robot, PlantModel(max_accel=1.0)) == (1.0, np.inf)
+    assert held_accel(robot, jackal, True) == (2.0, 4.0)  # true: the tighter, the robot's
+    assert held_accel(robot, None, True) == (2.0, 4.0)  # the robot's own, ideal loop too
     assert held_accel(robot, PlantModel(max_accel=1.0), False) is None
 
 

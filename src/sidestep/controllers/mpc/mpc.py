@@ -41,9 +41,9 @@ obstacle: when it does within the braking distance d_b = v·dt + v²/(2a) + ``br
 first speed v (a: the robot's ``max_accel``), checked against every obstacle disc, the robot
 brakes (v = 0, the planned turn kept: a disc turns on the spot without sweeping anything).
 
-Where the robot's acceleration limits are held (``respect_accel``; by default where the plant
-declares limits), the plan's input rate is bounded by a = (v̇_max, ω̇_max), the tighter of the
-robot model's ``max_accel``, ``max_angular_accel`` and the plant's,
+Where the acceleration limits are held (``respect_accel``: by default the plant's, where it
+declares them; ``true``: the tighter of the robot model's ``max_accel``, ``max_angular_accel``
+and the plant's, everywhere), the plan's input rate is bounded by a = (v̇_max, ω̇_max),
 
     |u_0 − u_prev| ≤ a·dt  (the command, reached within the control period),
     |u_i − u_{i−1}| ≤ a·h  (i ≥ 1),

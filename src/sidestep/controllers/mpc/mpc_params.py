@@ -103,12 +103,11 @@ class MPCParams(Spec):
     )
     respect_accel: Setting = param(
         "auto",
-        "bound the plan's input rate by the tighter of the robot's and the plant's acceleration "
-        "limits: |u_0 − u_prev| ≤ a·dt, |u_i − u_{i−1}| ≤ a·h, hard constraints of the NLP "
-        "(ipopt, the sqp solvers), each input's box around the one before it (ddp); not "
-        "fatrop; "
-        "auto: where the plant declares a limit, true: wherever the robot's are finite, "
-        "false: never",
+        "bound the plan's input rate by acceleration limits a: |u_0 − u_prev| ≤ a·dt, "
+        "|u_i − u_{i−1}| ≤ a·h, hard constraints of the NLP (ipopt, the sqp solvers), each "
+        "input's box around the one before it (ddp); not fatrop; auto: the plant's declared "
+        "limits, where it declares them; true: the tighter of the robot's max_accel / "
+        "max_angular_accel and the plant's, everywhere (the ideal loop too); false: never",
     )
     time_budget: float | None = param(
         None,

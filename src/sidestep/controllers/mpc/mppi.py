@@ -59,15 +59,17 @@ sequences with it), and the update is the softmin over those scored: an anytime 
 answers within its step's time (``MPPIInfo.evaluated``), as a robot whose compute is charged
 (docs/plant.md) needs.
 
-Where the robot's acceleration limits are held (``respect_accel``; by default where the plant
-declares limits, as the dynamic window reads them), every sampled sequence is rate-limited
-from the current velocity u_{−1} (the observed one, or the one predicted over the latency),
+Where the acceleration limits are held (``respect_accel``), every sampled sequence is
+rate-limited from the current velocity u_{−1} (the observed one, or the one predicted over the
+latency),
 
     u^k_t ← clip(u^k_{t−1} + clip(u^k_t − u^k_{t−1}, −a Δt_t, a Δt_t)),
 
-a = (v̇_max, ω̇_max) the tighter of the robot model's ``max_accel``, ``max_angular_accel`` and
-the plant's, Δt_0 the control period (the first input is the command, reached within one
-period) and Δt_t = ``model_dt`` after it; ε^k = u^k − ū is the noise so applied. The rollouts
+a = (v̇_max, ω̇_max) the plant's declared limits by default (where it declares them; the ideal
+loop holds none), with ``true`` the tighter of the robot model's ``max_accel``,
+``max_angular_accel`` and the plant's (as the dynamic window reads them); Δt_0 the control
+period (the first input is the command, reached within one period) and Δt_t = ``model_dt``
+after it; ε^k = u^k − ū is the noise so applied. The rollouts
 scored are then ones the robot can fly, the softmin average of such sequences is one too (the
 constraint set is convex), and so is the command sent, the first of them; the brake decelerates
 at a rather than stopping at once.

@@ -169,10 +169,10 @@ class MPPIParams(Spec):
     respect_accel: Setting = param(
         "auto",
         "rate-limit every sampled sequence from the current velocity, "
-        "u_t = u_{t-1} + clip(v_t - u_{t-1}, ±a·Δt), a the tighter of the robot's max_accel / "
-        "max_angular_accel and the plant's (Δt: the control period for the first input, "
-        "model_dt after it); auto: where the plant declares a limit, true: wherever the "
-        "robot's are finite (the ideal loop too), false: never",
+        "u_t = u_{t-1} + clip(v_t - u_{t-1}, ±a·Δt) (Δt: the control period for the first "
+        "input, model_dt after it); auto: a the plant's declared limits, where it declares "
+        "them; true: the tighter of the robot's max_accel / max_angular_accel and the "
+        "plant's, everywhere (the ideal loop too); false: never",
     )
     critics: CostNames = param(
         ("goal", "terminal", "obstacle", "collision", "effort", "smooth", "control", "moving"),
