@@ -92,3 +92,18 @@ def test_the_ideal_loop_is_unchanged_bit_for_bit():
     (own,) = sc.run(controller="mppi", params={"respect_accel": True}, sim={"t_max": 4.0})
     assert not np.array_equal(own.x, base.x)
     assert np.abs(np.diff(own.u, axis=0)).max(axis=0)[0] <= A * DT + 1e-9
+
+
+def test_one_sequence_is_rate_limited_as_one_among_many():
+    c = sidestep.controllers.make("mppi")
+    c.reset(np.array([5.0, 0.0]))
+    c.rate, c.u_prev = np.array([[0.2, 0.4], [0.1, 0.2]]), np.array([0.3, 0.1])
+    lo, hi = np.array([0.0, -2.0]), np.array([0.8, 2.0])
+    u = np.random.default_rng(0).uniform(-0.5, 1.5, (2, 5, 56))
+    many = c.rate_limit(u.copy(), lo, hi)
+    for k in range(5):  # the nominal sequence's scalar path, the samples' vectorised one
+        np.testing.assert_array_equal(
+            c.rate_limit(u[:, k : k + 1].copy(), lo, hi)[:, 0], many[:, k]
+        )
+    assert np.abs(np.diff(many, axis=2)).max() <= 0.2 + 1e-12
+    assert np.all(np.abs(many[:, :, 0] - c.u_prev[:, None]) <= np.array([[0.2], [0.4]]) + 1e-12)

@@ -47,6 +47,14 @@ class Sampling:
             if not np.isfinite(self.rate[1, c]):
                 continue
             prev: Any = float(self.u_prev[c])
+            if u.shape[1] == 1:  # one sequence (the nominal): the same arithmetic on floats
+                r0, r1, a, b = (float(x) for x in (self.rate[0, c], self.rate[1, c], lo[c], hi[c]))
+                row = u[c, 0].tolist()
+                for t, x in enumerate(row):
+                    r = r0 if t == 0 else r1
+                    prev = row[t] = min(max(prev + min(max(x - prev, -r), r), a), b)
+                u[c, 0] = row
+                continue
             for t in range(u.shape[2]):
                 r = self.rate[0 if t == 0 else 1, c]
                 d = u[c, :, t] - prev
