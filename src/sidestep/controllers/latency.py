@@ -63,6 +63,26 @@ def accel_limits(dynamics: Any, plant: PlantModel | None) -> tuple[float, float]
     return acc, w_acc
 
 
+def held_accel(
+    dynamics: Any, plant: PlantModel | None, setting: Setting = "auto"
+) -> tuple[float, float] | None:
+    """The acceleration limits (v̇, ω̇) a controller holds its planned inputs to, or None (no
+    limit). ``setting``: ``auto`` holds what the plant declares it enforces, where it declares
+    a finite limit (the ideal loop, which enforces none, is left as it is; a plant looser than
+    the robot model's own limits, as the Jackal's 20 m/s² against the bench robot's 2, is held
+    at its own); true holds :func:`accel_limits`, the tighter of the robot's and the plant's,
+    wherever they are finite (the ideal loop too); false never."""
+    if setting is False:
+        return None
+    if setting == "auto":
+        if plant is None:
+            return None
+        acc, w_acc = plant.max_accel, plant.max_angular_accel
+    else:
+        acc, w_acc = accel_limits(dynamics, plant)
+    return (acc, w_acc) if np.isfinite(acc) or np.isfinite(w_acc) else None
+
+
 class Compensation:
     """The queue of one controller's own commands (unicycle (v, ω), with the times they
     apply) and the prediction of the state they leave the robot in (see the module).
@@ -169,4 +189,4 @@ class Compensation:
         return x
 
 
-__all__ = ["Compensation", "Setting", "accel_limits", "reframe"]
+__all__ = ["Compensation", "Setting", "accel_limits", "held_accel", "reframe"]

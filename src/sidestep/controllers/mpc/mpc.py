@@ -41,6 +41,17 @@ obstacle: when it does within the braking distance d_b = v·dt + v²/(2a) + ``br
 first speed v (a: the robot's ``max_accel``), checked against every obstacle disc, the robot
 brakes (v = 0, the planned turn kept: a disc turns on the spot without sweeping anything).
 
+Where the acceleration limits are held (``respect_accel``: by default the plant's, where it
+declares them; ``true``: the tighter of the robot model's ``max_accel``, ``max_angular_accel``
+and the plant's, everywhere), the plan's input rate is bounded by a = (v̇_max, ω̇_max),
+
+    |u_0 − u_prev| ≤ a·dt  (the command, reached within the control period),
+    |u_i − u_{i−1}| ≤ a·h  (i ≥ 1),
+
+hard constraints of the NLP for IPOPT and the SQP solvers (whatever the formulation), the box of
+each input around the one before it for ``ddp`` (:mod:`.ddp`); fatrop's stage structure cannot
+couple u_i to u_{i−1} and holds none. The rate weight S stays the cost it was.
+
 With a ``time_budget`` (s) the solve is anytime: ``ddp`` begins no iteration past the deadline
 and returns the iterate reached (its accepted steps only decrease the cost, so it is the best
 so far), IPOPT stops at its ``max_wall_time`` (the iterate kept in the cost formulation, whose
@@ -62,7 +73,7 @@ import numpy as np
 from ...core.errors import require
 from ...robot.dynamics import SingleIntegrator
 from ..base import Controller, Observation, register
-from ..latency import Compensation
+from ..latency import Compensation, held_accel
 from . import plans
 from .mpc_layout import VectorLayout
 from .mpc_params import MPCConstrainedParams, MPCInfo, MPCParams
@@ -246,13 +257,18 @@ class MPC(Solving, VectorLayout, Controller):
         budget = self.params.time_budget
         self._deadline = None if budget is None else time.perf_counter() + budget
         lo, hi = self.bounds()
+        p = self.params
+        held = held_accel(self.dynamics, obs.plant, p.respect_accel)
+        self._rate_bound: np.ndarray | None = None
+        if held is not None and self.model == "unicycle":  # a Δt_0 = dt, then the step h
+            dts = np.r_[obs.dt, np.full(p.horizon - 1, p.step)]
+            self._rate_bound = dts[:, None] * np.array(held)[None, :]
         q, r_disc = self.obstacle_points(obs)
         ocp = self._ocp(self._slots_needed(q, r_disc, obs.pose, lo, hi))
         segs, margins = self.obstacle_polygons(obs)
         params = self._parameters(obs, ocp, q, r_disc, segs, margins, hi[0])
         x_hat, par = params.x_hat, params.pack()
 
-        p = self.params
         shifted = plans.shifted(self._plan_u, self._plan_age + obs.dt, p.horizon, p.step)
         guess = (
             shifted
