@@ -1,17 +1,21 @@
 """The shared rolling costmap (:mod:`sidestep.planning.costmap`): marking returns, free-space
 clearing, the window rolling with the robot, the prior map layer and inflation, each against
-values worked out by hand; and one build per step however many controllers read it."""
+values worked out by hand; one build per step however many controllers read it; and a gap that
+scans marked from a noisy pose estimate close in the memory stays open with ``noisy_clearing``."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
+from sidestep.controllers.observation import PlantModel
 from sidestep.planning import Costmap, CostmapConfig, OccupancyGrid, inflation_cost
 from sidestep.robot.dynamics import RobotModel, Unicycle
-from sidestep.sensors.range import Scan
+from sidestep.sensors.range import RangeFinder, Scan
 from sidestep.world.geometry import Circle
 from sidestep.world.obstacles import Obstacle, World
 
@@ -155,7 +159,7 @@ def _ring(n=90, r=1.0) -> Scan:
 
 
 def test_two_readers_in_one_step_share_one_build():
-    cm = Costmap(CostmapConfig(0.05, "fixed", 4.0, clearing=True, protect=0.1))
+    cm = Costmap(CostmapConfig(0.05, "fixed", 4.0, clearing=True, protect=0.1, noisy_clearing=True))
     a, b, alone = (make("mppi", samples=64, time_steps=10) for _ in range(3))
     a.shared_costmap = b.shared_costmap = cm
     goal = np.array([3.0, 0.0])
@@ -183,3 +187,59 @@ def test_an_update_is_built_once_per_observation():
     # the same time with another scan object (a new observation) is another step's
     cm.update(obs(0.0, (0, 0, 0), scan([0.0], [1.2])))
     assert cm.builds == 2
+
+
+def _gap_in_memory(noisy_clearing: bool, seed: int, pose_noise: tuple[float, float]) -> float:
+    """The memory's clearance (m: the distance to the nearest marked cell) at the centre of a
+    0.6 m gap between two discs 2 m ahead, where the last scan puts it, after 30 scans of a
+    robot standing still whose pose estimate has the white noise ``pose_noise`` (σ_xy, σ_θ)
+    and whose lidar has σ 15 mm (the jackal preset's figures)."""
+    discs = [(2.0, 0.45), (2.0, -0.45), (3.0, 0.9), (3.0, -0.9), (1.2, 0.8)]
+    world = World([Obstacle(Circle(c, 0.15)) for c in discs])
+    lidar = RangeFinder(720, fov=1.5 * np.pi, max_range=5.0, noise_std=0.015)
+    sxy, sth = pose_noise
+    plant = PlantModel(pose_noise_xy=sxy, pose_noise_theta=sth)
+    cfg = CostmapConfig(0.05, "fixed", 1.0, clearing=True, noisy_clearing=noisy_clearing)
+    cm = Costmap(cfg, goal=(3.0, 0.0))
+    rng = np.random.default_rng(seed)
+    true = np.zeros(3)
+    est = true
+    for k in range(30):
+        est = true + rng.normal(0.0, [sxy, sxy, sth])
+        o = Observation(0.1 * k, est, np.zeros(2), np.array([3.0, 0.0]), 0.1, None, plant=plant)
+        cm.update(replace(o, scan=lidar.measure(world, true, rng=rng)))
+    c, s = np.cos(est[2]), np.sin(est[2])
+    centre = est[:2] + 2.0 * np.array([c, s])  # the gap's centre, (2, 0) in the robot's frame
+    row, col = cm.grid.cell(centre[None])[0]
+    return float(cm.distance()[row, col])
+
+
+def test_under_pose_noise_the_current_scan_keeps_a_gap_open_that_the_memory_smears_shut():
+    # exact poses: the gap's half-width, 0.3 m, to the cells' rounding, either way
+    exact = [_gap_in_memory(flag, 0, (0.0, 0.0)) for flag in (False, True)]
+    assert exact[0] == exact[1] == pytest.approx(0.3, abs=0.01)
+    # 2 cm and 1°: every scan is the world displaced by its own pose error, and the cells they
+    # marked smear the discs' sides into the gap, which the two-cell margins never clear; the
+    # current scan, wherever it sees, keeps the gap within a cell of its width
+    noise = (0.02, 0.0175)
+    kept = [_gap_in_memory(True, seed, noise) for seed in range(5)]
+    smeared = [_gap_in_memory(False, seed, noise) for seed in range(5)]
+    assert min(kept) >= 0.3 - 0.05 - 1e-9
+    assert min(smeared) <= 0.2 + 1e-9
+    assert all(a > b for a, b in zip(kept, smeared))
+
+
+def test_noisy_clearing_changes_nothing_where_the_plant_declares_no_pose_noise():
+    world = World([Obstacle(Circle((2.0, 0.45), 0.15)), Obstacle(Circle((2.0, -0.45), 0.15))])
+    lidar = RangeFinder(360, fov=1.5 * np.pi, max_range=5.0)
+    grids = []
+    for flag in (False, True):
+        cm = Costmap(CostmapConfig(0.05, "fixed", 1.0, clearing=True, noisy_clearing=flag))
+        for k, plant in enumerate((None, PlantModel(latency=0.1), None)):
+            pose = np.array([0.3 * k, 0.05 * k, 0.1 * k])
+            s = lidar.measure(world, pose)
+            cm.update(
+                Observation(0.1 * k, pose, np.zeros(2), np.array([3.0, 0.0]), 0.1, s, plant=plant)
+            )
+        grids.append(cm.grid.occupied)
+    assert np.array_equal(grids[0], grids[1]) and grids[0].any()

@@ -48,7 +48,9 @@ class PlantModel:
     own time is paid, at least one step); the pose estimate is ``pose_delay`` s old; the
     velocity follows the command through a first-order lag ``time_constant`` (s) within the
     acceleration limits ``max_accel`` (m/s²), ``max_angular_accel`` (rad/s²) and the jerk
-    limits, integrated in steps of ``substep`` (s) (:mod:`sidestep.robot.actuators`)."""
+    limits, integrated in steps of ``substep`` (s) (:mod:`sidestep.robot.actuators`); the pose
+    estimate's white noise has the standard deviations ``pose_noise_xy`` (m) and
+    ``pose_noise_theta`` (rad), as a localiser declares its estimate's covariance."""
 
     latency: float = 0.0
     pose_delay: float = 0.0
@@ -59,10 +61,17 @@ class PlantModel:
     max_jerk: float = INF
     max_angular_jerk: float = INF
     substep: float = 0.01
+    pose_noise_xy: float = 0.0
+    pose_noise_theta: float = 0.0
 
     def command_delay(self, dt: float) -> float:
         """When a command computed now applies (s from now), at a control period ``dt``."""
         return self.latency + (dt if self.charged else 0.0)
+
+    @property
+    def noisy(self) -> bool:
+        """Whether the plant declares noise on the pose estimate."""
+        return self.pose_noise_xy > 0 or self.pose_noise_theta > 0
 
     @property
     def late(self) -> bool:

@@ -21,7 +21,14 @@ One :meth:`Costmap.update` applies, in order:
 - **free-space clearing** (``clearing``): a marked cell that a beam of the current scan passes
   through, at least two cells short of its return, is free again, unless its centre lies within
   ``protect`` of a current return (:func:`free_cells`; costmap_2d's obstacle layer clears along
-  each ray alike).
+  each ray alike). Where the observation's plant declares noise on the pose estimate
+  (``PlantModel.noisy``) and ``noisy_clearing`` is set, the current scan replaces the memory
+  wherever it sees: a marked cell is free again once a beam passes its far corner, unless a
+  current return lies within one cell (``resolution``) of its centre. Each scan is the world
+  displaced by its own pose error, rigidly (the beams' geometry about the robot is exact to the
+  range noise), so the cells that scans marked from other errors are a smear of the surfaces
+  ~σ_xy + σ_θ·r deep (2 cm + 1° at 3 m: 7 cm) that two-cell margins never clear: it closes
+  the gaps that the current scan shows open.
 - **marking** (the obstacle layer): every return of the scan, but those the reader excludes
   (the returns of tracked moving obstacles), marks the cells whose centre lies within ``reach``
   (m) of it — with ``reach`` > 0, the exact configuration space of a disc of that radius
@@ -68,6 +75,9 @@ class CostmapConfig:
     reach: float = 0.0  # a return marks the cells whose centre lies within this (m); 0: its cell
     clearing: bool = False  # free-space clearing along the current scan's beams
     protect: float = 0.1  # cells within this (m) of a current return are never cleared
+    noisy_clearing: bool = (
+        False  # under a declared pose noise, the current scan replaces the memory
+    )
     prior: bool = False  # the static layer: Observation.map (``regrid`` window)
     prior_reach: float = 0.0  # a prior World's obstacles mark the cells within this (m)
 
@@ -138,8 +148,11 @@ class Costmap:
         occ = None
         if c.clearing:
             g = self.live()
+            plant = getattr(obs, "plant", None)
+            trust = c.noisy_clearing and plant is not None and plant.noisy
+            protect, beyond = (g.resolution, 0.0) if trust else (c.protect, None)
             i, j = free_cells(
-                scan, pose, np.array(g.origin), g.resolution, g.occupied.T, protect=c.protect
+                scan, pose, np.array(g.origin), g.resolution, g.occupied.T, protect, beyond
             )
             if len(i):
                 occ = g.occupied.copy()
@@ -264,19 +277,21 @@ def free_cells(
     res: float,
     occupied: np.ndarray,
     protect: float,
+    beyond: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Indices (i, j) of the remembered cells (``occupied``, a boolean grid indexed (x, y) of cell
-    size ``res`` from ``origin``) that a beam of ``scan`` passes through at least two cells short
-    of its return, and whose centre lies farther than ``protect`` (m) from every current return.
+    size ``res`` from ``origin``) that a beam of ``scan`` passes through at least ``beyond`` (m;
+    None: two cells, 2·``res``) short of its return, and whose centre lies farther than
+    ``protect`` (m) from every current return.
 
     Tested cell by cell, not beam by beam: a square cell seen from the sensor at p subtends the
     angular interval [β + δ_min, β + δ_max] of its corners (β: the bearing of its centre c, δ the
     corners' bearings relative to β); a beam of direction α passes through the cell iff α lies
     in that interval,
-    and it does so short of its return by two cells iff its range r_α exceeds the distance to
-    the cell's farthest corner plus 2·``res``. So a cell is free again iff
+    and it does so short of its return by b = ``beyond`` iff its range r_α exceeds the distance
+    to the cell's farthest corner plus b. So a cell is free again iff
 
-        max{ r_α : α ∈ [β + δ_min, β + δ_max] } > ‖c − p‖ + res/√2 + 2·res,
+        max{ r_α : α ∈ [β + δ_min, β + δ_max] } > ‖c − p‖ + res/√2 + b,
 
     a running maximum over the (sorted) beams in the interval: the work grows with the remembered
     cells, not with the beams' length (a 30 m lidar's beams cross thousands of cells each)."""
@@ -286,7 +301,10 @@ def free_cells(
     cx = origin[0] + (i + 0.5) * res - pose[0]
     cy = origin[1] + (j + 0.5) * res - pose[1]
     dist = np.hypot(cx, cy)
-    far = dist + res * (0.5 * np.sqrt(2.0) + 2.0)
+    if beyond is None:
+        far = dist + res * (0.5 * np.sqrt(2.0) + 2.0)
+    else:
+        far = dist + res * 0.5 * np.sqrt(2.0) + beyond
     beta = np.arctan2(cy, cx) - pose[2]
     beta = (beta + np.pi) % (2 * np.pi) - np.pi
     # the corners' bearings relative to the centre's: the interval [β + δ_min, β + δ_max]

@@ -122,7 +122,8 @@ class PlantConfig(Spec):
 
     def model(self) -> PlantModel | None:
         """What this plant declares to its controller (the observation's ``plant``): its
-        latency, pose delay, charging, time constant and limits; None for the ideal loop."""
+        latency, pose delay, charging, time constant, limits and pose noise; None for the ideal
+        loop."""
         if self.ideal:
             return None
         return PlantModel(
@@ -135,6 +136,8 @@ class PlantConfig(Spec):
             max_jerk=self.max_jerk,
             max_angular_jerk=self.max_angular_jerk,
             substep=self.substep,
+            pose_noise_xy=self.pose_noise_xy,
+            pose_noise_theta=self.pose_noise_theta,
         )
 
     def scan_keys(self) -> dict[str, Any]:

@@ -106,10 +106,16 @@ class Memory:
     def costmap_config(self) -> CostmapConfig:
         """The shared costmap's layers this controller reads (:mod:`sidestep.planning.costmap`):
         each return's own cell on ``resolution`` cells over the start–goal box grown by
-        ``extent`` (fixed), cleared along the beams when tracking moving obstacles."""
+        ``extent`` (fixed), cleared along the beams when tracking moving obstacles (wherever the
+        current scan sees, under a declared pose noise: ``noisy_clearing``)."""
         p = self.params
         return CostmapConfig(
-            p.resolution, "fixed", p.extent, clearing=p.track_moving, protect=2 * p.resolution
+            p.resolution,
+            "fixed",
+            p.extent,
+            clearing=p.track_moving,
+            protect=2 * p.resolution,
+            noisy_clearing=p.noisy_clearing,
         )
 
     def remember(self, obs: Observation) -> None:

@@ -96,6 +96,12 @@ class MPPIParams(Spec):
         "predict the discs tracked moving in the scans instead of remembering them, and "
         "clear remembered cells the scan sees through (mppi_moving)",
     )
+    noisy_clearing: bool = param(
+        True,
+        "with track_moving, under a plant that declares pose noise the current scan replaces "
+        "the memory where it sees: a remembered cell a beam passes is cleared unless a current "
+        "return lies within one cell (planning/costmap.py); false: the two-cell margins always",
+    )
     perception: Literal["tracks", "kalman", "ground_truth"] = param(
         "tracks",
         "with track_moving, the moving discs predicted: 'tracks', tracked in the scans by "
