@@ -21,14 +21,15 @@ One :meth:`Costmap.update` applies, in order:
 - **free-space clearing** (``clearing``): a marked cell that a beam of the current scan passes
   through, at least two cells short of its return, is free again, unless its centre lies within
   ``protect`` of a current return (:func:`free_cells`; costmap_2d's obstacle layer clears along
-  each ray alike). Where the observation's plant declares noise on the pose estimate
-  (``PlantModel.noisy``) and ``noisy_clearing`` is set, the current scan replaces the memory
-  wherever it sees: a marked cell is free again once a beam passes its far corner, unless a
-  current return lies within one cell (``resolution``) of its centre. Each scan is the world
-  displaced by its own pose error, rigidly (the beams' geometry about the robot is exact to the
-  range noise), so the cells that scans marked from other errors are a smear of the surfaces
-  ~σ_xy + σ_θ·r deep (2 cm + 1° at 3 m: 7 cm) that two-cell margins never clear: it closes
-  the gaps that the current scan shows open.
+  each ray alike). Where the observation's plant declares that its scans may disagree
+  (``PlantModel.noisy``: noise on the pose estimate or the ranges, a sweeping scanner) and
+  ``noisy_clearing`` is set, the current scan replaces the memory wherever it sees: a marked
+  cell is free again once a beam passes its far corner, unless a current return lies within
+  one cell (``resolution``) of its centre. Each scan is the world displaced by its own pose
+  error, rigidly (about the robot the beams are exact to the range noise), so the cells that
+  scans marked from other errors are a smear of the surfaces ~σ_xy + σ_θ·r deep (2 cm + 1° at
+  3 m: 7 cm) that two-cell margins never clear: it closes gaps that the current scan shows
+  open.
 - **marking** (the obstacle layer): every return of the scan, but those the reader excludes
   (the returns of tracked moving obstacles), marks the cells whose centre lies within ``reach``
   (m) of it — with ``reach`` > 0, the exact configuration space of a disc of that radius
@@ -75,9 +76,7 @@ class CostmapConfig:
     reach: float = 0.0  # a return marks the cells whose centre lies within this (m); 0: its cell
     clearing: bool = False  # free-space clearing along the current scan's beams
     protect: float = 0.1  # cells within this (m) of a current return are never cleared
-    noisy_clearing: bool = (
-        False  # under a declared pose noise, the current scan replaces the memory
-    )
+    noisy_clearing: bool = False  # where scans may disagree, the current one replaces the memory
     prior: bool = False  # the static layer: Observation.map (``regrid`` window)
     prior_reach: float = 0.0  # a prior World's obstacles mark the cells within this (m)
 
