@@ -229,7 +229,7 @@ def test_under_pose_noise_the_current_scan_keeps_a_gap_open_that_the_memory_smea
     assert all(a > b for a, b in zip(kept, smeared))
 
 
-def test_noisy_clearing_changes_nothing_where_the_plant_declares_its_scans_exact():
+def test_noisy_clearing_changes_nothing_where_the_plant_declares_no_pose_noise():
     world = World([Obstacle(Circle((2.0, 0.45), 0.15)), Obstacle(Circle((2.0, -0.45), 0.15))])
     lidar = RangeFinder(360, fov=1.5 * np.pi, max_range=5.0)
     grids = []

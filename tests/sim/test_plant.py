@@ -192,16 +192,14 @@ def test_the_jackal_preset_drives_a_scenario_with_every_effect_on():
     assert ep.status == "reached" and ep.extra["plant"] == "jackal"
 
 
-def test_the_plant_declares_what_makes_its_scans_disagree():
+def test_the_plant_declares_its_pose_noise():
     late = make_plant("jackal_late").model()
     assert late is not None and late.noisy
     assert (late.pose_noise_xy, late.pose_noise_theta) == (0.02, 0.0175)
-    assert late.scan_noise == 0.015 and late.scan_sweep
-    # each of them alone makes successive scans disagree; latency and lag alone do not
-    for keys in ({"pose_noise_theta": 0.01}, {"scan_noise": 0.01}, {"scan_sweep": True}):
+    for keys in ({"pose_noise_xy": 0.01}, {"pose_noise_theta": 0.01}):
         m = make_plant("ideal", {"latency": 0.1, **keys}).model()
         assert m is not None and m.noisy, keys
-    exact = make_plant("ideal", {"latency": 0.1, "time_constant": 0.05}).model()
+    exact = make_plant("ideal", {"latency": 0.1, "time_constant": 0.05, "scan_noise": 0.01}).model()
     assert exact is not None and not exact.noisy
     assert make_plant("ideal").model() is None
 

@@ -50,9 +50,7 @@ class PlantModel:
     acceleration limits ``max_accel`` (m/s²), ``max_angular_accel`` (rad/s²) and the jerk
     limits, integrated in steps of ``substep`` (s) (:mod:`sidestep.robot.actuators`); the pose
     estimate's white noise has the standard deviations ``pose_noise_xy`` (m) and
-    ``pose_noise_theta`` (rad), as a localiser declares its estimate's covariance; the range
-    finder's ranges ``scan_noise`` (m), as its specification states its accuracy, and
-    ``scan_sweep`` that it fires its beams one after another while the robot moves."""
+    ``pose_noise_theta`` (rad), as a localiser declares its estimate's covariance."""
 
     latency: float = 0.0
     pose_delay: float = 0.0
@@ -65,8 +63,6 @@ class PlantModel:
     substep: float = 0.01
     pose_noise_xy: float = 0.0
     pose_noise_theta: float = 0.0
-    scan_noise: float = 0.0
-    scan_sweep: bool = False
 
     def command_delay(self, dt: float) -> float:
         """When a command computed now applies (s from now), at a control period ``dt``."""
@@ -74,15 +70,9 @@ class PlantModel:
 
     @property
     def noisy(self) -> bool:
-        """Whether successive scans, each placed at its pose estimate, may disagree on where a
-        surface is: the plant declares noise on the pose or the ranges, or a sweeping scanner
-        (whose beams leave from the poses of a moving robot, not the one they are placed at)."""
-        return (
-            self.pose_noise_xy > 0
-            or self.pose_noise_theta > 0
-            or self.scan_noise > 0
-            or self.scan_sweep
-        )
+        """Whether the plant declares noise on the pose estimate: successive scans, each placed
+        at its own estimate, then disagree on where a surface is."""
+        return self.pose_noise_xy > 0 or self.pose_noise_theta > 0
 
     @property
     def late(self) -> bool:

@@ -21,9 +21,8 @@ One :meth:`Costmap.update` applies, in order:
 - **free-space clearing** (``clearing``): a marked cell that a beam of the current scan passes
   through, at least two cells short of its return, is free again, unless its centre lies within
   ``protect`` of a current return (:func:`free_cells`; costmap_2d's obstacle layer clears along
-  each ray alike). Where the observation's plant declares that its scans may disagree
-  (``PlantModel.noisy``: noise on the pose estimate or the ranges, a sweeping scanner) and
-  ``noisy_clearing`` is set, the current scan replaces the memory wherever it sees: a marked
+  each ray alike). Where the observation's plant declares noise on the pose estimate
+  (``PlantModel.noisy``) and ``noisy_clearing`` is set, the current scan replaces the memory wherever it sees: a marked
   cell is free again once a beam passes its far corner, unless a current return lies within
   one cell (``resolution``) of its centre. Each scan is the world displaced by its own pose
   error, rigidly (about the robot the beams are exact to the range noise), so the cells that
@@ -76,7 +75,7 @@ class CostmapConfig:
     reach: float = 0.0  # a return marks the cells whose centre lies within this (m); 0: its cell
     clearing: bool = False  # free-space clearing along the current scan's beams
     protect: float = 0.1  # cells within this (m) of a current return are never cleared
-    noisy_clearing: bool = False  # where scans may disagree, the current one replaces the memory
+    noisy_clearing: bool = False  # under a declared pose noise the current scan replaces the memory
     prior: bool = False  # the static layer: Observation.map (``regrid`` window)
     prior_reach: float = 0.0  # a prior World's obstacles mark the cells within this (m)
 

@@ -122,8 +122,8 @@ class PlantConfig(Spec):
 
     def model(self) -> PlantModel | None:
         """What this plant declares to its controller (the observation's ``plant``): its
-        latency, pose delay, charging, time constant, limits, pose noise, the lidar's
-        noise and sweep; None for the ideal loop."""
+        latency, pose delay, charging, time constant, limits and pose noise; None for the
+        ideal loop."""
         if self.ideal:
             return None
         return PlantModel(
@@ -138,8 +138,6 @@ class PlantConfig(Spec):
             substep=self.substep,
             pose_noise_xy=self.pose_noise_xy,
             pose_noise_theta=self.pose_noise_theta,
-            scan_noise=self.scan_noise or 0.0,
-            scan_sweep=bool(self.scan_sweep),
         )
 
     def scan_keys(self) -> dict[str, Any]:

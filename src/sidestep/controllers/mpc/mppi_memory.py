@@ -107,7 +107,7 @@ class Memory:
         """The shared costmap's layers this controller reads (:mod:`sidestep.planning.costmap`):
         each return's own cell on ``resolution`` cells over the start–goal box grown by
         ``extent`` (fixed), cleared along the beams when tracking moving obstacles (wherever the
-        current scan sees where the plant's scans may disagree: ``noisy_clearing``)."""
+        current scan sees, under a declared pose noise: ``noisy_clearing``)."""
         p = self.params
         return CostmapConfig(
             p.resolution,

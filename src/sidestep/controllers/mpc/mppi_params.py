@@ -98,10 +98,9 @@ class MPPIParams(Spec):
     )
     noisy_clearing: bool = param(
         True,
-        "with track_moving, under a plant whose scans may disagree (it declares pose or range "
-        "noise or a sweeping lidar) the current scan replaces the memory where it sees: a "
-        "remembered cell a beam passes is cleared unless a current return lies within one cell "
-        "(planning/costmap.py); false: the two-cell margins always",
+        "with track_moving, under a plant that declares pose noise the current scan replaces "
+        "the memory where it sees: a remembered cell a beam passes is cleared unless a current "
+        "return lies within one cell (planning/costmap.py); false: the two-cell margins always",
     )
     perception: Literal["tracks", "kalman", "ground_truth"] = param(
         "tracks",
