@@ -51,7 +51,7 @@ def reframe(scan: Scan, pose: np.ndarray, to: np.ndarray) -> Scan:
     ranges = np.hypot(dx, dy)
     angles = np.arctan2(dy, dx) - to[2]
     angles = np.arctan2(np.sin(angles), np.cos(angles))
-    return Scan(angles, ranges, scan.max_range, scan.hit, scan.stamp)
+    return Scan(angles, ranges, scan.max_range, scan.hit, scan.stamp, scan.noise_std)
 
 
 def accel_limits(dynamics: Any, plant: PlantModel | None) -> tuple[float, float]:

@@ -1,5 +1,6 @@
 """Perception on the robot's own range scans, shared by the controllers that need more than raw
 hits: scan segmentation and covering circles (:mod:`.segments`), circle fits (:mod:`.circles`),
+the range noise filtered where the scan declares one (:mod:`.scan_filter`),
 and moving-obstacle tracks with their predicted positions (:mod:`.tracks`; a Kalman filter per
 track, :mod:`.kalman`). Everything here
 reads a :class:`~sidestep.sensors.range.Scan` and a pose, never the world.
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 from .circles import fit_circles, split_pairs
 from .kalman import KalmanTracker
+from .scan_filter import denoise, median_ranges
 from .segments import scan_circles, scan_clusters
 from .tracks import (
     MovingObstacles,
@@ -28,7 +30,9 @@ __all__ = [
     "ObstacleTracker",
     "Tracks",
     "contact_time",
+    "denoise",
     "fit_circles",
+    "median_ranges",
     "poly_velocity",
     "scan_circles",
     "scan_clusters",

@@ -44,7 +44,13 @@ def moved_scan(scan: Scan, pose: np.ndarray, ahead: np.ndarray) -> Scan:
     angles = np.arctan2(py, px) - turn
     ranges = np.where(scan.hit, np.minimum(np.hypot(px, py), scan.max_range), scan.max_range)
     angles = np.arctan2(np.sin(angles), np.cos(angles))
-    return Scan(angles=angles, ranges=ranges, max_range=scan.max_range, hit=scan.hit.copy())
+    return Scan(
+        angles=angles,
+        ranges=ranges,
+        max_range=scan.max_range,
+        hit=scan.hit.copy(),
+        noise_std=scan.noise_std,
+    )
 
 
 class InFlight:

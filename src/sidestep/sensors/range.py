@@ -26,13 +26,16 @@ class Scan:
     """A range scan: robot-frame beam ``angles`` (rad), ``ranges`` (m), ``max_range`` (m), and
     ``hit`` flags; a beam that hits nothing (or drops out) reads ``max_range`` with hit False.
     ``stamp`` (s): when the sweep was completed, for a range finder with its own ``rate``
-    (None: taken at the observation's time)."""
+    (None: taken at the observation's time). ``noise_std`` (m): the standard deviation of the
+    range noise the range finder declares (its ``noise_std``; 0: exact ranges), for a filter
+    that allows for it (:mod:`sidestep.perception.scan_filter`)."""
 
     angles: np.ndarray
     ranges: np.ndarray
     max_range: float
     hit: np.ndarray
     stamp: float | None = None
+    noise_std: float = 0.0
 
     def points(self, pose: np.ndarray | None = None, hits_only: bool = True) -> np.ndarray:
         """Return points in the robot frame, or in the world frame when ``pose`` is given."""
@@ -48,27 +51,36 @@ class Scan:
 @dataclass(frozen=True, eq=False)
 class ScanBatch:
     """The scans of N robots with the same range finder, side by side: robot-frame beam
-    ``angles`` (B,), ``ranges`` (N, B) and ``hit`` (N, B), ``max_range`` (m). Row i is the
-    :class:`Scan` ``scan(i)``; the arrays are never changed after the cast."""
+    ``angles`` (B,), ``ranges`` (N, B) and ``hit`` (N, B), ``max_range`` (m), and the range
+    finder's declared ``noise_std`` (m). Row i is the :class:`Scan` ``scan(i)``; the arrays are
+    never changed after the cast."""
 
     angles: np.ndarray
     ranges: np.ndarray
     max_range: float
     hit: np.ndarray
+    noise_std: float = 0.0
 
     def __len__(self) -> int:
         return len(self.ranges)
 
     def scan(self, i: int) -> Scan:
         """Robot ``i``'s scan (its rows, not copies)."""
-        return Scan(self.angles, self.ranges[i], self.max_range, self.hit[i])
+        return Scan(
+            self.angles, self.ranges[i], self.max_range, self.hit[i], noise_std=self.noise_std
+        )
 
     def scans(self) -> list[Scan]:
-        return [Scan(self.angles, r, self.max_range, h) for r, h in zip(self.ranges, self.hit)]
+        return [
+            Scan(self.angles, r, self.max_range, h, noise_std=self.noise_std)
+            for r, h in zip(self.ranges, self.hit)
+        ]
 
     def take(self, rows: np.ndarray) -> ScanBatch:
         """The scans of ``rows`` (in that order)."""
-        return ScanBatch(self.angles, self.ranges[rows], self.max_range, self.hit[rows])
+        return ScanBatch(
+            self.angles, self.ranges[rows], self.max_range, self.hit[rows], self.noise_std
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,7 +186,7 @@ class RangeFinder(SensorModel):
         ids = None if agent_ids is None else np.asarray(agent_ids)
         r = cast_scan(poses[:, :2], poses[:, 2], self.angles, self.max_range, geom, ids)
         r, hit = self.degrade(r, rng)
-        return ScanBatch(self.angles, r, self.max_range, hit)
+        return ScanBatch(self.angles, r, self.max_range, hit, self.noise_std)
 
     def degrade(
         self, r: np.ndarray, rng: np.random.Generator | None

@@ -74,7 +74,7 @@ def cast_sweep(
     own = None if agent_id < 0 else np.full(len(poses), agent_id)
     r = cast_rays(poses[:, :2], world, sensor.max_range, geom, own)[None]
     r, hit = sensor.degrade(r, rng)
-    return Scan(sensor.angles, r[0], sensor.max_range, hit[0], stamp)
+    return Scan(sensor.angles, r[0], sensor.max_range, hit[0], stamp, sensor.noise_std)
 
 
 __all__ = ["beam_times", "cast_sweep", "latest_sweep", "poses_at"]

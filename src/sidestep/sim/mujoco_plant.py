@@ -150,7 +150,7 @@ class MujocoPlant:
     ) -> Scan:
         """Range finder ``s`` of robot ``i`` cast from ``pose``, with its noise and dropouts."""
         r, hit = s.degrade(self.ranges(i, pose, s.angles, s.max_range)[None], rng)
-        return Scan(s.angles, r[0], s.max_range, hit[0], stamp)
+        return Scan(s.angles, r[0], s.max_range, hit[0], stamp, s.noise_std)
 
     def swept_ranges(
         self, i: int, poses: np.ndarray, angles: np.ndarray, max_range: float

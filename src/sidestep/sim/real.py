@@ -108,7 +108,7 @@ class PlantState:
         else:
             pose = poses_at(times, states, np.array([stamp]))
             sb = s.cast_batch(geom, pose, rng, [agent_id])
-            out = Scan(sb.angles, sb.ranges[0], sb.max_range, sb.hit[0], stamp)
+            out = Scan(sb.angles, sb.ranges[0], sb.max_range, sb.hit[0], stamp, sb.noise_std)
         self.scans[key] = out
         return out
 

@@ -33,13 +33,14 @@ arc, Simmons' L), so a long free arc does not outweigh the goal.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any, ClassVar
 
 import numpy as np
 
 from ...core.errors import ParameterError
 from ...core.params import Spec
-from ...perception import MovingObstacles, ObstacleTracker
+from ...perception import MovingObstacles, ObstacleTracker, denoise
 from ...planning import NavigationFunction
 from ..base import Controller, Observation, override_params, register
 from ..latency import Compensation
@@ -96,6 +97,7 @@ class DynamicWindow(Controller):
         self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
         self._moving: MovingObstacles | None = None
         self.compensation = Compensation(p.latency_compensation)
+        self._noise = 0.0  # m: the range noise σ the last scan declared (after the filter)
 
     # ------------------------------------------------------------------------- critics
     def make_critic(self, spec: str) -> Critic:
@@ -193,7 +195,14 @@ class DynamicWindow(Controller):
 
     @property
     def collision_radius(self) -> float:
-        return self.robot.radius + self.params.clearance
+        return self.robot.radius + self.kept_clearance
+
+    @property
+    def kept_clearance(self) -> float:
+        """The clearance (m) kept from this step's scan points: ``clearance``, less
+        ``noise_allowance``·σ where the scan declares a range noise σ."""
+        c = self.params.clearance
+        return max(c - self.params.noise_allowance * self._noise, 0.0) if self._noise else c
 
     def moving(self, obs: Observation) -> MovingObstacles | None:
         """The moving obstacles tracked in the scans so far (none when tracking is off)."""
@@ -297,7 +306,7 @@ class DynamicWindow(Controller):
         """The chosen pair for the state the command will act on: ``obs`` predicted over the
         plant's declared latency (:mod:`..latency`; ``obs`` itself in the ideal loop)."""
         seen = obs
-        obs = self.compensation.predict(obs, self.dynamics)
+        obs = self.compensation.predict(self.denoised(obs), self.dynamics)
         ctx = self.context(obs)
         weights = self.weights()
         scores, g = self.evaluate(ctx, weights)
@@ -335,6 +344,16 @@ class DynamicWindow(Controller):
         u = self.drive(obs, v, w)
         self.compensation.record(seen, u)
         return u
+
+    def denoised(self, obs: Observation) -> Observation:
+        """``obs`` with its scan's range noise filtered where the scan declares one
+        (:func:`~sidestep.perception.denoise`, a running median of ``scan_median`` beams);
+        ``obs`` itself for an exact scan."""
+        if obs.scan is None:
+            return obs
+        scan = denoise(obs.scan, self.params.scan_median)
+        self._noise = float(scan.noise_std)
+        return obs if scan is obs.scan else replace(obs, scan=scan)
 
     def step_info(self, ctx: WindowContext, **fields: Any) -> WindowInfo:
         """This step's info from the fields every window method has (a member that reports

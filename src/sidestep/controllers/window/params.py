@@ -41,6 +41,20 @@ class WindowParams(Spec):
         ge=0,
         tune=(0.0, 0.15),
     )
+    scan_median: int = param(
+        5,
+        "beams (odd) of the running median over neighbouring beams taken of a scan that "
+        "declares a range noise σ (each range moved by at most 3σ; "
+        "perception/scan_filter.py); 1: none. A scan without noise is used as it is",
+        ge=1,
+        le=15,
+    )
+    noise_allowance: float = param(
+        0.0,
+        "k: where the scan declares a range noise σ (after the median, its σ·√(π/2w)), the "
+        "clearance kept from its returns is clearance − k·σ, at least 0",
+        ge=0,
+    )
     dist_cap: float | None = param(
         1.0,
         "dist(v, ω) is capped here (m): an arc free this far counts as free (Simmons' L; "
@@ -83,6 +97,8 @@ class WindowParams(Spec):
     @pydantic.model_validator(mode="after")
     def _weights_in_one_place(self) -> WindowParams:
         check_weights(self.weights, type(self).weight_params)
+        if self.scan_median % 2 == 0:
+            raise ValueError(f"scan_median: a median's window is odd, got {self.scan_median}")
         return self
 
 
