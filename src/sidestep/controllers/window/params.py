@@ -44,7 +44,7 @@ class WindowParams(Spec):
     scan_median: int = param(
         5,
         "beams (odd) of the running median over neighbouring beams taken of a scan that "
-        "declares a range noise σ (each range moved by at most 3σ; "
+        "declares a range noise σ (over those within 5σ of each beam's range: "
         "perception/scan_filter.py); 1: none. A scan without noise is used as it is",
         ge=1,
         le=15,

@@ -1,0 +1,71 @@
+"""The window methods on a noisy lidar: a scan that declares its range noise is filtered by the
+running median of ``scan_median`` beams (perception/scan_filter.py); an exact one is not."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sidestep.scenarios import parse
+
+SIGMA = 0.015  # m: the Jackal preset's lidar (Hokuyo UTM-30LX, ±30 mm taken as 2σ)
+
+
+def _slot(noise: float):
+    """A wall across the way with one slot that leaves a disc of radius 0.15 m 3 cm on either
+    side on its centre line (1 cm beyond dwa's 2 cm clearance); the robot drives straight at
+    it, 360 beams of a 2 m lidar with range noise σ = ``noise``."""
+    half = 0.15 + 0.03
+    return parse(
+        {
+            "name": "slot",
+            "world": {
+                "obstacles": [
+                    {"rectangle": {"center": [0.0, half + 4.0], "size": [0.2, 8.0]}},
+                    {"rectangle": {"center": [0.0, -half - 4.0], "size": [0.2, 8.0]}},
+                ]
+            },
+            "agents": [
+                {
+                    "start": [-1.5, 0.0, 0.0],
+                    "goal": [1.5, 0.0],
+                    "radius": 0.15,
+                    "sensors": {"scan": {"n_beams": 360, "max_range": 2.0, "noise_std": noise}},
+                }
+            ],
+            "sim": {"dt": 0.1, "t_max": 30},
+        },
+        "slot",
+    )
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_with_range_noise_the_filtered_window_passes_a_slot_the_raw_window_refuses(seed: int):
+    """The raw returns on the slot's jambs, 1 cm beyond the grown disc, read inside it one in
+    ten (σ 15 mm): every forward arc approaches one of them and the robot stops in front of the
+    slot. The median of 5 beams leaves them ≈ 8 mm of spread, and it drives through."""
+    sc = _slot(SIGMA)
+    (raw,) = sc.run(controller="dwa", params={"scan_median": 1}, seed=seed)
+    assert raw.status == "stuck", raw.reason
+    assert raw.x[:, 0].max() < 0.0  # it never entered the slot
+    (ep,) = sc.run(controller="dwa", seed=seed)
+    assert ep.status == "reached", ep.reason
+    assert ep.clearance.min() > 0.01  # the filtered ranges still keep it off the jambs
+
+
+def test_an_exact_scan_is_not_filtered():
+    """Without declared noise the window sees the scan as it is: the run is the one without
+    the filter, bit for bit."""
+    sc = _slot(0.0)
+    (ep,) = sc.run(controller="dwa", seed=0)
+    (off,) = sc.run(controller="dwa", params={"scan_median": 1}, seed=0)
+    assert ep.status == "reached", ep.reason
+    assert np.array_equal(ep.x, off.x) and np.array_equal(ep.u, off.u)
+
+
+def test_an_even_median_is_refused():
+    from sidestep.controllers import make
+    from sidestep.core.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="scan_median"):
+        make("dwa", scan_median=4)
