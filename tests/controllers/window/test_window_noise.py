@@ -1,5 +1,6 @@
 """The window methods on a noisy lidar: a scan that declares its range noise is filtered by the
-running median of ``scan_median`` beams (perception/scan_filter.py); an exact one is not."""
+running median of ``scan_median`` beams (perception/scan_filter.py) and the clearance allows
+``noise_allowance`` times the noise left; an exact scan is used as it is."""
 
 from __future__ import annotations
 
@@ -11,11 +12,11 @@ from sidestep.scenarios import parse
 SIGMA = 0.015  # m: the Jackal preset's lidar (Hokuyo UTM-30LX, ±30 mm taken as 2σ)
 
 
-def _slot(noise: float):
-    """A wall across the way with one slot that leaves a disc of radius 0.15 m 3 cm on either
-    side on its centre line (1 cm beyond dwa's 2 cm clearance); the robot drives straight at
-    it, 360 beams of a 2 m lidar with range noise σ = ``noise``."""
-    half = 0.15 + 0.03
+def _slot(noise: float, spare: float = 0.03):
+    """A wall across the way with one slot that leaves a disc of radius 0.15 m ``spare`` on
+    either side on its centre line (3 cm: 1 cm beyond dwa's 2 cm clearance); the robot drives
+    straight at it, 360 beams of a 2 m lidar with range noise σ = ``noise``."""
+    half = 0.15 + spare
     return parse(
         {
             "name": "slot",
@@ -42,15 +43,28 @@ def _slot(noise: float):
 @pytest.mark.parametrize("seed", [0, 1])
 def test_with_range_noise_the_filtered_window_passes_a_slot_the_raw_window_refuses(seed: int):
     """The raw returns on the slot's jambs, 1 cm beyond the grown disc, read inside it one in
-    ten (σ 15 mm): every forward arc approaches one of them and the robot stops in front of the
-    slot. The median of 5 beams leaves them ≈ 8 mm of spread, and it drives through."""
+    four (σ 15 mm): every forward arc approaches one of them and the robot stops in front of
+    the slot. The median of 5 beams leaves them ≈ 8 mm of spread, and it drives through."""
     sc = _slot(SIGMA)
-    (raw,) = sc.run(controller="dwa", params={"scan_median": 1}, seed=seed)
+    bare = {"scan_median": 1, "noise_allowance": 0.0}
+    (raw,) = sc.run(controller="dwa", params=bare, seed=seed)
     assert raw.status == "stuck", raw.reason
     assert raw.x[:, 0].max() < 0.0  # it never entered the slot
-    (ep,) = sc.run(controller="dwa", seed=seed)
+    (ep,) = sc.run(controller="dwa", params={"noise_allowance": 0.0}, seed=seed)
     assert ep.status == "reached", ep.reason
-    assert ep.clearance.min() > 0.01  # the filtered ranges still keep it off the jambs
+    assert ep.clearance.min() > 0.015  # the filtered ranges still keep it off the jambs
+
+
+def test_allowing_the_noise_left_passes_a_slot_the_median_alone_refuses():
+    """5 mm beyond the clearance on either side, the filtered jambs' nearest returns still read
+    inside the grown disc; the clearance less the median's σ (≈ 8 mm) lets the robot through,
+    and the nearest of the noisy returns keeps it 2 cm off the jambs all the same."""
+    sc = _slot(SIGMA, spare=0.025)
+    (median,) = sc.run(controller="dwa", params={"noise_allowance": 0.0}, seed=0)
+    assert median.status == "stuck", median.reason
+    (ep,) = sc.run(controller="dwa", seed=0)
+    assert ep.status == "reached", ep.reason
+    assert ep.clearance.min() > 0.015
 
 
 def test_an_exact_scan_is_not_filtered():
@@ -58,7 +72,7 @@ def test_an_exact_scan_is_not_filtered():
     the filter, bit for bit."""
     sc = _slot(0.0)
     (ep,) = sc.run(controller="dwa", seed=0)
-    (off,) = sc.run(controller="dwa", params={"scan_median": 1}, seed=0)
+    (off,) = sc.run(controller="dwa", params={"scan_median": 1, "noise_allowance": 0.0}, seed=0)
     assert ep.status == "reached", ep.reason
     assert np.array_equal(ep.x, off.x) and np.array_equal(ep.u, off.u)
 

@@ -148,7 +148,7 @@ class CurvatureVelocity(DynamicWindow):
 
     def step_info(self, ctx: WindowContext, **fields: Any) -> CurvatureVelocityInfo:
         centres, radii = self._circles
-        grown = radii + self.robot.radius + self.params.clearance
+        grown = radii + self.collision_radius
         c_min, c_max = tangent_curvatures(centres, grown)
         return CurvatureVelocityInfo(
             **fields,

@@ -28,6 +28,13 @@ curvature-velocity method (:mod:`.cvm`) are this controller with other critics a
 A choice beyond the paper (measured on the 20 ``forest`` scenarios, whose gaps leave the robot
 a few centimetres): dist is capped at ``dist_cap`` = 1 m (Fox's "large constant" for a free
 arc, Simmons' L), so a long free arc does not outweigh the goal.
+
+A scan that declares a range noise σ (``Scan.noise_std``) is read through the running median of
+``scan_median`` = w beams (:func:`sidestep.perception.denoise`), whose noise left is
+σ_w = σ·√(π/(2w)), and the clearance kept from it is c' = max(c − k·σ_w, 0), k =
+``noise_allowance``: the nearest of many noisy returns reads short, and against c itself it
+closes every gap with less than a few σ to spare (BARN under the ``jackal_late`` plant,
+docs/dwa.md "Range noise"). An exact scan (σ = 0) is used as it is, with c.
 """
 
 from __future__ import annotations

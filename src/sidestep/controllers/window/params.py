@@ -50,10 +50,12 @@ class WindowParams(Spec):
         le=15,
     )
     noise_allowance: float = param(
-        0.0,
-        "k: where the scan declares a range noise σ (after the median, its σ·√(π/2w)), the "
-        "clearance kept from its returns is clearance − k·σ, at least 0",
+        1.0,
+        "k: where the scan declares a range noise σ (after the median, σ·√(π/2w)), the "
+        "clearance kept from its returns is clearance − k·σ, at least 0 (the nearest of many "
+        "noisy returns reads short; 0: the clearance as it is)",
         ge=0,
+        tune=(0.0, 2.0),
     )
     dist_cap: float | None = param(
         1.0,
