@@ -184,7 +184,7 @@ class MujocoPlant:
         from its own pose ``poses`` (B × 3, :func:`sidestep.sensors.sweep.beam_times`), with
         its noise and dropouts."""
         r, hit = s.degrade(self.swept_ranges(i, poses, s.angles, s.max_range)[None], rng)
-        return Scan(s.angles, r[0], s.max_range, hit[0], stamp)
+        return Scan(s.angles, r[0], s.max_range, hit[0], stamp, s.noise_std)
 
 
 def check_engine(dt: float, plant: PlantConfig, sensors: Sequence[Any]) -> None:
