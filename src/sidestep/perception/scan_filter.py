@@ -5,9 +5,9 @@ A lidar's range noise draws each return a few σ short or long (the Hokuyo UTM-3
 σ = 15 mm taken as half of it). A method that asks whether a disc grown by a few centimetres
 stays off *every* return is ruled by the shortest of many noisy returns: of 20 beams on a
 surface 1 cm beyond the grown disc each reads inside it one time in four (P(ε < −0.67σ)),
-and one of them almost always does (1 − 0.75²⁰). The running median (Tukey, *Exploratory Data Analysis*, 1977,
-ch. 7, "smoothing sequences"; the median filter of signal processing) over the w beams centred
-on each one,
+and one of them almost always does (1 − 0.75²⁰). The running median (Tukey, *Exploratory Data
+Analysis*, 1977, on smoothing sequences; the median filter of signal processing) over the w
+beams centred on each one,
 
     r̃_i = median{ r_j : |j − i| ≤ h,  |r_j − r_i| ≤ kσ },   h = (w − 1)/2,
 
@@ -18,13 +18,13 @@ needs no memory, and holds on a robot that moves between sweeps.
 
 One choice beyond the plain median: a neighbour whose range differs from the beam's own by
 more than the noise explains (k·σ, k = ``bound``, 5 by default: two draws of the noise differ
-by more than 5σ once in 10⁴) sees another surface and is left out of that beam's median. So a
-beam moves by at most kσ, an edge between a near and a far surface stays where it is, and an
-obstacle one or two beams wide standing more than kσ before what is behind it, which a plain
-median of 5 would erase, is kept; a return drawn 4σ short is still among its neighbours and
-is mended. A miss (no return) stays a miss and a hit a hit; the beams at the ends of
-a scan narrower than a full turn have fewer neighbours (a full turn wraps around). The filtered
-scan declares the noise left, σ·√(π/(2w)). A scan that declares no noise (``noise_std`` 0) is
+by more than 5σ four times in 10⁴) sees another surface and is left out of that beam's median.
+So a beam moves by at most kσ, an edge between a near and a far surface stays where it is, and
+an obstacle one or two beams wide standing more than kσ before what is behind it, which a plain
+median of 5 would erase, is kept; a return drawn 4σ short keeps most of its neighbours within
+reach and is mended. A miss (no return) stays a miss and a hit a hit; the beams at the ends of
+a scan narrower than a full turn have fewer neighbours (a full turn wraps around). The
+filtered scan declares the noise left, σ·√(π/(2w)). A scan that declares no noise (``noise_std`` 0) is
 returned as it is, the very object.
 """
 
