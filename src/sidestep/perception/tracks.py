@@ -230,6 +230,34 @@ def poly_velocity(times: np.ndarray, xy: np.ndarray, degree: int = 2) -> np.ndar
     return out
 
 
+def poly_turn_rate(times: np.ndarray, xy: np.ndarray, min_speed: float = 0.1) -> np.ndarray:
+    """Heading rate ω (K,) (rad/s) of K tracks at their latest sample, from the least-squares
+    quadratic through the samples ``xy`` (K, H, 2) at ``times`` (K, H) (NaN ignored), as
+    :func:`poly_velocity`: with its velocity u and acceleration a at that time, the rate of
+    the velocity's heading, ω = (u × a)/|u|² = (u_x a_y − u_y a_x)/|u|² — the normal
+    acceleration over the speed of a constant turn rate and velocity (CTRV) motion. Zero for
+    tracks of fewer than four samples (three fix a quadratic through noise exactly) or slower
+    than ``min_speed`` (m/s), whose heading is noise."""
+    ok = np.isfinite(times)
+    n = ok.sum(axis=1)
+    out = np.zeros(len(times))
+    fit = n >= 4
+    if not fit.any():
+        return out
+    last = np.nanmax(np.where(ok, times, -np.inf), axis=1)
+    s = np.where(ok, times - last[:, None], 0.0)[fit]
+    V = (s[..., None] ** np.arange(3)) * ok[fit][..., None]  # (k, H, 3)
+    A = np.einsum("khi,khj->kij", V, V) + 1e-12 * np.eye(3)
+    b = np.einsum("khi,khc->kic", V, np.where(ok[..., None], xy, 0.0)[fit])
+    coef = np.linalg.solve(A, b)  # (k, 3, 2)
+    u, a = coef[:, 1], 2.0 * coef[:, 2]
+    speed2 = (u * u).sum(axis=1)
+    cross = u[:, 0] * a[:, 1] - u[:, 1] * a[:, 0]
+    w = np.where(speed2 >= min_speed**2, cross / np.maximum(speed2, 1e-12), 0.0)
+    out[fit] = w
+    return out
+
+
 def contact_time(
     poses: np.ndarray, times: np.ndarray, moving: MovingObstacles, radius: float, never: float
 ) -> np.ndarray:
@@ -253,6 +281,7 @@ __all__ = [
     "ObstacleTracker",
     "Tracks",
     "contact_time",
+    "poly_turn_rate",
     "poly_velocity",
     "slope",
     "with_hits",

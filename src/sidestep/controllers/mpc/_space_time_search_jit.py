@@ -2,9 +2,10 @@
 (:mod:`.space_time_search`; numba, the ``fast`` extra): the same arithmetic as the numpy path,
 one pass over points and discs instead of a (points × discs) temporary.
 
-- :func:`disc_margins`: δ_m(p, t) = min_j (|p − (c_j + u_j t)| − R_j(t)), with
-  R_j(t) = R_j⁰ + g_j t (eq. (1) of :mod:`.space_time_search`: R_j⁰ = ρ_j + r + m_0,
-  g_j = α |u_j|), for points p (N, A, S) at the bins' times t (S,).
+- :func:`disc_margins`: δ_m(p, t_s) = min_j (|p − c_j(t_s)| − R_j(t_s)) for points p
+  (N, A, S) at the bins' times t_s, given the predicted centres c_j(t_s) (S, M, 2) and reaches
+  R_j(t_s) (S, M) (eqs. (1)–(2) of :mod:`.space_time_search`, worked out once per time step
+  of the search by :meth:`~.space_time_search.Discs.at` and :func:`~.space_time_search.reach`).
 
 Imported only by the compiled backend (:mod:`sidestep.core.kernels`); cached on disk.
 """
@@ -19,27 +20,23 @@ from numba import njit
 def disc_margins(
     mx: np.ndarray,
     my: np.ndarray,
-    t: np.ndarray,
     centre: np.ndarray,
-    velocity: np.ndarray,
-    r0: np.ndarray,
-    g: np.ndarray,
+    reach: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """``out`` (N, A, S) ← δ_m at the points ``mx``, ``my`` (N, A, S) at the times ``t`` (S,)
-    against the discs (``centre``, ``velocity`` (M, 2), ``r0``, ``g`` (M,))."""
+    """``out`` (N, A, S) ← δ_m at the points ``mx``, ``my`` (N, A, S) against the discs
+    predicted at each bin's time: ``centre`` (S, M, 2), ``reach`` (S, M)."""
     N, A, S = mx.shape
-    M = len(r0)
+    M = reach.shape[1]
     for s in range(S):
-        ts = t[s]
         for n in range(N):
             for a in range(A):
                 x, y = mx[n, a, s], my[n, a, s]
                 best = np.inf
                 for j in range(M):
-                    dx = x - (centre[j, 0] + velocity[j, 0] * ts)
-                    dy = y - (centre[j, 1] + velocity[j, 1] * ts)
-                    d = np.sqrt(dx * dx + dy * dy) - (r0[j] + g[j] * ts)
+                    dx = x - centre[s, j, 0]
+                    dy = y - centre[s, j, 1]
+                    d = np.sqrt(dx * dx + dy * dy) - reach[s, j]
                     if d < best:
                         best = d
                 out[n, a, s] = best
@@ -53,12 +50,9 @@ def expand(
     mid: np.ndarray,
     end: np.ndarray,
     slack: np.ndarray,
-    t: np.ndarray,
     h: float,
     centre: np.ndarray,
-    velocity: np.ndarray,
-    r0: np.ndarray,
-    g: np.ndarray,
+    reach: np.ndarray,
     dist: np.ndarray,
     ox: float,
     oy: float,
@@ -80,12 +74,13 @@ def expand(
 ) -> None:
     """The outputs ``ok``, ``pen``, ``arrive``, ``lasting``, ``qx``, ``qy`` (N, A) of
     :func:`sidestep.controllers.mpc.space_time_search.expand` for the nodes (``px``, ``py``,
-    ``k`` (N,)) and the primitives' displacements ``mid``, ``end`` (n_θ, A, S, 2); ``keep`` is
+    ``k`` (N,)) and the primitives' displacements ``mid``, ``end`` (n_θ, A, S, 2), against the
+    discs predicted at the bins' times (``centre`` (S, M, 2), ``reach`` (S, M)); ``keep`` is
     r + c_s, ``dist`` (nx, ny) the static distance grid from (``ox``, ``oy``) in ``res`` cells
     (a point off it is not free: δ_s = −1 m)."""
     N = len(px)
     A, S = mid.shape[1], mid.shape[2]
-    M = len(r0)
+    M = reach.shape[1]
     nx, ny = dist.shape
     for n in range(N):
         kn = k[n]
@@ -99,12 +94,11 @@ def expand(
             for s in range(S):
                 x = px[n] + mid[kn, a, s, 0]
                 y = py[n] + mid[kn, a, s, 1]
-                ts = t[s]
                 best = np.inf
                 for j in range(M):
-                    dx = x - (centre[j, 0] + velocity[j, 0] * ts)
-                    dy = y - (centre[j, 1] + velocity[j, 1] * ts)
-                    dd = np.sqrt(dx * dx + dy * dy) - (r0[j] + g[j] * ts)
+                    dx = x - centre[s, j, 0]
+                    dy = y - centre[s, j, 1]
+                    dd = np.sqrt(dx * dx + dy * dy) - reach[s, j]
                     if dd < best:
                         best = dd
                 dm = best - slack[a]

@@ -21,7 +21,13 @@ from typing import Any, Literal
 import numpy as np
 
 from ...core.params import param, params_model
-from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker, poly_velocity
+from ...perception import (
+    KalmanTracker,
+    MovingObstacles,
+    ObstacleTracker,
+    poly_turn_rate,
+    poly_velocity,
+)
 from ..base import Observation, register
 from .mppi import MPPI
 from .mppi_params import MPPIParams
@@ -54,6 +60,23 @@ class SpaceTimeParams(MPPIParams):
         "fraction of the disc's speed)",
         ge=0,
         tune=(0.0, 0.5),
+    )
+    prediction: Literal["velocity", "turn"] = param(
+        "velocity",
+        "each predicted disc's motion: at constant velocity, or at a constant turn rate and "
+        "velocity (CTRV, on the arc of its heading rate, max_turn)",
+    )
+    max_turn: float = param(
+        1.0,
+        "with prediction=turn, a disc's heading rate (rad/s) is taken within ±this; an "
+        "estimate beyond it is noise and taken as 0 (straight)",
+        gt=0,
+    )
+    accel_bound: float = param(
+        0.0,
+        "a_max (m/s²): each predicted disc also grows by ½·a_max·t² at t s ahead, the reach of "
+        "a disc whose acceleration is bounded by a_max (0: no such growth)",
+        ge=0,
     )
     static_clearance: float = param(
         0.05, "c_s: the least clearance (m) kept from remembered static returns", ge=0
@@ -129,6 +152,7 @@ class SpaceTime(MPPI):
             )
         elif p.track_moving and p.perception == "kalman":
             self.tracker = KalmanTracker(min_speed=p.moving_speed)
+        self._prev_states: tuple[float, np.ndarray] | None = None
         self.settings = SearchSettings(
             step=p.step,
             substeps=p.substeps,
@@ -137,6 +161,7 @@ class SpaceTime(MPPI):
             cell=p.cell,
             margin=p.margin,
             growth=p.growth,
+            accel=p.accel_bound,
             static_clearance=p.static_clearance,
             moving_weight=p.moving_weight,
             moving_band=p.moving_band,
@@ -168,7 +193,7 @@ class SpaceTime(MPPI):
         m = self.moving
         tracker, p = self.tracker, self.params
         if p.perception != "tracks" or not isinstance(tracker, ObstacleTracker):
-            return Discs(m.centre, m.velocity, m.radius)
+            return Discs(m.centre, m.velocity, m.radius, self._turn_of_states(t, m.velocity))
         tr = tracker.tracks
         n = tr.samples()
         if p.velocity_fit == "quadratic":
@@ -184,8 +209,40 @@ class SpaceTime(MPPI):
             pick |= now & (n >= 2) & (n < need) & fast
         if p.coast:
             pick |= ~now & (n >= need) & fast
-        ahead = (t - tr.seen[pick])[:, None]
-        return Discs(tr.centre[pick] + vel[pick] * ahead, vel[pick], tr.radius[pick])
+        ahead = t - tr.seen[pick]
+        turn = None
+        if p.prediction == "turn":
+            turn = self._gate(poly_turn_rate(tr.times[pick], tr.past[pick], p.moving_speed))
+        seen = Discs(tr.centre[pick], vel[pick], tr.radius[pick], turn)
+        if not len(seen):
+            return seen
+        # from each last sighting to now on its own arc; its velocity turned as far
+        c = np.take_along_axis(seen.at(ahead), np.arange(len(seen))[None, :, None], 0)[0]
+        turned = ahead * (turn if turn is not None else 0.0)
+        cs, sn = np.cos(turned), np.sin(turned)
+        u = np.stack(
+            [cs * vel[pick, 0] - sn * vel[pick, 1], sn * vel[pick, 0] + cs * vel[pick, 1]], 1
+        )
+        return Discs(c, u, tr.radius[pick], turn)
+
+    def _gate(self, w: np.ndarray) -> np.ndarray:
+        """Heading rates within ±``max_turn`` kept, the others (noise) taken as 0."""
+        return np.where(np.abs(w) <= self.params.max_turn, w, 0.0)
+
+    def _turn_of_states(self, t: float, velocity: np.ndarray) -> np.ndarray | None:
+        """With ``prediction: turn`` and discs given with their velocities (``ground_truth``,
+        ``kalman``): each disc's heading rate from its velocity now and at the previous step,
+        wrap(φ − φ⁻)/Δt, gated as the tracks' (:meth:`_gate`); 0 for a new or slow disc."""
+        if self.params.prediction != "turn":
+            return None
+        prev, self._prev_states = self._prev_states, (t, velocity.copy())
+        if prev is None or len(prev[1]) != len(velocity) or t <= prev[0]:
+            return np.zeros(len(velocity))
+        a = np.arctan2(velocity[:, 1], velocity[:, 0])
+        b = np.arctan2(prev[1][:, 1], prev[1][:, 0])
+        w = np.angle(np.exp(1j * (a - b))) / (t - prev[0])
+        slow = np.minimum(np.hypot(*velocity.T), np.hypot(*prev[1].T)) < self.params.moving_speed
+        return self._gate(np.where(slow, 0.0, w))
 
     def plan(self, obs: Observation) -> Plan:
         """The search from the observation's pose (after :meth:`remember` and the fields)."""

@@ -12,17 +12,27 @@ time-expanded searches of safe-interval path planning (Phillips & Likhachev, "SI
 interval path planning for dynamic environments", ICRA 2011): waiting is a move, and a pose is
 free or not at a time.
 
-**The predicted discs.** Disc j, seen now at c_j with velocity u_j and radius ρ_j, is predicted
-at constant velocity, c_j(t) = c_j + u_j t, and the robot's centre must keep out of
+**The predicted discs.** Disc j, seen now at c_j with velocity u_j, heading rate ω_j and
+radius ρ_j, is predicted at a constant turn rate and velocity (CTRV: Schubert, Richter &
+Wanielik, "Comparison and evaluation of advanced motion models for vehicle tracking", FUSION
+2008), its velocity turning as u_j(t) = R(ω_j t) u_j, so that
 
-    R_j(t) = ρ_j + r + m_0 + α |u_j| t                                           (1)
+    c_j(t) = c_j + [sin(ω_j t) I + (1 − cos(ω_j t)) J] u_j / ω_j,   J = [[0, −1], [1, 0]],  (1)
 
-(:func:`reach`): the robot's radius r, a fixed margin m_0 and a margin growing with the
+the arc of radius |u_j|/|ω_j| (:meth:`Discs.at`); with ω_j = 0, its limit, constant velocity
+c_j + u_j t. The robot's centre must keep out of
+
+    R_j(t) = ρ_j + r + m_0 + α |u_j| t + ½ a_max t²                              (2)
+
+(:func:`reach`): the robot's radius r, a fixed margin m_0, a margin growing with the
 look-ahead t by the fraction α of the disc's speed — the turn or change of speed the
-constant-velocity model does not know, as a velocity obstacle grown for an uncertain velocity
+prediction does not know, as a velocity obstacle grown for an uncertain velocity
 (Fiorini & Shiller, "Motion planning in dynamic environments using velocity obstacles", IJRR
 1998: the robot's velocities that reach the disc's Minkowski sum with the robot within the
-horizon are refused; here the sum is refused along each primitive, bin by bin).
+horizon are refused; here the sum is refused along each primitive, bin by bin) — and the
+reachable set of a disc whose acceleration is bounded by a_max (m/s²) about its predicted
+centre, ½ a_max t² (a set-based prediction, as in Althoff & Magdici, "Set-based prediction of
+traffic participants on arbitrary road networks", IEEE T-IV 2016; a_max = 0 leaves it out).
 
 **The check.** Each primitive is checked in ``substeps`` bins of h = τ/substeps at the bins'
 middles, the robot within s = v h/2 of there over the bin: a bin at t is free when
@@ -64,27 +74,52 @@ from ...planning.motions import Primitives
 
 @dataclass(frozen=True)
 class Discs:
-    """Moving discs as seen now: centres (M, 2), velocities (M, 2) (m/s), radii (M,)."""
+    """Moving discs as seen now: centres (M, 2), velocities (M, 2) (m/s), radii (M,) and
+    heading rates ``turn`` (M,) (rad/s; none: all 0, constant velocity)."""
 
     centre: np.ndarray
     velocity: np.ndarray
     radius: np.ndarray
+    turn: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.radius)
 
+    def take(self, keep: np.ndarray) -> Discs:
+        """The discs ``keep`` (a mask or indexes) of these."""
+        turn = None if self.turn is None else self.turn[keep]
+        return Discs(self.centre[keep], self.velocity[keep], self.radius[keep], turn)
+
     def at(self, t: np.ndarray) -> np.ndarray:
-        """Centres (len(t), M, 2) predicted at the times ``t`` (s ahead): c_j + u_j t."""
+        """Centres (len(t), M, 2) predicted at the times ``t`` (s ahead), eq. (1): on the arc
+        of each disc's heading rate ω_j, c_j + u_j t where ω_j = 0."""
         t = np.asarray(t, dtype=float)
-        return self.centre[None] + t[:, None, None] * self.velocity[None]
+        if self.turn is None or not np.any(self.turn):
+            return self.centre[None] + t[:, None, None] * self.velocity[None]
+        w = self.turn[None]  # (1, M)
+        wt = w * t[:, None]  # (S, M)
+        straight = np.abs(w) < 1e-9
+        safe = np.where(straight, 1.0, w)
+        along = np.where(straight, t[:, None], np.sin(wt) / safe)  # ∫ cos(ω s) ds
+        side = np.where(straight, 0.0, (1.0 - np.cos(wt)) / safe)  # ∫ sin(ω s) ds
+        ux, uy = self.velocity[None, :, 0], self.velocity[None, :, 1]
+        dx, dy = along * ux - side * uy, along * uy + side * ux
+        return self.centre[None] + np.stack([dx, dy], axis=-1)
 
 
-def reach(discs: Discs, t: np.ndarray, robot_radius: float, margin: float, growth: float):
-    """R_j(t) (len(t), M) of eq. (1): ρ_j + r + m_0 + α |u_j| t, the distance the robot's
-    centre keeps from disc j's predicted centre at the times ``t`` (s ahead)."""
-    t = np.asarray(t, dtype=float)
-    speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
-    return discs.radius[None] + robot_radius + margin + growth * speed[None] * t[:, None]
+def reach(
+    discs: Discs,
+    t: np.ndarray,
+    robot_radius: float,
+    margin: float,
+    growth: float,
+    accel: float = 0.0,
+) -> np.ndarray:
+    """R_j(t) (len(t), M) of eq. (2): ρ_j + r + m_0 + α |u_j| t + ½ a_max t², the distance
+    the robot's centre keeps from disc j's predicted centre at the times ``t`` (s ahead)."""
+    t = np.asarray(t, dtype=float)[:, None]
+    speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])[None]
+    return discs.radius[None] + robot_radius + margin + growth * speed * t + 0.5 * accel * t * t
 
 
 def disc_margins(
@@ -94,23 +129,19 @@ def disc_margins(
     the times ``t`` (S,) ahead (inf without discs); compiled where numba is (:mod:`._space_time_search_jit`)."""
     if not len(discs):
         return np.full(mx.shape, np.inf)
+    c = discs.at(t)  # (S, M, 2)
+    R = reach(discs, t, robot_radius, cfg.margin, cfg.growth, cfg.accel)  # (S, M)
     jit = compiled("sidestep.controllers.mpc._space_time_search_jit")
     if jit is not None:
-        speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
         out = np.empty(mx.shape)
         jit.disc_margins(
             np.ascontiguousarray(mx, dtype=float),
             np.ascontiguousarray(my, dtype=float),
-            np.asarray(t, dtype=float),
-            np.ascontiguousarray(discs.centre, dtype=float),
-            np.ascontiguousarray(discs.velocity, dtype=float),
-            discs.radius + robot_radius + cfg.margin,
-            cfg.growth * speed,
+            np.ascontiguousarray(c, dtype=float),
+            np.ascontiguousarray(R, dtype=float),
             out,
         )
         return out
-    c = discs.at(t)  # (S, M, 2)
-    R = reach(discs, t, robot_radius, cfg.margin, cfg.growth)  # (S, M)
     d = np.hypot(mx[..., None] - c[..., 0], my[..., None] - c[..., 1])
     return (d - R).min(axis=-1)
 
@@ -127,6 +158,7 @@ class SearchSettings:
     speeds: tuple[float, ...] = (0.0, 0.5, 1.0)  # fractions of v_max
     margin: float = 0.05  # m_0 (m)
     growth: float = 0.1  # α: the margin grows by α·|u_j|·t
+    accel: float = 0.0  # a_max (m/s²): the margin grows by ½·a_max·t²
     static_clearance: float = 0.05  # c_s (m)
     moving_weight: float = 5.0  # w_m
     moving_band: float = 0.4  # d_m (m)
@@ -210,18 +242,16 @@ def expand(
     jit = compiled("sidestep.controllers.mpc._space_time_search_jit")
     if jit is not None:
         N, A = len(px), len(prim.controls)
-        speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
+        c = discs.at(t)  # (S, M, 2)
+        R = reach(discs, t, robot_radius, cfg.margin, cfg.growth, cfg.accel)  # (S, M)
         ok = np.empty((N, A), dtype=np.bool_)
         arrive = np.empty((N, A), dtype=np.bool_)
         pen, lasting, qx, qy = (np.empty((N, A)) for _ in range(4))
         jit.expand(
             np.ascontiguousarray(px, dtype=float), np.ascontiguousarray(py, dtype=float),
             np.ascontiguousarray(k, dtype=np.int64), prim.mid, prim.end,
-            np.ascontiguousarray(prim.slack, dtype=float), np.asarray(t, dtype=float), h,
-            np.ascontiguousarray(discs.centre, dtype=float),
-            np.ascontiguousarray(discs.velocity, dtype=float),
-            np.ascontiguousarray(discs.radius + robot_radius + cfg.margin, dtype=float),
-            np.ascontiguousarray(cfg.growth * speed, dtype=float),
+            np.ascontiguousarray(prim.slack, dtype=float), h,
+            np.ascontiguousarray(c, dtype=float), np.ascontiguousarray(R, dtype=float),
             np.ascontiguousarray(fields.distance, dtype=float),
             float(fields.origin[0]), float(fields.origin[1]), float(fields.resolution),
             robot_radius + cfg.static_clearance, float(goal[0]), float(goal[1]), tolerance,
@@ -274,9 +304,12 @@ def search(
     bins = (np.arange(sub) + 0.5) * h
     # only the discs that could come within reach of the robot over the horizon
     speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])
-    span = (v_max + speed * (1 + cfg.growth)) * cfg.horizon + discs.radius + robot_radius + 1.0
-    close = np.hypot(discs.centre[:, 0] - pose[0], discs.centre[:, 1] - pose[1]) <= span
-    near_discs = Discs(discs.centre[close], discs.velocity[close], discs.radius[close])
+    T = cfg.horizon
+    span = (v_max + speed * (1 + cfg.growth)) * T + cfg.accel * T * T + discs.radius
+    close = np.hypot(discs.centre[:, 0] - pose[0], discs.centre[:, 1] - pose[1]) <= (
+        span + robot_radius + 1.0
+    )
+    near_discs = discs.take(close)
     px, py = np.array([pose[0]], float), np.array([pose[1]], float)
     k = np.zeros(1, dtype=np.int64)
     g = np.zeros(1)
