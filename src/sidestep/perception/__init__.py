@@ -17,9 +17,10 @@ from .tracks import (
     ObstacleTracker,
     Tracks,
     contact_time,
-    poly_turn_rate,
+    poly_acceleration,
     poly_velocity,
     slope,
+    turn_rate,
     with_hits,
 )
 
@@ -30,11 +31,12 @@ __all__ = [
     "Tracks",
     "contact_time",
     "fit_circles",
-    "poly_turn_rate",
+    "poly_acceleration",
     "poly_velocity",
     "scan_circles",
     "scan_clusters",
     "slope",
     "split_pairs",
+    "turn_rate",
     "with_hits",
 ]

@@ -230,18 +230,14 @@ def poly_velocity(times: np.ndarray, xy: np.ndarray, degree: int = 2) -> np.ndar
     return out
 
 
-def poly_turn_rate(times: np.ndarray, xy: np.ndarray, min_speed: float = 0.1) -> np.ndarray:
-    """Heading rate ω (K,) (rad/s) of K tracks at their latest sample, from the least-squares
-    quadratic through the samples ``xy`` (K, H, 2) at ``times`` (K, H) (NaN ignored), as
-    :func:`poly_velocity`: with its velocity u and acceleration a at that time, the rate of
-    the velocity's heading, ω = (u × a)/|u|² = (u_x a_y − u_y a_x)/|u|² — the normal
-    acceleration over the speed of a constant turn rate and velocity (CTRV) motion. Zero for
-    tracks of fewer than four samples (three fix a quadratic through noise exactly) or slower
-    than ``min_speed`` (m/s), whose heading is noise."""
+def poly_acceleration(times: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Acceleration (K, 2) of K tracks: twice the second-order coefficient of the
+    least-squares quadratic of :func:`poly_velocity` through the samples ``xy`` (K, H, 2) at
+    ``times`` (K, H) (NaN ignored). Zero for tracks of fewer than four samples (three fix a
+    quadratic through the noise exactly)."""
     ok = np.isfinite(times)
-    n = ok.sum(axis=1)
-    out = np.zeros(len(times))
-    fit = n >= 4
+    out = np.zeros((len(times), 2))
+    fit = ok.sum(axis=1) >= 4
     if not fit.any():
         return out
     last = np.nanmax(np.where(ok, times, -np.inf), axis=1)
@@ -249,13 +245,18 @@ def poly_turn_rate(times: np.ndarray, xy: np.ndarray, min_speed: float = 0.1) ->
     V = (s[..., None] ** np.arange(3)) * ok[fit][..., None]  # (k, H, 3)
     A = np.einsum("khi,khj->kij", V, V) + 1e-12 * np.eye(3)
     b = np.einsum("khi,khc->kic", V, np.where(ok[..., None], xy, 0.0)[fit])
-    coef = np.linalg.solve(A, b)  # (k, 3, 2)
-    u, a = coef[:, 1], 2.0 * coef[:, 2]
-    speed2 = (u * u).sum(axis=1)
-    cross = u[:, 0] * a[:, 1] - u[:, 1] * a[:, 0]
-    w = np.where(speed2 >= min_speed**2, cross / np.maximum(speed2, 1e-12), 0.0)
-    out[fit] = w
+    out[fit] = 2.0 * np.linalg.solve(A, b)[:, 2]
     return out
+
+
+def turn_rate(velocity: np.ndarray, accel: np.ndarray, min_speed: float = 0.1) -> np.ndarray:
+    """Heading rate ω (K,) (rad/s) of a velocity u (K, 2) changing at a (K, 2): the rate of
+    the velocity's heading, ω = (u × a)/|u|² = (u_x a_y − u_y a_x)/|u|² — the normal
+    acceleration over the speed, as in a constant turn rate and velocity (CTRV) motion. Zero
+    where |u| < ``min_speed`` (m/s), whose heading is noise."""
+    speed2 = (velocity * velocity).sum(axis=1)
+    cross = velocity[:, 0] * accel[:, 1] - velocity[:, 1] * accel[:, 0]
+    return np.where(speed2 >= min_speed**2, cross / np.maximum(speed2, 1e-12), 0.0)
 
 
 def contact_time(
@@ -281,8 +282,9 @@ __all__ = [
     "ObstacleTracker",
     "Tracks",
     "contact_time",
-    "poly_turn_rate",
+    "poly_acceleration",
     "poly_velocity",
     "slope",
+    "turn_rate",
     "with_hits",
 ]

@@ -81,4 +81,19 @@ def sample_controls(
     return t[keep], p[keep]
 
 
-__all__ = ["Primitives", "n_headings", "sample_controls"]
+def primitive_poses(pose: np.ndarray, controls: np.ndarray, tau: float) -> np.ndarray:
+    """Poses (n + 1, 3) at the ends of the commands ``controls`` (n, 2), each held for ``tau`` s,
+    from ``pose`` (x, y, θ): the unicycle's arcs integrated exactly."""
+    out = [np.asarray(pose[:3], dtype=float)]
+    for v, w in controls:
+        x, y, th = out[-1]
+        if abs(w) < 1e-12:
+            nxt = (x + v * tau * np.cos(th), y + v * tau * np.sin(th), th)
+        else:
+            t1 = th + w * tau
+            nxt = (x + v / w * (np.sin(t1) - np.sin(th)), y - v / w * (np.cos(t1) - np.cos(th)), t1)
+        out.append(np.array(nxt))
+    return np.array(out)
+
+
+__all__ = ["Primitives", "n_headings", "primitive_poses", "sample_controls"]

@@ -97,7 +97,7 @@ def test_an_occluded_track_coasts_at_its_quadratic_velocity():
     # x = 1 + t², sighted at 0, 0.1, …, 0.9 s; unseen since: at 1.3 s it is predicted at
     # x(0.9) + x'(0.9)·0.4 = 1.81 + 1.8·0.4 = 2.53, moving at 1.8 m/s
     t = np.arange(10) * 0.1
-    c = _tracked(t, 1 + t**2, np.zeros(10))
+    c = _tracked(t, 1 + t**2, np.zeros(10), track_history=10)
     d = c.discs(1.3)
     np.testing.assert_allclose(d.centre, [[2.53, 0.0]], atol=1e-9)
     np.testing.assert_allclose(d.velocity, [[1.8, 0.0]], atol=1e-9)

@@ -1,6 +1,7 @@
 """The space-time search's prediction and margins against hand-worked values, its compiled
 margin against numpy's, and its plans: it waits or swerves for a disc crossing the straight
-line, and drives straight to a goal in the clear."""
+line, drives straight to a goal in the clear, and, boxed in by closing discs, the evasive
+fallback escapes where the least-cost plan is struck."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from sidestep.controllers.mpc.space_time_search import (
     search,
 )
 from sidestep.core.kernels import numba_available
-from sidestep.planning.motions import Primitives
+from sidestep.planning.motions import Primitives, sample_controls
 
 
 def _disc(c, u, r=0.5) -> Discs:
@@ -140,3 +141,31 @@ def test_nothing_off_the_memorys_grid_is_free():
     )
     assert plan.path[:, 0].max() < 3.0
     assert np.all(np.abs(plan.path[:, 1]) < 2.0)
+
+
+def _first_contact(controls: np.ndarray, discs: Discs, horizon: float = 3.0) -> float:
+    """When the robot (0.27 m) following ``controls`` from the origin, then waiting where they
+    end, first touches a disc (inf: not within ``horizon``)."""
+    n = int(round(horizon / 0.2))
+    ctrl = np.vstack([controls, np.zeros((max(0, n - len(controls)), 2))])[:n]
+    t, p = sample_controls(np.zeros(3), ctrl, 0.2, 0.02, horizon)
+    gap = np.hypot(*(p[:, None] - discs.at(t)).transpose(2, 0, 1)) - discs.radius - 0.27
+    hit = np.nonzero(gap.min(axis=1) < 0)[0]
+    return float(t[hit[0]]) if len(hit) else np.inf
+
+
+def test_boxed_in_by_three_closing_discs_the_evasive_plan_escapes():
+    # discs ahead, ahead-left and ahead-right close in on the robot at 1 m/s; with a beam of
+    # 30 the goal-directed nodes crowd out the ones that flee, and the least-cost plan is
+    # struck within the horizon, the evasive one (away from the goal) is not
+    c = np.array([[2.5, 0.0], [1.8, 1.8], [1.8, -1.8]])
+    discs = Discs(c, -c / np.hypot(*c.T)[:, None], np.full(3, 0.5))
+    goal = np.array([8.0, 0.0])
+
+    def plan(evade: bool):
+        cfg = SearchSettings(beam=30, evade=evade)
+        return search(np.zeros(3), goal, 0.5, 2.0, 2.0, 0.27, discs, _fields(goal), cfg)
+
+    plain, evasive = plan(False), plan(True)
+    assert plain.survived < 15 and _first_contact(plain.controls, discs) < 1.5
+    assert evasive.survived == 15 and _first_contact(evasive.controls, discs) == np.inf

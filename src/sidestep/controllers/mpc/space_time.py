@@ -4,8 +4,9 @@ At every control step the robot searches the unicycle's motion primitives over a
 s from its current pose against the moving discs predicted ahead and the static returns it
 remembers, and applies the first primitive's command (:mod:`.space_time_search`: the lattice of
 the oracle's hybrid A* in space-time, time-expanded as in Phillips & Likhachev's SIPP, ICRA
-2011; each predicted disc grown with the look-ahead, a velocity obstacle for an uncertain
-velocity after Fiorini & Shiller, IJRR 1998). What it knows is MPPI's (:class:`~.mppi.MPPI`,
+2011; each disc predicted on the arc of its heading rate, CTRV after Schubert, Richter &
+Wanielik, FUSION 2008, and grown with the look-ahead, a velocity obstacle for an uncertain
+velocity after Fiorini & Shiller, IJRR 1998: :mod:`.space_time_discs`). What it knows is MPPI's (:class:`~.mppi.MPPI`,
 whose memory it shares): the scans folded into the rolling costmap, cleared along the beams;
 the discs tracked moving in the scans (``perception``: ``tracks``, ``kalman``, or the
 simulator's ``ground_truth`` as a comparison point) predicted, their returns left out of the
@@ -25,8 +26,9 @@ from ...perception import (
     KalmanTracker,
     MovingObstacles,
     ObstacleTracker,
-    poly_turn_rate,
+    poly_acceleration,
     poly_velocity,
+    turn_rate,
 )
 from ..base import Observation, register
 from .mppi import MPPI
@@ -61,15 +63,29 @@ class SpaceTimeParams(MPPIParams):
         ge=0,
         tune=(0.0, 0.5),
     )
-    prediction: Literal["velocity", "turn"] = param(
-        "velocity",
-        "each predicted disc's motion: at constant velocity, or at a constant turn rate and "
-        "velocity (CTRV, on the arc of its heading rate, max_turn)",
+    prediction: Literal["velocity", "turn", "acceleration", "turn_acceleration"] = param(
+        "turn",
+        "each predicted disc's motion: 'velocity', constant velocity (CV, as before); 'turn', "
+        "a constant turn rate and velocity (CTRV: on the arc of its heading rate, within "
+        "max_turn); 'acceleration', a constant acceleration (CA) held for accel_hold s; "
+        "'turn_acceleration', CTRV with the acceleration along the velocity held so",
+    )
+    accel_hold: float = param(
+        1.0,
+        "with prediction=acceleration or turn_acceleration, a disc's acceleration is held this "
+        "long (s) ahead, its velocity constant from then",
+        gt=0,
+    )
+    max_accel: float = param(
+        4.0,
+        "with prediction=acceleration or turn_acceleration, a disc's acceleration (m/s²) is "
+        "taken within this norm (a larger estimate is scaled down to it)",
+        gt=0,
     )
     max_turn: float = param(
         1.0,
-        "with prediction=turn, a disc's heading rate (rad/s) is taken within ±this; an "
-        "estimate beyond it is noise and taken as 0 (straight)",
+        "with prediction=turn or turn_acceleration, a disc's heading rate (rad/s) is taken "
+        "within ±this; an estimate beyond it (a hairpin, or noise) is taken as 0 (straight)",
         gt=0,
     )
     accel_bound: float = param(
@@ -90,6 +106,17 @@ class SpaceTimeParams(MPPIParams):
         0.2, "d_s: the proximity cost to static returns starts this far (m) from the limit", gt=0
     )
     turn_weight: float = param(0.02, "w_t: cost (s⁻¹) of turning, per primitive second", ge=0)
+    evade: bool = param(
+        True,
+        "where every path is struck within the horizon, follow the one whose first contact is "
+        "latest (then the widest margin), not the least-cost of those that survive longest",
+    )
+    evade_within: float = param(
+        2.0,
+        "with evade, the evasive search runs only where the least-cost path's first contact "
+        "is within this many seconds (s)",
+        gt=0,
+    )
     young_tracks: bool = param(
         True,
         "with perception=tracks, also predict the tracks seen twice or more but not yet "
@@ -123,7 +150,7 @@ class SpaceTimeParams(MPPIParams):
         gt=0,
     )
     track_history: int = param(
-        10,
+        8,
         "the tracker's centres per disc for its velocity; a disc counts as moving from half "
         "of them (at least 3)",
         ge=2,
@@ -168,6 +195,8 @@ class SpaceTime(MPPI):
             static_weight=p.static_weight,
             static_band=p.static_band,
             turn_weight=p.turn_weight,
+            evade=p.evade,
+            evade_within=p.evade_within,
         )
 
     def stats(self) -> dict[str, float]:
@@ -186,14 +215,19 @@ class SpaceTime(MPPI):
         tracked as it closes in is avoided from its second sighting, not its fifth); with
         ``coast``, the moving tracks not seen now (occluded, or merged into another cluster)
         but within the tracker's memory (``track_forget``), predicted on from their last
-        sighting, c_j + u_j (t − t_j). Each at the velocity of ``velocity_fit``: the
-        least-squares slope of its centres (``slope``) or the derivative of their quadratic
-        fit at the last sighting (``quadratic``, :func:`sidestep.perception.poly_velocity`),
-        where its speed is at least ``moving_speed``. Otherwise the discs of ``perception``."""
+        sighting along its prediction (c_j + u_j (t − t_j) at constant velocity). Each at the
+        velocity of ``velocity_fit``: the least-squares slope of its centres (``slope``) or the
+        derivative of their quadratic fit at the last sighting (``quadratic``,
+        :func:`sidestep.perception.poly_velocity`), where its speed is at least
+        ``moving_speed``; with ``prediction: turn``, at the heading rate of that quadratic,
+        ω = (u × a)/|u|² (:func:`sidestep.perception.turn_rate`; :mod:`.space_time_discs`).
+        Otherwise the discs of ``perception``, their heading rates from their velocities'
+        change over the last step."""
         m = self.moving
         tracker, p = self.tracker, self.params
         if p.perception != "tracks" or not isinstance(tracker, ObstacleTracker):
-            return Discs(m.centre, m.velocity, m.radius, self._turn_of_states(t, m.velocity))
+            turn, accel = self._rates_of_states(t, m.velocity)
+            return Discs(m.centre, m.velocity, m.radius, turn, accel, p.accel_hold)
         tr = tracker.tracks
         n = tr.samples()
         if p.velocity_fit == "quadratic":
@@ -210,39 +244,50 @@ class SpaceTime(MPPI):
         if p.coast:
             pick |= ~now & (n >= need) & fast
         ahead = t - tr.seen[pick]
-        turn = None
-        if p.prediction == "turn":
-            turn = self._gate(poly_turn_rate(tr.times[pick], tr.past[pick], p.moving_speed))
-        seen = Discs(tr.centre[pick], vel[pick], tr.radius[pick], turn)
+        turn, accel = self._rates(vel[pick], poly_acceleration(tr.times[pick], tr.past[pick]))
+        seen = Discs(tr.centre[pick], vel[pick], tr.radius[pick], turn, accel, p.accel_hold)
         if not len(seen):
             return seen
-        # from each last sighting to now on its own arc; its velocity turned as far
+        # from each last sighting to now on its own prediction, its velocity as far on
         c = np.take_along_axis(seen.at(ahead), np.arange(len(seen))[None, :, None], 0)[0]
-        turned = ahead * (turn if turn is not None else 0.0)
-        cs, sn = np.cos(turned), np.sin(turned)
-        u = np.stack(
-            [cs * vel[pick, 0] - sn * vel[pick, 1], sn * vel[pick, 0] + cs * vel[pick, 1]], 1
-        )
-        return Discs(c, u, tr.radius[pick], turn)
+        u = vel[pick]
+        if turn is not None:
+            cs, sn = np.cos(turn * ahead), np.sin(turn * ahead)
+            u = np.stack([cs * u[:, 0] - sn * u[:, 1], sn * u[:, 0] + cs * u[:, 1]], 1)
+        if accel is not None:
+            u = u + accel * np.minimum(ahead, p.accel_hold)[:, None]
+        return Discs(c, u, tr.radius[pick], turn, accel, p.accel_hold)
 
-    def _gate(self, w: np.ndarray) -> np.ndarray:
-        """Heading rates within ±``max_turn`` kept, the others (noise) taken as 0."""
-        return np.where(np.abs(w) <= self.params.max_turn, w, 0.0)
+    def _rates(
+        self, velocity: np.ndarray, accel: np.ndarray
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The heading rates (``prediction: turn``, :func:`sidestep.perception.turn_rate`,
+        within ±``max_turn``, else 0: noise) or the accelerations (``acceleration``, scaled
+        down to ``max_accel``) of discs of ``velocity`` changing at ``accel`` (M, 2)."""
+        p = self.params
+        turn = along = None
+        if p.prediction in ("turn", "turn_acceleration"):
+            w = turn_rate(velocity, accel, p.moving_speed)
+            turn = np.where(np.abs(w) <= p.max_turn, w, 0.0)
+        if p.prediction == "turn_acceleration":  # the acceleration along the velocity only
+            s2 = np.maximum((velocity * velocity).sum(axis=1), 1e-12)
+            accel = ((velocity * accel).sum(axis=1) / s2)[:, None] * velocity
+        if p.prediction in ("acceleration", "turn_acceleration"):
+            norm = np.hypot(accel[:, 0], accel[:, 1])
+            along = accel * np.minimum(1.0, p.max_accel / np.maximum(norm, 1e-12))[:, None]
+        return turn, along
 
-    def _turn_of_states(self, t: float, velocity: np.ndarray) -> np.ndarray | None:
-        """With ``prediction: turn`` and discs given with their velocities (``ground_truth``,
-        ``kalman``): each disc's heading rate from its velocity now and at the previous step,
-        wrap(φ − φ⁻)/Δt, gated as the tracks' (:meth:`_gate`); 0 for a new or slow disc."""
-        if self.params.prediction != "turn":
-            return None
+    def _rates_of_states(
+        self, t: float, velocity: np.ndarray
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """:meth:`_rates` of discs given with their velocities (``ground_truth``, ``kalman``),
+        each velocity's change from the previous step, (u − u⁻)/Δt; 0 for new discs."""
+        if self.params.prediction == "velocity":
+            return None, None
         prev, self._prev_states = self._prev_states, (t, velocity.copy())
         if prev is None or len(prev[1]) != len(velocity) or t <= prev[0]:
-            return np.zeros(len(velocity))
-        a = np.arctan2(velocity[:, 1], velocity[:, 0])
-        b = np.arctan2(prev[1][:, 1], prev[1][:, 0])
-        w = np.angle(np.exp(1j * (a - b))) / (t - prev[0])
-        slow = np.minimum(np.hypot(*velocity.T), np.hypot(*prev[1].T)) < self.params.moving_speed
-        return self._gate(np.where(slow, 0.0, w))
+            return self._rates(velocity, np.zeros_like(velocity))
+        return self._rates(velocity, (velocity - prev[1]) / (t - prev[0]))
 
     def plan(self, obs: Observation) -> Plan:
         """The search from the observation's pose (after :meth:`remember` and the fields)."""

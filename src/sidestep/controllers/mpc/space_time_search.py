@@ -12,27 +12,11 @@ time-expanded searches of safe-interval path planning (Phillips & Likhachev, "SI
 interval path planning for dynamic environments", ICRA 2011): waiting is a move, and a pose is
 free or not at a time.
 
-**The predicted discs.** Disc j, seen now at c_j with velocity u_j, heading rate ω_j and
-radius ρ_j, is predicted at a constant turn rate and velocity (CTRV: Schubert, Richter &
-Wanielik, "Comparison and evaluation of advanced motion models for vehicle tracking", FUSION
-2008), its velocity turning as u_j(t) = R(ω_j t) u_j, so that
-
-    c_j(t) = c_j + [sin(ω_j t) I + (1 − cos(ω_j t)) J] u_j / ω_j,   J = [[0, −1], [1, 0]],  (1)
-
-the arc of radius |u_j|/|ω_j| (:meth:`Discs.at`); with ω_j = 0, its limit, constant velocity
-c_j + u_j t. The robot's centre must keep out of
-
-    R_j(t) = ρ_j + r + m_0 + α |u_j| t + ½ a_max t²                              (2)
-
-(:func:`reach`): the robot's radius r, a fixed margin m_0, a margin growing with the
-look-ahead t by the fraction α of the disc's speed — the turn or change of speed the
-prediction does not know, as a velocity obstacle grown for an uncertain velocity
-(Fiorini & Shiller, "Motion planning in dynamic environments using velocity obstacles", IJRR
-1998: the robot's velocities that reach the disc's Minkowski sum with the robot within the
-horizon are refused; here the sum is refused along each primitive, bin by bin) — and the
-reachable set of a disc whose acceleration is bounded by a_max (m/s²) about its predicted
-centre, ½ a_max t² (a set-based prediction, as in Althoff & Magdici, "Set-based prediction of
-traffic participants on arbitrary road networks", IEEE T-IV 2016; a_max = 0 leaves it out).
+**The predicted discs** (:mod:`.space_time_discs`): disc j at c_j(t), on its arc of constant
+turn rate and velocity (eq. (1) there; constant velocity where its heading rate is 0), and the
+robot's centre kept R_j(t) from it (eq. (2) there: the disc's and the robot's radii, a margin
+m_0, a margin growing by α |u_j| t and, with a bound a_max on the disc's acceleration, by
+½ a_max t²).
 
 **The check.** Each primitive is checked in ``substeps`` bins of h = τ/substeps at the bins'
 middles, the robot within s = v h/2 of there over the bin: a bin at t is free when
@@ -59,91 +43,27 @@ earliest step wins, else the lowest f at the horizon. Where nothing survives to 
 the nodes that survived longest are taken (the latest collision, the most time to replan); where
 no primitive is free even now, the one free for the most bins. The first primitive of the
 chosen path is the command.
+
+**Evasion** (``evade``). Where the least-cost path is struck within ``evade_within`` s, the
+robot may already be in an inevitable collision state for the goal-directed paths the beam
+kept (Fraichard & Asama, "Inevitable collision states — a step towards safer robots?",
+Advanced Robotics 2004): the search is run again keeping, at the step where every child is
+struck, the primitive struck latest (the most free bins T_c, then the widest disc margin), once
+with f as above and once with f = g (no cost-to-go: the beam keeps the nodes farthest from the
+discs, fleeing away from the goal if need be), and the path of the latest first contact T_c of
+the three is followed — the one that leaves the most time for the discs to turn away and to
+replan.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ...core.kernels import compiled
-from ...planning.motions import Primitives
-
-
-@dataclass(frozen=True)
-class Discs:
-    """Moving discs as seen now: centres (M, 2), velocities (M, 2) (m/s), radii (M,) and
-    heading rates ``turn`` (M,) (rad/s; none: all 0, constant velocity)."""
-
-    centre: np.ndarray
-    velocity: np.ndarray
-    radius: np.ndarray
-    turn: np.ndarray | None = None
-
-    def __len__(self) -> int:
-        return len(self.radius)
-
-    def take(self, keep: np.ndarray) -> Discs:
-        """The discs ``keep`` (a mask or indexes) of these."""
-        turn = None if self.turn is None else self.turn[keep]
-        return Discs(self.centre[keep], self.velocity[keep], self.radius[keep], turn)
-
-    def at(self, t: np.ndarray) -> np.ndarray:
-        """Centres (len(t), M, 2) predicted at the times ``t`` (s ahead), eq. (1): on the arc
-        of each disc's heading rate ω_j, c_j + u_j t where ω_j = 0."""
-        t = np.asarray(t, dtype=float)
-        if self.turn is None or not np.any(self.turn):
-            return self.centre[None] + t[:, None, None] * self.velocity[None]
-        w = self.turn[None]  # (1, M)
-        wt = w * t[:, None]  # (S, M)
-        straight = np.abs(w) < 1e-9
-        safe = np.where(straight, 1.0, w)
-        along = np.where(straight, t[:, None], np.sin(wt) / safe)  # ∫ cos(ω s) ds
-        side = np.where(straight, 0.0, (1.0 - np.cos(wt)) / safe)  # ∫ sin(ω s) ds
-        ux, uy = self.velocity[None, :, 0], self.velocity[None, :, 1]
-        dx, dy = along * ux - side * uy, along * uy + side * ux
-        return self.centre[None] + np.stack([dx, dy], axis=-1)
-
-
-def reach(
-    discs: Discs,
-    t: np.ndarray,
-    robot_radius: float,
-    margin: float,
-    growth: float,
-    accel: float = 0.0,
-) -> np.ndarray:
-    """R_j(t) (len(t), M) of eq. (2): ρ_j + r + m_0 + α |u_j| t + ½ a_max t², the distance
-    the robot's centre keeps from disc j's predicted centre at the times ``t`` (s ahead)."""
-    t = np.asarray(t, dtype=float)[:, None]
-    speed = np.hypot(discs.velocity[:, 0], discs.velocity[:, 1])[None]
-    return discs.radius[None] + robot_radius + margin + growth * speed * t + 0.5 * accel * t * t
-
-
-def disc_margins(
-    mx: np.ndarray, my: np.ndarray, t: np.ndarray, discs: Discs, robot_radius: float, cfg: Any
-) -> np.ndarray:
-    """δ_m (N, A, S): min_j (|p − c_j(t)| − R_j(t)) at the points ``mx``, ``my`` (N, A, S) at
-    the times ``t`` (S,) ahead (inf without discs); compiled where numba is (:mod:`._space_time_search_jit`)."""
-    if not len(discs):
-        return np.full(mx.shape, np.inf)
-    c = discs.at(t)  # (S, M, 2)
-    R = reach(discs, t, robot_radius, cfg.margin, cfg.growth, cfg.accel)  # (S, M)
-    jit = compiled("sidestep.controllers.mpc._space_time_search_jit")
-    if jit is not None:
-        out = np.empty(mx.shape)
-        jit.disc_margins(
-            np.ascontiguousarray(mx, dtype=float),
-            np.ascontiguousarray(my, dtype=float),
-            np.ascontiguousarray(c, dtype=float),
-            np.ascontiguousarray(R, dtype=float),
-            out,
-        )
-        return out
-    d = np.hypot(mx[..., None] - c[..., 0], my[..., None] - c[..., 1])
-    return (d - R).min(axis=-1)
+from ...planning.motions import Primitives, primitive_poses
+from .space_time_discs import Discs, disc_margins, reach
 
 
 @dataclass(frozen=True)
@@ -165,6 +85,8 @@ class SearchSettings:
     static_weight: float = 5.0  # w_s
     static_band: float = 0.2  # d_s (m)
     turn_weight: float = 0.02  # w_t
+    evade: bool = True  # no path free to the horizon: the one whose first contact is latest
+    evade_within: float = 2.0  # s: ... only where the least-cost path is struck this soon
 
 
 @dataclass(frozen=True)
@@ -294,7 +216,38 @@ def search(
     cfg: SearchSettings,
 ) -> Plan:
     """The path of primitives from ``pose`` (x, y, θ) of the module's docstring, on the
-    static obstacles' distances and the cost-to-go of ``fields``."""
+    static obstacles' distances and the cost-to-go of ``fields``. With ``cfg.evade``, where
+    no path is free to the horizon the search is run again ranked by the proximity cost alone
+    (no cost-to-go: the beam keeps the nodes farthest from the discs), and the path whose
+    first contact is later is taken."""
+    args = (pose, goal, tolerance, v_max, w_max, robot_radius, discs, fields, cfg)
+    plan, score = _search(*args, to_go=True, evade=False)
+    if not cfg.evade or plan.arrives or score >= cfg.evade_within / cfg.step * cfg.substeps:
+        return plan
+    expanded = plan.expanded
+    for to_go in (True, False):
+        other, other_score = _search(*args, to_go=to_go, evade=True)
+        expanded += other.expanded
+        if other_score > score:
+            plan, score = other, other_score
+    return Plan(plan.controls, plan.path, plan.arrives, plan.survived, expanded)
+
+
+def _search(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    tolerance: float,
+    v_max: float,
+    w_max: float,
+    robot_radius: float,
+    discs: Discs,
+    fields: Fields,
+    cfg: SearchSettings,
+    to_go: bool,
+    evade: bool,
+) -> tuple[Plan, float]:
+    """The beam search of :func:`search` (``to_go``: f includes D/v_max) and its path's free
+    bins before the first contact (plus 10⁻³ × its least disc margin in the struck primitive)."""
     tau, sub = cfg.step, cfg.substeps
     h = tau / sub
     n_th = max(4, int(np.ceil(2 * np.pi / (w_max * tau) - 1e-9)))
@@ -319,6 +272,8 @@ def search(
     expanded = 0
     arrival: tuple[int, int] | None = None  # (step, node) of the chosen arrival
     first_fallback = -1
+    evaded = False  # the chain ends in the primitive struck latest (``evade``)
+    score = float(depth * sub)
     for d in range(depth):
         expanded += len(px)
         e = expand(
@@ -337,12 +292,21 @@ def search(
         if not ok.any():
             if d == 0:  # nothing is free even now: the primitive free for the most bins
                 first_fallback = int(np.argmax(e.lasting[0]))
+                score = float(e.lasting[0, first_fallback])
+            elif evade:  # every path is struck in this step: the latest first contact
+                bi, ba = (int(v) for v in np.unravel_index(np.argmax(e.lasting), e.lasting.shape))
+                parents.append(np.array([bi]))
+                actions.append(np.array([ba]))
+                evaded = True
+                score = d * sub + float(e.lasting[bi, ba])
+            else:
+                score = d * sub + float(e.lasting.max())
             break
         i, a = np.nonzero(ok)
         qx, qy = e.qx[i, a], e.qy[i, a]
         kk = (k[i] + prim.turn[a]) % n_th
         gg = gc[i, a]
-        f = gg + fields.cost_to_go[fields.cells(qx, qy)] / v_max
+        f = gg + fields.cost_to_go[fields.cells(qx, qy)] / v_max if to_go else gg
         inv = 1.0 / cfg.cell
         key = (
             np.round(qx * inv).astype(np.int64) * 100003 + np.round(qy * inv).astype(np.int64)
@@ -360,30 +324,26 @@ def search(
     elif not actions:
         chain = [0]  # unreachable: the first step always has a fallback or a child
     else:
-        node = 0 if arrival is not None else int(np.argmin(f_now))
+        node = 0 if arrival is not None or evaded else int(np.argmin(f_now))
         chain = []
         for par, act in zip(reversed(parents), reversed(actions)):
             chain.append(int(act[node]))
             node = int(par[node])
         chain.reverse()
     controls = prim.controls[chain]
-    path = _poses(pose, controls, tau)
-    survived = 0 if first_fallback >= 0 else len(chain)
-    return Plan(controls, path, arrival is not None, survived, expanded)
+    path = primitive_poses(pose, controls, tau)
+    survived = 0 if first_fallback >= 0 else len(chain) - int(evaded)
+    return Plan(controls, path, arrival is not None, survived, expanded), score
 
 
-def _poses(pose: np.ndarray, controls: np.ndarray, tau: float) -> np.ndarray:
-    """Poses (n + 1, 3) at the ends of the primitives ``controls`` from ``pose``."""
-    out = [np.asarray(pose[:3], dtype=float)]
-    for v, w in controls:
-        x, y, th = out[-1]
-        if abs(w) < 1e-12:
-            nxt = (x + v * tau * np.cos(th), y + v * tau * np.sin(th), th)
-        else:
-            t1 = th + w * tau
-            nxt = (x + v / w * (np.sin(t1) - np.sin(th)), y - v / w * (np.cos(t1) - np.cos(th)), t1)
-        out.append(np.array(nxt))
-    return np.array(out)
-
-
-__all__ = ["Discs", "Expansion", "Fields", "Plan", "SearchSettings", "expand", "reach", "search"]
+__all__ = [
+    "Discs",
+    "Expansion",
+    "Fields",
+    "Plan",
+    "SearchSettings",
+    "disc_margins",
+    "expand",
+    "reach",
+    "search",
+]
