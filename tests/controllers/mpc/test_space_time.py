@@ -124,3 +124,37 @@ def test_two_cylinders_seen_as_one_are_tracked_apart() -> None:
     while not sim.done:
         sim.step()
     assert str(sim.tracks[0].status) == "reached"
+
+
+def _circling(centre, radius, rate, phase, period=20.0) -> dict[str, Any]:
+    """A cylinder of 0.5 m on the circle of ``radius`` about ``centre`` at ``rate`` rad/s from
+    the angle ``phase``: key frames every 0.05 s, linear between them."""
+    import numpy as np
+
+    t = np.arange(0.0, period + 1e-9, 0.05)
+    a = phase + rate * t
+    x, y = centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a)
+    keys = [[float(ti), float(xi), float(yi)] for ti, xi, yi in zip(t, x, y)]
+    return {
+        "circle": {"center": keys[0][1:], "radius": 0.5},
+        "motion": {
+            "type": "keyframes",
+            "period": period,
+            "keyframes": keys,
+            "interpolation": "linear",
+        },
+    }
+
+
+def test_a_turning_cylinder_strikes_the_constant_velocity_planner_and_not_the_turning_one():
+    # clockwise at 0.9 rad/s (2.7 m/s) on the circle of 3 m about (6, 3), from (3, 3) heading
+    # up, over the top and down the far side to (6, 0) on the robot's line at 5.2 s, heading
+    # at the robot: each straight tangent of the constant-velocity prediction leads off the
+    # arc, which the turning prediction (CTRV) follows
+    sc = _scenario([_circling((6.0, 3.0), 3.0, -0.9, 3.14159)], goal=(9.0, 0.0))
+    (straight,) = sc.run("spacetime", {"prediction": "velocity"})
+    assert straight.status == "collided", straight.reason
+    assert "struck by it" in straight.reason
+    (turning,) = sc.run("spacetime", {"prediction": "turn"})
+    assert turning.status == "reached", turning.reason
+    assert turning.metrics()["min_clearance"] > 0
