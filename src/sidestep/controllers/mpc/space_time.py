@@ -280,9 +280,12 @@ class SpaceTime(MPPI):
     def _rates_of_states(
         self, t: float, velocity: np.ndarray
     ) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """:meth:`_rates` of discs given with their velocities (``ground_truth``, ``kalman``),
-        each velocity's change from the previous step, (u − u⁻)/Δt; 0 for new discs."""
-        if self.params.prediction == "velocity":
+        """:meth:`_rates` of the simulator's discs (``ground_truth``, always the world's moving
+        obstacles in its order), each velocity's change from the previous step, (u − u⁻)/Δt.
+        The Kalman tracker's discs, which carry no identity from step to step, and the
+        constant-velocity prediction get none."""
+        p = self.params
+        if p.prediction == "velocity" or p.perception != "ground_truth":
             return None, None
         prev, self._prev_states = self._prev_states, (t, velocity.copy())
         if prev is None or len(prev[1]) != len(velocity) or t <= prev[0]:
