@@ -19,8 +19,10 @@ from .tracks import (
     ObstacleTracker,
     Tracks,
     contact_time,
+    poly_acceleration,
     poly_velocity,
     slope,
+    turn_rate,
     with_hits,
 )
 
@@ -33,10 +35,12 @@ __all__ = [
     "denoise",
     "fit_circles",
     "median_ranges",
+    "poly_acceleration",
     "poly_velocity",
     "scan_circles",
     "scan_clusters",
     "slope",
     "split_pairs",
+    "turn_rate",
     "with_hits",
 ]
