@@ -167,6 +167,7 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         self._origin = np.zeros(2)
         self._dist: np.ndarray | None = None  # distance (m) to the nearest remembered hit
         self._ctg: np.ndarray | None = None  # cost-to-go (m), planning resolution
+        self._route_slack = 0.0  # m: the lethal test's easing under a declared pose noise
         self._lattice = None  # the cost-to-go's graph, built on the first (mppi_memory.GridGraph)
         self._D = np.zeros(0)  # the goal cost D per cell
         self._stage_field: np.ndarray | None = None  # the tabulated state costs (None: no term)
@@ -237,6 +238,7 @@ class MPPI(Memory, Ancillary, Sampling, Scoring, Controller):
         a = np.full(2, np.inf) if held is None else np.array(held)
         self.rate = np.stack([a * obs.dt, a * p.model_dt])  # the first input's, the later ones'
         self._t = obs.t
+        self._route_slack = self.route_slack(obs.plant)
         seen = self.compensation.as_scanned(obs)  # the pose the scan was taken from
         self.remember(seen)
         if self._dist is None or self._dirty:

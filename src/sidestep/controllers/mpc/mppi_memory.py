@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from ...perception import KalmanTracker, MovingObstacles, ObstacleTracker
     from ...robot.dynamics import RobotModel
     from ..base import Observation
+    from ..observation import PlantModel
     from .mppi_costs import MPPICost, StateCost
     from .mppi_params import MPPIParams
 
@@ -98,6 +99,7 @@ class Memory:
         _replans: int
         _refreshed_at: float
         _lattice: GridGraph | None
+        _route_slack: float
 
         def _terms(
             self,
@@ -224,6 +226,8 @@ class Memory:
                 np.minimum(d, block[di::f, dj::f], out=d)
         res = p.resolution * f
         rho = d - self.robot.radius - p.clearance  # the grown disc's least clearance in the cell
+        if self._route_slack > 0:  # under a declared pose noise (route_slack)
+            rho = rho + self._route_slack
         cost = 1.0 + p.inflation_weight * np.clip(1.0 - rho / p.inflation_radius, 0.0, 1.0)
         cost = np.where(rho > 0, cost, p.lethal_cost).ravel()
         gi = np.clip(np.floor((self.goal - self._origin) / res).astype(int), 0, [nx - 1, ny - 1])
@@ -236,6 +240,14 @@ class Memory:
         if lattice is None or lattice.shape != (nx, ny) or lattice.res != res:
             lattice = self._lattice = GridGraph(nx, ny, res)
         return dijkstra(lattice.graph(cost), directed=True, indices=goal).reshape(nx, ny)
+
+    def route_slack(self, plant: PlantModel | None) -> float:
+        """s = min(k·σ_xy, c_l) (m; k: ``route_slack``, σ_xy: the pose noise the plant declares,
+        c_l: ``clearance``), by which the cost-to-go's lethal test is eased; 0 where no plant
+        or no pose noise is declared (the ideal loop)."""
+        if plant is None or not plant.noisy:
+            return 0.0
+        return min(self.params.route_slack * plant.pose_noise_xy, self.params.clearance)
 
     def _lookup(self, grid: np.ndarray, res: float, xy: np.ndarray) -> np.ndarray:
         idx = np.floor((xy - self._origin) / res).astype(np.intp)

@@ -128,6 +128,14 @@ class MPPIParams(Spec):
         "and the cost-to-go's lethal cells are grown by it",
         ge=0,
     )
+    route_slack: float = param(
+        1.0,
+        "k: under a plant that declares pose noise σ_xy, the cost-to-go's lethal cells are "
+        "grown by clearance − k·σ_xy (at least 0), not the clearance: a gap the memory's "
+        "displaced returns narrow by up to k·σ_xy stays a way; the collision term keeps the "
+        "full clearance; the ideal loop: the clearance (units of σ_xy)",
+        ge=0,
+    )
     inflation_radius: float = param(
         0.3,
         "ρ_inf: the cost-to-go's cells within this (m) of the lethal cells cost more",
