@@ -8,16 +8,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sidestep.bench.suites import barn_scenario
 from sidestep.controllers import make
 from sidestep.controllers.base import Observation
 from sidestep.controllers.observation import PlantModel
+from sidestep.data import barn_train
 from sidestep.robot.dynamics import RobotModel, Unicycle
 from sidestep.sensors.range import RangeFinder
+from sidestep.sim.plant import make_plant
 from sidestep.world.obstacles import Obstacle, World
 from sidestep.world.shapes import rectangle
 
 R, C = 0.27, 0.09  # the BARN robot's radius, mppi's clearance (m)
-NOISY = PlantModel(pose_noise_xy=0.02)  # the Jackal's declared σ_xy, no delay
+NOISY = PlantModel(pose_noise_xy=0.02)  # the Jackal's declared σ_xy, no delay; k = 2
 
 
 def _wall_with_gap(width: float) -> World:
@@ -50,7 +53,7 @@ def test_the_slack_is_the_declared_pose_noise_and_none_without_it():
     inner = getattr(c, "inner", c)
     assert inner.route_slack(None) == 0.0
     assert inner.route_slack(PlantModel(latency=0.1, pose_delay=0.025)) == 0.0
-    assert inner.route_slack(NOISY) == pytest.approx(0.02)
+    assert inner.route_slack(NOISY) == pytest.approx(2 * 0.02)  # k = 2
     assert make("mppi", route_slack=10.0).route_slack(NOISY) == pytest.approx(C)  # at most c
 
 
@@ -64,6 +67,21 @@ def test_a_gap_narrowed_within_the_declared_noise_is_a_way_under_the_plant_only(
     # and at least one lethal cell (50 per metre, 0.1 m) where the full clearance is asked
     assert noisy < 3.0 * 4.0
     assert ideal > noisy + (50.0 - 3.0) * 0.1
-    # a gap that leaves the disc less than the clearance less σ_xy a side stays lethal
-    narrow = _cost_to_go_at_start(0.70, NOISY)
+    # a gap that leaves the disc less than the clearance less k·σ_xy a side stays lethal:
+    # 0.60 m, 3 cm a side against 9 − 2 · 2 = 5 cm
+    narrow = _cost_to_go_at_start(0.60, NOISY)
     assert narrow > noisy + (50.0 - 3.0) * 0.1
+
+
+def test_mppi_crosses_barn_250_under_the_late_jackal():
+    """BARN world 250 (tuning): its way is a gap of about 0.75 m between discs, 2·(R + C) =
+    0.72 m; under ``jackal_late`` the memory's returns, each scan placed at its own noisy pose
+    estimate, closed it in the cost-to-go at the full clearance and MPPI wandered before it
+    until the stuck rule ended the run. With the slack it is crossed with no collision."""
+    path = str(barn_train())
+    ids = [int(i) for i in np.load(path)["world_id"]]
+    sc = barn_scenario(path, ids.index(250))
+    sim = {"plant": make_plant("jackal_late")}
+    (ep,) = sc.run(controller="mppi", sim=sim)
+    assert ep.status == "reached", ep.status
+    assert ep.metrics()["min_clearance"] > 0.0

@@ -208,6 +208,13 @@ class Memory:
         as a costmap's inflation layer has it: the cheapest way keeps to the middle of a gap
         rather than grazing its sides, which the rollouts would then pay for in U_rep.
 
+        Under a plant that declares pose noise σ_xy, ρ' = ρ − c_l + s, s = min(k·σ_xy, c_l)
+        (k: ``route_slack``, :meth:`route_slack`): each scan is placed at its own pose estimate,
+        the memory's returns are displaced into a gap by about σ_xy a side, and a planning cell
+        holds the least clearance of its fine cells, so a gap the disc clears by a few
+        centimetres would be closed at the full clearance. The rollouts' collision term keeps
+        the full c_l; the ideal loop declares no noise and s = 0.
+
         The lethal cells are dear but not cut out: a robot that finds itself among them (a gap
         that the coarse grid closes but the disc fits through, or returns remembered round it) is
         led out along the cheapest way to the goal instead of sliding down a straight-line

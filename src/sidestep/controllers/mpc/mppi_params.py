@@ -129,7 +129,7 @@ class MPPIParams(Spec):
         ge=0,
     )
     route_slack: float = param(
-        1.0,
+        2.0,
         "k: under a plant that declares pose noise σ_xy, the cost-to-go's lethal cells are "
         "grown by clearance − k·σ_xy (at least 0), not the clearance: a gap the memory's "
         "displaced returns narrow by up to k·σ_xy stays a way; the collision term keeps the "
