@@ -153,12 +153,13 @@ def test_a_reframed_scan_has_the_same_points_in_the_world():
     np.testing.assert_array_equal(moved.hit, scan.hit)
 
 
-def forest_run(compensate: bool):
+def forest_run(compensate: bool, hold: float = 0.0):
     """``dwa`` through the forest scenario at 10 Hz under jackal_late without its random
-    parts: one period of command latency, a stale pose, τ = 50 ms."""
+    parts: one period of command latency, a stale pose, τ = 50 ms (without the hysteresis on
+    the chosen arc unless ``hold``: the prediction alone)."""
     sc = sidestep.load("forest")
     sim = {"dt": 0.1, "plant": exact_jackal()}
-    (ep,) = sc.run("dwa", params={"latency_compensation": compensate}, sim=sim)
+    (ep,) = sc.run("dwa", params={"latency_compensation": compensate, "hold": hold}, sim=sim)
     return ep
 
 
@@ -169,6 +170,8 @@ def test_dwa_with_compensation_clears_the_forest_where_the_late_window_is_stuck(
     assert late.status == "stuck"  # planning from where the robot was, 0.1–0.2 s ago
     ahead = forest_run(compensate=True)
     assert ahead.status == "reached"
+    held = forest_run(compensate=True, hold=DynamicWindow.Params().hold)  # the defaults
+    assert held.status == "reached"
 
 
 def test_the_dynamic_window_reads_the_plants_tighter_acceleration():

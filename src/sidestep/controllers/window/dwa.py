@@ -55,7 +55,7 @@ from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import WINDOW_CRITICS, Critic, WindowContext, normalised, smooth
 from .moving import moving_obstacle_check
 from .params import CriticNames, DynamicWindowParams, WindowInfo, WindowParams  # noqa: F401
-from .velocity_window import Window, dynamic_window, limits_of
+from .velocity_window import Window, dynamic_window, held_choice, limits_of
 
 
 @register
@@ -318,8 +318,9 @@ class DynamicWindow(Controller):
         weights = self.weights()
         scores, g = self.evaluate(ctx, weights)
         found = bool(ctx.admissible.any())
+        k: tuple[Any, ...]
         if found:
-            k = np.unravel_index(int(np.argmax(np.where(ctx.admissible, g, -np.inf))), g.shape)
+            k = held_choice(ctx.window, np.where(ctx.admissible, g, -np.inf), *self.hold(obs))
         else:  # nothing is safe: brake hardest on the longest free arc
             lowest = ctx.v == ctx.v.min()
             k = np.unravel_index(int(np.argmax(np.where(lowest, ctx.dist, -np.inf))), g.shape)
@@ -351,6 +352,14 @@ class DynamicWindow(Controller):
         u = self.drive(obs, v, w)
         self.compensation.record(seen, u)
         return u
+
+    def hold(self, obs: Observation) -> tuple[np.ndarray, float]:
+        """The last command sent and the hysteresis ``hold`` on the next: where the plant
+        declares a delay and a command was sent, else none (0)."""
+        h = float(getattr(self.params, "hold", 0.0))
+        if obs.plant is None or not obs.plant.late or not self.compensation.sent:
+            h = 0.0
+        return (self.compensation.sent[-1][1] if h else np.zeros(2)), h
 
     def denoised(self, obs: Observation) -> Observation:
         """``obs`` with its scan's range noise filtered where the scan declares one

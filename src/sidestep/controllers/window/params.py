@@ -118,6 +118,16 @@ class DynamicWindowParams(WindowParams):
     )
     beta: float = param(1.0, "weight β of the dist term", ge=0, tune=(0.05, 5.0), log=True)
     gamma: float = param(0.5, "weight γ of the velocity term", ge=0, tune=(0.05, 5.0), log=True)
+    hold: float = param(
+        0.0,
+        "hysteresis on the chosen arc where the plant declares a delay (Observation.plant): "
+        "of the admissible pairs whose objective is within this fraction of the best, the "
+        "one nearest the last command sent (in window widths); 0: the best. The ideal loop "
+        "declares no plant and takes the best",
+        ge=0,
+        le=1,
+        tune=(0.0, 0.2),
+    )
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)

@@ -63,4 +63,26 @@ def dynamic_window(
     return Window(dyn, (v_min, v_max, w_min, w_max), (lo_v, hi_v, lo_w, hi_w), v, w)
 
 
-__all__ = ["Window", "dynamic_window", "limits_of"]
+def held_choice(win: Window, g: np.ndarray, last: np.ndarray, hold: float) -> tuple[int, ...]:
+    """The index of the pair chosen with hysteresis: of the pairs whose objective ``g`` (−∞
+    where inadmissible) is within ``hold``·|G*| of the best G*, the nearest to the ``last``
+    command (v, ω), distances in widths of the window's (v, ω) bounds; the best itself at
+    ``hold`` = 0. Navigation2's controllers smooth their commands in the same spirit: a pair
+    barely better than the one in flight is not worth a switch whose effect lands a latency
+    late."""
+    k = _index(int(np.argmax(g)), g.shape)
+    if hold <= 0:
+        return k
+    best = float(g[k])
+    near = g >= best - hold * abs(best)
+    lo_v, hi_v, lo_w, hi_w = win.bounds
+    dv = (win.v - float(last[0])) / max(hi_v - lo_v, 1e-9)
+    dw = (win.w - float(last[1])) / max(hi_w - lo_w, 1e-9)
+    return _index(int(np.argmin(np.where(near, dv**2 + dw**2, np.inf))), g.shape)
+
+
+def _index(flat: int, shape: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.unravel_index(flat, shape))
+
+
+__all__ = ["Window", "dynamic_window", "held_choice", "limits_of"]
