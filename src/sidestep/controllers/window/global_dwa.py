@@ -61,13 +61,6 @@ class GlobalDynamicWindowParams(DynamicWindowParams):
         "the terms of the objective G, by name (nf1 replaces "
         "heading; velocity spans the whole speed range) or as package.module:Class",
     )
-    hold: float = param(
-        0.0,
-        "hysteresis on the chosen arc where the plant declares a delay (as dwa's; 0: the "
-        "best pair, the hold not measured for this method)",
-        ge=0,
-        le=1,
-    )
     resolution: float = param(0.05, "NF1 grid cell size (m)", gt=0)
     grid_margin: float = param(3.0, "the grid spans the start–goal box grown by this (m)", gt=0)
     inflate: float = param(
