@@ -103,7 +103,10 @@ def bench(
 
     if not (out / "runs.jsonl").exists():
         return []
-    return list({r["id"]: r for r in read_records(out)}.values())
+    # one record per controller, world, seed and agent: the latest, so that a folder resumed after
+    # a change of a controller's parameters (a new run id) counts the runs of the new ones only
+    key = ("controller", "scenario", "seed", "agent_index")
+    return list({tuple(r.get(k) for k in key): r for r in read_records(out)}.values())
 
 
 def summary(rs: list[dict]) -> dict[str, float]:

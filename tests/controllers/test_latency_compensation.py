@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import sidestep
+from sidestep.controllers import make
 from sidestep.controllers.base import Controller, Observation
 from sidestep.controllers.latency import Compensation, reframe
 from sidestep.controllers.observation import PlantModel, observe
@@ -183,3 +184,22 @@ def test_the_dynamic_window_reads_the_plants_tighter_acceleration():
         ctrl.compute(obs)
         lo, hi = ctrl.info.dynamic_window[:2]
         assert hi - lo == pytest.approx(width)
+
+
+@pytest.mark.parametrize("name", ["spacetime", "mppi"])
+def test_the_search_starts_where_the_late_command_will_find_the_robot(name):
+    # a robot at the origin at 1 m/s, its command 0.1 s late: the plan starts 0.1 m ahead
+    # (the plant's declared latency), and from the observed pose where nothing is declared
+    scan = Scan(np.linspace(-2.0, 2.0, 81), np.full(81, 8.0), 8.0, np.zeros(81, bool))
+    starts = {}
+    for plant in (None, PlantModel(latency=0.1)):
+        ctrl = make(name)
+        ctrl.reset(np.array([6.0, 0.0]))
+        # the command of the step before, 1 m/s ahead, applies at t = 0 under the late plant
+        before = observe(-0.1, [0, 0, 0], [1.0, 0.0], [6, 0], 0.1, {"scan": scan}, plant=plant)
+        ctrl.compensation.record(before, np.array([1.0, 0.0]))
+        obs = observe(0.0, [0, 0, 0], [1.0, 0.0], [6, 0], 0.1, {"scan": scan}, plant=plant)
+        ctrl.compute(obs)
+        starts[plant is None] = np.asarray(ctrl.info.predicted)[0, :2]
+    np.testing.assert_allclose(starts[True], [0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(starts[False], [0.1, 0.0], atol=1e-9)

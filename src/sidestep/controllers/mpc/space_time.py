@@ -11,12 +11,14 @@ whose memory it shares): the scans folded into the rolling costmap, cleared alon
 the discs tracked moving in the scans (``perception``: ``tracks``, ``kalman``, or the
 simulator's ``ground_truth`` as a comparison point) predicted, their returns left out of the
 memory; the cost-to-go D to the goal over the remembered returns (Dijkstra on the inflated
-costmap, the navigation function NF1 of Latombe 1991), read at the horizon's end.
+costmap, the navigation function NF1 of Latombe 1991), read at the horizon's end. Under a
+plant that declares a latency L the search starts, as MPPI's rollouts do, from the state the
+command will act on at t + L (:mod:`..latency`), the discs moved on by L at their velocities.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -296,6 +298,9 @@ class SpaceTime(MPPI):
         """The search from the observation's pose (after :meth:`remember` and the fields)."""
         d = self.dynamics
         discs = self.discs(obs.t)
+        lead = self.compensation.delay  # the search's time 0 is t + L: the discs moved on by L
+        if lead > 0 and len(discs):
+            discs = replace(discs, centre=discs.centre + discs.velocity * lead)
 
         fields = Fields(self._distances(), self._D, self._origin, float(self.params.resolution))
         return search(
@@ -314,12 +319,17 @@ class SpaceTime(MPPI):
         if obs.scan is None:
             raise ValueError("spacetime needs a RangeFinder scan")
         p = self.params
-        self.u_prev = np.asarray(obs.velocity, dtype=float)[:2]
+        # as mppi: the search starts from the state the command will act on (..latency:
+        # predicted over the plant's declared latency; the observation's own in the ideal
+        # loop), the memory reads the scan as it was taken
+        start = self.compensation.predict(obs, self.dynamics)
+        self.u_prev = np.asarray(start.velocity, dtype=float)[:2]
         self._t = obs.t
-        self.remember(obs)
+        self._route_slack = self.route_slack(obs.plant)
+        self.remember(self.compensation.as_scanned(obs))
         if self._dist is None or self._dirty:
             self._refresh(replan=obs.t - self._refreshed_at >= p.replan_period - 1e-9)
-        plan = self.plan(obs)
+        plan = self.plan(start)
         self.info = SpaceTimeInfo(
             predicted=plan.path,
             controls=plan.controls,
@@ -329,7 +339,9 @@ class SpaceTime(MPPI):
             moving=self.moving if self.tracker is not None else None,
         )
         v, w = plan.controls[0]
-        return self.drive(obs, float(v), float(w))
+        cmd = self.drive(obs, float(v), float(w))
+        self.compensation.record(obs, cmd)
+        return cmd
 
 
 __all__ = ["SpaceTime", "SpaceTimeInfo", "SpaceTimeParams"]
