@@ -38,7 +38,7 @@ def test_the_samples_are_the_numpy_ones(monkeypatch):
     for backend in ("numpy", "numba"):
         _, c = _controller_after_steps(monkeypatch, backend)
         c.rng = np.random.default_rng(11)
-        c.u_nom = np.stack([np.linspace(0.2, 0.95, 30), np.linspace(-1.9, 1.9, 30)], axis=1)
+        c.u_nom = U_NOM.copy()
         out[backend] = c.perturbed(300, 30, lo, hi)
     a, b = out["numpy"], out["numba"]
     assert a.shape == b.shape == (2, 300, 30)
@@ -94,13 +94,30 @@ LO, HI = np.array([0.0, -2.0]), np.array([1.0, 2.0])
 POSE = np.array([-3.1, 0.2, 0.3])
 
 
+U_NOM = np.stack([np.linspace(0.2, 0.95, 30), np.linspace(-1.9, 1.9, 30)], axis=1)
+
+
 def _sampled(c, method: str = "sampled"):
     """One step's samples from a fixed generator and nominal sequence, with the ancillary
     sequences: copies of (u, eps, S)."""
     c.rng = np.random.default_rng(11)
-    c.u_nom = np.stack([np.linspace(0.2, 0.95, 30), np.linspace(-1.9, 1.9, 30)], axis=1)
+    c.u_nom = U_NOM.copy()
     anc = c.ancillary(POSE, LO, HI)
     return tuple(a.copy() for a in getattr(c, method)(POSE, LO, HI, anc))
+
+
+THREE_WAYS = (("numpy", "sampled"), ("numba", "_sampled_numpy"), ("numba", "sampled"))
+
+
+def _sampled_three_ways(monkeypatch, prepare=lambda c: None) -> dict:
+    """One step's samples (:func:`_sampled`) on the numpy backend, by the numba backend's numpy
+    path and by its compiled pass, each controller first set up by ``prepare``."""
+    out = {}
+    for backend, method in THREE_WAYS:
+        _, c = _controller_after_steps(monkeypatch, backend)
+        prepare(c)
+        out[backend, method] = _sampled(c, method)
+    return out
 
 
 class EffortAgain(EffortCost):
@@ -112,16 +129,9 @@ class EffortAgain(EffortCost):
 
 @pytest.mark.parametrize("user_term", [False, True])
 def test_the_compiled_step_samples_and_scores_as_numpy(monkeypatch, user_term):
-    out = {}
-    for backend, method in (
-        ("numpy", "sampled"),
-        ("numba", "_sampled_numpy"),
-        ("numba", "sampled"),
-    ):
-        _, c = _controller_after_steps(monkeypatch, backend)
-        if user_term:
-            c.critics.append(EffortAgain())
-        out[backend, method] = _sampled(c, method)
+    out = _sampled_three_ways(
+        monkeypatch, lambda c: c.critics.append(EffortAgain()) if user_term else None
+    )
     K = 300
     ref = out["numpy", "sampled"]
     u, eps, S = out["numba", "sampled"]
@@ -192,15 +202,11 @@ def test_the_rate_limited_samples_are_the_numpy_ones(monkeypatch):
     # the robot's own limits, 2 m/s² and 4 rad/s², at a 0.1 s period and 0.05 s rollout steps
     rate = np.array([[0.2, 0.4], [0.1, 0.2]])
     u_prev = np.array([0.35, -0.6])
-    out = {}
-    for backend, method in (
-        ("numpy", "sampled"),
-        ("numba", "_sampled_numpy"),
-        ("numba", "sampled"),
-    ):
-        _, c = _controller_after_steps(monkeypatch, backend)
+
+    def limited(c):
         c.rate, c.u_prev = rate, u_prev
-        out[backend, method] = _sampled(c, method)
+
+    out = _sampled_three_ways(monkeypatch, limited)
     u, eps, S = out["numba", "sampled"]
     for other in (out["numpy", "sampled"], out["numba", "_sampled_numpy"]):
         np.testing.assert_array_equal(u, other[0])  # rate-limited alike, to the last bit
@@ -216,7 +222,7 @@ def test_the_rate_limited_samples_are_the_numpy_ones(monkeypatch):
         assert later[ch].max() > 0.99 * rate[1, ch]
         assert u[ch].min() >= LO[ch] and u[ch].max() <= HI[ch]
     # the noise is the one applied: ū + ε is the limited input
-    np.testing.assert_allclose(u - eps, np.broadcast_to(c.u_nom.T[:, None, :], u.shape), atol=1e-12)
+    np.testing.assert_allclose(u - eps, np.broadcast_to(U_NOM.T[:, None, :], u.shape), atol=1e-12)
     # without the limit the same draws jump several times further in a step
     _, c = _controller_after_steps(monkeypatch, "numba")
     free = _sampled(c)[0]
