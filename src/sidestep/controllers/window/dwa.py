@@ -55,6 +55,7 @@ from .arcs import arc_distance, arc_points, arc_pose, curvature, ray_distance
 from .critics import WINDOW_CRITICS, Critic, WindowContext, normalised, smooth
 from .moving import moving_obstacle_check
 from .params import CriticNames, DynamicWindowParams, WindowInfo, WindowParams  # noqa: F401
+from .recovery import Escape, closed_circles, wanted, window_stop
 from .velocity_window import Window, dynamic_window, held_choice, limits_of
 
 
@@ -104,6 +105,7 @@ class DynamicWindow(Controller):
         self.tracker = ObstacleTracker(min_speed=p.moving_speed) if p.track_moving else None
         self._moving: MovingObstacles | None = None
         self.compensation = Compensation(p.latency_compensation)
+        self.escaper = Escape()
         self._noise = 0.0  # m: the range noise σ the last scan declared (after the filter)
 
     # ------------------------------------------------------------------------- critics
@@ -231,7 +233,10 @@ class DynamicWindow(Controller):
         kappa = curvature(win.v, win.w)
         cap = self.cap(obs)
         dist = arc_distance(kappa, points, radius, cap).reshape(win.v.shape)
-        spin = win.v <= 0
+        turn = win.v <= 0
+        spin = turn.copy()  # the pairs scored by the way they open
+        if wanted(p.turn_circles, obs):  # circles that turn in place: as turns (recovery.py)
+            spin |= closed_circles(win.v, win.w, dist, cap)
         if spin.any():  # a turn on the spot sweeps nothing: score the way it opens instead
             dist[spin] = ray_distance(win.w[spin] * p.horizon, points, radius, cap)
         acc = limits_of(self.dynamics, obs.plant)[4]
@@ -241,15 +246,15 @@ class DynamicWindow(Controller):
         stop = win.v * (obs.dt + headway) + brake
         safety = self.safety_obstacles(obs, None if moving is None else ~moving.moving_hits)
         if safety is None:
-            admissible = (stop <= dist) | spin
+            admissible = (stop <= dist) | spin  # a closed circle met nothing
         else:
-            admissible = (stop <= arc_distance(kappa, *safety, cap).reshape(win.v.shape)) | spin
+            admissible = (stop <= arc_distance(kappa, *safety, cap).reshape(win.v.shape)) | turn
         if moving is not None and len(moving):
             dist, safe = self.moving_check(obs, win, moving, dist, acc)
             admissible &= safe
         self._moving = moving
         with np.errstate(divide="ignore", invalid="ignore"):
-            t_end = np.where(win.v > 0, np.minimum(p.horizon, dist / win.v), p.horizon)
+            t_end = np.where(spin, p.horizon, np.minimum(p.horizon, dist / win.v))
         end = arc_pose(obs.pose, win.v, win.w, t_end)
         return WindowContext(
             obs,
@@ -319,7 +324,10 @@ class DynamicWindow(Controller):
         scores, g = self.evaluate(ctx, weights)
         found = bool(ctx.admissible.any())
         k: tuple[Any, ...]
-        if found:
+        escape = self.escape_choice(ctx, obs) if found else None
+        if escape is not None:
+            k = escape
+        elif found:
             k = held_choice(ctx.window, np.where(ctx.admissible, g, -np.inf), *self.hold(obs))
         else:  # nothing is safe: brake hardest on the longest free arc
             lowest = ctx.v == ctx.v.min()
@@ -348,10 +356,18 @@ class DynamicWindow(Controller):
             ),
             points=ctx.points,
             moving=self._moving,
+            escaping=escape is not None,
         )
         u = self.drive(obs, v, w)
         self.compensation.record(seen, u)
         return u
+
+    def escape_choice(self, ctx: WindowContext, obs: Observation) -> tuple[int, int] | None:
+        """The turn away from a wedge (:class:`.recovery.Escape`) where ``escape`` acts, or None."""
+        if not wanted(self.params.escape, obs):
+            return None
+        acc = limits_of(self.dynamics, obs.plant)[4]
+        return self.escaper.choice(ctx, window_stop(ctx.v, obs.dt, self.params.headway, acc))
 
     def hold(self, obs: Observation) -> tuple[np.ndarray, float]:
         """The last command sent and the hysteresis ``hold`` on the next: where the plant

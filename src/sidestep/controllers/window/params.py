@@ -64,6 +64,19 @@ class WindowParams(Spec):
         gt=0,
         tune=(0.5, 4.0),
     )
+    turn_circles: Setting = param(
+        "auto",
+        "score a free circle that closes within dist_cap (2π·v/|ω| ≤ dist_cap) as the turn on "
+        "the spot it tends to, by the way it opens (controllers/window/recovery.py); auto: "
+        "where a plant declares itself, true: everywhere (the ideal loop too), false: never",
+    )
+    escape: Setting = param(
+        "auto",
+        "when no forward pair is admissible and no turn the window reaches opens as far as "
+        "the window's fastest pair needs, turn on the spot away from the nearest point until one is "
+        "(controllers/window/recovery.py); auto: where a plant declares itself, true: "
+        "everywhere, false: never",
+    )
     track_moving: bool = param(
         True,
         "track moving obstacles in the scans and check arcs "
@@ -155,6 +168,7 @@ class WindowInfo:
     arc: np.ndarray  # (M, 3) poses along the chosen arc
     points: np.ndarray  # (N, 2) obstacle points (robot frame, m) of the dist test
     moving: MovingObstacles | None  # the moving obstacles tracked (None when tracking is off)
+    escaping: bool = False  # the turn away from a wedge chose the pair (recovery.Escape)
 
 
 __all__ = ["CriticNames", "DynamicWindowParams", "WindowInfo", "WindowParams"]
