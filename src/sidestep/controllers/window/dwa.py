@@ -35,6 +35,8 @@ A scan that declares a range noise σ (``Scan.noise_std``) is read through the r
 ``noise_allowance``: the nearest of many noisy returns reads short, and against c itself it
 closes every gap with less than a few σ to spare (BARN under the ``jackal_late`` plant,
 docs/dwa.md "Range noise"). An exact scan (σ = 0) is used as it is, with c.
+Where a plant declares itself, a free circle closing within the cap is scored as the turn on the
+spot it tends to, and a robot wedged against a point ahead turns away from it (:mod:`.recovery`).
 """
 
 from __future__ import annotations
