@@ -3,6 +3,7 @@ domain of its own), a probe node in the test process, and the body of their ``ro
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -133,3 +134,55 @@ def nodes(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[Pro
     yield procs, probe, ns
     procs.close()
     probe.close()
+
+
+def outcome(procs: Procs, name: str) -> dict:
+    return json.loads(procs.text(name))
+
+
+def closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> tuple[dict, list]:
+    """Run ``sidestep ros2 sim`` (lockstep, as fast as it goes) and a controller node on sim
+    time in the probe's namespace; the sim's outcome and the controller's status messages."""
+    from std_msgs.msg import String
+
+    from sidestep.ros2.controller_node import LATCHED
+
+    procs, probe, ns = ros
+    status = probe.listen(String, "status", LATCHED)
+    plans = probe.listen(__import__("nav_msgs.msg", fromlist=["Path"]).Path, "plan")
+    common = ["--ros-args", "-r", f"__ns:={ns}"]
+    ctl = procs.start(
+        "ctl",
+        "controller",
+        *controller,
+        *[f"--set={s}" for s in sets],
+        "--set=node.stamped=true",
+        *common,
+        "-p",
+        "use_sim_time:=true",
+    )
+    # the probe hears the controller's plan only once DDS has matched the two; on a busy
+    # machine that can take longer than a lockstep run lasts, so the sim starts after it
+    plan_topic = f"{ns}/plan"
+    assert probe.spin(30, until=lambda: probe.node.count_publishers(plan_topic) > 0)
+    sim = procs.start(
+        "sim",
+        "sim",
+        scenario,
+        "--speed",
+        "0",
+        "--lockstep",
+        "--stamped",
+        "--json",
+        "--reply-timeout",
+        "2",
+        *common,
+    )
+    yield_time = time.monotonic() + 90
+    while sim.poll() is None and time.monotonic() < yield_time:
+        probe.spin(0.2)
+    assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
+    probe.spin(3.0, until=lambda: any('"reached"' in s.data for s in status))
+    assert procs.end(ctl) == 0, procs.text("ctl", "err")[-2000:]
+    assert plans and max(len(p.poses) for p in plans) > 1  # the chosen arc or band, for RViz
+    return outcome(procs, "sim"), [json.loads(s.data) for s in status]

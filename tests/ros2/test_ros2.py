@@ -16,7 +16,7 @@ from types import SimpleNamespace as NS
 import numpy as np
 import pytest
 import yaml
-from _ros import Probe, Procs, nodes
+from _ros import Probe, Procs, closed_loop, nodes, outcome
 
 from sidestep.cli.app import main
 from sidestep.data import barn_train
@@ -94,64 +94,12 @@ def ros(tmp_path, monkeypatch):
     yield from nodes(tmp_path, monkeypatch)
 
 
-def _outcome(procs: Procs, name: str) -> dict:
-    return json.loads(procs.text(name))
-
-
-def _closed_loop(ros, scenario: str, controller: list[str], sets: list[str]) -> tuple[dict, list]:
-    """Run ``sidestep ros2 sim`` (lockstep, as fast as it goes) and a controller node on sim
-    time in the probe's namespace; the sim's outcome and the controller's status messages."""
-    from std_msgs.msg import String
-
-    from sidestep.ros2.controller_node import LATCHED
-
-    procs, probe, ns = ros
-    status = probe.listen(String, "status", LATCHED)
-    plans = probe.listen(__import__("nav_msgs.msg", fromlist=["Path"]).Path, "plan")
-    common = ["--ros-args", "-r", f"__ns:={ns}"]
-    ctl = procs.start(
-        "ctl",
-        "controller",
-        *controller,
-        *[f"--set={s}" for s in sets],
-        "--set=node.stamped=true",
-        *common,
-        "-p",
-        "use_sim_time:=true",
-    )
-    # the probe hears the controller's plan only once DDS has matched the two; on a busy
-    # machine that can take longer than a lockstep run lasts, so the sim starts after it
-    plan_topic = f"{ns}/plan"
-    assert probe.spin(30, until=lambda: probe.node.count_publishers(plan_topic) > 0)
-    sim = procs.start(
-        "sim",
-        "sim",
-        scenario,
-        "--speed",
-        "0",
-        "--lockstep",
-        "--stamped",
-        "--json",
-        "--reply-timeout",
-        "2",
-        *common,
-    )
-    yield_time = time.monotonic() + 90
-    while sim.poll() is None and time.monotonic() < yield_time:
-        probe.spin(0.2)
-    assert sim.poll() == 0, procs.text("sim", "err")[-2000:]
-    probe.spin(3.0, until=lambda: any('"reached"' in s.data for s in status))
-    assert procs.end(ctl) == 0, procs.text("ctl", "err")[-2000:]
-    assert plans and max(len(p.poses) for p in plans) > 1  # the chosen arc or band, for RViz
-    return _outcome(procs, "sim"), [json.loads(s.data) for s in status]
-
-
 @needs_ros
 def test_closed_loop_mitjans_bug_with_dwa_matches_the_in_process_run(ros):
     import sidestep
 
     (ep,) = sidestep.load("mitjans_bug").run("dwa")
-    out, status = _closed_loop(
+    out, status = closed_loop(
         ros, "mitjans_bug", ["--controller", "dwa"], ["node.radius=0.15", "node.goal_tolerance=0.1"]
     )
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
@@ -167,7 +115,7 @@ def test_closed_loop_bubble_band_reads_the_map_topic(ros):
     import sidestep
 
     (ep,) = sidestep.load("mitjans_bug").run("bubble_band", {"use_map": True}, prior_map="world")
-    out, status = _closed_loop(
+    out, status = closed_loop(
         ros, "mitjans_bug", ["--controller", "bubble_band"], ["node.radius=0.15", "use_map=true"]
     )
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
@@ -227,7 +175,7 @@ def test_closed_loop_barn_world(ros, tmp_path, controller, params):
         f"node.goal_tolerance={a.goal_tolerance}",
         f"node.control_rate={1 / sc.sim.dt:g}",
     ]
-    out, status = _closed_loop(ros, str(path), ["--controller", controller], sets)
+    out, status = closed_loop(ros, str(path), ["--controller", controller], sets)
     assert ep.status == "reached" and out["status"] == "reached", out["reason"]
     assert abs(out["time_to_goal"] - ep.metrics()["time_to_goal"]) <= 1.0
     assert status[-1]["state"] == "reached"
@@ -575,7 +523,7 @@ def test_sim_says_whom_it_waits_for_and_that_no_command_ever_arrived(ros):
     assert f"no command yet on {ns}/cmd_vel (agent robot) for 2." in err, err[-2000:]
     assert f"{ns}/probe (geometry_msgs/msg/Twist) publishes on it" in err
     assert err.count("no command yet") == 1  # once for the one silence
-    out = _outcome(procs, "sim")
+    out = outcome(procs, "sim")
     assert out["status"] == "timeout"
     assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 2.50 s ("), out[
         "reason"
@@ -620,7 +568,7 @@ def test_twist_against_twist_stamped_is_named_on_both_sides_with_the_fix(ros):
     )
     assert f"cmd_vel type mismatch on {ns}/cmd_vel (agent robot): {mismatch}" in err, err[-2000:]
     assert f"no command yet on {ns}/cmd_vel (agent robot)" in err
-    out = _outcome(procs, "sim")
+    out = outcome(procs, "sim")
     assert out["status"] == "stuck" and "local minimum" not in out["reason"]
     assert out["reason"].startswith(f"no command ever arrived on {ns}/cmd_vel in 10.00 s ("), out[
         "reason"

@@ -59,6 +59,7 @@ from ..controllers.base import ControllerFailure, controller_class
 from . import graph
 from . import messages as m
 from . import outputs as out
+from .declared import declare, declared_plant
 from .delay import InFlight
 from .footprint import Footprinted
 from .latency import Latency, age
@@ -291,6 +292,7 @@ class ControllerNode(Parameters, Footprinted, Node):
         except m.MessageError as e:
             self._stop("unsafe", str(e))
             return
+        obs = declare(obs, *declared_plant(s.plant))  # node.plant: what the robot declares
         began = self._times()[1]
         if s.compensate_delay:
             obs = self.inflight.predicted(obs, s.robot.dynamics, self.odom_time, self._due())
@@ -388,6 +390,7 @@ class ControllerNode(Parameters, Footprinted, Node):
                 radius=self.robot.radius,
                 radius_from=self.radius_source,
                 latency=self.latency.summary(),
+                plant=self.settings.plant,  # declared to the controller (node.plant)
             )
         )
 

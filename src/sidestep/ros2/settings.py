@@ -7,8 +7,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import pydantic
+
 from ..controllers.observation import GOAL_TOLERANCE
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, SidestepError
 from ..core.params import Invalid, Spec, override, param, params_model, validate
 from ..robot.dynamics import RobotModel, Unicycle
 
@@ -48,6 +50,12 @@ class NodeSettings(Spec):
         "step's time, under the commands in flight: dead-time compensation), not the pose read, "
         "with dt the steps' actual period when they come slower than control_rate",
     )
+    plant: str | None = param(
+        None,
+        "a plant preset (jackal, …) or YAML file whose figures the controller is told: the "
+        "actuators' response and limits, the pose noise, the lidar's range noise; the delay is "
+        "the node's own measurement (ros2/declared.py); none: the ideal loop's",
+    )
     scan_x: float = param(0.0, "scan frame's x in the base frame (m)")
     scan_y: float = param(0.0, "scan frame's y in the base frame (m)")
     scan_yaw: float = param(
@@ -86,6 +94,18 @@ class NodeSettings(Spec):
             ),
             RADIUS if radius is None else radius,
         )
+
+    @pydantic.field_validator("plant")
+    @classmethod
+    def _plant_readable(cls, value: str | None) -> str | None:
+        if value is not None:
+            from .declared import declared_plant
+
+            try:
+                declared_plant(value)
+            except SidestepError as e:
+                raise ValueError(str(e)) from None
+        return value
 
     @property
     def scan_offset(self) -> tuple[float, float, float]:
