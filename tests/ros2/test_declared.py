@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from _ros import closed_loop, nodes
+from _worlds import slot
 
 from sidestep.controllers.observation import Observation
 from sidestep.core.params import Invalid, validate
@@ -59,32 +60,11 @@ def ros(tmp_path, monkeypatch):
     yield from nodes(tmp_path, monkeypatch)
 
 
-def _slot(tmp, noise: float = 0.015):
-    """tests/controllers/window/test_window_noise.py's slot as a scenario file: a wall with one
-    slot 3 cm wider than the disc of radius 0.15 m plus dwa's 2 cm clearance on either side, a
-    360-beam 2 m lidar with range noise σ = ``noise``."""
-    half = 0.15 + 0.03
-    data = {
-        "name": "slot",
-        "world": {
-            "obstacles": [
-                {"rectangle": {"center": [0.0, half + 4.0], "size": [0.2, 8.0]}},
-                {"rectangle": {"center": [0.0, -half - 4.0], "size": [0.2, 8.0]}},
-            ]
-        },
-        "agents": [
-            {
-                "start": [-1.5, 0.0, 0.0],
-                "goal": [1.5, 0.0],
-                "radius": 0.15,
-                "goal_tolerance": 0.25,
-                "sensors": {"scan": {"n_beams": 360, "max_range": 2.0, "noise_std": noise}},
-            }
-        ],
-        "sim": {"dt": 0.1, "t_max": 30},
-    }
+def _slot(tmp) -> str:
+    """``tests/_worlds.py``'s slot as a scenario file: 3 cm wider than the disc of radius
+    0.15 m plus dwa's 2 cm clearance on either side, a 360-beam lidar with σ = 15 mm."""
     path = tmp / "slot.yaml"
-    path.write_text(yaml.safe_dump(data))
+    path.write_text(yaml.safe_dump(slot(0.015, goal_tolerance=0.25)))
     return str(path)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _worlds import slot
 
 from sidestep.scenarios import parse
 
@@ -13,31 +14,9 @@ SIGMA = 0.015  # m: the Jackal preset's lidar (Hokuyo UTM-30LX, ±30 mm taken as
 
 
 def _slot(noise: float, spare: float = 0.03):
-    """A wall across the way with one slot that leaves a disc of radius 0.15 m ``spare`` on
-    either side on its centre line (3 cm: 1 cm beyond dwa's 2 cm clearance); the robot drives
-    straight at it, 360 beams of a 2 m lidar with range noise σ = ``noise``."""
-    half = 0.15 + spare
-    return parse(
-        {
-            "name": "slot",
-            "world": {
-                "obstacles": [
-                    {"rectangle": {"center": [0.0, half + 4.0], "size": [0.2, 8.0]}},
-                    {"rectangle": {"center": [0.0, -half - 4.0], "size": [0.2, 8.0]}},
-                ]
-            },
-            "agents": [
-                {
-                    "start": [-1.5, 0.0, 0.0],
-                    "goal": [1.5, 0.0],
-                    "radius": 0.15,
-                    "sensors": {"scan": {"n_beams": 360, "max_range": 2.0, "noise_std": noise}},
-                }
-            ],
-            "sim": {"dt": 0.1, "t_max": 30},
-        },
-        "slot",
-    )
+    """The slot of ``tests/_worlds.py``: 1 cm beyond dwa's clearance on either side at the
+    default ``spare``; the robot drives straight at it."""
+    return parse(slot(noise, spare), "slot")
 
 
 @pytest.mark.parametrize("seed", [0, 1])
