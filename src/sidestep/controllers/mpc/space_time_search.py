@@ -58,6 +58,7 @@ replan.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -220,34 +221,37 @@ def search(
     no path is free to the horizon the search is run again ranked by the proximity cost alone
     (no cost-to-go: the beam keeps the nodes farthest from the discs), and the path whose
     first contact is later is taken."""
-    args = (pose, goal, tolerance, v_max, w_max, robot_radius, discs, fields, cfg)
-    plan, score = _search(*args, to_go=True, evade=False)
+    args = Problem(pose, goal, tolerance, v_max, w_max, robot_radius, discs, fields, cfg)
+    plan, score = _search(args, to_go=True, evade=False)
     if not cfg.evade or plan.arrives or score >= cfg.evade_within / cfg.step * cfg.substeps:
         return plan
     expanded = plan.expanded
     for to_go in (True, False):
-        other, other_score = _search(*args, to_go=to_go, evade=True)
+        other, other_score = _search(args, to_go=to_go, evade=True)
         expanded += other.expanded
         if other_score > score:
             plan, score = other, other_score
     return Plan(plan.controls, plan.path, plan.arrives, plan.survived, expanded)
 
 
-def _search(
-    pose: np.ndarray,
-    goal: np.ndarray,
-    tolerance: float,
-    v_max: float,
-    w_max: float,
-    robot_radius: float,
-    discs: Discs,
-    fields: Fields,
-    cfg: SearchSettings,
-    to_go: bool,
-    evade: bool,
-) -> tuple[Plan, float]:
+class Problem(NamedTuple):
+    """The arguments of :func:`search`, as its beam search takes them."""
+
+    pose: np.ndarray
+    goal: np.ndarray
+    tolerance: float
+    v_max: float
+    w_max: float
+    robot_radius: float
+    discs: Discs
+    fields: Fields
+    cfg: SearchSettings
+
+
+def _search(problem: Problem, to_go: bool, evade: bool) -> tuple[Plan, float]:
     """The beam search of :func:`search` (``to_go``: f includes D/v_max) and its path's free
     bins before the first contact (plus 10⁻³ × its least disc margin in the struck primitive)."""
+    pose, goal, tolerance, v_max, w_max, robot_radius, discs, fields, cfg = problem
     tau, sub = cfg.step, cfg.substeps
     h = tau / sub
     n_th = max(4, int(np.ceil(2 * np.pi / (w_max * tau) - 1e-9)))
